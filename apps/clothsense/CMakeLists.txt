@@ -1,0 +1,13 @@
+# The command-line tool: one binary, one file per subcommand, registered in commands.cpp.
+file(GLOB app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(clothsense ${app_srcs})
+target_include_directories(clothsense PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+set(app_deps)
+foreach(m IN LISTS CLOTHSENSE_MODULES)
+  if(TARGET clothsense::${m})
+    list(APPEND app_deps clothsense::${m})
+  endif()
+endforeach()
+target_link_libraries(clothsense PRIVATE ${app_deps} CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads)
+target_compile_options(clothsense PRIVATE ${CLOTHSENSE_WARNINGS})
+install(TARGETS clothsense RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

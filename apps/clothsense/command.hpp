@@ -1,0 +1,22 @@
+#pragma once
+// A subcommand of the clothsense tool: its CLI11 node and what to run when it was parsed.
+
+#include <CLI/CLI.hpp>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace clothsense::app {
+
+struct Command {
+  CLI::App* app = nullptr;   ///< the subcommand's parser node (owned by the main App)
+  std::function<int()> run;  ///< returns the exit code; throws clothsense::Error on bad input
+};
+
+/// Adds every subcommand to `app` (commands.cpp: the one place they are registered).
+std::vector<Command> register_commands(CLI::App& app);
+
+// One function per subcommand file (cmd_<name>.cpp).
+Command register_convert(CLI::App& app);
+
+}  // namespace clothsense::app

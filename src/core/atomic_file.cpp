@@ -1,0 +1,77 @@
+#include "clothsense/core/atomic_file.hpp"
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <opencv2/imgcodecs.hpp>
+#include <sstream>
+
+#include "clothsense/core/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace clothsense::core {
+
+void write_atomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write) {
+  const fs::path target(path);
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw Error(path, "cannot write: folder " + dir.string() + " does not exist");
+  const fs::path tmp =
+      dir / ("." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) + target.extension().string());
+  try {
+    write(tmp.string());
+  } catch (...) {
+    fs::remove(tmp, ec);
+    throw;
+  }
+  if (!fs::exists(tmp, ec)) throw Error(path, "cannot write (nothing was written)");
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw Error(path, "cannot write: " + ec.message());
+  }
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw Error(path, "cannot open for writing");
+    out << text;
+    out.close();
+    if (!out) throw Error(path, "write failed");
+  });
+}
+
+void write_image(const std::string& path, const cv::Mat& image) {
+  if (image.empty()) throw Error(path, "refusing to write an empty image");
+  write_atomically(path, [&](const std::string& tmp) {
+    bool ok = false;
+    try {
+      ok = cv::imwrite(tmp, image);
+    } catch (const cv::Exception& e) {
+      throw Error(path, std::string("cannot encode image: ") + e.err);
+    }
+    if (!ok) throw Error(path, "cannot encode or write image");
+  });
+}
+
+std::string read_text_file(const std::string& path) {
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec)) throw Error(path, "no such file");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open for reading");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void ensure_directory(const std::string& path) {
+  std::error_code ec;
+  if (fs::exists(path, ec) && !fs::is_directory(path, ec)) throw Error(path, "exists and is not a folder");
+  fs::create_directories(path, ec);
+  if (ec) throw Error(path, "cannot create folder: " + ec.message());
+}
+
+}  // namespace clothsense::core

@@ -1,0 +1,264 @@
+#include "clothsense/core/ply.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+
+namespace clothsense::core {
+
+// ---------------------------------------------------------------- writing
+
+namespace {
+
+template <typename T>
+void put(std::ostream& out, T v) {
+  out.write(reinterpret_cast<const char*>(&v), sizeof v);  // x86-64 and aarch64 are little-endian
+}
+
+void write_mesh_stream(std::ostream& out, const Mesh& m, PlyFormat format) {
+  const bool n = !m.normals.empty(), c = !m.colors.empty(), t = !m.uvs.empty();
+  out << "ply\nformat " << (format == PlyFormat::kAscii ? "ascii" : "binary_little_endian") << " 1.0\n";
+  out << "comment clothsense format_version 1\n";
+  out << "element vertex " << m.vertices.size() << "\n";
+  out << "property float x\nproperty float y\nproperty float z\n";
+  if (n) out << "property float nx\nproperty float ny\nproperty float nz\n";
+  if (c) out << "property uchar red\nproperty uchar green\nproperty uchar blue\n";
+  if (t) out << "property float texture_u\nproperty float texture_v\n";
+  out << "element face " << m.faces.size() << "\nproperty list uchar int vertex_indices\nend_header\n";
+  if (format == PlyFormat::kAscii) {
+    out.precision(9);
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      const auto& v = m.vertices[i];
+      out << v.x() << ' ' << v.y() << ' ' << v.z();
+      if (n) out << ' ' << m.normals[i].x() << ' ' << m.normals[i].y() << ' ' << m.normals[i].z();
+      if (c) out << ' ' << int(m.colors[i][0]) << ' ' << int(m.colors[i][1]) << ' ' << int(m.colors[i][2]);
+      if (t) out << ' ' << m.uvs[i].x() << ' ' << m.uvs[i].y();
+      out << '\n';
+    }
+    for (const auto& f : m.faces) out << "3 " << f[0] << ' ' << f[1] << ' ' << f[2] << '\n';
+  } else {
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+      for (int k = 0; k < 3; ++k) put<float>(out, m.vertices[i][k]);
+      if (n)
+        for (int k = 0; k < 3; ++k) put<float>(out, m.normals[i][k]);
+      if (c)
+        for (int k = 0; k < 3; ++k) put<unsigned char>(out, m.colors[i][k]);
+      if (t)
+        for (int k = 0; k < 2; ++k) put<float>(out, m.uvs[i][k]);
+    }
+    for (const auto& f : m.faces) {
+      put<unsigned char>(out, 3);
+      for (int k = 0; k < 3; ++k) put<std::int32_t>(out, f[k]);
+    }
+  }
+}
+
+}  // namespace
+
+void write_ply(const std::string& path, const Mesh& mesh, PlyFormat format) {
+  mesh.validate(path);
+  write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw Error(path, "cannot open for writing");
+    write_mesh_stream(out, mesh, format);
+    out.close();
+    if (!out) throw Error(path, "write failed");
+  });
+}
+
+void write_ply(const std::string& path, const PointCloud& cloud, PlyFormat format) {
+  Mesh m;
+  m.vertices = cloud.points;
+  m.colors.reserve(cloud.colors.size());
+  for (const auto& bgr : cloud.colors) m.colors.push_back({bgr[2], bgr[1], bgr[0]});
+  write_ply(path, m, format);
+}
+
+// ---------------------------------------------------------------- reading
+
+namespace {
+
+enum class Type { kI8, kU8, kI16, kU16, kI32, kU32, kF32, kF64 };
+
+Type parse_type(const std::string& s, const std::string& path) {
+  if (s == "char" || s == "int8") return Type::kI8;
+  if (s == "uchar" || s == "uint8") return Type::kU8;
+  if (s == "short" || s == "int16") return Type::kI16;
+  if (s == "ushort" || s == "uint16") return Type::kU16;
+  if (s == "int" || s == "int32") return Type::kI32;
+  if (s == "uint" || s == "uint32") return Type::kU32;
+  if (s == "float" || s == "float32") return Type::kF32;
+  if (s == "double" || s == "float64") return Type::kF64;
+  throw Error(path, "unknown PLY property type \"" + s + "\"");
+}
+
+std::size_t type_size(Type t) {
+  switch (t) {
+    case Type::kI8: case Type::kU8: return 1;
+    case Type::kI16: case Type::kU16: return 2;
+    case Type::kI32: case Type::kU32: case Type::kF32: return 4;
+    case Type::kF64: return 8;
+  }
+  return 0;
+}
+
+struct Property {
+  std::string name;
+  Type type = Type::kF32;
+  bool is_list = false;
+  Type count_type = Type::kU8;
+};
+
+struct Element {
+  std::string name;
+  std::size_t count = 0;
+  std::vector<Property> props;
+};
+
+// Reads one value as double from a binary or ASCII stream; false at end of data.
+class ValueReader {
+ public:
+  ValueReader(std::istream& in, bool binary) : in_(in), binary_(binary) {}
+  bool read(Type t, double& v) {
+    if (!binary_) return static_cast<bool>(in_ >> v);
+    unsigned char buf[8];
+    const std::size_t n = type_size(t);
+    if (!in_.read(reinterpret_cast<char*>(buf), static_cast<std::streamsize>(n))) return false;
+    switch (t) {
+      case Type::kI8: v = *reinterpret_cast<std::int8_t*>(buf); break;
+      case Type::kU8: v = buf[0]; break;
+      case Type::kI16: { std::int16_t x; std::memcpy(&x, buf, 2); v = x; break; }
+      case Type::kU16: { std::uint16_t x; std::memcpy(&x, buf, 2); v = x; break; }
+      case Type::kI32: { std::int32_t x; std::memcpy(&x, buf, 4); v = x; break; }
+      case Type::kU32: { std::uint32_t x; std::memcpy(&x, buf, 4); v = x; break; }
+      case Type::kF32: { float x; std::memcpy(&x, buf, 4); v = x; break; }
+      case Type::kF64: { std::memcpy(&v, buf, 8); break; }
+    }
+    return true;
+  }
+
+ private:
+  std::istream& in_;
+  bool binary_;
+};
+
+}  // namespace
+
+Mesh read_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "no such file or cannot open");
+  std::string line;
+  if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw Error(path, "not a PLY file (no \"ply\" magic)");
+  bool binary = false, format_seen = false;
+  std::vector<Element> elements;
+  for (;;) {
+    if (!std::getline(in, line)) throw Error(path, "PLY header has no end_header");
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    std::istringstream ls(line);
+    std::string word;
+    ls >> word;
+    if (word == "format") {
+      std::string f;
+      ls >> f;
+      if (f == "ascii") binary = false;
+      else if (f == "binary_little_endian") binary = true;
+      else throw Error(path, "unsupported PLY format \"" + f + "\" (ascii and binary_little_endian are read)");
+      format_seen = true;
+    } else if (word == "element") {
+      Element e;
+      long long count = -1;
+      if (!(ls >> e.name >> count) || count < 0) throw Error(path, "malformed element line: " + line);
+      e.count = static_cast<std::size_t>(count);
+      elements.push_back(e);
+    } else if (word == "property") {
+      if (elements.empty()) throw Error(path, "property before any element");
+      Property p;
+      std::string t;
+      ls >> t;
+      if (t == "list") {
+        std::string ct, it;
+        ls >> ct >> it >> p.name;
+        p.is_list = true;
+        p.count_type = parse_type(ct, path);
+        p.type = parse_type(it, path);
+      } else {
+        p.type = parse_type(t, path);
+        ls >> p.name;
+      }
+      elements.back().props.push_back(p);
+    } else if (word == "end_header") {
+      break;
+    }
+  }
+  if (!format_seen) throw Error(path, "PLY header has no format line");
+
+  Mesh mesh;
+  ValueReader reader(in, binary);
+  for (const Element& e : elements) {
+    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iu = -1, iv = -1, iface = -1;
+    for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+      const std::string& n = e.props[k].name;
+      if (n == "x") ix = k; else if (n == "y") iy = k; else if (n == "z") iz = k;
+      else if (n == "nx") inx = k; else if (n == "ny") iny = k; else if (n == "nz") inz = k;
+      else if (n == "red" || n == "r") ir = k; else if (n == "green" || n == "g") ig = k; else if (n == "blue" || n == "b") ib = k;
+      else if (n == "texture_u" || n == "s" || n == "u") iu = k; else if (n == "texture_v" || n == "t" || n == "v") iv = k;
+      else if (n == "vertex_indices" || n == "vertex_index") iface = k;
+    }
+    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) throw Error(path, "vertex element lacks x, y or z");
+    const bool has_n = inx >= 0 && iny >= 0 && inz >= 0, has_c = ir >= 0 && ig >= 0 && ib >= 0, has_t = iu >= 0 && iv >= 0;
+    std::vector<double> vals(e.props.size());
+    for (std::size_t i = 0; i < e.count; ++i) {
+      for (std::size_t k = 0; k < e.props.size(); ++k) {
+        const Property& p = e.props[k];
+        if (p.is_list) {
+          double cnt;
+          if (!reader.read(p.count_type, cnt))
+            throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
+                                  " declared in the header");
+          const int n = static_cast<int>(cnt);
+          std::vector<int> idx(static_cast<std::size_t>(std::max(0, n)));
+          for (int j = 0; j < n; ++j) {
+            double v;
+            if (!reader.read(p.type, v)) throw Error(path, "file ends inside " + e.name + " " + std::to_string(i));
+            idx[static_cast<std::size_t>(j)] = static_cast<int>(v);
+          }
+          if (static_cast<int>(k) == iface && is_face) {
+            if (n < 3) throw Error(path, "face " + std::to_string(i) + " has fewer than 3 vertices");
+            for (int j = 1; j + 1 < n; ++j) mesh.faces.push_back({idx[0], idx[static_cast<std::size_t>(j)], idx[static_cast<std::size_t>(j + 1)]});
+          }
+        } else if (!reader.read(p.type, vals[k])) {
+          throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
+                                " declared in the header");
+        }
+      }
+      if (is_vertex) {
+        mesh.vertices.emplace_back(vals[ix], vals[iy], vals[iz]);
+        if (has_n) mesh.normals.emplace_back(vals[inx], vals[iny], vals[inz]);
+        if (has_c) {
+          auto to_u8 = [&](int k) {
+            double v = vals[k];
+            if (e.props[k].type == Type::kF32 || e.props[k].type == Type::kF64) v *= 255.0;
+            return static_cast<unsigned char>(std::clamp(v, 0.0, 255.0));
+          };
+          mesh.colors.push_back({to_u8(ir), to_u8(ig), to_u8(ib)});
+        }
+        if (has_t) mesh.uvs.emplace_back(vals[iu], vals[iv]);
+      }
+    }
+  }
+  if (!binary) {
+    double extra;
+    if (in >> extra) throw Error(path, "more data than the header declares (wrong vertex or face count)");
+  }
+  mesh.validate(path);
+  return mesh;
+}
+
+}  // namespace clothsense::core

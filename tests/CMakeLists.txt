@@ -1,0 +1,57 @@
+# One test executable per module: tests/<module>/*_test.cpp → clothsense_<module>_tests.
+# Slow tests live in *_slow_test.cpp → clothsense_<module>_slow_tests, labelled "slow" and left out
+# of the default run (scripts/test.sh runs `ctest -LE slow`).
+include(GoogleTest)
+
+add_library(clothsense_test_support INTERFACE)
+target_include_directories(clothsense_test_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(clothsense_test_support INTERFACE
+  CLOTHSENSE_SHARED_DATA_DIR="${PROJECT_SOURCE_DIR}/../shared/data"
+  CLOTHSENSE_TEST_TMP_DIR="${PROJECT_BINARY_DIR}/test-tmp")
+if(TARGET clothsense)
+  target_compile_definitions(clothsense_test_support INTERFACE CLOTHSENSE_CLI_PATH="$<TARGET_FILE:clothsense>")
+endif()
+
+function(clothsense_add_tests dir)
+  cmake_parse_arguments(T "" "" "DEPS" ${ARGN})
+  file(GLOB all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_test.cpp)
+  file(GLOB slow CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*_slow_test.cpp)
+  set(fast ${all})
+  if(slow)
+    list(REMOVE_ITEM fast ${slow})
+  endif()
+  foreach(kind fast slow)
+    if(NOT ${kind})
+      continue()
+    endif()
+    set(exe clothsense_${dir}_tests)
+    if(kind STREQUAL "slow")
+      set(exe clothsense_${dir}_slow_tests)
+    endif()
+    add_executable(${exe} ${${kind}})
+    target_link_libraries(${exe} PRIVATE ${T_DEPS} clothsense_test_support GTest::gtest_main)
+    target_compile_options(${exe} PRIVATE ${CLOTHSENSE_WARNINGS})
+    if(kind STREQUAL "slow")
+      gtest_discover_tests(${exe} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "slow;${dir}" DISCOVERY_TIMEOUT 60)
+    else()
+      gtest_discover_tests(${exe} DISCOVERY_MODE PRE_TEST PROPERTIES LABELS "${dir}" DISCOVERY_TIMEOUT 60)
+    endif()
+  endforeach()
+endfunction()
+
+clothsense_add_tests(core DEPS clothsense::core)
+if(TARGET clothsense)
+  clothsense_add_tests(apps DEPS clothsense::core)
+  foreach(t clothsense_apps_tests)
+    if(TARGET ${t})
+      add_dependencies(${t} clothsense)
+    endif()
+  endforeach()
+endif()
+
+# Modules added later register their tests here, one line each.
+foreach(m geometry segmentation stereo features simulation isolation classification unfolding tracking experiments)
+  if(TARGET clothsense::${m} AND IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${m})
+    clothsense_add_tests(${m} DEPS clothsense::${m})
+  endif()
+endforeach()

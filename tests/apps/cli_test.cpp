@@ -1,0 +1,65 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "clothsense/core/ply.hpp"
+#include "support/cli_runner.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+TEST(Cli, HelpAndVersionExitZero) {
+  const auto dir = fresh_temp_dir("help");
+  CliResult r = run_cli("--help", dir);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("convert"), std::string::npos);
+  r = run_cli("--version", dir);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("clothsense 0."), std::string::npos);
+  r = run_cli("convert --help", dir);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--out"), std::string::npos);
+}
+
+TEST(Cli, BadFlagIsAUsageErrorExit2) {
+  const auto dir = fresh_temp_dir("badflag");
+  CliResult r = run_cli("convert --no-such-flag", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  r = run_cli("", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_cli("frobnicate", dir);
+  EXPECT_EQ(r.exit_code, 2);
+}
+
+TEST(Cli, MissingInputIsExit1WithOneLineAndNoOutput) {
+  const auto dir = fresh_temp_dir("missing");
+  const auto out = dir / "out";
+  const CliResult r = run_cli("convert --color '" + (dir / "nope.png").string() + "' --depth '" +
+                                  (dir / "nope_d.png").string() + "' --out '" + out.string() + "'",
+                              dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(Cli, ConvertRealPrimeSenseFrameWritesCloudAndPicture) {
+  CLOTHSENSE_REQUIRE_SHARED_DATA();
+  const auto dir = fresh_temp_dir("convert");
+  const CliResult r =
+      run_cli("convert '" + (shared_data_dir() / "open3d-rgbd").string() + "' --index 2 --out '" + dir.string() + "/o'", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("size 640x480"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("valid depth"), std::string::npos);
+  const core::Mesh cloud = core::read_ply((dir / "o" / "000002.cloud.ply").string());
+  EXPECT_GT(cloud.vertices.size(), 100000u);
+  EXPECT_EQ(cloud.colors.size(), cloud.vertices.size());
+  EXPECT_TRUE(fs::exists(dir / "o" / "000002.depth_vis.png"));
+}
+
+}  // namespace
+}  // namespace clothsense::test

@@ -1,0 +1,45 @@
+#include "clothsense/core/atomic_file.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "clothsense/core/error.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::core {
+namespace {
+
+TEST(AtomicFile, FailedWriteLeavesNoFileAndKeepsTheOldOne) {
+  const auto dir = test::fresh_temp_dir("atomic");
+  const std::string p = (dir / "report.json").string();
+  write_text_file(p, "old");
+  EXPECT_THROW(write_atomically(p,
+                                [](const std::string& tmp) {
+                                  std::ofstream(tmp) << "half";
+                                  throw Error("writer", "interrupted");
+                                }),
+               Error);
+  EXPECT_EQ(read_text_file(p), "old");
+  EXPECT_EQ(std::distance(std::filesystem::directory_iterator(dir), std::filesystem::directory_iterator()), 1);
+}
+
+TEST(AtomicFile, TemporaryNameKeepsTheExtension) {
+  const auto dir = test::fresh_temp_dir("ext");
+  std::string seen;
+  write_atomically((dir / "a.png").string(), [&](const std::string& tmp) {
+    seen = tmp;
+    std::ofstream(tmp) << "x";
+  });
+  EXPECT_EQ(std::filesystem::path(seen).extension(), ".png");
+  EXPECT_TRUE(std::filesystem::exists(dir / "a.png"));
+}
+
+TEST(AtomicFile, MissingFolderIsAnError) {
+  EXPECT_THROW(write_text_file("/nonexistent-clothsense-dir/x.txt", "x"), Error);
+  EXPECT_THROW(write_image("/tmp/x.png", cv::Mat()), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::core
