@@ -5,6 +5,9 @@
 function(clothsense_add_module name)
   cmake_parse_arguments(M "" "" "DEPS;PRIVATE_DEPS" ${ARGN})
   file(GLOB srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+  if(NOT srcs)
+    return()  # a module folder without sources yet defines no target
+  endif()
   set(target clothsense_${name})
   add_library(${target} ${srcs})
   add_library(clothsense::${name} ALIAS ${target})

@@ -16,7 +16,12 @@ struct Command {
 /// Adds every subcommand to `app` (commands.cpp: the one place they are registered).
 std::vector<Command> register_commands(CLI::App& app);
 
-// One function per subcommand file (cmd_<name>.cpp).
+/// The group command `name` ("simulate", "classify", "experiment", "unfold", ...) under `app`,
+/// created on first use with its description from commands.cpp; it requires one child command.
+CLI::App& group_command(CLI::App& app, const std::string& name);
+
+// One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
+// (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
 
 }  // namespace clothsense::app

@@ -1,6 +1,23 @@
+#include <map>
+
 #include "command.hpp"
 
 namespace clothsense::app {
+
+CLI::App& group_command(CLI::App& app, const std::string& name) {
+  static const std::map<std::string, std::string> kGroups = {
+      {"simulate", "Generate simulated scenes and datasets with ground truth (the world)."},
+      {"classify", "Train, evaluate and run the clothing classifiers (hanging and lying)."},
+      {"experiment", "Reproduce an experiment of [Diss] on simulated data; writes DIR/<name>.json, .md and figures."},
+      {"unfold", "Plan unfolding pulls from a height image [Diss ch. 4]."},
+  };
+  for (CLI::App* sub : app.get_subcommands({}))
+    if (sub->get_name() == name) return *sub;
+  const auto it = kGroups.find(name);
+  CLI::App* group = app.add_subcommand(name, it != kGroups.end() ? it->second : name);
+  group->require_subcommand(1);
+  return *group;
+}
 
 std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;

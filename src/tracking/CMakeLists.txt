@@ -1,0 +1,2 @@
+# Mesh tracking of a deforming garment in RGB-D video [Diss ch. 5].
+clothsense_add_module(tracking DEPS clothsense::core clothsense::segmentation opencv_features2d Eigen3::Eigen)
