@@ -1,0 +1,69 @@
+#include "clothsense/core/dataset_index.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::core {
+namespace {
+
+TEST(Clothing, NamesRoundTripAndTableOrder) {
+  for (Category c : all_categories()) EXPECT_EQ(category_from_name(category_name(c)), c);
+  EXPECT_FALSE(category_from_name("hat"));
+  EXPECT_EQ(characteristic_names()[0], "collar");
+  EXPECT_EQ(characteristic_names()[26], "bicep_hem");
+  EXPECT_EQ(characteristic_index("denim"), static_cast<int>(Characteristic::kDenim));
+  EXPECT_EQ(*lying_category(Category::kLongSleeveShirt), "shirt");
+  EXPECT_FALSE(lying_category(Category::kUnderwear));
+  int total = 0;
+  for (int n : lying_category_article_counts()) total += n;
+  EXPECT_EQ(total, 202);  // [Diss Table 3.1]
+}
+
+TEST(DatasetIndex, WriteThenReadRoundTrip) {
+  const auto dir = test::fresh_temp_dir("ds");
+  write_text_file((dir / "a.png").string(), "x");
+  DatasetIndex idx;
+  idx.kind = "lying";
+  idx.seed = 7;
+  DatasetItem item;
+  item.id = "a0001_i0";
+  item.article = 1;
+  item.category = "pants";
+  set(item.characteristics, Characteristic::kDenim);
+  set(item.characteristics, Characteristic::kBeltLoops);
+  item.attributes["pose"] = "flat";
+  item.files["color"] = (dir / "a.png").string();
+  idx.items.push_back(item);
+  write_dataset_index(dir.string(), idx);
+  const DatasetIndex back = read_dataset_index(dir.string());
+  ASSERT_EQ(back.items.size(), 1u);
+  EXPECT_EQ(back.kind, "lying");
+  EXPECT_EQ(back.seed, 7u);
+  EXPECT_EQ(back.items[0].characteristics, item.characteristics);
+  EXPECT_EQ(back.items[0].attributes.at("pose"), "flat");
+  EXPECT_EQ(back.items[0].file("color"), (dir / "a.png").string());
+  EXPECT_THROW(back.items[0].file("depth"), Error);
+}
+
+TEST(DatasetIndex, BadEntriesAreNamed) {
+  const auto dir = test::fresh_temp_dir("bad");
+  write_text_file((dir / "index.json").string(),
+                  R"({"kind":"lying","items":[{"id":"x","category":"hat"}]})");
+  try {
+    read_dataset_index(dir.string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown category \"hat\""), std::string::npos) << e.what();
+  }
+  write_text_file((dir / "index.json").string(),
+                  R"({"kind":"lying","items":[{"id":"x","files":{"color":"missing.png"}}]})");
+  EXPECT_THROW(read_dataset_index(dir.string()), Error);
+  write_text_file((dir / "index.json").string(), R"({"kind":"lying","items":[{"id":"x","characteristics":"01"}]})");
+  EXPECT_THROW(read_dataset_index(dir.string()), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::core
