@@ -9,7 +9,7 @@
 #include "command.hpp"
 #include "terminal.hpp"
 
-int main(int argc, char** argv) {
+int main(int argc, char** argv) try {
   CLI::App app{
       "clothsense: a laundry robot's perception of clothing with RGB-D and stereo sensors.\n"
       "Isolates the top item of a pile, classifies clothing hanging and lying, plans unfolding pulls,\n"
@@ -46,4 +46,7 @@ int main(int argc, char** argv) {
   }
   std::fprintf(stderr, "clothsense: usage error: no command given (see 'clothsense --help')\n");
   return 2;
+} catch (const std::exception& e) {
+  std::fprintf(stderr, "clothsense: internal error: %s\n", e.what());
+  return 1;
 }

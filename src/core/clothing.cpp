@@ -18,6 +18,7 @@ std::optional<Category> category_from_name(const std::string& name) {
 const std::vector<Category>& all_categories() {
   static const std::vector<Category> all = [] {
     std::vector<Category> v;
+    v.reserve(kCategoryCount);
     for (int i = 0; i < kCategoryCount; ++i) v.push_back(static_cast<Category>(i));
     return v;
   }();

@@ -231,7 +231,7 @@ Mesh read_ply(const std::string& path) {
           }
           if (static_cast<int>(k) == iface && is_face) {
             if (n < 3) throw Error(path, "face " + std::to_string(i) + " has fewer than 3 vertices");
-            for (int j = 1; j + 1 < n; ++j) mesh.faces.push_back({idx[0], idx[static_cast<std::size_t>(j)], idx[static_cast<std::size_t>(j + 1)]});
+            for (std::size_t j = 1; j + 1 < idx.size(); ++j) mesh.faces.push_back({idx[0], idx[j], idx[j + 1]});
           }
         } else if (!reader.read(p.type, vals[k])) {
           throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +

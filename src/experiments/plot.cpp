@@ -22,7 +22,7 @@ cv::Scalar palette(std::size_t i) {
   return p[i % (sizeof p / sizeof p[0])];
 }
 
-void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45, cv::Scalar color = kBlack,
+void text(cv::Mat& img, const std::string& s, cv::Point at, double scale = 0.45, const cv::Scalar& color = kBlack,
           bool centred = false) {
   int base = 0;
   const cv::Size sz = cv::getTextSize(s, kFont, scale, 1, &base);

@@ -75,7 +75,7 @@ std::string percent(double fraction, int decimals) {
 }
 
 std::string data_dir(const ExperimentContext& ctx, const std::string& kind) {
-  const std::string d = (fs::path(ctx.out_dir) / "data" / kind).string();
+  std::string d = (fs::path(ctx.out_dir) / "data" / kind).string();
   core::ensure_directory(d);
   return d;
 }
