@@ -1,0 +1,27 @@
+#pragma once
+/// \file registry.hpp
+/// Every experiment driver, in [Diss] order, and `experiment all`.
+
+#include <string>
+#include <vector>
+
+#include "clothsense/experiments/report.hpp"
+
+namespace clothsense::experiments {
+
+struct ExperimentEntry {
+  std::string name;     ///< CLI name and file stem: "isolation", "hanging", "lying", "unfolding", "pose"
+  std::string summary;  ///< one line for --help and the index
+  void (*run)(const ExperimentContext& ctx) = nullptr;
+};
+
+/// The experiments clothsense reproduces, in the order of [Diss].
+const std::vector<ExperimentEntry>& experiment_registry();
+
+/// Runs every experiment (each into ctx.out_dir), then writes ctx.out_dir/index.md gathering each
+/// experiment's Markdown report (figure links kept relative), with a status line per experiment.
+/// An experiment that throws is reported as failed in the index and the others still run; the
+/// function then throws clothsense::Error naming the failed ones.
+void run_all_experiments(const ExperimentContext& ctx);
+
+}  // namespace clothsense::experiments

@@ -1,0 +1,54 @@
+#include "clothsense/experiments/registry.hpp"
+
+#include <chrono>
+#include <filesystem>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+
+namespace fs = std::filesystem;
+
+namespace clothsense::experiments {
+
+const std::vector<ExperimentEntry>& experiment_registry() {
+  static const std::vector<ExperimentEntry> entries = {};
+  return entries;
+}
+
+void run_all_experiments(const ExperimentContext& ctx) {
+  core::ensure_directory(ctx.out_dir);
+  std::string index = "# clothsense: every experiment of [Diss]\n\n";
+  index += std::string("Seed ") + std::to_string(ctx.seed) + (ctx.quick ? ", quick runs (smoke test: small data, not the [Diss] protocol)." : ", full [Diss] protocols.") + "\n\n";
+  std::vector<std::vector<std::string>> status;
+  std::string bodies, failed;
+  const auto& reg = experiment_registry();
+  for (std::size_t i = 0; i < reg.size(); ++i) {
+    const ExperimentEntry& e = reg[i];
+    core::report(ctx.progress, "experiment " + e.name, i, reg.size());
+    const auto start = std::chrono::steady_clock::now();
+    try {
+      e.run(ctx);
+      status.push_back({e.name, e.summary, "ok", fixed(seconds_since(start), 1) + " s"});
+      const fs::path md = fs::path(ctx.out_dir) / (e.name + ".md");
+      std::string text = fs::exists(md) ? core::read_text_file(md.string()) : std::string("(no report written)\n");
+      // Demote the report's headings one level under the index.
+      std::string demoted;
+      bool line_start = true;
+      for (char c : text) {
+        if (line_start && c == '#') demoted += '#';
+        demoted += c;
+        line_start = c == '\n';
+      }
+      bodies += demoted + "\n";
+    } catch (const std::exception& ex) {
+      status.push_back({e.name, e.summary, std::string("FAILED: ") + ex.what(), fixed(seconds_since(start), 1) + " s"});
+      failed += (failed.empty() ? "" : ", ") + e.name;
+    }
+  }
+  core::report(ctx.progress, "experiments", reg.size(), reg.size());
+  index += markdown_table({"experiment", "what", "status", "time"}, status) + "\n" + bodies;
+  core::write_text_file((fs::path(ctx.out_dir) / "index.md").string(), index);
+  if (!failed.empty()) throw Error("experiment all", "failed: " + failed + " (see " + ctx.out_dir + "/index.md)");
+}
+
+}  // namespace clothsense::experiments
