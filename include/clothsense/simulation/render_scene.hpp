@@ -1,0 +1,151 @@
+#pragma once
+/// \file render_scene.hpp
+/// Ray-cast rendering of the simulated world (Embree 3): textured triangle meshes (garments, the
+/// table, a background wall) and skin-coloured capsules (hands and forearms), seen from any camera
+/// pose. One cast gives colour, depth, the instance mask and, per pixel, the surface hit (object,
+/// triangle, barycentrics) from which exact correspondences to garment particles follow.
+///
+/// Frames (DESIGN.md, "Conventions"): the world has the table top at z = 0, z up; the camera frame
+/// has x right, y down, z forward. `T_world_camera` maps camera coordinates to world coordinates,
+/// p_world = T_world_camera * p_camera.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clothsense/core/camera.hpp"
+#include "clothsense/core/mesh.hpp"
+
+namespace clothsense::simulation {
+
+/// What a surface is; the mask of every sensor labels pixels by the object's instance id, and the
+/// kinds below fix the reserved ids (docs/formats.md, "Simulated datasets").
+enum class SurfaceKind { kGarment, kTable, kSkin, kBackground };
+
+inline constexpr std::uint8_t kMaskNone = 0;          ///< no surface hit
+inline constexpr std::uint8_t kMaskFirstGarment = 1;  ///< garments carry ids 1 .. kMaskLastGarment
+inline constexpr std::uint8_t kMaskLastGarment = 249;
+inline constexpr std::uint8_t kMaskTable = 250;       ///< the table top
+inline constexpr std::uint8_t kMaskBackground = 251;  ///< walls, the side camera's plain backdrop
+inline constexpr std::uint8_t kMaskSkin = 255;        ///< hands and forearms
+
+/// A textured triangle mesh in world coordinates.
+struct RenderObject {
+  core::Mesh mesh;                      ///< vertices [m] in the world frame; uvs used with `texture`
+  cv::Mat texture;                      ///< CV_8UC3 BGR, sampled at the per-vertex uvs (v down); may be empty
+  cv::Vec3b color{128, 128, 128};       ///< BGR albedo when there is neither texture nor vertex colours
+  std::uint8_t instance_id = kMaskFirstGarment;  ///< value written into the mask
+  SurfaceKind kind = SurfaceKind::kGarment;
+};
+
+/// A capsule (cylinder with hemispherical ends) from `a` to `b`: a hand or a forearm.
+struct Capsule {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< [m] world
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();  ///< [m] world
+  double radius_m = 0.04;                       ///< [m]
+  cv::Vec3b color{120, 150, 205};               ///< BGR, skin
+  std::uint8_t instance_id = kMaskSkin;
+};
+
+/// A directional light plus ambient: colour = albedo · (ambient + diffuse · max(0, n·l)).
+struct Light {
+  Eigen::Vector3d to_light_world{0.25, -0.35, 1.0};  ///< direction towards the light (normalised on use)
+  double ambient = 0.4;                              ///< [0, 1]
+  double diffuse = 0.6;                              ///< [0, 1]
+};
+
+struct RenderScene {
+  std::vector<RenderObject> objects;
+  std::vector<Capsule> capsules;
+  Light light;
+  cv::Vec3b sky_color{0, 0, 0};  ///< BGR of pixels that hit nothing
+};
+
+struct RenderOptions {
+  int threads = 2;             ///< ray-casting threads
+  bool smooth_normals = true;  ///< shade with area-weighted vertex normals (else face normals)
+  std::optional<std::string> validate() const;
+};
+
+/// Everything one cast gives, all images of the camera's size.
+struct RenderOutput {
+  core::Camera camera;
+  Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
+  cv::Mat color;          ///< CV_8UC3 BGR, noise-free
+  cv::Mat depth_m;        ///< CV_32F depth along the optical axis z [m]; 0 = no hit
+  cv::Mat mask;           ///< CV_8U instance id per pixel (kMask* constants)
+  cv::Mat object;         ///< CV_32S hit object: index into scene.objects, objects.size() + k for
+                          ///< capsule k, -1 = no hit
+  cv::Mat triangle;       ///< CV_32S face index into the object's mesh; -1 for capsules and no hit
+  cv::Mat barycentric;    ///< CV_32FC2 (u, v): hit = (1 - u - v)·p0 + u·p1 + v·p2 of the face
+  cv::Mat normal_camera;  ///< CV_32FC3 unit surface normal in the camera frame, facing the camera
+};
+
+/// Owns the Embree device. Rendering is const and may be called from several threads.
+class Renderer {
+ public:
+  explicit Renderer(RenderOptions options = {});
+  ~Renderer();
+  Renderer(const Renderer&) = delete;
+  Renderer& operator=(const Renderer&) = delete;
+
+  /// Casts one ray per pixel centre. Throws clothsense::Error for an invalid camera, a mesh that
+  /// fails validation, or a texture without uvs.
+  RenderOutput render(const RenderScene& scene, const core::Camera& camera,
+                      const Eigen::Isometry3d& T_world_camera) const;
+
+  const RenderOptions& options() const { return options_; }
+
+ private:
+  struct Impl;
+  RenderOptions options_;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The world point of pixel (x, y) from its hit record: barycentric interpolation of the mesh for
+/// triangles, the ray point at the stored depth for capsules; nullopt where nothing was hit.
+std::optional<Eigen::Vector3d> surface_point_world(const RenderScene& scene, const RenderOutput& out, int x,
+                                                   int y);
+
+/// Height above the table of every pixel's surface point (world z, [Diss ch. 4]'s E(x, y)), CV_32F,
+/// 0 where nothing was hit or the point lies below the table.
+cv::Mat height_image(const RenderOutput& out);
+
+// --- camera poses ---------------------------------------------------------------------------
+
+/// Camera at `eye` looking at `target`, image "up" towards `up_world` (x right, y down, z forward).
+/// Throws clothsense::Error if eye == target or the view direction is parallel to `up_world`.
+Eigen::Isometry3d look_at(const Eigen::Vector3d& eye, const Eigen::Vector3d& target,
+                          const Eigen::Vector3d& up_world = Eigen::Vector3d::UnitZ());
+
+/// Overhead camera `height_m` above the table point (x, y), looking straight down; image x along
+/// world +x, image y along world -y.
+Eigen::Isometry3d overhead_pose(double x_m, double y_m, double height_m);
+
+// --- scene building blocks ----------------------------------------------------------------
+
+/// A rectangular grid mesh of nx × ny cells in the plane z = 0 centred on the origin, uvs spanning
+/// [0, 1]² (u along +x, v along -y), normals +z, transformed by `T_world_plane`.
+core::Mesh make_plane_mesh(double size_x_m, double size_y_m, int nx, int ny,
+                           const Eigen::Isometry3d& T_world_plane = Eigen::Isometry3d::Identity());
+
+/// The table top: a `size_x_m` × `size_y_m` plane at z = 0 centred on the origin with a seeded
+/// wood-grain texture, kind kTable, id kMaskTable.
+RenderObject make_table(double size_x_m, double size_y_m, std::uint64_t seed);
+
+/// A plain backdrop (kind kBackground, id kMaskBackground) of one colour, `size_m` square, facing
+/// direction `normal_world`, centred at `centre_world`.
+RenderObject make_backdrop(const Eigen::Vector3d& centre_world, const Eigen::Vector3d& normal_world, double size_m,
+                           const cv::Vec3b& color);
+
+/// A hand holding a point: the hand capsule ends at `grasp_world` (its surface touches the point)
+/// and extends along `arm_direction_world` (from the grasp towards the elbow), the forearm follows.
+/// Returns {hand, forearm}.
+std::vector<Capsule> make_hand(const Eigen::Vector3d& grasp_world, const Eigen::Vector3d& arm_direction_world);
+
+}  // namespace clothsense::simulation

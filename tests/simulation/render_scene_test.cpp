@@ -1,0 +1,145 @@
+// Renderer tests: analytic depth of a plane, re-projection of every hit, hands in the mask.
+
+#include "clothsense/simulation/render_scene.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "clothsense/core/error.hpp"
+
+namespace cs = clothsense;
+namespace sim = clothsense::simulation;
+
+namespace {
+
+// A plane through `point` with unit normal `normal`, as a finely enough meshed square of `size`.
+sim::RenderObject plane_object(const Eigen::Vector3d& point, const Eigen::Vector3d& normal, double size,
+                               std::uint8_t id) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal.normalized()).toRotationMatrix();
+  T.translation() = point;
+  sim::RenderObject o;
+  o.mesh = sim::make_plane_mesh(size, size, 4, 4, T);
+  o.instance_id = id;
+  return o;
+}
+
+}  // namespace
+
+TEST(RenderScene, TiltedPlaneMatchesAnalyticDepth) {
+  // Ground truth by construction: ray o + t·d (d has unit camera z, so t = depth) meets the plane
+  // n·(p - p0) = 0 at t = n·(p0 - o) / n·d.
+  constexpr double kDepthTolM = 1e-6;  // float storage of depth (~6e-8 m at 1.5 m) + float vertices
+  const Eigen::Vector3d p0(0.05, -0.02, 0.1);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  sim::RenderScene scene;
+  scene.objects.push_back(plane_object(p0, n, 6.0, 7));
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.3, -1.0, 1.4}, {0.0, 0.0, 0.0});
+  sim::Renderer renderer;
+  const sim::RenderOutput out = renderer.render(scene, cam, T);
+  ASSERT_EQ(out.depth_m.cols, 640);
+  ASSERT_EQ(out.depth_m.rows, 480);
+  const Eigen::Vector3d o = T.translation();
+  double worst = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      ASSERT_EQ(out.mask.at<std::uint8_t>(y, x), 7) << "pixel " << x << "," << y << " missed the plane";
+      const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+      const double t = n.dot(p0 - o) / n.dot(d);
+      worst = std::max(worst, std::abs(out.depth_m.at<float>(y, x) - t));
+    }
+  EXPECT_LT(worst, kDepthTolM);
+}
+
+TEST(RenderScene, EveryMaskedPixelReprojectsToItself) {
+  constexpr double kReprojTolPx = 1e-3;  // barycentrics stored as float
+  sim::RenderScene scene;
+  scene.objects.push_back(sim::make_table(1.5, 1.0, 3));
+  scene.objects.push_back(plane_object({0.1, 0.0, 0.15}, Eigen::Vector3d(0.5, 0.2, 1.0), 0.4, 1));
+  scene.objects.push_back(plane_object({-0.2, 0.1, 0.05}, Eigen::Vector3d(-0.1, 0.4, 1.0), 0.3, 2));
+  for (const auto& c : sim::make_hand({-0.1, -0.2, 0.25}, {-1.0, -0.5, 0.6})) scene.capsules.push_back(c);
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::Renderer renderer;
+  const sim::RenderOutput out = renderer.render(scene, cam, T);
+  int checked = 0, skin = 0;
+  double worst = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      if (out.mask.at<std::uint8_t>(y, x) == sim::kMaskNone) continue;
+      const auto p = sim::surface_point_world(scene, out, x, y);
+      ASSERT_TRUE(p.has_value());
+      const Eigen::Vector3d pc = T.inverse() * *p;
+      EXPECT_NEAR(pc.z(), out.depth_m.at<float>(y, x), 1e-5);
+      const Eigen::Vector2d px = cam.project(pc);
+      worst = std::max(worst, (px - Eigen::Vector2d(x, y)).norm());
+      ++checked;
+      if (out.mask.at<std::uint8_t>(y, x) == sim::kMaskSkin) ++skin;
+    }
+  EXPECT_GT(checked, cam.width * cam.height / 2);
+  EXPECT_GT(skin, 100);
+  EXPECT_LT(worst, kReprojTolPx);
+}
+
+TEST(RenderScene, HandsAppearAsSkinInMaskAndDepth) {
+  sim::RenderScene scene;
+  scene.objects.push_back(sim::make_table(2.0, 2.0, 1));
+  const Eigen::Vector3d grasp(0.0, 0.0, 0.3);
+  for (const auto& c : sim::make_hand(grasp, {1.0, 0.0, 0.0})) scene.capsules.push_back(c);
+  const Eigen::Isometry3d T = sim::overhead_pose(0.0, 0.0, 1.2);
+  sim::Renderer renderer;
+  const sim::RenderOutput out = renderer.render(scene, cs::core::Camera::kinect(), T);
+  // The hand's axis point above the grasp: its top surface is at z = 0.3 + 0 (axis at 0.3) + r.
+  const auto hand = scene.capsules[0];
+  const Eigen::Vector3d top = 0.5 * (hand.a + hand.b) + Eigen::Vector3d(0, 0, hand.radius_m);
+  const Eigen::Vector2d px = cs::core::Camera::kinect().project(T.inverse() * top);
+  const int x = static_cast<int>(std::lround(px.x())), y = static_cast<int>(std::lround(px.y()));
+  EXPECT_EQ(out.mask.at<std::uint8_t>(y, x), sim::kMaskSkin);
+  EXPECT_NEAR(out.depth_m.at<float>(y, x), 1.2 - top.z(), 2e-4);  // curvature over half a pixel
+  EXPECT_EQ(out.triangle.at<int>(y, x), -1);
+  // Far away from the arm the table is seen.
+  EXPECT_EQ(out.mask.at<std::uint8_t>(10, 10), sim::kMaskTable);
+  const cv::Vec3b c = out.color.at<cv::Vec3b>(y, x);
+  EXPECT_GT(c[2], c[0]);  // skin: more red than blue
+}
+
+TEST(RenderScene, HeightImageOfALiftedPlane) {
+  sim::RenderScene scene;
+  scene.objects.push_back(sim::make_table(3.0, 3.0, 1));
+  scene.objects.push_back(plane_object({0.0, 0.0, 0.08}, Eigen::Vector3d::UnitZ(), 0.3, 1));
+  sim::Renderer renderer;
+  const sim::RenderOutput out = renderer.render(scene, cs::core::Camera::kinect(), sim::overhead_pose(0, 0, 1.0));
+  const cv::Mat h = sim::height_image(out);
+  EXPECT_NEAR(h.at<float>(240, 320), 0.08, 1e-6);
+  EXPECT_NEAR(h.at<float>(5, 5), 0.0, 1e-6);
+}
+
+TEST(RenderScene, LambertianShadingOfAPlaneFacingTheLight) {
+  // Plane normal = light direction, ambient + diffuse = 1 → colour = albedo exactly.
+  sim::RenderScene scene;
+  sim::RenderObject o = plane_object({0, 0, 0}, Eigen::Vector3d::UnitZ(), 4.0, 1);
+  o.texture = cv::Mat(8, 8, CV_8UC3, cv::Scalar(40, 120, 200));
+  scene.objects.push_back(o);
+  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
+  scene.light.ambient = 0.3;
+  scene.light.diffuse = 0.7;
+  sim::Renderer renderer;
+  sim::RenderOutput out = renderer.render(scene, cs::core::Camera::kinect(), sim::overhead_pose(0, 0, 1.0));
+  EXPECT_EQ(out.color.at<cv::Vec3b>(100, 100), cv::Vec3b(40, 120, 200));
+  // Tilt the light by 60°: shade = 0.3 + 0.7 cos 60° = 0.65.
+  scene.light.to_light_world = Eigen::Vector3d(std::sin(M_PI / 3), 0, std::cos(M_PI / 3));
+  out = renderer.render(scene, cs::core::Camera::kinect(), sim::overhead_pose(0, 0, 1.0));
+  EXPECT_EQ(out.color.at<cv::Vec3b>(100, 100), cv::Vec3b(26, 78, 130));
+}
+
+TEST(RenderScene, RejectsTextureWithoutUvs) {
+  sim::RenderScene scene;
+  sim::RenderObject o = plane_object({0, 0, 0}, Eigen::Vector3d::UnitZ(), 1.0, 1);
+  o.mesh.uvs.clear();
+  o.texture = cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3));
+  scene.objects.push_back(o);
+  sim::Renderer renderer;
+  EXPECT_THROW(renderer.render(scene, cs::core::Camera::kinect(), sim::overhead_pose(0, 0, 1)), cs::Error);
+}
