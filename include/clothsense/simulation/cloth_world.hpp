@@ -1,0 +1,174 @@
+#pragma once
+/// \file cloth_world.hpp
+/// The physics world: garments as particle cloth solved with extended position-based dynamics
+/// (XPBD, [Macklin16]) in small substeps ([Macklin19]), in the style of NVIDIA FleX as wrapped by
+/// SoftGym: stretch, shear and bending distance constraints with compliance, gravity, damping,
+/// a finite table (top plane z = 0, a rectangle with edges) with static and dynamic friction,
+/// particle-particle self- and garment-garment collision through a spatial hash, and grippers
+/// that attach the particles they actually reach.
+///
+/// Units: metres, seconds, kilograms. World frame: z up, table top at z = 0.
+/// Deterministic: single-threaded, fixed iteration orders; the same calls give the same bytes.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cstdint>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clothsense/core/mesh.hpp"
+#include "clothsense/simulation/garment.hpp"
+
+namespace clothsense::simulation {
+
+/// Material and solver parameters. Defaults look like cotton jersey.
+struct ClothOptions {
+  double mass_per_area_kg_m2 = 0.15;     ///< areal density of one fabric layer [kg/m²] (cotton t-shirt ≈ 0.15)
+  double stretch_compliance = 1e-7;      ///< XPBD compliance of structural edges [m/N]; 0 = inextensible
+  double shear_compliance = 1e-5;        ///< compliance of the cell diagonals [m/N]
+  double bend_compliance = 5e-3;         ///< compliance of the skip-one (bending) edges [m/N]
+  double seam_compliance = 1e-7;         ///< compliance of the seams joining front and back [m/N]
+  double gravity_m_s2 = 9.81;            ///< along -z
+  double damping_per_s = 0.8;            ///< velocity damping rate: v *= exp(-damping dt)
+  double frame_dt_s = 1.0 / 60.0;        ///< one frame; collisions are found once per frame
+  int substeps = 16;                     ///< XPBD substeps per frame (one constraint pass each)
+  double collision_distance_m = 0;       ///< particle-particle distance (≈ thickness); 0 = 0.8 × rest spacing
+  double table_offset_m = 0.002;         ///< particles rest this far above the table top [m]
+  double static_friction = 0.6;          ///< table: static coefficient μ_s
+  double dynamic_friction = 0.45;        ///< table: dynamic coefficient μ_k
+  double self_friction = 0.3;            ///< particle-particle dynamic coefficient
+  bool self_collision = true;            ///< collide non-neighbouring particles (same and other garments)
+  double max_speed_m_s = 8.0;            ///< velocity clamp (stability) [m/s]
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+};
+
+/// The table: top face at z = 0 over the rectangle [x_min, x_max] × [y_min, y_max], a box of
+/// `height_m` down to the floor at z = -height_m. Cloth can slide over an edge and hang down.
+struct Table {
+  double x_min = -0.6, x_max = 0.6;   ///< [m]
+  double y_min = -0.4, y_max = 0.4;   ///< [m]
+  double height_m = 0.75;             ///< floor at z = -height_m
+  bool contains_xy(double x, double y) const { return x >= x_min && x <= x_max && y >= y_min && y <= y_max; }
+};
+
+/// When a settle stops.
+struct SettleOptions {
+  double kinetic_energy_per_particle_j = 2e-7;  ///< threshold on ½ m v² averaged over free particles [J]
+  int calm_frames = 10;                          ///< consecutive frames below the threshold
+  double max_time_s = 6.0;                       ///< time cap [s]
+  double min_time_s = 0.1;                       ///< never stop before this [s]
+};
+struct SettleResult {
+  bool settled = false;              ///< false = stopped by the time cap
+  double simulated_s = 0;            ///< time simulated by this call [s]
+  double kinetic_energy_per_particle_j = 0;  ///< at the end
+};
+
+/// A gripper: a rigid frame with the particles it attached (held kinematically).
+using GraspId = int;
+
+class ClothWorld {
+ public:
+  explicit ClothWorld(const ClothOptions& options = {}, const Table& table = {});
+
+  /// Adds a garment with its particles at `positions` (world frame, one per particle) and zero
+  /// velocity. Returns its index. Throws clothsense::Error on a size mismatch.
+  int add_garment(Garment garment, const std::vector<Eigen::Vector3f>& positions);
+  /// Adds a garment in its canonical flat pose transformed by `T_world_garment`.
+  int add_garment(Garment garment, const Eigen::Isometry3d& T_world_garment = Eigen::Isometry3d::Identity());
+
+  int garment_count() const { return static_cast<int>(garments_.size()); }
+  const Garment& garment(int i) const;
+  /// Current particle positions of garment i (world frame) [m].
+  std::vector<Eigen::Vector3f> garment_positions(int i) const;
+  /// Sets positions of garment i (and zero velocity). Throws on a size mismatch.
+  void set_garment_positions(int i, const std::vector<Eigen::Vector3f>& positions);
+  /// Current mesh of garment i: particle positions (world frame), faces, uvs, area-weighted normals.
+  core::Mesh garment_mesh(int i) const;
+  const cv::Mat& garment_texture(int i) const;
+  const Table& table() const { return table_; }
+  const ClothOptions& options() const { return options_; }
+
+  /// Advances one frame (options.frame_dt_s). Grippers move toward their targets during it.
+  void step_frame();
+  /// Advances by `duration_s`, rounded up to whole frames.
+  void simulate(double duration_s);
+  /// Runs frames until the kinetic energy per free particle stays below the threshold.
+  SettleResult settle(const SettleOptions& settle = {});
+  double time_s() const { return time_s_; }
+
+  /// ½ m v² averaged over particles that are not held [J].
+  double kinetic_energy_per_particle() const;
+  /// Total kinetic + gravitational potential energy (z relative to the table top) [J].
+  double total_energy() const;
+
+  // ---- Grippers ----------------------------------------------------------------------------
+  /// Closes a gripper at `point_m`: attaches every particle within `radius_m` of it (any garment).
+  /// nullopt when no particle was reached (a gripper closed above the cloth grasps nothing).
+  std::optional<GraspId> grasp(const Eigen::Vector3d& point_m, double radius_m = 0.02);
+  /// Attaches exactly the listed particles of garment `garment` with the gripper frame at `point_m`.
+  GraspId grasp_particles(int garment, const std::vector<int>& particles, const Eigen::Vector3d& point_m);
+  /// Sets where the gripper is at the end of the next frame (it moves there linearly during it,
+  /// rotation interpolated). For smooth motion, call once per frame with nearby poses.
+  void set_grasp_pose(GraspId id, const Eigen::Isometry3d& T_world_gripper);
+  /// Current gripper pose (translation = grasp point, initially identity rotation).
+  Eigen::Isometry3d grasp_pose(GraspId id) const;
+  /// Moves the gripper in a straight line to `target_m` at `speed_m_s`, simulating as it goes.
+  void move_grasp(GraspId id, const Eigen::Vector3d& target_m, double speed_m_s = 0.3);
+  /// Rotates the gripper about the world vertical through it by `angle_rad` at `angular_speed_rad_s`.
+  void rotate_grasp(GraspId id, double angle_rad, double angular_speed_rad_s = 1.5);
+  /// Opens the gripper: its particles become free again (with the gripper's velocity).
+  void release(GraspId id);
+  void release_all();
+  bool grasp_active(GraspId id) const;
+  /// Number of particles held by the gripper (0 after release).
+  int grasp_size(GraspId id) const;
+  /// (garment, particle) pairs held by the gripper.
+  std::vector<std::pair<int, int>> grasped_particles(GraspId id) const;
+
+  // ---- Diagnostics -------------------------------------------------------------------------
+  std::size_t particle_count() const { return x_.size(); }
+  /// True if any position or velocity is NaN or infinite.
+  bool has_non_finite() const;
+  /// Lowest z of any particle above the table rectangle (the table's own constraint) [m].
+  double min_height_over_table() const;
+  /// Collision distance in use [m].
+  double collision_distance() const { return collision_distance_; }
+
+ private:
+  struct Constraint {
+    int a, b;
+    float rest, compliance;
+  };
+  struct Grasp {
+    bool active = false;
+    Eigen::Isometry3d pose = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d target = Eigen::Isometry3d::Identity();
+    std::vector<int> particles;                 ///< global indices
+    std::vector<Eigen::Vector3f> local;         ///< offsets in the gripper frame
+  };
+  void rebuild_neighbour_exclusion();
+  void find_collision_candidates();
+  void substep(float h, float alpha_frame0, float alpha_frame1);
+  void apply_table(int i, const Eigen::Vector3f& x_prev);
+  void solve_contacts(float h);
+
+  ClothOptions options_;
+  Table table_;
+  double collision_distance_ = 0.016;
+  double time_s_ = 0;
+  std::vector<Garment> garments_;
+  std::vector<int> garment_offset_;   ///< first global particle index of each garment
+  std::vector<int> garment_of_;       ///< garment of each global particle
+  std::vector<Eigen::Vector3f> x_, v_, x_prev_, x_frame_start_;
+  std::vector<float> inv_mass_, mass_;
+  std::vector<int> held_by_;          ///< grasp id holding each particle or -1
+  std::vector<Constraint> constraints_;
+  std::vector<std::vector<int>> excluded_;  ///< per particle: sorted constraint neighbours (no collision)
+  std::vector<std::pair<int, int>> candidates_;
+  std::vector<Grasp> grasps_;
+};
+
+}  // namespace clothsense::simulation

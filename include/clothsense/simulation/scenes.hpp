@@ -1,0 +1,127 @@
+#pragma once
+/// \file scenes.hpp
+/// Seeded scenes on a ClothWorld, each returning the world in its final state: drop, flat,
+/// fold_over_edge, place, pile, hang, hold; and pull for unfolding.
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <array>
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "clothsense/core/progress.hpp"
+#include "clothsense/simulation/cloth_world.hpp"
+#include "clothsense/simulation/garment.hpp"
+
+namespace clothsense::simulation {
+
+/// Settings shared by every scene.
+struct SceneOptions {
+  ClothOptions cloth;        ///< material and solver
+  Table table;               ///< table rectangle
+  SettleOptions settle;      ///< when the final settle stops
+  double drop_height_m = 0.35;    ///< height of the lowest particle above the table at release [m]
+  double place_speed_m_s = 0.05;  ///< lowering speed of `place` [m/s]
+  double grasp_radius_m = 0.02;   ///< gripper radius for scene grasps [m]
+  core::ProgressFn progress;      ///< called once per simulated frame (may be empty)
+  std::optional<std::string> validate() const;
+};
+
+/// The result of a scene: the world in its final state and what was done (for labels.json).
+struct Scene {
+  std::string name;                            ///< "drop", "flat", ...
+  ClothWorld world;
+  std::map<std::string, double> parameters;    ///< seeded scene parameters (heights, angles, grasp particle, ...)
+  double simulated_s = 0;                      ///< simulated time in all [s]
+  bool settled = true;                         ///< false if a settle hit its time cap
+};
+
+/// Crumpled drop: held at a random particle, lifted so the lowest point is drop_height_m above the
+/// table, let hang still, released [Diss §3.3.2.2] ("dropped on the table in a crumpled position
+/// from four random grasp points"; [Diss §4.4.3] "dropping the cloth onto the table from a
+/// predefined height").
+Scene drop_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Canonical flat pose [Diss §3.3.2.2] ("laid flat on a table in a canonical position"), seeded
+/// position and rotation about the vertical, settled.
+Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Slid across a table corner so it folds on itself [Diss §4.4.3] ("sliding the article across
+/// the corner of the table and allowing it to fold on top of itself"): lowered flat so that a part
+/// hangs beyond the corner, then dragged back onto the table from the held far side.
+Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Slowly placed [Diss §4.4.3] ("slowly placed on the table from the same position as the dropped
+/// cloth"): held at a random particle at the drop height, lowered at place_speed_m_s until it
+/// touches, released.
+Scene place_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// N garments dropped one after another on one spot (each crumpled from a random particle).
+Scene pile_scene(const std::vector<Garment>& garments, std::uint64_t seed, const SceneOptions& options = {});
+
+/// A hanging garment seen from two orthogonal directions [Diss §3.3.1]: held at one random
+/// particle in the air (clear of table and floor), settled; then rotated 90° about the vertical
+/// axis through the gripper and settled again.
+struct HangResult {
+  Scene first;       ///< settled hanging pose ("frontal view")
+  Scene rotated;     ///< after the 90° rotation ("side view")
+  int grasp_particle = -1;             ///< index of the held particle
+  Eigen::Vector3d grasp_point_m{0, 0, 0};  ///< gripper position
+};
+HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {},
+                      double hang_height_m = 1.2);
+
+/// One of the two hands of `hold`: a capsule (a skin-coloured finger/hand) the renderer can draw.
+struct HandPose {
+  Eigen::Isometry3d T_world_hand = Eigen::Isometry3d::Identity();  ///< origin = grasp point, capsule along +x of the hand
+  double radius_m = 0.025;   ///< capsule radius [m]
+  double length_m = 0.09;    ///< capsule segment length [m]
+  bool holding = true;       ///< false while released
+  /// The capsule's two end points in the world frame (origin and origin + length · x axis).
+  std::array<Eigen::Vector3d, 2> segment() const;
+};
+/// One keyframe of `hold`.
+struct HoldKeyframe {
+  double t_s = 0;                              ///< [s]
+  std::string phase;                           ///< "translate", "scale", "in_plane", "out_of_plane", "regrasp"
+  std::vector<Eigen::Vector3f> positions;      ///< particle positions (world frame) [m]
+  std::array<HandPose, 2> hands;               ///< 0 = left top corner, 1 = right top corner
+};
+struct HoldOptions {
+  Eigen::Vector3d camera_position_m{0.0, -1.2, 0.9};  ///< the camera the motion is defined against
+  double hold_height_m = 0.9;        ///< height of the hands [m]
+  double translate_m = 0.15;         ///< side-to-side amplitude [m]
+  double scale_m = 0.25;             ///< toward/away-from-camera amplitude [m]
+  double in_plane_rad = 0.6;         ///< in-plane rotation amplitude [rad]
+  double out_of_plane_rad = 0.7;     ///< out-of-plane rotation amplitude [rad]
+  double phase_s = 2.0;              ///< duration of each motion phase [s]
+  double keyframe_dt_s = 1.0 / 15;   ///< keyframe spacing [s]
+};
+/// Two hands hold the top corners and move the garment [Diss §5.5]: translate, scale toward and
+/// away from the camera, in-plane rotation, out-of-plane rotation, then one hand releases and
+/// regrasps ([Diss §5.5.5]). Returns the keyframes; `scene` ends with both hands holding.
+struct HoldResult {
+  Scene scene;
+  std::vector<HoldKeyframe> keyframes;
+  std::array<int, 2> corner_particles{-1, -1};  ///< particles held by hand 0 and hand 1
+};
+HoldResult hold_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {},
+                      const HoldOptions& hold = {});
+
+/// One unfolding pull [Diss ch. 4]: grasp at `grasp_point_m`, lift by `lift_height_m`, move
+/// horizontally `distance_m` along `direction` (x, y; normalised here), lower, release, settle.
+struct PullOptions {
+  double speed_m_s = 0.2;         ///< gripper speed [m/s]
+  double grasp_radius_m = 0.02;   ///< [m]
+  SettleOptions settle;
+};
+struct PullResult {
+  bool grasped = false;           ///< false: the gripper reached no cloth (nothing moved)
+  int grasped_particles = 0;
+  SettleResult settle;
+};
+PullResult pull(ClothWorld& world, const Eigen::Vector3d& grasp_point_m, const Eigen::Vector2d& direction,
+                double distance_m, double lift_height_m, const PullOptions& options = {});
+
+/// The scene names of the CLI: drop, flat, fold, place, pile, hang, hold.
+const std::vector<std::string>& scene_names();
+
+}  // namespace clothsense::simulation

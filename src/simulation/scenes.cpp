@@ -1,0 +1,404 @@
+// Seeded scenes on the cloth world (drop, flat, fold over edge, place, pile, hang, hold) and pull.
+
+#include "clothsense/simulation/scenes.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+
+namespace clothsense::simulation {
+
+std::optional<std::string> SceneOptions::validate() const {
+  if (auto e = cloth.validate()) return "cloth: " + *e;
+  if (!(drop_height_m >= 0 && drop_height_m < 3)) return "drop_height_m must be in [0, 3) m";
+  if (!(place_speed_m_s > 0)) return "place_speed_m_s must be > 0";
+  if (!(grasp_radius_m > 0)) return "grasp_radius_m must be > 0";
+  if (!(settle.max_time_s > 0)) return "settle.max_time_s must be > 0";
+  return std::nullopt;
+}
+
+const std::vector<std::string>& scene_names() {
+  static const std::vector<std::string> names{"drop", "flat", "fold", "place", "pile", "hang", "hold"};
+  return names;
+}
+
+std::array<Eigen::Vector3d, 2> HandPose::segment() const {
+  const Eigen::Vector3d o = T_world_hand.translation();
+  return {o, o + length_m * T_world_hand.linear().col(0)};
+}
+
+namespace {
+
+void check(const SceneOptions& o, const char* where) {
+  if (auto e = o.validate()) throw Error(where, "invalid SceneOptions: " + *e);
+}
+
+Eigen::Isometry3d rot_z_at(double angle, const Eigen::Vector3d& t) {
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(angle, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  T.translation() = t;
+  return T;
+}
+
+float lowest_z(const ClothWorld& w, int gi) {
+  float m = std::numeric_limits<float>::infinity();
+  for (const auto& p : w.garment_positions(gi)) m = std::min(m, p.z());
+  return m;
+}
+
+float highest_z_all(const ClothWorld& w) {
+  float m = 0;
+  for (int gi = 0; gi < w.garment_count(); ++gi)
+    for (const auto& p : w.garment_positions(gi)) m = std::max(m, p.z());
+  return m;
+}
+
+/// Adds `g` lying flat (rotated by a random angle) high above `xy`, grasps a random particle and
+/// lets it hang still for `hang_s`. Returns the grasp; `particle` receives the held particle.
+GraspId hang_from_random_particle(ClothWorld& w, const Garment& g, const Eigen::Vector2d& xy, double z, core::Rng& rng,
+                                  double hang_s, int* particle, double grasp_radius) {
+  const int p = rng.uniform_int(0, static_cast<int>(g.particle_count()) - 1);
+  const double yaw = rng.uniform(0, 2 * M_PI);
+  // Place so that particle p is at (xy, z).
+  Eigen::Isometry3d T = rot_z_at(yaw, Eigen::Vector3d::Zero());
+  const Eigen::Vector3d rp = T * g.rest_positions[static_cast<std::size_t>(p)].cast<double>();
+  T.translation() = Eigen::Vector3d(xy.x(), xy.y(), z) - rp;
+  const int gi = w.add_garment(g, T);
+  (void)grasp_radius;
+  // Hold the chosen particle (and its seam partner, which a real gripper pinches with it).
+  std::vector<int> held{p};
+  for (const auto& [a, b] : g.seams) {
+    if (a == p) held.push_back(b);
+    if (b == p) held.push_back(a);
+  }
+  const GraspId id = w.grasp_particles(gi, held, Eigen::Vector3d(xy.x(), xy.y(), z));
+  w.simulate(hang_s);
+  if (particle) *particle = p;
+  return id;
+}
+
+}  // namespace
+
+Scene drop_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "drop_scene");
+  core::Rng rng(seed);
+  Scene s{"drop", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const Eigen::Vector2d xy(rng.uniform(-0.08, 0.08), rng.uniform(-0.06, 0.06));
+  const double size = std::max(garment.width_m, garment.height_m);
+  int p = -1;
+  // [Diss §3.3.2.2] "dropped on the table in a crumpled position from ... random grasp points".
+  const GraspId id = hang_from_random_particle(s.world, garment, xy, o.drop_height_m + size + 0.1, rng, 1.0, &p,
+                                               o.grasp_radius_m);
+  // Lower (or raise) so the lowest point is drop_height_m above the table, then let go.
+  const double lz = lowest_z(s.world, 0);
+  const Eigen::Vector3d at = s.world.grasp_pose(id).translation();
+  s.world.move_grasp(id, at + Eigen::Vector3d(0, 0, o.drop_height_m - lz), 0.5);
+  core::report(o.progress, "drop: released", 1, 2);
+  s.world.release(id);
+  const SettleResult r = s.world.settle(o.settle);
+  core::report(o.progress, "drop: settled", 2, 2);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"grasp_particle", p}, {"drop_height_m", o.drop_height_m}, {"x_m", xy.x()}, {"y_m", xy.y()}};
+  return s;
+}
+
+Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "flat_scene");
+  core::Rng rng(seed);
+  Scene s{"flat", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const double yaw = rng.uniform(-0.4, 0.4);
+  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  s.world.add_garment(garment, rot_z_at(yaw, t));
+  const SettleResult r = s.world.settle(o.settle);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"yaw_rad", yaw}, {"x_m", t.x()}, {"y_m", t.y()}};
+  return s;
+}
+
+Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "fold_over_edge_scene");
+  core::Rng rng(seed);
+  Scene s{"fold_over_edge", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const Table& tb = o.table;
+  // [Diss §4.4.3] "sliding the article across the corner of the table and allowing it to fold on
+  // top of itself": the garment lies flat with a seeded fraction beyond the (x_max, y_max) corner,
+  // the overhang falls, then the gripper takes the hanging far edge, lifts it over the corner and
+  // lays it back on the part that stayed on the table.
+  const double yaw = rng.uniform(-0.3, 0.3) + M_PI / 4;   // diagonal toward the corner
+  const double frac = rng.uniform(0.3, 0.45);
+  const double half = 0.5 * std::max(garment.width_m, garment.height_m);
+  const Eigen::Vector2d corner(tb.x_max, tb.y_max), diag(-std::sqrt(0.5), -std::sqrt(0.5));
+  const Eigen::Vector2d centre = corner + diag * (half * (1 - 2 * frac));
+  s.world.add_garment(garment, rot_z_at(yaw, Eigen::Vector3d(centre.x(), centre.y(), 0)));
+  s.world.simulate(0.6);
+  // Farthest particle from the table along the diagonal = the hanging edge.
+  const auto pos = s.world.garment_positions(0);
+  int far = 0;
+  double best = -1e9;
+  for (std::size_t k = 0; k < pos.size(); ++k) {
+    const double d = -(diag.x() * pos[k].x() + diag.y() * pos[k].y()) - pos[k].z();
+    if (d > best) {
+      best = d;
+      far = static_cast<int>(k);
+    }
+  }
+  std::vector<int> held{far};
+  for (const auto& [a, b] : garment.seams) {
+    if (a == far) held.push_back(b);
+    if (b == far) held.push_back(a);
+  }
+  const Eigen::Vector3d p0 = pos[static_cast<std::size_t>(far)].cast<double>();
+  const GraspId id = s.world.grasp_particles(0, held, p0);
+  const double over = 0.1 + 0.5 * frac;
+  s.world.move_grasp(id, Eigen::Vector3d(corner.x() + 0.05 * diag.x(), corner.y() + 0.05 * diag.y(), 0.12), 0.4);
+  const Eigen::Vector2d back = corner + diag * (2 * half * frac + over);
+  s.world.move_grasp(id, Eigen::Vector3d(back.x(), back.y(), 0.06), 0.3);
+  s.world.release(id);
+  const SettleResult r = s.world.settle(o.settle);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"yaw_rad", yaw}, {"overhang_fraction", frac}, {"grasp_particle", far}};
+  return s;
+}
+
+Scene place_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "place_scene");
+  core::Rng rng(seed);
+  Scene s{"place", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const Eigen::Vector2d xy(rng.uniform(-0.08, 0.08), rng.uniform(-0.06, 0.06));
+  const double size = std::max(garment.width_m, garment.height_m);
+  int p = -1;
+  const GraspId id = hang_from_random_particle(s.world, garment, xy, o.drop_height_m + size + 0.1, rng, 1.0, &p,
+                                               o.grasp_radius_m);
+  // [Diss §4.4.3] "slowly placed on the table from the same position as the dropped cloth":
+  // lowered at place_speed_m_s until the gripper is just above the table, then released.
+  const Eigen::Vector3d at = s.world.grasp_pose(id).translation();
+  const double lz = lowest_z(s.world, 0);
+  s.world.move_grasp(id, at + Eigen::Vector3d(0, 0, o.drop_height_m - lz), 0.5);
+  const Eigen::Vector3d down(at.x() + rng.uniform(-0.05, 0.05), at.y() + rng.uniform(-0.05, 0.05), 0.02);
+  s.world.move_grasp(id, down, o.place_speed_m_s);
+  s.world.release(id);
+  const SettleResult r = s.world.settle(o.settle);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"grasp_particle", p}, {"place_speed_m_s", o.place_speed_m_s}};
+  return s;
+}
+
+Scene pile_scene(const std::vector<Garment>& garments, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "pile_scene");
+  if (garments.empty()) throw Error("pile_scene", "no garments");
+  core::Rng rng(seed);
+  Scene s{"pile", ClothWorld(o.cloth, o.table), {}, 0, true};
+  SettleOptions between = o.settle;
+  between.max_time_s = std::min(1.0, o.settle.max_time_s);
+  for (std::size_t k = 0; k < garments.size(); ++k) {
+    const Eigen::Vector2d xy(rng.uniform(-0.07, 0.07), rng.uniform(-0.05, 0.05));
+    const double size = std::max(garments[k].width_m, garments[k].height_m);
+    const double top = highest_z_all(s.world);
+    int p = -1;
+    const GraspId id = hang_from_random_particle(s.world, garments[k], xy, top + o.drop_height_m + size + 0.1, rng, 0.6,
+                                                 &p, o.grasp_radius_m);
+    const int gi = s.world.garment_count() - 1;
+    const Eigen::Vector3d at = s.world.grasp_pose(id).translation();
+    const double lz = lowest_z(s.world, gi);
+    s.world.move_grasp(id, at + Eigen::Vector3d(0, 0, top + o.drop_height_m - lz), 0.8);
+    s.world.release(id);
+    s.world.settle(k + 1 == garments.size() ? o.settle : between);
+    s.parameters["grasp_particle_" + std::to_string(k)] = p;
+    core::report(o.progress, "pile: garment dropped", k + 1, garments.size());
+  }
+  s.simulated_s = s.world.time_s();
+  s.settled = s.world.kinetic_energy_per_particle() < o.settle.kinetic_energy_per_particle_j;
+  s.parameters["count"] = static_cast<double>(garments.size());
+  return s;
+}
+
+HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o, double hang_height_m) {
+  check(o, "hang_scene");
+  if (!(hang_height_m > 0)) throw Error("hang_scene", "hang_height_m must be > 0");
+  core::Rng rng(seed);
+  HangResult res;
+  Scene s{"hang", ClothWorld(o.cloth, o.table), {}, 0, true};
+  // [Diss §3.3.1] "the arm lifts and swings to the side so that the article hangs freely without
+  // touching the table or ground": the gripper is beside the table, hang_height_m above its top.
+  const Eigen::Vector2d xy(o.table.x_max + 0.6, 0.0);
+  int p = -1;
+  const GraspId id = hang_from_random_particle(s.world, garment, xy, hang_height_m, rng, 0.5, &p, o.grasp_radius_m);
+  SettleResult r = s.world.settle(o.settle);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"grasp_particle", p}, {"hang_height_m", hang_height_m}};
+  res.first = s;
+  res.first.name = "hang";
+  // "using the robot to rotate 90 degrees about the vertical axis between images".
+  s.world.rotate_grasp(id, M_PI / 2, 1.5);
+  r = s.world.settle(o.settle);
+  s.settled = r.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters["rotation_rad"] = M_PI / 2;
+  s.name = "hang_rotated";
+  res.rotated = std::move(s);
+  res.grasp_particle = p;
+  res.grasp_point_m = Eigen::Vector3d(xy.x(), xy.y(), hang_height_m);
+  return res;
+}
+
+namespace {
+
+/// Hand orientation: capsule axis (+x of the hand) points up and outward from the grasp point.
+Eigen::Matrix3d hand_rotation(const Eigen::Matrix3d& R, double side) {
+  const Eigen::Vector3d x = (R * Eigen::Vector3d(0.35 * side, 0, 1)).normalized();
+  Eigen::Vector3d y = R * Eigen::Vector3d(0, 1, 0);
+  y = (y - y.dot(x) * x).normalized();
+  Eigen::Matrix3d M;
+  M.col(0) = x;
+  M.col(1) = y;
+  M.col(2) = x.cross(y);
+  return M;
+}
+
+}  // namespace
+
+HoldResult hold_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o, const HoldOptions& hold) {
+  check(o, "hold_scene");
+  if (!(hold.phase_s > 0 && hold.keyframe_dt_s > 0)) throw Error("hold_scene", "phase_s and keyframe_dt_s must be > 0");
+  core::Rng rng(seed);
+  HoldResult res;
+  Scene& s = res.scene;
+  s.name = "hold";
+  s.world = ClothWorld(o.cloth, o.table);
+  // Hang the garment in the vertical plane y = 0 facing the camera (front panel toward -y).
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.linear() = Eigen::AngleAxisd(M_PI / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();  // (x,y,z) -> (x,-z,y)
+  const double top_y = 0.5 * garment.height_m;
+  T.translation() = Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0, hold.hold_height_m - top_y);
+  const int gi = s.world.add_garment(garment, T);
+  // Top corners: among particles within two rows of the top, the leftmost and the rightmost.
+  float ymax = -1e9f;
+  for (const auto& q : garment.pattern_xy) ymax = std::max(ymax, q.y());
+  int left = -1, right = -1;
+  for (std::size_t k = 0; k < garment.particle_count(); ++k) {
+    if (garment.panel[k] != Panel::kFront || garment.pattern_xy[k].y() < ymax - 2.5f * garment.rest_spacing_m) continue;
+    if (left < 0 || garment.pattern_xy[k].x() < garment.pattern_xy[static_cast<std::size_t>(left)].x()) left = static_cast<int>(k);
+    if (right < 0 || garment.pattern_xy[k].x() > garment.pattern_xy[static_cast<std::size_t>(right)].x()) right = static_cast<int>(k);
+  }
+  res.corner_particles = {left, right};
+  auto with_partner = [&](int p) {
+    std::vector<int> v{p};
+    for (const auto& [a, b] : garment.seams) {
+      if (a == p) v.push_back(b);
+      if (b == p) v.push_back(a);
+    }
+    return v;
+  };
+  auto world_pos = [&](int p) { return s.world.garment_positions(gi)[static_cast<std::size_t>(p)].cast<double>(); };
+  std::array<GraspId, 2> hand{s.world.grasp_particles(gi, with_partner(left), world_pos(left)),
+                              s.world.grasp_particles(gi, with_partner(right), world_pos(right))};
+  std::array<Eigen::Vector3d, 2> rest{world_pos(left), world_pos(right)};
+  std::array<bool, 2> holding{true, true};
+  s.world.simulate(0.8);  // let it hang between the hands
+
+  const Eigen::Vector3d mid = 0.5 * (rest[0] + rest[1]);
+  const Eigen::Vector3d to_cam = (hold.camera_position_m - mid).normalized();
+  const double sign = rng.bernoulli(0.5) ? 1.0 : -1.0;
+  const double dt = s.world.options().frame_dt_s;
+  const int frames_per_phase = std::max(1, static_cast<int>(std::lround(hold.phase_s / dt)));
+  const int frames_per_key = std::max(1, static_cast<int>(std::lround(hold.keyframe_dt_s / dt)));
+  const std::vector<std::string> phases{"translate", "scale", "in_plane", "out_of_plane", "regrasp"};
+  const int total_frames = frames_per_phase * static_cast<int>(phases.size());
+  std::array<Eigen::Isometry3d, 2> pose{s.world.grasp_pose(hand[0]), s.world.grasp_pose(hand[1])};
+  int frame = 0;
+  auto keyframe = [&](const std::string& phase) {
+    HoldKeyframe kf;
+    kf.t_s = s.world.time_s();
+    kf.phase = phase;
+    kf.positions = s.world.garment_positions(gi);
+    for (int h = 0; h < 2; ++h) {
+      kf.hands[static_cast<std::size_t>(h)].T_world_hand.translation() = pose[static_cast<std::size_t>(h)].translation();
+      kf.hands[static_cast<std::size_t>(h)].T_world_hand.linear() =
+          hand_rotation(pose[static_cast<std::size_t>(h)].linear(), h == 0 ? -1.0 : 1.0);
+      kf.hands[static_cast<std::size_t>(h)].holding = holding[static_cast<std::size_t>(h)];
+    }
+    res.keyframes.push_back(kf);
+  };
+  for (std::size_t ph = 0; ph < phases.size(); ++ph) {
+    for (int f = 0; f < frames_per_phase; ++f, ++frame) {
+      const double u = static_cast<double>(f + 1) / frames_per_phase;  // 0..1 within the phase
+      const double wave = std::sin(2 * M_PI * u);                      // out and back
+      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+      Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+      const std::string& phase = phases[ph];
+      if (phase == "translate") shift = Eigen::Vector3d(sign * hold.translate_m * wave, 0, 0);
+      else if (phase == "scale") shift = to_cam * (hold.scale_m * wave);
+      else if (phase == "in_plane") R = Eigen::AngleAxisd(sign * hold.in_plane_rad * wave, to_cam).toRotationMatrix();
+      else if (phase == "out_of_plane")
+        R = Eigen::AngleAxisd(sign * hold.out_of_plane_rad * wave, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+      for (int h = 0; h < 2; ++h) {
+        const std::size_t hi = static_cast<std::size_t>(h);
+        pose[hi].linear() = R;
+        pose[hi].translation() = mid + R * (rest[hi] - mid) + shift;
+      }
+      if (phase == "regrasp") {
+        // [Diss §5.5.5] "momentarily held by just one arm ... regrasped": hand 1 lets go in the
+        // first quarter, waits, moves to where its corner now hangs, grasps it and carries it back.
+        const std::size_t h1 = 1;
+        if (f == frames_per_phase / 8 && holding[h1]) {
+          s.world.release(hand[h1]);
+          holding[h1] = false;
+        }
+        const int fetch0 = frames_per_phase / 2, fetch1 = frames_per_phase * 5 / 8;
+        if (f >= fetch0 && f < fetch1) {
+          const double a = static_cast<double>(f - fetch0 + 1) / (fetch1 - fetch0);
+          const Eigen::Vector3d target = world_pos(right);
+          pose[h1].translation() = (1 - a) * rest[h1] + a * target;
+        } else if (f >= fetch1) {
+          if (!holding[h1]) {
+            hand[h1] = s.world.grasp_particles(gi, with_partner(right), world_pos(right));
+            holding[h1] = true;
+            pose[h1] = s.world.grasp_pose(hand[h1]);
+          }
+          const double a = static_cast<double>(f - fetch1 + 1) / (frames_per_phase - fetch1);
+          const Eigen::Vector3d from = s.world.grasp_pose(hand[h1]).translation();
+          pose[h1].translation() = from + a * (rest[h1] - from);
+        } else if (!holding[h1]) {
+          pose[h1].translation() = rest[h1];
+        }
+      }
+      for (int h = 0; h < 2; ++h)
+        if (holding[static_cast<std::size_t>(h)]) s.world.set_grasp_pose(hand[static_cast<std::size_t>(h)], pose[static_cast<std::size_t>(h)]);
+      s.world.step_frame();
+      if (frame % frames_per_key == 0) keyframe(phase);
+      core::report(o.progress, "hold: " + phase, static_cast<std::size_t>(frame + 1), static_cast<std::size_t>(total_frames));
+    }
+  }
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"left_particle", left}, {"right_particle", right}, {"sign", sign}};
+  return res;
+}
+
+PullResult pull(ClothWorld& world, const Eigen::Vector3d& grasp_point_m, const Eigen::Vector2d& direction, double distance_m,
+                double lift_height_m, const PullOptions& o) {
+  if (!(direction.norm() > 0)) throw Error("pull", "direction must be non-zero");
+  if (!(distance_m >= 0 && lift_height_m >= 0)) throw Error("pull", "distance and lift height must be >= 0");
+  PullResult res;
+  const std::optional<GraspId> id = world.grasp(grasp_point_m, o.grasp_radius_m);
+  if (!id) return res;
+  res.grasped = true;
+  res.grasped_particles = world.grasp_size(*id);
+  const Eigen::Vector2d d = direction.normalized();
+  const Eigen::Vector3d up = grasp_point_m + Eigen::Vector3d(0, 0, lift_height_m);
+  world.move_grasp(*id, up, o.speed_m_s);
+  const Eigen::Vector3d over = up + Eigen::Vector3d(d.x(), d.y(), 0) * distance_m;
+  world.move_grasp(*id, over, o.speed_m_s);
+  world.move_grasp(*id, Eigen::Vector3d(over.x(), over.y(), std::max(grasp_point_m.z(), 0.01)), o.speed_m_s);
+  world.release(*id);
+  res.settle = world.settle(o.settle);
+  return res;
+}
+
+}  // namespace clothsense::simulation
