@@ -1,0 +1,118 @@
+// Dataset generators: layout read back through core::read_dataset_index, determinism, resume, shards.
+
+#include "clothsense/simulation/datasets.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/ply.hpp"
+#include "support/test_paths.hpp"
+
+namespace cs = clothsense;
+namespace sim = clothsense::simulation;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string fresh_dir(const std::string& name) {
+  const fs::path d = fs::path(CLOTHSENSE_TEST_TMP_DIR) / name;
+  fs::remove_all(d);
+  return d.string();
+}
+
+sim::DatasetOptions quick_lying(const std::string& dir, std::uint64_t seed) {
+  sim::DatasetOptions o;
+  o.out_dir = dir;
+  o.seed = seed;
+  o.quick = true;
+  o.count = 1;  // one article: a flat and a dropped instance
+  return o;
+}
+
+}  // namespace
+
+TEST(Datasets, QuickLyingReadsBackWithLabelsMasksAndMeshes_Seed2) {
+  const std::string dir = fresh_dir("lying_seed2");
+  const cs::core::DatasetIndex made = sim::generate_lying_dataset(quick_lying(dir, 2));
+  const cs::core::DatasetIndex index = cs::core::read_dataset_index(dir);
+  ASSERT_EQ(index.items.size(), 2u);
+  EXPECT_EQ(made.items.size(), 2u);
+  EXPECT_EQ(index.kind, "lying");
+  EXPECT_TRUE(index.quick);
+  EXPECT_EQ(index.items[0].attributes.at("pose"), "flat");
+  EXPECT_EQ(index.items[1].attributes.at("pose"), "drop");
+  EXPECT_EQ(index.items[0].article, index.items[1].article);
+  EXPECT_EQ(index.items[0].characteristics, index.items[1].characteristics);
+  EXPECT_EQ(index.items[0].attributes.at("lying_category"), "shirt");  // Table 3.1's largest class first
+  for (const auto& item : index.items) {
+    const cs::core::RgbdFrame f = cs::core::read_frame_pair(item.file("color"), item.file("depth"),
+                                                            cs::core::read_camera_json(item.file("camera")).camera);
+    f.validate(item.id);
+    const cv::Mat mask = cv::imread(item.file("mask"), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(mask.type(), CV_8U);
+    EXPECT_GT(cv::countNonZero(mask == sim::garment_mask_id(0)), 2000) << item.id;
+    const cs::core::Mesh m = cs::core::read_ply(item.file("vertices"));
+    EXPECT_GT(m.vertices.size(), 100u);
+    EXPECT_FALSE(m.faces.empty());
+    EXPECT_TRUE(fs::exists(item.file("labels")));
+  }
+}
+
+TEST(Datasets, SameSeedSameBytesAndResumeSkipsFinishedUnits_Seed5) {
+  const std::string a = fresh_dir("lying_seed5_a"), b = fresh_dir("lying_seed5_b");
+  sim::generate_lying_dataset(quick_lying(a, 5));
+  // b is made in two shards, the second first: same items, same bytes.
+  sim::DatasetOptions ob = quick_lying(b, 5);
+  ob.shard_count = 2;
+  ob.shard_index = 1;
+  const auto partial = sim::generate_lying_dataset(ob);
+  EXPECT_EQ(partial.items.size(), 1u);
+  EXPECT_FALSE(fs::exists(fs::path(b) / "index.json"));
+  ob.shard_index = 0;
+  EXPECT_EQ(sim::generate_lying_dataset(ob).items.size(), 2u);
+  ASSERT_TRUE(fs::exists(fs::path(b) / "index.json"));
+  for (const char* f : {"a0000_i0/000000.color.png", "a0000_i0/000000.depth.png", "a0000_i1/000000.mask.png",
+                        "a0000_i1/000000.vertices.ply", "a0000_i1/labels.json", "index.json"})
+    EXPECT_EQ(cs::core::read_text_file((fs::path(a) / f).string()), cs::core::read_text_file((fs::path(b) / f).string()))
+        << f;
+  // Resume: a finished unit is not made again (its files keep their time stamps).
+  const fs::path probe = fs::path(a) / "a0000_i1" / "000000.color.png";
+  const auto before = fs::last_write_time(probe);
+  int calls = 0;
+  sim::DatasetOptions again = quick_lying(a, 5);
+  again.progress = [&](const cs::core::Progress&) { ++calls; };
+  EXPECT_EQ(sim::generate_lying_dataset(again).items.size(), 2u);
+  EXPECT_EQ(fs::last_write_time(probe), before);
+  EXPECT_EQ(calls, 2);  // one "done" report per unit, no "started" reports
+  // A removed unit marker is made again.
+  fs::remove(fs::path(a) / "a0000_i1" / "index.json");
+  sim::generate_lying_dataset(quick_lying(a, 5));
+  EXPECT_TRUE(fs::exists(fs::path(a) / "a0000_i1" / "index.json"));
+}
+
+TEST(Datasets, RefusesAFolderMadeWithOtherSettings) {
+  const std::string dir = fresh_dir("lying_mixed");
+  sim::generate_lying_dataset(quick_lying(dir, 3));
+  EXPECT_THROW(sim::generate_lying_dataset(quick_lying(dir, 4)), cs::Error);
+  sim::DatasetOptions bad = quick_lying(dir, 3);
+  bad.shard_index = 2;
+  bad.shard_count = 2;
+  EXPECT_THROW(sim::generate_lying_dataset(bad), cs::Error);
+  EXPECT_THROW(sim::generate_dataset("sofa", quick_lying(dir, 3)), cs::Error);
+}
+
+TEST(Datasets, UnitCountsFollowTheDissertation) {
+  sim::DatasetOptions o;
+  o.out_dir = "unused";
+  EXPECT_EQ(sim::dataset_unit_count("lying", o), 202 * 5);       // Table 3.1 articles × 5 instances
+  EXPECT_EQ(sim::dataset_unit_count("hanging", o), 6 * 5 * 10);  // 300 hangs → 600 views
+  EXPECT_EQ(sim::dataset_unit_count("unfold", o), 3 * 10);
+  EXPECT_EQ(sim::dataset_unit_count("track", o), 12);            // 7 shirts, 1 pants, 2 shorts, 2 posters
+  o.count = 30;
+  EXPECT_EQ(sim::dataset_unit_count("lying", o), 30 * 5);
+}
