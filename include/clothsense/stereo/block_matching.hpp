@@ -1,0 +1,55 @@
+#pragma once
+/// \file block_matching.hpp
+/// Window-based sum-of-absolute-differences (SAD) stereo with gain matching and a left-right consistency
+/// check [Diss §3.2.2].
+
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+
+namespace clothsense::stereo {
+
+/// Disparity value of a pixel without a (kept) disparity.
+constexpr float kInvalidDisparity = -1.0f;
+
+/// Settings of the SAD matcher. Defaults are [Diss §3.2.2]'s.
+struct BlockMatchingOptions {
+  int block_size = 11;            ///< side of the square SAD window [px], odd [Diss §3.2.2: 11x11]
+  int min_disparity = 0;          ///< smallest disparity searched [px]
+  int num_disparities = 64;       ///< disparities searched: min .. min + num - 1 [px]
+  bool match_gain = true;         ///< scale the right image's grey levels to the left's mean [Diss §3.2.2]
+  bool left_right_check = true;   ///< keep only disparities consistent both ways [Diss §3.2.2]
+  /// Largest |d_L(x) - d_R(x - d_L(x))| [px] the check accepts. [Diss §3.2.2] gives no tolerance; 1 px is the
+  /// usual allowance for integer disparities (OpenCV's disp12MaxDiff, [Brown03]).
+  int left_right_max_diff = 1;
+
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+};
+
+/// Disparity of the left image.
+struct DisparityMap {
+  cv::Mat disparity_px;        ///< CV_32F, left image size, integer disparities [px]; kInvalidDisparity where none
+  cv::Mat valid;               ///< CV_8U, 255 where disparity_px holds a kept disparity
+  double gain = 1.0;           ///< factor the right image's grey levels were multiplied by
+  int searched_px = 0;         ///< pixels whose window and whole disparity range lie inside both images
+  int rejected_by_check_px = 0;  ///< of those, disparities the left-right check removed
+  /// Fraction of the searched pixels that kept a disparity.
+  double density() const { return searched_px > 0 ? static_cast<double>(cv::countNonZero(valid)) / searched_px : 0.0; }
+};
+
+/// 8-bit grey from BGR (CV_8UC3) or grey (CV_8UC1, returned as is). Throws clothsense::Error otherwise.
+cv::Mat to_gray(const cv::Mat& image);
+
+/// Gain g that makes the right image's mean grey level equal the left's: g = mean(I_L) / mean(I_R)
+/// [Diss §3.2.2, "adjusting the gain of one image to match the other"]. 1 when the right image is black.
+double estimate_gain(const cv::Mat& left_gray, const cv::Mat& right_gray);
+
+/// SAD block matching of a rectified pair (left = reference): for each left pixel x the disparity
+///   d_L(x) = argmin_d sum_{u in W(x)} |I_L(u) - g * I_R(u - d)|,  W(x) the block_size x block_size window,
+/// and, with the left-right check, the right image's own best match d_R(x_r) = argmin_d C(x_r + d, d) from the same
+/// cost volume; d_L(x) is kept only if |d_R(x - d_L(x)) - d_L(x)| <= left_right_max_diff [Diss §3.2.2]. Ties go to
+/// the smaller disparity. Pixels whose window or disparity range leaves the image get no disparity.
+/// Throws clothsense::Error when the images are empty, differ in size or type, or the options are invalid.
+DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const BlockMatchingOptions& options = {});
+
+}  // namespace clothsense::stereo

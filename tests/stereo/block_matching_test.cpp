@@ -1,0 +1,167 @@
+#include "clothsense/stereo/block_matching.hpp"
+
+#include <gtest/gtest.h>
+
+#include <opencv2/imgproc.hpp>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+
+namespace clothsense::stereo {
+namespace {
+
+/// Random texture, smoothed a little so a 11x11 window has contrast at every scale; values in [lo, hi].
+cv::Mat random_texture(int w, int h, std::uint64_t seed, int lo = 20, int hi = 230) {
+  core::Rng rng(seed);
+  cv::Mat t(h, w, CV_8U);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) t.at<uchar>(y, x) = static_cast<uchar>(rng.uniform_int(lo, hi));
+  cv::GaussianBlur(t, t, cv::Size(3, 3), 0.7);
+  return t;
+}
+
+/// Right image of a fronto-parallel plane at disparity d: R(x, y) = L(x + d, y) (new texture where L has none).
+cv::Mat shift_left(const cv::Mat& left, int d, std::uint64_t seed, int lo = 20, int hi = 230) {
+  cv::Mat right = random_texture(left.cols, left.rows, seed, lo, hi);
+  left.colRange(d, left.cols).copyTo(right.colRange(0, left.cols - d));
+  return right;
+}
+
+/// Fraction of searched pixels with a kept disparity equal to `truth` (within tol px).
+double correct_fraction(const DisparityMap& m, const cv::Mat& truth, double tol) {
+  int ok = 0;
+  for (int y = 0; y < truth.rows; ++y)
+    for (int x = 0; x < truth.cols; ++x)
+      if (m.valid.at<uchar>(y, x) && std::abs(m.disparity_px.at<float>(y, x) - truth.at<float>(y, x)) <= tol) ++ok;
+  return static_cast<double>(ok) / m.searched_px;
+}
+
+TEST(BlockMatching, FrontoParallelPlaneIsRecoveredExactlySeed21) {
+  const cv::Mat L = random_texture(160, 100, 21);
+  const cv::Mat R = shift_left(L, 9, 22);
+  BlockMatchingOptions o;
+  o.num_disparities = 16;
+  const DisparityMap m = match_blocks(L, R, o);
+  EXPECT_EQ(m.searched_px, (160 - 5 - (15 + 5)) * (100 - 10));
+  EXPECT_GT(m.density(), 0.99);
+  EXPECT_GT(correct_fraction(m, cv::Mat(100, 160, CV_32F, cv::Scalar(9)), 0.0), 0.99);
+  // Nothing outside the searched area.
+  EXPECT_EQ(m.valid.at<uchar>(50, 10), 0);
+  EXPECT_EQ(m.disparity_px.at<float>(50, 10), kInvalidDisparity);
+}
+
+TEST(BlockMatching, GainMatchingMakesADoubledGainRightImageMatchSeed31) {
+  // A low-contrast texture in [50, 100]: doubled, every right pixel is brighter than every left one, so plain SAD
+  // sum |I_L - 2 I_R'| = 2 sum I_R' - sum I_L prefers the darkest window instead of the matching one.
+  const cv::Mat L = random_texture(160, 100, 31, 50, 100);
+  cv::Mat R = shift_left(L, 7, 32, 50, 100);
+  R.convertTo(R, CV_8U, 2.0);
+  BlockMatchingOptions o;
+  o.num_disparities = 16;
+  const DisparityMap with = match_blocks(L, R, o);
+  EXPECT_NEAR(with.gain, 0.5, 0.01);  // ratio of means; the right image's fresh strip differs a little
+  const cv::Mat truth(100, 160, CV_32F, cv::Scalar(7));
+  EXPECT_GT(correct_fraction(with, truth, 0.0), 0.97);
+  o.match_gain = false;
+  const DisparityMap without = match_blocks(L, R, o);
+  EXPECT_DOUBLE_EQ(without.gain, 1.0);
+  EXPECT_LT(correct_fraction(without, truth, 0.0), 0.5) << "SAD without gain matching should fail here";
+}
+
+TEST(BlockMatching, LeftRightCheckRemovesTheOccludedBandSeed41) {
+  // Background at disparity 4, a raised square at disparity 12. In the left image the 8 columns just left of the
+  // square show background the right camera cannot see (it is hidden behind the square there).
+  const int W = 200, H = 120, d_bg = 4, d_fg = 12;
+  const cv::Mat bg = random_texture(W + 40, H, 41), fg = random_texture(W + 40, H, 42);
+  const cv::Rect sq(100, 30, 50, 60);  // the square in the left image
+  cv::Mat L(H, W, CV_8U), R(H, W, CV_8U);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      L.at<uchar>(y, x) = sq.contains({x, y}) ? fg.at<uchar>(y, x) : bg.at<uchar>(y, x);
+      // Right pixel xr sees the square where xr + d_fg lies in it, else the background at xr + d_bg.
+      const bool on_square = sq.contains({x + d_fg, y});
+      R.at<uchar>(y, x) = on_square ? fg.at<uchar>(y, x + d_fg) : bg.at<uchar>(y, x + d_bg);
+    }
+  BlockMatchingOptions o;
+  o.num_disparities = 20;
+  const DisparityMap checked = match_blocks(L, R, o);
+  o.left_right_check = false;
+  const DisparityMap unchecked = match_blocks(L, R, o);
+  // The occluded band: columns sq.x - (d_fg - d_bg) .. sq.x - 1, away from the top and bottom edges.
+  int band = 0, kept_checked = 0, kept_unchecked = 0;
+  for (int y = sq.y + 6; y < sq.y + sq.height - 6; ++y)
+    for (int x = sq.x - (d_fg - d_bg); x < sq.x; ++x) {
+      ++band;
+      kept_checked += checked.valid.at<uchar>(y, x) != 0;
+      kept_unchecked += unchecked.valid.at<uchar>(y, x) != 0;
+    }
+  EXPECT_EQ(kept_unchecked, band) << "without the check every pixel gets some disparity";
+  EXPECT_LT(kept_checked, 0.3 * band) << "the check removes most of the occluded band";
+  EXPECT_GT(checked.rejected_by_check_px, 0);
+  // Away from the band, the square and the background keep their true disparities.
+  EXPECT_TRUE(checked.valid.at<uchar>(60, 125));
+  EXPECT_EQ(checked.disparity_px.at<float>(60, 125), d_fg);
+  EXPECT_TRUE(checked.valid.at<uchar>(60, 50));
+  EXPECT_EQ(checked.disparity_px.at<float>(60, 50), d_bg);
+}
+
+TEST(BlockMatching, LeftRightCheckRemovesMuchOfATexturelessPatchNoiseSeed51Sigma2) {
+  // A flat grey patch with only sensor noise (sigma 2 grey levels): its SAD minima are set by noise. Neighbouring
+  // windows share most pixels, so the left and right searches often land on the same noise minimum: the check
+  // removes a large share of the patch, not all of it ([Diss Fig. 3.3] keeps some noise too), and next to nothing
+  // where there is texture.
+  const int W = 200, H = 120, d = 6;
+  cv::Mat L = random_texture(W, H, 51);
+  L(cv::Rect(70, 30, 60, 60)).setTo(128);
+  cv::Mat R = shift_left(L, d, 52);
+  core::Rng rng(53);
+  for (cv::Mat* m : {&L, &R})
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  BlockMatchingOptions o;
+  o.num_disparities = 24;
+  const DisparityMap checked = match_blocks(L, R, o);
+  o.left_right_check = false;
+  const DisparityMap unchecked = match_blocks(L, R, o);
+  auto count = [&](const cv::Rect& r, int* wrong_unchecked) {
+    int kept = 0;
+    *wrong_unchecked = 0;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      for (int x = r.x; x < r.x + r.width; ++x) {
+        *wrong_unchecked += unchecked.disparity_px.at<float>(y, x) != d;
+        kept += checked.valid.at<uchar>(y, x) != 0;
+      }
+    return kept;
+  };
+  const cv::Rect flat(80, 40, 40, 40);      // the patch minus a window's half width
+  const cv::Rect textured(150, 20, 40, 80);  // right of the patch
+  int wrong_flat = 0, wrong_textured = 0;
+  const int kept_flat = count(flat, &wrong_flat), kept_textured = count(textured, &wrong_textured);
+  EXPECT_GT(wrong_flat, flat.area() / 2) << "noise alone decides the unchecked disparities";
+  EXPECT_EQ(wrong_textured, 0);
+  const double removed_flat = 1.0 - static_cast<double>(kept_flat) / flat.area();
+  const double removed_textured = 1.0 - static_cast<double>(kept_textured) / textured.area();
+  EXPECT_GT(removed_flat, 0.4);
+  EXPECT_LT(removed_textured, 0.01);
+}
+
+TEST(BlockMatching, BadInputThrows) {
+  const cv::Mat a(20, 30, CV_8U, cv::Scalar(0)), b(20, 31, CV_8U, cv::Scalar(0));
+  EXPECT_THROW(match_blocks(a, b), Error);
+  EXPECT_THROW(match_blocks(cv::Mat(), cv::Mat()), Error);
+  BlockMatchingOptions o;
+  o.block_size = 10;
+  EXPECT_THROW(match_blocks(a, a, o), Error);
+  EXPECT_THROW(to_gray(cv::Mat(4, 4, CV_32F)), Error);
+}
+
+TEST(BlockMatching, TooSmallForTheRangeSearchesNothing) {
+  const cv::Mat a = random_texture(40, 20, 3);
+  const DisparityMap m = match_blocks(a, a);  // 64 disparities do not fit in 40 columns
+  EXPECT_EQ(m.searched_px, 0);
+  EXPECT_EQ(cv::countNonZero(m.valid), 0);
+  EXPECT_EQ(m.density(), 0.0);
+}
+
+}  // namespace
+}  // namespace clothsense::stereo
