@@ -1,0 +1,182 @@
+// clothsense isolate: the top item of a pile and its grasp point [Diss §3.2], from an overhead stereo pair or an
+// RGB-D frame, as JSON on stdout; optionally the [Diss Fig. 3.20] overlay picture.
+
+#include <cstdio>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/isolation/pile_analysis.hpp"
+#include "clothsense/stereo/stereo_calibration.hpp"
+#include "command.hpp"
+
+namespace clothsense::app {
+
+namespace {
+
+using nlohmann::json;
+
+struct IsolateArgs {
+  std::string left, right, calib;
+  std::string frame_dir, pose;
+  int index = 0;
+  std::string overlay;
+  isolation::PileAnalysisOptions options;
+  int min_disparity = -1, num_disparities = -1;  // -1 = the calibration's
+  bool no_gain = false, no_check = false, euclidean = false;
+};
+
+/// T_world_camera (16 numbers, row-major) from a JSON file: a stereo calibration or {"T_world_camera": [...]}.
+Eigen::Isometry3d read_pose(const std::string& path) {
+  json j;
+  try {
+    j = json::parse(core::read_text_file(path));
+  } catch (const json::exception& e) {
+    throw Error(path, std::string("not valid JSON: ") + e.what());
+  }
+  if (!j.is_object() || !j.contains("T_world_camera")) throw Error(path, "missing field \"T_world_camera\"");
+  std::vector<double> m;
+  try {
+    m = j.at("T_world_camera").get<std::vector<double>>();
+  } catch (const json::exception&) {
+    throw Error(path, "field \"T_world_camera\" must be 16 numbers");
+  }
+  if (m.size() != 16) throw Error(path, "field \"T_world_camera\" must be 16 numbers (4x4, row-major)");
+  Eigen::Matrix4d T;
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = m[static_cast<std::size_t>(4 * r + c)];
+  if (!(T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9)) throw Error(path, "T_world_camera's last row must be 0 0 0 1");
+  if (!(T.topLeftCorner<3, 3>().transpose() * T.topLeftCorner<3, 3>()).isIdentity(1e-6))
+    throw Error(path, "T_world_camera's rotation is not orthonormal");
+  return Eigen::Isometry3d(T);
+}
+
+json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+
+json to_json(const isolation::PileAnalysis& a, bool stereo_path) {
+  json regions = json::array();
+  for (const auto& r : a.regions) {
+    json o = {{"label", r.region.label},
+              {"area_px", r.region.area_px},
+              {"area_fraction", r.region.area_px / a.image_px},
+              {"bbox", {r.region.bbox.x, r.region.bbox.y, r.region.bbox.width, r.region.bbox.height}},
+              {"valid_px", r.valid_px},
+              {"mean_depth_m", r.mean_depth_m},
+              {"mean_height_m", r.mean_height_m ? json(*r.mean_height_m) : json(nullptr)},
+              {"score", r.score},
+              {"eligible", r.eligible}};
+    if (stereo_path) o["mean_disparity_px"] = r.mean_disparity_px;
+    regions.push_back(o);
+  }
+  json out = {{"path", stereo_path ? "stereo" : "rgbd"},
+              {"image", {{"width", a.segmentation.labels.cols}, {"height", a.segmentation.labels.rows}}},
+              {"segmentation",
+               {{"segments", a.segmentation.count},
+                {"k", a.segmentation.k_used},
+                {"processed", {a.segmentation.processed.width, a.segmentation.processed.height}}}},
+              {"regions", regions},
+              {"largest_region_fraction", a.largest_region_fraction},
+              {"top", nullptr},
+              {"grasp", nullptr}};
+  if (stereo_path)
+    out["stereo"] = {{"gain", a.disparity.gain},
+                     {"density", a.disparity.density()},
+                     {"rejected_by_check_px", a.disparity.rejected_by_check_px}};
+  if (const auto* top = a.top_region()) out["top"] = {{"index", *a.top}, {"label", top->region.label}};
+  if (a.grasp) {
+    out["grasp"] = {{"pixel", {a.grasp->pixel.x, a.grasp->pixel.y}},
+                    {"clearance_px", a.grasp->clearance_px},
+                    {"depth_m", a.grasp->depth_m},
+                    {"point_camera_m", vec(a.grasp->point_camera_m)},
+                    {"point_world_m", a.grasp->point_world_m ? vec(*a.grasp->point_world_m) : json(nullptr)}};
+  }
+  return out;
+}
+
+}  // namespace
+
+Command register_isolate(CLI::App& app) {
+  auto args = std::make_shared<IsolateArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "isolate",
+      "Find the top item of a laundry pile and its grasp point [Diss §3.2]: graph-based segmentation of the\n"
+      "overhead image (foreground = segments not touching the border), relative height of each region from\n"
+      "SAD stereo with gain matching and a left-right check (or from RGB-D depth), the region with the largest\n"
+      "mean disparity as the top item, and the pixel farthest from its boundary as the grasp point.\n"
+      "Input: --left/--right with --stereo-calib (docs/formats.md, \"Stereo calibration\"), or --frame DIR\n"
+      "(an RGB-D frame folder) with an optional --pose. Prints JSON: every foreground region with its mean\n"
+      "disparity / depth / height, the top one, and the grasp point (pixel, camera and world metres).");
+  sub->add_option("--left", args->left, "left (reference) image of the rectified overhead pair");
+  sub->add_option("--right", args->right, "right image of the pair");
+  sub->add_option("--stereo-calib", args->calib, "stereo calibration JSON of the pair");
+  sub->add_option("--frame", args->frame_dir, "RGB-D frame folder (NNNNNN.color.png/.depth.png + camera.json, or TUM)");
+  sub->add_option("--index", args->index, "frame of --frame to use (0-based position)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--pose", args->pose,
+                  "JSON with \"T_world_camera\" (16 numbers, row-major) for --frame: heights above the table and "
+                  "world grasp point");
+  sub->add_option("--overlay", args->overlay, "write the overlay PNG (segment boundaries, top region, red grasp point)");
+  auto& o = args->options;
+  sub->add_option("--k", o.segmentation.k_reference, "segmentation scale k at 320x240, scaled with the pixel count [Diss: 500]")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--segmentation-width", o.segmentation.max_processing_width,
+                  "shrink wider images to this width before segmenting; 0 = never [default 320, Diss's resolution]")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--min-region", o.min_region_fraction,
+                  "smallest ranked region, fraction of the image [Diss: 0.0004 = 0.04 %]")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--min-clearance", o.min_clearance_px,
+                  "beyond Diss: leave out regions thinner than this (innermost pixel to boundary) [px, default 0 = off]")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--block-size", o.stereo.block_size, "SAD window side, odd [Diss: 11]")->check(CLI::PositiveNumber);
+  sub->add_option("--min-disparity", args->min_disparity, "smallest disparity searched [px] (default: calibration's)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--num-disparities", args->num_disparities, "disparities searched [px] (default: calibration's)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--lr-max-diff", o.stereo.left_right_max_diff, "left-right check tolerance [px, default 1]")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-gain-matching", args->no_gain, "do not scale the right image's gain to the left's");
+  sub->add_flag("--no-lr-check", args->no_check, "keep disparities the left-right check would remove");
+  sub->add_flag("--euclidean", args->euclidean, "exact Euclidean distance for the grasp point instead of chamfer");
+
+  auto run = [args]() -> int {
+    const bool stereo_in = !args->left.empty() || !args->right.empty() || !args->calib.empty();
+    const bool rgbd_in = !args->frame_dir.empty();
+    if (stereo_in && rgbd_in) throw Error("isolate", "give either --left/--right/--stereo-calib or --frame, not both");
+    if (!stereo_in && !rgbd_in) throw Error("isolate", "no input: give --left, --right and --stereo-calib, or --frame");
+    if (stereo_in && (args->left.empty() || args->right.empty() || args->calib.empty()))
+      throw Error("isolate", "--left, --right and --stereo-calib go together");
+    if (!args->pose.empty() && stereo_in) throw Error("isolate", "--pose is for --frame; the stereo pose is in the calibration");
+
+    isolation::PileAnalysisOptions options = args->options;
+    options.stereo.match_gain = !args->no_gain;
+    options.stereo.left_right_check = !args->no_check;
+    options.grasp_distance = args->euclidean ? isolation::BoundaryDistance::kEuclidean : isolation::BoundaryDistance::kChamfer;
+    if (auto bad = options.validate()) throw Error("isolate options", *bad);
+
+    isolation::PileAnalysis a;
+    cv::Mat image;
+    if (stereo_in) {
+      stereo::StereoCalibration calib = stereo::read_stereo_calibration(args->calib);
+      if (args->min_disparity >= 0) calib.min_disparity = args->min_disparity;
+      if (args->num_disparities > 0) calib.num_disparities = args->num_disparities;
+      const cv::Mat left = core::read_color_image(args->left), right = core::read_color_image(args->right);
+      a = isolation::analyze_stereo_pile(left, right, calib, options);
+      image = left;
+    } else {
+      core::FrameSequence seq(args->frame_dir);
+      const core::RgbdFrame frame = seq.read(static_cast<std::size_t>(args->index));
+      std::optional<Eigen::Isometry3d> pose;
+      if (!args->pose.empty()) pose = read_pose(args->pose);
+      a = isolation::analyze_rgbd_pile(frame, pose, options);
+      image = frame.color;
+    }
+    if (!args->overlay.empty()) core::write_image(args->overlay, isolation::draw_pile_analysis(image, a));
+    std::printf("%s\n", to_json(a, stereo_in).dump(2).c_str());
+    return 0;
+  };
+  return {sub, run};
+}
+
+}  // namespace clothsense::app

@@ -1,0 +1,72 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "support/cli_runner.hpp"
+#include "support/pile_stereo_scene.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Writes the toy pile's pair and calibration into `dir`; returns the flags for `isolate`.
+std::string write_pile(const fs::path& dir, std::uint64_t seed) {
+  PileStereoScene s = PileStereoScene::standard(seed);
+  s.layers = {{-0.30, -0.25, 0.05, 0.10, 0.02, {40, 40, 170}},
+              {-0.10, -0.05, 0.25, 0.30, 0.05, {40, 160, 40}},
+              {-0.20, 0.00, 0.05, 0.20, 0.08, {170, 50, 30}}};
+  const auto r = s.render(1.2, 1.0);
+  cv::imwrite((dir / "left.png").string(), r.left);
+  cv::imwrite((dir / "right.png").string(), r.right);
+  // docs/formats.md, "Stereo calibration": the camera looks straight down from 1 m (image y = world -y).
+  core::write_text_file((dir / "stereo.json").string(), R"({"version": 1, "fx": 300, "fy": 300, "cx": 199.5,
+    "cy": 149.5, "width": 400, "height": 300, "baseline_m": 0.2, "min_disparity": 50, "num_disparities": 24,
+    "T_world_camera": [1, 0, 0, 0,  0, -1, 0, 0,  0, 0, -1, 1,  0, 0, 0, 1]})");
+  return "--left '" + (dir / "left.png").string() + "' --right '" + (dir / "right.png").string() +
+         "' --stereo-calib '" + (dir / "stereo.json").string() + "'";
+}
+
+TEST(IsolateCli, StereoPairGivesTopRegionAndGraspPointJsonSeed91) {
+  const auto dir = fresh_temp_dir("isolate");
+  const std::string in = write_pile(dir, 91);
+  const CliResult r = run_cli("isolate " + in + " --min-clearance 3 --overlay '" + (dir / "o.png").string() + "'", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("path"), "stereo");
+  ASSERT_FALSE(j.at("top").is_null());
+  ASSERT_FALSE(j.at("grasp").is_null());
+  const auto& p = j.at("grasp").at("point_world_m");
+  // The top (blue) item spans x in [-0.20, 0.05], y in [0, 0.20] at 8 cm.
+  EXPECT_GT(p[0].get<double>(), -0.20);
+  EXPECT_LT(p[0].get<double>(), 0.05);
+  EXPECT_GT(p[1].get<double>(), 0.0);
+  EXPECT_LT(p[1].get<double>(), 0.20);
+  EXPECT_NEAR(p[2].get<double>(), 0.08, 0.016);  // one disparity step is ~1.5 cm here
+  EXPECT_NEAR(j.at("stereo").at("gain").get<double>(), 1 / 1.2, 0.03);
+  EXPECT_GT(j.at("regions").size(), 2u);
+  const cv::Mat overlay = cv::imread((dir / "o.png").string());
+  EXPECT_EQ(overlay.cols, 400);
+}
+
+TEST(IsolateCli, BadInputIsExit1OneLineAndUsageExit2) {
+  const auto dir = fresh_temp_dir("isolate_bad");
+  CliResult r = run_cli("isolate --left '" + (dir / "nope.png").string() + "' --right x.png --stereo-calib c.json", dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  r = run_cli("isolate --left a.png", dir);
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("go together"), std::string::npos) << r.err;
+  r = run_cli("isolate --k -3", dir);
+  EXPECT_EQ(r.exit_code, 2);
+  r = run_cli("isolate --help", dir);
+  EXPECT_EQ(r.exit_code, 0);
+  EXPECT_NE(r.out.find("--stereo-calib"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace clothsense::test
