@@ -24,5 +24,6 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
 Command register_isolate(CLI::App& app);
+Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
 
 }  // namespace clothsense::app
