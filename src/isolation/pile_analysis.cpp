@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <future>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
@@ -176,8 +177,16 @@ PileAnalysis analyze_stereo_pile(const cv::Mat& left, const cv::Mat& right, cons
     bm.min_disparity = calib.min_disparity;
     bm.num_disparities = calib.num_disparities;
   }
-  segmentation::Segmentation seg = segmentation::segment_graph(left, options.segmentation);  // [Diss §3.2.1]
-  stereo::DisparityMap disp = stereo::match_blocks(left, right, bm);                          // [Diss §3.2.2]
+  segmentation::Segmentation seg;
+  stereo::DisparityMap disp;
+  if (options.parallel_stages) {
+    auto segmented = std::async(std::launch::async, [&] { return segmentation::segment_graph(left, options.segmentation); });
+    disp = stereo::match_blocks(left, right, bm);  // [Diss §3.2.2]
+    seg = segmented.get();                         // [Diss §3.2.1]; rethrows its error, if any
+  } else {
+    seg = segmentation::segment_graph(left, options.segmentation);  // [Diss §3.2.1]
+    disp = stereo::match_blocks(left, right, bm);                   // [Diss §3.2.2]
+  }
   // A disparity of 0 is a point at infinity: no height.
   cv::Mat valid = disp.valid & (disp.disparity_px > 0);
   cv::Mat height;

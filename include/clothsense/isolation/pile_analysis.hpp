@@ -35,6 +35,8 @@ struct PileAnalysisOptions {
   /// Side [px] of the window around the grasp pixel whose median disparity (depth) gives the grasp depth; the
   /// region's mean is used when the window holds none. Our choice: [Diss §3.2.4] only says "the estimated height".
   int grasp_window_px = 11;
+  /// Run the segmentation on a second thread while the stereo matcher runs (the two are independent; same result).
+  bool parallel_stages = true;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid (checks the nested options too)
 };
