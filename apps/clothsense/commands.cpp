@@ -22,6 +22,8 @@ CLI::App& group_command(CLI::App& app, const std::string& name) {
 std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
+  commands.push_back(register_classify_hanging(app));
+  commands.push_back(register_experiment_hanging(app));
   return commands;
 }
 

@@ -316,6 +316,7 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
       refs.labels.push_back(std::move(l));
       refs.features.push_back(std::move(f));
       refs.color_files.emplace_back();
+      refs.background_files.emplace_back();
     }
     const auto m = j.at("normalisers").get<std::vector<double>>();
     if (m.size() != kHangingFeatureCount) throw Error(path, "normalisers must have 4 values");

@@ -64,6 +64,7 @@ HangingDataset load_hanging_dataset(const std::string& dir, const HangingViewOpt
     data.labels.push_back({item.id, item.article, item.category});
     data.features.push_back(std::move(f));
     data.color_files.push_back(item.file("color"));
+    data.background_files.push_back(item.files.count("background") ? item.file("background") : std::string());
   }
   core::report(progress, "hanging features", index.items.size(), index.items.size());
   return data;

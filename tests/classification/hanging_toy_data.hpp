@@ -40,6 +40,7 @@ inline HangingDataset toy_dataset(int articles, int views, double jitter, std::u
       d.labels.push_back({"a" + std::to_string(a) + "_v" + std::to_string(v), a, toy_categories()[static_cast<std::size_t>(a % 3)]});
       d.features.push_back(hanging_view_features(toy_image(a, v, jitter, seed), cv::Mat()));
       d.color_files.emplace_back();
+      d.background_files.emplace_back();
     }
   return d;
 }

@@ -41,7 +41,8 @@ features::SilhouetteFeatures hanging_view_features(const cv::Mat& color, const c
 struct HangingDataset {
   std::vector<HangingViewLabel> labels;
   std::vector<features::SilhouetteFeatures> features;
-  std::vector<std::string> color_files;  ///< the colour image of each view
+  std::vector<std::string> color_files;       ///< the colour image of each view
+  std::vector<std::string> background_files;  ///< its background image ("" = none: plain backdrop estimated)
   std::size_t size() const { return labels.size(); }
 };
 

@@ -1,0 +1,27 @@
+#pragma once
+/// \file hanging.hpp
+/// `clothsense experiment hanging`: [Diss §3.5, §3.5.1, Figs. 3.21–3.24] on the world's `hanging`
+/// dataset (6 categories × 5 items × 10 grasps × 2 views; quick: 6 × 2 × 3 × 2), every protocol for
+/// all eight tests of [Diss Table 3.3]:
+///   image_loo             each view against all other views, as [Diss] (it may match another view of
+///                         the same article)
+///   train_test            3 of 5 articles per category train, 2 test, m_i from the training pairs
+///   multi_view            each article against all others, all its views, D = Σ_q min_d Φ [Diss §3.5.1]
+///   article_disjoint_loo  our honest leave-one-out: only views of other articles are candidates
+///   views_curve           Combo A article accuracy against the number of query views
+/// Writes DIR/hanging.json (results keys as named above plus `diss`), DIR/hanging.md and figures.
+
+#include <string>
+
+#include "clothsense/experiments/report.hpp"
+
+namespace clothsense::experiments {
+
+/// Generates (or reuses) the dataset under data_dir(ctx, "hanging") and runs the experiment on it.
+void run_hanging_experiment(const ExperimentContext& ctx);
+
+/// The experiment on an existing `hanging` dataset folder (an index.json as the world writes it).
+/// Throws clothsense::Error when the folder is not a dataset with at least two articles per category.
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx);
+
+}  // namespace clothsense::experiments

@@ -1,0 +1,354 @@
+// clothsense experiment hanging: [Diss §3.5, §3.5.1, Figs. 3.21–3.24] with an article-disjoint
+// version of the leave-one-out protocol and the accuracy-against-views curve.
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <set>
+
+#include "clothsense/classification/hanging_dataset.hpp"
+#include "clothsense/classification/hanging_match.hpp"
+#include "clothsense/classification/hanging_protocols.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/hanging.hpp"
+#include "clothsense/experiments/plot.hpp"
+
+namespace clothsense::experiments {
+
+namespace cls = clothsense::classification;
+using nlohmann::json;
+
+namespace {
+
+// [Diss §3.5.1]: "For Combo A, the average classification rate using a single image is 62.83 %,
+// while the average classification rate using all 20 images is 100 %."
+constexpr double kDissComboASingleView = 0.6283;
+constexpr double kDissComboAMultiView = 1.0;
+
+std::string pretty_category(const std::string& name) {
+  // Short enough for the charts' x ticks.
+  if (name == "short_sleeve_shirt") return "S/S shirt";
+  if (name == "long_sleeve_shirt") return "L/S shirt";
+  std::string s = name;
+  std::replace(s.begin(), s.end(), '_', ' ');
+  if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+json rates_json(const cls::HangingRates& r) {
+  json j = json::object();
+  for (std::size_t c = 0; c < r.categories.size(); ++c) j[r.categories[c]] = r.rate[c];
+  j["mean"] = r.mean;
+  return j;
+}
+
+struct ProtocolTable {
+  std::string key, title;
+  std::map<std::string, cls::HangingRates> by_test;  // test key → rates
+};
+
+std::string protocol_markdown(const ProtocolTable& p, const std::vector<std::string>& categories) {
+  std::vector<std::string> header = {"Test"};
+  for (const auto& c : categories) header.push_back(pretty_category(c));
+  header.push_back("Mean");
+  std::vector<std::vector<std::string>> rows;
+  for (const cls::HangingTest& t : cls::hanging_tests()) {
+    const cls::HangingRates& r = p.by_test.at(t.key());
+    std::vector<std::string> row = {t.name};
+    for (double v : r.rate) row.push_back(percent(v));
+    row.push_back(percent(r.mean));
+    rows.push_back(row);
+  }
+  return "### " + p.title + "\n\n" + markdown_table(header, rows);
+}
+
+cv::Mat protocol_chart(const ProtocolTable& p, const std::vector<std::string>& categories, const std::string& title) {
+  BarChart chart;
+  chart.title = title;
+  chart.y_label = "classification rate";
+  for (const auto& c : categories) chart.groups.push_back(pretty_category(c));
+  chart.groups.push_back("Mean");
+  for (const cls::HangingTest& t : cls::hanging_tests()) {
+    chart.series.push_back(t.name);
+    const cls::HangingRates& r = p.by_test.at(t.key());
+    std::vector<double> v;
+    for (double x : r.rate) v.push_back(std::isnan(x) ? 0.0 : x);
+    v.push_back(r.mean);
+    chart.values.push_back(v);
+  }
+  chart.y_max = 1.0;
+  return draw_bar_chart(chart);
+}
+
+std::vector<std::vector<double>> row_normalised(const std::vector<std::vector<int>>& confusion) {
+  std::vector<std::vector<double>> out;
+  for (const auto& row : confusion) {
+    double total = 0;
+    for (int v : row) total += v;
+    std::vector<double> r;
+    for (int v : row) r.push_back(total > 0 ? v / total : 0.0);
+    out.push_back(r);
+  }
+  return out;
+}
+
+}  // namespace
+
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
+  Report report("hanging", ctx);
+  auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction
+  const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
+  report.add_timing("features", seconds_since(t0));
+  const int n = static_cast<int>(data.size());
+  const std::vector<std::string> categories = cls::hanging_categories(data.labels);
+  const std::vector<std::vector<int>> articles = cls::views_by_article(data.labels);
+  std::map<std::string, int> articles_per_category;
+  for (const auto& a : articles) ++articles_per_category[data.labels[static_cast<std::size_t>(a.front())].category];
+  int min_articles = 1 << 30;
+  for (const auto& [c, k] : articles_per_category) min_articles = std::min(min_articles, k);
+  if (min_articles < 2) throw Error(dataset_dir, "every category needs at least two articles (train and test)");
+  std::size_t views_per_article = articles.front().size();
+  for (const auto& a : articles) views_per_article = std::min(views_per_article, a.size());
+
+  t0 = std::chrono::steady_clock::now();
+  const cls::HangingPairDistances pairs = cls::hanging_pair_distances(data.features, ctx.progress);
+  report.add_timing("pair_distances", seconds_since(t0));
+  t0 = std::chrono::steady_clock::now();
+
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
+  const cls::HangingFeatureVector m_all = cls::hanging_normalisers(pairs, all, kPercentile);
+
+  // [Diss §3.5] "three articles of clothing from each category are selected for the training set and
+  // the remaining two articles are used for the test set" (3 of 5; the same share in the quick set).
+  const int train_per_category =
+      std::clamp(static_cast<int>(std::lround(0.6 * min_articles)), 1, min_articles - 1);
+  const std::vector<int> train_articles =
+      cls::choose_training_articles(data.labels, train_per_category, core::derive_seed(ctx.seed, 1));
+  std::vector<int> train, test;
+  for (int i : all)
+    (std::binary_search(train_articles.begin(), train_articles.end(), data.labels[static_cast<std::size_t>(i)].article)
+         ? train
+         : test)
+        .push_back(i);
+  // m_i from the training pairs only: the test views are unseen.
+  const cls::HangingFeatureVector m_train = cls::hanging_normalisers(pairs, train, kPercentile);
+
+  ProtocolTable loo{"image_loo", "(a) Image leave-one-out, as [Diss] (Fig. 3.21)", {}};
+  ProtocolTable tt{"train_test", "(b) Train and test (Fig. 3.22)", {}};
+  ProtocolTable mv{"multi_view", "(c) Multi-view: article against article, all views (Fig. 3.23)", {}};
+  ProtocolTable ad{"article_disjoint_loo", "(d) Article-disjoint leave-one-out (ours)", {}};
+  std::map<std::string, std::vector<double>> score_matrices;
+  cls::HangingProtocolResult combo_a_loo, combo_a_disjoint, combo_a_multi;
+  for (const cls::HangingTest& t : cls::hanging_tests()) {
+    const std::vector<double> s = cls::hanging_score_matrix(pairs, t.weights, m_all);
+    const std::vector<double> s_train = cls::hanging_score_matrix(pairs, t.weights, m_train);
+    auto a = cls::image_nearest_neighbour(s, data.labels, all, all, /*exclude_same_article=*/false, categories);
+    auto b = cls::image_nearest_neighbour(s_train, data.labels, test, train, false, categories);
+    auto c = cls::article_nearest_neighbour(s, data.labels, articles, all, categories);
+    auto d = cls::image_nearest_neighbour(s, data.labels, all, all, /*exclude_same_article=*/true, categories);
+    loo.by_test[t.key()] = a.rates;
+    tt.by_test[t.key()] = b.rates;
+    mv.by_test[t.key()] = c.rates;
+    ad.by_test[t.key()] = d.rates;
+    if (t.key() == "combo_a") combo_a_loo = a, combo_a_disjoint = d, combo_a_multi = c;
+    score_matrices[t.key()] = s;
+  }
+  report.add_timing("protocols", seconds_since(t0));
+
+  // Accuracy against the number of query views (not in [Diss]): each article queried with k of its
+  // views (random subsets, `repeats` per article and k) against all views of every other article.
+  t0 = std::chrono::steady_clock::now();
+  std::vector<int> view_counts = {1};
+  for (int k = 2; k <= static_cast<int>(views_per_article); k += 2) view_counts.push_back(k);
+  if (view_counts.back() != static_cast<int>(views_per_article)) view_counts.push_back(static_cast<int>(views_per_article));
+  const int repeats = ctx.quick ? 10 : 20;
+  std::map<std::string, std::vector<double>> curves;
+  for (const std::string key : {"combo_a", "combo_b", "combo_c", "combo_d"}) {
+    const std::vector<double>& s = score_matrices.at(key);
+    core::Rng rng(core::derive_seed(ctx.seed, 2));
+    for (int k : view_counts) {
+      std::vector<std::vector<int>> queries;
+      const int reps = k == static_cast<int>(views_per_article) ? 1 : repeats;
+      for (int r = 0; r < reps; ++r)
+        for (const auto& views : articles) {
+          std::vector<int> v = views;
+          rng.shuffle(v);
+          v.resize(static_cast<std::size_t>(k));
+          queries.push_back(v);
+        }
+      curves[key].push_back(cls::article_nearest_neighbour(s, data.labels, queries, all, categories).rates.mean);
+    }
+  }
+  report.add_timing("views_curve", seconds_since(t0));
+
+  // ---- results ------------------------------------------------------------------------------------
+  for (const ProtocolTable* p : {&loo, &tt, &mv, &ad}) {
+    json j = json::object();
+    for (const auto& [test, r] : p->by_test) j[test] = rates_json(r);
+    report.results[p->key] = j;
+  }
+  report.results["views_curve"] = {{"test", "combo_a"},
+                                   {"views", view_counts},
+                                   {"mean", curves.at("combo_a")},
+                                   {"random_subsets_per_article", repeats}};
+  report.results["views_curve_combos"] = curves;
+  report.results["diss"] = {{"combo_a_single_view_mean", kDissComboASingleView},
+                            {"combo_a_multi_view_mean", kDissComboAMultiView},
+                            {"source", "[Diss §3.5.1, Fig. 3.24]"}};
+  report.results["compare_to_diss"] = {
+      {"combo_a_single_view_mean",
+       {{"diss", kDissComboASingleView},
+        {"ours_image_loo", loo.by_test.at("combo_a").mean},
+        {"ours_article_disjoint_loo", ad.by_test.at("combo_a").mean}}},
+      {"combo_a_multi_view_mean", {{"diss", kDissComboAMultiView}, {"ours", mv.by_test.at("combo_a").mean}}}};
+  int same_article_matches = 0;
+  for (const auto& dec : combo_a_loo.decisions)
+    same_article_matches += data.labels[static_cast<std::size_t>(dec.match)].article ==
+                            data.labels[static_cast<std::size_t>(dec.query)].article;
+  report.results["combo_a_image_loo_same_article_match_fraction"] = static_cast<double>(same_article_matches) / n;
+
+  report.config = {{"dataset", dataset_dir},
+                   {"views", n},
+                   {"articles", articles.size()},
+                   {"categories", categories},
+                   {"views_per_article", views_per_article},
+                   {"percentile", kPercentile},
+                   {"normalisers_all", m_all},
+                   {"normalisers_train", m_train},
+                   {"train_articles_per_category", train_per_category},
+                   {"train_articles", train_articles},
+                   {"silhouette_source", cls::to_string(view_options.source)},
+                   {"silhouette_difference_threshold", view_options.silhouette.difference_threshold},
+                   {"canny_thresholds", {view_options.features.gray_canny.low_threshold,
+                                         view_options.features.gray_canny.high_threshold}},
+                   {"gray_edges_inside_silhouette", view_options.features.gray_edges_inside_silhouette},
+                   {"tests", [] {
+                      json t = json::object();
+                      for (const auto& x : cls::hanging_tests()) t[x.key()] = x.weights;
+                      return t;
+                    }()}};
+
+  // ---- report -------------------------------------------------------------------------------------
+  report.add_markdown(
+      "Hanging classification [Diss §3.3.1, §3.5]: " + std::to_string(n) + " views of " +
+      std::to_string(articles.size()) + " articles in " + std::to_string(categories.size()) +
+      " categories; silhouettes by background subtraction; match score Φ = Σ w_i f_i / m_i [Diss Eq. 3.1] with "
+      "m_i the 95th percentile of f_i over the pairs; 1-NN. Rates are per category; the mean is over categories.");
+  report.add_markdown(
+      "## Against [Diss]\n\n" +
+      markdown_table({"Combo A, mean over categories", "[Diss]", "ours"},
+                     {{"single view, leave-one-out (a)", percent(kDissComboASingleView, 2), percent(loo.by_test.at("combo_a").mean, 2)},
+                      {"single view, article-disjoint (d)", "—", percent(ad.by_test.at("combo_a").mean, 2)},
+                      {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2)}}) +
+      "\nIn protocol (a), as in [Diss], a view may match another view of its own article; with Combo A that "
+      "happened for " + percent(static_cast<double>(same_article_matches) / n) +
+      " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article.");
+  for (const ProtocolTable* p : {&loo, &tt, &mv, &ad}) report.add_markdown(protocol_markdown(*p, categories));
+  report.add_markdown("Train and test used " + std::to_string(train_per_category) + " articles per category for training (" +
+                      std::to_string(train.size()) + " views) and the rest for testing (" + std::to_string(test.size()) +
+                      " views); m_i from the training pairs only.");
+
+  report.add_figure("hanging_fig_3_21_image_loo.png", protocol_chart(loo, categories, "Leave-one-out (as Diss Fig. 3.21)"),
+                    "Leave-one-out classification, all categories, eight tests (cf. [Diss] Fig. 3.21)");
+  report.add_figure("hanging_fig_3_22_train_test.png", protocol_chart(tt, categories, "Train and test (as Diss Fig. 3.22)"),
+                    "Train-and-test classification (cf. [Diss] Fig. 3.22)");
+  report.add_figure("hanging_fig_3_23_multi_view.png", protocol_chart(mv, categories, "All views per article (as Diss Fig. 3.23)"),
+                    "Article classification with all views (cf. [Diss] Fig. 3.23)");
+  report.add_figure("hanging_article_disjoint_loo.png",
+                    protocol_chart(ad, categories, "Article-disjoint leave-one-out (ours)"),
+                    "Leave-one-out with views of the query's own article excluded (ours)");
+  {
+    BarChart c;
+    c.title = "Single view vs all views, combination tests (as Diss Fig. 3.24)";
+    c.y_label = "mean classification rate";
+    c.series = {"single view (a)", "single view, other articles (d)", "all views (c)"};
+    c.values.assign(3, {});
+    for (const std::string key : {"combo_a", "combo_b", "combo_c", "combo_d"}) {
+      c.groups.push_back(cls::hanging_test(key).name);
+      c.values[0].push_back(loo.by_test.at(key).mean);
+      c.values[1].push_back(ad.by_test.at(key).mean);
+      c.values[2].push_back(mv.by_test.at(key).mean);
+    }
+    c.y_max = 1.0;
+    report.add_figure("hanging_fig_3_24_single_vs_multi.png", draw_bar_chart(c),
+                      "Single view against all views for the combination tests (cf. [Diss] Fig. 3.24)");
+  }
+  {
+    LineChart c;
+    c.title = "Accuracy against number of views";
+    c.x_label = "views of the query article";
+    c.y_label = "mean classification rate";
+    for (const std::string key : {"combo_a", "combo_b", "combo_c", "combo_d"}) {
+      LineSeries s;
+      s.name = cls::hanging_test(key).name;
+      for (int k : view_counts) s.x.push_back(k);
+      s.y = curves.at(key);
+      c.series.push_back(s);
+    }
+    c.y_min = 0;
+    c.y_max = 1;
+    report.add_figure("hanging_views_curve.png", draw_line_chart(c),
+                      "Article accuracy against the number of views used (not in [Diss]); each point averages " +
+                          std::to_string(repeats) + " random view subsets per article");
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t i = 0; i < view_counts.size(); ++i)
+      rows.push_back({std::to_string(view_counts[i]), percent(curves.at("combo_a")[i]), percent(curves.at("combo_b")[i]),
+                      percent(curves.at("combo_c")[i]), percent(curves.at("combo_d")[i])});
+    report.add_markdown("### Accuracy against number of views\n\n" +
+                        markdown_table({"views", "Combo A", "Combo B", "Combo C", "Combo D"}, rows));
+  }
+  std::vector<std::string> pretty;
+  for (const auto& c : categories) pretty.push_back(pretty_category(c));
+  report.add_figure("hanging_confusion_combo_a_loo.png",
+                    draw_confusion_matrix(pretty, row_normalised(combo_a_loo.rates.confusion), "Combo A, leave-one-out (a)"),
+                    "Confusion of Combo A, leave-one-out (rows: true category)");
+  report.add_figure("hanging_confusion_combo_a_disjoint.png",
+                    draw_confusion_matrix(pretty, row_normalised(combo_a_disjoint.rates.confusion),
+                                          "Combo A, article-disjoint (d)"),
+                    "Confusion of Combo A, article-disjoint leave-one-out (rows: true category)");
+  {
+    // Example views and their silhouettes, one article per category (cf. [Diss] Fig. 3.5).
+    std::vector<cv::Mat> images;
+    std::vector<std::string> captions;
+    std::set<std::string> shown;
+    for (int i = 0; i < n && images.size() < 12; ++i) {
+      const std::string& c = data.labels[static_cast<std::size_t>(i)].category;
+      if (shown.count(c) || data.color_files[static_cast<std::size_t>(i)].empty()) continue;
+      shown.insert(c);
+      const cv::Mat color = cv::imread(data.color_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
+      if (color.empty()) continue;
+      cv::Mat background, sil;
+      if (!data.background_files[static_cast<std::size_t>(i)].empty())
+        background = cv::imread(data.background_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
+      cls::hanging_view_features(color, background, view_options, &sil);
+      images.push_back(color);
+      images.push_back(sil);
+      captions.push_back(pretty_category(c));
+      captions.push_back("silhouette");
+    }
+    if (!images.empty())
+      report.add_figure("hanging_examples.png", image_strip(images, captions, 200),
+                        "One view per category and its silhouette by background subtraction (cf. [Diss] Fig. 3.5)");
+  }
+  report.write();
+}
+
+void run_hanging_experiment(const ExperimentContext& ctx) {
+  const std::string dir = data_dir(ctx, "hanging");
+  if (!std::filesystem::exists(std::filesystem::path(dir) / "index.json"))
+    throw Error("experiment hanging",
+                "no hanging dataset at " + dir + " (the world's hanging generator is not merged on this branch yet); "
+                "generate one with `clothsense simulate hanging --out " + dir + "`");
+  run_hanging_experiment_on(dir, ctx);
+}
+
+}  // namespace clothsense::experiments

@@ -1,0 +1,90 @@
+#include "clothsense/experiments/hanging.hpp"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/dataset_index.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::experiments {
+namespace {
+
+// A folder in the layout of the world's `hanging` dataset: 6 categories × 2 articles × 6 views of
+// distinct shapes (the category decides the shape, views jitter position and size a little).
+std::string write_toy_hanging_dataset(const std::filesystem::path& dir, std::uint64_t seed) {
+  const std::vector<std::string> cats = {"short_sleeve_shirt", "long_sleeve_shirt", "pants", "shorts", "socks", "underwear"};
+  core::DatasetIndex idx;
+  idx.kind = "hanging";
+  idx.seed = seed;
+  idx.quick = true;
+  const cv::Mat background(240, 200, CV_8UC3, cv::Scalar(235, 235, 235));
+  cv::imwrite((dir / "background.png").string(), background);
+  int article = 0;
+  for (std::size_t c = 0; c < cats.size(); ++c)
+    for (int a = 0; a < 2; ++a, ++article)
+      for (int v = 0; v < 6; ++v) {
+        core::Rng rng(core::derive_seed(seed, static_cast<std::uint64_t>(article * 10 + v)));
+        cv::Mat img = background.clone();
+        const cv::Point centre(100 + rng.uniform_int(-3, 3), 120 + rng.uniform_int(-3, 3));
+        const double s = 1.0 + rng.uniform(-0.04, 0.04);
+        const cv::Size axes(static_cast<int>((10 + 8 * static_cast<double>(c)) * s), static_cast<int>((60 + 8 * static_cast<double>(c)) * s));  // areas 600 .. 5000 px·π
+        cv::ellipse(img, centre, axes, 0, 0, 360, cv::Scalar(60, 40 + 30 * a, 150), cv::FILLED);
+        core::DatasetItem item;
+        item.id = "a" + std::to_string(article) + "_g" + std::to_string(v / 2) + "_v" + std::to_string(v % 2);
+        item.article = article;
+        item.category = cats[c];
+        item.instance = v;
+        const std::string file = (dir / (item.id + ".color.png")).string();
+        cv::imwrite(file, img);
+        item.files["color"] = file;
+        item.files["background"] = (dir / "background.png").string();
+        idx.items.push_back(item);
+      }
+  core::write_dataset_index(dir.string(), idx);
+  return dir.string();
+}
+
+TEST(HangingExperiment, QuickRunOnToyDatasetWritesAllKeysSeed1) {
+  const auto root = clothsense::test::fresh_temp_dir("exp");
+  std::filesystem::create_directories(root / "data");
+  const std::string data = write_toy_hanging_dataset(root / "data", 1);
+  ExperimentContext ctx;
+  ctx.out_dir = (root / "out").string();
+  ctx.quick = true;
+  run_hanging_experiment_on(data, ctx);
+  const auto j = nlohmann::json::parse(core::read_text_file((root / "out" / "hanging.json").string()));
+  EXPECT_EQ(j.at("experiment"), "hanging");
+  const auto& r = j.at("results");
+  for (const char* k : {"image_loo", "train_test", "multi_view", "article_disjoint_loo"}) {
+    ASSERT_TRUE(r.contains(k)) << k;
+    EXPECT_EQ(r.at(k).size(), 8u) << k;
+    for (const auto& [test, rates] : r.at(k).items()) {
+      EXPECT_EQ(rates.size(), 7u) << k << " " << test;  // six categories + mean
+      EXPECT_GE(rates.at("mean").get<double>(), 0.0);
+    }
+  }
+  // Well-separated shapes: the area alone classifies every protocol perfectly.
+  EXPECT_EQ(r.at("image_loo").at("area").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(r.at("article_disjoint_loo").at("area").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(r.at("multi_view").at("combo_a").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(r.at("views_curve").at("views"), nlohmann::json({1, 2, 4, 6}));
+  EXPECT_EQ(r.at("diss").at("combo_a_single_view_mean").get<double>(), 0.6283);
+  EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging_fig_3_21_image_loo.png"));
+  EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging_views_curve.png"));
+  EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging.md"));
+}
+
+TEST(HangingExperiment, MissingDatasetIsAnError) {
+  ExperimentContext ctx;
+  ctx.out_dir = clothsense::test::fresh_temp_dir("none").string();
+  EXPECT_THROW(run_hanging_experiment_on(ctx.out_dir + "/nothing", ctx), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::experiments
