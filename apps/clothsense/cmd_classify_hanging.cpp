@@ -11,6 +11,7 @@
 #include "clothsense/classification/hanging_protocols.hpp"
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
 
@@ -22,9 +23,9 @@ namespace cls = clothsense::classification;
 using nlohmann::json;
 
 struct ClassifyHangingArgs {
-  std::string data, model, out, test = "combo_a", source = "background_subtraction", background;
-  std::vector<std::string> images;
-  double percentile = 0.95;
+  std::string data, model, out, test = "combo_a", source = "background_subtraction", background, camera;
+  std::vector<std::string> images, depths;
+  double percentile = 0.95, normalise_distance_m = 0;
   bool quiet = false;
 };
 
@@ -37,6 +38,7 @@ void emit(const json& j, const std::string& out) {
 cls::HangingViewOptions view_options(const ClassifyHangingArgs& a) {
   cls::HangingViewOptions v;
   v.source = cls::hanging_silhouette_source_from_string(a.source);
+  v.normalise_distance_m = a.normalise_distance_m;
   return v;
 }
 
@@ -67,6 +69,9 @@ Command register_classify_hanging(CLI::App& app) {
       ->check(CLI::Range(0.0, 1.0));
   train->add_option("--silhouette", args->source,
                     "silhouette source: background_subtraction ([Diss], default) or ground_truth_mask (the dataset's true mask)");
+  train->add_option("--normalise-distance", args->normalise_distance_m,
+                    "beyond [Diss]: rescale every view to this camera distance [m] using its depth image (0 = off, [Diss])")
+      ->check(CLI::NonNegativeNumber);
   train->add_flag("--quiet", args->quiet, "no progress bar");
 
   CLI::App* eval = sub->add_subcommand(
@@ -82,6 +87,9 @@ Command register_classify_hanging(CLI::App& app) {
   predict->add_option("images", args->images, "colour images of the article's views (one or more)")->required();
   predict->add_option("--background", args->background,
                       "image of the empty scene for background subtraction (default: the plain backdrop from the border)");
+  predict->add_option("--depth", args->depths,
+                      "16-bit depth PNG of each image, in the same order (needed by models trained with --normalise-distance)");
+  predict->add_option("--camera", args->camera, "camera.json of the images (with --depth)");
   predict->add_option("--out", args->out, "also write the JSON to this file");
 
   auto run = [args, train, eval, predict]() -> int {
@@ -157,13 +165,24 @@ Command register_classify_hanging(CLI::App& app) {
         background = cv::imread(args->background, cv::IMREAD_COLOR);
         if (background.empty()) throw Error(args->background, "cannot read background image");
       }
+      if (!args->depths.empty() && args->depths.size() != args->images.size())
+        throw Error("classify hanging predict", "give one --depth per image (" + std::to_string(args->images.size()) + ")");
+      if (!args->depths.empty() && args->camera.empty()) throw Error("classify hanging predict", "--depth needs --camera");
       std::vector<features::SilhouetteFeatures> views;
       json per_view = json::array();
-      for (const std::string& path : args->images) {
-        const cv::Mat color = cv::imread(path, cv::IMREAD_COLOR);
-        if (color.empty()) throw Error(path, "cannot read image");
+      for (std::size_t i = 0; i < args->images.size(); ++i) {
+        const std::string& path = args->images[i];
+        cls::HangingViewImages view;
+        view.color = cv::imread(path, cv::IMREAD_COLOR);
+        if (view.color.empty()) throw Error(path, "cannot read image");
+        view.background = background;
+        if (!args->depths.empty()) {
+          const core::CameraInfo cam = core::read_camera_json(args->camera);
+          view.depth_m = core::read_depth_png(args->depths[i], cam.depth_scale);
+          view.fx = cam.camera.fx, view.cx = cam.camera.cx, view.cy = cam.camera.cy;
+        }
         try {
-          views.push_back(model.view_features(color, background));
+          views.push_back(model.view_features(view));
         } catch (const Error& e) {
           throw Error(path, e.what());
         }

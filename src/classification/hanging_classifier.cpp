@@ -72,6 +72,10 @@ SilhouetteFeatures HangingClassifier::view_features(const cv::Mat& color, const 
   return hanging_view_features(color, background, options_.view);
 }
 
+SilhouetteFeatures HangingClassifier::view_features(const HangingViewImages& view) const {
+  return hanging_view_features(view, options_.view);
+}
+
 HangingClassifier::Query HangingClassifier::prepare(const SilhouetteFeatures& view) const {
   if (view.image_size != image_size_)
     throw Error("hanging classifier", "view " + std::to_string(view.image_size.width) + "x" +
@@ -239,6 +243,7 @@ void HangingClassifier::save(const std::string& path) const {
   j["image_size"] = {image_size_.width, image_size_.height};
   j["view_options"] = {
       {"source", to_string(v.source)},
+      {"normalise_distance_m", v.normalise_distance_m},
       {"silhouette",
        {{"difference_threshold", v.silhouette.difference_threshold},
         {"open_radius_px", v.silhouette.open_radius_px},
@@ -292,6 +297,7 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     o.percentile = j.at("percentile").get<double>();
     const json& v = j.at("view_options");
     o.view.source = hanging_silhouette_source_from_string(v.at("source").get<std::string>());
+    o.view.normalise_distance_m = v.value("normalise_distance_m", 0.0);
     const json& s = v.at("silhouette");
     o.view.silhouette.difference_threshold = s.at("difference_threshold").get<double>();
     o.view.silhouette.open_radius_px = s.at("open_radius_px").get<int>();

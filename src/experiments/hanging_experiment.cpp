@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
@@ -14,6 +15,7 @@
 #include "clothsense/classification/hanging_dataset.hpp"
 #include "clothsense/classification/hanging_match.hpp"
 #include "clothsense/classification/hanging_protocols.hpp"
+#include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/hanging.hpp"
@@ -98,86 +100,99 @@ std::vector<std::vector<double>> row_normalised(const std::vector<std::vector<in
   return out;
 }
 
-}  // namespace
-
-void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
-  Report report("hanging", ctx);
-  auto t0 = std::chrono::steady_clock::now();
-  const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction
-  const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
-  report.add_timing("features", seconds_since(t0));
-  const int n = static_cast<int>(data.size());
-  const std::vector<std::string> categories = cls::hanging_categories(data.labels);
-  const std::vector<std::vector<int>> articles = cls::views_by_article(data.labels);
-  std::map<std::string, int> articles_per_category;
-  for (const auto& a : articles) ++articles_per_category[data.labels[static_cast<std::size_t>(a.front())].category];
-  int min_articles = 1 << 30;
-  for (const auto& [c, k] : articles_per_category) min_articles = std::min(min_articles, k);
-  if (min_articles < 2) throw Error(dataset_dir, "every category needs at least two articles (train and test)");
-  std::size_t views_per_article = articles.front().size();
-  for (const auto& a : articles) views_per_article = std::min(views_per_article, a.size());
-
-  t0 = std::chrono::steady_clock::now();
-  const cls::HangingPairDistances pairs = cls::hanging_pair_distances(data.features, ctx.progress);
-  report.add_timing("pair_distances", seconds_since(t0));
-  t0 = std::chrono::steady_clock::now();
-
-  std::vector<int> all(static_cast<std::size_t>(n));
-  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
-  constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
-  const cls::HangingFeatureVector m_all = cls::hanging_normalisers(pairs, all, kPercentile);
-
-  // [Diss §3.5] "three articles of clothing from each category are selected for the training set and
-  // the remaining two articles are used for the test set" (3 of 5; the same share in the quick set).
-  const int train_per_category =
-      std::clamp(static_cast<int>(std::lround(0.6 * min_articles)), 1, min_articles - 1);
-  const std::vector<int> train_articles =
-      cls::choose_training_articles(data.labels, train_per_category, core::derive_seed(ctx.seed, 1));
-  std::vector<int> train, test;
-  for (int i : all)
-    (std::binary_search(train_articles.begin(), train_articles.end(), data.labels[static_cast<std::size_t>(i)].article)
-         ? train
-         : test)
-        .push_back(i);
-  // m_i from the training pairs only: the test views are unseen.
-  const cls::HangingFeatureVector m_train = cls::hanging_normalisers(pairs, train, kPercentile);
-
+// Everything one variant of the features gives: the four protocols for the eight tests, the views
+// curve of the combination tests, the split and normalisers.
+struct Evaluation {
+  std::vector<std::string> categories;
+  std::vector<std::vector<int>> articles;
+  std::size_t views_per_article = 0;
   ProtocolTable loo{"image_loo", "(a) Image leave-one-out, as [Diss] (Fig. 3.21)", {}};
   ProtocolTable tt{"train_test", "(b) Train and test (Fig. 3.22)", {}};
   ProtocolTable mv{"multi_view", "(c) Multi-view: article against article, all views (Fig. 3.23)", {}};
   ProtocolTable ad{"article_disjoint_loo", "(d) Article-disjoint leave-one-out (ours)", {}};
+  cls::HangingProtocolResult combo_a_loo, combo_a_disjoint;
+  std::vector<int> view_counts;
+  int repeats = 0;
+  std::map<std::string, std::vector<double>> curves;
+  cls::HangingFeatureVector m_all{}, m_train{};
+  int train_per_category = 0;
+  std::vector<int> train_articles, train, test;
+  int same_article_matches = 0;  // Combo A, protocol (a)
+};
+
+constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
+
+Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ctx, Report& report, const std::string& tag) {
+  Evaluation ev;
+  const int n = static_cast<int>(data.size());
+  ev.categories = cls::hanging_categories(data.labels);
+  ev.articles = cls::views_by_article(data.labels);
+  const auto& categories = ev.categories;
+  const auto& articles = ev.articles;
+  std::map<std::string, int> articles_per_category;
+  for (const auto& a : articles) ++articles_per_category[data.labels[static_cast<std::size_t>(a.front())].category];
+  int min_articles = 1 << 30;
+  for (const auto& [c, k] : articles_per_category) min_articles = std::min(min_articles, k);
+  if (min_articles < 2) throw Error("experiment hanging", "every category needs at least two articles (train and test)");
+  ev.views_per_article = articles.front().size();
+  for (const auto& a : articles) ev.views_per_article = std::min(ev.views_per_article, a.size());
+
+  auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingPairDistances pairs = cls::hanging_pair_distances(data.features, ctx.progress);
+  report.add_timing("pair_distances" + tag, seconds_since(t0));
+  t0 = std::chrono::steady_clock::now();
+
+  std::vector<int> all(static_cast<std::size_t>(n));
+  for (int i = 0; i < n; ++i) all[static_cast<std::size_t>(i)] = i;
+  ev.m_all = cls::hanging_normalisers(pairs, all, kPercentile);
+
+  // [Diss §3.5] "three articles of clothing from each category are selected for the training set and
+  // the remaining two articles are used for the test set" (3 of 5; the same share in the quick set).
+  ev.train_per_category = std::clamp(static_cast<int>(std::lround(0.6 * min_articles)), 1, min_articles - 1);
+  ev.train_articles = cls::choose_training_articles(data.labels, ev.train_per_category, core::derive_seed(ctx.seed, 1));
+  for (int i : all)
+    (std::binary_search(ev.train_articles.begin(), ev.train_articles.end(),
+                        data.labels[static_cast<std::size_t>(i)].article)
+         ? ev.train
+         : ev.test)
+        .push_back(i);
+  // m_i from the training pairs only: the test views are unseen.
+  ev.m_train = cls::hanging_normalisers(pairs, ev.train, kPercentile);
+
   std::map<std::string, std::vector<double>> score_matrices;
-  cls::HangingProtocolResult combo_a_loo, combo_a_disjoint, combo_a_multi;
   for (const cls::HangingTest& t : cls::hanging_tests()) {
-    const std::vector<double> s = cls::hanging_score_matrix(pairs, t.weights, m_all);
-    const std::vector<double> s_train = cls::hanging_score_matrix(pairs, t.weights, m_train);
+    const std::vector<double> s = cls::hanging_score_matrix(pairs, t.weights, ev.m_all);
+    const std::vector<double> s_train = cls::hanging_score_matrix(pairs, t.weights, ev.m_train);
     auto a = cls::image_nearest_neighbour(s, data.labels, all, all, /*exclude_same_article=*/false, categories);
-    auto b = cls::image_nearest_neighbour(s_train, data.labels, test, train, false, categories);
+    auto b = cls::image_nearest_neighbour(s_train, data.labels, ev.test, ev.train, false, categories);
     auto c = cls::article_nearest_neighbour(s, data.labels, articles, all, categories);
     auto d = cls::image_nearest_neighbour(s, data.labels, all, all, /*exclude_same_article=*/true, categories);
-    loo.by_test[t.key()] = a.rates;
-    tt.by_test[t.key()] = b.rates;
-    mv.by_test[t.key()] = c.rates;
-    ad.by_test[t.key()] = d.rates;
-    if (t.key() == "combo_a") combo_a_loo = a, combo_a_disjoint = d, combo_a_multi = c;
+    ev.loo.by_test[t.key()] = a.rates;
+    ev.tt.by_test[t.key()] = b.rates;
+    ev.mv.by_test[t.key()] = c.rates;
+    ev.ad.by_test[t.key()] = d.rates;
+    if (t.key() == "combo_a") ev.combo_a_loo = a, ev.combo_a_disjoint = d;
     score_matrices[t.key()] = s;
   }
-  report.add_timing("protocols", seconds_since(t0));
+  for (const auto& dec : ev.combo_a_loo.decisions)
+    ev.same_article_matches += data.labels[static_cast<std::size_t>(dec.match)].article ==
+                               data.labels[static_cast<std::size_t>(dec.query)].article;
+  report.add_timing("protocols" + tag, seconds_since(t0));
 
   // Accuracy against the number of query views (not in [Diss]): each article queried with k of its
   // views (random subsets, `repeats` per article and k) against all views of every other article.
   t0 = std::chrono::steady_clock::now();
-  std::vector<int> view_counts = {1};
-  for (int k = 2; k <= static_cast<int>(views_per_article); k += 2) view_counts.push_back(k);
-  if (view_counts.back() != static_cast<int>(views_per_article)) view_counts.push_back(static_cast<int>(views_per_article));
-  const int repeats = ctx.quick ? 10 : 20;
-  std::map<std::string, std::vector<double>> curves;
+  const int vpa = static_cast<int>(ev.views_per_article);
+  ev.view_counts = {1};
+  for (int k = 2; k <= vpa; k += 2) ev.view_counts.push_back(k);
+  if (ev.view_counts.back() != vpa) ev.view_counts.push_back(vpa);
+  ev.repeats = ctx.quick ? 10 : 20;
   for (const std::string key : {"combo_a", "combo_b", "combo_c", "combo_d"}) {
     const std::vector<double>& s = score_matrices.at(key);
     core::Rng rng(core::derive_seed(ctx.seed, 2));
-    for (int k : view_counts) {
+    for (int k : ev.view_counts) {
       std::vector<std::vector<int>> queries;
-      const int reps = k == static_cast<int>(views_per_article) ? 1 : repeats;
+      const int reps = k == vpa ? 1 : ev.repeats;
       for (int r = 0; r < reps; ++r)
         for (const auto& views : articles) {
           std::vector<int> v = views;
@@ -185,17 +200,67 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
           v.resize(static_cast<std::size_t>(k));
           queries.push_back(v);
         }
-      curves[key].push_back(cls::article_nearest_neighbour(s, data.labels, queries, all, categories).rates.mean);
+      ev.curves[key].push_back(cls::article_nearest_neighbour(s, data.labels, queries, all, categories).rates.mean);
     }
   }
-  report.add_timing("views_curve", seconds_since(t0));
+  report.add_timing("views_curve" + tag, seconds_since(t0));
+  return ev;
+}
 
-  // ---- results ------------------------------------------------------------------------------------
-  for (const ProtocolTable* p : {&loo, &tt, &mv, &ad}) {
+json protocols_json(const Evaluation& ev) {
+  json out = json::object();
+  for (const ProtocolTable* p : {&ev.loo, &ev.tt, &ev.mv, &ev.ad}) {
     json j = json::object();
     for (const auto& [test, r] : p->by_test) j[test] = rates_json(r);
-    report.results[p->key] = j;
+    out[p->key] = j;
   }
+  return out;
+}
+
+}  // namespace
+
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
+  Report report("hanging", ctx);
+  auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction, pixels as they come
+  const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
+  report.add_timing("features", seconds_since(t0));
+  const int n = static_cast<int>(data.size());
+  const Evaluation ev = evaluate(data, ctx, report, "");
+  const auto& categories = ev.categories;
+  const auto& articles = ev.articles;
+  const auto& loo = ev.loo;
+  const auto& tt = ev.tt;
+  const auto& mv = ev.mv;
+  const auto& ad = ev.ad;
+  const auto& curves = ev.curves;
+  const auto& view_counts = ev.view_counts;
+  const int repeats = ev.repeats;
+  const int same_article_matches = ev.same_article_matches;
+  const auto& combo_a_loo = ev.combo_a_loo;
+  const auto& combo_a_disjoint = ev.combo_a_disjoint;
+
+  // Beyond [Diss]: the same run with every view rescaled to one viewing distance (needs depth).
+  std::optional<Evaluation> normalised;
+  cls::HangingViewOptions normalised_options = view_options;
+  normalised_options.normalise_distance_m = 2.5;  // farther than any fitted side camera: views shrink, none is cropped
+  bool has_depth = true;
+  for (const auto& item : core::read_dataset_index(dataset_dir).items)
+    has_depth = has_depth && item.files.count("depth") && item.files.count("camera");
+  if (has_depth) {
+    t0 = std::chrono::steady_clock::now();
+    const cls::HangingDataset nd = cls::load_hanging_dataset(dataset_dir, normalised_options, ctx.progress);
+    report.add_timing("features_distance_normalised", seconds_since(t0));
+    normalised = evaluate(nd, ctx, report, "_distance_normalised");
+  }
+  double iou_sum = 0, iou_min = 1;
+  int iou_n = 0;
+  for (double v : data.silhouette_iou)
+    if (!std::isnan(v)) iou_sum += v, iou_min = std::min(iou_min, v), ++iou_n;
+
+  // ---- results ------------------------------------------------------------------------------------
+  const json protocols = protocols_json(ev);
+  for (const auto& [key, value] : protocols.items()) report.results[key] = value;
   report.results["views_curve"] = {{"test", "combo_a"},
                                    {"views", view_counts},
                                    {"mean", curves.at("combo_a")},
@@ -210,22 +275,26 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
         {"ours_image_loo", loo.by_test.at("combo_a").mean},
         {"ours_article_disjoint_loo", ad.by_test.at("combo_a").mean}}},
       {"combo_a_multi_view_mean", {{"diss", kDissComboAMultiView}, {"ours", mv.by_test.at("combo_a").mean}}}};
-  int same_article_matches = 0;
-  for (const auto& dec : combo_a_loo.decisions)
-    same_article_matches += data.labels[static_cast<std::size_t>(dec.match)].article ==
-                            data.labels[static_cast<std::size_t>(dec.query)].article;
   report.results["combo_a_image_loo_same_article_match_fraction"] = static_cast<double>(same_article_matches) / n;
+  if (iou_n > 0)
+    report.results["silhouette_iou"] = {{"mean", iou_sum / iou_n}, {"min", iou_min}, {"views", iou_n}};
+  if (normalised) {
+    json b = protocols_json(*normalised);
+    b["normalise_distance_m"] = normalised_options.normalise_distance_m;
+    b["views_curve_combos"] = normalised->curves;
+    report.results["beyond_diss"] = {{"distance_normalised", b}};
+  }
 
   report.config = {{"dataset", dataset_dir},
                    {"views", n},
                    {"articles", articles.size()},
                    {"categories", categories},
-                   {"views_per_article", views_per_article},
+                   {"views_per_article", ev.views_per_article},
                    {"percentile", kPercentile},
-                   {"normalisers_all", m_all},
-                   {"normalisers_train", m_train},
-                   {"train_articles_per_category", train_per_category},
-                   {"train_articles", train_articles},
+                   {"normalisers_all", ev.m_all},
+                   {"normalisers_train", ev.m_train},
+                   {"train_articles_per_category", ev.train_per_category},
+                   {"train_articles", ev.train_articles},
                    {"silhouette_source", cls::to_string(view_options.source)},
                    {"silhouette_difference_threshold", view_options.silhouette.difference_threshold},
                    {"canny_thresholds", {view_options.features.gray_canny.low_threshold,
@@ -252,9 +321,31 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       "\nIn protocol (a), as in [Diss], a view may match another view of its own article; with Combo A that "
       "happened for " + percent(static_cast<double>(same_article_matches) / n) +
       " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article.");
+  if (iou_n > 0)
+    report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
+                        fixed(iou_sum / iou_n, 3) + ", worst " + fixed(iou_min, 3) + " over " + std::to_string(iou_n) +
+                        " views.");
+  if (normalised) {
+    std::vector<std::vector<std::string>> rows;
+    for (const cls::HangingTest& t : cls::hanging_tests()) {
+      std::vector<std::string> row = {t.name};
+      for (const auto pt : {&Evaluation::loo, &Evaluation::ad, &Evaluation::tt, &Evaluation::mv}) {
+        row.push_back(percent((ev.*pt).by_test.at(t.key()).mean));
+        row.push_back(percent(((*normalised).*pt).by_test.at(t.key()).mean));
+      }
+      rows.push_back(row);
+    }
+    report.add_markdown(
+        "## Beyond [Diss]: views rescaled to one distance\n\n"
+        "The side camera backs off to fit long items, so pixel areas and edge distances mix garment size with "
+        "camera distance. Rescaling each view by z / " + fixed(normalised_options.normalise_distance_m, 1) +
+        " m (z = median depth of its silhouette) removes that; mean rates, [Diss]'s features → rescaled:\n\n" +
+        markdown_table({"Test", "(a) Diss", "(a) ours", "(d) Diss", "(d) ours", "(b) Diss", "(b) ours", "(c) Diss", "(c) ours"},
+                       rows));
+  }
   for (const ProtocolTable* p : {&loo, &tt, &mv, &ad}) report.add_markdown(protocol_markdown(*p, categories));
-  report.add_markdown("Train and test used " + std::to_string(train_per_category) + " articles per category for training (" +
-                      std::to_string(train.size()) + " views) and the rest for testing (" + std::to_string(test.size()) +
+  report.add_markdown("Train and test used " + std::to_string(ev.train_per_category) + " articles per category for training (" +
+                      std::to_string(ev.train.size()) + " views) and the rest for testing (" + std::to_string(ev.test.size()) +
                       " views); m_i from the training pairs only.");
 
   report.add_figure("hanging_fig_3_21_image_loo.png", protocol_chart(loo, categories, "Leave-one-out (as Diss Fig. 3.21)"),
@@ -326,10 +417,12 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       shown.insert(c);
       const cv::Mat color = cv::imread(data.color_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
       if (color.empty()) continue;
-      cv::Mat background, sil;
+      cls::HangingViewImages view;
+      view.color = color;
       if (!data.background_files[static_cast<std::size_t>(i)].empty())
-        background = cv::imread(data.background_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
-      cls::hanging_view_features(color, background, view_options, &sil);
+        view.background = cv::imread(data.background_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
+      cv::Mat sil;
+      cls::hanging_view_features(view, view_options, &sil);
       images.push_back(color);
       images.push_back(sil);
       captions.push_back(pretty_category(c));

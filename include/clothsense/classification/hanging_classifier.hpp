@@ -58,6 +58,8 @@ class HangingClassifier {
 
   /// Features of a colour image as the model computes them (background empty = plain backdrop).
   features::SilhouetteFeatures view_features(const cv::Mat& color, const cv::Mat& background = {}) const;
+  /// The same with depth and camera (needed when the model normalises the viewing distance).
+  features::SilhouetteFeatures view_features(const HangingViewImages& view) const;
 
   /// 1-NN [Diss §3.3.1]: the reference with the smallest Φ, exact. Hausdorff terms are pruned with
   /// the lower bound H(Q, D) >= h(D, Q) (read from the query's distance map) so only promising
