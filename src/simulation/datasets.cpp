@@ -600,6 +600,8 @@ std::vector<Unit> track_units(const DatasetOptions& o) {
       for (int variant = 0; variant < 2; ++variant) {
         WorldCameraOptions co = o.cameras;
         co.scene.plain_garments = variant == 1;
+        co.scene.back_wall = true;  // a lab wall behind the held article, 1.5 m beyond it
+        co.scene.back_wall_y_m = 1.5;
         const WorldCameras cams(co);
         const std::string vname = variant == 0 ? "textured" : "textureless";
         for (const auto& [phase, frames] : seqs) {

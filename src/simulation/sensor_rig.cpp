@@ -79,6 +79,15 @@ RenderScene scene_from_world(const ClothWorld& world, const WorldSceneOptions& o
     floor.mesh.uvs.clear();
     s.objects.push_back(floor);
   }
+  if (o.back_wall) {
+    RenderObject wall;
+    wall.kind = SurfaceKind::kBackground;
+    wall.instance_id = kMaskBackground;
+    wall.color = o.back_wall_color;
+    wall.mesh = rectangle({cx, o.back_wall_y_m, 1.0}, -Eigen::Vector3d::UnitY(), 10.0, 10.0);
+    wall.mesh.uvs.clear();
+    s.objects.push_back(wall);
+  }
   for (int g = 0; g < world.garment_count(); ++g) {
     RenderObject obj;
     obj.kind = SurfaceKind::kGarment;

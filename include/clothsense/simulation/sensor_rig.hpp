@@ -33,6 +33,9 @@ struct WorldSceneOptions {
   Light light;
   double forearm_radius_m = 0.035;            ///< forearm capsule behind each hand [m]
   double forearm_length_m = 0.26;             ///< [m]
+  bool back_wall = false;                     ///< a wall (kMaskBackground) at y = back_wall_y_m facing -y
+  double back_wall_y_m = 1.5;                 ///< [m]
+  cv::Vec3b back_wall_color{185, 195, 200};   ///< BGR
 };
 
 /// The render scene of the world's current state: every garment (its current mesh and texture),
