@@ -25,6 +25,8 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 Command register_convert(CLI::App& app);
 Command register_isolate(CLI::App& app);
 Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
+Command register_classify_hanging(CLI::App& app);
+Command register_experiment_hanging(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
 
