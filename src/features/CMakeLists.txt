@@ -1,3 +1,3 @@
 # Image and point-cloud features: silhouettes, Hausdorff, CH, HLL, TPFH, boundary, SIFT, FPFH, bag of words.
-clothsense_add_module(features DEPS clothsense::core opencv_imgproc opencv_features2d
-  PRIVATE_DEPS nanoflann::nanoflann)
+clothsense_add_module(features DEPS clothsense::core clothsense::geometry opencv_imgproc opencv_features2d
+  PRIVATE_DEPS nanoflann::nanoflann nlohmann_json::nlohmann_json)
