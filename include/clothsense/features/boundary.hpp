@@ -19,8 +19,9 @@ struct BoundaryResult {
 /// Boundary of a binary mask (CV_8U, non-zero = article). Radius k lies at start + k * 22.5 deg
 /// (increasing atan2(dy, dx), i.e. clockwise on screen since y points down). The start is the
 /// PCA major axis of the mask pixels, signed toward the farther of its two boundary ends. Each
-/// radius is the distance from the centroid to the farthest mask pixel along the ray (sampled
-/// every 0.25 px), plus half a pixel for the pixel's extent. Throws clothsense::Error on a wrong type.
+/// radius is the distance from the centroid to the farthest mask pixel along the ray (the ray is
+/// sampled every 0.25 px; a sample belongs to the pixel it rounds to). Throws clothsense::Error on
+/// a wrong type.
 BoundaryResult boundary_radii(const cv::Mat& mask);
 
 /// Just the radii of boundary_radii (16 zeros for an empty mask).

@@ -25,6 +25,10 @@ struct FpfhOptions {
   double radius_spacing_factor = 4.0;
   /// At most this many nearest neighbours inside the radius (0 = all of them, as PCL).
   int max_neighbours = 0;
+  /// false: PCL's FPFHEstimation, FPFH(p) = the weighted sum of the neighbours' SPFH alone (what
+  /// [Diss] computed with PCL). true: the written form of [Diss Eq. 3.22] / [Rusu09],
+  /// FPFH(p) = SPFH(p) + the weighted sum.
+  bool add_own_spfh = false;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -39,14 +43,16 @@ std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::
                                         const Eigen::Vector3f& p2, const Eigen::Vector3f& n2);
 
 struct FpfhResult {
-  cv::Mat descriptors;                      ///< rows x 33, CV_32F; each 11-bin block sums to 200
+  cv::Mat descriptors;                      ///< rows x 33, CV_32F; each 11-bin block sums to 100 (200 with add_own_spfh)
   std::vector<std::uint32_t> point_indices; ///< the point of each row
   double radius_m = 0.0;                    ///< the radius used
 };
 
-/// FPFH of the points `query_indices` (all points when empty), [Diss Eq. 3.22] as [Rusu09]/PCL:
-///   SPFH(p) = histograms of f1, f2, f3 over p's neighbours, each 11 bins scaled to sum 100;
-///   FPFH(p) = SPFH(p) + (sum_i w_i SPFH(p_i)) rescaled per block to sum 100, w_i = 1 / |p - p_i|^2.
+/// FPFH of the points `query_indices` (all points when empty), [Diss Eq. 3.22] as PCL computes it:
+///   SPFH(p) = histograms of f1, f2, f3 over the pairs (p, p_i) of p's radius neighbours, each
+///             pair adding 100 / (neighbours - 1) to one of 11 bins per feature;
+///   FPFH(p) = sum_i w_i SPFH(p_i) over the neighbours p_i != p, w_i = 1 / |p - p_i|^2, rescaled
+///             per 11-bin block to sum 100 (+ SPFH(p) when options.add_own_spfh).
 /// Points with a NaN normal or no valid neighbour get no row. Throws clothsense::Error on a size
 /// mismatch, an index out of range or invalid options.
 FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals,

@@ -41,7 +41,7 @@ class KdTree3 {
   /// the set), sorted by distance. Returns the count found.
   std::size_t knn(const Eigen::Vector3f& query, std::size_t k, Neighbours& out) const;
 
-  /// Every point within `radius_m` of `query` (distance <= radius), sorted by distance; at most
+  /// Every point closer than `radius_m` to `query` (distance < radius), sorted by distance; at most
   /// `max_count` nearest of them when max_count > 0. Returns the count found.
   std::size_t radius(const Eigen::Vector3f& query, float radius_m, Neighbours& out,
                      std::size_t max_count = 0) const;
