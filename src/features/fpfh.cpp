@@ -1,5 +1,6 @@
 #include "clothsense/features/fpfh.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <array>
 #include <cmath>

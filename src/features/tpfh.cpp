@@ -1,5 +1,6 @@
 #include "clothsense/features/tpfh.hpp"
 
+#include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 
@@ -10,8 +11,14 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-// atan(a / b) in (-90, 90] deg, the angle between two lines in a plane; b = 0 gives +-90 deg.
+// A projection of a unit normal shorter than this is float noise: the normal is perpendicular to
+// the plane and its angle in it undefined (e.g. theta of a flat patch, where n = u).
+constexpr double kVanishingProjection = 1e-5;
+
+// atan(a / b) in (-90, 90] deg, the angle between two lines in a plane; b = 0 gives +-90 deg, a
+// vanishing projection (a, b) gives 0.
 double line_angle_deg(double a, double b) {
+  if (std::hypot(a, b) < kVanishingProjection) return 0.0;
   if (b < 0.0) {
     a = -a;
     b = -b;
