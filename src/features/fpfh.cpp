@@ -37,7 +37,7 @@ std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::
   Eigen::Vector3f ns = n1, nt = n2;
   const float a1 = n1.dot(d) / f4, a2 = n2.dot(d) / f4;
   float f3;
-  if (std::acos(std::fabs(a1)) > std::acos(std::fabs(a2))) {
+  if (std::fabs(a1) < std::fabs(a2)) {  // acos(|a1|) > acos(|a2|), acos being decreasing
     ns = n2;
     nt = n1;
     d = -d;
@@ -98,68 +98,99 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
     for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
   }
 
-  // Neighbourhoods of the queries (with normals), kept for the weighting step.
-  std::vector<geometry::Neighbours> query_nb(queries.size());
-  std::vector<std::uint8_t> need(n, 0);
-  for (std::size_t qi = 0; qi < queries.size(); ++qi) {
-    const std::uint32_t q = queries[qi];
-    if (!normals.valid(q)) continue;
-    tree.radius(pts[q], radius, query_nb[qi], cap);
-    for (std::uint32_t j : query_nb[qi].indices) need[j] = 1;
-  }
-
-  // SPFH of every point some query needs. PCL's computePointSPFHSignature: each defined pair adds
-  // 100 / (neighbours - 1) to one bin per feature; f1 in [-pi, pi], f2 and f3 in [-1, 1].
+  // One radius search per point involved, kept in compressed rows: first the queries (with a valid
+  // normal), then every neighbour of theirs whose SPFH is needed.
   std::vector<std::int32_t> row_of(n, -1);
-  std::vector<Hist> spfh;
-  spfh.reserve(static_cast<std::size_t>(std::count(need.begin(), need.end(), 1)));
+  std::vector<std::uint32_t> row_point;
+  std::vector<std::size_t> row_begin = {0};
+  std::vector<std::uint32_t> nb_index;
+  std::vector<float> nb_d2;
+  nb_index.reserve(n * 48);
+  nb_d2.reserve(n * 48);
   geometry::Neighbours nb;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!need[i]) continue;
-    row_of[i] = static_cast<std::int32_t>(spfh.size());
-    spfh.emplace_back();
-    Hist& h = spfh.back();
-    h.fill(0.0f);
-    if (!normals.valid(i)) continue;
-    tree.radius(pts[i], radius, nb, cap);
-    if (nb.size() < 2) continue;
-    const float incr = 100.0f / static_cast<float>(nb.size() - 1);
-    for (std::uint32_t j : nb.indices) {
+  auto add_row = [&](std::uint32_t i) {
+    row_of[i] = static_cast<std::int32_t>(row_point.size());
+    row_point.push_back(i);
+    if (normals.valid(i)) {
+      tree.radius(pts[i], radius, nb, cap, /*sorted=*/false);
+      nb_index.insert(nb_index.end(), nb.indices.begin(), nb.indices.end());
+      nb_d2.insert(nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
+    }
+    row_begin.push_back(nb_index.size());
+  };
+  for (std::uint32_t q : queries) {
+    if (normals.valid(q) && row_of[q] < 0) add_row(q);
+  }
+  const std::size_t query_rows = row_point.size();
+  for (std::size_t r = 0; r < query_rows; ++r) {
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      if (row_of[nb_index[k]] < 0) add_row(nb_index[k]);
+    }
+  }
+  const std::size_t rows_total = row_point.size();
+
+  // SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds
+  // 100 / (neighbours - 1) to one bin per feature; f1 in [-pi, pi], f2 and f3 in [-1, 1].
+  // Without a neighbour cap the radius relation is symmetric (the same float distance both ways),
+  // and a pair's feature does not depend on its order, so each pair of rows is computed once and
+  // counted in both histograms.
+  std::vector<Hist> spfh(rows_total);
+  for (Hist& h : spfh) h.fill(0.0f);
+  const bool symmetric = cap == 0;
+  for (std::size_t r = 0; r < rows_total; ++r) {
+    const std::uint32_t i = row_point[r];
+    const std::size_t count = row_begin[r + 1] - row_begin[r];
+    if (count < 2) continue;
+    const float incr = 100.0f / static_cast<float>(count - 1);
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      const std::uint32_t j = nb_index[k];
       if (j == i || !normals.valid(j)) continue;
+      const std::int32_t rj = row_of[j];
+      if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
       const auto f = pair_feature(pts[i], nrm[i], pts[j], nrm[j]);
       if (!f) continue;
-      h[static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)))] += incr;
-      h[static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f))] += incr;
-      h[static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f))] += incr;
+      const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
+      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
+      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
+      Hist& h = spfh[r];
+      h[b1] += incr;
+      h[b2] += incr;
+      h[b3] += incr;
+      if (symmetric && rj >= 0) {
+        const std::size_t rjs = static_cast<std::size_t>(rj);
+        const float incr_j = 100.0f / static_cast<float>(row_begin[rjs + 1] - row_begin[rjs] - 1);
+        Hist& hj = spfh[rjs];
+        hj[b1] += incr_j;
+        hj[b2] += incr_j;
+        hj[b3] += incr_j;
+      }
     }
   }
 
   // [Diss Eq. 3.22] FPFH(p) = SPFH(p) + 1/k sum w_i SPFH(p_i); as PCL's weightPointSPFHSignature:
   // w_i = 1 / |p - p_i|^2 over the neighbours other than p itself, each block rescaled to sum 100.
   std::vector<float> rows;
-  rows.reserve(queries.size() * kFpfhSize);
-  for (std::size_t qi = 0; qi < queries.size(); ++qi) {
-    const std::uint32_t q = queries[qi];
-    const geometry::Neighbours& qn = query_nb[qi];
-    if (!normals.valid(q) || qn.size() < 2) continue;
+  rows.reserve(query_rows * kFpfhSize);
+  for (std::uint32_t q : queries) {
+    const std::int32_t rq = row_of[q];
+    if (rq < 0 || static_cast<std::size_t>(rq) >= query_rows) continue;  // no valid normal
+    const std::size_t r = static_cast<std::size_t>(rq);
+    if (row_begin[r + 1] - row_begin[r] < 2) continue;
     Hist acc;
     acc.fill(0.0f);
-    std::array<double, 3> sums = {0.0, 0.0, 0.0};
-    for (std::size_t k = 0; k < qn.size(); ++k) {
-      if (qn.squared_distances_m2[k] == 0.0f) continue;  // the query itself
-      const Hist& h = spfh[static_cast<std::size_t>(row_of[qn.indices[k]])];
-      const float wgt = 1.0f / qn.squared_distances_m2[k];
-      for (int b = 0; b < kFpfhSize; ++b) {
-        const float v = h[static_cast<std::size_t>(b)] * wgt;
-        acc[static_cast<std::size_t>(b)] += v;
-        sums[static_cast<std::size_t>(b / kFpfhSubBins)] += v;
-      }
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      if (nb_d2[k] == 0.0f) continue;  // the query itself
+      const Hist& h = spfh[static_cast<std::size_t>(row_of[nb_index[k]])];
+      const float wgt = 1.0f / nb_d2[k];
+      for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) acc[b] += h[b] * wgt;
     }
+    std::array<double, 3> sums = {0.0, 0.0, 0.0};
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) sums[b / kFpfhSubBins] += acc[b];
     if (sums[0] == 0.0 && sums[1] == 0.0 && sums[2] == 0.0) continue;  // no defined pair around p
-    for (int b = 0; b < kFpfhSize; ++b) {
-      const double s = sums[static_cast<std::size_t>(b / kFpfhSubBins)];
-      float v = s != 0.0 ? static_cast<float>(acc[static_cast<std::size_t>(b)] * (100.0 / s)) : 0.0f;
-      if (options.add_own_spfh) v += spfh[static_cast<std::size_t>(row_of[q])][static_cast<std::size_t>(b)];
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) {
+      const double s = sums[b / kFpfhSubBins];
+      float v = s != 0.0 ? static_cast<float>(acc[b] * (100.0 / s)) : 0.0f;
+      if (options.add_own_spfh) v += spfh[r][b];
       rows.push_back(v);
     }
     result.point_indices.push_back(q);

@@ -73,13 +73,13 @@ std::size_t KdTree3::knn(const Eigen::Vector3f& query, std::size_t k, Neighbours
 }
 
 std::size_t KdTree3::radius(const Eigen::Vector3f& query, float radius_m, Neighbours& out,
-                            std::size_t max_count) const {
+                            std::size_t max_count, bool sorted) const {
   out.clear();
   if (!impl_ || !(radius_m >= 0.0f)) return 0;
   thread_local std::vector<std::pair<std::uint32_t, float>> matches;
   matches.clear();
   nanoflann::SearchParams params;
-  params.sorted = true;
+  params.sorted = sorted || max_count > 0;
   impl_->tree.radiusSearch(query.data(), radius_m * radius_m, matches, params);
   std::size_t n = matches.size();
   if (max_count > 0) n = std::min(n, max_count);

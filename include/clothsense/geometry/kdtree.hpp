@@ -42,9 +42,10 @@ class KdTree3 {
   std::size_t knn(const Eigen::Vector3f& query, std::size_t k, Neighbours& out) const;
 
   /// Every point closer than `radius_m` to `query` (distance < radius), sorted by distance; at most
-  /// `max_count` nearest of them when max_count > 0. Returns the count found.
+  /// `max_count` nearest of them when max_count > 0. Returns the count found. `sorted` = false
+  /// skips the sort when max_count == 0 (the order is then the tree's, deterministic but unspecified).
   std::size_t radius(const Eigen::Vector3f& query, float radius_m, Neighbours& out,
-                     std::size_t max_count = 0) const;
+                     std::size_t max_count = 0, bool sorted = true) const;
 
  private:
   struct Impl;

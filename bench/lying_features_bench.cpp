@@ -1,0 +1,126 @@
+// Low-level features of lying articles (issue 7, DESIGN.md budget: one article of 5 instances of
+// ~20k points each <= 300 ms; our FPFH on 20k points).
+#include <benchmark/benchmark.h>
+
+#include "../tests/support/lying_scene.hpp"
+#include "clothsense/core/point_cloud.hpp"
+#include "clothsense/features/low_level.hpp"
+#include "clothsense/geometry/kdtree.hpp"
+#include "clothsense/geometry/normals.hpp"
+
+namespace {
+
+using namespace clothsense;
+
+// One constructed instance: a ~20k-pixel textured ellipse (semi-axes 100 x 64 px) one metre below
+// the camera.
+const test::LyingScene& scene(int i) {
+  static const std::vector<test::LyingScene> scenes = [] {
+    std::vector<test::LyingScene> s;
+    for (int k = 0; k < 5; ++k) s.push_back(test::make_lying_scene(core::derive_seed(7, k), {100, 64}, 25.0 * k));
+    return s;
+  }();
+  return scenes[static_cast<std::size_t>(i)];
+}
+
+std::vector<Eigen::Vector3f> cloud_points(int i) {
+  const auto& s = scene(i);
+  return core::back_project(s.frame.depth_m, s.frame.camera, cv::Mat(), s.mask).points;
+}
+
+void BM_InstanceFeatures(benchmark::State& state) {  // arg: fpfh_pixel_stride
+  const auto& s = scene(0);
+  features::InstanceFeatureOptions o;
+  o.fpfh_pixel_stride = static_cast<int>(state.range(0));
+  std::size_t points = 0;
+  for (auto _ : state) {
+    auto f = features::compute_instance_features(s.frame, s.mask, o);
+    points = f.cloud_points;
+    benchmark::DoNotOptimize(f);
+  }
+  state.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_InstanceFeatures)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+// The budgeted work: 5 instances' features + the 534-vector (codebooks fitted beforehand on
+// other articles, as after training).
+void BM_ArticleLowLevel(benchmark::State& state) {
+  static const features::ArticleFeatureBuilder builder = [] {
+    std::vector<features::InstanceFeatures> training;
+    for (int a = 0; a < 4; ++a) {
+      const auto s = test::make_lying_scene(core::derive_seed(100, a), {100, 64}, 40.0 * a);
+      training.push_back(features::compute_instance_features(s.frame, s.mask));
+    }
+    features::ArticleFeatureBuilder b;
+    b.fit(training);
+    return b;
+  }();
+  for (auto _ : state) {
+    std::vector<features::InstanceFeatures> inst;
+    for (int i = 0; i < 5; ++i) inst.push_back(features::compute_instance_features(scene(i).frame, scene(i).mask));
+    benchmark::DoNotOptimize(builder.article_vector(inst));
+  }
+}
+BENCHMARK(BM_ArticleLowLevel)->Unit(benchmark::kMillisecond);
+
+void BM_KdTreeAndNormals20k(benchmark::State& state) {
+  const auto pts = cloud_points(0);
+  for (auto _ : state) {
+    geometry::KdTree3 tree(pts);
+    benchmark::DoNotOptimize(geometry::estimate_normals(tree));
+  }
+  state.counters["points"] = static_cast<double>(pts.size());
+}
+BENCHMARK(BM_KdTreeAndNormals20k)->Unit(benchmark::kMillisecond);
+
+// Our FPFH on every point of a ~20k-point cloud (normals precomputed), and on the 2000-point
+// stride the instance features keep.
+void BM_Fpfh20k(benchmark::State& state) {
+  const geometry::KdTree3 tree(cloud_points(0));
+  const geometry::Normals normals = geometry::estimate_normals(tree);
+  std::vector<std::uint32_t> queries;
+  if (state.range(0) > 0) {
+    const std::size_t keep = static_cast<std::size_t>(state.range(0));
+    for (std::size_t i = 0; i < keep; ++i) queries.push_back(static_cast<std::uint32_t>(i * tree.size() / keep));
+  }
+  double radius = 0;
+  for (auto _ : state) {
+    auto r = features::compute_fpfh(tree, normals, {}, queries);
+    radius = r.radius_m;
+    benchmark::DoNotOptimize(r);
+  }
+  state.counters["points"] = static_cast<double>(tree.size());
+  state.counters["radius_mm"] = radius * 1000.0;
+}
+BENCHMARK(BM_Fpfh20k)->Arg(0)->Arg(2000)->Unit(benchmark::kMillisecond);
+
+void BM_Tpfh20k(benchmark::State& state) {
+  const geometry::KdTree3 tree(cloud_points(0));
+  const geometry::Normals normals = geometry::estimate_normals(tree);
+  for (auto _ : state) benchmark::DoNotOptimize(features::tpfh(tree, normals));
+}
+BENCHMARK(BM_Tpfh20k)->Unit(benchmark::kMillisecond);
+
+void BM_Sift(benchmark::State& state) {
+  const auto& s = scene(0);
+  int rows = 0;
+  for (auto _ : state) {
+    cv::Mat d = features::sift_descriptors(s.frame.color, s.mask);
+    rows = d.rows;
+    benchmark::DoNotOptimize(d);
+  }
+  state.counters["descriptors"] = rows;
+}
+BENCHMARK(BM_Sift)->Unit(benchmark::kMillisecond);
+
+void BM_ImageBlocks(benchmark::State& state) {  // CH + HLL + boundary
+  const auto& s = scene(0);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(features::color_histogram(s.frame.color, s.mask));
+    benchmark::DoNotOptimize(features::histogram_of_line_lengths(s.frame.color, s.mask));
+    benchmark::DoNotOptimize(features::boundary_feature(s.mask));
+  }
+}
+BENCHMARK(BM_ImageBlocks)->Unit(benchmark::kMillisecond);
+
+}  // namespace
