@@ -105,16 +105,20 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
   std::vector<std::size_t> row_begin = {0};
   std::vector<std::uint32_t> nb_index;
   std::vector<float> nb_d2;
-  nb_index.reserve(n * 48);
-  nb_d2.reserve(n * 48);
+  nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
+  nb_d2.reserve(n * 64);
   geometry::Neighbours nb;
   auto add_row = [&](std::uint32_t i) {
     row_of[i] = static_cast<std::int32_t>(row_point.size());
     row_point.push_back(i);
     if (normals.valid(i)) {
-      tree.radius(pts[i], radius, nb, cap, /*sorted=*/false);
-      nb_index.insert(nb_index.end(), nb.indices.begin(), nb.indices.end());
-      nb_d2.insert(nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
+      if (cap == 0) {
+        tree.radius_append(pts[i], radius, nb_index, nb_d2);
+      } else {
+        tree.radius(pts[i], radius, nb, cap);
+        nb_index.insert(nb_index.end(), nb.indices.begin(), nb.indices.end());
+        nb_d2.insert(nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
+      }
     }
     row_begin.push_back(nb_index.size());
   };

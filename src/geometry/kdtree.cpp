@@ -24,6 +24,27 @@ struct PointAdaptor {
 using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<float, PointAdaptor>,
                                                  PointAdaptor, 3, std::uint32_t>;
 
+// A nanoflann result set that appends straight into caller-owned arrays.
+struct AppendResultSet {
+  using DistanceType = float;
+  using IndexType = std::uint32_t;
+  float radius2;
+  std::vector<std::uint32_t>* indices;
+  std::vector<float>* d2;
+  std::size_t start;
+  void init() {}
+  std::size_t size() const { return indices->size() - start; }
+  bool full() const { return true; }
+  bool addPoint(float dist, std::uint32_t index) {
+    if (dist < radius2) {
+      indices->push_back(index);
+      d2->push_back(dist);
+    }
+    return true;
+  }
+  float worstDist() const { return radius2; }
+};
+
 }  // namespace
 
 struct KdTree3::Impl {
@@ -90,6 +111,14 @@ std::size_t KdTree3::radius(const Eigen::Vector3f& query, float radius_m, Neighb
     out.squared_distances_m2[i] = matches[i].second;
   }
   return n;
+}
+
+std::size_t KdTree3::radius_append(const Eigen::Vector3f& query, float radius_m, std::vector<std::uint32_t>& indices,
+                                   std::vector<float>& squared_distances_m2) const {
+  if (!impl_ || !(radius_m >= 0.0f)) return 0;
+  AppendResultSet rs{radius_m * radius_m, &indices, &squared_distances_m2, indices.size()};
+  impl_->tree.findNeighbors(rs, query.data(), nanoflann::SearchParams());
+  return rs.size();
 }
 
 }  // namespace clothsense::geometry

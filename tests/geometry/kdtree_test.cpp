@@ -89,3 +89,27 @@ TEST(KdTree3, NonFinitePointThrows) {
 
 }  // namespace
 }  // namespace clothsense::geometry
+
+namespace clothsense::geometry {
+namespace {
+
+TEST(KdTree3, RadiusAppendPacksTheSameNeighboursSeed10) {
+  const auto pts = random_points(10, 1000);
+  const KdTree3 tree(pts);
+  std::vector<std::uint32_t> idx = {77};  // existing content is kept
+  std::vector<float> d2 = {1.0f};
+  Neighbours nb;
+  const std::size_t n1 = tree.radius_append(pts[3], 0.1f, idx, d2);
+  tree.radius(pts[3], 0.1f, nb);
+  ASSERT_EQ(n1, nb.size());
+  ASSERT_EQ(idx.size(), 1 + n1);
+  EXPECT_EQ(idx[0], 77u);
+  std::vector<std::uint32_t> a(idx.begin() + 1, idx.end()), b = nb.indices;
+  std::sort(a.begin(), a.end());
+  std::sort(b.begin(), b.end());
+  EXPECT_EQ(a, b);
+  for (std::size_t k = 1; k < idx.size(); ++k) EXPECT_FLOAT_EQ(d2[k], (pts[idx[k]] - pts[3]).squaredNorm());
+}
+
+}  // namespace
+}  // namespace clothsense::geometry

@@ -47,6 +47,12 @@ class KdTree3 {
   std::size_t radius(const Eigen::Vector3f& query, float radius_m, Neighbours& out,
                      std::size_t max_count = 0, bool sorted = true) const;
 
+  /// Appends every point closer than `radius_m` to `query` to the two vectors, unsorted (the
+  /// tree's order, deterministic); returns the count appended. For callers that pack many
+  /// neighbourhoods into one array.
+  std::size_t radius_append(const Eigen::Vector3f& query, float radius_m, std::vector<std::uint32_t>& indices,
+                            std::vector<float>& squared_distances_m2) const;
+
  private:
   struct Impl;
   std::vector<Eigen::Vector3f> points_;
