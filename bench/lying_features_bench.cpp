@@ -28,10 +28,10 @@ std::vector<Eigen::Vector3f> cloud_points(int i) {
   return core::back_project(s.frame.depth_m, s.frame.camera, cv::Mat(), s.mask).points;
 }
 
-void BM_InstanceFeatures(benchmark::State& state) {  // arg: fpfh_pixel_stride
+void BM_InstanceFeatures(benchmark::State& state) {  // arg: cloud_pixel_stride
   const auto& s = scene(0);
   features::InstanceFeatureOptions o;
-  o.fpfh_pixel_stride = static_cast<int>(state.range(0));
+  o.cloud_pixel_stride = static_cast<int>(state.range(0));
   std::size_t points = 0;
   for (auto _ : state) {
     auto f = features::compute_instance_features(s.frame, s.mask, o);

@@ -63,7 +63,7 @@ std::optional<std::string> InstanceFeatureOptions::validate() const {
   if (auto e = sift.validate()) return "sift: " + *e;
   if (auto e = fpfh.validate()) return "fpfh: " + *e;
   if (max_fpfh_descriptors < 0) return "max_fpfh_descriptors must be >= 0";
-  if (fpfh_pixel_stride < 1) return "fpfh_pixel_stride must be >= 1";
+  if (cloud_pixel_stride < 1) return "cloud_pixel_stride must be >= 1";
   return std::nullopt;
 }
 
@@ -89,34 +89,20 @@ InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const c
   core::PointCloud cloud = core::back_project(frame.depth_m, frame.camera, cv::Mat(), mask);
   f.cloud_points = cloud.size();
   if (cloud.empty()) return f;
-  // FPFH on every fpfh_pixel_stride-th pixel column and row, with the full-resolution normals.
-  const int stride = options.fpfh_pixel_stride;
-  std::vector<Eigen::Vector3f> sparse;
-  std::vector<std::size_t> sparse_index;
+  // The 3-D blocks on every cloud_pixel_stride-th pixel column and row.
+  const int stride = options.cloud_pixel_stride;
   if (stride > 1) {
+    std::size_t kept = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (cloud.pixels[i].x % stride == 0 && cloud.pixels[i].y % stride == 0) {
-        sparse.push_back(cloud.points[i]);
-        sparse_index.push_back(i);
-      }
+      if (cloud.pixels[i].x % stride == 0 && cloud.pixels[i].y % stride == 0) cloud.points[kept++] = cloud.points[i];
     }
+    cloud.points.resize(kept);
   }
   const geometry::KdTree3 tree(std::move(cloud.points));
   const geometry::Normals normals = geometry::estimate_normals(tree, options.normals);
   f.tpfh = tpfh(tree, normals, options.tpfh);
-
-  std::optional<geometry::KdTree3> sparse_tree;
-  geometry::Normals sparse_normals;
-  if (stride > 1) {
-    sparse_tree.emplace(std::move(sparse));
-    for (std::size_t i : sparse_index) {
-      sparse_normals.normals.push_back(normals.normals[i]);
-      sparse_normals.curvature.push_back(normals.curvature[i]);
-      if (normals.valid(i)) ++sparse_normals.valid_count;
-    }
-  }
-  const geometry::KdTree3& fpfh_tree = stride > 1 ? *sparse_tree : tree;
-  const geometry::Normals& fpfh_normals = stride > 1 ? sparse_normals : normals;
+  const geometry::KdTree3& fpfh_tree = tree;
+  const geometry::Normals& fpfh_normals = normals;
   std::vector<std::uint32_t> queries;
   const std::size_t n = fpfh_tree.size();
   const std::size_t keep = static_cast<std::size_t>(options.max_fpfh_descriptors);

@@ -78,12 +78,11 @@ struct InstanceFeatureOptions {
   /// point: ~20k x 33 floats per instance would make a 1010-instance dataset 2.7 GB; a stride of
   /// the cloud gives the same word frequencies up to sampling noise.
   int max_fpfh_descriptors = 2000;
-  /// FPFH runs on the points of every n-th pixel column and row (1 = every point), with their
-  /// full-resolution normals; the automatic radius (FpfhOptions) scales with the spacing, so the
-  /// neighbour count stays the same and the described patch grows n-fold. [Diss §3.3.4.2] leaves
-  /// the density open ("the radius is precomputed for each point cloud"); 2 keeps one article of
-  /// 5 x 20k points near the 300 ms budget (bench/lying_features_bench.cpp measures 1 and 2).
-  int fpfh_pixel_stride = 2;
+  /// The 3-D blocks (normals, TPFH, FPFH) use the points of every n-th pixel column and row
+  /// (1 = every point). [Diss §3.3.2.3] leaves the cloud density open. 2 (about 4 mm apart at
+  /// 1.1 m) makes the k = 10 normals span ~1 cm, which averages out the sensor's 1 mm depth steps,
+  /// and keeps one article of 5 x 20k points within the 300 ms budget (the bench measures 1 and 2).
+  int cloud_pixel_stride = 2;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
