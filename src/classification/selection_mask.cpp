@@ -23,8 +23,9 @@ void check_inputs(const CategoryMeans& means, const Eigen::MatrixXd& vectors, co
 /// Scores masks of one category w, the other categories' means fixed and unmasked.
 class CategoryMaskScorer {
  public:
+  /// `other_masks`: the masks the other categories' means carry meanwhile (rows; w's row unused).
   CategoryMaskScorer(const CategoryMeans& means, const Eigen::MatrixXd& vectors, const std::vector<int>& labels, int w,
-                     SelectionObjective objective)
+                     SelectionObjective objective, const Eigen::MatrixXd& other_masks)
       : means_(means), X_(vectors), labels_(labels), w_(w), objective_(objective) {
     const int n = static_cast<int>(X_.rows());
     other_d_.assign(static_cast<std::size_t>(n), std::numeric_limits<double>::infinity());
@@ -32,7 +33,7 @@ class CategoryMaskScorer {
     for (int i = 0; i < n; ++i)
       for (int c = 0; c < means.num_categories(); ++c) {
         if (c == w || !means.present(c)) continue;
-        const double d = (X_.row(i) - means.means().row(c)).norm();
+        const double d = (X_.row(i) - means.means().row(c).cwiseProduct(other_masks.row(c))).norm();
         if (other_c_[static_cast<std::size_t>(i)] < 0 || d < other_d_[static_cast<std::size_t>(i)]) {
           other_d_[static_cast<std::size_t>(i)] = d;
           other_c_[static_cast<std::size_t>(i)] = c;
@@ -106,7 +107,11 @@ SelectionMaskResult search_selection_masks(const CategoryMeans& means, const Eig
   result.curves.resize(static_cast<std::size_t>(K));
   for (int w = 0; w < K; ++w) {
     if (!means.present(w)) continue;
-    const CategoryMaskScorer scorer(means, vectors, labels, w, options.objective);
+    // kSequential: the masks found so far (categories before w) apply while w's is searched;
+    // kIndependent: the other means stay unmasked.
+    const Eigen::MatrixXd others =
+        options.order == SelectionOrder::kSequential ? result.masks : Eigen::MatrixXd(Eigen::MatrixXd::Ones(K, m));
+    const CategoryMaskScorer scorer(means, vectors, labels, w, options.objective, others);
     SelectionCurve& curve = result.curves[static_cast<std::size_t>(w)];
     Eigen::VectorXd mask = Eigen::VectorXd::Ones(m);
     curve.score.push_back(scorer.score(mask));

@@ -66,26 +66,52 @@ TEST(SelectionMask, Seed21RandomProblemNoiseCharacteristicIsRemovedAndTprDoesNot
     observed(i, 4) = rng.bernoulli(0.5) ? 1 : 0;
   }
   const CategoryMeans means = CategoryMeans::fit(gt, labels, K);
-  const SelectionMaskResult r = search_selection_masks(means, observed, labels);
-  EXPECT_EQ(r.masks(0, 4), 0.0) << "the noise characteristic survived in category 0";
-  const Eigen::VectorXd before = category_tprs(means, observed, labels);
-  for (int w = 0; w < K; ++w) {
-    const SelectionCurve& c = r.curves[static_cast<std::size_t>(w)];
-    ASSERT_EQ(c.score.size(), static_cast<std::size_t>(m + 1));
-    EXPECT_DOUBLE_EQ(c.score[0], before(w));
-    // The chosen step is the last peak of the curve.
-    for (std::size_t k = 0; k < c.score.size(); ++k) {
-      EXPECT_LE(c.score[k], c.score[static_cast<std::size_t>(c.chosen_steps)]);
-      if (k > static_cast<std::size_t>(c.chosen_steps)) {
-        EXPECT_LT(c.score[k], c.score[static_cast<std::size_t>(c.chosen_steps)]);
+  for (SelectionOrder order : {SelectionOrder::kSequential, SelectionOrder::kIndependent}) {
+    SelectionMaskOptions o;
+    o.order = order;
+    const SelectionMaskResult r = search_selection_masks(means, observed, labels, o);
+    EXPECT_EQ(r.masks(0, 4), 0.0) << "the noise characteristic survived in category 0";
+    for (int w = 0; w < K; ++w) {
+      const SelectionCurve& c = r.curves[static_cast<std::size_t>(w)];
+      ASSERT_EQ(c.score.size(), static_cast<std::size_t>(m + 1));
+      // What w's search saw: the earlier categories' final masks (sequential) or none.
+      Eigen::MatrixXd context = Eigen::MatrixXd::Ones(K, m);
+      if (order == SelectionOrder::kSequential)
+        for (int v = 0; v < w; ++v) context.row(v) = r.masks.row(v);
+      EXPECT_DOUBLE_EQ(c.score[0], category_tprs(means, observed, labels, context)(w));
+      context.row(w) = r.masks.row(w);
+      const double chosen = c.score[static_cast<std::size_t>(c.chosen_steps)];
+      EXPECT_DOUBLE_EQ(category_tprs(means, observed, labels, context)(w), chosen);
+      // The chosen step is the last peak of the curve.
+      for (std::size_t k = 0; k < c.score.size(); ++k) {
+        EXPECT_LE(c.score[k], chosen);
+        if (k > static_cast<std::size_t>(c.chosen_steps)) {
+          EXPECT_LT(c.score[k], chosen);
+        }
       }
     }
-    // The curve's score is what the masked rule gives on the training vectors.
-    Eigen::MatrixXd one = Eigen::MatrixXd::Ones(K, m);
-    one.row(w) = r.masks.row(w);
-    EXPECT_DOUBLE_EQ(category_tprs(means, observed, labels, one)(w), c.score[static_cast<std::size_t>(c.chosen_steps)]);
+    EXPECT_GT(r.curves[0].score[static_cast<std::size_t>(r.curves[0].chosen_steps)], r.curves[0].score[0]);
   }
-  EXPECT_GT(r.curves[0].score[static_cast<std::size_t>(r.curves[0].chosen_steps)], before(0));
+}
+
+TEST(SelectionMask, IndependentMasksCollapseOnAPerfectProblemSequentialOnesDoNot) {
+  // Three categories with disjoint characteristic patterns, observed perfectly. Independently,
+  // every category can zero its whole mean (its articles stay nearest to it while the others are
+  // unmasked), so at test time all means are 0 and everything ties to category 0. Sequentially,
+  // later categories see the earlier zeroed means and keep enough of theirs.
+  Eigen::MatrixXd v(3, 6);
+  v << 1, 1, 0, 0, 0, 0,  //
+      0, 0, 1, 1, 0, 0,   //
+      0, 0, 0, 0, 1, 1;
+  const std::vector<int> labels = {0, 1, 2};
+  const CategoryMeans means = CategoryMeans::fit(v, labels, 3);
+  SelectionMaskOptions o;
+  o.order = SelectionOrder::kIndependent;
+  const SelectionMaskResult ind = search_selection_masks(means, v, labels, o);
+  EXPECT_EQ(ind.masks.sum(), 0.0);
+  EXPECT_DOUBLE_EQ(category_tprs(means, v, labels, ind.masks).mean(), 1.0 / 3);
+  const SelectionMaskResult seq = search_selection_masks(means, v, labels);
+  EXPECT_DOUBLE_EQ(category_tprs(means, v, labels, seq.masks).mean(), 1.0);
 }
 
 TEST(SelectionMask, AbsentCategoryKeepsAFullMaskAndNoCurve) {

@@ -15,11 +15,16 @@
 /// Result(mask without i) >= Result(current mask): SelectionSearch::kSinglePass.
 ///
 /// Result(.) is the true positive rate of category w on the training vectors (the fraction of its
-/// training articles the masked nearest-mean rule assigns to w) [Diss Algorithm 1, Fig. 3.25], the
-/// other categories' means unmasked while w's mask is searched (each category's search is
-/// independent, as in Algorithm 1). SelectionObjective::kMeanTpr (ours) scores a mask by the mean
-/// TPR over all categories instead, so a category cannot raise its own rate by pulling in the
-/// others' articles.
+/// training articles the masked nearest-mean rule assigns to w) [Diss Algorithm 1, Fig. 3.25].
+/// [Diss] runs Algorithm 1 once per category and does not say what the other categories' means
+/// look like meanwhile. SelectionOrder::kSequential (default, our reading of "running the new
+/// selection mask on the training set"): categories are searched in index order, each with the
+/// masks already chosen for the earlier ones applied and the later ones unmasked.
+/// SelectionOrder::kIndependent: every search sees the other means unmasked; the masks can then
+/// collapse together (each category may zero all its characteristics while the others are
+/// unmasked, and at test time all are zero). SelectionObjective::kMeanTpr (ours) scores a mask by
+/// the mean TPR over all categories instead, so a category cannot raise its own rate by pulling
+/// in the others' articles.
 
 #include <Eigen/Core>
 #include <optional>
@@ -32,10 +37,12 @@ namespace clothsense::classification {
 
 enum class SelectionSearch { kBackwardElimination, kSinglePass };
 enum class SelectionObjective { kCategoryTpr, kMeanTpr };
+enum class SelectionOrder { kSequential, kIndependent };
 
 struct SelectionMaskOptions {
   SelectionSearch search = SelectionSearch::kBackwardElimination;  ///< [Diss §3.3.5.2, §3.6.4]
   SelectionObjective objective = SelectionObjective::kCategoryTpr;  ///< [Diss Algorithm 1] Result(.)
+  SelectionOrder order = SelectionOrder::kSequential;
   std::optional<std::string> validate() const { return std::nullopt; }
 };
 

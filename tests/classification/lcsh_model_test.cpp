@@ -1,0 +1,95 @@
+#include "clothsense/classification/lcsh_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::classification {
+namespace {
+
+/// Articles of three categories as 534-d vectors: category w has value 1 on the dimensions
+/// d with d % 3 == w (else 0), plus N(0, 0.1) noise. Characteristic k is present in category
+/// k % 3, so every level is separable.
+struct Toy {
+  Eigen::MatrixXd X;
+  std::vector<int> labels;
+  std::vector<core::Characteristics> chars;
+};
+Toy make_toy(std::uint64_t seed, int per) {
+  core::Rng rng(seed);
+  Toy t;
+  t.X.resize(3 * per, features::kLowLevelSize);
+  for (int i = 0; i < 3 * per; ++i) {
+    const int w = i % 3;
+    t.labels.push_back(w);
+    for (int d = 0; d < features::kLowLevelSize; ++d) t.X(i, d) = (d % 3 == w ? 1.0 : 0.0) + rng.normal(0, 0.1);
+    core::Characteristics c;
+    for (int k = 0; k < core::kCharacteristicCount; ++k) c.set(static_cast<std::size_t>(k), k % 3 == w);
+    t.chars.push_back(c);
+  }
+  return t;
+}
+
+LcshOptions fast_options(features::FeatureSet set) {
+  LcshOptions o;
+  o.feature_set = set;
+  o.characteristic_svm.probability_folds = 3;
+  return o;
+}
+
+TEST(LcshModel, Seed41EveryMethodIsPerfectOnASeparableToyProblem) {
+  const Toy train = make_toy(41, 8), test = make_toy(42, 8);
+  for (features::FeatureSet set :
+       {features::FeatureSet::kLocal, features::FeatureSet::kGlobal, features::FeatureSet::kLocalAndGlobal}) {
+    const LcshModel m = LcshModel::train({"a", "b", "c"}, train.X, train.labels, train.chars, fast_options(set));
+    EXPECT_EQ(m.training_articles(), 24);
+    for (int i = 0; i < test.X.rows(); ++i) {
+      const LcshPrediction p = m.predict(test.X.row(i).transpose());
+      const int t = test.labels[static_cast<std::size_t>(i)];
+      EXPECT_EQ(p.category, t) << features::feature_set_name(set) << " article " << i;
+      EXPECT_EQ(p.category_lch, t);
+      EXPECT_EQ(p.category_baseline, t);
+      EXPECT_EQ(p.characteristics.present, test.chars[static_cast<std::size_t>(i)]);
+    }
+  }
+}
+
+TEST(LcshModel, Seed43SaveLoadRoundTripPredictsIdentically) {
+  const Toy train = make_toy(43, 6), test = make_toy(44, 4);
+  const LcshModel m =
+      LcshModel::train({"a", "b", "c"}, train.X, train.labels, train.chars, fast_options(features::FeatureSet::kGlobal));
+  const auto path = (test::fresh_temp_dir("model") / "lying.model.json").string();
+  m.save(path);
+  const LcshModel back = LcshModel::load(path);
+  EXPECT_EQ(back.categories(), m.categories());
+  EXPECT_EQ(back.options().feature_set, features::FeatureSet::kGlobal);
+  EXPECT_TRUE(back.selection_masks().isApprox(m.selection_masks()));
+  EXPECT_FALSE(back.feature_builder().has_value());
+  for (int i = 0; i < test.X.rows(); ++i) {
+    const LcshPrediction a = m.predict(test.X.row(i).transpose()), b = back.predict(test.X.row(i).transpose());
+    EXPECT_EQ(a.category, b.category);
+    EXPECT_EQ(a.category_baseline, b.category_baseline);
+    for (int k = 0; k < core::kCharacteristicCount; ++k) {
+      EXPECT_EQ(a.characteristics.decision(k), b.characteristics.decision(k));
+      EXPECT_EQ(a.characteristics.probability(k), b.characteristics.probability(k));
+    }
+    for (int w = 0; w < 3; ++w) EXPECT_EQ(a.baseline_probability(w), b.baseline_probability(w));
+  }
+}
+
+TEST(LcshModel, BadInputThrows) {
+  const Toy t = make_toy(45, 3);
+  EXPECT_THROW(LcshModel::train({"a"}, t.X, t.labels, t.chars, {}), Error);
+  EXPECT_THROW(LcshModel::train({"a", "b"}, t.X, t.labels, t.chars, {}), Error);  // label 2 out of range
+  EXPECT_THROW(LcshModel::train({"a", "b", "c"}, t.X.leftCols(100), t.labels, t.chars, {}), Error);
+  const auto dir = test::fresh_temp_dir("bad");
+  core::write_text_file((dir / "x.json").string(), "{\"format\": \"clothsense.lying_model\", \"format_version\": 99}");
+  EXPECT_THROW(LcshModel::load((dir / "x.json").string()), Error);
+  EXPECT_THROW(LcshModel::load((dir / "missing.json").string()), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::classification
