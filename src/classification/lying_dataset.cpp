@@ -1,0 +1,86 @@
+#include "clothsense/classification/lying_dataset.hpp"
+
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <filesystem>
+#include <map>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+
+namespace clothsense::classification {
+
+std::vector<LyingArticle> group_lying_articles(const core::DatasetIndex& index) {
+  std::map<int, LyingArticle> by_id;
+  for (std::size_t i = 0; i < index.items.size(); ++i) {
+    const core::DatasetItem& item = index.items[i];
+    if (item.article < 0) continue;
+    const auto cat = core::category_from_name(item.category);
+    if (!cat) throw Error("item '" + item.id + "'", "unknown category '" + item.category + "'");
+    const auto lying = core::lying_category(*cat);
+    if (!lying) continue;  // underwear: not one of [Diss]'s seven lying categories
+    auto [it, inserted] = by_id.emplace(item.article, LyingArticle{item.article, *lying, item.characteristics, {}});
+    LyingArticle& a = it->second;
+    if (!inserted && (a.category != *lying || a.characteristics != item.characteristics))
+      throw Error("item '" + item.id + "'", "disagrees with item '" + index.items[static_cast<std::size_t>(a.items[0])].id +
+                                                "' of article " + std::to_string(item.article) +
+                                                " on category or characteristics");
+    a.items.push_back(static_cast<int>(i));
+  }
+  std::vector<LyingArticle> out;
+  for (auto& [id, a] : by_id) out.push_back(std::move(a));
+  return out;
+}
+
+LyingInstance read_lying_instance(const core::DatasetItem& item) {
+  const std::string where = "item '" + item.id + "'";
+  try {
+    const core::CameraInfo cam = core::read_camera_json(item.file("camera"));
+    LyingInstance inst;
+    inst.frame = core::read_frame_pair(item.file("color"), item.file("depth"), cam.camera, cam.depth_scale);
+    const cv::Mat ids = cv::imread(item.file("mask"), cv::IMREAD_UNCHANGED);
+    if (ids.empty() || ids.type() != CV_8UC1) throw Error(item.file("mask"), "not an 8-bit single-channel mask");
+    if (ids.size() != inst.frame.color.size()) throw Error(item.file("mask"), "mask size differs from the frame's");
+    int garment_id = -1;
+    if (item.files.count("labels")) {
+      const nlohmann::json labels = nlohmann::json::parse(core::read_text_file(item.file("labels")), nullptr, false);
+      if (labels.is_object() && labels.contains("garment_mask_id") && labels["garment_mask_id"].is_number_integer())
+        garment_id = labels["garment_mask_id"].get<int>();
+    }
+    inst.mask = garment_id >= 0 ? cv::Mat(ids == garment_id) : cv::Mat(ids != 0);
+    return inst;
+  } catch (const Error& e) {
+    throw Error(where, e.what());
+  }
+}
+
+std::vector<features::InstanceFeatures> lying_instance_features(const core::DatasetIndex& index,
+                                                                const std::vector<int>& items,
+                                                                const features::InstanceFeatureOptions& options,
+                                                                const std::string& cache_dir,
+                                                                const core::ProgressFn& progress) {
+  if (!cache_dir.empty()) core::ensure_directory(cache_dir);
+  std::vector<features::InstanceFeatures> out;
+  out.reserve(items.size());
+  for (std::size_t k = 0; k < items.size(); ++k) {
+    core::report(progress, "instance features", k, items.size());
+    const int i = items[k];
+    if (i < 0 || static_cast<std::size_t>(i) >= index.items.size()) throw Error("lying_instance_features", "item index out of range");
+    const core::DatasetItem& item = index.items[static_cast<std::size_t>(i)];
+    const std::string cached =
+        cache_dir.empty() ? std::string() : (std::filesystem::path(cache_dir) / (item.id + ".features.bin")).string();
+    if (!cached.empty() && std::filesystem::exists(cached)) {
+      out.push_back(features::load_instance_features(cached));
+      continue;
+    }
+    const LyingInstance inst = read_lying_instance(item);
+    out.push_back(features::compute_instance_features(inst.frame, inst.mask, options));
+    if (!cached.empty()) features::save_instance_features(out.back(), cached);
+  }
+  core::report(progress, "instance features", items.size(), items.size());
+  return out;
+}
+
+}  // namespace clothsense::classification
