@@ -1,0 +1,154 @@
+// clothsense unfold plan: the next unfolding pull from a height image (or a depth image whose
+// table plane is removed), as JSON, with an optional overlay picture [Diss ch. 4].
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/unfolding/flatness.hpp"
+#include "clothsense/unfolding/height_image.hpp"
+#include "clothsense/unfolding/plan_overlay.hpp"
+#include "clothsense/unfolding/unfold_planner.hpp"
+#include "command.hpp"
+
+namespace clothsense::app {
+
+namespace {
+
+struct UnfoldPlanArgs {
+  std::string height, depth, camera, overlay;
+  double camera_height_m = 0;  // 0 = not given
+  double pixel_size_m = 0.001;
+  double height_units = unfolding::kHeightPngUnitsPerMetre;
+  int phase = 2;
+  int direction = 0;
+  std::uint64_t seed = 1;
+  std::string rule = "all-corners";
+  unfolding::UnfoldOptions options;
+};
+
+nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+}  // namespace
+
+Command register_unfold(CLI::App& app) {
+  auto args = std::make_shared<UnfoldPlanArgs>();
+  CLI::App& group = group_command(app, "unfold");
+  CLI::App* sub = group.add_subcommand(
+      "plan",
+      "Plan the next pull of the two-phase unfolding algorithm [Diss ch. 4] and print it as JSON:\n"
+      "grasp pixel and 3-D point (world frame: table z = 0, z up), direction (image angle, 0 = toward\n"
+      "the image bottom, counter-clockwise), distance, and whether it goes toward the cloth's centroid.\n"
+      "Input: a height PNG (docs/formats.md, \"Height images\") or a 16-bit depth PNG of an overhead\n"
+      "camera, whose table plane is fitted and removed.");
+  sub->add_option("--height", args->height, "height PNG: 16-bit, height above the table in 0.1 mm, 0 = table");
+  sub->add_option("--depth", args->depth, "instead of --height: 16-bit depth PNG (units of camera.json's depth_scale)");
+  sub->add_option("--camera", args->camera,
+                  "camera.json: intrinsics of the view (with --height, a camera looking straight down from\n"
+                  "--camera-height; default for --height: an orthographic top view of --pixel-size pixels;\n"
+                  "default for --depth: Kinect 525 px)");
+  sub->add_option("--camera-height", args->camera_height_m, "with --height and --camera: camera height above the table [m] (default 1.0)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--pixel-size", args->pixel_size_m, "with --height and no --camera: pixel size of the top view [m] (default 0.001)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--height-units", args->height_units, "height PNG units per metre (default 10000 = 0.1 mm)")->check(CLI::PositiveNumber);
+  sub->add_option("--overlay", args->overlay, "write a picture of the plan: peak ridge, corners on/off the peak's fold, discontinuities, the pull");
+  sub->add_option("--phase", args->phase, "1 = phase-1 pull number --direction [Diss §4.2]; 2 = phase-2 pull [Diss §4.3] (default 2)")
+      ->check(CLI::IsMember({1, 2}));
+  sub->add_option("--direction", args->direction, "phase 1: which of the eight directions d = 45°·k, k = 0..7 (default 0)")
+      ->check(CLI::Range(0, 7));
+  sub->add_option("--seed", args->seed, "seed of the phase-2 choice among the peak's corners (default 1)");
+  sub->add_option("--peak-fraction", args->options.peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
+      ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--th", args->options.discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")->check(CLI::PositiveNumber);
+  sub->add_option("--mu", args->options.pc_flat_mu_m, "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")->check(CLI::PositiveNumber);
+  sub->add_option("--smooth", args->options.height_smoothing_sigma_px, "Gaussian smoothing of E before steps 1 and 3 [px] (default 0 = none, as [Diss])")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--rule", args->rule,
+                  "step-six direction rule: all-corners ([Diss App. A.4]: away iff every corner is on the peak's\n"
+                  "surface) or ridge (away iff every corner of C_C is on the peak ridge) (default all-corners)")
+      ->check(CLI::IsMember({"all-corners", "ridge"}));
+  sub->add_option("--away-distance", args->options.away_distance_m, "pull length away from the centroid [m] (default 0.05)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--toward-fraction", args->options.toward_fraction,
+                  "pull toward the centroid: fraction of the grasp's distance to it (default 1 = onto it)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--lift", args->options.lift_height_m, "lift height of the pull [m] (default 0.05)")->check(CLI::NonNegativeNumber);
+
+  auto run = [args]() -> int {
+    if (args->height.empty() == args->depth.empty()) throw Error("unfold plan", "give exactly one of --height and --depth");
+    args->options.direction_rule = args->rule == "ridge" ? unfolding::DirectionRule::kCandidatesOnPeakRidge
+                                                         : unfolding::DirectionRule::kAllCornersOnPeakSurface;
+    if (auto e = args->options.validate()) throw Error("unfold plan", *e);
+    std::optional<core::CameraInfo> info;
+    if (!args->camera.empty()) info = core::read_camera_json(args->camera);
+    unfolding::HeightImage image;
+    if (!args->height.empty()) {
+      std::optional<unfolding::TableView> view;
+      if (info) view = unfolding::TableView::overhead(info->camera, args->camera_height_m > 0 ? args->camera_height_m : 1.0);
+      if (!info) {
+        // the image size is known only after reading; read once to learn it
+        const auto probe = unfolding::read_height_png(args->height, std::nullopt, args->height_units);
+        view = unfolding::TableView::orthographic(probe.width(), probe.rows(), args->pixel_size_m);
+      }
+      image = unfolding::read_height_png(args->height, view, args->height_units);
+    } else {
+      const core::CameraInfo ci = info.value_or(core::CameraInfo{});
+      const cv::Mat depth = core::read_depth_png(args->depth, ci.depth_scale);
+      if (depth.cols != ci.camera.width || depth.rows != ci.camera.height)
+        throw Error(args->depth, "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                                     " does not match the camera " + std::to_string(ci.camera.width) + "x" +
+                                     std::to_string(ci.camera.height));
+      image = unfolding::height_image_from_depth(depth, ci.camera, unfolding::TablePlaneOptions{});
+    }
+    unfolding::PlanResult plan = args->phase == 1 ? unfolding::plan_phase1(image, args->direction, args->options)
+                                                  : unfolding::plan_phase2(image, args->seed, args->options);
+    if (args->phase == 1 && !args->overlay.empty()) {
+      // the overlay shows the phase-2 analysis too
+      const unfolding::FoldAnalysis a = unfolding::analyse_folds(image, args->options);
+      plan.analysis = a;
+    }
+    nlohmann::json j;
+    j["input"] = args->height.empty() ? args->depth : args->height;
+    j["phase"] = args->phase;
+    j["note"] = plan.note;
+    j["pc_flat"] = unfolding::pc_flat(image, args->options.pc_flat_mu_m);
+    j["coverage_m2"] = unfolding::coverage_m2(image);
+    j["cloth_pixels"] = plan.analysis.cloth_area_px;
+    j["corners"] = plan.analysis.corners.size();
+    j["peak_corners"] = plan.analysis.peak_corners.size();
+    if (plan.analysis.ridge.found()) {
+      const auto& r = plan.analysis.ridge;
+      j["peak_ridge"] = {{"peak_height_m", r.peak_height_m},
+                         {"area_px", r.area_px},
+                         {"centroid_px", {r.centroid_px.x(), r.centroid_px.y()}},
+                         {"major_axis", {r.major_axis.x(), r.major_axis.y()}},
+                         {"minor_axis", {r.minor_axis.x(), r.minor_axis.y()}}};
+    }
+    if (plan.action) {
+      const auto& a = *plan.action;
+      j["pull"] = {{"grasp_px", {a.grasp_px.x, a.grasp_px.y}},
+                   {"grasp_point_m", vec(a.grasp_point_m)},
+                   {"direction_deg", a.direction_rad * 180.0 / M_PI},
+                   {"direction_world", vec(a.direction_world)},
+                   {"distance_m", a.distance_m},
+                   {"target_point_m", vec(a.target_point_m)},
+                   {"target_px", {a.target_px.x, a.target_px.y}},
+                   {"lift_height_m", a.lift_height_m},
+                   {"toward_centroid", a.toward_centroid}};
+    } else {
+      j["pull"] = nullptr;
+    }
+    if (!args->overlay.empty()) core::write_image(args->overlay, unfolding::draw_plan_overlay(image, plan));
+    std::printf("%s\n", j.dump(2).c_str());
+    return 0;
+  };
+  return {sub, run};
+}
+
+}  // namespace clothsense::app
