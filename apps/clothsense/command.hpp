@@ -26,5 +26,6 @@ Command register_convert(CLI::App& app);
 Command register_unfold(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
+Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
 
 }  // namespace clothsense::app

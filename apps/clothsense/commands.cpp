@@ -24,6 +24,7 @@ std::vector<Command> register_commands(CLI::App& app) {
   commands.push_back(register_convert(app));
   commands.push_back(register_unfold(app));
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
+  commands.push_back(register_experiment(app));
   return commands;
 }
 
