@@ -1,0 +1,76 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+#include "clothsense/segmentation/skin_detector.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::segmentation {
+namespace {
+
+// Skin tones (BGR) around a few base colours with noise; "other" = blues, greens, greys.
+cv::Vec3b jitter(core::Rng& rng, cv::Vec3b base, double sd) {
+  cv::Vec3b c;
+  for (int k = 0; k < 3; ++k) c[k] = cv::saturate_cast<uchar>(base[k] + rng.normal(0, sd));
+  return c;
+}
+void make_training(core::Rng& rng, cv::Mat& img, cv::Mat& skin) {
+  const cv::Vec3b skins[] = {{120, 150, 220}, {90, 120, 190}, {140, 170, 230}};
+  const cv::Vec3b others[] = {{200, 60, 40}, {60, 160, 60}, {128, 128, 128}, {30, 30, 160}, {220, 220, 220}};
+  img.create(100, 100, CV_8UC3);
+  skin.create(100, 100, CV_8U);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const bool s = x < 40;
+      img.at<cv::Vec3b>(y, x) = s ? jitter(rng, skins[rng.uniform_int(0, 2)], 6) : jitter(rng, others[rng.uniform_int(0, 4)], 6);
+      skin.at<uchar>(y, x) = s ? 255 : 0;
+    }
+}
+
+TEST(SkinDetector, SeparatesSkinFromGarmentColoursSeed3Noise6) {
+  core::Rng rng(3);
+  SkinDetector d;
+  for (int i = 0; i < 3; ++i) {
+    cv::Mat img, skin;
+    make_training(rng, img, skin);
+    d.add_training_image(img, skin);
+  }
+  ASSERT_TRUE(d.trained());
+  cv::Mat img, skin;
+  make_training(rng, img, skin);  // held-out image, same distribution
+  const cv::Mat det = d.detect(img);
+  const double errors = cv::countNonZero(det != skin) / 10000.0;
+  constexpr double kMaxErrorRate = 0.01;  // colours are separable in CrCb; only histogram-edge noise errs
+  EXPECT_LT(errors, kMaxErrorRate);
+}
+
+TEST(SkinDetector, SaveLoadRoundTripGivesTheSameDecisionsSeed4) {
+  core::Rng rng(4);
+  SkinDetector d;
+  cv::Mat img, skin;
+  make_training(rng, img, skin);
+  d.add_training_image(img, skin);
+  const std::string path = (test::fresh_temp_dir("model") / "skin_model.txt").string();
+  d.save(path);
+  const SkinDetector e = SkinDetector::load(path);
+  EXPECT_EQ(e.skin_samples(), d.skin_samples());
+  EXPECT_EQ(e.other_samples(), d.other_samples());
+  EXPECT_EQ(cv::countNonZero(e.detect(img) != d.detect(img)), 0);
+}
+
+TEST(SkinDetector, LoadRejectsAWrongVersion) {
+  const std::string path = (test::fresh_temp_dir("model") / "skin_model_v99.txt").string();
+  { std::ofstream(path) << "clothsense-skin-model 99\n"; }
+  EXPECT_THROW(SkinDetector::load(path), Error);
+}
+
+TEST(SkinDetector, UntrainedDetectThrows) {
+  SkinDetector d;
+  EXPECT_THROW(d.detect(cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0))), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::segmentation
