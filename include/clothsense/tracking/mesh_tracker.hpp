@@ -1,0 +1,155 @@
+#pragma once
+/// \file mesh_tracker.hpp
+/// Tracking the 3-D shape of a deforming garment in RGB-D video [Diss ch. 5, Fig. A.5]: per frame, segment the
+/// garment (graph cut + skin detector [Diss §5.4.1]), match features to the previous frame, and minimise
+///   Psi(V) = Psi_S + lambda_C Psi_C + lambda_D Psi_D + lambda_B Psi_B          [Diss Eq. 5.2]
+/// by the semi-implicit scheme [Diss Eqs. 5.32–5.37]
+///   (K + alpha I) X_t = alpha X_{t-1} + forces_X(V_{t-1})     (same for Y and Z)
+/// with (K + alpha I) factorised once per mesh (sparse Cholesky) and only back-substituted per iteration.
+/// When the data collapses (a hand releases the garment) the frame is marked lost; when it returns the mesh is
+/// reinitialised from the canonical model rotated onto a least-squares plane [Diss §5.4.3].
+///
+/// Usage: `MeshTracker tracker(mesh, options); for (frame : video) results.push_back(tracker.track(frame));`
+
+#include <Eigen/Core>
+#include <memory>
+#include <opencv2/core.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clothsense/core/rgbd_frame.hpp"
+#include "clothsense/segmentation/depth_graph_cut.hpp"
+#include "clothsense/segmentation/skin_detector.hpp"
+#include "clothsense/tracking/boundary_targets.hpp"
+#include "clothsense/tracking/feature_correspondence.hpp"
+#include "clothsense/tracking/tracking_mesh.hpp"
+
+namespace clothsense::tracking {
+
+/// The energy terms switched on; S (smoothness) is always on.
+struct EnergyVariant {
+  bool correspondence = true;  ///< Psi_C
+  bool depth = true;           ///< Psi_D
+  bool boundary = true;        ///< Psi_B
+  /// "S+D+C", "S+D+B", "S+D+C+B" (Table 5.1), also "S+C", "S+D", "S+C+B", "S+B"; throws on anything else.
+  static EnergyVariant parse(const std::string& name);
+  std::string name() const;
+};
+
+/// Garment segmentation used by the tracker [Diss §5.4.1].
+struct GarmentSegmentationOptions {
+  segmentation::DepthGraphCutOptions graph_cut;
+  /// Departure from Diss §5.4.1: mu_d is the mean depth of the tracked mesh (after the first frame) rather than
+  /// the mean of the whole image, which lies between garment and background whenever the background has depth.
+  /// false = [Diss]'s image mean in every frame.
+  bool mu_from_mesh = true;
+  double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
+  bool largest_component = true;  ///< keep only the largest connected region (drops specks and clutter)
+  std::optional<std::string> validate() const;
+};
+
+/// The garment mask of a frame: graph cut on depth and colour with the skin detector's pixels pushed to the
+/// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0.
+cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
+                        const GarmentSegmentationOptions& options, double mu_d_m = 0);
+
+struct TrackerOptions {
+  double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
+  double lambda_b = 0.8;  ///< lambda_B [Diss §5.5]
+  double lambda_d = 0.6;  ///< lambda_D [Diss §5.5]
+  /// alpha, the adaptation rate of the semi-implicit scheme [Diss Eq. 5.32] ([Diss] gives no value). The explicit
+  /// data terms are stable while their per-vertex stiffness stays below about 2 alpha.
+  double alpha = 4.0;
+  EnergyVariant variant;  ///< default S+D+C+B, [Diss]'s full method
+  BoundaryVariant boundary_variant = BoundaryVariant::kNearestPoint;  ///< [Diss Eq. 5.15]; Fig. 5.5 as option
+  int max_iterations = 100;         ///< iterate to convergence or this many [Diss Fig. A.5, 4c]
+  double convergence_m = 1e-5;      ///< stop when no vertex moved more than this in an iteration [m]
+  /// Boundary points every this many contour pixels; 0 = one per mesh edge length, so the two sums of Eq. 5.15
+  /// weigh about the same.
+  int boundary_step_px = 0;
+
+  FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
+  int max_features = 600;                     ///< per frame, 0 = all the detector finds
+  MatchOptions matching;
+
+  GarmentSegmentationOptions segmentation;
+
+  // Loss of data and reinitialisation [Diss §5.4.3].
+  double lost_area_fraction = 0.5;     ///< lost when the mask area drops below this fraction of the first frame's
+  double lost_visible_fraction = 0.4;  ///< ... or fewer than this fraction of vertices project onto the mask
+  double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
+  bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
+
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+};
+
+/// Wall time of each stage of one frame [ms].
+struct StageTimes {
+  double segmentation_ms = 0, features_ms = 0, matching_ms = 0, solve_ms = 0, total_ms = 0;
+};
+
+/// What track() found in one frame.
+struct TrackFrameResult {
+  Eigen::Matrix3Xd vertices;      ///< estimated V [m], camera frame (the last good mesh while lost)
+  std::vector<char> visible;      ///< 1 = the vertex projects onto the garment mask
+  cv::Mat mask;                   ///< CV_8U garment mask used
+  bool lost = false;              ///< data lost: the mesh was not updated
+  bool reinitialised = false;     ///< the mesh was rebuilt from the canonical model in this frame
+  int iterations = 0;             ///< semi-implicit iterations run
+  double last_step_m = 0;         ///< largest vertex move in the last iteration [m]
+  bool converged = false;
+  int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
+  double mask_area_fraction = 0;  ///< mask area / first frame's mask area
+  double visible_fraction = 0;
+  double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
+  StageTimes times;
+};
+
+class MeshTracker {
+ public:
+  /// Precomputes K = K_col^T K_col and factorises (K + alpha I). `skin` (optional) is shared, not copied.
+  /// Throws clothsense::Error on invalid options or an empty mesh.
+  MeshTracker(TrackingMesh mesh, TrackerOptions options,
+              std::shared_ptr<const segmentation::SkinDetector> skin = nullptr);
+  ~MeshTracker();
+  MeshTracker(MeshTracker&&) noexcept;
+  MeshTracker& operator=(MeshTracker&&) noexcept;
+
+  /// Tracks one frame, segmenting it first. The first call fits the mesh to its frame without correspondences.
+  TrackFrameResult track(const core::RgbdFrame& frame);
+  /// Tracks one frame with a given garment mask (CV_8U, non-zero = garment), e.g. ground truth.
+  TrackFrameResult track(const core::RgbdFrame& frame, const cv::Mat& mask);
+
+  const TrackingMesh& mesh() const { return mesh_; }  ///< topology and the current V
+  /// The canonical model used for reinitialisation: the mesh after the first frame's fit.
+  const Eigen::Matrix3Xd& reference_vertices() const { return reference_; }
+  const TrackerOptions& options() const { return options_; }
+  int frames_tracked() const { return frames_; }
+
+  /// [Diss §5.4.3] places the canonical model on the data: least-squares plane of the masked 3-D points, the
+  /// model rotated from its own plane onto it (about X and Y), turned in the plane (about Z) to match the
+  /// principal axis of the data, and moved to the data's centroid. nullopt if too few points.
+  std::optional<Eigen::Matrix3Xd> place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask) const;
+
+ private:
+  struct Impl;
+  TrackingMesh mesh_;
+  TrackerOptions options_;
+  std::shared_ptr<const segmentation::SkinDetector> skin_;
+  Eigen::Matrix3Xd reference_;
+  std::unique_ptr<Impl> impl_;
+  int frames_ = 0;
+};
+
+/// The depth image d at each vertex's projection [Diss §5.2.3]: bilinear where the four pixels around it are on
+/// the mask with a reading, else the nearest such pixel within 1 px; vertices with neither get no sample.
+std::vector<DepthSample> sample_depth(const Eigen::Matrix3Xd& V, const cv::Mat& depth_m, const cv::Mat& mask,
+                                      const core::Camera& camera);
+
+/// Draws the mesh on a copy of `color` in the style of [Diss Fig. 5.16]: edges in `edge_bgr`, boundary vertices
+/// as dots. Vertices behind the camera are skipped.
+cv::Mat draw_mesh_overlay(const cv::Mat& color, const TrackingMesh& mesh, const Eigen::Matrix3Xd& V,
+                          const core::Camera& camera, const cv::Scalar& edge_bgr = cv::Scalar(255, 80, 0));
+
+}  // namespace clothsense::tracking

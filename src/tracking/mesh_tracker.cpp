@@ -1,0 +1,416 @@
+#include "clothsense/tracking/mesh_tracker.hpp"
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+#include <Eigen/SparseCholesky>
+#include <chrono>
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/tracking/energy_terms.hpp"
+
+namespace clothsense::tracking {
+
+namespace {
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+}  // namespace
+
+// ---------------------------------------------------------------------------------------------- variant
+EnergyVariant EnergyVariant::parse(const std::string& name) {
+  EnergyVariant v{false, false, false};
+  std::string s = name;
+  if (s.rfind("S", 0) != 0) throw Error("variant", "'" + name + "' must start with S (e.g. S+D+C+B)");
+  std::size_t pos = 1;
+  while (pos < s.size()) {
+    if (s[pos] != '+' || pos + 1 >= s.size()) throw Error("variant", "malformed '" + name + "' (e.g. S+D+C+B)");
+    const char t = s[pos + 1];
+    if (t == 'C') v.correspondence = true;
+    else if (t == 'D') v.depth = true;
+    else if (t == 'B') v.boundary = true;
+    else throw Error("variant", std::string("unknown term '") + t + "' in '" + name + "' (terms: C, D, B)");
+    pos += 2;
+  }
+  return v;
+}
+
+std::string EnergyVariant::name() const {
+  std::string s = "S";
+  if (depth) s += "+D";
+  if (correspondence) s += "+C";
+  if (boundary) s += "+B";
+  return s;
+}
+
+// ---------------------------------------------------------------------------------------------- options
+std::optional<std::string> GarmentSegmentationOptions::validate() const {
+  if (auto e = graph_cut.validate()) return "graph_cut: " + *e;
+  if (!(first_frame_mu_d_m >= 0)) return "first_frame_mu_d_m must be >= 0";
+  return std::nullopt;
+}
+
+std::optional<std::string> TrackerOptions::validate() const {
+  if (!(lambda_c >= 0 && lambda_b >= 0 && lambda_d >= 0)) return "the lambdas must be >= 0";
+  if (!(alpha > 0)) return "alpha must be positive";
+  if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (!(convergence_m >= 0)) return "convergence_m must be >= 0";
+  if (boundary_step_px < 0) return "boundary_step_px must be >= 0";
+  if (max_features < 0) return "max_features must be >= 0";
+  if (auto e = matching.validate()) return "matching: " + *e;
+  if (auto e = segmentation.validate()) return "segmentation: " + *e;
+  for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
+    if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
+  return std::nullopt;
+}
+
+// ---------------------------------------------------------------------------------------------- segmentation
+cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
+                        const GarmentSegmentationOptions& options, double mu_d_m) {
+  if (auto e = options.validate()) throw Error("GarmentSegmentationOptions", *e);
+  frame.validate("segment_garment");
+  cv::Mat skin_mask;
+  if (skin && skin->trained()) skin_mask = skin->detect(frame.color);
+  segmentation::DepthGraphCutOptions g = options.graph_cut;
+  if (mu_d_m > 0) g.mu_d_m = mu_d_m;
+  cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g).foreground;
+  if (options.largest_component && cv::countNonZero(fg) > 0) {
+    cv::Mat labels, stats, centroids;
+    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
+    int best = 0, best_area = 0;
+    for (int i = 1; i < n; ++i)
+      if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) {
+        best_area = stats.at<int>(i, cv::CC_STAT_AREA);
+        best = i;
+      }
+    fg = labels == best;
+  }
+  return fg;
+}
+
+// ---------------------------------------------------------------------------------------------- depth samples
+std::vector<DepthSample> sample_depth(const Eigen::Matrix3Xd& V, const cv::Mat& depth_m, const cv::Mat& mask,
+                                      const core::Camera& camera) {
+  std::vector<DepthSample> out;
+  out.reserve(static_cast<std::size_t>(V.cols()));
+  auto ok = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < depth_m.cols && y < depth_m.rows && mask.at<uchar>(y, x) &&
+           depth_m.at<float>(y, x) > 0;
+  };
+  for (int i = 0; i < V.cols(); ++i) {
+    if (!(V(2, i) > 0)) continue;
+    const Eigen::Vector2d p = camera.project(V.col(i));
+    if (!std::isfinite(p.x()) || !std::isfinite(p.y())) continue;
+    const int x0 = static_cast<int>(std::floor(p.x())), y0 = static_cast<int>(std::floor(p.y()));
+    const double fx = p.x() - x0, fy = p.y() - y0;
+    if (ok(x0, y0) && ok(x0 + 1, y0) && ok(x0, y0 + 1) && ok(x0 + 1, y0 + 1)) {
+      const double d = (1 - fx) * (1 - fy) * depth_m.at<float>(y0, x0) + fx * (1 - fy) * depth_m.at<float>(y0, x0 + 1) +
+                       (1 - fx) * fy * depth_m.at<float>(y0 + 1, x0) + fx * fy * depth_m.at<float>(y0 + 1, x0 + 1);
+      out.push_back({i, d});
+      continue;
+    }
+    const int xr = static_cast<int>(std::lround(p.x())), yr = static_cast<int>(std::lround(p.y()));
+    double best = 1e9, d = 0;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx)
+        if (ok(xr + dx, yr + dy)) {
+          const double dist = (xr + dx - p.x()) * (xr + dx - p.x()) + (yr + dy - p.y()) * (yr + dy - p.y());
+          if (dist < best) {
+            best = dist;
+            d = depth_m.at<float>(yr + dy, xr + dx);
+          }
+        }
+    if (d > 0) out.push_back({i, d});
+  }
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------- tracker
+struct MeshTracker::Impl {
+  Eigen::SparseMatrix<double> K;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;  // factorisation of (K + alpha I)
+  std::unique_ptr<FeatureDetector> detector;
+  std::vector<int> boundary_vertices;
+  Features previous_features;
+  Eigen::Matrix3Xd previous_vertices;
+  bool have_previous = false;
+  bool lost = false;
+  double reference_area = 0;
+};
+
+MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
+                         std::shared_ptr<const segmentation::SkinDetector> skin)
+    : mesh_(std::move(mesh)), options_(std::move(options)), skin_(std::move(skin)), impl_(std::make_unique<Impl>()) {
+  if (auto e = options_.validate()) throw Error("TrackerOptions", *e);
+  if (mesh_.size() == 0 || mesh_.faces.empty()) throw Error("MeshTracker", "the mesh is empty");
+  // [Diss Eq. 5.10] K = K_col^T K_col, constant for the mesh: factorise (K + alpha I) once [Diss Eq. 5.35].
+  impl_->K = smoothness_matrix(collinear_matrix(mesh_));
+  Eigen::SparseMatrix<double> I(mesh_.size(), mesh_.size());
+  I.setIdentity();
+  const Eigen::SparseMatrix<double> A = impl_->K + options_.alpha * I;
+  impl_->solver.compute(A);
+  if (impl_->solver.info() != Eigen::Success) throw Error("MeshTracker", "factorisation of K + alpha I failed");
+  impl_->detector = make_feature_detector(options_.features, options_.max_features);
+  impl_->boundary_vertices = mesh_.boundary_vertices();
+  reference_ = mesh_.vertices;
+}
+
+MeshTracker::~MeshTracker() = default;
+MeshTracker::MeshTracker(MeshTracker&&) noexcept = default;
+MeshTracker& MeshTracker::operator=(MeshTracker&&) noexcept = default;
+
+TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
+  const auto t0 = Clock::now();
+  double mu = 0;
+  if (frames_ == 0) {
+    mu = options_.segmentation.first_frame_mu_d_m;
+  } else if (options_.segmentation.mu_from_mesh) {
+    mu = mesh_.vertices.row(2).mean();  // Departure from Diss §5.4.1 (see GarmentSegmentationOptions)
+  }
+  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu);
+  const double seg_ms = ms_since(t0);
+  TrackFrameResult r = track(frame, mask);
+  r.times.segmentation_ms = seg_ms;
+  r.times.total_ms += seg_ms;
+  return r;
+}
+
+std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::RgbdFrame& frame,
+                                                                   const cv::Mat& mask) const {
+  // 3-D points of the garment (every 2nd pixel).
+  std::vector<Eigen::Vector3d> pts;
+  for (int y = 0; y < mask.rows; y += 2)
+    for (int x = 0; x < mask.cols; x += 2) {
+      const float z = frame.depth_m.at<float>(y, x);
+      if (mask.at<uchar>(y, x) && z > 0) pts.push_back(frame.camera.back_project(x, y, z));
+    }
+  if (pts.size() < 30) return std::nullopt;
+  auto plane = [](const auto& get, int n, Eigen::Vector3d& centroid, Eigen::Matrix3d& axes) {
+    centroid.setZero();
+    for (int i = 0; i < n; ++i) centroid += get(i);
+    centroid /= n;
+    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector3d d = get(i) - centroid;
+      C += d * d.transpose();
+    }
+    // Least-squares plane: the normal is the eigenvector of the smallest eigenvalue of the scatter matrix;
+    // columns ascending: (normal, minor axis, major axis).
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
+    axes = es.eigenvectors();
+    if (axes(2, 0) > 0) axes.col(0) = -axes.col(0);  // normal toward the camera (-z)
+  };
+  Eigen::Vector3d c_data, c_model;
+  Eigen::Matrix3d ax_data, ax_model;
+  plane([&](int i) { return pts[static_cast<std::size_t>(i)]; }, static_cast<int>(pts.size()), c_data, ax_data);
+  plane([&](int i) { return Eigen::Vector3d(reference_.col(i)); }, static_cast<int>(reference_.cols()), c_model, ax_model);
+  // Rotation about X and Y: the model's plane normal onto the data's.
+  const Eigen::Matrix3d R1 = Eigen::Quaterniond::FromTwoVectors(ax_model.col(0), ax_data.col(0)).toRotationMatrix();
+  // Rotation about the normal (Z): the model's major axis onto the data's (two candidates, 180 degrees apart).
+  const Eigen::Vector3d n = ax_data.col(0);
+  const Eigen::Vector3d a_model = R1 * ax_model.col(2), a_data = ax_data.col(2);
+  const double theta = std::atan2(n.dot(a_model.cross(a_data)), a_model.dot(a_data));
+  std::optional<Eigen::Matrix3Xd> best;
+  double best_score = -1, best_angle = 0;
+  for (double th : {theta, theta + M_PI}) {
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(th, n).toRotationMatrix() * R1;
+    Eigen::Matrix3Xd V = (R * (reference_.colwise() - c_model)).colwise() + c_data;
+    int inside = 0;
+    for (int i = 0; i < V.cols(); ++i) {
+      if (!(V(2, i) > 0)) continue;
+      const Eigen::Vector2d p = frame.camera.project(V.col(i));
+      const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+      if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) ++inside;
+    }
+    const double score = static_cast<double>(inside) / static_cast<double>(V.cols());
+    const double angle = Eigen::AngleAxisd(R).angle();
+    // Prefer the better overlap; within 5 % prefer the smaller rotation from the canonical pose.
+    if (!best || score > best_score + 0.05 || (std::abs(score - best_score) <= 0.05 && angle < best_angle)) {
+      best = V;
+      best_score = score;
+      best_angle = angle;
+    }
+  }
+  return best;
+}
+
+TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat& mask_in) {
+  const auto t_start = Clock::now();
+  frame.validate("frame " + std::to_string(frames_));
+  if (mask_in.type() != CV_8U || mask_in.size() != frame.depth_m.size())
+    throw Error("MeshTracker::track", "mask must be CV_8U of the frame's size in frame " + std::to_string(frames_));
+  Impl& s = *impl_;
+  const core::Camera& cam = frame.camera;
+  TrackFrameResult r;
+  r.mask = mask_in != 0;
+  const cv::Mat& mask = r.mask;
+  const int area = cv::countNonZero(mask);
+  const int n = mesh_.size();
+  if (frames_ == 0) s.reference_area = std::max(1, area);
+  r.mask_area_fraction = area / s.reference_area;
+
+  auto visibility = [&](const Eigen::Matrix3Xd& V) {
+    r.visible.assign(static_cast<std::size_t>(n), 0);
+    int count = 0;
+    for (int i = 0; i < n; ++i) {
+      if (!(V(2, i) > 0)) continue;
+      const Eigen::Vector2d p = cam.project(V.col(i));
+      const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+      if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) {
+        r.visible[static_cast<std::size_t>(i)] = 1;
+        ++count;
+      }
+    }
+    r.visible_fraction = static_cast<double>(count) / n;
+  };
+
+  // Features of this frame (kept for the next frame's matching).
+  auto t0 = Clock::now();
+  Features current;
+  if (options_.variant.correspondence) current = s.detector->detect(frame.color, mask);
+  r.features = static_cast<int>(current.size());
+  r.times.features_ms = ms_since(t0);
+
+  // [Diss §5.4.3] loss of data: the mask collapses (garment released and crumpled) or the mesh falls off it.
+  visibility(mesh_.vertices);
+  const bool collapsed = frames_ > 0 && (r.mask_area_fraction < options_.lost_area_fraction ||
+                                         r.visible_fraction < options_.lost_visible_fraction);
+  bool reinit_now = false;
+  if (options_.reinitialise) {
+    if (!s.lost && collapsed) s.lost = true;
+    if (s.lost) {
+      if (r.mask_area_fraction >= options_.recovered_area_fraction) {
+        if (auto V = place_canonical_model(frame, mask)) {
+          mesh_.vertices = *V;
+          reinit_now = true;
+          s.lost = false;
+        }
+      }
+      if (s.lost) {
+        r.lost = true;
+        r.vertices = mesh_.vertices;
+        s.previous_features = std::move(current);
+        s.have_previous = false;  // the features cannot be tied to the stale mesh
+        ++frames_;
+        r.times.total_ms = ms_since(t_start);
+        return r;
+      }
+    }
+  } else {
+    r.lost = collapsed;  // reported, but tracking goes on through it
+  }
+  r.reinitialised = reinit_now;
+
+  // Correspondences with the previous frame [Diss §5.2.2].
+  t0 = Clock::now();
+  std::vector<Correspondence> C;
+  if (options_.variant.correspondence && s.have_previous && !reinit_now) {
+    const auto matches = match_features(s.previous_features, current, options_.matching);
+    r.matches = static_cast<int>(matches.size());
+    C = build_correspondences(s.previous_features, current, matches, s.previous_vertices, mesh_.faces, cam,
+                              frame.depth_m, mask);
+  }
+  r.correspondences = static_cast<int>(C.size());
+  r.times.matching_ms = ms_since(t0);
+
+  // Boundary points G of this frame [Diss §5.2.4].
+  t0 = Clock::now();
+  BoundaryContour G;
+  if (options_.variant.boundary) {
+    const int step = options_.boundary_step_px > 0 ? options_.boundary_step_px
+                                                   : std::max(1, static_cast<int>(std::lround(mesh_.edge_px)));
+    if (options_.boundary_variant == BoundaryVariant::kNearestPoint) {
+      G = extract_boundary(mask, frame.depth_m, cam, step);
+    } else {
+      // [Diss Fig. 5.5] centroids of contour groups, one group per boundary vertex
+      G = contour_centroids(extract_boundary(mask, frame.depth_m, cam, 1),
+                            static_cast<int>(s.boundary_vertices.size()));
+    }
+  }
+  r.boundary_points = static_cast<int>(G.size());
+
+  // Semi-implicit minimisation [Diss Eqs. 5.32-5.37]:
+  //   (K + alpha I) X_t = alpha X_{t-1} + lambda_C sum (x_c - X_{t-1}^T B) B
+  //                       + lambda_B sum (g - X_{t-1}^T F_i) F_i  (+ lambda_D sum (d - Z^T F_i) F_i for Z)
+  // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
+  Eigen::Matrix3Xd V = mesh_.vertices;
+  Eigen::Matrix3Xd grad(3, n), force(3, n);
+  std::vector<DepthSample> D;
+  std::vector<BoundaryPair> Bp;
+  for (int it = 0; it < options_.max_iterations; ++it) {
+    force.setZero();
+    if (options_.variant.depth) {
+      D = sample_depth(V, frame.depth_m, mask, cam);
+      depth_energy(V, D, &grad);
+      force -= options_.lambda_d * grad;
+    }
+    if (options_.variant.boundary && G.size() > 0) {
+      Bp = boundary_pairs(V, s.boundary_vertices, G, cam);
+      boundary_energy(V, Bp, &grad);
+      force -= options_.lambda_b * grad;
+    }
+    if (!C.empty()) {
+      correspondence_energy(V, C, &grad);
+      force -= options_.lambda_c * grad;
+    }
+    const Eigen::MatrixXd rhs = (options_.alpha * V + force).transpose();  // n x 3: columns X, Y, Z
+    const Eigen::MatrixXd sol = s.solver.solve(rhs);                       // back-substitution only
+    const Eigen::Matrix3Xd V_new = sol.transpose();
+    r.last_step_m = (V_new - V).colwise().norm().maxCoeff();
+    V = V_new;
+    r.iterations = it + 1;
+    if (r.last_step_m < options_.convergence_m) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.depth_samples = static_cast<int>(D.size());
+  // Psi(V) [Diss Eq. 5.2] with the data of the last iteration.
+  r.energy = smoothness_energy(V, s.K);
+  if (options_.variant.depth) r.energy += options_.lambda_d * depth_energy(V, D);
+  if (options_.variant.boundary) r.energy += options_.lambda_b * boundary_energy(V, Bp);
+  if (!C.empty()) r.energy += options_.lambda_c * correspondence_energy(V, C);
+  r.times.solve_ms = ms_since(t0);
+
+  mesh_.vertices = V;
+  if (frames_ == 0) reference_ = V;  // the canonical model: the first frame's fitted mesh
+  visibility(V);
+  r.vertices = V;
+  s.previous_features = std::move(current);
+  s.previous_vertices = V;
+  s.have_previous = true;
+  ++frames_;
+  r.times.total_ms = ms_since(t_start);
+  return r;
+}
+
+// ---------------------------------------------------------------------------------------------- overlay
+cv::Mat draw_mesh_overlay(const cv::Mat& color, const TrackingMesh& mesh, const Eigen::Matrix3Xd& V,
+                          const core::Camera& camera, const cv::Scalar& edge_bgr) {
+  if (color.empty() || color.type() != CV_8UC3) throw Error("draw_mesh_overlay", "colour must be CV_8UC3");
+  cv::Mat out = color.clone();
+  std::vector<cv::Point> px(static_cast<std::size_t>(V.cols()));
+  std::vector<char> ok(static_cast<std::size_t>(V.cols()), 0);
+  for (int i = 0; i < V.cols(); ++i) {
+    if (!(V(2, i) > 0)) continue;
+    const Eigen::Vector2d p = camera.project(V.col(i));
+    px[static_cast<std::size_t>(i)] = cv::Point(static_cast<int>(std::lround(p.x() * 4)), static_cast<int>(std::lround(p.y() * 4)));
+    ok[static_cast<std::size_t>(i)] = 1;
+  }
+  for (const auto& f : mesh.faces)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[static_cast<std::size_t>(k)], b = f[static_cast<std::size_t>((k + 1) % 3)];
+      if (a < b && ok[static_cast<std::size_t>(a)] && ok[static_cast<std::size_t>(b)])
+        cv::line(out, px[static_cast<std::size_t>(a)], px[static_cast<std::size_t>(b)], edge_bgr, 1, cv::LINE_AA, 2);
+      else if (a > b && ok[static_cast<std::size_t>(a)] && ok[static_cast<std::size_t>(b)])
+        cv::line(out, px[static_cast<std::size_t>(a)], px[static_cast<std::size_t>(b)], edge_bgr, 1, cv::LINE_AA, 2);
+    }
+  for (int i = 0; i < V.cols(); ++i)
+    if (ok[static_cast<std::size_t>(i)] && mesh.boundary[static_cast<std::size_t>(i)])
+      cv::circle(out, px[static_cast<std::size_t>(i)], 2 * 4, cv::Scalar(0, 0, 255), cv::FILLED, cv::LINE_AA, 2);
+  return out;
+}
+
+}  // namespace clothsense::tracking
