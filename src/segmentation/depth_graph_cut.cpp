@@ -21,7 +21,7 @@ std::optional<std::string> DepthGraphCutOptions::validate() const {
 }
 
 DepthGraphCutResult depth_graph_cut(const cv::Mat& color, const cv::Mat& depth_m, const cv::Mat& skin_mask,
-                                    const DepthGraphCutOptions& options) {
+                                    const DepthGraphCutOptions& options, const cv::Rect& roi_in) {
   if (auto err = options.validate()) throw Error("DepthGraphCutOptions", *err);
   if (color.empty() || color.type() != CV_8UC3) throw Error("depth_graph_cut", "colour must be CV_8UC3");
   if (depth_m.type() != CV_32F || depth_m.size() != color.size())
@@ -37,15 +37,19 @@ DepthGraphCutResult depth_graph_cut(const cv::Mat& color, const cv::Mat& depth_m
   result.mu_d_m = options.mu_d_m > 0 ? options.mu_d_m : (cv::countNonZero(valid) ? cv::mean(depth_m, valid)[0] : 0.0);
   if (!skin_mask.empty()) result.skin = skin_mask != 0;
 
+  const cv::Rect full(0, 0, color.cols, color.rows);
+  const cv::Rect roi = roi_in.area() > 0 ? (roi_in & full) : full;
+  result.foreground = cv::Mat::zeros(color.size(), CV_8U);
+  if (roi.area() == 0) return result;
   // Working images at graph resolution: depth with no reading -> d_inf; skin as a fraction.
-  cv::Mat d = depth_m.clone();
-  d.setTo(static_cast<float>(result.d_inf_m), ~valid);
+  cv::Mat d = depth_m(roi).clone();
+  d.setTo(static_cast<float>(result.d_inf_m), ~valid(roi));
   cv::Mat col, skin;
-  color.convertTo(col, CV_32FC3);
-  if (!skin_mask.empty()) cv::Mat(skin_mask != 0).convertTo(skin, CV_32F, 1.0 / 255.0);
+  color(roi).convertTo(col, CV_32FC3);
+  if (!skin_mask.empty()) cv::Mat(skin_mask(roi) != 0).convertTo(skin, CV_32F, 1.0 / 255.0);
   const int s = options.downsample;
   if (s > 1) {
-    const cv::Size small((color.cols + s - 1) / s, (color.rows + s - 1) / s);
+    const cv::Size small((roi.width + s - 1) / s, (roi.height + s - 1) / s);
     cv::resize(d, d, small, 0, 0, cv::INTER_AREA);
     cv::resize(col, col, small, 0, 0, cv::INTER_AREA);
     if (!skin.empty()) cv::resize(skin, skin, small, 0, 0, cv::INTER_AREA);
@@ -92,11 +96,11 @@ DepthGraphCutResult depth_graph_cut(const cv::Mat& color, const cv::Mat& depth_m
   cv::Mat fg(h, w, CV_8U);
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) fg.at<uchar>(y, x) = graph.in_source_segment(y * w + x) ? 255 : 0;
-  if (s > 1) cv::resize(fg, fg, color.size(), 0, 0, cv::INTER_NEAREST);
+  if (s > 1) cv::resize(fg, fg, roi.size(), 0, 0, cv::INTER_NEAREST);
+  fg.copyTo(result.foreground(roi));
   // Skin is never garment.
-  if (!result.skin.empty()) fg.setTo(0, result.skin);
-  result.foreground = fg;
-  result.foreground_pixels = cv::countNonZero(fg);
+  if (!result.skin.empty()) result.foreground.setTo(0, result.skin);
+  result.foreground_pixels = cv::countNonZero(result.foreground);
   return result;
 }
 

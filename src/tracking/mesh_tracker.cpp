@@ -49,6 +49,7 @@ std::string EnergyVariant::name() const {
 std::optional<std::string> GarmentSegmentationOptions::validate() const {
   if (auto e = graph_cut.validate()) return "graph_cut: " + *e;
   if (!(first_frame_mu_d_m >= 0)) return "first_frame_mu_d_m must be >= 0";
+  if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
   return std::nullopt;
 }
 
@@ -68,14 +69,14 @@ std::optional<std::string> TrackerOptions::validate() const {
 
 // ---------------------------------------------------------------------------------------------- segmentation
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m) {
+                        const GarmentSegmentationOptions& options, double mu_d_m, const cv::Rect& roi) {
   if (auto e = options.validate()) throw Error("GarmentSegmentationOptions", *e);
   frame.validate("segment_garment");
   cv::Mat skin_mask;
   if (skin && skin->trained()) skin_mask = skin->detect(frame.color);
   segmentation::DepthGraphCutOptions g = options.graph_cut;
   if (mu_d_m > 0) g.mu_d_m = mu_d_m;
-  cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g).foreground;
+  cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g, roi).foreground;
   if (options.largest_component && cv::countNonZero(fg) > 0) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
@@ -169,7 +170,22 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   } else if (options_.segmentation.mu_from_mesh) {
     mu = mesh_.vertices.row(2).mean();  // Departure from Diss §5.4.1 (see GarmentSegmentationOptions)
   }
-  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu);
+  cv::Rect roi;
+  if (frames_ > 0 && options_.segmentation.roi_margin_px > 0 && !impl_->lost) {
+    // Speed option: the graph over the tracked mesh's bounding box plus a margin.
+    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+    for (int i = 0; i < mesh_.size(); ++i) {
+      if (!(mesh_.vertices(2, i) > 0)) continue;
+      const Eigen::Vector2d p = frame.camera.project(mesh_.vertices.col(i));
+      x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
+    }
+    const int m = options_.segmentation.roi_margin_px;
+    if (x1 >= x0)
+      roi = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)) - m, static_cast<int>(std::floor(y0)) - m),
+                     cv::Point(static_cast<int>(std::ceil(x1)) + m + 1, static_cast<int>(std::ceil(y1)) + m + 1)) &
+            cv::Rect(0, 0, frame.depth_m.cols, frame.depth_m.rows);
+  }
+  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu, roi);
   const double seg_ms = ms_since(t0);
   TrackFrameResult r = track(frame, mask);
   r.times.segmentation_ms = seg_ms;

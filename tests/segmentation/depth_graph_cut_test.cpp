@@ -101,8 +101,7 @@ TEST(DepthGraphCut, ImageMeanMuWorksWhenTheBackgroundHasNoDepth) {
   Scene s = make_scene();
   s.depth.setTo(0.0f);
   s.depth(s.object).setTo(0.8f);
-  DepthGraphCutOptions o;
-  o.d_inf_m = 4.0;
+  DepthGraphCutOptions o;  // d_inf: the sensor's far limit (default)
   const auto r = depth_graph_cut(s.color, s.depth, cv::Mat(), o);
   EXPECT_NEAR(r.mu_d_m, 0.8, 1e-6);
   EXPECT_EQ(r.foreground_pixels, s.object.area());
@@ -118,6 +117,17 @@ TEST(DepthGraphCut, DownsampledGraphStaysCloseToFullResolution) {
   expected(s.object).setTo(255);
   // Block boundaries are 2 px: at most a one-pixel band along the object's perimeter may differ.
   EXPECT_LE(cv::countNonZero(r.foreground != expected), 2 * (s.object.width + s.object.height));
+}
+
+TEST(DepthGraphCut, ARoiAroundTheObjectGivesTheFullImageCut) {
+  Scene s = make_scene();
+  DepthGraphCutOptions o;
+  o.mu_d_m = 0.8;
+  const auto full = depth_graph_cut(s.color, s.depth, s.skin, o);
+  const auto roi = depth_graph_cut(s.color, s.depth, s.skin, o, cv::Rect(40, 20, 150, 130));
+  EXPECT_EQ(cv::countNonZero(full.foreground != roi.foreground), 0);
+  // A roi that misses the object finds nothing.
+  EXPECT_EQ(depth_graph_cut(s.color, s.depth, s.skin, o, cv::Rect(170, 130, 40, 20)).foreground_pixels, 0);
 }
 
 TEST(DepthGraphCut, RejectsBadInput) {

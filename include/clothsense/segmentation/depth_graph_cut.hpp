@@ -28,9 +28,9 @@ struct DepthGraphCutOptions {
   /// mu_d [m]. 0 = the mean of the valid depth in the image, as [Diss] defines it. A tracker that knows
   /// where the object is can pass its depth here.
   double mu_d_m = 0.0;
-  /// d_inf [m], the farthest depth the sensor captures; also the depth given to pixels with no reading.
-  /// 0 = the largest depth in the image.
-  double d_inf_m = 0.0;
+  /// d_inf [m], "the highest depth value captured by the sensor" [Diss §5.4.1]; also the depth given to pixels
+  /// with no reading. Default: a Kinect-class sensor's far limit. 0 = the largest depth in this image.
+  double d_inf_m = 8.0;
   /// Graph over every `downsample`-th pixel (block means), upsampled afterwards. 1 = every pixel ([Diss]);
   /// larger values are a speed option.
   int downsample = 1;
@@ -47,8 +47,10 @@ struct DepthGraphCutResult {
 };
 
 /// Segments one frame. `color` CV_8UC3 BGR, `depth_m` CV_32F (0 = no reading), `skin_mask` CV_8U
-/// (non-zero = skin) or empty. Throws clothsense::Error on bad sizes or types or invalid options.
+/// (non-zero = skin) or empty. `roi` (optional, a speed option) builds the graph over that rectangle only;
+/// pixels outside it are background; mu_d and d_inf are still taken from the whole image.
+/// Throws clothsense::Error on bad sizes or types or invalid options.
 DepthGraphCutResult depth_graph_cut(const cv::Mat& color, const cv::Mat& depth_m, const cv::Mat& skin_mask,
-                                    const DepthGraphCutOptions& options = {});
+                                    const DepthGraphCutOptions& options = {}, const cv::Rect& roi = cv::Rect());
 
 }  // namespace clothsense::segmentation

@@ -46,13 +46,17 @@ struct GarmentSegmentationOptions {
   bool mu_from_mesh = true;
   double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
   bool largest_component = true;  ///< keep only the largest connected region (drops specks and clutter)
+  /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
+  /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
+  int roi_margin_px = 48;
   std::optional<std::string> validate() const;
 };
 
 /// The garment mask of a frame: graph cut on depth and colour with the skin detector's pixels pushed to the
-/// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0.
+/// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0; `roi`
+/// (optional) limits the graph to a rectangle.
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m = 0);
+                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {});
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]

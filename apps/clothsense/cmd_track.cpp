@@ -1,0 +1,164 @@
+// clothsense track: the 3-D shape of a deforming garment through an RGB-D sequence [Diss ch. 5].
+// One mesh PLY and one overlay PNG per frame, and a JSON log of every frame.
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/ply.hpp"
+#include "clothsense/segmentation/skin_detector.hpp"
+#include "clothsense/tracking/mesh_tracker.hpp"
+#include "command.hpp"
+#include "terminal.hpp"
+
+namespace clothsense::app {
+
+namespace {
+struct TrackArgs {
+  std::string input, out, variant = "S+D+C+B", boundary = "nearest", features = "sift", skin_model;
+  tracking::TrackerOptions options;
+  tracking::MeshGeneratorOptions mesh;
+  int max_frames = 0;
+  bool no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, quiet = false;
+};
+}  // namespace
+
+Command register_track(CLI::App& app) {
+  auto a = std::make_shared<TrackArgs>();
+  CLI::App* sub = app.add_subcommand(
+      "track",
+      "Track the 3-D shape of a garment through an RGB-D sequence [Diss ch. 5]: segment it (graph cut on depth\n"
+      "and colour, skin dropped), build a mesh of equilateral triangles over the first frame's mask, then per frame\n"
+      "minimise smoothness + lambda_C correspondence + lambda_D depth + lambda_B boundary energy.\n"
+      "SEQUENCE_DIR is our layout (NNNNNN.color.png/.depth.png + camera.json) or a TUM RGB-D folder.\n"
+      "Writes OUT/NNNNNN.mesh.ply (camera frame, metres), OUT/NNNNNN.overlay.png and OUT/track.json.");
+  sub->add_option("sequence", a->input, "frame folder (our layout or TUM RGB-D)")->required();
+  sub->add_option("--out", a->out, "output folder (created if needed)")->required();
+  sub->add_option("--variant", a->variant, "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
+  sub->add_option("--lambda-c", a->options.lambda_c, "weight of the correspondence term (default 1.3, [Diss §5.5])")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--lambda-d", a->options.lambda_d, "weight of the depth term (default 0.6)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--lambda-b", a->options.lambda_b, "weight of the boundary term (default 0.8)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--alpha", a->options.alpha, "adaptation rate of the semi-implicit scheme (default 4)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-iterations", a->options.max_iterations, "iterations per frame at most (default 100)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--boundary", a->boundary,
+                  "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
+      ->check(CLI::IsMember({"nearest", "centroids"}));
+  sub->add_option("--features", a->features, "feature detector: sift (default; [Diss] used SURF) or orb")
+      ->check(CLI::IsMember({"sift", "orb"}));
+  sub->add_option("--edge-px", a->mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
+      ->check(CLI::Range(2.0, 200.0));
+  sub->add_option("--skin-model", a->skin_model, "skin detector model file (default: no skin detection)");
+  sub->add_option("--mu-d", a->options.segmentation.first_frame_mu_d_m,
+                  "garment depth mu_d of the first frame [m] (default 0: [Diss]'s mean image depth)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--image-mean-mu", a->image_mean_mu,
+                "use [Diss]'s mean image depth as mu_d in every frame (default: the tracked mesh's mean depth)");
+  sub->add_option("--sigma-t", a->options.segmentation.graph_cut.sigma_t_m, "sigma_t of the graph cut [m] (default 0.15)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--graph-downsample", a->options.segmentation.graph_cut.downsample,
+                  "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
+      ->check(CLI::Range(1, 16));
+  sub->add_flag("--mask-files", a->mask_files,
+                "use the sequence's NNNNNN.mask.png (non-zero, not 255 = garment) instead of segmenting");
+  sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
+  sub->add_option("--max-frames", a->max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-overlays", a->no_overlays, "skip the overlay PNGs");
+  sub->add_flag("--masks", a->write_masks, "also write OUT/NNNNNN.mask.png (the garment mask used)");
+  sub->add_flag("--quiet", a->quiet, "no progress bar");
+
+  auto run = [a]() -> int {
+    tracking::TrackerOptions o = a->options;
+    o.variant = tracking::EnergyVariant::parse(a->variant);
+    o.boundary_variant =
+        a->boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
+    o.features = tracking::feature_kind_from_string(a->features);
+    o.reinitialise = !a->no_reinit;
+    o.segmentation.mu_from_mesh = !a->image_mean_mu;
+    if (auto err = o.validate()) throw Error("track", *err);
+
+    core::FrameSequence seq(a->input);
+    if (seq.size() == 0) throw Error(a->input, "no frames");
+    std::shared_ptr<const segmentation::SkinDetector> skin;
+    if (!a->skin_model.empty())
+      skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::load(a->skin_model));
+    const std::size_t n_frames = a->max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a->max_frames)) : seq.size();
+    auto garment_mask = [&](std::size_t i, const core::RgbdFrame& f) -> cv::Mat {
+      if (!a->mask_files) return {};
+      if (seq.layout() != core::FrameSequence::Layout::kClothsense)
+        throw Error("track", "--mask-files needs our layout (NNNNNN.mask.png beside the frames)");
+      const auto path = std::filesystem::path(a->input) / (core::frame_stem(seq.frame_number(i)) + ".mask.png");
+      const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+      if (m.empty() || m.type() != CV_8U || m.size() != f.depth_m.size())
+        throw Error(path.string(), "missing or not an 8-bit mask of the frame's size");
+      return (m > 0) & (m < 255);
+    };
+
+    core::ensure_directory(a->out);
+    const core::RgbdFrame first = seq.read(0);
+    cv::Mat mask0 = garment_mask(0, first);
+    if (mask0.empty()) mask0 = tracking::segment_garment(first, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
+    auto mesh = tracking::generate_mesh(mask0, first.depth_m, first.camera, a->mesh);
+    if (!mesh) throw Error(a->input, "no garment found in the first frame (empty mask or no depth on it)");
+    tracking::MeshTracker tracker(*mesh, o, skin);
+
+    nlohmann::json log;
+    log["sequence"] = a->input;
+    log["variant"] = o.variant.name();
+    log["options"] = {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
+                      {"max_iterations", o.max_iterations}, {"boundary", a->boundary}, {"features", a->features},
+                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"mask_files", a->mask_files}};
+    log["vertices"] = mesh->size();
+    log["faces"] = mesh->faces.size();
+    log["boundary_vertices"] = mesh->boundary_vertices().size();
+    nlohmann::json frames = nlohmann::json::array();
+    const auto progress = progress_bar(a->quiet);
+    int lost = 0;
+    double total_ms = 0;
+    for (std::size_t i = 0; i < n_frames; ++i) {
+      const core::RgbdFrame f = i == 0 ? first : seq.read(i);
+      const cv::Mat m = garment_mask(i, f);
+      const tracking::TrackFrameResult r = m.empty() ? tracker.track(f) : tracker.track(f, m);
+      const std::string stem = core::frame_stem(seq.frame_number(i));
+      const auto out = std::filesystem::path(a->out);
+      tracking::TrackingMesh shown = tracker.mesh();
+      shown.vertices = r.vertices;
+      core::write_ply((out / (stem + ".mesh.ply")).string(), shown.to_mesh());
+      if (!a->no_overlays)
+        core::write_image((out / (stem + ".overlay.png")).string(),
+                          tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
+                                                      r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
+      if (a->write_masks) core::write_image((out / (stem + ".mask.png")).string(), r.mask);
+      lost += r.lost ? 1 : 0;
+      total_ms += r.times.total_ms;
+      frames.push_back({{"frame", seq.frame_number(i)}, {"lost", r.lost}, {"reinitialised", r.reinitialised},
+                        {"iterations", r.iterations}, {"converged", r.converged}, {"energy", r.energy},
+                        {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
+                        {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
+                        {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
+                        {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
+                                      {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
+                                      {"total", r.times.total_ms}}}});
+      core::report(progress, "tracking", i + 1, n_frames);
+    }
+    log["frames"] = frames;
+    log["lost_frames"] = lost;
+    log["mean_frame_ms"] = total_ms / static_cast<double>(n_frames);
+    const std::string json_path = (std::filesystem::path(a->out) / "track.json").string();
+    core::write_text_file(json_path, log.dump(2) + "\n");
+    end_progress();
+    std::printf("frames %zu\nvertices %d\nlost frames %d\nmean time per frame %.1f ms\nwrote %s\n", n_frames,
+                mesh->size(), lost, total_ms / static_cast<double>(n_frames), json_path.c_str());
+    return 0;
+  };
+  return {sub, run};
+}
+
+}  // namespace clothsense::app
