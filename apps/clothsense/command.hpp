@@ -30,5 +30,6 @@ Command register_experiment_hanging(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
 Command register_unfold(CLI::App& app);
+Command register_track(CLI::App& app);
 
 }  // namespace clothsense::app
