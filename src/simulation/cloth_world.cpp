@@ -62,7 +62,7 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   const int gi = garment_count();
   const int off = static_cast<int>(x_.size());
   const double h = g.rest_spacing_m;
-  if (garments_.empty() && options_.collision_distance_m <= 0) collision_distance_ = 0.8 * h;
+  if (garments_.empty() && options_.collision_distance_m <= 0) collision_distance_ = 1.0 * h;
   const float m = static_cast<float>(options_.mass_per_area_kg_m2 * h * h);
 
   const int n = static_cast<int>(positions.size());
@@ -112,7 +112,12 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
     if (r2 >= 0 && r >= 0 && in_mesh(k, r) && in_mesh(r, r2)) add(k, r2, options_.bend_compliance);
     if (u2 >= 0 && u >= 0 && in_mesh(k, u) && in_mesh(u, u2)) add(k, u2, options_.bend_compliance);
   }
-  for (const auto& [a, b] : g.seams) constraints_.push_back({off + a, off + b, 0.f, static_cast<float>(options_.seam_compliance)});
+  // Seams: short stitches one layer thickness long, so the canonical flat pose (front panel one
+  // collision distance above the back) is at rest.
+  for (const auto& [a, b] : g.seams) {
+    constraints_.push_back({off + a, off + b, static_cast<float>(collision_distance_), static_cast<float>(options_.seam_compliance)});
+    seam_pairs_.emplace_back(off + a, off + b);
+  }
 
   garment_offset_.push_back(off);
   garments_.push_back(std::move(g));
@@ -129,11 +134,10 @@ void ClothWorld::rebuild_neighbour_exclusion() {
   // Seam partners share their neighbours: a particle next to a seam on the front is as close to
   // the seam's back particle as to the front one.
   std::vector<std::vector<int>> extra(x_.size());
-  for (const auto& c : constraints_)
-    if (c.rest == 0.f) {
-      for (int nb : excluded_[static_cast<std::size_t>(c.a)]) extra[static_cast<std::size_t>(c.b)].push_back(nb);
-      for (int nb : excluded_[static_cast<std::size_t>(c.b)]) extra[static_cast<std::size_t>(c.a)].push_back(nb);
-    }
+  for (const auto& [a, b] : seam_pairs_) {
+    for (int nb : excluded_[static_cast<std::size_t>(a)]) extra[static_cast<std::size_t>(b)].push_back(nb);
+    for (int nb : excluded_[static_cast<std::size_t>(b)]) extra[static_cast<std::size_t>(a)].push_back(nb);
+  }
   for (std::size_t i = 0; i < x_.size(); ++i) {
     auto& e = excluded_[i];
     e.insert(e.end(), extra[i].begin(), extra[i].end());
@@ -190,25 +194,44 @@ inline std::uint64_t cell_hash(int ix, int iy, int iz) {
 }
 }  // namespace
 
+bool ClothWorld::candidates_stale() const {
+  // Verlet list with a skin: the pairs within d + margin stay complete while no two particles
+  // have approached by more than the margin since the list was built, which holds while
+  // 2 max_i |Δx_i - mean Δx| <= margin (|Δx_i - Δx_j| <= |Δx_i - m| + |Δx_j - m| for any m;
+  // a garment falling or carried as a whole needs no rebuild).
+  if (!options_.self_collision) return false;
+  if (x_at_candidates_.size() != x_.size()) return true;
+  const std::size_t n = x_.size();
+  Eigen::Vector3f mean = Eigen::Vector3f::Zero();
+  for (std::size_t i = 0; i < n; ++i) mean += x_[i] - x_at_candidates_[i];
+  mean /= static_cast<float>(n);
+  float dev2 = 0;
+  for (std::size_t i = 0; i < n; ++i) dev2 = std::max(dev2, (x_[i] - x_at_candidates_[i] - mean).squaredNorm());
+  return 2.f * std::sqrt(dev2) > candidate_margin_;
+}
+
 void ClothWorld::find_collision_candidates() {
   candidates_.clear();
+  x_at_candidates_ = x_;
+  candidate_margin_ = static_cast<float>(collision_distance_);
   if (!options_.self_collision || x_.size() < 2) return;
   const std::size_t n = x_.size();
-  // Search radius: the collision distance plus how far two particles may approach within a frame.
-  float vmax = 0;
-  for (const auto& v : v_) vmax = std::max(vmax, v.squaredNorm());
-  vmax = std::sqrt(vmax);
+  // Search radius: the collision distance plus the skin (see candidates_stale).
   const float d = static_cast<float>(collision_distance_);
-  const float margin = std::clamp(2.f * vmax * static_cast<float>(options_.frame_dt_s), 0.2f * d, 1.0f * d);
-  const float r = d + margin;
+  const float r = d + candidate_margin_;
   const float r2 = r * r;
   const float inv = 1.f / r;
   std::size_t table_size = 1;
   while (table_size < 2 * n) table_size <<= 1;
   const std::uint64_t mask = table_size - 1;
-  std::vector<int> cell_start(table_size + 1, 0), sorted(n);
-  std::vector<std::uint32_t> key(n);
-  std::vector<std::array<int, 3>> cell(n);
+  std::vector<int>& cell_start = hash_cell_start_;
+  std::vector<int>& sorted = hash_sorted_;
+  std::vector<std::uint32_t>& key = hash_key_;
+  std::vector<std::array<int, 3>>& cell = hash_cell_;
+  cell_start.assign(table_size + 1, 0);
+  sorted.resize(n);
+  key.resize(n);
+  cell.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
     cell[i] = {static_cast<int>(std::floor(x_[i].x() * inv)), static_cast<int>(std::floor(x_[i].y() * inv)),
                static_cast<int>(std::floor(x_[i].z() * inv))};
@@ -217,29 +240,41 @@ void ClothWorld::find_collision_candidates() {
   }
   for (std::size_t k = 0; k < table_size; ++k) cell_start[k + 1] += cell_start[k];
   {
-    std::vector<int> fill(cell_start.begin(), cell_start.end() - 1);
+    std::vector<int>& fill = hash_fill_;
+    fill.assign(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[key[i]]++)] = static_cast<int>(i);
   }
-  std::vector<std::uint32_t> seen;  // hash buckets already scanned for this particle
+  // Pairs (i, j > i) within r that are not constraint neighbours. The order is fixed by the
+  // particle order and the (deterministic) hash, so the same state gives the same list.
+  // Sorted positions, so a bucket scan reads contiguous memory.
+  std::vector<Eigen::Vector3f>& xs = hash_x_;
+  xs.resize(n);
+  for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
+  std::vector<int>& found = hash_found_;
+  std::vector<std::uint32_t> buckets;
+  buckets.reserve(27);
   for (std::size_t i = 0; i < n; ++i) {
-    seen.clear();
+    found.clear();
+    buckets.clear();
     const auto& ex = excluded_[i];
+    const Eigen::Vector3f xi = x_[i];
     for (int dx = -1; dx <= 1; ++dx)
       for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz) {
-          const auto b = static_cast<std::uint32_t>(cell_hash(cell[i][0] + dx, cell[i][1] + dy, cell[i][2] + dz) & mask);
-          if (std::find(seen.begin(), seen.end(), b) != seen.end()) continue;
-          seen.push_back(b);
-          for (int s = cell_start[b]; s < cell_start[b + 1]; ++s) {
-            const int j = sorted[static_cast<std::size_t>(s)];
-            if (j <= static_cast<int>(i)) continue;
-            if ((x_[static_cast<std::size_t>(j)] - x_[i]).squaredNorm() > r2) continue;
-            if (std::binary_search(ex.begin(), ex.end(), j)) continue;
-            candidates_.emplace_back(static_cast<int>(i), j);
-          }
-        }
+        for (int dz = -1; dz <= 1; ++dz)
+          buckets.push_back(static_cast<std::uint32_t>(cell_hash(cell[i][0] + dx, cell[i][1] + dy, cell[i][2] + dz) & mask));
+    std::sort(buckets.begin(), buckets.end());  // two cells may share a bucket: scan it once
+    buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
+    for (const std::uint32_t b : buckets)
+      for (int s = cell_start[b]; s < cell_start[b + 1]; ++s) {
+        if ((xs[static_cast<std::size_t>(s)] - xi).squaredNorm() > r2) continue;
+        const int j = sorted[static_cast<std::size_t>(s)];
+        if (j > static_cast<int>(i)) found.push_back(j);
+      }
+    if (found.empty()) continue;
+    std::sort(found.begin(), found.end());
+    for (int j : found)
+      if (!std::binary_search(ex.begin(), ex.end(), j)) candidates_.emplace_back(static_cast<int>(i), j);
   }
-  std::sort(candidates_.begin(), candidates_.end());  // deterministic order independent of hashing
 }
 
 // ---- Time stepping ----------------------------------------------------------------------------
@@ -247,11 +282,10 @@ void ClothWorld::find_collision_candidates() {
 void ClothWorld::step_frame() {
   const int S = options_.substeps;
   const float h = static_cast<float>(options_.frame_dt_s / S);
-  x_frame_start_ = x_;
-  find_collision_candidates();
   std::vector<Eigen::Isometry3d> start(grasps_.size());
   for (std::size_t k = 0; k < grasps_.size(); ++k) start[k] = grasps_[k].pose;
   for (int s = 0; s < S; ++s) {
+    if (candidates_stale()) find_collision_candidates();
     // Grippers: interpolate pose from the frame start to the target.
     const double a = static_cast<double>(s + 1) / S;
     for (std::size_t k = 0; k < grasps_.size(); ++k) {
@@ -333,6 +367,14 @@ void ClothWorld::solve_contacts(float) {
     // Non-penetration: C = |x_i - x_j| - d >= 0  [Macklin14 §5]
     x_[i] += (wi / w) * pen * nrm;
     x_[j] -= (wj / w) * pen * nrm;
+    // Pre-stabilisation [Macklin14 §4.4]: the part of the push that only removes penetration
+    // already present before this substep moves x_prev too, so it adds no velocity (otherwise
+    // resolving old overlap launches particles, v = Δx / h with a tiny h).
+    const float pen_old = std::min(pen, d - (x_prev_[i] - x_prev_[j]).norm());
+    if (pen_old > 0.f) {
+      x_prev_[i] += (wi / w) * pen_old * nrm;
+      x_prev_[j] -= (wj / w) * pen_old * nrm;
+    }
     // Friction on the relative tangential displacement of this substep, limited by μ · penetration
     // [Macklin14 Eq. 24-25].
     Eigen::Vector3f rel = (x_[i] - x_prev_[i]) - (x_[j] - x_prev_[j]);

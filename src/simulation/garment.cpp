@@ -378,14 +378,14 @@ void build_particles(Garment& g, const Pattern& pat, float h, float table_offset
         seamed[static_cast<std::size_t>(f)] = seamed[static_cast<std::size_t>(b)] = 1;
       }
   }
-  // Canonical flat pose: back panel on the table, front one layer above, seams in between.
+  // Canonical flat pose: back panel on the table, front one layer (the collision distance) above;
+  // the seams are stitches of that length.
   const std::size_t n = g.pattern_xy.size();
   g.rest_positions.resize(n);
   for (std::size_t k = 0; k < n; ++k) {
     const Vec2 q = g.pattern_xy[k] - centre;
     float z = table_offset;
     if (!pat.single_layer) z += g.panel[k] == Panel::kFront ? layer_sep : 0.f;
-    if (seamed[k]) z = table_offset + 0.5f * layer_sep;
     g.rest_positions[k] = Eigen::Vector3f(q.x(), q.y(), z);
   }
   // Pattern coordinates stay centred too.
@@ -816,7 +816,7 @@ Garment make_garment(Category category, std::uint64_t seed, const GarmentOptions
   ap.neck_depth_m = ft.nd;
 
   // Particles.
-  const float layer_sep = static_cast<float>(0.8 * h);
+  const float layer_sep = static_cast<float>(1.0 * h);
   build_particles(g, shape.pattern, static_cast<float>(h), 0.002f, layer_sep);
 
   // ---- Texture ----

@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
+#include <array>
 #include <cstdint>
 #include <opencv2/core.hpp>
 #include <optional>
@@ -31,10 +32,10 @@ struct ClothOptions {
   double bend_compliance = 5e-3;         ///< compliance of the skip-one (bending) edges [m/N]
   double seam_compliance = 1e-7;         ///< compliance of the seams joining front and back [m/N]
   double gravity_m_s2 = 9.81;            ///< along -z
-  double damping_per_s = 0.8;            ///< velocity damping rate: v *= exp(-damping dt)
+  double damping_per_s = 2.0;            ///< velocity damping rate (air drag): v *= exp(-damping dt)
   double frame_dt_s = 1.0 / 60.0;        ///< one frame; collisions are found once per frame
   int substeps = 16;                     ///< XPBD substeps per frame (one constraint pass each)
-  double collision_distance_m = 0;       ///< particle-particle distance (≈ thickness); 0 = 0.8 × rest spacing
+  double collision_distance_m = 0;       ///< particle-particle distance (≈ thickness); 0 = 1.0 × rest spacing
   double table_offset_m = 0.002;         ///< particles rest this far above the table top [m]
   double static_friction = 0.6;          ///< table: static coefficient μ_s
   double dynamic_friction = 0.45;        ///< table: dynamic coefficient μ_k
@@ -47,8 +48,8 @@ struct ClothOptions {
 /// The table: top face at z = 0 over the rectangle [x_min, x_max] × [y_min, y_max], a box of
 /// `height_m` down to the floor at z = -height_m. Cloth can slide over an edge and hang down.
 struct Table {
-  double x_min = -0.6, x_max = 0.6;   ///< [m]
-  double y_min = -0.4, y_max = 0.4;   ///< [m]
+  double x_min = -0.8, x_max = 0.8;   ///< [m]
+  double y_min = -0.6, y_max = 0.6;   ///< [m]
   double height_m = 0.75;             ///< floor at z = -height_m
   bool contains_xy(double x, double y) const { return x >= x_min && x <= x_max && y >= y_min && y <= y_max; }
 };
@@ -151,6 +152,7 @@ class ClothWorld {
   };
   void rebuild_neighbour_exclusion();
   void find_collision_candidates();
+  bool candidates_stale() const;
   void substep(float h, float alpha_frame0, float alpha_frame1);
   void apply_table(int i, const Eigen::Vector3f& x_prev);
   void solve_contacts(float h);
@@ -158,6 +160,7 @@ class ClothWorld {
   ClothOptions options_;
   Table table_;
   double collision_distance_ = 0.016;
+  float candidate_margin_ = 0.008f;
   double time_s_ = 0;
   std::vector<Garment> garments_;
   std::vector<int> garment_offset_;   ///< first global particle index of each garment
@@ -166,8 +169,14 @@ class ClothWorld {
   std::vector<float> inv_mass_, mass_;
   std::vector<int> held_by_;          ///< grasp id holding each particle or -1
   std::vector<Constraint> constraints_;
+  std::vector<std::pair<int, int>> seam_pairs_;  ///< global indices
   std::vector<std::vector<int>> excluded_;  ///< per particle: sorted constraint neighbours (no collision)
   std::vector<std::pair<int, int>> candidates_;
+  std::vector<Eigen::Vector3f> x_at_candidates_;                // positions when candidates_ was built
+  std::vector<int> hash_cell_start_, hash_sorted_, hash_fill_, hash_found_;   // spatial-hash buffers (reused)
+  std::vector<std::uint32_t> hash_key_;
+  std::vector<std::array<int, 3>> hash_cell_;
+  std::vector<Eigen::Vector3f> hash_x_;
   std::vector<Grasp> grasps_;
 };
 

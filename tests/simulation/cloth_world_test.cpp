@@ -1,0 +1,171 @@
+// Physical invariants of the cloth world (not appearances).
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/simulation/cloth_world.hpp"
+#include "clothsense/simulation/garment.hpp"
+#include "clothsense/simulation/self_penetration.hpp"
+
+namespace cs = clothsense::simulation;
+using clothsense::core::Category;
+
+namespace {
+constexpr double kCoarseSpacingM = 0.04;  // few hundred particles: fast tests, same physics
+
+cs::Garment coarse(Category c, std::uint64_t seed, double h = kCoarseSpacingM) {
+  cs::GarmentOptions o;
+  o.rest_spacing_m = h;
+  o.texture_px_per_m = 200;
+  return cs::make_garment(c, seed, o);
+}
+
+Eigen::Vector3d centroid(const std::vector<Eigen::Vector3f>& p) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& q : p) c += q.cast<double>();
+  return c / static_cast<double>(p.size());
+}
+}  // namespace
+
+TEST(ClothWorld, FreeFallMatchesHalfGTSquared_Seed1) {
+  cs::ClothOptions o;
+  o.damping_per_s = 0;
+  cs::ClothWorld w(o);
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  // Beside the table, falling from 0.6 m through z = 0 (positions are floats: their rounding near
+  // z = 0 is 4x smaller than at 3 m).
+  T.translation() = Eigen::Vector3d(w.table().x_max + 1.0, 0, 0.6);
+  w.add_garment(coarse(Category::kCloth, 1), T);
+  const double z0 = centroid(w.garment_positions(0)).z();
+  const double t = 0.5;
+  w.simulate(t);
+  const double fallen = z0 - centroid(w.garment_positions(0)).z();
+  // Symplectic Euler with substep h runs ahead of the exact g t²/2 by g t h / 2 ≈ 2.6 mm here,
+  // plus float rounding of the per-substep displacements.
+  constexpr double kTolM = 0.006;
+  EXPECT_NEAR(fallen, 0.5 * o.gravity_m_s2 * t * t, kTolM);
+  EXPECT_NEAR(w.time_s(), t, 1e-9);
+}
+
+TEST(ClothWorld, FlatClothAtRestStaysAtRest_Seed2) {
+  for (Category c : {Category::kCloth, Category::kShortSleeveShirt, Category::kPants}) {
+    cs::ClothWorld w;
+    w.add_garment(coarse(c, 2));
+    const auto before = w.garment_positions(0);
+    w.simulate(1.0);
+    const auto after = w.garment_positions(0);
+    double max_move = 0;
+    for (std::size_t k = 0; k < before.size(); ++k) max_move = std::max(max_move, static_cast<double>((after[k] - before[k]).norm()));
+    constexpr double kRestTolM = 0.002;  // the canonical pose is a rest state: only sag into the table offset
+    EXPECT_LT(max_move, kRestTolM) << clothsense::core::category_name(c);
+    EXPECT_GE(w.min_height_over_table(), 0.0);
+  }
+}
+
+TEST(ClothWorld, NoNaNAndNoEnergyBlowUpOverTenSeconds_Seed3) {
+  cs::ClothWorld w;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.1, 0.0, 0.4);
+  T.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  w.add_garment(coarse(Category::kShortSleeveShirt, 3), T);
+  const double e0 = w.total_energy();
+  double e_max = e0;
+  for (int k = 0; k < 20; ++k) {
+    w.simulate(0.5);
+    ASSERT_FALSE(w.has_non_finite()) << "at t = " << w.time_s();
+    e_max = std::max(e_max, w.total_energy());
+  }
+  // Gravity only takes energy out of a dropped garment; damping and contacts dissipate.
+  constexpr double kEnergyTolJ = 1e-3;
+  EXPECT_LE(e_max, e0 + kEnergyTolJ);
+  EXPECT_LT(w.kinetic_energy_per_particle(), 1e-6);
+  EXPECT_GE(w.min_height_over_table(), 0.0);
+}
+
+TEST(ClothWorld, GripperClosedFiveCentimetresAboveClothGraspsNothing_Seed4) {
+  cs::ClothWorld w;
+  w.add_garment(coarse(Category::kCloth, 4));
+  w.simulate(0.2);
+  double top = 0;
+  for (const auto& p : w.garment_positions(0)) top = std::max(top, static_cast<double>(p.z()));
+  EXPECT_FALSE(w.grasp(Eigen::Vector3d(0, 0, top + 0.05), 0.02).has_value());
+  const auto id = w.grasp(Eigen::Vector3d(0, 0, top), 0.03);
+  ASSERT_TRUE(id.has_value());
+  EXPECT_GT(w.grasp_size(*id), 0);
+  w.move_grasp(*id, Eigen::Vector3d(0, 0, top + 0.3), 0.5);
+  double lifted = 0;
+  for (const auto& p : w.garment_positions(0)) lifted = std::max(lifted, static_cast<double>(p.z()));
+  EXPECT_NEAR(lifted, top + 0.3, 0.03);
+  w.release(*id);
+  EXPECT_FALSE(w.grasp_active(*id));
+}
+
+TEST(ClothWorld, SameCallsGiveIdenticalPositions_Seed5) {
+  auto run = [] {
+    cs::ClothWorld w;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0, 0, 0.3);
+    T.linear() = Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    w.add_garment(coarse(Category::kPants, 5), T);
+    w.simulate(1.0);
+    return w.garment_positions(0);
+  };
+  const auto a = run(), b = run();
+  ASSERT_EQ(a.size(), b.size());
+  for (std::size_t k = 0; k < a.size(); ++k) ASSERT_EQ(a[k], b[k]) << "particle " << k;
+}
+
+TEST(ClothWorld, ClothSlidesOverTableEdgeAndHangsDown_Seed6) {
+  cs::ClothWorld w;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(w.table().x_max, 0, 0.05);  // half the towel beyond the edge
+  w.add_garment(coarse(Category::kCloth, 6), T);
+  w.simulate(1.5);
+  double lowest = 0;
+  for (const auto& p : w.garment_positions(0)) {
+    lowest = std::min(lowest, static_cast<double>(p.z()));
+    if (p.z() < -0.01) {
+      EXPECT_GT(p.x(), w.table().x_max - 1e-3);  // only beyond the edge can hang below the top
+    }
+  }
+  EXPECT_LT(lowest, -0.05);
+  EXPECT_GE(w.min_height_over_table(), 0.0);
+}
+
+TEST(ClothWorld, MeshHasUnitNormalsAndUvsPerParticle_Seed7) {
+  cs::ClothWorld w;
+  w.add_garment(coarse(Category::kJacket, 7));
+  const clothsense::core::Mesh m = w.garment_mesh(0);
+  EXPECT_NO_THROW(m.validate("garment mesh"));
+  ASSERT_EQ(m.normals.size(), m.vertices.size());
+  ASSERT_EQ(m.uvs.size(), m.vertices.size());
+  for (const auto& n : m.normals) EXPECT_NEAR(n.norm(), 1.0f, 1e-4f);
+  EXPECT_EQ(w.garment_texture(0).type(), CV_8UC3);
+}
+
+TEST(ClothWorld, InvalidInputThrows) {
+  cs::ClothOptions o;
+  o.substeps = 0;
+  EXPECT_THROW(cs::ClothWorld{o}, clothsense::Error);
+  cs::ClothWorld w;
+  EXPECT_THROW(w.garment(0), clothsense::Error);
+  cs::Garment g = coarse(Category::kSocks, 1);
+  EXPECT_THROW(w.add_garment(g, std::vector<Eigen::Vector3f>(3)), clothsense::Error);
+}
+
+TEST(SelfPenetration, CountsCrossingEdgeAndNotAFlatSheet) {
+  clothsense::core::Mesh m;
+  // Triangle in z = 0 and a separate edge (as a degenerate-free triangle) piercing it.
+  m.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0.2f, 0.2f, -0.5f}, {0.2f, 0.2f, 0.5f}, {2, 2, 0.5f}};
+  m.faces = {{0, 1, 2}, {3, 4, 5}};
+  const auto p = cs::count_self_penetrations(m);
+  EXPECT_EQ(p.edges, 6u);
+  EXPECT_EQ(p.crossing_edges, 2u);  // edge 3-4 pierces the first triangle, edge 1-2 the second
+  const cs::Garment g = coarse(Category::kCloth, 1);
+  clothsense::core::Mesh flat;
+  flat.vertices = g.rest_positions;
+  flat.faces = g.faces;
+  EXPECT_EQ(cs::count_self_penetrations(flat).crossing_edges, 0u);
+}
