@@ -23,5 +23,6 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
+Command register_simulate_scene(CLI::App& app);
 
 }  // namespace clothsense::app

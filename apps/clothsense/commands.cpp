@@ -22,6 +22,7 @@ CLI::App& group_command(CLI::App& app, const std::string& name) {
 std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
+  commands.push_back(register_simulate_scene(app));
   return commands;
 }
 

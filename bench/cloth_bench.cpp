@@ -1,0 +1,88 @@
+// Cloth simulator speed: wall time per simulated second (DESIGN.md budget: ≤ 2 s wall per
+// simulated second for a 2.5k-particle garment settling on the table, one core).
+
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+
+#include "clothsense/simulation/cloth_world.hpp"
+#include "clothsense/simulation/garment.hpp"
+#include "clothsense/simulation/scenes.hpp"
+
+namespace cs = clothsense::simulation;
+using clothsense::core::Category;
+
+namespace {
+/// A long-sleeve shirt with about `target` particles (rest spacing found by bisection).
+cs::Garment garment_with_particles(std::size_t target, std::uint64_t seed) {
+  double lo = 0.008, hi = 0.06;
+  cs::GarmentOptions o;
+  o.texture_px_per_m = 100;
+  for (int it = 0; it < 12; ++it) {
+    o.rest_spacing_m = 0.5 * (lo + hi);
+    const std::size_t n = cs::make_garment(Category::kLongSleeveShirt, seed, o).particle_count();
+    (n > target ? lo : hi) = o.rest_spacing_m;
+  }
+  return cs::make_garment(Category::kLongSleeveShirt, seed, o);
+}
+}  // namespace
+
+// One garment falling 20 cm tilted onto the table and settling: 1 s of simulated time per iteration.
+static void BM_GarmentSettlingOnTable(benchmark::State& state) {
+  const cs::Garment g = garment_with_particles(static_cast<std::size_t>(state.range(0)), 1);
+  double sim_s = 0, wall_s = 0;
+  for (auto _ : state) {
+    state.PauseTiming();
+    cs::ClothWorld w;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(0, 0, 0.2);
+    T.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
+    w.add_garment(g, T);
+    state.ResumeTiming();
+    const auto t0 = std::chrono::steady_clock::now();
+    w.simulate(1.0);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sim_s += w.time_s();
+    benchmark::DoNotOptimize(w.garment_positions(0).data());
+  }
+  state.counters["particles"] = static_cast<double>(g.particle_count());
+  state.counters["wall_per_sim_s"] = wall_s / sim_s;
+}
+BENCHMARK(BM_GarmentSettlingOnTable)->Arg(1000)->Arg(2500)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+// A quick-mode lying-dataset drop: ~1k-particle garment, hang, release, settle.
+static void BM_QuickDrop(benchmark::State& state) {
+  const cs::Garment g = garment_with_particles(1000, 2);
+  double sim_s = 0;
+  for (auto _ : state) {
+    const cs::Scene s = cs::drop_scene(g, 2);
+    sim_s += s.simulated_s;
+  }
+  state.counters["particles"] = static_cast<double>(g.particle_count());
+  state.counters["simulated_s"] = sim_s / static_cast<double>(state.iterations());
+}
+BENCHMARK(BM_QuickDrop)->Unit(benchmark::kMillisecond)->Iterations(2);
+
+// Six garments dropped one after another on one spot (self- and garment-garment collision).
+static void BM_SixGarmentPile(benchmark::State& state) {
+  cs::GarmentOptions o;
+  o.rest_spacing_m = 0.025;
+  o.texture_px_per_m = 100;
+  std::vector<cs::Garment> gs;
+  const Category cats[] = {Category::kShortSleeveShirt, Category::kPants, Category::kCloth,
+                           Category::kDress, Category::kShorts, Category::kJacket};
+  for (int k = 0; k < 6; ++k) gs.push_back(cs::make_garment(cats[k], static_cast<std::uint64_t>(k + 1), o));
+  std::size_t particles = 0;
+  for (const auto& g : gs) particles += g.particle_count();
+  double sim_s = 0, wall_s = 0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const cs::Scene s = cs::pile_scene(gs, 3);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    sim_s += s.simulated_s;
+  }
+  state.counters["particles"] = static_cast<double>(particles);
+  state.counters["simulated_s"] = sim_s / static_cast<double>(state.iterations());
+  state.counters["wall_per_sim_s"] = wall_s / sim_s;
+}
+BENCHMARK(BM_SixGarmentPile)->Unit(benchmark::kMillisecond)->Iterations(1);
