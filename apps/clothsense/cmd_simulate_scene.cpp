@@ -163,13 +163,11 @@ Command register_simulate_scene(CLI::App& app) {
       labels["garments"] = {gj};
       labels["corner_particles"] = r.corner_particles;
       nlohmann::json keys = nlohmann::json::array();
-      core::Mesh mesh = r.scene.world.garment_mesh(0);
+      simulation::ClothWorld scratch = r.scene.world;  // computes each keyframe's normals
       for (std::size_t k = 0; k < r.keyframes.size(); ++k) {
         const auto& kf = r.keyframes[k];
-        mesh.vertices = kf.positions;
         char name[64];
         std::snprintf(name, sizeof name, "keyframe_%04zu.ply", k);
-        simulation::ClothWorld scratch = r.scene.world;  // normals for this keyframe's positions
         scratch.set_garment_positions(0, kf.positions);
         core::write_ply((out / name).string(), scratch.garment_mesh(0), fmt);
         files.push_back(name);
