@@ -297,14 +297,14 @@ void ClothWorld::step_frame() {
       T.translation() = (1 - a) * start[k].translation() + a * gr.target.translation();
       gr.pose = T;
     }
-    substep(h, 0, 0);
+    substep(h);
   }
   for (auto& gr : grasps_)
     if (gr.active) gr.pose = gr.target;
   time_s_ += options_.frame_dt_s;
 }
 
-void ClothWorld::substep(float h, float, float) {
+void ClothWorld::substep(float h) {
   const std::size_t n = x_.size();
   const Eigen::Vector3f g(0.f, 0.f, -static_cast<float>(options_.gravity_m_s2));
   const float damp = std::exp(-static_cast<float>(options_.damping_per_s) * h);
@@ -343,13 +343,13 @@ void ClothWorld::substep(float h, float, float) {
     xa += wa * corr;
     xb -= wb * corr;
   }
-  solve_contacts(h);
+  solve_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
   const float inv_h = 1.f / h;
   for (std::size_t i = 0; i < n; ++i) v_[i] = (x_[i] - x_prev_[i]) * inv_h;
 }
 
-void ClothWorld::solve_contacts(float) {
+void ClothWorld::solve_contacts() {
   if (candidates_.empty()) return;
   const float d = static_cast<float>(collision_distance_);
   const float mu = static_cast<float>(options_.self_friction);

@@ -153,9 +153,9 @@ class ClothWorld {
   void rebuild_neighbour_exclusion();
   void find_collision_candidates();
   bool candidates_stale() const;
-  void substep(float h, float alpha_frame0, float alpha_frame1);
+  void substep(float h);
   void apply_table(int i, const Eigen::Vector3f& x_prev);
-  void solve_contacts(float h);
+  void solve_contacts();
 
   ClothOptions options_;
   Table table_;

@@ -42,12 +42,20 @@ struct GarmentAppearance {
   std::array<unsigned char, 3> base_bgr{128, 128, 128};  ///< base fabric colour (BGR)
   std::string graphic_text;    ///< text printed on the front ("" = none)
   bool v_neck = false;         ///< front neckline is a V (else round, where a neck exists)
-  double neck_depth_m = 0;     ///< depth of the front neckline below the shoulder line [m]
+  double neck_depth_m = 0;     ///< depth of the front neck point below the neck base (top of the pattern) [m]
 };
 
-/// A garment pattern ready to simulate. Particle i has rest_positions[i] (canonical flat pose: the
-/// pattern laid on the table centred at the origin, back panel below, front panel on top, z up),
-/// pattern_xy[i] (2-D pattern coordinate), uvs[i] (into `texture`) and panel[i].
+/// A garment pattern ready to simulate. Every category is a front and a back panel except `cloth`
+/// (towel, washcloth), which is one layer of fabric: its front panel only, the same texture on both
+/// sides (a towel has no seam to join two panels along).
+///
+/// Layer thickness: the front panel lies one collision distance (= the rest spacing by default)
+/// above the back one and the seams are stitches of that length, so the canonical pose is at rest;
+/// particle-particle collision needs that thickness to stop cloth passing through itself.
+///
+/// Particle i has rest_positions[i] (canonical flat pose: the pattern laid on the table centred at
+/// the origin, back panel below, front panel on top, z up), pattern_xy[i] (2-D pattern
+/// coordinate), uvs[i] (into `texture`) and panel[i]. Front particles come first.
 struct Garment {
   core::Category category = core::Category::kCloth;
   core::Characteristics characteristics;    ///< true 27-bit vector of [Diss Table 3.2]
@@ -69,8 +77,8 @@ struct Garment {
   std::vector<Eigen::Vector2f> front_outline, back_outline;
 
   std::size_t particle_count() const { return rest_positions.size(); }
-  /// Mesh in the canonical flat pose (vertices = rest_positions, uvs, faces).
-  /// Throws clothsense::Error when the arrays disagree in length.
+  /// Throws clothsense::Error when the per-particle arrays disagree in length, an index is out of
+  /// range or the texture is not a CV_8UC3 image.
   void validate(const std::string& where = "garment") const;
 };
 
