@@ -29,6 +29,7 @@ std::vector<Command> register_commands(CLI::App& app) {
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
   commands.push_back(register_unfold(app));
   commands.push_back(register_track(app));
+  commands.push_back(register_simulate_scene(app));
   return commands;
 }
 
