@@ -93,6 +93,22 @@ TEST(LowLevel, InstanceFeaturesOfAConstructedSceneSeed21) {
   EXPECT_TRUE(same_bytes(f.fpfh_descriptors, g.fpfh_descriptors));
 }
 
+TEST(LowLevel, CloudPixelStrideThinsThe3DBlocksSeed23) {
+  const auto s = test::make_lying_scene(23, {40, 30});
+  const int mask_px = cv::countNonZero(s.mask);
+  InstanceFeatureOptions o;
+  o.max_fpfh_descriptors = 0;  // one descriptor per 3-D point
+  o.cloud_pixel_stride = 1;
+  const InstanceFeatures full = compute_instance_features(s.frame, s.mask, o);
+  o.cloud_pixel_stride = 2;
+  const InstanceFeatures half = compute_instance_features(s.frame, s.mask, o);
+  EXPECT_EQ(full.fpfh_descriptors.rows, mask_px);  // a smooth surface: every point has a descriptor
+  EXPECT_NEAR(half.fpfh_descriptors.rows, mask_px / 4.0, 0.05 * mask_px / 4.0);  // every 2nd row and column
+  EXPECT_EQ(full.cloud_points, half.cloud_points);  // the cloud itself, before thinning
+  EXPECT_EQ(full.color_histogram, half.color_histogram);  // the 2-D blocks do not change
+  EXPECT_NEAR(std::accumulate(half.tpfh.begin(), half.tpfh.end(), 0.0), 4.0, kSumTol);
+}
+
 TEST(LowLevel, EmptyMaskAndBadInput) {
   const auto s = test::make_lying_scene(22, {30, 20});
   const InstanceFeatures f = compute_instance_features(s.frame, cv::Mat::zeros(s.mask.size(), CV_8U));
