@@ -124,3 +124,23 @@ void BM_ImageBlocks(benchmark::State& state) {  // CH + HLL + boundary
 BENCHMARK(BM_ImageBlocks)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+namespace {
+
+// Training one codebook (k-means, 100 words) on `rows` descriptors of `dim` values: the per-fold
+// cost of the bag-of-words step (synthetic clustered descriptors).
+void BM_CodebookFit(benchmark::State& state) {
+  const int rows = static_cast<int>(state.range(0)), dim = static_cast<int>(state.range(1));
+  core::Rng rng(5);
+  cv::Mat centres(150, dim, CV_32F), data(rows, dim, CV_32F);
+  for (int r = 0; r < centres.rows; ++r)
+    for (int c = 0; c < dim; ++c) centres.at<float>(r, c) = static_cast<float>(rng.uniform(0, 100));
+  for (int r = 0; r < rows; ++r) {
+    const int k = rng.uniform_int(0, centres.rows - 1);
+    for (int c = 0; c < dim; ++c) data.at<float>(r, c) = centres.at<float>(k, c) + static_cast<float>(rng.normal(0, 5));
+  }
+  for (auto _ : state) benchmark::DoNotOptimize(features::Codebook::fit(data));
+}
+BENCHMARK(BM_CodebookFit)->Args({20000, 128})->Args({50000, 33})->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
