@@ -105,8 +105,10 @@ struct InstanceFeatures {
 InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const cv::Mat& mask,
                                            const InstanceFeatureOptions& options = {});
 
-/// Binary file of one InstanceFeatures (little-endian, versioned), written atomically; the reader
-/// throws clothsense::Error on a bad or truncated file.
+/// Binary file of one InstanceFeatures, written atomically; the reader throws clothsense::Error on
+/// a bad or truncated file. Layout (little-endian): the 8 bytes "CSLYFEAT", u32 version (1),
+/// u64 cloud_points; then CH, HLL, TPFH, boundary each as u32 count + that many f64; then SIFT and
+/// FPFH each as u32 rows, u32 cols (128, 33) + rows x cols f32, row-major.
 void save_instance_features(const InstanceFeatures& features, const std::string& path);
 InstanceFeatures load_instance_features(const std::string& path);
 
