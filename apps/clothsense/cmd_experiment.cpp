@@ -40,6 +40,7 @@ Command register_experiment(CLI::App& app) {
   };
   auto children = std::make_shared<std::vector<Child>>();
   for (const auto& e : experiments::experiment_registry()) {
+    if (e.has_own_command) continue;
     auto args = std::make_shared<ExperimentArgs>();
     CLI::App* sub = group.add_subcommand(e.name, e.summary);
     add_common_flags(sub, *args);

@@ -13,6 +13,9 @@ struct ExperimentEntry {
   std::string name;     ///< CLI name and file stem: "isolation", "hanging", "lying", "unfolding", "pose"
   std::string summary;  ///< one line for --help and the index
   void (*run)(const ExperimentContext& ctx) = nullptr;
+  /// True when the experiment has its own `experiment <name>` command with extra flags
+  /// (apps/clothsense/cmd_experiment_<name>.cpp); the generic command then adds none for it.
+  bool has_own_command = false;
 };
 
 /// The experiments clothsense reproduces, in the order of [Diss].
