@@ -5,13 +5,17 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/experiments/isolation.hpp"
 
 namespace fs = std::filesystem;
 
 namespace clothsense::experiments {
 
 const std::vector<ExperimentEntry>& experiment_registry() {
-  static const std::vector<ExperimentEntry> entries = {};
+  static const std::vector<ExperimentEntry> entries = {
+      {"isolation", "take simulated piles apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)",
+       run_isolation_experiment},
+  };
   return entries;
 }
 

@@ -1,0 +1,505 @@
+// The extraction / isolation experiment [Diss §3.4, Fig. 3.20] on simulated piles (issue 5).
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <numeric>
+#include <opencv2/imgproc.hpp>
+#include <set>
+#include <sstream>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/ply.hpp"
+#include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/isolation.hpp"
+#include "clothsense/experiments/plot.hpp"
+#include "clothsense/segmentation/foreground_regions.hpp"
+#include "clothsense/simulation/garment.hpp"
+#include "clothsense/simulation/scenes.hpp"
+#include "clothsense/simulation/sensor_rig.hpp"
+#include "clothsense/simulation/sim_robot.hpp"
+
+namespace fs = std::filesystem;
+
+namespace clothsense::experiments {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The cell: a table large enough that the overhead view (1.34 m x 1.0 m from 1.1 m) sees only its top, so the
+/// table is the one segment that touches the image border, as in [Diss Fig. 3.2].
+simulation::Table cell_table() {
+  simulation::Table t;
+  t.x_min = -1.1;
+  t.x_max = 1.1;
+  t.y_min = -0.8;
+  t.y_max = 0.8;
+  return t;
+}
+
+/// The overhead rig: 1.3 m above the table (the view, 1.6 m x 1.2 m, holds the pile), the stereo baseline 0.2 m, so
+/// one disparity step is ~1.6 cm of height at the table.
+constexpr double kCameraHeightM = 1.3, kBaselineM = 0.2;
+/// Disparity search: the table is at d = f B / z = 525 * 0.2 / 1.3 = 80.8 px; 72 .. 103 px covers heights from 0.16 m
+/// below the table to 0.28 m above it.
+constexpr int kMinDisparity = 72, kNumDisparities = 32;
+
+simulation::WorldCameraOptions camera_options() {
+  simulation::WorldCameraOptions co;
+  co.render.threads = 2;
+  co.overhead_position_m = Eigen::Vector3d(0.0, 0.0, kCameraHeightM);
+  co.stereo.baseline_m = kBaselineM;
+  return co;
+}
+
+simulation::SceneOptions scene_options(const IsolationPileOptions& o) {
+  simulation::SceneOptions s;
+  s.table = cell_table();
+  s.settle.max_time_s = o.settle_max_time_s;
+  return s;
+}
+
+std::vector<simulation::Garment> pile_garments(std::uint64_t pile_seed, const IsolationPileOptions& o) {
+  core::Rng rng(pile_seed);
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = o.rest_spacing_m;
+  go.texture_px_per_m = o.texture_px_per_m;
+  go.size_scale = o.size_scale;
+  const auto& cats = core::all_categories();
+  std::vector<simulation::Garment> garments;
+  for (int g = 0; g < o.garments; ++g) {
+    const core::Category cat = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
+    garments.push_back(simulation::make_garment(cat, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)), go));
+  }
+  return garments;
+}
+
+/// The settled pile: from the cache when its files match, else simulated (and cached).
+simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOptions& o) {
+  const std::vector<simulation::Garment> garments = pile_garments(pile_seed, o);
+  const simulation::SceneOptions so = scene_options(o);
+  std::ostringstream name;
+  name << "pile_" << std::hex << pile_seed << std::dec << "_n" << o.garments << "_s" << std::lround(o.rest_spacing_m * 1000)
+       << "_z" << std::lround(o.size_scale * 100);
+  const fs::path dir = o.cache_dir.empty() ? fs::path() : fs::path(o.cache_dir) / name.str();
+  if (!dir.empty() && fs::exists(dir / "complete")) {
+    simulation::ClothWorld world(so.cloth, so.table);
+    bool ok = true;
+    for (std::size_t g = 0; g < garments.size() && ok; ++g) {
+      const core::Mesh m = core::read_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string());
+      ok = m.vertices.size() == garments[g].particle_count();
+      if (ok) world.add_garment(garments[g], m.vertices);
+    }
+    if (ok) return world;
+  }
+  simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
+  if (!dir.empty()) {
+    core::ensure_directory(dir.string());
+    for (int g = 0; g < scene.world.garment_count(); ++g) {
+      core::Mesh m;
+      m.vertices = scene.world.garment_positions(g);
+      core::write_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string(), m);
+    }
+    core::write_text_file((dir / "complete").string(), "settled pile, one PLY of particle positions per garment\n");
+  }
+  return std::move(scene.world);
+}
+
+Eigen::Vector3d mean_position(const simulation::ClothWorld& world, int g) {
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  const auto p = world.garment_positions(g);
+  for (const auto& v : p) s += v.cast<double>();
+  return s / static_cast<double>(std::max<std::size_t>(1, p.size()));
+}
+
+/// A garment is in the pile while its particles' mean lies over the table top.
+bool on_table(const simulation::ClothWorld& world, int g) {
+  const Eigen::Vector3d m = mean_position(world, g);
+  return world.table().contains_xy(m.x(), m.y()) && m.z() > -0.05;
+}
+
+/// The simulated overhead stereo pair [Diss §3.2.2] of the live world, keeping the ground truth of the last capture.
+class SimOverheadStereo : public isolation::OverheadSensor {
+ public:
+  SimOverheadStereo(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, std::uint64_t seed)
+      : world_(world), cams_(cams), rng_(seed) {
+    const auto& so = cams.options().stereo;
+    calib_.camera = so.camera;
+    calib_.baseline_m = so.baseline_m;
+    calib_.min_disparity = kMinDisparity;
+    calib_.num_disparities = kNumDisparities;
+    calib_.T_world_camera = cams.overhead_left_pose();
+  }
+  isolation::OverheadImages capture() override {
+    last_ = cams_.capture_overhead_stereo(world_, rng_);
+    isolation::OverheadImages im;
+    im.left = last_.left;
+    im.right = last_.right;
+    im.calibration = calib_;
+    return im;
+  }
+  const simulation::StereoPair& last() const { return last_; }
+  const stereo::StereoCalibration& calibration() const { return calib_; }
+
+ private:
+  const simulation::ClothWorld& world_;
+  const simulation::WorldCameras& cams_;
+  core::Rng rng_;
+  stereo::StereoCalibration calib_;
+  simulation::StereoPair last_;
+};
+
+/// Scores every step of the loop against the world.
+class GroundTruthObserver : public isolation::ExtractionObserver {
+ public:
+  GroundTruthObserver(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
+                      const SimOverheadStereo& sensor, const isolation::PileAnalysisOptions& analysis, bool figures,
+                      IsolationPileResult& out, std::uint64_t seed)
+      : world_(world), cams_(cams), sensor_(sensor), analysis_(analysis), figures_(figures), out_(out), rng_(seed) {
+    for (int g = 0; g < world.garment_count(); ++g)
+      if (!on_table(world, g)) off_table_.insert(g);
+  }
+
+  void on_analysis(const isolation::OverheadImages& images, const isolation::PileAnalysis& a) override {
+    // Stereo against the true disparity, on true foreground (garment pixels) inside the searched area.
+    const simulation::StereoPair& truth = sensor_.last();
+    const int half = analysis_.stereo.block_size / 2, x0 = kMinDisparity + kNumDisparities - 1 + half;
+    for (int y = half; y < truth.mask.rows - half; ++y)
+      for (int x = x0; x < truth.mask.cols - half; ++x) {
+        const int id = truth.mask.at<uchar>(y, x);
+        if (id < simulation::kMaskFirstGarment || id > simulation::kMaskLastGarment) continue;
+        ++out_.fg_px;
+        if (!a.disparity.valid.at<uchar>(y, x)) continue;
+        ++out_.fg_valid_px;
+        if (std::abs(a.disparity.disparity_px.at<float>(y, x) - truth.disparity_px.at<float>(y, x)) > 1.0f) ++out_.fg_bad_px;
+      }
+    if (a.grasp && a.grasp->point_world_m) {
+      // Estimated height of the grasp point against the true surface there (true disparity -> depth -> world z).
+      const float d = truth.disparity_px.at<float>(a.grasp->pixel);
+      if (d > 0) {
+        const auto& c = sensor_.calibration();
+        const double z = c.depth_from_disparity(d);
+        const Eigen::Vector3d p = *c.T_world_camera * c.camera.back_project(a.grasp->pixel.x, a.grasp->pixel.y, z);
+        out_.grasp_height_error_m.push_back(a.grasp->point_world_m->z() - p.z());
+      }
+    }
+    if (figures_) {
+      pending_ = {images.left.clone(), segmentation::colorize_labels(a.segmentation.labels),
+                  isolation::draw_pile_analysis(images.left, a)};
+    }
+  }
+
+  void on_aside(const isolation::ExtractionRound&, const isolation::BobAttempt&) override {
+    lifted_.clear();
+    for (int g = 0; g < world_.garment_count(); ++g)
+      if (!off_table_.count(g) && mean_position(world_, g).x() > world_.table().x_max) lifted_.push_back(g);
+    if (figures_ && !lifted_.empty()) {
+      side_ = cams_.capture_side_view(world_, lifted_.front(), 1.5707963267948966, rng_).color;
+    }
+  }
+
+  void on_attempt(const isolation::ExtractionRound& round, const isolation::BobAttempt& at) override {
+    ++out_.attempts;
+    const int n = static_cast<int>(lifted_.size());
+    if (n > 1) ++out_.multi_picks;
+    if (at.extracted && n == 0) ++out_.false_success;
+    if (!at.extracted && n > 0) ++out_.missed;
+    if (at.extracted && n > 0) {
+      out_.attempts_per_item.push_back(static_cast<int>(round.attempts.size()));
+      if (figures_ && pending_.size() == 3) {
+        std::vector<cv::Mat> col = pending_;
+        col.push_back(side_.empty() ? cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)) : side_);
+        out_.figure_columns.push_back(col);
+      }
+    }
+    for (int g = 0; g < world_.garment_count(); ++g)
+      if (!on_table(world_, g)) off_table_.insert(g);
+    lifted_.clear();
+    side_ = cv::Mat();
+  }
+
+ private:
+  const simulation::ClothWorld& world_;
+  const simulation::WorldCameras& cams_;
+  const SimOverheadStereo& sensor_;
+  isolation::PileAnalysisOptions analysis_;
+  bool figures_;
+  IsolationPileResult& out_;
+  core::Rng rng_;
+  std::set<int> off_table_;
+  std::vector<int> lifted_;
+  std::vector<cv::Mat> pending_;
+  cv::Mat side_;
+};
+
+}  // namespace
+
+IsolationPileOptions isolation_pile_defaults(bool quick) {
+  IsolationPileOptions o;
+  o.garments = 3;
+  o.rest_spacing_m = quick ? 0.03 : 0.02;
+  o.texture_px_per_m = quick ? 300.0 : 500.0;
+  o.settle_max_time_s = quick ? 2.0 : 4.0;
+  const simulation::Table table = cell_table();
+  o.extraction.aside_point_m = Eigen::Vector3d(table.x_max + 0.4, 0.0, 0.5);  // over the floor, out of view
+  o.extraction.lift_height_m = 0.5;
+  return o;
+}
+
+IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationPileOptions& o) {
+  if (o.garments < 1) throw Error("isolation experiment", "a pile needs at least one garment");
+  if (auto bad = o.extraction.validate()) throw Error("isolation experiment options", *bad);
+  IsolationPileResult r;
+  const auto t0 = Clock::now();
+  simulation::ClothWorld world = build_pile(pile_seed, o);
+  r.simulate_s = seconds_since(t0);
+  r.items = world.garment_count();
+
+  const simulation::WorldCameras cams(camera_options());
+  simulation::SimRobotOptions ro;
+  ro.speed_m_s = o.robot_speed_m_s;
+  ro.settle.max_time_s = o.settle_max_time_s;
+  // The jaws span about one particle cell: a gripper closed on the cloth between particles still catches it.
+  ro.grasp_radius_m = std::max(0.02, 0.8 * o.rest_spacing_m);
+  ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
+  simulation::SimRobot robot(world, ro);
+  SimOverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
+  GroundTruthObserver observer(world, cams, sensor, o.extraction.analysis, o.keep_figures, r, core::derive_seed(pile_seed, 3));
+
+  const auto t1 = Clock::now();
+  const isolation::ExtractionResult er = isolation::clear_pile(robot, sensor, o.extraction, &observer);
+  r.skill_s = seconds_since(t1);
+  r.stop_reason = er.stop_reason;
+  r.rounds = static_cast<int>(er.rounds.size());
+  for (int g = 0; g < world.garment_count(); ++g) {
+    if (on_table(world, g))
+      ++r.left_on_table;
+    else
+      ++r.extracted;
+  }
+  r.cleared = r.left_on_table == 0;
+  return r;
+}
+
+namespace {
+
+/// The [Diss Fig. 3.20] picture: one column per extracted item, rows = overhead image, segmentation, top region with
+/// grasp point, side view of the lifted item.
+cv::Mat figure_3_20(const std::vector<std::vector<cv::Mat>>& columns) {
+  static const char* kRows[] = {"overhead (left camera)", "graph-based segmentation", "top region + grasp point",
+                                "side view, lifted"};
+  std::vector<cv::Mat> rows;
+  for (int r = 0; r < 4; ++r) {
+    std::vector<cv::Mat> images;
+    std::vector<std::string> captions;
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+      images.push_back(columns[c][static_cast<std::size_t>(r)]);
+      captions.push_back(std::string(kRows[r]) + ", item " + std::to_string(c + 1));
+    }
+    rows.push_back(image_strip(images, captions, 180));
+  }
+  int w = 0;
+  for (const auto& m : rows) w = std::max(w, m.cols);
+  for (auto& m : rows)
+    if (m.cols < w) cv::copyMakeBorder(m, m, 0, 0, 0, w - m.cols, cv::BORDER_CONSTANT, cv::Scalar(255, 255, 255));
+  cv::Mat out;
+  cv::vconcat(rows, out);
+  return out;
+}
+
+}  // namespace
+
+namespace {
+
+/// Totals of one variant over the piles.
+struct Totals {
+  int piles = 0, items = 0, extracted = 0, cleared = 0, multi = 0, false_success = 0, missed = 0, att_max = 0;
+  long long fg = 0, fg_valid = 0, fg_bad = 0;
+  std::vector<int> attempts;
+  std::vector<double> height_error;
+  double att_mean() const {
+    return attempts.empty() ? std::nan("") : std::accumulate(attempts.begin(), attempts.end(), 0.0) / attempts.size();
+  }
+  double bad_rate() const { return fg_valid > 0 ? double(fg_bad) / fg_valid : std::nan(""); }
+  double density() const { return fg > 0 ? double(fg_valid) / fg : std::nan(""); }
+  double height_error_mean(bool absolute) const {
+    if (height_error.empty()) return std::nan("");
+    double sum = 0;
+    for (double e : height_error) sum += absolute ? std::abs(e) : e;
+    return sum / height_error.size();
+  }
+  void add(const IsolationPileResult& r) {
+    ++piles;
+    items += r.items;
+    extracted += r.extracted;
+    cleared += r.cleared;
+    multi += r.multi_picks;
+    false_success += r.false_success;
+    missed += r.missed;
+    fg += r.fg_px;
+    fg_valid += r.fg_valid_px;
+    fg_bad += r.fg_bad_px;
+    attempts.insert(attempts.end(), r.attempts_per_item.begin(), r.attempts_per_item.end());
+    for (int a : r.attempts_per_item) att_max = std::max(att_max, a);
+    height_error.insert(height_error.end(), r.grasp_height_error_m.begin(), r.grasp_height_error_m.end());
+  }
+  nlohmann::json json() const {
+    auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+    return {{"piles", piles},
+            {"items", items},
+            {"extracted", extracted},
+            {"cleared_fraction", piles > 0 ? double(cleared) / piles : 0.0},
+            {"attempts_mean", num(att_mean())},
+            {"attempts_max", att_max},
+            {"multi_picks", multi},
+            {"false_success", false_success},
+            {"missed_extractions", missed},
+            {"stereo_bad_pixel_rate", num(bad_rate())},
+            {"stereo_density", num(density())},
+            {"grasp_height_error_mean_m", num(height_error_mean(false))},
+            {"grasp_height_error_abs_mean_m", num(height_error_mean(true))}};
+  }
+};
+
+struct Variant {
+  std::string key, label;
+  isolation::ExtractionOptions extraction;
+};
+
+}  // namespace
+
+void run_isolation_experiment(const ExperimentContext& ctx) {
+  Report report("isolation", ctx);
+  const int piles = ctx.quick ? 2 : 20;  // issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3
+  IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
+  base.cache_dir = data_dir(ctx, "isolation_piles");
+
+  // [Diss]'s method as published, and ours beside it on the same piles: thin strips of blended colour that the
+  // segmentation leaves along edges are not ranked (min_clearance_px, see PileAnalysisOptions).
+  std::vector<Variant> variants = {{"diss", "[Diss] method", base.extraction}, {"clearance", "with clearance guard", base.extraction}};
+  variants[1].extraction.analysis.min_clearance_px = 3.0;
+  const isolation::ExtractionOptions& ex = base.extraction;
+
+  report.config = {{"piles", piles},
+                   {"garments_per_pile", ctx.quick ? "3" : "5-8"},
+                   {"garment_size_scale", base.size_scale},
+                   {"rest_spacing_m", base.rest_spacing_m},
+                   {"robot_speed_m_s", base.robot_speed_m_s},
+                   {"overhead", "stereo pair 640x480, fx 525 px, baseline 0.2 m, 1.3 m above the table"},
+                   {"disparity_search_px", {kMinDisparity, kMinDisparity + kNumDisparities - 1}},
+                   {"segmentation_k_at_320x240", ex.analysis.segmentation.k_reference},
+                   {"segmentation_width_px", ex.analysis.segmentation.max_processing_width},
+                   {"sad_block_px", ex.analysis.stereo.block_size},
+                   {"left_right_max_diff_px", ex.analysis.stereo.left_right_max_diff},
+                   {"min_region_fraction", ex.analysis.min_region_fraction},
+                   {"stop_region_fraction", ex.stop_region_fraction},
+                   {"first_reach_above_m", ex.first_reach_above_m},
+                   {"reach_step_m", ex.reach_step_m},
+                   {"min_height_m", ex.min_height_m},
+                   {"difference_pixel_threshold", ex.difference.pixel_threshold},
+                   {"difference_changed_fraction", ex.difference.changed_fraction},
+                   {"max_failed_rounds", ex.max_failed_rounds},
+                   {"variants", {{"diss", "min_clearance_px 0 ([Diss])"}, {"clearance", "min_clearance_px 3"}}}};
+
+  std::vector<Totals> totals(variants.size());
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<cv::Mat>> figure_columns;
+  double sim_s = 0, skill_s = 0;
+  const std::size_t runs = static_cast<std::size_t>(piles) * variants.size();
+  for (int p = 0; p < piles; ++p) {
+    const std::uint64_t pile_seed = core::derive_seed(ctx.seed, 500 + static_cast<std::uint64_t>(p));
+    for (std::size_t v = 0; v < variants.size(); ++v) {
+      core::report(ctx.progress, "isolation: clearing piles", p * variants.size() + v, runs);
+      IsolationPileOptions o = base;
+      o.extraction = variants[v].extraction;
+      if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
+      o.keep_figures = p == 0 && v == 0;
+      IsolationPileResult r = run_isolation_pile(pile_seed, o);
+      sim_s += r.simulate_s;
+      skill_s += r.skill_s;
+      totals[v].add(r);
+      const int sum_att = std::accumulate(r.attempts_per_item.begin(), r.attempts_per_item.end(), 0);
+      rows.push_back({std::to_string(p + 1), variants[v].label, std::to_string(r.items), std::to_string(r.extracted),
+                      r.cleared ? "yes" : "no", std::to_string(r.rounds), std::to_string(r.attempts),
+                      r.attempts_per_item.empty() ? "n/a" : fixed(double(sum_att) / r.attempts_per_item.size(), 2),
+                      std::to_string(r.multi_picks), std::to_string(r.false_success), std::to_string(r.missed),
+                      r.stop_reason});
+      if (o.keep_figures) figure_columns = std::move(r.figure_columns);
+    }
+  }
+  core::report(ctx.progress, "isolation: clearing piles", runs, runs);
+
+  report.results = totals[0].json();  // the issue's keys: [Diss]'s method
+  report.results["variants"] = nlohmann::json::object();
+  for (std::size_t v = 0; v < variants.size(); ++v) report.results["variants"][variants[v].key] = totals[v].json();
+  report.add_timing("build_piles", sim_s);
+  report.add_timing("clear_piles", skill_s);
+
+  std::ostringstream md;
+  md << "# Isolation: taking a pile apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)\n\n"
+     << (ctx.quick ? "Quick run (smoke test): 2 piles of 3 coarse garments, not the [Diss] protocol.\n\n"
+                   : "Full run: 20 simulated piles of 5–8 garments.\n\n")
+     << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of [Diss] "
+        "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
+        "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "
+        "driving the simulator's SimRobot through core::Robot. Ground truth comes from the world: a garment counts as "
+        "extracted when it is no longer over the table, as lifted when the arm carried it beyond the table edge. "
+        "Garments are scaled to " << fixed(base.size_scale, 1) << " of adult size so that a pile fits the overhead view "
+        "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
+        "leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking.\n\n";
+  std::vector<std::vector<std::string>> summary;
+  auto row = [&](const std::string& what, const std::string& diss, auto cell) {
+    std::vector<std::string> r = {what, diss};
+    for (const Totals& t : totals) r.push_back(cell(t));
+    summary.push_back(r);
+  };
+  row("piles cleared", "all (\"successfully removed all items from the pile one at a time\")",
+      [](const Totals& t) { return std::to_string(t.cleared) + " / " + std::to_string(t.piles); });
+  row("items extracted", "all", [](const Totals& t) { return std::to_string(t.extracted) + " / " + std::to_string(t.items); });
+  row("bobbing attempts per extracted item", "\"for the most part, no more than two\"",
+      [](const Totals& t) { return "mean " + fixed(t.att_mean(), 2) + ", max " + std::to_string(t.att_max); });
+  row("grasps lifting more than one item", "not reported", [](const Totals& t) { return std::to_string(t.multi); });
+  row("false successes (differencing yes, nothing out)", "not reported",
+      [](const Totals& t) { return std::to_string(t.false_success); });
+  row("missed extractions (item out, differencing no)", "not reported", [](const Totals& t) { return std::to_string(t.missed); });
+  row("stereo: bad pixels (> 1 px) on foreground", "not reported", [](const Totals& t) { return percent(t.bad_rate()); });
+  row("stereo: density on foreground", "not reported", [](const Totals& t) { return percent(t.density()); });
+  row("grasp-point height, estimated − true: mean; mean absolute", "not reported", [](const Totals& t) {
+    return fixed(t.height_error_mean(false) * 100, 1) + " cm; " + fixed(t.height_error_mean(true) * 100, 1) + " cm";
+  });
+  std::vector<std::string> header = {"", "[Diss] §3.4"};
+  for (const Variant& v : variants) header.push_back("clothsense, " + v.label);
+  md << markdown_table(header, summary) << "\n"
+     << markdown_table({"pile", "variant", "items", "extracted", "cleared", "rounds", "attempts", "attempts / item",
+                        "multi picks", "false successes", "missed", "loop stopped"},
+                       rows);
+  report.add_markdown(md.str());
+
+  if (!figure_columns.empty())
+    report.add_figure("isolation_fig3_20.png", figure_3_20(figure_columns),
+                      "[Diss Fig. 3.20] for pile 1 ([Diss] method): overhead image, segmentation, top region with its "
+                      "grasp point (red dot), and the side view of the lifted item, one column per extracted item "
+                      "(time flows left to right).");
+  BarChart chart;
+  chart.title = "Bobbing attempts per extracted item";
+  chart.y_label = "items";
+  int att_max = 1;
+  for (const Totals& t : totals) att_max = std::max(att_max, t.att_max);
+  for (int a = 1; a <= att_max; ++a) chart.groups.push_back(std::to_string(a));
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    chart.series.push_back(variants[v].label);
+    std::vector<double> counts;
+    for (int a = 1; a <= att_max; ++a)
+      counts.push_back(static_cast<double>(std::count(totals[v].attempts.begin(), totals[v].attempts.end(), a)));
+    chart.values.push_back(counts);
+  }
+  report.add_figure("isolation_attempts.png", draw_bar_chart(chart),
+                    "Number of bobbing attempts (x) the extracted items needed ([Diss] §3.2.4: \"for the most part, no "
+                    "more than two\").");
+  report.write();
+}
+
+}  // namespace clothsense::experiments
