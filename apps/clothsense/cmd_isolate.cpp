@@ -136,6 +136,9 @@ Command register_isolate(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--lr-max-diff", o.stereo.left_right_max_diff, "left-right check tolerance [px, default 1]")
       ->check(CLI::NonNegativeNumber);
+  sub->add_option("--min-texture", o.stereo.min_texture,
+                  "beyond Diss: drop disparities of windows whose mean |dI/dx| is below this [grey levels, default 0 = off]")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-gain-matching", args->no_gain, "do not scale the right image's gain to the left's");
   sub->add_flag("--no-lr-check", args->no_check, "keep disparities the left-right check would remove");
   sub->add_flag("--euclidean", args->euclidean, "exact Euclidean distance for the grasp point instead of chamfer");

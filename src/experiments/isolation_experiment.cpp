@@ -274,6 +274,7 @@ IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationP
   r.skill_s = seconds_since(t1);
   r.stop_reason = er.stop_reason;
   r.rounds = static_cast<int>(er.rounds.size());
+  r.loop_rounds = er.rounds;
   for (int g = 0; g < world.garment_count(); ++g) {
     if (on_table(world, g))
       ++r.left_on_table;
@@ -378,9 +379,12 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
   base.cache_dir = data_dir(ctx, "isolation_piles");
 
   // [Diss]'s method as published, and ours beside it on the same piles: thin strips of blended colour that the
-  // segmentation leaves along edges are not ranked (min_clearance_px, see PileAnalysisOptions).
-  std::vector<Variant> variants = {{"diss", "[Diss] method", base.extraction}, {"clearance", "with clearance guard", base.extraction}};
+  // segmentation leaves along edges are not ranked (min_clearance_px, PileAnalysisOptions), and disparities of
+  // textureless windows are dropped (min_texture, BlockMatchingOptions).
+  std::vector<Variant> variants = {{"diss", "[Diss] method", base.extraction},
+                                   {"guarded", "+ clearance guard + texture threshold", base.extraction}};
   variants[1].extraction.analysis.min_clearance_px = 3.0;
+  variants[1].extraction.analysis.stereo.min_texture = 4.0;
   const isolation::ExtractionOptions& ex = base.extraction;
 
   report.config = {{"piles", piles},
@@ -402,7 +406,9 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
                    {"difference_pixel_threshold", ex.difference.pixel_threshold},
                    {"difference_changed_fraction", ex.difference.changed_fraction},
                    {"max_failed_rounds", ex.max_failed_rounds},
-                   {"variants", {{"diss", "min_clearance_px 0 ([Diss])"}, {"clearance", "min_clearance_px 3"}}}};
+                   {"variants",
+                    {{"diss", "min_clearance_px 0, min_texture 0 ([Diss])"},
+                     {"guarded", "min_clearance_px 3, min_texture 4 grey levels"}}}};
 
   std::vector<Totals> totals(variants.size());
   std::vector<std::vector<std::string>> rows;
@@ -449,7 +455,8 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
         "extracted when it is no longer over the table, as lifted when the arm carried it beyond the table edge. "
         "Garments are scaled to " << fixed(base.size_scale, 1) << " of adult size so that a pile fits the overhead view "
         "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
-        "leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking.\n\n";
+        "(beyond [Diss]) leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking and drops "
+        "disparities of windows with a mean |dI/dx| below 4 grey levels (textureless cloth matches anywhere).\n\n";
   std::vector<std::vector<std::string>> summary;
   auto row = [&](const std::string& what, const std::string& diss, auto cell) {
     std::vector<std::string> r = {what, diss};

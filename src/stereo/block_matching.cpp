@@ -17,6 +17,7 @@ std::optional<std::string> BlockMatchingOptions::validate() const {
   else if (min_disparity < 0) s << "min_disparity must be >= 0, got " << min_disparity;
   else if (num_disparities < 1) s << "num_disparities must be >= 1, got " << num_disparities;
   else if (left_right_max_diff < 0) s << "left_right_max_diff must be >= 0, got " << left_right_max_diff;
+  else if (!(min_texture >= 0)) s << "min_texture must be >= 0, got " << min_texture;
   else return std::nullopt;
   return s.str();
 }
@@ -98,14 +99,26 @@ DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const Block
     }
   }
 
+  cv::Mat texture;  // mean |I_L(x+1) - I_L(x)| over the window (beyond [Diss], only with min_texture > 0)
+  if (o.min_texture > 0) {
+    cv::Mat dx(H, W, CV_8U, cv::Scalar(0));
+    cv::absdiff(L.colRange(1, W), L.colRange(0, W - 1), dx.colRange(0, W - 1));
+    cv::boxFilter(dx, texture, CV_32F, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), true,
+                  cv::BORDER_REPLICATE);
+  }
   for (int y = y_begin; y < y_end; ++y) {
     const std::int16_t* dl = disp_l.ptr<std::int16_t>(y);
+    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
     const std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
     float* od = out.disparity_px.ptr<float>(y);
     uchar* ov = out.valid.ptr<uchar>(y);
     for (int x = x_begin; x < x_end; ++x) {
       const int d = dl[x];
       if (d < 0) continue;
+      if (tex && tex[x] < o.min_texture) {
+        ++out.rejected_by_texture_px;
+        continue;
+      }
       if (o.left_right_check) {
         // [Diss §3.2.2, left-right check]: keep d_L(x) only if |d_R(x - d_L(x)) - d_L(x)| <= max_diff.
         const int xr = x - d;

@@ -145,6 +145,27 @@ TEST(BlockMatching, LeftRightCheckRemovesMuchOfATexturelessPatchNoiseSeed51Sigma
   EXPECT_LT(removed_textured, 0.01);
 }
 
+TEST(BlockMatching, TextureThresholdRemovesTheTexturelessPatchNoiseSeed54Sigma2) {
+  // Beyond [Diss]: noise of sigma 2 gives a mean |dI/dx| of about 2 * sqrt(2) * 0.8 = 2.3 grey levels; a threshold of
+  // 5 removes the flat patch and keeps the texture (mean |dI/dx| of the test texture is tens of grey levels).
+  const int W = 200, H = 120, d = 6;
+  cv::Mat L = random_texture(W, H, 54);
+  L(cv::Rect(70, 30, 60, 60)).setTo(128);
+  cv::Mat R = shift_left(L, d, 55);
+  core::Rng rng(56);
+  for (cv::Mat* m : {&L, &R})
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  BlockMatchingOptions o;
+  o.num_disparities = 24;
+  o.min_texture = 5;
+  const DisparityMap m = match_blocks(L, R, o);
+  EXPECT_EQ(cv::countNonZero(m.valid(cv::Rect(80, 40, 40, 40))), 0);
+  EXPECT_GT(m.rejected_by_texture_px, 40 * 40);
+  const cv::Rect textured(150, 20, 40, 80);
+  EXPECT_EQ(cv::countNonZero(m.valid(textured)), textured.area());
+}
+
 TEST(BlockMatching, BadInputThrows) {
   const cv::Mat a(20, 30, CV_8U, cv::Scalar(0)), b(20, 31, CV_8U, cv::Scalar(0));
   EXPECT_THROW(match_blocks(a, b), Error);

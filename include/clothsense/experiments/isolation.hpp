@@ -34,6 +34,7 @@ struct IsolationPileResult {
   bool cleared = false;               ///< nothing left on the table
   std::string stop_reason;            ///< the loop's ("cleared", "failed_rounds", "max_items")
   int rounds = 0, attempts = 0;       ///< analyses that led to bobbing, bobbing attempts in all
+  std::vector<isolation::ExtractionRound> loop_rounds;  ///< the loop's own record of every round
   std::vector<int> attempts_per_item; ///< attempts of each round that ended in a success the world confirms
   int multi_picks = 0;                ///< grasps that lifted more than one garment out of the pile
   int false_success = 0;              ///< frame differencing said yes, no garment came out

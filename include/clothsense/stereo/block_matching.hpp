@@ -22,6 +22,10 @@ struct BlockMatchingOptions {
   /// Largest |d_L(x) - d_R(x - d_L(x))| [px] the check accepts. [Diss §3.2.2] gives no tolerance; 1 px is the
   /// usual allowance for integer disparities (OpenCV's disp12MaxDiff, [Brown03]).
   int left_right_max_diff = 1;
+  /// Beyond [Diss]: drop disparities where the left window has less texture than this, measured as the window's mean
+  /// of |I_L(x+1, y) - I_L(x, y)| [grey levels] (a textureless patch matches anywhere; the left-right check alone keeps
+  /// about half of such guesses). 0 = off ([Diss]).
+  double min_texture = 0;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -33,6 +37,7 @@ struct DisparityMap {
   double gain = 1.0;           ///< factor the right image's grey levels were multiplied by
   int searched_px = 0;         ///< pixels whose window and whole disparity range lie inside both images
   int rejected_by_check_px = 0;  ///< of those, disparities the left-right check removed
+  int rejected_by_texture_px = 0;  ///< of those, disparities the texture threshold removed (checked first)
   /// Fraction of the searched pixels that kept a disparity.
   double density() const { return searched_px > 0 ? static_cast<double>(cv::countNonZero(valid)) / searched_px : 0.0; }
 };
