@@ -96,6 +96,10 @@ simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOp
     if (ok) return world;
   }
   simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
+  // Start from rest, as a pile read from the cache does (set_garment_positions zeroes the velocities): the first and
+  // the cached run then give the same bytes.
+  for (int g = 0; g < scene.world.garment_count(); ++g)
+    scene.world.set_garment_positions(g, scene.world.garment_positions(g));
   if (!dir.empty()) {
     core::ensure_directory(dir.string());
     for (int g = 0; g < scene.world.garment_count(); ++g) {
@@ -290,15 +294,14 @@ namespace {
 /// The [Diss Fig. 3.20] picture: one column per extracted item, rows = overhead image, segmentation, top region with
 /// grasp point, side view of the lifted item.
 cv::Mat figure_3_20(const std::vector<std::vector<cv::Mat>>& columns) {
-  static const char* kRows[] = {"overhead (left camera)", "graph-based segmentation", "top region + grasp point",
-                                "side view, lifted"};
+  static const char* kRows[] = {"overhead", "segments", "top + grasp", "side view"};
   std::vector<cv::Mat> rows;
   for (int r = 0; r < 4; ++r) {
     std::vector<cv::Mat> images;
     std::vector<std::string> captions;
     for (std::size_t c = 0; c < columns.size(); ++c) {
       images.push_back(columns[c][static_cast<std::size_t>(r)]);
-      captions.push_back(std::string(kRows[r]) + ", item " + std::to_string(c + 1));
+      captions.push_back(std::string(kRows[r]) + " " + std::to_string(c + 1));
     }
     rows.push_back(image_strip(images, captions, 180));
   }
@@ -487,9 +490,9 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
 
   if (!figure_columns.empty())
     report.add_figure("isolation_fig3_20.png", figure_3_20(figure_columns),
-                      "[Diss Fig. 3.20] for pile 1 ([Diss] method): overhead image, segmentation, top region with its "
-                      "grasp point (red dot), and the side view of the lifted item, one column per extracted item "
-                      "(time flows left to right).");
+                      "[Diss Fig. 3.20] for pile 1 ([Diss] method), one column per extracted item (time flows left to right): "
+                      "the left overhead image, its graph-based segmentation, the top region with its grasp point (red "
+                      "dot), and the side camera's view of the lifted item.");
   BarChart chart;
   chart.title = "Bobbing attempts per extracted item";
   chart.y_label = "items";
