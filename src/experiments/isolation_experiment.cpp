@@ -486,6 +486,22 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
      << markdown_table({"pile", "variant", "items", "extracted", "cleared", "rounds", "attempts", "attempts / item",
                         "multi picks", "false successes", "missed", "loop stopped"},
                        rows);
+  if (totals.size() == 2) {
+    const Totals &d = totals[0], &g = totals[1];
+    md << "\nWhere [Diss]'s method struggles in this world: a textureless patch of cloth matches anywhere and about half "
+          "of those guesses survive the left-right check, so a plain region can get a mean disparity well above its "
+          "true height; it then wins the top-item ranking and bobbing has to work down from too high (up to "
+       << d.att_max << " attempts for one item). The segmentation also leaves strips of blended colour one or two pixels "
+          "wide along edges that can win the ranking and put the grasp point on an item's rim. Dropping textureless "
+          "windows and thin segments costs stereo density ("
+       << percent(d.density()) << " → " << percent(g.density()) << " of the foreground) but the grasp-point height error "
+          "falls from "
+       << fixed(d.height_error_mean(true) * 100, 1) << " to " << fixed(g.height_error_mean(true) * 100, 1)
+       << " cm (mean absolute) and the attempts per item from " << fixed(d.att_mean(), 2) << " to " << fixed(g.att_mean(), 2)
+       << " (max " << g.att_max << "). Bobbing is what makes [Diss]'s rough estimate good enough: with it "
+       << d.extracted << " of " << d.items << " items came out"
+       << (d.extracted == d.items ? ", all of them, as [Diss] reports.\n" : " ([Diss] reports all).\n");
+  }
   report.add_markdown(md.str());
 
   if (!figure_columns.empty())
