@@ -328,9 +328,11 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
     for (int y = 0; y < H; ++y) shade_row(y);
   } else {
     std::vector<std::thread> workers;
+    // Contiguous bands of rows, so threads never write into the same cache lines.
     for (int t = 0; t < n_threads; ++t)
       workers.emplace_back([&, t]() {
-        for (int y = t; y < H; y += n_threads) shade_row(y);
+        const int y0 = H * t / n_threads, y1 = H * (t + 1) / n_threads;
+        for (int y = y0; y < y1; ++y) shade_row(y);
       });
     for (auto& w : workers) w.join();
   }
@@ -425,7 +427,7 @@ RenderObject make_table(double size_x_m, double size_y_m, std::uint64_t seed) {
   const int tw = std::max(16, static_cast<int>(size_x_m / 0.004)), th = std::max(16, static_cast<int>(size_y_m / 0.004));
   o.texture.create(th, tw, CV_8UC3);
   const double base_b = rng.uniform(55, 85), base_g = rng.uniform(100, 130), base_r = rng.uniform(150, 185);
-  const double freq = rng.uniform(0.08, 0.14), wobble = rng.uniform(2.0, 6.0), phase = rng.uniform(0, 6.283);
+  const double freq = rng.uniform(0.25, 0.4), wobble = rng.uniform(2.0, 6.0), phase = rng.uniform(0, 6.283);
   for (int y = 0; y < th; ++y)
     for (int x = 0; x < tw; ++x) {
       const double g = 0.5 + 0.5 * std::sin(freq * y + wobble * std::sin(0.013 * x + phase) + 0.3 * std::sin(0.11 * x));
