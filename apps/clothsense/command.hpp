@@ -24,6 +24,7 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
 Command register_track(CLI::App& app);
+Command register_experiment_pose(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
 

@@ -23,6 +23,7 @@ std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
   commands.push_back(register_track(app));
+  commands.push_back(register_experiment_pose(app));
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
   return commands;
 }

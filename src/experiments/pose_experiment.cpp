@@ -1,0 +1,424 @@
+// [Diss §5.5.6, Table 5.1]: the pose-estimation (tracking) experiment on simulated track sequences.
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/dataset_index.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/ply.hpp"
+#include "clothsense/experiments/plot.hpp"
+#include "clothsense/experiments/pose.hpp"
+#include "clothsense/segmentation/skin_detector.hpp"
+#include "clothsense/simulation/datasets.hpp"
+#include "clothsense/tracking/mesh_tracker.hpp"
+
+namespace clothsense::experiments {
+
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+
+// One sequence folder with its ground truth.
+struct Sequence {
+  std::string id, dir, object, motion, texture;
+  int article = -1;
+  int garment_id = 1;
+  Eigen::Isometry3d T_camera_world = Eigen::Isometry3d::Identity();
+};
+
+Sequence read_sequence(const core::DatasetItem& item) {
+  Sequence s;
+  s.id = item.id;
+  s.dir = item.file("sequence");
+  s.article = item.article;
+  s.object = item.attributes.count("object") ? item.attributes.at("object") : "";
+  s.motion = item.attributes.count("motion") ? item.attributes.at("motion") : "";
+  s.texture = item.attributes.count("texture") ? item.attributes.at("texture") : "";
+  const auto labels = nlohmann::json::parse(core::read_text_file(item.file("labels")));
+  s.garment_id = labels.value("garment_mask_id", 1);
+  Eigen::Matrix4d T;
+  const auto& rows = labels.at("T_world_camera");
+  for (int r = 0; r < 4; ++r)
+    for (int c = 0; c < 4; ++c) T(r, c) = rows.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
+  Eigen::Isometry3d T_world_camera;
+  T_world_camera.matrix() = T;
+  s.T_camera_world = T_world_camera.inverse();
+  return s;
+}
+
+std::string frame_file(const Sequence& s, int frame, const std::string& suffix) {
+  return (fs::path(s.dir) / (core::frame_stem(frame) + "." + suffix)).string();
+}
+
+// True mesh of a frame in the camera frame.
+struct TrueMesh {
+  std::vector<Eigen::Vector3d> v;
+  std::vector<std::array<int, 3>> f;
+};
+TrueMesh read_true_mesh(const Sequence& s, int frame) {
+  const core::Mesh m = core::read_ply(frame_file(s, frame, "vertices.ply"));
+  TrueMesh t;
+  t.f = m.faces;
+  t.v.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) t.v.push_back(s.T_camera_world * p.cast<double>());
+  return t;
+}
+
+// Closest point on triangle (a, b, c) to p, as barycentric coordinates [Ericson05, §5.1.5].
+Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const double v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const double w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const double denom = 1.0 / (va + vb + vc);
+  const double v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+// The garment point each vertex was placed on: (true-mesh face, barycentric coordinates).
+struct Anchor {
+  int face = 0;
+  Eigen::Vector3d beta;
+};
+std::vector<Anchor> anchor_vertices(const Eigen::Matrix3Xd& V, const TrueMesh& truth) {
+  std::vector<Anchor> out(static_cast<std::size_t>(V.cols()));
+  for (int i = 0; i < V.cols(); ++i) {
+    const Eigen::Vector3d p = V.col(i);
+    double best = 1e300;
+    for (int f = 0; f < static_cast<int>(truth.f.size()); ++f) {
+      const auto& t = truth.f[static_cast<std::size_t>(f)];
+      const Eigen::Vector3d& a = truth.v[static_cast<std::size_t>(t[0])];
+      // cheap reject: farther than the best by more than a generous triangle size
+      if ((a - p).squaredNorm() > best + 0.01) continue;
+      const Eigen::Vector3d beta = closest_barycentric(p, a, truth.v[static_cast<std::size_t>(t[1])], truth.v[static_cast<std::size_t>(t[2])]);
+      const Eigen::Vector3d q = beta[0] * a + beta[1] * truth.v[static_cast<std::size_t>(t[1])] + beta[2] * truth.v[static_cast<std::size_t>(t[2])];
+      const double d = (q - p).squaredNorm();
+      if (d < best) {
+        best = d;
+        out[static_cast<std::size_t>(i)] = {f, beta};
+      }
+    }
+  }
+  return out;
+}
+Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& truth) {
+  const auto& t = truth.f[static_cast<std::size_t>(a.face)];
+  return a.beta[0] * truth.v[static_cast<std::size_t>(t[0])] + a.beta[1] * truth.v[static_cast<std::size_t>(t[1])] +
+         a.beta[2] * truth.v[static_cast<std::size_t>(t[2])];
+}
+
+// First-frame mu_d: the median depth of the central ninth of the image (the camera looks at the held garment;
+// [Diss]'s image mean lies between garment and wall here).
+double central_depth(const core::RgbdFrame& f) {
+  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
+  std::vector<float> z;
+  for (int y = c.y; y < c.y + c.height; ++y)
+    for (int x = c.x; x < c.x + c.width; ++x)
+      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
+  if (z.empty()) return 0;
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+struct Score {
+  double se_all = 0, se_boundary = 0, se_3d = 0;
+  long n_all = 0, n_boundary = 0, n_total = 0;
+  int lost_frames = 0, frames = 0;
+  double track_s = 0;
+  std::vector<double> rmse_per_frame_mm;
+  void add(const Score& o) {
+    se_all += o.se_all, se_boundary += o.se_boundary, se_3d += o.se_3d;
+    n_all += o.n_all, n_boundary += o.n_boundary, n_total += o.n_total;
+    lost_frames += o.lost_frames, frames += o.frames, track_s += o.track_s;
+  }
+  nlohmann::json to_json() const {
+    return {{"mse_all_px2", n_all ? se_all / n_all : 0.0},
+            {"mse_boundary_px2", n_boundary ? se_boundary / n_boundary : 0.0},
+            {"viewed_pct", n_total ? 100.0 * n_all / n_total : 0.0},
+            {"rmse_3d_mm", n_all ? 1000.0 * std::sqrt(se_3d / n_all) : 0.0},
+            {"lost_frames", lost_frames},
+            {"frames", frames}};
+  }
+};
+
+struct RunOutput {
+  Score score;
+  std::vector<cv::Mat> overlays;  // a few frames, Fig. 5.16 style
+  std::vector<int> overlay_frames;
+};
+
+RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& options,
+                         const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays) {
+  RunOutput out;
+  core::FrameSequence seq(s.dir);
+  if (seq.size() == 0) throw Error(s.dir, "no frames");
+  const core::RgbdFrame f0 = seq.read(0);
+  tracking::TrackerOptions o = options;
+  o.segmentation.first_frame_mu_d_m = central_depth(f0);
+  const cv::Mat mask0 = tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
+  const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
+  if (!mesh) {
+    out.score.frames = static_cast<int>(seq.size());
+    out.score.lost_frames = out.score.frames;
+    return out;
+  }
+  tracking::MeshTracker tracker(*mesh, o, skin);
+  std::vector<Anchor> anchors;
+  const int n_frames = static_cast<int>(seq.size());
+  for (int t = 0; t < n_frames; ++t) {
+    const core::RgbdFrame f = t == 0 ? f0 : seq.read(static_cast<std::size_t>(t));
+    const auto t0 = Clock::now();
+    const tracking::TrackFrameResult r = tracker.track(f);
+    out.score.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const TrueMesh truth = read_true_mesh(s, seq.frame_number(static_cast<std::size_t>(t)));
+    if (t == 0) anchors = anchor_vertices(r.vertices, truth);
+    const cv::Mat gt_mask = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
+    if (gt_mask.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
+    ++out.score.frames;
+    if (r.lost) ++out.score.lost_frames;
+    double se3 = 0;
+    long n = 0;
+    for (int i = 0; i < r.vertices.cols(); ++i) {
+      ++out.score.n_total;
+      const Eigen::Vector3d p = anchor_position(anchors[static_cast<std::size_t>(i)], truth);
+      if (!(p.z() > 0)) continue;
+      const Eigen::Vector2d q = f.camera.project(p);
+      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
+      // Viewed: the true point projects onto the garment and is not hidden (its depth matches what is seen).
+      if (x < 0 || y < 0 || x >= gt_mask.cols || y >= gt_mask.rows || gt_mask.at<uchar>(y, x) != s.garment_id) continue;
+      const float d = f.depth_m.at<float>(y, x);
+      if (d > 0 && std::abs(d - p.z()) > 0.03) continue;
+      const Eigen::Vector3d v = r.vertices.col(i);
+      const double e2px = v.z() > 0 ? (f.camera.project(v) - q).squaredNorm() : 1e6;
+      const double e3 = (v - p).squaredNorm();
+      out.score.se_all += e2px;
+      out.score.se_3d += e3;
+      ++out.score.n_all;
+      se3 += e3;
+      ++n;
+      if (tracker.mesh().boundary[static_cast<std::size_t>(i)]) {
+        out.score.se_boundary += e2px;
+        ++out.score.n_boundary;
+      }
+    }
+    out.score.rmse_per_frame_mm.push_back(n ? 1000.0 * std::sqrt(se3 / n) : 0.0);
+    if (keep_overlays && (t == 0 || t == n_frames - 1 || t == n_frames / 4 || t == n_frames / 2 || t == 3 * n_frames / 4) &&
+        (out.overlay_frames.empty() || out.overlay_frames.back() != t)) {
+      tracking::TrackingMesh shown = tracker.mesh();
+      out.overlays.push_back(tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
+                                                         r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
+      out.overlay_frames.push_back(t);
+    }
+  }
+  return out;
+}
+
+// Skin detector trained on the frames of every article except `held_out` (hands = mask 255).
+std::shared_ptr<const segmentation::SkinDetector> train_skin(const std::vector<Sequence>& seqs, int held_out) {
+  auto d = std::make_shared<segmentation::SkinDetector>();
+  for (const auto& s : seqs) {
+    if (s.article == held_out || s.texture != "textured") continue;
+    core::FrameSequence seq(s.dir);
+    for (std::size_t t = 0; t < seq.size(); t += std::max<std::size_t>(1, seq.size() / 3)) {
+      const core::RgbdFrame f = seq.read(t);
+      const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
+      if (m.empty()) continue;
+      d->add_training_image(f.color, m == 255, m > 0);  // labelled: every pixel that hit a surface
+    }
+  }
+  return d;
+}
+
+}  // namespace
+
+void run_pose_experiment(const ExperimentContext& ctx) {
+  Report report("pose", ctx);
+  const auto t_gen = Clock::now();
+  simulation::DatasetOptions dopt;
+  dopt.out_dir = data_dir(ctx, "track");
+  dopt.seed = ctx.seed;
+  dopt.quick = ctx.quick;
+  dopt.progress = ctx.progress;
+  simulation::generate_track_dataset(dopt);
+  const core::DatasetIndex index = core::read_dataset_index(dopt.out_dir);
+  report.add_timing("generate", std::chrono::duration<double>(Clock::now() - t_gen).count());
+
+  std::vector<Sequence> seqs;
+  for (const auto& item : index.items) seqs.push_back(read_sequence(item));
+  if (seqs.empty()) throw Error(dopt.out_dir, "the track dataset holds no sequence");
+  std::set<int> articles;
+  for (const auto& s : seqs) articles.insert(s.article);
+
+  const auto t_skin = Clock::now();
+  std::map<int, std::shared_ptr<const segmentation::SkinDetector>> skin;
+  for (int a : articles) {
+    skin[a] = train_skin(seqs, articles.size() > 1 ? a : -1);
+    if (!skin[a]->trained()) skin[a] = nullptr;
+  }
+  report.add_timing("train_skin", std::chrono::duration<double>(Clock::now() - t_skin).count());
+
+  const std::vector<std::string> variants = {"S+D+C", "S+D+B", "S+D+C+B"};
+  const tracking::TrackerOptions defaults;
+  report.config = {{"variants", variants},
+                   {"lambda_c", defaults.lambda_c},
+                   {"lambda_d", defaults.lambda_d},
+                   {"lambda_b", defaults.lambda_b},
+                   {"alpha", defaults.alpha},
+                   {"max_iterations", defaults.max_iterations},
+                   {"features", "sift (Diss: SURF)"},
+                   {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
+                   {"first_frame_mu_d", "median depth of the image's central ninth"},
+                   {"sequences", seqs.size()},
+                   {"articles", articles.size()}};
+
+  nlohmann::json sequences = nlohmann::json::object();
+  std::map<std::string, Score> table;
+  std::map<std::string, std::vector<double>> curve;  // error per frame of the first Table 5.1 sequence
+  std::string curve_id;
+  cv::Mat strip;
+  std::vector<cv::Mat> regrasp_views;
+  std::vector<std::string> regrasp_captions;
+  double track_s = 0;
+  long frames_tracked = 0;
+  const auto t_track = Clock::now();
+  std::size_t done = 0;
+  for (const auto& s : seqs) {
+    const bool table_seq = s.object == "shirt" && s.texture == "textured" && s.motion != "regrasp";
+    nlohmann::json per = nlohmann::json::object();
+    std::vector<std::pair<std::string, tracking::TrackerOptions>> runs;
+    for (const auto& v : variants) {
+      tracking::TrackerOptions o;
+      o.variant = tracking::EnergyVariant::parse(v);
+      runs.push_back({v, o});
+    }
+    if (s.motion == "regrasp") {
+      tracking::TrackerOptions o;
+      o.reinitialise = false;
+      runs.push_back({"S+D+C+B no reinit", o});
+    }
+    for (const auto& [name, o] : runs) {
+      const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||
+                            (s.motion == "regrasp" && s.texture == "textured" && regrasp_views.size() < 4 &&
+                             (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
+      const RunOutput r = track_sequence(s, o, skin[s.article], overlays);
+      per[name] = r.score.to_json();
+      track_s += r.score.track_s;
+      frames_tracked += r.score.frames;
+      if (table_seq) {
+        table[name].add(r.score);
+        if (curve_id.empty() || curve_id == s.id) {
+          curve_id = s.id;
+          curve[name] = r.score.rmse_per_frame_mm;
+        }
+      }
+      if (overlays && table_seq && !r.overlays.empty()) {
+        std::vector<std::string> caps;
+        for (int f : r.overlay_frames) caps.push_back("frame " + std::to_string(f));
+        strip = image_strip(r.overlays, caps);
+      }
+      if (overlays && s.motion == "regrasp" && !r.overlays.empty()) {
+        regrasp_views.push_back(r.overlays.back());
+        regrasp_captions.push_back(s.id + " " + name + " (last frame)");
+      }
+    }
+    sequences[s.id] = per;
+    core::report(ctx.progress, "tracking sequences", ++done, seqs.size());
+  }
+  report.add_timing("track", std::chrono::duration<double>(Clock::now() - t_track).count());
+
+  nlohmann::json t51 = nlohmann::json::object();
+  for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
+  report.results["table_5_1"] = t51;
+  report.results["sequences"] = sequences;
+  report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
+  report.results["diss"] = {{"S+D+C", {{"mse_all_px2", 6.46}, {"mse_boundary_px2", 6.75}, {"viewed_pct", 87.85}}},
+                            {"S+D+B", {{"mse_all_px2", 6.25}, {"mse_boundary_px2", 6.19}, {"viewed_pct", 87.85}}},
+                            {"S+D+C+B", {{"mse_all_px2", 6.23}, {"mse_boundary_px2", 5.93}, {"viewed_pct", 87.85}}}};
+
+  // Markdown: Table 5.1 beside [Diss]'s numbers.
+  std::vector<std::vector<std::string>> rows;
+  auto num = [](double x, int d = 2) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.*f", d, x);
+    return std::string(b);
+  };
+  const std::map<std::string, std::array<double, 3>> diss = {
+      {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
+  for (const auto& v : variants) {
+    const auto j = t51[v];
+    if (j.empty()) continue;
+    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(diss.at(v)[0]), num(j["mse_boundary_px2"].get<double>()),
+                    num(diss.at(v)[1]), num(j["viewed_pct"].get<double>(), 1), num(diss.at(v)[2], 1),
+                    num(j["rmse_3d_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
+  }
+  report.add_markdown("## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +
+                      markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]",
+                                      "viewed %", "[Diss]", "RMSE 3-D [mm]", "lost frames"},
+                                     rows));
+  std::vector<std::vector<std::string>> srows;
+  for (auto it = sequences.begin(); it != sequences.end(); ++it)
+    for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
+      srows.push_back({it.key(), jt.key(), num(jt.value()["mse_all_px2"].get<double>()),
+                       num(jt.value()["mse_boundary_px2"].get<double>()), num(jt.value()["viewed_pct"].get<double>(), 1),
+                       num(jt.value()["rmse_3d_mm"].get<double>(), 1), std::to_string(jt.value()["lost_frames"].get<int>())});
+  report.add_markdown("## Every sequence\n\n" + markdown_table({"sequence", "energy", "MSE all [px²]", "MSE boundary [px²]",
+                                                                 "viewed %", "RMSE 3-D [mm]", "lost frames"},
+                                                                srows));
+  report.add_markdown("Tracking speed: " + num(report.results["fps"].get<double>(), 1) +
+                      " frames/s (segmentation, features and solve; wall time on a shared machine).");
+  if (!strip.empty()) report.add_figure("pose_overlays.png", strip, "Mesh (S+D+C+B) on " + curve_id + ", Fig. 5.16 style");
+  if (!curve.empty()) {
+    LineChart chart;
+    chart.title = "3-D RMSE per frame, " + curve_id;
+    chart.x_label = "frame";
+    chart.y_label = "RMSE [mm]";
+    for (const auto& [name, ys] : curve) {
+      LineSeries ls;
+      ls.name = name;
+      for (std::size_t i = 0; i < ys.size(); ++i) {
+        ls.x.push_back(static_cast<double>(i));
+        ls.y.push_back(ys[i]);
+      }
+      chart.series.push_back(ls);
+    }
+    report.add_figure("pose_error_per_frame.png", draw_line_chart(chart), "Error per frame per energy variant");
+  }
+  if (!regrasp_views.empty())
+    report.add_figure("pose_regrasp.png", image_strip(regrasp_views, regrasp_captions),
+                      "After release and regrasp, with and without reinitialisation (Fig. 5.15 style)");
+  report.write();
+}
+
+}  // namespace clothsense::experiments
