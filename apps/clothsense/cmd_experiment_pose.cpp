@@ -14,6 +14,7 @@ struct PoseArgs {
   std::string out;
   std::uint64_t seed = 1;
   bool quick = false, quiet = false;
+  int articles = 0;
 };
 }  // namespace
 
@@ -28,6 +29,8 @@ Command register_experiment_pose(CLI::App& app) {
   sub->add_option("--out", a->out, "output folder")->required();
   sub->add_option("--seed", a->seed, "seed of the generated data (default 1)");
   sub->add_flag("--quick", a->quick, "the small version (2 articles, short coarse sequences)");
+  sub->add_option("--articles", a->articles, "track-dataset articles (0 = default: 12 as [Diss §5.5], 2 with --quick)")
+      ->check(CLI::NonNegativeNumber);
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   auto run = [a]() -> int {
     experiments::ExperimentContext ctx;
@@ -35,7 +38,9 @@ Command register_experiment_pose(CLI::App& app) {
     ctx.seed = a->seed;
     ctx.quick = a->quick;
     ctx.progress = progress_bar(a->quiet);
-    experiments::run_pose_experiment(ctx);
+    experiments::PoseExperimentOptions po;
+    po.articles = a->articles;
+    experiments::run_pose_experiment(ctx, po);
     end_progress();
     std::printf("wrote %s/pose.json and pose.md\n", a->out.c_str());
     return 0;

@@ -263,13 +263,15 @@ std::shared_ptr<const segmentation::SkinDetector> train_skin(const std::vector<S
 
 }  // namespace
 
-void run_pose_experiment(const ExperimentContext& ctx) {
+void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptions& options) {
+  if (options.articles < 0) throw Error("experiment pose", "articles must be >= 0");
   Report report("pose", ctx);
   const auto t_gen = Clock::now();
   simulation::DatasetOptions dopt;
   dopt.out_dir = data_dir(ctx, "track");
   dopt.seed = ctx.seed;
   dopt.quick = ctx.quick;
+  dopt.count = options.articles;
   dopt.progress = ctx.progress;
   simulation::generate_track_dataset(dopt);
   const core::DatasetIndex index = core::read_dataset_index(dopt.out_dir);
@@ -285,13 +287,19 @@ void run_pose_experiment(const ExperimentContext& ctx) {
   std::map<int, std::shared_ptr<const segmentation::SkinDetector>> skin;
   for (int a : articles) {
     skin[a] = train_skin(seqs, articles.size() > 1 ? a : -1);
-    if (!skin[a]->trained()) skin[a] = nullptr;
+    if (!skin[a]->trained()) {
+      skin[a] = nullptr;
+      continue;
+    }
+    // Kept beside the data, for `clothsense track --skin-model` on the same sequences.
+    skin[a]->save((fs::path(data_dir(ctx, "skin")) / ("skin_model_for_article_" + std::to_string(a) + ".txt")).string());
   }
   report.add_timing("train_skin", std::chrono::duration<double>(Clock::now() - t_skin).count());
 
   const std::vector<std::string> variants = {"S+D+C", "S+D+B", "S+D+C+B"};
   const tracking::TrackerOptions defaults;
   report.config = {{"variants", variants},
+                   {"articles_requested", options.articles},
                    {"lambda_c", defaults.lambda_c},
                    {"lambda_d", defaults.lambda_d},
                    {"lambda_b", defaults.lambda_b},

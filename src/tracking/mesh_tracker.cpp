@@ -139,6 +139,7 @@ struct MeshTracker::Impl {
   bool have_previous = false;
   bool lost = false;
   double reference_area = 0;
+  double reference_visible = 1;  // visible fraction after the first frame's fit
 };
 
 MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
@@ -292,7 +293,7 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   // [Diss §5.4.3] loss of data: the mask collapses (garment released and crumpled) or the mesh falls off it.
   visibility(mesh_.vertices);
   const bool collapsed = frames_ > 0 && (r.mask_area_fraction < options_.lost_area_fraction ||
-                                         r.visible_fraction < options_.lost_visible_fraction);
+                                         r.visible_fraction < options_.lost_visible_fraction * s.reference_visible);
   bool reinit_now = false;
   if (options_.reinitialise) {
     if (!s.lost && collapsed) s.lost = true;
@@ -391,8 +392,11 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   r.times.solve_ms = ms_since(t0);
 
   mesh_.vertices = V;
-  if (frames_ == 0) reference_ = V;  // the canonical model: the first frame's fitted mesh
   visibility(V);
+  if (frames_ == 0) {
+    reference_ = V;  // the canonical model: the first frame's fitted mesh
+    s.reference_visible = std::max(1e-3, r.visible_fraction);
+  }
   r.vertices = V;
   s.previous_features = std::move(current);
   s.previous_vertices = V;

@@ -18,7 +18,13 @@
 
 namespace clothsense::experiments {
 
+struct PoseExperimentOptions {
+  /// Articles of the track dataset (0 = the dataset's default: [Diss §5.5]'s 12, or 2 with --quick). A smaller
+  /// full-resolution set fits a short run.
+  int articles = 0;
+};
+
 /// Throws clothsense::Error on bad input (an unreadable or inconsistent dataset).
-void run_pose_experiment(const ExperimentContext& ctx);
+void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptions& options = {});
 
 }  // namespace clothsense::experiments

@@ -81,7 +81,8 @@ struct TrackerOptions {
 
   // Loss of data and reinitialisation [Diss §5.4.3].
   double lost_area_fraction = 0.5;     ///< lost when the mask area drops below this fraction of the first frame's
-  double lost_visible_fraction = 0.4;  ///< ... or fewer than this fraction of vertices project onto the mask
+  /// ... or the fraction of vertices projecting onto the mask drops below this fraction of the first frame's
+  double lost_visible_fraction = 0.5;
   double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
 
@@ -105,7 +106,7 @@ struct TrackFrameResult {
   bool converged = false;
   int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
   double mask_area_fraction = 0;  ///< mask area / first frame's mask area
-  double visible_fraction = 0;
+  double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   StageTimes times;
 };
