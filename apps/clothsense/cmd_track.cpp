@@ -24,7 +24,7 @@ struct TrackArgs {
   tracking::TrackerOptions options;
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
-  bool no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, quiet = false;
+  bool no_predict = false, no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, quiet = false;
 };
 }  // namespace
 
@@ -68,6 +68,8 @@ Command register_track(CLI::App& app) {
       ->check(CLI::Range(1, 16));
   sub->add_flag("--mask-files", a->mask_files,
                 "use the sequence's NNNNNN.mask.png (non-zero, not 255 = garment) instead of segmenting");
+  sub->add_flag("--no-predict", a->no_predict,
+                "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
   sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
   sub->add_option("--max-frames", a->max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-overlays", a->no_overlays, "skip the overlay PNGs");
@@ -81,6 +83,7 @@ Command register_track(CLI::App& app) {
         a->boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
     o.features = tracking::feature_kind_from_string(a->features);
     o.reinitialise = !a->no_reinit;
+    o.predict_translation = !a->no_predict;
     o.segmentation.mu_from_mesh = !a->image_mean_mu;
     if (auto err = o.validate()) throw Error("track", *err);
 
@@ -114,7 +117,7 @@ Command register_track(CLI::App& app) {
     log["variant"] = o.variant.name();
     log["options"] = {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
                       {"max_iterations", o.max_iterations}, {"boundary", a->boundary}, {"features", a->features},
-                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"mask_files", a->mask_files}};
+                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation}, {"mask_files", a->mask_files}};
     log["vertices"] = mesh->size();
     log["faces"] = mesh->faces.size();
     log["boundary_vertices"] = mesh->boundary_vertices().size();

@@ -305,6 +305,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"lambda_b", defaults.lambda_b},
                    {"alpha", defaults.alpha},
                    {"max_iterations", defaults.max_iterations},
+                   {"predict_translation", defaults.predict_translation},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
                    {"first_frame_mu_d", "median depth of the image's central ninth"},
@@ -330,6 +331,12 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       tracking::TrackerOptions o;
       o.variant = tracking::EnergyVariant::parse(v);
       runs.push_back({v, o});
+    }
+    {
+      // [Diss]'s scheme exactly: no translation prediction before the minimisation.
+      tracking::TrackerOptions o;
+      o.predict_translation = false;
+      runs.push_back({"S+D+C+B no prediction", o});
     }
     if (s.motion == "regrasp") {
       tracking::TrackerOptions o;
@@ -368,6 +375,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
 
   nlohmann::json t51 = nlohmann::json::object();
   for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
+  if (table.count("S+D+C+B no prediction")) t51["S+D+C+B no prediction"] = table["S+D+C+B no prediction"].to_json();
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
@@ -384,11 +392,13 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   };
   const std::map<std::string, std::array<double, 3>> diss = {
       {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
-  for (const auto& v : variants) {
+  for (const std::string v : {"S+D+C", "S+D+B", "S+D+C+B", "S+D+C+B no prediction"}) {
+    if (!t51.contains(v)) continue;
     const auto j = t51[v];
     if (j.empty()) continue;
-    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(diss.at(v)[0]), num(j["mse_boundary_px2"].get<double>()),
-                    num(diss.at(v)[1]), num(j["viewed_pct"].get<double>(), 1), num(diss.at(v)[2], 1),
+    const auto dv = diss.at(v == "S+D+C+B no prediction" ? std::string("S+D+C+B") : v);
+    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv[0]), num(j["mse_boundary_px2"].get<double>()),
+                    num(dv[1]), num(j["viewed_pct"].get<double>(), 1), num(dv[2], 1),
                     num(j["rmse_3d_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
   }
   report.add_markdown("## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +

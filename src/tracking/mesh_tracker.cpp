@@ -140,7 +140,26 @@ struct MeshTracker::Impl {
   bool lost = false;
   double reference_area = 0;
   double reference_visible = 1;  // visible fraction after the first frame's fit
+  std::optional<Eigen::Vector3d> previous_centroid;  // of the garment's 3-D points
 };
+
+namespace {
+std::optional<Eigen::Vector3d> masked_centroid(const core::RgbdFrame& f, const cv::Mat& mask) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  long n = 0;
+  // Every pixel: a subsampled grid makes the centroid jitter by a fraction of a pixel as the silhouette moves.
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const float z = f.depth_m.at<float>(y, x);
+      if (mask.at<uchar>(y, x) && z > 0) {
+        sum += f.camera.back_project(x, y, z);
+        ++n;
+      }
+    }
+  if (n < 20) return std::nullopt;
+  return sum / static_cast<double>(n);
+}
+}  // namespace
 
 MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
                          std::shared_ptr<const segmentation::SkinDetector> skin)
@@ -353,6 +372,10 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   //                       + lambda_B sum (g - X_{t-1}^T F_i) F_i  (+ lambda_D sum (d - Z^T F_i) F_i for Z)
   // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
   Eigen::Matrix3Xd V = mesh_.vertices;
+  const auto centroid = masked_centroid(frame, mask);
+  if (options_.predict_translation && !reinit_now && centroid && s.previous_centroid)
+    V.colwise() += *centroid - *s.previous_centroid;  // Departure from Diss §5.3 (see TrackerOptions)
+  s.previous_centroid = centroid;
   Eigen::Matrix3Xd grad(3, n), force(3, n);
   std::vector<DepthSample> D;
   std::vector<BoundaryPair> Bp;

@@ -67,7 +67,8 @@ TEST(MeshTracker, FullEnergyTracksATranslatedTexturedPlaneWithin2mmSeed32) {
 TEST(MeshTracker, TexturelessSheetMovedTowardTheCameraIsFollowedByDepthAlone) {
   test::PlaneScene scene;  // uniform colour: no features
   test::PlanePose pose;
-  const TrackerOptions o = test_options("S+D");
+  TrackerOptions o = test_options("S+D");
+  o.predict_translation = false;  // the depth term alone, no centroid prediction
   const core::RgbdFrame f0 = scene.render(pose);
   MeshTracker tracker = start(f0, o);
   const Eigen::Matrix3Xd V_ref = tracker.track(f0).vertices;
@@ -90,6 +91,7 @@ TEST(MeshTracker, WithoutTheDepthTermATexturelessSheetIsNotFollowed) {
   test::PlanePose pose;
   TrackerOptions o = test_options("S+D");
   o.lambda_d = 0;
+  o.predict_translation = false;
   const core::RgbdFrame f0 = scene.render(pose);
   MeshTracker tracker = start(f0, o);
   const Eigen::Matrix3Xd V_ref = tracker.track(f0).vertices;

@@ -72,6 +72,11 @@ struct TrackerOptions {
   /// Boundary points every this many contour pixels; 0 = one per mesh edge length, so the two sums of Eq. 5.15
   /// weigh about the same.
   int boundary_step_px = 0;
+  /// Departure from Diss §5.3 (an option; false = [Diss]): before minimising, move the mesh by the shift of the
+  /// centroid of the garment's 3-D points since the previous frame. The semi-implicit scheme moves the smooth
+  /// (rigid) modes of the mesh only by alpha / (alpha + h) per iteration, h the small average data stiffness, so
+  /// without a prediction a mesh lags a garment moving several centimetres per frame.
+  bool predict_translation = true;
 
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
