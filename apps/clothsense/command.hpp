@@ -32,5 +32,6 @@ std::vector<Command> register_simulate_dataset(CLI::App& app);
 Command register_unfold(CLI::App& app);
 Command register_track(CLI::App& app);
 Command register_simulate_scene(CLI::App& app);
+Command register_experiment_pose(CLI::App& app);
 
 }  // namespace clothsense::app

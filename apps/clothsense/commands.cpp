@@ -30,6 +30,7 @@ std::vector<Command> register_commands(CLI::App& app) {
   commands.push_back(register_unfold(app));
   commands.push_back(register_track(app));
   commands.push_back(register_simulate_scene(app));
+  commands.push_back(register_experiment_pose(app));
   return commands;
 }
 

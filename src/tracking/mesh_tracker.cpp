@@ -139,7 +139,27 @@ struct MeshTracker::Impl {
   bool have_previous = false;
   bool lost = false;
   double reference_area = 0;
+  double reference_visible = 1;  // visible fraction after the first frame's fit
+  std::optional<Eigen::Vector3d> previous_centroid;  // of the garment's 3-D points
 };
+
+namespace {
+std::optional<Eigen::Vector3d> masked_centroid(const core::RgbdFrame& f, const cv::Mat& mask) {
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero();
+  long n = 0;
+  // Every pixel: a subsampled grid makes the centroid jitter by a fraction of a pixel as the silhouette moves.
+  for (int y = 0; y < mask.rows; ++y)
+    for (int x = 0; x < mask.cols; ++x) {
+      const float z = f.depth_m.at<float>(y, x);
+      if (mask.at<uchar>(y, x) && z > 0) {
+        sum += f.camera.back_project(x, y, z);
+        ++n;
+      }
+    }
+  if (n < 20) return std::nullopt;
+  return sum / static_cast<double>(n);
+}
+}  // namespace
 
 MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
                          std::shared_ptr<const segmentation::SkinDetector> skin)
@@ -292,7 +312,7 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   // [Diss §5.4.3] loss of data: the mask collapses (garment released and crumpled) or the mesh falls off it.
   visibility(mesh_.vertices);
   const bool collapsed = frames_ > 0 && (r.mask_area_fraction < options_.lost_area_fraction ||
-                                         r.visible_fraction < options_.lost_visible_fraction);
+                                         r.visible_fraction < options_.lost_visible_fraction * s.reference_visible);
   bool reinit_now = false;
   if (options_.reinitialise) {
     if (!s.lost && collapsed) s.lost = true;
@@ -352,6 +372,10 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   //                       + lambda_B sum (g - X_{t-1}^T F_i) F_i  (+ lambda_D sum (d - Z^T F_i) F_i for Z)
   // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
   Eigen::Matrix3Xd V = mesh_.vertices;
+  const auto centroid = masked_centroid(frame, mask);
+  if (options_.predict_translation && !reinit_now && centroid && s.previous_centroid)
+    V.colwise() += *centroid - *s.previous_centroid;  // Departure from Diss §5.3 (see TrackerOptions)
+  s.previous_centroid = centroid;
   Eigen::Matrix3Xd grad(3, n), force(3, n);
   std::vector<DepthSample> D;
   std::vector<BoundaryPair> Bp;
@@ -391,8 +415,11 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   r.times.solve_ms = ms_since(t0);
 
   mesh_.vertices = V;
-  if (frames_ == 0) reference_ = V;  // the canonical model: the first frame's fitted mesh
   visibility(V);
+  if (frames_ == 0) {
+    reference_ = V;  // the canonical model: the first frame's fitted mesh
+    s.reference_visible = std::max(1e-3, r.visible_fraction);
+  }
   r.vertices = V;
   s.previous_features = std::move(current);
   s.previous_vertices = V;

@@ -72,6 +72,11 @@ struct TrackerOptions {
   /// Boundary points every this many contour pixels; 0 = one per mesh edge length, so the two sums of Eq. 5.15
   /// weigh about the same.
   int boundary_step_px = 0;
+  /// Departure from Diss §5.3 (an option; false = [Diss]): before minimising, move the mesh by the shift of the
+  /// centroid of the garment's 3-D points since the previous frame. The semi-implicit scheme moves the smooth
+  /// (rigid) modes of the mesh only by alpha / (alpha + h) per iteration, h the small average data stiffness, so
+  /// without a prediction a mesh lags a garment moving several centimetres per frame.
+  bool predict_translation = true;
 
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
@@ -81,7 +86,8 @@ struct TrackerOptions {
 
   // Loss of data and reinitialisation [Diss §5.4.3].
   double lost_area_fraction = 0.5;     ///< lost when the mask area drops below this fraction of the first frame's
-  double lost_visible_fraction = 0.4;  ///< ... or fewer than this fraction of vertices project onto the mask
+  /// ... or the fraction of vertices projecting onto the mask drops below this fraction of the first frame's
+  double lost_visible_fraction = 0.5;
   double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
 
@@ -105,7 +111,7 @@ struct TrackFrameResult {
   bool converged = false;
   int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
   double mask_area_fraction = 0;  ///< mask area / first frame's mask area
-  double visible_fraction = 0;
+  double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   StageTimes times;
 };
