@@ -5,16 +5,25 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/isolation.hpp"
+#include "clothsense/experiments/pose.hpp"
 
 namespace fs = std::filesystem;
 
 namespace clothsense::experiments {
 
+namespace {
+void run_pose_with_defaults(const ExperimentContext& ctx) { run_pose_experiment(ctx); }
+}  // namespace
+
 const std::vector<ExperimentEntry>& experiment_registry() {
   static const std::vector<ExperimentEntry> entries = {
       {"isolation", "take simulated piles apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)",
        run_isolation_experiment},
+      {"hanging", "classify hanging items from silhouettes, single and multi-view ([Diss] §3.5, Figs. 3.21-3.24)",
+       run_hanging_experiment, true},
+      {"pose", "track a held garment's mesh in RGB-D video ([Diss] §5.5.6, Table 5.1)", run_pose_with_defaults, true},
   };
   return entries;
 }
