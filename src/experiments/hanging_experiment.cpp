@@ -20,6 +20,7 @@
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/plot.hpp"
+#include "clothsense/simulation/datasets.hpp"
 
 namespace clothsense::experiments {
 
@@ -219,8 +220,15 @@ json protocols_json(const Evaluation& ev) {
 
 }  // namespace
 
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s);
+
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
+  run_hanging_experiment_on(dataset_dir, ctx, -1.0);
+}
+
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s) {
   Report report("hanging", ctx);
+  if (generation_s >= 0) report.add_timing("dataset", generation_s);
   auto t0 = std::chrono::steady_clock::now();
   const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction, pixels as they come
   const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
@@ -255,8 +263,13 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
   }
   double iou_sum = 0, iou_min = 1;
   int iou_n = 0;
-  for (double v : data.silhouette_iou)
-    if (!std::isnan(v)) iou_sum += v, iou_min = std::min(iou_min, v), ++iou_n;
+  std::string iou_worst;
+  for (std::size_t i = 0; i < data.silhouette_iou.size(); ++i) {
+    const double v = data.silhouette_iou[i];
+    if (std::isnan(v)) continue;
+    iou_sum += v, ++iou_n;
+    if (v <= iou_min) iou_min = v, iou_worst = data.labels[i].id;
+  }
 
   // ---- results ------------------------------------------------------------------------------------
   const json protocols = protocols_json(ev);
@@ -277,7 +290,7 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       {"combo_a_multi_view_mean", {{"diss", kDissComboAMultiView}, {"ours", mv.by_test.at("combo_a").mean}}}};
   report.results["combo_a_image_loo_same_article_match_fraction"] = static_cast<double>(same_article_matches) / n;
   if (iou_n > 0)
-    report.results["silhouette_iou"] = {{"mean", iou_sum / iou_n}, {"min", iou_min}, {"views", iou_n}};
+    report.results["silhouette_iou"] = {{"mean", iou_sum / iou_n}, {"min", iou_min}, {"worst_view", iou_worst}, {"views", iou_n}};
   if (normalised) {
     json b = protocols_json(*normalised);
     b["normalise_distance_m"] = normalised_options.normalise_distance_m;
@@ -323,7 +336,7 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article.");
   if (iou_n > 0)
     report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
-                        fixed(iou_sum / iou_n, 3) + ", worst " + fixed(iou_min, 3) + " over " + std::to_string(iou_n) +
+                        fixed(iou_sum / iou_n, 3) + ", worst " + fixed(iou_min, 3) + " (" + iou_worst + ") over " + std::to_string(iou_n) +
                         " views.");
   if (normalised) {
     std::vector<std::vector<std::string>> rows;
@@ -436,12 +449,21 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
 }
 
 void run_hanging_experiment(const ExperimentContext& ctx) {
-  const std::string dir = data_dir(ctx, "hanging");
-  if (!std::filesystem::exists(std::filesystem::path(dir) / "index.json"))
-    throw Error("experiment hanging",
-                "no hanging dataset at " + dir + " (the world's hanging generator is not merged on this branch yet); "
-                "generate one with `clothsense simulate hanging --out " + dir + "`");
-  run_hanging_experiment_on(dir, ctx);
+  // The world's `hanging` dataset [Diss §3.5]: 6 categories × 5 items × 10 grasps × 2 views (quick:
+  // 6 × 2 × 2 × 2), cached: the generator skips finished units, so a second run reuses it.
+  simulation::DatasetOptions o;
+  // Absolute: with a relative folder the generator's resumed index doubles the prefix of its file paths.
+  o.out_dir = std::filesystem::absolute(data_dir(ctx, "hanging")).string();
+  o.seed = ctx.seed;
+  o.quick = ctx.quick;
+  o.progress = ctx.progress;
+  const auto t0 = std::chrono::steady_clock::now();
+  const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
+  const double generation_s = seconds_since(t0);
+  if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
+    throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +
+                                          std::to_string(index.items.size()) + " items)");
+  run_hanging_experiment_on(o.out_dir, ctx, generation_s);
 }
 
 }  // namespace clothsense::experiments

@@ -23,5 +23,7 @@ void run_hanging_experiment(const ExperimentContext& ctx);
 /// The experiment on an existing `hanging` dataset folder (an index.json as the world writes it).
 /// Throws clothsense::Error when the folder is not a dataset with at least two articles per category.
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx);
+/// The same, recording `generation_s` (the dataset's generation time, < 0 = not generated here).
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s);
 
 }  // namespace clothsense::experiments
