@@ -372,7 +372,7 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
                     "Leave-one-out with views of the query's own article excluded (ours)");
   {
     BarChart c;
-    c.title = "Single view vs all views, combination tests (as Diss Fig. 3.24)";
+    c.title = "Single vs all views (cf. Diss Fig. 3.24)";
     c.y_label = "mean classification rate";
     c.series = {"single view (a)", "single view, other articles (d)", "all views (c)"};
     c.values.assign(3, {});
