@@ -333,7 +333,8 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
                       {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2)}}) +
       "\nIn protocol (a), as in [Diss], a view may match another view of its own article; with Combo A that "
       "happened for " + percent(static_cast<double>(same_article_matches) / n) +
-      " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article.");
+      " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article. "
+      "Chance is " + percent(1.0 / static_cast<double>(categories.size())) + ".");
   if (iou_n > 0)
     report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
                         fixed(iou_sum / iou_n, 3) + ", worst " + fixed(iou_min, 3) + " (" + iou_worst + ") over " + std::to_string(iou_n) +
@@ -398,6 +399,11 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       s.y = curves.at(key);
       c.series.push_back(s);
     }
+    LineSeries chance;  // 1-NN that guesses: one category in k
+    chance.name = "chance";
+    chance.x = {static_cast<double>(view_counts.front()), static_cast<double>(view_counts.back())};
+    chance.y.assign(2, 1.0 / static_cast<double>(categories.size()));
+    c.series.push_back(chance);
     c.y_min = 0;
     c.y_max = 1;
     report.add_figure("hanging_views_curve.png", draw_line_chart(c),
