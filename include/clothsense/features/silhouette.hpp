@@ -15,7 +15,8 @@ namespace clothsense::features {
 /// Background subtraction [Diss §3.3.1]: "These two views are subtracted from a background image to
 /// obtain two binary silhouettes of the clothing." [Diss] gives no threshold; these are ours.
 struct SilhouetteOptions {
-  double difference_threshold = 40.0;  ///< max over B, G, R of |I - background| above which a pixel is cloth [8-bit units]
+  double difference_threshold = 20.0;  ///< max over B, G, R of |I - background| above which a pixel is cloth [8-bit units];
+                                       ///< 10 σ of the side camera's noise (40 lost pale garments on the grey backdrop)
   int open_radius_px = 1;              ///< radius of the morphological opening that removes speckle [px]; 0 = none
   int close_radius_px = 2;             ///< radius of the closing that fills pinholes [px]; 0 = none
   bool keep_largest_component = true;  ///< keep only the largest 8-connected region (one item hangs at a time)
