@@ -74,7 +74,9 @@ DatasetIndex read_dataset_index(const std::string& dir) {
         for (const auto& [k, v] : it["attributes"].items()) item.attributes[k] = v.get<std::string>();
       if (it.contains("files"))
         for (const auto& [role, rel] : it["files"].items()) {
-          const fs::path p = fs::path(dir) / rel.get<std::string>();
+          // Absolute, as documented: a caller that writes the index again must not see paths relative
+          // to its working directory (they would be taken as relative to `dir`).
+          const fs::path p = (fs::absolute(dir) / rel.get<std::string>()).lexically_normal();
           if (!fs::exists(p)) throw Error(path, w + ": file " + p.string() + " does not exist");
           item.files[role] = p.string();
         }

@@ -44,8 +44,27 @@ TEST(DatasetIndex, WriteThenReadRoundTrip) {
   EXPECT_EQ(back.seed, 7u);
   EXPECT_EQ(back.items[0].characteristics, item.characteristics);
   EXPECT_EQ(back.items[0].attributes.at("pose"), "flat");
-  EXPECT_EQ(back.items[0].file("color"), (dir / "a.png").string());
+  EXPECT_EQ(back.items[0].file("color"), (dir / "a.png").lexically_normal().string());
   EXPECT_THROW(back.items[0].file("depth"), Error);
+}
+
+TEST(DatasetIndex, ReadThenWriteFromARelativeFolderKeepsPaths) {
+  const auto dir = test::fresh_temp_dir("rel");
+  write_text_file((dir / "a.png").string(), "x");
+  DatasetIndex idx;
+  idx.kind = "hanging";
+  DatasetItem item;
+  item.id = "x";
+  item.files["color"] = "a.png";  // relative to the folder
+  idx.items.push_back(item);
+  write_dataset_index(dir.string(), idx);
+  const auto cwd = std::filesystem::current_path();
+  std::filesystem::current_path(dir.parent_path());
+  const std::string rel = dir.filename().string();
+  write_dataset_index(rel, read_dataset_index(rel));  // a generator re-run on a finished dataset
+  const DatasetIndex back = read_dataset_index(rel);
+  std::filesystem::current_path(cwd);
+  EXPECT_EQ(std::filesystem::path(back.items[0].file("color")), (dir / "a.png").lexically_normal());
 }
 
 TEST(DatasetIndex, BadEntriesAreNamed) {
