@@ -25,5 +25,6 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 Command register_convert(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
+Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
 
 }  // namespace clothsense::app
