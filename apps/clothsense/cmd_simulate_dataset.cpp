@@ -20,6 +20,8 @@ struct SimulateDatasetArgs {
   std::string out;
   std::uint64_t seed = 1;
   int count = 0;
+  int instances = 0;
+  int grasps = 0;
   bool quick = false;
   std::string shard;  // "i/n"
   bool quiet = false;
@@ -72,6 +74,11 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
     sub->add_option("--seed", args->seed, "base seed: the same seed gives the same bytes");
     sub->add_option("--count", args->count, "dataset size (meaning per kind, see above; 0 = default)")
         ->check(CLI::NonNegativeNumber);
+    if (k == "lying")
+      sub->add_option("--instances", args->instances, "instances per article (default 5: 1 flat + 4 drops; quick 2)")
+          ->check(CLI::PositiveNumber);
+    if (k == "hanging")
+      sub->add_option("--grasps", args->grasps, "grasps per item (default 10; quick 2)")->check(CLI::PositiveNumber);
     sub->add_flag("--quick", args->quick, "smallest set that exercises everything (seconds to a minute)");
     sub->add_option("--shard", args->shard, "generate share i of n (0-based), e.g. 2/8; index.json is written "
                                             "by the run that completes the dataset");
@@ -82,6 +89,8 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
       o.seed = args->seed;
       o.count = args->count;
       o.quick = args->quick;
+      o.instances = args->instances;
+      o.grasps = args->grasps;
       if (!args->shard.empty()) parse_shard(args->shard, o.shard_index, o.shard_count);
       o.progress = progress_bar(args->quiet);
       const auto t0 = std::chrono::steady_clock::now();

@@ -51,7 +51,7 @@ void check_generator_file(const std::string& kind, const DatasetOptions& o, int 
   core::ensure_directory(o.out_dir);
   const fs::path path = fs::path(o.out_dir) / "generator.json";
   const json want = {{"format_version", kSimulatedDatasetVersion}, {"kind", kind}, {"seed", o.seed},
-                     {"quick", o.quick}, {"count", count}};
+                     {"quick", o.quick}, {"count", count}, {"instances", o.instances}, {"grasps", o.grasps}};
   if (fs::exists(path)) {
     json have;
     try {
@@ -59,7 +59,7 @@ void check_generator_file(const std::string& kind, const DatasetOptions& o, int 
     } catch (const json::exception& e) {
       throw Error(path.string(), std::string("not valid JSON: ") + e.what());
     }
-    for (const char* key : {"format_version", "kind", "seed", "quick", "count"})
+    for (const char* key : {"format_version", "kind", "seed", "quick", "count", "instances", "grasps"})
       if (have.value(key, json()) != want[key])
         throw Error(path.string(), std::string("the folder holds a dataset generated with other settings (") + key +
                                        " " + have.value(key, json()).dump() + ", now " + want[key].dump() +
@@ -258,7 +258,7 @@ int lying_article_count(const DatasetOptions& o) {
 std::vector<Unit> lying_units(const DatasetOptions& o) {
   const int articles = lying_article_count(o);
   // [Diss §3.3.2.2]: five instances per article, one flat canonical and four crumpled drops.
-  const int instances = o.quick ? 2 : 5;
+  const int instances = o.instances > 0 ? o.instances : (o.quick ? 2 : 5);
   const std::vector<int> per_cat = lying_counts(articles);
   std::vector<std::string> cat_of_article;
   for (std::size_t c = 0; c < per_cat.size(); ++c)
@@ -318,7 +318,7 @@ const std::vector<core::Category>& hanging_categories() {
 
 std::vector<Unit> hanging_units(const DatasetOptions& o) {
   const int items = o.count > 0 ? o.count : (o.quick ? 2 : 5);  // [Diss §3.3.1]: five of each category
-  const int grasps = o.quick ? 2 : 10;                            // [Diss §3.3.1]: ten grasps per item
+  const int grasps = o.grasps > 0 ? o.grasps : (o.quick ? 2 : 10);  // [Diss §3.3.1]: ten grasps per item
   std::vector<Unit> units;
   const auto& cats = hanging_categories();
   for (int c = 0; c < static_cast<int>(cats.size()); ++c)
@@ -669,6 +669,7 @@ std::vector<Unit> units_of(const std::string& kind, const DatasetOptions& o) {
 std::optional<std::string> DatasetOptions::validate() const {
   if (out_dir.empty()) return "out_dir is empty";
   if (count < 0) return "count must be non-negative";
+  if (instances < 0 || grasps < 0) return "instances and grasps must be non-negative";
   if (shard_count < 1) return "shard_count must be at least 1";
   if (shard_index < 0 || shard_index >= shard_count)
     return "shard_index must lie in [0, " + std::to_string(shard_count) + "), got " + std::to_string(shard_index);
