@@ -23,8 +23,13 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
+Command register_isolate(CLI::App& app);
+Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
+Command register_classify_hanging(CLI::App& app);
+Command register_experiment_hanging(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
-Command register_experiment(CLI::App& app);  // every experiment of the registry, and `all`
+Command register_unfold(CLI::App& app);
+Command register_track(CLI::App& app);
 
 }  // namespace clothsense::app

@@ -496,6 +496,21 @@ std::vector<Unit> pile_units(const DatasetOptions& o) {
 
 // ---- unfold ------------------------------------------------------------------------------------
 
+// Height PNG of docs/formats.md "Height images" (what the unfolding skill reads): 16-bit, units of
+// 0.1 mm, 0 = not cloth; a cloth pixel lower than one unit is stored as 1.
+constexpr double kHeightUnitsPerMetre = 10000.0;
+
+cv::Mat height_png(const cv::Mat& height_m, const cv::Mat& cloth) {
+  cv::Mat out(height_m.size(), CV_16U, cv::Scalar(0));
+  for (int y = 0; y < out.rows; ++y)
+    for (int x = 0; x < out.cols; ++x) {
+      if (!cloth.at<std::uint8_t>(y, x)) continue;
+      const double units = std::round(height_m.at<float>(y, x) * kHeightUnitsPerMetre);
+      out.at<std::uint16_t>(y, x) = static_cast<std::uint16_t>(std::clamp(units, 1.0, 65535.0));
+    }
+  return out;
+}
+
 std::vector<Unit> unfold_units(const DatasetOptions& o) {
   const int per_config = o.count > 0 ? o.count : (o.quick ? 1 : 10);
   // [Diss §4.4.3]: dropped, folded over the table corner, placed.
@@ -520,8 +535,11 @@ std::vector<Unit> unfold_units(const DatasetOptions& o) {
         const OverheadCapture c = cams.capture_overhead(scene.world, rng);
         core::DatasetItem item = make_item(id, 0, cloth, k);
         write_rgbd(dir, 0, c.rgbd, item.files);
-        core::write_depth_png(p(dir, frame_file(0, "height.png")), c.height_m);
-        core::write_depth_png(p(dir, frame_file(0, "height_measured.png")), c.measured_height_m);
+        // docs/formats.md "Height images": 16-bit, 0.1 mm units, 0 = not cloth, cloth pixels ≥ 1.
+        const cv::Mat cloth_px = c.rgbd.mask == garment_mask_id(0);
+        core::write_image(p(dir, frame_file(0, "height.png")), height_png(c.height_m, cloth_px));
+        core::write_image(p(dir, frame_file(0, "height_measured.png")),
+                          height_png(c.measured_height_m, cloth_px & (c.rgbd.frame.depth_m > 0)));
         write_mesh(p(dir, frame_file(0, "vertices.ply")), scene.world.garment_mesh(0));
         item.files["height"] = frame_file(0, "height.png");
         item.files["height_measured"] = frame_file(0, "height_measured.png");
@@ -533,7 +551,7 @@ std::vector<Unit> unfold_units(const DatasetOptions& o) {
                              {"configuration", config},
                              {"garment", garment_json(cloth)},
                              {"garment_mask_id", garment_mask_id(0)},
-                             {"height_scale", 1000},
+                             {"height_units_per_metre", kHeightUnitsPerMetre},
                              {"scene", scene_json(scene)},
                              {"T_world_camera", pose_json(c.T_world_rgbd)}};
         core::write_text_file(p(dir, "labels.json"), labels.dump(1) + "\n");
@@ -680,7 +698,11 @@ std::optional<std::string> DatasetOptions::validate() const {
 
 core::DatasetIndex generate_dataset(const std::string& kind, const DatasetOptions& options) {
   if (auto e = options.validate()) throw Error("DatasetOptions", *e);
-  return run_units(kind, options, options.count, units_of(kind, options));
+  // Absolute from here on: unit indexes read back give paths under the folder as given, and the
+  // top index is written relative to it.
+  DatasetOptions o = options;
+  o.out_dir = fs::absolute(options.out_dir).lexically_normal().string();
+  return run_units(kind, o, o.count, units_of(kind, o));
 }
 
 core::DatasetIndex generate_pile_dataset(const DatasetOptions& o) { return generate_dataset("pile", o); }

@@ -80,7 +80,7 @@ TEST(DatasetsSlow, QuickUnfoldHasThreeStartsWithHeightImages_Seed1) {
   std::set<std::string> configs;
   for (const auto& item : index.items) {
     configs.insert(item.attributes.at("configuration"));
-    const cv::Mat h = cs::core::read_depth_png(item.file("height"));
+    const cv::Mat h = cs::core::read_depth_png(item.file("height"), 10000.0);  // 0.1 mm units
     const cv::Mat mask = cv::imread(item.file("mask"), cv::IMREAD_UNCHANGED);
     double hmax = 0;
     cv::minMaxLoc(h, nullptr, &hmax, nullptr, nullptr, mask == sim::garment_mask_id(0));

@@ -1,0 +1,207 @@
+#include "clothsense/features/fpfh.hpp"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <cmath>
+
+#include "clothsense/core/error.hpp"
+
+namespace clothsense::features {
+namespace {
+
+constexpr float kPiF = 3.14159265358979323846f;
+using Hist = std::array<float, kFpfhSize>;
+
+int clamp_bin(float t) {  // t in [0, 1] -> one of 11 bins
+  const int b = static_cast<int>(std::floor(static_cast<float>(kFpfhSubBins) * t));
+  return std::clamp(b, 0, kFpfhSubBins - 1);
+}
+
+}  // namespace
+
+std::optional<std::string> FpfhOptions::validate() const {
+  if (!(radius_m >= 0.0) || !std::isfinite(radius_m)) return "radius_m must be >= 0";
+  if (radius_m == 0.0 && !(radius_spacing_factor > 0.0)) return "radius_spacing_factor must be positive";
+  if (max_neighbours < 0) return "max_neighbours must be >= 0";
+  return std::nullopt;
+}
+
+std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                                        const Eigen::Vector3f& n2) {
+  // [Rusu09] Darboux frame of a pair: the source is the point whose normal makes the smaller angle
+  // with the line joining them (PCL's computePairFeatures).
+  Eigen::Vector3f d = p2 - p1;
+  const float f4 = d.norm();
+  if (f4 == 0.0f) return std::nullopt;
+  Eigen::Vector3f ns = n1, nt = n2;
+  const float a1 = n1.dot(d) / f4, a2 = n2.dot(d) / f4;
+  float f3;
+  if (std::fabs(a1) < std::fabs(a2)) {  // acos(|a1|) > acos(|a2|), acos being decreasing
+    ns = n2;
+    nt = n1;
+    d = -d;
+    f3 = -a2;
+  } else {
+    f3 = a1;
+  }
+  // u = n_s, v = d x u / |d x u|, w = u x v
+  Eigen::Vector3f v = d.cross(ns);
+  const float vn = v.norm();
+  if (vn == 0.0f) return std::nullopt;
+  v /= vn;
+  const Eigen::Vector3f w = ns.cross(v);
+  PairFeature f;
+  f.f2 = v.dot(nt);                          // alpha = v . n_t
+  f.f1 = std::atan2(w.dot(nt), ns.dot(nt));  // theta = atan2(w . n_t, u . n_t)
+  f.f3 = f3;                                 // phi = u . d / |d|
+  f.f4 = f4;
+  return f;
+}
+
+double median_point_spacing(const geometry::KdTree3& tree, std::size_t max_samples) {
+  const std::size_t n = tree.size();
+  if (n < 2) return 0.0;
+  const std::size_t stride = std::max<std::size_t>(1, max_samples ? n / max_samples : 1);
+  std::vector<float> d;
+  geometry::Neighbours nb;
+  for (std::size_t i = 0; i < n; i += stride) {
+    if (tree.knn(tree.points()[i], 2, nb) == 2) d.push_back(std::sqrt(nb.squared_distances_m2[1]));
+  }
+  if (d.empty()) return 0.0;
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const FpfhOptions& options,
+                        const std::vector<std::uint32_t>& query_indices) {
+  if (auto err = options.validate()) throw Error("FpfhOptions", *err);
+  const std::size_t n = tree.size();
+  if (normals.size() != n) {
+    throw Error("compute_fpfh", std::to_string(normals.size()) + " normals for " + std::to_string(n) + " points");
+  }
+  for (std::uint32_t q : query_indices) {
+    if (q >= n) throw Error("compute_fpfh", "query index " + std::to_string(q) + " out of range (" + std::to_string(n) + " points)");
+  }
+  FpfhResult result;
+  result.radius_m = options.radius_m > 0.0 ? options.radius_m : options.radius_spacing_factor * median_point_spacing(tree);
+  result.descriptors = cv::Mat(0, kFpfhSize, CV_32F);
+  if (n == 0 || !(result.radius_m > 0.0)) return result;
+  const auto& pts = tree.points();
+  const auto& nrm = normals.normals;
+  const float radius = static_cast<float>(result.radius_m);
+  const std::size_t cap = static_cast<std::size_t>(options.max_neighbours);
+
+  std::vector<std::uint32_t> queries = query_indices;
+  if (queries.empty()) {
+    queries.resize(n);
+    for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
+  }
+
+  // One radius search per point involved, kept in compressed rows: first the queries (with a valid
+  // normal), then every neighbour of theirs whose SPFH is needed.
+  std::vector<std::int32_t> row_of(n, -1);
+  std::vector<std::uint32_t> row_point;
+  std::vector<std::size_t> row_begin = {0};
+  std::vector<std::uint32_t> nb_index;
+  std::vector<float> nb_d2;
+  nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
+  nb_d2.reserve(n * 64);
+  geometry::Neighbours nb;
+  auto add_row = [&](std::uint32_t i) {
+    row_of[i] = static_cast<std::int32_t>(row_point.size());
+    row_point.push_back(i);
+    if (normals.valid(i)) {
+      if (cap == 0) {
+        tree.radius_append(pts[i], radius, nb_index, nb_d2);
+      } else {
+        tree.radius(pts[i], radius, nb, cap);
+        nb_index.insert(nb_index.end(), nb.indices.begin(), nb.indices.end());
+        nb_d2.insert(nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
+      }
+    }
+    row_begin.push_back(nb_index.size());
+  };
+  for (std::uint32_t q : queries) {
+    if (normals.valid(q) && row_of[q] < 0) add_row(q);
+  }
+  const std::size_t query_rows = row_point.size();
+  for (std::size_t r = 0; r < query_rows; ++r) {
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      if (row_of[nb_index[k]] < 0) add_row(nb_index[k]);
+    }
+  }
+  const std::size_t rows_total = row_point.size();
+
+  // SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds
+  // 100 / (neighbours - 1) to one bin per feature; f1 in [-pi, pi], f2 and f3 in [-1, 1].
+  // Without a neighbour cap the radius relation is symmetric (the same float distance both ways),
+  // and a pair's feature does not depend on its order, so each pair of rows is computed once and
+  // counted in both histograms.
+  std::vector<Hist> spfh(rows_total);
+  for (Hist& h : spfh) h.fill(0.0f);
+  const bool symmetric = cap == 0;
+  for (std::size_t r = 0; r < rows_total; ++r) {
+    const std::uint32_t i = row_point[r];
+    const std::size_t count = row_begin[r + 1] - row_begin[r];
+    if (count < 2) continue;
+    const float incr = 100.0f / static_cast<float>(count - 1);
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      const std::uint32_t j = nb_index[k];
+      if (j == i || !normals.valid(j)) continue;
+      const std::int32_t rj = row_of[j];
+      if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
+      const auto f = pair_feature(pts[i], nrm[i], pts[j], nrm[j]);
+      if (!f) continue;
+      const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
+      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
+      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
+      Hist& h = spfh[r];
+      h[b1] += incr;
+      h[b2] += incr;
+      h[b3] += incr;
+      if (symmetric && rj >= 0) {
+        const std::size_t rjs = static_cast<std::size_t>(rj);
+        const float incr_j = 100.0f / static_cast<float>(row_begin[rjs + 1] - row_begin[rjs] - 1);
+        Hist& hj = spfh[rjs];
+        hj[b1] += incr_j;
+        hj[b2] += incr_j;
+        hj[b3] += incr_j;
+      }
+    }
+  }
+
+  // [Diss Eq. 3.22] FPFH(p) = SPFH(p) + 1/k sum w_i SPFH(p_i); as PCL's weightPointSPFHSignature:
+  // w_i = 1 / |p - p_i|^2 over the neighbours other than p itself, each block rescaled to sum 100.
+  std::vector<float> rows;
+  rows.reserve(query_rows * kFpfhSize);
+  for (std::uint32_t q : queries) {
+    const std::int32_t rq = row_of[q];
+    if (rq < 0 || static_cast<std::size_t>(rq) >= query_rows) continue;  // no valid normal
+    const std::size_t r = static_cast<std::size_t>(rq);
+    if (row_begin[r + 1] - row_begin[r] < 2) continue;
+    Hist acc;
+    acc.fill(0.0f);
+    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
+      if (nb_d2[k] == 0.0f) continue;  // the query itself
+      const Hist& h = spfh[static_cast<std::size_t>(row_of[nb_index[k]])];
+      const float wgt = 1.0f / nb_d2[k];
+      for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) acc[b] += h[b] * wgt;
+    }
+    std::array<double, 3> sums = {0.0, 0.0, 0.0};
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) sums[b / kFpfhSubBins] += acc[b];
+    if (sums[0] == 0.0 && sums[1] == 0.0 && sums[2] == 0.0) continue;  // no defined pair around p
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) {
+      const double s = sums[b / kFpfhSubBins];
+      float v = s != 0.0 ? static_cast<float>(acc[b] * (100.0 / s)) : 0.0f;
+      if (options.add_own_spfh) v += spfh[r][b];
+      rows.push_back(v);
+    }
+    result.point_indices.push_back(q);
+  }
+  result.descriptors = cv::Mat(static_cast<int>(result.point_indices.size()), kFpfhSize, CV_32F);
+  if (!rows.empty()) std::copy(rows.begin(), rows.end(), result.descriptors.ptr<float>(0));
+  return result;
+}
+
+}  // namespace clothsense::features
