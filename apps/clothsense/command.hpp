@@ -31,5 +31,6 @@ Command register_experiment_hanging(CLI::App& app);
 std::vector<Command> register_simulate_dataset(CLI::App& app);
 Command register_unfold(CLI::App& app);
 Command register_track(CLI::App& app);
+Command register_simulate_scene(CLI::App& app);
 
 }  // namespace clothsense::app
