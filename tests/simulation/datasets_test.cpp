@@ -116,3 +116,17 @@ TEST(Datasets, UnitCountsFollowTheDissertation) {
   o.count = 30;
   EXPECT_EQ(sim::dataset_unit_count("lying", o), 30 * 5);
 }
+
+TEST(Datasets, RelativeOutputFolderGivesTheSameIndex_Seed2) {
+  // A relative --out must give paths relative to the folder in index.json, resumed or not.
+  const std::string abs_dir = fresh_dir("lying_relative");
+  const std::string rel_dir = fs::relative(abs_dir, fs::current_path()).string();
+  ASSERT_FALSE(fs::path(rel_dir).is_absolute());
+  sim::generate_lying_dataset(quick_lying(rel_dir, 2));
+  sim::generate_lying_dataset(quick_lying(rel_dir, 2));  // resumed: every unit read back
+  const auto index = cs::core::read_dataset_index(abs_dir);
+  ASSERT_EQ(index.items.size(), 2u);
+  for (const auto& item : index.items) EXPECT_TRUE(fs::exists(item.file("color"))) << item.file("color");
+  const std::string text = cs::core::read_text_file((fs::path(abs_dir) / "index.json").string());
+  EXPECT_NE(text.find("\"a0000_i0/000000.color.png\""), std::string::npos) << text.substr(0, 400);
+}
