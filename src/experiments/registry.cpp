@@ -5,13 +5,16 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/experiments/unfolding.hpp"
 
 namespace fs = std::filesystem;
 
 namespace clothsense::experiments {
 
 const std::vector<ExperimentEntry>& experiment_registry() {
-  static const std::vector<ExperimentEntry> entries = {};
+  static const std::vector<ExperimentEntry> entries = {
+      {"unfolding", "two-phase unfolding of a washcloth, [Diss §4.4] Figs. 4.6-4.11", run_unfolding_experiment},
+  };
   return entries;
 }
 

@@ -1,0 +1,428 @@
+// The unfolding experiments of [Diss §4.4] in the simulated world, closed loop through SimRobot.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <opencv2/imgproc.hpp>
+
+#include "clothsense/core/depth_colormap.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/ply.hpp"
+#include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/plot.hpp"
+#include "clothsense/experiments/unfolding.hpp"
+#include "clothsense/simulation/garment.hpp"
+#include "clothsense/simulation/scenes.hpp"
+#include "clothsense/simulation/sensor_rig.hpp"
+#include "clothsense/simulation/sim_robot.hpp"
+#include "clothsense/unfolding/flatness.hpp"
+#include "clothsense/unfolding/plan_overlay.hpp"
+#include "clothsense/unfolding/unfolding_loop.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace clothsense::experiments {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct Setup {
+  double rest_spacing_m = 0.01;
+  int starts_per_type = 20;  ///< the issue's statistics: 20 seeded starts per start type (quick: 2)
+  int max_pulls = 100;       ///< the issue's limit
+  unfolding::UnfoldingLoopOptions loop;
+  simulation::SceneOptions scene;
+  simulation::SimRobotOptions robot;
+};
+
+const std::vector<std::string> kStartTypes = {"dropped", "folded", "placed"};
+
+// The washcloth of [Diss ch. 4] (about 30 x 30 cm): the first cloth of the seeded sequence whose
+// sides both lie in 25-35 cm (the world's cloth category draws washcloths and towels).
+simulation::Garment washcloth(std::uint64_t seed, double spacing) {
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = spacing;
+  for (std::uint64_t j = 0; j < 1000; ++j) {
+    simulation::Garment g = simulation::make_garment(core::Category::kCloth, core::derive_seed(seed, 50'000 + j), go);
+    if (g.width_m >= 0.25 && g.width_m <= 0.35 && g.height_m >= 0.25 && g.height_m <= 0.35) return g;
+  }
+  throw Error("unfolding experiment", "no washcloth among 1000 seeded cloths");
+}
+
+// A start configuration, simulated once and cached as the garment's particle positions (PLY).
+simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, const simulation::Garment& cloth,
+                                   const Setup& s, const std::string& cache_dir) {
+  const fs::path cache = fs::path(cache_dir) / (type + "_" + std::to_string(seed) + ".ply");
+  if (fs::exists(cache)) {
+    const core::Mesh m = core::read_ply(cache.string());
+    if (m.vertices.size() == cloth.particle_count()) {
+      simulation::ClothWorld w(s.scene.cloth, s.scene.table);
+      w.add_garment(cloth, m.vertices);
+      return w;
+    }
+  }
+  simulation::Scene sc = type == "dropped"  ? simulation::drop_scene(cloth, seed, s.scene)
+                         : type == "folded" ? simulation::fold_over_edge_scene(cloth, seed, s.scene)
+                         : type == "placed" ? simulation::place_scene(cloth, seed, s.scene)
+                                            : simulation::flat_scene(cloth, seed, s.scene);
+  // The start is moved (rigidly, in x and y) to the middle of the table, so that outward pulls do
+  // not drag the cloth over the table's edge (the folded start is made at the table's corner).
+  std::vector<Eigen::Vector3f> pos = sc.world.garment_positions(0);
+  Eigen::Vector3f c = Eigen::Vector3f::Zero();
+  for (const auto& p : pos) c += p;
+  c /= static_cast<float>(pos.size());
+  const Eigen::Vector3f to_mid(static_cast<float>(0.5 * (s.scene.table.x_min + s.scene.table.x_max)) - c.x(),
+                               static_cast<float>(0.5 * (s.scene.table.y_min + s.scene.table.y_max)) - c.y(), 0.0f);
+  for (auto& p : pos) p += to_mid;
+  sc.world.set_garment_positions(0, pos);
+  sc.world.settle(s.scene.settle);
+  core::Mesh m;
+  for (const auto& p : sc.world.garment_positions(0)) m.vertices.push_back(p);
+  core::write_ply(cache.string(), m);
+  return std::move(sc.world);
+}
+
+// The overhead Kinect's view of the world as a height image: heights from the noisy depth, the
+// cloth mask from the sensor's segmentation (the simulator's instance mask: [Diss] plans on the
+// "depth image of segmented cloth", App. A.4). Holes in the depth inside the cloth are filled from
+// their neighbours.
+unfolding::HeightImage observe(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, core::Rng& rng) {
+  const simulation::RgbdCapture c = cams.capture_overhead_rgbd(world, rng);
+  const Eigen::Isometry3d T = cams.overhead_rgbd_pose();
+  unfolding::HeightImage img;
+  img.cloth_mask = c.mask == simulation::garment_mask_id(0);
+  cv::Mat h = simulation::height_from_depth(c.frame.depth_m, c.frame.camera, T);
+  h = cv::max(h, 0.0);
+  cv::Mat valid = (c.frame.depth_m > 0) & img.cloth_mask;
+  cv::Mat holes = img.cloth_mask & ~valid;
+  for (int it = 0; it < 20 && cv::countNonZero(holes) > 0; ++it) {
+    cv::Mat vf, num, den;
+    valid.convertTo(vf, CV_32F, 1.0 / 255.0);
+    cv::Mat hv = h.mul(vf);
+    cv::blur(hv, num, {3, 3});
+    cv::blur(vf, den, {3, 3});
+    cv::Mat fill = num / cv::max(den, 1e-6);
+    const cv::Mat reach = holes & (den > 0);
+    fill.copyTo(h, reach);
+    valid |= reach;
+    holes &= ~reach;
+  }
+  img.cloth_mask &= ~holes;  // unreachable holes (none in practice)
+  h.setTo(0.0f, ~img.cloth_mask);
+  img.height_m = h;
+  img.view.camera = c.frame.camera;
+  img.view.T_world_camera = T;
+  return img;
+}
+
+// A small picture of a height image for panels: heights 0..max_m in the Turbo map, table black.
+cv::Mat height_picture(const unfolding::HeightImage& img, double max_m, const cv::Rect& crop) {
+  core::DepthColormapOptions o;
+  o.min_m = 0.0005;
+  o.max_m = max_m;
+  o.legend = false;
+  cv::Mat h = img.height_m.clone();
+  h.setTo(0.0004f, img.cloth_mask & (h < 0.0005f));  // the flattest cloth still shows
+  cv::Mat vis = core::colorize_depth(h, o);
+  return vis(crop).clone();
+}
+
+cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
+  const Eigen::Vector2d a = img.view.world_to_pixel({t.x_min, t.y_max, 0}), b = img.view.world_to_pixel({t.x_max, t.y_min, 0});
+  cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
+             cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
+  r &= cv::Rect(0, 0, img.width(), img.rows());
+  return r.area() > 0 ? r : cv::Rect(0, 0, img.width(), img.rows());
+}
+
+double median(std::vector<double> v) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct Episode {
+  std::string type;
+  std::uint64_t seed = 0;
+  unfolding::UnfoldingRun run;
+  double initial_coverage = 0, final_nc = 0;
+  int pulls_to_95 = -1;  // first pull after which PC_flat >= 0.95; -1 = never
+  std::vector<cv::Mat> pictures;  // after each observation (only for the figure episodes)
+  std::vector<double> curve;      // PC_flat at the start and after every pull
+};
+
+}  // namespace
+
+void run_unfolding_experiment(const ExperimentContext& ctx) {
+  Report report("unfolding", ctx);
+  Setup s;
+  if (ctx.quick) {
+    // Quick: a coarse cloth, 2 starts per type, few pulls (a smoke test, not the protocol).
+    s.rest_spacing_m = 0.02;
+    s.starts_per_type = 2;
+    s.max_pulls = 10;
+    s.scene.settle.max_time_s = 2.0;
+  }
+  // After each release the world settles; a pull takes a few seconds of simulated time.
+  s.robot.settle.max_time_s = ctx.quick ? 1.5 : 3.0;
+  s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
+  const simulation::Garment cloth = washcloth(ctx.seed, s.rest_spacing_m);
+
+  // PC_flat's mu and the discontinuity th in metres. A flat layer of the simulated cloth lies at the
+  // particles' table offset; a second layer sits one collision distance (the simulated thickness,
+  // 0.8 x the particle spacing) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half
+  // way between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
+  const double thickness_m = s.scene.cloth.collision_distance_m > 0 ? s.scene.cloth.collision_distance_m : 0.8 * s.rest_spacing_m;
+  const double one_layer_m = s.scene.cloth.table_offset_m;
+  s.loop.plan.pc_flat_mu_m = one_layer_m + 0.5 * thickness_m;
+  s.loop.plan.discontinuity_th_m = 0.005;
+  s.loop.plan.away_distance_m = 0.05;
+  s.loop.max_pulls = s.max_pulls;
+  s.loop.seed = ctx.seed;
+
+  report.config = {{"cloth", {{"width_m", cloth.width_m}, {"height_m", cloth.height_m}, {"particles", cloth.particle_count()},
+                              {"rest_spacing_m", s.rest_spacing_m}, {"thickness_m", thickness_m}}},
+                   {"starts_per_type", s.starts_per_type},
+                   {"max_pulls", s.max_pulls},
+                   {"target_pc_flat", s.loop.target_pc_flat},
+                   {"unchanged_pulls_to_stop", s.loop.unchanged_pulls_to_stop},
+                   {"pc_flat_mu_m", s.loop.plan.pc_flat_mu_m},
+                   {"discontinuity_th_m", s.loop.plan.discontinuity_th_m},
+                   {"peak_fraction", s.loop.plan.peak_fraction},
+                   {"direction_rule", unfolding::to_string(s.loop.plan.direction_rule)},
+                   {"away_distance_m", s.loop.plan.away_distance_m},
+                   {"toward_fraction", s.loop.plan.toward_fraction},
+                   {"lift_height_m", s.loop.plan.lift_height_m},
+                   {"grasp_radius_m", s.robot.grasp_radius_m},
+                   {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
+
+  const std::string cache = data_dir(ctx, "unfolding-starts");
+  const simulation::WorldCameras cams;
+  const std::size_t total_units = 1 + 8 + kStartTypes.size() * static_cast<std::size_t>(s.starts_per_type);
+  std::size_t done_units = 0;
+  core::report(ctx.progress, "unfolding: flat reference", done_units, total_units);
+
+  // Coverage of the cloth lying flat: NC's cov_flat.
+  auto t0 = Clock::now();
+  double flat_cov = 0;
+  {
+    const simulation::ClothWorld flat = start_world("flat", core::derive_seed(ctx.seed, 9), cloth, s, cache);
+    core::Rng rng(core::derive_seed(ctx.seed, 19));
+    const unfolding::HeightImage img = observe(flat, cams, rng);
+    flat_cov = unfolding::coverage_m2(img);
+    report.results["flat_reference"] = {{"coverage_m2", flat_cov}, {"pc_flat", unfolding::pc_flat(img, s.loop.plan.pc_flat_mu_m)}};
+  }
+  ++done_units;
+  report.add_timing("flat_reference", seconds_since(t0));
+
+  // --- [Diss §4.4.1, Figs. 4.6/4.7] one start, one grasp point, eight directions -----------------
+  t0 = Clock::now();
+  {
+    const simulation::ClothWorld start = start_world("folded", core::derive_seed(ctx.seed, 1000), cloth, s, cache);
+    core::Rng rng(core::derive_seed(ctx.seed, 1001));
+    const unfolding::HeightImage img0 = observe(start, cams, rng);
+    const cv::Rect crop = table_crop(img0, s.scene.table);
+    // (x_G, y_G): the grasp of the first phase-1 pull (the corner nearest the bottom of the cloth).
+    const auto p0 = unfolding::plan_phase1(img0, 0, s.loop.plan);
+    if (!p0.action) throw Error("unfolding experiment", "no grasp point on the direction start");
+    const cv::Point g = p0.action->grasp_px;
+    std::vector<double> diff;
+    std::vector<cv::Mat> pics;
+    std::vector<std::string> caps;
+    cv::Mat first = height_picture(img0, 0.06, crop);
+    cv::circle(first, g - crop.tl(), 5, {0, 0, 255}, cv::FILLED, cv::LINE_AA);
+    pics.push_back(first);
+    caps.push_back("I_C");
+    const auto angles = unfolding::phase1_angles_rad(s.loop.plan);
+    for (std::size_t k = 0; k < angles.size(); ++k) {
+      simulation::ClothWorld w = start;
+      simulation::SimRobot robot(w, s.robot);
+      const unfolding::PullAction a = unfolding::make_pull(img0, g, angles[k], s.loop.plan.away_distance_m, s.loop.plan);
+      unfolding::execute_pull(robot, a);
+      core::Rng r2(core::derive_seed(ctx.seed, 1100 + k));
+      const unfolding::HeightImage img = observe(w, cams, r2);
+      diff.push_back(unfolding::mask_difference_px(img0.cloth_mask, img.cloth_mask));
+      pics.push_back(height_picture(img, 0.06, crop));
+      caps.push_back(std::to_string(static_cast<int>(std::lround(angles[k] * 180 / M_PI))) + " deg");
+      core::report(ctx.progress, "unfolding: eight directions", ++done_units, total_units);
+    }
+    report.results["directions_difference"] = diff;
+    report.results["directions_grasp_px"] = {g.x, g.y};
+    report.add_markdown("## Pulling one grasp point in eight directions ([Diss §4.4.1], Figs. 4.6/4.7)\n\n"
+                        "The folded start, grasped at one point (red) and pulled " +
+                        fixed(s.loop.plan.away_distance_m * 100, 0) +
+                        " cm in each of the eight directions (0° toward the image bottom, counter-clockwise). "
+                        "Difference = pixels whose cloth/table label differs from the start (binary-mask XOR).");
+    report.add_figure("unfolding_directions.png", image_strip(pics, caps, 160),
+                      "Start I_C and the eight results ([Diss Fig. 4.6]).");
+    BarChart bc;
+    bc.title = "Mask difference from the start per pull direction (Fig. 4.7)";
+    bc.y_label = "pixels";
+    bc.series = {"difference"};
+    bc.values = {diff};
+    for (std::size_t k = 1; k < caps.size(); ++k) bc.groups.push_back(caps[k]);
+    report.add_figure("unfolding_directions_difference.png", draw_bar_chart(bc), "[Diss Fig. 4.7] on our washcloth.");
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t k = 0; k < diff.size(); ++k) rows.push_back({caps[k + 1], fixed(diff[k], 0)});
+    report.add_markdown(markdown_table({"direction", "mask difference [px]"}, rows));
+  }
+  report.add_timing("directions", seconds_since(t0));
+
+  // --- episodes: both phases from every start ([Diss §4.4.2-4.4.4] and the statistics) ----------
+  t0 = Clock::now();
+  std::vector<Episode> episodes;
+  cv::Rect crop;
+  for (const std::string& type : kStartTypes) {
+    for (int k = 0; k < s.starts_per_type; ++k) {
+      Episode e;
+      e.type = type;
+      e.seed = core::derive_seed(ctx.seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+      simulation::ClothWorld w = start_world(type, e.seed, cloth, s, cache);
+      simulation::SimRobot robot(w, s.robot);
+      core::Rng rng(core::derive_seed(e.seed, 77));
+      const bool keep = k == 0;
+      auto obs = [&]() {
+        unfolding::HeightImage img = observe(w, cams, rng);
+        if (crop.area() == 0) crop = table_crop(img, s.scene.table);
+        if (keep) e.pictures.push_back(height_picture(img, 0.06, crop));
+        return img;
+      };
+      unfolding::UnfoldingLoopOptions lo = s.loop;
+      lo.seed = e.seed;
+      e.run = unfolding::run_unfolding(robot, obs, lo);
+      e.initial_coverage = e.run.initial_coverage_m2;
+      e.curve.push_back(e.run.initial_pc_flat);
+      for (std::size_t i = 0; i < e.run.pulls.size(); ++i) {
+        e.curve.push_back(e.run.pulls[i].pc_flat);
+        if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= 0.95) e.pulls_to_95 = static_cast<int>(i) + 1;
+      }
+      e.final_nc = std::abs(flat_cov - e.initial_coverage) > 1e-9
+                       ? unfolding::normalised_coverage(e.run.final_coverage_m2, e.initial_coverage, flat_cov)
+                       : std::nan("");
+      episodes.push_back(std::move(e));
+      core::report(ctx.progress, "unfolding: episodes", ++done_units, total_units);
+    }
+  }
+  report.add_timing("episodes", seconds_since(t0));
+
+  // --- Fig. 4.9: phase 1 from each start type (the first start of each) -------------------------
+  json phase1 = json::object();
+  std::vector<std::vector<std::string>> p1rows;
+  std::vector<cv::Mat> p1pics;
+  std::vector<std::string> p1caps;
+  const std::map<std::string, std::pair<double, double>> diss49 = {{"dropped", {0.048, 0.181}}, {"folded", {0.111, 0.835}}, {"placed", {0.306, 0.562}}};
+  for (const Episode& e : episodes) {
+    if (e.seed != core::derive_seed(ctx.seed, (e.type == "dropped" ? 2000 : e.type == "folded" ? 3000 : 4000))) continue;
+    const double after = e.run.pc_flat_after_phase1 >= 0 ? e.run.pc_flat_after_phase1 : e.run.final_pc_flat;
+    phase1[e.type] = {{"initial", e.run.initial_pc_flat}, {"final", after}};
+    p1rows.push_back({e.type, percent(e.run.initial_pc_flat), percent(after), percent(diss49.at(e.type).first),
+                      percent(diss49.at(e.type).second)});
+    const std::size_t after_idx = std::min<std::size_t>(8, e.pictures.size() - 1);
+    p1pics.push_back(e.pictures.front());
+    p1caps.push_back(e.type + " initial " + percent(e.run.initial_pc_flat));
+    p1pics.push_back(e.pictures[after_idx]);
+    p1caps.push_back(e.type + " after phase 1 " + percent(after));
+  }
+  report.results["phase1"] = phase1;
+  report.add_markdown("## Phase 1 from three starts ([Diss §4.4.3], Fig. 4.9)\n\nPC_flat (Eq. 4.4, mu = " +
+                      fixed(s.loop.plan.pc_flat_mu_m * 1000, 1) + " mm) before and after the eight pulls of phase 1.");
+  report.add_markdown(markdown_table({"start", "initial", "after phase 1", "[Diss] initial", "[Diss] final"}, p1rows));
+  report.add_figure("unfolding_phase1.png", image_strip(p1pics, p1caps, 180), "Before/after phase 1 per start type ([Diss Fig. 4.9]).");
+
+  // --- Figs. 4.10/4.11: both phases from the folded start ---------------------------------------
+  const Episode* fig = nullptr;
+  for (const Episode& e : episodes)
+    if (e.type == "folded" && !fig) fig = &e;
+  if (fig) {
+    report.results["curve"] = fig->curve;
+    report.results["curve_stop_reason"] = fig->run.stop_reason;
+    std::vector<cv::Mat> pics;
+    std::vector<std::string> caps;
+    const std::size_t n = fig->pictures.size();
+    const std::size_t step = std::max<std::size_t>(1, (n + 8) / 9);
+    for (std::size_t i = 0; i < n; i += step) {
+      pics.push_back(fig->pictures[i]);
+      caps.push_back("pull " + std::to_string(i) + ": " + percent(fig->curve[i]));
+    }
+    if ((n - 1) % step) {
+      pics.push_back(fig->pictures.back());
+      caps.push_back("pull " + std::to_string(n - 1) + ": " + percent(fig->curve.back()));
+    }
+    report.add_markdown("## Both phases from the folded start ([Diss §4.4.4], Figs. 4.10/4.11)\n\nStopped: " +
+                        fig->run.stop_reason + " after " + std::to_string(fig->run.pulls.size()) + " pulls, final PC_flat " +
+                        percent(fig->run.final_pc_flat) + " ([Diss]: 95.57% after 49 pulls).");
+    report.add_figure("unfolding_folded_run.png", image_strip(pics, caps, 160), "Selected configurations ([Diss Fig. 4.10]).");
+  }
+  LineChart lc;
+  lc.title = "PC_flat per pull (Fig. 4.11), first start of each type";
+  lc.x_label = "pull";
+  lc.y_label = "PC_flat";
+  lc.y_min = 0;
+  lc.y_max = 1;
+  for (const Episode& e : episodes) {
+    if (!e.pictures.size()) continue;
+    LineSeries ls;
+    ls.name = e.type;
+    for (std::size_t i = 0; i < e.curve.size(); ++i) ls.x.push_back(static_cast<double>(i)), ls.y.push_back(e.curve[i]);
+    lc.series.push_back(ls);
+  }
+  report.add_figure("unfolding_flatness_curves.png", draw_line_chart(lc), "Flatness per pull ([Diss Fig. 4.11]).");
+
+  // --- statistics ------------------------------------------------------------------------------
+  json eps = json::array();
+  std::vector<double> finals, ncs, pulls95;
+  int success = 0;
+  std::vector<std::vector<std::string>> erows;
+  for (const Episode& e : episodes) {
+    eps.push_back({{"type", e.type},
+                   {"seed", e.seed},
+                   {"pulls", e.run.pulls.size()},
+                   {"initial_pc_flat", e.run.initial_pc_flat},
+                   {"pc_flat_after_phase1", e.run.pc_flat_after_phase1},
+                   {"final_pc_flat", e.run.final_pc_flat},
+                   {"final_nc", std::isfinite(e.final_nc) ? json(e.final_nc) : json(nullptr)},
+                   {"pulls_to_95", e.pulls_to_95 >= 0 ? json(e.pulls_to_95) : json(nullptr)},
+                   {"stop_reason", e.run.stop_reason}});
+    finals.push_back(e.run.final_pc_flat);
+    if (std::isfinite(e.final_nc)) ncs.push_back(e.final_nc);
+    if (e.pulls_to_95 >= 0) ++success, pulls95.push_back(e.pulls_to_95);
+  }
+  std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
+  std::map<std::string, int> by_type_success, by_type_n;
+  for (const Episode& e : episodes) {
+    by_type_final[e.type].push_back(e.run.final_pc_flat);
+    if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
+    by_type_success[e.type] += e.pulls_to_95 >= 0;
+    ++by_type_n[e.type];
+  }
+  for (const std::string& t : kStartTypes)
+    erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
+                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])), fixed(median(by_type_nc[t]), 2)});
+  report.results["episodes"] = eps;
+  report.results["median_final_pc_flat"] = median(finals);
+  report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
+  report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
+  report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
+  report.results["diss"] = {{"phase1", {{"dropped", {{"initial", 0.048}, {"final", 0.181}}},
+                                        {"folded", {{"initial", 0.111}, {"final", 0.835}}},
+                                        {"placed", {{"initial", 0.306}, {"final", 0.562}}}}},
+                            {"folded_phase1", {{"initial", 0.111}, {"final", 0.835}}},
+                            {"both_phases_final_pc_flat", 0.9557},
+                            {"both_phases_pulls", 49}};
+  report.add_markdown("## Statistics over seeded starts (not in [Diss])\n\n" + std::to_string(s.starts_per_type) +
+                      " starts per type, both phases, up to " + std::to_string(s.max_pulls) +
+                      " pulls; stop when PC_flat >= 95% or the mask stops changing. NC = SoftGym normalised coverage "
+                      "(cov - cov0)/(cov_flat - cov0).");
+  report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"}, erows));
+  report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " + percent(report.results["success_rate_95"].get<double>()) +
+                      " of episodes reach 95%, median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
+                      ", median final NC " + (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
+  report.write();
+}
+
+}  // namespace clothsense::experiments
