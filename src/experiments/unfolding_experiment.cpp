@@ -5,8 +5,10 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/depth_colormap.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
@@ -131,8 +133,10 @@ cv::Mat height_picture(const unfolding::HeightImage& img, double max_m, const cv
   return vis(crop).clone();
 }
 
+// The middle of the table (where the starts are put), 0.7 m x 0.5 m, for the panels.
 cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
-  const Eigen::Vector2d a = img.view.world_to_pixel({t.x_min, t.y_max, 0}), b = img.view.world_to_pixel({t.x_max, t.y_min, 0});
+  const double cx = 0.5 * (t.x_min + t.x_max), cy = 0.5 * (t.y_min + t.y_max);
+  const Eigen::Vector2d a = img.view.world_to_pixel({cx - 0.35, cy + 0.25, 0}), b = img.view.world_to_pixel({cx + 0.35, cy - 0.25, 0});
   cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
              cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
   r &= cv::Rect(0, 0, img.width(), img.rows());
@@ -201,7 +205,9 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
                    {"grasp_radius_m", s.robot.grasp_radius_m},
                    {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
 
-  const std::string cache = data_dir(ctx, "unfolding-starts");
+  const std::string suffix = ctx.quick ? "-quick" : "";
+  const std::string cache = data_dir(ctx, "unfolding-starts" + suffix);
+  const std::string ep_cache = data_dir(ctx, "unfolding-episodes" + suffix);
   const simulation::WorldCameras cams;
   const std::size_t total_units = 1 + 8 + kStartTypes.size() * static_cast<std::size_t>(s.starts_per_type);
   std::size_t done_units = 0;
@@ -282,10 +288,42 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       Episode e;
       e.type = type;
       e.seed = core::derive_seed(ctx.seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+      const bool keep = k == 0;
+      // A finished episode is cached (its numbers, and for the figure episodes its pictures), so a
+      // second run, or one that was interrupted, continues where it was.
+      const fs::path ep_file = fs::path(ep_cache) / (type + "_" + std::to_string(k) + ".json");
+      if (fs::exists(ep_file)) {
+        const json j = json::parse(core::read_text_file(ep_file.string()));
+        if (j.value("seed", std::uint64_t{0}) == e.seed && j.value("config", json()) == report.config) {
+          e.run.initial_pc_flat = j.at("initial_pc_flat");
+          e.run.initial_coverage_m2 = j.at("initial_coverage_m2");
+          e.run.pc_flat_after_phase1 = j.at("pc_flat_after_phase1");
+          e.run.final_pc_flat = j.at("final_pc_flat");
+          e.run.final_coverage_m2 = j.at("final_coverage_m2");
+          e.run.stop_reason = j.at("stop_reason");
+          e.run.pulls.resize(j.at("pulls").get<std::size_t>());
+          e.curve = j.at("curve").get<std::vector<double>>();
+          e.initial_coverage = e.run.initial_coverage_m2;
+          e.pulls_to_95 = j.at("pulls_to_95");
+          e.final_nc = j.at("final_nc").is_null() ? std::nan("") : j.at("final_nc").get<double>();
+          for (int i = 0; keep; ++i) {
+            const fs::path pic = fs::path(ep_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png");
+            if (!fs::exists(pic)) break;
+            e.pictures.push_back(cv::imread(pic.string()));
+          }
+          if (!keep || e.pictures.size() == e.curve.size()) {
+            episodes.push_back(std::move(e));
+            core::report(ctx.progress, "unfolding: episodes", ++done_units, total_units);
+            continue;
+          }
+          e = Episode{};
+          e.type = type;
+          e.seed = core::derive_seed(ctx.seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+        }
+      }
       simulation::ClothWorld w = start_world(type, e.seed, cloth, s, cache);
       simulation::SimRobot robot(w, s.robot);
       core::Rng rng(core::derive_seed(e.seed, 77));
-      const bool keep = k == 0;
       auto obs = [&]() {
         unfolding::HeightImage img = observe(w, cams, rng);
         if (crop.area() == 0) crop = table_crop(img, s.scene.table);
@@ -297,13 +335,30 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       e.run = unfolding::run_unfolding(robot, obs, lo);
       e.initial_coverage = e.run.initial_coverage_m2;
       e.curve.push_back(e.run.initial_pc_flat);
+      if (e.run.initial_pc_flat >= lo.target_pc_flat) e.pulls_to_95 = 0;
       for (std::size_t i = 0; i < e.run.pulls.size(); ++i) {
         e.curve.push_back(e.run.pulls[i].pc_flat);
-        if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= 0.95) e.pulls_to_95 = static_cast<int>(i) + 1;
+        if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= lo.target_pc_flat) e.pulls_to_95 = static_cast<int>(i) + 1;
       }
       e.final_nc = std::abs(flat_cov - e.initial_coverage) > 1e-9
                        ? unfolding::normalised_coverage(e.run.final_coverage_m2, e.initial_coverage, flat_cov)
                        : std::nan("");
+      json cached = {{"seed", e.seed},
+                     {"config", report.config},
+                     {"initial_pc_flat", e.run.initial_pc_flat},
+                     {"initial_coverage_m2", e.run.initial_coverage_m2},
+                     {"pc_flat_after_phase1", e.run.pc_flat_after_phase1},
+                     {"final_pc_flat", e.run.final_pc_flat},
+                     {"final_coverage_m2", e.run.final_coverage_m2},
+                     {"stop_reason", e.run.stop_reason},
+                     {"pulls", e.run.pulls.size()},
+                     {"curve", e.curve},
+                     {"pulls_to_95", e.pulls_to_95},
+                     {"final_nc", std::isfinite(e.final_nc) ? json(e.final_nc) : json(nullptr)}};
+      for (std::size_t i = 0; i < e.pictures.size(); ++i)
+        core::write_image((fs::path(ep_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png")).string(),
+                          e.pictures[i]);
+      core::write_text_file(ep_file.string(), cached.dump() + "\n");
       episodes.push_back(std::move(e));
       core::report(ctx.progress, "unfolding: episodes", ++done_units, total_units);
     }
