@@ -55,37 +55,37 @@ simulation::Garment washcloth(std::uint64_t seed, double spacing) {
   throw Error("unfolding experiment", "no washcloth among 1000 seeded cloths");
 }
 
-// A start configuration, simulated once and cached as the garment's particle positions (PLY).
+// A start configuration, simulated once and cached as the garment's particle positions (PLY). The
+// world always starts from the cached positions at rest, so a first and a second run are the same.
 simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, const simulation::Garment& cloth,
                                    const Setup& s, const std::string& cache_dir) {
   const fs::path cache = fs::path(cache_dir) / (type + "_" + std::to_string(seed) + ".ply");
-  if (fs::exists(cache)) {
-    const core::Mesh m = core::read_ply(cache.string());
-    if (m.vertices.size() == cloth.particle_count()) {
-      simulation::ClothWorld w(s.scene.cloth, s.scene.table);
-      w.add_garment(cloth, m.vertices);
-      return w;
-    }
+  bool have = false;
+  if (fs::exists(cache)) have = core::read_ply(cache.string()).vertices.size() == cloth.particle_count();
+  if (!have) {
+    simulation::Scene sc = type == "dropped"  ? simulation::drop_scene(cloth, seed, s.scene)
+                           : type == "folded" ? simulation::fold_over_edge_scene(cloth, seed, s.scene)
+                           : type == "placed" ? simulation::place_scene(cloth, seed, s.scene)
+                                              : simulation::flat_scene(cloth, seed, s.scene);
+    // The start is moved (rigidly, in x and y) to the middle of the table, so that outward pulls do
+    // not drag the cloth over the table's edge (the folded start is made at the table's corner).
+    std::vector<Eigen::Vector3f> pos = sc.world.garment_positions(0);
+    Eigen::Vector3f c = Eigen::Vector3f::Zero();
+    for (const auto& p : pos) c += p;
+    c /= static_cast<float>(pos.size());
+    const Eigen::Vector3f to_mid(static_cast<float>(0.5 * (s.scene.table.x_min + s.scene.table.x_max)) - c.x(),
+                                 static_cast<float>(0.5 * (s.scene.table.y_min + s.scene.table.y_max)) - c.y(), 0.0f);
+    for (auto& p : pos) p += to_mid;
+    sc.world.set_garment_positions(0, pos);
+    sc.world.settle(s.scene.settle);
+    core::Mesh m;
+    for (const auto& p : sc.world.garment_positions(0)) m.vertices.push_back(p);
+    core::write_ply(cache.string(), m);
   }
-  simulation::Scene sc = type == "dropped"  ? simulation::drop_scene(cloth, seed, s.scene)
-                         : type == "folded" ? simulation::fold_over_edge_scene(cloth, seed, s.scene)
-                         : type == "placed" ? simulation::place_scene(cloth, seed, s.scene)
-                                            : simulation::flat_scene(cloth, seed, s.scene);
-  // The start is moved (rigidly, in x and y) to the middle of the table, so that outward pulls do
-  // not drag the cloth over the table's edge (the folded start is made at the table's corner).
-  std::vector<Eigen::Vector3f> pos = sc.world.garment_positions(0);
-  Eigen::Vector3f c = Eigen::Vector3f::Zero();
-  for (const auto& p : pos) c += p;
-  c /= static_cast<float>(pos.size());
-  const Eigen::Vector3f to_mid(static_cast<float>(0.5 * (s.scene.table.x_min + s.scene.table.x_max)) - c.x(),
-                               static_cast<float>(0.5 * (s.scene.table.y_min + s.scene.table.y_max)) - c.y(), 0.0f);
-  for (auto& p : pos) p += to_mid;
-  sc.world.set_garment_positions(0, pos);
-  sc.world.settle(s.scene.settle);
-  core::Mesh m;
-  for (const auto& p : sc.world.garment_positions(0)) m.vertices.push_back(p);
-  core::write_ply(cache.string(), m);
-  return std::move(sc.world);
+  const core::Mesh m = core::read_ply(cache.string());
+  simulation::ClothWorld w(s.scene.cloth, s.scene.table);
+  w.add_garment(cloth, m.vertices);
+  return w;
 }
 
 // The overhead Kinect's view of the world as a height image: heights from the noisy depth, the
@@ -205,6 +205,23 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
                    {"grasp_radius_m", s.robot.grasp_radius_m},
                    {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
 
+  report.add_markdown(
+      "Washcloth " + fixed(cloth.width_m * 100, 1) + " x " + fixed(cloth.height_m * 100, 1) + " cm, " +
+      std::to_string(cloth.particle_count()) + " particles at " + fixed(s.rest_spacing_m * 100, 1) +
+      " cm; simulated thickness (collision distance) " + fixed(thickness_m * 1000, 1) +
+      " mm. Overhead Kinect at 1.1 m (noisy depth); the cloth mask is the simulator's segmentation. "
+      "PC_flat (Eq. 4.4) uses mu = " + fixed(s.loop.plan.pc_flat_mu_m * 1000, 1) +
+      " mm: half way between one layer lying on the table (" + fixed(one_layer_m * 1000, 1) +
+      " mm) and two layers (" + fixed((one_layer_m + thickness_m) * 1000, 1) +
+      " mm), so a double layer (a fold) counts as not flat while sensor noise (about 1.7 mm at 1.1 m) "
+      "on a single layer does not; [Diss]'s mu = 20 is in the units of its own simulated depth image. "
+      "th of Eq. 4.2 = 5 mm (below one layer's step, above the noise). Pulls: away pulls " +
+      fixed(s.loop.plan.away_distance_m * 100, 0) + " cm, toward pulls onto the cloth's centroid, lift " +
+      fixed(s.loop.plan.lift_height_m * 100, 0) +
+      " cm ([Diss] gives no distances). Each start is moved rigidly to the middle of the table before the "
+      "first pull, so outward pulls do not drag it over the edge. " +
+      (ctx.quick ? std::string("**Quick run**: coarse cloth, 2 starts per type, at most 10 pulls: a smoke test, not the protocol.")
+                 : std::string("Full protocol.")));
   const std::string suffix = ctx.quick ? "-quick" : "";
   const std::string cache = data_dir(ctx, "unfolding-starts" + suffix);
   const std::string ep_cache = data_dir(ctx, "unfolding-episodes" + suffix);
