@@ -98,6 +98,8 @@ unfolding::HeightImage observe(const simulation::ClothWorld& world, const simula
   unfolding::HeightImage img;
   img.cloth_mask = c.mask == simulation::garment_mask_id(0);
   cv::Mat h = simulation::height_from_depth(c.frame.depth_m, c.frame.camera, T);
+  // Cloth hanging over the table's edge is below the table: not cloth on the table.
+  img.cloth_mask &= ~((h < -0.01f) & (c.frame.depth_m > 0));
   h = cv::max(h, 0.0);
   cv::Mat valid = (c.frame.depth_m > 0) & img.cloth_mask;
   cv::Mat holes = img.cloth_mask & ~valid;
@@ -186,6 +188,12 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   s.loop.plan.pc_flat_mu_m = one_layer_m + 0.5 * thickness_m;
   s.loop.plan.discontinuity_th_m = 0.005;
   s.loop.plan.away_distance_m = 0.05;
+  // The arm keeps its pulls on the table, 15 cm (half a washcloth) inside its edges.
+  s.loop.plan.clip_to_workspace = true;
+  s.loop.plan.workspace_x_min_m = s.scene.table.x_min + 0.15;
+  s.loop.plan.workspace_x_max_m = s.scene.table.x_max - 0.15;
+  s.loop.plan.workspace_y_min_m = s.scene.table.y_min + 0.15;
+  s.loop.plan.workspace_y_max_m = s.scene.table.y_max - 0.15;
   s.loop.max_pulls = s.max_pulls;
   s.loop.seed = ctx.seed;
 
@@ -202,6 +210,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
                    {"away_distance_m", s.loop.plan.away_distance_m},
                    {"toward_fraction", s.loop.plan.toward_fraction},
                    {"lift_height_m", s.loop.plan.lift_height_m},
+                   {"workspace_m", {s.loop.plan.workspace_x_min_m, s.loop.plan.workspace_x_max_m, s.loop.plan.workspace_y_min_m,
+                                    s.loop.plan.workspace_y_max_m}},
                    {"grasp_radius_m", s.robot.grasp_radius_m},
                    {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
 
@@ -218,7 +228,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       "th of Eq. 4.2 = 5 mm (below one layer's step, above the noise). Pulls: away pulls " +
       fixed(s.loop.plan.away_distance_m * 100, 0) + " cm, toward pulls onto the cloth's centroid, lift " +
       fixed(s.loop.plan.lift_height_m * 100, 0) +
-      " cm ([Diss] gives no distances). Each start is moved rigidly to the middle of the table before the "
+      " cm ([Diss] gives no distances); pull targets are kept 15 cm inside the table's edges (not in [Diss]). "
+      "Cloth hanging below the table top is not counted as cloth. Each start is moved rigidly to the middle of the table before the "
       "first pull, so outward pulls do not drag it over the edge. " +
       (ctx.quick ? std::string("**Quick run**: coarse cloth, 2 starts per type, at most 10 pulls: a smoke test, not the protocol.")
                  : std::string("Full protocol.")));

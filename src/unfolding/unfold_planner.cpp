@@ -25,6 +25,8 @@ std::optional<std::string> UnfoldOptions::validate() const {
   if (!(away_distance_m > 0)) return "away_distance_m must be positive";
   if (!(toward_fraction > 0)) return "toward_fraction must be positive";
   if (!(lift_height_m >= 0)) return "lift_height_m must be >= 0";
+  if (clip_to_workspace && !(workspace_x_max_m > workspace_x_min_m && workspace_y_max_m > workspace_y_min_m))
+    return "the workspace rectangle is empty";
   if (!(phase1_step_deg > 0 && phase1_step_deg <= 360)) return "phase1_step_deg must be in (0, 360]";
   if (!(pc_flat_mu_m > 0)) return "pc_flat_mu_m must be positive";
   return std::nullopt;
@@ -128,6 +130,18 @@ PullAction make_pull(const HeightImage& image, cv::Point grasp_px, double direct
   Eigen::Vector3d d = w1 - w0;
   d.z() = 0;
   a.direction_world = d.normalized();
+  if (options.clip_to_workspace) {
+    // Departure from Diss §4.3.6 (only when enabled): the target stays inside the workspace.
+    const Eigen::Vector2d p(a.grasp_point_m.x(), a.grasp_point_m.y()), d2(a.direction_world.x(), a.direction_world.y());
+    double t_max = distance_m;
+    const double lo[2] = {options.workspace_x_min_m, options.workspace_y_min_m};
+    const double hi[2] = {options.workspace_x_max_m, options.workspace_y_max_m};
+    for (int k = 0; k < 2; ++k) {
+      if (d2(k) > 1e-12) t_max = std::min(t_max, (hi[k] - p(k)) / d2(k));
+      if (d2(k) < -1e-12) t_max = std::min(t_max, (lo[k] - p(k)) / d2(k));
+    }
+    distance_m = std::max(0.0, t_max);
+  }
   a.distance_m = distance_m;
   a.target_point_m = a.grasp_point_m + distance_m * a.direction_world;
   const Eigen::Vector2d t = image.view.world_to_pixel(Eigen::Vector3d(a.target_point_m.x(), a.target_point_m.y(), 0.0));

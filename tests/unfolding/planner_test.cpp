@@ -209,3 +209,25 @@ TEST(UnfoldPlanner, EmptyClothGivesNoActionAndBadInputThrows) {
 
 }  // namespace
 }  // namespace clothsense::test
+
+namespace clothsense::test {
+namespace {
+
+TEST(UnfoldPlanner, WorkspaceClipsThePullTargetIntoTheRectangle) {
+  const auto img = flat_square();  // orthographic, 1.5 mm pixels, world origin at the image centre
+  unfolding::UnfoldOptions o;
+  o.away_distance_m = 0.5;
+  o.clip_to_workspace = true;
+  o.workspace_x_min_m = -0.2, o.workspace_x_max_m = 0.2;
+  o.workspace_y_min_m = -0.2, o.workspace_y_max_m = 0.2;
+  // Phase 1, d = 90° (image right = world +x): the target stops at x = 0.2 m.
+  const auto a = unfolding::plan_phase1(img, 2, o).action;
+  ASSERT_TRUE(a);
+  EXPECT_NEAR(a->target_point_m.x(), 0.2, 1e-9);
+  EXPECT_NEAR(a->distance_m, 0.2 - a->grasp_point_m.x(), 1e-9);
+  o.clip_to_workspace = false;
+  EXPECT_NEAR(unfolding::plan_phase1(img, 2, o).action->distance_m, 0.5, 1e-12);
+}
+
+}  // namespace
+}  // namespace clothsense::test

@@ -66,6 +66,12 @@ struct UnfoldOptions {
   double toward_fraction = 1.0;
   /// Height the grasped point is lifted to before it is moved [m] ([Diss Fig. 4.13] "a predefined height").
   double lift_height_m = 0.05;
+  /// Optional workspace: a rectangle of the table (world x, y) [m] the pull's target must stay in; a pull
+  /// that would end outside it is shortened. Not in [Diss]; off by default. The experiment sets it
+  /// to the table minus a margin, so that outward pulls do not drag the cloth off the table.
+  bool clip_to_workspace = false;
+  double workspace_x_min_m = -0.5, workspace_x_max_m = 0.5;
+  double workspace_y_min_m = -0.3, workspace_y_max_m = 0.3;
   // --- phase 1, [Diss §4.2]
   double phase1_step_deg = 45.0;  ///< d step [Diss §4.2: "d is set to be 45"]
   // --- flatness, [Diss Eq. 4.4]
@@ -131,7 +137,8 @@ PlanResult plan_phase1(const HeightImage& image, int direction_index, const Unfo
 PlanResult plan_phase2(const HeightImage& image, std::uint64_t seed, const UnfoldOptions& options = {});
 
 /// A pull from `grasp_px` along image angle `direction_rad` by `distance_m` (used by both phases and
-/// by the direction experiment of [Diss §4.4.1]).
+/// by the direction experiment of [Diss §4.4.1]); shortened to stay in the workspace when
+/// `clip_to_workspace` is set.
 PullAction make_pull(const HeightImage& image, cv::Point grasp_px, double direction_rad, double distance_m,
                      const UnfoldOptions& options);
 
