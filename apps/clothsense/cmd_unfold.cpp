@@ -46,7 +46,7 @@ Command register_unfold(CLI::App& app) {
       "the image bottom, counter-clockwise), distance, and whether it goes toward the cloth's centroid.\n"
       "Input: a height PNG (docs/formats.md, \"Height images\") or a 16-bit depth PNG of an overhead\n"
       "camera, whose table plane is fitted and removed.");
-  sub->add_option("--height", args->height, "height PNG: 16-bit, height above the table in mm, 0 = table");
+  sub->add_option("--height", args->height, "height PNG: 16-bit, height above the table in 0.1 mm, 0 = table");
   sub->add_option("--depth", args->depth, "instead of --height: 16-bit depth PNG (units of camera.json's depth_scale)");
   sub->add_option("--camera", args->camera,
                   "camera.json: intrinsics of the view (with --height, a camera looking straight down from\n"
@@ -56,7 +56,7 @@ Command register_unfold(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--pixel-size", args->pixel_size_m, "with --height and no --camera: pixel size of the top view [m] (default 0.001)")
       ->check(CLI::PositiveNumber);
-  sub->add_option("--height-units", args->height_units, "height PNG units per metre (default 1000 = mm)")->check(CLI::PositiveNumber);
+  sub->add_option("--height-units", args->height_units, "height PNG units per metre (default 10000 = 0.1 mm)")->check(CLI::PositiveNumber);
   sub->add_option("--overlay", args->overlay, "write a picture of the plan: peak ridge, corners on/off the peak's fold, discontinuities, the pull");
   sub->add_option("--phase", args->phase, "1 = phase-1 pull number --direction [Diss §4.2]; 2 = phase-2 pull [Diss §4.3] (default 2)")
       ->check(CLI::IsMember({1, 2}));

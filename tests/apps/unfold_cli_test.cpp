@@ -11,7 +11,7 @@
 namespace clothsense::test {
 namespace {
 
-// The folded-corner square of the unfolding tests, written as a height PNG (mm):
+// The folded-corner square of the unfolding tests, written as a height PNG (0.1 mm units):
 // one layer 6 mm, the flap 12 mm.
 std::string write_flap_png(const std::filesystem::path& dir) {
   cv::Mat raw = cv::Mat::zeros(280, 320, CV_16U);
@@ -19,8 +19,8 @@ std::string write_flap_png(const std::filesystem::path& dir) {
   cv::Mat base = cv::Mat::zeros(280, 320, CV_8U), flap = base.clone();
   cv::fillPoly(base, std::vector<std::vector<cv::Point>>{pent}, 255);
   cv::fillPoly(flap, std::vector<std::vector<cv::Point>>{{{260, 120}, {140, 240}, {140, 120}}}, 255);
-  raw.setTo(6, base);
-  raw.setTo(12, base & flap);
+  raw.setTo(60, base);
+  raw.setTo(120, base & flap);
   const std::string path = (dir / "flap.png").string();
   cv::imwrite(path, raw);
   return path;

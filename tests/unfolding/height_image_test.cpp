@@ -106,7 +106,7 @@ TEST(HeightImage, PngRoundTripKeepsHeightsAndMask) {
   unfolding::write_height_png(path, s.image);
   const auto back = unfolding::read_height_png(path, s.image.view);
   EXPECT_EQ(cv::countNonZero(back.cloth_mask != s.image.cloth_mask), 0);
-  constexpr double kQuantM = 0.5 / unfolding::kHeightPngUnitsPerMetre;  // rounding to whole units (mm)
+  constexpr double kQuantM = 0.5 / unfolding::kHeightPngUnitsPerMetre;  // rounding to 0.1 mm units
   EXPECT_LE(cv::norm(back.height_m, s.image.height_m, cv::NORM_INF), kQuantM + 1e-9);
   // Default view: orthographic, 1 mm pixels.
   const auto def = unfolding::read_height_png(path);

@@ -109,9 +109,8 @@ HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& 
                                     const HeightFromDepthOptions& options = {});
 
 /// Height PNG (docs/formats.md, "Height images"): 16-bit single channel, height above the table in
-/// units of 1/`units_per_metre` m (default millimetres, like depth PNGs and the simulated datasets'
-/// `height.png`), 0 = table (not cloth).
-constexpr double kHeightPngUnitsPerMetre = 1000.0;
+/// units of 1/`units_per_metre` m (default 0.1 mm), 0 = table (not cloth).
+constexpr double kHeightPngUnitsPerMetre = 10000.0;
 /// Reads a height PNG into a height image in `view`; the mask is every non-zero pixel.
 /// Throws clothsense::Error if the file is missing, not 16-bit single channel, or the view's size differs.
 HeightImage read_height_png(const std::string& path, const std::optional<TableView>& view = std::nullopt,
