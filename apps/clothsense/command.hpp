@@ -25,5 +25,7 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 Command register_convert(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
+std::vector<Command> register_classify_lying(CLI::App& app);  // classify lying train|eval|predict
+Command register_experiment_lying(CLI::App& app);
 
 }  // namespace clothsense::app

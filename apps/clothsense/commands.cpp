@@ -23,6 +23,8 @@ std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
+  for (Command& c : register_classify_lying(app)) commands.push_back(c);
+  commands.push_back(register_experiment_lying(app));
   return commands;
 }
 

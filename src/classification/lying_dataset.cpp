@@ -34,6 +34,15 @@ std::vector<LyingArticle> group_lying_articles(const core::DatasetIndex& index) 
   return out;
 }
 
+cv::Mat article_mask(const cv::Mat& ids, int garment_id) {
+  if (ids.empty() || ids.type() != CV_8UC1) throw Error("article_mask", "need an 8-bit single-channel mask");
+  if (garment_id >= 0) return ids == garment_id;
+  // docs/formats.md, "Simulated datasets": 1..249 = garments, 250 = table, 251 = background, 255 = skin.
+  const cv::Mat garments = (ids >= 1) & (ids <= 249);
+  if (cv::countNonZero(garments) > 0) return garments;
+  return ids != 0;
+}
+
 LyingInstance read_lying_instance(const core::DatasetItem& item) {
   const std::string where = "item '" + item.id + "'";
   try {
@@ -49,7 +58,7 @@ LyingInstance read_lying_instance(const core::DatasetItem& item) {
       if (labels.is_object() && labels.contains("garment_mask_id") && labels["garment_mask_id"].is_number_integer())
         garment_id = labels["garment_mask_id"].get<int>();
     }
-    inst.mask = garment_id >= 0 ? cv::Mat(ids == garment_id) : cv::Mat(ids != 0);
+    inst.mask = article_mask(ids, garment_id);
     return inst;
   } catch (const Error& e) {
     throw Error(where, e.what());

@@ -34,10 +34,15 @@ struct LyingInstance {
   cv::Mat mask;  ///< CV_8U, 255 = the article
 };
 
+/// The article in an instance-id mask (CV_8U): pixels == `garment_id` when it is >= 0; else the
+/// garment ids 1..249 of the simulated datasets (docs/formats.md) when any pixel has one; else
+/// every non-zero pixel. Returns 255 = article.
+cv::Mat article_mask(const cv::Mat& ids, int garment_id = -1);
+
 /// Reads an item's colour, depth and camera files and its article mask: the item's "mask" file
-/// (instance ids), where the article is the id its labels.json names as "garment_mask_id" when the
-/// item has a "labels" file with that field, else every non-zero id. Throws clothsense::Error
-/// naming the item on a missing or unreadable file.
+/// (instance ids) through article_mask, with the "garment_mask_id" of the item's labels.json when it
+/// has a "labels" file with that field. Throws clothsense::Error naming the item on a missing or
+/// unreadable file.
 LyingInstance read_lying_instance(const core::DatasetItem& item);
 
 /// Low-level instance features (features::compute_instance_features) of the items `items` of

@@ -1,0 +1,339 @@
+// clothsense classify lying train|eval|predict: the L-C-S-H lying classifier [Diss §3.3.2-3.6]
+// (characteristic SVMs, category means, selection masks) and its SVM baseline, on RGB-D frames of
+// articles lying on a table.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "clothsense/classification/lcsh_model.hpp"
+#include "clothsense/classification/lying_dataset.hpp"
+#include "clothsense/classification/lying_evaluation.hpp"
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/dataset_index.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/rng.hpp"
+#include "command.hpp"
+#include "terminal.hpp"
+
+namespace clothsense::app {
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct LyingTrainArgs {
+  std::string data, model, cache, features = "local+global";
+  std::vector<std::string> categories;
+  std::uint64_t seed = 1;
+  bool improved = false, grid_search = false, quiet = false;
+  int folds = 5;          // eval without --model
+  std::string eval_model;  // eval with --model
+  std::string out;         // eval / predict: JSON file instead of stdout
+};
+
+/// Training options from the flags: [Diss]'s defaults, or ours with --improved / --grid-search.
+classification::LcshOptions lcsh_options(const LyingTrainArgs& a) {
+  classification::LcshOptions o;
+  const auto set = features::parse_feature_set(a.features);
+  if (!set) throw Error("--features", "expected local, global or local+global, got '" + a.features + "'");
+  o.feature_set = *set;
+  o.characteristic_svm.seed = core::derive_seed(a.seed, 11);
+  o.baseline_svm.seed = core::derive_seed(a.seed, 12);
+  for (classification::SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
+    if (a.improved) {
+      s->gamma_rule = classification::GammaRule::kInverseVariance;
+      s->balance_classes = true;
+    }
+    s->grid_search = a.grid_search;
+  }
+  return o;
+}
+
+/// The lying categories to classify: --categories, else those present in the data in Table 3.1 order.
+std::vector<std::string> categories_of(const std::vector<classification::LyingArticle>& articles,
+                                       const std::vector<std::string>& wanted) {
+  std::vector<std::string> out;
+  const auto& all = core::lying_categories();
+  for (const std::string& c : wanted)
+    if (std::find(all.begin(), all.end(), c) == all.end()) throw Error("--categories", "unknown lying category '" + c + "'");
+  for (const std::string& c : all) {
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c) == wanted.end()) continue;
+    if (std::any_of(articles.begin(), articles.end(), [&](const auto& a) { return a.category == c; })) out.push_back(c);
+  }
+  if (out.size() < 2) throw Error("classify lying", "need articles of at least two categories, found " + std::to_string(out.size()));
+  return out;
+}
+
+struct LoadedData {
+  core::DatasetIndex index;
+  std::vector<classification::LyingArticle> articles;
+  std::vector<features::InstanceFeatures> features;  ///< per item listed in `items`
+  std::vector<const features::InstanceFeatures*> by_item;
+};
+
+LoadedData load_data(const std::string& dir, const std::vector<std::string>& wanted, const std::string& cache,
+                     const core::ProgressFn& progress) {
+  LoadedData d;
+  d.index = core::read_dataset_index(dir);
+  std::vector<classification::LyingArticle> all = classification::group_lying_articles(d.index);
+  for (auto& a : all)
+    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), a.category) != wanted.end()) d.articles.push_back(a);
+  if (d.articles.empty()) throw Error(dir, "no lying article of the wanted categories");
+  std::vector<int> items;
+  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  d.features = classification::lying_instance_features(d.index, items, {}, cache, progress);
+  d.by_item.assign(d.index.items.size(), nullptr);
+  for (std::size_t k = 0; k < items.size(); ++k) d.by_item[static_cast<std::size_t>(items[k])] = &d.features[k];
+  return d;
+}
+
+std::vector<const features::InstanceFeatures*> instances_of(const LoadedData& d, const classification::LyingArticle& a) {
+  std::vector<const features::InstanceFeatures*> out;
+  for (int i : a.items) out.push_back(d.by_item[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+json matrix_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
+  return {{"mean_tpr", classification::mean_tpr(counts)},
+          {"categories", categories},
+          {"confusion", matrix_json(classification::row_normalised(counts))},
+          {"counts", matrix_json(counts)}};
+}
+
+json prediction_json(const classification::LcshModel& m, const classification::LcshPrediction& p) {
+  auto name = [&](int c) { return c >= 0 ? json(m.categories()[static_cast<std::size_t>(c)]) : json(nullptr); };
+  json probs, present = json::array();
+  const auto& names = core::characteristic_names();
+  for (int k = 0; k < core::kCharacteristicCount; ++k) {
+    probs[names[static_cast<std::size_t>(k)]] = p.characteristics.probability(k);
+    if (p.characteristics.present.test(static_cast<std::size_t>(k))) present.push_back(names[static_cast<std::size_t>(k)]);
+  }
+  json j = {{"category", name(p.category)},
+            {"category_lch", name(p.category_lch)},
+            {"category_baseline", name(p.category_baseline)},
+            {"characteristic_probabilities", probs},
+            {"characteristics_present", present}};
+  json d;
+  for (std::size_t w = 0; w < m.categories().size(); ++w)
+    d[m.categories()[w]] = std::isfinite(p.distances(static_cast<Eigen::Index>(w))) ? json(p.distances(static_cast<Eigen::Index>(w))) : json(nullptr);
+  j["distances"] = d;
+  return j;
+}
+
+void emit(const json& j, const std::string& out) {
+  if (out.empty()) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    core::write_text_file(out, j.dump(2) + "\n");
+    std::printf("wrote %s\n", out.c_str());
+  }
+}
+
+void add_training_flags(CLI::App* sub, LyingTrainArgs& a) {
+  sub->add_option("--data", a.data, "labelled lying dataset folder (index.json, e.g. from 'clothsense simulate lying')")
+      ->required();
+  sub->add_option("--categories", a.categories,
+                  "lying categories to use (shirt cloth pants shorts dress socks jacket); default: all present");
+  sub->add_option("--cache", a.cache, "folder to cache per-instance low-level features in (reused on later runs)");
+  sub->add_option("--seed", a.seed, "seed of the SVMs' inner folds (and of the cross-validation in eval)");
+  sub->add_flag("--quiet", a.quiet, "no progress bar");
+}
+
+void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
+  sub->add_option("--features", a.features, "feature set: local (SIFT+FPFH words), global (CH, HLL, TPFH, boundary) "
+                                             "or local+global [Diss 3.3.4.4] (default)");
+  sub->add_flag("--improved", a.improved,
+                "our SVM settings instead of libsvm's defaults: gamma = 1/(d * variance), class-balanced C");
+  sub->add_flag("--grid-search", a.grid_search, "choose each SVM's C and gamma by inner cross-validation (ours, slow)");
+}
+
+}  // namespace
+
+std::vector<Command> register_classify_lying(CLI::App& app) {
+  CLI::App& lying = *group_command(app, "classify")
+                         .add_subcommand("lying",
+                                         "Lying clothing [Diss 3.3.2-3.6]: L-C-S-H (characteristic SVMs, category means,\n"
+                                         "selection masks) and the one-vs-all SVM baseline on overhead RGB-D frames.");
+  lying.require_subcommand(1);
+  std::vector<Command> commands;
+
+  {
+    auto a = std::make_shared<LyingTrainArgs>();
+    CLI::App* sub = lying.add_subcommand(
+        "train",
+        "Train on every article of a labelled lying dataset and save the model (codebooks, 27 characteristic SVMs,\n"
+        "category means, selection masks, baseline SVMs) as one JSON file.");
+    add_training_flags(sub, *a);
+    add_model_flags(sub, *a);
+    sub->add_option("--model", a->model, "model file to write")->required();
+    commands.push_back({sub, [a]() -> int {
+                          const core::ProgressFn progress = progress_bar(a->quiet);
+                          const LoadedData d = load_data(a->data, a->categories, a->cache, progress);
+                          const std::vector<std::string> cats = categories_of(d.articles, a->categories);
+                          std::vector<const features::InstanceFeatures*> all;
+                          for (const auto& art : d.articles)
+                            for (const auto* f : instances_of(d, art)) all.push_back(f);
+                          features::ArticleFeatureBuilder builder;
+                          builder.fit(all);  // codebooks from the training set (here: all of it)
+                          Eigen::MatrixXd X(static_cast<Eigen::Index>(d.articles.size()), features::kLowLevelSize);
+                          std::vector<int> y;
+                          std::vector<core::Characteristics> c;
+                          for (std::size_t i = 0; i < d.articles.size(); ++i) {
+                            X.row(static_cast<Eigen::Index>(i)) =
+                                classification::to_eigen(builder.article_vector(instances_of(d, d.articles[i]))).transpose();
+                            y.push_back(static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[i].category) - cats.begin()));
+                            c.push_back(d.articles[i].characteristics);
+                          }
+                          classification::LcshModel m =
+                              classification::LcshModel::train(cats, X, y, c, lcsh_options(*a), progress);
+                          m.set_feature_builder(std::move(builder));
+                          m.save(a->model);
+                          end_progress();
+                          std::printf("trained on %zu articles of %zu categories (%s features)\n", d.articles.size(),
+                                      cats.size(), a->features.c_str());
+                          for (std::size_t w = 0; w < cats.size(); ++w)
+                            std::printf("  %-7s selection mask keeps %d of 27 characteristics\n", cats[w].c_str(),
+                                        static_cast<int>(m.selection_masks().row(static_cast<Eigen::Index>(w)).sum()));
+                          std::printf("wrote %s\n", a->model.c_str());
+                          return 0;
+                        }});
+  }
+
+  {
+    auto a = std::make_shared<LyingTrainArgs>();
+    CLI::App* sub = lying.add_subcommand(
+        "eval",
+        "Evaluate on a labelled lying dataset: with --model, score that model on every article; without, run\n"
+        "article-disjoint stratified k-fold cross-validation [Diss 3.6.1] (codebooks per fold from its training\n"
+        "articles). Prints JSON: mean TPR and row-normalised confusion of L-C-S-H, L-C-H and the baseline, and\n"
+        "per-characteristic accuracy.");
+    add_training_flags(sub, *a);
+    add_model_flags(sub, *a);
+    sub->add_option("--model", a->eval_model, "trained model to score (default: cross-validate instead)");
+    sub->add_option("--folds", a->folds, "cross-validation folds (without --model)")->check(CLI::Range(2, 100));
+    sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
+    commands.push_back({sub, [a]() -> int {
+                          const core::ProgressFn progress = progress_bar(a->quiet);
+                          json out;
+                          const auto& names = core::characteristic_names();
+                          if (!a->eval_model.empty()) {
+                            const classification::LcshModel m = classification::LcshModel::load(a->eval_model);
+                            const LoadedData d = load_data(a->data, m.categories(), a->cache, progress);
+                            const std::size_t K = m.categories().size();
+                            Eigen::MatrixXd cb = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(K));
+                            Eigen::MatrixXd cl = cb, cs = cb;
+                            std::vector<int> correct(core::kCharacteristicCount, 0);
+                            for (const auto& art : d.articles) {
+                              std::vector<features::InstanceFeatures> inst;
+                              for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+                              const classification::LcshPrediction p = m.predict_instances(inst);
+                              const int t = static_cast<int>(std::find(m.categories().begin(), m.categories().end(), art.category) -
+                                                             m.categories().begin());
+                              cs(t, p.category) += 1;
+                              cl(t, p.category_lch) += 1;
+                              if (p.category_baseline >= 0) cb(t, p.category_baseline) += 1;
+                              for (int k = 0; k < core::kCharacteristicCount; ++k)
+                                correct[static_cast<std::size_t>(k)] += p.characteristics.present.test(static_cast<std::size_t>(k)) ==
+                                                                        art.characteristics.test(static_cast<std::size_t>(k));
+                            }
+                            out = {{"mode", "model"}, {"model", a->eval_model}, {"articles", d.articles.size()},
+                                   {"L-C-S-H", scores_json(m.categories(), cs)}, {"L-C-H", scores_json(m.categories(), cl)}};
+                            if (m.baseline()) out["baseline"] = scores_json(m.categories(), cb);
+                            for (int k = 0; k < core::kCharacteristicCount; ++k)
+                              out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
+                                  static_cast<double>(correct[static_cast<std::size_t>(k)]) / static_cast<double>(d.articles.size());
+                          } else {
+                            const LoadedData d = load_data(a->data, a->categories, a->cache, progress);
+                            const std::vector<std::string> cats = categories_of(d.articles, a->categories);
+                            classification::CrossValidationOptions cv;
+                            cv.folds = a->folds;
+                            cv.seed = core::derive_seed(a->seed, 3);
+                            const std::vector<int> folds = classification::lying_article_folds(d.index, d.articles, cv);
+                            const std::vector<Eigen::MatrixXd> V =
+                                classification::fold_article_vectors(d.articles, d.by_item, folds, cv.folds, {}, progress);
+                            classification::LcshOptions o = lcsh_options(*a);
+                            o.characteristic_svm.probability = false;
+                            const classification::LyingCvResult r =
+                                classification::cross_validate_lying(cats, d.articles, folds, V, o, progress);
+                            out = {{"mode", "cross_validation"}, {"folds", cv.folds}, {"articles", r.tested_articles},
+                                   {"features", a->features},
+                                   {"L-C-S-H", scores_json(cats, r.confusion_lcsh)}, {"L-C-H", scores_json(cats, r.confusion_lch)},
+                                   {"baseline", scores_json(cats, r.confusion_baseline)}};
+                            for (int k = 0; k < core::kCharacteristicCount; ++k)
+                              out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
+                                  r.tested_articles ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
+                                                    : 0.0;
+                          }
+                          end_progress();
+                          emit(out, a->out);
+                          return 0;
+                        }});
+  }
+
+  {
+    auto a = std::make_shared<LyingTrainArgs>();
+    auto article_dir = std::make_shared<std::string>();
+    CLI::App* sub = lying.add_subcommand(
+        "predict",
+        "Classify one article from its instances: ARTICLE_DIR holds frames (NNNNNN.color.png, NNNNNN.depth.png,\n"
+        "camera.json) with masks NNNNNN.mask.png (instance ids; garment ids 1..249 of the simulated datasets, else\n"
+        "any non-zero pixel), each frame one instance of the same article; or ARTICLE_DIR is a labelled dataset\n"
+        "(index.json) and every article in it is classified. Prints JSON: the L-C-S-H category, the L-C-H and\n"
+        "baseline categories, each characteristic's probability and the distances to the category means.");
+    sub->add_option("--model", a->eval_model, "trained model file (from 'classify lying train')")->required();
+    sub->add_option("article_dir", *article_dir, "folder of one article's frames + masks, or a dataset folder")->required();
+    sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
+    commands.push_back({sub, [a, article_dir]() -> int {
+                          const classification::LcshModel m = classification::LcshModel::load(a->eval_model);
+                          json out;
+                          if (fs::exists(fs::path(*article_dir) / "index.json")) {
+                            const LoadedData d = load_data(*article_dir, {}, "", {});
+                            out = json::array();
+                            for (const auto& art : d.articles) {
+                              std::vector<features::InstanceFeatures> inst;
+                              for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+                              json j = prediction_json(m, m.predict_instances(inst));
+                              j["article"] = art.article;
+                              j["true_category"] = art.category;
+                              out.push_back(j);
+                            }
+                          } else {
+                            core::FrameSequence seq(*article_dir);
+                            if (seq.size() == 0) throw Error(*article_dir, "no frames");
+                            std::vector<features::InstanceFeatures> inst;
+                            for (std::size_t i = 0; i < seq.size(); ++i) {
+                              const core::RgbdFrame frame = seq.read(i);
+                              const std::string mask_path =
+                                  (fs::path(*article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
+                              const cv::Mat ids = cv::imread(mask_path, cv::IMREAD_UNCHANGED);
+                              if (ids.empty()) throw Error(mask_path, "cannot read the article mask");
+                              inst.push_back(features::compute_instance_features(frame, classification::article_mask(ids)));
+                            }
+                            out = prediction_json(m, m.predict_instances(inst));
+                            out["instances"] = inst.size();
+                          }
+                          emit(out, a->out);
+                          return 0;
+                        }});
+  }
+  return commands;
+}
+
+}  // namespace clothsense::app

@@ -1,0 +1,25 @@
+#pragma once
+/// \file lying.hpp
+/// `clothsense experiment lying`: [Diss §3.6] lying classification, Tables 3.4–3.9, 6.1 and
+/// Fig. 3.25 on the simulated `lying` dataset. For the category sets 3 (shirt, dress, socks),
+/// 4 (+ cloth) and 7 (+ pants, shorts, jacket) × feature sets local, global, local+global ×
+/// methods baseline, L-C-H, L-C-S-H: 5-fold article-disjoint cross-validation, confusion matrices
+/// and mean TPR beside [Diss]'s; per-characteristic accuracy; the selection-mask curves.
+///
+/// results: `summary` {method: {"3"|"4"|"7": {"local"|"global"|"local+global": mean TPR}}},
+/// `confusion` (same nesting: {"categories", "matrix" row-normalised}), `characteristic_accuracy`
+/// {characteristic: accuracy} (7 categories, local+global features), `diss_summary` ([Diss]
+/// Table 6.1, fractions), plus `improved_summary` (our SVM settings, same nesting),
+/// `characteristic_accuracy_by_features`, `selection_curves`, `diss_lch` and `dataset`.
+///
+/// Full: [Diss Table 3.1]'s 202 articles × 5 instances. Quick: 3 articles per category (three
+/// quick datasets of one article per category each) × 2 instances, smaller codebook fits.
+
+#include "clothsense/experiments/report.hpp"
+
+namespace clothsense::experiments {
+
+/// Throws clothsense::Error on bad input (e.g. a dataset folder generated with other settings).
+void run_lying_experiment(const ExperimentContext& ctx);
+
+}  // namespace clothsense::experiments

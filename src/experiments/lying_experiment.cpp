@@ -1,0 +1,419 @@
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <sstream>
+
+#include "clothsense/classification/lying_dataset.hpp"
+#include "clothsense/classification/lying_evaluation.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/lying.hpp"
+#include "clothsense/experiments/plot.hpp"
+#include "clothsense/simulation/datasets.hpp"
+
+namespace clothsense::experiments {
+
+namespace {
+
+using nlohmann::json;
+using classification::LcshOptions;
+using classification::LyingCvResult;
+using features::FeatureSet;
+
+struct CategorySet {
+  std::string key;
+  std::vector<std::string> categories;
+};
+
+/// [Diss Table 6.1]: (A) shirts, socks, dresses; (B) = A + cloths; (C) = B + pants, shorts,
+/// jackets. Category order as [Diss Tables 3.4 and 3.5] print them.
+const std::vector<CategorySet>& category_sets() {
+  static const std::vector<CategorySet> s = {
+      {"3", {"shirt", "dress", "socks"}},
+      {"4", {"shirt", "cloth", "dress", "socks"}},
+      {"7", {"shirt", "cloth", "pants", "shorts", "dress", "socks", "jacket"}},
+  };
+  return s;
+}
+
+const std::vector<FeatureSet>& feature_sets() {
+  static const std::vector<FeatureSet> f = {FeatureSet::kLocal, FeatureSet::kGlobal, FeatureSet::kLocalAndGlobal};
+  return f;
+}
+
+const std::vector<std::string>& methods() {
+  static const std::vector<std::string> m = {"baseline", "L-C-H", "L-C-S-H"};
+  return m;
+}
+
+/// [Diss Table 6.1] average TPR (percent in the table, fractions here).
+json diss_table_6_1() {
+  auto row = [](double l, double g, double lg) { return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}}; };
+  return {{"baseline", {{"3", row(61.73, 34.37, 31.52)}, {"4", row(46.3, 38.28, 19.22)}, {"7", row(26.46, 22.81, 13.03)}}},
+          {"L-C-S-H", {{"3", row(90.06, 62.45, 57.52)}, {"4", row(67.54, 46.84, 43.13)}, {"7", row(38.60, 26.77, 27.99)}}}};
+}
+
+/// [Diss Tables 3.6, 3.7] L-C-H average TPR (3 and 7 categories; 4 is not reported). Table 3.6's
+/// global value is printed garbled ("05.100"); 25.10 is the mean of its rows' diagonal
+/// (15.29 + 60.00 + 0.00) / 3.
+json diss_lch() {
+  auto row = [](double l, double g, double lg) { return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}}; };
+  return {{"3", row(36.76, 25.10, 33.73)}, {"7", row(14.45, 11.73, 14.45)}};
+}
+
+/// The lying dataset: full = one generator run of [Diss Table 3.1]'s 202 articles × 5; quick =
+/// three quick runs of 7 articles (one per category) × 2 instances, so 3 articles per category.
+core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
+  simulation::DatasetOptions o;
+  o.progress = ctx.progress;
+  if (!ctx.quick) {
+    o.out_dir = data_dir(ctx, "lying");
+    o.seed = ctx.seed;
+    config["dataset"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", false}, {"count", "default (202)"}};
+    core::DatasetIndex index = simulation::generate_lying_dataset(o);
+    return index;
+  }
+  core::DatasetIndex all;
+  all.kind = "lying";
+  all.seed = ctx.seed;
+  all.quick = true;
+  json parts = json::array();
+  for (int part = 0; part < 3; ++part) {
+    o.out_dir = data_dir(ctx, "lying_quick") + "/part" + std::to_string(part);
+    o.seed = core::derive_seed(ctx.seed, static_cast<std::uint64_t>(part));
+    o.quick = true;
+    o.count = 7;  // one article per category
+    const core::DatasetIndex index = simulation::generate_lying_dataset(o);
+    for (core::DatasetItem item : index.items) {
+      item.id = "p" + std::to_string(part) + "_" + item.id;
+      item.article += 100000 * part;  // article ids unique over the three parts
+      all.items.push_back(std::move(item));
+    }
+    parts.push_back({{"seed", o.seed}, {"count", 7}, {"quick", true}});
+  }
+  config["dataset"] = {{"generator", "lying"}, {"parts", parts}};
+  return all;
+}
+
+json matrix_json(const Eigen::MatrixXd& m) {
+  json rows = json::array();
+  for (int r = 0; r < m.rows(); ++r) {
+    json row = json::array();
+    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& method) {
+  if (method == "baseline") return r.confusion_baseline;
+  if (method == "L-C-H") return r.confusion_lch;
+  return r.confusion_lcsh;
+}
+
+/// [Diss]'s settings: libsvm defaults (C = 1, gamma = 1/num_features), selection by backward
+/// elimination on the training predictions, means from ground truth.
+LcshOptions diss_options(FeatureSet fs, std::uint64_t seed) {
+  LcshOptions o;
+  o.feature_set = fs;
+  o.characteristic_svm.probability = false;  // the C level uses the sign only [Diss §3.6.1]
+  o.characteristic_svm.seed = core::derive_seed(seed, 11);
+  o.baseline_svm.seed = core::derive_seed(seed, 12);
+  return o;
+}
+
+/// Ours: unit-free gamma = 1/(d var) and class-balanced C, for both SVM kinds; the rest as [Diss].
+LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) {
+  LcshOptions o = diss_options(fs, seed);
+  for (classification::SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
+    s->gamma_rule = classification::GammaRule::kInverseVariance;
+    s->balance_classes = true;
+  }
+  return o;
+}
+
+}  // namespace
+
+void run_lying_experiment(const ExperimentContext& ctx) {
+  Report report("lying", ctx);
+  auto stage_start = std::chrono::steady_clock::now();
+  auto stage_done = [&](const std::string& name) {
+    report.add_timing(name, seconds_since(stage_start));
+    stage_start = std::chrono::steady_clock::now();
+  };
+
+  // ---- data ------------------------------------------------------------------------------------
+  const core::DatasetIndex index = lying_dataset(ctx, report.config);
+  stage_done("dataset");
+  const std::vector<classification::LyingArticle> articles = classification::group_lying_articles(index);
+  std::map<std::string, int> per_category;
+  std::size_t instances = 0;
+  for (const auto& a : articles) {
+    ++per_category[a.category];
+    instances += a.items.size();
+  }
+  for (const std::string& c : core::lying_categories())
+    if (!per_category.count(c)) throw Error("experiment lying", "the dataset has no " + c + " article");
+
+  classification::CrossValidationOptions cv;  // [Diss §3.6.1] 5 folds
+  cv.seed = core::derive_seed(ctx.seed, 3);
+  const std::vector<int> folds = classification::lying_article_folds(index, articles, cv);
+
+  std::vector<int> items;
+  for (const auto& a : articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  const features::InstanceFeatureOptions instance_options;
+  const std::vector<features::InstanceFeatures> feats = classification::lying_instance_features(
+      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : "lying_features"), ctx.progress);
+  std::vector<const features::InstanceFeatures*> by_item(index.items.size(), nullptr);
+  for (std::size_t k = 0; k < items.size(); ++k) by_item[static_cast<std::size_t>(items[k])] = &feats[k];
+  stage_done("instance_features");
+
+  features::ArticleFeatureOptions article_options;
+  if (ctx.quick) {
+    // Quick only: smaller k-means fits so CI stays fast (the full run uses the defaults).
+    for (features::CodebookOptions* c : {&article_options.sift_codebook, &article_options.fpfh_codebook}) {
+      c->max_training_descriptors = 10000;
+      c->max_iterations = 20;
+    }
+  }
+  // Departure from [Diss §3.3.4.3] (which names no folds): one pair of codebooks per fold, fitted
+  // on that fold's training articles of all seven categories and shared by the three category
+  // sets; no test article of any set is ever in it.
+  const std::vector<Eigen::MatrixXd> fold_vectors =
+      classification::fold_article_vectors(articles, by_item, folds, cv.folds, article_options, ctx.progress);
+  stage_done("codebooks_and_article_vectors");
+
+  // ---- cross-validation ------------------------------------------------------------------------
+  json summary, improved, confusion, improved_confusion;
+  std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
+  LyingCvResult three_lg;                      // Fig. 3.25
+  std::size_t cell = 0;
+  const std::size_t cells = 2 * feature_sets().size() * category_sets().size();
+  for (const CategorySet& set : category_sets()) {
+    for (FeatureSet fs : feature_sets()) {
+      const std::string fname = features::feature_set_name(fs);
+      for (int variant = 0; variant < 2; ++variant) {
+        core::report(ctx.progress, "lying cross-validation", cell++, cells);
+        const LcshOptions o = variant == 0 ? diss_options(fs, ctx.seed) : improved_options(fs, ctx.seed);
+        const LyingCvResult r = classification::cross_validate_lying(set.categories, articles, folds, fold_vectors, o);
+        for (const std::string& m : methods()) {
+          const Eigen::MatrixXd& c = confusion_of(r, m);
+          const std::string key = variant == 0 ? m : m + "*";
+          (variant == 0 ? summary : improved)[key][set.key][fname] = classification::mean_tpr(c);
+          (variant == 0 ? confusion : improved_confusion)[key][set.key][fname] = {
+              {"categories", set.categories}, {"matrix", matrix_json(classification::row_normalised(c))},
+              {"counts", matrix_json(c)}};
+        }
+        if (variant == 0 && set.key == "7") seven[fname] = r;
+        if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) three_lg = r;
+      }
+    }
+  }
+  core::report(ctx.progress, "lying cross-validation", cells, cells);
+  stage_done("cross_validation");
+
+  // ---- results ---------------------------------------------------------------------------------
+  const auto& names = core::characteristic_names();
+  json char_acc, char_acc_by;
+  for (const auto& [fname, r] : seven) {
+    json acc;
+    for (int k = 0; k < core::kCharacteristicCount; ++k)
+      acc[names[static_cast<std::size_t>(k)]] =
+          r.tested_articles > 0 ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
+                                : std::nan("");
+    char_acc_by[fname] = acc;
+  }
+  char_acc = char_acc_by["local+global"];
+
+  // Fig. 3.25: training TPR of each category against characteristics removed, mean over folds.
+  json curves;
+  LineChart chart;
+  chart.title = "Selection-mask search, 3 categories, local+global (cf. Diss Fig. 3.25)";
+  chart.x_label = "characteristics removed";
+  chart.y_label = "training TPR";
+  chart.y_min = 0;
+  chart.y_max = 1;
+  for (std::size_t w = 0; w < category_sets()[0].categories.size(); ++w) {
+    std::vector<double> mean(core::kCharacteristicCount + 1, 0.0);
+    int n = 0;
+    double removed = 0;
+    for (const auto& fold_curves : three_lg.curves) {
+      if (w >= fold_curves.size() || fold_curves[w].score.empty()) continue;
+      for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += fold_curves[w].score[k];
+      removed += fold_curves[w].removed;
+      ++n;
+    }
+    if (n == 0) continue;
+    LineSeries s;
+    s.name = category_sets()[0].categories[w];
+    for (std::size_t k = 0; k < mean.size(); ++k) {
+      mean[k] /= n;
+      s.x.push_back(static_cast<double>(k));
+      s.y.push_back(mean[k]);
+    }
+    curves[s.name] = {{"tpr", mean}, {"mean_removed", removed / n}, {"folds", n}};
+    chart.series.push_back(std::move(s));
+  }
+
+  report.results["summary"] = summary;
+  report.results["confusion"] = confusion;
+  report.results["characteristic_accuracy"] = char_acc;
+  report.results["diss_summary"] = diss_table_6_1();
+  report.results["diss_lch"] = diss_lch();
+  report.results["improved_summary"] = improved;
+  report.results["improved_confusion"] = improved_confusion;
+  report.results["characteristic_accuracy_by_features"] = char_acc_by;
+  report.results["selection_curves"] = {{"category_set", "3"}, {"features", "local+global"}, {"curves", curves}};
+  report.results["dataset"] = {{"articles", articles.size()}, {"instances", instances}, {"per_category", per_category}};
+
+  report.config["folds"] = cv.folds;
+  report.config["cv_seed"] = cv.seed;
+  report.config["category_sets"] = json::object();
+  for (const CategorySet& s : category_sets()) report.config["category_sets"][s.key] = s.categories;
+  report.config["codebook_max_training_descriptors"] = article_options.sift_codebook.max_training_descriptors;
+  report.config["codebook_max_iterations"] = article_options.sift_codebook.max_iterations;
+  report.config["diss_method"] = {
+      {"svm", "libsvm RBF C-SVC, C = 1, gamma = 1/num_features (libsvm defaults; [Diss] names none)"},
+      {"characteristic_output", "binary, f(x) > 0 [Diss 3.6.1]"},
+      {"baseline", "one-vs-all, highest Platt probability [Diss 3.6.2]"},
+      {"means", "ground-truth characteristics of the training articles [Diss 3.6.3]"},
+      {"selection", "backward elimination, per-category training TPR on the C level's training outputs, mask at the last "
+                    "peak [Diss 3.3.5.2, 3.6.4]; categories searched in order with earlier masks applied"}};
+  report.config["improved_method"] = "as [Diss] but gamma = 1/(num_features * variance) and class-balanced C (C+/C- = n-/n+)";
+
+  // ---- report ----------------------------------------------------------------------------------
+  std::ostringstream md;
+  md << "# Lying classification: L-C-S-H against the SVM baseline ([Diss] §3.6, Table 6.1)\n\n"
+     << articles.size() << " simulated articles (" << instances << " instances; ";
+  bool first = true;
+  for (const std::string& c : core::lying_categories()) {
+    md << (first ? "" : ", ") << per_category[c] << " " << c;
+    first = false;
+  }
+  md << "), " << cv.folds << "-fold cross-validation with all instances of an article in one fold"
+     << (ctx.quick ? " (quick run: 3 articles per category, 2 instances each, small codebook fits)" : "") << ".";
+  report.add_markdown(md.str());
+
+  const json diss = diss_table_6_1(), dlch = diss_lch();
+  auto cell_text = [](double ours, const json* theirs) {
+    return percent(ours) + (theirs ? " (" + percent(theirs->get<double>()) + ")" : " (n/a)");
+  };
+  std::vector<std::vector<std::string>> rows;
+  for (const std::string& m : methods())
+    for (const CategorySet& s : category_sets()) {
+      std::vector<std::string> row = {m, s.key};
+      for (FeatureSet fs : feature_sets()) {
+        const std::string f = features::feature_set_name(fs);
+        const json* theirs = nullptr;
+        if (m != "L-C-H" && diss.contains(m)) theirs = &diss[m][s.key][f];
+        if (m == "L-C-H" && dlch.contains(s.key)) theirs = &dlch[s.key][f];
+        row.push_back(cell_text(summary[m][s.key][f].get<double>(), theirs));
+      }
+      rows.push_back(row);
+    }
+  report.add_markdown("## Table 6.1: mean TPR, ours ([Diss])\n\n[Diss] values for L-C-H are from its Tables 3.6 and 3.7 "
+                      "(4 categories not reported there).\n\n" +
+                      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+
+  rows.clear();
+  int lcsh_wins = 0, total_cells = 0;
+  for (const CategorySet& s : category_sets()) {
+    std::vector<std::string> row = {s.key};
+    for (FeatureSet fs : feature_sets()) {
+      const std::string f = features::feature_set_name(fs);
+      const double ours = summary["L-C-S-H"][s.key][f].get<double>() - summary["baseline"][s.key][f].get<double>();
+      const double theirs = diss["L-C-S-H"][s.key][f].get<double>() - diss["baseline"][s.key][f].get<double>();
+      lcsh_wins += ours > 0;
+      ++total_cells;
+      row.push_back(fixed(100 * ours, 2) + " (" + fixed(100 * theirs, 2) + ")");
+    }
+    rows.push_back(row);
+  }
+  report.add_markdown("## Increase from baseline to L-C-S-H, TPR points, ours ([Diss])\n\n" +
+                      markdown_table({"# categories", "local", "global", "local+global"}, rows));
+
+  rows.clear();
+  for (const std::string& m : methods())
+    for (const CategorySet& s : category_sets()) {
+      std::vector<std::string> row = {m + "*", s.key};
+      for (FeatureSet fs : feature_sets()) {
+        const std::string f = features::feature_set_name(fs);
+        row.push_back(percent(improved[m + "*"][s.key][f].get<double>()) + " (" +
+                      percent(summary[m][s.key][f].get<double>()) + ")");
+      }
+      rows.push_back(row);
+    }
+  report.add_markdown("## Our SVM settings (starred), mean TPR, starred ([Diss]'s settings)\n\nSame folds, codebooks, "
+                      "means and selection; the SVMs use gamma = 1/(d var) and class-balanced C.\n\n" +
+                      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+
+  rows.clear();
+  double acc_sum = 0, acc_min = 1, acc_max = 0;
+  for (int k = 0; k < core::kCharacteristicCount; ++k) {
+    const std::string& n = names[static_cast<std::size_t>(k)];
+    int carriers = 0;
+    for (const auto& a : articles) carriers += a.characteristics.test(static_cast<std::size_t>(k));
+    const double a = char_acc[n].get<double>();
+    acc_sum += a;
+    acc_min = std::min(acc_min, a);
+    acc_max = std::max(acc_max, a);
+    rows.push_back({n, std::to_string(carriers), percent(a), percent(char_acc_by["local"][n].get<double>()),
+                    percent(char_acc_by["global"][n].get<double>())});
+  }
+  report.add_markdown("## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
+                      "(local and global features). Ours, local+global: " +
+                      percent(acc_min) + " to " + percent(acc_max) + ", mean " +
+                      percent(acc_sum / core::kCharacteristicCount) +
+                      ". Note that a characteristic few articles carry is scored high by an SVM that always says "
+                      "\"absent\".\n\n" +
+                      markdown_table({"characteristic", "articles with it", "local+global", "local", "global"}, rows));
+
+  std::ostringstream honest;
+  honest << "## Where the method fails\n\n"
+         << "L-C-S-H beats the baseline in " << lcsh_wins << " of " << total_cells << " cells here ([Diss]: 9 of 9). ";
+  for (const CategorySet& s : category_sets()) {
+    if (s.key != "7") continue;
+    const Eigen::MatrixXd c = classification::row_normalised(seven["local+global"].confusion_lcsh);
+    std::vector<std::string> zero;
+    for (int w = 0; w < c.rows(); ++w)
+      if (c(w, w) == 0.0 && seven["local+global"].confusion_lcsh.row(w).sum() > 0) zero.push_back(s.categories[static_cast<std::size_t>(w)]);
+    honest << "With 7 categories and local+global features, L-C-S-H never recognises: "
+           << (zero.empty() ? std::string("none") : "") ;
+    for (std::size_t i = 0; i < zero.size(); ++i) honest << (i ? ", " : "") << zero[i];
+    honest << ". ";
+  }
+  honest << "With libsvm's default gamma = 1/534 on features scaled to 0..100, the RBF kernel between two different "
+            "articles is close to 0, so the SVMs memorise their training set and answer mostly one class on new "
+            "articles; the starred rows show what a unit-free gamma and balanced classes change.";
+  report.add_markdown(honest.str());
+
+  for (const std::string& m : methods())
+    for (const CategorySet& s : category_sets()) {
+      std::vector<cv::Mat> images;
+      std::vector<std::string> captions;
+      for (FeatureSet fs : feature_sets()) {
+        const std::string f = features::feature_set_name(fs);
+        const json& c = confusion[m][s.key][f];
+        std::vector<std::vector<double>> mat = c["matrix"].get<std::vector<std::vector<double>>>();
+        images.push_back(draw_confusion_matrix(s.categories, mat,
+                                               m + ", " + s.key + " categories, " + f + ": mean TPR " +
+                                                   percent(summary[m][s.key][f].get<double>())));
+        captions.push_back(f);
+      }
+      std::string file = "lying_confusion_" + m + "_" + s.key + ".png";
+      for (char& ch : file)
+        if (ch == '-') ch = '_';
+      report.add_figure(file, image_strip(images, captions, 360),
+                        m + ", " + s.key + " categories: confusion matrices (rows = true category), local / global / "
+                                           "local+global features");
+    }
+  if (!chart.series.empty())
+    report.add_figure("lying_selection_curves.png", draw_line_chart(chart),
+                      "Training TPR of each category as characteristics are removed from its mean (mean over folds), "
+                      "cf. [Diss] Fig. 3.25");
+  stage_done("report");
+  report.write();
+}
+
+}  // namespace clothsense::experiments
