@@ -7,6 +7,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
 #include "svm_json.hpp"
 
 namespace clothsense::classification {
@@ -29,11 +30,17 @@ std::optional<MeanTraining> parse_mean_training(const std::string& s) {
   return std::nullopt;
 }
 const char* selection_input_name(SelectionInput s) {
-  return s == SelectionInput::kTrainingPredictions ? "training_predictions" : "ground_truth";
+  switch (s) {
+    case SelectionInput::kTrainingPredictions: return "training_predictions";
+    case SelectionInput::kGroundTruth: return "ground_truth";
+    case SelectionInput::kCrossValidatedPredictions: return "cross_validated_predictions";
+  }
+  return "?";
 }
 std::optional<SelectionInput> parse_selection_input(const std::string& s) {
   if (s == "training_predictions") return SelectionInput::kTrainingPredictions;
   if (s == "ground_truth") return SelectionInput::kGroundTruth;
+  if (s == "cross_validated_predictions") return SelectionInput::kCrossValidatedPredictions;
   return std::nullopt;
 }
 const char* selection_search_name(SelectionSearch s) {
@@ -73,6 +80,7 @@ std::optional<std::string> LcshOptions::validate() const {
   if (auto e = characteristic_svm.validate()) return "characteristic_svm: " + *e;
   if (auto e = baseline_svm.validate()) return "baseline_svm: " + *e;
   if (auto e = selection.validate()) return "selection: " + *e;
+  if (selection_folds < 2) return "selection_folds must be >= 2";
   return std::nullopt;
 }
 
@@ -106,9 +114,35 @@ LcshModel LcshModel::train(std::vector<std::string> categories, const Eigen::Mat
 
   // S: [Diss Fig. A.2 step 4, Algorithm 1] masks searched on the training set.
   core::report(progress, "selection masks", 0, 1);
-  const SelectionMaskResult sel = search_selection_masks(
-      m.means_, options.selection_input == SelectionInput::kTrainingPredictions ? predicted : truth, labels,
-      options.selection);
+  Eigen::MatrixXd search_vectors = options.selection_input == SelectionInput::kGroundTruth ? truth : predicted;
+  if (options.selection_input == SelectionInput::kCrossValidatedPredictions) {
+    // Inner folds: each training article's characteristics predicted by SVMs trained without it.
+    // Articles dealt round robin per category after a seeded shuffle.
+    const int F = std::min(options.selection_folds, static_cast<int>(labels.size()));
+    std::vector<int> order(labels.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
+    core::Rng rng(core::derive_seed(options.characteristic_svm.seed, 77));
+    rng.shuffle(order);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return labels[static_cast<std::size_t>(a)] < labels[static_cast<std::size_t>(b)]; });
+    std::vector<int> fold(labels.size());
+    for (std::size_t r = 0; r < order.size(); ++r) fold[static_cast<std::size_t>(order[r])] = static_cast<int>(r % static_cast<std::size_t>(F));
+    SvmOptions inner = options.characteristic_svm;
+    inner.probability = false;  // only the signs are used
+    for (int f = 0; f < F; ++f) {
+      std::vector<int> tr, te;
+      for (std::size_t i = 0; i < fold.size(); ++i) (fold[i] == f ? te : tr).push_back(static_cast<int>(i));
+      if (te.empty() || tr.empty()) continue;
+      Eigen::MatrixXd Xtr(static_cast<Eigen::Index>(tr.size()), X.cols());
+      std::vector<core::Characteristics> ctr;
+      for (std::size_t t = 0; t < tr.size(); ++t) {
+        Xtr.row(static_cast<Eigen::Index>(t)) = X.row(tr[t]);
+        ctr.push_back(characteristics[static_cast<std::size_t>(tr[t])]);
+      }
+      const CharacteristicClassifier cf = CharacteristicClassifier::train(Xtr, ctr, inner);
+      for (int i : te) search_vectors.row(i) = cf.predict(X.row(i).transpose()).binary().transpose();
+    }
+  }
+  const SelectionMaskResult sel = search_selection_masks(m.means_, search_vectors, labels, options.selection);
   m.masks_ = sel.masks;
   m.curves_ = sel.curves;
   core::report(progress, "selection masks", 1, 1);
@@ -158,6 +192,7 @@ json lcsh_options_to_json(const LcshOptions& o) {
           {"selection_input", selection_input_name(o.selection_input)},
           {"selection_search", selection_search_name(o.selection.search)},
           {"selection_objective", selection_objective_name(o.selection.objective)},
+          {"selection_folds", o.selection_folds},
           {"selection_order", o.selection.order == SelectionOrder::kSequential ? "sequential" : "independent"}};
 }
 
@@ -182,6 +217,7 @@ LcshOptions lcsh_options_from_json(const json& j, const std::string& where) {
   o.selection.search = parsed(parse_selection_search(ss), where, "selection search", ss);
   const std::string so = j.at("selection_objective").get<std::string>();
   o.selection.objective = parsed(parse_selection_objective(so), where, "selection objective", so);
+  o.selection_folds = j.at("selection_folds").get<int>();
   const std::string sr = j.at("selection_order").get<std::string>();
   if (sr != "sequential" && sr != "independent") throw Error(where, "unknown selection order '" + sr + "'");
   o.selection.order = sr == "sequential" ? SelectionOrder::kSequential : SelectionOrder::kIndependent;

@@ -123,7 +123,7 @@ LcshOptions diss_options(FeatureSet fs, std::uint64_t seed) {
   return o;
 }
 
-/// Ours: unit-free gamma = 1/(d var) and class-balanced C, for both SVM kinds; the rest as [Diss].
+/// Ours (*): unit-free gamma = 1/(d var) and class-balanced C, for both SVM kinds; the rest as [Diss].
 LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) {
   LcshOptions o = diss_options(fs, seed);
   for (classification::SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
@@ -131,6 +131,27 @@ LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) {
     s->balance_classes = true;
   }
   return o;
+}
+
+/// Ours (**): as (*), and the selection masks searched on inner cross-validated C outputs of the
+/// training articles instead of the C level's outputs on its own training set. Only L-C-S-H changes.
+LcshOptions improved_selection_options(FeatureSet fs, std::uint64_t seed) {
+  LcshOptions o = improved_options(fs, seed);
+  o.selection_input = classification::SelectionInput::kCrossValidatedPredictions;
+  o.train_baseline = false;
+  return o;
+}
+
+struct Variant {
+  std::string suffix;  ///< "" = [Diss]'s settings
+  LcshOptions (*options)(FeatureSet, std::uint64_t);
+  std::vector<std::string> methods;  ///< recorded
+};
+const std::vector<Variant>& variants() {
+  static const std::vector<Variant> v = {{"", &diss_options, {"baseline", "L-C-H", "L-C-S-H"}},
+                                         {"*", &improved_options, {"baseline", "L-C-H", "L-C-S-H"}},
+                                         {"**", &improved_selection_options, {"L-C-S-H"}}};
+  return v;
 }
 
 }  // namespace
@@ -187,19 +208,20 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   // ---- cross-validation ------------------------------------------------------------------------
   json summary, improved, confusion, improved_confusion;
   std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
-  LyingCvResult three_lg;                      // Fig. 3.25
+  LyingCvResult three_lg, three_lg_cv;         // Fig. 3.25 ([Diss]'s and the ** selection input)
   std::size_t cell = 0;
-  const std::size_t cells = 2 * feature_sets().size() * category_sets().size();
+  const std::size_t cells = variants().size() * feature_sets().size() * category_sets().size();
   for (const CategorySet& set : category_sets()) {
     for (FeatureSet fs : feature_sets()) {
       const std::string fname = features::feature_set_name(fs);
-      for (int variant = 0; variant < 2; ++variant) {
+      for (std::size_t variant = 0; variant < variants().size(); ++variant) {
         core::report(ctx.progress, "lying cross-validation", cell++, cells);
-        const LcshOptions o = variant == 0 ? diss_options(fs, ctx.seed) : improved_options(fs, ctx.seed);
+        const Variant& v = variants()[variant];
+        const LcshOptions o = v.options(fs, ctx.seed);
         const LyingCvResult r = classification::cross_validate_lying(set.categories, articles, folds, fold_vectors, o);
-        for (const std::string& m : methods()) {
+        for (const std::string& m : v.methods) {
           const Eigen::MatrixXd& c = confusion_of(r, m);
-          const std::string key = variant == 0 ? m : m + "*";
+          const std::string key = m + v.suffix;
           (variant == 0 ? summary : improved)[key][set.key][fname] = classification::mean_tpr(c);
           (variant == 0 ? confusion : improved_confusion)[key][set.key][fname] = {
               {"categories", set.categories}, {"matrix", matrix_json(classification::row_normalised(c))},
@@ -207,6 +229,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
         }
         if (variant == 0 && set.key == "7") seven[fname] = r;
         if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) three_lg = r;
+        if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) three_lg_cv = r;
       }
     }
   }
@@ -227,34 +250,40 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   char_acc = char_acc_by["local+global"];
 
   // Fig. 3.25: training TPR of each category against characteristics removed, mean over folds.
-  json curves;
-  LineChart chart;
-  chart.title = "Selection-mask search, 3 categories, local+global (cf. Diss Fig. 3.25)";
-  chart.x_label = "characteristics removed";
-  chart.y_label = "training TPR";
-  chart.y_min = 0;
-  chart.y_max = 1;
-  for (std::size_t w = 0; w < category_sets()[0].categories.size(); ++w) {
-    std::vector<double> mean(core::kCharacteristicCount + 1, 0.0);
-    int n = 0;
-    double removed = 0;
-    for (const auto& fold_curves : three_lg.curves) {
-      if (w >= fold_curves.size() || fold_curves[w].score.empty()) continue;
-      for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += fold_curves[w].score[k];
-      removed += fold_curves[w].removed;
-      ++n;
+  auto selection_chart = [](const LyingCvResult& r, const std::string& title, json& curves) {
+    LineChart chart;
+    chart.title = title;
+    chart.x_label = "characteristics removed";
+    chart.y_label = "training TPR";
+    chart.y_min = 0;
+    chart.y_max = 1;
+    for (std::size_t w = 0; w < r.categories.size(); ++w) {
+      std::vector<double> mean(core::kCharacteristicCount + 1, 0.0);
+      int n = 0;
+      double removed = 0;
+      for (const auto& fold_curves : r.curves) {
+        if (w >= fold_curves.size() || fold_curves[w].score.empty()) continue;
+        for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += fold_curves[w].score[k];
+        removed += fold_curves[w].removed;
+        ++n;
+      }
+      if (n == 0) continue;
+      LineSeries s;
+      s.name = r.categories[w];
+      for (std::size_t k = 0; k < mean.size(); ++k) {
+        mean[k] /= n;
+        s.x.push_back(static_cast<double>(k));
+        s.y.push_back(mean[k]);
+      }
+      curves[s.name] = {{"tpr", mean}, {"mean_removed", removed / n}, {"folds", n}};
+      chart.series.push_back(std::move(s));
     }
-    if (n == 0) continue;
-    LineSeries s;
-    s.name = category_sets()[0].categories[w];
-    for (std::size_t k = 0; k < mean.size(); ++k) {
-      mean[k] /= n;
-      s.x.push_back(static_cast<double>(k));
-      s.y.push_back(mean[k]);
-    }
-    curves[s.name] = {{"tpr", mean}, {"mean_removed", removed / n}, {"folds", n}};
-    chart.series.push_back(std::move(s));
-  }
+    return chart;
+  };
+  json curves, curves_cv;
+  const LineChart chart = selection_chart(three_lg, "Selection search, 3 categories, local+global (cf. Diss Fig. 3.25)", curves);
+  const LineChart chart_cv =
+      selection_chart(three_lg_cv, "Selection search on cross-validated C outputs (**), 3 categories, local+global", curves_cv);
 
   report.results["summary"] = summary;
   report.results["confusion"] = confusion;
@@ -264,7 +293,8 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.results["improved_summary"] = improved;
   report.results["improved_confusion"] = improved_confusion;
   report.results["characteristic_accuracy_by_features"] = char_acc_by;
-  report.results["selection_curves"] = {{"category_set", "3"}, {"features", "local+global"}, {"curves", curves}};
+  report.results["selection_curves"] = {
+      {"category_set", "3"}, {"features", "local+global"}, {"curves", curves}, {"curves_cross_validated_input", curves_cv}};
   report.results["dataset"] = {{"articles", articles.size()}, {"instances", instances}, {"per_category", per_category}};
 
   report.config["folds"] = cv.folds;
@@ -280,7 +310,10 @@ void run_lying_experiment(const ExperimentContext& ctx) {
       {"means", "ground-truth characteristics of the training articles [Diss 3.6.3]"},
       {"selection", "backward elimination, per-category training TPR on the C level's training outputs, mask at the last "
                     "peak [Diss 3.3.5.2, 3.6.4]; categories searched in order with earlier masks applied"}};
-  report.config["improved_method"] = "as [Diss] but gamma = 1/(num_features * variance) and class-balanced C (C+/C- = n-/n+)";
+  report.config["improved_method"] = {
+      {"*", "as [Diss] but gamma = 1/(num_features * variance) and class-balanced C (C+/C- = n-/n+)"},
+      {"**", "as * and the selection masks searched on inner 5-fold cross-validated characteristic outputs of the "
+             "training articles"}};
 
   // ---- report ----------------------------------------------------------------------------------
   std::ostringstream md;
@@ -334,18 +367,24 @@ void run_lying_experiment(const ExperimentContext& ctx) {
                       markdown_table({"# categories", "local", "global", "local+global"}, rows));
 
   rows.clear();
-  for (const std::string& m : methods())
-    for (const CategorySet& s : category_sets()) {
-      std::vector<std::string> row = {m + "*", s.key};
-      for (FeatureSet fs : feature_sets()) {
-        const std::string f = features::feature_set_name(fs);
-        row.push_back(percent(improved[m + "*"][s.key][f].get<double>()) + " (" +
-                      percent(summary[m][s.key][f].get<double>()) + ")");
+  for (const Variant& v : variants()) {
+    if (v.suffix.empty()) continue;
+    for (const std::string& m : v.methods)
+      for (const CategorySet& s : category_sets()) {
+        std::vector<std::string> row = {m + v.suffix, s.key};
+        for (FeatureSet fs : feature_sets()) {
+          const std::string f = features::feature_set_name(fs);
+          row.push_back(percent(improved[m + v.suffix][s.key][f].get<double>()) + " (" +
+                        percent(summary[m][s.key][f].get<double>()) + ")");
+        }
+        rows.push_back(row);
       }
-      rows.push_back(row);
-    }
-  report.add_markdown("## Our SVM settings (starred), mean TPR, starred ([Diss]'s settings)\n\nSame folds, codebooks, "
-                      "means and selection; the SVMs use gamma = 1/(d var) and class-balanced C.\n\n" +
+  }
+  report.add_markdown("## Beyond [Diss]: our settings, mean TPR, ours ([Diss]'s settings)\n\nSame folds, codebooks "
+                      "and means. (*) the SVMs use gamma = 1/(d var) and class-balanced C; (**) as (*), and the "
+                      "selection masks are searched on inner cross-validated characteristic outputs of the training "
+                      "articles (RBF SVMs reproduce their own training labels, so on the training outputs every mask "
+                      "looks harmless).\n\n" +
                       markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
 
   rows.clear();
@@ -411,7 +450,10 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   if (!chart.series.empty())
     report.add_figure("lying_selection_curves.png", draw_line_chart(chart),
                       "Training TPR of each category as characteristics are removed from its mean (mean over folds), "
-                      "cf. [Diss] Fig. 3.25");
+                      "cf. [Diss] Fig. 3.25; the search classifies the C level's outputs on its own training articles");
+  if (!chart_cv.series.empty())
+    report.add_figure("lying_selection_curves_cross_validated.png", draw_line_chart(chart_cv),
+                      "The same search on inner cross-validated C outputs (**), with our SVM settings");
   stage_done("report");
   report.write();
 }

@@ -80,6 +80,25 @@ TEST(LcshModel, Seed43SaveLoadRoundTripPredictsIdentically) {
   }
 }
 
+TEST(LcshModel, Seed46CrossValidatedSelectionInputKeepsTheToyProblemPerfectAndIsSaved) {
+  const Toy train = make_toy(46, 8), test = make_toy(47, 4);
+  LcshOptions o = fast_options(features::FeatureSet::kLocal);
+  o.selection_input = SelectionInput::kCrossValidatedPredictions;
+  o.train_baseline = false;
+  const LcshModel m = LcshModel::train({"a", "b", "c"}, train.X, train.labels, train.chars, o);
+  EXPECT_FALSE(m.baseline().has_value());
+  for (int i = 0; i < test.X.rows(); ++i) {
+    const LcshPrediction p = m.predict(test.X.row(i).transpose());
+    EXPECT_EQ(p.category, test.labels[static_cast<std::size_t>(i)]);
+    EXPECT_EQ(p.category_baseline, -1);
+  }
+  const auto path = (test::fresh_temp_dir("cv") / "m.json").string();
+  m.save(path);
+  const LcshModel back = LcshModel::load(path);
+  EXPECT_EQ(back.options().selection_input, SelectionInput::kCrossValidatedPredictions);
+  EXPECT_FALSE(back.baseline().has_value());
+}
+
 TEST(LcshModel, BadInputThrows) {
   const Toy t = make_toy(45, 3);
   EXPECT_THROW(LcshModel::train({"a"}, t.X, t.labels, t.chars, {}), Error);

@@ -39,6 +39,10 @@ enum class MeanTraining {
 enum class SelectionInput {
   kTrainingPredictions,  ///< the C level's outputs on the training articles ("running the new selection mask on the training set")
   kGroundTruth,          ///< the ground-truth characteristic vectors of the training articles
+  /// ours: the C level's outputs on each training article from SVMs trained without it (inner
+  /// k-fold), so the search sees vectors as noisy as the test articles' (RBF SVMs on the training
+  /// set itself tend to reproduce the ground truth, which makes every mask look harmless)
+  kCrossValidatedPredictions,
 };
 
 struct LcshOptions {
@@ -49,6 +53,7 @@ struct LcshOptions {
   MeanTraining mean_training = MeanTraining::kGroundTruth;
   SelectionInput selection_input = SelectionInput::kTrainingPredictions;
   SelectionMaskOptions selection;
+  int selection_folds = 5;  ///< inner folds of SelectionInput::kCrossValidatedPredictions
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
