@@ -281,9 +281,9 @@ void run_lying_experiment(const ExperimentContext& ctx) {
     return chart;
   };
   json curves, curves_cv;
-  const LineChart chart = selection_chart(three_lg, "Selection search, 3 categories, local+global (cf. Diss Fig. 3.25)", curves);
+  const LineChart chart = selection_chart(three_lg, "Fig. 3.25: training C outputs, 3 categories, l+g", curves);
   const LineChart chart_cv =
-      selection_chart(three_lg_cv, "Selection search on cross-validated C outputs (**), 3 categories, local+global", curves_cv);
+      selection_chart(three_lg_cv, "Fig. 3.25 (**): cross-validated C outputs, 3 cat., l+g", curves_cv);
 
   report.results["summary"] = summary;
   report.results["confusion"] = confusion;
