@@ -238,9 +238,14 @@ void run_lying_experiment(const ExperimentContext& ctx) {
 
   // ---- results ---------------------------------------------------------------------------------
   const auto& names = core::characteristic_names();
-  json char_acc, char_acc_by;
+  json char_acc, char_acc_by, char_tpr;
   for (const auto& [fname, r] : seven) {
-    json acc;
+    json acc, tpr;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k)
+      tpr[names[k]] = r.characteristic_positives[k] > 0
+                          ? static_cast<double>(r.characteristic_true_positives[k]) / r.characteristic_positives[k]
+                          : std::nan("");
+    char_tpr[fname] = tpr;
     for (int k = 0; k < core::kCharacteristicCount; ++k)
       acc[names[static_cast<std::size_t>(k)]] =
           r.tested_articles > 0 ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
@@ -293,6 +298,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.results["improved_summary"] = improved;
   report.results["improved_confusion"] = improved_confusion;
   report.results["characteristic_accuracy_by_features"] = char_acc_by;
+  report.results["characteristic_tpr_by_features"] = char_tpr;
   report.results["selection_curves"] = {
       {"category_set", "3"}, {"features", "local+global"}, {"curves", curves}, {"curves_cross_validated_input", curves_cv}};
   report.results["dataset"] = {{"articles", articles.size()}, {"instances", instances}, {"per_category", per_category}};
@@ -397,16 +403,19 @@ void run_lying_experiment(const ExperimentContext& ctx) {
     acc_sum += a;
     acc_min = std::min(acc_min, a);
     acc_max = std::max(acc_max, a);
-    rows.push_back({n, std::to_string(carriers), percent(a), percent(char_acc_by["local"][n].get<double>()),
-                    percent(char_acc_by["global"][n].get<double>())});
+    const json& t = char_tpr["local+global"][n];
+    rows.push_back({n, std::to_string(carriers), percent(a), t.is_number() ? percent(t.get<double>()) : "n/a",
+                    percent(char_acc_by["local"][n].get<double>()), percent(char_acc_by["global"][n].get<double>())});
   }
   report.add_markdown("## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
                       "(local and global features). Ours, local+global: " +
                       percent(acc_min) + " to " + percent(acc_max) + ", mean " +
                       percent(acc_sum / core::kCharacteristicCount) +
-                      ". Note that a characteristic few articles carry is scored high by an SVM that always says "
-                      "\"absent\".\n\n" +
-                      markdown_table({"characteristic", "articles with it", "local+global", "local", "global"}, rows));
+                      ". A characteristic few articles carry is scored high by an SVM that always says \"absent\"; the "
+                      "TPR column (fraction of the articles with it that were found) shows that.\n\n" +
+                      markdown_table({"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "accuracy local",
+                                      "accuracy global"},
+                                     rows));
 
   std::ostringstream honest;
   honest << "## Where the method fails\n\n"

@@ -39,6 +39,8 @@ struct LyingCvResult {
   Eigen::MatrixXd confusion_lch;
   Eigen::MatrixXd confusion_lcsh;
   std::array<int, core::kCharacteristicCount> characteristic_correct{};  ///< test articles whose bit k was right
+  std::array<int, core::kCharacteristicCount> characteristic_positives{};       ///< test articles with k
+  std::array<int, core::kCharacteristicCount> characteristic_true_positives{};  ///< ... of them predicted with k
   int tested_articles = 0;
   /// curves[f][w]: fold f's selection curve of category w (empty if w had no training article).
   std::vector<std::vector<SelectionCurve>> curves;

@@ -1,0 +1,50 @@
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/experiments/lying.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::experiments {
+namespace {
+
+TEST(LyingExperiment, Seed1QuickRunHasTheIssuesKeysAndRepeatsItself) {
+  const auto dir = test::fresh_temp_dir("quick");
+  ExperimentContext ctx;
+  ctx.out_dir = dir.string();
+  ctx.quick = true;
+  run_lying_experiment(ctx);
+  const nlohmann::json j = nlohmann::json::parse(core::read_text_file((dir / "lying.json").string()));
+  const nlohmann::json& r = j.at("results");
+  for (const char* m : {"baseline", "L-C-H", "L-C-S-H"})
+    for (const char* s : {"3", "4", "7"})
+      for (const char* f : {"local", "global", "local+global"}) {
+        const double tpr = r.at("summary").at(m).at(s).at(f).get<double>();
+        EXPECT_GE(tpr, 0.0);
+        EXPECT_LE(tpr, 1.0);
+        const auto& c = r.at("confusion").at(m).at(s).at(f);
+        const auto mat = c.at("matrix").get<std::vector<std::vector<double>>>();
+        ASSERT_EQ(mat.size(), c.at("categories").size());
+        double diag = 0;
+        for (std::size_t w = 0; w < mat.size(); ++w) {
+          double row = 0;
+          for (double v : mat[w]) row += v;
+          EXPECT_NEAR(row, 1.0, 1e-9) << m << " " << s << " " << f;  // every category has test articles
+          diag += mat[w][w];
+        }
+        EXPECT_NEAR(diag / static_cast<double>(mat.size()), tpr, 1e-9);  // mean TPR = mean diagonal
+      }
+  EXPECT_EQ(r.at("characteristic_accuracy").size(), 27u);
+  EXPECT_DOUBLE_EQ(r.at("diss_summary").at("L-C-S-H").at("3").at("local").get<double>(), 0.9006);
+  EXPECT_DOUBLE_EQ(r.at("diss_summary").at("baseline").at("7").at("local+global").get<double>(), 0.1303);
+  EXPECT_EQ(r.at("dataset").at("articles"), 21);
+
+  // A second run reuses the cached data and gives the same results.
+  run_lying_experiment(ctx);
+  const nlohmann::json again = nlohmann::json::parse(core::read_text_file((dir / "lying.json").string()));
+  EXPECT_EQ(again.at("results"), r);
+}
+
+}  // namespace
+}  // namespace clothsense::experiments
