@@ -22,7 +22,13 @@ CLI::App& group_command(CLI::App& app, const std::string& name) {
 std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
+  commands.push_back(register_isolate(app));
+  commands.push_back(register_experiment(app));
+  commands.push_back(register_classify_hanging(app));
+  commands.push_back(register_experiment_hanging(app));
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
+  commands.push_back(register_unfold(app));
+  commands.push_back(register_track(app));
   for (Command& c : register_classify_lying(app)) commands.push_back(c);
   commands.push_back(register_experiment_lying(app));
   return commands;

@@ -63,6 +63,7 @@ std::optional<std::string> InstanceFeatureOptions::validate() const {
   if (auto e = sift.validate()) return "sift: " + *e;
   if (auto e = fpfh.validate()) return "fpfh: " + *e;
   if (max_fpfh_descriptors < 0) return "max_fpfh_descriptors must be >= 0";
+  if (cloud_pixel_stride < 1) return "cloud_pixel_stride must be >= 1";
   return std::nullopt;
 }
 
@@ -88,11 +89,22 @@ InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const c
   core::PointCloud cloud = core::back_project(frame.depth_m, frame.camera, cv::Mat(), mask);
   f.cloud_points = cloud.size();
   if (cloud.empty()) return f;
+  // The 3-D blocks on every cloud_pixel_stride-th pixel column and row.
+  const int stride = options.cloud_pixel_stride;
+  if (stride > 1) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < cloud.size(); ++i) {
+      if (cloud.pixels[i].x % stride == 0 && cloud.pixels[i].y % stride == 0) cloud.points[kept++] = cloud.points[i];
+    }
+    cloud.points.resize(kept);
+  }
   const geometry::KdTree3 tree(std::move(cloud.points));
   const geometry::Normals normals = geometry::estimate_normals(tree, options.normals);
   f.tpfh = tpfh(tree, normals, options.tpfh);
+  const geometry::KdTree3& fpfh_tree = tree;
+  const geometry::Normals& fpfh_normals = normals;
   std::vector<std::uint32_t> queries;
-  const std::size_t n = tree.size();
+  const std::size_t n = fpfh_tree.size();
   const std::size_t keep = static_cast<std::size_t>(options.max_fpfh_descriptors);
   if (keep > 0 && n > keep) {
     // Departure from Diss §3.3.4.2 (see InstanceFeatureOptions::max_fpfh_descriptors): an even
@@ -100,7 +112,7 @@ InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const c
     queries.resize(keep);
     for (std::size_t i = 0; i < keep; ++i) queries[i] = static_cast<std::uint32_t>(i * n / keep);
   }
-  f.fpfh_descriptors = compute_fpfh(tree, normals, options.fpfh, queries).descriptors;
+  if (n > 0) f.fpfh_descriptors = compute_fpfh(fpfh_tree, fpfh_normals, options.fpfh, queries).descriptors;
   return f;
 }
 
