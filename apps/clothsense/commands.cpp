@@ -23,6 +23,8 @@ std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
   commands.push_back(register_isolate(app));
+  // Before register_experiment: its group-level command claims any parsed `experiment` child.
+  commands.push_back(register_experiment_lying(app));
   commands.push_back(register_experiment(app));
   commands.push_back(register_classify_hanging(app));
   commands.push_back(register_experiment_hanging(app));
@@ -30,7 +32,6 @@ std::vector<Command> register_commands(CLI::App& app) {
   commands.push_back(register_unfold(app));
   commands.push_back(register_track(app));
   for (Command& c : register_classify_lying(app)) commands.push_back(c);
-  commands.push_back(register_experiment_lying(app));
   return commands;
 }
 
