@@ -28,42 +28,34 @@ experiments::ExperimentContext context(const ExperimentArgs& a) {
 }
 }  // namespace
 
-Command register_experiment(CLI::App& app) {
+std::vector<Command> register_experiment(CLI::App& app) {
   CLI::App& group = group_command(app, "experiment");
+  std::vector<Command> commands;
   auto all_args = std::make_shared<ExperimentArgs>();
   CLI::App* all = group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
   add_common_flags(all, *all_args);
-  struct Child {
-    CLI::App* app;
-    const experiments::ExperimentEntry* entry;
-    std::shared_ptr<ExperimentArgs> args;
-  };
-  auto children = std::make_shared<std::vector<Child>>();
+  commands.push_back({all, [all_args]() -> int {
+                        experiments::run_all_experiments(context(*all_args));
+                        end_progress();
+                        std::printf("wrote %s/index.md\n", all_args->out.c_str());
+                        return 0;
+                      }});
+  // One leaf command per registry entry that has no command of its own.
   for (const auto& e : experiments::experiment_registry()) {
     if (e.has_own_command) continue;
     auto args = std::make_shared<ExperimentArgs>();
     CLI::App* sub = group.add_subcommand(e.name, e.summary);
     add_common_flags(sub, *args);
-    children->push_back({sub, &e, args});
+    const experiments::ExperimentEntry* entry = &e;
+    commands.push_back({sub, [args, entry]() -> int {
+                          entry->run(context(*args));
+                          end_progress();
+                          std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), entry->name.c_str(),
+                                      entry->name.c_str());
+                          return 0;
+                        }});
   }
-  auto run = [all, all_args, children]() -> int {
-    if (all->parsed()) {
-      experiments::run_all_experiments(context(*all_args));
-      end_progress();
-      std::printf("wrote %s/index.md\n", all_args->out.c_str());
-      return 0;
-    }
-    for (const Child& c : *children) {
-      if (!c.app->parsed()) continue;
-      c.entry->run(context(*c.args));
-      end_progress();
-      std::printf("wrote %s/%s.json, %s.md and figures\n", c.args->out.c_str(), c.entry->name.c_str(),
-                  c.entry->name.c_str());
-      return 0;
-    }
-    return 2;
-  };
-  return {&group, run};
+  return commands;
 }
 
 }  // namespace clothsense::app

@@ -7,6 +7,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/isolation.hpp"
+#include "clothsense/experiments/lying.hpp"
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/experiments/unfolding.hpp"
 
@@ -24,6 +25,8 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        run_isolation_experiment},
       {"hanging", "classify hanging items from silhouettes, single and multi-view ([Diss] §3.5, Figs. 3.21-3.24)",
        run_hanging_experiment, true},
+      {"lying", "classify lying items: L-C-S-H against the SVM baseline ([Diss] §3.6, Tables 3.4-3.9, 6.1)",
+       run_lying_experiment, true},
       {"unfolding", "two-phase unfolding of a washcloth, [Diss §4.4] Figs. 4.6-4.11", run_unfolding_experiment},
       {"pose", "track a held garment's mesh in RGB-D video ([Diss] §5.5.6, Table 5.1)", run_pose_with_defaults, true},
   };
