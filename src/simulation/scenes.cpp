@@ -237,6 +237,17 @@ HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
   res.first.name = "hang";
   // "using the robot to rotate 90 degrees about the vertical axis between images".
   s.world.rotate_grasp(id, M_PI / 2, 1.5);
+  // Departure (a limit of the model): the grasp holds one particle and its seam partner, a point that
+  // transmits no torque, so turning the gripper alone leaves the hanging cloth as it was (the "side
+  // view" came out identical to the frontal one). A real gripper pinches a patch that turns with it:
+  // turn the whole garment rigidly about the vertical axis through the gripper, then let it settle.
+  {
+    const Eigen::Matrix3f Rz = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+    const Eigen::Vector3f pivot(static_cast<float>(xy.x()), static_cast<float>(xy.y()), 0.f);
+    std::vector<Eigen::Vector3f> pos = s.world.garment_positions(0);
+    for (auto& q : pos) q = pivot + Rz * (q - pivot);
+    s.world.set_garment_positions(0, pos);
+  }
   r = s.world.settle(o.settle);
   s.settled = r.settled;
   s.simulated_s = s.world.time_s();

@@ -95,6 +95,24 @@ TEST(Scenes, HangSettlesWithGraspedParticleHighest_Seed8) {
   }
 }
 
+TEST(Scenes, HangRotatedViewIsTurnedAQuarterAboutTheGripper_Seed2) {
+  // [Diss §3.3.1]: the second image is taken after a 90° turn about the vertical axis. The rotated
+  // pose must be (close to) the first pose turned by 90° about the gripper, not the first pose again.
+  const cs::Garment g = coarse(Category::kShorts, 2);
+  const cs::HangResult h = cs::hang_scene(g, 2);
+  const auto a = h.first.world.garment_positions(0), b = h.rotated.world.garment_positions(0);
+  const Eigen::Vector3f pivot = h.grasp_point_m.cast<float>();
+  const Eigen::Matrix3f Rz = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitZ()).toRotationMatrix();
+  double turned = 0, unturned = 0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    const Eigen::Vector3f q = pivot + Rz * (a[k] - pivot);
+    turned += (b[k] - q).head<2>().norm();
+    unturned += (b[k] - a[k]).head<2>().norm();
+  }
+  EXPECT_LT(turned, 0.5 * unturned) << "mean horizontal offsets: turned " << turned / a.size() << " m, unturned "
+                                    << unturned / a.size() << " m";
+}
+
 TEST(Scenes, FoldOverEdgeYieldsTwoOverlappingLayers_Seed9) {
   const cs::Garment g = coarse(Category::kCloth, 9, 0.03);  // a towel is one layer, so two layers = folded
   const cs::Scene flat = cs::flat_scene(g, 9);
