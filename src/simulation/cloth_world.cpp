@@ -493,6 +493,10 @@ std::optional<GraspId> ClothWorld::grasp(const Eigen::Vector3d& point_m, double 
     }
   }
   if (gr.particles.empty()) return std::nullopt;
+  return attach(std::move(gr));
+}
+
+GraspId ClothWorld::attach(Grasp gr) {
   const GraspId id = static_cast<GraspId>(grasps_.size());
   for (int i : gr.particles) {
     held_by_[static_cast<std::size_t>(i)] = id;
@@ -520,14 +524,7 @@ GraspId ClothWorld::grasp_particles(int gi, const std::vector<int>& particles, c
     gr.particles.push_back(i);
     gr.local.push_back(x_[static_cast<std::size_t>(i)] - point_m.cast<float>());
   }
-  const GraspId id = static_cast<GraspId>(grasps_.size());
-  for (int i : gr.particles) {
-    held_by_[static_cast<std::size_t>(i)] = id;
-    inv_mass_[static_cast<std::size_t>(i)] = 0.f;
-    v_[static_cast<std::size_t>(i)].setZero();
-  }
-  grasps_.push_back(std::move(gr));
-  return id;
+  return attach(std::move(gr));
 }
 
 static void check_grasp(GraspId id, std::size_t count, const char* where) {

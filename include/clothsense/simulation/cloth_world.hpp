@@ -150,6 +150,8 @@ class ClothWorld {
     std::vector<int> particles;                 ///< global indices
     std::vector<Eigen::Vector3f> local;         ///< offsets in the gripper frame
   };
+  /// Pins the grasp's particles (infinite mass, at rest) and stores it; returns its id.
+  GraspId attach(Grasp grasp);
   void rebuild_neighbour_exclusion();
   void find_collision_candidates();
   bool candidates_stale() const;
