@@ -1,10 +1,8 @@
 #!/usr/bin/env bash
-# The main job: packages, configure, build, then run clothsense on its embedded default.
-# Until the end-to-end demo exists this prints the tool's help (see README.md).
+# The main job: installs the packages, configures and builds clothsense, then runs `clothsense demo` on its
+# embedded default (a seeded laundry pile taken apart, classified, flattened and tracked; ≤ 5 minutes on two
+# cores). Writes clothsense-demo/index.html and report.json. Arguments go to `clothsense demo` (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/build.sh
-if ./build/apps/clothsense/clothsense demo --help >/dev/null 2>&1; then
-  exec ./build/apps/clothsense/clothsense demo "$@"
-fi
-exec ./build/apps/clothsense/clothsense --help
+exec ./build/apps/clothsense/clothsense demo "$@"

@@ -36,5 +36,6 @@ Command register_simulate_scene(CLI::App& app);
 Command register_experiment_pose(CLI::App& app);
 std::vector<Command> register_classify_lying(CLI::App& app);  // classify lying train|eval|predict
 Command register_experiment_lying(CLI::App& app);
+Command register_demo(CLI::App& app);  // clothsense demo
 
 }  // namespace clothsense::app

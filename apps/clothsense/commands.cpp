@@ -33,6 +33,7 @@ std::vector<Command> register_commands(CLI::App& app) {
   commands.push_back(register_simulate_scene(app));
   commands.push_back(register_experiment_pose(app));
   for (Command& c : register_classify_lying(app)) commands.push_back(c);
+  commands.push_back(register_demo(app));
   return commands;
 }
 

@@ -1,0 +1,241 @@
+// `clothsense demo`: the whole process of [Diss Fig. 1.1] as one simulated robot, end to end (demo.hpp). This file
+// runs the stages (demo_*.cpp) in order, gathers report.json and writes the page (demo_page.cpp).
+
+#include "clothsense/experiments/demo.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/error.hpp"
+#include "clothsense/experiments/demo_page.hpp"
+#include "clothsense/experiments/demo_stages.hpp"
+#include "clothsense/experiments/report.hpp"
+#include "clothsense/version.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace clothsense::experiments {
+
+DemoOptions DemoOptions::quick() {
+  // The small version for tests (well under a minute on an idle machine): the washcloth and one shirt, coarse
+  // garments, one training article per category, one grasp per item, a few pulls, a short held sequence.
+  DemoOptions o;
+  o.garments = 2;
+  o.rest_spacing_m = 0.04;
+  o.settle_max_time_s = 2.0;
+  o.training_articles = 1;
+  o.hanging_training_grasps = 1;
+  o.hanging_query_grasps = 1;
+  o.lying_instances = 2;
+  o.unfolding_max_pulls = 3;
+  o.unfolding_rest_spacing_m = 0.03;
+  o.hold_phase_s = 0.3;
+  o.hold_keyframe_dt_s = 0.15;
+  return o;
+}
+
+std::optional<std::string> DemoOptions::validate() const {
+  if (out_dir.empty()) return "out_dir must not be empty";
+  if (garments < 1 || garments > 12) return "garments must be in 1..12";
+  if (!(rest_spacing_m >= 0.01 && rest_spacing_m <= 0.08)) return "rest_spacing_m must be in [0.01, 0.08] m";
+  if (!(texture_px_per_m >= 50)) return "texture_px_per_m must be >= 50";
+  if (!(size_scale > 0.2 && size_scale <= 1.5)) return "size_scale must be in (0.2, 1.5]";
+  if (!(settle_max_time_s > 0)) return "settle_max_time_s must be > 0";
+  if (training_articles < 1) return "training_articles must be >= 1";
+  if (hanging_training_grasps < 1 || hanging_query_grasps < 1) return "hanging grasps must be >= 1";
+  if (lying_instances < 1) return "lying_instances must be >= 1";
+  if (unfolding_max_pulls < 0) return "unfolding_max_pulls must be >= 0";
+  if (!(unfolding_rest_spacing_m >= 0.01 && unfolding_rest_spacing_m <= 0.08))
+    return "unfolding_rest_spacing_m must be in [0.01, 0.08] m";
+  if (!(hold_phase_s > 0) || !(hold_keyframe_dt_s > 0) || hold_keyframe_dt_s > hold_phase_s)
+    return "hold_phase_s and hold_keyframe_dt_s must be > 0, the frame spacing at most one phase";
+  return std::nullopt;
+}
+
+const std::vector<std::string>& demo_stage_names() {
+  static const std::vector<std::string> k = {"training", "pile", "isolation", "hanging",
+                                             "lying",    "unfolding", "tracking", "report"};
+  return k;
+}
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The folder is usable: created, and a file can be written into it (checked before any work).
+void check_output_folder(const std::string& dir) {
+  core::ensure_directory(dir);
+  const fs::path probe = fs::path(dir) / ".clothsense-demo-write-check";
+  core::write_text_file(probe.string(), "clothsense demo: the output folder is writable\n");
+  std::error_code ec;
+  fs::remove(probe, ec);
+  // A page or report of an earlier run would be taken for this one's if the run is interrupted.
+  for (const char* name : {"index.html", "report.json"}) fs::remove(fs::path(dir) / name, ec);
+}
+
+}  // namespace
+
+DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
+  if (auto bad = o.validate()) throw Error("demo options", *bad);
+  check_output_folder(o.out_dir);
+
+  DemoReport rep;
+  demo::DemoRun run;
+  run.options = o;
+  const auto& stages = demo_stage_names();
+  const std::size_t n_stages = stages.size();
+  std::size_t stage_no = 0;
+  auto t_total = Clock::now();
+  auto t_stage = Clock::now();
+  auto begin = [&](const std::string& what) {
+    t_stage = Clock::now();
+    core::report(progress, "demo " + std::to_string(stage_no + 1) + "/" + std::to_string(n_stages) + ": " + what,
+                 stage_no, n_stages);
+  };
+  auto end = [&]() { rep.timing_s[stages[stage_no++]] = seconds_since(t_stage); };
+  // Stage progress is prefixed with its number so the terminal shows where the run is.
+  auto sub = [&](const core::Progress& p) {
+    core::report(progress, "  " + std::to_string(stage_no + 1) + "/" + std::to_string(n_stages) + " " + p.stage, p.done,
+                 p.total);
+  };
+  const core::ProgressFn subp = progress ? core::ProgressFn(sub) : core::ProgressFn();
+
+  begin("training the classifiers on a generated set");
+  run.classifiers = demo::train_classifiers(o, subp);
+  end();
+
+  begin("dropping a laundry pile and isolating its items");
+  run.isolation = demo::isolate_pile(o, subp);
+  // "pile" and "isolation" are one call: the time of dropping the pile, the rest.
+  rep.timing_s["pile"] = run.isolation.simulate_s;
+  rep.timing_s["isolation"] = seconds_since(t_stage) - run.isolation.simulate_s;
+  stage_no += 2;
+
+  // The classifiers never saw the pile's articles: no garment seed is shared (asserted).
+  {
+    const std::set<std::uint64_t> train(run.classifiers.garment_seeds.begin(), run.classifiers.garment_seeds.end());
+    for (std::uint64_t s : run.isolation.garment_seeds)
+      if (train.count(s)) throw Error("demo", "a pile garment shares its seed with a training article");
+  }
+
+  // The items, in the order the robot isolated them, then those it left on the table.
+  for (std::size_t g = 0; g < run.isolation.garments.size(); ++g) {
+    DemoItem it;
+    it.garment = static_cast<int>(g);
+    const simulation::Garment& gar = run.isolation.garments[g];
+    it.true_category = core::category_name(gar.category);
+    it.true_lying_category = core::lying_category(gar.category).value_or("");
+    it.garment_seed = gar.seed;
+    rep.items.push_back(it);
+  }
+  for (const demo::IsolationRoundRecord& r : run.isolation.rounds)
+    for (int g : r.lifted) {
+      DemoItem& it = rep.items[static_cast<std::size_t>(g)];
+      if (it.isolated) continue;
+      it.isolated = true;
+      it.isolation_round = r.round;
+      it.attempts = r.attempts;
+    }
+  std::vector<int> order;
+  for (int g : run.isolation.extraction_order)
+    if (std::find(order.begin(), order.end(), g) == order.end()) order.push_back(g);
+
+  begin("classifying each isolated item while hanging");
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    core::report(subp, "hanging item " + std::to_string(k + 1), k, order.size());
+    const int g = order[k];
+    demo::HangingOutcome h = demo::classify_hanging(run.isolation.garments[static_cast<std::size_t>(g)],
+                                                    core::derive_seed(run.isolation.garment_seeds[static_cast<std::size_t>(g)], 0xa9),
+                                                    o, *run.classifiers.hanging);
+    rep.items[static_cast<std::size_t>(g)].hanging_predicted = h.predicted;
+    rep.items[static_cast<std::size_t>(g)].hanging_view_predictions = h.view_predictions;
+    run.hanging[g] = std::move(h);
+  }
+  core::report(subp, "hanging items", order.size(), order.size());
+  end();
+
+  begin("classifying each item lying on the table");
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    core::report(subp, "lying item " + std::to_string(k + 1), k, order.size());
+    const int g = order[k];
+    const simulation::Garment& gar = run.isolation.garments[static_cast<std::size_t>(g)];
+    demo::LyingOutcome l = demo::classify_lying(gar, core::derive_seed(run.isolation.garment_seeds[static_cast<std::size_t>(g)], 0x1a),
+                                                o, run.classifiers);
+    DemoItem& it = rep.items[static_cast<std::size_t>(g)];
+    it.lying_predicted = l.predicted;
+    it.lying_predicted_lch = l.predicted_lch;
+    it.lying_predicted_baseline = l.predicted_baseline;
+    run.lying[g] = std::move(l);
+  }
+  core::report(subp, "lying items", order.size(), order.size());
+  end();
+
+  begin("flattening the cloth-type items");
+  for (int g : order) {
+    const simulation::Garment& gar = run.isolation.garments[static_cast<std::size_t>(g)];
+    if (!demo::is_cloth_type(gar.category)) continue;
+    demo::UnfoldOutcome u = demo::unfold_cloth(gar, run.lying[g].flat_coverage_m2,
+                                               core::derive_seed(run.isolation.garment_seeds[static_cast<std::size_t>(g)], 0xf1),
+                                               o, subp);
+    DemoItem& it = rep.items[static_cast<std::size_t>(g)];
+    it.unfolded = true;
+    it.pc_flat_curve = u.pc_flat_curve;
+    it.coverage_curve = u.nc_curve;
+    run.unfolding[g] = std::move(u);
+  }
+  end();
+
+  begin("holding a shirt up and tracking its shape");
+  {
+    // The first shirt the robot isolated; if it isolated none, the pile's first shirt (said so in the report).
+    int shirt = -1;
+    for (int g : order)
+      if (run.isolation.garments[static_cast<std::size_t>(g)].category == core::Category::kShortSleeveShirt ||
+          run.isolation.garments[static_cast<std::size_t>(g)].category == core::Category::kLongSleeveShirt) {
+        shirt = g;
+        break;
+      }
+    run.shirt_isolated = shirt >= 0;
+    if (shirt < 0)
+      for (std::size_t g = 0; g < run.isolation.garments.size() && shirt < 0; ++g)
+        if (run.isolation.garments[g].category == core::Category::kShortSleeveShirt ||
+            run.isolation.garments[g].category == core::Category::kLongSleeveShirt)
+          shirt = static_cast<int>(g);
+    run.shirt = shirt;
+    if (shirt >= 0)
+      run.tracking = demo::track_held_shirt(run.isolation.garments[static_cast<std::size_t>(shirt)],
+                                            core::derive_seed(run.isolation.garment_seeds[static_cast<std::size_t>(shirt)], 0x7c),
+                                            o, run.classifiers.skin, subp);
+  }
+  end();
+  if (run.tracking) rep.timing_s["tracking_fps"] = run.tracking->fps;
+
+  begin("writing the report");
+  rep.json = demo::report_json(run, rep.items);
+  rep.report_path = (fs::path(o.out_dir) / "report.json").string();
+  rep.page_path = (fs::path(o.out_dir) / "index.html").string();
+  // Wall times under one key, so that two runs can be compared without them.
+  auto timing_json = [&]() {
+    json t = json::object();
+    for (const auto& [k, v] : rep.timing_s) t[k] = v;
+    t["total"] = seconds_since(t_total);
+    return t;
+  };
+  json with_times = rep.json;
+  rep.timing_s["report"] = seconds_since(t_stage);
+  with_times["timing_s"] = timing_json();
+  core::write_text_file(rep.report_path, with_times.dump(1) + "\n");
+  const std::string page = demo::render_page(run, rep.items, with_times);
+  rep.timing_s["report"] = seconds_since(t_stage);
+  rep.timing_s["total"] = seconds_since(t_total);
+  core::write_text_file(rep.page_path, page);  // last: a page exists only when the run completed
+  rep.json = with_times;
+  core::report(progress, "demo done", n_stages, n_stages);
+  return rep;
+}
+
+}  // namespace clothsense::experiments

@@ -1,0 +1,196 @@
+// `clothsense demo`, stage 2: the laundry pile and its isolation, item by item, by the isolation module's extraction
+// loop [Diss §3.2] driving SimRobot and looking through the simulated overhead stereo pair. The cell (table,
+// overhead rig, disparity range, aside point) is the isolation experiment's (src/experiments/isolation_experiment.cpp).
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/experiments/demo_stages.hpp"
+#include "clothsense/experiments/report.hpp"
+#include "clothsense/isolation/extraction.hpp"
+#include "clothsense/simulation/sensor_rig.hpp"
+#include "clothsense/simulation/sim_robot.hpp"
+
+namespace clothsense::experiments::demo {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// The cell of the isolation experiment: a table large enough that the overhead view sees only its top, so the
+/// table is the one segment that touches the image border [Diss Fig. 3.2].
+simulation::Table cell_table() {
+  simulation::Table t;
+  t.x_min = -1.1;
+  t.x_max = 1.1;
+  t.y_min = -0.8;
+  t.y_max = 0.8;
+  return t;
+}
+
+/// The overhead rig 1.3 m above the table, stereo baseline 0.2 m; disparities 72..103 px cover heights from 0.16 m
+/// below to 0.28 m above the table (d = f B / z = 525 * 0.2 / 1.3 = 80.8 px at the table).
+constexpr double kCameraHeightM = 1.3, kBaselineM = 0.2;
+constexpr int kMinDisparity = 72, kNumDisparities = 32;
+
+simulation::WorldCameraOptions pile_camera_options() {
+  simulation::WorldCameraOptions co;
+  co.render.threads = 2;
+  co.overhead_position_m = Eigen::Vector3d(0.0, 0.0, kCameraHeightM);
+  co.stereo.baseline_m = kBaselineM;
+  return co;
+}
+
+Eigen::Vector3d mean_position(const simulation::ClothWorld& world, int g) {
+  Eigen::Vector3d s = Eigen::Vector3d::Zero();
+  const auto p = world.garment_positions(g);
+  for (const auto& v : p) s += v.cast<double>();
+  return s / static_cast<double>(std::max<std::size_t>(1, p.size()));
+}
+
+/// A garment is in the pile while its particles' mean lies over the table top.
+bool on_table(const simulation::ClothWorld& world, int g) {
+  const Eigen::Vector3d m = mean_position(world, g);
+  return world.table().contains_xy(m.x(), m.y()) && m.z() > -0.05;
+}
+
+class PileStereo : public isolation::OverheadSensor {
+ public:
+  PileStereo(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, std::uint64_t seed)
+      : world_(world), cams_(cams), rng_(seed) {
+    const auto& so = cams.options().stereo;
+    calib_.camera = so.camera;
+    calib_.baseline_m = so.baseline_m;
+    calib_.min_disparity = kMinDisparity;
+    calib_.num_disparities = kNumDisparities;
+    calib_.T_world_camera = cams.overhead_left_pose();
+  }
+  isolation::OverheadImages capture() override {
+    const simulation::StereoPair p = cams_.capture_overhead_stereo(world_, rng_);
+    isolation::OverheadImages im;
+    im.left = p.left;
+    im.right = p.right;
+    im.calibration = calib_;
+    return im;
+  }
+
+ private:
+  const simulation::ClothWorld& world_;
+  const simulation::WorldCameras& cams_;
+  core::Rng rng_;
+  stereo::StereoCalibration calib_;
+};
+
+/// Watches the loop: which garment each round lifted (ground truth from the world), and the pictures of each round.
+class PileWatcher : public isolation::ExtractionObserver {
+ public:
+  PileWatcher(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, IsolationOutcome& out,
+              const core::ProgressFn& progress, std::uint64_t seed)
+      : world_(world), cams_(cams), out_(out), progress_(progress), rng_(seed) {
+    for (int g = 0; g < world.garment_count(); ++g)
+      if (!on_table(world, g)) off_table_.insert(g);
+  }
+  void on_analysis(const isolation::OverheadImages& images, const isolation::PileAnalysis& a) override {
+    if (out_.pile_overhead.empty()) out_.pile_overhead = images.left.clone();
+    overhead_ = images.left.clone();
+    analysis_ = isolation::draw_pile_analysis(images.left, a);
+    core::report(progress_, "isolating items from the pile", static_cast<std::size_t>(off_table_.size()),
+                 static_cast<std::size_t>(world_.garment_count()));
+  }
+  void on_aside(const isolation::ExtractionRound&, const isolation::BobAttempt&) override {
+    lifted_.clear();
+    for (int g = 0; g < world_.garment_count(); ++g)
+      if (!off_table_.count(g) && mean_position(world_, g).x() > world_.table().x_max) lifted_.push_back(g);
+    side_ = lifted_.empty() ? cv::Mat() : cams_.capture_side_view(world_, lifted_.front(), 1.5707963267948966, rng_).color;
+  }
+  void on_attempt(const isolation::ExtractionRound& round, const isolation::BobAttempt& at) override {
+    ++out_.attempts;
+    if (lifted_.size() > 1) ++out_.multi_picks;
+    if (at.extracted && lifted_.empty()) ++out_.false_success;
+    if (!at.extracted && !lifted_.empty()) ++out_.missed;
+    if (at.extracted || !lifted_.empty()) {
+      IsolationRoundRecord r;
+      r.round = static_cast<int>(out_.rounds.size());
+      r.attempts = static_cast<int>(round.attempts.size());
+      r.extracted = at.extracted;
+      r.lifted = lifted_;
+      r.estimated_height_m = round.estimated_height_m;
+      r.overhead = overhead_;
+      r.analysis = analysis_;
+      r.side = side_;
+      out_.rounds.push_back(r);
+      for (int g : lifted_) out_.extraction_order.push_back(g);
+    }
+    for (int g = 0; g < world_.garment_count(); ++g)
+      if (!on_table(world_, g)) off_table_.insert(g);
+    lifted_.clear();
+    side_ = cv::Mat();
+  }
+
+ private:
+  const simulation::ClothWorld& world_;
+  const simulation::WorldCameras& cams_;
+  IsolationOutcome& out_;
+  const core::ProgressFn& progress_;
+  core::Rng rng_;
+  std::set<int> off_table_;
+  std::vector<int> lifted_;
+  cv::Mat overhead_, analysis_, side_;
+};
+
+}  // namespace
+
+IsolationOutcome isolate_pile(const DemoOptions& o, const core::ProgressFn& progress) {
+  IsolationOutcome out;
+  const std::uint64_t pile_seed = core::derive_seed(o.seed, 0x9113);
+  const auto& cats = demo_categories();
+  std::vector<simulation::Garment> garments;
+  for (int g = 0; g < o.garments; ++g) {
+    // A washcloth first (it ends up at the bottom), then the other categories in turn.
+    const core::Category c = cats[static_cast<std::size_t>(g) % cats.size()];
+    garments.push_back(make_demo_garment(c, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)), o));
+    out.garment_seeds.push_back(garments.back().seed);
+  }
+  out.garments = garments;
+
+  core::report(progress, "dropping the pile", 0, 1);
+  const auto t0 = Clock::now();
+  simulation::SceneOptions so;
+  so.table = cell_table();
+  so.settle.max_time_s = o.settle_max_time_s;
+  simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
+  simulation::ClothWorld& world = scene.world;
+  for (int g = 0; g < world.garment_count(); ++g) world.set_garment_positions(g, world.garment_positions(g));
+  out.simulate_s = seconds_since(t0);
+  core::report(progress, "dropping the pile", 1, 1);
+
+  const simulation::WorldCameras cams(pile_camera_options());
+  simulation::SimRobotOptions ro;
+  ro.speed_m_s = 0.5;
+  ro.settle.max_time_s = o.settle_max_time_s;
+  // The jaws span about one particle cell: a gripper closed on the cloth between particles still catches it.
+  ro.grasp_radius_m = std::max(0.02, 0.8 * o.rest_spacing_m);
+  ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
+  simulation::SimRobot robot(world, ro);
+  PileStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
+  PileWatcher watcher(world, cams, out, progress, core::derive_seed(pile_seed, 3));
+
+  isolation::ExtractionOptions ex;  // [Diss]'s thresholds
+  ex.aside_point_m = Eigen::Vector3d(world.table().x_max + 0.4, 0.0, 0.5);  // over the floor, out of view
+  ex.lift_height_m = 0.5;
+  ex.max_items = o.garments + 2;
+  const auto t1 = Clock::now();
+  const isolation::ExtractionResult er = isolation::clear_pile(robot, sensor, ex, &watcher);
+  out.skill_s = seconds_since(t1);
+  out.stop_reason = er.stop_reason;
+  out.loop_rounds = static_cast<int>(er.rounds.size());
+  for (int g = 0; g < world.garment_count(); ++g)
+    if (on_table(world, g)) out.left_on_table.push_back(g);
+  core::report(progress, "isolating items from the pile", static_cast<std::size_t>(world.garment_count()),
+               static_cast<std::size_t>(world.garment_count()));
+  return out;
+}
+
+}  // namespace clothsense::experiments::demo

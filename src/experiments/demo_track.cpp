@@ -1,0 +1,179 @@
+// `clothsense demo`, stage 6: two hands hold a shirt up by its top corners and move it (translate, scale, in-plane
+// and out-of-plane rotation, release and regrasp, [Diss §5.5]); the mesh tracker [Diss ch. 5] follows its shape in
+// the RGB-D video of a camera facing it. Uses the tracker's public API only (tracking/mesh_tracker.hpp).
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/experiments/demo_stages.hpp"
+#include "clothsense/simulation/render_scene.hpp"
+#include "clothsense/simulation/sensor_rig.hpp"
+#include "clothsense/tracking/mesh_tracker.hpp"
+#include "clothsense/tracking/tracking_mesh.hpp"
+
+namespace clothsense::experiments::demo {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+/// Closest point on triangle (a, b, c) to p [Ericson05, §5.1.5].
+Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
+                                    const Eigen::Vector3d& c) {
+  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
+  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Eigen::Vector3d bp = p - b;
+  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const double vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
+  const Eigen::Vector3d cp = p - c;
+  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const double vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
+  const double va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
+  const double denom = 1.0 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+/// RMS over the vertices of the distance to the nearest point of the true garment surface [m] (brute force).
+double surface_rms_m(const Eigen::Matrix3Xd& V, const std::vector<Eigen::Vector3d>& tv,
+                     const std::vector<std::array<int, 3>>& faces) {
+  if (V.cols() == 0 || faces.empty()) return std::nan("");
+  double se = 0;
+  for (int i = 0; i < V.cols(); ++i) {
+    const Eigen::Vector3d p = V.col(i);
+    double best = 1e300;
+    for (const auto& f : faces) {
+      const Eigen::Vector3d& a = tv[static_cast<std::size_t>(f[0])];
+      if ((a - p).squaredNorm() > best + 0.01) continue;  // farther than the best by more than a generous triangle
+      best = std::min(best, (closest_on_triangle(p, a, tv[static_cast<std::size_t>(f[1])],
+                                                 tv[static_cast<std::size_t>(f[2])]) - p).squaredNorm());
+    }
+    se += best;
+  }
+  return std::sqrt(se / static_cast<double>(V.cols()));
+}
+
+/// First-frame mu_d: the median depth of the central ninth of the image (the camera faces the held garment), as
+/// the pose experiment.
+double central_depth(const core::RgbdFrame& f) {
+  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
+  std::vector<float> z;
+  for (int y = c.y; y < c.y + c.height; ++y)
+    for (int x = c.x; x < c.x + c.width; ++x)
+      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
+  if (z.empty()) return 0;
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
+simulation::WorldCameraOptions track_camera_options() {
+  simulation::WorldCameraOptions co;
+  co.render.threads = 2;
+  co.scene.back_wall = true;  // a lab wall behind the held article, as the track sequences
+  co.scene.back_wall_y_m = 1.5;
+  return co;
+}
+
+}  // namespace
+
+std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(const simulation::Garment& shirt, std::uint64_t seed,
+                                                                      const DemoOptions& o, std::uint64_t* pixels) {
+  simulation::SceneOptions so;
+  so.settle.max_time_s = o.settle_max_time_s;
+  simulation::HoldOptions hold;
+  hold.phase_s = o.hold_keyframe_dt_s;  // a short hold: a few poses of the hands are enough
+  hold.keyframe_dt_s = o.hold_keyframe_dt_s;
+  simulation::HoldResult hr = simulation::hold_scene(shirt, core::derive_seed(seed, 1), so, hold);
+  const Eigen::Vector3d target(0.0, 0.0, hold.hold_height_m - 0.5 * shirt.height_m);
+  const Eigen::Isometry3d T = simulation::look_at(hold.camera_position_m, target);
+  const simulation::WorldCameras cams(track_camera_options());
+  core::Rng rng(core::derive_seed(seed, 2));
+  auto d = std::make_shared<segmentation::SkinDetector>();
+  for (std::size_t k = 0; k < hr.keyframes.size(); k += 2) {
+    const simulation::HoldKeyframe& kf = hr.keyframes[k];
+    hr.scene.world.set_garment_positions(0, kf.positions);
+    std::vector<simulation::HandPose> hands;
+    for (const simulation::HandPose& h : kf.hands)
+      if (h.holding) hands.push_back(h);
+    const simulation::RgbdCapture c = cams.capture_rgbd(hr.scene.world, T, rng, hands);
+    d->add_training_image(c.frame.color, c.mask == simulation::kMaskSkin, c.mask > 0);
+  }
+  if (pixels) *pixels = d->skin_samples();
+  if (!d->trained()) return nullptr;
+  return d;
+}
+
+TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t seed, const DemoOptions& o,
+                                 std::shared_ptr<const segmentation::SkinDetector> skin,
+                                 const core::ProgressFn& progress) {
+  TrackingOutcome out;
+  out.garment_category = core::category_name(shirt.category);
+  simulation::SceneOptions so;
+  so.settle.max_time_s = o.settle_max_time_s;
+  simulation::HoldOptions hold;
+  hold.phase_s = o.hold_phase_s;
+  hold.keyframe_dt_s = o.hold_keyframe_dt_s;
+  core::report(progress, "holding the shirt up", 0, 1);
+  simulation::HoldResult hr = simulation::hold_scene(shirt, core::derive_seed(seed, 1), so, hold);
+  simulation::ClothWorld& world = hr.scene.world;
+  const Eigen::Vector3d target(0.0, 0.0, hold.hold_height_m - 0.5 * shirt.height_m);
+  const Eigen::Isometry3d T = simulation::look_at(hold.camera_position_m, target);
+  const Eigen::Isometry3d T_cw = T.inverse();
+  const simulation::WorldCameras cams(track_camera_options());
+  core::Rng rng(core::derive_seed(seed, 2));
+
+  std::optional<tracking::MeshTracker> tracker;
+  const std::size_t n = hr.keyframes.size();
+  double track_s = 0;
+  const std::vector<std::size_t> shown = {0, n / 4, n / 2, (3 * n) / 4, n - 1};
+  for (std::size_t k = 0; k < n; ++k) {
+    core::report(progress, "tracking the held shirt", k, n);
+    const simulation::HoldKeyframe& kf = hr.keyframes[k];
+    world.set_garment_positions(0, kf.positions);
+    std::vector<simulation::HandPose> hands;
+    for (const simulation::HandPose& h : kf.hands)
+      if (h.holding) hands.push_back(h);
+    const simulation::RgbdCapture c = cams.capture_rgbd(world, T, rng, hands);
+    const auto t0 = Clock::now();
+    if (!tracker) {
+      tracking::TrackerOptions to;  // [Diss §5.5]: S+D+C+B, lambda_C 1.3, lambda_B 0.8, lambda_D 0.6
+      to.segmentation.first_frame_mu_d_m = central_depth(c.frame);
+      const cv::Mat mask0 = tracking::segment_garment(c.frame, skin.get(), to.segmentation, to.segmentation.first_frame_mu_d_m);
+      const auto mesh = tracking::generate_mesh(mask0, c.frame.depth_m, c.frame.camera);
+      if (!mesh) break;  // nothing to track: reported as mesh_created = false
+      tracker.emplace(*mesh, to, skin);
+      out.mesh_created = true;
+      out.vertices = static_cast<int>(mesh->vertices.cols());
+    }
+    const tracking::TrackFrameResult r = tracker->track(c.frame);
+    track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    ++out.frames;
+    if (r.lost) ++out.lost_frames;
+    out.phases.push_back(kf.phase);
+    out.visible_fraction.push_back(r.visible_fraction);
+    const core::Mesh truth = world.garment_mesh(0);
+    std::vector<Eigen::Vector3d> tv;
+    tv.reserve(truth.vertices.size());
+    for (const auto& p : truth.vertices) tv.push_back(T_cw * p.cast<double>());
+    out.surface_error_mm.push_back(1000.0 * surface_rms_m(r.vertices, tv, truth.faces));
+    if (std::find(shown.begin(), shown.end(), k) != shown.end() &&
+        (out.overlay_frames.empty() || out.overlay_frames.back() != static_cast<int>(k))) {
+      out.overlays.push_back(tracking::draw_mesh_overlay(c.frame.color, tracker->mesh(), r.vertices, c.frame.camera,
+                                                         r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
+      out.overlay_frames.push_back(static_cast<int>(k));
+    }
+  }
+  core::report(progress, "tracking the held shirt", n, n);
+  out.fps = track_s > 0 ? out.frames / track_s : 0;
+  return out;
+}
+
+}  // namespace clothsense::experiments::demo
