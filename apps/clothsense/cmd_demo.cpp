@@ -34,7 +34,7 @@ Command register_demo(CLI::App& app) {
                 "the small version: 2 garments (washcloth, shirt), coarse cloth, 1 training article per category, "
                 "3 pulls, a short held sequence");
   sub->add_option("--garments", a->garments, "garments in the pile (default 6, with --quick 2)")->check(CLI::Range(1, 12));
-  sub->add_option("--pulls", a->pulls, "most unfolding pulls per cloth (default 12, with --quick 3)")
+  sub->add_option("--pulls", a->pulls, "most unfolding pulls per cloth (default 30, with --quick 3)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   auto run = [a]() -> int {
@@ -46,9 +46,10 @@ Command register_demo(CLI::App& app) {
     const experiments::DemoReport r = experiments::run_demo(o, progress_bar(a->quiet));
     end_progress();
     const auto& s = r.json.at("summary");
-    std::printf("isolated %d of %d items; hanging right %d/%d, lying right %d/%d; %.0f s\n",
+    std::printf("isolated %d of %d items; hanging right %d/%d; lying right %d/%d ([Diss] settings), %d/%d (*); %.0f s\n",
                 s.at("isolated").get<int>(), s.at("items").get<int>(), s.at("hanging_correct").get<int>(),
                 s.at("hanging_classified").get<int>(), s.at("lying_correct").get<int>(),
+                s.at("lying_classified").get<int>(), s.at("lying_correct_improved").get<int>(),
                 s.at("lying_classified").get<int>(), r.timing_s.count("total") ? r.timing_s.at("total") : 0.0);
     std::printf("wrote %s and %s\n", r.report_path.c_str(), r.page_path.c_str());
     return 0;

@@ -169,6 +169,8 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
     it.lying_predicted = l.predicted;
     it.lying_predicted_lch = l.predicted_lch;
     it.lying_predicted_baseline = l.predicted_baseline;
+    it.lying_improved = l.improved;
+    it.lying_improved_baseline = l.improved_baseline;
     run.lying[g] = std::move(l);
   }
   core::report(subp, "lying items", order.size(), order.size());

@@ -27,7 +27,7 @@ HangingOutcome classify_hanging(const simulation::Garment& garment, std::uint64_
       const cls::HangingImagePrediction p = classifier.predict_image(f);
       out.view_predictions.push_back(p.category);
       views.push_back(f);
-      images.push_back(v == 0 ? h.front : h.side);
+      images.push_back(v == 0 ? crop_to_item(h.front, h.front_background) : crop_to_item(h.side, h.side_background));
       captions.push_back("grasp " + std::to_string(g + 1) + (v == 0 ? " front: " : " side: ") + p.category);
     }
   }
@@ -54,6 +54,10 @@ LyingOutcome classify_lying(const simulation::Garment& garment, std::uint64_t se
   out.predicted = name(out.prediction.category);
   out.predicted_lch = name(out.prediction.category_lch);
   out.predicted_baseline = name(out.prediction.category_baseline);
+  const cls::LcshPrediction pi = classifiers.lying_improved.predict_instances(instances);
+  out.improved = name(pi.category);
+  out.improved_lch = name(pi.category_lch);
+  out.improved_baseline = name(pi.category_baseline);
   return out;
 }
 

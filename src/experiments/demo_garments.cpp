@@ -83,6 +83,25 @@ HangingGrasp hang_and_look(const simulation::Garment& garment, std::uint64_t see
   return {a.color, b.color, a.background, b.background, a.silhouette};
 }
 
+cv::Mat crop_to_item(const cv::Mat& color, const cv::Mat& background) {
+  if (color.empty() || background.size() != color.size()) return color;
+  cv::Mat diff, mask;
+  cv::absdiff(color, background, diff);
+  cv::cvtColor(diff, mask, cv::COLOR_BGR2GRAY);
+  cv::Rect box = cv::boundingRect(mask > 20);
+  if (box.area() == 0) return color;
+  const int margin = 12;
+  box.x -= margin, box.y -= margin, box.width += 2 * margin, box.height += 2 * margin;
+  // At least 4:3 wide, so a strip of views stays readable.
+  if (box.width * 3 < box.height * 4) {
+    const int w = box.height * 4 / 3;
+    box.x -= (w - box.width) / 2;
+    box.width = w;
+  }
+  box &= cv::Rect(0, 0, color.cols, color.rows);
+  return color(box).clone();
+}
+
 unfolding::HeightImage observe_table(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
                                      core::Rng& rng, cv::Mat* color) {
   const simulation::RgbdCapture c = cams.capture_overhead_rgbd(world, rng);

@@ -25,12 +25,18 @@ json nums(const std::vector<double>& v) {
   return a;
 }
 
-int count_correct(const std::vector<DemoItem>& items, bool hanging, int* total) {
+/// kind: 0 hanging, 1 lying ([Diss] settings), 2 lying (*), 3 lying baseline ([Diss] settings), 4 baseline (*)
+int count_correct(const std::vector<DemoItem>& items, int kind, int* total) {
   int ok = 0, n = 0;
   for (const DemoItem& it : items) {
     if (!it.isolated) continue;
     ++n;
-    if (hanging ? it.hanging_predicted == it.true_category : it.lying_predicted == it.true_lying_category) ++ok;
+    const std::string& p = kind == 0   ? it.hanging_predicted
+                           : kind == 1 ? it.lying_predicted
+                           : kind == 2 ? it.lying_improved
+                           : kind == 3 ? it.lying_predicted_baseline
+                                       : it.lying_improved_baseline;
+    if (p == (kind == 0 ? it.true_category : it.true_lying_category)) ++ok;
   }
   *total = n;
   return ok;
@@ -45,6 +51,21 @@ double mean_of(const std::vector<double>& v) {
 }
 
 std::string mark(bool ok) { return ok ? "right" : "WRONG"; }
+
+/// The page carries every image inline: camera images are scaled down to the width they are shown at (area
+/// averaging, which also removes most of the sensor noise PNG cannot compress), keeping the page a few MB.
+cv::Mat shrink(const cv::Mat& m, int max_width) {
+  if (m.empty() || m.cols <= max_width) return m;
+  cv::Mat out;
+  cv::resize(m, out, cv::Size(max_width, std::max(1, static_cast<int>(std::lround(double(m.rows) * max_width / m.cols)))), 0,
+             0, cv::INTER_AREA);
+  return out;
+}
+std::vector<cv::Mat> shrink(const std::vector<cv::Mat>& v, int max_width) {
+  std::vector<cv::Mat> out;
+  for (const cv::Mat& m : v) out.push_back(shrink(m, max_width));
+  return out;
+}
 
 }  // namespace
 
@@ -124,7 +145,10 @@ json report_json(const DemoRun& run, const std::vector<DemoItem>& items) {
       e["lying"] = {{"predicted_lcsh", it.lying_predicted},
                     {"predicted_lch", it.lying_predicted_lch},
                     {"predicted_baseline", it.lying_predicted_baseline},
-                    {"correct", it.lying_predicted == it.true_lying_category}};
+                    {"correct", it.lying_predicted == it.true_lying_category},
+                    {"improved_lcsh", it.lying_improved},
+                    {"improved_baseline", it.lying_improved_baseline},
+                    {"improved_correct", it.lying_improved == it.true_lying_category}};
     }
     if (it.unfolded) {
       const UnfoldOutcome& u = run.unfolding.at(it.garment);
@@ -142,13 +166,16 @@ json report_json(const DemoRun& run, const std::vector<DemoItem>& items) {
   }
   j["items"] = ji;
   int nh = 0, nl = 0;
-  const int ch = count_correct(items, true, &nh), cl = count_correct(items, false, &nl);
+  const int ch = count_correct(items, 0, &nh), cl = count_correct(items, 1, &nl);
   j["summary"] = {{"isolated", isolated},
                   {"items", static_cast<int>(items.size())},
                   {"hanging_correct", ch},
                   {"hanging_classified", nh},
                   {"lying_correct", cl},
-                  {"lying_classified", nl}};
+                  {"lying_classified", nl},
+                  {"lying_correct_improved", count_correct(items, 2, &nl)},
+                  {"lying_baseline_correct", count_correct(items, 3, &nl)},
+                  {"lying_baseline_correct_improved", count_correct(items, 4, &nl)}};
   if (run.tracking) {
     const TrackingOutcome& t = *run.tracking;
     j["tracking"] = {{"garment", run.shirt},
@@ -170,12 +197,11 @@ json report_json(const DemoRun& run, const std::vector<DemoItem>& items) {
 
 std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, const json& report) {
   const DemoOptions& o = run.options;
-  HtmlPage page("clothsense demo — seed " + std::to_string(o.seed));
+  HtmlPage page("clothsense demo: one robot, one laundry pile (seed " + std::to_string(o.seed) + ")");
   page.raw(
       "<script>window.addEventListener('load',function(){var n=0;document.querySelectorAll('img').forEach("
       "function(i){if(i.complete&&i.naturalWidth>0)n++;});document.body.setAttribute('data-images-rendered',"
       "String(n));});</script>\n");
-  page.heading("clothsense demo: one robot, one laundry pile", 1);
   const json& s = report.at("summary");
   std::ostringstream intro;
   intro << "The whole process of [Diss] Fig. 1.1 in the simulated laundry cell (seed " << o.seed << "): a pile of "
@@ -187,8 +213,10 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
         << "articles (other seeds; never the pile's own items). The robot isolated " << s.at("isolated").get<int>()
         << " of " << s.at("items").get<int>() << " items; hanging classification was right for "
         << s.at("hanging_correct").get<int>() << " of " << s.at("hanging_classified").get<int>()
-        << ", lying classification for " << s.at("lying_correct").get<int>() << " of "
-        << s.at("lying_classified").get<int>() << ". Wrong predictions are shown as wrong.";
+        << ", lying classification (L-C-S-H) for " << s.at("lying_correct").get<int>() << " of "
+        << s.at("lying_classified").get<int>() << " with [Diss]'s SVM settings and "
+        << s.at("lying_correct_improved").get<int>() << " with unit-free gamma and balanced C (*). Wrong predictions "
+        << "are shown as wrong.";
   page.paragraph(intro.str());
 
   // --- summary table
@@ -196,12 +224,13 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
   for (const DemoItem& it : items) {
     std::vector<std::string> r = {std::to_string(it.garment + 1), it.true_category};
     if (!it.isolated) {
-      r.insert(r.end(), {"no (left on the table)", "", "", "", ""});
+      r.insert(r.end(), {"no (left on the table)", "", "", "", "", ""});
     } else {
       r.push_back("yes, " + std::to_string(it.attempts) + (it.attempts == 1 ? " attempt" : " attempts"));
       r.push_back(it.hanging_predicted + " (" + mark(it.hanging_predicted == it.true_category) + ")");
       r.push_back(it.true_lying_category);
       r.push_back(it.lying_predicted + " (" + mark(it.lying_predicted == it.true_lying_category) + ")");
+      r.push_back(it.lying_improved + " (" + mark(it.lying_improved == it.true_lying_category) + ")");
       r.push_back(it.unfolded ? fixed(100 * it.pc_flat_curve.front(), 1) + "% → " + fixed(100 * it.pc_flat_curve.back(), 1) +
                                     "% flat"
                               : "");
@@ -209,8 +238,8 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
     rows.push_back(r);
   }
   page.heading("Items: true and predicted category");
-  page.table({"item", "true category", "isolated", "hanging: predicted", "true lying category", "lying (L-C-S-H): predicted",
-              "flattened"},
+  page.table({"item", "true category", "isolated", "hanging: predicted", "true lying category",
+              "lying L-C-S-H, [Diss] settings", "lying L-C-S-H (*)", "flattened"},
              rows);
 
   // --- training
@@ -223,7 +252,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                  std::to_string(c.lying_articles) + " articles x " + std::to_string(c.lying_instances) +
                  " instances (1 flat + drops), local+global features (534 values). [Diss] trained on 30 hanging "
                  "articles x 20 views and 202 lying articles x 5 instances; this set is far smaller, so expect mistakes.");
-  if (!c.examples.empty()) page.image(c.examples, "One training view per hanging category.", 960);
+  if (!c.examples.empty()) page.image(shrink(c.examples, 960), "One training view per hanging category.", 960);
 
   // --- isolation
   const IsolationOutcome& is = run.isolation;
@@ -233,7 +262,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                  " grasps lifted more than one item; " + std::to_string(is.false_success) + " false successes; " +
                  std::to_string(is.missed) + " missed extractions; " + std::to_string(is.left_on_table.size()) +
                  " item(s) left on the table.");
-  if (!is.pile_overhead.empty()) page.image(is.pile_overhead, "The pile seen by the left overhead camera.", 640);
+  if (!is.pile_overhead.empty()) page.image(shrink(is.pile_overhead, 480), "The pile seen by the left overhead camera.", 640);
   std::vector<std::vector<std::string>> irows;
   for (const IsolationRoundRecord& r : is.rounds) {
     std::string lifted;
@@ -253,7 +282,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
       cap.push_back("lifted item, side camera");
     }
     page.raw("<p>Extraction " + std::to_string(r.round + 1) + ":</p>");
-    page.image_row(im, cap, 300);
+    page.image_row(shrink(im, 300), cap, 300);
   }
 
   // --- hanging
@@ -262,7 +291,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
     const DemoItem& it = items[static_cast<std::size_t>(g)];
     page.paragraph("Item " + std::to_string(g + 1) + " (" + it.true_category + "): predicted " + h.predicted + " from " +
                    std::to_string(h.view_predictions.size()) + " views — " + mark(h.predicted == it.true_category) + ".");
-    if (!h.strip.empty()) page.image(h.strip, "Views of item " + std::to_string(g + 1) + " with the single-view 1-NN of each.", 960);
+    if (!h.strip.empty()) page.image(shrink(h.strip, 960), "Views of item " + std::to_string(g + 1) + " with the single-view 1-NN of each.", 960);
   }
 
   // --- lying
@@ -270,15 +299,20 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
   std::vector<std::vector<std::string>> lrows;
   for (const auto& [g, l] : run.lying) {
     const DemoItem& it = items[static_cast<std::size_t>(g)];
-    lrows.push_back({std::to_string(g + 1), it.true_lying_category, l.predicted + " (" + mark(l.predicted == it.true_lying_category) + ")",
-                     l.predicted_lch, l.predicted_baseline});
+    lrows.push_back({std::to_string(g + 1), it.true_lying_category,
+                     l.predicted + " (" + mark(l.predicted == it.true_lying_category) + ")", l.predicted_lch,
+                     l.predicted_baseline, l.improved + " (" + mark(l.improved == it.true_lying_category) + ")",
+                     l.improved_lch, l.improved_baseline});
   }
-  page.table({"item", "true", "L-C-S-H", "L-C-H", "SVM baseline"}, lrows);
+  page.paragraph("[Diss] settings: libsvm defaults (C = 1, gamma = 1/d). (*): gamma = 1/(d var) and class-balanced C, "
+                 "the lying experiment's variant; on a training set this small [Diss]'s gamma makes every RBF kernel "
+                 "nearly zero, so each SVM tends to answer its majority class.");
+  page.table({"item", "true", "L-C-S-H", "L-C-H", "SVM baseline", "L-C-S-H (*)", "L-C-H (*)", "baseline (*)"}, lrows);
   for (const auto& [g, l] : run.lying) {
     std::vector<std::string> cap;
     for (std::size_t i = 0; i < l.images.size(); ++i) cap.push_back(i == 0 ? "flat" : "dropped " + std::to_string(i));
     page.raw("<p>Item " + std::to_string(g + 1) + " on the table:</p>");
-    page.image_row(l.images, cap, 240);
+    page.image_row(shrink(l.images, 240), cap, 240);
   }
 
   // --- unfolding
@@ -289,7 +323,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                    std::to_string(o.unfolding_max_pulls) + "), stopped: " + u.run.stop_reason + "; PC_flat (mu = " +
                    fixed(1000 * u.pc_flat_mu_m, 1) + " mm) " + fixed(100 * u.pc_flat_curve.front(), 1) + "% → " +
                    fixed(100 * u.pc_flat_curve.back(), 1) + "% ([Diss]: 95.57% after 49 pulls).");
-    page.image_row({u.before, u.plan, u.after}, {"before", "planner's first phase-2 view", "after"}, 300);
+    page.image_row(shrink({u.before, u.plan, u.after}, 300), {"before", "planner's first phase-2 view", "after"}, 300);
     LineChart chart;
     chart.title = "Item " + std::to_string(g + 1) + ": flatness and normalised coverage per pull";
     chart.x_label = "pull";
@@ -324,7 +358,7 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
       const int f = t.overlay_frames[k];
       cap.push_back("frame " + std::to_string(f) + " (" + t.phases[static_cast<std::size_t>(f)] + ")");
     }
-    if (!t.overlays.empty()) page.image_row(t.overlays, cap, 300);
+    if (!t.overlays.empty()) page.image_row(shrink(t.overlays, 300), cap, 300);
     LineChart chart;
     chart.title = "Tracked mesh against the true surface";
     chart.x_label = "frame";

@@ -55,7 +55,7 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
           refs.silhouette_iou.push_back(std::nan(""));
         }
         if (k == 0 && gr == 0) {
-          examples.push_back(h.front);
+          examples.push_back(crop_to_item(h.front, h.front_background));
           example_captions.push_back(core::category_name(cats[c]));
         }
       }
@@ -97,6 +97,13 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
   lo.characteristic_svm.seed = core::derive_seed(o.seed, 11);
   lo.baseline_svm.seed = core::derive_seed(o.seed, 12);
   out.lying = cls::LcshModel::train(out.lying_categories, vectors, lying_labels, lying_chars, lo);
+  cls::LcshOptions li = lo;  // (*) of the lying experiment
+  for (cls::SvmOptions* s : {&li.characteristic_svm, &li.baseline_svm}) {
+    s->gamma_rule = cls::GammaRule::kInverseVariance;
+    s->balance_classes = true;
+  }
+  out.lying_improved = cls::LcshModel::train(out.lying_categories, vectors, lying_labels, lying_chars, li);
+  out.lying_improved.set_feature_builder(builder);
   out.lying.set_feature_builder(std::move(builder));
   out.lying_articles = static_cast<int>(instances.size());
   out.lying_instances = o.lying_instances;

@@ -43,18 +43,18 @@ struct DemoOptions {
   double settle_max_time_s = 3.0;   ///< cap of every settle [s]
 
   // --- classifiers (trained on the fly, never on the pile's own items)
-  int training_articles = 2;        ///< training articles per category (seeds disjoint from the pile's)
-  int hanging_training_grasps = 2;  ///< grasps per training article (2 views each) [Diss §3.3.1: 10]
-  int hanging_query_grasps = 2;     ///< grasps (re-grasps) per lifted item, 2 views each [Diss §3.5.1: 10]
-  int lying_instances = 2;          ///< instances per article: 1 flat + drops [Diss §3.3.2.2: 5]
+  int training_articles = 3;        ///< training articles per category (seeds disjoint from the pile's)
+  int hanging_training_grasps = 3;  ///< grasps per training article (2 views each) [Diss §3.3.1: 10]
+  int hanging_query_grasps = 3;     ///< grasps (re-grasps) per lifted item, 2 views each [Diss §3.5.1: 10]
+  int lying_instances = 3;          ///< instances per article: 1 flat + drops [Diss §3.3.2.2: 5]
 
   // --- unfolding and tracking
-  int unfolding_max_pulls = 12;     ///< pulls per cloth, both phases [Diss §4.4.4 needed 49]
+  int unfolding_max_pulls = 30;     ///< pulls per cloth, both phases [Diss §4.4.4 needed 49]
   /// The cloth is unfolded as a finer model of the same article (same seed): at the pile's spacing a washcloth is
   /// too few particles to fold on itself [m]
   double unfolding_rest_spacing_m = 0.02;
-  double hold_phase_s = 0.8;        ///< duration of each motion phase of the held shirt [s]
-  double hold_keyframe_dt_s = 0.2;  ///< time between tracked frames [s]
+  double hold_phase_s = 1.2;        ///< duration of each motion phase of the held shirt [s]
+  double hold_keyframe_dt_s = 0.12;  ///< time between tracked frames [s]
 
   /// The small version for tests: 2 garments (washcloth, shirt), 1 training article per category... see demo.cpp.
   static DemoOptions quick();
@@ -75,6 +75,8 @@ struct DemoItem {
   std::string lying_predicted;      ///< L-C-S-H
   std::string lying_predicted_lch;  ///< L-C-H
   std::string lying_predicted_baseline;
+  std::string lying_improved;       ///< L-C-S-H with unit-free gamma and balanced C (the lying experiment's (*))
+  std::string lying_improved_baseline;
   bool unfolded = false;            ///< a cloth-type item went through the unfolding loop
   std::vector<double> pc_flat_curve;   ///< PC_flat at the start and after every pull
   std::vector<double> coverage_curve;  ///< normalised coverage at the start and after every pull

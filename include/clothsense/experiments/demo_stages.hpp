@@ -57,6 +57,8 @@ struct HangingGrasp {
   cv::Mat front_silhouette;  ///< the true silhouette of the front view (figures only)
 };
 HangingGrasp hang_and_look(const simulation::Garment& garment, std::uint64_t seed, const DemoOptions& options);
+/// For figures: `color` cropped to where it differs from `background` (the item), with a margin, at least 4:3.
+cv::Mat crop_to_item(const cv::Mat& color, const cv::Mat& background);
 
 /// One instance on the table [Diss §3.3.2.2]: instance 0 laid flat in the canonical pose, the others dropped
 /// crumpled from a seeded grasp point; seen by the overhead RGB-D camera.
@@ -79,7 +81,11 @@ unfolding::HeightImage observe_table(const simulation::ClothWorld& world, const 
 
 struct TrainedClassifiers {
   std::unique_ptr<classification::HangingClassifier> hanging;
-  classification::LcshModel lying;
+  classification::LcshModel lying;           ///< [Diss]'s settings (libsvm defaults)
+  /// Beside it, the lying experiment's variant (*): unit-free gamma = 1/(d var) and class-balanced C for both SVM
+  /// kinds (with [Diss]'s gamma = 1/d on features scaled to 0..100 every RBF kernel is ~0 on a small set and each
+  /// SVM answers its majority class).
+  classification::LcshModel lying_improved;
   std::vector<std::string> hanging_categories, lying_categories;
   /// Skin colour model for the tracker's segmentation [Diss §5.4.1], trained on the rendered hands holding a
   /// training shirt (the world labels hand pixels); null if that gave no skin pixels.
@@ -134,6 +140,7 @@ HangingOutcome classify_hanging(const simulation::Garment& garment, std::uint64_
 struct LyingOutcome {
   classification::LcshPrediction prediction;
   std::string predicted, predicted_lch, predicted_baseline;
+  std::string improved, improved_lch, improved_baseline;  ///< the same by the (*) model
   std::vector<cv::Mat> images;                  ///< overhead view of each instance
   double flat_coverage_m2 = 0;                  ///< coverage of the flat instance (NC's cov_flat)
 };
