@@ -87,19 +87,24 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
   demo::DemoRun run;
   run.options = o;
   const auto& stages = demo_stage_names();
-  const std::size_t n_stages = stages.size();
-  std::size_t stage_no = 0;
+  std::size_t stage_no = 0;  // into `stages` (timing keys)
+  // The terminal shows steps: "pile" and "isolation" are one step (one call), so one step fewer than stages.
+  const std::size_t n_steps = stages.size() - 1;
+  std::size_t step_no = 0;
   auto t_total = Clock::now();
   auto t_stage = Clock::now();
   auto begin = [&](const std::string& what) {
     t_stage = Clock::now();
-    core::report(progress, "demo " + std::to_string(stage_no + 1) + "/" + std::to_string(n_stages) + ": " + what,
-                 stage_no, n_stages);
+    core::report(progress, "demo " + std::to_string(step_no + 1) + "/" + std::to_string(n_steps) + ": " + what,
+                 step_no, n_steps);
   };
-  auto end = [&]() { rep.timing_s[stages[stage_no++]] = seconds_since(t_stage); };
+  auto end = [&]() {
+    rep.timing_s[stages[stage_no++]] = seconds_since(t_stage);
+    ++step_no;
+  };
   // Stage progress is prefixed with its number so the terminal shows where the run is.
   auto sub = [&](const core::Progress& p) {
-    core::report(progress, "  " + std::to_string(stage_no + 1) + "/" + std::to_string(n_stages) + " " + p.stage, p.done,
+    core::report(progress, "  " + std::to_string(step_no + 1) + "/" + std::to_string(n_steps) + " " + p.stage, p.done,
                  p.total);
   };
   const core::ProgressFn subp = progress ? core::ProgressFn(sub) : core::ProgressFn();
@@ -114,6 +119,7 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
   rep.timing_s["pile"] = run.isolation.simulate_s;
   rep.timing_s["isolation"] = seconds_since(t_stage) - run.isolation.simulate_s;
   stage_no += 2;
+  ++step_no;
 
   // The classifiers never saw the pile's articles: no garment seed is shared (asserted).
   {
@@ -186,7 +192,7 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
     DemoItem& it = rep.items[static_cast<std::size_t>(g)];
     it.unfolded = true;
     it.pc_flat_curve = u.pc_flat_curve;
-    it.coverage_curve = u.nc_curve;
+    it.nc_curve = u.nc_curve;
     run.unfolding[g] = std::move(u);
   }
   end();
@@ -220,7 +226,8 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
   rep.json = demo::report_json(run, rep.items);
   rep.report_path = (fs::path(o.out_dir) / "report.json").string();
   rep.page_path = (fs::path(o.out_dir) / "index.html").string();
-  // Wall times under one key, so that two runs can be compared without them.
+  // Wall times under one key, so that two runs can be compared without them. The page shows the times up to its
+  // own rendering; report.json (written after it) also has the time of the report stage and the total.
   auto timing_json = [&]() {
     json t = json::object();
     for (const auto& [k, v] : rep.timing_s) t[k] = v;
@@ -228,15 +235,16 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
     return t;
   };
   json with_times = rep.json;
-  rep.timing_s["report"] = seconds_since(t_stage);
   with_times["timing_s"] = timing_json();
-  core::write_text_file(rep.report_path, with_times.dump(1) + "\n");
   const std::string page = demo::render_page(run, rep.items, with_times);
   rep.timing_s["report"] = seconds_since(t_stage);
   rep.timing_s["total"] = seconds_since(t_total);
+  with_times["timing_s"] = timing_json();
+  with_times["timing_s"]["total"] = rep.timing_s["total"];
+  core::write_text_file(rep.report_path, with_times.dump(1) + "\n");
   core::write_text_file(rep.page_path, page);  // last: a page exists only when the run completed
   rep.json = with_times;
-  core::report(progress, "demo done", n_stages, n_stages);
+  core::report(progress, "demo done", n_steps, n_steps);
   return rep;
 }
 

@@ -25,11 +25,13 @@ namespace clothsense::experiments {
 /// Settings of the demo. The defaults are the embedded default run (six garments, about 3–4 minutes on two busy
 /// cores); quick() is the small version the tests run.
 ///
-/// Time budget of the default run (≤ 5 min wall on the 2-core reference machine, measured with other builds
-/// running; see the per-stage figures under timing_s of report.json): training sets ~25%, pile + isolation ~25%,
-/// hanging + lying queries ~20%, unfolding ~15%, tracking ~10%, page ~5%. The knobs below are what was scaled to
-/// fit: garment resolution (rest_spacing_m), training-set size, re-grasps, lying instances, unfolding pulls and the
-/// length of the tracked sequence.
+/// Time budget of the default run: ≤ 5 min wall on the 2-core reference machine. Measured (`clothsense demo`, seed
+/// 1, load average ~5 from other builds): 135 s in all — training sets + classifiers 70 s (52%), dropping the pile
+/// 4 s, isolation 32 s (24%), hanging queries 11 s, lying queries 9 s, unfolding 2 s (the washcloth reached the
+/// target after phase 1), tracking 8 s, page ~2 s. The knobs scaled to fit: garment resolution (rest_spacing_m;
+/// [Diss]-like 1–2 cm would be 4–10x slower), training-set size (3 articles per category, not [Diss]'s 5 hanging /
+/// 202 lying), grasps and instances (3, not 10 and 5), unfolding pulls (30, not 100) and the held sequence (52
+/// frames). quick() is about 15–30 s.
 struct DemoOptions {
   std::string out_dir = "clothsense-demo";  ///< where report.json and index.html go (created)
   std::uint64_t seed = 1;                   ///< everything of the run derives from it
@@ -56,7 +58,8 @@ struct DemoOptions {
   double hold_phase_s = 1.2;        ///< duration of each motion phase of the held shirt [s]
   double hold_keyframe_dt_s = 0.12;  ///< time between tracked frames [s]
 
-  /// The small version for tests: 2 garments (washcloth, shirt), 1 training article per category... see demo.cpp.
+  /// The small version for tests: 2 garments (washcloth, shirt), coarse cloth, 1 training article per category with
+  /// one grasp, 3 pulls, a 10-frame held sequence.
   static DemoOptions quick();
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -79,7 +82,7 @@ struct DemoItem {
   std::string lying_improved_baseline;
   bool unfolded = false;            ///< a cloth-type item went through the unfolding loop
   std::vector<double> pc_flat_curve;   ///< PC_flat at the start and after every pull
-  std::vector<double> coverage_curve;  ///< normalised coverage at the start and after every pull
+  std::vector<double> nc_curve;        ///< normalised coverage at the start and after every pull
 };
 
 struct DemoReport {
