@@ -13,6 +13,7 @@ endif()
 option(CLOTHSENSE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CLOTHSENSE_BUILD_BENCH "Build the Google Benchmark kernels" OFF)
 option(CLOTHSENSE_BUILD_APPS "Build the clothsense command-line tool" ON)
+option(CLOTHSENSE_BUILD_EXAMPLES "Build the library examples (examples/)" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(ClothsenseDependencies)
@@ -29,6 +30,10 @@ endforeach()
 
 if(CLOTHSENSE_BUILD_APPS)
   add_subdirectory(apps/clothsense)
+endif()
+
+if(CLOTHSENSE_BUILD_EXAMPLES)
+  add_subdirectory(examples)
 endif()
 
 if(CLOTHSENSE_BUILD_TESTS)

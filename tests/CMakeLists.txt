@@ -55,3 +55,13 @@ foreach(m geometry segmentation stereo features simulation isolation classificat
     clothsense_add_tests(${m} DEPS clothsense::${m})
   endif()
 endforeach()
+
+# The README's library example runs on a real Kinect-class frame (../shared/data) and says where to grasp.
+if(CLOTHSENSE_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/open3d-rgbd")
+  add_test(NAME Examples.GraspTopItemOnARealFrame
+           COMMAND grasp_top_item "${PROJECT_SOURCE_DIR}/../shared/data/open3d-rgbd" 0)
+  set_tests_properties(Examples.GraspTopItemOnARealFrame PROPERTIES LABELS "examples"
+                       PASS_REGULAR_EXPRESSION "^(grasp at pixel \\([0-9]+, [0-9]+\\), [0-9.]+ m from the camera|no top item found)\n$")
+  add_test(NAME Examples.GraspTopItemRejectsAMissingFolder COMMAND grasp_top_item "${CMAKE_BINARY_DIR}/no/such/folder")
+  set_tests_properties(Examples.GraspTopItemRejectsAMissingFolder PROPERTIES LABELS "examples" WILL_FAIL TRUE)
+endif()

@@ -1,6 +1,8 @@
 // clothsense experiment <name>|all --out DIR [--seed N] [--quick]: reproduce [Diss]'s experiments.
+// One leaf command per registry entry (experiments/registry.hpp), with the entry's extra options.
 
 #include <cstdio>
+#include <memory>
 
 #include "clothsense/experiments/registry.hpp"
 #include "command.hpp"
@@ -13,41 +15,42 @@ struct ExperimentArgs {
   std::string out;
   std::uint64_t seed = 1;
   bool quick = false;
-  bool no_progress = false;
+  bool quiet = false;
+  std::map<std::string, std::string> options;
 };
 
-void add_common_flags(CLI::App* sub, ExperimentArgs& a) {
-  sub->add_option("--out", a.out, "output folder: <name>.json, <name>.md, figures, data/ cache")->required();
-  sub->add_option("--seed", a.seed, "seed of every random choice (default 1)");
-  sub->add_flag("--quick", a.quick, "small version for tests and CI (not the [Diss] protocol)");
-  sub->add_flag("--no-progress", a.no_progress, "no progress bar");
+void add_common_flags(CLI::App* sub, ExperimentArgs& a, const std::string& quick_help) {
+  sub->add_option("--out", a.out, "output folder (created): <name>.json, <name>.md, figures, data/ cache")->required();
+  sub->add_option("--seed", a.seed, "seed of the generated data and of every random choice (default 1)");
+  sub->add_flag("--quick", a.quick,
+                "small version for tests and CI, not the [Diss] protocol" + (quick_help.empty() ? "" : ": " + quick_help));
+  sub->add_flag("--quiet,--no-progress", a.quiet, "no progress bar");
 }
 
 experiments::ExperimentContext context(const ExperimentArgs& a) {
-  return {a.out, a.seed, a.quick, progress_bar(a.no_progress)};
+  experiments::ExperimentContext ctx;
+  ctx.out_dir = a.out;
+  ctx.seed = a.seed;
+  ctx.quick = a.quick;
+  ctx.progress = progress_bar(a.quiet);
+  ctx.options = a.options;
+  return ctx;
 }
 }  // namespace
 
 std::vector<Command> register_experiment(CLI::App& app) {
   CLI::App& group = group_command(app, "experiment");
   std::vector<Command> commands;
-  auto all_args = std::make_shared<ExperimentArgs>();
-  CLI::App* all = group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
-  add_common_flags(all, *all_args);
-  commands.push_back({all, [all_args]() -> int {
-                        experiments::run_all_experiments(context(*all_args));
-                        end_progress();
-                        std::printf("wrote %s/index.md\n", all_args->out.c_str());
-                        return 0;
-                      }});
-  // One leaf command per registry entry that has no command of its own.
   for (const auto& e : experiments::experiment_registry()) {
-    if (e.has_own_command) continue;
     auto args = std::make_shared<ExperimentArgs>();
     CLI::App* sub = group.add_subcommand(e.name, e.summary);
-    add_common_flags(sub, *args);
+    add_common_flags(sub, *args, e.quick_help);
+    for (const auto& option : e.options) sub->add_option("--" + option.name, args->options[option.name], option.help);
     const experiments::ExperimentEntry* entry = &e;
     commands.push_back({sub, [args, entry]() -> int {
+                          // Options left unset on the command line mean the experiment's default.
+                          for (auto it = args->options.begin(); it != args->options.end();)
+                            it = it->second.empty() ? args->options.erase(it) : std::next(it);
                           entry->run(context(*args));
                           end_progress();
                           std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), entry->name.c_str(),
@@ -55,6 +58,15 @@ std::vector<Command> register_experiment(CLI::App& app) {
                           return 0;
                         }});
   }
+  auto all_args = std::make_shared<ExperimentArgs>();
+  CLI::App* all = group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
+  add_common_flags(all, *all_args, "every experiment's small version (the CI smoke test)");
+  commands.push_back({all, [all_args]() -> int {
+                        experiments::run_all_experiments(context(*all_args));
+                        end_progress();
+                        std::printf("wrote %s/index.md\n", all_args->out.c_str());
+                        return 0;
+                      }});
   return commands;
 }
 

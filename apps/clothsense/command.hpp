@@ -24,17 +24,14 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);
 Command register_isolate(CLI::App& app);
-/// experiment all and experiment <name> for every registry entry without a command of its own.
+/// experiment <name> for every registry entry, and experiment all.
 std::vector<Command> register_experiment(CLI::App& app);
 Command register_classify_hanging(CLI::App& app);
-Command register_experiment_hanging(CLI::App& app);
 /// simulate <pile|lying|hanging|unfold|track>: one command per dataset kind.
 std::vector<Command> register_simulate_dataset(CLI::App& app);
 Command register_unfold(CLI::App& app);
 Command register_track(CLI::App& app);
 Command register_simulate_scene(CLI::App& app);
-Command register_experiment_pose(CLI::App& app);
 std::vector<Command> register_classify_lying(CLI::App& app);  // classify lying train|eval|predict
-Command register_experiment_lying(CLI::App& app);
 
 }  // namespace clothsense::app

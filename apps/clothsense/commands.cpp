@@ -23,15 +23,12 @@ std::vector<Command> register_commands(CLI::App& app) {
   std::vector<Command> commands;
   commands.push_back(register_convert(app));
   commands.push_back(register_isolate(app));
-  commands.push_back(register_experiment_lying(app));
   for (Command& c : register_experiment(app)) commands.push_back(c);
   commands.push_back(register_classify_hanging(app));
-  commands.push_back(register_experiment_hanging(app));
   for (Command& c : register_simulate_dataset(app)) commands.push_back(c);
   commands.push_back(register_unfold(app));
   commands.push_back(register_track(app));
   commands.push_back(register_simulate_scene(app));
-  commands.push_back(register_experiment_pose(app));
   for (Command& c : register_classify_lying(app)) commands.push_back(c);
   return commands;
 }

@@ -16,19 +16,54 @@ namespace fs = std::filesystem;
 namespace clothsense::experiments {
 
 namespace {
-void run_pose_with_defaults(const ExperimentContext& ctx) { run_pose_experiment(ctx); }
+// The entries' wrappers turn ctx.options (strings from the command line) into each driver's options.
+
+void run_hanging(const ExperimentContext& ctx) {
+  const auto data = ctx.options.find("data");
+  if (data == ctx.options.end() || data->second.empty()) run_hanging_experiment(ctx);
+  else run_hanging_experiment_on(data->second, ctx);
+}
+
+void run_pose(const ExperimentContext& ctx) {
+  PoseExperimentOptions po;
+  const auto articles = ctx.options.find("articles");
+  if (articles != ctx.options.end() && !articles->second.empty()) {
+    std::size_t used = 0;
+    long value = -1;
+    try {
+      value = std::stol(articles->second, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used != articles->second.size() || value < 0 || value > 1000)
+      throw Error("experiment pose", "--articles must be a whole number in [0, 1000], got '" + articles->second + "'");
+    po.articles = static_cast<int>(value);
+  }
+  run_pose_experiment(ctx, po);
+}
 }  // namespace
 
 const std::vector<ExperimentEntry>& experiment_registry() {
   static const std::vector<ExperimentEntry> entries = {
       {"isolation", "take simulated piles apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)",
-       run_isolation_experiment},
-      {"hanging", "classify hanging items from silhouettes, single and multi-view ([Diss] §3.5, Figs. 3.21-3.24)",
-       run_hanging_experiment, true},
-      {"lying", "classify lying items: L-C-S-H against the SVM baseline ([Diss] §3.6, Tables 3.4-3.9, 6.1)",
-       run_lying_experiment, true},
-      {"unfolding", "two-phase unfolding of a washcloth, [Diss §4.4] Figs. 4.6-4.11", run_unfolding_experiment},
-      {"pose", "track a held garment's mesh in RGB-D video ([Diss] §5.5.6, Table 5.1)", run_pose_with_defaults, true},
+       run_isolation_experiment, "", {}},
+      {"hanging",
+       "classify hanging items from silhouettes: leave-one-out (as [Diss]), train-and-test, multi-view and "
+       "article-disjoint, the eight tests of [Diss Table 3.3], accuracy against views ([Diss] §3.5, Figs. 3.21-3.24)",
+       run_hanging, "small dataset (6 categories x 2 items x 3 grasps x 2 views)",
+       {{"data", "use this existing hanging dataset folder instead of generating OUT/data/hanging"}}},
+      {"lying",
+       "classify lying items: baseline SVMs, L-C-H and L-C-S-H on 3, 4 and 7 categories, 5-fold article-disjoint "
+       "cross-validation ([Diss] §3.6, Tables 3.4-3.9, 6.1, Fig. 3.25)",
+       run_lying_experiment,
+       "3 articles per category x 2 instances, small codebook fits; without it [Diss]'s 202 articles x 5 instances",
+       {}},
+      {"unfolding", "two-phase unfolding of a washcloth, [Diss §4.4] Figs. 4.6-4.11", run_unfolding_experiment, "", {}},
+      {"pose",
+       "track a held garment's mesh in RGB-D video with S+D+C, S+D+B and S+D+C+B: MSE of projected vertices, "
+       "vertices viewed, 3-D RMSE ([Diss] §5.5.6, Table 5.1)",
+       run_pose, "2 articles, short coarse sequences",
+       {{"articles", "track-dataset articles (0 = default: 12 as [Diss §5.5], 2 with --quick)"}}},
   };
   return entries;
 }

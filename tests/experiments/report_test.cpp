@@ -15,7 +15,7 @@ namespace {
 
 TEST(Report, WritesJsonWithStableKeysMarkdownAndFigures) {
   const auto dir = test::fresh_temp_dir("report");
-  ExperimentContext ctx{dir.string(), 5, true, {}};
+  ExperimentContext ctx{dir.string(), 5, true, {}, {}};
   Report r("demo_exp", ctx);
   r.config["n"] = 3;
   r.results["rate"] = 0.5;

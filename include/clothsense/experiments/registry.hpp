@@ -9,13 +9,19 @@
 
 namespace clothsense::experiments {
 
+/// One extra option an experiment takes beside the common ones (--out, --seed, --quick, --quiet):
+/// `clothsense experiment <name> --<name> VALUE` puts VALUE into ExperimentContext::options[name].
+struct ExperimentOption {
+  std::string name;  ///< flag name without dashes, e.g. "data"
+  std::string help;  ///< one line for --help, saying the default
+};
+
 struct ExperimentEntry {
   std::string name;     ///< CLI name and file stem: "isolation", "hanging", "lying", "unfolding", "pose"
   std::string summary;  ///< one line for --help and the index
   void (*run)(const ExperimentContext& ctx) = nullptr;
-  /// True when the experiment has its own `experiment <name>` command with extra flags
-  /// (apps/clothsense/cmd_experiment_<name>.cpp); the generic command then adds none for it.
-  bool has_own_command = false;
+  std::string quick_help;                ///< what --quick runs (its sizes); empty = a generic line
+  std::vector<ExperimentOption> options; ///< extra options (read by `run` from ctx.options)
 };
 
 /// The experiments clothsense reproduces, in the order of [Diss].

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -21,6 +22,9 @@ struct ExperimentContext {
   std::uint64_t seed = 1;     ///< every random choice of the experiment derives from it
   bool quick = false;         ///< the small version tests and CI run; false = the full [Diss] protocol
   core::ProgressFn progress;  ///< may be empty
+  /// Values of the experiment's own extra options (ExperimentEntry::options), by option name; an
+  /// absent name means "the experiment's default".
+  std::map<std::string, std::string> options;
 };
 
 class Report {
