@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "clothsense/experiments/json_matrix.hpp"
 #include "clothsense/classification/lcsh_model.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
@@ -100,21 +101,11 @@ std::vector<const features::InstanceFeatures*> instances_of(const LoadedData& d,
   return out;
 }
 
-json matrix_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    json row = json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    rows.push_back(row);
-  }
-  return rows;
-}
-
 json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
   return {{"mean_tpr", classification::mean_tpr(counts)},
           {"categories", categories},
-          {"confusion", matrix_json(classification::row_normalised(counts))},
-          {"counts", matrix_json(counts)}};
+          {"confusion", experiments::matrix_json(classification::row_normalised(counts))},
+          {"counts", experiments::matrix_json(counts)}};
 }
 
 json prediction_json(const classification::LcshModel& m, const classification::LcshPrediction& p) {

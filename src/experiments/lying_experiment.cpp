@@ -4,6 +4,7 @@
 #include <map>
 #include <sstream>
 
+#include "clothsense/experiments/json_matrix.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
 #include "clothsense/core/error.hpp"
@@ -94,16 +95,6 @@ core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
   }
   config["dataset"] = {{"generator", "lying"}, {"parts", parts}};
   return all;
-}
-
-json matrix_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    json row = json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& method) {
