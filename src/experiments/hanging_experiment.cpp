@@ -20,6 +20,7 @@
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/plot.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/simulation/datasets.hpp"
 
 namespace clothsense::experiments {
@@ -111,7 +112,7 @@ struct Evaluation {
   ProtocolTable tt{"train_test", "(b) Train and test (Fig. 3.22)", {}};
   ProtocolTable mv{"multi_view", "(c) Multi-view: article against article, all views (Fig. 3.23)", {}};
   ProtocolTable ad{"article_disjoint_loo", "(d) Article-disjoint leave-one-out (ours)", {}};
-  cls::HangingProtocolResult combo_a_loo, combo_a_disjoint;
+  cls::HangingProtocolResult combo_a_loo, combo_a_disjoint, combo_a_multi_view;
   std::vector<int> view_counts;
   int repeats = 0;
   std::map<std::string, std::vector<double>> curves;
@@ -120,6 +121,27 @@ struct Evaluation {
   std::vector<int> train_articles, train, test;
   int same_article_matches = 0;  // Combo A, protocol (a)
 };
+
+// The decisions of a protocol as one cluster per query article (its views are not independent), for
+// the bootstrap interval of the mean rate. `article_queries`: decision.query is an article id, else a view.
+std::vector<RateCluster> article_clusters(const cls::HangingProtocolResult& r, const cls::HangingDataset& data,
+                                          const std::vector<std::string>& categories, bool article_queries) {
+  std::map<int, RateCluster> by_article;
+  std::map<int, int> category_of_article;
+  for (const auto& l : data.labels)
+    category_of_article[l.article] =
+        static_cast<int>(std::find(categories.begin(), categories.end(), l.category) - categories.begin());
+  for (const cls::HangingDecision& d : r.decisions) {
+    const int article = article_queries ? d.query : data.labels[static_cast<std::size_t>(d.query)].article;
+    RateCluster& c = by_article[article];
+    c.category = category_of_article.at(article);
+    c.correct += d.correct ? 1 : 0;
+    ++c.total;
+  }
+  std::vector<RateCluster> out;
+  for (const auto& [article, c] : by_article) out.push_back(c);
+  return out;
+}
 
 constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
 
@@ -172,7 +194,7 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
     ev.tt.by_test[t.key()] = b.rates;
     ev.mv.by_test[t.key()] = c.rates;
     ev.ad.by_test[t.key()] = d.rates;
-    if (t.key() == "combo_a") ev.combo_a_loo = a, ev.combo_a_disjoint = d;
+    if (t.key() == "combo_a") ev.combo_a_loo = a, ev.combo_a_disjoint = d, ev.combo_a_multi_view = c;
     score_matrices[t.key()] = s;
   }
   for (const auto& dec : ev.combo_a_loo.decisions)
@@ -271,9 +293,20 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
     if (v <= iou_min) iou_min = v, iou_worst = data.labels[i].id;
   }
 
+  // Beyond [Diss]: 95% intervals of the headline rates (Combo A), resampling whole articles.
+  auto interval_of = [&](const cls::HangingProtocolResult& r, bool article_queries) {
+    return bootstrap_rate_interval(article_clusters(r, data, categories, article_queries), core::derive_seed(ctx.seed, 77));
+  };
+  const Interval i_loo = interval_of(ev.combo_a_loo, false), i_ad = interval_of(ev.combo_a_disjoint, false),
+                 i_mv = interval_of(ev.combo_a_multi_view, true);
+  auto interval_text = [](const Interval& i) { return "[" + fixed(100 * i.low, 1) + "–" + fixed(100 * i.high, 1) + "]"; };
+
   // ---- results ------------------------------------------------------------------------------------
   const json protocols = protocols_json(ev);
   for (const auto& [key, value] : protocols.items()) report.results[key] = value;
+  report.results["combo_a_interval_95"] = {{"image_loo", {i_loo.low, i_loo.high}},
+                                           {"article_disjoint_loo", {i_ad.low, i_ad.high}},
+                                           {"multi_view", {i_mv.low, i_mv.high}}};
   report.results["views_curve"] = {{"test", "combo_a"},
                                    {"views", view_counts},
                                    {"mean", curves.at("combo_a")},
@@ -327,10 +360,15 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       "m_i the 95th percentile of f_i over the pairs; 1-NN. Rates are per category; the mean is over categories.");
   report.add_markdown(
       "## Against [Diss]\n\n" +
-      markdown_table({"Combo A, mean over categories", "[Diss]", "ours"},
-                     {{"single view, leave-one-out (a)", percent(kDissComboASingleView, 2), percent(loo.by_test.at("combo_a").mean, 2)},
-                      {"single view, article-disjoint (d)", "—", percent(ad.by_test.at("combo_a").mean, 2)},
-                      {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2)}}) +
+      markdown_table({"Combo A, mean over categories", "[Diss]", "ours", "ours, 95% interval"},
+                     {{"single view, leave-one-out (a)", percent(kDissComboASingleView, 2), percent(loo.by_test.at("combo_a").mean, 2),
+                       interval_text(i_loo)},
+                      {"single view, article-disjoint (d)", "—", percent(ad.by_test.at("combo_a").mean, 2),
+                       interval_text(i_ad)},
+                      {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2),
+                       interval_text(i_mv)}}) +
+      "\nIntervals: stratified bootstrap over articles (2000 resamples; an article's views are resampled together, "
+      "since they are not independent), percentile 95%. [Diss] reports point estimates only.\n" +
       "\nIn protocol (a), as in [Diss], a view may match another view of its own article; with Combo A that "
       "happened for " + percent(static_cast<double>(same_article_matches) / n) +
       " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article. "

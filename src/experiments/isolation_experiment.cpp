@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/plot.hpp"
 #include "clothsense/segmentation/foreground_regions.hpp"
@@ -467,7 +468,12 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
     summary.push_back(r);
   };
   row("piles cleared", "all (\"successfully removed all items from the pile one at a time\")",
-      [](const Totals& t) { return std::to_string(t.cleared) + " / " + std::to_string(t.piles); });
+      [](const Totals& t) {
+        // Beyond [Diss]: Wilson 95% interval (piles are independent by construction: one seed each).
+        const Interval i = wilson_interval(t.cleared, std::max(1, t.piles));
+        return std::to_string(t.cleared) + " / " + std::to_string(t.piles) + " (95%: " + fixed(100 * i.low, 0) + "–" +
+               fixed(100 * i.high, 0) + "%)";
+      });
   row("items extracted", "all", [](const Totals& t) { return std::to_string(t.extracted) + " / " + std::to_string(t.items); });
   row("bobbing attempts per extracted item", "\"for the most part, no more than two\"",
       [](const Totals& t) { return "mean " + fixed(t.att_mean(), 2) + ", max " + std::to_string(t.att_max); });

@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "clothsense/experiments/json_matrix.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
 #include "clothsense/core/error.hpp"
@@ -197,7 +198,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   stage_done("codebooks_and_article_vectors");
 
   // ---- cross-validation ------------------------------------------------------------------------
-  json summary, improved, confusion, improved_confusion;
+  json summary, improved, confusion, improved_confusion, intervals;
   std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
   LyingCvResult three_lg, three_lg_cv;         // Fig. 3.25 ([Diss]'s and the ** selection input)
   std::size_t cell = 0;
@@ -214,6 +215,9 @@ void run_lying_experiment(const ExperimentContext& ctx) {
           const Eigen::MatrixXd& c = confusion_of(r, m);
           const std::string key = m + v.suffix;
           (variant == 0 ? summary : improved)[key][set.key][fname] = classification::mean_tpr(c);
+          // Beyond [Diss]: 95% interval of the mean TPR, bootstrap over test articles within categories.
+          const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
+          intervals[key][set.key][fname] = {iv.low, iv.high};
           (variant == 0 ? confusion : improved_confusion)[key][set.key][fname] = {
               {"categories", set.categories}, {"matrix", matrix_json(classification::row_normalised(c))},
               {"counts", matrix_json(c)}};
@@ -287,6 +291,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.results["diss_summary"] = diss_table_6_1();
   report.results["diss_lch"] = diss_lch();
   report.results["improved_summary"] = improved;
+  report.results["mean_tpr_interval_95"] = intervals;  // [low, high] per method, category set, features
   report.results["improved_confusion"] = improved_confusion;
   report.results["characteristic_accuracy_by_features"] = char_acc_by;
   report.results["characteristic_tpr_by_features"] = char_tpr;
@@ -383,6 +388,24 @@ void run_lying_experiment(const ExperimentContext& ctx) {
                       "articles (RBF SVMs reproduce their own training labels, so on the training outputs every mask "
                       "looks harmless).\n\n" +
                       markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+
+  rows.clear();
+  for (const auto& [key, by_set] : intervals.items()) {
+    if (!by_set.contains("7")) continue;
+    std::vector<std::string> row = {key};
+    for (FeatureSet fs : feature_sets()) {
+      const std::string f = features::feature_set_name(fs);
+      const json& iv = by_set["7"][f];
+      const double rate = (summary.contains(key) ? summary : improved)[key]["7"][f].get<double>();
+      row.push_back(percent_with_interval(rate, {iv[0].get<double>(), iv[1].get<double>()}));
+    }
+    rows.push_back(row);
+  }
+  report.add_markdown("## Beyond [Diss]: how sure these rates are (7 categories)\n\nMean TPR with its 95% interval: "
+                      "stratified bootstrap over the test articles (2000 resamples; each article is tested once, in "
+                      "its fold), percentile interval. [Diss] reports point estimates only; differences smaller than "
+                      "these intervals are not evidence either way.\n\n" +
+                      markdown_table({"method", "local", "global", "local+global"}, rows));
 
   rows.clear();
   double acc_sum = 0, acc_min = 1, acc_max = 0;

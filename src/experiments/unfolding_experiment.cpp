@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/plot.hpp"
 #include "clothsense/experiments/unfolding.hpp"
 #include "clothsense/simulation/garment.hpp"
@@ -477,6 +478,12 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   }
   std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
   std::map<std::string, int> by_type_success, by_type_n;
+  // Beyond [Diss]: Wilson 95% interval of a success rate (episodes are independent: one seed each).
+  auto interval_text = [](int successes, int n) {
+    if (n <= 0) return std::string();
+    const Interval i = wilson_interval(successes, n);
+    return " [" + fixed(100 * i.low, 0) + "–" + fixed(100 * i.high, 0) + "]";
+  };
   for (const Episode& e : episodes) {
     by_type_final[e.type].push_back(e.run.final_pc_flat);
     if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
@@ -485,7 +492,9 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   }
   for (const std::string& t : kStartTypes)
     erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
-                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])), fixed(median(by_type_nc[t]), 2)});
+                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])) +
+                         interval_text(by_type_success[t], by_type_n[t]),
+                     fixed(median(by_type_nc[t]), 2)});
   report.results["episodes"] = eps;
   report.results["median_final_pc_flat"] = median(finals);
   report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
@@ -503,7 +512,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
                       "(cov - cov0)/(cov_flat - cov0).");
   report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"}, erows));
   report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " + percent(report.results["success_rate_95"].get<double>()) +
-                      " of episodes reach 95%, median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
+                      interval_text(success, static_cast<int>(episodes.size())) +
+                      " of episodes reach 95% (bracketed: Wilson 95% interval), median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
                       ", median final NC " + (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
   report.write();
 }
