@@ -26,19 +26,7 @@ void run_hanging(const ExperimentContext& ctx) {
 
 void run_pose(const ExperimentContext& ctx) {
   PoseExperimentOptions po;
-  const auto articles = ctx.options.find("articles");
-  if (articles != ctx.options.end() && !articles->second.empty()) {
-    std::size_t used = 0;
-    long value = -1;
-    try {
-      value = std::stol(articles->second, &used);
-    } catch (const std::exception&) {
-      used = 0;
-    }
-    if (used != articles->second.size() || value < 0 || value > 1000)
-      throw Error("experiment pose", "--articles must be a whole number in [0, 1000], got '" + articles->second + "'");
-    po.articles = static_cast<int>(value);
-  }
+  po.articles = option_int(ctx, "pose", "articles", po.articles, 0, 1000);
   run_pose_experiment(ctx, po);
 }
 }  // namespace
@@ -58,7 +46,12 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        run_lying_experiment,
        "3 articles per category x 2 instances, small codebook fits; without it [Diss]'s 202 articles x 5 instances",
        {}},
-      {"unfolding", "two-phase unfolding of a washcloth, [Diss §4.4] Figs. 4.6-4.11", run_unfolding_experiment, "", {}},
+      {"unfolding",
+       "two-phase unfolding of a washcloth: pulls in eight directions, phase 1 from three starts, both phases, "
+       "statistics over seeded starts ([Diss] §4.4, Figs. 4.6-4.11)",
+       run_unfolding_experiment, "coarse cloth, 2 starts per type, at most 10 pulls",
+       {{"starts", "seeded starts per start type for the statistics (default 20; 2 with --quick)"},
+        {"max-pulls", "pull limit of an episode (default 100 as [Diss]'s runs; 10 with --quick)"}}},
       {"pose",
        "track a held garment's mesh in RGB-D video with S+D+C, S+D+B and S+D+C+B: MSE of projected vertices, "
        "vertices viewed, 3-D RMSE ([Diss] §5.5.6, Table 5.1)",

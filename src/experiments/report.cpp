@@ -84,4 +84,21 @@ double seconds_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
+int option_int(const ExperimentContext& ctx, const std::string& experiment, const std::string& name, int fallback, int lo,
+               int hi) {
+  const auto it = ctx.options.find(name);
+  if (it == ctx.options.end() || it->second.empty()) return fallback;
+  std::size_t used = 0;
+  long value = 0;
+  try {
+    value = std::stol(it->second, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || used != it->second.size() || value < lo || value > hi)
+    throw Error("experiment " + experiment, "--" + name + " must be a whole number in [" + std::to_string(lo) + ", " +
+                                                std::to_string(hi) + "], got '" + it->second + "'");
+  return static_cast<int>(value);
+}
+
 }  // namespace clothsense::experiments

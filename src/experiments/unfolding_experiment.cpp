@@ -166,15 +166,18 @@ struct Episode {
 }  // namespace
 
 void run_unfolding_experiment(const ExperimentContext& ctx) {
+  // Options first: a bad one fails before anything is written.
+  const int starts_per_type = option_int(ctx, "unfolding", "starts", ctx.quick ? 2 : Setup{}.starts_per_type, 1, 1000);
+  const int max_pulls = option_int(ctx, "unfolding", "max-pulls", ctx.quick ? 10 : Setup{}.max_pulls, 1, 10000);
   Report report("unfolding", ctx);
   Setup s;
   if (ctx.quick) {
     // Quick: a coarse cloth, 2 starts per type, few pulls (a smoke test, not the protocol).
     s.rest_spacing_m = 0.02;
-    s.starts_per_type = 2;
-    s.max_pulls = 10;
     s.scene.settle.max_time_s = 2.0;
   }
+  s.starts_per_type = starts_per_type;
+  s.max_pulls = max_pulls;
   // After each release the world settles; a pull takes a few seconds of simulated time.
   s.robot.settle.max_time_s = ctx.quick ? 1.5 : 3.0;
   s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
@@ -232,8 +235,13 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       " cm ([Diss] gives no distances); pull targets are kept 15 cm inside the table's edges (not in [Diss]). "
       "Cloth hanging below the table top is not counted as cloth. Each start is moved rigidly to the middle of the table before the "
       "first pull, so outward pulls do not drag it over the edge. " +
-      (ctx.quick ? std::string("**Quick run**: coarse cloth, 2 starts per type, at most 10 pulls: a smoke test, not the protocol.")
-                 : std::string("Full protocol.")));
+      (ctx.quick ? "**Quick run**: coarse cloth, " + std::to_string(s.starts_per_type) + " starts per type, at most " +
+                       std::to_string(s.max_pulls) + " pulls: a smoke test, not the protocol."
+       : s.starts_per_type == Setup{}.starts_per_type && s.max_pulls == Setup{}.max_pulls
+           ? std::string("Full protocol.")
+           : "**Reduced protocol**: " + std::to_string(s.starts_per_type) + " starts per type (protocol: " +
+                 std::to_string(Setup{}.starts_per_type) + "), at most " + std::to_string(s.max_pulls) + " pulls (protocol: " +
+                 std::to_string(Setup{}.max_pulls) + ")."));
   const std::string suffix = ctx.quick ? "-quick" : "";
   const std::string cache = data_dir(ctx, "unfolding-starts" + suffix);
   const std::string ep_cache = data_dir(ctx, "unfolding-episodes" + suffix);

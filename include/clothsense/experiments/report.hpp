@@ -65,6 +65,12 @@ std::string fixed(double value, int decimals = 2);
 /// run reuses it.
 std::string data_dir(const ExperimentContext& ctx, const std::string& kind);
 
+/// The whole-number extra option `name` of ctx.options (ExperimentEntry::options), or `fallback` when it
+/// is absent. Throws clothsense::Error naming the experiment and the flag when it is not a whole number in
+/// [lo, hi].
+int option_int(const ExperimentContext& ctx, const std::string& experiment, const std::string& name, int fallback, int lo,
+               int hi);
+
 /// Seconds since `start` (steady clock), for add_timing.
 double seconds_since(std::chrono::steady_clock::time_point start);
 
