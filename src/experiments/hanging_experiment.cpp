@@ -496,8 +496,15 @@ void run_hanging_experiment(const ExperimentContext& ctx) {
   // The world's `hanging` dataset [Diss §3.5]: 6 categories × 5 items × 10 grasps × 2 views (quick:
   // 6 × 2 × 2 × 2), cached: the generator skips finished units, so a second run reuses it.
   simulation::DatasetOptions o;
+  // --items / --grasps: a reduced dataset (0 = the default size), cached in a folder of its own.
+  o.count = option_int(ctx, "hanging", "items", 0, 0, 1000);
+  o.grasps = option_int(ctx, "hanging", "grasps", 0, 0, 1000);
+  if ((o.count > 0 && o.count < 2)) throw Error("experiment hanging", "--items must be at least 2 (train and test articles)");
+  const std::string kind = o.count == 0 && o.grasps == 0
+                               ? std::string("hanging")
+                               : "hanging-" + std::to_string(o.count) + "x" + std::to_string(o.grasps);
   // Absolute: with a relative folder the generator's resumed index doubles the prefix of its file paths.
-  o.out_dir = std::filesystem::absolute(data_dir(ctx, "hanging")).string();
+  o.out_dir = std::filesystem::absolute(data_dir(ctx, kind)).string();
   o.seed = ctx.seed;
   o.quick = ctx.quick;
   o.progress = ctx.progress;

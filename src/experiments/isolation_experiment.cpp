@@ -377,8 +377,9 @@ struct Variant {
 }  // namespace
 
 void run_isolation_experiment(const ExperimentContext& ctx) {
+  // Issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3; --piles for a reduced run.
+  const int piles = option_int(ctx, "isolation", "piles", ctx.quick ? 2 : 20, 1, 1000);
   Report report("isolation", ctx);
-  const int piles = ctx.quick ? 2 : 20;  // issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3
   IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
   base.cache_dir = data_dir(ctx, "isolation_piles");
 
@@ -450,8 +451,9 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
 
   std::ostringstream md;
   md << "# Isolation: taking a pile apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)\n\n"
-     << (ctx.quick ? "Quick run (smoke test): 2 piles of 3 coarse garments, not the [Diss] protocol.\n\n"
-                   : "Full run: 20 simulated piles of 5–8 garments.\n\n")
+     << (ctx.quick      ? "Quick run (smoke test): " + std::to_string(piles) + " piles of 3 coarse garments, not the [Diss] protocol.\n\n"
+         : piles == 20 ? std::string("Full run: 20 simulated piles of 5–8 garments.\n\n")
+                       : "**Reduced run**: " + std::to_string(piles) + " simulated piles of 5–8 garments (protocol: 20).\n\n")
      << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of [Diss] "
         "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
         "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "

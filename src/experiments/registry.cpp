@@ -34,18 +34,22 @@ void run_pose(const ExperimentContext& ctx) {
 const std::vector<ExperimentEntry>& experiment_registry() {
   static const std::vector<ExperimentEntry> entries = {
       {"isolation", "take simulated piles apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)",
-       run_isolation_experiment, "", {}},
+       run_isolation_experiment, "2 piles of 3 coarse garments",
+       {{"piles", "piles to clear (default 20 as the protocol; 2 with --quick)"}}},
       {"hanging",
        "classify hanging items from silhouettes: leave-one-out (as [Diss]), train-and-test, multi-view and "
        "article-disjoint, the eight tests of [Diss Table 3.3], accuracy against views ([Diss] §3.5, Figs. 3.21-3.24)",
        run_hanging, "small dataset (6 categories x 2 items x 3 grasps x 2 views)",
-       {{"data", "use this existing hanging dataset folder instead of generating OUT/data/hanging"}}},
+       {{"data", "use this existing hanging dataset folder instead of generating OUT/data/hanging"},
+        {"items", "items per category of the generated dataset (default 5 as [Diss]; a reduced protocol)"},
+        {"grasps", "grasps per item of the generated dataset (default 10 as [Diss]; a reduced protocol)"}}},
       {"lying",
        "classify lying items: baseline SVMs, L-C-H and L-C-S-H on 3, 4 and 7 categories, 5-fold article-disjoint "
        "cross-validation ([Diss] §3.6, Tables 3.4-3.9, 6.1, Fig. 3.25)",
        run_lying_experiment,
        "3 articles per category x 2 instances, small codebook fits; without it [Diss]'s 202 articles x 5 instances",
-       {}},
+       {{"articles", "articles of the generated dataset (default 202 as [Diss Table 3.1]; a reduced protocol)"},
+        {"instances", "instances per article (default 5 as [Diss]; a reduced protocol)"}}},
       {"unfolding",
        "two-phase unfolding of a washcloth: pulls in eight directions, phase 1 from three starts, both phases, "
        "statistics over seeded starts ([Diss] §4.4, Figs. 4.6-4.11)",
