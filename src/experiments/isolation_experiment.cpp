@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/plot.hpp"
 #include "clothsense/segmentation/foreground_regions.hpp"
@@ -376,8 +377,9 @@ struct Variant {
 }  // namespace
 
 void run_isolation_experiment(const ExperimentContext& ctx) {
+  // Issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3; --piles for a reduced run.
+  const int piles = option_int(ctx, "isolation", "piles", ctx.quick ? 2 : 20, 1, 1000);
   Report report("isolation", ctx);
-  const int piles = ctx.quick ? 2 : 20;  // issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3
   IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
   base.cache_dir = data_dir(ctx, "isolation_piles");
 
@@ -449,8 +451,9 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
 
   std::ostringstream md;
   md << "# Isolation: taking a pile apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)\n\n"
-     << (ctx.quick ? "Quick run (smoke test): 2 piles of 3 coarse garments, not the [Diss] protocol.\n\n"
-                   : "Full run: 20 simulated piles of 5–8 garments.\n\n")
+     << (ctx.quick      ? "Quick run (smoke test): " + std::to_string(piles) + " piles of 3 coarse garments, not the [Diss] protocol.\n\n"
+         : piles == 20 ? std::string("Full run: 20 simulated piles of 5–8 garments.\n\n")
+                       : "**Reduced run**: " + std::to_string(piles) + " simulated piles of 5–8 garments (protocol: 20).\n\n")
      << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of [Diss] "
         "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
         "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "
@@ -467,7 +470,12 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
     summary.push_back(r);
   };
   row("piles cleared", "all (\"successfully removed all items from the pile one at a time\")",
-      [](const Totals& t) { return std::to_string(t.cleared) + " / " + std::to_string(t.piles); });
+      [](const Totals& t) {
+        // Beyond [Diss]: Wilson 95% interval (piles are independent by construction: one seed each).
+        const Interval i = wilson_interval(t.cleared, std::max(1, t.piles));
+        return std::to_string(t.cleared) + " / " + std::to_string(t.piles) + " (95%: " + fixed(100 * i.low, 0) + "–" +
+               fixed(100 * i.high, 0) + "%)";
+      });
   row("items extracted", "all", [](const Totals& t) { return std::to_string(t.extracted) + " / " + std::to_string(t.items); });
   row("bobbing attempts per extracted item", "\"for the most part, no more than two\"",
       [](const Totals& t) { return "mean " + fixed(t.att_mean(), 2) + ", max " + std::to_string(t.att_max); });

@@ -4,6 +4,8 @@
 #include <map>
 #include <sstream>
 
+#include "clothsense/experiments/json_matrix.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
 #include "clothsense/core/error.hpp"
@@ -62,15 +64,28 @@ json diss_lch() {
   return {{"3", row(36.76, 25.10, 33.73)}, {"7", row(14.45, 11.73, 14.45)}};
 }
 
+/// Where the full (or reduced) dataset is cached: "lying", or "lying-<articles>x<instances>".
+std::string lying_data_kind(const ExperimentContext& ctx) {
+  const int articles = option_int(ctx, "lying", "articles", 0, 0, 100000);
+  const int instances = option_int(ctx, "lying", "instances", 0, 0, 1000);
+  return articles == 0 && instances == 0 ? std::string("lying")
+                                         : "lying-" + std::to_string(articles) + "x" + std::to_string(instances);
+}
+
 /// The lying dataset: full = one generator run of [Diss Table 3.1]'s 202 articles × 5; quick =
 /// three quick runs of 7 articles (one per category) × 2 instances, so 3 articles per category.
 core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
   simulation::DatasetOptions o;
   o.progress = ctx.progress;
   if (!ctx.quick) {
-    o.out_dir = data_dir(ctx, "lying");
+    // --articles / --instances: a reduced dataset (0 = [Diss]'s size), cached in a folder of its own.
+    o.count = option_int(ctx, "lying", "articles", 0, 0, 100000);
+    o.instances = option_int(ctx, "lying", "instances", 0, 0, 1000);
+    o.out_dir = data_dir(ctx, lying_data_kind(ctx));
     o.seed = ctx.seed;
-    config["dataset"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", false}, {"count", "default (202)"}};
+    config["dataset"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", false},
+                         {"count", o.count == 0 ? json("default (202)") : json(o.count)},
+                         {"instances", o.instances == 0 ? json("default (5)") : json(o.instances)}};
     core::DatasetIndex index = simulation::generate_lying_dataset(o);
     return index;
   }
@@ -94,16 +109,6 @@ core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
   }
   config["dataset"] = {{"generator", "lying"}, {"parts", parts}};
   return all;
-}
-
-json matrix_json(const Eigen::MatrixXd& m) {
-  json rows = json::array();
-  for (int r = 0; r < m.rows(); ++r) {
-    json row = json::array();
-    for (int c = 0; c < m.cols(); ++c) row.push_back(m(r, c));
-    rows.push_back(row);
-  }
-  return rows;
 }
 
 const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& method) {
@@ -185,7 +190,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   for (const auto& a : articles) items.insert(items.end(), a.items.begin(), a.items.end());
   const features::InstanceFeatureOptions instance_options;
   const std::vector<features::InstanceFeatures> feats = classification::lying_instance_features(
-      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : "lying_features"), ctx.progress);
+      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_data_kind(ctx) + "_features"), ctx.progress);
   std::vector<const features::InstanceFeatures*> by_item(index.items.size(), nullptr);
   for (std::size_t k = 0; k < items.size(); ++k) by_item[static_cast<std::size_t>(items[k])] = &feats[k];
   stage_done("instance_features");
@@ -206,7 +211,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   stage_done("codebooks_and_article_vectors");
 
   // ---- cross-validation ------------------------------------------------------------------------
-  json summary, improved, confusion, improved_confusion;
+  json summary, improved, confusion, improved_confusion, intervals;
   std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
   LyingCvResult three_lg, three_lg_cv;         // Fig. 3.25 ([Diss]'s and the ** selection input)
   std::size_t cell = 0;
@@ -223,6 +228,9 @@ void run_lying_experiment(const ExperimentContext& ctx) {
           const Eigen::MatrixXd& c = confusion_of(r, m);
           const std::string key = m + v.suffix;
           (variant == 0 ? summary : improved)[key][set.key][fname] = classification::mean_tpr(c);
+          // Beyond [Diss]: 95% interval of the mean TPR, bootstrap over test articles within categories.
+          const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
+          intervals[key][set.key][fname] = {iv.low, iv.high};
           (variant == 0 ? confusion : improved_confusion)[key][set.key][fname] = {
               {"categories", set.categories}, {"matrix", matrix_json(classification::row_normalised(c))},
               {"counts", matrix_json(c)}};
@@ -296,6 +304,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.results["diss_summary"] = diss_table_6_1();
   report.results["diss_lch"] = diss_lch();
   report.results["improved_summary"] = improved;
+  report.results["mean_tpr_interval_95"] = intervals;  // [low, high] per method, category set, features
   report.results["improved_confusion"] = improved_confusion;
   report.results["characteristic_accuracy_by_features"] = char_acc_by;
   report.results["characteristic_tpr_by_features"] = char_tpr;
@@ -392,6 +401,24 @@ void run_lying_experiment(const ExperimentContext& ctx) {
                       "articles (RBF SVMs reproduce their own training labels, so on the training outputs every mask "
                       "looks harmless).\n\n" +
                       markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+
+  rows.clear();
+  for (const auto& [key, by_set] : intervals.items()) {
+    if (!by_set.contains("7")) continue;
+    std::vector<std::string> row = {key};
+    for (FeatureSet fs : feature_sets()) {
+      const std::string f = features::feature_set_name(fs);
+      const json& iv = by_set["7"][f];
+      const double rate = (summary.contains(key) ? summary : improved)[key]["7"][f].get<double>();
+      row.push_back(percent_with_interval(rate, {iv[0].get<double>(), iv[1].get<double>()}));
+    }
+    rows.push_back(row);
+  }
+  report.add_markdown("## Beyond [Diss]: how sure these rates are (7 categories)\n\nMean TPR with its 95% interval: "
+                      "stratified bootstrap over the test articles (2000 resamples; each article is tested once, in "
+                      "its fold), percentile interval. [Diss] reports point estimates only; differences smaller than "
+                      "these intervals are not evidence either way.\n\n" +
+                      markdown_table({"method", "local", "global", "local+global"}, rows));
 
   rows.clear();
   double acc_sum = 0, acc_min = 1, acc_max = 0;

@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/plot.hpp"
 #include "clothsense/experiments/unfolding.hpp"
 #include "clothsense/simulation/garment.hpp"
@@ -165,15 +166,18 @@ struct Episode {
 }  // namespace
 
 void run_unfolding_experiment(const ExperimentContext& ctx) {
+  // Options first: a bad one fails before anything is written.
+  const int starts_per_type = option_int(ctx, "unfolding", "starts", ctx.quick ? 2 : Setup{}.starts_per_type, 1, 1000);
+  const int max_pulls = option_int(ctx, "unfolding", "max-pulls", ctx.quick ? 10 : Setup{}.max_pulls, 1, 10000);
   Report report("unfolding", ctx);
   Setup s;
   if (ctx.quick) {
     // Quick: a coarse cloth, 2 starts per type, few pulls (a smoke test, not the protocol).
     s.rest_spacing_m = 0.02;
-    s.starts_per_type = 2;
-    s.max_pulls = 10;
     s.scene.settle.max_time_s = 2.0;
   }
+  s.starts_per_type = starts_per_type;
+  s.max_pulls = max_pulls;
   // After each release the world settles; a pull takes a few seconds of simulated time.
   s.robot.settle.max_time_s = ctx.quick ? 1.5 : 3.0;
   s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
@@ -231,8 +235,13 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       " cm ([Diss] gives no distances); pull targets are kept 15 cm inside the table's edges (not in [Diss]). "
       "Cloth hanging below the table top is not counted as cloth. Each start is moved rigidly to the middle of the table before the "
       "first pull, so outward pulls do not drag it over the edge. " +
-      (ctx.quick ? std::string("**Quick run**: coarse cloth, 2 starts per type, at most 10 pulls: a smoke test, not the protocol.")
-                 : std::string("Full protocol.")));
+      (ctx.quick ? "**Quick run**: coarse cloth, " + std::to_string(s.starts_per_type) + " starts per type, at most " +
+                       std::to_string(s.max_pulls) + " pulls: a smoke test, not the protocol."
+       : s.starts_per_type == Setup{}.starts_per_type && s.max_pulls == Setup{}.max_pulls
+           ? std::string("Full protocol.")
+           : "**Reduced protocol**: " + std::to_string(s.starts_per_type) + " starts per type (protocol: " +
+                 std::to_string(Setup{}.starts_per_type) + "), at most " + std::to_string(s.max_pulls) + " pulls (protocol: " +
+                 std::to_string(Setup{}.max_pulls) + ")."));
   const std::string suffix = ctx.quick ? "-quick" : "";
   const std::string cache = data_dir(ctx, "unfolding-starts" + suffix);
   const std::string ep_cache = data_dir(ctx, "unfolding-episodes" + suffix);
@@ -477,6 +486,12 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   }
   std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
   std::map<std::string, int> by_type_success, by_type_n;
+  // Beyond [Diss]: Wilson 95% interval of a success rate (episodes are independent: one seed each).
+  auto interval_text = [](int successes, int n) {
+    if (n <= 0) return std::string();
+    const Interval i = wilson_interval(successes, n);
+    return " [" + fixed(100 * i.low, 0) + "–" + fixed(100 * i.high, 0) + "]";
+  };
   for (const Episode& e : episodes) {
     by_type_final[e.type].push_back(e.run.final_pc_flat);
     if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
@@ -485,7 +500,9 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   }
   for (const std::string& t : kStartTypes)
     erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
-                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])), fixed(median(by_type_nc[t]), 2)});
+                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])) +
+                         interval_text(by_type_success[t], by_type_n[t]),
+                     fixed(median(by_type_nc[t]), 2)});
   report.results["episodes"] = eps;
   report.results["median_final_pc_flat"] = median(finals);
   report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
@@ -503,7 +520,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
                       "(cov - cov0)/(cov_flat - cov0).");
   report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"}, erows));
   report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " + percent(report.results["success_rate_95"].get<double>()) +
-                      " of episodes reach 95%, median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
+                      interval_text(success, static_cast<int>(episodes.size())) +
+                      " of episodes reach 95% (bracketed: Wilson 95% interval), median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
                       ", median final NC " + (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
   report.write();
 }

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
@@ -21,6 +22,9 @@ struct ExperimentContext {
   std::uint64_t seed = 1;     ///< every random choice of the experiment derives from it
   bool quick = false;         ///< the small version tests and CI run; false = the full [Diss] protocol
   core::ProgressFn progress;  ///< may be empty
+  /// Values of the experiment's own extra options (ExperimentEntry::options), by option name; an
+  /// absent name means "the experiment's default".
+  std::map<std::string, std::string> options;
 };
 
 class Report {
@@ -60,6 +64,12 @@ std::string fixed(double value, int decimals = 2);
 /// DIR/data/<kind>, created if needed: where an experiment caches the data it generates, so a second
 /// run reuses it.
 std::string data_dir(const ExperimentContext& ctx, const std::string& kind);
+
+/// The whole-number extra option `name` of ctx.options (ExperimentEntry::options), or `fallback` when it
+/// is absent. Throws clothsense::Error naming the experiment and the flag when it is not a whole number in
+/// [lo, hi].
+int option_int(const ExperimentContext& ctx, const std::string& experiment, const std::string& name, int fallback, int lo,
+               int hi);
 
 /// Seconds since `start` (steady clock), for add_timing.
 double seconds_since(std::chrono::steady_clock::time_point start);
