@@ -27,7 +27,7 @@ Command register_demo(CLI::App& app) {
       "hanging (multi-view by re-grasping) and lying on the table (L-C-S-H) with classifiers trained on the fly on a\n"
       "small separately seeded set, flattens the washcloth with the unfolding planner, and tracks a shirt held up by\n"
       "two hands. Writes DIR/report.json and DIR/index.html (one self-contained page; open it in a browser).\n"
-      "About 3-5 minutes on two cores; --quick takes well under a minute.");
+      "About 2-5 minutes on two cores, depending on their load; --quick takes well under a minute.");
   sub->add_option("--out", a->out, "output folder (default clothsense-demo); created if missing");
   sub->add_option("--seed", a->seed, "seed of the pile, the training set and every simulation (default 1)");
   sub->add_flag("--quick", a->quick,

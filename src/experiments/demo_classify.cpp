@@ -18,6 +18,9 @@ HangingOutcome classify_hanging(const simulation::Garment& garment, std::uint64_
   std::vector<std::string> captions;
   // Each grasp is a re-grasp at the hanging station: the item is held at another (seeded) point, seen from the
   // front, turned 90° and seen again [Diss §3.3.1, §3.5.1].
+  // Departure from Diss §3.5.1 (a simulation shortcut): each re-grasp is a fresh hang scene of the same article in a
+  // world of its own, not the item as the pile's world left it in the gripper (that world simulates every garment
+  // of the pile at every step).
   for (int g = 0; g < o.hanging_query_grasps; ++g) {
     const HangingGrasp h = hang_and_look(garment, core::derive_seed(seed, 100 + static_cast<std::uint64_t>(g)), o);
     for (int v = 0; v < 2; ++v) {
@@ -42,6 +45,9 @@ LyingOutcome classify_lying(const simulation::Garment& garment, std::uint64_t se
                             const TrainedClassifiers& classifiers) {
   LyingOutcome out;
   std::vector<features::InstanceFeatures> instances;
+  // Departure from a real run (a simulation shortcut, as for hanging): the instances are fresh scenes of the same
+  // article on the classification table — laid flat, then dropped from seeded grasp points [Diss §3.3.2.2] — not the
+  // item released by the gripper.
   for (int i = 0; i < o.lying_instances; ++i) {
     LyingInstanceView v = lay_and_look(garment, i, core::derive_seed(seed, 200 + static_cast<std::uint64_t>(i)), o, false);
     if (i == 0) out.flat_coverage_m2 = v.coverage_m2;

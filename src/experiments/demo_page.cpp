@@ -218,6 +218,14 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
         << s.at("lying_correct_improved").get<int>() << " with unit-free gamma and balanced C (*). Wrong predictions "
         << "are shown as wrong.";
   page.paragraph(intro.str());
+  page.paragraph(
+      "Where this run takes shortcuts a real robot would not: after the isolation loop has lifted an item out of the "
+      "pile (in the pile's own simulated world), the hanging views, each re-grasp and the lying instances are fresh "
+      "simulations of the same article in worlds of their own (seeded grasp points; flat, then dropped), and the "
+      "washcloth is unfolded as a finer model of the same article started folded over the table corner ([Diss] "
+      "§4.4.3's hardest start). The hanging classifier knows the washcloth's category (cloth) besides [Diss] §3.5's "
+      "garments. Garments other than the washcloth are scaled to 60% of adult size so that the pile fits the "
+      "overhead view.");
 
   // --- summary table
   std::vector<std::vector<std::string>> rows;
