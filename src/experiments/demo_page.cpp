@@ -188,7 +188,12 @@ json report_json(const DemoRun& run, const std::vector<DemoItem>& items) {
                      {"phases", t.phases},
                      {"surface_rms_mm", nums(t.surface_error_mm)},
                      {"surface_rms_mm_mean", num(mean_of(t.surface_error_mm))},
-                     {"visible_fraction", nums(t.visible_fraction)}};
+                     {"visible_fraction", nums(t.visible_fraction)},
+                     {"garment_taken_for_skin", t.garment_taken_for_skin},
+                     {"true_mask",
+                      {{"surface_rms_mm", nums(t.surface_error_true_mask_mm)},
+                       {"surface_rms_mm_mean", num(mean_of(t.surface_error_true_mask_mm))},
+                       {"lost_frames", t.lost_frames_true_mask}}}};
   } else {
     j["tracking"] = {{"garment", -1}, {"note", "the pile held no shirt"}};
   }
@@ -360,7 +365,12 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                    "and regrasp). Tracker S+D+C+B with [Diss]'s λs; mesh of " + std::to_string(t.vertices) +
                    " vertices; " + std::to_string(t.frames) + " frames, " + std::to_string(t.lost_frames) +
                    " marked lost; mean RMS distance of the vertices to the true surface " +
-                   fixed(mean_of(t.surface_error_mm), 1) + " mm.");
+                   fixed(mean_of(t.surface_error_mm), 1) + " mm. The skin detector (trained on rendered hands) took " +
+                   fixed(100 * t.garment_taken_for_skin, 1) + "% of the garment's true pixels for skin; where that is "
+                   "large (a skin-coloured garment) [Diss]'s segmentation removes the garment and the tracker loses it. "
+                   "Beside it, the same tracker fed the world's true garment mask: mean " +
+                   fixed(mean_of(t.surface_error_true_mask_mm), 1) + " mm, " + std::to_string(t.lost_frames_true_mask) +
+                   " frames lost.");
     std::vector<std::string> cap;
     for (std::size_t k = 0; k < t.overlay_frames.size(); ++k) {
       const int f = t.overlay_frames[k];
@@ -371,13 +381,20 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
     chart.title = "Tracked mesh against the true surface";
     chart.x_label = "frame";
     chart.y_label = "RMS distance [mm]";
-    LineSeries e{"S+D+C+B", {}, {}};
+    LineSeries e{"S+D+C+B, [Diss] segmentation", {}, {}};
     for (std::size_t k = 0; k < t.surface_error_mm.size(); ++k)
       if (std::isfinite(t.surface_error_mm[k])) {
         e.x.push_back(static_cast<double>(k));
         e.y.push_back(t.surface_error_mm[k]);
       }
+    LineSeries et{"S+D+C+B, true garment mask", {}, {}};
+    for (std::size_t k = 0; k < t.surface_error_true_mask_mm.size(); ++k)
+      if (std::isfinite(t.surface_error_true_mask_mm[k])) {
+        et.x.push_back(static_cast<double>(k));
+        et.y.push_back(t.surface_error_true_mask_mm[k]);
+      }
     chart.series = {e};
+    if (!et.x.empty()) chart.series.push_back(et);
     if (!e.x.empty()) page.image(draw_line_chart(chart), "Per frame: RMS over the vertices of the distance to the nearest point of the true garment surface.", 640);
   }
 

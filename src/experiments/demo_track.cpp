@@ -84,8 +84,9 @@ simulation::WorldCameraOptions track_camera_options() {
 
 }  // namespace
 
-std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(const simulation::Garment& shirt, std::uint64_t seed,
-                                                                      const DemoOptions& o, std::uint64_t* pixels) {
+std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(
+    const simulation::Garment& shirt, std::uint64_t seed, const DemoOptions& o,
+    const std::vector<std::pair<cv::Mat, cv::Mat>>& garment_views, std::uint64_t* pixels) {
   simulation::SceneOptions so;
   so.settle.max_time_s = o.settle_max_time_s;
   simulation::HoldOptions hold;
@@ -106,6 +107,8 @@ std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(const simu
     const simulation::RgbdCapture c = cams.capture_rgbd(hr.scene.world, T, rng, hands);
     d->add_training_image(c.frame.color, c.mask == simulation::kMaskSkin, c.mask > 0);
   }
+  for (const auto& [color, silhouette] : garment_views)
+    d->add_training_image(color, cv::Mat::zeros(color.size(), CV_8U), silhouette);
   if (pixels) *pixels = d->skin_samples();
   if (!d->trained()) return nullptr;
   return d;
@@ -130,7 +133,8 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
   const simulation::WorldCameras cams(track_camera_options());
   core::Rng rng(core::derive_seed(seed, 2));
 
-  std::optional<tracking::MeshTracker> tracker;
+  std::optional<tracking::MeshTracker> tracker, tracker_true_mask;
+  long long garment_px = 0, garment_skin_px = 0;
   const std::size_t n = hr.keyframes.size();
   double track_s = 0;
   const std::vector<std::size_t> shown = {0, n / 4, n / 2, (3 * n) / 4, n - 1};
@@ -155,6 +159,15 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     }
     const tracking::TrackFrameResult r = tracker->track(c.frame);
     track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const cv::Mat true_mask = c.mask == simulation::garment_mask_id(0);
+    if (skin) {
+      garment_px += cv::countNonZero(true_mask);
+      garment_skin_px += cv::countNonZero(true_mask & skin->detect(c.frame.color));
+    }
+    if (!tracker_true_mask) {
+      if (const auto m = tracking::generate_mesh(true_mask, c.frame.depth_m, c.frame.camera))
+        tracker_true_mask.emplace(*m, tracker->options(), skin);
+    }
     ++out.frames;
     if (r.lost) ++out.lost_frames;
     out.phases.push_back(kf.phase);
@@ -164,6 +177,11 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     tv.reserve(truth.vertices.size());
     for (const auto& p : truth.vertices) tv.push_back(T_cw * p.cast<double>());
     out.surface_error_mm.push_back(1000.0 * surface_rms_m(r.vertices, tv, truth.faces));
+    if (tracker_true_mask) {
+      const tracking::TrackFrameResult rt = tracker_true_mask->track(c.frame, true_mask);
+      if (rt.lost) ++out.lost_frames_true_mask;
+      out.surface_error_true_mask_mm.push_back(1000.0 * surface_rms_m(rt.vertices, tv, truth.faces));
+    }
     if (std::find(shown.begin(), shown.end(), k) != shown.end() &&
         (out.overlay_frames.empty() || out.overlay_frames.back() != static_cast<int>(k))) {
       out.overlays.push_back(tracking::draw_mesh_overlay(c.frame.color, tracker->mesh(), r.vertices, c.frame.camera,
@@ -173,6 +191,7 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
   }
   core::report(progress, "tracking the held shirt", n, n);
   out.fps = track_s > 0 ? out.frames / track_s : 0;
+  out.garment_taken_for_skin = garment_px > 0 ? double(garment_skin_px) / double(garment_px) : 0.0;
   return out;
 }
 

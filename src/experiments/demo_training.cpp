@@ -27,6 +27,7 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
   std::vector<int> lying_labels;
   std::vector<core::Characteristics> lying_chars;
   std::vector<cv::Mat> examples;
+  std::vector<std::pair<cv::Mat, cv::Mat>> garment_views;  // non-skin examples for the skin detector
   std::vector<std::string> example_captions;
 
   const std::size_t total = cats.size() * static_cast<std::size_t>(o.training_articles);
@@ -54,6 +55,7 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
           refs.background_files.push_back("");
           refs.silhouette_iou.push_back(std::nan(""));
         }
+        if (gr == 0) garment_views.push_back({h.front, h.front_silhouette});
         if (k == 0 && gr == 0) {
           examples.push_back(crop_to_item(h.front, h.front_background));
           example_captions.push_back(core::category_name(cats[c]));
@@ -114,7 +116,7 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
   const simulation::Garment skin_shirt =
       make_demo_garment(core::Category::kShortSleeveShirt, core::derive_seed(root, 0x5c1), o);
   out.garment_seeds.push_back(skin_shirt.seed);
-  out.skin = train_skin_detector(skin_shirt, core::derive_seed(root, 0x5c2), o, &out.skin_pixels);
+  out.skin = train_skin_detector(skin_shirt, core::derive_seed(root, 0x5c2), o, garment_views, &out.skin_pixels);
   core::report(progress, "training classifiers", total + 1, total + 1);
   return out;
 }

@@ -11,6 +11,7 @@
 #include <opencv2/core.hpp>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "clothsense/classification/hanging_classifier.hpp"
@@ -169,15 +170,23 @@ struct TrackingOutcome {
   std::vector<std::string> phases;               ///< motion phase of each frame
   std::vector<double> surface_error_mm;          ///< per frame: RMS distance of the tracked vertices to the true surface
   std::vector<double> visible_fraction;          ///< per frame
+  /// Diagnosis beside [Diss]'s segmentation: the same tracker fed the world's true garment mask (an upper bound of
+  /// what better segmentation would give), and how much of the true garment the skin detector took for skin.
+  std::vector<double> surface_error_true_mask_mm;
+  int lost_frames_true_mask = 0;
+  double garment_taken_for_skin = 0;             ///< fraction of true garment pixels detected as skin, all frames
   std::vector<cv::Mat> overlays;                 ///< a few frames with the tracked mesh drawn
   std::vector<int> overlay_frames;
   bool mesh_created = false;
   double fps = 0;
 };
 /// A skin detector [Diss §5.4.1] trained on a few frames of two hands holding `shirt` up (a training article):
-/// pixels the world labels as hands are skin, every other surface pixel is not. `pixels` receives the skin samples.
-std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(const simulation::Garment& shirt, std::uint64_t seed,
-                                                                      const DemoOptions& options, std::uint64_t* pixels);
+/// pixels the world labels as hands are skin, every other surface pixel is not; plus `garment_views` (colour images
+/// with their true silhouettes) as more non-skin examples, so that garment colours near skin are not taken for it.
+/// `pixels` receives the skin samples.
+std::shared_ptr<const segmentation::SkinDetector> train_skin_detector(
+    const simulation::Garment& shirt, std::uint64_t seed, const DemoOptions& options,
+    const std::vector<std::pair<cv::Mat, cv::Mat>>& garment_views, std::uint64_t* pixels);
 
 /// Two hands hold `shirt` by its top corners and move it ([Diss §5.5]); the tracker follows it.
 TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t seed, const DemoOptions& options,
