@@ -376,7 +376,14 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
       const int f = t.overlay_frames[k];
       cap.push_back("frame " + std::to_string(f) + " (" + t.phases[static_cast<std::size_t>(f)] + ")");
     }
-    if (!t.overlays.empty()) page.image_row(shrink(t.overlays, 300), cap, 300);
+    if (!t.overlays.empty()) {
+      page.raw("<p>Tracked mesh with [Diss]'s segmentation (blue; red = frame marked lost):</p>");
+      page.image_row(shrink(t.overlays, 300), cap, 300);
+    }
+    if (t.overlays_true_mask.size() == t.overlays.size() && !t.overlays_true_mask.empty()) {
+      page.raw("<p>The same tracker fed the true garment mask (green):</p>");
+      page.image_row(shrink(t.overlays_true_mask, 300), cap, 300);
+    }
     LineChart chart;
     chart.title = "Tracked mesh against the true surface";
     chart.x_label = "frame";

@@ -166,7 +166,7 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     }
     if (!tracker_true_mask) {
       if (const auto m = tracking::generate_mesh(true_mask, c.frame.depth_m, c.frame.camera))
-        tracker_true_mask.emplace(*m, tracker->options(), skin);
+        tracker_true_mask.emplace(*m, tracker->options());  // the mask is given: no segmentation, no skin
     }
     ++out.frames;
     if (r.lost) ++out.lost_frames;
@@ -177,13 +177,18 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     tv.reserve(truth.vertices.size());
     for (const auto& p : truth.vertices) tv.push_back(T_cw * p.cast<double>());
     out.surface_error_mm.push_back(1000.0 * surface_rms_m(r.vertices, tv, truth.faces));
+    const bool show = std::find(shown.begin(), shown.end(), k) != shown.end() &&
+                      (out.overlay_frames.empty() || out.overlay_frames.back() != static_cast<int>(k));
     if (tracker_true_mask) {
       const tracking::TrackFrameResult rt = tracker_true_mask->track(c.frame, true_mask);
       if (rt.lost) ++out.lost_frames_true_mask;
       out.surface_error_true_mask_mm.push_back(1000.0 * surface_rms_m(rt.vertices, tv, truth.faces));
+      if (show)
+        out.overlays_true_mask.push_back(tracking::draw_mesh_overlay(c.frame.color, tracker_true_mask->mesh(), rt.vertices,
+                                                                     c.frame.camera,
+                                                                     rt.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(0, 160, 0)));
     }
-    if (std::find(shown.begin(), shown.end(), k) != shown.end() &&
-        (out.overlay_frames.empty() || out.overlay_frames.back() != static_cast<int>(k))) {
+    if (show) {
       out.overlays.push_back(tracking::draw_mesh_overlay(c.frame.color, tracker->mesh(), r.vertices, c.frame.camera,
                                                          r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
       out.overlay_frames.push_back(static_cast<int>(k));

@@ -173,6 +173,7 @@ struct TrackingOutcome {
   /// Diagnosis beside [Diss]'s segmentation: the same tracker fed the world's true garment mask (an upper bound of
   /// what better segmentation would give), and how much of the true garment the skin detector took for skin.
   std::vector<double> surface_error_true_mask_mm;
+  std::vector<cv::Mat> overlays_true_mask;       ///< at overlay_frames
   int lost_frames_true_mask = 0;
   double garment_taken_for_skin = 0;             ///< fraction of true garment pixels detected as skin, all frames
   std::vector<cv::Mat> overlays;                 ///< a few frames with the tracked mesh drawn
