@@ -3,6 +3,7 @@
 
 #include "clothsense/experiments/demo.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <filesystem>

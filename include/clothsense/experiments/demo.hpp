@@ -26,12 +26,13 @@ namespace clothsense::experiments {
 /// cores); quick() is the small version the tests run.
 ///
 /// Time budget of the default run: ≤ 5 min wall on the 2-core reference machine. Measured (`clothsense demo`, seed
-/// 1, load average ~5 from other builds): 135 s in all — training sets + classifiers 70 s (52%), dropping the pile
-/// 4 s, isolation 32 s (24%), hanging queries 11 s, lying queries 9 s, unfolding 2 s (the washcloth reached the
-/// target after phase 1), tracking 8 s, page ~2 s. The knobs scaled to fit: garment resolution (rest_spacing_m;
-/// [Diss]-like 1–2 cm would be 4–10x slower), training-set size (3 articles per category, not [Diss]'s 5 hanging /
-/// 202 lying), grasps and instances (3, not 10 and 5), unfolding pulls (30, not 100) and the held sequence (52
-/// frames). quick() is about 15–30 s.
+/// 1, load average 5–7 from other builds): 100–135 s in all — training sets + classifiers 50–70 s (~50%), dropping
+/// the pile 3–4 s, isolation 20–32 s (~22%), hanging queries 8–11 s, lying queries 8–10 s, unfolding 1–2 s (the
+/// washcloth reached the target after phase 1), tracking 8–10 s (two trackers: [Diss]'s segmentation and the true
+/// mask), page < 1 s. The knobs scaled to fit: garment resolution (rest_spacing_m; [Diss]-like 1–2 cm would be
+/// 4–10x slower), training-set size (3 articles per category, not [Diss]'s 5 hanging / 202 lying), grasps and
+/// instances (3, not 10 and 5), unfolding pulls (30, not 100) and the held sequence (52 frames). quick() takes
+/// 15–30 s.
 struct DemoOptions {
   std::string out_dir = "clothsense-demo";  ///< where report.json and index.html go (created)
   std::uint64_t seed = 1;                   ///< everything of the run derives from it
