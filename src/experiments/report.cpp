@@ -34,12 +34,16 @@ void Report::write() {
   nlohmann::json timing = timing_;
   timing["total"] = seconds_since(start_);
   const nlohmann::json j = {{"experiment", name_}, {"seed", ctx_.seed}, {"quick", ctx_.quick},
-                            {"config", config},    {"results", results}, {"timing_s", timing}};
+                            {"options", ctx_.options}, {"config", config},    {"results", results}, {"timing_s", timing}};
   const fs::path dir(ctx_.out_dir);
   core::write_text_file((dir / (name_ + ".json")).string(), j.dump(2) + "\n");
   std::string md = "# Experiment: " + name_ + "\n\n";
-  md += std::string("Seed ") + std::to_string(ctx_.seed) + (ctx_.quick ? ", quick run" : ", full protocol") +
-        ", " + fixed(timing["total"].get<double>(), 1) + " s.\n\n";
+  // Extra options (ExperimentEntry::options) change the protocol: name them instead of "full protocol".
+  std::string options;
+  for (const auto& [name, value] : ctx_.options) options += " --" + name + " " + value;
+  md += std::string("Seed ") + std::to_string(ctx_.seed) +
+        (ctx_.quick ? ", quick run" : options.empty() ? ", full protocol" : ", with" + options) + ", " +
+        fixed(timing["total"].get<double>(), 1) + " s.\n\n";
   md += markdown_;
   core::write_text_file((dir / (name_ + ".md")).string(), md);
 }
