@@ -139,6 +139,26 @@ Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& truth) {
          a.beta[2] * truth.v[static_cast<std::size_t>(t[2])];
 }
 
+// The point of the true mesh nearest to p (brute force with a cheap reject, as anchor_vertices).
+Eigen::Vector3d nearest_true_point(const Eigen::Vector3d& p, const TrueMesh& truth) {
+  double best = 1e300;
+  Eigen::Vector3d out = p;
+  for (const auto& t : truth.f) {
+    const Eigen::Vector3d& a = truth.v[static_cast<std::size_t>(t[0])];
+    if ((a - p).squaredNorm() > best + 0.01) continue;
+    const Eigen::Vector3d& b = truth.v[static_cast<std::size_t>(t[1])];
+    const Eigen::Vector3d& c = truth.v[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d beta = closest_barycentric(p, a, b, c);
+    const Eigen::Vector3d q = beta[0] * a + beta[1] * b + beta[2] * c;
+    const double d = (q - p).squaredNorm();
+    if (d < best) {
+      best = d;
+      out = q;
+    }
+  }
+  return out;
+}
+
 // First-frame mu_d: the median depth of the central ninth of the image (the camera looks at the held garment;
 // [Diss]'s image mean lies between garment and wall here).
 double central_depth(const core::RgbdFrame& f) {
@@ -154,12 +174,14 @@ double central_depth(const core::RgbdFrame& f) {
 
 struct Score {
   double se_all = 0, se_boundary = 0, se_3d = 0;
+  double se_surface_px = 0, se_surface_3d = 0;  // vertex to the nearest point of the true mesh ([Diss]'s reading)
   long n_all = 0, n_boundary = 0, n_total = 0;
   int lost_frames = 0, frames = 0;
   double track_s = 0;
   std::vector<double> rmse_per_frame_mm;
   void add(const Score& o) {
     se_all += o.se_all, se_boundary += o.se_boundary, se_3d += o.se_3d;
+    se_surface_px += o.se_surface_px, se_surface_3d += o.se_surface_3d;
     n_all += o.n_all, n_boundary += o.n_boundary, n_total += o.n_total;
     lost_frames += o.lost_frames, frames += o.frames, track_s += o.track_s;
   }
@@ -168,6 +190,8 @@ struct Score {
             {"mse_boundary_px2", n_boundary ? se_boundary / n_boundary : 0.0},
             {"viewed_pct", n_total ? 100.0 * n_all / n_total : 0.0},
             {"rmse_3d_mm", n_all ? 1000.0 * std::sqrt(se_3d / n_all) : 0.0},
+            {"mse_surface_px2", n_all ? se_surface_px / n_all : 0.0},
+            {"rmse_surface_mm", n_all ? 1000.0 * std::sqrt(se_surface_3d / n_all) : 0.0},
             {"lost_frames", lost_frames},
             {"frames", frames}};
   }
@@ -179,15 +203,24 @@ struct RunOutput {
   std::vector<int> overlay_frames;
 };
 
+// `true_masks`: an oracle run, tracking on the simulator's garment masks instead of the graph cut (separates
+// segmentation failures from energy failures).
 RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& options,
-                         const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays) {
+                         const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays,
+                         bool true_masks = false) {
   RunOutput out;
   core::FrameSequence seq(s.dir);
   if (seq.size() == 0) throw Error(s.dir, "no frames");
   const core::RgbdFrame f0 = seq.read(0);
   tracking::TrackerOptions o = options;
   o.segmentation.first_frame_mu_d_m = central_depth(f0);
-  const cv::Mat mask0 = tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
+  auto read_true_mask = [&](int t) {
+    const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
+    if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
+    return m;
+  };
+  const cv::Mat mask0 = true_masks ? cv::Mat(read_true_mask(0) == s.garment_id)
+                                   : tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
   const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
   if (!mesh) {
     out.score.frames = static_cast<int>(seq.size());
@@ -200,12 +233,11 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
   for (int t = 0; t < n_frames; ++t) {
     const core::RgbdFrame f = t == 0 ? f0 : seq.read(static_cast<std::size_t>(t));
     const auto t0 = Clock::now();
-    const tracking::TrackFrameResult r = tracker.track(f);
+    const cv::Mat gt_mask = read_true_mask(t);
+    const tracking::TrackFrameResult r = true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id)) : tracker.track(f);
     out.score.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const TrueMesh truth = read_true_mesh(s, seq.frame_number(static_cast<std::size_t>(t)));
     if (t == 0) anchors = anchor_vertices(r.vertices, truth);
-    const cv::Mat gt_mask = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
-    if (gt_mask.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
     ++out.score.frames;
     if (r.lost) ++out.score.lost_frames;
     double se3 = 0;
@@ -225,6 +257,11 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
       const double e3 = (v - p).squaredNorm();
       out.score.se_all += e2px;
       out.score.se_3d += e3;
+      // [Diss Table 5.1]'s reading: "the distance from actual points in the simulated point cloud to the mesh
+      // vertices", i.e. to the nearest true point, whichever garment point it is (sliding is not counted).
+      const Eigen::Vector3d w = nearest_true_point(v, truth);
+      out.score.se_surface_px += v.z() > 0 && w.z() > 0 ? (f.camera.project(v) - f.camera.project(w)).squaredNorm() : 1e6;
+      out.score.se_surface_3d += (v - w).squaredNorm();
       ++out.score.n_all;
       se3 += e3;
       ++n;
@@ -243,6 +280,20 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
     }
   }
   return out;
+}
+
+constexpr const char* kDissRun = "S+D+C+B [Diss]";
+constexpr const char* kTrueMaskRun = "S+D+C+B true masks";
+
+// [Diss]'s method with every departure of issue 9 switched off (the mesh-mean mu_d of the earlier session stays:
+// [Diss]'s image mean lies between garment and wall here).
+tracking::TrackerOptions diss_options() {
+  tracking::TrackerOptions o;
+  o.predict_translation = false;
+  o.segmentation.graph_cut.sigma_t_m = 0.15;
+  o.segmentation.mu_from_depth_under_mesh = false;
+  o.metric_area = false;
+  return o;
 }
 
 // Skin detector trained on the frames of every article except `held_out` (hands = mask 255).
@@ -306,6 +357,11 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"alpha", defaults.alpha},
                    {"max_iterations", defaults.max_iterations},
                    {"predict_translation", defaults.predict_translation},
+                   {"sigma_t_m", defaults.segmentation.graph_cut.sigma_t_m},
+                   {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
+                   {"metric_area", defaults.metric_area},
+                   {"diss_run", "S+D+C+B [Diss]: prediction off, sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
+                   {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
                    {"first_frame_mu_d", "median depth of the image's central ninth"},
@@ -332,12 +388,8 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       o.variant = tracking::EnergyVariant::parse(v);
       runs.push_back({v, o});
     }
-    {
-      // [Diss]'s scheme exactly: no translation prediction before the minimisation.
-      tracking::TrackerOptions o;
-      o.predict_translation = false;
-      runs.push_back({"S+D+C+B no prediction", o});
-    }
+    runs.push_back({kDissRun, diss_options()});
+    runs.push_back({kTrueMaskRun, tracking::TrackerOptions{}});
     if (s.motion == "regrasp") {
       tracking::TrackerOptions o;
       o.reinitialise = false;
@@ -347,7 +399,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||
                             (s.motion == "regrasp" && s.texture == "textured" && regrasp_views.size() < 4 &&
                              (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
-      const RunOutput r = track_sequence(s, o, skin[s.article], overlays);
+      const RunOutput r = track_sequence(s, o, skin[s.article], overlays, name == kTrueMaskRun);
       per[name] = r.score.to_json();
       track_s += r.score.track_s;
       frames_tracked += r.score.frames;
@@ -375,7 +427,8 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
 
   nlohmann::json t51 = nlohmann::json::object();
   for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
-  if (table.count("S+D+C+B no prediction")) t51["S+D+C+B no prediction"] = table["S+D+C+B no prediction"].to_json();
+  for (const char* extra : {kDissRun, kTrueMaskRun})
+    if (table.count(extra)) t51[extra] = table[extra].to_json();
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
@@ -392,27 +445,39 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   };
   const std::map<std::string, std::array<double, 3>> diss = {
       {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
-  for (const std::string v : {"S+D+C", "S+D+B", "S+D+C+B", "S+D+C+B no prediction"}) {
+  for (const std::string& v : std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun}) {
     if (!t51.contains(v)) continue;
     const auto j = t51[v];
     if (j.empty()) continue;
-    const auto dv = diss.at(v == "S+D+C+B no prediction" ? std::string("S+D+C+B") : v);
+    const auto dv = diss.at(diss.count(v) ? v : std::string("S+D+C+B"));
     rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv[0]), num(j["mse_boundary_px2"].get<double>()),
                     num(dv[1]), num(j["viewed_pct"].get<double>(), 1), num(dv[2], 1),
-                    num(j["rmse_3d_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
+                    num(j["rmse_3d_mm"].get<double>(), 1), num(j["mse_surface_px2"].get<double>()),
+                    num(j["rmse_surface_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
   }
   report.add_markdown("## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +
                       markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]",
-                                      "viewed %", "[Diss]", "RMSE 3-D [mm]", "lost frames"},
-                                     rows));
-  std::vector<std::vector<std::string>> srows;
+                                      "viewed %", "[Diss]", "RMSE 3-D [mm]", "MSE to surface [px²]",
+                                      "RMSE to surface [mm]", "lost frames"},
+                                     rows) +
+                      "\n\nMSE all / boundary / RMSE 3-D: each vertex against the true position of the garment point it "
+                      "was placed on in the first frame (the issue's definition; sliding along the cloth counts). "
+                      "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
+                      "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
+                      "(sliding does not count). Frames marked lost are scored with the last mesh. `" +
+                      std::string(kDissRun) + "`: every departure off (no translation prediction, sigma_t = 0.15 m, "
+                      "mu_d = the mesh's mean depth, pixel areas for the loss test). `" + std::string(kTrueMaskRun) +
+                      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation).");
+  std::vector<std::vector<std::string>> srows;  // every sequence
   for (auto it = sequences.begin(); it != sequences.end(); ++it)
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
       srows.push_back({it.key(), jt.key(), num(jt.value()["mse_all_px2"].get<double>()),
                        num(jt.value()["mse_boundary_px2"].get<double>()), num(jt.value()["viewed_pct"].get<double>(), 1),
-                       num(jt.value()["rmse_3d_mm"].get<double>(), 1), std::to_string(jt.value()["lost_frames"].get<int>())});
+                       num(jt.value()["rmse_3d_mm"].get<double>(), 1), num(jt.value()["mse_surface_px2"].get<double>()),
+                       std::to_string(jt.value()["lost_frames"].get<int>())});
   report.add_markdown("## Every sequence\n\n" + markdown_table({"sequence", "energy", "MSE all [px²]", "MSE boundary [px²]",
-                                                                 "viewed %", "RMSE 3-D [mm]", "lost frames"},
+                                                                 "viewed %", "RMSE 3-D [mm]", "MSE to surface [px²]",
+                                                                 "lost frames"},
                                                                 srows));
   report.add_markdown("Tracking speed: " + num(report.results["fps"].get<double>(), 1) +
                       " frames/s (segmentation, features and solve; wall time on a shared machine).");

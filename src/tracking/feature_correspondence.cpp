@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
@@ -61,6 +62,7 @@ std::unique_ptr<FeatureDetector> make_feature_detector(FeatureKind kind, int max
 std::optional<std::string> MatchOptions::validate() const {
   if (!(keep_fraction > 0 && keep_fraction <= 1)) return "keep_fraction must be in (0, 1]";
   if (!(gate_radius_px > 0)) return "gate_radius_px must be positive";
+  if (!(ransac_affine_px >= 0)) return "ransac_affine_px must be >= 0 (0 = off)";
   return std::nullopt;
 }
 
@@ -92,6 +94,24 @@ std::vector<cv::DMatch> match_features(const Features& previous, const Features&
                    [](const cv::DMatch& a, const cv::DMatch& b) { return a.distance < b.distance; });
   const auto keep = static_cast<std::size_t>(std::ceil(options.keep_fraction * static_cast<double>(matches.size())));
   matches.resize(std::min(keep, matches.size()));
+  if (options.ransac_affine_px > 0 && matches.size() >= 6) {
+    // Departure from Diss §5.2.2.2 (see MatchOptions::ransac_affine_px): geometric check of the matches.
+    std::vector<cv::Point2f> a, b;
+    for (const auto& m : matches) {
+      a.push_back(previous.keypoints[static_cast<std::size_t>(m.queryIdx)].pt);
+      b.push_back(current.keypoints[static_cast<std::size_t>(m.trainIdx)].pt);
+    }
+    std::vector<uchar> inlier;
+    // Fixed RANSAC settings (OpenCV's defaults spelled out); OpenCV seeds its own generator, so the result is
+    // the same on every run.
+    const cv::Mat A = cv::estimateAffine2D(a, b, inlier, cv::RANSAC, options.ransac_affine_px, 2000, 0.99, 10);
+    if (!A.empty() && inlier.size() == matches.size()) {
+      std::vector<cv::DMatch> kept;
+      for (std::size_t k = 0; k < matches.size(); ++k)
+        if (inlier[k]) kept.push_back(matches[k]);
+      matches.swap(kept);
+    }
+  }
   return matches;
 }
 

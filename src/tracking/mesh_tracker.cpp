@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
@@ -50,6 +51,7 @@ std::optional<std::string> GarmentSegmentationOptions::validate() const {
   if (auto e = graph_cut.validate()) return "graph_cut: " + *e;
   if (!(first_frame_mu_d_m >= 0)) return "first_frame_mu_d_m must be >= 0";
   if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
+  if (!(mu_window_m > 0)) return "mu_window_m must be positive";
   return std::nullopt;
 }
 
@@ -189,6 +191,23 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
     mu = options_.segmentation.first_frame_mu_d_m;
   } else if (options_.segmentation.mu_from_mesh) {
     mu = mesh_.vertices.row(2).mean();  // Departure from Diss §5.4.1 (see GarmentSegmentationOptions)
+    if (options_.segmentation.mu_from_depth_under_mesh) {
+      // Departure from Diss §5.4.1: the median depth this frame reads under the mesh (see the options).
+      std::vector<float> z;
+      z.reserve(static_cast<std::size_t>(mesh_.size()));
+      for (int i = 0; i < mesh_.size(); ++i) {
+        if (!(mesh_.vertices(2, i) > 0)) continue;
+        const Eigen::Vector2d p = frame.camera.project(mesh_.vertices.col(i));
+        const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+        if (x < 0 || y < 0 || x >= frame.depth_m.cols || y >= frame.depth_m.rows) continue;
+        const float d = frame.depth_m.at<float>(y, x);
+        if (d > 0 && std::abs(d - mu) < options_.segmentation.mu_window_m) z.push_back(d);
+      }
+      if (z.size() * 4 >= static_cast<std::size_t>(mesh_.size())) {  // at least a quarter of the mesh reads depth
+        std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+        mu = z[z.size() / 2];
+      }
+    }
   }
   cv::Rect roi;
   if (frames_ > 0 && options_.segmentation.roi_margin_px > 0 && !impl_->lost) {
@@ -282,9 +301,20 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   TrackFrameResult r;
   r.mask = mask_in != 0;
   const cv::Mat& mask = r.mask;
-  const int area = cv::countNonZero(mask);
+  double area = cv::countNonZero(mask);
+  if (options_.metric_area && area > 0) {
+    // Departure from Diss §5.4.3 (see TrackerOptions::metric_area): pixel area x (median depth)^2 ~ area in m^2 f^2.
+    std::vector<float> z;
+    for (int y = 0; y < mask.rows; y += 2)
+      for (int x = 0; x < mask.cols; x += 2)
+        if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
+    if (!z.empty()) {
+      std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+      area *= static_cast<double>(z[z.size() / 2]) * z[z.size() / 2];
+    }
+  }
   const int n = mesh_.size();
-  if (frames_ == 0) s.reference_area = std::max(1, area);
+  if (frames_ == 0) s.reference_area = std::max(1e-9, area);
   r.mask_area_fraction = area / s.reference_area;
 
   auto visibility = [&](const Eigen::Matrix3Xd& V) {

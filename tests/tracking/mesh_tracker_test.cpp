@@ -126,6 +126,66 @@ TEST(MeshTracker, CanonicalModelIsPlacedOnATiltedTurnedPlane) {
   EXPECT_LT(rms(*V, truth), kTolM);
 }
 
+// Issue 9 regressions: on the simulated shirt the tracker lost the garment whenever it was carried toward or away
+// from the camera or turned out of plane. Ground truth here is the rigid motion of an analytic sheet.
+double mask_iou(const cv::Mat& a, const cv::Mat& b) {
+  return cv::countNonZero(a & b) / std::max(1.0, static_cast<double>(cv::countNonZero(a | b)));
+}
+
+TEST(MeshTracker, ASheetTurnedOutOfPlaneAndCarriedTowardTheCameraStaysSegmentedSeed35) {
+  // A 50 cm sheet turned 45 degrees about the vertical spans +-0.18 m of depth; it approaches by 4 cm a frame.
+  // With sigma_t = 0.15 m the graph cut kept 0.69 of it (IoU) in the first frame and less as it came closer.
+  test::PlaneScene scene;
+  scene.width_m = 0.50;
+  scene.wall_depth_m = 2.9;  // a lab wall 1.5 m behind the sheet
+  scene.texture = test::PlaneScene::random_texture(35);
+  test::PlanePose pose;
+  pose.centre_m = Eigen::Vector3d(0, 0, 1.4);
+  pose.R = Eigen::AngleAxisd(M_PI / 4, Eigen::Vector3d::UnitY()).toRotationMatrix();
+  TrackerOptions o = test_options("S+D+C+B");
+  o.segmentation.first_frame_mu_d_m = 1.4;
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const auto r0 = tracker.track(f0);
+  constexpr double kMinIou = 0.95;  // the graph cut's boundary may move by a pixel or two on a ~160x200 px mask
+  EXPECT_GT(mask_iou(r0.mask, f0.depth_m < 2.0f), kMinIou);
+  const Eigen::Matrix3Xd V_ref = r0.vertices;
+  const Eigen::Vector3d step(0, 0, -0.04);
+  for (int t = 1; t <= 8; ++t) {
+    pose.centre_m += step;
+    const core::RgbdFrame f = scene.render(pose);
+    const auto r = tracker.track(f);
+    EXPECT_FALSE(r.lost) << "frame " << t;
+    EXPECT_GT(mask_iou(r.mask, f.depth_m < 2.0f), kMinIou) << "frame " << t;
+    // The mesh follows too, sliding by 5-9 mm over the steep sheet (measured) with the default 100 iterations.
+    constexpr double kTolM = 0.012;
+    EXPECT_LT(rms(r.vertices, V_ref.colwise() + t * step), kTolM) << "frame " << t;
+  }
+}
+
+TEST(MeshTracker, ASheetCarriedAwayFromTheCameraIsNotTakenForALossOfDataSeed36) {
+  // From 1.0 m to 1.6 m its pixel area falls to 0.39 of the first frame's, below lost_area_fraction = 0.5;
+  // its area in square metres stays the same (pixel areas: the test fails, 0.88 at 1.06 m already).
+  test::PlaneScene scene;
+  scene.wall_depth_m = 3.0;
+  scene.texture = test::PlaneScene::random_texture(36);
+  test::PlanePose pose;
+  const TrackerOptions o = test_options("S+D+C+B");
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const Eigen::Matrix3Xd V_ref = tracker.track(f0).vertices;
+  const Eigen::Vector3d step(0, 0, 0.06);
+  for (int t = 1; t <= 10; ++t) {
+    pose.centre_m += step;
+    const auto r = tracker.track(scene.render(pose));
+    ASSERT_FALSE(r.lost) << "frame " << t << ", mask area fraction " << r.mask_area_fraction;
+    constexpr double kAreaTol = 0.05;  // contour pixels: ~1 px of a 120-210 px wide mask
+    EXPECT_NEAR(r.mask_area_fraction, 1.0, kAreaTol) << "frame " << t;
+    constexpr double kTolM = 0.005;  // 1 px is 3 mm at 1.6 m
+    EXPECT_LT(rms(r.vertices, V_ref.colwise() + t * step), kTolM) << "frame " << t;
+  }
+}
+
 TEST(MeshTracker, LossOfDataIsDetectedAndTheMeshReinitialised) {
   test::PlaneScene scene;
   scene.texture = test::PlaneScene::random_texture(34);

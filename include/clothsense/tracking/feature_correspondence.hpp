@@ -47,11 +47,19 @@ std::unique_ptr<FeatureDetector> make_feature_detector(FeatureKind kind, int max
 struct MatchOptions {
   double keep_fraction = 0.5;    ///< best fraction of matches kept by descriptor distance [Diss §5.2.2.2: 50 %]
   double gate_radius_px = 40.0;  ///< a match must lie within this distance of its previous position [px]
+  /// Departure from Diss §5.2.2.2 (an option; 0 = off = [Diss], the default): after the 50 % cut, keep only the
+  /// matches within this distance [px] of a 2-D affine motion fitted to them by RANSAC. On the simulated shirt a
+  /// quarter to a half of the kept SIFT matches are 10-40 px off the material's true motion (repeated print, folds
+  /// that travel over the cloth); with 5 px the remaining matches' 90th-percentile error is 1-4 px. It did not lower
+  /// the tracking error on the track sequences consistently (issue 9: better on scale, worse on translate and
+  /// out-of-plane), hence off. Needs at least 6 matches, else all are kept.
+  double ransac_affine_px = 0.0;
   std::optional<std::string> validate() const;
 };
 
 /// For every previous feature, the current feature of minimum descriptor distance among those within the
-/// gate radius [Diss §5.2.2.2]; then the best keep_fraction of those matches. queryIdx = previous,
+/// gate radius [Diss §5.2.2.2]; then the best keep_fraction of those matches (then the RANSAC affine check, if on).
+/// queryIdx = previous,
 /// trainIdx = current. Sorted by distance.
 std::vector<cv::DMatch> match_features(const Features& previous, const Features& current, const MatchOptions& options);
 

@@ -39,11 +39,26 @@ struct EnergyVariant {
 
 /// Garment segmentation used by the tracker [Diss §5.4.1].
 struct GarmentSegmentationOptions {
-  segmentation::DepthGraphCutOptions graph_cut;
+  /// The graph cut [Diss §5.4.1] with sigma_t = 0.3 m ([Diss] gives no value; the generic default is 0.15 m): a
+  /// held garment turned out of plane spans about ±0.16 m of depth about its centre, and with w_sink = 1 - w_source
+  /// a pixel is garment only while |d - mu_d| < 0.83 sigma_t. Measured on the track sequences (issue 9): 0.15 m cut
+  /// the turned garment in half and lost 15 of 30 out-of-plane frames; 0.3 m lost none.
+  segmentation::DepthGraphCutOptions graph_cut = [] {
+    segmentation::DepthGraphCutOptions g;
+    g.sigma_t_m = 0.3;
+    return g;
+  }();
   /// Departure from Diss §5.4.1: mu_d is the mean depth of the tracked mesh (after the first frame) rather than
   /// the mean of the whole image, which lies between garment and background whenever the background has depth.
   /// false = [Diss]'s image mean in every frame.
   bool mu_from_mesh = true;
+  /// Departure from Diss §5.4.1 (used when mu_from_mesh): mu_d is the median of the current frame's depth read at
+  /// the tracked mesh's vertex projections (readings within mu_window_m of the mesh's mean depth), not the mean
+  /// depth of the mesh itself. The mesh's own depth lags a garment moving toward or away from the camera by
+  /// several centimetres per frame, and with sigma_t = 0.15 m that lag cut the nearer half of the garment off
+  /// (scale sequence, issue 9). false = the mesh's mean depth.
+  bool mu_from_depth_under_mesh = true;
+  double mu_window_m = 0.5;  ///< depth readings farther than this from the mesh's mean depth are ignored [m]
   double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
   bool largest_component = true;  ///< keep only the largest connected region (drops specks and clutter)
   /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
@@ -89,6 +104,11 @@ struct TrackerOptions {
   /// ... or the fraction of vertices projecting onto the mask drops below this fraction of the first frame's
   double lost_visible_fraction = 0.5;
   double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
+  /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): the mask areas are compared in square metres,
+  /// i.e. the pixel area times the squared median depth of the mask, so that a garment carried away from the
+  /// camera (scale sequence: 0.37 of its first pixel area at the far end) is not taken for a collapsed one.
+  /// false = pixel areas.
+  bool metric_area = true;
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
@@ -110,7 +130,7 @@ struct TrackFrameResult {
   double last_step_m = 0;         ///< largest vertex move in the last iteration [m]
   bool converged = false;
   int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
-  double mask_area_fraction = 0;  ///< mask area / first frame's mask area
+  double mask_area_fraction = 0;  ///< mask area / first frame's mask area (in m² when options.metric_area)
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   StageTimes times;
