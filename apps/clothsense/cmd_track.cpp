@@ -107,7 +107,9 @@ Command register_track(CLI::App& app) {
     core::ensure_directory(a->out);
     const core::RgbdFrame first = seq.read(0);
     cv::Mat mask0 = garment_mask(0, first);
-    if (mask0.empty()) mask0 = tracking::segment_garment(first, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
+    if (mask0.empty())
+      mask0 = tracking::segment_garment(first, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m, {},
+                                        tracking::central_prior(first.depth_m.size()));
     auto mesh = tracking::generate_mesh(mask0, first.depth_m, first.camera, a->mesh);
     if (!mesh) throw Error(a->input, "no garment found in the first frame (empty mask or no depth on it)");
     tracking::MeshTracker tracker(*mesh, o, skin);

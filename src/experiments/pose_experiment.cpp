@@ -220,7 +220,8 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
     return m;
   };
   const cv::Mat mask0 = true_masks ? cv::Mat(read_true_mask(0) == s.garment_id)
-                                   : tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m);
+                                   : tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m,
+                                                               {}, tracking::central_prior(f0.depth_m.size()));
   const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
   if (!mesh) {
     out.score.frames = static_cast<int>(seq.size());

@@ -35,11 +35,15 @@ int SkinDetector::bin_of(int cr, int cb) const {
 
 void SkinDetector::update_lookup() {
   lookup_.resize(skin_counts_.size());
+  // pi = the skin fraction of all training pixels (0.5 before any training)
+  const double total = static_cast<double>(skin_total_) + static_cast<double>(other_total_);
+  const double pi = total > 0 ? static_cast<double>(skin_total_) / total : 0.5;
   for (std::size_t i = 0; i < lookup_.size(); ++i) {
-    // P(skin | c) = (N_skin + 1) / (N_skin + N_other + 2)
+    // P(skin | c) = (N_skin + 2 pi) / (N_skin + N_other + 2): a colour never seen in training gets the prior pi,
+    // not 1/2 (with 1/2 >= threshold every unseen garment colour was skin, issue 9).
     const double s = static_cast<double>(skin_counts_[i]);
     const double o = static_cast<double>(other_counts_[i]);
-    lookup_[i] = static_cast<float>((s + 1.0) / (s + o + 2.0));
+    lookup_[i] = static_cast<float>((s + 2.0 * pi) / (s + o + 2.0));
   }
 }
 

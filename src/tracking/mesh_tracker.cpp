@@ -70,8 +70,17 @@ std::optional<std::string> TrackerOptions::validate() const {
 }
 
 // ---------------------------------------------------------------------------------------------- segmentation
+cv::Mat central_prior(const cv::Size& size) {
+  cv::Mat p = cv::Mat::zeros(size, CV_8U);
+  p(cv::Rect(size.width / 3, size.height / 3, size.width / 3, size.height / 3)).setTo(255);
+  return p;
+}
+
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m, const cv::Rect& roi) {
+                        const GarmentSegmentationOptions& options, double mu_d_m, const cv::Rect& roi,
+                        const cv::Mat& prior) {
+  if (!prior.empty() && (prior.type() != CV_8U || prior.size() != frame.depth_m.size()))
+    throw Error("segment_garment", "prior must be CV_8U of the frame's size");
   if (auto e = options.validate()) throw Error("GarmentSegmentationOptions", *e);
   frame.validate("segment_garment");
   cv::Mat skin_mask;
@@ -88,6 +97,19 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
         best_area = stats.at<int>(i, cv::CC_STAT_AREA);
         best = i;
       }
+    if (!prior.empty()) {
+      // Departure from Diss §5.4.1 (see the declaration): the region overlapping the prior most.
+      std::vector<int> overlap(static_cast<std::size_t>(n), 0);
+      for (int y = 0; y < labels.rows; ++y)
+        for (int x = 0; x < labels.cols; ++x)
+          if (prior.at<uchar>(y, x)) ++overlap[static_cast<std::size_t>(labels.at<int>(y, x))];
+      int best_overlap = 0;
+      for (int i = 1; i < n; ++i)
+        if (overlap[static_cast<std::size_t>(i)] > best_overlap) {
+          best_overlap = overlap[static_cast<std::size_t>(i)];
+          best = i;
+        }
+    }
     fg = labels == best;
   }
   return fg;
@@ -224,7 +246,9 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
                      cv::Point(static_cast<int>(std::ceil(x1)) + m + 1, static_cast<int>(std::ceil(y1)) + m + 1)) &
             cv::Rect(0, 0, frame.depth_m.cols, frame.depth_m.rows);
   }
-  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu, roi);
+  cv::Mat prior;
+  prior = triangle_id_image(mesh_.vertices, mesh_.faces, frame.camera) >= 0;
+  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu, roi, prior);
   const double seg_ms = ms_since(t0);
   TrackFrameResult r = track(frame, mask);
   r.times.segmentation_ms = seg_ms;

@@ -72,5 +72,25 @@ TEST(SkinDetector, UntrainedDetectThrows) {
   EXPECT_THROW(d.detect(cv::Mat(4, 4, CV_8UC3, cv::Scalar(0, 0, 0))), Error);
 }
 
+TEST(SkinDetector, AColourNeverSeenInTrainingIsNotSkinSeed5) {
+  // Trained on skin against greys only; a saturated blue garment (issue 9: the quick shirt, trained on a poster's
+  // frames) falls in bins with no sample and must get the prior, 40 % skin here, below the 0.5 threshold.
+  core::Rng rng(5);
+  cv::Mat img(100, 100, CV_8UC3), skin(100, 100, CV_8U);
+  for (int y = 0; y < 100; ++y)
+    for (int x = 0; x < 100; ++x) {
+      const bool s = x < 40;
+      img.at<cv::Vec3b>(y, x) = s ? jitter(rng, {120, 150, 220}, 6) : jitter(rng, {128, 128, 128}, 6);
+      skin.at<uchar>(y, x) = s ? 255 : 0;
+    }
+  SkinDetector d;
+  d.add_training_image(img, skin);
+  const cv::Vec3b blue(200, 80, 20);
+  constexpr double kPrior = 0.4, kTol = 1e-6;  // 4000 skin of 10000 pixels
+  EXPECT_NEAR(d.skin_probability(blue), kPrior, kTol);
+  EXPECT_EQ(cv::countNonZero(d.detect(cv::Mat(4, 4, CV_8UC3, cv::Scalar(blue[0], blue[1], blue[2])))), 0);
+  EXPECT_GT(d.skin_probability({120, 150, 220}), 0.9);
+}
+
 }  // namespace
 }  // namespace clothsense::segmentation

@@ -186,6 +186,28 @@ TEST(MeshTracker, ASheetCarriedAwayFromTheCameraIsNotTakenForALossOfDataSeed36) 
   }
 }
 
+TEST(SegmentGarment, KeepsTheRegionOverThePriorNotTheLargest) {
+  // A garment in the middle and a larger table below it, both at 1 m in front of a 2.5 m wall (the quick shirt's
+  // first frame in issue 9, where the largest region was the table).
+  core::RgbdFrame f;
+  f.camera = core::Camera::kinect();
+  f.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar(110, 110, 110));
+  f.depth_m = cv::Mat(480, 640, CV_32F, cv::Scalar(2.5f));
+  const cv::Rect garment(250, 150, 140, 150), table(40, 340, 560, 140);
+  f.depth_m(garment).setTo(1.0f);
+  f.depth_m(table).setTo(1.0f);
+  f.color(garment).setTo(cv::Scalar(200, 120, 40));
+  f.color(table).setTo(cv::Scalar(40, 90, 160));
+  GarmentSegmentationOptions o;
+  const cv::Mat largest = segment_garment(f, nullptr, o, 1.0);
+  EXPECT_EQ(cv::countNonZero(largest(table)), table.area());
+  EXPECT_EQ(cv::countNonZero(largest(garment)), 0);
+  const cv::Mat kept = segment_garment(f, nullptr, o, 1.0, {}, central_prior(f.depth_m.size()));
+  EXPECT_EQ(cv::countNonZero(kept(garment)), garment.area());
+  EXPECT_EQ(cv::countNonZero(kept), garment.area());
+  EXPECT_THROW(segment_garment(f, nullptr, o, 1.0, {}, cv::Mat(10, 10, CV_8U)), Error);
+}
+
 TEST(MeshTracker, LossOfDataIsDetectedAndTheMeshReinitialised) {
   test::PlaneScene scene;
   scene.texture = test::PlaneScene::random_texture(34);

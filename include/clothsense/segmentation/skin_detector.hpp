@@ -5,9 +5,10 @@
 /// hand-labelled images; ours is a histogram model in the CrCb chroma plane of YCrCb trained from labelled
 /// pixels (our rendered hands give the labels):
 ///
-///   P(skin | c) = (N_skin(c) + 1) / (N_skin(c) + N_other(c) + 2)     (Laplace-smoothed bin frequencies)
+///   P(skin | c) = (N_skin(c) + 2 pi) / (N_skin(c) + N_other(c) + 2)     (bin frequencies smoothed toward pi)
 ///
-/// where c is the (Cr, Cb) bin of a pixel. A pixel is skin when P(skin | c) >= threshold and its luma
+/// where c is the (Cr, Cb) bin of a pixel and pi the skin fraction of all training pixels, so that a colour never
+/// seen in training gets the prior pi (with Laplace's 1/2 every unseen garment colour was skin). A pixel is skin when P(skin | c) >= threshold and its luma
 /// Y >= min_luma (chroma is meaningless in near-black pixels). Saved as a text model file with a format
 /// version (`clothsense-skin-model 1`).
 

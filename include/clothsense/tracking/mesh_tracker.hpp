@@ -60,7 +60,9 @@ struct GarmentSegmentationOptions {
   bool mu_from_depth_under_mesh = true;
   double mu_window_m = 0.5;  ///< depth readings farther than this from the mesh's mean depth are ignored [m]
   double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
-  bool largest_component = true;  ///< keep only the largest connected region (drops specks and clutter)
+  /// Keep only one connected region (drops specks and clutter): the one overlapping the `prior` region most
+  /// (the tracked mesh's projection after the first frame), else the largest.
+  bool largest_component = true;
   /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
   /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
   int roi_margin_px = 48;
@@ -69,9 +71,17 @@ struct GarmentSegmentationOptions {
 
 /// The garment mask of a frame: graph cut on depth and colour with the skin detector's pixels pushed to the
 /// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0; `roi`
-/// (optional) limits the graph to a rectangle.
+/// (optional) limits the graph to a rectangle. `prior` (optional, CV_8U of the frame's size): where the garment is
+/// expected; with largest_component the region overlapping it most is kept (the largest if none does).
+/// Departure from Diss §5.4.1: [Diss] keeps the whole cut; a table at the garment's depth is cut with it (issue 9:
+/// the quick shirt's first-frame mesh was laid over the table).
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {});
+                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {},
+                        const cv::Mat& prior = {});
+
+/// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
+/// garment).
+cv::Mat central_prior(const cv::Size& size);
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
