@@ -10,9 +10,17 @@
 /// point it was placed on in the first frame (the nearest point of the true mesh to the fitted first-frame
 /// vertex, carried through the frames by its triangle and barycentric coordinates).
 ///
-/// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B": {mse_all_px2, mse_boundary_px2, viewed_pct, rmse_3d_mm}}
-/// over the textured shirt sequences without regrasp; sequences = {item id: {variant: {... , lost_frames}}};
-/// fps; diss = Table 5.1's numbers.
+/// Beside the three energies (with the defaults, i.e. issue 9's departures on) every sequence is also tracked by
+/// "S+D+C+B [Diss]" (every departure off: no translation prediction, sigma_t = 0.15 m, mu_d = the mesh's mean
+/// depth, pixel areas in the loss test) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
+/// an oracle that separates segmentation failures from energy failures).
+///
+/// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
+/// mse_boundary_px2, viewed_pct, rmse_3d_mm, mse_surface_px2, rmse_surface_mm, lost_frames, frames}} over the
+/// textured shirt sequences without regrasp (mse_surface / rmse_surface: each viewed vertex against the nearest
+/// point of the true mesh, one reading of [Diss]'s "distance from actual points in the simulated point cloud to the
+/// mesh vertices", which does not count sliding along the cloth); sequences = {item id: {variant: {...}}}; fps;
+/// diss = Table 5.1's numbers.
 
 #include "clothsense/experiments/report.hpp"
 
