@@ -291,7 +291,7 @@ constexpr const char* kTrueMaskRun = "S+D+C+B true masks";
 tracking::TrackerOptions diss_options() {
   tracking::TrackerOptions o;
   o.predict_translation = false;
-  o.segmentation.graph_cut.sigma_t_m = 0.15;
+  o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
   o.metric_area = false;
   return o;
@@ -359,9 +359,11 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"max_iterations", defaults.max_iterations},
                    {"predict_translation", defaults.predict_translation},
                    {"sigma_t_m", defaults.segmentation.graph_cut.sigma_t_m},
+                   {"adaptive_sigma_t", defaults.segmentation.adaptive_sigma_t},
+                   {"sigma_t_factor", defaults.segmentation.sigma_t_factor},
                    {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
                    {"metric_area", defaults.metric_area},
-                   {"diss_run", "S+D+C+B [Diss]: prediction off, sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
+                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
@@ -466,7 +468,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
                       "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
                       "(sliding does not count). Frames marked lost are scored with the last mesh. `" +
-                      std::string(kDissRun) + "`: every departure off (no translation prediction, sigma_t = 0.15 m, "
+                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, "
                       "mu_d = the mesh's mean depth, pixel areas for the loss test). `" + std::string(kTrueMaskRun) +
                       "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation).");
   std::vector<std::vector<std::string>> srows;  // every sequence

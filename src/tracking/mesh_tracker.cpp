@@ -52,6 +52,7 @@ std::optional<std::string> GarmentSegmentationOptions::validate() const {
   if (!(first_frame_mu_d_m >= 0)) return "first_frame_mu_d_m must be >= 0";
   if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
   if (!(mu_window_m > 0)) return "mu_window_m must be positive";
+  if (!(sigma_t_factor > 0)) return "sigma_t_factor must be positive";
   return std::nullopt;
 }
 
@@ -248,7 +249,17 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   }
   cv::Mat prior;
   prior = triangle_id_image(mesh_.vertices, mesh_.faces, frame.camera) >= 0;
-  const cv::Mat mask = segment_garment(frame, skin_.get(), options_.segmentation, mu, roi, prior);
+  GarmentSegmentationOptions seg = options_.segmentation;
+  if (frames_ > 0 && seg.adaptive_sigma_t) {
+    // Departure from Diss §5.4.1 (see GarmentSegmentationOptions::adaptive_sigma_t): sigma_t from the mesh's depth.
+    std::vector<double> z;
+    z.reserve(static_cast<std::size_t>(mesh_.size()));
+    for (int i = 0; i < mesh_.size(); ++i) z.push_back(mesh_.vertices(2, i));
+    std::sort(z.begin(), z.end());
+    const double half_range = 0.5 * (z[z.size() * 95 / 100] - z[z.size() * 5 / 100]);
+    seg.graph_cut.sigma_t_m = std::max(seg.graph_cut.sigma_t_m, seg.sigma_t_factor * half_range);
+  }
+  const cv::Mat mask = segment_garment(frame, skin_.get(), seg, mu, roi, prior);
   const double seg_ms = ms_since(t0);
   TrackFrameResult r = track(frame, mask);
   r.times.segmentation_ms = seg_ms;

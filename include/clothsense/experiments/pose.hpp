@@ -11,7 +11,7 @@
 /// vertex, carried through the frames by its triangle and barycentric coordinates).
 ///
 /// Beside the three energies (with the defaults, i.e. issue 9's departures on) every sequence is also tracked by
-/// "S+D+C+B [Diss]" (every departure off: no translation prediction, sigma_t = 0.15 m, mu_d = the mesh's mean
+/// "S+D+C+B [Diss]" (every departure off: no translation prediction, fixed sigma_t = 0.15 m, mu_d = the mesh's mean
 /// depth, pixel areas in the loss test) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
 /// an oracle that separates segmentation failures from energy failures).
 ///

@@ -39,15 +39,17 @@ struct EnergyVariant {
 
 /// Garment segmentation used by the tracker [Diss §5.4.1].
 struct GarmentSegmentationOptions {
-  /// The graph cut [Diss §5.4.1] with sigma_t = 0.3 m ([Diss] gives no value; the generic default is 0.15 m): a
-  /// held garment turned out of plane spans about ±0.16 m of depth about its centre, and with w_sink = 1 - w_source
-  /// a pixel is garment only while |d - mu_d| < 0.83 sigma_t. Measured on the track sequences (issue 9): 0.15 m cut
-  /// the turned garment in half and lost 15 of 30 out-of-plane frames; 0.3 m lost none.
-  segmentation::DepthGraphCutOptions graph_cut = [] {
-    segmentation::DepthGraphCutOptions g;
-    g.sigma_t_m = 0.3;
-    return g;
-  }();
+  /// The graph cut [Diss §5.4.1]; sigma_t = 0.15 m in the first frame (a fronto-parallel garment, as the mesh
+  /// generator assumes), then see adaptive_sigma_t.
+  segmentation::DepthGraphCutOptions graph_cut;
+  /// Departure from Diss §5.4.1 ([Diss] calls sigma_t "the deviation at which the object moves within the depth
+  /// image" and gives no value): after the first frame sigma_t = max(graph_cut.sigma_t_m, sigma_t_factor x half the
+  /// 5-95 % range of the tracked mesh's vertex depths). With w_sink = 1 - w_source a pixel is garment only while
+  /// |d - mu_d| < 0.83 sigma_t; a shirt turned out of plane spans about +-0.16 m, and a fixed 0.15 m cut it in half
+  /// (15 of 30 out-of-plane frames lost, issue 9), while a fixed 0.3 m joined the table to a garment hanging onto it
+  /// after a release (regrasp sequence). false = graph_cut.sigma_t_m in every frame.
+  bool adaptive_sigma_t = true;
+  double sigma_t_factor = 1.5;
   /// Departure from Diss §5.4.1: mu_d is the mean depth of the tracked mesh (after the first frame) rather than
   /// the mean of the whole image, which lies between garment and background whenever the background has depth.
   /// false = [Diss]'s image mean in every frame.
