@@ -24,7 +24,7 @@ struct TrackArgs {
   tracking::TrackerOptions options;
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
-  bool no_predict = false, no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, quiet = false;
+  bool no_predict = false, no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, fixed_sigma_t = false, quiet = false;
 };
 }  // namespace
 
@@ -60,9 +60,14 @@ Command register_track(CLI::App& app) {
                   "garment depth mu_d of the first frame [m] (default 0: [Diss]'s mean image depth)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--image-mean-mu", a->image_mean_mu,
-                "use [Diss]'s mean image depth as mu_d in every frame (default: the tracked mesh's mean depth)");
-  sub->add_option("--sigma-t", a->options.segmentation.graph_cut.sigma_t_m, "sigma_t of the graph cut [m] (default 0.15)")
+                "use [Diss]'s mean image depth as mu_d in every frame (default: the median depth read under the "
+                "tracked mesh)");
+  sub->add_option("--sigma-t", a->options.segmentation.graph_cut.sigma_t_m,
+                  "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
+                  "(default 0.15)")
       ->check(CLI::PositiveNumber);
+  sub->add_flag("--fixed-sigma-t", a->fixed_sigma_t,
+                "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
   sub->add_option("--graph-downsample", a->options.segmentation.graph_cut.downsample,
                   "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
       ->check(CLI::Range(1, 16));
@@ -85,6 +90,7 @@ Command register_track(CLI::App& app) {
     o.reinitialise = !a->no_reinit;
     o.predict_translation = !a->no_predict;
     o.segmentation.mu_from_mesh = !a->image_mean_mu;
+    if (a->fixed_sigma_t) o.segmentation.adaptive_sigma_t = false;
     if (auto err = o.validate()) throw Error("track", *err);
 
     core::FrameSequence seq(a->input);
