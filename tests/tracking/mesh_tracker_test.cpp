@@ -126,6 +126,93 @@ TEST(MeshTracker, CanonicalModelIsPlacedOnATiltedTurnedPlane) {
   EXPECT_LT(rms(*V, truth), kTolM);
 }
 
+// Issue 9 regressions: on the simulated shirt the tracker lost the garment whenever it was carried toward or away
+// from the camera or turned out of plane. Ground truth here is the rigid motion of an analytic sheet.
+double mask_iou(const cv::Mat& a, const cv::Mat& b) {
+  return cv::countNonZero(a & b) / std::max(1.0, static_cast<double>(cv::countNonZero(a | b)));
+}
+
+TEST(MeshTracker, ASheetTurnedOutOfPlaneAndCarriedTowardTheCameraStaysSegmentedSeed35) {
+  // A 50 cm sheet, fronto-parallel at first (as the mesh generator assumes), turns to 45 degrees about the vertical
+  // (+-0.18 m of depth) while it approaches by 4 cm a frame. With a fixed sigma_t = 0.15 m the graph cut keeps
+  // less and less of it (IoU 0.93, 0.77, 0.68 in the last three frames); sigma_t adapted to the mesh's depth spread
+  // keeps all of it.
+  test::PlaneScene scene;
+  scene.width_m = 0.50;
+  scene.wall_depth_m = 2.9;  // a lab wall 1.5 m behind the sheet
+  scene.texture = test::PlaneScene::random_texture(35);
+  test::PlanePose pose;
+  pose.centre_m = Eigen::Vector3d(0, 0, 1.4);
+  TrackerOptions o = test_options("S+D+C+B");
+  o.segmentation.first_frame_mu_d_m = 1.4;
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const auto r0 = tracker.track(f0);
+  constexpr double kMinIou = 0.95;  // the graph cut's boundary may move by a pixel or two on a ~160x200 px mask
+  EXPECT_GT(mask_iou(r0.mask, f0.depth_m < 2.0f), kMinIou);
+  const Eigen::Matrix3Xd V_ref = r0.vertices;
+  const int kFrames = 8;
+  for (int t = 1; t <= kFrames; ++t) {
+    test::PlanePose now;
+    now.centre_m = pose.centre_m + Eigen::Vector3d(0, 0, -0.04 * t);
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(M_PI / 4 * t / kFrames, Eigen::Vector3d::UnitY()).toRotationMatrix();
+    now.R = R;
+    const core::RgbdFrame f = scene.render(now);
+    const auto r = tracker.track(f);
+    EXPECT_FALSE(r.lost) << "frame " << t;
+    EXPECT_GT(mask_iou(r.mask, f.depth_m < 2.0f), kMinIou) << "frame " << t;
+    // The mesh follows too: the sheet's rigid motion applied to the first frame's vertices.
+    const Eigen::Matrix3Xd truth = (R * (V_ref.colwise() - pose.centre_m)).colwise() + now.centre_m;
+    constexpr double kTolM = 0.015;  // measured 4-9 mm: the mesh slides over the turning sheet
+    EXPECT_LT(rms(r.vertices, truth), kTolM) << "frame " << t;
+  }
+}
+
+TEST(MeshTracker, ASheetCarriedAwayFromTheCameraIsNotTakenForALossOfDataSeed36) {
+  // From 1.0 m to 1.6 m its pixel area falls to 0.39 of the first frame's, below lost_area_fraction = 0.5;
+  // its area in square metres stays the same (pixel areas: the test fails, 0.88 at 1.06 m already).
+  test::PlaneScene scene;
+  scene.wall_depth_m = 3.0;
+  scene.texture = test::PlaneScene::random_texture(36);
+  test::PlanePose pose;
+  const TrackerOptions o = test_options("S+D+C+B");
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const Eigen::Matrix3Xd V_ref = tracker.track(f0).vertices;
+  const Eigen::Vector3d step(0, 0, 0.06);
+  for (int t = 1; t <= 10; ++t) {
+    pose.centre_m += step;
+    const auto r = tracker.track(scene.render(pose));
+    ASSERT_FALSE(r.lost) << "frame " << t << ", mask area fraction " << r.mask_area_fraction;
+    constexpr double kAreaTol = 0.05;  // contour pixels: ~1 px of a 120-210 px wide mask
+    EXPECT_NEAR(r.mask_area_fraction, 1.0, kAreaTol) << "frame " << t;
+    constexpr double kTolM = 0.005;  // 1 px is 3 mm at 1.6 m
+    EXPECT_LT(rms(r.vertices, V_ref.colwise() + t * step), kTolM) << "frame " << t;
+  }
+}
+
+TEST(SegmentGarment, KeepsTheRegionOverThePriorNotTheLargest) {
+  // A garment in the middle and a larger table below it, both at 1 m in front of a 2.5 m wall (the quick shirt's
+  // first frame in issue 9, where the largest region was the table).
+  core::RgbdFrame f;
+  f.camera = core::Camera::kinect();
+  f.color = cv::Mat(480, 640, CV_8UC3, cv::Scalar(110, 110, 110));
+  f.depth_m = cv::Mat(480, 640, CV_32F, cv::Scalar(2.5f));
+  const cv::Rect garment(250, 150, 140, 150), table(40, 340, 560, 140);
+  f.depth_m(garment).setTo(1.0f);
+  f.depth_m(table).setTo(1.0f);
+  f.color(garment).setTo(cv::Scalar(200, 120, 40));
+  f.color(table).setTo(cv::Scalar(40, 90, 160));
+  GarmentSegmentationOptions o;
+  const cv::Mat largest = segment_garment(f, nullptr, o, 1.0);
+  EXPECT_EQ(cv::countNonZero(largest(table)), table.area());
+  EXPECT_EQ(cv::countNonZero(largest(garment)), 0);
+  const cv::Mat kept = segment_garment(f, nullptr, o, 1.0, {}, central_prior(f.depth_m.size()));
+  EXPECT_EQ(cv::countNonZero(kept(garment)), garment.area());
+  EXPECT_EQ(cv::countNonZero(kept), garment.area());
+  EXPECT_THROW(segment_garment(f, nullptr, o, 1.0, {}, cv::Mat(10, 10, CV_8U)), Error);
+}
+
 TEST(MeshTracker, LossOfDataIsDetectedAndTheMeshReinitialised) {
   test::PlaneScene scene;
   scene.texture = test::PlaneScene::random_texture(34);

@@ -39,13 +39,32 @@ struct EnergyVariant {
 
 /// Garment segmentation used by the tracker [Diss §5.4.1].
 struct GarmentSegmentationOptions {
+  /// The graph cut [Diss §5.4.1]; sigma_t = 0.15 m in the first frame (a fronto-parallel garment, as the mesh
+  /// generator assumes), then see adaptive_sigma_t.
   segmentation::DepthGraphCutOptions graph_cut;
+  /// Departure from Diss §5.4.1 ([Diss] calls sigma_t "the deviation at which the object moves within the depth
+  /// image" and gives no value): after the first frame sigma_t = max(graph_cut.sigma_t_m, sigma_t_factor x half the
+  /// 5-95 % range of the tracked mesh's vertex depths). With w_sink = 1 - w_source a pixel is garment only while
+  /// |d - mu_d| < 0.83 sigma_t; a shirt turned out of plane spans about +-0.16 m, and a fixed 0.15 m cut it in half
+  /// (15 of 30 out-of-plane frames lost, issue 9), while a fixed 0.3 m joined the table to a garment hanging onto it
+  /// after a release (regrasp sequence). false = graph_cut.sigma_t_m in every frame.
+  bool adaptive_sigma_t = true;
+  double sigma_t_factor = 1.5;
   /// Departure from Diss §5.4.1: mu_d is the mean depth of the tracked mesh (after the first frame) rather than
   /// the mean of the whole image, which lies between garment and background whenever the background has depth.
   /// false = [Diss]'s image mean in every frame.
   bool mu_from_mesh = true;
+  /// Departure from Diss §5.4.1 (used when mu_from_mesh): mu_d is the median of the current frame's depth read at
+  /// the tracked mesh's vertex projections (readings within mu_window_m of the mesh's mean depth), not the mean
+  /// depth of the mesh itself. The mesh's own depth lags a garment moving toward or away from the camera by
+  /// several centimetres per frame, and with sigma_t = 0.15 m that lag cut the nearer half of the garment off
+  /// (scale sequence, issue 9). false = the mesh's mean depth.
+  bool mu_from_depth_under_mesh = true;
+  double mu_window_m = 0.5;  ///< depth readings farther than this from the mesh's mean depth are ignored [m]
   double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
-  bool largest_component = true;  ///< keep only the largest connected region (drops specks and clutter)
+  /// Keep only one connected region (drops specks and clutter): the one overlapping the `prior` region most
+  /// (the tracked mesh's projection after the first frame), else the largest.
+  bool largest_component = true;
   /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
   /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
   int roi_margin_px = 48;
@@ -54,9 +73,17 @@ struct GarmentSegmentationOptions {
 
 /// The garment mask of a frame: graph cut on depth and colour with the skin detector's pixels pushed to the
 /// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0; `roi`
-/// (optional) limits the graph to a rectangle.
+/// (optional) limits the graph to a rectangle. `prior` (optional, CV_8U of the frame's size): where the garment is
+/// expected; with largest_component the region overlapping it most is kept (the largest if none does).
+/// Departure from Diss §5.4.1: [Diss] keeps the whole cut; a table at the garment's depth is cut with it (issue 9:
+/// the quick shirt's first-frame mesh was laid over the table).
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {});
+                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {},
+                        const cv::Mat& prior = {});
+
+/// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
+/// garment).
+cv::Mat central_prior(const cv::Size& size);
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
@@ -89,6 +116,11 @@ struct TrackerOptions {
   /// ... or the fraction of vertices projecting onto the mask drops below this fraction of the first frame's
   double lost_visible_fraction = 0.5;
   double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
+  /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): the mask areas are compared in square metres,
+  /// i.e. the pixel area times the squared median depth of the mask, so that a garment carried away from the
+  /// camera (scale sequence: 0.37 of its first pixel area at the far end) is not taken for a collapsed one.
+  /// false = pixel areas.
+  bool metric_area = true;
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
@@ -110,7 +142,7 @@ struct TrackFrameResult {
   double last_step_m = 0;         ///< largest vertex move in the last iteration [m]
   bool converged = false;
   int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
-  double mask_area_fraction = 0;  ///< mask area / first frame's mask area
+  double mask_area_fraction = 0;  ///< mask area / first frame's mask area (in m² when options.metric_area)
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   StageTimes times;
