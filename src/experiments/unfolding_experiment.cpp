@@ -331,7 +331,13 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       const fs::path ep_file = fs::path(ep_cache) / (type + "_" + std::to_string(k) + ".json");
       if (fs::exists(ep_file)) {
         const json j = json::parse(core::read_text_file(ep_file.string()));
-        if (j.value("seed", std::uint64_t{0}) == e.seed && j.value("config", json()) == report.config) {
+        // The episode depends on every setting but the number of starts: a run with more starts reuses it.
+        auto episode_config = [](json c) {
+          if (c.is_object()) c.erase("starts_per_type");
+          return c;
+        };
+        if (j.value("seed", std::uint64_t{0}) == e.seed &&
+            episode_config(j.value("config", json())) == episode_config(report.config)) {
           e.run.initial_pc_flat = j.at("initial_pc_flat");
           e.run.initial_coverage_m2 = j.at("initial_coverage_m2");
           e.run.pc_flat_after_phase1 = j.at("pc_flat_after_phase1");
