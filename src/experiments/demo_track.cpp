@@ -150,7 +150,10 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     if (!tracker) {
       tracking::TrackerOptions to;  // [Diss §5.5]: S+D+C+B, lambda_C 1.3, lambda_B 0.8, lambda_D 0.6
       to.segmentation.first_frame_mu_d_m = central_depth(c.frame);
-      const cv::Mat mask0 = tracking::segment_garment(c.frame, skin.get(), to.segmentation, to.segmentation.first_frame_mu_d_m);
+      // The first frame's cut keeps the region over the image centre (the camera faces the held garment), as the
+      // pose experiment.
+      const cv::Mat mask0 = tracking::segment_garment(c.frame, skin.get(), to.segmentation, to.segmentation.first_frame_mu_d_m,
+                                                      {}, tracking::central_prior(c.frame.depth_m.size()));
       const auto mesh = tracking::generate_mesh(mask0, c.frame.depth_m, c.frame.camera);
       if (!mesh) break;  // nothing to track: reported as mesh_created = false
       tracker.emplace(*mesh, to, skin);
