@@ -367,7 +367,8 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                    " marked lost; mean RMS distance of the vertices to the true surface " +
                    fixed(mean_of(t.surface_error_mm), 1) + " mm. The skin detector (trained on rendered hands) took " +
                    fixed(100 * t.garment_taken_for_skin, 1) + "% of the garment's true pixels for skin; where that is "
-                   "large (a skin-coloured garment) [Diss]'s segmentation removes the garment and the tracker loses it. "
+                   "large (a skin-coloured garment) [Diss]'s segmentation removes the garment, the tracker loses it, and a "
+                   "reinitialisation can lay the mesh on another surface (see the overlays). "
                    "Beside it, the same tracker fed the world's true garment mask: mean " +
                    fixed(mean_of(t.surface_error_true_mask_mm), 1) + " mm, " + std::to_string(t.lost_frames_true_mask) +
                    " frames lost.");
