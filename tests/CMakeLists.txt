@@ -56,6 +56,15 @@ foreach(m geometry segmentation stereo features simulation isolation classificat
   endif()
 endforeach()
 
+# Tests that run the CLI (apps, and the demo's in experiments) need the current binary.
+if(TARGET clothsense)
+  foreach(t clothsense_experiments_tests clothsense_experiments_slow_tests)
+    if(TARGET ${t})
+      add_dependencies(${t} clothsense)
+    endif()
+  endforeach()
+endif()
+
 # The README's library example runs on a real Kinect-class frame (../shared/data) and says where to grasp.
 if(CLOTHSENSE_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/open3d-rgbd")
   add_test(NAME Examples.GraspTopItemOnARealFrame
