@@ -8,6 +8,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/experiments/demo_stages.hpp"
+#include "isolation_cell.hpp"
 #include "clothsense/experiments/report.hpp"
 #include "clothsense/isolation/extraction.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
@@ -19,69 +20,7 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The cell of the isolation experiment: a table large enough that the overhead view sees only its top, so the
-/// table is the one segment that touches the image border [Diss Fig. 3.2].
-simulation::Table cell_table() {
-  simulation::Table t;
-  t.x_min = -1.1;
-  t.x_max = 1.1;
-  t.y_min = -0.8;
-  t.y_max = 0.8;
-  return t;
-}
-
-/// The overhead rig 1.3 m above the table, stereo baseline 0.2 m; disparities 72..103 px cover heights from 0.16 m
-/// below to 0.28 m above the table (d = f B / z = 525 * 0.2 / 1.3 = 80.8 px at the table).
-constexpr double kCameraHeightM = 1.3, kBaselineM = 0.2;
-constexpr int kMinDisparity = 72, kNumDisparities = 32;
-
-simulation::WorldCameraOptions pile_camera_options() {
-  simulation::WorldCameraOptions co;
-  co.render.threads = 2;
-  co.overhead_position_m = Eigen::Vector3d(0.0, 0.0, kCameraHeightM);
-  co.stereo.baseline_m = kBaselineM;
-  return co;
-}
-
-Eigen::Vector3d mean_position(const simulation::ClothWorld& world, int g) {
-  Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  const auto p = world.garment_positions(g);
-  for (const auto& v : p) s += v.cast<double>();
-  return s / static_cast<double>(std::max<std::size_t>(1, p.size()));
-}
-
-/// A garment is in the pile while its particles' mean lies over the table top.
-bool on_table(const simulation::ClothWorld& world, int g) {
-  const Eigen::Vector3d m = mean_position(world, g);
-  return world.table().contains_xy(m.x(), m.y()) && m.z() > -0.05;
-}
-
-class PileStereo : public isolation::OverheadSensor {
- public:
-  PileStereo(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, std::uint64_t seed)
-      : world_(world), cams_(cams), rng_(seed) {
-    const auto& so = cams.options().stereo;
-    calib_.camera = so.camera;
-    calib_.baseline_m = so.baseline_m;
-    calib_.min_disparity = kMinDisparity;
-    calib_.num_disparities = kNumDisparities;
-    calib_.T_world_camera = cams.overhead_left_pose();
-  }
-  isolation::OverheadImages capture() override {
-    const simulation::StereoPair p = cams_.capture_overhead_stereo(world_, rng_);
-    isolation::OverheadImages im;
-    im.left = p.left;
-    im.right = p.right;
-    im.calibration = calib_;
-    return im;
-  }
-
- private:
-  const simulation::ClothWorld& world_;
-  const simulation::WorldCameras& cams_;
-  core::Rng rng_;
-  stereo::StereoCalibration calib_;
-};
+using namespace cell;  // the isolation experiment's cell (isolation_cell.hpp)
 
 /// Watches the loop: which garment each round lifted (ground truth from the world), and the pictures of each round.
 class PileWatcher : public isolation::ExtractionObserver {
@@ -158,7 +97,7 @@ IsolationOutcome isolate_pile(const DemoOptions& o, const core::ProgressFn& prog
   core::report(progress, "dropping the pile", 0, 1);
   const auto t0 = Clock::now();
   simulation::SceneOptions so;
-  so.table = cell_table();
+  so.table = table();
   so.settle.max_time_s = o.settle_max_time_s;
   simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
   simulation::ClothWorld& world = scene.world;
@@ -166,7 +105,7 @@ IsolationOutcome isolate_pile(const DemoOptions& o, const core::ProgressFn& prog
   out.simulate_s = seconds_since(t0);
   core::report(progress, "dropping the pile", 1, 1);
 
-  const simulation::WorldCameras cams(pile_camera_options());
+  const simulation::WorldCameras cams(camera_options());
   simulation::SimRobotOptions ro;
   ro.speed_m_s = 0.5;
   ro.settle.max_time_s = o.settle_max_time_s;
@@ -174,7 +113,7 @@ IsolationOutcome isolate_pile(const DemoOptions& o, const core::ProgressFn& prog
   ro.grasp_radius_m = std::max(0.02, 0.8 * o.rest_spacing_m);
   ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
   simulation::SimRobot robot(world, ro);
-  PileStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
+  OverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
   PileWatcher watcher(world, cams, out, progress, core::derive_seed(pile_seed, 3));
 
   isolation::ExtractionOptions ex;  // [Diss]'s thresholds

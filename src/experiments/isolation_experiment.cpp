@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "isolation_cell.hpp"
 #include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/plot.hpp"
@@ -30,35 +31,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-/// The cell: a table large enough that the overhead view (1.34 m x 1.0 m from 1.1 m) sees only its top, so the
-/// table is the one segment that touches the image border, as in [Diss Fig. 3.2].
-simulation::Table cell_table() {
-  simulation::Table t;
-  t.x_min = -1.1;
-  t.x_max = 1.1;
-  t.y_min = -0.8;
-  t.y_max = 0.8;
-  return t;
-}
-
-/// The overhead rig: 1.3 m above the table (the view, 1.6 m x 1.2 m, holds the pile), the stereo baseline 0.2 m, so
-/// one disparity step is ~1.6 cm of height at the table.
-constexpr double kCameraHeightM = 1.3, kBaselineM = 0.2;
-/// Disparity search: the table is at d = f B / z = 525 * 0.2 / 1.3 = 80.8 px; 72 .. 103 px covers heights from 0.16 m
-/// below the table to 0.28 m above it.
-constexpr int kMinDisparity = 72, kNumDisparities = 32;
-
-simulation::WorldCameraOptions camera_options() {
-  simulation::WorldCameraOptions co;
-  co.render.threads = 2;
-  co.overhead_position_m = Eigen::Vector3d(0.0, 0.0, kCameraHeightM);
-  co.stereo.baseline_m = kBaselineM;
-  return co;
-}
+using namespace cell;  // the cell: table, overhead rig, disparity range, ground-truth tests
 
 simulation::SceneOptions scene_options(const IsolationPileOptions& o) {
   simulation::SceneOptions s;
-  s.table = cell_table();
+  s.table = table();
   s.settle.max_time_s = o.settle_max_time_s;
   return s;
 }
@@ -113,55 +90,11 @@ simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOp
   return std::move(scene.world);
 }
 
-Eigen::Vector3d mean_position(const simulation::ClothWorld& world, int g) {
-  Eigen::Vector3d s = Eigen::Vector3d::Zero();
-  const auto p = world.garment_positions(g);
-  for (const auto& v : p) s += v.cast<double>();
-  return s / static_cast<double>(std::max<std::size_t>(1, p.size()));
-}
-
-/// A garment is in the pile while its particles' mean lies over the table top.
-bool on_table(const simulation::ClothWorld& world, int g) {
-  const Eigen::Vector3d m = mean_position(world, g);
-  return world.table().contains_xy(m.x(), m.y()) && m.z() > -0.05;
-}
-
-/// The simulated overhead stereo pair [Diss §3.2.2] of the live world, keeping the ground truth of the last capture.
-class SimOverheadStereo : public isolation::OverheadSensor {
- public:
-  SimOverheadStereo(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, std::uint64_t seed)
-      : world_(world), cams_(cams), rng_(seed) {
-    const auto& so = cams.options().stereo;
-    calib_.camera = so.camera;
-    calib_.baseline_m = so.baseline_m;
-    calib_.min_disparity = kMinDisparity;
-    calib_.num_disparities = kNumDisparities;
-    calib_.T_world_camera = cams.overhead_left_pose();
-  }
-  isolation::OverheadImages capture() override {
-    last_ = cams_.capture_overhead_stereo(world_, rng_);
-    isolation::OverheadImages im;
-    im.left = last_.left;
-    im.right = last_.right;
-    im.calibration = calib_;
-    return im;
-  }
-  const simulation::StereoPair& last() const { return last_; }
-  const stereo::StereoCalibration& calibration() const { return calib_; }
-
- private:
-  const simulation::ClothWorld& world_;
-  const simulation::WorldCameras& cams_;
-  core::Rng rng_;
-  stereo::StereoCalibration calib_;
-  simulation::StereoPair last_;
-};
-
 /// Scores every step of the loop against the world.
 class GroundTruthObserver : public isolation::ExtractionObserver {
  public:
   GroundTruthObserver(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
-                      const SimOverheadStereo& sensor, const isolation::PileAnalysisOptions& analysis, bool figures,
+                      const OverheadStereo& sensor, const isolation::PileAnalysisOptions& analysis, bool figures,
                       IsolationPileResult& out, std::uint64_t seed)
       : world_(world), cams_(cams), sensor_(sensor), analysis_(analysis), figures_(figures), out_(out), rng_(seed) {
     for (int g = 0; g < world.garment_count(); ++g)
@@ -229,7 +162,7 @@ class GroundTruthObserver : public isolation::ExtractionObserver {
  private:
   const simulation::ClothWorld& world_;
   const simulation::WorldCameras& cams_;
-  const SimOverheadStereo& sensor_;
+  const OverheadStereo& sensor_;
   isolation::PileAnalysisOptions analysis_;
   bool figures_;
   IsolationPileResult& out_;
@@ -248,8 +181,8 @@ IsolationPileOptions isolation_pile_defaults(bool quick) {
   o.rest_spacing_m = quick ? 0.03 : 0.02;
   o.texture_px_per_m = quick ? 300.0 : 500.0;
   o.settle_max_time_s = quick ? 2.0 : 4.0;
-  const simulation::Table table = cell_table();
-  o.extraction.aside_point_m = Eigen::Vector3d(table.x_max + 0.4, 0.0, 0.5);  // over the floor, out of view
+  const simulation::Table cell_table = table();
+  o.extraction.aside_point_m = Eigen::Vector3d(cell_table.x_max + 0.4, 0.0, 0.5);  // over the floor, out of view
   o.extraction.lift_height_m = 0.5;
   return o;
 }
@@ -271,7 +204,7 @@ IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationP
   ro.grasp_radius_m = std::max(0.02, 0.8 * o.rest_spacing_m);
   ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
   simulation::SimRobot robot(world, ro);
-  SimOverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
+  OverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
   GroundTruthObserver observer(world, cams, sensor, o.extraction.analysis, o.keep_figures, r, core::derive_seed(pile_seed, 3));
 
   const auto t1 = Clock::now();
