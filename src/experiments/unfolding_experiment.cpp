@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "table_observation.hpp"
 #include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/plot.hpp"
 #include "clothsense/experiments/unfolding.hpp"
@@ -94,34 +95,7 @@ simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, 
 // "depth image of segmented cloth", App. A.4). Holes in the depth inside the cloth are filled from
 // their neighbours.
 unfolding::HeightImage observe(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, core::Rng& rng) {
-  const simulation::RgbdCapture c = cams.capture_overhead_rgbd(world, rng);
-  const Eigen::Isometry3d T = cams.overhead_rgbd_pose();
-  unfolding::HeightImage img;
-  img.cloth_mask = c.mask == simulation::garment_mask_id(0);
-  cv::Mat h = simulation::height_from_depth(c.frame.depth_m, c.frame.camera, T);
-  // Cloth hanging over the table's edge is below the table: not cloth on the table.
-  img.cloth_mask &= ~((h < -0.01f) & (c.frame.depth_m > 0));
-  h = cv::max(h, 0.0);
-  cv::Mat valid = (c.frame.depth_m > 0) & img.cloth_mask;
-  cv::Mat holes = img.cloth_mask & ~valid;
-  for (int it = 0; it < 20 && cv::countNonZero(holes) > 0; ++it) {
-    cv::Mat vf, num, den;
-    valid.convertTo(vf, CV_32F, 1.0 / 255.0);
-    cv::Mat hv = h.mul(vf);
-    cv::blur(hv, num, {3, 3});
-    cv::blur(vf, den, {3, 3});
-    cv::Mat fill = num / cv::max(den, 1e-6);
-    const cv::Mat reach = holes & (den > 0);
-    fill.copyTo(h, reach);
-    valid |= reach;
-    holes &= ~reach;
-  }
-  img.cloth_mask &= ~holes;  // unreachable holes (none in practice)
-  h.setTo(0.0f, ~img.cloth_mask);
-  img.height_m = h;
-  img.view.camera = c.frame.camera;
-  img.view.T_world_camera = T;
-  return img;
+  return observe_cloth_on_table(world, cams, rng);
 }
 
 // A small picture of a height image for panels: heights 0..max_m in the Turbo map, table black.
