@@ -61,19 +61,6 @@ double surface_rms_m(const Eigen::Matrix3Xd& V, const std::vector<Eigen::Vector3
   return std::sqrt(se / static_cast<double>(V.cols()));
 }
 
-/// First-frame mu_d: the median depth of the central ninth of the image (the camera faces the held garment), as
-/// the pose experiment.
-double central_depth(const core::RgbdFrame& f) {
-  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
-  std::vector<float> z;
-  for (int y = c.y; y < c.y + c.height; ++y)
-    for (int x = c.x; x < c.x + c.width; ++x)
-      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
-  if (z.empty()) return 0;
-  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
-  return z[z.size() / 2];
-}
-
 simulation::WorldCameraOptions track_camera_options() {
   simulation::WorldCameraOptions co;
   co.render.threads = 2;
@@ -149,7 +136,7 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     const auto t0 = Clock::now();
     if (!tracker) {
       tracking::TrackerOptions to;  // [Diss §5.5]: S+D+C+B, lambda_C 1.3, lambda_B 0.8, lambda_D 0.6
-      to.segmentation.first_frame_mu_d_m = central_depth(c.frame);
+      to.segmentation.first_frame_mu_d_m = tracking::central_depth_m(c.frame);
       // The first frame's cut keeps the region over the image centre (the camera faces the held garment), as the
       // pose experiment.
       const cv::Mat mask0 = tracking::segment_garment(c.frame, skin.get(), to.segmentation, to.segmentation.first_frame_mu_d_m,

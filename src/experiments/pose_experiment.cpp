@@ -159,19 +159,6 @@ Eigen::Vector3d nearest_true_point(const Eigen::Vector3d& p, const TrueMesh& tru
   return out;
 }
 
-// First-frame mu_d: the median depth of the central ninth of the image (the camera looks at the held garment;
-// [Diss]'s image mean lies between garment and wall here).
-double central_depth(const core::RgbdFrame& f) {
-  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
-  std::vector<float> z;
-  for (int y = c.y; y < c.y + c.height; ++y)
-    for (int x = c.x; x < c.x + c.width; ++x)
-      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
-  if (z.empty()) return 0;
-  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
-  return z[z.size() / 2];
-}
-
 struct Score {
   double se_all = 0, se_boundary = 0, se_3d = 0;
   double se_surface_px = 0, se_surface_3d = 0;  // vertex to the nearest point of the true mesh ([Diss]'s reading)
@@ -213,7 +200,7 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
   if (seq.size() == 0) throw Error(s.dir, "no frames");
   const core::RgbdFrame f0 = seq.read(0);
   tracking::TrackerOptions o = options;
-  o.segmentation.first_frame_mu_d_m = central_depth(f0);
+  o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0);
   auto read_true_mask = [&](int t) {
     const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
     if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));

@@ -71,6 +71,17 @@ std::optional<std::string> TrackerOptions::validate() const {
 }
 
 // ---------------------------------------------------------------------------------------------- segmentation
+double central_depth_m(const core::RgbdFrame& f) {
+  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
+  std::vector<float> z;
+  for (int y = c.y; y < c.y + c.height; ++y)
+    for (int x = c.x; x < c.x + c.width; ++x)
+      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
+  if (z.empty()) return 0;
+  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
+  return z[z.size() / 2];
+}
+
 cv::Mat central_prior(const cv::Size& size) {
   cv::Mat p = cv::Mat::zeros(size, CV_8U);
   p(cv::Rect(size.width / 3, size.height / 3, size.width / 3, size.height / 3)).setTo(255);

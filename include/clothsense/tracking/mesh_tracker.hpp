@@ -84,6 +84,9 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
 /// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
 /// garment).
 cv::Mat central_prior(const cv::Size& size);
+/// The median valid depth [m] of the central ninth of the image: the first frame's mu_d when the camera faces the
+/// held garment ([Diss]'s image mean lies between garment and wall). 0 without any valid depth there.
+double central_depth_m(const core::RgbdFrame& frame);
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
