@@ -5,8 +5,8 @@
 #   bash scripts/results.sh [--full] [--seed N] [--out DIR] [--only NAME...] [--gather]
 #
 # --gather only rewrites docs/results.md from the reports already in DIR.
-# Without --full the sizes are the reduced protocols below (a few hours of CPU on two cores for all of
-# them); --full runs [Diss]'s protocols (much longer: see each experiment's --help). Figures stay in DIR
+# Without --full the sizes are the reduced protocols below (each 10-30 minutes on two shared cores);
+# --full runs [Diss]'s protocols (hours each: see each experiment's --help). Figures stay in DIR
 # (docs/results.md links none: generated images are not committed). Experiments already run into DIR
 # reuse their cached data (DIR/data).
 set -euo pipefail
@@ -34,8 +34,8 @@ declare -A flags=(
   [isolation]="--piles 4"
   [hanging]="--items 5 --grasps 4"
   [lying]="--articles 70 --instances 2"
-  [unfolding]="--starts 2"
-  [pose]=""
+  [unfolding]="--starts 6"
+  [pose]="--articles 4"
 )
 names=(isolation hanging lying unfolding pose)
 [[ ${#only[@]} -gt 0 ]] && names=("${only[@]}")
@@ -54,24 +54,24 @@ for name in "${names[@]}"; do
   echo "clothsense experiment $name --seed $seed --out DIR $extra" > "$out/$name.command"
 done
 
-# Gather: every report, headings one level down, figure lines dropped (the images stay in $out).
+# Gather: every report, headings one level down, figure lines dropped (the images stay in $out). A hand-written
+# summary between <!-- summary --> and <!-- /summary --> in the old docs/results.md is kept.
 doc=docs/results.md
 tmp="$doc.tmp"
+summary=""
+[[ -f "$doc" ]] && summary="$(sed -n '/^<!-- summary -->$/,/^<!-- \/summary -->$/p' "$doc")"
 {
   echo "# Results"
   echo
-  echo "Every experiment of [Diss] on simulated data, as \`scripts/results.sh\` last produced it."
-  echo "Commit $(git rev-parse --short HEAD)$(git diff --quiet HEAD -- src include apps || echo ' (with uncommitted changes)'),"
-  echo "$(date -u +%Y-%m-%d), seed $seed, on $(nproc) CPU cores. Each section names the command that produced it; figures are"
-  echo "written beside the reports in the run's output folder (not committed)."
+  echo "Every experiment of [Diss] on simulated data, as \`scripts/results.sh\` last produced it,"
+  echo "gathered $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD), seed $seed, on $(nproc) CPU cores. Each section"
+  echo "names the command that produced it; figures are written beside the reports in the run's output folder (not committed)."
   echo
+  [[ -n "$summary" ]] && { echo "$summary"; echo; }
   for name in isolation hanging lying unfolding pose; do
     [[ -f "$out/$name.md" && -f "$out/$name.command" ]] || continue
-    echo "## $name"
-    echo
-    echo "\`$(cat "$out/$name.command")\`"
-    echo
-    sed -e '/^!\[.*\](.*)$/d' -e '/^\*.*\*$/d' -e 's/^#/##/' "$out/$name.md" | cat -s
+    sed -e '/^!\[.*\](.*)$/d' -e '/^\*.*\*$/d' -e 's/^#/##/' "$out/$name.md" | cat -s |
+      awk -v cmd="$(cat "$out/$name.command")" 'NR == 1 { print; print ""; print "`" cmd "`"; next } { print }'
     echo
   done
 } > "$tmp"
