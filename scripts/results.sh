@@ -32,7 +32,7 @@ done
 
 declare -A flags=(
   [isolation]="--piles 4"
-  [hanging]="--items 5 --grasps 4"
+  [hanging]=""  # the full protocol: 600 views, ~10 min generation as two shards, ~20 min as one
   [lying]="--articles 70 --instances 2"
   [unfolding]="--starts 6"
   [pose]="--articles 4"
