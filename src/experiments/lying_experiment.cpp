@@ -64,12 +64,18 @@ json diss_lch() {
   return {{"3", row(36.76, 25.10, 33.73)}, {"7", row(14.45, 11.73, 14.45)}};
 }
 
-/// Where the full (or reduced) dataset is cached: "lying", or "lying-<articles>x<instances>".
-std::string lying_data_kind(const ExperimentContext& ctx) {
-  const int articles = option_int(ctx, "lying", "articles", 0, 0, 100000);
-  const int instances = option_int(ctx, "lying", "instances", 0, 0, 1000);
-  return articles == 0 && instances == 0 ? std::string("lying")
-                                         : "lying-" + std::to_string(articles) + "x" + std::to_string(instances);
+/// The size of the full (or reduced) dataset: --articles / --instances (0 = [Diss]'s size).
+struct LyingSize {
+  int articles = 0, instances = 0;
+  /// Where the dataset is cached: "lying", or "lying-<articles>x<instances>".
+  std::string kind() const {
+    return articles == 0 && instances == 0 ? std::string("lying")
+                                           : "lying-" + std::to_string(articles) + "x" + std::to_string(instances);
+  }
+};
+
+LyingSize lying_size(const ExperimentContext& ctx) {
+  return {option_int(ctx, "lying", "articles", 0, 0, 100000), option_int(ctx, "lying", "instances", 0, 0, 1000)};
 }
 
 /// The lying dataset: full = one generator run of [Diss Table 3.1]'s 202 articles × 5; quick =
@@ -79,9 +85,10 @@ core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
   o.progress = ctx.progress;
   if (!ctx.quick) {
     // --articles / --instances: a reduced dataset (0 = [Diss]'s size), cached in a folder of its own.
-    o.count = option_int(ctx, "lying", "articles", 0, 0, 100000);
-    o.instances = option_int(ctx, "lying", "instances", 0, 0, 1000);
-    o.out_dir = data_dir(ctx, lying_data_kind(ctx));
+    const LyingSize size = lying_size(ctx);
+    o.count = size.articles;
+    o.instances = size.instances;
+    o.out_dir = data_dir(ctx, size.kind());
     o.seed = ctx.seed;
     config["dataset"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", false},
                          {"count", o.count == 0 ? json("default (202)") : json(o.count)},
@@ -190,7 +197,7 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   for (const auto& a : articles) items.insert(items.end(), a.items.begin(), a.items.end());
   const features::InstanceFeatureOptions instance_options;
   const std::vector<features::InstanceFeatures> feats = classification::lying_instance_features(
-      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_data_kind(ctx) + "_features"), ctx.progress);
+      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_size(ctx).kind() + "_features"), ctx.progress);
   std::vector<const features::InstanceFeatures*> by_item(index.items.size(), nullptr);
   for (std::size_t k = 0; k < items.size(); ++k) by_item[static_cast<std::size_t>(items[k])] = &feats[k];
   stage_done("instance_features");
