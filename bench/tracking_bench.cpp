@@ -47,10 +47,11 @@ void BM_TrackFrame(benchmark::State& state) {
   const Frames& f = frames();
   tracking::TrackerOptions o = options();
   o.segmentation.roi_margin_px = static_cast<int>(state.range(0));
+  if (state.range(1)) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
   tracking::MeshTracker tracker(f.mesh, o);
   tracker.track(f.a);
   tracking::StageTimes sum;
-  int n = 0, iterations = 0;
+  int n = 0, iterations = 0, correspondences = 0;
   bool flip = true;
   for (auto _ : state) {
     const auto r = tracker.track(flip ? f.b : f.a);
@@ -60,6 +61,7 @@ void BM_TrackFrame(benchmark::State& state) {
     sum.matching_ms += r.times.matching_ms;
     sum.solve_ms += r.times.solve_ms;
     iterations += r.iterations;
+    correspondences += r.correspondences;
     ++n;
   }
   state.counters["vertices"] = f.mesh.size();
@@ -68,8 +70,16 @@ void BM_TrackFrame(benchmark::State& state) {
   state.counters["matching_ms"] = sum.matching_ms / n;
   state.counters["solve_ms"] = sum.solve_ms / n;
   state.counters["iterations"] = static_cast<double>(iterations) / n;
+  state.counters["correspondences"] = static_cast<double>(correspondences) / n;
 }
-BENCHMARK(BM_TrackFrame)->Arg(48)->Arg(0)->ArgName("roi_margin_px")->Unit(benchmark::kMillisecond)->MinTime(2.0);
+// Args: roi_margin_px, flow (0 = matched SIFT features [Diss], 1 = optical-flow correspondences).
+BENCHMARK(BM_TrackFrame)
+    ->Args({48, 0})
+    ->Args({0, 0})
+    ->Args({48, 1})
+    ->ArgNames({"roi_margin_px", "flow"})
+    ->Unit(benchmark::kMillisecond)
+    ->MinTime(2.0);
 
 void BM_GraphCut(benchmark::State& state) {
   const Frames& f = frames();

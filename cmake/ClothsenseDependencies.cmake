@@ -2,7 +2,7 @@
 # The Debian packages that provide them are installed by scripts/setup.sh.
 include(GNUInstallDirs)
 
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d ml ximgproc)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs features2d calib3d ml ximgproc video)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(nanoflann REQUIRED)

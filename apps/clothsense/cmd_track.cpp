@@ -20,7 +20,7 @@ namespace clothsense::app {
 
 namespace {
 struct TrackArgs {
-  std::string input, out, variant = "S+D+C+B", boundary = "nearest", features = "sift", skin_model;
+  std::string input, out, variant = "S+D+C+B", boundary = "nearest", features = "sift", correspondences = "features", skin_model;
   tracking::TrackerOptions options;
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
@@ -53,15 +53,28 @@ Command register_track(CLI::App& app) {
       ->check(CLI::IsMember({"nearest", "centroids"}));
   sub->add_option("--features", a->features, "feature detector: sift (default; [Diss] used SURF) or orb")
       ->check(CLI::IsMember({"sift", "orb"}));
+  sub->add_option("--correspondences", a->correspondences,
+                  "where the correspondence term's matches come from: features (default, [Diss §5.2.2]) or flow "
+                  "(a grid of points followed by optical flow; beyond [Diss])")
+      ->check(CLI::IsMember({"features", "flow"}));
+  sub->add_option("--flow-min-eigenvalue", a->options.flow.min_eigenvalue,
+                  "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--flow-fb-px", a->options.flow.max_forward_backward_px,
+                  "flow: largest forward-backward error kept [px] (default 1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--flow-window", a->options.flow.window_px, "flow: Lucas-Kanade window side [px], odd (default 21)")
+      ->check(CLI::Range(5, 101));
   sub->add_option("--edge-px", a->mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
       ->check(CLI::Range(2.0, 200.0));
   sub->add_option("--skin-model", a->skin_model, "skin detector model file (default: no skin detection)");
   sub->add_option("--mu-d", a->options.segmentation.first_frame_mu_d_m,
-                  "garment depth mu_d of the first frame [m] (default 0: [Diss]'s mean image depth)")
+                  "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
+                  "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--image-mean-mu", a->image_mean_mu,
-                "use [Diss]'s mean image depth as mu_d in every frame (default: the median depth read under the "
-                "tracked mesh)");
+                "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
+                "read under the tracked mesh)");
   sub->add_option("--sigma-t", a->options.segmentation.graph_cut.sigma_t_m,
                   "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
                   "(default 0.15)")
@@ -72,7 +85,9 @@ Command register_track(CLI::App& app) {
                   "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
       ->check(CLI::Range(1, 16));
   sub->add_flag("--mask-files", a->mask_files,
-                "use the sequence's NNNNNN.mask.png (non-zero, not 255 = garment) instead of segmenting");
+                "use the sequence's NNNNNN.mask.png instead of segmenting: the garment is the label "
+                "garment_mask_id of the folder's labels.json (our simulated sequences), else every label but 0 and "
+                "255 (hands)");
   sub->add_flag("--no-predict", a->no_predict,
                 "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
   sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
@@ -87,6 +102,7 @@ Command register_track(CLI::App& app) {
     o.boundary_variant =
         a->boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
     o.features = tracking::feature_kind_from_string(a->features);
+    o.correspondence_source = tracking::correspondence_source_from_string(a->correspondences);
     o.reinitialise = !a->no_reinit;
     o.predict_translation = !a->no_predict;
     o.segmentation.mu_from_mesh = !a->image_mean_mu;
@@ -99,6 +115,17 @@ Command register_track(CLI::App& app) {
     if (!a->skin_model.empty())
       skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::load(a->skin_model));
     const std::size_t n_frames = a->max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a->max_frames)) : seq.size();
+    int garment_label = -1;  // -1: every label but 0 and 255
+    if (a->mask_files) {
+      const auto labels = std::filesystem::path(a->input) / "labels.json";
+      if (std::filesystem::exists(labels)) {
+        try {
+          garment_label = nlohmann::json::parse(core::read_text_file(labels.string())).value("garment_mask_id", -1);
+        } catch (const nlohmann::json::exception& e) {
+          throw Error(labels.string(), std::string("not valid JSON: ") + e.what());
+        }
+      }
+    }
     auto garment_mask = [&](std::size_t i, const core::RgbdFrame& f) -> cv::Mat {
       if (!a->mask_files) return {};
       if (seq.layout() != core::FrameSequence::Layout::kClothsense)
@@ -107,11 +134,15 @@ Command register_track(CLI::App& app) {
       const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
       if (m.empty() || m.type() != CV_8U || m.size() != f.depth_m.size())
         throw Error(path.string(), "missing or not an 8-bit mask of the frame's size");
+      if (garment_label >= 0) return m == garment_label;
       return (m > 0) & (m < 255);
     };
 
-    core::ensure_directory(a->out);
     const core::RgbdFrame first = seq.read(0);
+    // Departure from Diss §5.4.1 (as the pose experiment): the first frame's mu_d is the depth at the image's centre,
+    // where the camera sees the held garment; [Diss]'s image mean lies between garment and wall.
+    if (o.segmentation.first_frame_mu_d_m == 0 && !a->image_mean_mu)
+      o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(first);
     cv::Mat mask0 = garment_mask(0, first);
     if (mask0.empty())
       mask0 = tracking::segment_garment(first, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m, {},
@@ -119,12 +150,14 @@ Command register_track(CLI::App& app) {
     auto mesh = tracking::generate_mesh(mask0, first.depth_m, first.camera, a->mesh);
     if (!mesh) throw Error(a->input, "no garment found in the first frame (empty mask or no depth on it)");
     tracking::MeshTracker tracker(*mesh, o, skin);
+    core::ensure_directory(a->out);  // only once the first frame gave a mesh: a failed start writes nothing
 
     nlohmann::json log;
     log["sequence"] = a->input;
     log["variant"] = o.variant.name();
     log["options"] = {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
                       {"max_iterations", o.max_iterations}, {"boundary", a->boundary}, {"features", a->features},
+                      {"correspondences", a->correspondences},
                       {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation}, {"mask_files", a->mask_files}};
     log["vertices"] = mesh->size();
     log["faces"] = mesh->faces.size();

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <set>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
@@ -17,6 +18,7 @@
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/experiments/plot.hpp"
+#include "clothsense/geometry/kdtree.hpp"
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/simulation/datasets.hpp"
@@ -61,17 +63,35 @@ std::string frame_file(const Sequence& s, int frame, const std::string& suffix) 
   return (fs::path(s.dir) / (core::frame_stem(frame) + "." + suffix)).string();
 }
 
-// True mesh of a frame in the camera frame.
+// True mesh of a frame in the camera frame, with what nearest_on_mesh needs.
 struct TrueMesh {
   std::vector<Eigen::Vector3d> v;
   std::vector<std::array<int, 3>> f;
+  std::vector<std::vector<int>> faces_of;  // per vertex, the faces using it
+  double max_edge_m = 0;
+  std::shared_ptr<const geometry::KdTree3> tree;  // over v
 };
 TrueMesh read_true_mesh(const Sequence& s, int frame) {
   const core::Mesh m = core::read_ply(frame_file(s, frame, "vertices.ply"));
   TrueMesh t;
   t.f = m.faces;
   t.v.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) t.v.push_back(s.T_camera_world * p.cast<double>());
+  std::vector<Eigen::Vector3f> pts;
+  pts.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) {
+    t.v.push_back(s.T_camera_world * p.cast<double>());
+    pts.push_back(t.v.back().cast<float>());
+  }
+  t.faces_of.resize(t.v.size());
+  for (int f = 0; f < static_cast<int>(t.f.size()); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const auto a = static_cast<std::size_t>(t.f[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)]);
+      const auto b = static_cast<std::size_t>(t.f[static_cast<std::size_t>(f)][static_cast<std::size_t>((k + 1) % 3)]);
+      if (a >= t.v.size() || b >= t.v.size()) throw Error(frame_file(s, frame, "vertices.ply"), "face index out of range");
+      t.faces_of[a].push_back(f);
+      t.max_edge_m = std::max(t.max_edge_m, (t.v[a] - t.v[b]).norm());
+    }
+  t.tree = std::make_shared<const geometry::KdTree3>(std::move(pts));
   return t;
 }
 
@@ -107,56 +127,52 @@ Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vecto
   return {1 - v - w, v, w};
 }
 
-// The garment point each vertex was placed on: (true-mesh face, barycentric coordinates).
+// The point of the true mesh nearest to p: (face, barycentric coordinates, point). Exact: the nearest point q lies
+// on some face F, and every vertex of F is within |p - q| + (longest edge) of p, where |p - q| is at most the
+// distance to the nearest vertex; so only the faces of the vertices within that radius are examined.
 struct Anchor {
   int face = 0;
   Eigen::Vector3d beta;
+  Eigen::Vector3d point;
 };
-std::vector<Anchor> anchor_vertices(const Eigen::Matrix3Xd& V, const TrueMesh& truth) {
-  std::vector<Anchor> out(static_cast<std::size_t>(V.cols()));
-  for (int i = 0; i < V.cols(); ++i) {
-    const Eigen::Vector3d p = V.col(i);
-    double best = 1e300;
-    for (int f = 0; f < static_cast<int>(truth.f.size()); ++f) {
-      const auto& t = truth.f[static_cast<std::size_t>(f)];
-      const Eigen::Vector3d& a = truth.v[static_cast<std::size_t>(t[0])];
-      // cheap reject: farther than the best by more than a generous triangle size
-      if ((a - p).squaredNorm() > best + 0.01) continue;
-      const Eigen::Vector3d beta = closest_barycentric(p, a, truth.v[static_cast<std::size_t>(t[1])], truth.v[static_cast<std::size_t>(t[2])]);
-      const Eigen::Vector3d q = beta[0] * a + beta[1] * truth.v[static_cast<std::size_t>(t[1])] + beta[2] * truth.v[static_cast<std::size_t>(t[2])];
-      const double d = (q - p).squaredNorm();
-      if (d < best) {
-        best = d;
-        out[static_cast<std::size_t>(i)] = {f, beta};
-      }
+Anchor nearest_on_mesh(const Eigen::Vector3d& p, const TrueMesh& truth) {
+  Anchor out{0, Eigen::Vector3d(1, 0, 0), p};
+  if (truth.f.empty()) return out;
+  geometry::Neighbours nb;
+  if (truth.tree->knn(p.cast<float>(), 1, nb) == 0) return out;
+  const double r = std::sqrt(static_cast<double>(nb.squared_distances_m2[0])) + truth.max_edge_m + 1e-4;  // float slack
+  truth.tree->radius(p.cast<float>(), static_cast<float>(r), nb, 0, false);
+  std::vector<int> faces;
+  for (const auto i : nb.indices) faces.insert(faces.end(), truth.faces_of[i].begin(), truth.faces_of[i].end());
+  std::sort(faces.begin(), faces.end());
+  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
+  double best = 1e300;
+  for (const int f : faces) {
+    const auto& t = truth.f[static_cast<std::size_t>(f)];
+    const Eigen::Vector3d &a = truth.v[static_cast<std::size_t>(t[0])], &b = truth.v[static_cast<std::size_t>(t[1])],
+                          &c = truth.v[static_cast<std::size_t>(t[2])];
+    const Eigen::Vector3d beta = closest_barycentric(p, a, b, c);
+    const Eigen::Vector3d q = beta[0] * a + beta[1] * b + beta[2] * c;
+    const double d = (q - p).squaredNorm();
+    if (d < best) {
+      best = d;
+      out = {f, beta, q};
     }
   }
+  return out;
+}
+
+// The garment point each vertex was placed on in the first frame.
+std::vector<Anchor> anchor_vertices(const Eigen::Matrix3Xd& V, const TrueMesh& truth) {
+  std::vector<Anchor> out;
+  out.reserve(static_cast<std::size_t>(V.cols()));
+  for (int i = 0; i < V.cols(); ++i) out.push_back(nearest_on_mesh(V.col(i), truth));
   return out;
 }
 Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& truth) {
   const auto& t = truth.f[static_cast<std::size_t>(a.face)];
   return a.beta[0] * truth.v[static_cast<std::size_t>(t[0])] + a.beta[1] * truth.v[static_cast<std::size_t>(t[1])] +
          a.beta[2] * truth.v[static_cast<std::size_t>(t[2])];
-}
-
-// The point of the true mesh nearest to p (brute force with a cheap reject, as anchor_vertices).
-Eigen::Vector3d nearest_true_point(const Eigen::Vector3d& p, const TrueMesh& truth) {
-  double best = 1e300;
-  Eigen::Vector3d out = p;
-  for (const auto& t : truth.f) {
-    const Eigen::Vector3d& a = truth.v[static_cast<std::size_t>(t[0])];
-    if ((a - p).squaredNorm() > best + 0.01) continue;
-    const Eigen::Vector3d& b = truth.v[static_cast<std::size_t>(t[1])];
-    const Eigen::Vector3d& c = truth.v[static_cast<std::size_t>(t[2])];
-    const Eigen::Vector3d beta = closest_barycentric(p, a, b, c);
-    const Eigen::Vector3d q = beta[0] * a + beta[1] * b + beta[2] * c;
-    const double d = (q - p).squaredNorm();
-    if (d < best) {
-      best = d;
-      out = q;
-    }
-  }
-  return out;
 }
 
 struct Score {
@@ -192,39 +208,53 @@ struct RunOutput {
 
 // `true_masks`: an oracle run, tracking on the simulator's garment masks instead of the graph cut (separates
 // segmentation failures from energy failures).
-RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& options,
+// A sequence's frames and ground truth, read once and scored by every run.
+struct SequenceData {
+  std::vector<core::RgbdFrame> frames;
+  std::vector<cv::Mat> masks;   // the simulator's label masks
+  std::vector<TrueMesh> truth;  // the true mesh of each frame
+};
+SequenceData read_sequence_data(const Sequence& s) {
+  core::FrameSequence seq(s.dir);
+  if (seq.size() == 0) throw Error(s.dir, "no frames");
+  SequenceData d;
+  for (std::size_t t = 0; t < seq.size(); ++t) {
+    d.frames.push_back(seq.read(t));
+    const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
+    if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
+    d.masks.push_back(m);
+    d.truth.push_back(read_true_mesh(s, seq.frame_number(t)));
+  }
+  return d;
+}
+
+RunOutput track_sequence(const Sequence& s, const SequenceData& data, const tracking::TrackerOptions& options,
                          const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays,
                          bool true_masks = false) {
   RunOutput out;
-  core::FrameSequence seq(s.dir);
-  if (seq.size() == 0) throw Error(s.dir, "no frames");
-  const core::RgbdFrame f0 = seq.read(0);
+  const core::RgbdFrame& f0 = data.frames.front();
   tracking::TrackerOptions o = options;
   o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0);
-  auto read_true_mask = [&](int t) {
-    const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
-    return m;
-  };
+  auto read_true_mask = [&](int t) { return data.masks[static_cast<std::size_t>(t)]; };
   const cv::Mat mask0 = true_masks ? cv::Mat(read_true_mask(0) == s.garment_id)
                                    : tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m,
                                                                {}, tracking::central_prior(f0.depth_m.size()));
   const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
   if (!mesh) {
-    out.score.frames = static_cast<int>(seq.size());
+    out.score.frames = static_cast<int>(data.frames.size());
     out.score.lost_frames = out.score.frames;
     return out;
   }
   tracking::MeshTracker tracker(*mesh, o, skin);
   std::vector<Anchor> anchors;
-  const int n_frames = static_cast<int>(seq.size());
+  const int n_frames = static_cast<int>(data.frames.size());
   for (int t = 0; t < n_frames; ++t) {
-    const core::RgbdFrame f = t == 0 ? f0 : seq.read(static_cast<std::size_t>(t));
+    const core::RgbdFrame& f = data.frames[static_cast<std::size_t>(t)];
     const auto t0 = Clock::now();
     const cv::Mat gt_mask = read_true_mask(t);
     const tracking::TrackFrameResult r = true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id)) : tracker.track(f);
     out.score.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
-    const TrueMesh truth = read_true_mesh(s, seq.frame_number(static_cast<std::size_t>(t)));
+    const TrueMesh& truth = data.truth[static_cast<std::size_t>(t)];
     if (t == 0) anchors = anchor_vertices(r.vertices, truth);
     ++out.score.frames;
     if (r.lost) ++out.score.lost_frames;
@@ -247,7 +277,7 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
       out.score.se_3d += e3;
       // [Diss Table 5.1]'s reading: "the distance from actual points in the simulated point cloud to the mesh
       // vertices", i.e. to the nearest true point, whichever garment point it is (sliding is not counted).
-      const Eigen::Vector3d w = nearest_true_point(v, truth);
+      const Eigen::Vector3d w = nearest_on_mesh(v, truth).point;
       out.score.se_surface_px += v.z() > 0 && w.z() > 0 ? (f.camera.project(v) - f.camera.project(w)).squaredNorm() : 1e6;
       out.score.se_surface_3d += (v - w).squaredNorm();
       ++out.score.n_all;
@@ -272,6 +302,9 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
 
 constexpr const char* kDissRun = "S+D+C+B [Diss]";
 constexpr const char* kTrueMaskRun = "S+D+C+B true masks";
+// Beyond [Diss]: the correspondence term from optical flow instead of matched features (flow_correspondence.hpp).
+constexpr const char* kFlowRun = "S+D+C+B flow";
+constexpr const char* kFlowRunC = "S+D+C flow";
 
 // [Diss]'s method with every departure of issue 9 switched off (the mesh-mean mu_d of the earlier session stays:
 // [Diss]'s image mean lies between garment and wall here).
@@ -352,6 +385,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"metric_area", defaults.metric_area},
                    {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
+                   {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
                    {"first_frame_mu_d", "median depth of the image's central ninth"},
@@ -380,16 +414,23 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
     }
     runs.push_back({kDissRun, diss_options()});
     runs.push_back({kTrueMaskRun, tracking::TrackerOptions{}});
+    for (const char* flow_run : {kFlowRunC, kFlowRun}) {
+      tracking::TrackerOptions o;
+      o.variant = tracking::EnergyVariant::parse(flow_run == kFlowRun ? "S+D+C+B" : "S+D+C");
+      o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+      runs.push_back({flow_run, o});
+    }
     if (s.motion == "regrasp") {
       tracking::TrackerOptions o;
       o.reinitialise = false;
       runs.push_back({"S+D+C+B no reinit", o});
     }
+    const SequenceData data = read_sequence_data(s);
     for (const auto& [name, o] : runs) {
       const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||
                             (s.motion == "regrasp" && s.texture == "textured" && regrasp_views.size() < 4 &&
                              (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
-      const RunOutput r = track_sequence(s, o, skin[s.article], overlays, name == kTrueMaskRun);
+      const RunOutput r = track_sequence(s, data, o, skin[s.article], overlays, name == kTrueMaskRun);
       per[name] = r.score.to_json();
       track_s += r.score.track_s;
       frames_tracked += r.score.frames;
@@ -417,7 +458,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
 
   nlohmann::json t51 = nlohmann::json::object();
   for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
-  for (const char* extra : {kDissRun, kTrueMaskRun})
+  for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun})
     if (table.count(extra)) t51[extra] = table[extra].to_json();
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
@@ -435,11 +476,12 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   };
   const std::map<std::string, std::array<double, 3>> diss = {
       {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
-  for (const std::string& v : std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun}) {
+  for (const std::string& v :
+       std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun}) {
     if (!t51.contains(v)) continue;
     const auto j = t51[v];
     if (j.empty()) continue;
-    const auto dv = diss.at(diss.count(v) ? v : std::string("S+D+C+B"));
+    const auto dv = diss.at(diss.count(v) ? v : v.rfind("S+D+C ", 0) == 0 ? std::string("S+D+C") : std::string("S+D+C+B"));
     rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv[0]), num(j["mse_boundary_px2"].get<double>()),
                     num(dv[1]), num(j["viewed_pct"].get<double>(), 1), num(dv[2], 1),
                     num(j["rmse_3d_mm"].get<double>(), 1), num(j["mse_surface_px2"].get<double>()),
@@ -457,7 +499,10 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "(sliding does not count). Frames marked lost are scored with the last mesh. `" +
                       std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, "
                       "mu_d = the mesh's mean depth, pixel areas for the loss test). `" + std::string(kTrueMaskRun) +
-                      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation).");
+                      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
+                      std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +
+                      "` (beyond [Diss]): the correspondence term from a grid of points followed by optical flow "
+                      "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features.");
   std::vector<std::vector<std::string>> srows;  // every sequence
   for (auto it = sequences.begin(); it != sequences.end(); ++it)
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/tracking/flow_correspondence.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -139,35 +140,16 @@ std::vector<Correspondence> build_correspondences(const Features& previous, cons
                                                   const std::vector<std::array<int, 3>>& faces,
                                                   const core::Camera& camera, const cv::Mat& depth_m,
                                                   const cv::Mat& mask) {
-  std::vector<Correspondence> out;
-  if (matches.empty()) return out;
-  const cv::Mat ids = triangle_id_image(V_prev, faces, camera);
-  out.reserve(matches.size());
+  if (matches.empty()) return {};
+  std::vector<cv::Point2f> p, q;
+  p.reserve(matches.size());
+  q.reserve(matches.size());
   for (const auto& m : matches) {
-    const cv::Point2f p = previous.keypoints[static_cast<std::size_t>(m.queryIdx)].pt;
-    const cv::Point2f q = current.keypoints[static_cast<std::size_t>(m.trainIdx)].pt;
-    const int px = static_cast<int>(std::lround(p.x)), py = static_cast<int>(std::lround(p.y));
-    const int qx = static_cast<int>(std::lround(q.x)), qy = static_cast<int>(std::lround(q.y));
-    if (px < 0 || py < 0 || px >= ids.cols || py >= ids.rows) continue;
-    if (qx < 0 || qy < 0 || qx >= depth_m.cols || qy >= depth_m.rows) continue;
-    const int f = ids.at<int>(py, px);
-    if (f < 0) continue;
-    if (!mask.empty() && !mask.at<uchar>(qy, qx)) continue;
-    const float z = depth_m.at<float>(qy, qx);
-    if (!(z > 0)) continue;
-    const auto& tri = faces[static_cast<std::size_t>(f)];
-    const Eigen::Vector2d a = camera.project(V_prev.col(tri[0])), b = camera.project(V_prev.col(tri[1])),
-                          c = camera.project(V_prev.col(tri[2]));
-    const auto beta = barycentric(Eigen::Vector2d(p.x, p.y), a, b, c);  // [Diss Eq. 5.11]
-    if (!beta) continue;
-    Correspondence corr;
-    corr.triangle = tri;
-    corr.beta = beta->cwiseMax(0.0).cwiseMin(1.0);  // rasterisation may put a point a hair outside its triangle
-    corr.beta /= corr.beta.sum();
-    corr.target_m = camera.back_project(q.x, q.y, z);
-    out.push_back(corr);
+    p.push_back(previous.keypoints[static_cast<std::size_t>(m.queryIdx)].pt);
+    q.push_back(current.keypoints[static_cast<std::size_t>(m.trainIdx)].pt);
   }
-  return out;
+  return correspondences_from_points(p, q, triangle_id_image(V_prev, faces, camera), V_prev, faces, camera, depth_m,
+                                     mask);
 }
 
 }  // namespace clothsense::tracking

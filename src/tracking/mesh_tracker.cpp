@@ -64,6 +64,7 @@ std::optional<std::string> TrackerOptions::validate() const {
   if (boundary_step_px < 0) return "boundary_step_px must be >= 0";
   if (max_features < 0) return "max_features must be >= 0";
   if (auto e = matching.validate()) return "matching: " + *e;
+  if (auto e = flow.validate()) return "flow: " + *e;
   if (auto e = segmentation.validate()) return "segmentation: " + *e;
   for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
     if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
@@ -171,6 +172,7 @@ struct MeshTracker::Impl {
   std::unique_ptr<FeatureDetector> detector;
   std::vector<int> boundary_vertices;
   Features previous_features;
+  cv::Mat previous_color, previous_mask;  // for the flow correspondences
   Eigen::Matrix3Xd previous_vertices;
   bool have_previous = false;
   bool lost = false;
@@ -381,7 +383,8 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   // Features of this frame (kept for the next frame's matching).
   auto t0 = Clock::now();
   Features current;
-  if (options_.variant.correspondence) current = s.detector->detect(frame.color, mask);
+  const bool use_flow = options_.correspondence_source == CorrespondenceSource::kFlow;
+  if (options_.variant.correspondence && !use_flow) current = s.detector->detect(frame.color, mask);
   r.features = static_cast<int>(current.size());
   r.times.features_ms = ms_since(t0);
 
@@ -419,10 +422,19 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   t0 = Clock::now();
   std::vector<Correspondence> C;
   if (options_.variant.correspondence && s.have_previous && !reinit_now) {
-    const auto matches = match_features(s.previous_features, current, options_.matching);
-    r.matches = static_cast<int>(matches.size());
-    C = build_correspondences(s.previous_features, current, matches, s.previous_vertices, mesh_.faces, cam,
-                              frame.depth_m, mask);
+    if (use_flow) {
+      // Departure from Diss §5.2.2.2 (see TrackerOptions::correspondence_source): dense optical flow.
+      FlowStats fs;
+      C = flow_correspondences(s.previous_color, frame.color, s.previous_mask, s.previous_vertices, mesh_.faces,
+                               mesh_.edge_px, cam, frame.depth_m, mask, options_.flow, &fs);
+      r.features = fs.seeded;
+      r.matches = fs.consistent;
+    } else {
+      const auto matches = match_features(s.previous_features, current, options_.matching);
+      r.matches = static_cast<int>(matches.size());
+      C = build_correspondences(s.previous_features, current, matches, s.previous_vertices, mesh_.faces, cam,
+                                frame.depth_m, mask);
+    }
   }
   r.correspondences = static_cast<int>(C.size());
   r.times.matching_ms = ms_since(t0);
@@ -498,6 +510,10 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   }
   r.vertices = V;
   s.previous_features = std::move(current);
+  if (use_flow) {
+    s.previous_color = frame.color.clone();  // a copy: the caller may reuse the frame's buffers
+    s.previous_mask = mask.clone();
+  }
   s.previous_vertices = V;
   s.have_previous = true;
   ++frames_;

@@ -27,11 +27,13 @@ MeshTracker start(const core::RgbdFrame& f0, const TrackerOptions& o) {
 
 // Tracks a textured plane translated rigidly by `step` per frame; returns the worst per-frame RMS error [m]
 // against the true position of the point each vertex was placed on in the first frame.
-double track_translated_plane(const std::string& variant, std::uint64_t seed) {
+double track_translated_plane(const std::string& variant, std::uint64_t seed,
+                              CorrespondenceSource source = CorrespondenceSource::kFeatures) {
   test::PlaneScene scene;
   scene.texture = test::PlaneScene::random_texture(seed);
   test::PlanePose pose;
-  const TrackerOptions o = test_options(variant);
+  TrackerOptions o = test_options(variant);
+  o.correspondence_source = source;
   const core::RgbdFrame f0 = scene.render(pose);
   MeshTracker tracker = start(f0, o);
   const auto r0 = tracker.track(f0);
@@ -53,6 +55,12 @@ TEST(MeshTracker, RigidlyTranslatedTexturedPlaneIsTrackedWithin1mmSeed31) {
   // S+D+C: the correspondence term carries the lateral motion, the depth term the z.
   constexpr double kTolM = 0.001;  // the 1 mm
   const double worst = track_translated_plane("S+D+C", 31);
+  EXPECT_LT(worst, kTolM) << "worst per-frame RMS " << worst * 1000 << " mm";
+}
+
+TEST(MeshTracker, FlowCorrespondencesTrackARigidlyTranslatedTexturedPlaneWithin1mmSeed33) {
+  constexpr double kTolM = 0.001;  // the 1 mm, as with matched features
+  const double worst = track_translated_plane("S+D+C", 33, CorrespondenceSource::kFlow);
   EXPECT_LT(worst, kTolM) << "worst per-frame RMS " << worst * 1000 << " mm";
 }
 

@@ -23,6 +23,7 @@
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/boundary_targets.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
+#include "clothsense/tracking/flow_correspondence.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -111,6 +112,11 @@ struct TrackerOptions {
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
   MatchOptions matching;
+  /// Departure from Diss §5.2.2.2 (an option; kFeatures = [Diss]): where Psi_C's correspondences come from. kFlow
+  /// follows a grid of points over the previous mesh by optical flow (see flow_correspondence.hpp); `features`,
+  /// `max_features` and `matching` are then unused.
+  CorrespondenceSource correspondence_source = CorrespondenceSource::kFeatures;
+  FlowOptions flow;
 
   GarmentSegmentationOptions segmentation;
 
@@ -144,6 +150,8 @@ struct TrackFrameResult {
   int iterations = 0;             ///< semi-implicit iterations run
   double last_step_m = 0;         ///< largest vertex move in the last iteration [m]
   bool converged = false;
+  /// features detected (with kFlow: grid points seeded); matches kept (with kFlow: points followed forward and
+  /// back consistently); correspondences tied to the mesh; boundary points; depth samples.
   int features = 0, matches = 0, correspondences = 0, boundary_points = 0, depth_samples = 0;
   double mask_area_fraction = 0;  ///< mask area / first frame's mask area (in m² when options.metric_area)
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask

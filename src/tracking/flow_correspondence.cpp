@@ -1,0 +1,154 @@
+#include "clothsense/tracking/flow_correspondence.hpp"
+
+#include <cmath>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include "clothsense/core/error.hpp"
+#include "clothsense/tracking/feature_correspondence.hpp"
+#include "clothsense/tracking/tracking_mesh.hpp"
+
+namespace clothsense::tracking {
+
+CorrespondenceSource correspondence_source_from_string(const std::string& name) {
+  if (name == "features") return CorrespondenceSource::kFeatures;
+  if (name == "flow") return CorrespondenceSource::kFlow;
+  throw Error("correspondence source", "unknown '" + name + "' (expected features or flow)");
+}
+
+std::string to_string(CorrespondenceSource source) {
+  return source == CorrespondenceSource::kFeatures ? "features" : "flow";
+}
+
+std::optional<std::string> FlowOptions::validate() const {
+  if (!(spacing_px >= 0)) return "spacing_px must be >= 0 (0 = one mesh edge length)";
+  if (window_px < 5 || window_px % 2 == 0) return "window_px must be odd and >= 5";
+  if (pyramid_levels < 0 || pyramid_levels > 8) return "pyramid_levels must be in [0, 8]";
+  if (!(max_forward_backward_px > 0)) return "max_forward_backward_px must be positive";
+  if (!(min_eigenvalue >= 0)) return "min_eigenvalue must be >= 0";
+  if (!(max_motion_px > 0)) return "max_motion_px must be positive";
+  return std::nullopt;
+}
+
+std::vector<Correspondence> correspondences_from_points(const std::vector<cv::Point2f>& previous,
+                                                        const std::vector<cv::Point2f>& current, const cv::Mat& ids,
+                                                        const Eigen::Matrix3Xd& V_prev,
+                                                        const std::vector<std::array<int, 3>>& faces,
+                                                        const core::Camera& camera, const cv::Mat& depth_m,
+                                                        const cv::Mat& mask) {
+  if (previous.size() != current.size())
+    throw Error("correspondences_from_points", "previous and current point lists differ in length");
+  std::vector<Correspondence> out;
+  out.reserve(previous.size());
+  for (std::size_t k = 0; k < previous.size(); ++k) {
+    const cv::Point2f p = previous[k], q = current[k];
+    const int px = static_cast<int>(std::lround(p.x)), py = static_cast<int>(std::lround(p.y));
+    const int qx = static_cast<int>(std::lround(q.x)), qy = static_cast<int>(std::lround(q.y));
+    if (px < 0 || py < 0 || px >= ids.cols || py >= ids.rows) continue;
+    if (qx < 0 || qy < 0 || qx >= depth_m.cols || qy >= depth_m.rows) continue;
+    if (ids.at<int>(py, px) < 0) continue;
+    if (!mask.empty() && !mask.at<uchar>(qy, qx)) continue;
+    const float z = depth_m.at<float>(qy, qx);
+    if (!(z > 0)) continue;
+    // The triangle containing the point: the rasterised id of its pixel, or a neighbour's when the pixel centre
+    // lies in one triangle and the sub-pixel point just across the edge (the one whose smallest barycentric
+    // coordinate is largest).
+    std::optional<Eigen::Vector3d> beta;
+    int f = -1;
+    for (int dy = -1; dy <= 1; ++dy)
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int x = px + dx, y = py + dy;
+        if (x < 0 || y < 0 || x >= ids.cols || y >= ids.rows) continue;
+        const int g = ids.at<int>(y, x);
+        if (g < 0 || g == f) continue;
+        const auto& t = faces[static_cast<std::size_t>(g)];
+        const auto bg = barycentric(Eigen::Vector2d(p.x, p.y), camera.project(V_prev.col(t[0])),  // [Diss Eq. 5.11]
+                                    camera.project(V_prev.col(t[1])), camera.project(V_prev.col(t[2])));
+        if (bg && (!beta || bg->minCoeff() > beta->minCoeff())) {
+          beta = bg;
+          f = g;
+        }
+      }
+    if (!beta) continue;
+    Correspondence corr;
+    corr.triangle = faces[static_cast<std::size_t>(f)];
+    corr.beta = beta->cwiseMax(0.0).cwiseMin(1.0);  // a point just outside the mesh: onto its nearest triangle
+    corr.beta /= corr.beta.sum();
+    corr.target_m = camera.back_project(q.x, q.y, z);
+    out.push_back(corr);
+  }
+  return out;
+}
+
+namespace {
+cv::Mat grey_of(const cv::Mat& image, const char* what) {
+  if (image.empty()) throw Error("flow_correspondences", std::string(what) + " is empty");
+  if (image.type() == CV_8UC1) return image;
+  if (image.type() != CV_8UC3) throw Error("flow_correspondences", std::string(what) + " must be CV_8UC3 or CV_8UC1");
+  cv::Mat g;
+  cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
+  return g;
+}
+}  // namespace
+
+std::vector<Correspondence> flow_correspondences(const cv::Mat& previous_image, const cv::Mat& current_image,
+                                                 const cv::Mat& previous_mask, const Eigen::Matrix3Xd& V_prev,
+                                                 const std::vector<std::array<int, 3>>& faces, double edge_px,
+                                                 const core::Camera& camera, const cv::Mat& depth_m,
+                                                 const cv::Mat& mask, const FlowOptions& options,
+                                                 FlowStats* stats) {
+  if (auto e = options.validate()) throw Error("FlowOptions", *e);
+  const cv::Mat g0 = grey_of(previous_image, "previous image"), g1 = grey_of(current_image, "current image");
+  const cv::Size size(camera.width, camera.height);
+  if (g0.size() != size || g1.size() != size || depth_m.size() != size)
+    throw Error("flow_correspondences", "images and depth must be of the camera's size " + std::to_string(size.width) +
+                                            "x" + std::to_string(size.height));
+  if (!previous_mask.empty() && (previous_mask.type() != CV_8U || previous_mask.size() != size))
+    throw Error("flow_correspondences", "previous mask must be CV_8U of the camera's size");
+  if (!mask.empty() && (mask.type() != CV_8U || mask.size() != size))
+    throw Error("flow_correspondences", "mask must be CV_8U of the camera's size");
+  FlowStats local;
+  FlowStats& st = stats ? *stats : local;
+  st = FlowStats{};
+
+  // A regular grid over the previous mesh's projection (and the previous garment mask).
+  const cv::Mat ids = triangle_id_image(V_prev, faces, camera);
+  const double step = options.spacing_px > 0 ? options.spacing_px : std::max(1.0, edge_px);
+  std::vector<cv::Point2f> p0;
+  for (double y = step / 2; y < size.height; y += step)
+    for (double x = step / 2; x < size.width; x += step) {
+      const int xi = static_cast<int>(x), yi = static_cast<int>(y);
+      if (ids.at<int>(yi, xi) < 0) continue;
+      if (!previous_mask.empty() && !previous_mask.at<uchar>(yi, xi)) continue;
+      p0.emplace_back(static_cast<float>(x), static_cast<float>(y));
+    }
+  st.seeded = static_cast<int>(p0.size());
+  if (p0.empty()) return {};
+
+  // Pyramidal LK forward and backward [Bouguet00]; fixed iteration criteria, so the result is deterministic.
+  const cv::Size win(options.window_px, options.window_px);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  std::vector<cv::Point2f> p1, p0_back;
+  std::vector<uchar> ok1, ok0;
+  std::vector<float> err1, err0;
+  cv::calcOpticalFlowPyrLK(g0, g1, p0, p1, ok1, err1, win, options.pyramid_levels, crit, 0, options.min_eigenvalue);
+  cv::calcOpticalFlowPyrLK(g1, g0, p1, p0_back, ok0, err0, win, options.pyramid_levels, crit, 0,
+                           options.min_eigenvalue);
+  std::vector<cv::Point2f> a, b;
+  const double fb2 = options.max_forward_backward_px * options.max_forward_backward_px;
+  const double mm2 = options.max_motion_px * options.max_motion_px;
+  for (std::size_t k = 0; k < p0.size(); ++k) {
+    if (!ok1[k] || !ok0[k]) continue;
+    ++st.tracked;
+    const cv::Point2f back = p0_back[k] - p0[k], motion = p1[k] - p0[k];
+    if (static_cast<double>(back.dot(back)) > fb2 || static_cast<double>(motion.dot(motion)) > mm2) continue;
+    ++st.consistent;
+    a.push_back(p0[k]);
+    b.push_back(p1[k]);
+  }
+  auto out = correspondences_from_points(a, b, ids, V_prev, faces, camera, depth_m, mask);
+  st.kept = static_cast<int>(out.size());
+  return out;
+}
+
+}  // namespace clothsense::tracking
