@@ -79,6 +79,10 @@ Command register_track(CLI::App& app) {
                   "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
                   "(default 0.15)")
       ->check(CLI::PositiveNumber);
+  sub->add_option("--first-frame-refinements", a->options.segmentation.first_frame_refinements,
+                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 0 = [Diss]'s "
+                  "single cut)")
+      ->check(CLI::Range(0, 20));
   sub->add_flag("--fixed-sigma-t", a->fixed_sigma_t,
                 "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
   sub->add_option("--graph-downsample", a->options.segmentation.graph_cut.downsample,
@@ -145,8 +149,7 @@ Command register_track(CLI::App& app) {
       o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(first);
     cv::Mat mask0 = garment_mask(0, first);
     if (mask0.empty())
-      mask0 = tracking::segment_garment(first, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m, {},
-                                        tracking::central_prior(first.depth_m.size()));
+      mask0 = tracking::segment_first_frame(first, skin.get(), o.segmentation);
     auto mesh = tracking::generate_mesh(mask0, first.depth_m, first.camera, a->mesh);
     if (!mesh) throw Error(a->input, "no garment found in the first frame (empty mask or no depth on it)");
     tracking::MeshTracker tracker(*mesh, o, skin);

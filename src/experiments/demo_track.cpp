@@ -139,8 +139,7 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
       to.segmentation.first_frame_mu_d_m = tracking::central_depth_m(c.frame);
       // The first frame's cut keeps the region over the image centre (the camera faces the held garment), as the
       // pose experiment.
-      const cv::Mat mask0 = tracking::segment_garment(c.frame, skin.get(), to.segmentation, to.segmentation.first_frame_mu_d_m,
-                                                      {}, tracking::central_prior(c.frame.depth_m.size()));
+      const cv::Mat mask0 = tracking::segment_first_frame(c.frame, skin.get(), to.segmentation);
       const auto mesh = tracking::generate_mesh(mask0, c.frame.depth_m, c.frame.camera);
       if (!mesh) break;  // nothing to track: reported as mesh_created = false
       tracker.emplace(*mesh, to, skin);

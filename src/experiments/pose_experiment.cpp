@@ -237,8 +237,7 @@ RunOutput track_sequence(const Sequence& s, const SequenceData& data, const trac
   o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0);
   auto read_true_mask = [&](int t) { return data.masks[static_cast<std::size_t>(t)]; };
   const cv::Mat mask0 = true_masks ? cv::Mat(read_true_mask(0) == s.garment_id)
-                                   : tracking::segment_garment(f0, skin.get(), o.segmentation, o.segmentation.first_frame_mu_d_m,
-                                                               {}, tracking::central_prior(f0.depth_m.size()));
+                                   : tracking::segment_first_frame(f0, skin.get(), o.segmentation);
   const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
   if (!mesh) {
     out.score.frames = static_cast<int>(data.frames.size());
@@ -313,6 +312,7 @@ tracking::TrackerOptions diss_options() {
   o.predict_translation = false;
   o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
+  o.segmentation.first_frame_refinements = 0;  // one cut of the first frame
   o.metric_area = false;
   return o;
 }
@@ -383,7 +383,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"sigma_t_factor", defaults.segmentation.sigma_t_factor},
                    {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
                    {"metric_area", defaults.metric_area},
-                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
+                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel areas"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
                    {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
                    {"features", "sift (Diss: SURF)"},
@@ -497,7 +497,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
                       "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
                       "(sliding does not count). Frames marked lost are scored with the last mesh. `" +
-                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, "
+                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, one cut of the first frame, "
                       "mu_d = the mesh's mean depth, pixel areas for the loss test). `" + std::string(kTrueMaskRun) +
                       "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
                       std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +

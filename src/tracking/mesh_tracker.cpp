@@ -53,6 +53,8 @@ std::optional<std::string> GarmentSegmentationOptions::validate() const {
   if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
   if (!(mu_window_m > 0)) return "mu_window_m must be positive";
   if (!(sigma_t_factor > 0)) return "sigma_t_factor must be positive";
+  if (first_frame_refinements < 0 || first_frame_refinements > 20) return "first_frame_refinements must be in [0, 20]";
+  if (!(first_frame_margin_m >= 0)) return "first_frame_margin_m must be >= 0";
   return std::nullopt;
 }
 
@@ -126,6 +128,46 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
     fg = labels == best;
   }
   return fg;
+}
+
+namespace {
+// Half the 5-95 % range of the depths [m].
+double half_depth_range(std::vector<double> z) {
+  if (z.empty()) return 0;
+  std::sort(z.begin(), z.end());
+  return 0.5 * (z[z.size() * 95 / 100] - z[z.size() * 5 / 100]);
+}
+}  // namespace
+
+cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
+                            const GarmentSegmentationOptions& options) {
+  const cv::Mat centre = central_prior(frame.depth_m.size());
+  cv::Mat mask = segment_garment(frame, skin, options, options.first_frame_mu_d_m, {}, centre);
+  GarmentSegmentationOptions o = options;
+  for (int k = 0; k < options.first_frame_refinements; ++k) {
+    // Departure from Diss §5.4.1 (see first_frame_refinements): mu_d and sigma_t from the mask just cut.
+    std::vector<double> z;
+    for (int y = 0; y < mask.rows; y += 2)
+      for (int x = 0; x < mask.cols; x += 2)
+        if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
+    if (z.size() < 20) break;
+    std::vector<double> sorted = z;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
+    const double mu = sorted[sorted.size() / 2];
+    // With w_sink = 1 - w_source a pixel is garment while |d - mu_d| < sigma_t sqrt(ln 2) [Diss Eq. 5.38]: widen
+    // sigma_t so that the mask's depths (1-99 %) plus first_frame_margin_m pass, i.e. the cut may grow by the
+    // margin into depth continuing the garment.
+    std::sort(z.begin(), z.end());
+    const double reach = std::max(mu - z[z.size() / 100], z[z.size() * 99 / 100] - mu) + options.first_frame_margin_m;
+    o.graph_cut.sigma_t_m = std::max(options.graph_cut.sigma_t_m, reach / std::sqrt(std::log(2.0)));
+    const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask);
+    cv::Mat changed;
+    cv::bitwise_xor(next, mask, changed);
+    const int area = std::max(1, cv::countNonZero(mask));
+    mask = next;
+    if (cv::countNonZero(changed) < area / 100) break;
+  }
+  return mask;
 }
 
 // ---------------------------------------------------------------------------------------------- depth samples
@@ -268,11 +310,10 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
     std::vector<double> z;
     z.reserve(static_cast<std::size_t>(mesh_.size()));
     for (int i = 0; i < mesh_.size(); ++i) z.push_back(mesh_.vertices(2, i));
-    std::sort(z.begin(), z.end());
-    const double half_range = 0.5 * (z[z.size() * 95 / 100] - z[z.size() * 5 / 100]);
-    seg.graph_cut.sigma_t_m = std::max(seg.graph_cut.sigma_t_m, seg.sigma_t_factor * half_range);
+    seg.graph_cut.sigma_t_m = std::max(seg.graph_cut.sigma_t_m, seg.sigma_t_factor * half_depth_range(std::move(z)));
   }
-  const cv::Mat mask = segment_garment(frame, skin_.get(), seg, mu, roi, prior);
+  const cv::Mat mask = frames_ == 0 ? segment_first_frame(frame, skin_.get(), seg)
+                                    : segment_garment(frame, skin_.get(), seg, mu, roi, prior);
   const double seg_ms = ms_since(t0);
   TrackFrameResult r = track(frame, mask);
   r.times.segmentation_ms = seg_ms;

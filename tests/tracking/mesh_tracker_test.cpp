@@ -254,3 +254,30 @@ TEST(TrackerOptions, ValidateRejectsBadValues) {
 
 }  // namespace
 }  // namespace clothsense::tracking
+
+namespace clothsense::tracking {
+namespace {
+
+TEST(SegmentFirstFrame, ReCutsKeepAGarmentWhoseTopIsFarBehindItsCentre) {
+  // A 0.9 m tall sheet leaning back by 35 degrees: its depth spans 1.0 +- 0.26 m. With [Diss]'s single cut at
+  // sigma_t = 0.15 m only |d - mu_d| < 0.125 m is garment; each re-cut reaches 5 cm farther (four are enough).
+  test::PlaneScene scene;
+  scene.height_m = 0.9;
+  scene.width_m = 0.35;
+  scene.wall_depth_m = 3.0;
+  test::PlanePose pose;
+  pose.R = Eigen::AngleAxisd(35.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const core::RgbdFrame f = scene.render(pose);
+  const cv::Mat truth = f.depth_m < 2.5f;
+  GarmentSegmentationOptions o;
+  o.first_frame_mu_d_m = 1.0;
+  o.first_frame_refinements = 0;  // [Diss]
+  const double single = mask_iou(segment_first_frame(f, nullptr, o), truth);
+  o.first_frame_refinements = 4;
+  const double refined = mask_iou(segment_first_frame(f, nullptr, o), truth);
+  EXPECT_LT(single, 0.8);  // the single cut keeps the middle band only
+  EXPECT_GT(refined, 0.95);
+}
+
+}  // namespace
+}  // namespace clothsense::tracking

@@ -63,6 +63,14 @@ struct GarmentSegmentationOptions {
   bool mu_from_depth_under_mesh = true;
   double mu_window_m = 0.5;  ///< depth readings farther than this from the mesh's mean depth are ignored [m]
   double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
+  /// Departure from Diss §5.4.1 (used by segment_first_frame; 0 = off = [Diss]'s single cut): after the first
+  /// frame's cut, cut again up to this many times with mu_d = the median depth of the mask and sigma_t widened so
+  /// that the mask's depths plus first_frame_margin_m are garment, until the mask changes by less than 1 %. A long garment
+  /// held up by its top (pants: waist 0.2 m farther than the legs, which swing toward the camera) is otherwise cut
+  /// in two by the 0.15 m sigma_t, and the mesh is generated on the wrong half (issue 9). Off by default: with a
+  /// table top joined to the first cut, the median depth is the table's and the re-cut keeps the table alone.
+  int first_frame_refinements = 0;
+  double first_frame_margin_m = 0.05;  ///< how far in depth each re-cut may reach beyond the mask [m]
   /// Keep only one connected region (drops specks and clutter): the one overlapping the `prior` region most
   /// (the tracked mesh's projection after the first frame), else the largest.
   bool largest_component = true;
@@ -81,6 +89,12 @@ struct GarmentSegmentationOptions {
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                         const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {},
                         const cv::Mat& prior = {});
+
+/// The garment mask of a sequence's first frame, the one the mesh is generated on [Diss §5.4.2]: segment_garment
+/// with mu_d = options.first_frame_mu_d_m (0 = [Diss]'s image mean) and the central prior, then the
+/// first_frame_refinements (see GarmentSegmentationOptions). MeshTracker::track segments its first frame with it.
+cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
+                            const GarmentSegmentationOptions& options);
 
 /// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
 /// garment).
