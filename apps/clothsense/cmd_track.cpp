@@ -161,6 +161,10 @@ Command register_track(CLI::App& app) {
     log["options"] = {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
                       {"max_iterations", o.max_iterations}, {"boundary", a->boundary}, {"features", a->features},
                       {"correspondences", a->correspondences},
+                      {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
+                                {"window_px", o.flow.window_px}}},
+                      {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
+                      {"first_frame_refinements", o.segmentation.first_frame_refinements},
                       {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation}, {"mask_files", a->mask_files}};
     log["vertices"] = mesh->size();
     log["faces"] = mesh->faces.size();
