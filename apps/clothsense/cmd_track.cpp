@@ -94,6 +94,9 @@ Command register_track(CLI::App& app) {
                 "255 (hands)");
   sub->add_flag("--no-predict", a->no_predict,
                 "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
+  sub->add_flag("--rigid-prediction", a->options.predict_rigid,
+                "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond "
+                "[Diss]; helps where the garment turns in the image plane)");
   sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
   sub->add_option("--max-frames", a->max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-overlays", a->no_overlays, "skip the overlay PNGs");
@@ -165,7 +168,8 @@ Command register_track(CLI::App& app) {
                                 {"window_px", o.flow.window_px}}},
                       {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
                       {"first_frame_refinements", o.segmentation.first_frame_refinements},
-                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation}, {"mask_files", a->mask_files}};
+                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation},
+                      {"predict_rigid", o.predict_rigid}, {"mask_files", a->mask_files}};
     log["vertices"] = mesh->size();
     log["faces"] = mesh->faces.size();
     log["boundary_vertices"] = mesh->boundary_vertices().size();
@@ -194,6 +198,7 @@ Command register_track(CLI::App& app) {
                         {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
                         {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
                         {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
+                        {"rigid_inliers", r.rigid_inliers},
                         {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
                                       {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
                                       {"total", r.times.total_ms}}}});

@@ -304,6 +304,9 @@ constexpr const char* kTrueMaskRun = "S+D+C+B true masks";
 // Beyond [Diss]: the correspondence term from optical flow instead of matched features (flow_correspondence.hpp).
 constexpr const char* kFlowRun = "S+D+C+B flow";
 constexpr const char* kFlowRunC = "S+D+C flow";
+// Beyond [Diss]: the mesh moved by a rigid motion fitted to the correspondences before minimising (rigid_prediction.hpp).
+constexpr const char* kRigidRun = "S+D+C+B rigid";
+constexpr const char* kFlowRigidRun = "S+D+C+B flow rigid";
 
 // [Diss]'s method with every departure of issue 9 switched off (the mesh-mean mu_d of the earlier session stays:
 // [Diss]'s image mean lies between garment and wall here).
@@ -386,6 +389,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel areas"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
                    {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
+                   {"rigid_runs", "S+D+C+B rigid, S+D+C+B flow rigid: RANSAC rigid prediction (beyond Diss)"},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
                    {"first_frame_mu_d", "median depth of the image's central ninth"},
@@ -419,6 +423,12 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       o.variant = tracking::EnergyVariant::parse(flow_run == kFlowRun ? "S+D+C+B" : "S+D+C");
       o.correspondence_source = tracking::CorrespondenceSource::kFlow;
       runs.push_back({flow_run, o});
+    }
+    for (const char* rigid_run : {kRigidRun, kFlowRigidRun}) {
+      tracking::TrackerOptions o;
+      o.predict_rigid = true;
+      if (rigid_run == kFlowRigidRun) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+      runs.push_back({rigid_run, o});
     }
     if (s.motion == "regrasp") {
       tracking::TrackerOptions o;
@@ -458,7 +468,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
 
   nlohmann::json t51 = nlohmann::json::object();
   for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
-  for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun})
+  for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun, kFlowRigidRun})
     if (table.count(extra)) t51[extra] = table[extra].to_json();
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
@@ -477,7 +487,8 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   const std::map<std::string, std::array<double, 3>> diss = {
       {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
   for (const std::string& v :
-       std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun}) {
+       std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun,
+                                kFlowRigidRun}) {
     if (!t51.contains(v)) continue;
     const auto j = t51[v];
     if (j.empty()) continue;
@@ -502,7 +513,11 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
                       std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +
                       "` (beyond [Diss]): the correspondence term from a grid of points followed by optical flow "
-                      "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features.");
+                      "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features. `" +
+                      std::string(kRigidRun) + "`, `" + std::string(kFlowRigidRun) +
+                      "` (beyond [Diss]): before minimising, the mesh is moved by a rigid motion fitted to the "
+                      "correspondences by RANSAC (the smoothness term does not resist rotation, so without it the mesh "
+                      "turns only part of the way).");
   std::vector<std::vector<std::string>> srows;  // every sequence
   for (auto it = sequences.begin(); it != sequences.end(); ++it)
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)

@@ -67,6 +67,7 @@ std::optional<std::string> TrackerOptions::validate() const {
   if (max_features < 0) return "max_features must be >= 0";
   if (auto e = matching.validate()) return "matching: " + *e;
   if (auto e = flow.validate()) return "flow: " + *e;
+  if (auto e = rigid.validate()) return "rigid: " + *e;
   if (auto e = segmentation.validate()) return "segmentation: " + *e;
   for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
     if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
@@ -502,8 +503,15 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
   Eigen::Matrix3Xd V = mesh_.vertices;
   const auto centroid = masked_centroid(frame, mask);
-  if (options_.predict_translation && !reinit_now && centroid && s.previous_centroid)
+  std::optional<RigidPrediction> rigid;
+  if (options_.predict_rigid && !reinit_now && !C.empty())  // Departure from Diss §5.3 (see TrackerOptions)
+    rigid = predict_rigid_motion(V, C, options_.rigid, 0x5EED0000ULL + static_cast<std::uint64_t>(frames_));
+  if (rigid) {
+    V = rigid->motion * V;
+    r.rigid_inliers = rigid->inliers;
+  } else if (options_.predict_translation && !reinit_now && centroid && s.previous_centroid) {
     V.colwise() += *centroid - *s.previous_centroid;  // Departure from Diss §5.3 (see TrackerOptions)
+  }
   s.previous_centroid = centroid;
   Eigen::Matrix3Xd grad(3, n), force(3, n);
   std::vector<DepthSample> D;

@@ -281,3 +281,41 @@ TEST(SegmentFirstFrame, ReCutsKeepAGarmentWhoseTopIsFarBehindItsCentre) {
 
 }  // namespace
 }  // namespace clothsense::tracking
+
+namespace clothsense::tracking {
+namespace {
+
+// A textured sheet turning in the image plane by `deg_per_frame`; the worst per-frame RMS error [m] against the
+// true positions of the first frame's vertices.
+double track_turning_plane(bool predict_rigid, double deg_per_frame, std::uint64_t seed) {
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(seed);
+  test::PlanePose pose;
+  TrackerOptions o = test_options("S+D+C+B");
+  o.predict_rigid = predict_rigid;
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const Eigen::Matrix3Xd V_ref = tracker.track(f0).vertices;
+  double worst = 0;
+  for (int t = 1; t <= 8; ++t) {
+    test::PlanePose now = pose;
+    const Eigen::Matrix3d R = Eigen::AngleAxisd(deg_per_frame * t * M_PI / 180, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    now.R = R;
+    const auto r = tracker.track(scene.render(now));
+    const Eigen::Matrix3Xd truth = (R * (V_ref.colwise() - pose.centre_m)).colwise() + pose.centre_m;
+    worst = std::max(worst, rms(r.vertices, truth));
+  }
+  return worst;
+}
+
+TEST(MeshTracker, RigidPredictionFollowsASheetTurningInThePlaneSeed37) {
+  const double plain = track_turning_plane(false, 4.0, 37), rigid = track_turning_plane(true, 4.0, 37);
+  // Measured: 24.7 mm without (the smoothness term does not resist rotation, the few correspondences turn the mesh
+  // only part of the way each frame), 5.1 mm with.
+  constexpr double kRigidTolM = 0.008;
+  EXPECT_LT(rigid, kRigidTolM) << "without: " << plain * 1000 << " mm";
+  EXPECT_GT(plain, 2 * rigid) << "with: " << rigid * 1000 << " mm";
+}
+
+}  // namespace
+}  // namespace clothsense::tracking

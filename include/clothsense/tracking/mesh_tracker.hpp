@@ -24,6 +24,7 @@
 #include "clothsense/tracking/boundary_targets.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
+#include "clothsense/tracking/rigid_prediction.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -122,6 +123,11 @@ struct TrackerOptions {
   /// (rigid) modes of the mesh only by alpha / (alpha + h) per iteration, h the small average data stiffness, so
   /// without a prediction a mesh lags a garment moving several centimetres per frame.
   bool predict_translation = true;
+  /// Departure from Diss §5.3 (an option; false = [Diss]): before minimising, move the mesh by a rigid motion fitted
+  /// to this frame's correspondences by RANSAC (see rigid_prediction.hpp); where none is found, the translation
+  /// prediction (if on) is used.
+  bool predict_rigid = false;
+  RigidPredictionOptions rigid;
 
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
@@ -170,6 +176,7 @@ struct TrackFrameResult {
   double mask_area_fraction = 0;  ///< mask area / first frame's mask area (in m² when options.metric_area)
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
+  int rigid_inliers = 0;          ///< correspondences agreeing with the rigid prediction (0 = none made)
   StageTimes times;
 };
 
