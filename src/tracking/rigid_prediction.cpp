@@ -2,6 +2,7 @@
 
 #include <Eigen/Dense>
 #include <Eigen/Geometry>
+#include <cmath>
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
@@ -13,6 +14,7 @@ std::optional<std::string> RigidPredictionOptions::validate() const {
   if (iterations < 1) return "iterations must be >= 1";
   if (min_inliers < 3) return "min_inliers must be >= 3";
   if (!(min_inlier_fraction >= 0 && min_inlier_fraction <= 1)) return "min_inlier_fraction must be in [0, 1]";
+  if (!(max_rotation_deg > 0) || !(max_translation_m > 0)) return "max_rotation_deg and max_translation_m must be positive";
   return std::nullopt;
 }
 
@@ -67,6 +69,10 @@ std::optional<RigidPrediction> predict_rigid_motion(const Eigen::Matrix3Xd& V, c
   const auto refined = inliers_of(out.motion);
   if (static_cast<int>(refined.size()) >= options.min_inliers) out.motion = fit(P, Q, refined);
   out.inliers = static_cast<int>(inliers_of(out.motion).size());
+  const double angle_deg = Eigen::AngleAxisd(out.motion.rotation()).angle() * 180.0 / M_PI;
+  const Eigen::Vector3d centroid = P.rowwise().mean();
+  if (angle_deg > options.max_rotation_deg || (out.motion * centroid - centroid).norm() > options.max_translation_m)
+    return std::nullopt;
   return out;
 }
 

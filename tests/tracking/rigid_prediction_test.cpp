@@ -61,6 +61,14 @@ TEST(RigidPrediction, TheSameSeedGivesTheSameMotionAndTooFewAgreeingGivesNone) {
   ASSERT_TRUE(a && b);
   EXPECT_EQ(a->motion.matrix(), b->motion.matrix());
   EXPECT_FALSE(predict_rigid_motion(q.V, std::vector<Correspondence>(q.C.begin(), q.C.begin() + 5), {}, 3));
+  // A 30-degree turn between two frames is not a held garment's motion.
+  Eigen::Isometry3d big = Eigen::Isometry3d::Identity();
+  big.rotate(Eigen::AngleAxisd(30.0 * M_PI / 180.0, Eigen::Vector3d::UnitZ()));
+  const Planted far = planted(64, big, 30, 0);
+  EXPECT_FALSE(predict_rigid_motion(far.V, far.C, {}, 3).has_value());
+  RigidPredictionOptions wide;
+  wide.max_rotation_deg = 45;
+  EXPECT_TRUE(predict_rigid_motion(far.V, far.C, wide, 3).has_value());
   RigidPredictionOptions o;
   o.inlier_m = 0;
   EXPECT_TRUE(o.validate().has_value());

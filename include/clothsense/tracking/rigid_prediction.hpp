@@ -27,6 +27,10 @@ struct RigidPredictionOptions {
   int iterations = 200;          ///< RANSAC hypotheses
   int min_inliers = 8;           ///< fewer inliers: no prediction
   double min_inlier_fraction = 0.3;  ///< ... or fewer than this fraction of the correspondences
+  /// A held garment turns and moves little between frames at 30 Hz: a fitted motion beyond these bounds comes from
+  /// matches on something else (the table, a falling sleeve after a release) and is not used.
+  double max_rotation_deg = 15.0;
+  double max_translation_m = 0.10;  ///< of the correspondences' centroid [m]
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
@@ -37,7 +41,7 @@ struct RigidPrediction {
 
 /// The rigid motion taking each correspondence's mesh point T_V(c-hat) = beta . (v_i, v_j, v_k) of `V` to its
 /// target c [Diss Eqs. 5.12-5.13], fitted by RANSAC with a generator seeded by `seed` (same input, same result).
-/// nullopt when too few correspondences agree (see the options). Throws clothsense::Error on invalid options.
+/// nullopt when too few correspondences agree or the motion is implausibly large (see the options). Throws clothsense::Error on invalid options.
 std::optional<RigidPrediction> predict_rigid_motion(const Eigen::Matrix3Xd& V, const std::vector<Correspondence>& C,
                                                     const RigidPredictionOptions& options, std::uint64_t seed);
 
