@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -20,6 +21,7 @@
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/simulation/datasets.hpp"
+#include "clothsense/simulation/render_scene.hpp"
 #include "clothsense/tracking/mesh_tracker.hpp"
 
 namespace clothsense::experiments {
@@ -188,13 +190,36 @@ struct RunOutput {
   Score score;
   std::vector<cv::Mat> overlays;  // a few frames, Fig. 5.16 style
   std::vector<int> overlay_frames;
+  nlohmann::json frame_log = nlohmann::json::array();  // with frame_log: one record per frame
+  std::vector<cv::Mat> frame_views;                      // with frame_log: every 3rd frame, mask and mesh
+  std::vector<std::string> frame_captions;
 };
+
+// The frame log's picture of one frame: the mask against the truth (green = garment in the mask, red = not garment
+// in the mask, yellow = table in the mask, blue = garment missed) under the mesh.
+cv::Mat frame_view(const core::RgbdFrame& f, const cv::Mat& mask, const cv::Mat& gt, int garment_id,
+                   const tracking::TrackingMesh& mesh, const Eigen::Matrix3Xd& V, bool lost) {
+  cv::Mat img = f.color.clone();
+  for (int y = 0; y < img.rows; ++y)
+    for (int x = 0; x < img.cols; ++x) {
+      const bool m = mask.at<uchar>(y, x) != 0, g = gt.at<uchar>(y, x) == garment_id;
+      cv::Vec3b tint;
+      if (m && g) tint = {0, 200, 0};
+      else if (m && gt.at<uchar>(y, x) == simulation::kMaskTable) tint = {0, 220, 255};
+      else if (m) tint = {0, 0, 255};
+      else if (g) tint = {255, 0, 0};
+      else continue;
+      cv::Vec3b& px = img.at<cv::Vec3b>(y, x);
+      for (int c = 0; c < 3; ++c) px[c] = static_cast<uchar>((px[c] + tint[c]) / 2);
+    }
+  return tracking::draw_mesh_overlay(img, mesh, V, f.camera, lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0));
+}
 
 // `true_masks`: an oracle run, tracking on the simulator's garment masks instead of the graph cut (separates
 // segmentation failures from energy failures).
 RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& options,
                          const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays,
-                         bool true_masks = false) {
+                         bool true_masks = false, bool frame_log = false) {
   RunOutput out;
   core::FrameSequence seq(s.dir);
   if (seq.size() == 0) throw Error(s.dir, "no frames");
@@ -228,7 +253,7 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
     if (t == 0) anchors = anchor_vertices(r.vertices, truth);
     ++out.score.frames;
     if (r.lost) ++out.score.lost_frames;
-    double se3 = 0;
+    double se3 = 0, se2 = 0;
     long n = 0;
     for (int i = 0; i < r.vertices.cols(); ++i) {
       ++out.score.n_total;
@@ -245,6 +270,7 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
       const double e3 = (v - p).squaredNorm();
       out.score.se_all += e2px;
       out.score.se_3d += e3;
+      se2 += e2px;
       // [Diss Table 5.1]'s reading: "the distance from actual points in the simulated point cloud to the mesh
       // vertices", i.e. to the nearest true point, whichever garment point it is (sliding is not counted).
       const Eigen::Vector3d w = nearest_true_point(v, truth);
@@ -259,6 +285,30 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
       }
     }
     out.score.rmse_per_frame_mm.push_back(n ? 1000.0 * std::sqrt(se3 / n) : 0.0);
+    if (frame_log) {
+      // The mask against the truth: precision (mask on the garment), recall (garment in the mask), table share.
+      const cv::Mat g = gt_mask == s.garment_id, tab = gt_mask == simulation::kMaskTable;
+      const double m_area = cv::countNonZero(r.mask), g_area = cv::countNonZero(g);
+      const double both = cv::countNonZero(r.mask & g), on_table = cv::countNonZero(r.mask & tab);
+      out.frame_log.push_back({{"frame", t},
+                               {"lost", r.lost},
+                               {"reinitialised", r.reinitialised},
+                               {"mu_d_m", r.mu_d_m},
+                               {"mask_area_fraction", r.mask_area_fraction},
+                               {"visible_fraction", r.visible_fraction},
+                               {"mask_precision", m_area > 0 ? both / m_area : 0.0},
+                               {"mask_recall", g_area > 0 ? both / g_area : 0.0},
+                               {"mask_table_share", m_area > 0 ? on_table / m_area : 0.0},
+                               {"mse_px2", n ? se2 / n : 0.0},
+                               {"rmse_3d_mm", n ? 1000.0 * std::sqrt(se3 / n) : 0.0},
+                               {"mean_z_m", r.vertices.row(2).mean()},
+                               {"iterations", r.iterations},
+                               {"correspondences", r.correspondences}});
+      if (t % 3 == 0 || r.reinitialised) {
+        out.frame_views.push_back(frame_view(f, r.mask, gt_mask, s.garment_id, tracker.mesh(), r.vertices, r.lost));
+        out.frame_captions.push_back(std::to_string(t) + (r.lost ? " lost" : "") + (r.reinitialised ? " reinit" : ""));
+      }
+    }
     if (keep_overlays && (t == 0 || t == n_frames - 1 || t == n_frames / 4 || t == n_frames / 2 || t == 3 * n_frames / 4) &&
         (out.overlay_frames.empty() || out.overlay_frames.back() != t)) {
       tracking::TrackingMesh shown = tracker.mesh();
@@ -280,6 +330,7 @@ tracking::TrackerOptions diss_options() {
   o.predict_translation = false;
   o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
+  o.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
   o.metric_area = false;
   return o;
 }
@@ -334,6 +385,19 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
     skin[a]->save((fs::path(data_dir(ctx, "skin")) / ("skin_model_for_article_" + std::to_string(a) + ".txt")).string());
   }
   report.add_timing("train_skin", std::chrono::duration<double>(Clock::now() - t_skin).count());
+  if (!options.motion.empty()) {
+    // A filtered run: only the sequences of one motion are tracked (the skin detectors above are trained on every
+    // sequence as in the full run, so each filtered sequence scores as it does there).
+    std::set<std::string> motions;
+    for (const auto& s : seqs) motions.insert(s.motion);
+    if (!motions.count(options.motion)) {
+      std::string known;
+      for (const auto& m : motions) known += (known.empty() ? "" : ", ") + m;
+      throw Error("experiment pose", "--motion '" + options.motion + "' matches no sequence (motions: " + known + ")");
+    }
+    seqs.erase(std::remove_if(seqs.begin(), seqs.end(), [&](const Sequence& s) { return s.motion != options.motion; }),
+               seqs.end());
+  }
 
   const std::vector<std::string> variants = {"S+D+C", "S+D+B", "S+D+C+B"};
   const tracking::TrackerOptions defaults;
@@ -356,6 +420,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
                    {"first_frame_mu_d", "median depth of the image's central ninth"},
                    {"sequences", seqs.size()},
+                   {"motion_filter", options.motion},
                    {"articles", articles.size()}};
 
   nlohmann::json sequences = nlohmann::json::object();
@@ -389,8 +454,24 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||
                             (s.motion == "regrasp" && s.texture == "textured" && regrasp_views.size() < 4 &&
                              (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
-      const RunOutput r = track_sequence(s, o, skin[s.article], overlays, name == kTrueMaskRun);
+      const RunOutput r = track_sequence(s, o, skin[s.article], overlays, name == kTrueMaskRun, options.frame_log);
       per[name] = r.score.to_json();
+      if (options.frame_log) {
+        const std::string dir = (fs::path(ctx.out_dir) / "pose_frames").string();
+        core::ensure_directory(dir);
+        std::string stem = s.id + "__" + name;
+        for (char& c : stem)
+          if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '-';
+        core::write_text_file((fs::path(dir) / (stem + ".json")).string(), r.frame_log.dump(1) + "\n");
+        for (std::size_t k = 0; k < r.frame_views.size(); k += 4) {  // strips of four frames
+          const std::size_t e = std::min(r.frame_views.size(), k + 4);
+          const std::vector<cv::Mat> views(r.frame_views.begin() + static_cast<long>(k), r.frame_views.begin() + static_cast<long>(e));
+          const std::vector<std::string> caps(r.frame_captions.begin() + static_cast<long>(k),
+                                              r.frame_captions.begin() + static_cast<long>(e));
+          core::write_image((fs::path(dir) / (stem + "_" + std::to_string(k / 4) + ".png")).string(),
+                            image_strip(views, caps, 300));
+        }
+      }
       track_s += r.score.track_s;
       frames_tracked += r.score.frames;
       if (table_seq) {
@@ -445,6 +526,9 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                     num(j["rmse_3d_mm"].get<double>(), 1), num(j["mse_surface_px2"].get<double>()),
                     num(j["rmse_surface_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
   }
+  if (!options.motion.empty())
+    report.add_markdown("**Filtered run**: only the `" + options.motion + "` sequences were tracked (`--motion " +
+                        options.motion + "`); Table 5.1 is empty unless that motion is one of its four.");
   report.add_markdown("## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +
                       markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]",
                                       "viewed %", "[Diss]", "RMSE 3-D [mm]", "MSE to surface [px²]",

@@ -27,6 +27,8 @@ void run_hanging(const ExperimentContext& ctx) {
 void run_pose(const ExperimentContext& ctx) {
   PoseExperimentOptions po;
   po.articles = option_int(ctx, "pose", "articles", po.articles, 0, 1000);
+  if (const auto m = ctx.options.find("motion"); m != ctx.options.end()) po.motion = m->second;
+  po.frame_log = option_int(ctx, "pose", "frame-log", 0, 0, 1) == 1;
   run_pose_experiment(ctx, po);
 }
 }  // namespace
@@ -60,7 +62,10 @@ const std::vector<ExperimentEntry>& experiment_registry() {
        "track a held garment's mesh in RGB-D video with S+D+C, S+D+B and S+D+C+B: MSE of projected vertices, "
        "vertices viewed, 3-D RMSE ([Diss] §5.5.6, Table 5.1)",
        run_pose, "2 articles, short coarse sequences",
-       {{"articles", "track-dataset articles (0 = default: 12 as [Diss §5.5], 2 with --quick)"}}},
+       {{"articles", "track-dataset articles (0 = default: 12 as [Diss §5.5], 2 with --quick)"},
+        {"motion", "track only the sequences of this motion (translate, scale, in_plane, out_of_plane, regrasp); "
+                   "the report says it is a filtered run"},
+        {"frame-log", "1 = write per-frame diagnostics (JSON + mask/mesh strips) to OUT/pose_frames"}}},
   };
   return entries;
 }

@@ -53,6 +53,8 @@ std::optional<std::string> GarmentSegmentationOptions::validate() const {
   if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
   if (!(mu_window_m > 0)) return "mu_window_m must be positive";
   if (!(sigma_t_factor > 0)) return "sigma_t_factor must be positive";
+  if (auto e = support_plane.validate()) return "support_plane: " + *e;
+  if (!(support_margin_m >= 0)) return "support_margin_m must be >= 0";
   return std::nullopt;
 }
 
@@ -100,6 +102,11 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
   segmentation::DepthGraphCutOptions g = options.graph_cut;
   if (mu_d_m > 0) g.mu_d_m = mu_d_m;
   cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g, roi).foreground;
+  if (options.exclude_support != GarmentSegmentationOptions::SupportExclusion::kOff) {
+    // Departure from Diss §5.4.1 / §5.4.3 (see GarmentSegmentationOptions::exclude_support): no table top.
+    if (const auto plane = find_support_plane(frame, options.support_plane))
+      fg.setTo(0, support_plane_mask(frame, *plane, options.support_margin_m));
+  }
   if (options.largest_component && cv::countNonZero(fg) > 0) {
     cv::Mat labels, stats, centroids;
     const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
@@ -261,6 +268,8 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   cv::Mat prior;
   prior = triangle_id_image(mesh_.vertices, mesh_.faces, frame.camera) >= 0;
   GarmentSegmentationOptions seg = options_.segmentation;
+  if (seg.exclude_support == GarmentSegmentationOptions::SupportExclusion::kWhileLost && frames_ > 0 && !impl_->lost)
+    seg.exclude_support = GarmentSegmentationOptions::SupportExclusion::kOff;
   if (frames_ > 0 && seg.adaptive_sigma_t) {
     // Departure from Diss §5.4.1 (see GarmentSegmentationOptions::adaptive_sigma_t): sigma_t from the mesh's depth.
     std::vector<double> z;
@@ -273,6 +282,7 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   const cv::Mat mask = segment_garment(frame, skin_.get(), seg, mu, roi, prior);
   const double seg_ms = ms_since(t0);
   TrackFrameResult r = track(frame, mask);
+  r.mu_d_m = mu;
   r.times.segmentation_ms = seg_ms;
   r.times.total_ms += seg_ms;
   return r;

@@ -22,6 +22,8 @@
 /// mesh vertices", which does not count sliding along the cloth); sequences = {item id: {variant: {...}}}; fps;
 /// diss = Table 5.1's numbers.
 
+#include <string>
+
 #include "clothsense/experiments/report.hpp"
 
 namespace clothsense::experiments {
@@ -30,6 +32,13 @@ struct PoseExperimentOptions {
   /// Articles of the track dataset (0 = the dataset's default: [Diss §5.5]'s 12, or 2 with --quick). A smaller
   /// full-resolution set fits a short run.
   int articles = 0;
+  /// Track only the sequences of this motion ("translate", "scale", "in_plane", "out_of_plane", "regrasp");
+  /// empty = every sequence. The report says it is a filtered run.
+  std::string motion;
+  /// Diagnostics: per sequence and run, DIR/pose_frames/<sequence>__<run>.json (per frame: lost, reinitialised,
+  /// mu_d, mask area and visible fractions, the mask's precision / recall / table share against the simulator's
+  /// mask, errors) and a .png strip of every 3rd frame (mask against the truth under the mesh).
+  bool frame_log = false;
 };
 
 /// Throws clothsense::Error on bad input (an unreadable or inconsistent dataset).

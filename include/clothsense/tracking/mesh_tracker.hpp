@@ -23,6 +23,7 @@
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/boundary_targets.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
+#include "clothsense/tracking/support_plane.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -68,6 +69,17 @@ struct GarmentSegmentationOptions {
   /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
   /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
   int roi_margin_px = 48;
+  /// Departure from Diss §5.4.1 / §5.4.3 (support_plane.hpp; [Diss] cuts by depth and colour alone): drop from the
+  /// garment mask every pixel less than support_margin_m above the dominant near-horizontal plane (the table top,
+  /// find_support_plane), before the connected region is chosen. After a release the garment drapes onto the table
+  /// at its own depth, the cut joined the two and the reinitialised mesh was laid on the table (issue 9, regrasp);
+  /// pants hang down to it in every frame. kWhileLost: only in the first frame and while the tracker is lost
+  /// (MeshTracker::track(frame) turns it off otherwise; segment_garment applies it whenever it is not kOff).
+  /// kOff = [Diss].
+  enum class SupportExclusion { kOff, kWhileLost, kAlways };
+  SupportExclusion exclude_support = SupportExclusion::kAlways;
+  SupportPlaneOptions support_plane;
+  double support_margin_m = 0.03;  ///< cloth lying on the table (a few mm) and the table's depth noise [m]
   std::optional<std::string> validate() const;
 };
 
@@ -148,6 +160,7 @@ struct TrackFrameResult {
   double mask_area_fraction = 0;  ///< mask area / first frame's mask area (in m² when options.metric_area)
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
+  double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
   StageTimes times;
 };
 
