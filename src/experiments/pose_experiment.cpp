@@ -302,6 +302,8 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
                                {"mse_px2", n ? se2 / n : 0.0},
                                {"rmse_3d_mm", n ? 1000.0 * std::sqrt(se3 / n) : 0.0},
                                {"mean_z_m", r.vertices.row(2).mean()},
+                               {"grasp_points", r.grasp_points},
+                               {"grasp_span_m", r.grasp_span_m},
                                {"iterations", r.iterations},
                                {"correspondences", r.correspondences}});
       if (t % 3 == 0 || r.reinitialised) {
@@ -331,6 +333,9 @@ tracking::TrackerOptions diss_options() {
   o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
   o.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
+  o.track_while_lost = false;
+  o.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
+  o.recover_on_regrasp = false;
   o.metric_area = false;
   return o;
 }
@@ -449,6 +454,19 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       tracking::TrackerOptions o;
       o.reinitialise = false;
       runs.push_back({"S+D+C+B no reinit", o});
+      // Each departure of the reinitialisation switched back to [Diss] alone.
+      tracking::TrackerOptions frozen;
+      frozen.track_while_lost = false;
+      runs.push_back({"S+D+C+B frozen while lost", frozen});
+      tracking::TrackerOptions axes;
+      axes.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
+      runs.push_back({"S+D+C+B axes placement", axes});
+      tracking::TrackerOptions area;
+      area.recover_on_regrasp = false;
+      runs.push_back({"S+D+C+B area recovery", area});
+      tracking::TrackerOptions table;
+      table.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
+      runs.push_back({"S+D+C+B with table", table});
     }
     for (const auto& [name, o] : runs) {
       const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||

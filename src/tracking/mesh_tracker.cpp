@@ -69,6 +69,7 @@ std::optional<std::string> TrackerOptions::validate() const {
   if (auto e = segmentation.validate()) return "segmentation: " + *e;
   for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
     if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
+  if (!(regrasp_span_fraction >= 0 && regrasp_span_fraction <= 2)) return "regrasp_span_fraction must be in [0, 2]";
   return std::nullopt;
 }
 
@@ -288,8 +289,8 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   return r;
 }
 
-std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::RgbdFrame& frame,
-                                                                   const cv::Mat& mask) const {
+std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask,
+                                                                   const std::vector<GraspPoint>& grasp) const {
   // 3-D points of the garment (every 2nd pixel).
   std::vector<Eigen::Vector3d> pts;
   for (int y = 0; y < mask.rows; y += 2)
@@ -317,6 +318,29 @@ std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::R
   Eigen::Matrix3d ax_data, ax_model;
   plane([&](int i) { return pts[static_cast<std::size_t>(i)]; }, static_cast<int>(pts.size()), c_data, ax_data);
   plane([&](int i) { return Eigen::Vector3d(reference_.col(i)); }, static_cast<int>(reference_.cols()), c_model, ax_model);
+  if (options_.placement == TrackerOptions::Placement::kGraspPoints && grasp.size() == 2 && reference_grasp_.size() == 2) {
+    // Departure from Diss §5.4.3 (see TrackerOptions::placement): the frame (e1 = unit hand-to-hand direction,
+    // e3 = the plane normal made orthogonal to e1, e2 = e3 x e1) of the model onto that of the data, and the
+    // hands' midpoint of the first frame onto the current one.
+    auto frame_of = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& normal,
+                       Eigen::Matrix3d& F) {
+      const Eigen::Vector3d e1 = (b - a).normalized();
+      Eigen::Vector3d e3 = normal - normal.dot(e1) * e1;
+      if (!(e1.allFinite() && e3.norm() > 1e-6)) return false;
+      e3.normalize();
+      F.col(0) = e1;
+      F.col(1) = e3.cross(e1);
+      F.col(2) = e3;
+      return true;
+    };
+    Eigen::Matrix3d F_model, F_data;
+    const Eigen::Vector3d &m0 = reference_grasp_[0].point_m, &m1 = reference_grasp_[1].point_m;
+    const Eigen::Vector3d &d0 = grasp[0].point_m, &d1 = grasp[1].point_m;
+    if (frame_of(m0, m1, ax_model.col(0), F_model) && frame_of(d0, d1, ax_data.col(0), F_data)) {
+      const Eigen::Matrix3d R = F_data * F_model.transpose();
+      return Eigen::Matrix3Xd((R * (reference_.colwise() - 0.5 * (m0 + m1))).colwise() + 0.5 * (d0 + d1));
+    }
+  }
   // Rotation about X and Y: the model's plane normal onto the data's.
   const Eigen::Matrix3d R1 = Eigen::Quaterniond::FromTwoVectors(ax_model.col(0), ax_data.col(0)).toRotationMatrix();
   // Rotation about the normal (Z): the model's major axis onto the data's (two candidates, 180 degrees apart).
@@ -399,18 +423,37 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   visibility(mesh_.vertices);
   const bool collapsed = frames_ > 0 && (r.mask_area_fraction < options_.lost_area_fraction ||
                                          r.visible_fraction < options_.lost_visible_fraction * s.reference_visible);
+  // The hands holding the garment (first frame, and while lost for the recovery test and the placement).
+  std::vector<GraspPoint> grasp;
+  const bool use_grasp = options_.recover_on_regrasp || options_.placement == TrackerOptions::Placement::kGraspPoints;
+  if (use_grasp && skin_ && skin_->trained() && (frames_ == 0 || (options_.reinitialise && (s.lost || collapsed)))) {
+    grasp = find_grasp_points(frame, skin_->detect(frame.color), mask);
+    if (grasp.size() > 2) grasp = {grasp.front(), grasp.back()};  // the outer two: the garment's top corners
+    r.grasp_points = static_cast<int>(grasp.size());
+    if (grasp.size() == 2) r.grasp_span_m = (grasp[1].point_m - grasp[0].point_m).norm();
+    if (frames_ == 0 && grasp.size() == 2) reference_grasp_ = grasp;
+  }
   bool reinit_now = false;
   if (options_.reinitialise) {
     if (!s.lost && collapsed) s.lost = true;
     if (s.lost) {
-      if (r.mask_area_fraction >= options_.recovered_area_fraction) {
-        if (auto V = place_canonical_model(frame, mask)) {
+      bool back = r.mask_area_fraction >= options_.recovered_area_fraction;
+      if (back && options_.recover_on_regrasp && reference_grasp_.size() == 2 && skin_ && skin_->trained()) {
+        // Departure from Diss §5.4.3 (see TrackerOptions::recover_on_regrasp): two hands hold it, spread again.
+        const double span0 = (reference_grasp_[1].point_m - reference_grasp_[0].point_m).norm();
+        back = grasp.size() == 2 && r.grasp_span_m >= options_.regrasp_span_fraction * span0;
+      }
+      if (back) {
+        if (auto V = place_canonical_model(frame, mask, grasp)) {
           mesh_.vertices = *V;
           reinit_now = true;
           s.lost = false;
         }
       }
-      if (s.lost) {
+      if (s.lost && options_.track_while_lost) {
+        // Departure from Diss §5.4.3 (see TrackerOptions::track_while_lost): minimise on through the loss.
+        r.lost = true;
+      } else if (s.lost) {
         r.lost = true;
         r.vertices = mesh_.vertices;
         s.previous_features = std::move(current);

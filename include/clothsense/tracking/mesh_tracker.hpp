@@ -137,6 +137,27 @@ struct TrackerOptions {
   /// false = pixel areas.
   bool metric_area = true;
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
+  /// Departure from Diss §5.4.3 ("the algorithm halts momentarily"; an option): while lost, keep minimising the
+  /// energy on the frame's data (as reinitialise = false does) instead of holding the last good mesh, and still
+  /// reinitialise once the data is back. false = [Diss]: the mesh is frozen while lost.
+  bool track_while_lost = true;
+  /// How place_canonical_model turns the canonical model in its plane and where it moves it.
+  /// kPrincipalAxes = [Diss §5.4.3]'s least-squares plane (about X and Y), the major axis of the data (about Z),
+  /// the centroid of the data. kGraspPoints: Departure from Diss §5.4.3: the garment is regrasped by its two top
+  /// corners [Diss §5.5.5], so the model's hand-to-hand direction (the grasp points seen in the first frame, see
+  /// find_grasp_points) is turned onto the current one and the hands' midpoint onto the current hands' midpoint,
+  /// with the plane normal as close to the least-squares one as that allows; the major axis of a half-spread or
+  /// twisted garment turned the model by up to 90 degrees and its centroid, pulled down by a hanging sleeve, moved
+  /// it (issue 9, regrasp). Needs a skin detector and two grasp points in both frames; else kPrincipalAxes.
+  enum class Placement { kPrincipalAxes, kGraspPoints };
+  Placement placement = Placement::kGraspPoints;
+  /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): while lost, the data counts as back only once two
+  /// hands hold the garment again ([Diss §5.5.5]: "whenever the object is regrasped by a second arm"), at least
+  /// regrasp_span_fraction of the first frame's hand-to-hand distance apart (the garment spread again), besides the
+  /// area test. Needs a skin detector (without one, or without two grasp points in the first frame, the area test
+  /// alone decides). false = the area test alone.
+  bool recover_on_regrasp = true;
+  double regrasp_span_fraction = 0.8;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -161,6 +182,10 @@ struct TrackFrameResult {
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
+  /// Grasp points found (first frame and lost frames, with a skin detector; -1 = not looked for) and the distance
+  /// between the outer two [m].
+  int grasp_points = -1;
+  double grasp_span_m = 0;
   StageTimes times;
 };
 
@@ -188,7 +213,12 @@ class MeshTracker {
   /// [Diss §5.4.3] places the canonical model on the data: least-squares plane of the masked 3-D points, the
   /// model rotated from its own plane onto it (about X and Y), turned in the plane (about Z) to match the
   /// principal axis of the data, and moved to the data's centroid. nullopt if too few points.
-  std::optional<Eigen::Matrix3Xd> place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask) const;
+  /// With Placement::kGraspPoints and two grasp points in `grasp` and in the first frame (reference_grasp_points())
+  /// the model is placed by them instead (see TrackerOptions::placement).
+  std::optional<Eigen::Matrix3Xd> place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask,
+                                                        const std::vector<GraspPoint>& grasp = {}) const;
+  /// The grasp points seen in the first frame (empty without a skin detector or when none was found).
+  const std::vector<GraspPoint>& reference_grasp_points() const { return reference_grasp_; }
 
  private:
   struct Impl;
@@ -196,6 +226,7 @@ class MeshTracker {
   TrackerOptions options_;
   std::shared_ptr<const segmentation::SkinDetector> skin_;
   Eigen::Matrix3Xd reference_;
+  std::vector<GraspPoint> reference_grasp_;
   std::unique_ptr<Impl> impl_;
   int frames_ = 0;
 };
