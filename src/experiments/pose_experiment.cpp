@@ -419,7 +419,13 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"sigma_t_factor", defaults.segmentation.sigma_t_factor},
                    {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
                    {"metric_area", defaults.metric_area},
-                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, mesh-mean mu_d, pixel areas"},
+                   {"exclude_support", "always (table top found by RANSAC, dropped from the garment mask)"},
+                   {"track_while_lost", defaults.track_while_lost},
+                   {"placement", "grasp points"},
+                   {"recover_on_regrasp", defaults.recover_on_regrasp},
+                   {"regrasp_span_fraction", defaults.regrasp_span_fraction},
+                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, mesh-mean mu_d, pixel areas, table "
+                                "kept, mesh frozen while lost, principal-axes placement, area recovery"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
                    {"features", "sift (Diss: SURF)"},
                    {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
@@ -430,6 +436,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
 
   nlohmann::json sequences = nlohmann::json::object();
   std::map<std::string, Score> table;
+  std::map<std::string, std::map<std::string, Score>> regrasp;  // run -> texture -> pooled over the regrasp sequences
   std::map<std::string, std::vector<double>> curve;  // error per frame of the first Table 5.1 sequence
   std::string curve_id;
   cv::Mat strip;
@@ -492,6 +499,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       }
       track_s += r.score.track_s;
       frames_tracked += r.score.frames;
+      if (s.motion == "regrasp") regrasp[name][s.texture].add(r.score);
       if (table_seq) {
         table[name].add(r.score);
         if (curve_id.empty() || curve_id == s.id) {
@@ -520,6 +528,10 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
     if (table.count(extra)) t51[extra] = table[extra].to_json();
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
+  nlohmann::json jregrasp = nlohmann::json::object();
+  for (const auto& [name, by_texture] : regrasp)
+    for (const auto& [texture, score] : by_texture) jregrasp[name][texture] = score.to_json();
+  report.results["regrasp"] = jregrasp;
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
   report.results["diss"] = {{"S+D+C", {{"mse_all_px2", 6.46}, {"mse_boundary_px2", 6.75}, {"viewed_pct", 87.85}}},
                             {"S+D+B", {{"mse_all_px2", 6.25}, {"mse_boundary_px2", 6.19}, {"viewed_pct", 87.85}}},
@@ -556,10 +568,32 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "was placed on in the first frame (the issue's definition; sliding along the cloth counts). "
                       "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
                       "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
-                      "(sliding does not count). Frames marked lost are scored with the last mesh. `" +
+                      "(sliding does not count). Frames marked lost are scored with the mesh the tracker reports: the "
+                      "last good mesh when it is frozen while lost ([Diss]), else the mesh tracked on through the loss. `" +
                       std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, "
-                      "mu_d = the mesh's mean depth, pixel areas for the loss test). `" + std::string(kTrueMaskRun) +
+                      "mu_d = the mesh's mean depth, pixel areas for the loss test, the table kept in the mask, the mesh "
+                      "frozen while lost, principal-axes placement, recovery by mask area alone). `" + std::string(kTrueMaskRun) +
                       "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation).");
+  if (!regrasp.empty()) {
+    std::vector<std::vector<std::string>> grows;
+    for (const auto& [name, by_texture] : regrasp)
+      for (const auto& [texture, score] : by_texture) {
+        const auto j = score.to_json();
+        grows.push_back({name, texture, num(j["mse_all_px2"].get<double>()), num(j["mse_boundary_px2"].get<double>()),
+                         num(j["rmse_3d_mm"].get<double>(), 1), num(j["mse_surface_px2"].get<double>()),
+                         std::to_string(j["lost_frames"].get<int>()) + " / " + std::to_string(j["frames"].get<int>())});
+      }
+    report.add_markdown(
+        "## Release and regrasp ([Diss §5.4.3, §5.5.5], Fig. 5.15): every regrasp sequence pooled\n\n" +
+        markdown_table({"run", "texture", "MSE all [px²]", "MSE boundary [px²]", "RMSE 3-D [mm]", "MSE to surface [px²]",
+                        "lost frames"},
+                       grows) +
+        "\n\nOne hand lets go, the garment hangs from the other (and drapes onto the table), the hand regrasps its "
+        "corner and carries it back. `no reinit`: tracked through without reinitialising. `frozen while lost`, `axes "
+        "placement`, `area recovery`, `with table`: the defaults with one departure of the reinitialisation switched "
+        "back to [Diss] (the mesh held while lost; the canonical model turned by the data's principal axes and moved "
+        "to its centroid; recovery by mask area alone; the table kept in the garment mask).");
+  }
   std::vector<std::vector<std::string>> srows;  // every sequence
   for (auto it = sequences.begin(); it != sequences.end(); ++it)
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)

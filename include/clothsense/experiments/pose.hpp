@@ -12,15 +12,19 @@
 ///
 /// Beside the three energies (with the defaults, i.e. issue 9's departures on) every sequence is also tracked by
 /// "S+D+C+B [Diss]" (every departure off: no translation prediction, fixed sigma_t = 0.15 m, mu_d = the mesh's mean
-/// depth, pixel areas in the loss test) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
-/// an oracle that separates segmentation failures from energy failures).
+/// depth, pixel areas in the loss test, the table kept in the garment mask, the mesh frozen while lost, the
+/// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
+/// an oracle that separates segmentation failures from energy failures). The regrasp sequences are also tracked
+/// without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
+/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions).
 ///
 /// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
 /// mse_boundary_px2, viewed_pct, rmse_3d_mm, mse_surface_px2, rmse_surface_mm, lost_frames, frames}} over the
 /// textured shirt sequences without regrasp (mse_surface / rmse_surface: each viewed vertex against the nearest
 /// point of the true mesh, one reading of [Diss]'s "distance from actual points in the simulated point cloud to the
 /// mesh vertices", which does not count sliding along the cloth); sequences = {item id: {variant: {...}}}; fps;
-/// diss = Table 5.1's numbers.
+/// diss = Table 5.1's numbers; regrasp = {run: {"textured"|"textureless": {the same fields}}} pooled over the
+/// regrasp sequences.
 
 #include <string>
 
