@@ -106,7 +106,7 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
   if (options.exclude_support != GarmentSegmentationOptions::SupportExclusion::kOff) {
     // Departure from Diss §5.4.1 / §5.4.3 (see GarmentSegmentationOptions::exclude_support): no table top.
     if (const auto plane = find_support_plane(frame, options.support_plane))
-      fg.setTo(0, support_plane_mask(frame, *plane, options.support_margin_m));
+      fg.setTo(0, support_plane_mask(frame, *plane, options.support_margin_m, fg));
   }
   if (options.largest_component && cv::countNonZero(fg) > 0) {
     cv::Mat labels, stats, centroids;

@@ -37,6 +37,9 @@ std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, con
   };
   const double cos_tilt = std::cos(o.max_tilt_deg * M_PI / 180.0);
   const Eigen::Vector3d up(0, -1, 0);  // the camera's up direction (image rows grow downward)
+  const std::size_t cap = static_cast<std::size_t>((frame.depth_m.rows / s + 1) * (frame.depth_m.cols / s + 1));
+  pts.reserve(cap);
+  normals.reserve(cap);
   for (int y = s / 2; y < frame.depth_m.rows; y += s)
     for (int x = s / 2; x < frame.depth_m.cols; x += s) {
       Eigen::Vector3d p, l, r, t, b;
@@ -117,11 +120,15 @@ std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, con
   return p;
 }
 
-cv::Mat support_plane_mask(const core::RgbdFrame& frame, const SupportPlane& plane, double margin_m) {
+cv::Mat support_plane_mask(const core::RgbdFrame& frame, const SupportPlane& plane, double margin_m,
+                           const cv::Mat& within) {
   frame.validate("support_plane_mask");
+  if (!within.empty() && (within.type() != CV_8U || within.size() != frame.depth_m.size()))
+    throw Error("support_plane_mask", "within must be CV_8U of the frame's size");
   cv::Mat out = cv::Mat::zeros(frame.depth_m.size(), CV_8U);
   for (int y = 0; y < out.rows; ++y)
     for (int x = 0; x < out.cols; ++x) {
+      if (!within.empty() && !within.at<uchar>(y, x)) continue;
       const float z = frame.depth_m.at<float>(y, x);
       if (z > 0 && plane.height(frame.camera.back_project(x, y, z)) < margin_m) out.at<uchar>(y, x) = 255;
     }

@@ -28,7 +28,9 @@ struct SupportPlaneOptions {
   /// The sensor of [Diss §5.5] looks at the held garment with a small downward pitch (ours: 15 degrees).
   double max_tilt_deg = 40;
   double inlier_m = 0.012;  ///< RANSAC inlier distance [m]: the sensor's depth noise at ~1.2 m plus margin
-  int iterations = 150;     ///< RANSAC hypotheses (seeded: the same frame gives the same plane)
+  /// RANSAC hypotheses (seeded: the same frame gives the same plane). Drawn from points whose local normal faces
+  /// up, most of which lie on the table: a few dozen suffice.
+  int iterations = 60;
   int stride_px = 4;        ///< sample every stride-th pixel in x and y
   /// Accept the best plane only with at least this fraction of the sampled valid pixels on it (a table top seen
   /// from the side covers several per cent of the image).
@@ -53,8 +55,10 @@ struct SupportPlane {
 std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, const SupportPlaneOptions& options = {});
 
 /// CV_8U, 255 where the pixel's 3-D point lies less than `margin_m` above the plane (cloth lying on the table, the
-/// table itself, and everything under it); 0 elsewhere and where there is no depth.
-cv::Mat support_plane_mask(const core::RgbdFrame& frame, const SupportPlane& plane, double margin_m);
+/// table itself, and everything under it); 0 elsewhere and where there is no depth. `within` (optional, CV_8U of
+/// the frame's size): only its non-zero pixels are tested (the rest are 0).
+cv::Mat support_plane_mask(const core::RgbdFrame& frame, const SupportPlane& plane, double margin_m,
+                           const cv::Mat& within = {});
 
 /// The grasp points of the hands holding the garment, as seen: each skin region (CV_8U `skin`, non-zero = skin)
 /// of at least `min_pixels` whose dilation by `touch_px` covers at least 5 garment pixels with depth (CV_8U
