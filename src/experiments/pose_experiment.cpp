@@ -225,7 +225,8 @@ RunOutput track_sequence(const Sequence& s, const tracking::TrackerOptions& opti
   if (seq.size() == 0) throw Error(s.dir, "no frames");
   const core::RgbdFrame f0 = seq.read(0);
   tracking::TrackerOptions o = options;
-  o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0);
+  // The central ninth's median depth, the table top left out when the options drop it from the mask.
+  o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0, tracking::support_pixels(f0, o.segmentation));
   auto read_true_mask = [&](int t) {
     const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(static_cast<std::size_t>(t)), "mask.png"), cv::IMREAD_UNCHANGED);
     if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));

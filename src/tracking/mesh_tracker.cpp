@@ -74,15 +74,25 @@ std::optional<std::string> TrackerOptions::validate() const {
 }
 
 // ---------------------------------------------------------------------------------------------- segmentation
-double central_depth_m(const core::RgbdFrame& f) {
+double central_depth_m(const core::RgbdFrame& f, const cv::Mat& exclude) {
+  if (!exclude.empty() && (exclude.type() != CV_8U || exclude.size() != f.depth_m.size()))
+    throw Error("central_depth_m", "exclude must be CV_8U of the frame's size");
   const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
   std::vector<float> z;
   for (int y = c.y; y < c.y + c.height; ++y)
     for (int x = c.x; x < c.x + c.width; ++x)
-      if (f.depth_m.at<float>(y, x) > 0) z.push_back(f.depth_m.at<float>(y, x));
+      if (f.depth_m.at<float>(y, x) > 0 && (exclude.empty() || !exclude.at<uchar>(y, x)))
+        z.push_back(f.depth_m.at<float>(y, x));
   if (z.empty()) return 0;
   std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
   return z[z.size() / 2];
+}
+
+cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options) {
+  if (options.exclude_support == GarmentSegmentationOptions::SupportExclusion::kOff) return {};
+  const auto plane = find_support_plane(frame, options.support_plane);
+  if (!plane) return {};
+  return support_plane_mask(frame, *plane, options.support_margin_m);
 }
 
 cv::Mat central_prior(const cv::Size& size) {

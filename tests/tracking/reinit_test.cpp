@@ -173,6 +173,19 @@ TEST(SegmentGarment, DropsTheTableJoinedToTheHeldSheet) {
   EXPECT_GT(cv::countNonZero(mask & (ids == kSheetId)), 0.85 * cv::countNonZero(ids == kSheetId));
 }
 
+TEST(SupportPlane, FirstFrameDepthLeavesTheTableOut) {
+  // A narrow sheet (12 cm) resting on the table: most of the central ninth is table, whose median lies beyond.
+  HeldScene s;
+  s.width_m = 0.12;
+  const core::RgbdFrame f = s.render();
+  EXPECT_GT(central_depth_m(f), 1.4);
+  constexpr double kSheetDepthTolM = 0.001;  // a fronto-parallel sheet at exactly 1.2 m
+  EXPECT_NEAR(central_depth_m(f, support_pixels(f, GarmentSegmentationOptions{})), 1.2, kSheetDepthTolM);
+  GarmentSegmentationOptions diss;
+  diss.exclude_support = GarmentSegmentationOptions::SupportExclusion::kOff;
+  EXPECT_TRUE(support_pixels(f, diss).empty());
+}
+
 // ---------------------------------------------------------------------------------------------- placement
 TEST(Reinit, PlacedModelLiesOnTheHeldSheetNotTheTable) {
   HeldScene s0;

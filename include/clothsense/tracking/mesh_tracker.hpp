@@ -98,7 +98,12 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
 cv::Mat central_prior(const cv::Size& size);
 /// The median valid depth [m] of the central ninth of the image: the first frame's mu_d when the camera faces the
 /// held garment ([Diss]'s image mean lies between garment and wall). 0 without any valid depth there.
-double central_depth_m(const core::RgbdFrame& frame);
+/// `exclude` (optional, CV_8U of the frame's size): pixels left out, e.g. support_pixels(): between a pair of
+/// pants' legs the table behind outnumbered the legs and mu_d landed on it (issue 9, in-plane pants).
+double central_depth_m(const core::RgbdFrame& frame, const cv::Mat& exclude = {});
+/// The pixels segment_garment drops as support (GarmentSegmentationOptions::exclude_support): CV_8U, 255 on or
+/// under the support plane; empty when the option is kOff or no plane is found.
+cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options);
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
