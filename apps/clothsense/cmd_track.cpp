@@ -80,7 +80,7 @@ Command register_track(CLI::App& app) {
                   "(default 0.15)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--first-frame-refinements", a->options.segmentation.first_frame_refinements,
-                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 0 = [Diss]'s "
+                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
                   "single cut)")
       ->check(CLI::Range(0, 20));
   sub->add_flag("--fixed-sigma-t", a->fixed_sigma_t,

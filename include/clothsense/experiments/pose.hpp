@@ -12,15 +12,21 @@
 ///
 /// Beside the three energies (with the defaults, i.e. issue 9's departures on) every sequence is also tracked by
 /// "S+D+C+B [Diss]" (every departure off: no translation prediction, fixed sigma_t = 0.15 m, mu_d = the mesh's mean
-/// depth, pixel areas in the loss test) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
-/// an oracle that separates segmentation failures from energy failures).
+/// depth, pixel areas in the loss test, the table kept in the garment mask, the mesh frozen while lost, the
+/// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
+/// an oracle that separates segmentation failures from energy failures). The regrasp sequences are also tracked
+/// without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
+/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions).
 ///
 /// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
 /// mse_boundary_px2, viewed_pct, rmse_3d_mm, mse_surface_px2, rmse_surface_mm, lost_frames, frames}} over the
 /// textured shirt sequences without regrasp (mse_surface / rmse_surface: each viewed vertex against the nearest
 /// point of the true mesh, one reading of [Diss]'s "distance from actual points in the simulated point cloud to the
 /// mesh vertices", which does not count sliding along the cloth); sequences = {item id: {variant: {...}}}; fps;
-/// diss = Table 5.1's numbers.
+/// diss = Table 5.1's numbers; regrasp = {run: {"textured"|"textureless": {the same fields}}} pooled over the
+/// regrasp sequences.
+
+#include <string>
 
 #include "clothsense/experiments/report.hpp"
 
@@ -30,6 +36,13 @@ struct PoseExperimentOptions {
   /// Articles of the track dataset (0 = the dataset's default: [Diss §5.5]'s 12, or 2 with --quick). A smaller
   /// full-resolution set fits a short run.
   int articles = 0;
+  /// Track only the sequences of this motion ("translate", "scale", "in_plane", "out_of_plane", "regrasp");
+  /// empty = every sequence. The report says it is a filtered run.
+  std::string motion;
+  /// Diagnostics: per sequence and run, DIR/pose_frames/<sequence>__<run>.json (per frame: lost, reinitialised,
+  /// mu_d, mask area and visible fractions, the mask's precision / recall / table share against the simulator's
+  /// mask, errors) and a .png strip of every 3rd frame (mask against the truth under the mesh).
+  bool frame_log = false;
 };
 
 /// Throws clothsense::Error on bad input (an unreadable or inconsistent dataset).

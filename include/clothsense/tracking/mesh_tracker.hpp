@@ -25,6 +25,7 @@
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
 #include "clothsense/tracking/rigid_prediction.hpp"
+#include "clothsense/tracking/support_plane.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -68,9 +69,10 @@ struct GarmentSegmentationOptions {
   /// frame's cut, cut again up to this many times with mu_d = the median depth of the mask and sigma_t widened so
   /// that the mask's depths plus first_frame_margin_m are garment, until the mask changes by less than 1 %. A long garment
   /// held up by its top (pants: waist 0.2 m farther than the legs, which swing toward the camera) is otherwise cut
-  /// in two by the 0.15 m sigma_t, and the mesh is generated on the wrong half (issue 9). Off by default: with a
-  /// table top joined to the first cut, the median depth is the table's and the re-cut keeps the table alone.
-  int first_frame_refinements = 0;
+  /// in two by the 0.15 m sigma_t, and the mesh is generated on the wrong half (issue 9). Needs the table excluded
+  /// (exclude_support): with a table top joined to the first cut, the median depth is the table's and the re-cut
+  /// keeps the table alone.
+  int first_frame_refinements = 3;
   double first_frame_margin_m = 0.05;  ///< how far in depth each re-cut may reach beyond the mask [m]
   /// Keep only one connected region (drops specks and clutter): the one overlapping the `prior` region most
   /// (the tracked mesh's projection after the first frame), else the largest.
@@ -78,6 +80,17 @@ struct GarmentSegmentationOptions {
   /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
   /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
   int roi_margin_px = 48;
+  /// Departure from Diss §5.4.1 / §5.4.3 (support_plane.hpp; [Diss] cuts by depth and colour alone): drop from the
+  /// garment mask every pixel less than support_margin_m above the dominant near-horizontal plane (the table top,
+  /// find_support_plane), before the connected region is chosen. After a release the garment drapes onto the table
+  /// at its own depth, the cut joined the two and the reinitialised mesh was laid on the table (issue 9, regrasp);
+  /// pants hang down to it in every frame. kWhileLost: only in the first frame and while the tracker is lost
+  /// (MeshTracker::track(frame) turns it off otherwise; segment_garment applies it whenever it is not kOff).
+  /// kOff = [Diss].
+  enum class SupportExclusion { kOff, kWhileLost, kAlways };
+  SupportExclusion exclude_support = SupportExclusion::kAlways;
+  SupportPlaneOptions support_plane;
+  double support_margin_m = 0.03;  ///< cloth lying on the table (a few mm) and the table's depth noise [m]
   std::optional<std::string> validate() const;
 };
 
@@ -102,7 +115,12 @@ cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::Sk
 cv::Mat central_prior(const cv::Size& size);
 /// The median valid depth [m] of the central ninth of the image: the first frame's mu_d when the camera faces the
 /// held garment ([Diss]'s image mean lies between garment and wall). 0 without any valid depth there.
-double central_depth_m(const core::RgbdFrame& frame);
+/// `exclude` (optional, CV_8U of the frame's size): pixels left out, e.g. support_pixels(): between a pair of
+/// pants' legs the table behind outnumbered the legs and mu_d landed on it (issue 9, in-plane pants).
+double central_depth_m(const core::RgbdFrame& frame, const cv::Mat& exclude = {});
+/// The pixels segment_garment drops as support (GarmentSegmentationOptions::exclude_support): CV_8U, 255 on or
+/// under the support plane; empty when the option is kOff or no plane is found.
+cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options);
 
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
@@ -151,6 +169,27 @@ struct TrackerOptions {
   /// false = pixel areas.
   bool metric_area = true;
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
+  /// Departure from Diss §5.4.3 ("the algorithm halts momentarily"; an option): while lost, keep minimising the
+  /// energy on the frame's data (as reinitialise = false does) instead of holding the last good mesh, and still
+  /// reinitialise once the data is back. false = [Diss]: the mesh is frozen while lost.
+  bool track_while_lost = true;
+  /// How place_canonical_model turns the canonical model in its plane and where it moves it.
+  /// kPrincipalAxes = [Diss §5.4.3]'s least-squares plane (about X and Y), the major axis of the data (about Z),
+  /// the centroid of the data. kGraspPoints: Departure from Diss §5.4.3: the garment is regrasped by its two top
+  /// corners [Diss §5.5.5], so the model's hand-to-hand direction (the grasp points seen in the first frame, see
+  /// find_grasp_points) is turned onto the current one and the hands' midpoint onto the current hands' midpoint,
+  /// with the plane normal as close to the least-squares one as that allows; the major axis of a half-spread or
+  /// twisted garment turned the model by up to 90 degrees and its centroid, pulled down by a hanging sleeve, moved
+  /// it (issue 9, regrasp). Needs a skin detector and two grasp points in both frames; else kPrincipalAxes.
+  enum class Placement { kPrincipalAxes, kGraspPoints };
+  Placement placement = Placement::kGraspPoints;
+  /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): while lost, the data counts as back only once two
+  /// hands hold the garment again ([Diss §5.5.5]: "whenever the object is regrasped by a second arm"), at least
+  /// regrasp_span_fraction of the first frame's hand-to-hand distance apart (the garment spread again), besides the
+  /// area test. Needs a skin detector (without one, or without two grasp points in the first frame, the area test
+  /// alone decides). false = the area test alone.
+  bool recover_on_regrasp = true;
+  double regrasp_span_fraction = 0.8;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -177,6 +216,11 @@ struct TrackFrameResult {
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   int rigid_inliers = 0;          ///< correspondences agreeing with the rigid prediction (0 = none made)
+  double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
+  /// Grasp points found (first frame and lost frames, with a skin detector; -1 = not looked for) and the distance
+  /// between the outer two [m].
+  int grasp_points = -1;
+  double grasp_span_m = 0;
   StageTimes times;
 };
 
@@ -204,7 +248,12 @@ class MeshTracker {
   /// [Diss §5.4.3] places the canonical model on the data: least-squares plane of the masked 3-D points, the
   /// model rotated from its own plane onto it (about X and Y), turned in the plane (about Z) to match the
   /// principal axis of the data, and moved to the data's centroid. nullopt if too few points.
-  std::optional<Eigen::Matrix3Xd> place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask) const;
+  /// With Placement::kGraspPoints and two grasp points in `grasp` and in the first frame (reference_grasp_points())
+  /// the model is placed by them instead (see TrackerOptions::placement).
+  std::optional<Eigen::Matrix3Xd> place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask,
+                                                        const std::vector<GraspPoint>& grasp = {}) const;
+  /// The grasp points seen in the first frame (empty without a skin detector or when none was found).
+  const std::vector<GraspPoint>& reference_grasp_points() const { return reference_grasp_; }
 
  private:
   struct Impl;
@@ -212,6 +261,7 @@ class MeshTracker {
   TrackerOptions options_;
   std::shared_ptr<const segmentation::SkinDetector> skin_;
   Eigen::Matrix3Xd reference_;
+  std::vector<GraspPoint> reference_grasp_;
   std::unique_ptr<Impl> impl_;
   int frames_ = 0;
 };
