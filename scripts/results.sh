@@ -35,7 +35,7 @@ declare -A flags=(
   [hanging]=""  # the full protocol: 600 views, ~10 min generation as two shards, ~20 min as one
   [lying]="--articles 70 --instances 2"
   [unfolding]="--starts 6"
-  [pose]="--articles 4"
+  [pose]=""  # the full protocol: 12 articles, ~30 min
 )
 names=(isolation hanging lying unfolding pose)
 [[ ${#only[@]} -gt 0 ]] && names=("${only[@]}")

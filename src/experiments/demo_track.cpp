@@ -13,53 +13,13 @@
 #include "clothsense/simulation/sensor_rig.hpp"
 #include "clothsense/tracking/mesh_tracker.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
+#include "true_surface.hpp"
 
 namespace clothsense::experiments::demo {
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// Closest point on triangle (a, b, c) to p [Ericson05, §5.1.5].
-Eigen::Vector3d closest_on_triangle(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return a;
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return b;
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + ab * (d1 / (d1 - d3));
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return c;
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + ac * (d2 / (d2 - d6));
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6)));
-  const double denom = 1.0 / (va + vb + vc);
-  return a + ab * (vb * denom) + ac * (vc * denom);
-}
-
-/// RMS over the vertices of the distance to the nearest point of the true garment surface [m] (brute force).
-double surface_rms_m(const Eigen::Matrix3Xd& V, const std::vector<Eigen::Vector3d>& tv,
-                     const std::vector<std::array<int, 3>>& faces) {
-  if (V.cols() == 0 || faces.empty()) return std::nan("");
-  double se = 0;
-  for (int i = 0; i < V.cols(); ++i) {
-    const Eigen::Vector3d p = V.col(i);
-    double best = 1e300;
-    for (const auto& f : faces) {
-      const Eigen::Vector3d& a = tv[static_cast<std::size_t>(f[0])];
-      if ((a - p).squaredNorm() > best + 0.01) continue;  // farther than the best by more than a generous triangle
-      best = std::min(best, (closest_on_triangle(p, a, tv[static_cast<std::size_t>(f[1])],
-                                                 tv[static_cast<std::size_t>(f[2])]) - p).squaredNorm());
-    }
-    se += best;
-  }
-  return std::sqrt(se / static_cast<double>(V.cols()));
-}
 
 simulation::WorldCameraOptions track_camera_options() {
   simulation::WorldCameraOptions co;
@@ -161,17 +121,18 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     if (r.lost) ++out.lost_frames;
     out.phases.push_back(kf.phase);
     out.visible_fraction.push_back(r.visible_fraction);
-    const core::Mesh truth = world.garment_mesh(0);
+    const core::Mesh garment = world.garment_mesh(0);
     std::vector<Eigen::Vector3d> tv;
-    tv.reserve(truth.vertices.size());
-    for (const auto& p : truth.vertices) tv.push_back(T_cw * p.cast<double>());
-    out.surface_error_mm.push_back(1000.0 * surface_rms_m(r.vertices, tv, truth.faces));
+    tv.reserve(garment.vertices.size());
+    for (const auto& p : garment.vertices) tv.push_back(T_cw * p.cast<double>());
+    const truth::TrueSurface surface(std::move(tv), garment.faces, "the held shirt's mesh");
+    out.surface_error_mm.push_back(1000.0 * truth::surface_rms_m(r.vertices, surface));
     const bool show = std::find(shown.begin(), shown.end(), k) != shown.end() &&
                       (out.overlay_frames.empty() || out.overlay_frames.back() != static_cast<int>(k));
     if (tracker_true_mask) {
       const tracking::TrackFrameResult rt = tracker_true_mask->track(c.frame, true_mask);
       if (rt.lost) ++out.lost_frames_true_mask;
-      out.surface_error_true_mask_mm.push_back(1000.0 * surface_rms_m(rt.vertices, tv, truth.faces));
+      out.surface_error_true_mask_mm.push_back(1000.0 * truth::surface_rms_m(rt.vertices, surface));
       if (show)
         out.overlays_true_mask.push_back(tracking::draw_mesh_overlay(c.frame.color, tracker_true_mask->mesh(), rt.vertices,
                                                                      c.frame.camera,

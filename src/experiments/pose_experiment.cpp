@@ -19,12 +19,12 @@
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/experiments/plot.hpp"
-#include "clothsense/geometry/kdtree.hpp"
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/simulation/datasets.hpp"
 #include "clothsense/simulation/render_scene.hpp"
 #include "clothsense/tracking/mesh_tracker.hpp"
+#include "true_surface.hpp"
 
 namespace clothsense::experiments {
 
@@ -65,117 +65,27 @@ std::string frame_file(const Sequence& s, int frame, const std::string& suffix) 
   return (fs::path(s.dir) / (core::frame_stem(frame) + "." + suffix)).string();
 }
 
-// True mesh of a frame in the camera frame, with what nearest_on_mesh needs.
-struct TrueMesh {
-  std::vector<Eigen::Vector3d> v;
-  std::vector<std::array<int, 3>> f;
-  std::vector<std::vector<int>> faces_of;  // per vertex, the faces using it
-  double max_edge_m = 0;
-  std::shared_ptr<const geometry::KdTree3> tree;  // over v
-};
+// True mesh of a frame in the camera frame.
+using TrueMesh = truth::TrueSurface;
 TrueMesh read_true_mesh(const Sequence& s, int frame) {
-  const core::Mesh m = core::read_ply(frame_file(s, frame, "vertices.ply"));
-  TrueMesh t;
-  t.f = m.faces;
-  t.v.reserve(m.vertices.size());
-  std::vector<Eigen::Vector3f> pts;
-  pts.reserve(m.vertices.size());
-  for (const auto& p : m.vertices) {
-    t.v.push_back(s.T_camera_world * p.cast<double>());
-    pts.push_back(t.v.back().cast<float>());
-  }
-  t.faces_of.resize(t.v.size());
-  for (int f = 0; f < static_cast<int>(t.f.size()); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const auto a = static_cast<std::size_t>(t.f[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)]);
-      const auto b = static_cast<std::size_t>(t.f[static_cast<std::size_t>(f)][static_cast<std::size_t>((k + 1) % 3)]);
-      if (a >= t.v.size() || b >= t.v.size()) throw Error(frame_file(s, frame, "vertices.ply"), "face index out of range");
-      t.faces_of[a].push_back(f);
-      t.max_edge_m = std::max(t.max_edge_m, (t.v[a] - t.v[b]).norm());
-    }
-  t.tree = std::make_shared<const geometry::KdTree3>(std::move(pts));
-  return t;
-}
-
-// Closest point on triangle (a, b, c) to p, as barycentric coordinates [Ericson05, §5.1.5].
-Eigen::Vector3d closest_barycentric(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-                                    const Eigen::Vector3d& c) {
-  const Eigen::Vector3d ab = b - a, ac = c - a, ap = p - a;
-  const double d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3d bp = p - b;
-  const double d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const double vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const double v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3d cp = p - c;
-  const double d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const double vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const double w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const double va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const double w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const double denom = 1.0 / (va + vb + vc);
-  const double v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
-}
-
-// The point of the true mesh nearest to p: (face, barycentric coordinates, point). Exact: the nearest point q lies
-// on some face F, and every vertex of F is within |p - q| + (longest edge) of p, where |p - q| is at most the
-// distance to the nearest vertex; so only the faces of the vertices within that radius are examined.
-struct Anchor {
-  int face = 0;
-  Eigen::Vector3d beta;
-  Eigen::Vector3d point;
-};
-Anchor nearest_on_mesh(const Eigen::Vector3d& p, const TrueMesh& truth) {
-  Anchor out{0, Eigen::Vector3d(1, 0, 0), p};
-  if (truth.f.empty()) return out;
-  geometry::Neighbours nb;
-  if (truth.tree->knn(p.cast<float>(), 1, nb) == 0) return out;
-  const double r = std::sqrt(static_cast<double>(nb.squared_distances_m2[0])) + truth.max_edge_m + 1e-4;  // float slack
-  truth.tree->radius(p.cast<float>(), static_cast<float>(r), nb, 0, false);
-  std::vector<int> faces;
-  for (const auto i : nb.indices) faces.insert(faces.end(), truth.faces_of[i].begin(), truth.faces_of[i].end());
-  std::sort(faces.begin(), faces.end());
-  faces.erase(std::unique(faces.begin(), faces.end()), faces.end());
-  double best = 1e300;
-  for (const int f : faces) {
-    const auto& t = truth.f[static_cast<std::size_t>(f)];
-    const Eigen::Vector3d &a = truth.v[static_cast<std::size_t>(t[0])], &b = truth.v[static_cast<std::size_t>(t[1])],
-                          &c = truth.v[static_cast<std::size_t>(t[2])];
-    const Eigen::Vector3d beta = closest_barycentric(p, a, b, c);
-    const Eigen::Vector3d q = beta[0] * a + beta[1] * b + beta[2] * c;
-    const double d = (q - p).squaredNorm();
-    if (d < best) {
-      best = d;
-      out = {f, beta, q};
-    }
-  }
-  return out;
+  const std::string path = frame_file(s, frame, "vertices.ply");
+  const core::Mesh m = core::read_ply(path);
+  std::vector<Eigen::Vector3d> v;
+  v.reserve(m.vertices.size());
+  for (const auto& p : m.vertices) v.push_back(s.T_camera_world * p.cast<double>());
+  return TrueMesh(std::move(v), m.faces, path);
 }
 
 // The garment point each vertex was placed on in the first frame.
+using Anchor = truth::SurfacePoint;
+Anchor nearest_on_mesh(const Eigen::Vector3d& p, const TrueMesh& t) { return truth::nearest_on_surface(p, t); }
 std::vector<Anchor> anchor_vertices(const Eigen::Matrix3Xd& V, const TrueMesh& truth) {
   std::vector<Anchor> out;
   out.reserve(static_cast<std::size_t>(V.cols()));
   for (int i = 0; i < V.cols(); ++i) out.push_back(nearest_on_mesh(V.col(i), truth));
   return out;
 }
-Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& truth) {
-  const auto& t = truth.f[static_cast<std::size_t>(a.face)];
-  return a.beta[0] * truth.v[static_cast<std::size_t>(t[0])] + a.beta[1] * truth.v[static_cast<std::size_t>(t[1])] +
-         a.beta[2] * truth.v[static_cast<std::size_t>(t[2])];
-}
+Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& t) { return truth::position(a, t); }
 
 struct Score {
   double se_all = 0, se_boundary = 0, se_3d = 0;
