@@ -21,6 +21,8 @@ namespace clothsense::app {
 namespace {
 struct TrackArgs {
   std::string input, out, variant = "S+D+C+B", boundary = "nearest", features = "sift", correspondences = "features", skin_model;
+  std::string exclude_table = "always", placement = "grasps";
+  bool freeze_while_lost = false, area_recovery = false;
   tracking::TrackerOptions options;
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
@@ -97,6 +99,18 @@ Command register_track(CLI::App& app) {
   sub->add_flag("--rigid-prediction", a->options.predict_rigid,
                 "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond "
                 "[Diss]; helps where the garment turns in the image plane)");
+  sub->add_option("--exclude-table", a->exclude_table,
+                  "drop the support plane (table top, found by RANSAC) from the garment mask: always (default), "
+                  "while-lost, never ([Diss])")
+      ->check(CLI::IsMember({"always", "while-lost", "never"}));
+  sub->add_flag("--freeze-while-lost", a->freeze_while_lost,
+                "keep the last good mesh while data is lost ([Diss §5.4.3]; default: track on through the loss)");
+  sub->add_option("--placement", a->placement,
+                  "reinitialisation: grasps (default: the canonical model placed by the two grasp points) or axes "
+                  "([Diss §5.4.3]: least-squares plane and principal axes)")
+      ->check(CLI::IsMember({"grasps", "axes"}));
+  sub->add_flag("--area-recovery", a->area_recovery,
+                "data is back once the mask area is (default: also two hands holding the garment spread again)");
   sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
   sub->add_option("--max-frames", a->max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
   sub->add_flag("--no-overlays", a->no_overlays, "skip the overlay PNGs");
@@ -111,6 +125,14 @@ Command register_track(CLI::App& app) {
     o.features = tracking::feature_kind_from_string(a->features);
     o.correspondence_source = tracking::correspondence_source_from_string(a->correspondences);
     o.reinitialise = !a->no_reinit;
+    using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
+    o.segmentation.exclude_support = a->exclude_table == "always"       ? Exclusion::kAlways
+                                     : a->exclude_table == "while-lost" ? Exclusion::kWhileLost
+                                                                        : Exclusion::kOff;
+    o.track_while_lost = !a->freeze_while_lost;
+    o.placement = a->placement == "grasps" ? tracking::TrackerOptions::Placement::kGraspPoints
+                                           : tracking::TrackerOptions::Placement::kPrincipalAxes;
+    o.recover_on_regrasp = !a->area_recovery;
     o.predict_translation = !a->no_predict;
     o.segmentation.mu_from_mesh = !a->image_mean_mu;
     if (a->fixed_sigma_t) o.segmentation.adaptive_sigma_t = false;
@@ -149,7 +171,7 @@ Command register_track(CLI::App& app) {
     // Departure from Diss §5.4.1 (as the pose experiment): the first frame's mu_d is the depth at the image's centre,
     // where the camera sees the held garment; [Diss]'s image mean lies between garment and wall.
     if (o.segmentation.first_frame_mu_d_m == 0 && !a->image_mean_mu)
-      o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(first);
+      o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(first, tracking::support_pixels(first, o.segmentation));
     cv::Mat mask0 = garment_mask(0, first);
     if (mask0.empty())
       mask0 = tracking::segment_first_frame(first, skin.get(), o.segmentation);
@@ -169,7 +191,9 @@ Command register_track(CLI::App& app) {
                       {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
                       {"first_frame_refinements", o.segmentation.first_frame_refinements},
                       {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation},
-                      {"predict_rigid", o.predict_rigid}, {"mask_files", a->mask_files}};
+                      {"predict_rigid", o.predict_rigid}, {"exclude_table", a->exclude_table},
+                      {"track_while_lost", o.track_while_lost}, {"placement", a->placement},
+                      {"recover_on_regrasp", o.recover_on_regrasp}, {"mask_files", a->mask_files}};
     log["vertices"] = mesh->size();
     log["faces"] = mesh->faces.size();
     log["boundary_vertices"] = mesh->boundary_vertices().size();
@@ -198,7 +222,7 @@ Command register_track(CLI::App& app) {
                         {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
                         {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
                         {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
-                        {"rigid_inliers", r.rigid_inliers},
+                        {"rigid_inliers", r.rigid_inliers}, {"diverged", r.diverged},
                         {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
                                       {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
                                       {"total", r.times.total_ms}}}});

@@ -96,9 +96,11 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     const auto t0 = Clock::now();
     if (!tracker) {
       tracking::TrackerOptions to;  // [Diss §5.5]: S+D+C+B, lambda_C 1.3, lambda_B 0.8, lambda_D 0.6
-      to.segmentation.first_frame_mu_d_m = tracking::central_depth_m(c.frame);
+      to.segmentation.first_frame_mu_d_m =
+          tracking::central_depth_m(c.frame, tracking::support_pixels(c.frame, to.segmentation));
       // The first frame's cut keeps the region over the image centre (the camera faces the held garment), as the
       // pose experiment.
+      skin = tracking::adapt_skin_to_first_frame(skin, c.frame);  // Departure (see mesh_tracker.hpp)
       const cv::Mat mask0 = tracking::segment_first_frame(c.frame, skin.get(), to.segmentation);
       const auto mesh = tracking::generate_mesh(mask0, c.frame.depth_m, c.frame.camera);
       if (!mesh) break;  // nothing to track: reported as mesh_created = false

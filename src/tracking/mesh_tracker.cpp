@@ -70,6 +70,7 @@ std::optional<std::string> TrackerOptions::validate() const {
   if (auto e = matching.validate()) return "matching: " + *e;
   if (auto e = flow.validate()) return "flow: " + *e;
   if (auto e = rigid.validate()) return "rigid: " + *e;
+  if (!(max_frame_motion_m > 0)) return "max_frame_motion_m must be positive";
   if (auto e = segmentation.validate()) return "segmentation: " + *e;
   for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
     if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
@@ -97,6 +98,18 @@ cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOp
   const auto plane = find_support_plane(frame, options.support_plane);
   if (!plane) return {};
   return support_plane_mask(frame, *plane, options.support_margin_m);
+}
+
+std::shared_ptr<const segmentation::SkinDetector> adapt_skin_to_first_frame(
+    const std::shared_ptr<const segmentation::SkinDetector>& skin, const core::RgbdFrame& frame, int weight) {
+  if (!skin || !skin->trained()) return skin;
+  if (weight < 1 || weight > 1000) throw Error("adapt_skin_to_first_frame", "weight must be in [1, 1000]");
+  frame.validate("adapt_skin_to_first_frame");
+  auto adapted = std::make_shared<segmentation::SkinDetector>(*skin);
+  const cv::Mat centre = central_prior(frame.color.size());
+  const cv::Mat not_skin = cv::Mat::zeros(frame.color.size(), CV_8U);
+  for (int k = 0; k < weight; ++k) adapted->add_training_image(frame.color, not_skin, centre);  // Departure (see above)
+  return adapted;
 }
 
 cv::Mat central_prior(const cv::Size& size) {
@@ -614,6 +627,12 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   if (!C.empty()) r.energy += options_.lambda_c * correspondence_energy(V, C);
   r.times.solve_ms = ms_since(t0);
 
+  // A guard, not in [Diss]: the explicit data forces can make the semi-implicit step diverge (a tiny mesh meeting a
+  // large mask sent vertices 700 m away, issue 9). Such a result is not kept: the previous mesh stands.
+  if (frames_ > 0 && (!V.allFinite() || (V - mesh_.vertices).colwise().norm().maxCoeff() > options_.max_frame_motion_m)) {
+    r.diverged = true;
+    V = mesh_.vertices;
+  }
   mesh_.vertices = V;
   visibility(V);
   if (frames_ == 0) {

@@ -319,3 +319,56 @@ TEST(MeshTracker, RigidPredictionFollowsASheetTurningInThePlaneSeed37) {
 
 }  // namespace
 }  // namespace clothsense::tracking
+
+namespace clothsense::tracking {
+namespace {
+
+TEST(AdaptSkin, AGarmentInTheSkinColourRangeIsNoLongerSkinAfterTheFirstFrame) {
+  // Trained: skin (tan) against grey; the held garment is the same tan and fills the image's centre.
+  const cv::Vec3b tan(120, 160, 210), grey(128, 128, 128);
+  auto skin = std::make_shared<segmentation::SkinDetector>();
+  cv::Mat train(40, 40, CV_8UC3, cv::Scalar(grey[0], grey[1], grey[2]));
+  train(cv::Rect(0, 0, 40, 20)).setTo(cv::Scalar(tan[0], tan[1], tan[2]));
+  cv::Mat labels = cv::Mat::zeros(40, 40, CV_8U);
+  labels(cv::Rect(0, 0, 40, 20)).setTo(255);
+  skin->add_training_image(train, labels);
+  test::PlaneScene scene;
+  scene.uniform = tan;
+  const core::RgbdFrame f = scene.render(test::PlanePose{});
+  ASSERT_GT(skin->skin_probability(tan), 0.9);
+  const auto adapted = adapt_skin_to_first_frame(skin, f);
+  EXPECT_LT(adapted->skin_probability(tan), 0.5);
+  EXPECT_GT(skin->skin_probability(tan), 0.9);  // the original is left as it was
+  EXPECT_EQ(adapt_skin_to_first_frame(nullptr, f), nullptr);
+  EXPECT_THROW(adapt_skin_to_first_frame(skin, f, 0), Error);
+}
+
+}  // namespace
+}  // namespace clothsense::tracking
+
+namespace clothsense::tracking {
+namespace {
+
+TEST(MeshTracker, ADivergedSolveIsDroppedAndThePreviousMeshStands) {
+  // An absurd depth weight makes every explicit step overshoot (stiffness lambda_D far above 2 alpha).
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(38);
+  test::PlanePose pose;
+  TrackerOptions o = test_options("S+D");
+  o.lambda_d = 1e4;
+  const core::RgbdFrame f0 = scene.render(pose);
+  MeshTracker tracker = start(f0, o);
+  const auto r0 = tracker.track(f0);
+  // Tilted: the translation prediction cannot take up the change, the depth residuals are centimetres.
+  pose.R = Eigen::AngleAxisd(12.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
+  const auto r1 = tracker.track(scene.render(pose));
+  EXPECT_TRUE(r1.diverged);
+  EXPECT_TRUE(r1.vertices.allFinite());
+  EXPECT_TRUE(r1.vertices == r0.vertices);
+  TrackerOptions bad = o;
+  bad.max_frame_motion_m = 0;
+  EXPECT_TRUE(bad.validate().has_value());
+}
+
+}  // namespace
+}  // namespace clothsense::tracking

@@ -110,6 +110,16 @@ cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDe
 cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                             const GarmentSegmentationOptions& options);
 
+/// Departure from Diss §5.4.1 (an option for callers; [Diss]'s detector is trained once, on hand-labelled images):
+/// a copy of `skin` that has also seen the first frame's central ninth as not-skin. The camera faces the held
+/// garment and the hands hold its top corners, so the centre is garment; a garment whose colour lies in the skin
+/// chroma range (a tan shirt: 57 % of its pixels taken for skin in the demo, issue 9) is then no longer cut away
+/// with the hands. `weight` = how many times those pixels are counted. Returns `skin` itself when it is null or
+/// untrained. Measured on the demo's tan shirt (seed 1): skin on the garment 57 % -> 30 % (weight 4), 0 % (weight
+/// 20, but then the hands join the garment and the mean surface error rises from 10 to 133 mm); frames lost 31 -> 19.
+std::shared_ptr<const segmentation::SkinDetector> adapt_skin_to_first_frame(
+    const std::shared_ptr<const segmentation::SkinDetector>& skin, const core::RgbdFrame& frame, int weight = 4);
+
 /// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
 /// garment).
 cv::Mat central_prior(const cv::Size& size);
@@ -146,6 +156,10 @@ struct TrackerOptions {
   /// prediction (if on) is used.
   bool predict_rigid = false;
   RigidPredictionOptions rigid;
+  /// A result moving some vertex farther than this from the previous frame's mesh (or not finite) is taken for a
+  /// diverged solve and dropped (the previous mesh stands; TrackFrameResult::diverged). A held garment moves a few
+  /// centimetres per frame.
+  double max_frame_motion_m = 0.5;
 
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
@@ -216,6 +230,7 @@ struct TrackFrameResult {
   double visible_fraction = 0;    ///< fraction of vertices projecting onto the mask
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   int rigid_inliers = 0;          ///< correspondences agreeing with the rigid prediction (0 = none made)
+  bool diverged = false;          ///< the solve diverged and its result was dropped (see max_frame_motion_m)
   double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
   /// Grasp points found (first frame and lost frames, with a skin detector; -1 = not looked for) and the distance
   /// between the outer two [m].
