@@ -365,10 +365,11 @@ std::string render_page(const DemoRun& run, const std::vector<DemoItem>& items, 
                    "and regrasp). Tracker S+D+C+B with [Diss]'s λs; mesh of " + std::to_string(t.vertices) +
                    " vertices; " + std::to_string(t.frames) + " frames, " + std::to_string(t.lost_frames) +
                    " marked lost; mean RMS distance of the vertices to the true surface " +
-                   fixed(mean_of(t.surface_error_mm), 1) + " mm. The skin detector (trained on rendered hands) took " +
+                   fixed(mean_of(t.surface_error_mm), 1) + " mm. The skin detector (trained on rendered hands, then shown the first frame's centre as garment — "
+                   "beyond [Diss]) took " +
                    fixed(100 * t.garment_taken_for_skin, 1) + "% of the garment's true pixels for skin; where that is "
-                   "large (a skin-coloured garment) [Diss]'s segmentation removes the garment, the tracker loses it, and a "
-                   "reinitialisation can lay the mesh on another surface (see the overlays). "
+                   "large (a skin-coloured garment) [Diss]'s segmentation removes part of the garment and the tracker may "
+                   "lose it (see the overlays). "
                    "Beside it, the same tracker fed the world's true garment mask: mean " +
                    fixed(mean_of(t.surface_error_true_mask_mm), 1) + " mm, " + std::to_string(t.lost_frames_true_mask) +
                    " frames lost.");
