@@ -222,7 +222,7 @@ Command register_track(CLI::App& app) {
                         {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
                         {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
                         {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
-                        {"rigid_inliers", r.rigid_inliers}, {"diverged", r.diverged},
+                        {"rigid_inliers", r.rigid_inliers}, {"diverged", r.diverged}, {"alpha", r.alpha},
                         {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
                                       {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
                                       {"total", r.times.total_ms}}}});

@@ -243,6 +243,14 @@ std::vector<DepthSample> sample_depth(const Eigen::Matrix3Xd& V, const cv::Mat& 
 struct MeshTracker::Impl {
   Eigen::SparseMatrix<double> K;
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver;  // factorisation of (K + alpha I)
+  double alpha = 0;                                           // the alpha factorised
+  void factorise(double a) {
+    Eigen::SparseMatrix<double> I(K.rows(), K.cols());
+    I.setIdentity();
+    solver.compute(K + a * I);
+    if (solver.info() != Eigen::Success) throw Error("MeshTracker", "factorisation of K + alpha I failed");
+    alpha = a;
+  }
   std::unique_ptr<FeatureDetector> detector;
   std::vector<int> boundary_vertices;
   Features previous_features;
@@ -280,11 +288,7 @@ MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
   if (mesh_.size() == 0 || mesh_.faces.empty()) throw Error("MeshTracker", "the mesh is empty");
   // [Diss Eq. 5.10] K = K_col^T K_col, constant for the mesh: factorise (K + alpha I) once [Diss Eq. 5.35].
   impl_->K = smoothness_matrix(collinear_matrix(mesh_));
-  Eigen::SparseMatrix<double> I(mesh_.size(), mesh_.size());
-  I.setIdentity();
-  const Eigen::SparseMatrix<double> A = impl_->K + options_.alpha * I;
-  impl_->solver.compute(A);
-  if (impl_->solver.info() != Eigen::Success) throw Error("MeshTracker", "factorisation of K + alpha I failed");
+  impl_->factorise(options_.alpha);
   impl_->detector = make_feature_detector(options_.features, options_.max_features);
   impl_->boundary_vertices = mesh_.boundary_vertices();
   reference_ = mesh_.vertices;
@@ -608,8 +612,21 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
       correspondence_energy(V, C, &grad);
       force -= options_.lambda_c * grad;
     }
-    const Eigen::MatrixXd rhs = (options_.alpha * V + force).transpose();  // n x 3: columns X, Y, Z
-    const Eigen::MatrixXd sol = s.solver.solve(rhs);                       // back-substitution only
+    if (it == 0 && options_.stable_alpha) {
+      // Departure from Diss §5.3 (see TrackerOptions::stable_alpha): alpha at least the largest per-vertex data
+      // stiffness h_i (Gershgorin bound of the data terms' Hessian: lambda_D per depth sample, lambda_B per boundary
+      // pair, lambda_C beta_i per correspondence on the vertex); (K + alpha I) is refactorised when alpha changes.
+      std::vector<double> h(static_cast<std::size_t>(n), 0.0);
+      for (const auto& d : D) h[static_cast<std::size_t>(d.vertex)] += options_.lambda_d;
+      for (const auto& b : Bp) h[static_cast<std::size_t>(b.vertex)] += options_.lambda_b;
+      for (const auto& c : C)
+        for (int k = 0; k < 3; ++k) h[static_cast<std::size_t>(c.triangle[static_cast<std::size_t>(k)])] += options_.lambda_c * c.beta(k);
+      const double want = std::max(options_.alpha, *std::max_element(h.begin(), h.end()));
+      if (want != s.alpha) s.factorise(want);
+    }
+    r.alpha = s.alpha;
+    const Eigen::MatrixXd rhs = (s.alpha * V + force).transpose();  // n x 3: columns X, Y, Z
+    const Eigen::MatrixXd sol = s.solver.solve(rhs);                 // back-substitution only
     const Eigen::Matrix3Xd V_new = sol.transpose();
     r.last_step_m = (V_new - V).colwise().norm().maxCoeff();
     V = V_new;

@@ -356,15 +356,23 @@ TEST(MeshTracker, ADivergedSolveIsDroppedAndThePreviousMeshStands) {
   test::PlanePose pose;
   TrackerOptions o = test_options("S+D");
   o.lambda_d = 1e4;
+  o.stable_alpha = false;  // alpha stays 4: the step overshoots by lambda_D / alpha
   const core::RgbdFrame f0 = scene.render(pose);
-  MeshTracker tracker = start(f0, o);
+  TrackerOptions stable = o;
+  stable.stable_alpha = true;  // alpha raised to the data stiffness: no overshoot
+  MeshTracker tracker = start(f0, o), tracker_stable = start(f0, stable);
   const auto r0 = tracker.track(f0);
+  tracker_stable.track(f0);
   // Tilted: the translation prediction cannot take up the change, the depth residuals are centimetres.
   pose.R = Eigen::AngleAxisd(12.0 * M_PI / 180.0, Eigen::Vector3d::UnitX()).toRotationMatrix();
   const auto r1 = tracker.track(scene.render(pose));
   EXPECT_TRUE(r1.diverged);
   EXPECT_TRUE(r1.vertices.allFinite());
   EXPECT_TRUE(r1.vertices == r0.vertices);
+  const auto s1 = tracker_stable.track(scene.render(pose));
+  EXPECT_FALSE(s1.diverged);
+  EXPECT_GE(s1.alpha, 1e4);
+  EXPECT_TRUE(s1.vertices.allFinite());
   TrackerOptions bad = o;
   bad.max_frame_motion_m = 0;
   EXPECT_TRUE(bad.validate().has_value());

@@ -139,6 +139,11 @@ struct TrackerOptions {
   /// alpha, the adaptation rate of the semi-implicit scheme [Diss Eq. 5.32] ([Diss] gives no value). The explicit
   /// data terms are stable while their per-vertex stiffness stays below about 2 alpha.
   double alpha = 4.0;
+  /// Departure from Diss §5.3 (an option; false = alpha fixed): per frame, alpha is raised to the largest per-vertex
+  /// stiffness of the data terms when that exceeds it. The data forces are explicit: a vertex under many matched
+  /// features (a richly printed shirt) got a stiffness above 2 alpha and the solve diverged to 1e30 m (issue 9,
+  /// 12-article run). The minimiser does not depend on alpha (at convergence K V = forces(V)); only the steps do.
+  bool stable_alpha = true;
   EnergyVariant variant;  ///< default S+D+C+B, [Diss]'s full method
   BoundaryVariant boundary_variant = BoundaryVariant::kNearestPoint;  ///< [Diss Eq. 5.15]; Fig. 5.5 as option
   int max_iterations = 100;         ///< iterate to convergence or this many [Diss Fig. A.5, 4c]
@@ -231,6 +236,7 @@ struct TrackFrameResult {
   double energy = 0;              ///< Psi(V) at the result with the data of the last iteration
   int rigid_inliers = 0;          ///< correspondences agreeing with the rigid prediction (0 = none made)
   bool diverged = false;          ///< the solve diverged and its result was dropped (see max_frame_motion_m)
+  double alpha = 0;               ///< the alpha the solve used (see TrackerOptions::stable_alpha)
   double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
   /// Grasp points found (first frame and lost frames, with a skin detector; -1 = not looked for) and the distance
   /// between the outer two [m].
