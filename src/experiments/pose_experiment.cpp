@@ -279,6 +279,7 @@ tracking::TrackerOptions diss_options() {
   o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
   o.segmentation.first_frame_refinements = 0;  // one cut of the first frame
+  o.stable_alpha = false;                       // alpha = 4 in every frame (the divergence guard stays on)
   o.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
   o.track_while_lost = false;
   o.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
@@ -371,7 +372,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                    {"placement", "grasp points"},
                    {"recover_on_regrasp", defaults.recover_on_regrasp},
                    {"regrasp_span_fraction", defaults.regrasp_span_fraction},
-                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel "
+                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed alpha and sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel "
                                  "areas, table "
                                 "kept, mesh frozen while lost, principal-axes placement, area recovery"},
                    {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
@@ -535,7 +536,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                       "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
                       "(sliding does not count). Frames marked lost are scored with the mesh the tracker reports: the "
                       "last good mesh when it is frozen while lost ([Diss]), else the mesh tracked on through the loss. `" +
-                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed sigma_t = 0.15 m, one cut of the first frame, "
+                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed alpha = 4 and sigma_t = 0.15 m, one cut of the first frame, "
                       "mu_d = the mesh's mean depth, pixel areas for the loss test, the table kept in the mask, the mesh "
                       "frozen while lost, principal-axes placement, recovery by mask area alone). `" + std::string(kTrueMaskRun) +
                       "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
