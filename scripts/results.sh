@@ -70,7 +70,10 @@ summary=""
   [[ -n "$summary" ]] && { echo "$summary"; echo; }
   for name in isolation hanging lying unfolding pose; do
     [[ -f "$out/$name.md" && -f "$out/$name.command" ]] || continue
-    sed -e '/^!\[.*\](.*)$/d' -e '/^\*.*\*$/d' -e 's/^#/##/' "$out/$name.md" | cat -s |
+    # The pose report's per-sequence table (~1300 rows at full size) stays in the run's pose.md.
+    awk '/^## Every sequence/ { skip = 1; print "## Every sequence\n\nIn the run'"'"'s pose.md and pose.json (one row per sequence and run)."; next }
+         skip && /^## / { skip = 0 } !skip' "$out/$name.md" |
+    sed -e '/^!\[.*\](.*)$/d' -e '/^\*.*\*$/d' -e 's/^#/##/' | cat -s |
       awk -v cmd="$(cat "$out/$name.command")" 'NR == 1 { print; print ""; print "`" cmd "`"; next } { print }'
     echo
   done
