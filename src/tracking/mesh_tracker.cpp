@@ -183,13 +183,11 @@ cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::Sk
       for (int x = 0; x < mask.cols; x += 2)
         if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
     if (z.size() < 20) break;
-    std::vector<double> sorted = z;
-    std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(sorted.size() / 2), sorted.end());
-    const double mu = sorted[sorted.size() / 2];
+    std::sort(z.begin(), z.end());
+    const double mu = z[z.size() / 2];  // the median
     // With w_sink = 1 - w_source a pixel is garment while |d - mu_d| < sigma_t sqrt(ln 2) [Diss Eq. 5.38]: widen
     // sigma_t so that the mask's depths (1-99 %) plus first_frame_margin_m pass, i.e. the cut may grow by the
     // margin into depth continuing the garment.
-    std::sort(z.begin(), z.end());
     const double reach = std::max(mu - z[z.size() / 100], z[z.size() * 99 / 100] - mu) + options.first_frame_margin_m;
     o.graph_cut.sigma_t_m = std::max(options.graph_cut.sigma_t_m, reach / std::sqrt(std::log(2.0)));
     const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask);
