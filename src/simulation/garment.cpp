@@ -611,10 +611,641 @@ struct Features {
   Vec2 sleeve_end_r[2];  // right sleeve end points (E2, E1)
 };
 
+/// Draws sizes (scaled by GarmentOptions::size_scale) and events from the garment's one random stream.
+struct Sampler {
+  core::Rng& rng;
+  float k;  ///< size scale
+  float U(double lo, double hi) const { return static_cast<float>(rng.uniform(lo, hi)) * k; }
+  float U(const std::pair<double, double>& range) const { return U(range.first, range.second); }
+};
+
+/// P(pattern) by kind; solid is the rest.
+struct PatternOdds {
+  double striped, plaid, patterns, denim;
+};
+
+PatternKind pick_pattern(core::Rng& rng, const PatternOdds& p) {
+  const double u = rng.uniform();
+  if (u < p.denim) return PatternKind::kDenim;
+  if (u < p.denim + p.striped) return PatternKind::kStriped;
+  if (u < p.denim + p.striped + p.plaid) return PatternKind::kPlaid;
+  if (u < p.denim + p.striped + p.plaid + p.patterns) return PatternKind::kPatterned;
+  return PatternKind::kSolid;
+}
+
+/// A probability that is never drawn: the detail does not exist for the category, and no random number is used.
+constexpr double kNoDraw = -1;
+using Range = std::pair<double, double>;
+
+/// One top category (shirts, jacket, dress): its size ranges [m] and the odds of its details. The odds are chosen so
+/// that the generated population carries [Diss Table 3.2]'s characteristics in plausible shares.
+struct TopSpec {
+  Category category;
+  Range W, L, armhole, neck_width, sleeve_length;
+  Range flare;                  ///< hem flare [m]; kNoDraw in .first = none
+  double sleeveless;            ///< tank tops and sleeveless dresses
+  double collar;                ///< kNoDraw: never
+  double v_neck;                ///< without a collar
+  double graphics, text;        ///< text kNoDraw: never
+  double top_buttons;           ///< with a collar; kNoDraw: never
+  double plaid_collar, plaid;   ///< P(plaid) with and without a collar
+  double patterns, denim;       ///< P(patterned), P(denim); striped is 0.15 for every top
+  double zipper, side_pockets;  ///< kNoDraw: never
+  double front_pockets_collar, front_pockets;
+  double elastic_band;          ///< kNoDraw: never
+};
+
+// clang-format off
+constexpr TopSpec kTopSpecs[] = {
+  //                             W            L            armhole      neck width   sleeve length
+  {Category::kShortSleeveShirt, {0.44, 0.58}, {0.6, 0.78}, {0.19, 0.24}, {0.15, 0.2}, {0.15, 0.24}, {0.0, 0.02},
+  // sleeveless collar   v_neck graphics text  buttons  plaid(c) plaid patterns denim zipper   side     front(c) front elastic
+     0.15,      0.3,     0.18,  0.4,     0.15, 0.85,    0.2,     0.05, 0.12,    0.0,  kNoDraw, kNoDraw, 0.45,    0.12, kNoDraw},
+  {Category::kLongSleeveShirt,  {0.44, 0.58}, {0.6, 0.78}, {0.19, 0.24}, {0.15, 0.2}, {0.55, 0.65}, {0.0, 0.02},
+     kNoDraw,   0.45,    0.18,  0.2,     0.1,  0.85,    0.2,     0.05, 0.12,    0.05, kNoDraw, kNoDraw, 0.45,    0.12, kNoDraw},
+  {Category::kJacket,           {0.52, 0.66}, {0.62, 0.78}, {0.24, 0.28}, {0.17, 0.21}, {0.58, 0.68}, {kNoDraw, 0},
+     kNoDraw,   0.7,     kNoDraw, 0.2,   0.1,  kNoDraw, 0.2,     0.05, 0.12,    0.15, 0.8,     0.7,     0.4,     0.4,  0.3},
+  {Category::kDress,            {0.36, 0.46}, {0.8, 1.15}, {0.19, 0.24}, {0.15, 0.2}, {0.1, 0.16},  {0.08, 0.25},
+     0.6,       kNoDraw, 0.35,  0.1,     kNoDraw, 0.85, 0.2,     0.05, 0.3,     0.0,  0.1,     kNoDraw, 0.1,     0.1,  kNoDraw},
+};
+// clang-format on
+
+const TopSpec& top_spec(Category c) {
+  for (const TopSpec& s : kTopSpecs)
+    if (s.category == c) return s;
+  throw Error("make_garment", "not a top category");
+}
+
+bool draw_event(core::Rng& rng, double p) { return p != kNoDraw && rng.bernoulli(p); }
+
+/// What the category's design step decides: the outline, the placement geometry and the characteristics.
+struct Design {
+  Shape shape;
+  Features ft;
+  core::Characteristics ch;
+  bool collar = false, v_neck = false, round_neck = false, graphics = false, text = false;
+};
+
+/// The neck of a top: a collar, a V or a round neck, and its depth [m].
+void design_neck(Design& d, const TopSpec& s, const Sampler& S) {
+  const bool jacket = s.category == Category::kJacket;
+  d.collar = draw_event(S.rng, s.collar);
+  if (jacket) {
+    d.ft.nd = S.U(0.05, 0.08);
+  } else if (d.collar) {
+    d.ft.nd = S.U(0.06, 0.09);
+  } else {
+    d.v_neck = S.rng.bernoulli(s.v_neck);
+    d.round_neck = !d.v_neck;
+    d.ft.nd = d.v_neck ? S.U(0.14, 0.22) : S.U(0.06, 0.11);
+  }
+}
+
+/// The characteristics of a top after its outline: hems, print, pattern, fastenings and pockets.
+void design_top_details(Design& d, const TopSpec& s, bool sleeveless, Sampler& S, GarmentAppearance& ap) {
+  const bool jacket = s.category == Category::kJacket, dress = s.category == Category::kDress;
+  const bool long_sleeve = s.category == Category::kLongSleeveShirt || jacket;
+  core::Characteristics& ch = d.ch;
+  core::set(ch, C::kCollar, d.collar);
+  core::set(ch, C::kVNeck, d.v_neck);
+  core::set(ch, C::kRoundNeck, d.round_neck);
+  if (s.category == Category::kShortSleeveShirt) core::set(ch, sleeveless ? C::kShoulderHem : C::kBicepHem);
+  if (long_sleeve) core::set(ch, C::kWristHem);
+  if (dress) {
+    core::set(ch, sleeveless ? C::kShoulderHem : C::kBicepHem);
+    // Skirt hem region by length: thigh (short), shin (midi), ankle (maxi).
+    core::set(ch, d.ft.L < 0.9f * S.k ? C::kThighHem : (d.ft.L < 1.05f * S.k ? C::kShinHem : C::kAnkleHem));
+  }
+  d.graphics = S.rng.bernoulli(s.graphics);
+  d.text = draw_event(S.rng, s.text);
+  ap.pattern = pick_pattern(S.rng, {0.15, d.collar ? s.plaid_collar : s.plaid, s.patterns, s.denim});
+  if (d.collar) core::set(ch, C::kTopButtons, draw_event(S.rng, s.top_buttons));
+  if (s.zipper != kNoDraw) {
+    const bool zip = S.rng.bernoulli(s.zipper);
+    core::set(ch, C::kFrontZipper, zip);
+    if (jacket) core::set(ch, C::kTopButtons, !zip);
+  }
+  if (s.side_pockets != kNoDraw) core::set(ch, C::kSidePockets, S.rng.bernoulli(s.side_pockets));
+  core::set(ch, C::kFrontPockets, S.rng.bernoulli(d.collar ? s.front_pockets_collar : s.front_pockets));
+  if (s.elastic_band != kNoDraw) core::set(ch, C::kElasticBand, S.rng.bernoulli(s.elastic_band));
+}
+
+/// Shirts, jacket and dress.
+Design design_top(Category category, Sampler& S, GarmentAppearance& ap) {
+  const TopSpec& s = top_spec(category);
+  const bool long_sleeve = category == Category::kLongSleeveShirt || category == Category::kJacket;
+  Design d;
+  Features& ft = d.ft;
+  ft.W = S.U(s.W);
+  ft.L = S.U(s.L);
+  ft.a = S.U(s.armhole);
+  ft.nw = S.U(s.neck_width);
+  const bool sleeveless = draw_event(S.rng, s.sleeveless);
+  if (long_sleeve) {
+    ft.sl = S.U(s.sleeve_length);
+    ft.theta = static_cast<float>(S.rng.uniform(0.75, 1.05));
+    ft.we = S.U(0.09, 0.12);
+  } else if (!sleeveless) {
+    ft.sl = S.U(s.sleeve_length);
+    ft.theta = static_cast<float>(S.rng.uniform(0.35, 0.6));
+    ft.we = S.U(0.14, 0.19);
+  }
+  design_neck(d, s, S);
+  const float flare = s.flare.first == kNoDraw ? 0.0f : S.U(s.flare);
+  d.shape = top_shape(ft.W, ft.L, ft.sl, ft.theta, ft.we, ft.a, ft.nw, ft.nd, S.U(0.015, 0.03), d.v_neck, flare);
+  design_top_details(d, s, sleeveless, S, ap);
+  d.shape.sizes = {{"body_width_m", ft.W}, {"length_m", ft.L}, {"sleeve_length_m", ft.sl}, {"neck_depth_m", ft.nd}};
+  return d;
+}
+
+/// Pants and shorts: jeans, chinos/slacks or sweat/sport style.
+Design design_bottom(Category category, Sampler& S, GarmentAppearance& ap) {
+  const bool pants = category == Category::kPants;
+  Design d;
+  Features& ft = d.ft;
+  core::Characteristics& ch = d.ch;
+  ft.ww = S.U(0.34, 0.44);
+  ft.hw = ft.ww + S.U(0.02, 0.07);
+  ft.c = S.U(0.24, 0.3);
+  bool shin = pants && S.rng.bernoulli(0.15);
+  ft.L = pants ? (shin ? S.U(0.7, 0.82) : S.U(0.92, 1.1)) : S.U(0.38, 0.55);
+  ft.hwl = pants ? S.U(0.16, 0.22) : S.U(0.24, 0.3);
+  ft.hwl = std::min(ft.hwl, ft.hw / 2 + 0.01f);
+  d.shape = bottom_shape(ft.ww, ft.hw, ft.L, ft.c, ft.hwl);
+  core::set(ch, C::kInseam);
+  core::set(ch, pants ? (shin ? C::kShinHem : C::kAnkleHem) : C::kThighHem);
+  const double u = S.rng.uniform();
+  const int style = u < 0.4 ? 0 : (u < 0.7 ? 1 : 2);  // 0 jeans, 1 chinos/slacks, 2 sweat/sport
+  if (style == 0) ap.pattern = PatternKind::kDenim;
+  else ap.pattern = pick_pattern(S.rng, {0.05, 0.08, 0.07, 0.0});
+  if (style == 0 && ap.color_class == ColorClass::kWhite && S.rng.bernoulli(0.7)) ap.color_class = ColorClass::kColored;
+  if (style <= 1) {
+    core::set(ch, C::kBeltLoops);
+    core::set(ch, C::kFrontZipper);
+    core::set(ch, C::kFrontPockets);
+    core::set(ch, C::kBackPockets, S.rng.bernoulli(0.85));
+    core::set(ch, C::kTopButtons, style == 0 || S.rng.bernoulli(0.5));
+    core::set(ch, C::kTopBrackets, !core::has(ch, C::kTopButtons) || S.rng.bernoulli(0.15));
+    core::set(ch, C::kSidePockets, S.rng.bernoulli(style == 1 ? 0.3 : 0.1));
+  } else {
+    core::set(ch, C::kElasticBand);
+    core::set(ch, C::kSidePockets, S.rng.bernoulli(0.4));
+    core::set(ch, C::kBackPockets, S.rng.bernoulli(0.2));
+    d.text = !pants && S.rng.bernoulli(0.2);
+  }
+  d.shape.sizes = {{"waist_width_m", ft.ww}, {"length_m", ft.L}, {"crotch_depth_m", ft.c}, {"hem_width_m", ft.hwl}};
+  return d;
+}
+
+Design design_socks(Sampler& S, GarmentAppearance& ap) {
+  Design d;
+  const float w = S.U(0.08, 0.105);
+  const float H = S.U(0.16, 0.36);
+  const float fl = S.U(0.2, 0.27);
+  d.shape = sock_shape(w, H, fl, w * 0.95f);
+  core::set(d.ch, C::kElasticBand);
+  ap.pattern = pick_pattern(S.rng, {0.25, 0.0, 0.2, 0.0});
+  d.ft.W = w;
+  d.ft.L = H;
+  d.shape.sizes = {{"leg_width_m", w}, {"leg_length_m", H}, {"foot_length_m", fl}};
+  return d;
+}
+
+/// A towel or a washcloth (35 %).
+Design design_cloth(Sampler& S, GarmentAppearance& ap) {
+  Design d;
+  const bool wash = S.rng.bernoulli(0.35);
+  const float W = wash ? S.U(0.25, 0.35) : S.U(0.5, 0.9), H = wash ? S.U(0.25, 0.35) : S.U(0.3, 0.55);
+  d.shape = cloth_shape(W, H);
+  ap.pattern = pick_pattern(S.rng, {0.25, 0.12, 0.2, 0.0});
+  d.graphics = S.rng.bernoulli(0.05);
+  d.ft.W = W;
+  d.ft.L = H;
+  d.shape.sizes = {{"width_m", W}, {"height_m", H}};
+  return d;
+}
+
+/// Boxers (40 %) or briefs.
+Design design_underwear(Sampler& S, GarmentAppearance& ap) {
+  Design d;
+  Features& ft = d.ft;
+  const bool boxers = S.rng.bernoulli(0.4);
+  if (boxers) {
+    ft.ww = S.U(0.3, 0.38);
+    ft.hw = ft.ww + S.U(0.02, 0.05);
+    ft.c = S.U(0.2, 0.24);
+    ft.L = ft.c + S.U(0.08, 0.14);
+    ft.hwl = std::min(S.U(0.22, 0.27), ft.hw / 2 + 0.01f);
+    d.shape = bottom_shape(ft.ww, ft.hw, ft.L, ft.c, ft.hwl);
+    core::set(d.ch, C::kThighHem);
+  } else {
+    ft.ww = S.U(0.28, 0.36);
+    ft.L = S.U(0.2, 0.28);
+    d.shape = briefs_shape(ft.ww, ft.L, S.U(0.07, 0.1), S.U(0.05, 0.09));
+  }
+  core::set(d.ch, C::kElasticBand);
+  d.text = S.rng.bernoulli(0.25);  // brand text on the waistband
+  ap.pattern = pick_pattern(S.rng, {0.1, boxers ? 0.1 : 0.0, 0.2, 0.0});
+  d.shape.sizes = {{"waist_width_m", ft.ww}, {"length_m", ft.L}, {"boxers", boxers ? 1.0 : 0.0}};
+  return d;
+}
+
+Design design_garment(Category category, Sampler& S, GarmentAppearance& ap) {
+  switch (category) {
+    case Category::kShortSleeveShirt:
+    case Category::kLongSleeveShirt:
+    case Category::kJacket:
+    case Category::kDress: return design_top(category, S, ap);
+    case Category::kPants:
+    case Category::kShorts: return design_bottom(category, S, ap);
+    case Category::kSocks: return design_socks(S, ap);
+    case Category::kCloth: return design_cloth(S, ap);
+    case Category::kUnderwear: return design_underwear(S, ap);
+  }
+  throw Error("make_garment", "unknown category");
+}
+
+/// The characteristics of colour and pattern, masked by what the category can carry; the appearance re-derived from
+/// what survived the mask.
+void finish_characteristics(Design& d, Category category, GarmentAppearance& ap) {
+  core::Characteristics& ch = d.ch;
+  core::set(ch, C::kGraphicPictures, d.graphics);
+  core::set(ch, C::kGraphicTexts, d.text);
+  core::set(ch, C::kDarkColored, ap.color_class == ColorClass::kDark);
+  core::set(ch, C::kColored, ap.color_class == ColorClass::kColored);
+  core::set(ch, C::kWhiteColored, ap.color_class == ColorClass::kWhite);
+  core::set(ch, C::kDenim, ap.pattern == PatternKind::kDenim);
+  core::set(ch, C::kPlaid, ap.pattern == PatternKind::kPlaid);
+  core::set(ch, C::kStriped, ap.pattern == PatternKind::kStriped);
+  core::set(ch, C::kPatterns, ap.pattern == PatternKind::kPatterned);
+  ch &= applicable_characteristics(category);
+  if (!core::has(ch, C::kDenim) && ap.pattern == PatternKind::kDenim) ap.pattern = PatternKind::kSolid;
+  if (!core::has(ch, C::kPlaid) && ap.pattern == PatternKind::kPlaid) ap.pattern = PatternKind::kSolid;
+  d.graphics = core::has(ch, C::kGraphicPictures);
+  d.text = core::has(ch, C::kGraphicTexts);
+}
+
 void draw_hem(const Canvas& cv_, const Vec2& a, const Vec2& b, const Vec2& inward, const cv::Scalar& c) {
   // A hem: fold line and a stitch line parallel to the opening, 1.5 and 2.5 cm inside it.
   cv_.line(a + 0.012f * inward, b + 0.012f * inward, shade(c, 0.8), 0.002f);
   cv_.stitch(a + 0.022f * inward, b + 0.022f * inward, c);
+}
+
+/// The colours of one garment's texture.
+struct Palette {
+  cv::Scalar base, accent, thread, trim;
+  cv::Scalar metal{170, 180, 185};
+};
+
+/// The front and back panel images, in pattern coordinates over the outlines' bounding box.
+struct Panels {
+  Canvas front, back;
+  cv::Size size;
+};
+
+Panels make_panels(const Shape& shape, const GarmentOptions& options) {
+  Vec2 lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+  for (const Outline* o : {&shape.pattern.front, &shape.pattern.back})
+    for (const auto& q : o->p) {
+      lo = lo.cwiseMin(q);
+      hi = hi.cwiseMax(q);
+    }
+  float ppm = static_cast<float>(options.texture_px_per_m);
+  const float Wm = hi.x() - lo.x(), Hm = hi.y() - lo.y();
+  ppm = std::min({ppm, options.max_texture_side_px / (2 * Wm), options.max_texture_side_px / Hm});
+  const cv::Size panel_size(std::max(8, static_cast<int>(std::ceil(Wm * ppm))), std::max(8, static_cast<int>(std::ceil(Hm * ppm))));
+  return {Canvas{cv::Mat(panel_size, CV_8UC3), ppm, lo, hi}, Canvas{cv::Mat(panel_size, CV_8UC3), ppm, lo, hi}, panel_size};
+}
+
+/// The base colour (denim has its own), the accent, and the same fabric drawn on both panels.
+Palette paint_fabric(Panels& p, GarmentAppearance& ap, core::Rng& rng) {
+  Palette pal;
+  pal.base = color_of_class(ap.color_class, rng);
+  if (ap.pattern == PatternKind::kDenim) {
+    pal.base = ap.color_class == ColorClass::kDark ? cv::Scalar(rng.uniform(40, 60), rng.uniform(25, 35), rng.uniform(15, 25))
+               : ap.color_class == ColorClass::kWhite ? cv::Scalar(240, 238, 235)
+                                                      : cv::Scalar(rng.uniform(120, 170), rng.uniform(70, 100), rng.uniform(30, 60));
+  }
+  const cv::Scalar& base = pal.base;
+  pal.accent = contrast_color(base, rng);
+  ap.base_bgr = {static_cast<unsigned char>(base[0]), static_cast<unsigned char>(base[1]), static_cast<unsigned char>(base[2])};
+  {
+    core::Rng fabric_rng = rng.split();
+    core::Rng fabric_rng2 = fabric_rng;  // same fabric on both panels
+    draw_fabric(p.front, ap, base, pal.accent, fabric_rng);
+    draw_fabric(p.back, ap, base, pal.accent, fabric_rng2);
+  }
+  pal.thread = shade(base, ap.color_class == ColorClass::kDark ? 2.2 : 0.7);
+  pal.trim = contrast_color(base, rng);
+  return pal;
+}
+
+/// Hems at the openings of a top, sleeve hems and cuffs.
+void draw_top_hems(Panels& p, const Features& ft, const Palette& pal, const core::Characteristics& ch) {
+  const float top = ft.L;
+  draw_hem(p.front, {-ft.W / 2, 0}, {ft.W / 2, 0}, {0, 1}, pal.thread);
+  draw_hem(p.back, {-ft.W / 2, 0}, {ft.W / 2, 0}, {0, 1}, pal.thread);
+  if (ft.sl <= 0) return;
+  const Vec2 S(ft.W / 2, top - 0.03f), d(std::cos(ft.theta), -std::sin(ft.theta)), nrm(-std::sin(ft.theta), -std::cos(ft.theta));
+  const Vec2 E1 = S + ft.sl * d, E2 = E1 + ft.we * nrm;
+  for (Canvas* c : {&p.front, &p.back})
+    for (float sx : {1.f, -1.f}) {
+      const Vec2 a(sx * E1.x(), E1.y()), b(sx * E2.x(), E2.y());
+      draw_hem(*c, a, b, Vec2(-sx * d.x(), -d.y()), pal.thread);
+      if (core::has(ch, C::kWristHem)) {  // cuff band
+        const Vec2 in(-sx * d.x(), -d.y());
+        c->line(a + 0.05f * in, b + 0.05f * in, shade(pal.base, 0.75), 0.004f);
+      }
+    }
+}
+
+/// Neck: binding around the neckline (round or V), collar flaps for collared tops.
+void draw_top_neck(Panels& p, const Design& d, Category category, const Palette& pal) {
+  const Features& ft = d.ft;
+  const float top = ft.L;
+  const auto& fo = d.shape.pattern.front.p;
+  std::vector<Vec2> neck_pts;
+  for (std::size_t q = 0; q < fo.size(); ++q)
+    if (d.shape.pattern.front.open[q] && fo[q].y() > top - ft.nd - 1e-4f && fo[q].y() <= top + 1e-4f &&
+        std::abs(fo[q].x()) <= ft.nw / 2 + 1e-4f)
+      neck_pts.push_back(fo[q]);
+  std::sort(neck_pts.begin(), neck_pts.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x(); });
+  if (neck_pts.size() >= 2 && !d.collar) {
+    std::vector<cv::Point> pl = p.front.poly(neck_pts);
+    cv::polylines(p.front.img, pl, false, shade(pal.base, 0.7), p.front.len(0.012f), cv::LINE_AA);
+  }
+  if (!d.collar) return;
+  const cv::Scalar cc = category == Category::kJacket ? shade(pal.base, 0.8) : shade(pal.base, 1.1);
+  const float cw = 0.06f;
+  // Two collar points lying on the front around the neck, and the collar band on the back.
+  for (float sx : {1.f, -1.f}) {
+    std::vector<Vec2> flap{{sx * ft.nw / 2, top}, {sx * (ft.nw / 2 + 0.03f), top - 0.01f},
+                           {sx * 0.015f, top - ft.nd - cw}, {sx * 0.004f, top - ft.nd}};
+    std::vector<cv::Point> pl = p.front.poly(flap);
+    cv::fillConvexPoly(p.front.img, pl, cc, cv::LINE_AA);
+    cv::polylines(p.front.img, pl, true, shade(cc, 0.6), p.front.len(0.002f), cv::LINE_AA);
+  }
+  p.back.rect({-ft.nw / 2 - 0.02f, top - 0.005f}, {ft.nw / 2 + 0.02f, top - 0.045f}, cc);
+  p.back.line({-ft.nw / 2 - 0.02f, top - 0.045f}, {ft.nw / 2 + 0.02f, top - 0.045f}, shade(cc, 0.6), 0.002f);
+}
+
+/// Buttons and a zipper down the front of a top.
+void draw_top_fastenings(Panels& p, const Features& ft, Category category, const Palette& pal, const core::Characteristics& ch) {
+  const float top = ft.L;
+  const cv::Scalar& base = pal.base;
+  if (core::has(ch, C::kTopButtons)) {
+    const float y0 = top - ft.nd - 0.01f;
+    const int nb = category == Category::kLongSleeveShirt ? 6 : 3;
+    const float span = category == Category::kLongSleeveShirt ? ft.L - ft.nd - 0.08f : 0.14f;
+    p.front.line({0.012f, y0}, {0.012f, y0 - span}, shade(base, 0.75), 0.002f);
+    p.front.line({-0.012f, y0}, {-0.012f, y0 - span}, shade(base, 0.75), 0.002f);
+    for (int b = 0; b < nb; ++b) {
+      const Vec2 q(0, y0 - 0.02f - span * b / std::max(1, nb));
+      cv::circle(p.front.img, p.front.px(q), p.front.len(0.0065f), shade(base, 0.55), -1, cv::LINE_AA);
+      cv::circle(p.front.img, p.front.px(q), p.front.len(0.0065f), shade(base, 0.35), p.front.len(0.0012f), cv::LINE_AA);
+    }
+  }
+  if (core::has(ch, C::kFrontZipper)) {
+    const float y0 = top - ft.nd, y1 = category == Category::kDress ? y0 - 0.3f : 0.01f;
+    p.front.line({0, y0}, {0, y1}, shade(base, 0.5), 0.01f);
+    for (float y = y0; y > y1; y -= 0.004f) p.front.line({-0.004f, y}, {0.004f, y}, pal.metal, 0.0015f);
+    p.front.rect({-0.008f, y0 - 0.005f}, {0.008f, y0 - 0.03f}, pal.metal);  // slider
+  }
+}
+
+/// Pockets and the ribbed waist band of a top.
+void draw_top_pockets(Panels& p, const Features& ft, Category category, const Palette& pal, const core::Characteristics& ch) {
+  const float top = ft.L;
+  const cv::Scalar& base = pal.base;
+  if (core::has(ch, C::kFrontPockets)) {
+    if (category == Category::kJacket) {
+      for (float sx : {1.f, -1.f}) p.front.rect({sx * 0.05f, top - 0.16f}, {sx * 0.17f, top - 0.28f}, shade(base, 0.85));
+    } else {
+      const Vec2 a(ft.W * 0.12f, top - ft.nd - 0.05f), b(ft.W * 0.34f, top - ft.nd - 0.19f);
+      p.front.rect(a, b, shade(base, 0.9));
+      p.front.rect(a, b, pal.thread, p.front.len(0.002f));
+      p.front.line({a.x(), a.y() - 0.015f}, {b.x(), a.y() - 0.015f}, pal.thread, 0.0015f);
+    }
+  }
+  if (core::has(ch, C::kSidePockets)) {
+    for (float sx : {1.f, -1.f}) {
+      const Vec2 a(sx * (ft.W / 2 - 0.05f), 0.24f), b(sx * (ft.W / 2 - 0.1f), 0.1f);
+      p.front.line(a, b, shade(base, 0.5), 0.006f);
+    }
+  }
+  if (core::has(ch, C::kElasticBand)) {  // ribbed waist band of a jacket
+    p.front.rect({-ft.W / 2, 0}, {ft.W / 2, 0.05f}, shade(base, 0.8));
+    p.back.rect({-ft.W / 2, 0}, {ft.W / 2, 0.05f}, shade(base, 0.8));
+    for (float x = -ft.W / 2; x < ft.W / 2; x += 0.008f) {
+      p.front.line({x, 0}, {x, 0.05f}, shade(base, 0.65), 0.0015f);
+      p.back.line({x, 0}, {x, 0.05f}, shade(base, 0.65), 0.0015f);
+    }
+  }
+}
+
+/// Waist band, elastic and drawstring, leg hems, inseam and belt loops of pants, shorts and boxers.
+void draw_bottom_band_and_hems(Panels& p, const Features& ft, const Palette& pal, const core::Characteristics& ch) {
+  const float L = ft.L;
+  const float gap = std::max(0.01f, ft.hw / 2 + 0.02f - ft.hwl);
+  for (Canvas* c : {&p.front, &p.back}) {
+    c->rect({-ft.ww / 2 - 0.01f, L}, {ft.ww / 2 + 0.01f, L - 0.04f}, shade(pal.base, 0.9));
+    c->stitch({-ft.ww / 2, L - 0.04f}, {ft.ww / 2, L - 0.04f}, pal.thread);
+  }
+  if (core::has(ch, C::kElasticBand)) {
+    for (Canvas* c : {&p.front, &p.back})
+      for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, L}, {x, L - 0.04f}, shade(pal.base, 0.7), 0.0015f);
+    // Drawstring.
+    p.front.line({-0.01f, L - 0.03f}, {-0.03f, L - 0.14f}, pal.trim, 0.004f);
+    p.front.line({0.01f, L - 0.03f}, {0.03f, L - 0.13f}, pal.trim, 0.004f);
+  }
+  for (Canvas* c : {&p.front, &p.back})
+    for (float sx : {1.f, -1.f}) {
+      draw_hem(*c, {sx * gap, 0}, {sx * (gap + ft.hwl), 0}, {0, 1}, pal.thread);
+      if (core::has(ch, C::kInseam)) c->stitch({sx * gap + sx * 0.01f, 0.0f}, {sx * 0.012f, L - ft.c - 0.01f}, pal.thread);
+    }
+  if (core::has(ch, C::kBeltLoops))
+    for (Canvas* c : {&p.front, &p.back})
+      for (float x : {-0.42f, -0.2f, 0.2f, 0.42f})
+        c->rect({x * ft.ww - 0.006f, L + 0.002f}, {x * ft.ww + 0.006f, L - 0.05f}, shade(pal.base, 0.75));
+}
+
+/// Fly, button and bracket of pants and shorts.
+void draw_bottom_fastenings(Panels& p, const Features& ft, const Palette& pal, const core::Characteristics& ch) {
+  const float L = ft.L;
+  if (core::has(ch, C::kFrontZipper)) {
+    std::vector<Vec2> fly{{0, L - 0.04f}, {0.035f, L - 0.04f}, {0.035f, L - 0.17f}, {0, L - 0.2f}};
+    std::vector<cv::Point> pl = p.front.poly(fly);
+    cv::polylines(p.front.img, pl, false, pal.thread, p.front.len(0.003f), cv::LINE_AA);
+    p.front.line({0.004f, L - 0.04f}, {0.004f, L - 0.19f}, shade(pal.base, 0.5), 0.003f);
+  }
+  if (core::has(ch, C::kTopButtons)) {
+    cv::circle(p.front.img, p.front.px({0, L - 0.02f}), p.front.len(0.008f), pal.metal, -1, cv::LINE_AA);
+    cv::circle(p.front.img, p.front.px({0, L - 0.02f}), p.front.len(0.008f), shade(pal.metal, 0.6), p.front.len(0.0015f),
+               cv::LINE_AA);
+  }
+  if (core::has(ch, C::kTopBrackets)) p.front.rect({-0.012f, L - 0.01f}, {0.012f, L - 0.03f}, pal.metal);
+}
+
+/// Front, back and side pockets of pants and shorts.
+void draw_bottom_pockets(Panels& p, const Features& ft, const Palette& pal, const core::Characteristics& ch) {
+  const float L = ft.L;
+  const float gap = std::max(0.01f, ft.hw / 2 + 0.02f - ft.hwl);
+  if (core::has(ch, C::kFrontPockets))
+    for (float sx : {1.f, -1.f}) {
+      const Vec2 a(sx * ft.ww * 0.28f, L - 0.04f), b(sx * (ft.hw / 2 - 0.005f), L - 0.15f);
+      p.front.line(a, {sx * ft.ww * 0.36f, L - 0.11f}, pal.thread, 0.003f);
+      p.front.line({sx * ft.ww * 0.36f, L - 0.11f}, b, pal.thread, 0.003f);
+    }
+  if (core::has(ch, C::kBackPockets))
+    for (float sx : {1.f, -1.f}) {
+      const Vec2 a(sx * ft.ww * 0.12f, L - 0.08f), b(sx * ft.ww * 0.4f, L - 0.22f);
+      p.back.rect(a, b, shade(pal.base, 0.85));
+      p.back.rect(a, b, pal.thread, p.back.len(0.002f));
+    }
+  if (core::has(ch, C::kSidePockets))
+    for (float sx : {1.f, -1.f}) {
+      const float y = std::max(0.08f, L - ft.c - 0.05f);
+      const Vec2 a(sx * (gap + ft.hwl - 0.02f), y), b(sx * (gap + ft.hwl - 0.14f), y - 0.15f);
+      p.front.rect(a, b, shade(pal.base, 0.8));
+      p.front.rect(a, b, pal.thread, p.front.len(0.002f));
+      p.front.line({a.x(), a.y() - 0.03f}, {b.x(), a.y() - 0.03f}, pal.thread, 0.002f);
+    }
+}
+
+std::string pick_word(core::Rng& rng) { return kWords[rng.uniform_int(0, static_cast<int>(std::size(kWords)) - 1)]; }
+
+/// Pants, shorts and boxers: band, hems, fastenings, pockets, and the shorts' text.
+void draw_bottom(Panels& p, const Design& d, const Palette& pal, GarmentAppearance& ap, core::Rng& rng) {
+  draw_bottom_band_and_hems(p, d.ft, pal, d.ch);
+  draw_bottom_fastenings(p, d.ft, pal, d.ch);
+  draw_bottom_pockets(p, d.ft, pal, d.ch);
+  if (!d.text) return;
+  const std::string word = pick_word(rng);
+  ap.graphic_text = word;
+  const double fs = 0.03 * p.front.ppm / 22.0;
+  cv::putText(p.front.img, word, p.front.px({-d.ft.ww * 0.3f - 0.02f, 0.06f}), cv::FONT_HERSHEY_DUPLEX, fs, pal.trim,
+              std::max(1, p.front.len(0.003f)), cv::LINE_AA);
+}
+
+/// Briefs: the waistband in the trim colour with its brand text; boxers: the ribbed waistband.
+void draw_underwear(Panels& p, const Design& d, bool boxers, const Palette& pal, GarmentAppearance& ap, core::Rng& rng) {
+  const Features& ft = d.ft;
+  if (boxers) {
+    for (Canvas* c : {&p.front, &p.back})
+      for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, ft.L}, {x, ft.L - 0.04f}, shade(pal.base, 0.7), 0.0015f);
+    return;
+  }
+  for (Canvas* c : {&p.front, &p.back}) {
+    c->rect({-ft.ww / 2, ft.L}, {ft.ww / 2, ft.L - 0.035f}, pal.trim);
+    for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, ft.L}, {x, ft.L - 0.035f}, shade(pal.trim, 0.8), 0.0012f);
+  }
+  if (d.text) {
+    const std::string word = pick_word(rng);
+    ap.graphic_text = word;
+    cv::putText(p.front.img, word, p.front.px({-ft.ww * 0.3f, ft.L - 0.028f}), cv::FONT_HERSHEY_SIMPLEX,
+                0.02 * p.front.ppm / 22.0, pal.base, std::max(1, p.front.len(0.002f)), cv::LINE_AA);
+  }
+}
+
+/// Ribbed elastic cuff at the opening, reinforced heel and toe.
+void draw_socks(Panels& p, const Features& ft, const Palette& pal) {
+  const float H = ft.L;
+  for (Canvas* c : {&p.front, &p.back}) {
+    c->rect({0, H}, {ft.W, H - 0.05f}, shade(pal.base, 0.85));
+    for (float x = 0; x < ft.W; x += 0.006f) c->line({x, H}, {x, H - 0.05f}, shade(pal.base, 0.65), 0.0015f);
+    cv::circle(c->img, c->px({0.0f, 0.0f}), c->len(0.05f), shade(pal.base, 0.8), -1, cv::LINE_AA);
+  }
+}
+
+/// A graphic (disc, star or landscape) on the chest of a top.
+void draw_top_graphic(Canvas& front, const Features& ft, Vec2 centre, const cv::Scalar& base, core::Rng& rng) {
+  const float cx = centre.x(), cy = centre.y();
+  const int kind = rng.uniform_int(0, 2);
+  const float R = std::min(ft.W * 0.22f, 0.12f) * static_cast<float>(rng.uniform(0.6, 1.0));
+  const cv::Scalar c1 = contrast_color(base, rng), c2 = contrast_color(c1, rng);
+  if (kind == 0) {
+    cv::circle(front.img, front.px({cx, cy}), front.len(R), c1, -1, cv::LINE_AA);
+    cv::circle(front.img, front.px({cx, cy}), front.len(R * 0.55f), c2, -1, cv::LINE_AA);
+  } else if (kind == 1) {
+    std::vector<Vec2> star;
+    for (int s = 0; s < 10; ++s) {
+      const float a = static_cast<float>(M_PI) * (0.5f + s / 5.0f);
+      const float rr = s % 2 ? R * 0.45f : R;
+      star.push_back({cx + rr * std::cos(a), cy + rr * std::sin(a)});
+    }
+    std::vector<std::vector<cv::Point>> pl{front.poly(star)};
+    cv::fillPoly(front.img, pl, c1, cv::LINE_AA);
+  } else {
+    front.rect({cx - R, cy - R * 0.7f}, {cx + R, cy + R * 0.7f}, c1);
+    std::vector<Vec2> mtn{{cx - R, cy - R * 0.7f}, {cx - R * 0.2f, cy + R * 0.4f}, {cx + 0.3f * R, cy - 0.1f * R},
+                          {cx + R * 0.6f, cy + R * 0.2f}, {cx + R, cy - R * 0.7f}};
+    std::vector<std::vector<cv::Point>> pl{front.poly(mtn)};
+    cv::fillPoly(front.img, pl, c2, cv::LINE_AA);
+    cv::circle(front.img, front.px({cx + R * 0.55f, cy + R * 0.45f}), front.len(R * 0.15f), c2, -1, cv::LINE_AA);
+  }
+}
+
+/// The chest print of a top: a graphic and/or a word below it.
+void draw_top_print(Canvas& front, const Design& d, const cv::Scalar& base, GarmentAppearance& ap, core::Rng& rng) {
+  const Features& ft = d.ft;
+  const float cx = 0, cy = ft.L - ft.nd - (ft.L - ft.nd) * 0.35f;
+  if (d.graphics) draw_top_graphic(front, ft, {cx, cy}, base, rng);
+  if (!d.text) return;
+  const std::string word = pick_word(rng);
+  ap.graphic_text = word;
+  const float target_w = std::min(ft.W * 0.6f, 0.3f);
+  int base_line = 0;
+  const cv::Size ts = cv::getTextSize(word, cv::FONT_HERSHEY_DUPLEX, 1.0, 2, &base_line);
+  const double fs = target_w * front.ppm / std::max(1, ts.width);
+  const float ty = d.graphics ? cy - std::min(ft.W * 0.22f, 0.12f) - 0.05f : cy;
+  const cv::Point org = front.px({cx - target_w / 2, ty});
+  cv::putText(front.img, word, org, cv::FONT_HERSHEY_DUPLEX, fs, contrast_color(base, rng),
+              std::max(1, static_cast<int>(fs * 2)), cv::LINE_AA);
+}
+
+/// Towel border bands and an optional disc.
+void draw_towel(Canvas& front, const Design& d, const Palette& pal) {
+  const float W = d.ft.W, H = d.ft.L;
+  front.rect({-W / 2 + 0.03f, -H / 2 + 0.05f}, {W / 2 - 0.03f, -H / 2 + 0.08f}, pal.trim);
+  front.rect({-W / 2 + 0.03f, H / 2 - 0.05f}, {W / 2 - 0.03f, H / 2 - 0.08f}, pal.trim);
+  if (d.graphics) cv::circle(front.img, front.px({0, 0}), front.len(std::min(W, H) * 0.2f), pal.trim, -1, cv::LINE_AA);
+}
+
+/// Draws every characteristic of the design onto the panels, in the order that keeps the random stream.
+void draw_details(Panels& p, const Design& d, Category category, const Palette& pal, GarmentAppearance& ap, core::Rng& rng) {
+  const bool is_top = category == Category::kShortSleeveShirt || category == Category::kLongSleeveShirt ||
+                      category == Category::kJacket || category == Category::kDress;
+  const bool boxers = category == Category::kUnderwear && d.shape.sizes.at("boxers") > 0;
+  const bool is_bottom = category == Category::kPants || category == Category::kShorts || boxers;
+  if (is_top) {
+    draw_top_hems(p, d.ft, pal, d.ch);
+    draw_top_neck(p, d, category, pal);
+    draw_top_fastenings(p, d.ft, category, pal, d.ch);
+    draw_top_pockets(p, d.ft, category, pal, d.ch);
+  }
+  if (is_bottom) draw_bottom(p, d, pal, ap, rng);
+  if (category == Category::kUnderwear) draw_underwear(p, d, boxers, pal, ap, rng);
+  if (category == Category::kSocks) draw_socks(p, d.ft, pal);
+  if (is_top && (d.graphics || d.text)) draw_top_print(p.front, d, pal.base, ap, rng);
+  if (category == Category::kCloth) draw_towel(p.front, d, pal);
+}
+
+/// The texture (front panel left, back panel mirrored right) and each particle's UV in it, v down.
+void assign_texture(Garment& g, const Panels& p) {
+  cv::Mat back_flipped;
+  cv::flip(p.back.img, back_flipped, 1);  // back UVs are mirrored (the back seen from behind)
+  cv::hconcat(p.front.img, back_flipped, g.texture);
+  const Vec2 lo = p.front.lo, hi = p.front.hi;
+  const float ppm = p.front.ppm;
+  g.uvs.resize(g.pattern_xy.size());
+  const Vec2 centre = 0.5f * (lo + hi);
+  for (std::size_t q = 0; q < g.pattern_xy.size(); ++q) {
+    const Vec2 pt = g.pattern_xy[q] + centre;
+    const float u_local = (pt.x() - lo.x()) * ppm / p.size.width;
+    const float v = (hi.y() - pt.y()) * ppm / p.size.height;
+    const float u = g.panel[q] == Panel::kFront ? 0.5f * u_local : 0.5f + 0.5f * (1.f - u_local);
+    g.uvs[q] = Vec2(std::clamp(u, 0.f, 1.f), std::clamp(v, 0.f, 1.f));
+  }
 }
 
 }  // namespace
@@ -626,474 +1257,26 @@ Garment make_garment(Category category, std::uint64_t seed, const GarmentOptions
   g.category = category;
   g.seed = seed;
   g.rest_spacing_m = options.rest_spacing_m;
-  const float k = static_cast<float>(options.size_scale);
-  auto U = [&](double lo, double hi) { return static_cast<float>(rng.uniform(lo, hi)) * k; };
-  core::Characteristics ch;
+  Sampler S{rng, static_cast<float>(options.size_scale)};
   GarmentAppearance& ap = g.appearance;
 
   // Colour class: [Diss Table 3.2] counts dark 70, colored 94, white 38 → p = 0.35, 0.46, 0.19.
   const double cr = rng.uniform();
   ap.color_class = cr < 0.35 ? ColorClass::kDark : (cr < 0.81 ? ColorClass::kColored : ColorClass::kWhite);
-  // Pattern (per category probabilities below).
-  auto pick_pattern = [&](double p_striped, double p_plaid, double p_patterns, double p_denim) {
-    const double u = rng.uniform();
-    if (u < p_denim) return PatternKind::kDenim;
-    if (u < p_denim + p_striped) return PatternKind::kStriped;
-    if (u < p_denim + p_striped + p_plaid) return PatternKind::kPlaid;
-    if (u < p_denim + p_striped + p_plaid + p_patterns) return PatternKind::kPatterned;
-    return PatternKind::kSolid;
-  };
+  Design d = design_garment(category, S, ap);
+  finish_characteristics(d, category, ap);
+  g.characteristics = d.ch;
+  ap.v_neck = d.v_neck;
+  ap.neck_depth_m = d.ft.nd;
 
-  Shape shape;
-  Features ft;
-  bool collar = false, v_neck = false, round_neck = false, graphics = false, text = false;
   const double h = options.rest_spacing_m;
-
-  switch (category) {
-    case Category::kShortSleeveShirt:
-    case Category::kLongSleeveShirt:
-    case Category::kJacket:
-    case Category::kDress: {
-      const bool jacket = category == Category::kJacket, dress = category == Category::kDress;
-      const bool long_sleeve = category == Category::kLongSleeveShirt || jacket;
-      ft.W = jacket ? U(0.52, 0.66) : (dress ? U(0.36, 0.46) : U(0.44, 0.58));
-      ft.L = jacket ? U(0.62, 0.78) : (dress ? U(0.8, 1.15) : U(0.6, 0.78));
-      ft.a = jacket ? U(0.24, 0.28) : U(0.19, 0.24);
-      ft.nw = jacket ? U(0.17, 0.21) : U(0.15, 0.2);
-      bool sleeveless = false;
-      if (category == Category::kShortSleeveShirt) sleeveless = rng.bernoulli(0.15);  // tank tops: shoulder hem
-      if (dress) sleeveless = rng.bernoulli(0.6);
-      if (long_sleeve) {
-        ft.sl = jacket ? U(0.58, 0.68) : U(0.55, 0.65);
-        ft.theta = static_cast<float>(rng.uniform(0.75, 1.05));
-        ft.we = U(0.09, 0.12);
-      } else if (!sleeveless) {
-        ft.sl = dress ? U(0.1, 0.16) : U(0.15, 0.24);
-        ft.theta = static_cast<float>(rng.uniform(0.35, 0.6));
-        ft.we = U(0.14, 0.19);
-      }
-      collar = jacket ? rng.bernoulli(0.7) : (dress ? false : rng.bernoulli(long_sleeve ? 0.45 : 0.3));
-      if (jacket) {
-        ft.nd = U(0.05, 0.08);
-      } else if (collar) {
-        ft.nd = U(0.06, 0.09);
-      } else {
-        v_neck = rng.bernoulli(dress ? 0.35 : 0.18);
-        round_neck = !v_neck;
-        ft.nd = v_neck ? U(0.14, 0.22) : U(0.06, 0.11);
-      }
-      const float flare = dress ? U(0.08, 0.25) : (jacket ? 0.0f : U(0.0, 0.02));
-      shape = top_shape(ft.W, ft.L, ft.sl, ft.theta, ft.we, ft.a, ft.nw, ft.nd, U(0.015, 0.03), v_neck, flare);
-      core::set(ch, C::kCollar, collar);
-      core::set(ch, C::kVNeck, v_neck);
-      core::set(ch, C::kRoundNeck, round_neck);
-      if (category == Category::kShortSleeveShirt) core::set(ch, sleeveless ? C::kShoulderHem : C::kBicepHem);
-      if (long_sleeve) core::set(ch, C::kWristHem);
-      if (dress) {
-        core::set(ch, sleeveless ? C::kShoulderHem : C::kBicepHem);
-        // Skirt hem region by length: thigh (short), shin (midi), ankle (maxi).
-        core::set(ch, ft.L < 0.9f * k ? C::kThighHem : (ft.L < 1.05f * k ? C::kShinHem : C::kAnkleHem));
-      }
-      graphics = rng.bernoulli(jacket ? 0.2 : (dress ? 0.1 : (long_sleeve ? 0.2 : 0.4)));
-      text = !dress && rng.bernoulli(long_sleeve ? 0.1 : 0.15);
-      ap.pattern = pick_pattern(0.15, collar ? 0.2 : 0.05, dress ? 0.3 : 0.12,
-                                (jacket ? 0.15 : (long_sleeve ? 0.05 : 0.0)));
-      if (collar) core::set(ch, C::kTopButtons, jacket ? false : rng.bernoulli(0.85));
-      if (jacket) {
-        const bool zip = rng.bernoulli(0.8);
-        core::set(ch, C::kFrontZipper, zip);
-        core::set(ch, C::kTopButtons, !zip);
-        core::set(ch, C::kSidePockets, rng.bernoulli(0.7));
-        core::set(ch, C::kFrontPockets, rng.bernoulli(0.4));
-        core::set(ch, C::kElasticBand, rng.bernoulli(0.3));
-      } else if (dress) {
-        core::set(ch, C::kFrontZipper, rng.bernoulli(0.1));
-        core::set(ch, C::kFrontPockets, rng.bernoulli(0.1));
-      } else {
-        core::set(ch, C::kFrontPockets, rng.bernoulli(collar ? 0.45 : 0.12));
-      }
-      shape.sizes = {{"body_width_m", ft.W}, {"length_m", ft.L}, {"sleeve_length_m", ft.sl}, {"neck_depth_m", ft.nd}};
-      break;
-    }
-    case Category::kPants:
-    case Category::kShorts: {
-      const bool pants = category == Category::kPants;
-      ft.ww = U(0.34, 0.44);
-      ft.hw = ft.ww + U(0.02, 0.07);
-      ft.c = U(0.24, 0.3);
-      bool shin = pants && rng.bernoulli(0.15);
-      ft.L = pants ? (shin ? U(0.7, 0.82) : U(0.92, 1.1)) : U(0.38, 0.55);
-      ft.hwl = pants ? U(0.16, 0.22) : U(0.24, 0.3);
-      ft.hwl = std::min(ft.hwl, ft.hw / 2 + 0.01f);
-      shape = bottom_shape(ft.ww, ft.hw, ft.L, ft.c, ft.hwl);
-      core::set(ch, C::kInseam);
-      core::set(ch, pants ? (shin ? C::kShinHem : C::kAnkleHem) : C::kThighHem);
-      const double u = rng.uniform();
-      const int style = u < 0.4 ? 0 : (u < 0.7 ? 1 : 2);  // 0 jeans, 1 chinos/slacks, 2 sweat/sport
-      if (style == 0) ap.pattern = PatternKind::kDenim;
-      else ap.pattern = pick_pattern(0.05, 0.08, 0.07, 0.0);
-      if (style == 0 && ap.color_class == ColorClass::kWhite && rng.bernoulli(0.7)) ap.color_class = ColorClass::kColored;
-      if (style <= 1) {
-        core::set(ch, C::kBeltLoops);
-        core::set(ch, C::kFrontZipper);
-        core::set(ch, C::kFrontPockets);
-        core::set(ch, C::kBackPockets, rng.bernoulli(0.85));
-        core::set(ch, C::kTopButtons, style == 0 || rng.bernoulli(0.5));
-        core::set(ch, C::kTopBrackets, !core::has(ch, C::kTopButtons) || rng.bernoulli(0.15));
-        core::set(ch, C::kSidePockets, rng.bernoulli(style == 1 ? 0.3 : 0.1));
-      } else {
-        core::set(ch, C::kElasticBand);
-        core::set(ch, C::kSidePockets, rng.bernoulli(0.4));
-        core::set(ch, C::kBackPockets, rng.bernoulli(0.2));
-        text = !pants && rng.bernoulli(0.2);
-      }
-      shape.sizes = {{"waist_width_m", ft.ww}, {"length_m", ft.L}, {"crotch_depth_m", ft.c}, {"hem_width_m", ft.hwl}};
-      break;
-    }
-    case Category::kSocks: {
-      const float w = U(0.08, 0.105);
-      const float H = U(0.16, 0.36);
-      const float fl = U(0.2, 0.27);
-      shape = sock_shape(w, H, fl, w * 0.95f);
-      core::set(ch, C::kElasticBand);
-      ap.pattern = pick_pattern(0.25, 0.0, 0.2, 0.0);
-      ft.W = w;
-      ft.L = H;
-      shape.sizes = {{"leg_width_m", w}, {"leg_length_m", H}, {"foot_length_m", fl}};
-      break;
-    }
-    case Category::kCloth: {
-      const bool wash = rng.bernoulli(0.35);
-      const float W = wash ? U(0.25, 0.35) : U(0.5, 0.9), H = wash ? U(0.25, 0.35) : U(0.3, 0.55);
-      shape = cloth_shape(W, H);
-      ap.pattern = pick_pattern(0.25, 0.12, 0.2, 0.0);
-      graphics = rng.bernoulli(0.05);
-      ft.W = W;
-      ft.L = H;
-      shape.sizes = {{"width_m", W}, {"height_m", H}};
-      break;
-    }
-    case Category::kUnderwear: {
-      const bool boxers = rng.bernoulli(0.4);
-      if (boxers) {
-        ft.ww = U(0.3, 0.38);
-        ft.hw = ft.ww + U(0.02, 0.05);
-        ft.c = U(0.2, 0.24);
-        ft.L = ft.c + U(0.08, 0.14);
-        ft.hwl = std::min(U(0.22, 0.27), ft.hw / 2 + 0.01f);
-        shape = bottom_shape(ft.ww, ft.hw, ft.L, ft.c, ft.hwl);
-        core::set(ch, C::kThighHem);
-      } else {
-        ft.ww = U(0.28, 0.36);
-        ft.L = U(0.2, 0.28);
-        shape = briefs_shape(ft.ww, ft.L, U(0.07, 0.1), U(0.05, 0.09));
-      }
-      core::set(ch, C::kElasticBand);
-      text = rng.bernoulli(0.25);  // brand text on the waistband
-      ap.pattern = pick_pattern(0.1, boxers ? 0.1 : 0.0, 0.2, 0.0);
-      shape.sizes = {{"waist_width_m", ft.ww}, {"length_m", ft.L}, {"boxers", boxers ? 1.0 : 0.0}};
-      break;
-    }
-  }
-
-  core::set(ch, C::kGraphicPictures, graphics);
-  core::set(ch, C::kGraphicTexts, text);
-  core::set(ch, C::kDarkColored, ap.color_class == ColorClass::kDark);
-  core::set(ch, C::kColored, ap.color_class == ColorClass::kColored);
-  core::set(ch, C::kWhiteColored, ap.color_class == ColorClass::kWhite);
-  core::set(ch, C::kDenim, ap.pattern == PatternKind::kDenim);
-  core::set(ch, C::kPlaid, ap.pattern == PatternKind::kPlaid);
-  core::set(ch, C::kStriped, ap.pattern == PatternKind::kStriped);
-  core::set(ch, C::kPatterns, ap.pattern == PatternKind::kPatterned);
-  ch &= applicable_characteristics(category);
-  // Re-derive the appearance from what survived the category mask.
-  if (!core::has(ch, C::kDenim) && ap.pattern == PatternKind::kDenim) ap.pattern = PatternKind::kSolid;
-  if (!core::has(ch, C::kPlaid) && ap.pattern == PatternKind::kPlaid) ap.pattern = PatternKind::kSolid;
-  graphics = core::has(ch, C::kGraphicPictures);
-  text = core::has(ch, C::kGraphicTexts);
-  g.characteristics = ch;
-  ap.v_neck = v_neck;
-  ap.neck_depth_m = ft.nd;
-
-  // Particles.
   const float layer_sep = static_cast<float>(1.0 * h);
-  build_particles(g, shape.pattern, static_cast<float>(h), 0.002f, layer_sep);
+  build_particles(g, d.shape.pattern, static_cast<float>(h), 0.002f, layer_sep);
 
-  // ---- Texture ----
-  Vec2 lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
-  for (const Outline* o : {&shape.pattern.front, &shape.pattern.back})
-    for (const auto& q : o->p) {
-      lo = lo.cwiseMin(q);
-      hi = hi.cwiseMax(q);
-    }
-  float ppm = static_cast<float>(options.texture_px_per_m);
-  const float Wm = hi.x() - lo.x(), Hm = hi.y() - lo.y();
-  ppm = std::min({ppm, options.max_texture_side_px / (2 * Wm), options.max_texture_side_px / Hm});
-  const cv::Size panel_size(std::max(8, static_cast<int>(std::ceil(Wm * ppm))), std::max(8, static_cast<int>(std::ceil(Hm * ppm))));
-  Canvas front{cv::Mat(panel_size, CV_8UC3), ppm, lo, hi};
-  Canvas back{cv::Mat(panel_size, CV_8UC3), ppm, lo, hi};
-
-  cv::Scalar base = color_of_class(ap.color_class, rng);
-  if (ap.pattern == PatternKind::kDenim) {
-    base = ap.color_class == ColorClass::kDark ? cv::Scalar(rng.uniform(40, 60), rng.uniform(25, 35), rng.uniform(15, 25))
-           : ap.color_class == ColorClass::kWhite ? cv::Scalar(240, 238, 235)
-                                                  : cv::Scalar(rng.uniform(120, 170), rng.uniform(70, 100), rng.uniform(30, 60));
-  }
-  const cv::Scalar accent = contrast_color(base, rng);
-  ap.base_bgr = {static_cast<unsigned char>(base[0]), static_cast<unsigned char>(base[1]), static_cast<unsigned char>(base[2])};
-  {
-    core::Rng fabric_rng = rng.split();
-    core::Rng fabric_rng2 = fabric_rng;  // same fabric on both panels
-    draw_fabric(front, ap, base, accent, fabric_rng);
-    draw_fabric(back, ap, base, accent, fabric_rng2);
-  }
-  const cv::Scalar thread = shade(base, ap.color_class == ColorClass::kDark ? 2.2 : 0.7);
-  const cv::Scalar trim = contrast_color(base, rng);
-  const cv::Scalar metal(170, 180, 185);
-  const bool is_top = category == Category::kShortSleeveShirt || category == Category::kLongSleeveShirt ||
-                      category == Category::kJacket || category == Category::kDress;
-  const bool is_bottom = category == Category::kPants || category == Category::kShorts ||
-                         (category == Category::kUnderwear && shape.sizes["boxers"] > 0);
-
-  if (is_top) {
-    const float top = ft.L;
-    // Hems at the openings.
-    draw_hem(front, {-ft.W / 2, 0}, {ft.W / 2, 0}, {0, 1}, thread);
-    draw_hem(back, {-ft.W / 2, 0}, {ft.W / 2, 0}, {0, 1}, thread);
-    if (ft.sl > 0) {
-      const Vec2 S(ft.W / 2, top - 0.03f), d(std::cos(ft.theta), -std::sin(ft.theta)), nrm(-std::sin(ft.theta), -std::cos(ft.theta));
-      const Vec2 E1 = S + ft.sl * d, E2 = E1 + ft.we * nrm;
-      for (Canvas* c : {&front, &back})
-        for (float sx : {1.f, -1.f}) {
-          const Vec2 a(sx * E1.x(), E1.y()), b(sx * E2.x(), E2.y());
-          draw_hem(*c, a, b, Vec2(-sx * d.x(), -d.y()), thread);
-          if (core::has(ch, C::kWristHem)) {  // cuff band
-            const Vec2 in(-sx * d.x(), -d.y());
-            c->line(a + 0.05f * in, b + 0.05f * in, shade(base, 0.75), 0.004f);
-          }
-        }
-    }
-    // Neck: binding around the neckline (round or V), collar flaps for collared tops.
-    const auto& fo = shape.pattern.front.p;
-    std::vector<Vec2> neck_pts;
-    for (std::size_t q = 0; q < fo.size(); ++q)
-      if (shape.pattern.front.open[q] && fo[q].y() > top - ft.nd - 1e-4f && fo[q].y() <= top + 1e-4f &&
-          std::abs(fo[q].x()) <= ft.nw / 2 + 1e-4f)
-        neck_pts.push_back(fo[q]);
-    std::sort(neck_pts.begin(), neck_pts.end(), [](const Vec2& a, const Vec2& b) { return a.x() < b.x(); });
-    if (neck_pts.size() >= 2 && !collar) {
-      std::vector<cv::Point> pl = front.poly(neck_pts);
-      cv::polylines(front.img, pl, false, shade(base, 0.7), front.len(0.012f), cv::LINE_AA);
-    }
-    if (collar) {
-      const cv::Scalar cc = category == Category::kJacket ? shade(base, 0.8) : shade(base, 1.1);
-      const float cw = 0.06f;
-      // Two collar points lying on the front around the neck, and the collar band on the back.
-      for (float sx : {1.f, -1.f}) {
-        std::vector<Vec2> flap{{sx * ft.nw / 2, top}, {sx * (ft.nw / 2 + 0.03f), top - 0.01f},
-                               {sx * 0.015f, top - ft.nd - cw}, {sx * 0.004f, top - ft.nd}};
-        std::vector<cv::Point> pl = front.poly(flap);
-        cv::fillConvexPoly(front.img, pl, cc, cv::LINE_AA);
-        cv::polylines(front.img, pl, true, shade(cc, 0.6), front.len(0.002f), cv::LINE_AA);
-      }
-      back.rect({-ft.nw / 2 - 0.02f, top - 0.005f}, {ft.nw / 2 + 0.02f, top - 0.045f}, cc);
-      back.line({-ft.nw / 2 - 0.02f, top - 0.045f}, {ft.nw / 2 + 0.02f, top - 0.045f}, shade(cc, 0.6), 0.002f);
-    }
-    if (core::has(ch, C::kTopButtons)) {
-      const float y0 = top - ft.nd - 0.01f;
-      const int nb = category == Category::kLongSleeveShirt ? 6 : 3;
-      const float span = category == Category::kLongSleeveShirt ? ft.L - ft.nd - 0.08f : 0.14f;
-      front.line({0.012f, y0}, {0.012f, y0 - span}, shade(base, 0.75), 0.002f);
-      front.line({-0.012f, y0}, {-0.012f, y0 - span}, shade(base, 0.75), 0.002f);
-      for (int b = 0; b < nb; ++b) {
-        const Vec2 p(0, y0 - 0.02f - span * b / std::max(1, nb));
-        cv::circle(front.img, front.px(p), front.len(0.0065f), shade(base, 0.55), -1, cv::LINE_AA);
-        cv::circle(front.img, front.px(p), front.len(0.0065f), shade(base, 0.35), front.len(0.0012f), cv::LINE_AA);
-      }
-    }
-    if (core::has(ch, C::kFrontZipper)) {
-      const float y0 = top - ft.nd, y1 = category == Category::kDress ? y0 - 0.3f : 0.01f;
-      front.line({0, y0}, {0, y1}, shade(base, 0.5), 0.01f);
-      for (float y = y0; y > y1; y -= 0.004f) front.line({-0.004f, y}, {0.004f, y}, metal, 0.0015f);
-      front.rect({-0.008f, y0 - 0.005f}, {0.008f, y0 - 0.03f}, metal);  // slider
-    }
-    if (core::has(ch, C::kFrontPockets)) {
-      if (category == Category::kJacket) {
-        for (float sx : {1.f, -1.f}) front.rect({sx * 0.05f, top - 0.16f}, {sx * 0.17f, top - 0.28f}, shade(base, 0.85));
-      } else {
-        const Vec2 a(ft.W * 0.12f, top - ft.nd - 0.05f), b(ft.W * 0.34f, top - ft.nd - 0.19f);
-        front.rect(a, b, shade(base, 0.9));
-        front.rect(a, b, thread, front.len(0.002f));
-        front.line({a.x(), a.y() - 0.015f}, {b.x(), a.y() - 0.015f}, thread, 0.0015f);
-      }
-    }
-    if (core::has(ch, C::kSidePockets)) {
-      for (float sx : {1.f, -1.f}) {
-        const Vec2 a(sx * (ft.W / 2 - 0.05f), 0.24f), b(sx * (ft.W / 2 - 0.1f), 0.1f);
-        front.line(a, b, shade(base, 0.5), 0.006f);
-      }
-    }
-    if (core::has(ch, C::kElasticBand)) {  // ribbed waist band of a jacket
-      front.rect({-ft.W / 2, 0}, {ft.W / 2, 0.05f}, shade(base, 0.8));
-      back.rect({-ft.W / 2, 0}, {ft.W / 2, 0.05f}, shade(base, 0.8));
-      for (float x = -ft.W / 2; x < ft.W / 2; x += 0.008f) {
-        front.line({x, 0}, {x, 0.05f}, shade(base, 0.65), 0.0015f);
-        back.line({x, 0}, {x, 0.05f}, shade(base, 0.65), 0.0015f);
-      }
-    }
-  }
-
-  if (is_bottom) {
-    const float L = ft.L;
-    const float gap = std::max(0.01f, ft.hw / 2 + 0.02f - ft.hwl);
-    // Waist band.
-    for (Canvas* c : {&front, &back}) {
-      c->rect({-ft.ww / 2 - 0.01f, L}, {ft.ww / 2 + 0.01f, L - 0.04f}, shade(base, 0.9));
-      c->stitch({-ft.ww / 2, L - 0.04f}, {ft.ww / 2, L - 0.04f}, thread);
-    }
-    if (core::has(ch, C::kElasticBand)) {
-      for (Canvas* c : {&front, &back})
-        for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, L}, {x, L - 0.04f}, shade(base, 0.7), 0.0015f);
-      // Drawstring.
-      front.line({-0.01f, L - 0.03f}, {-0.03f, L - 0.14f}, trim, 0.004f);
-      front.line({0.01f, L - 0.03f}, {0.03f, L - 0.13f}, trim, 0.004f);
-    }
-    // Leg hems and inseam stitching.
-    for (Canvas* c : {&front, &back})
-      for (float sx : {1.f, -1.f}) {
-        draw_hem(*c, {sx * gap, 0}, {sx * (gap + ft.hwl), 0}, {0, 1}, thread);
-        if (core::has(ch, C::kInseam)) c->stitch({sx * gap + sx * 0.01f, 0.0f}, {sx * 0.012f, L - ft.c - 0.01f}, thread);
-      }
-    if (core::has(ch, C::kBeltLoops))
-      for (Canvas* c : {&front, &back})
-        for (float x : {-0.42f, -0.2f, 0.2f, 0.42f})
-          c->rect({x * ft.ww - 0.006f, L + 0.002f}, {x * ft.ww + 0.006f, L - 0.05f}, shade(base, 0.75));
-    if (core::has(ch, C::kFrontZipper)) {
-      std::vector<Vec2> fly{{0, L - 0.04f}, {0.035f, L - 0.04f}, {0.035f, L - 0.17f}, {0, L - 0.2f}};
-      std::vector<cv::Point> pl = front.poly(fly);
-      cv::polylines(front.img, pl, false, thread, front.len(0.003f), cv::LINE_AA);
-      front.line({0.004f, L - 0.04f}, {0.004f, L - 0.19f}, shade(base, 0.5), 0.003f);
-    }
-    if (core::has(ch, C::kTopButtons)) {
-      cv::circle(front.img, front.px({0, L - 0.02f}), front.len(0.008f), metal, -1, cv::LINE_AA);
-      cv::circle(front.img, front.px({0, L - 0.02f}), front.len(0.008f), shade(metal, 0.6), front.len(0.0015f), cv::LINE_AA);
-    }
-    if (core::has(ch, C::kTopBrackets)) front.rect({-0.012f, L - 0.01f}, {0.012f, L - 0.03f}, metal);
-    if (core::has(ch, C::kFrontPockets))
-      for (float sx : {1.f, -1.f}) {
-        const Vec2 a(sx * ft.ww * 0.28f, L - 0.04f), b(sx * (ft.hw / 2 - 0.005f), L - 0.15f);
-        front.line(a, {sx * ft.ww * 0.36f, L - 0.11f}, thread, 0.003f);
-        front.line({sx * ft.ww * 0.36f, L - 0.11f}, b, thread, 0.003f);
-      }
-    if (core::has(ch, C::kBackPockets))
-      for (float sx : {1.f, -1.f}) {
-        const Vec2 a(sx * ft.ww * 0.12f, L - 0.08f), b(sx * ft.ww * 0.4f, L - 0.22f);
-        back.rect(a, b, shade(base, 0.85));
-        back.rect(a, b, thread, back.len(0.002f));
-      }
-    if (core::has(ch, C::kSidePockets))
-      for (float sx : {1.f, -1.f}) {
-        const float y = std::max(0.08f, L - ft.c - 0.05f);
-        const Vec2 a(sx * (gap + ft.hwl - 0.02f), y), b(sx * (gap + ft.hwl - 0.14f), y - 0.15f);
-        front.rect(a, b, shade(base, 0.8));
-        front.rect(a, b, thread, front.len(0.002f));
-        front.line({a.x(), a.y() - 0.03f}, {b.x(), a.y() - 0.03f}, thread, 0.002f);
-      }
-    if (text) {
-      const std::string word = kWords[rng.uniform_int(0, static_cast<int>(std::size(kWords)) - 1)];
-      ap.graphic_text = word;
-      const double fs = 0.03 * ppm / 22.0;
-      cv::putText(front.img, word, front.px({-ft.ww * 0.3f - 0.02f, 0.06f}), cv::FONT_HERSHEY_DUPLEX, fs, trim,
-                  std::max(1, front.len(0.003f)), cv::LINE_AA);
-    }
-  }
-
-  if (category == Category::kUnderwear && !is_bottom) {
-    for (Canvas* c : {&front, &back}) {
-      c->rect({-ft.ww / 2, ft.L}, {ft.ww / 2, ft.L - 0.035f}, trim);
-      for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, ft.L}, {x, ft.L - 0.035f}, shade(trim, 0.8), 0.0012f);
-    }
-    if (text) {
-      const std::string word = kWords[rng.uniform_int(0, static_cast<int>(std::size(kWords)) - 1)];
-      ap.graphic_text = word;
-      cv::putText(front.img, word, front.px({-ft.ww * 0.3f, ft.L - 0.028f}), cv::FONT_HERSHEY_SIMPLEX, 0.02 * ppm / 22.0,
-                  base, std::max(1, front.len(0.002f)), cv::LINE_AA);
-    }
-  }
-  if (category == Category::kUnderwear && is_bottom) {
-    for (Canvas* c : {&front, &back})
-      for (float x = -ft.ww / 2; x < ft.ww / 2; x += 0.007f) c->line({x, ft.L}, {x, ft.L - 0.04f}, shade(base, 0.7), 0.0015f);
-  }
-  if (category == Category::kSocks) {
-    // Ribbed elastic cuff at the opening, reinforced heel and toe.
-    const float H = ft.L;
-    for (Canvas* c : {&front, &back}) {
-      c->rect({0, H}, {ft.W, H - 0.05f}, shade(base, 0.85));
-      for (float x = 0; x < ft.W; x += 0.006f) c->line({x, H}, {x, H - 0.05f}, shade(base, 0.65), 0.0015f);
-      cv::circle(c->img, c->px({0.0f, 0.0f}), c->len(0.05f), shade(base, 0.8), -1, cv::LINE_AA);
-    }
-  }
-  if (is_top && (graphics || text)) {
-    const float cx = 0, cy = ft.L - ft.nd - (ft.L - ft.nd) * 0.35f;
-    if (graphics) {
-      const int kind = rng.uniform_int(0, 2);
-      const float R = std::min(ft.W * 0.22f, 0.12f) * static_cast<float>(rng.uniform(0.6, 1.0));
-      const cv::Scalar c1 = contrast_color(base, rng), c2 = contrast_color(c1, rng);
-      if (kind == 0) {
-        cv::circle(front.img, front.px({cx, cy}), front.len(R), c1, -1, cv::LINE_AA);
-        cv::circle(front.img, front.px({cx, cy}), front.len(R * 0.55f), c2, -1, cv::LINE_AA);
-      } else if (kind == 1) {
-        std::vector<Vec2> star;
-        for (int s = 0; s < 10; ++s) {
-          const float a = static_cast<float>(M_PI) * (0.5f + s / 5.0f);
-          const float rr = s % 2 ? R * 0.45f : R;
-          star.push_back({cx + rr * std::cos(a), cy + rr * std::sin(a)});
-        }
-        std::vector<std::vector<cv::Point>> pl{front.poly(star)};
-        cv::fillPoly(front.img, pl, c1, cv::LINE_AA);
-      } else {
-        front.rect({cx - R, cy - R * 0.7f}, {cx + R, cy + R * 0.7f}, c1);
-        std::vector<Vec2> mtn{{cx - R, cy - R * 0.7f}, {cx - R * 0.2f, cy + R * 0.4f}, {cx + 0.3f * R, cy - 0.1f * R},
-                              {cx + R * 0.6f, cy + R * 0.2f}, {cx + R, cy - R * 0.7f}};
-        std::vector<std::vector<cv::Point>> pl{front.poly(mtn)};
-        cv::fillPoly(front.img, pl, c2, cv::LINE_AA);
-        cv::circle(front.img, front.px({cx + R * 0.55f, cy + R * 0.45f}), front.len(R * 0.15f), c2, -1, cv::LINE_AA);
-      }
-    }
-    if (text) {
-      const std::string word = kWords[rng.uniform_int(0, static_cast<int>(std::size(kWords)) - 1)];
-      ap.graphic_text = word;
-      const float target_w = std::min(ft.W * 0.6f, 0.3f);
-      int base_line = 0;
-      const cv::Size ts = cv::getTextSize(word, cv::FONT_HERSHEY_DUPLEX, 1.0, 2, &base_line);
-      const double fs = target_w * ppm / std::max(1, ts.width);
-      const float ty = graphics ? cy - std::min(ft.W * 0.22f, 0.12f) - 0.05f : cy;
-      const cv::Point org = front.px({cx - target_w / 2, ty});
-      cv::putText(front.img, word, org, cv::FONT_HERSHEY_DUPLEX, fs, contrast_color(base, rng),
-                  std::max(1, static_cast<int>(fs * 2)), cv::LINE_AA);
-    }
-  }
-  if (category == Category::kCloth) {
-    // Towel border band.
-    const float W = ft.W, H = ft.L;
-    front.rect({-W / 2 + 0.03f, -H / 2 + 0.05f}, {W / 2 - 0.03f, -H / 2 + 0.08f}, trim);
-    front.rect({-W / 2 + 0.03f, H / 2 - 0.05f}, {W / 2 - 0.03f, H / 2 - 0.08f}, trim);
-    if (graphics) cv::circle(front.img, front.px({0, 0}), front.len(std::min(W, H) * 0.2f), trim, -1, cv::LINE_AA);
-  }
-
-  cv::Mat back_flipped;
-  cv::flip(back.img, back_flipped, 1);  // back UVs are mirrored (the back seen from behind)
-  cv::hconcat(front.img, back_flipped, g.texture);
-  // UVs: front in the left half, back mirrored in the right half, v down.
-  g.uvs.resize(g.pattern_xy.size());
-  const Vec2 centre = 0.5f * (lo + hi);
-  for (std::size_t q = 0; q < g.pattern_xy.size(); ++q) {
-    const Vec2 p = g.pattern_xy[q] + centre;
-    const float u_local = (p.x() - lo.x()) * ppm / panel_size.width;
-    const float v = (hi.y() - p.y()) * ppm / panel_size.height;
-    const float u = g.panel[q] == Panel::kFront ? 0.5f * u_local : 0.5f + 0.5f * (1.f - u_local);
-    g.uvs[q] = Vec2(std::clamp(u, 0.f, 1.f), std::clamp(v, 0.f, 1.f));
-  }
+  Panels panels = make_panels(d.shape, options);
+  const Palette pal = paint_fabric(panels, ap, rng);
+  draw_details(panels, d, category, pal, ap, rng);
+  assign_texture(g, panels);
   g.validate("make_garment");
   return g;
 }
