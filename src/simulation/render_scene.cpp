@@ -124,11 +124,11 @@ Renderer::~Renderer() {
   if (impl_ && impl_->device) rtcReleaseDevice(impl_->device);
 }
 
-RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& camera,
-                              const Eigen::Isometry3d& T_world_camera) const {
+namespace {
+
+void validate_scene(const RenderScene& scene, const core::Camera& camera) {
   if (auto e = camera.validate()) throw Error("render camera", *e);
-  const int n_objects = static_cast<int>(scene.objects.size());
-  for (int i = 0; i < n_objects; ++i) {
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const RenderObject& o = scene.objects[i];
     const std::string where = "render object " + std::to_string(i);
     o.mesh.validate(where);
@@ -140,13 +140,15 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   for (std::size_t k = 0; k < scene.capsules.size(); ++k)
     if (!(scene.capsules[k].radius_m > 0))
       throw Error("render capsule " + std::to_string(k), "radius must be positive");
+}
 
-  // --- Embree scene -------------------------------------------------------------------------
-  RTCScene rtc_scene = rtcNewScene(impl_->device);
-  for (int i = 0; i < n_objects; ++i) {
+/// The scene's triangle meshes as one committed Embree scene; geometry id = object index.
+RTCScene build_embree_scene(RTCDevice device, const RenderScene& scene) {
+  RTCScene rtc_scene = rtcNewScene(device);
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
     if (m.faces.empty()) continue;
-    RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
+    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
                                                            3 * sizeof(float), m.vertices.size()));
     auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
@@ -154,7 +156,7 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
     if (!vb || !ib) {
       rtcReleaseGeometry(geom);
       rtcReleaseScene(rtc_scene);
-      throw Error("renderer", "Embree buffer allocation failed: " + embree_error_text(rtcGetDeviceError(impl_->device)));
+      throw Error("renderer", "Embree buffer allocation failed: " + embree_error_text(rtcGetDeviceError(device)));
     }
     for (std::size_t v = 0; v < m.vertices.size(); ++v)
       for (int c = 0; c < 3; ++c) vb[3 * v + c] = m.vertices[v][c];
@@ -165,11 +167,15 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
     rtcReleaseGeometry(geom);
   }
   rtcCommitScene(rtc_scene);
+  return rtc_scene;
+}
 
-  std::vector<std::vector<Eigen::Vector3d>> normals(n_objects);
-  for (int i = 0; i < n_objects; ++i) {
+/// Unit vertex normals per object (the mesh's own when it has them), empty when not smoothing.
+std::vector<std::vector<Eigen::Vector3d>> object_normals(const RenderScene& scene, bool smooth) {
+  std::vector<std::vector<Eigen::Vector3d>> normals(scene.objects.size());
+  if (!smooth) return normals;
+  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
-    if (!options_.smooth_normals) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
       normals[i].resize(m.normals.size());
       for (std::size_t v = 0; v < m.normals.size(); ++v) normals[i][v] = m.normals[v].cast<double>().normalized();
@@ -177,7 +183,10 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
       normals[i] = vertex_normals(m);
     }
   }
+  return normals;
+}
 
+RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera) {
   RenderOutput out;
   out.camera = camera;
   out.T_world_camera = T_world_camera;
@@ -189,153 +198,197 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   out.triangle.create(H, W, CV_32S);
   out.barycentric.create(H, W, CV_32FC2);
   out.normal_camera.create(H, W, CV_32FC3);
+  return out;
+}
 
+/// The nearest hit along one ray: object index (meshes first, then capsules), triangle, barycentrics (u, v) and the
+/// ray parameter t of a direction with unit camera z (t = depth). object < 0: nothing hit.
+struct RayHit {
+  double t = kInf;
+  int object = -1, triangle = -1;
+  double u = 0, v = 0;
+};
+
+/// Embree's hit on the meshes, refined in double precision (Möller–Trumbore on the hit triangle), so depth and
+/// barycentrics are exact to the float vertex positions, not to Embree's float arithmetic.
+RayHit intersect_meshes(RTCScene rtc_scene, const RenderScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh;
+  rh.ray.org_x = static_cast<float>(origin.x());
+  rh.ray.org_y = static_cast<float>(origin.y());
+  rh.ray.org_z = static_cast<float>(origin.z());
+  rh.ray.dir_x = static_cast<float>(d.x());
+  rh.ray.dir_y = static_cast<float>(d.y());
+  rh.ray.dir_z = static_cast<float>(d.z());
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.time = 0.0f;
+  rh.ray.mask = 0xFFFFFFFFu;
+  rh.ray.id = 0;
+  rh.ray.flags = 0;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(rtc_scene, &ctx, &rh);
+
+  RayHit hit;
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
+  hit.object = static_cast<int>(rh.hit.geomID);
+  hit.triangle = static_cast<int>(rh.hit.primID);
+  hit.t = rh.ray.tfar;
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  const core::Mesh& m = scene.objects[hit.object].mesh;
+  const auto& f = m.faces[hit.triangle];
+  const Eigen::Vector3d p0 = m.vertices[f[0]].cast<double>(), p1 = m.vertices[f[1]].cast<double>(),
+                        p2 = m.vertices[f[2]].cast<double>();
+  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, pv = d.cross(e2);
+  const double det = e1.dot(pv);
+  if (std::abs(det) > 1e-300) {
+    const Eigen::Vector3d tv = origin - p0, qv = tv.cross(e1);
+    const double u = tv.dot(pv) / det, v = d.dot(qv) / det, t = e2.dot(qv) / det;
+    if (t > 0 && std::abs(t - hit.t) < 1e-3 * std::max(1.0, hit.t)) {
+      hit.t = t;
+      hit.u = u;
+      hit.v = v;
+    }
+  }
+  return hit;
+}
+
+/// A capsule nearer than the mesh hit replaces it.
+void intersect_capsules(const RenderScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
+  const int n_objects = static_cast<int>(scene.objects.size());
+  const double d_len = d.norm();
+  const Eigen::Vector3d d_unit = d / d_len;
+  for (std::size_t k = 0; k < scene.capsules.size(); ++k) {
+    const double s = intersect_capsule(origin, d_unit, scene.capsules[k]);
+    const double t = s / d_len;  // along the unit-z direction
+    if (t < hit.t) {
+      hit.t = t;
+      hit.object = n_objects + static_cast<int>(k);
+      hit.triangle = -1;
+      hit.u = hit.v = 0;
+    }
+  }
+}
+
+/// What the surface looks like at a hit: unit normal (not yet facing the camera), albedo (BGR) and instance id.
+struct SurfaceSample {
+  Eigen::Vector3d n;
+  cv::Vec3d albedo;
+  std::uint8_t id;
+};
+
+SurfaceSample sample_surface(const RenderScene& scene, const std::vector<std::vector<Eigen::Vector3d>>& normals,
+                             bool smooth_normals, const RayHit& hit, const Eigen::Vector3d& p) {
+  const int n_objects = static_cast<int>(scene.objects.size());
+  SurfaceSample s;
+  if (hit.object >= n_objects) {
+    const Capsule& c = scene.capsules[hit.object - n_objects];
+    s.n = capsule_normal(p, c);
+    s.albedo = cv::Vec3d(c.color[0], c.color[1], c.color[2]);
+    s.id = c.instance_id;
+    return s;
+  }
+  const RenderObject& o = scene.objects[hit.object];
+  const core::Mesh& m = o.mesh;
+  const auto& f = m.faces[hit.triangle];
+  const double w0 = 1 - hit.u - hit.v, w1 = hit.u, w2 = hit.v;
+  Eigen::Vector3d& n = s.n;
+  if (smooth_normals) {
+    n = w0 * normals[hit.object][f[0]] + w1 * normals[hit.object][f[1]] + w2 * normals[hit.object][f[2]];
+  } else {
+    n = (m.vertices[f[1]] - m.vertices[f[0]]).cast<double>().cross((m.vertices[f[2]] - m.vertices[f[0]]).cast<double>());
+  }
+  if (n.norm() == 0) n = Eigen::Vector3d::UnitZ();
+  n.normalize();
+  if (!o.texture.empty()) {
+    const Eigen::Vector2d uv =
+        w0 * m.uvs[f[0]].cast<double>() + w1 * m.uvs[f[1]].cast<double>() + w2 * m.uvs[f[2]].cast<double>();
+    s.albedo = sample_bilinear(o.texture, uv.x(), uv.y());
+  } else if (m.colors.size() == m.vertices.size() && !m.colors.empty()) {
+    // Vertex colours are RGB; the images are BGR.
+    for (int c = 0; c < 3; ++c)
+      s.albedo[2 - c] = w0 * m.colors[f[0]][c] + w1 * m.colors[f[1]][c] + w2 * m.colors[f[2]][c];
+  } else {
+    s.albedo = cv::Vec3d(o.color[0], o.color[1], o.color[2]);
+  }
+  s.id = o.instance_id;
+  return s;
+}
+
+void write_background(RenderOutput& out, int x, int y, const cv::Vec3b& sky) {
+  out.color.at<cv::Vec3b>(y, x) = sky;
+  out.depth_m.at<float>(y, x) = 0.0f;
+  out.mask.at<std::uint8_t>(y, x) = kMaskNone;
+  out.object.at<int>(y, x) = -1;
+  out.triangle.at<int>(y, x) = -1;
+  out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(0, 0);
+  out.normal_camera.at<cv::Vec3f>(y, x) = cv::Vec3f(0, 0, 0);
+}
+
+/// Runs `row(y)` for every row, in contiguous bands of rows per thread (threads never share cache lines).
+template <class RowFn>
+void for_each_row(int H, int threads, const RowFn& row) {
+  const int n_threads = std::max(1, std::min(threads, H));
+  if (n_threads == 1) {
+    for (int y = 0; y < H; ++y) row(y);
+    return;
+  }
+  std::vector<std::thread> workers;
+  for (int t = 0; t < n_threads; ++t)
+    workers.emplace_back([&, t]() {
+      const int y0 = H * t / n_threads, y1 = H * (t + 1) / n_threads;
+      for (int y = y0; y < y1; ++y) row(y);
+    });
+  for (auto& w : workers) w.join();
+}
+
+}  // namespace
+
+RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& camera,
+                              const Eigen::Isometry3d& T_world_camera) const {
+  validate_scene(scene, camera);
+  RTCScene rtc_scene = build_embree_scene(impl_->device, scene);
+  const std::vector<std::vector<Eigen::Vector3d>> normals = object_normals(scene, options_.smooth_normals);
+  RenderOutput out = allocate_output(camera, T_world_camera);
   const Eigen::Matrix3d R = T_world_camera.linear();
   const Eigen::Vector3d origin = T_world_camera.translation();
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
 
   auto shade_row = [&](int y) {
-    RTCIntersectContext ctx;
-    rtcInitIntersectContext(&ctx);
-    for (int x = 0; x < W; ++x) {
+    for (int x = 0; x < camera.width; ++x) {
       // Ray direction with unit z in the camera frame, so the ray parameter t equals the depth z.
       const Eigen::Vector3d d_cam((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
       const Eigen::Vector3d d = R * d_cam;
-      RTCRayHit rh;
-      rh.ray.org_x = static_cast<float>(origin.x());
-      rh.ray.org_y = static_cast<float>(origin.y());
-      rh.ray.org_z = static_cast<float>(origin.z());
-      rh.ray.dir_x = static_cast<float>(d.x());
-      rh.ray.dir_y = static_cast<float>(d.y());
-      rh.ray.dir_z = static_cast<float>(d.z());
-      rh.ray.tnear = 0.0f;
-      rh.ray.tfar = std::numeric_limits<float>::infinity();
-      rh.ray.time = 0.0f;
-      rh.ray.mask = 0xFFFFFFFFu;
-      rh.ray.id = 0;
-      rh.ray.flags = 0;
-      rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-      rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-      rtcIntersect1(rtc_scene, &ctx, &rh);
-
-      double best_t = kInf;
-      int hit_object = -1, hit_tri = -1;
-      double bu = 0, bv = 0;
-      if (rh.hit.geomID != RTC_INVALID_GEOMETRY_ID) {
-        hit_object = static_cast<int>(rh.hit.geomID);
-        hit_tri = static_cast<int>(rh.hit.primID);
-        best_t = rh.ray.tfar;
-        bu = rh.hit.u;
-        bv = rh.hit.v;
-        // Refine in double precision (Möller–Trumbore on the hit triangle), so depth and
-        // barycentrics are exact to the float vertex positions, not to Embree's float arithmetic.
-        const core::Mesh& m = scene.objects[hit_object].mesh;
-        const auto& f = m.faces[hit_tri];
-        const Eigen::Vector3d p0 = m.vertices[f[0]].cast<double>(), p1 = m.vertices[f[1]].cast<double>(),
-                              p2 = m.vertices[f[2]].cast<double>();
-        const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, pv = d.cross(e2);
-        const double det = e1.dot(pv);
-        if (std::abs(det) > 1e-300) {
-          const Eigen::Vector3d tv = origin - p0, qv = tv.cross(e1);
-          const double u = tv.dot(pv) / det, v = d.dot(qv) / det, t = e2.dot(qv) / det;
-          if (t > 0 && std::abs(t - best_t) < 1e-3 * std::max(1.0, best_t)) {
-            best_t = t;
-            bu = u;
-            bv = v;
-          }
-        }
-      }
-      const double d_len = d.norm();
-      const Eigen::Vector3d d_unit = d / d_len;
-      for (std::size_t k = 0; k < scene.capsules.size(); ++k) {
-        const double s = intersect_capsule(origin, d_unit, scene.capsules[k]);
-        const double t = s / d_len;  // along the unit-z direction
-        if (t < best_t) {
-          best_t = t;
-          hit_object = n_objects + static_cast<int>(k);
-          hit_tri = -1;
-          bu = bv = 0;
-        }
-      }
-
-      if (hit_object < 0) {
-        out.color.at<cv::Vec3b>(y, x) = scene.sky_color;
-        out.depth_m.at<float>(y, x) = 0.0f;
-        out.mask.at<std::uint8_t>(y, x) = kMaskNone;
-        out.object.at<int>(y, x) = -1;
-        out.triangle.at<int>(y, x) = -1;
-        out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(0, 0);
-        out.normal_camera.at<cv::Vec3f>(y, x) = cv::Vec3f(0, 0, 0);
+      RayHit hit = intersect_meshes(rtc_scene, scene, origin, d);
+      intersect_capsules(scene, origin, d, hit);
+      if (hit.object < 0) {
+        write_background(out, x, y, scene.sky_color);
         continue;
       }
-
-      const Eigen::Vector3d p = origin + best_t * d;
-      Eigen::Vector3d n;
-      cv::Vec3d albedo;
-      std::uint8_t id;
-      if (hit_object < n_objects) {
-        const RenderObject& o = scene.objects[hit_object];
-        const core::Mesh& m = o.mesh;
-        const auto& f = m.faces[hit_tri];
-        const double w0 = 1 - bu - bv, w1 = bu, w2 = bv;
-        if (options_.smooth_normals) {
-          n = w0 * normals[hit_object][f[0]] + w1 * normals[hit_object][f[1]] + w2 * normals[hit_object][f[2]];
-        } else {
-          n = (m.vertices[f[1]] - m.vertices[f[0]]).cast<double>().cross((m.vertices[f[2]] - m.vertices[f[0]]).cast<double>());
-        }
-        if (n.norm() == 0) n = Eigen::Vector3d::UnitZ();
-        n.normalize();
-        if (!o.texture.empty()) {
-          const Eigen::Vector2d uv =
-              w0 * m.uvs[f[0]].cast<double>() + w1 * m.uvs[f[1]].cast<double>() + w2 * m.uvs[f[2]].cast<double>();
-          albedo = sample_bilinear(o.texture, uv.x(), uv.y());
-        } else if (m.colors.size() == m.vertices.size() && !m.colors.empty()) {
-          // Vertex colours are RGB; the images are BGR.
-          for (int c = 0; c < 3; ++c)
-            albedo[2 - c] = w0 * m.colors[f[0]][c] + w1 * m.colors[f[1]][c] + w2 * m.colors[f[2]][c];
-        } else {
-          albedo = cv::Vec3d(o.color[0], o.color[1], o.color[2]);
-        }
-        id = o.instance_id;
-      } else {
-        const Capsule& c = scene.capsules[hit_object - n_objects];
-        n = capsule_normal(p, c);
-        albedo = cv::Vec3d(c.color[0], c.color[1], c.color[2]);
-        id = c.instance_id;
-      }
-      if (n.dot(d) > 0) n = -n;  // two-sided: the normal faces the camera
+      const Eigen::Vector3d p = origin + hit.t * d;
+      SurfaceSample s = sample_surface(scene, normals, options_.smooth_normals, hit, p);
+      if (s.n.dot(d) > 0) s.n = -s.n;  // two-sided: the normal faces the camera
       // colour = albedo · (ambient + diffuse · max(0, n·l))
-      const double shade = scene.light.ambient + scene.light.diffuse * std::max(0.0, n.dot(to_light));
+      const double shade = scene.light.ambient + scene.light.diffuse * std::max(0.0, s.n.dot(to_light));
       cv::Vec3b col;
-      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[c] * shade);
-      const Eigen::Vector3d n_cam = R.transpose() * n;
-
+      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(s.albedo[c] * shade);
+      const Eigen::Vector3d n_cam = R.transpose() * s.n;
       out.color.at<cv::Vec3b>(y, x) = col;
-      out.depth_m.at<float>(y, x) = static_cast<float>(best_t);
-      out.mask.at<std::uint8_t>(y, x) = id;
-      out.object.at<int>(y, x) = hit_object;
-      out.triangle.at<int>(y, x) = hit_tri;
-      out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(bu), static_cast<float>(bv));
+      out.depth_m.at<float>(y, x) = static_cast<float>(hit.t);
+      out.mask.at<std::uint8_t>(y, x) = s.id;
+      out.object.at<int>(y, x) = hit.object;
+      out.triangle.at<int>(y, x) = hit.triangle;
+      out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(hit.u), static_cast<float>(hit.v));
       out.normal_camera.at<cv::Vec3f>(y, x) =
           cv::Vec3f(static_cast<float>(n_cam.x()), static_cast<float>(n_cam.y()), static_cast<float>(n_cam.z()));
     }
   };
-
-  const int n_threads = std::max(1, std::min(options_.threads, H));
-  if (n_threads == 1) {
-    for (int y = 0; y < H; ++y) shade_row(y);
-  } else {
-    std::vector<std::thread> workers;
-    // Contiguous bands of rows, so threads never write into the same cache lines.
-    for (int t = 0; t < n_threads; ++t)
-      workers.emplace_back([&, t]() {
-        const int y0 = H * t / n_threads, y1 = H * (t + 1) / n_threads;
-        for (int y = y0; y < y1; ++y) shade_row(y);
-      });
-    for (auto& w : workers) w.join();
-  }
+  for_each_row(camera.height, options_.threads, shade_row);
   rtcReleaseScene(rtc_scene);
   return out;
 }

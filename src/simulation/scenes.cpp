@@ -275,6 +275,133 @@ Eigen::Matrix3d hand_rotation(const Eigen::Matrix3d& R, double side) {
 
 }  // namespace
 
+namespace {
+
+/// Among the front panel's particles within two rows of the top, the leftmost and the rightmost.
+std::array<int, 2> top_corner_particles(const Garment& garment) {
+  float ymax = -1e9f;
+  for (const auto& q : garment.pattern_xy) ymax = std::max(ymax, q.y());
+  int left = -1, right = -1;
+  for (std::size_t k = 0; k < garment.particle_count(); ++k) {
+    if (garment.panel[k] != Panel::kFront || garment.pattern_xy[k].y() < ymax - 2.5f * garment.rest_spacing_m) continue;
+    if (left < 0 || garment.pattern_xy[k].x() < garment.pattern_xy[static_cast<std::size_t>(left)].x()) left = static_cast<int>(k);
+    if (right < 0 || garment.pattern_xy[k].x() > garment.pattern_xy[static_cast<std::size_t>(right)].x()) right = static_cast<int>(k);
+  }
+  return {left, right};
+}
+
+/// A particle and its seam partners (the grasp pinches both layers).
+std::vector<int> with_seam_partners(const Garment& garment, int p) {
+  std::vector<int> v{p};
+  for (const auto& [a, b] : garment.seams) {
+    if (a == p) v.push_back(b);
+    if (b == p) v.push_back(a);
+  }
+  return v;
+}
+
+/// The two hands of a hold scene and the motion they make, phase by phase.
+class HoldMotion {
+ public:
+  HoldMotion(Scene& s, const Garment& garment, int gi, std::array<int, 2> corners, const HoldOptions& hold)
+      : s_(s), garment_(garment), gi_(gi), corners_(corners), hold_(hold) {
+    hand_ = {s.world.grasp_particles(gi, with_seam_partners(garment, corners[0]), world_pos(corners[0])),
+             s.world.grasp_particles(gi, with_seam_partners(garment, corners[1]), world_pos(corners[1]))};
+    rest_ = {world_pos(corners[0]), world_pos(corners[1])};
+  }
+
+  /// After the garment has settled between the hands: the centre, the direction to the camera, the motion's sign.
+  void start(core::Rng& rng) {
+    mid_ = 0.5 * (rest_[0] + rest_[1]);
+    to_cam_ = (hold_.camera_position_m - mid_).normalized();
+    sign_ = rng.bernoulli(0.5) ? 1.0 : -1.0;
+    pose_ = {s_.world.grasp_pose(hand_[0]), s_.world.grasp_pose(hand_[1])};
+  }
+
+  /// Frame f of frames_per_phase of `phase`: sets both hands' poses (translate, scale, rotate in and out of plane
+  /// by a sine out and back), and in "regrasp" lets hand 1 go and take its corner again.
+  void move(const std::string& phase, int f, int frames_per_phase) {
+    const double u = static_cast<double>(f + 1) / frames_per_phase;  // 0..1 within the phase
+    const double wave = std::sin(2 * M_PI * u);                      // out and back
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d shift = Eigen::Vector3d::Zero();
+    if (phase == "translate") shift = Eigen::Vector3d(sign_ * hold_.translate_m * wave, 0, 0);
+    else if (phase == "scale") shift = to_cam_ * (hold_.scale_m * wave);
+    else if (phase == "in_plane") R = Eigen::AngleAxisd(sign_ * hold_.in_plane_rad * wave, to_cam_).toRotationMatrix();
+    else if (phase == "out_of_plane")
+      R = Eigen::AngleAxisd(sign_ * hold_.out_of_plane_rad * wave, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+    for (std::size_t h = 0; h < 2; ++h) {
+      pose_[h].linear() = R;
+      pose_[h].translation() = mid_ + R * (rest_[h] - mid_) + shift;
+    }
+    if (phase == "regrasp") regrasp(f, frames_per_phase);
+    for (std::size_t h = 0; h < 2; ++h)
+      if (holding_[h]) s_.world.set_grasp_pose(hand_[h], pose_[h]);
+  }
+
+  HoldKeyframe keyframe(const std::string& phase) const {
+    HoldKeyframe kf;
+    kf.t_s = s_.world.time_s();
+    kf.phase = phase;
+    kf.positions = s_.world.garment_positions(gi_);
+    for (std::size_t h = 0; h < 2; ++h) {
+      kf.hands[h].T_world_hand.translation() = pose_[h].translation();
+      kf.hands[h].T_world_hand.linear() = hand_rotation(pose_[h].linear(), h == 0 ? -1.0 : 1.0);
+      kf.hands[h].holding = holding_[h];
+    }
+    return kf;
+  }
+
+  double sign() const { return sign_; }
+
+ private:
+  Eigen::Vector3d world_pos(int p) const {
+    return s_.world.garment_positions(gi_)[static_cast<std::size_t>(p)].cast<double>();
+  }
+
+  // [Diss §5.5.5] "momentarily held by just one arm ... regrasped": hand 1 lets go in the first eighth, waits, moves
+  // to where its corner now hangs, grasps it and carries it back.
+  void regrasp(int f, int frames_per_phase) {
+    const std::size_t h1 = 1;
+    const int right = corners_[1];
+    if (f == frames_per_phase / 8 && holding_[h1]) {
+      s_.world.release(hand_[h1]);
+      holding_[h1] = false;
+    }
+    const int fetch0 = frames_per_phase / 2, fetch1 = frames_per_phase * 5 / 8;
+    if (f >= fetch0 && f < fetch1) {
+      const double a = static_cast<double>(f - fetch0 + 1) / (fetch1 - fetch0);
+      const Eigen::Vector3d target = world_pos(right);
+      pose_[h1].translation() = (1 - a) * rest_[h1] + a * target;
+    } else if (f >= fetch1) {
+      if (!holding_[h1]) {
+        hand_[h1] = s_.world.grasp_particles(gi_, with_seam_partners(garment_, right), world_pos(right));
+        holding_[h1] = true;
+        pose_[h1] = s_.world.grasp_pose(hand_[h1]);
+      }
+      const double a = static_cast<double>(f - fetch1 + 1) / (frames_per_phase - fetch1);
+      const Eigen::Vector3d from = s_.world.grasp_pose(hand_[h1]).translation();
+      pose_[h1].translation() = from + a * (rest_[h1] - from);
+    } else if (!holding_[h1]) {
+      pose_[h1].translation() = rest_[h1];
+    }
+  }
+
+  Scene& s_;
+  const Garment& garment_;
+  int gi_;
+  std::array<int, 2> corners_;
+  const HoldOptions& hold_;
+  std::array<GraspId, 2> hand_{};
+  std::array<Eigen::Vector3d, 2> rest_;
+  std::array<bool, 2> holding_{true, true};
+  std::array<Eigen::Isometry3d, 2> pose_;
+  Eigen::Vector3d mid_, to_cam_;
+  double sign_ = 1;
+};
+
+}  // namespace
+
 HoldResult hold_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o, const HoldOptions& hold) {
   check(o, "hold_scene");
   if (!(hold.phase_s > 0 && hold.keyframe_dt_s > 0)) throw Error("hold_scene", "phase_s and keyframe_dt_s must be > 0");
@@ -289,106 +416,27 @@ HoldResult hold_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
   const double top_y = 0.5 * garment.height_m;
   T.translation() = Eigen::Vector3d(rng.uniform(-0.03, 0.03), 0, hold.hold_height_m - top_y);
   const int gi = s.world.add_garment(garment, T);
-  // Top corners: among particles within two rows of the top, the leftmost and the rightmost.
-  float ymax = -1e9f;
-  for (const auto& q : garment.pattern_xy) ymax = std::max(ymax, q.y());
-  int left = -1, right = -1;
-  for (std::size_t k = 0; k < garment.particle_count(); ++k) {
-    if (garment.panel[k] != Panel::kFront || garment.pattern_xy[k].y() < ymax - 2.5f * garment.rest_spacing_m) continue;
-    if (left < 0 || garment.pattern_xy[k].x() < garment.pattern_xy[static_cast<std::size_t>(left)].x()) left = static_cast<int>(k);
-    if (right < 0 || garment.pattern_xy[k].x() > garment.pattern_xy[static_cast<std::size_t>(right)].x()) right = static_cast<int>(k);
-  }
-  res.corner_particles = {left, right};
-  auto with_partner = [&](int p) {
-    std::vector<int> v{p};
-    for (const auto& [a, b] : garment.seams) {
-      if (a == p) v.push_back(b);
-      if (b == p) v.push_back(a);
-    }
-    return v;
-  };
-  auto world_pos = [&](int p) { return s.world.garment_positions(gi)[static_cast<std::size_t>(p)].cast<double>(); };
-  std::array<GraspId, 2> hand{s.world.grasp_particles(gi, with_partner(left), world_pos(left)),
-                              s.world.grasp_particles(gi, with_partner(right), world_pos(right))};
-  std::array<Eigen::Vector3d, 2> rest{world_pos(left), world_pos(right)};
-  std::array<bool, 2> holding{true, true};
+  res.corner_particles = top_corner_particles(garment);
+  HoldMotion motion(s, garment, gi, res.corner_particles, hold);
   s.world.simulate(0.8);  // let it hang between the hands
+  motion.start(rng);
 
-  const Eigen::Vector3d mid = 0.5 * (rest[0] + rest[1]);
-  const Eigen::Vector3d to_cam = (hold.camera_position_m - mid).normalized();
-  const double sign = rng.bernoulli(0.5) ? 1.0 : -1.0;
   const double dt = s.world.options().frame_dt_s;
   const int frames_per_phase = std::max(1, static_cast<int>(std::lround(hold.phase_s / dt)));
   const int frames_per_key = std::max(1, static_cast<int>(std::lround(hold.keyframe_dt_s / dt)));
   const std::vector<std::string> phases{"translate", "scale", "in_plane", "out_of_plane", "regrasp"};
   const int total_frames = frames_per_phase * static_cast<int>(phases.size());
-  std::array<Eigen::Isometry3d, 2> pose{s.world.grasp_pose(hand[0]), s.world.grasp_pose(hand[1])};
   int frame = 0;
-  auto keyframe = [&](const std::string& phase) {
-    HoldKeyframe kf;
-    kf.t_s = s.world.time_s();
-    kf.phase = phase;
-    kf.positions = s.world.garment_positions(gi);
-    for (int h = 0; h < 2; ++h) {
-      kf.hands[static_cast<std::size_t>(h)].T_world_hand.translation() = pose[static_cast<std::size_t>(h)].translation();
-      kf.hands[static_cast<std::size_t>(h)].T_world_hand.linear() =
-          hand_rotation(pose[static_cast<std::size_t>(h)].linear(), h == 0 ? -1.0 : 1.0);
-      kf.hands[static_cast<std::size_t>(h)].holding = holding[static_cast<std::size_t>(h)];
-    }
-    res.keyframes.push_back(kf);
-  };
-  for (std::size_t ph = 0; ph < phases.size(); ++ph) {
+  for (const std::string& phase : phases)
     for (int f = 0; f < frames_per_phase; ++f, ++frame) {
-      const double u = static_cast<double>(f + 1) / frames_per_phase;  // 0..1 within the phase
-      const double wave = std::sin(2 * M_PI * u);                      // out and back
-      Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
-      Eigen::Vector3d shift = Eigen::Vector3d::Zero();
-      const std::string& phase = phases[ph];
-      if (phase == "translate") shift = Eigen::Vector3d(sign * hold.translate_m * wave, 0, 0);
-      else if (phase == "scale") shift = to_cam * (hold.scale_m * wave);
-      else if (phase == "in_plane") R = Eigen::AngleAxisd(sign * hold.in_plane_rad * wave, to_cam).toRotationMatrix();
-      else if (phase == "out_of_plane")
-        R = Eigen::AngleAxisd(sign * hold.out_of_plane_rad * wave, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-      for (int h = 0; h < 2; ++h) {
-        const std::size_t hi = static_cast<std::size_t>(h);
-        pose[hi].linear() = R;
-        pose[hi].translation() = mid + R * (rest[hi] - mid) + shift;
-      }
-      if (phase == "regrasp") {
-        // [Diss §5.5.5] "momentarily held by just one arm ... regrasped": hand 1 lets go in the
-        // first quarter, waits, moves to where its corner now hangs, grasps it and carries it back.
-        const std::size_t h1 = 1;
-        if (f == frames_per_phase / 8 && holding[h1]) {
-          s.world.release(hand[h1]);
-          holding[h1] = false;
-        }
-        const int fetch0 = frames_per_phase / 2, fetch1 = frames_per_phase * 5 / 8;
-        if (f >= fetch0 && f < fetch1) {
-          const double a = static_cast<double>(f - fetch0 + 1) / (fetch1 - fetch0);
-          const Eigen::Vector3d target = world_pos(right);
-          pose[h1].translation() = (1 - a) * rest[h1] + a * target;
-        } else if (f >= fetch1) {
-          if (!holding[h1]) {
-            hand[h1] = s.world.grasp_particles(gi, with_partner(right), world_pos(right));
-            holding[h1] = true;
-            pose[h1] = s.world.grasp_pose(hand[h1]);
-          }
-          const double a = static_cast<double>(f - fetch1 + 1) / (frames_per_phase - fetch1);
-          const Eigen::Vector3d from = s.world.grasp_pose(hand[h1]).translation();
-          pose[h1].translation() = from + a * (rest[h1] - from);
-        } else if (!holding[h1]) {
-          pose[h1].translation() = rest[h1];
-        }
-      }
-      for (int h = 0; h < 2; ++h)
-        if (holding[static_cast<std::size_t>(h)]) s.world.set_grasp_pose(hand[static_cast<std::size_t>(h)], pose[static_cast<std::size_t>(h)]);
+      motion.move(phase, f, frames_per_phase);
       s.world.step_frame();
-      if (frame % frames_per_key == 0) keyframe(phase);
+      if (frame % frames_per_key == 0) res.keyframes.push_back(motion.keyframe(phase));
       core::report(o.progress, "hold: " + phase, static_cast<std::size_t>(frame + 1), static_cast<std::size_t>(total_frames));
     }
-  }
   s.simulated_s = s.world.time_s();
-  s.parameters = {{"left_particle", left}, {"right_particle", right}, {"sign", sign}};
+  s.parameters = {{"left_particle", res.corner_particles[0]}, {"right_particle", res.corner_particles[1]},
+                  {"sign", motion.sign()}};
   return res;
 }
 
