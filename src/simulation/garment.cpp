@@ -282,7 +282,97 @@ namespace {
 struct Grid {
   float h;
   int i0, j0, ni, nj;
+  Vec2 pos(int i, int j) const { return Vec2((i0 + i) * h, (j0 + j) * h); }
 };
+
+/// A triangle of panel p over grid points (i, j).
+struct GridTri {
+  int p;
+  std::array<std::array<int, 2>, 3> c;
+};
+
+/// The particle index of grid point (i, j) on panel p; -1 = no particle.
+struct GridIndex {
+  const Grid& gr;
+  std::vector<int> index;
+  explicit GridIndex(const Grid& g) : gr(g), index(static_cast<std::size_t>(g.ni * g.nj * 2), -1) {}
+  int& operator()(int i, int j, int p) { return index[static_cast<std::size_t>((p * gr.nj + j) * gr.ni + i)]; }
+};
+
+/// Triangles of the grid cells inside one panel's outline: full cells split along a checkerboard diagonal (no
+/// directional bias), cells with three corners inside give one triangle; a triangle is kept if its centroid is inside.
+void triangulate_panel(const Outline& o, const Grid& gr, int p, std::vector<GridTri>& tris) {
+  std::vector<char> in(static_cast<std::size_t>(gr.ni * gr.nj));
+  for (int j = 0; j < gr.nj; ++j)
+    for (int i = 0; i < gr.ni; ++i) in[static_cast<std::size_t>(j * gr.ni + i)] = inside(o, gr.pos(i, j));
+  auto I = [&](int i, int j) { return in[static_cast<std::size_t>(j * gr.ni + i)] != 0; };
+  auto centroid_in = [&](const std::array<int, 2>& u, const std::array<int, 2>& v, const std::array<int, 2>& w) {
+    return inside(o, (gr.pos(u[0], u[1]) + gr.pos(v[0], v[1]) + gr.pos(w[0], w[1])) / 3.f);
+  };
+  for (int j = 0; j + 1 < gr.nj; ++j)
+    for (int i = 0; i + 1 < gr.ni; ++i) {
+      const std::array<int, 2> a{i, j}, b{i + 1, j}, c{i + 1, j + 1}, d{i, j + 1};
+      const bool ia = I(i, j), ib = I(i + 1, j), ic = I(i + 1, j + 1), id = I(i, j + 1);
+      const int count = ia + ib + ic + id;
+      if (count == 4) {
+        if (((i + j) & 1) == 0) {
+          if (centroid_in(a, b, c)) tris.push_back({p, {a, b, c}});
+          if (centroid_in(a, c, d)) tris.push_back({p, {a, c, d}});
+        } else {
+          if (centroid_in(a, b, d)) tris.push_back({p, {a, b, d}});
+          if (centroid_in(b, c, d)) tris.push_back({p, {b, c, d}});
+        }
+      } else if (count == 3) {
+        std::vector<std::array<int, 2>> q;
+        for (const auto& v : {a, b, c, d})
+          if (I(v[0], v[1])) q.push_back(v);
+        if (centroid_in(q[0], q[1], q[2])) tris.push_back({p, {q[0], q[1], q[2]}});
+      }
+    }
+}
+
+/// Particles = grid points used by a triangle, numbered front first, row by row; the faces over them.
+void number_particles(Garment& g, const Grid& gr, int panels, const std::vector<GridTri>& tris, GridIndex& idx) {
+  for (const auto& t : tris)
+    for (const auto& v : t.c) idx(v[0], v[1], t.p) = 0;
+  for (int p = 0; p < panels; ++p)
+    for (int j = 0; j < gr.nj; ++j)
+      for (int i = 0; i < gr.ni; ++i) {
+        int& k = idx(i, j, p);
+        if (k < 0) continue;
+        k = static_cast<int>(g.pattern_xy.size());
+        g.pattern_xy.push_back(gr.pos(i, j));
+        g.panel.push_back(p == 0 ? Panel::kFront : Panel::kBack);
+        g.grid_ij.push_back({gr.i0 + i, gr.j0 + j});
+      }
+  for (const auto& t : tris) {
+    std::array<int, 3> f{idx(t.c[0][0], t.c[0][1], t.p), idx(t.c[1][0], t.c[1][1], t.p), idx(t.c[2][0], t.c[2][1], t.p)};
+    if (t.p == 1) std::swap(f[1], f[2]);  // back faces point down (outward)
+    g.faces.push_back(f);
+  }
+}
+
+/// Seams: a front boundary particle (on an edge used by one triangle) whose nearest outline edge is a sewn one,
+/// joined to the back particle at the same grid point if that one is a boundary particle too.
+void sew_seams(Garment& g, const Pattern& pat, const Grid& gr, GridIndex& idx) {
+  std::map<std::pair<int, int>, int> edge_count;
+  for (const auto& f : g.faces)
+    for (int e = 0; e < 3; ++e) ++edge_count[{std::min(f[e], f[(e + 1) % 3]), std::max(f[e], f[(e + 1) % 3])}];
+  std::vector<char> boundary(g.pattern_xy.size(), 0);
+  for (const auto& [e, c] : edge_count)
+    if (c == 1) boundary[static_cast<std::size_t>(e.first)] = boundary[static_cast<std::size_t>(e.second)] = 1;
+  if (pat.single_layer) return;
+  for (int j = 0; j < gr.nj; ++j)
+    for (int i = 0; i < gr.ni; ++i) {
+      const int f = idx(i, j, 0), b = idx(i, j, 1);
+      if (f < 0 || b < 0 || !boundary[static_cast<std::size_t>(f)] || !boundary[static_cast<std::size_t>(b)]) continue;
+      const auto [df, ef] = nearest_edge(pat.front, gr.pos(i, j));
+      const auto [db, eb] = nearest_edge(pat.back, gr.pos(i, j));
+      if (pat.front.open[static_cast<std::size_t>(ef)] || pat.back.open[static_cast<std::size_t>(eb)]) continue;
+      if (df > 1.5f * gr.h || db > 1.5f * gr.h) continue;
+      g.seams.emplace_back(f, b);
+    }
+}
 
 void build_particles(Garment& g, const Pattern& pat, float h, float table_offset, float layer_sep) {
   // Bounding box of both outlines.
@@ -296,88 +386,13 @@ void build_particles(Garment& g, const Pattern& pat, float h, float table_offset
   Grid gr{h, static_cast<int>(std::floor(lo.x() / h)) - 1, static_cast<int>(std::floor(lo.y() / h)) - 1, 0, 0};
   gr.ni = static_cast<int>(std::ceil(hi.x() / h)) + 2 - gr.i0;
   gr.nj = static_cast<int>(std::ceil(hi.y() / h)) + 2 - gr.j0;
-  auto pos = [&](int i, int j) { return Vec2((gr.i0 + i) * h, (gr.j0 + j) * h); };
 
   const int panels = pat.single_layer ? 1 : 2;
-  std::vector<int> index(static_cast<std::size_t>(gr.ni * gr.nj * 2), -1);
-  auto idx = [&](int i, int j, int p) -> int& { return index[static_cast<std::size_t>((p * gr.nj + j) * gr.ni + i)]; };
-  struct Tri {
-    int p;
-    std::array<std::array<int, 2>, 3> c;
-  };
-  std::vector<Tri> tris;
-  for (int p = 0; p < panels; ++p) {
-    const Outline& o = p == 0 ? pat.front : pat.back;
-    std::vector<char> in(static_cast<std::size_t>(gr.ni * gr.nj));
-    for (int j = 0; j < gr.nj; ++j)
-      for (int i = 0; i < gr.ni; ++i) in[static_cast<std::size_t>(j * gr.ni + i)] = inside(o, pos(i, j));
-    auto I = [&](int i, int j) { return in[static_cast<std::size_t>(j * gr.ni + i)] != 0; };
-    for (int j = 0; j + 1 < gr.nj; ++j)
-      for (int i = 0; i + 1 < gr.ni; ++i) {
-        const std::array<int, 2> a{i, j}, b{i + 1, j}, c{i + 1, j + 1}, d{i, j + 1};
-        const bool ia = I(i, j), ib = I(i + 1, j), ic = I(i + 1, j + 1), id = I(i, j + 1);
-        const int count = ia + ib + ic + id;
-        auto centroid_in = [&](const std::array<int, 2>& u, const std::array<int, 2>& v, const std::array<int, 2>& w) {
-          return inside(o, (pos(u[0], u[1]) + pos(v[0], v[1]) + pos(w[0], w[1])) / 3.f);
-        };
-        if (count == 4) {
-          // Split along the diagonal alternating in a checkerboard (no directional bias).
-          if (((i + j) & 1) == 0) {
-            if (centroid_in(a, b, c)) tris.push_back({p, {a, b, c}});
-            if (centroid_in(a, c, d)) tris.push_back({p, {a, c, d}});
-          } else {
-            if (centroid_in(a, b, d)) tris.push_back({p, {a, b, d}});
-            if (centroid_in(b, c, d)) tris.push_back({p, {b, c, d}});
-          }
-        } else if (count == 3) {
-          std::vector<std::array<int, 2>> q;
-          for (const auto& v : {a, b, c, d})
-            if (I(v[0], v[1])) q.push_back(v);
-          if (centroid_in(q[0], q[1], q[2])) tris.push_back({p, {q[0], q[1], q[2]}});
-        }
-      }
-  }
-  // Particles = vertices used by a triangle, numbered front first, row by row.
-  for (const auto& t : tris)
-    for (const auto& v : t.c) idx(v[0], v[1], t.p) = 0;
-  for (int p = 0; p < panels; ++p)
-    for (int j = 0; j < gr.nj; ++j)
-      for (int i = 0; i < gr.ni; ++i) {
-        int& k = idx(i, j, p);
-        if (k < 0) continue;
-        k = static_cast<int>(g.pattern_xy.size());
-        g.pattern_xy.push_back(pos(i, j));
-        g.panel.push_back(p == 0 ? Panel::kFront : Panel::kBack);
-        g.grid_ij.push_back({gr.i0 + i, gr.j0 + j});
-      }
-  for (const auto& t : tris) {
-    std::array<int, 3> f{idx(t.c[0][0], t.c[0][1], t.p), idx(t.c[1][0], t.c[1][1], t.p), idx(t.c[2][0], t.c[2][1], t.p)};
-    if (t.p == 1) std::swap(f[1], f[2]);  // back faces point down (outward)
-    g.faces.push_back(f);
-  }
-  // Boundary vertices: on an edge used by one triangle.
-  std::map<std::pair<int, int>, int> edge_count;
-  for (const auto& f : g.faces)
-    for (int e = 0; e < 3; ++e) ++edge_count[{std::min(f[e], f[(e + 1) % 3]), std::max(f[e], f[(e + 1) % 3])}];
-  std::vector<char> boundary(g.pattern_xy.size(), 0);
-  for (const auto& [e, c] : edge_count)
-    if (c == 1) boundary[static_cast<std::size_t>(e.first)] = boundary[static_cast<std::size_t>(e.second)] = 1;
-  // Seams: front boundary particle whose nearest outline edge is a sewn one, joined to the back
-  // particle at the same grid point if that one is a boundary particle too.
-  std::vector<char> seamed(g.pattern_xy.size(), 0);
-  if (!pat.single_layer) {
-    for (int j = 0; j < gr.nj; ++j)
-      for (int i = 0; i < gr.ni; ++i) {
-        const int f = idx(i, j, 0), b = idx(i, j, 1);
-        if (f < 0 || b < 0 || !boundary[static_cast<std::size_t>(f)] || !boundary[static_cast<std::size_t>(b)]) continue;
-        const auto [df, ef] = nearest_edge(pat.front, pos(i, j));
-        const auto [db, eb] = nearest_edge(pat.back, pos(i, j));
-        if (pat.front.open[static_cast<std::size_t>(ef)] || pat.back.open[static_cast<std::size_t>(eb)]) continue;
-        if (df > 1.5f * h || db > 1.5f * h) continue;
-        g.seams.emplace_back(f, b);
-        seamed[static_cast<std::size_t>(f)] = seamed[static_cast<std::size_t>(b)] = 1;
-      }
-  }
+  GridIndex idx(gr);
+  std::vector<GridTri> tris;
+  for (int p = 0; p < panels; ++p) triangulate_panel(p == 0 ? pat.front : pat.back, gr, p, tris);
+  number_particles(g, gr, panels, tris, idx);
+  sew_seams(g, pat, gr, idx);
   // Canonical flat pose: back panel on the table, front one layer (the collision distance) above;
   // the seams are stitches of that length.
   const std::size_t n = g.pattern_xy.size();
