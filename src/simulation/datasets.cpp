@@ -384,111 +384,127 @@ std::vector<Unit> hanging_units(const DatasetOptions& o) {
 
 // ---- pile --------------------------------------------------------------------------------------
 
-std::vector<Unit> pile_units(const DatasetOptions& o) {
-  const int piles = o.count > 0 ? o.count : (o.quick ? 1 : 20);
-  std::vector<Unit> units;
-  for (int k = 0; k < piles; ++k) {
-    Unit u;
-    u.name = fmt("p%04d", k);
-    u.make = [o, k, id = u.name](const std::string& dir) {
-      const std::uint64_t pile_seed = core::derive_seed(o.seed, static_cast<std::uint64_t>(k));
-      core::Rng rng(pile_seed);
-      const int n = o.quick ? 5 : rng.uniform_int(5, 8);  // issue 4: piles of 5–8 garments
-      std::vector<Garment> garments;
-      const auto& cats = core::all_categories();
-      for (int g = 0; g < n; ++g) {
-        const core::Category cat = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
-        garments.push_back(make_garment(cat, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)),
-                                        garment_options(o)));
-      }
-      Scene scene = pile_scene(garments, core::derive_seed(pile_seed, 1), scene_options(o));
-      const WorldCameras cams(o.cameras);
-      core::Rng srng(core::derive_seed(pile_seed, 7));
-      const OverheadCapture c = cams.capture_overhead(scene.world, srng);
-      core::DatasetItem item;
-      item.id = id;
-      write_rgbd(dir, 0, c.rgbd, item.files);
-      // Stereo pair: 8-bit images, mask and ground-truth disparity of the left image as 16-bit
-      // PNG in 1/256 px (0 = no surface).
-      core::write_image(p(dir, "left.png"), c.stereo.left);
-      core::write_image(p(dir, "right.png"), c.stereo.right);
-      core::write_image(p(dir, "left_mask.png"), c.stereo.mask);
-      cv::Mat disp16;
-      c.stereo.disparity_px.convertTo(disp16, CV_16U, 256.0);
-      core::write_image(p(dir, "disparity.png"), disp16);
-      const StereoOptions& so = cams.options().stereo;
-      const json stereo = {{"format_version", kSimulatedDatasetVersion},
-                           {"fx", so.camera.fx},
-                           {"fy", so.camera.fy},
-                           {"cx", so.camera.cx},
-                           {"cy", so.camera.cy},
-                           {"width", so.camera.width},
-                           {"height", so.camera.height},
-                           {"baseline_m", so.baseline_m},
-                           {"disparity_scale", 256},
-                           {"right_gain", so.right_gain},
-                           {"right_offset", so.right_offset},
-                           {"T_world_left", pose_json(c.T_world_left)}};
-      core::write_text_file(p(dir, "stereo.json"), stereo.dump(1) + "\n");
-      for (const char* role : {"left", "right", "left_mask", "disparity", "stereo"})
-        item.files[role] = std::string(role) + (std::string(role) == "stereo" ? ".json" : ".png");
-      json ranges;
-      write_mesh(p(dir, frame_file(0, "vertices.ply")), combined_mesh(scene.world, ranges));
-      item.files["vertices"] = frame_file(0, "vertices.ply");
+/// The stereo pair beside a pile frame: 8-bit images, mask and ground-truth disparity of the left image as 16-bit
+/// PNG in 1/256 px (0 = no surface), and stereo.json.
+void write_stereo_pair(const std::string& dir, const OverheadCapture& c, const StereoOptions& so, core::DatasetItem& item) {
+  core::write_image(p(dir, "left.png"), c.stereo.left);
+  core::write_image(p(dir, "right.png"), c.stereo.right);
+  core::write_image(p(dir, "left_mask.png"), c.stereo.mask);
+  cv::Mat disp16;
+  c.stereo.disparity_px.convertTo(disp16, CV_16U, 256.0);
+  core::write_image(p(dir, "disparity.png"), disp16);
+  const json stereo = {{"format_version", kSimulatedDatasetVersion},
+                       {"fx", so.camera.fx},
+                       {"fy", so.camera.fy},
+                       {"cx", so.camera.cx},
+                       {"cy", so.camera.cy},
+                       {"width", so.camera.width},
+                       {"height", so.camera.height},
+                       {"baseline_m", so.baseline_m},
+                       {"disparity_scale", 256},
+                       {"right_gain", so.right_gain},
+                       {"right_offset", so.right_offset},
+                       {"T_world_left", pose_json(c.T_world_left)}};
+  core::write_text_file(p(dir, "stereo.json"), stereo.dump(1) + "\n");
+  for (const char* role : {"left", "right", "left_mask", "disparity", "stereo"})
+    item.files[role] = std::string(role) + (std::string(role) == "stereo" ? ".json" : ".png");
+}
 
-      // Top item: among garments seen on at least 0.04 % of the image (the minimum region size of
-      // [Diss §3.2.2]), the one with the largest mean true height over its visible pixels — what
-      // [Diss]'s largest-average-disparity rule estimates. Covered fraction: 1 − visible / seen alone.
-      const double min_pixels = 0.0004 * c.rgbd.mask.total();
-      const RenderScene full = scene_from_world(scene.world, cams.options().scene);
-      json per = json::array();
-      int top = -1;
-      double top_height = -1;
-      json uncovered = json::array();
-      for (int g = 0; g < n; ++g) {
-        const std::uint8_t gid = garment_mask_id(g);
-        const cv::Mat vis = c.rgbd.mask == gid;
-        const int visible = cv::countNonZero(vis);
-        const double mean_h = visible > 0 ? cv::mean(c.height_m, vis)[0] : 0.0;
-        RenderScene alone;
-        alone.light = full.light;
-        for (const auto& obj : full.objects)
-          if (obj.kind != SurfaceKind::kGarment || obj.instance_id == gid) alone.objects.push_back(obj);
-        const RenderOutput ra = cams.renderer().render(alone, cams.options().kinect.camera, c.T_world_rgbd);
-        const int alone_px = cv::countNonZero(ra.mask == gid);
-        const double covered = alone_px > 0 ? 1.0 - double(visible) / alone_px : 1.0;
-        if (visible >= min_pixels && mean_h > top_height) {
-          top_height = mean_h;
-          top = gid;
-        }
-        if (alone_px > 0 && covered < 0.02) uncovered.push_back(gid);
-        per.push_back({{"mask_id", gid},
+/// Each garment of a pile as labels.json lists it, and the top item.
+struct PileGarments {
+  json per = json::array();
+  json uncovered = json::array();
+  int top = -1;  ///< mask id of the top item, -1 = none
+};
+
+/// Top item: among garments seen on at least 0.04 % of the image (the minimum region size of [Diss §3.2.2]), the one
+/// with the largest mean true height over its visible pixels — what [Diss]'s largest-average-disparity rule
+/// estimates. Covered fraction: 1 − visible / seen alone.
+PileGarments label_pile_garments(const Scene& scene, const std::vector<Garment>& garments, const WorldCameras& cams,
+                                 const OverheadCapture& c, const json& ranges) {
+  PileGarments out;
+  const double min_pixels = 0.0004 * c.rgbd.mask.total();
+  const RenderScene full = scene_from_world(scene.world, cams.options().scene);
+  double top_height = -1;
+  for (int g = 0; g < static_cast<int>(garments.size()); ++g) {
+    const std::uint8_t gid = garment_mask_id(g);
+    const cv::Mat vis = c.rgbd.mask == gid;
+    const int visible = cv::countNonZero(vis);
+    const double mean_h = visible > 0 ? cv::mean(c.height_m, vis)[0] : 0.0;
+    RenderScene alone;
+    alone.light = full.light;
+    for (const auto& obj : full.objects)
+      if (obj.kind != SurfaceKind::kGarment || obj.instance_id == gid) alone.objects.push_back(obj);
+    const RenderOutput ra = cams.renderer().render(alone, cams.options().kinect.camera, c.T_world_rgbd);
+    const int alone_px = cv::countNonZero(ra.mask == gid);
+    const double covered = alone_px > 0 ? 1.0 - double(visible) / alone_px : 1.0;
+    if (visible >= min_pixels && mean_h > top_height) {
+      top_height = mean_h;
+      out.top = gid;
+    }
+    if (alone_px > 0 && covered < 0.02) out.uncovered.push_back(gid);
+    out.per.push_back({{"mask_id", gid},
                        {"garment", garment_json(garments[static_cast<std::size_t>(g)])},
                        {"visible_px", visible},
                        {"visible_fraction", double(visible) / c.rgbd.mask.total()},
                        {"mean_visible_height_m", mean_h},
                        {"covered_fraction", covered},
                        {"vertex_range", ranges[static_cast<std::size_t>(g)]}});
-      }
-      const json labels = {{"format_version", kSimulatedDatasetVersion},
-                           {"kind", "pile"},
-                           {"pile", k},
-                           {"garments", per},
-                           {"top_item", top},
-                           {"uncovered_items", uncovered},
-                           {"scene", scene_json(scene)},
-                           {"T_world_camera", pose_json(c.T_world_rgbd)}};
-      core::write_text_file(p(dir, "labels.json"), labels.dump(1) + "\n");
-      item.files["labels"] = "labels.json";
-      item.instance = k;
-      if (top > 0) {
-        const Garment& tg = garments[static_cast<std::size_t>(top - kMaskFirstGarment)];
-        item.category = core::category_name(tg.category);
-        item.characteristics = tg.characteristics;
-      }
-      item.attributes = {{"top_item", std::to_string(top)}, {"garments", std::to_string(n)}};
-      return std::vector<core::DatasetItem>{item};
-    };
+  }
+  return out;
+}
+
+/// Pile k of the dataset: 5–8 seeded garments of seeded categories (5 with quick), dropped, captured overhead.
+std::vector<core::DatasetItem> make_pile(const DatasetOptions& o, int k, const std::string& id, const std::string& dir) {
+  const std::uint64_t pile_seed = core::derive_seed(o.seed, static_cast<std::uint64_t>(k));
+  core::Rng rng(pile_seed);
+  const int n = o.quick ? 5 : rng.uniform_int(5, 8);
+  std::vector<Garment> garments;
+  const auto& cats = core::all_categories();
+  for (int g = 0; g < n; ++g) {
+    const core::Category cat = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
+    garments.push_back(make_garment(cat, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)), garment_options(o)));
+  }
+  Scene scene = pile_scene(garments, core::derive_seed(pile_seed, 1), scene_options(o));
+  const WorldCameras cams(o.cameras);
+  core::Rng srng(core::derive_seed(pile_seed, 7));
+  const OverheadCapture c = cams.capture_overhead(scene.world, srng);
+  core::DatasetItem item;
+  item.id = id;
+  write_rgbd(dir, 0, c.rgbd, item.files);
+  write_stereo_pair(dir, c, cams.options().stereo, item);
+  json ranges;
+  write_mesh(p(dir, frame_file(0, "vertices.ply")), combined_mesh(scene.world, ranges));
+  item.files["vertices"] = frame_file(0, "vertices.ply");
+
+  const PileGarments pg = label_pile_garments(scene, garments, cams, c, ranges);
+  const json labels = {{"format_version", kSimulatedDatasetVersion},
+                       {"kind", "pile"},
+                       {"pile", k},
+                       {"garments", pg.per},
+                       {"top_item", pg.top},
+                       {"uncovered_items", pg.uncovered},
+                       {"scene", scene_json(scene)},
+                       {"T_world_camera", pose_json(c.T_world_rgbd)}};
+  core::write_text_file(p(dir, "labels.json"), labels.dump(1) + "\n");
+  item.files["labels"] = "labels.json";
+  item.instance = k;
+  if (pg.top > 0) {
+    const Garment& tg = garments[static_cast<std::size_t>(pg.top - kMaskFirstGarment)];
+    item.category = core::category_name(tg.category);
+    item.characteristics = tg.characteristics;
+  }
+  item.attributes = {{"top_item", std::to_string(pg.top)}, {"garments", std::to_string(n)}};
+  return std::vector<core::DatasetItem>{item};
+}
+
+std::vector<Unit> pile_units(const DatasetOptions& o) {
+  const int piles = o.count > 0 ? o.count : (o.quick ? 1 : 20);
+  std::vector<Unit> units;
+  for (int k = 0; k < piles; ++k) {
+    Unit u;
+    u.name = fmt("p%04d", k);
+    u.make = [o, k, id = u.name](const std::string& dir) { return make_pile(o, k, id, dir); };
     units.push_back(std::move(u));
   }
   return units;
