@@ -73,6 +73,126 @@ double median_point_spacing(const geometry::KdTree3& tree, std::size_t max_sampl
   return d[d.size() / 2];
 }
 
+namespace {
+
+/// Radius neighbourhoods in compressed rows: row r is point row_point[r], its neighbours
+/// nb_index[row_begin[r] .. row_begin[r + 1]) with squared distances nb_d2; row_of[i] = row of point i or -1.
+struct NeighbourRows {
+  std::vector<std::int32_t> row_of;
+  std::vector<std::uint32_t> row_point;
+  std::vector<std::size_t> row_begin = {0};
+  std::vector<std::uint32_t> nb_index;
+  std::vector<float> nb_d2;
+  std::size_t query_rows = 0;  ///< the first rows are the queries'
+  std::size_t count(std::size_t r) const { return row_begin[r + 1] - row_begin[r]; }
+};
+
+/// One radius search per point involved: first the queries (with a valid normal), then every neighbour of theirs
+/// whose SPFH is needed.
+NeighbourRows neighbour_rows(const geometry::KdTree3& tree, const geometry::Normals& normals,
+                             const std::vector<std::uint32_t>& queries, float radius, std::size_t cap) {
+  const std::size_t n = tree.size();
+  const auto& pts = tree.points();
+  NeighbourRows nr;
+  nr.row_of.assign(n, -1);
+  nr.nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
+  nr.nb_d2.reserve(n * 64);
+  geometry::Neighbours nb;
+  auto add_row = [&](std::uint32_t i) {
+    nr.row_of[i] = static_cast<std::int32_t>(nr.row_point.size());
+    nr.row_point.push_back(i);
+    if (normals.valid(i)) {
+      if (cap == 0) {
+        tree.radius_append(pts[i], radius, nr.nb_index, nr.nb_d2);
+      } else {
+        tree.radius(pts[i], radius, nb, cap);
+        nr.nb_index.insert(nr.nb_index.end(), nb.indices.begin(), nb.indices.end());
+        nr.nb_d2.insert(nr.nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
+      }
+    }
+    nr.row_begin.push_back(nr.nb_index.size());
+  };
+  for (std::uint32_t q : queries) {
+    if (normals.valid(q) && nr.row_of[q] < 0) add_row(q);
+  }
+  nr.query_rows = nr.row_point.size();
+  for (std::size_t r = 0; r < nr.query_rows; ++r) {
+    for (std::size_t k = nr.row_begin[r]; k < nr.row_begin[r + 1]; ++k) {
+      if (nr.row_of[nr.nb_index[k]] < 0) add_row(nr.nb_index[k]);
+    }
+  }
+  return nr;
+}
+
+/// SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds 100 / (neighbours - 1) to one bin per
+/// feature; f1 in [-pi, pi], f2 and f3 in [-1, 1]. Without a neighbour cap the radius relation is symmetric (the same
+/// float distance both ways), and a pair's feature does not depend on its order, so each pair of rows is computed
+/// once and counted in both histograms.
+std::vector<Hist> spfh_histograms(const NeighbourRows& nr, const std::vector<Eigen::Vector3f>& pts,
+                                  const geometry::Normals& normals, bool symmetric) {
+  const auto& nrm = normals.normals;
+  const std::size_t rows_total = nr.row_point.size();
+  std::vector<Hist> spfh(rows_total);
+  for (Hist& h : spfh) h.fill(0.0f);
+  for (std::size_t r = 0; r < rows_total; ++r) {
+    const std::uint32_t i = nr.row_point[r];
+    const std::size_t count = nr.count(r);
+    if (count < 2) continue;
+    const float incr = 100.0f / static_cast<float>(count - 1);
+    for (std::size_t k = nr.row_begin[r]; k < nr.row_begin[r + 1]; ++k) {
+      const std::uint32_t j = nr.nb_index[k];
+      if (j == i || !normals.valid(j)) continue;
+      const std::int32_t rj = nr.row_of[j];
+      if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
+      const auto f = pair_feature(pts[i], nrm[i], pts[j], nrm[j]);
+      if (!f) continue;
+      const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
+      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
+      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
+      Hist& h = spfh[r];
+      h[b1] += incr;
+      h[b2] += incr;
+      h[b3] += incr;
+      if (symmetric && rj >= 0) {
+        const std::size_t rjs = static_cast<std::size_t>(rj);
+        const float incr_j = 100.0f / static_cast<float>(nr.count(rjs) - 1);
+        Hist& hj = spfh[rjs];
+        hj[b1] += incr_j;
+        hj[b2] += incr_j;
+        hj[b3] += incr_j;
+      }
+    }
+  }
+  return spfh;
+}
+
+/// [Diss Eq. 3.22] FPFH(p) = SPFH(p) + 1/k sum w_i SPFH(p_i) of query row r into `rows`; as PCL's
+/// weightPointSPFHSignature: w_i = 1 / |p - p_i|^2 over the neighbours other than p itself, each block rescaled to
+/// sum 100. False when no pair around p is defined (nothing appended).
+bool append_fpfh(const NeighbourRows& nr, const std::vector<Hist>& spfh, std::size_t r, bool add_own_spfh,
+                 std::vector<float>& rows) {
+  Hist acc;
+  acc.fill(0.0f);
+  for (std::size_t k = nr.row_begin[r]; k < nr.row_begin[r + 1]; ++k) {
+    if (nr.nb_d2[k] == 0.0f) continue;  // the query itself
+    const Hist& h = spfh[static_cast<std::size_t>(nr.row_of[nr.nb_index[k]])];
+    const float wgt = 1.0f / nr.nb_d2[k];
+    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) acc[b] += h[b] * wgt;
+  }
+  std::array<double, 3> sums = {0.0, 0.0, 0.0};
+  for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) sums[b / kFpfhSubBins] += acc[b];
+  if (sums[0] == 0.0 && sums[1] == 0.0 && sums[2] == 0.0) return false;
+  for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) {
+    const double s = sums[b / kFpfhSubBins];
+    float v = s != 0.0 ? static_cast<float>(acc[b] * (100.0 / s)) : 0.0f;
+    if (add_own_spfh) v += spfh[r][b];
+    rows.push_back(v);
+  }
+  return true;
+}
+
+}  // namespace
+
 FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const FpfhOptions& options,
                         const std::vector<std::uint32_t>& query_indices) {
   if (auto err = options.validate()) throw Error("FpfhOptions", *err);
@@ -87,9 +207,6 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
   result.radius_m = options.radius_m > 0.0 ? options.radius_m : options.radius_spacing_factor * median_point_spacing(tree);
   result.descriptors = cv::Mat(0, kFpfhSize, CV_32F);
   if (n == 0 || !(result.radius_m > 0.0)) return result;
-  const auto& pts = tree.points();
-  const auto& nrm = normals.normals;
-  const float radius = static_cast<float>(result.radius_m);
   const std::size_t cap = static_cast<std::size_t>(options.max_neighbours);
 
   std::vector<std::uint32_t> queries = query_indices;
@@ -97,107 +214,17 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
     queries.resize(n);
     for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
   }
+  const NeighbourRows nr = neighbour_rows(tree, normals, queries, static_cast<float>(result.radius_m), cap);
+  const std::vector<Hist> spfh = spfh_histograms(nr, tree.points(), normals, cap == 0);
 
-  // One radius search per point involved, kept in compressed rows: first the queries (with a valid
-  // normal), then every neighbour of theirs whose SPFH is needed.
-  std::vector<std::int32_t> row_of(n, -1);
-  std::vector<std::uint32_t> row_point;
-  std::vector<std::size_t> row_begin = {0};
-  std::vector<std::uint32_t> nb_index;
-  std::vector<float> nb_d2;
-  nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
-  nb_d2.reserve(n * 64);
-  geometry::Neighbours nb;
-  auto add_row = [&](std::uint32_t i) {
-    row_of[i] = static_cast<std::int32_t>(row_point.size());
-    row_point.push_back(i);
-    if (normals.valid(i)) {
-      if (cap == 0) {
-        tree.radius_append(pts[i], radius, nb_index, nb_d2);
-      } else {
-        tree.radius(pts[i], radius, nb, cap);
-        nb_index.insert(nb_index.end(), nb.indices.begin(), nb.indices.end());
-        nb_d2.insert(nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
-      }
-    }
-    row_begin.push_back(nb_index.size());
-  };
-  for (std::uint32_t q : queries) {
-    if (normals.valid(q) && row_of[q] < 0) add_row(q);
-  }
-  const std::size_t query_rows = row_point.size();
-  for (std::size_t r = 0; r < query_rows; ++r) {
-    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
-      if (row_of[nb_index[k]] < 0) add_row(nb_index[k]);
-    }
-  }
-  const std::size_t rows_total = row_point.size();
-
-  // SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds
-  // 100 / (neighbours - 1) to one bin per feature; f1 in [-pi, pi], f2 and f3 in [-1, 1].
-  // Without a neighbour cap the radius relation is symmetric (the same float distance both ways),
-  // and a pair's feature does not depend on its order, so each pair of rows is computed once and
-  // counted in both histograms.
-  std::vector<Hist> spfh(rows_total);
-  for (Hist& h : spfh) h.fill(0.0f);
-  const bool symmetric = cap == 0;
-  for (std::size_t r = 0; r < rows_total; ++r) {
-    const std::uint32_t i = row_point[r];
-    const std::size_t count = row_begin[r + 1] - row_begin[r];
-    if (count < 2) continue;
-    const float incr = 100.0f / static_cast<float>(count - 1);
-    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
-      const std::uint32_t j = nb_index[k];
-      if (j == i || !normals.valid(j)) continue;
-      const std::int32_t rj = row_of[j];
-      if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
-      const auto f = pair_feature(pts[i], nrm[i], pts[j], nrm[j]);
-      if (!f) continue;
-      const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
-      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
-      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
-      Hist& h = spfh[r];
-      h[b1] += incr;
-      h[b2] += incr;
-      h[b3] += incr;
-      if (symmetric && rj >= 0) {
-        const std::size_t rjs = static_cast<std::size_t>(rj);
-        const float incr_j = 100.0f / static_cast<float>(row_begin[rjs + 1] - row_begin[rjs] - 1);
-        Hist& hj = spfh[rjs];
-        hj[b1] += incr_j;
-        hj[b2] += incr_j;
-        hj[b3] += incr_j;
-      }
-    }
-  }
-
-  // [Diss Eq. 3.22] FPFH(p) = SPFH(p) + 1/k sum w_i SPFH(p_i); as PCL's weightPointSPFHSignature:
-  // w_i = 1 / |p - p_i|^2 over the neighbours other than p itself, each block rescaled to sum 100.
   std::vector<float> rows;
-  rows.reserve(query_rows * kFpfhSize);
+  rows.reserve(nr.query_rows * kFpfhSize);
   for (std::uint32_t q : queries) {
-    const std::int32_t rq = row_of[q];
-    if (rq < 0 || static_cast<std::size_t>(rq) >= query_rows) continue;  // no valid normal
+    const std::int32_t rq = nr.row_of[q];
+    if (rq < 0 || static_cast<std::size_t>(rq) >= nr.query_rows) continue;  // no valid normal
     const std::size_t r = static_cast<std::size_t>(rq);
-    if (row_begin[r + 1] - row_begin[r] < 2) continue;
-    Hist acc;
-    acc.fill(0.0f);
-    for (std::size_t k = row_begin[r]; k < row_begin[r + 1]; ++k) {
-      if (nb_d2[k] == 0.0f) continue;  // the query itself
-      const Hist& h = spfh[static_cast<std::size_t>(row_of[nb_index[k]])];
-      const float wgt = 1.0f / nb_d2[k];
-      for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) acc[b] += h[b] * wgt;
-    }
-    std::array<double, 3> sums = {0.0, 0.0, 0.0};
-    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) sums[b / kFpfhSubBins] += acc[b];
-    if (sums[0] == 0.0 && sums[1] == 0.0 && sums[2] == 0.0) continue;  // no defined pair around p
-    for (std::size_t b = 0; b < static_cast<std::size_t>(kFpfhSize); ++b) {
-      const double s = sums[b / kFpfhSubBins];
-      float v = s != 0.0 ? static_cast<float>(acc[b] * (100.0 / s)) : 0.0f;
-      if (options.add_own_spfh) v += spfh[r][b];
-      rows.push_back(v);
-    }
-    result.point_indices.push_back(q);
+    if (nr.count(r) < 2) continue;
+    if (append_fpfh(nr, spfh, r, options.add_own_spfh, rows)) result.point_indices.push_back(q);
   }
   result.descriptors = cv::Mat(static_cast<int>(result.point_indices.size()), kFpfhSize, CV_32F);
   if (!rows.empty()) std::copy(rows.begin(), rows.end(), result.descriptors.ptr<float>(0));
