@@ -154,47 +154,47 @@ std::vector<std::pair<double, std::string>> read_tum_list(const fs::path& file) 
   return out;
 }
 
-}  // namespace
+/// One frame's two image files and its time.
+struct FrameFiles {
+  std::string color, depth;
+  double t_s = 0;
+  int number = 0;
+};
 
-FrameSequence::FrameSequence(const std::string& dir, std::optional<CameraInfo> camera_override) {
-  const fs::path root(dir);
-  std::error_code ec;
-  if (!fs::is_directory(root, ec)) throw Error(dir, "no such folder");
-  const fs::path cam_file = root / "camera.json";
-  const bool has_camera = fs::is_regular_file(cam_file, ec);
-
-  // 1. Our layout: NNNNNN.color.png + NNNNNN.depth.png.
-  std::map<int, Entry> ours;
+/// Our layout: NNNNNN.color.png + NNNNNN.depth.png, by frame number; t = number / 30 s.
+std::vector<FrameFiles> find_our_frames(const fs::path& root) {
+  std::map<int, FrameFiles> ours;
   static const std::regex kOurs(R"((\d+)\.(color|depth)\.png)");
   for (const auto& e : fs::directory_iterator(root)) {
     std::smatch m;
     const std::string name = e.path().filename().string();
     if (std::regex_match(name, m, kOurs)) {
-      Entry& en = ours[std::stoi(m[1])];
+      FrameFiles& en = ours[std::stoi(m[1])];
       en.number = std::stoi(m[1]);
       (m[2] == "color" ? en.color : en.depth) = e.path().string();
     }
   }
-  if (!ours.empty()) {
-    layout_ = Layout::kClothsense;
-    if (!camera_override && !has_camera) throw Error(dir, "frames found but camera.json is missing");
-    info_ = camera_override ? *camera_override : read_camera_json(cam_file.string());
-    for (auto& [n, en] : ours) {
-      if (en.color.empty()) throw Error(dir, "frame " + frame_stem(n) + " has depth but no colour image");
-      if (en.depth.empty()) throw Error(dir, "frame " + frame_stem(n) + " has colour but no depth image");
-      en.t_s = n / 30.0;
-      entries_.push_back(en);
-    }
-    return;
+  std::vector<FrameFiles> out;
+  for (auto& [n, en] : ours) {
+    en.t_s = n / 30.0;
+    out.push_back(en);
   }
+  return out;
+}
 
-  // 2. TUM RGB-D or a two-column match file.
-  CameraInfo tum_default;
-  tum_default.depth_scale = 5000.0;
+void check_our_frames(const std::vector<FrameFiles>& frames, const std::string& dir) {
+  for (const FrameFiles& en : frames) {
+    if (en.color.empty()) throw Error(dir, "frame " + frame_stem(en.number) + " has depth but no colour image");
+    if (en.depth.empty()) throw Error(dir, "frame " + frame_stem(en.number) + " has colour but no depth image");
+  }
+}
+
+/// TUM RGB-D's association file ("t1 p1 t2 p2" per line, either order); false when there is none.
+bool read_tum_associations(const fs::path& root, std::vector<FrameFiles>& out) {
+  std::error_code ec;
   for (const char* assoc_name : {"associations.txt", "assoc.txt", "associate.txt"}) {
     const fs::path assoc = root / assoc_name;
     if (!fs::is_regular_file(assoc, ec)) continue;
-    layout_ = Layout::kTum;
     std::istringstream in(read_text_file(assoc.string()));
     std::string line;
     while (std::getline(in, line)) {
@@ -203,73 +203,111 @@ FrameSequence::FrameSequence(const std::string& dir, std::optional<CameraInfo> c
       double t1, t2;
       std::string p1, p2;
       if (!(ls >> t1 >> p1 >> t2 >> p2)) throw Error(assoc.string(), "malformed line: " + line);
-      Entry en;
+      FrameFiles en;
       const bool rgb_first = p1.find("rgb") != std::string::npos || p2.find("depth") != std::string::npos;
       en.color = (root / (rgb_first ? p1 : p2)).string();
       en.depth = (root / (rgb_first ? p2 : p1)).string();
       en.t_s = rgb_first ? t1 : t2;
-      en.number = static_cast<int>(entries_.size());
-      entries_.push_back(en);
+      en.number = static_cast<int>(out.size());
+      out.push_back(en);
     }
-    break;
+    return true;
   }
-  if (entries_.empty() && fs::is_regular_file(root / "rgb.txt", ec) && fs::is_regular_file(root / "depth.txt", ec)) {
-    // Associate by nearest timestamp within 20 ms, as TUM's associate.py does.
-    layout_ = Layout::kTum;
-    auto rgb = read_tum_list(root / "rgb.txt");
-    auto depth = read_tum_list(root / "depth.txt");
-    std::sort(depth.begin(), depth.end());
-    for (const auto& [t, p] : rgb) {
-      auto it = std::lower_bound(depth.begin(), depth.end(), std::make_pair(t, std::string()));
-      const std::pair<double, std::string>* best = nullptr;
-      if (it != depth.end()) best = &*it;
-      if (it != depth.begin() && (!best || std::abs(std::prev(it)->first - t) < std::abs(best->first - t)))
-        best = &*std::prev(it);
-      if (best && std::abs(best->first - t) <= 0.02) {
-        Entry en{(root / p).string(), (root / best->second).string(), t, static_cast<int>(entries_.size())};
-        entries_.push_back(en);
-      }
+  return false;
+}
+
+/// TUM's rgb.txt and depth.txt associated by nearest timestamp within 20 ms, as TUM's associate.py does.
+std::vector<FrameFiles> associate_tum_lists(const fs::path& root) {
+  std::vector<FrameFiles> out;
+  auto rgb = read_tum_list(root / "rgb.txt");
+  auto depth = read_tum_list(root / "depth.txt");
+  std::sort(depth.begin(), depth.end());
+  for (const auto& [t, p] : rgb) {
+    auto it = std::lower_bound(depth.begin(), depth.end(), std::make_pair(t, std::string()));
+    const std::pair<double, std::string>* best = nullptr;
+    if (it != depth.end()) best = &*it;
+    if (it != depth.begin() && (!best || std::abs(std::prev(it)->first - t) < std::abs(best->first - t)))
+      best = &*std::prev(it);
+    if (best && std::abs(best->first - t) <= 0.02)
+      out.push_back({(root / p).string(), (root / best->second).string(), t, static_cast<int>(out.size())});
+  }
+  return out;
+}
+
+/// A match file of two image paths per line (Open3D's rgbd.match: "depth/0.png color/0.jpg"); false when there is none.
+bool read_match_file(const fs::path& root, std::vector<FrameFiles>& out) {
+  for (const auto& e : fs::directory_iterator(root)) {
+    if (e.path().extension() != ".match") continue;
+    std::istringstream in(read_text_file(e.path().string()));
+    std::string line;
+    while (std::getline(in, line)) {
+      std::istringstream ls(line);
+      std::string a, b;
+      if (!(ls >> a >> b)) continue;
+      const bool depth_first = a.find("depth") != std::string::npos;
+      out.push_back({(root / (depth_first ? b : a)).string(), (root / (depth_first ? a : b)).string(), out.size() / 30.0,
+                     static_cast<int>(out.size())});
     }
+    return true;
   }
-  if (entries_.empty()) {
-    // A match file of two image paths per line (Open3D's rgbd.match: "depth/0.png color/0.jpg").
-    for (const auto& e : fs::directory_iterator(root)) {
-      if (e.path().extension() != ".match") continue;
-      layout_ = Layout::kMatchFile;
-      std::istringstream in(read_text_file(e.path().string()));
-      std::string line;
-      while (std::getline(in, line)) {
-        std::istringstream ls(line);
-        std::string a, b;
-        if (!(ls >> a >> b)) continue;
-        const bool depth_first = a.find("depth") != std::string::npos;
-        Entry en{(root / (depth_first ? b : a)).string(), (root / (depth_first ? a : b)).string(),
-                 entries_.size() / 30.0, static_cast<int>(entries_.size())};
-        entries_.push_back(en);
-      }
-      tum_default.depth_scale = 1000.0;
+  return false;
+}
+
+/// Intrinsics of a folder without camera.json: `fallback` (TUM's), or Open3D's camera_*.json with fallback's depth scale.
+CameraInfo folder_camera(const fs::path& root, CameraInfo fallback) {
+  for (const auto& e : fs::directory_iterator(root)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind("camera", 0) == 0 && e.path().extension() == ".json") {
+      const double scale = fallback.depth_scale;
+      fallback = read_camera_json(e.path().string());
+      fallback.depth_scale = scale;
       break;
     }
   }
-  if (entries_.empty())
-    throw Error(dir, "no frames found (expected NNNNNN.color.png/NNNNNN.depth.png, a TUM RGB-D folder, or a .match file)");
-  if (camera_override) {
-    info_ = *camera_override;
-  } else if (has_camera) {
-    info_ = read_camera_json(cam_file.string());
-  } else {
-    info_ = tum_default;
-    // Open3D folders carry their intrinsics in camera_*.json.
-    for (const auto& e : fs::directory_iterator(root)) {
-      const std::string name = e.path().filename().string();
-      if (name.rfind("camera", 0) == 0 && e.path().extension() == ".json") {
-        const double scale = info_.depth_scale;
-        info_ = read_camera_json(e.path().string());
-        info_.depth_scale = scale;
-        break;
-      }
-    }
+  return fallback;
+}
+
+}  // namespace
+
+FrameSequence::FrameSequence(const std::string& dir, std::optional<CameraInfo> camera_override) {
+  const fs::path root(dir);
+  std::error_code ec;
+  if (!fs::is_directory(root, ec)) throw Error(dir, "no such folder");
+  const fs::path cam_file = root / "camera.json";
+  const bool has_camera = fs::is_regular_file(cam_file, ec);
+  auto keep = [this](const std::vector<FrameFiles>& files) {
+    for (const FrameFiles& f : files) entries_.push_back({f.color, f.depth, f.t_s, f.number});
+  };
+
+  // 1. Our layout.
+  const std::vector<FrameFiles> ours = find_our_frames(root);
+  if (!ours.empty()) {
+    layout_ = Layout::kClothsense;
+    if (!camera_override && !has_camera) throw Error(dir, "frames found but camera.json is missing");
+    info_ = camera_override ? *camera_override : read_camera_json(cam_file.string());
+    check_our_frames(ours, dir);
+    keep(ours);
+    return;
   }
+  // 2. TUM RGB-D (association file, or rgb.txt + depth.txt), or a two-column match file.
+  CameraInfo tum_default;
+  tum_default.depth_scale = 5000.0;
+  std::vector<FrameFiles> files;
+  if (read_tum_associations(root, files)) layout_ = Layout::kTum;
+  if (files.empty() && fs::is_regular_file(root / "rgb.txt", ec) && fs::is_regular_file(root / "depth.txt", ec)) {
+    layout_ = Layout::kTum;
+    files = associate_tum_lists(root);
+  }
+  if (files.empty() && read_match_file(root, files)) {
+    layout_ = Layout::kMatchFile;
+    tum_default.depth_scale = 1000.0;
+  }
+  if (files.empty())
+    throw Error(dir, "no frames found (expected NNNNNN.color.png/NNNNNN.depth.png, a TUM RGB-D folder, or a .match file)");
+  keep(files);
+  if (camera_override) info_ = *camera_override;
+  else if (has_camera) info_ = read_camera_json(cam_file.string());
+  else info_ = folder_camera(root, tum_default);
 }
 
 RgbdFrame FrameSequence::read(std::size_t i) const {

@@ -148,15 +148,17 @@ class ValueReader {
   bool binary_;
 };
 
-}  // namespace
+struct PlyHeader {
+  bool binary = false;
+  std::vector<Element> elements;
+};
 
-Mesh read_ply(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "no such file or cannot open");
+/// The header up to end_header: format and the elements with their properties.
+PlyHeader read_header(std::istream& in, const std::string& path) {
   std::string line;
   if (!std::getline(in, line) || line.rfind("ply", 0) != 0) throw Error(path, "not a PLY file (no \"ply\" magic)");
-  bool binary = false, format_seen = false;
-  std::vector<Element> elements;
+  PlyHeader h;
+  bool format_seen = false;
   for (;;) {
     if (!std::getline(in, line)) throw Error(path, "PLY header has no end_header");
     if (!line.empty() && line.back() == '\r') line.pop_back();
@@ -166,8 +168,8 @@ Mesh read_ply(const std::string& path) {
     if (word == "format") {
       std::string f;
       ls >> f;
-      if (f == "ascii") binary = false;
-      else if (f == "binary_little_endian") binary = true;
+      if (f == "ascii") h.binary = false;
+      else if (f == "binary_little_endian") h.binary = true;
       else throw Error(path, "unsupported PLY format \"" + f + "\" (ascii and binary_little_endian are read)");
       format_seen = true;
     } else if (word == "element") {
@@ -175,9 +177,9 @@ Mesh read_ply(const std::string& path) {
       long long count = -1;
       if (!(ls >> e.name >> count) || count < 0) throw Error(path, "malformed element line: " + line);
       e.count = static_cast<std::size_t>(count);
-      elements.push_back(e);
+      h.elements.push_back(e);
     } else if (word == "property") {
-      if (elements.empty()) throw Error(path, "property before any element");
+      if (h.elements.empty()) throw Error(path, "property before any element");
       Property p;
       std::string t;
       ls >> t;
@@ -191,69 +193,100 @@ Mesh read_ply(const std::string& path) {
         p.type = parse_type(t, path);
         ls >> p.name;
       }
-      elements.back().props.push_back(p);
+      h.elements.back().props.push_back(p);
     } else if (word == "end_header") {
       break;
     }
   }
   if (!format_seen) throw Error(path, "PLY header has no format line");
+  return h;
+}
 
-  Mesh mesh;
-  ValueReader reader(in, binary);
-  for (const Element& e : elements) {
-    const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
-    int ix = -1, iy = -1, iz = -1, inx = -1, iny = -1, inz = -1, ir = -1, ig = -1, ib = -1, iu = -1, iv = -1, iface = -1;
-    for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
-      const std::string& n = e.props[k].name;
-      if (n == "x") ix = k; else if (n == "y") iy = k; else if (n == "z") iz = k;
-      else if (n == "nx") inx = k; else if (n == "ny") iny = k; else if (n == "nz") inz = k;
-      else if (n == "red" || n == "r") ir = k; else if (n == "green" || n == "g") ig = k; else if (n == "blue" || n == "b") ib = k;
-      else if (n == "texture_u" || n == "s" || n == "u") iu = k; else if (n == "texture_v" || n == "t" || n == "v") iv = k;
-      else if (n == "vertex_indices" || n == "vertex_index") iface = k;
-    }
-    if (is_vertex && (ix < 0 || iy < 0 || iz < 0)) throw Error(path, "vertex element lacks x, y or z");
-    const bool has_n = inx >= 0 && iny >= 0 && inz >= 0, has_c = ir >= 0 && ig >= 0 && ib >= 0, has_t = iu >= 0 && iv >= 0;
-    std::vector<double> vals(e.props.size());
-    for (std::size_t i = 0; i < e.count; ++i) {
-      for (std::size_t k = 0; k < e.props.size(); ++k) {
-        const Property& p = e.props[k];
-        if (p.is_list) {
-          double cnt;
-          if (!reader.read(p.count_type, cnt))
-            throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
-                                  " declared in the header");
-          const int n = static_cast<int>(cnt);
-          std::vector<int> idx(static_cast<std::size_t>(std::max(0, n)));
-          for (int j = 0; j < n; ++j) {
-            double v;
-            if (!reader.read(p.type, v)) throw Error(path, "file ends inside " + e.name + " " + std::to_string(i));
-            idx[static_cast<std::size_t>(j)] = static_cast<int>(v);
-          }
-          if (static_cast<int>(k) == iface && is_face) {
-            if (n < 3) throw Error(path, "face " + std::to_string(i) + " has fewer than 3 vertices");
-            for (std::size_t j = 1; j + 1 < idx.size(); ++j) mesh.faces.push_back({idx[0], idx[j], idx[j + 1]});
-          }
-        } else if (!reader.read(p.type, vals[k])) {
-          throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
-                                " declared in the header");
-        }
-      }
-      if (is_vertex) {
-        mesh.vertices.emplace_back(vals[ix], vals[iy], vals[iz]);
-        if (has_n) mesh.normals.emplace_back(vals[inx], vals[iny], vals[inz]);
-        if (has_c) {
-          auto to_u8 = [&](int k) {
-            double v = vals[k];
-            if (e.props[k].type == Type::kF32 || e.props[k].type == Type::kF64) v *= 255.0;
-            return static_cast<unsigned char>(std::clamp(v, 0.0, 255.0));
-          };
-          mesh.colors.push_back({to_u8(ir), to_u8(ig), to_u8(ib)});
-        }
-        if (has_t) mesh.uvs.emplace_back(vals[iu], vals[iv]);
-      }
-    }
+/// Which property of an element holds what (-1 = absent).
+struct PropertyRoles {
+  int x = -1, y = -1, z = -1, nx = -1, ny = -1, nz = -1, r = -1, g = -1, b = -1, u = -1, v = -1, face = -1;
+  bool normals() const { return nx >= 0 && ny >= 0 && nz >= 0; }
+  bool colors() const { return r >= 0 && g >= 0 && b >= 0; }
+  bool uvs() const { return u >= 0 && v >= 0; }
+};
+
+PropertyRoles property_roles(const Element& e) {
+  PropertyRoles p;
+  for (int k = 0; k < static_cast<int>(e.props.size()); ++k) {
+    const std::string& n = e.props[k].name;
+    if (n == "x") p.x = k; else if (n == "y") p.y = k; else if (n == "z") p.z = k;
+    else if (n == "nx") p.nx = k; else if (n == "ny") p.ny = k; else if (n == "nz") p.nz = k;
+    else if (n == "red" || n == "r") p.r = k; else if (n == "green" || n == "g") p.g = k; else if (n == "blue" || n == "b") p.b = k;
+    else if (n == "texture_u" || n == "s" || n == "u") p.u = k; else if (n == "texture_v" || n == "t" || n == "v") p.v = k;
+    else if (n == "vertex_indices" || n == "vertex_index") p.face = k;
   }
-  if (!binary) {
+  return p;
+}
+
+/// Reads one list property of item i; a face's vertex indices become a triangle fan in mesh.faces.
+void read_list(ValueReader& reader, const Element& e, std::size_t i, const Property& p, bool face_list, Mesh& mesh,
+               const std::string& path) {
+  double cnt;
+  if (!reader.read(p.count_type, cnt))
+    throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
+                          " declared in the header");
+  const int n = static_cast<int>(cnt);
+  std::vector<int> idx(static_cast<std::size_t>(std::max(0, n)));
+  for (int j = 0; j < n; ++j) {
+    double v;
+    if (!reader.read(p.type, v)) throw Error(path, "file ends inside " + e.name + " " + std::to_string(i));
+    idx[static_cast<std::size_t>(j)] = static_cast<int>(v);
+  }
+  if (!face_list) return;
+  if (n < 3) throw Error(path, "face " + std::to_string(i) + " has fewer than 3 vertices");
+  for (std::size_t j = 1; j + 1 < idx.size(); ++j) mesh.faces.push_back({idx[0], idx[j], idx[j + 1]});
+}
+
+/// Appends one vertex (position, and normal, colour and uv where the element has them).
+void add_vertex(const Element& e, const PropertyRoles& pr, const std::vector<double>& vals, Mesh& mesh) {
+  mesh.vertices.emplace_back(vals[pr.x], vals[pr.y], vals[pr.z]);
+  if (pr.normals()) mesh.normals.emplace_back(vals[pr.nx], vals[pr.ny], vals[pr.nz]);
+  if (pr.colors()) {
+    auto to_u8 = [&](int k) {
+      double v = vals[k];
+      if (e.props[k].type == Type::kF32 || e.props[k].type == Type::kF64) v *= 255.0;
+      return static_cast<unsigned char>(std::clamp(v, 0.0, 255.0));
+    };
+    mesh.colors.push_back({to_u8(pr.r), to_u8(pr.g), to_u8(pr.b)});
+  }
+  if (pr.uvs()) mesh.uvs.emplace_back(vals[pr.u], vals[pr.v]);
+}
+
+/// Reads every item of one element; vertices and faces go into the mesh, other elements are skipped.
+void read_element(ValueReader& reader, const Element& e, Mesh& mesh, const std::string& path) {
+  const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
+  const PropertyRoles pr = property_roles(e);
+  if (is_vertex && (pr.x < 0 || pr.y < 0 || pr.z < 0)) throw Error(path, "vertex element lacks x, y or z");
+  std::vector<double> vals(e.props.size());
+  for (std::size_t i = 0; i < e.count; ++i) {
+    for (std::size_t k = 0; k < e.props.size(); ++k) {
+      const Property& p = e.props[k];
+      if (p.is_list) {
+        read_list(reader, e, i, p, static_cast<int>(k) == pr.face && is_face, mesh, path);
+      } else if (!reader.read(p.type, vals[k])) {
+        throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
+                              " declared in the header");
+      }
+    }
+    if (is_vertex) add_vertex(e, pr, vals, mesh);
+  }
+}
+
+}  // namespace
+
+Mesh read_ply(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "no such file or cannot open");
+  const PlyHeader header = read_header(in, path);
+  Mesh mesh;
+  ValueReader reader(in, header.binary);
+  for (const Element& e : header.elements) read_element(reader, e, mesh, path);
+  if (!header.binary) {
     double extra;
     if (in >> extra) throw Error(path, "more data than the header declares (wrong vertex or face count)");
   }
