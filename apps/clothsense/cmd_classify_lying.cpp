@@ -155,6 +155,182 @@ void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
   sub->add_flag("--grid-search", a.grid_search, "choose each SVM's C and gamma by inner cross-validation (ours, slow)");
 }
 
+int run_train(const LyingTrainArgs& a) {
+  const core::ProgressFn progress = progress_bar(a.quiet);
+  const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
+  const std::vector<std::string> cats = categories_of(d.articles, a.categories);
+  std::vector<const features::InstanceFeatures*> all;
+  for (const auto& art : d.articles)
+    for (const auto* f : instances_of(d, art)) all.push_back(f);
+  features::ArticleFeatureBuilder builder;
+  builder.fit(all);  // codebooks from the training set (here: all of it)
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(d.articles.size()), features::kLowLevelSize);
+  std::vector<int> y;
+  std::vector<core::Characteristics> c;
+  for (std::size_t i = 0; i < d.articles.size(); ++i) {
+    X.row(static_cast<Eigen::Index>(i)) =
+        classification::to_eigen(builder.article_vector(instances_of(d, d.articles[i]))).transpose();
+    y.push_back(static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[i].category) - cats.begin()));
+    c.push_back(d.articles[i].characteristics);
+  }
+  classification::LcshModel m = classification::LcshModel::train(cats, X, y, c, lcsh_options(a), progress);
+  m.set_feature_builder(std::move(builder));
+  m.save(a.model);
+  end_progress();
+  std::printf("trained on %zu articles of %zu categories (%s features)\n", d.articles.size(), cats.size(),
+              a.features.c_str());
+  for (std::size_t w = 0; w < cats.size(); ++w)
+    std::printf("  %-7s selection mask keeps %d of 27 characteristics\n", cats[w].c_str(),
+                static_cast<int>(m.selection_masks().row(static_cast<Eigen::Index>(w)).sum()));
+  std::printf("wrote %s\n", a.model.c_str());
+  return 0;
+}
+
+/// Scores a trained model on every article of a dataset.
+json eval_model(const LyingTrainArgs& a, const core::ProgressFn& progress) {
+  const auto& names = core::characteristic_names();
+  const classification::LcshModel m = classification::LcshModel::load(a.eval_model);
+  const LoadedData d = load_data(a.data, m.categories(), a.cache, progress);
+  const std::size_t K = m.categories().size();
+  Eigen::MatrixXd cb = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(K));
+  Eigen::MatrixXd cl = cb, cs = cb;
+  std::vector<int> correct(core::kCharacteristicCount, 0);
+  for (const auto& art : d.articles) {
+    std::vector<features::InstanceFeatures> inst;
+    for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+    const classification::LcshPrediction p = m.predict_instances(inst);
+    const int t = static_cast<int>(std::find(m.categories().begin(), m.categories().end(), art.category) -
+                                   m.categories().begin());
+    cs(t, p.category) += 1;
+    cl(t, p.category_lch) += 1;
+    if (p.category_baseline >= 0) cb(t, p.category_baseline) += 1;
+    for (int k = 0; k < core::kCharacteristicCount; ++k)
+      correct[static_cast<std::size_t>(k)] += p.characteristics.present.test(static_cast<std::size_t>(k)) ==
+                                              art.characteristics.test(static_cast<std::size_t>(k));
+  }
+  json out = {{"mode", "model"}, {"model", a.eval_model}, {"articles", d.articles.size()},
+              {"L-C-S-H", scores_json(m.categories(), cs)}, {"L-C-H", scores_json(m.categories(), cl)}};
+  if (m.baseline()) out["baseline"] = scores_json(m.categories(), cb);
+  for (int k = 0; k < core::kCharacteristicCount; ++k)
+    out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
+        static_cast<double>(correct[static_cast<std::size_t>(k)]) / static_cast<double>(d.articles.size());
+  return out;
+}
+
+/// Article-disjoint stratified k-fold cross-validation [Diss 3.6.1], codebooks per fold from its training articles.
+json eval_cross_validated(const LyingTrainArgs& a, const core::ProgressFn& progress) {
+  const auto& names = core::characteristic_names();
+  const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
+  const std::vector<std::string> cats = categories_of(d.articles, a.categories);
+  classification::CrossValidationOptions cv;
+  cv.folds = a.folds;
+  cv.seed = core::derive_seed(a.seed, 3);
+  const std::vector<int> folds = classification::lying_article_folds(d.index, d.articles, cv);
+  const std::vector<Eigen::MatrixXd> V = classification::fold_article_vectors(d.articles, d.by_item, folds, cv.folds, {}, progress);
+  classification::LcshOptions o = lcsh_options(a);
+  o.characteristic_svm.probability = false;
+  const classification::LyingCvResult r = classification::cross_validate_lying(cats, d.articles, folds, V, o, progress);
+  json out = {{"mode", "cross_validation"}, {"folds", cv.folds}, {"articles", r.tested_articles},
+              {"features", a.features},
+              {"L-C-S-H", scores_json(cats, r.confusion_lcsh)}, {"L-C-H", scores_json(cats, r.confusion_lch)},
+              {"baseline", scores_json(cats, r.confusion_baseline)}};
+  for (int k = 0; k < core::kCharacteristicCount; ++k)
+    out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
+        r.tested_articles ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
+                          : 0.0;
+  return out;
+}
+
+int run_eval(const LyingTrainArgs& a) {
+  const core::ProgressFn progress = progress_bar(a.quiet);
+  const json out = a.eval_model.empty() ? eval_cross_validated(a, progress) : eval_model(a, progress);
+  end_progress();
+  emit(out, a.out);
+  return 0;
+}
+
+/// One article from a folder of its frames and masks.
+json predict_article_folder(const classification::LcshModel& m, const std::string& article_dir) {
+  core::FrameSequence seq(article_dir);
+  if (seq.size() == 0) throw Error(article_dir, "no frames");
+  std::vector<features::InstanceFeatures> inst;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const core::RgbdFrame frame = seq.read(i);
+    const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
+    const cv::Mat ids = cv::imread(mask_path, cv::IMREAD_UNCHANGED);
+    if (ids.empty()) throw Error(mask_path, "cannot read the article mask");
+    inst.push_back(features::compute_instance_features(frame, classification::article_mask(ids)));
+  }
+  json out = prediction_json(m, m.predict_instances(inst));
+  out["instances"] = inst.size();
+  return out;
+}
+
+int run_predict(const LyingTrainArgs& a, const std::string& article_dir) {
+  const classification::LcshModel m = classification::LcshModel::load(a.eval_model);
+  json out;
+  if (fs::exists(fs::path(article_dir) / "index.json")) {
+    const LoadedData d = load_data(article_dir, {}, "", {});
+    out = json::array();
+    for (const auto& art : d.articles) {
+      std::vector<features::InstanceFeatures> inst;
+      for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+      json j = prediction_json(m, m.predict_instances(inst));
+      j["article"] = art.article;
+      j["true_category"] = art.category;
+      out.push_back(j);
+    }
+  } else {
+    out = predict_article_folder(m, article_dir);
+  }
+  emit(out, a.out);
+  return 0;
+}
+
+Command register_train(CLI::App& lying) {
+  auto a = std::make_shared<LyingTrainArgs>();
+  CLI::App* sub = lying.add_subcommand(
+      "train",
+      "Train on every article of a labelled lying dataset and save the model (codebooks, 27 characteristic SVMs,\n"
+      "category means, selection masks, baseline SVMs) as one JSON file.");
+  add_training_flags(sub, *a);
+  add_model_flags(sub, *a);
+  sub->add_option("--model", a->model, "model file to write")->required();
+  return {sub, [a]() -> int { return run_train(*a); }};
+}
+
+Command register_eval(CLI::App& lying) {
+  auto a = std::make_shared<LyingTrainArgs>();
+  CLI::App* sub = lying.add_subcommand(
+      "eval",
+      "Evaluate on a labelled lying dataset: with --model, score that model on every article; without, run\n"
+      "article-disjoint stratified k-fold cross-validation [Diss 3.6.1] (codebooks per fold from its training\n"
+      "articles). Prints JSON: mean TPR and row-normalised confusion of L-C-S-H, L-C-H and the baseline, and\n"
+      "per-characteristic accuracy.");
+  add_training_flags(sub, *a);
+  add_model_flags(sub, *a);
+  sub->add_option("--model", a->eval_model, "trained model to score (default: cross-validate instead)");
+  sub->add_option("--folds", a->folds, "cross-validation folds (without --model)")->check(CLI::Range(2, 100));
+  sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
+  return {sub, [a]() -> int { return run_eval(*a); }};
+}
+
+Command register_predict(CLI::App& lying) {
+  auto a = std::make_shared<LyingTrainArgs>();
+  auto article_dir = std::make_shared<std::string>();
+  CLI::App* sub = lying.add_subcommand(
+      "predict",
+      "Classify one article from its instances: ARTICLE_DIR holds frames (NNNNNN.color.png, NNNNNN.depth.png,\n"
+      "camera.json) with masks NNNNNN.mask.png (instance ids; garment ids 1..249 of the simulated datasets, else\n"
+      "any non-zero pixel), each frame one instance of the same article; or ARTICLE_DIR is a labelled dataset\n"
+      "(index.json) and every article in it is classified. Prints JSON: the L-C-S-H category, the L-C-H and\n"
+      "baseline categories, each characteristic's probability and the distances to the category means.");
+  sub->add_option("--model", a->eval_model, "trained model file (from 'classify lying train')")->required();
+  sub->add_option("article_dir", *article_dir, "folder of one article's frames + masks, or a dataset folder")->required();
+  sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
+  return {sub, [a, article_dir]() -> int { return run_predict(*a, *article_dir); }};
+}
+
 }  // namespace
 
 std::vector<Command> register_classify_lying(CLI::App& app) {
@@ -163,168 +339,7 @@ std::vector<Command> register_classify_lying(CLI::App& app) {
                                          "Lying clothing [Diss 3.3.2-3.6]: L-C-S-H (characteristic SVMs, category means,\n"
                                          "selection masks) and the one-vs-all SVM baseline on overhead RGB-D frames.");
   lying.require_subcommand(1);
-  std::vector<Command> commands;
-
-  {
-    auto a = std::make_shared<LyingTrainArgs>();
-    CLI::App* sub = lying.add_subcommand(
-        "train",
-        "Train on every article of a labelled lying dataset and save the model (codebooks, 27 characteristic SVMs,\n"
-        "category means, selection masks, baseline SVMs) as one JSON file.");
-    add_training_flags(sub, *a);
-    add_model_flags(sub, *a);
-    sub->add_option("--model", a->model, "model file to write")->required();
-    commands.push_back({sub, [a]() -> int {
-                          const core::ProgressFn progress = progress_bar(a->quiet);
-                          const LoadedData d = load_data(a->data, a->categories, a->cache, progress);
-                          const std::vector<std::string> cats = categories_of(d.articles, a->categories);
-                          std::vector<const features::InstanceFeatures*> all;
-                          for (const auto& art : d.articles)
-                            for (const auto* f : instances_of(d, art)) all.push_back(f);
-                          features::ArticleFeatureBuilder builder;
-                          builder.fit(all);  // codebooks from the training set (here: all of it)
-                          Eigen::MatrixXd X(static_cast<Eigen::Index>(d.articles.size()), features::kLowLevelSize);
-                          std::vector<int> y;
-                          std::vector<core::Characteristics> c;
-                          for (std::size_t i = 0; i < d.articles.size(); ++i) {
-                            X.row(static_cast<Eigen::Index>(i)) =
-                                classification::to_eigen(builder.article_vector(instances_of(d, d.articles[i]))).transpose();
-                            y.push_back(static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[i].category) - cats.begin()));
-                            c.push_back(d.articles[i].characteristics);
-                          }
-                          classification::LcshModel m =
-                              classification::LcshModel::train(cats, X, y, c, lcsh_options(*a), progress);
-                          m.set_feature_builder(std::move(builder));
-                          m.save(a->model);
-                          end_progress();
-                          std::printf("trained on %zu articles of %zu categories (%s features)\n", d.articles.size(),
-                                      cats.size(), a->features.c_str());
-                          for (std::size_t w = 0; w < cats.size(); ++w)
-                            std::printf("  %-7s selection mask keeps %d of 27 characteristics\n", cats[w].c_str(),
-                                        static_cast<int>(m.selection_masks().row(static_cast<Eigen::Index>(w)).sum()));
-                          std::printf("wrote %s\n", a->model.c_str());
-                          return 0;
-                        }});
-  }
-
-  {
-    auto a = std::make_shared<LyingTrainArgs>();
-    CLI::App* sub = lying.add_subcommand(
-        "eval",
-        "Evaluate on a labelled lying dataset: with --model, score that model on every article; without, run\n"
-        "article-disjoint stratified k-fold cross-validation [Diss 3.6.1] (codebooks per fold from its training\n"
-        "articles). Prints JSON: mean TPR and row-normalised confusion of L-C-S-H, L-C-H and the baseline, and\n"
-        "per-characteristic accuracy.");
-    add_training_flags(sub, *a);
-    add_model_flags(sub, *a);
-    sub->add_option("--model", a->eval_model, "trained model to score (default: cross-validate instead)");
-    sub->add_option("--folds", a->folds, "cross-validation folds (without --model)")->check(CLI::Range(2, 100));
-    sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
-    commands.push_back({sub, [a]() -> int {
-                          const core::ProgressFn progress = progress_bar(a->quiet);
-                          json out;
-                          const auto& names = core::characteristic_names();
-                          if (!a->eval_model.empty()) {
-                            const classification::LcshModel m = classification::LcshModel::load(a->eval_model);
-                            const LoadedData d = load_data(a->data, m.categories(), a->cache, progress);
-                            const std::size_t K = m.categories().size();
-                            Eigen::MatrixXd cb = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(K));
-                            Eigen::MatrixXd cl = cb, cs = cb;
-                            std::vector<int> correct(core::kCharacteristicCount, 0);
-                            for (const auto& art : d.articles) {
-                              std::vector<features::InstanceFeatures> inst;
-                              for (const auto* f : instances_of(d, art)) inst.push_back(*f);
-                              const classification::LcshPrediction p = m.predict_instances(inst);
-                              const int t = static_cast<int>(std::find(m.categories().begin(), m.categories().end(), art.category) -
-                                                             m.categories().begin());
-                              cs(t, p.category) += 1;
-                              cl(t, p.category_lch) += 1;
-                              if (p.category_baseline >= 0) cb(t, p.category_baseline) += 1;
-                              for (int k = 0; k < core::kCharacteristicCount; ++k)
-                                correct[static_cast<std::size_t>(k)] += p.characteristics.present.test(static_cast<std::size_t>(k)) ==
-                                                                        art.characteristics.test(static_cast<std::size_t>(k));
-                            }
-                            out = {{"mode", "model"}, {"model", a->eval_model}, {"articles", d.articles.size()},
-                                   {"L-C-S-H", scores_json(m.categories(), cs)}, {"L-C-H", scores_json(m.categories(), cl)}};
-                            if (m.baseline()) out["baseline"] = scores_json(m.categories(), cb);
-                            for (int k = 0; k < core::kCharacteristicCount; ++k)
-                              out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
-                                  static_cast<double>(correct[static_cast<std::size_t>(k)]) / static_cast<double>(d.articles.size());
-                          } else {
-                            const LoadedData d = load_data(a->data, a->categories, a->cache, progress);
-                            const std::vector<std::string> cats = categories_of(d.articles, a->categories);
-                            classification::CrossValidationOptions cv;
-                            cv.folds = a->folds;
-                            cv.seed = core::derive_seed(a->seed, 3);
-                            const std::vector<int> folds = classification::lying_article_folds(d.index, d.articles, cv);
-                            const std::vector<Eigen::MatrixXd> V =
-                                classification::fold_article_vectors(d.articles, d.by_item, folds, cv.folds, {}, progress);
-                            classification::LcshOptions o = lcsh_options(*a);
-                            o.characteristic_svm.probability = false;
-                            const classification::LyingCvResult r =
-                                classification::cross_validate_lying(cats, d.articles, folds, V, o, progress);
-                            out = {{"mode", "cross_validation"}, {"folds", cv.folds}, {"articles", r.tested_articles},
-                                   {"features", a->features},
-                                   {"L-C-S-H", scores_json(cats, r.confusion_lcsh)}, {"L-C-H", scores_json(cats, r.confusion_lch)},
-                                   {"baseline", scores_json(cats, r.confusion_baseline)}};
-                            for (int k = 0; k < core::kCharacteristicCount; ++k)
-                              out["characteristic_accuracy"][names[static_cast<std::size_t>(k)]] =
-                                  r.tested_articles ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
-                                                    : 0.0;
-                          }
-                          end_progress();
-                          emit(out, a->out);
-                          return 0;
-                        }});
-  }
-
-  {
-    auto a = std::make_shared<LyingTrainArgs>();
-    auto article_dir = std::make_shared<std::string>();
-    CLI::App* sub = lying.add_subcommand(
-        "predict",
-        "Classify one article from its instances: ARTICLE_DIR holds frames (NNNNNN.color.png, NNNNNN.depth.png,\n"
-        "camera.json) with masks NNNNNN.mask.png (instance ids; garment ids 1..249 of the simulated datasets, else\n"
-        "any non-zero pixel), each frame one instance of the same article; or ARTICLE_DIR is a labelled dataset\n"
-        "(index.json) and every article in it is classified. Prints JSON: the L-C-S-H category, the L-C-H and\n"
-        "baseline categories, each characteristic's probability and the distances to the category means.");
-    sub->add_option("--model", a->eval_model, "trained model file (from 'classify lying train')")->required();
-    sub->add_option("article_dir", *article_dir, "folder of one article's frames + masks, or a dataset folder")->required();
-    sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
-    commands.push_back({sub, [a, article_dir]() -> int {
-                          const classification::LcshModel m = classification::LcshModel::load(a->eval_model);
-                          json out;
-                          if (fs::exists(fs::path(*article_dir) / "index.json")) {
-                            const LoadedData d = load_data(*article_dir, {}, "", {});
-                            out = json::array();
-                            for (const auto& art : d.articles) {
-                              std::vector<features::InstanceFeatures> inst;
-                              for (const auto* f : instances_of(d, art)) inst.push_back(*f);
-                              json j = prediction_json(m, m.predict_instances(inst));
-                              j["article"] = art.article;
-                              j["true_category"] = art.category;
-                              out.push_back(j);
-                            }
-                          } else {
-                            core::FrameSequence seq(*article_dir);
-                            if (seq.size() == 0) throw Error(*article_dir, "no frames");
-                            std::vector<features::InstanceFeatures> inst;
-                            for (std::size_t i = 0; i < seq.size(); ++i) {
-                              const core::RgbdFrame frame = seq.read(i);
-                              const std::string mask_path =
-                                  (fs::path(*article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
-                              const cv::Mat ids = cv::imread(mask_path, cv::IMREAD_UNCHANGED);
-                              if (ids.empty()) throw Error(mask_path, "cannot read the article mask");
-                              inst.push_back(features::compute_instance_features(frame, classification::article_mask(ids)));
-                            }
-                            out = prediction_json(m, m.predict_instances(inst));
-                            out["instances"] = inst.size();
-                          }
-                          emit(out, a->out);
-                          return 0;
-                        }});
-  }
-  return commands;
+  return {register_train(lying), register_eval(lying), register_predict(lying)};
 }
 
 }  // namespace clothsense::app
