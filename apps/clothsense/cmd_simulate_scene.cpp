@@ -58,6 +58,130 @@ nlohmann::json hand_json(const simulation::HandPose& h) {
           {"holding", h.holding},
           {"segment_m", {{seg[0].x(), seg[0].y(), seg[0].z()}, {seg[1].x(), seg[1].y(), seg[1].z()}}}};
 }
+/// The files of one scene's output folder and its labels.json as it is built.
+struct SceneWriter {
+  std::filesystem::path out;
+  core::PlyFormat fmt;
+  nlohmann::json labels;
+  nlohmann::json files = nlohmann::json::array();
+
+  std::string garment(const simulation::ClothWorld& world, int i, const std::string& stem) {
+    const std::string ply = stem + ".ply";
+    core::write_ply((out / ply).string(), world.garment_mesh(i), fmt);
+    files.push_back(ply);
+    return ply;
+  }
+  std::string texture(const simulation::Garment& g, int i) {
+    const std::string png = "garment_" + std::to_string(i) + ".texture.png";
+    core::write_image((out / png).string(), g.texture);
+    files.push_back(png);
+    return png;
+  }
+  void scene(const simulation::Scene& s) {
+    labels["parameters"] = s.parameters;
+    labels["simulated_s"] = s.simulated_s;
+    labels["settled"] = s.settled;
+  }
+};
+
+void write_single_scene(SceneWriter& w, const std::string& sc, const simulation::Garment& garment, std::uint64_t seed,
+                        const simulation::SceneOptions& so) {
+  const simulation::Scene s = sc == "drop"    ? simulation::drop_scene(garment, seed, so)
+                              : sc == "flat"  ? simulation::flat_scene(garment, seed, so)
+                              : sc == "fold"  ? simulation::fold_over_edge_scene(garment, seed, so)
+                                              : simulation::place_scene(garment, seed, so);
+  nlohmann::json gj = garment_json(garment);
+  gj["mesh"] = w.garment(s.world, 0, "garment_0");
+  gj["texture"] = w.texture(garment, 0);
+  w.labels["garments"] = {gj};
+  w.scene(s);
+}
+
+/// The first garment and count - 1 seeded others.
+void write_pile_scene(SceneWriter& w, const simulation::Garment& garment, const SimulateSceneArgs& args,
+                      const simulation::GarmentOptions& go, const simulation::SceneOptions& so) {
+  std::vector<simulation::Garment> garments{garment};
+  core::Rng rng(core::derive_seed(args.seed, 1));
+  for (int k = 1; k < args.count; ++k) {
+    const auto& cats = core::all_categories();
+    const core::Category c = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
+    garments.push_back(simulation::make_garment(c, core::derive_seed(args.seed, static_cast<std::uint64_t>(k + 1)), go));
+  }
+  const simulation::Scene s = simulation::pile_scene(garments, args.seed, so);
+  w.labels["garments"] = nlohmann::json::array();
+  for (int k = 0; k < static_cast<int>(garments.size()); ++k) {
+    nlohmann::json gj = garment_json(garments[static_cast<std::size_t>(k)]);
+    gj["mesh"] = w.garment(s.world, k, "garment_" + std::to_string(k));
+    gj["texture"] = w.texture(garments[static_cast<std::size_t>(k)], k);
+    w.labels["garments"].push_back(gj);
+  }
+  w.scene(s);
+}
+
+void write_hang_scene(SceneWriter& w, const simulation::Garment& garment, std::uint64_t seed, const simulation::SceneOptions& so) {
+  const simulation::HangResult h = simulation::hang_scene(garment, seed, so);
+  nlohmann::json gj = garment_json(garment);
+  gj["mesh"] = w.garment(h.first.world, 0, "garment_0");
+  gj["mesh_rotated"] = w.garment(h.rotated.world, 0, "garment_0.rotated");
+  gj["texture"] = w.texture(garment, 0);
+  w.labels["garments"] = {gj};
+  w.scene(h.rotated);
+  w.labels["grasp_particle"] = h.grasp_particle;
+  w.labels["grasp_point_m"] = {h.grasp_point_m.x(), h.grasp_point_m.y(), h.grasp_point_m.z()};
+  w.labels["rotation_rad"] = M_PI / 2;
+}
+
+void write_hold_scene(SceneWriter& w, const simulation::Garment& garment, std::uint64_t seed, const simulation::SceneOptions& so) {
+  const simulation::HoldResult r = simulation::hold_scene(garment, seed, so);
+  nlohmann::json gj = garment_json(garment);
+  gj["texture"] = w.texture(garment, 0);
+  w.labels["garments"] = {gj};
+  w.labels["corner_particles"] = r.corner_particles;
+  nlohmann::json keys = nlohmann::json::array();
+  simulation::ClothWorld scratch = r.scene.world;  // computes each keyframe's normals
+  for (std::size_t k = 0; k < r.keyframes.size(); ++k) {
+    const auto& kf = r.keyframes[k];
+    char name[64];
+    std::snprintf(name, sizeof name, "keyframe_%04zu.ply", k);
+    scratch.set_garment_positions(0, kf.positions);
+    core::write_ply((w.out / name).string(), scratch.garment_mesh(0), w.fmt);
+    w.files.push_back(name);
+    keys.push_back({{"t_s", kf.t_s}, {"phase", kf.phase}, {"mesh", name}, {"hands", {hand_json(kf.hands[0]), hand_json(kf.hands[1])}}});
+  }
+  w.labels["keyframes"] = keys;
+  w.scene(r.scene);
+}
+
+int run_simulate_scene(const SimulateSceneArgs& args) {
+  const auto category = core::category_from_name(args.category);
+  if (!category) throw Error("simulate scene", "unknown category '" + args.category + "'");
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = args.spacing_m;
+  simulation::SceneOptions so;
+  so.progress = progress_bar(args.quiet);
+  core::ensure_directory(args.out);
+  SceneWriter w{std::filesystem::path(args.out), args.ascii ? core::PlyFormat::kAscii : core::PlyFormat::kBinaryLittleEndian,
+                {{"format_version", 1}, {"scene", args.scene}, {"seed", args.seed},
+                 {"units", "metres, world frame z up, table top z = 0"}}};
+  const simulation::Garment garment = simulation::make_garment(*category, args.seed, go);
+  const simulation::Table& tb = so.table;
+  w.labels["table"] = {{"x_min", tb.x_min}, {"x_max", tb.x_max}, {"y_min", tb.y_min}, {"y_max", tb.y_max}, {"height_m", tb.height_m}};
+  const std::string& sc = args.scene;
+  if (sc == "drop" || sc == "flat" || sc == "fold" || sc == "place") write_single_scene(w, sc, garment, args.seed, so);
+  else if (sc == "pile") write_pile_scene(w, garment, args, go, so);
+  else if (sc == "hang") write_hang_scene(w, garment, args.seed, so);
+  else write_hold_scene(w, garment, args.seed, so);
+  end_progress();
+  w.files.push_back("labels.json");
+  w.labels["files"] = w.files;
+  core::write_text_file((w.out / "labels.json").string(), w.labels.dump(2) + "\n");
+  std::printf("scene %s, %s seed %llu: %zu particles, %.2f s simulated%s\nwrote %zu files to %s\n", sc.c_str(),
+              args.category.c_str(), static_cast<unsigned long long>(args.seed), garment.particle_count(),
+              w.labels.value("simulated_s", 0.0), w.labels.value("settled", true) ? "" : " (time cap reached)", w.files.size(),
+              args.out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 Command register_simulate_scene(CLI::App& app) {
@@ -83,110 +207,7 @@ Command register_simulate_scene(CLI::App& app) {
   sub->add_option("--count", args->count, "pile: number of garments")->check(CLI::Range(1, 20));
   sub->add_flag("--ascii", args->ascii, "write ASCII PLY instead of binary little-endian");
   sub->add_flag("--quiet", args->quiet, "no progress bar");
-
-  auto run = [args]() -> int {
-    const auto category = core::category_from_name(args->category);
-    if (!category) throw Error("simulate scene", "unknown category '" + args->category + "'");
-    simulation::GarmentOptions go;
-    go.rest_spacing_m = args->spacing_m;
-    simulation::SceneOptions so;
-    so.progress = progress_bar(args->quiet);
-    const core::PlyFormat fmt = args->ascii ? core::PlyFormat::kAscii : core::PlyFormat::kBinaryLittleEndian;
-    core::ensure_directory(args->out);
-    const std::filesystem::path out(args->out);
-    nlohmann::json labels = {{"format_version", 1}, {"scene", args->scene}, {"seed", args->seed},
-                             {"units", "metres, world frame z up, table top z = 0"}};
-    nlohmann::json files = nlohmann::json::array();
-    auto write_garment = [&](const simulation::ClothWorld& world, int i, const std::string& stem) {
-      const std::string ply = stem + ".ply";
-      core::write_ply((out / ply).string(), world.garment_mesh(i), fmt);
-      files.push_back(ply);
-      return ply;
-    };
-    auto write_texture = [&](const simulation::Garment& g, int i) {
-      const std::string png = "garment_" + std::to_string(i) + ".texture.png";
-      core::write_image((out / png).string(), g.texture);
-      files.push_back(png);
-      return png;
-    };
-    const simulation::Garment garment = simulation::make_garment(*category, args->seed, go);
-    const simulation::Table& tb = so.table;
-    labels["table"] = {{"x_min", tb.x_min}, {"x_max", tb.x_max}, {"y_min", tb.y_min}, {"y_max", tb.y_max}, {"height_m", tb.height_m}};
-    const std::string& sc = args->scene;
-    auto scene_json = [&](const simulation::Scene& s) {
-      labels["parameters"] = s.parameters;
-      labels["simulated_s"] = s.simulated_s;
-      labels["settled"] = s.settled;
-    };
-    if (sc == "drop" || sc == "flat" || sc == "fold" || sc == "place") {
-      const simulation::Scene s = sc == "drop"    ? simulation::drop_scene(garment, args->seed, so)
-                                  : sc == "flat"  ? simulation::flat_scene(garment, args->seed, so)
-                                  : sc == "fold"  ? simulation::fold_over_edge_scene(garment, args->seed, so)
-                                                  : simulation::place_scene(garment, args->seed, so);
-      nlohmann::json gj = garment_json(garment);
-      gj["mesh"] = write_garment(s.world, 0, "garment_0");
-      gj["texture"] = write_texture(garment, 0);
-      labels["garments"] = {gj};
-      scene_json(s);
-    } else if (sc == "pile") {
-      std::vector<simulation::Garment> garments{garment};
-      core::Rng rng(core::derive_seed(args->seed, 1));
-      for (int k = 1; k < args->count; ++k) {
-        const auto& cats = core::all_categories();
-        const core::Category c = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
-        garments.push_back(simulation::make_garment(c, core::derive_seed(args->seed, static_cast<std::uint64_t>(k + 1)), go));
-      }
-      const simulation::Scene s = simulation::pile_scene(garments, args->seed, so);
-      labels["garments"] = nlohmann::json::array();
-      for (int k = 0; k < static_cast<int>(garments.size()); ++k) {
-        nlohmann::json gj = garment_json(garments[static_cast<std::size_t>(k)]);
-        gj["mesh"] = write_garment(s.world, k, "garment_" + std::to_string(k));
-        gj["texture"] = write_texture(garments[static_cast<std::size_t>(k)], k);
-        labels["garments"].push_back(gj);
-      }
-      scene_json(s);
-    } else if (sc == "hang") {
-      const simulation::HangResult h = simulation::hang_scene(garment, args->seed, so);
-      nlohmann::json gj = garment_json(garment);
-      gj["mesh"] = write_garment(h.first.world, 0, "garment_0");
-      gj["mesh_rotated"] = write_garment(h.rotated.world, 0, "garment_0.rotated");
-      gj["texture"] = write_texture(garment, 0);
-      labels["garments"] = {gj};
-      scene_json(h.rotated);
-      labels["grasp_particle"] = h.grasp_particle;
-      labels["grasp_point_m"] = {h.grasp_point_m.x(), h.grasp_point_m.y(), h.grasp_point_m.z()};
-      labels["rotation_rad"] = M_PI / 2;
-    } else {  // hold
-      const simulation::HoldResult r = simulation::hold_scene(garment, args->seed, so);
-      nlohmann::json gj = garment_json(garment);
-      gj["texture"] = write_texture(garment, 0);
-      labels["garments"] = {gj};
-      labels["corner_particles"] = r.corner_particles;
-      nlohmann::json keys = nlohmann::json::array();
-      simulation::ClothWorld scratch = r.scene.world;  // computes each keyframe's normals
-      for (std::size_t k = 0; k < r.keyframes.size(); ++k) {
-        const auto& kf = r.keyframes[k];
-        char name[64];
-        std::snprintf(name, sizeof name, "keyframe_%04zu.ply", k);
-        scratch.set_garment_positions(0, kf.positions);
-        core::write_ply((out / name).string(), scratch.garment_mesh(0), fmt);
-        files.push_back(name);
-        keys.push_back({{"t_s", kf.t_s}, {"phase", kf.phase}, {"mesh", name}, {"hands", {hand_json(kf.hands[0]), hand_json(kf.hands[1])}}});
-      }
-      labels["keyframes"] = keys;
-      scene_json(r.scene);
-    }
-    end_progress();
-    files.push_back("labels.json");
-    labels["files"] = files;
-    core::write_text_file((out / "labels.json").string(), labels.dump(2) + "\n");
-    std::printf("scene %s, %s seed %llu: %zu particles, %.2f s simulated%s\nwrote %zu files to %s\n", sc.c_str(),
-                args->category.c_str(), static_cast<unsigned long long>(args->seed), garment.particle_count(),
-                labels.value("simulated_s", 0.0), labels.value("settled", true) ? "" : " (time cap reached)", files.size(),
-                args->out.c_str());
-    return 0;
-  };
-  return {sub, run};
+  return {sub, [args]() -> int { return run_simulate_scene(*args); }};
 }
 
 }  // namespace clothsense::app
