@@ -34,6 +34,81 @@ struct UnfoldPlanArgs {
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
+/// The height image of the input: a height PNG (orthographic top view, or a camera looking straight down), or a depth
+/// PNG whose table plane is fitted and removed.
+unfolding::HeightImage read_input(const UnfoldPlanArgs& a) {
+  std::optional<core::CameraInfo> info;
+  if (!a.camera.empty()) info = core::read_camera_json(a.camera);
+  if (!a.height.empty()) {
+    std::optional<unfolding::TableView> view;
+    if (info) view = unfolding::TableView::overhead(info->camera, a.camera_height_m > 0 ? a.camera_height_m : 1.0);
+    if (!info) {
+      // the image size is known only after reading; read once to learn it
+      const auto probe = unfolding::read_height_png(a.height, std::nullopt, a.height_units);
+      view = unfolding::TableView::orthographic(probe.width(), probe.rows(), a.pixel_size_m);
+    }
+    return unfolding::read_height_png(a.height, view, a.height_units);
+  }
+  const core::CameraInfo ci = info.value_or(core::CameraInfo{});
+  const cv::Mat depth = core::read_depth_png(a.depth, ci.depth_scale);
+  if (depth.cols != ci.camera.width || depth.rows != ci.camera.height)
+    throw Error(a.depth, "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                             " does not match the camera " + std::to_string(ci.camera.width) + "x" +
+                             std::to_string(ci.camera.height));
+  return unfolding::height_image_from_depth(depth, ci.camera, unfolding::TablePlaneOptions{});
+}
+
+/// The plan as the command prints it (docs/formats.md).
+nlohmann::json plan_json(const UnfoldPlanArgs& a, const unfolding::HeightImage& image, const unfolding::PlanResult& plan) {
+  nlohmann::json j;
+  j["input"] = a.height.empty() ? a.depth : a.height;
+  j["phase"] = a.phase;
+  j["note"] = plan.note;
+  j["pc_flat"] = unfolding::pc_flat(image, a.options.pc_flat_mu_m);
+  j["coverage_m2"] = unfolding::coverage_m2(image);
+  j["cloth_pixels"] = plan.analysis.cloth_area_px;
+  j["corners"] = plan.analysis.corners.size();
+  j["peak_corners"] = plan.analysis.peak_corners.size();
+  if (plan.analysis.ridge.found()) {
+    const auto& r = plan.analysis.ridge;
+    j["peak_ridge"] = {{"peak_height_m", r.peak_height_m},
+                       {"area_px", r.area_px},
+                       {"centroid_px", {r.centroid_px.x(), r.centroid_px.y()}},
+                       {"major_axis", {r.major_axis.x(), r.major_axis.y()}},
+                       {"minor_axis", {r.minor_axis.x(), r.minor_axis.y()}}};
+  }
+  if (plan.action) {
+    const auto& p = *plan.action;
+    j["pull"] = {{"grasp_px", {p.grasp_px.x, p.grasp_px.y}},
+                 {"grasp_point_m", vec(p.grasp_point_m)},
+                 {"direction_deg", p.direction_rad * 180.0 / M_PI},
+                 {"direction_world", vec(p.direction_world)},
+                 {"distance_m", p.distance_m},
+                 {"target_point_m", vec(p.target_point_m)},
+                 {"target_px", {p.target_px.x, p.target_px.y}},
+                 {"lift_height_m", p.lift_height_m},
+                 {"toward_centroid", p.toward_centroid}};
+  } else {
+    j["pull"] = nullptr;
+  }
+  return j;
+}
+
+int run_plan(UnfoldPlanArgs& a) {
+  if (a.height.empty() == a.depth.empty()) throw Error("unfold plan", "give exactly one of --height and --depth");
+  a.options.direction_rule = a.rule == "ridge" ? unfolding::DirectionRule::kCandidatesOnPeakRidge
+                                               : unfolding::DirectionRule::kAllCornersOnPeakSurface;
+  if (auto e = a.options.validate()) throw Error("unfold plan", *e);
+  const unfolding::HeightImage image = read_input(a);
+  unfolding::PlanResult plan = a.phase == 1 ? unfolding::plan_phase1(image, a.direction, a.options)
+                                            : unfolding::plan_phase2(image, a.seed, a.options);
+  if (a.phase == 1 && !a.overlay.empty()) plan.analysis = unfolding::analyse_folds(image, a.options);  // shown too
+  const nlohmann::json j = plan_json(a, image, plan);
+  if (!a.overlay.empty()) core::write_image(a.overlay, unfolding::draw_plan_overlay(image, plan));
+  std::printf("%s\n", j.dump(2).c_str());
+  return 0;
+}
+
 }  // namespace
 
 Command register_unfold(CLI::App& app) {
@@ -80,75 +155,7 @@ Command register_unfold(CLI::App& app) {
       ->check(CLI::PositiveNumber);
   sub->add_option("--lift", args->options.lift_height_m, "lift height of the pull [m] (default 0.05)")->check(CLI::NonNegativeNumber);
 
-  auto run = [args]() -> int {
-    if (args->height.empty() == args->depth.empty()) throw Error("unfold plan", "give exactly one of --height and --depth");
-    args->options.direction_rule = args->rule == "ridge" ? unfolding::DirectionRule::kCandidatesOnPeakRidge
-                                                         : unfolding::DirectionRule::kAllCornersOnPeakSurface;
-    if (auto e = args->options.validate()) throw Error("unfold plan", *e);
-    std::optional<core::CameraInfo> info;
-    if (!args->camera.empty()) info = core::read_camera_json(args->camera);
-    unfolding::HeightImage image;
-    if (!args->height.empty()) {
-      std::optional<unfolding::TableView> view;
-      if (info) view = unfolding::TableView::overhead(info->camera, args->camera_height_m > 0 ? args->camera_height_m : 1.0);
-      if (!info) {
-        // the image size is known only after reading; read once to learn it
-        const auto probe = unfolding::read_height_png(args->height, std::nullopt, args->height_units);
-        view = unfolding::TableView::orthographic(probe.width(), probe.rows(), args->pixel_size_m);
-      }
-      image = unfolding::read_height_png(args->height, view, args->height_units);
-    } else {
-      const core::CameraInfo ci = info.value_or(core::CameraInfo{});
-      const cv::Mat depth = core::read_depth_png(args->depth, ci.depth_scale);
-      if (depth.cols != ci.camera.width || depth.rows != ci.camera.height)
-        throw Error(args->depth, "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
-                                     " does not match the camera " + std::to_string(ci.camera.width) + "x" +
-                                     std::to_string(ci.camera.height));
-      image = unfolding::height_image_from_depth(depth, ci.camera, unfolding::TablePlaneOptions{});
-    }
-    unfolding::PlanResult plan = args->phase == 1 ? unfolding::plan_phase1(image, args->direction, args->options)
-                                                  : unfolding::plan_phase2(image, args->seed, args->options);
-    if (args->phase == 1 && !args->overlay.empty()) {
-      // the overlay shows the phase-2 analysis too
-      const unfolding::FoldAnalysis a = unfolding::analyse_folds(image, args->options);
-      plan.analysis = a;
-    }
-    nlohmann::json j;
-    j["input"] = args->height.empty() ? args->depth : args->height;
-    j["phase"] = args->phase;
-    j["note"] = plan.note;
-    j["pc_flat"] = unfolding::pc_flat(image, args->options.pc_flat_mu_m);
-    j["coverage_m2"] = unfolding::coverage_m2(image);
-    j["cloth_pixels"] = plan.analysis.cloth_area_px;
-    j["corners"] = plan.analysis.corners.size();
-    j["peak_corners"] = plan.analysis.peak_corners.size();
-    if (plan.analysis.ridge.found()) {
-      const auto& r = plan.analysis.ridge;
-      j["peak_ridge"] = {{"peak_height_m", r.peak_height_m},
-                         {"area_px", r.area_px},
-                         {"centroid_px", {r.centroid_px.x(), r.centroid_px.y()}},
-                         {"major_axis", {r.major_axis.x(), r.major_axis.y()}},
-                         {"minor_axis", {r.minor_axis.x(), r.minor_axis.y()}}};
-    }
-    if (plan.action) {
-      const auto& a = *plan.action;
-      j["pull"] = {{"grasp_px", {a.grasp_px.x, a.grasp_px.y}},
-                   {"grasp_point_m", vec(a.grasp_point_m)},
-                   {"direction_deg", a.direction_rad * 180.0 / M_PI},
-                   {"direction_world", vec(a.direction_world)},
-                   {"distance_m", a.distance_m},
-                   {"target_point_m", vec(a.target_point_m)},
-                   {"target_px", {a.target_px.x, a.target_px.y}},
-                   {"lift_height_m", a.lift_height_m},
-                   {"toward_centroid", a.toward_centroid}};
-    } else {
-      j["pull"] = nullptr;
-    }
-    if (!args->overlay.empty()) core::write_image(args->overlay, unfolding::draw_plan_overlay(image, plan));
-    std::printf("%s\n", j.dump(2).c_str());
-    return 0;
-  };
-  return {sub, run};
+  return {sub, [args]() -> int { return run_plan(*args); }};
 }
 
 }  // namespace clothsense::app
