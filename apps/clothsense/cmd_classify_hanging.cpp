@@ -8,6 +8,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clothsense/classification/hanging_classifier.hpp"
+#include "clothsense/classification/hanging_evaluation.hpp"
 #include "clothsense/classification/hanging_protocols.hpp"
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
@@ -70,10 +71,8 @@ int run_train(const ClassifyHangingArgs& args) {
   return 0;
 }
 
-using RateByCategory = std::map<std::string, std::pair<int, int>>;  ///< category → (correct, total)
-
 /// Each category's rate and their mean.
-json rates_json(const RateByCategory& m) {
+json rates_json(const cls::HangingEvaluation::Counts& m) {
   json j = json::object();
   double sum = 0;
   for (const auto& [c, r] : m) {
@@ -88,33 +87,15 @@ int run_eval(const ClassifyHangingArgs& args) {
   const cls::HangingClassifier model = cls::HangingClassifier::load(args.model);
   const auto progress = progress_bar(args.quiet);
   const cls::HangingDataset data = cls::load_hanging_dataset(args.data, model.options().view, progress);
-  RateByCategory image_rate, article_rate;
-  for (std::size_t i = 0; i < data.size(); ++i) {
-    core::report(progress, "image 1-NN", i, data.size());
-    const auto p = model.predict_image(data.features[i]);
-    auto& r = image_rate[data.labels[i].category];
-    r.first += p.category == data.labels[i].category;
-    ++r.second;
-  }
-  const auto articles = cls::views_by_article(data.labels);
-  for (std::size_t a = 0; a < articles.size(); ++a) {
-    core::report(progress, "article 1-NN", a, articles.size());
-    std::vector<features::SilhouetteFeatures> views;
-    for (int v : articles[a]) views.push_back(data.features[static_cast<std::size_t>(v)]);
-    const auto p = model.predict_article(views);
-    const std::string& truth = data.labels[static_cast<std::size_t>(articles[a].front())].category;
-    auto& r = article_rate[truth];
-    r.first += p.category == truth;
-    ++r.second;
-  }
+  const cls::HangingEvaluation e = cls::evaluate_hanging(model, data, progress);
   end_progress();
   emit({{"model", args.model},
         {"data", args.data},
         {"test", model.options().test},
         {"views", data.size()},
-        {"articles", articles.size()},
-        {"single_view", rates_json(image_rate)},
-        {"multi_view", rates_json(article_rate)}},
+        {"articles", e.articles},
+        {"single_view", rates_json(e.single_view)},
+        {"multi_view", rates_json(e.multi_view)}},
        args.out);
   return 0;
 }

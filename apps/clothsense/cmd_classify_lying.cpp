@@ -14,6 +14,7 @@
 #include "clothsense/classification/lcsh_model.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
+#include "clothsense/classification/lying_training.hpp"
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
@@ -57,48 +58,15 @@ classification::LcshOptions lcsh_options(const LyingTrainArgs& a) {
   return o;
 }
 
-/// The lying categories to classify: --categories, else those present in the data in Table 3.1 order.
-std::vector<std::string> categories_of(const std::vector<classification::LyingArticle>& articles,
-                                       const std::vector<std::string>& wanted) {
-  std::vector<std::string> out;
-  const auto& all = core::lying_categories();
-  for (const std::string& c : wanted)
-    if (std::find(all.begin(), all.end(), c) == all.end()) throw Error("--categories", "unknown lying category '" + c + "'");
-  for (const std::string& c : all) {
-    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c) == wanted.end()) continue;
-    if (std::any_of(articles.begin(), articles.end(), [&](const auto& a) { return a.category == c; })) out.push_back(c);
-  }
-  if (out.size() < 2) throw Error("classify lying", "need articles of at least two categories, found " + std::to_string(out.size()));
-  return out;
-}
-
-struct LoadedData {
-  core::DatasetIndex index;
-  std::vector<classification::LyingArticle> articles;
-  std::vector<features::InstanceFeatures> features;  ///< per item listed in `items`
-  std::vector<const features::InstanceFeatures*> by_item;
-};
+using LoadedData = classification::LyingData;
 
 LoadedData load_data(const std::string& dir, const std::vector<std::string>& wanted, const std::string& cache,
                      const core::ProgressFn& progress) {
-  LoadedData d;
-  d.index = core::read_dataset_index(dir);
-  std::vector<classification::LyingArticle> all = classification::group_lying_articles(d.index);
-  for (auto& a : all)
-    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), a.category) != wanted.end()) d.articles.push_back(a);
-  if (d.articles.empty()) throw Error(dir, "no lying article of the wanted categories");
-  std::vector<int> items;
-  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
-  d.features = classification::lying_instance_features(d.index, items, {}, cache, progress);
-  d.by_item.assign(d.index.items.size(), nullptr);
-  for (std::size_t k = 0; k < items.size(); ++k) d.by_item[static_cast<std::size_t>(items[k])] = &d.features[k];
-  return d;
+  return classification::load_lying_data(dir, wanted, cache, progress);
 }
 
 std::vector<const features::InstanceFeatures*> instances_of(const LoadedData& d, const classification::LyingArticle& a) {
-  std::vector<const features::InstanceFeatures*> out;
-  for (int i : a.items) out.push_back(d.by_item[static_cast<std::size_t>(i)]);
-  return out;
+  return d.instances(a);
 }
 
 json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
@@ -158,23 +126,8 @@ void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
 int run_train(const LyingTrainArgs& a) {
   const core::ProgressFn progress = progress_bar(a.quiet);
   const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
-  const std::vector<std::string> cats = categories_of(d.articles, a.categories);
-  std::vector<const features::InstanceFeatures*> all;
-  for (const auto& art : d.articles)
-    for (const auto* f : instances_of(d, art)) all.push_back(f);
-  features::ArticleFeatureBuilder builder;
-  builder.fit(all);  // codebooks from the training set (here: all of it)
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(d.articles.size()), features::kLowLevelSize);
-  std::vector<int> y;
-  std::vector<core::Characteristics> c;
-  for (std::size_t i = 0; i < d.articles.size(); ++i) {
-    X.row(static_cast<Eigen::Index>(i)) =
-        classification::to_eigen(builder.article_vector(instances_of(d, d.articles[i]))).transpose();
-    y.push_back(static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[i].category) - cats.begin()));
-    c.push_back(d.articles[i].characteristics);
-  }
-  classification::LcshModel m = classification::LcshModel::train(cats, X, y, c, lcsh_options(a), progress);
-  m.set_feature_builder(std::move(builder));
+  const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
+  const classification::LcshModel m = classification::train_lying_model(d, cats, lcsh_options(a), progress);
   m.save(a.model);
   end_progress();
   std::printf("trained on %zu articles of %zu categories (%s features)\n", d.articles.size(), cats.size(),
@@ -221,7 +174,7 @@ json eval_model(const LyingTrainArgs& a, const core::ProgressFn& progress) {
 json eval_cross_validated(const LyingTrainArgs& a, const core::ProgressFn& progress) {
   const auto& names = core::characteristic_names();
   const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
-  const std::vector<std::string> cats = categories_of(d.articles, a.categories);
+  const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
   classification::CrossValidationOptions cv;
   cv.folds = a.folds;
   cv.seed = core::derive_seed(a.seed, 3);

@@ -1,0 +1,66 @@
+#include "clothsense/classification/lying_training.hpp"
+
+#include <algorithm>
+
+#include "clothsense/core/clothing.hpp"
+#include "clothsense/core/error.hpp"
+
+namespace clothsense::classification {
+
+std::vector<const features::InstanceFeatures*> LyingData::instances(const LyingArticle& a) const {
+  std::vector<const features::InstanceFeatures*> out;
+  for (int i : a.items) out.push_back(by_item[static_cast<std::size_t>(i)]);
+  return out;
+}
+
+LyingData load_lying_data(const std::string& dir, const std::vector<std::string>& wanted, const std::string& cache_dir,
+                          const core::ProgressFn& progress) {
+  LyingData d;
+  d.index = core::read_dataset_index(dir);
+  std::vector<LyingArticle> all = group_lying_articles(d.index);
+  for (auto& a : all)
+    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), a.category) != wanted.end()) d.articles.push_back(a);
+  if (d.articles.empty()) throw Error(dir, "no lying article of the wanted categories");
+  std::vector<int> items;
+  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  d.features = lying_instance_features(d.index, items, {}, cache_dir, progress);
+  d.by_item.assign(d.index.items.size(), nullptr);
+  for (std::size_t k = 0; k < items.size(); ++k) d.by_item[static_cast<std::size_t>(items[k])] = &d.features[k];
+  return d;
+}
+
+std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& articles,
+                                             const std::vector<std::string>& wanted) {
+  std::vector<std::string> out;
+  const auto& all = core::lying_categories();
+  for (const std::string& c : wanted)
+    if (std::find(all.begin(), all.end(), c) == all.end()) throw Error("--categories", "unknown lying category '" + c + "'");
+  for (const std::string& c : all) {
+    if (!wanted.empty() && std::find(wanted.begin(), wanted.end(), c) == wanted.end()) continue;
+    if (std::any_of(articles.begin(), articles.end(), [&](const auto& a) { return a.category == c; })) out.push_back(c);
+  }
+  if (out.size() < 2) throw Error("classify lying", "need articles of at least two categories, found " + std::to_string(out.size()));
+  return out;
+}
+
+LcshModel train_lying_model(const LyingData& d, const std::vector<std::string>& cats, const LcshOptions& options,
+                            const core::ProgressFn& progress) {
+  std::vector<const features::InstanceFeatures*> all;
+  for (const auto& art : d.articles)
+    for (const auto* f : d.instances(art)) all.push_back(f);
+  features::ArticleFeatureBuilder builder;
+  builder.fit(all);  // codebooks from the training set (here: all of it)
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(d.articles.size()), features::kLowLevelSize);
+  std::vector<int> y;
+  std::vector<core::Characteristics> c;
+  for (std::size_t i = 0; i < d.articles.size(); ++i) {
+    X.row(static_cast<Eigen::Index>(i)) = to_eigen(builder.article_vector(d.instances(d.articles[i]))).transpose();
+    y.push_back(static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[i].category) - cats.begin()));
+    c.push_back(d.articles[i].characteristics);
+  }
+  LcshModel m = LcshModel::train(cats, X, y, c, options, progress);
+  m.set_feature_builder(std::move(builder));
+  return m;
+}
+
+}  // namespace clothsense::classification
