@@ -14,6 +14,7 @@ option(CLOTHSENSE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(CLOTHSENSE_BUILD_BENCH "Build the Google Benchmark kernels" OFF)
 option(CLOTHSENSE_BUILD_APPS "Build the clothsense command-line tool" ON)
 option(CLOTHSENSE_BUILD_EXAMPLES "Build the library examples (examples/)" ON)
+option(CLOTHSENSE_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(ClothsenseDependencies)
@@ -34,6 +35,10 @@ endif()
 
 if(CLOTHSENSE_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+
+if(CLOTHSENSE_BUILD_PYTHON)
+  add_subdirectory(python)
 endif()
 
 if(CLOTHSENSE_BUILD_TESTS)

@@ -12,6 +12,7 @@ packages=(
   libembree-dev                          # ray casting of the simulated sensors
   libcli11-dev nlohmann-json3-dev        # CLI and JSON
   libgtest-dev libbenchmark-dev          # tests and benchmarks
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (python/) and its tests
   chromium                               # headless browser: the demo page's browser test (slow label)
 )
 # Extra packages for optional, labelled checks (e.g. the browser test of the demo page) are listed

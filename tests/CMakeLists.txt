@@ -74,3 +74,25 @@ if(CLOTHSENSE_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/op
   add_test(NAME Examples.GraspTopItemRejectsAMissingFolder COMMAND grasp_top_item "${CMAKE_BINARY_DIR}/no/such/folder")
   set_tests_properties(Examples.GraspTopItemRejectsAMissingFolder PROPERTIES LABELS "examples" WILL_FAIL TRUE)
 endif()
+
+# The Python module's pytest suite (python/tests): fast tests in the default run, the ones that simulate datasets
+# labelled slow.
+if(TARGET clothsense_python)
+  foreach(kind fast slow)
+    set(marker "not slow")
+    set(labels "python")
+    if(kind STREQUAL "slow")
+      set(marker "slow")
+      set(labels "slow;python")
+    endif()
+    add_test(NAME Python.${kind} COMMAND ${CLOTHSENSE_PYTHON_EXECUTABLE} -m pytest -q -m "${marker}" -p no:cacheprovider
+             ${PROJECT_SOURCE_DIR}/python/tests)
+    set_tests_properties(Python.${kind} PROPERTIES LABELS "${labels}"
+      ENVIRONMENT "PYTHONPATH=${CLOTHSENSE_PYTHON_DIR};CLOTHSENSE_SHARED_DATA=${PROJECT_SOURCE_DIR}/../shared/data")
+  endforeach()
+  # The README's Python example plans a pull on a simulated folded towel.
+  add_test(NAME Examples.PythonPlanPull COMMAND ${CLOTHSENSE_PYTHON_EXECUTABLE} ${PROJECT_SOURCE_DIR}/examples/python/plan_pull.py
+           WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  set_tests_properties(Examples.PythonPlanPull PROPERTIES LABELS "examples;python" ENVIRONMENT "PYTHONPATH=${CLOTHSENSE_PYTHON_DIR}"
+                       PASS_REGULAR_EXPRESSION "grasp at pixel \\([0-9]+, [0-9]+\\)|nothing to pull")
+endif()

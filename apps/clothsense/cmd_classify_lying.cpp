@@ -42,20 +42,9 @@ struct LyingTrainArgs {
 
 /// Training options from the flags: [Diss]'s defaults, or ours with --improved / --grid-search.
 classification::LcshOptions lcsh_options(const LyingTrainArgs& a) {
-  classification::LcshOptions o;
   const auto set = features::parse_feature_set(a.features);
   if (!set) throw Error("--features", "expected local, global or local+global, got '" + a.features + "'");
-  o.feature_set = *set;
-  o.characteristic_svm.seed = core::derive_seed(a.seed, 11);
-  o.baseline_svm.seed = core::derive_seed(a.seed, 12);
-  for (classification::SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
-    if (a.improved) {
-      s->gamma_rule = classification::GammaRule::kInverseVariance;
-      s->balance_classes = true;
-    }
-    s->grid_search = a.grid_search;
-  }
-  return o;
+  return classification::lying_training_options(*set, a.seed, a.improved, a.grid_search);
 }
 
 using LoadedData = classification::LyingData;

@@ -4,6 +4,7 @@
 
 #include "clothsense/core/clothing.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/rng.hpp"
 
 namespace clothsense::classification {
 
@@ -41,6 +42,21 @@ std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& ar
   }
   if (out.size() < 2) throw Error("classify lying", "need articles of at least two categories, found " + std::to_string(out.size()));
   return out;
+}
+
+LcshOptions lying_training_options(features::FeatureSet feature_set, std::uint64_t seed, bool improved, bool grid_search) {
+  LcshOptions o;
+  o.feature_set = feature_set;
+  o.characteristic_svm.seed = core::derive_seed(seed, 11);
+  o.baseline_svm.seed = core::derive_seed(seed, 12);
+  for (SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
+    if (improved) {
+      s->gamma_rule = GammaRule::kInverseVariance;
+      s->balance_classes = true;
+    }
+    s->grid_search = grid_search;
+  }
+  return o;
 }
 
 LcshModel train_lying_model(const LyingData& d, const std::vector<std::string>& cats, const LcshOptions& options,

@@ -3,6 +3,7 @@
 /// A labelled lying dataset read for training and evaluation, and the L-C-S-H model trained on all of it: what
 /// `clothsense classify lying` and the Python module do with a dataset folder.
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -32,6 +33,11 @@ LyingData load_lying_data(const std::string& dir, const std::vector<std::string>
 /// the articles, in [Diss Table 3.1]'s order. Throws clothsense::Error with fewer than two.
 std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& articles,
                                              const std::vector<std::string>& wanted);
+
+/// Training options: [Diss]'s SVM settings (libsvm's defaults), or ours with `improved` (gamma = 1 / (d · variance),
+/// class-balanced C); `grid_search` chooses each SVM's C and gamma by inner cross-validation. The SVMs' inner folds
+/// are seeded from `seed`.
+LcshOptions lying_training_options(features::FeatureSet feature_set, std::uint64_t seed, bool improved, bool grid_search);
 
 /// Codebooks fitted on every instance, one article vector per article, and the model trained on them.
 LcshModel train_lying_model(const LyingData& data, const std::vector<std::string>& categories, const LcshOptions& options,
