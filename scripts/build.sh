@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
 # Installs the packages (scripts/setup.sh), configures and builds clothsense into build/.
+# Arguments go to CMake's configure step (e.g. -DCLOTHSENSE_BUILD_BENCH=ON). CLOTHSENSE_TARGETS (space-separated)
+# builds only those targets, e.g. CLOTHSENSE_TARGETS=clothsense for the tool alone; default: everything.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
 jobs=$(nproc 2>/dev/null || echo 2)
 cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release "$@" >/dev/null
-cmake --build build --parallel "$jobs"
+targets=()
+if [[ -n "${CLOTHSENSE_TARGETS:-}" ]]; then
+  read -r -a names <<<"$CLOTHSENSE_TARGETS"
+  for t in "${names[@]}"; do targets+=(--target "$t"); done
+fi
+cmake --build build --parallel "$jobs" "${targets[@]}"

@@ -4,5 +4,5 @@
 # cores). Writes clothsense-demo/index.html and report.json. Arguments go to `clothsense demo` (see --help).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-bash scripts/build.sh
+CLOTHSENSE_TARGETS=clothsense bash scripts/build.sh  # the tool alone: the tests are the test command's
 exec ./build/apps/clothsense/clothsense demo "$@"
