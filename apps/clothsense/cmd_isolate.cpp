@@ -9,6 +9,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/isolation/pile_analysis.hpp"
+#include "clothsense/stereo/block_matching.hpp"
 #include "clothsense/isolation/pile_analysis_json.hpp"
 #include "clothsense/stereo/stereo_calibration.hpp"
 #include "command.hpp"
@@ -91,9 +92,9 @@ Command register_isolate(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--block-size", o.stereo.block_size, "SAD window side, odd [Diss: 11]")->check(CLI::PositiveNumber);
   sub->add_option("--min-disparity", args->min_disparity, "smallest disparity searched [px] (default: calibration's)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(CLI::Range(0, stereo::kMaxDisparityPx - 1));
   sub->add_option("--num-disparities", args->num_disparities, "disparities searched [px] (default: calibration's)")
-      ->check(CLI::PositiveNumber);
+      ->check(CLI::Range(1, stereo::kMaxDisparityPx));
   sub->add_option("--lr-max-diff", o.stereo.left_right_max_diff, "left-right check tolerance [px, default 1]")
       ->check(CLI::NonNegativeNumber);
   sub->add_option("--min-texture", o.stereo.min_texture,

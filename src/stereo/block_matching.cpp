@@ -16,6 +16,9 @@ std::optional<std::string> BlockMatchingOptions::validate() const {
   else if (block_size > 255) s << "block_size must be <= 255 (16-bit costs), got " << block_size;
   else if (min_disparity < 0) s << "min_disparity must be >= 0, got " << min_disparity;
   else if (num_disparities < 1) s << "num_disparities must be >= 1, got " << num_disparities;
+  else if (static_cast<long long>(min_disparity) + num_disparities > kMaxDisparityPx)
+    s << "min_disparity + num_disparities must be <= " << kMaxDisparityPx << ", got " << min_disparity << " + "
+      << num_disparities;
   else if (left_right_max_diff < 0) s << "left_right_max_diff must be >= 0, got " << left_right_max_diff;
   else if (!(min_texture >= 0)) s << "min_texture must be >= 0, got " << min_texture;
   else return std::nullopt;

@@ -6,6 +6,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/stereo/block_matching.hpp"
 
 namespace clothsense::stereo {
 
@@ -17,6 +18,9 @@ std::optional<std::string> StereoCalibration::validate() const {
   if (!(std::isfinite(baseline_m) && baseline_m > 0)) s << "baseline_m must be positive, got " << baseline_m;
   else if (min_disparity < 0) s << "min_disparity must be >= 0, got " << min_disparity;
   else if (num_disparities < 1) s << "num_disparities must be >= 1, got " << num_disparities;
+  else if (static_cast<long long>(min_disparity) + num_disparities > kMaxDisparityPx)
+    s << "min_disparity + num_disparities must be <= " << kMaxDisparityPx << ", got " << min_disparity << " + "
+      << num_disparities;
   else if (T_world_camera && !T_world_camera->matrix().allFinite()) s << "T_world_camera must be finite";
   else if (T_world_camera &&
            !(T_world_camera->linear().transpose() * T_world_camera->linear()).isIdentity(1e-6))

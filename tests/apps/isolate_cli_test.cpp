@@ -68,5 +68,25 @@ TEST(IsolateCli, BadInputIsExit1OneLineAndUsageExit2) {
   EXPECT_NE(r.out.find("--stereo-calib"), std::string::npos);
 }
 
+// Issue 22, item 1: an int overflow in the disparity range crashed the matcher (SIGSEGV).
+TEST(IsolateCli, HugeDisparityRangesAreOneLineErrorsNotCrashes) {
+  const auto dir = fresh_temp_dir("isolate_disparity");
+  const std::string in = write_pile(dir, 5);
+  for (const std::string flags : {"--num-disparities 2147483647", "--min-disparity 2147483647",
+                                  "--min-disparity 2147483000 --num-disparities 1000", "--min-disparity 8000 --num-disparities 1000"}) {
+    const CliResult r = run_cli("isolate " + in + " " + flags, dir);
+    EXPECT_TRUE(r.exit_code == 1 || r.exit_code == 2) << flags << ": exit " << r.exit_code;
+    EXPECT_EQ(line_count(r.err), 1) << flags << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << flags;
+  }
+  std::string calib = core::read_text_file((dir / "stereo.json").string());
+  calib.replace(calib.find("\"num_disparities\": 24"), 21, "\"num_disparities\": 2147483647");
+  core::write_text_file((dir / "stereo.json").string(), calib);
+  const CliResult r = run_cli("isolate " + in, dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("num_disparities"), std::string::npos) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+}
+
 }  // namespace
 }  // namespace clothsense::test

@@ -11,6 +11,9 @@ namespace clothsense::stereo {
 
 /// Disparity value of a pixel without a (kept) disparity.
 constexpr float kInvalidDisparity = -1.0f;
+/// Largest disparity a search may reach, min_disparity + num_disparities [px]: far beyond any image width, and small
+/// enough that no index arithmetic overflows.
+constexpr int kMaxDisparityPx = 8192;
 
 /// Settings of the SAD matcher. Defaults are [Diss §3.2.2]'s.
 struct BlockMatchingOptions {
