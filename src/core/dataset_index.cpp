@@ -5,6 +5,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/format_version.hpp"
 #include "clothsense/version.hpp"
 
 namespace fs = std::filesystem;
@@ -50,6 +51,7 @@ DatasetIndex read_dataset_index(const std::string& dir) {
     if (!o.is_object() || !o.contains(key)) throw Error(path, where + ": missing field \"" + key + "\"");
     return o[key];
   };
+  check_format_version(j, "format_version", kFormatVersion, path, "dataset index");
   DatasetIndex index;
   try {
     index.kind = need(j, "kind", "index").get<std::string>();

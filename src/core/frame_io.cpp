@@ -14,6 +14,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/format_version.hpp"
 #include "clothsense/version.hpp"
 
 namespace fs = std::filesystem;
@@ -40,6 +41,7 @@ CameraInfo read_camera_json(const std::string& path) {
     throw Error(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw Error(path, "expected a JSON object");
+  check_format_version(j, "format_version", kFormatVersion, path, "camera.json");
   CameraInfo info;
   Camera& c = info.camera;
   if (j.contains("intrinsic_matrix")) {  // Open3D PinholeCameraIntrinsic, column-major 3x3
@@ -59,6 +61,9 @@ CameraInfo read_camera_json(const std::string& path) {
   }
   const double w = number_field(j, "width", path), h = number_field(j, "height", path);
   if (w != std::floor(w) || h != std::floor(h)) throw Error(path, "width and height must be integers");
+  constexpr double kMaxSidePx = 65535;  // PNG and OpenCV limits are far above any depth camera's
+  if (!(w >= 1 && w <= kMaxSidePx && h >= 1 && h <= kMaxSidePx))
+    throw Error(path, "width and height must be in 1..65535, got " + json(w).dump() + " x " + json(h).dump());
   c.width = static_cast<int>(w);
   c.height = static_cast<int>(h);
   if (j.contains("depth_scale")) {

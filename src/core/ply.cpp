@@ -9,6 +9,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/version.hpp"
 
 namespace clothsense::core {
 
@@ -194,6 +195,12 @@ PlyHeader read_header(std::istream& in, const std::string& path) {
         ls >> p.name;
       }
       h.elements.back().props.push_back(p);
+    } else if (word == "comment") {
+      std::string tool, key;
+      int version = 0;
+      if (ls >> tool >> key && tool == "clothsense" && key == "format_version" && (!(ls >> version) || version != kFormatVersion))
+        throw Error(path, "clothsense PLY format_version in \"" + line + "\" is not supported (this build reads " +
+                              std::to_string(kFormatVersion) + ")");
     } else if (word == "end_header") {
       break;
     }
@@ -273,7 +280,10 @@ void read_element(ValueReader& reader, const Element& e, Mesh& mesh, const std::
                               " declared in the header");
       }
     }
-    if (is_vertex) add_vertex(e, pr, vals, mesh);
+    if (is_vertex) {
+      add_vertex(e, pr, vals, mesh);
+      if (!mesh.vertices.back().allFinite()) throw Error(path, "vertex " + std::to_string(i) + " is not finite (NaN or inf)");
+    }
   }
 }
 

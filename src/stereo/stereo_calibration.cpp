@@ -6,6 +6,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/format_version.hpp"
 #include "clothsense/stereo/block_matching.hpp"
 
 namespace clothsense::stereo {
@@ -52,6 +53,7 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
     throw Error(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw Error(path, "not a JSON object");
+  core::check_format_version(j, "format_version", kFormatVersion, path, "stereo calibration");
   if (j.contains("version") && field<int>(j, "version", path) != kFormatVersion)
     throw Error(path, "unsupported stereo calibration version " + j.at("version").dump());
   StereoCalibration c;

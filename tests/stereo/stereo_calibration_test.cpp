@@ -56,5 +56,24 @@ TEST(StereoCalibration, MinimalFileAndErrorsNameTheField) {
   EXPECT_THROW(read_stereo_calibration((dir / "missing.json").string()), Error);
 }
 
+// Issue 22, item 5: the pile datasets write "format_version"; a file of another version was read as current.
+TEST(StereoCalibration, AnotherFormatVersionIsRefusedUnderEitherKey) {
+  const auto dir = test::fresh_temp_dir("calib_version");
+  const std::string path = (dir / "s.json").string();
+  const std::string body = R"("fx": 500, "fy": 500, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480, "baseline_m": 0.1)";
+  core::write_text_file(path, "{\"format_version\": 1, " + body + "}");
+  EXPECT_NO_THROW(read_stereo_calibration(path));
+  for (const std::string key : {"format_version", "version"}) {
+    core::write_text_file(path, "{\"" + key + "\": 9, " + body + "}");
+    try {
+      read_stereo_calibration(path);
+      ADD_FAILURE() << key << " 9 accepted";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find(" 9"), std::string::npos) << e.what();
+    }
+  }
+}
+
 }  // namespace
 }  // namespace clothsense::stereo
