@@ -13,6 +13,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
 
@@ -104,8 +105,7 @@ int run_eval(const ClassifyHangingArgs& args) {
 cls::HangingViewImages read_view(const ClassifyHangingArgs& args, std::size_t i, const cv::Mat& background) {
   const std::string& path = args.images[i];
   cls::HangingViewImages view;
-  view.color = cv::imread(path, cv::IMREAD_COLOR);
-  if (view.color.empty()) throw Error(path, "cannot read image");
+  view.color = core::read_image_file(path, cv::IMREAD_COLOR);
   view.background = background;
   if (!args.depths.empty()) {
     const core::CameraInfo cam = core::read_camera_json(args.camera);
@@ -119,8 +119,7 @@ int run_predict(const ClassifyHangingArgs& args) {
   const cls::HangingClassifier model = cls::HangingClassifier::load(args.model);
   cv::Mat background;
   if (!args.background.empty()) {
-    background = cv::imread(args.background, cv::IMREAD_COLOR);
-    if (background.empty()) throw Error(args.background, "cannot read background image");
+    background = core::read_image_file(args.background, cv::IMREAD_COLOR);
   }
   if (!args.depths.empty() && args.depths.size() != args.images.size())
     throw Error("classify hanging predict", "give one --depth per image (" + std::to_string(args.images.size()) + ")");

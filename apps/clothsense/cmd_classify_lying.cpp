@@ -19,6 +19,7 @@
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/rng.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
@@ -199,8 +200,7 @@ json predict_article_folder(const classification::LcshModel& m, const std::strin
   for (std::size_t i = 0; i < seq.size(); ++i) {
     const core::RgbdFrame frame = seq.read(i);
     const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
-    const cv::Mat ids = cv::imread(mask_path, cv::IMREAD_UNCHANGED);
-    if (ids.empty()) throw Error(mask_path, "cannot read the article mask");
+    const cv::Mat ids = core::read_image_file(mask_path, cv::IMREAD_UNCHANGED);
     inst.push_back(features::compute_instance_features(frame, classification::article_mask(ids)));
   }
   json out = prediction_json(m, m.predict_instances(inst));

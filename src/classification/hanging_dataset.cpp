@@ -7,6 +7,7 @@
 
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/frame_io.hpp"
 
 namespace clothsense::classification {
@@ -67,9 +68,11 @@ features::SilhouetteFeatures hanging_view_features(const cv::Mat& color, const c
 
 namespace {
 cv::Mat read_image(const std::string& path, int flags, const std::string& where) {
-  cv::Mat m = cv::imread(path, flags);
-  if (m.empty()) throw Error(where, "cannot read image " + path);
-  return m;
+  try {
+    return core::read_image_file(path, flags);
+  } catch (const Error& e) {
+    throw Error(where, e.what());
+  }
 }
 }  // namespace
 

@@ -8,6 +8,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/frame_io.hpp"
 
 namespace clothsense::classification {
@@ -49,7 +50,7 @@ LyingInstance read_lying_instance(const core::DatasetItem& item) {
     const core::CameraInfo cam = core::read_camera_json(item.file("camera"));
     LyingInstance inst;
     inst.frame = core::read_frame_pair(item.file("color"), item.file("depth"), cam.camera, cam.depth_scale);
-    const cv::Mat ids = cv::imread(item.file("mask"), cv::IMREAD_UNCHANGED);
+    const cv::Mat ids = core::read_image_file(item.file("mask"), cv::IMREAD_UNCHANGED);
     if (ids.empty() || ids.type() != CV_8UC1) throw Error(item.file("mask"), "not an 8-bit single-channel mask");
     if (ids.size() != inst.frame.color.size()) throw Error(item.file("mask"), "mask size differs from the frame's");
     int garment_id = -1;

@@ -15,6 +15,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/format_version.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/version.hpp"
 
 namespace fs = std::filesystem;
@@ -90,17 +91,8 @@ void write_camera_json(const std::string& path, const CameraInfo& info) {
 
 // ---------------------------------------------------------------- images
 
-namespace {
-void require_file(const std::string& path) {
-  std::error_code ec;
-  if (!fs::is_regular_file(path, ec)) throw Error(path, "no such file");
-}
-}  // namespace
-
 cv::Mat read_depth_png(const std::string& path, double depth_scale) {
-  require_file(path);
-  cv::Mat raw = cv::imread(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
-  if (raw.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
+  const cv::Mat raw = read_image_file(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
   if (raw.depth() != CV_16U)
     throw Error(path, "depth must be a 16-bit image, this one is " + std::to_string(8 * raw.elemSize1()) + "-bit");
   if (raw.channels() != 1) throw Error(path, "depth must have one channel, this one has " + std::to_string(raw.channels()));
@@ -113,9 +105,7 @@ void write_depth_png(const std::string& path, const cv::Mat& depth_m, double dep
 }
 
 cv::Mat read_color_image(const std::string& path) {
-  require_file(path);
-  cv::Mat img = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
+  cv::Mat img = read_image_file(path, cv::IMREAD_UNCHANGED);
   if (img.depth() != CV_8U) throw Error(path, "colour must be an 8-bit image");
   if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
   else if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);

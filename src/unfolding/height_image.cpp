@@ -11,6 +11,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/core/rng.hpp"
 
@@ -273,9 +274,7 @@ HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& 
 
 HeightImage read_height_png(const std::string& path, const std::optional<TableView>& view, double units_per_metre) {
   if (!(units_per_metre > 0)) throw Error(path, "units_per_metre must be positive");
-  if (!std::filesystem::is_regular_file(path)) throw Error(path, "no such file");
-  const cv::Mat raw = cv::imread(path, cv::IMREAD_UNCHANGED);
-  if (raw.empty()) throw Error(path, "not a readable image");
+  const cv::Mat raw = core::read_image_file(path, cv::IMREAD_UNCHANGED);
   if (raw.type() != CV_16UC1) throw Error(path, "a height PNG must be 16-bit single channel");
   HeightImage img;
   raw.convertTo(img.height_m, CV_32F, 1.0 / units_per_metre);

@@ -1,0 +1,159 @@
+#include "clothsense/core/image_file.hpp"
+
+#include <png.h>
+
+#include <csetjmp>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
+
+#include "clothsense/core/error.hpp"
+
+namespace clothsense::core {
+
+namespace {
+
+constexpr unsigned char kPngSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+
+std::uint32_t big_endian_u32(const unsigned char* p) {
+  return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
+}
+
+/// Width and height from a JPEG's first start-of-frame marker; (-1, -1) when none is found.
+cv::Size jpeg_size(std::ifstream& in) {
+  unsigned char b[8];
+  in.seekg(2);
+  while (in.read(reinterpret_cast<char*>(b), 4)) {
+    if (b[0] != 0xFF) return {-1, -1};
+    const int marker = b[1], length = (b[2] << 8) | b[3];
+    const bool sof = marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
+    if (sof) {
+      if (!in.read(reinterpret_cast<char*>(b), 5)) return {-1, -1};
+      return {(b[3] << 8) | b[4], (b[1] << 8) | b[2]};
+    }
+    if (length < 2) return {-1, -1};
+    in.seekg(length - 2, std::ios::cur);
+  }
+  return {-1, -1};
+}
+
+void check_limits(const cv::Size& s, const std::string& path) {
+  if (s.width < 0) return;  // a format whose header we do not read: OpenCV's own limits apply
+  if (s.width == 0 || s.height == 0) throw Error(path, "image header gives an empty image");
+  if (s.width > kMaxImageSidePx || s.height > kMaxImageSidePx ||
+      std::int64_t{s.width} * s.height > kMaxImagePixels)
+    throw Error(path, "image of " + std::to_string(s.width) + " x " + std::to_string(s.height) + " px exceeds the limit of " +
+                          std::to_string(kMaxImageSidePx) + " px a side and " + std::to_string(kMaxImagePixels) + " px");
+}
+
+/// libpng's error handler: keep the message, return to the decoder's setjmp. Warnings are dropped.
+void png_error_fn(png_structp png, png_const_charp message) {
+  *static_cast<std::string*>(png_get_error_ptr(png)) = message ? message : "unknown libpng error";
+  std::longjmp(png_jmpbuf(png), 1);
+}
+void png_warning_fn(png_structp, png_const_charp) {}
+
+struct PngReader {
+  FILE* file = nullptr;
+  png_structp png = nullptr;
+  png_infop info = nullptr;
+  std::string error;
+  ~PngReader() {
+    if (png) png_destroy_read_struct(&png, info ? &info : nullptr, nullptr);
+    if (file) std::fclose(file);
+  }
+};
+
+/// libpng transforms that give what cv::imread(flags) gives: BGR order, palettes and low bit depths expanded, 16 bits
+/// kept only with IMREAD_UNCHANGED / IMREAD_ANYDEPTH (else the high byte, as OpenCV's png_set_strip_16), alpha only
+/// with IMREAD_UNCHANGED, grey only where the flags allow it.
+void set_transforms(png_structp png, png_infop info, int flags) {
+  const int color_type = png_get_color_type(png, info), bit_depth = png_get_bit_depth(png, info);
+  const bool unchanged = flags == cv::IMREAD_UNCHANGED;
+  const bool any_depth = unchanged || (flags & cv::IMREAD_ANYDEPTH);
+  const bool any_color = unchanged || (flags & cv::IMREAD_ANYCOLOR);
+  const bool gray = flags == cv::IMREAD_GRAYSCALE;
+  if (color_type == PNG_COLOR_TYPE_PALETTE) png_set_palette_to_rgb(png);
+  if (color_type == PNG_COLOR_TYPE_GRAY && bit_depth < 8) png_set_expand_gray_1_2_4_to_8(png);
+  if (png_get_valid(png, info, PNG_INFO_tRNS)) png_set_tRNS_to_alpha(png);
+  if (bit_depth == 16) {
+    if (any_depth) png_set_swap(png);  // little-endian CV_16U
+    else png_set_strip_16(png);
+  }
+  const bool is_gray = color_type == PNG_COLOR_TYPE_GRAY || color_type == PNG_COLOR_TYPE_GRAY_ALPHA;
+  if (!unchanged) png_set_strip_alpha(png);
+  if (gray && !is_gray) png_set_rgb_to_gray(png, 1, 0.299, 0.587);
+  if (!gray && !any_color && is_gray) png_set_gray_to_rgb(png);
+  if (unchanged && color_type == PNG_COLOR_TYPE_GRAY_ALPHA) png_set_gray_to_rgb(png);
+  png_set_bgr(png);
+}
+
+cv::Mat decode_png(const std::string& path, int flags) {
+  PngReader r;
+  r.file = std::fopen(path.c_str(), "rb");
+  if (!r.file) throw Error(path, "cannot open");
+  r.png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &r.error, png_error_fn, png_warning_fn);
+  if (!r.png) throw Error(path, "cannot start the PNG decoder");
+  r.info = png_create_info_struct(r.png);
+  if (!r.info) throw Error(path, "cannot start the PNG decoder");
+  cv::Mat img;
+  std::vector<png_bytep> rows;
+  bool too_large = false;
+  png_uint_32 w = 0, h = 0;
+  if (setjmp(png_jmpbuf(r.png))) throw Error(path, "corrupt or truncated PNG (" + r.error + ")");
+  png_init_io(r.png, r.file);
+  png_read_info(r.png, r.info);
+  w = png_get_image_width(r.png, r.info);
+  h = png_get_image_height(r.png, r.info);
+  too_large = w > static_cast<png_uint_32>(kMaxImageSidePx) || h > static_cast<png_uint_32>(kMaxImageSidePx);
+  if (!too_large) {
+    set_transforms(r.png, r.info, flags);
+    png_read_update_info(r.png, r.info);
+    const int depth = png_get_bit_depth(r.png, r.info) == 16 ? CV_16U : CV_8U;
+    img.create(static_cast<int>(h), static_cast<int>(w), CV_MAKETYPE(depth, png_get_channels(r.png, r.info)));
+    rows.resize(h);
+    for (png_uint_32 y = 0; y < h; ++y) rows[y] = img.ptr(static_cast<int>(y));
+    png_read_image(r.png, rows.data());
+    png_read_end(r.png, nullptr);
+  }
+  if (too_large) check_limits({static_cast<int>(w), static_cast<int>(h)}, path);
+  return img;
+}
+
+}  // namespace
+
+cv::Size image_file_size(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open");
+  unsigned char head[24] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  if (in.gcount() >= 24 && std::equal(kPngSignature, kPngSignature + 8, head))
+    return {static_cast<int>(big_endian_u32(head + 16)), static_cast<int>(big_endian_u32(head + 20))};
+  if (in.gcount() >= 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF) {
+    in.clear();
+    return jpeg_size(in);
+  }
+  return {-1, -1};
+}
+
+cv::Mat read_image_file(const std::string& path, int flags) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a folder, not an image file");
+  if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "no such file");
+  const cv::Size size = image_file_size(path);
+  check_limits(size, path);
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[8] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  if (in.gcount() == 8 && std::equal(kPngSignature, kPngSignature + 8, head)) return decode_png(path, flags);
+  cv::Mat img = cv::imread(path, flags);
+  if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
+  check_limits(img.size(), path);
+  return img;
+}
+
+}  // namespace clothsense::core
