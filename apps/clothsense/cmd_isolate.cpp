@@ -8,6 +8,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/pose_json.hpp"
 #include "clothsense/isolation/pile_analysis.hpp"
 #include "clothsense/stereo/block_matching.hpp"
 #include "clothsense/isolation/pile_analysis_json.hpp"
@@ -30,7 +31,8 @@ struct IsolateArgs {
   bool no_gain = false, no_check = false, euclidean = false;
 };
 
-/// T_world_camera (16 numbers, row-major) from a JSON file: a stereo calibration or {"T_world_camera": [...]}.
+/// T_world_camera from a JSON file with that field (16 numbers row-major or 4 rows of 4): a stereo calibration, a
+/// simulated dataset's labels.json, or {"T_world_camera": [...]}.
 Eigen::Isometry3d read_pose(const std::string& path) {
   json j;
   try {
@@ -39,20 +41,7 @@ Eigen::Isometry3d read_pose(const std::string& path) {
     throw Error(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object() || !j.contains("T_world_camera")) throw Error(path, "missing field \"T_world_camera\"");
-  std::vector<double> m;
-  try {
-    m = j.at("T_world_camera").get<std::vector<double>>();
-  } catch (const json::exception&) {
-    throw Error(path, "field \"T_world_camera\" must be 16 numbers");
-  }
-  if (m.size() != 16) throw Error(path, "field \"T_world_camera\" must be 16 numbers (4x4, row-major)");
-  Eigen::Matrix4d T;
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) T(r, c) = m[static_cast<std::size_t>(4 * r + c)];
-  if (!(T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9)) throw Error(path, "T_world_camera's last row must be 0 0 0 1");
-  if (!(T.topLeftCorner<3, 3>().transpose() * T.topLeftCorner<3, 3>()).isIdentity(1e-6))
-    throw Error(path, "T_world_camera's rotation is not orthonormal");
-  return Eigen::Isometry3d(T);
+  return core::pose_from_json(j.at("T_world_camera"), path, "T_world_camera");
 }
 
 

@@ -7,6 +7,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/format_version.hpp"
+#include "clothsense/core/pose_json.hpp"
 #include "clothsense/stereo/block_matching.hpp"
 
 namespace clothsense::stereo {
@@ -66,16 +67,9 @@ StereoCalibration read_stereo_calibration(const std::string& path) {
   c.baseline_m = field<double>(j, "baseline_m", path);
   if (j.contains("min_disparity")) c.min_disparity = field<int>(j, "min_disparity", path);
   if (j.contains("num_disparities")) c.num_disparities = field<int>(j, "num_disparities", path);
-  if (j.contains("T_world_camera")) {
-    const auto m = field<std::vector<double>>(j, "T_world_camera", path);
-    if (m.size() != 16) throw Error(path, "T_world_camera must hold 16 numbers (4x4, row-major)");
-    Eigen::Matrix4d T;
-    for (int r = 0; r < 4; ++r)
-      for (int col = 0; col < 4; ++col) T(r, col) = m[static_cast<std::size_t>(4 * r + col)];
-    if (!(T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).isZero(1e-9))
-      throw Error(path, "T_world_camera's last row must be 0 0 0 1");
-    c.T_world_camera = Eigen::Isometry3d(T);
-  }
+  // The pose of the left camera: T_world_camera, or T_world_left as the simulated pile datasets write it.
+  for (const char* key : {"T_world_camera", "T_world_left"})
+    if (j.contains(key) && !c.T_world_camera) c.T_world_camera = core::pose_from_json(j.at(key), path, key);
   if (auto bad = c.validate()) throw Error(path, *bad);
   return c;
 }

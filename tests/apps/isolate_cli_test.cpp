@@ -68,6 +68,28 @@ TEST(IsolateCli, BadInputIsExit1OneLineAndUsageExit2) {
   EXPECT_NE(r.out.find("--stereo-calib"), std::string::npos);
 }
 
+// Issue 22, item 8: --pose refused the nested 4 x 4 T_world_camera of a simulated dataset's labels.json.
+TEST(IsolateCli, PoseFromALabelsFileWithANested4x4GivesAWorldGraspPoint) {
+  const auto dir = fresh_temp_dir("isolate_pose");
+  cv::Mat color(240, 320, CV_8UC3, cv::Scalar(90, 90, 90)), depth(240, 320, CV_16U, cv::Scalar(1000));
+  color(cv::Rect(100, 70, 120, 100)).setTo(cv::Scalar(30, 30, 200));
+  depth(cv::Rect(100, 70, 120, 100)).setTo(cv::Scalar(950));
+  cv::imwrite((dir / "000000.color.png").string(), color);
+  cv::imwrite((dir / "000000.depth.png").string(), depth);
+  core::write_text_file((dir / "camera.json").string(),
+                        R"({"fx": 525, "fy": 525, "cx": 159.5, "cy": 119.5, "width": 320, "height": 240})");
+  // The camera 1 m above the table looking straight down (image y = world -y).
+  core::write_text_file((dir / "labels.json").string(),
+                        R"({"T_world_camera": [[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 1], [0, 0, 0, 1]]})");
+  const CliResult r = run_cli("isolate --min-clearance 5 --frame '" + dir.string() + "' --pose '" + (dir / "labels.json").string() + "'", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(j.at("grasp").is_null());
+  const auto p = j.at("grasp").at("point_world_m");
+  ASSERT_TRUE(p.is_array()) << r.out;
+  EXPECT_NEAR(p[2].get<double>(), 0.05, 0.003);  // the box's top, 5 cm above the table
+}
+
 // Issue 22, item 1: an int overflow in the disparity range crashed the matcher (SIGSEGV).
 TEST(IsolateCli, HugeDisparityRangesAreOneLineErrorsNotCrashes) {
   const auto dir = fresh_temp_dir("isolate_disparity");

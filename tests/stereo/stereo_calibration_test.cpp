@@ -75,5 +75,25 @@ TEST(StereoCalibration, AnotherFormatVersionIsRefusedUnderEitherKey) {
   }
 }
 
+// Issue 22, item 8: the pile datasets write the left camera's pose as a nested 4 x 4 "T_world_left"; it was ignored.
+TEST(StereoCalibration, PoseAsNestedTWorldLeftIsRead) {
+  const auto dir = test::fresh_temp_dir("calib_left_pose");
+  const std::string path = (dir / "s.json").string();
+  core::write_text_file(path, R"({"format_version": 1, "fx": 500, "fy": 500, "cx": 319.5, "cy": 239.5, "width": 640,
+    "height": 480, "baseline_m": 0.1, "T_world_left": [[1, 0, 0, 0.1], [0, -1, 0, 0.2], [0, 0, -1, 1.5], [0, 0, 0, 1]]})");
+  const StereoCalibration c = read_stereo_calibration(path);
+  ASSERT_TRUE(c.T_world_camera.has_value());
+  EXPECT_TRUE(c.T_world_camera->translation().isApprox(Eigen::Vector3d(0.1, 0.2, 1.5)));
+  EXPECT_DOUBLE_EQ(c.T_world_camera->linear()(1, 1), -1.0);
+  core::write_text_file(path, R"({"fx": 500, "fy": 500, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480,
+    "baseline_m": 0.1, "T_world_left": [[1, 0, 0], [0, 1, 0]]})");
+  try {
+    read_stereo_calibration(path);
+    ADD_FAILURE() << "a 2 x 3 pose accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("T_world_left"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace clothsense::stereo
