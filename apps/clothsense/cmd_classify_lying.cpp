@@ -101,7 +101,7 @@ void add_training_flags(CLI::App* sub, LyingTrainArgs& a) {
   sub->add_option("--categories", a.categories,
                   "lying categories to use (shirt cloth pants shorts dress socks jacket); default: all present");
   sub->add_option("--cache", a.cache, "folder to cache per-instance low-level features in (reused on later runs)");
-  sub->add_option("--seed", a.seed, "seed of the SVMs' inner folds (and of the cross-validation in eval)");
+  add_seed_option(sub, a.seed, "seed of the SVMs' inner folds (and of the cross-validation in eval)");
   sub->add_flag("--quiet", a.quiet, "no progress bar");
 }
 

@@ -71,7 +71,7 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
     auto args = std::make_shared<SimulateDatasetArgs>();
     CLI::App* sub = group.add_subcommand(k, describe(k));
     sub->add_option("--out", args->out, "dataset folder (created; an interrupted run resumes there)")->required();
-    sub->add_option("--seed", args->seed, "base seed: the same seed gives the same bytes");
+    add_seed_option(sub, args->seed, "base seed: the same seed gives the same bytes");
     sub->add_option("--count", args->count, "dataset size (meaning per kind, see above; 0 = default)")
         ->check(CLI::NonNegativeNumber);
     if (k == "lying")

@@ -200,7 +200,7 @@ Command register_simulate_scene(CLI::App& app) {
   sub->add_option("--category", args->category,
                   "garment category: short_sleeve_shirt, long_sleeve_shirt, pants, shorts, dress, socks, cloth, jacket, "
                   "underwear (pile: the first garment; the others are seeded)");
-  sub->add_option("--seed", args->seed, "seed of the garment and the scene");
+  add_seed_option(sub, args->seed, "seed of the garment and the scene");
   sub->add_option("--out", args->out, "output folder (created if needed)")->required();
   sub->add_option("--spacing", args->spacing_m, "particle rest spacing in metres (coarser = faster; 0.02 ≈ 2k particles per shirt)")
       ->check(CLI::Range(0.005, 0.1));

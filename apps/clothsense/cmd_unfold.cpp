@@ -137,7 +137,7 @@ Command register_unfold(CLI::App& app) {
       ->check(CLI::IsMember({1, 2}));
   sub->add_option("--direction", args->direction, "phase 1: which of the eight directions d = 45°·k, k = 0..7 (default 0)")
       ->check(CLI::Range(0, 7));
-  sub->add_option("--seed", args->seed, "seed of the phase-2 choice among the peak's corners (default 1)");
+  add_seed_option(sub, args->seed, "seed of the phase-2 choice among the peak's corners (default 1)");
   sub->add_option("--peak-fraction", args->options.peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--th", args->options.discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")->check(CLI::PositiveNumber);

@@ -2,6 +2,7 @@
 // A subcommand of the clothsense tool: its CLI11 node and what to run when it was parsed.
 
 #include <CLI/CLI.hpp>
+#include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
@@ -19,6 +20,10 @@ std::vector<Command> register_commands(CLI::App& app);
 /// The group command `name` ("simulate", "classify", "experiment", "unfold", ...) under `app`,
 /// created on first use with its description from commands.cpp; it requires one child command.
 CLI::App& group_command(CLI::App& app, const std::string& name);
+
+/// --seed on `sub`: a whole number in 0 .. 2^64 - 1, checked as written (CLI11 alone wraps -1 and saturates 2^64 to
+/// 18446744073709551615 without a word).
+CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::string& help);
 
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).

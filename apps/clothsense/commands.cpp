@@ -34,4 +34,17 @@ std::vector<Command> register_commands(CLI::App& app) {
   return commands;
 }
 
+CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::string& help) {
+  const CLI::Validator whole_uint64(
+      [](std::string& s) -> std::string {
+        const std::string max = "18446744073709551615";
+        const bool digits = !s.empty() && s.find_first_not_of("0123456789") == std::string::npos;
+        if (!digits || s.size() > max.size() || (s.size() == max.size() && s > max))
+          return "a seed is a whole number in 0.." + max + ", got '" + s + "'";
+        return "";
+      },
+      "UINT64");
+  return sub->add_option("--seed", seed, help)->check(whole_uint64);
+}
+
 }  // namespace clothsense::app

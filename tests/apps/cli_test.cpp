@@ -35,6 +35,18 @@ TEST(Cli, BadFlagIsAUsageErrorExit2) {
   EXPECT_EQ(r.exit_code, 2);
 }
 
+// Issue 22, item 5: CLI11 alone read --seed -1 and --seed 2^64 both as 18446744073709551615.
+TEST(Cli, SeedOutsideUint64IsAUsageErrorNotAWrappedNumber) {
+  const auto dir = fresh_temp_dir("seed");
+  for (const std::string bad : {"-1", "18446744073709551616", "1e3", "0x10", "''"}) {
+    const CliResult r = run_cli("simulate scene flat --out '" + (dir / "o").string() + "' --seed " + bad, dir);
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find("a seed is a whole number"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "o")) << bad;
+  }
+}
+
 TEST(Cli, MissingInputIsExit1WithOneLineAndNoOutput) {
   const auto dir = fresh_temp_dir("missing");
   const auto out = dir / "out";
