@@ -1,2 +1,2 @@
 # Two-phase unfolding from a height image [Diss ch. 4].
-clothsense_add_module(unfolding DEPS clothsense::core opencv_imgproc opencv_imgcodecs)
+clothsense_add_module(unfolding DEPS clothsense::core clothsense::geometry opencv_imgproc opencv_imgcodecs)

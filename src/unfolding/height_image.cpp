@@ -13,6 +13,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/geometry/plane_fit.hpp"
 
 namespace clothsense::unfolding {
 
@@ -198,45 +199,17 @@ std::optional<TablePlaneFit> fit_table_plane(const cv::Mat& depth_m, const core:
       const float z = depth_m.at<float>(y, x);
       if (z > 0) pts.push_back(camera.back_project(x, y, z));
     }
-  if (pts.size() < 3) return std::nullopt;
-  core::Rng rng(options.seed);
+  geometry::PlaneRansacOptions ransac;
+  ransac.inlier_m = options.inlier_distance_m;
+  ransac.iterations = options.iterations;
+  ransac.seed = options.seed;
+  ransac.refinements = 2;
+  const auto plane = geometry::fit_plane_ransac(pts, ransac);
+  if (!plane || plane->score < 3) return std::nullopt;
   const int n = static_cast<int>(pts.size());
-  Eigen::Vector3d best_n = Eigen::Vector3d::UnitZ();
-  double best_d = 0;
-  int best_count = -1;
-  auto count_inliers = [&](const Eigen::Vector3d& nrm, double d) {
-    int c = 0;
-    for (const auto& p : pts) c += std::abs(nrm.dot(p) + d) < options.inlier_distance_m;
-    return c;
-  };
-  for (int it = 0; it < options.iterations; ++it) {
-    const Eigen::Vector3d& a = pts[rng.uniform_int(0, n - 1)];
-    const Eigen::Vector3d& b = pts[rng.uniform_int(0, n - 1)];
-    const Eigen::Vector3d& c = pts[rng.uniform_int(0, n - 1)];
-    Eigen::Vector3d nrm = (b - a).cross(c - a);
-    if (nrm.norm() < 1e-9) continue;
-    nrm.normalize();
-    const double d = -nrm.dot(a);
-    const int count = count_inliers(nrm, d);
-    if (count > best_count) best_count = count, best_n = nrm, best_d = d;
-  }
-  if (best_count < 3) return std::nullopt;
-  // Least-squares refinement on the inliers: the normal is the smallest-eigenvalue eigenvector.
-  for (int round = 0; round < 2; ++round) {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    std::vector<const Eigen::Vector3d*> in;
-    for (const auto& p : pts)
-      if (std::abs(best_n.dot(p) + best_d) < options.inlier_distance_m) in.push_back(&p), mean += p;
-    if (in.size() < 3) break;
-    mean /= static_cast<double>(in.size());
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (const auto* p : in) C += (*p - mean) * (*p - mean).transpose();
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    Eigen::Vector3d nrm = es.eigenvectors().col(0).normalized();
-    best_n = nrm;
-    best_d = -nrm.dot(mean);
-  }
-  best_count = count_inliers(best_n, best_d);
+  Eigen::Vector3d best_n = plane->plane.normal;
+  double best_d = plane->plane.offset;
+  const int best_count = plane->inliers;
   TablePlaneFit fit;
   // The camera centre (origin) must be on the positive side: n·0 + d > 0.
   if (best_d < 0) best_n = -best_n, best_d = -best_d;

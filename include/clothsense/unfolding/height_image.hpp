@@ -97,7 +97,8 @@ struct TablePlaneFit {
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
 };
 
-/// RANSAC plane fit (then least squares on the inliers). nullopt when no plane holds
+/// The table plane by geometry::fit_plane_ransac on every sample_stride_px-th pixel's 3-D point (hypotheses drawn
+/// from all of them, two least-squares refinements on the inliers). nullopt when no plane holds
 /// `min_inlier_fraction` of the points. Throws clothsense::Error on a bad depth image or options.
 std::optional<TablePlaneFit> fit_table_plane(const cv::Mat& depth_m, const core::Camera& camera,
                                              const TablePlaneOptions& options = {});
