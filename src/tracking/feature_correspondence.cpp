@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
-#include "clothsense/tracking/flow_correspondence.hpp"
+#include "clothsense/tracking/mesh_correspondence.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -114,24 +114,6 @@ std::vector<cv::DMatch> match_features(const Features& previous, const Features&
     }
   }
   return matches;
-}
-
-cv::Mat triangle_id_image(const Eigen::Matrix3Xd& V, const std::vector<std::array<int, 3>>& faces,
-                          const core::Camera& camera) {
-  cv::Mat ids(camera.height, camera.width, CV_32S, cv::Scalar(-1));
-  for (int f = 0; f < static_cast<int>(faces.size()); ++f) {
-    cv::Point pts[3];
-    bool ok = true;
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d v = V.col(faces[static_cast<std::size_t>(f)][static_cast<std::size_t>(k)]);
-      if (!(v.z() > 0)) ok = false;
-      const Eigen::Vector2d px = ok ? camera.project(v) : Eigen::Vector2d::Zero();
-      // fixed point with 4 fractional bits for sub-pixel rasterisation
-      pts[k] = cv::Point(static_cast<int>(std::lround(px.x() * 16)), static_cast<int>(std::lround(px.y() * 16)));
-    }
-    if (ok) cv::fillConvexPoly(ids, pts, 3, cv::Scalar(f), cv::LINE_8, 4);
-  }
-  return ids;
 }
 
 std::vector<Correspondence> build_correspondences(const Features& previous, const Features& current,

@@ -5,7 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "clothsense/core/error.hpp"
-#include "clothsense/tracking/feature_correspondence.hpp"
+#include "clothsense/tracking/mesh_correspondence.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
 
 namespace clothsense::tracking {
@@ -28,56 +28,6 @@ std::optional<std::string> FlowOptions::validate() const {
   if (!(min_eigenvalue >= 0)) return "min_eigenvalue must be >= 0";
   if (!(max_motion_px > 0)) return "max_motion_px must be positive";
   return std::nullopt;
-}
-
-std::vector<Correspondence> correspondences_from_points(const std::vector<cv::Point2f>& previous,
-                                                        const std::vector<cv::Point2f>& current, const cv::Mat& ids,
-                                                        const Eigen::Matrix3Xd& V_prev,
-                                                        const std::vector<std::array<int, 3>>& faces,
-                                                        const core::Camera& camera, const cv::Mat& depth_m,
-                                                        const cv::Mat& mask) {
-  if (previous.size() != current.size())
-    throw Error("correspondences_from_points", "previous and current point lists differ in length");
-  std::vector<Correspondence> out;
-  out.reserve(previous.size());
-  for (std::size_t k = 0; k < previous.size(); ++k) {
-    const cv::Point2f p = previous[k], q = current[k];
-    const int px = static_cast<int>(std::lround(p.x)), py = static_cast<int>(std::lround(p.y));
-    const int qx = static_cast<int>(std::lround(q.x)), qy = static_cast<int>(std::lround(q.y));
-    if (px < 0 || py < 0 || px >= ids.cols || py >= ids.rows) continue;
-    if (qx < 0 || qy < 0 || qx >= depth_m.cols || qy >= depth_m.rows) continue;
-    if (ids.at<int>(py, px) < 0) continue;
-    if (!mask.empty() && !mask.at<uchar>(qy, qx)) continue;
-    const float z = depth_m.at<float>(qy, qx);
-    if (!(z > 0)) continue;
-    // The triangle containing the point: the rasterised id of its pixel, or a neighbour's when the pixel centre
-    // lies in one triangle and the sub-pixel point just across the edge (the one whose smallest barycentric
-    // coordinate is largest).
-    std::optional<Eigen::Vector3d> beta;
-    int f = -1;
-    for (int dy = -1; dy <= 1; ++dy)
-      for (int dx = -1; dx <= 1; ++dx) {
-        const int x = px + dx, y = py + dy;
-        if (x < 0 || y < 0 || x >= ids.cols || y >= ids.rows) continue;
-        const int g = ids.at<int>(y, x);
-        if (g < 0 || g == f) continue;
-        const auto& t = faces[static_cast<std::size_t>(g)];
-        const auto bg = barycentric(Eigen::Vector2d(p.x, p.y), camera.project(V_prev.col(t[0])),  // [Diss Eq. 5.11]
-                                    camera.project(V_prev.col(t[1])), camera.project(V_prev.col(t[2])));
-        if (bg && (!beta || bg->minCoeff() > beta->minCoeff())) {
-          beta = bg;
-          f = g;
-        }
-      }
-    if (!beta) continue;
-    Correspondence corr;
-    corr.triangle = faces[static_cast<std::size_t>(f)];
-    corr.beta = beta->cwiseMax(0.0).cwiseMin(1.0);  // a point just outside the mesh: onto its nearest triangle
-    corr.beta /= corr.beta.sum();
-    corr.target_m = camera.back_project(q.x, q.y, z);
-    out.push_back(corr);
-  }
-  return out;
 }
 
 namespace {

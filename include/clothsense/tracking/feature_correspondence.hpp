@@ -19,6 +19,7 @@
 
 #include "clothsense/core/camera.hpp"
 #include "clothsense/tracking/energy_terms.hpp"
+#include "clothsense/tracking/mesh_correspondence.hpp"
 
 namespace clothsense::tracking {
 
@@ -48,11 +49,8 @@ struct MatchOptions {
   double keep_fraction = 0.5;    ///< best fraction of matches kept by descriptor distance [Diss §5.2.2.2: 50 %]
   double gate_radius_px = 40.0;  ///< a match must lie within this distance of its previous position [px]
   /// Departure from Diss §5.2.2.2 (an option; 0 = off = [Diss], the default): after the 50 % cut, keep only the
-  /// matches within this distance [px] of a 2-D affine motion fitted to them by RANSAC. On the simulated shirt a
-  /// quarter to a half of the kept SIFT matches are 10-40 px off the material's true motion (repeated print, folds
-  /// that travel over the cloth); with 5 px the remaining matches' 90th-percentile error is 1-4 px. It did not lower
-  /// the tracking error on the track sequences consistently (issue 9: better on scale, worse on translate and
-  /// out-of-plane), hence off. Needs at least 6 matches, else all are kept.
+  /// matches within this distance [px] of a 2-D affine motion fitted to them by RANSAC (drops matches on repeated
+  /// print or travelling folds). Needs at least 6 matches, else all are kept.
   double ransac_affine_px = 0.0;
   std::optional<std::string> validate() const;
 };
@@ -62,10 +60,6 @@ struct MatchOptions {
 /// queryIdx = previous,
 /// trainIdx = current. Sorted by distance.
 std::vector<cv::DMatch> match_features(const Features& previous, const Features& current, const MatchOptions& options);
-
-/// Triangle id image of a mesh projected with `camera`: CV_32S, -1 where no triangle, else the face index.
-cv::Mat triangle_id_image(const Eigen::Matrix3Xd& V, const std::vector<std::array<int, 3>>& faces,
-                          const core::Camera& camera);
 
 /// Correspondences for Psi_C: each match's previous keypoint tied to the previous mesh V_prev by barycentric
 /// coordinates in its projected triangle [Diss Eq. 5.11]; its target c is the current keypoint back-projected

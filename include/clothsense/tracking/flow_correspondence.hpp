@@ -4,9 +4,8 @@
 /// (OpenCV's calcOpticalFlowPyrLK) instead of matched features.
 ///
 /// Departure from Diss §5.2.2.2 (an option, `TrackerOptions::correspondence_source`; [Diss]'s SURF-like
-/// feature matching stays the default): [Diss] ties sparse matched features to the mesh. On the simulated shirt
-/// a quarter to a half of the kept SIFT matches are 10-40 px off the material's true motion and there are only
-/// tens of them, so the vertices slide along the cloth (issue 9). Here a regular grid of points over the
+/// feature matching stays the default): [Diss] ties sparse matched features to the mesh; tens of them, partly
+/// wrong, let the vertices slide along the cloth. Here a regular grid of points over the
 /// previous mesh's projection (one per mesh edge length by default, i.e. about one per vertex) is followed by
 /// optical flow from the previous colour frame to the current one and kept only where the flow is
 /// well-conditioned (LK's minimum eigenvalue) and consistent forward and backward. Each kept point is tied to
@@ -23,6 +22,7 @@
 
 #include "clothsense/core/camera.hpp"
 #include "clothsense/tracking/energy_terms.hpp"
+#include "clothsense/tracking/mesh_correspondence.hpp"
 
 namespace clothsense::tracking {
 
@@ -54,18 +54,6 @@ struct FlowStats {
   int consistent = 0;  ///< within max_forward_backward_px and max_motion_px
   int kept = 0;        ///< tied to a triangle with a depth reading on the current mask
 };
-
-/// Point pairs (previous image position -> current image position) turned into Psi_C correspondences: the previous
-/// point tied to its triangle of the projected previous mesh V_prev by barycentric coordinates [Diss Eq. 5.11]
-/// (`ids` = triangle_id_image(V_prev, faces, camera)), its target the current point back-projected with the
-/// current depth. Pairs whose previous point is on no triangle, whose current point is off `mask` (CV_8U, empty =
-/// everywhere) or has no depth are dropped. Shared by the feature matches and the flow.
-std::vector<Correspondence> correspondences_from_points(const std::vector<cv::Point2f>& previous,
-                                                        const std::vector<cv::Point2f>& current, const cv::Mat& ids,
-                                                        const Eigen::Matrix3Xd& V_prev,
-                                                        const std::vector<std::array<int, 3>>& faces,
-                                                        const core::Camera& camera, const cv::Mat& depth_m,
-                                                        const cv::Mat& mask);
 
 /// Dense Psi_C correspondences by optical flow (see the file comment). `previous_image` and `current_image`: BGR
 /// or grey of the camera's size; `previous_mask`: CV_8U garment mask of the previous frame (empty = the mesh's
