@@ -9,6 +9,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/geometry/order_statistics.hpp"
+#include "clothsense/geometry/plane_fit.hpp"
 #include "clothsense/tracking/energy_terms.hpp"
 
 namespace clothsense::tracking {
@@ -47,19 +49,6 @@ std::string EnergyVariant::name() const {
 }
 
 // ---------------------------------------------------------------------------------------------- options
-std::optional<std::string> GarmentSegmentationOptions::validate() const {
-  if (auto e = graph_cut.validate()) return "graph_cut: " + *e;
-  if (!(first_frame_mu_d_m >= 0)) return "first_frame_mu_d_m must be >= 0";
-  if (roi_margin_px < 0) return "roi_margin_px must be >= 0";
-  if (!(mu_window_m > 0)) return "mu_window_m must be positive";
-  if (!(sigma_t_factor > 0)) return "sigma_t_factor must be positive";
-  if (first_frame_refinements < 0 || first_frame_refinements > 20) return "first_frame_refinements must be in [0, 20]";
-  if (!(first_frame_margin_m >= 0)) return "first_frame_margin_m must be >= 0";
-  if (auto e = support_plane.validate()) return "support_plane: " + *e;
-  if (!(support_margin_m >= 0)) return "support_margin_m must be >= 0";
-  return std::nullopt;
-}
-
 std::optional<std::string> TrackerOptions::validate() const {
   if (!(lambda_c >= 0 && lambda_b >= 0 && lambda_d >= 0)) return "the lambdas must be >= 0";
   if (!(alpha > 0)) return "alpha must be positive";
@@ -76,128 +65,6 @@ std::optional<std::string> TrackerOptions::validate() const {
     if (!(f >= 0 && f <= 1)) return "loss fractions must be in [0, 1]";
   if (!(regrasp_span_fraction >= 0 && regrasp_span_fraction <= 2)) return "regrasp_span_fraction must be in [0, 2]";
   return std::nullopt;
-}
-
-// ---------------------------------------------------------------------------------------------- segmentation
-double central_depth_m(const core::RgbdFrame& f, const cv::Mat& exclude) {
-  if (!exclude.empty() && (exclude.type() != CV_8U || exclude.size() != f.depth_m.size()))
-    throw Error("central_depth_m", "exclude must be CV_8U of the frame's size");
-  const cv::Rect c(f.depth_m.cols / 3, f.depth_m.rows / 3, f.depth_m.cols / 3, f.depth_m.rows / 3);
-  std::vector<float> z;
-  for (int y = c.y; y < c.y + c.height; ++y)
-    for (int x = c.x; x < c.x + c.width; ++x)
-      if (f.depth_m.at<float>(y, x) > 0 && (exclude.empty() || !exclude.at<uchar>(y, x)))
-        z.push_back(f.depth_m.at<float>(y, x));
-  if (z.empty()) return 0;
-  std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
-  return z[z.size() / 2];
-}
-
-cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options) {
-  if (options.exclude_support == GarmentSegmentationOptions::SupportExclusion::kOff) return {};
-  const auto plane = find_support_plane(frame, options.support_plane);
-  if (!plane) return {};
-  return support_plane_mask(frame, *plane, options.support_margin_m);
-}
-
-std::shared_ptr<const segmentation::SkinDetector> adapt_skin_to_first_frame(
-    const std::shared_ptr<const segmentation::SkinDetector>& skin, const core::RgbdFrame& frame, int weight) {
-  if (!skin || !skin->trained()) return skin;
-  if (weight < 1 || weight > 1000) throw Error("adapt_skin_to_first_frame", "weight must be in [1, 1000]");
-  frame.validate("adapt_skin_to_first_frame");
-  auto adapted = std::make_shared<segmentation::SkinDetector>(*skin);
-  const cv::Mat centre = central_prior(frame.color.size());
-  const cv::Mat not_skin = cv::Mat::zeros(frame.color.size(), CV_8U);
-  for (int k = 0; k < weight; ++k) adapted->add_training_image(frame.color, not_skin, centre);  // Departure (see above)
-  return adapted;
-}
-
-cv::Mat central_prior(const cv::Size& size) {
-  cv::Mat p = cv::Mat::zeros(size, CV_8U);
-  p(cv::Rect(size.width / 3, size.height / 3, size.width / 3, size.height / 3)).setTo(255);
-  return p;
-}
-
-cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m, const cv::Rect& roi,
-                        const cv::Mat& prior) {
-  if (!prior.empty() && (prior.type() != CV_8U || prior.size() != frame.depth_m.size()))
-    throw Error("segment_garment", "prior must be CV_8U of the frame's size");
-  if (auto e = options.validate()) throw Error("GarmentSegmentationOptions", *e);
-  frame.validate("segment_garment");
-  cv::Mat skin_mask;
-  if (skin && skin->trained()) skin_mask = skin->detect(frame.color);
-  segmentation::DepthGraphCutOptions g = options.graph_cut;
-  if (mu_d_m > 0) g.mu_d_m = mu_d_m;
-  cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g, roi).foreground;
-  if (options.exclude_support != GarmentSegmentationOptions::SupportExclusion::kOff) {
-    // Departure from Diss §5.4.1 / §5.4.3 (see GarmentSegmentationOptions::exclude_support): no table top.
-    if (const auto plane = find_support_plane(frame, options.support_plane))
-      fg.setTo(0, support_plane_mask(frame, *plane, options.support_margin_m, fg));
-  }
-  if (options.largest_component && cv::countNonZero(fg) > 0) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(fg, labels, stats, centroids, 8, CV_32S);
-    int best = 0, best_area = 0;
-    for (int i = 1; i < n; ++i)
-      if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) {
-        best_area = stats.at<int>(i, cv::CC_STAT_AREA);
-        best = i;
-      }
-    if (!prior.empty()) {
-      // Departure from Diss §5.4.1 (see the declaration): the region overlapping the prior most.
-      std::vector<int> overlap(static_cast<std::size_t>(n), 0);
-      for (int y = 0; y < labels.rows; ++y)
-        for (int x = 0; x < labels.cols; ++x)
-          if (prior.at<uchar>(y, x)) ++overlap[static_cast<std::size_t>(labels.at<int>(y, x))];
-      int best_overlap = 0;
-      for (int i = 1; i < n; ++i)
-        if (overlap[static_cast<std::size_t>(i)] > best_overlap) {
-          best_overlap = overlap[static_cast<std::size_t>(i)];
-          best = i;
-        }
-    }
-    fg = labels == best;
-  }
-  return fg;
-}
-
-namespace {
-// Half the 5-95 % range of the depths [m].
-double half_depth_range(std::vector<double> z) {
-  if (z.empty()) return 0;
-  std::sort(z.begin(), z.end());
-  return 0.5 * (z[z.size() * 95 / 100] - z[z.size() * 5 / 100]);
-}
-}  // namespace
-
-cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                            const GarmentSegmentationOptions& options) {
-  const cv::Mat centre = central_prior(frame.depth_m.size());
-  cv::Mat mask = segment_garment(frame, skin, options, options.first_frame_mu_d_m, {}, centre);
-  GarmentSegmentationOptions o = options;
-  for (int k = 0; k < options.first_frame_refinements; ++k) {
-    // Departure from Diss §5.4.1 (see first_frame_refinements): mu_d and sigma_t from the mask just cut.
-    std::vector<double> z;
-    for (int y = 0; y < mask.rows; y += 2)
-      for (int x = 0; x < mask.cols; x += 2)
-        if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
-    if (z.size() < 20) break;
-    std::sort(z.begin(), z.end());
-    const double mu = z[z.size() / 2];  // the median
-    // With w_sink = 1 - w_source a pixel is garment while |d - mu_d| < sigma_t sqrt(ln 2) [Diss Eq. 5.38]: widen
-    // sigma_t so that the mask's depths (1-99 %) plus first_frame_margin_m pass, i.e. the cut may grow by the
-    // margin into depth continuing the garment.
-    const double reach = std::max(mu - z[z.size() / 100], z[z.size() * 99 / 100] - mu) + options.first_frame_margin_m;
-    o.graph_cut.sigma_t_m = std::max(options.graph_cut.sigma_t_m, reach / std::sqrt(std::log(2.0)));
-    const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask);
-    cv::Mat changed;
-    cv::bitwise_xor(next, mask, changed);
-    const int area = std::max(1, cv::countNonZero(mask));
-    mask = next;
-    if (cv::countNonZero(changed) < area / 100) break;
-  }
-  return mask;
 }
 
 // ---------------------------------------------------------------------------------------------- depth samples
@@ -298,137 +165,138 @@ MeshTracker& MeshTracker::operator=(MeshTracker&&) noexcept = default;
 
 TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   const auto t0 = Clock::now();
-  double mu = 0;
   if (frames_ == 0) {
-    mu = options_.segmentation.first_frame_mu_d_m;
-  } else if (options_.segmentation.mu_from_mesh) {
-    mu = mesh_.vertices.row(2).mean();  // Departure from Diss §5.4.1 (see GarmentSegmentationOptions)
-    if (options_.segmentation.mu_from_depth_under_mesh) {
-      // Departure from Diss §5.4.1: the median depth this frame reads under the mesh (see the options).
-      std::vector<float> z;
-      z.reserve(static_cast<std::size_t>(mesh_.size()));
-      for (int i = 0; i < mesh_.size(); ++i) {
-        if (!(mesh_.vertices(2, i) > 0)) continue;
-        const Eigen::Vector2d p = frame.camera.project(mesh_.vertices.col(i));
-        const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-        if (x < 0 || y < 0 || x >= frame.depth_m.cols || y >= frame.depth_m.rows) continue;
-        const float d = frame.depth_m.at<float>(y, x);
-        if (d > 0 && std::abs(d - mu) < options_.segmentation.mu_window_m) z.push_back(d);
-      }
-      if (z.size() * 4 >= static_cast<std::size_t>(mesh_.size())) {  // at least a quarter of the mesh reads depth
-        std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
-        mu = z[z.size() / 2];
-      }
-    }
+    const cv::Mat mask = segment_first_frame(frame, skin_.get(), options_.segmentation);
+    return track_segmented(frame, mask, options_.segmentation.first_frame_mu_d_m, ms_since(t0));
   }
-  cv::Rect roi;
-  if (frames_ > 0 && options_.segmentation.roi_margin_px > 0 && !impl_->lost) {
-    // Speed option: the graph over the tracked mesh's bounding box plus a margin.
-    double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-    for (int i = 0; i < mesh_.size(); ++i) {
-      if (!(mesh_.vertices(2, i) > 0)) continue;
-      const Eigen::Vector2d p = frame.camera.project(mesh_.vertices.col(i));
-      x0 = std::min(x0, p.x()), y0 = std::min(y0, p.y()), x1 = std::max(x1, p.x()), y1 = std::max(y1, p.y());
-    }
-    const int m = options_.segmentation.roi_margin_px;
-    if (x1 >= x0)
-      roi = cv::Rect(cv::Point(static_cast<int>(std::floor(x0)) - m, static_cast<int>(std::floor(y0)) - m),
-                     cv::Point(static_cast<int>(std::ceil(x1)) + m + 1, static_cast<int>(std::ceil(y1)) + m + 1)) &
-            cv::Rect(0, 0, frame.depth_m.cols, frame.depth_m.rows);
-  }
-  cv::Mat prior;
-  prior = triangle_id_image(mesh_.vertices, mesh_.faces, frame.camera) >= 0;
-  GarmentSegmentationOptions seg = options_.segmentation;
-  if (seg.exclude_support == GarmentSegmentationOptions::SupportExclusion::kWhileLost && frames_ > 0 && !impl_->lost)
-    seg.exclude_support = GarmentSegmentationOptions::SupportExclusion::kOff;
-  if (frames_ > 0 && seg.adaptive_sigma_t) {
-    // Departure from Diss §5.4.1 (see GarmentSegmentationOptions::adaptive_sigma_t): sigma_t from the mesh's depth.
-    std::vector<double> z;
-    z.reserve(static_cast<std::size_t>(mesh_.size()));
-    for (int i = 0; i < mesh_.size(); ++i) z.push_back(mesh_.vertices(2, i));
-    seg.graph_cut.sigma_t_m = std::max(seg.graph_cut.sigma_t_m, seg.sigma_t_factor * half_depth_range(std::move(z)));
-  }
-  const cv::Mat mask = frames_ == 0 ? segment_first_frame(frame, skin_.get(), seg)
-                                    : segment_garment(frame, skin_.get(), seg, mu, roi, prior);
-  const double seg_ms = ms_since(t0);
+  const TrackedSegmentation seg = segment_tracked_frame(frame, skin_.get(), options_.segmentation, mesh_, impl_->lost);
+  return track_segmented(frame, seg.mask, seg.mu_d_m, ms_since(t0));
+}
+
+TrackFrameResult MeshTracker::track_segmented(const core::RgbdFrame& frame, const cv::Mat& mask, double mu_d_m,
+                                              double segmentation_ms) {
   TrackFrameResult r = track(frame, mask);
-  r.mu_d_m = mu;
-  r.times.segmentation_ms = seg_ms;
-  r.times.total_ms += seg_ms;
+  r.mu_d_m = mu_d_m;
+  r.times.segmentation_ms = segmentation_ms;
+  r.times.total_ms += segmentation_ms;
   return r;
 }
 
-std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask,
-                                                                   const std::vector<GraspPoint>& grasp) const {
-  // 3-D points of the garment (every 2nd pixel).
+std::optional<std::string> TrackerStartOptions::validate() const {
+  if (adapt_skin_weight < 0 || adapt_skin_weight > 1000) return "adapt_skin_weight must be in [0, 1000]";
+  if (!mask.empty() && mask.type() != CV_8U) return "mask must be CV_8U";
+  if (auto e = mesh.validate()) return "mesh: " + *e;
+  return std::nullopt;
+}
+
+TrackerStart MeshTracker::start(const core::RgbdFrame& first_frame, TrackerOptions options,
+                                std::shared_ptr<const segmentation::SkinDetector> skin,
+                                const TrackerStartOptions& start) {
+  first_frame.validate("MeshTracker::start");
+  if (auto e = start.validate()) throw Error("TrackerStartOptions", *e);
+  if (!start.mask.empty() && start.mask.size() != first_frame.depth_m.size())
+    throw Error("MeshTracker::start", "the given mask must be of the frame's size");
+  if (auto e = options.validate()) throw Error("TrackerOptions", *e);
+  if (start.adapt_skin_weight > 0) skin = adapt_skin_to_first_frame(skin, first_frame, start.adapt_skin_weight);
+  if (start.first_frame_mu == TrackerStartOptions::FirstFrameMu::kCentralDepth)
+    options.segmentation.first_frame_mu_d_m =
+        central_depth_m(first_frame, support_pixels(first_frame, options.segmentation));
+  const auto t0 = Clock::now();
+  const bool given = !start.mask.empty();
+  const cv::Mat mask = given ? start.mask : segment_first_frame(first_frame, skin.get(), options.segmentation);
+  const double segmentation_ms = ms_since(t0);
+  TrackerStart out;
+  auto mesh = generate_mesh(mask, first_frame.depth_m, first_frame.camera, start.mesh);
+  if (!mesh) {
+    out.first.mask = mask != 0;
+    out.first.lost = true;
+    return out;
+  }
+  out.tracker.emplace(std::move(*mesh), std::move(options), std::move(skin));
+  out.first = given ? out.tracker->track(first_frame, mask)
+                    : out.tracker->track_segmented(first_frame, mask,
+                                                   out.tracker->options().segmentation.first_frame_mu_d_m,
+                                                   segmentation_ms);
+  return out;
+}
+
+namespace {
+// The garment's 3-D points (every 2nd pixel of the mask with depth), camera frame [m].
+std::vector<Eigen::Vector3d> garment_points(const core::RgbdFrame& frame, const cv::Mat& mask) {
   std::vector<Eigen::Vector3d> pts;
   for (int y = 0; y < mask.rows; y += 2)
     for (int x = 0; x < mask.cols; x += 2) {
       const float z = frame.depth_m.at<float>(y, x);
       if (mask.at<uchar>(y, x) && z > 0) pts.push_back(frame.camera.back_project(x, y, z));
     }
+  return pts;
+}
+
+// The least-squares plane of the points and its in-plane axes: columns (normal, minor axis, major axis), the normal
+// toward the camera (-z).
+geometry::PrincipalAxes oriented_axes(const std::vector<Eigen::Vector3d>& pts) {
+  geometry::PrincipalAxes a = geometry::principal_axes(pts);
+  if (a.axes(2, 0) > 0) a.axes.col(0) = -a.axes.col(0);
+  return a;
+}
+
+// The frame (e1 = unit hand-to-hand direction, e3 = the plane normal made orthogonal to e1, e2 = e3 x e1).
+bool grasp_frame(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& normal,
+                 Eigen::Matrix3d& F) {
+  const Eigen::Vector3d e1 = (b - a).normalized();
+  Eigen::Vector3d e3 = normal - normal.dot(e1) * e1;
+  if (!(e1.allFinite() && e3.norm() > 1e-6)) return false;
+  e3.normalize();
+  F.col(0) = e1;
+  F.col(1) = e3.cross(e1);
+  F.col(2) = e3;
+  return true;
+}
+
+// The fraction of V's vertices projecting onto the mask.
+double fraction_on_mask(const Eigen::Matrix3Xd& V, const cv::Mat& mask, const core::Camera& camera) {
+  int inside = 0;
+  for (int i = 0; i < V.cols(); ++i) {
+    if (!(V(2, i) > 0)) continue;
+    const Eigen::Vector2d p = camera.project(V.col(i));
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) ++inside;
+  }
+  return static_cast<double>(inside) / static_cast<double>(V.cols());
+}
+}  // namespace
+
+std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::RgbdFrame& frame, const cv::Mat& mask,
+                                                                   const std::vector<GraspPoint>& grasp) const {
+  const std::vector<Eigen::Vector3d> pts = garment_points(frame, mask);
   if (pts.size() < 30) return std::nullopt;
-  auto plane = [](const auto& get, int n, Eigen::Vector3d& centroid, Eigen::Matrix3d& axes) {
-    centroid.setZero();
-    for (int i = 0; i < n; ++i) centroid += get(i);
-    centroid /= n;
-    Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-    for (int i = 0; i < n; ++i) {
-      const Eigen::Vector3d d = get(i) - centroid;
-      C += d * d.transpose();
-    }
-    // Least-squares plane: the normal is the eigenvector of the smallest eigenvalue of the scatter matrix;
-    // columns ascending: (normal, minor axis, major axis).
-    Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-    axes = es.eigenvectors();
-    if (axes(2, 0) > 0) axes.col(0) = -axes.col(0);  // normal toward the camera (-z)
-  };
-  Eigen::Vector3d c_data, c_model;
-  Eigen::Matrix3d ax_data, ax_model;
-  plane([&](int i) { return pts[static_cast<std::size_t>(i)]; }, static_cast<int>(pts.size()), c_data, ax_data);
-  plane([&](int i) { return Eigen::Vector3d(reference_.col(i)); }, static_cast<int>(reference_.cols()), c_model, ax_model);
+  std::vector<Eigen::Vector3d> model(static_cast<std::size_t>(reference_.cols()));
+  for (int i = 0; i < reference_.cols(); ++i) model[static_cast<std::size_t>(i)] = reference_.col(i);
+  const geometry::PrincipalAxes data = oriented_axes(pts), canonical = oriented_axes(model);
   if (options_.placement == TrackerOptions::Placement::kGraspPoints && grasp.size() == 2 && reference_grasp_.size() == 2) {
-    // Departure from Diss §5.4.3 (see TrackerOptions::placement): the frame (e1 = unit hand-to-hand direction,
-    // e3 = the plane normal made orthogonal to e1, e2 = e3 x e1) of the model onto that of the data, and the
-    // hands' midpoint of the first frame onto the current one.
-    auto frame_of = [](const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& normal,
-                       Eigen::Matrix3d& F) {
-      const Eigen::Vector3d e1 = (b - a).normalized();
-      Eigen::Vector3d e3 = normal - normal.dot(e1) * e1;
-      if (!(e1.allFinite() && e3.norm() > 1e-6)) return false;
-      e3.normalize();
-      F.col(0) = e1;
-      F.col(1) = e3.cross(e1);
-      F.col(2) = e3;
-      return true;
-    };
+    // Departure from Diss §5.4.3 (see TrackerOptions::placement): the grasp frame of the model onto that of the
+    // data, and the hands' midpoint of the first frame onto the current one.
     Eigen::Matrix3d F_model, F_data;
     const Eigen::Vector3d &m0 = reference_grasp_[0].point_m, &m1 = reference_grasp_[1].point_m;
     const Eigen::Vector3d &d0 = grasp[0].point_m, &d1 = grasp[1].point_m;
-    if (frame_of(m0, m1, ax_model.col(0), F_model) && frame_of(d0, d1, ax_data.col(0), F_data)) {
+    if (grasp_frame(m0, m1, canonical.axes.col(0), F_model) && grasp_frame(d0, d1, data.axes.col(0), F_data)) {
       const Eigen::Matrix3d R = F_data * F_model.transpose();
       return Eigen::Matrix3Xd((R * (reference_.colwise() - 0.5 * (m0 + m1))).colwise() + 0.5 * (d0 + d1));
     }
   }
   // Rotation about X and Y: the model's plane normal onto the data's.
-  const Eigen::Matrix3d R1 = Eigen::Quaterniond::FromTwoVectors(ax_model.col(0), ax_data.col(0)).toRotationMatrix();
+  const Eigen::Matrix3d R1 =
+      Eigen::Quaterniond::FromTwoVectors(canonical.axes.col(0), data.axes.col(0)).toRotationMatrix();
   // Rotation about the normal (Z): the model's major axis onto the data's (two candidates, 180 degrees apart).
-  const Eigen::Vector3d n = ax_data.col(0);
-  const Eigen::Vector3d a_model = R1 * ax_model.col(2), a_data = ax_data.col(2);
+  const Eigen::Vector3d n = data.axes.col(0);
+  const Eigen::Vector3d a_model = R1 * canonical.axes.col(2), a_data = data.axes.col(2);
   const double theta = std::atan2(n.dot(a_model.cross(a_data)), a_model.dot(a_data));
   std::optional<Eigen::Matrix3Xd> best;
   double best_score = -1, best_angle = 0;
   for (double th : {theta, theta + M_PI}) {
     const Eigen::Matrix3d R = Eigen::AngleAxisd(th, n).toRotationMatrix() * R1;
-    Eigen::Matrix3Xd V = (R * (reference_.colwise() - c_model)).colwise() + c_data;
-    int inside = 0;
-    for (int i = 0; i < V.cols(); ++i) {
-      if (!(V(2, i) > 0)) continue;
-      const Eigen::Vector2d p = frame.camera.project(V.col(i));
-      const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-      if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) ++inside;
-    }
-    const double score = static_cast<double>(inside) / static_cast<double>(V.cols());
+    Eigen::Matrix3Xd V = (R * (reference_.colwise() - canonical.centroid)).colwise() + data.centroid;
+    const double score = fraction_on_mask(V, mask, frame.camera);
     const double angle = Eigen::AngleAxisd(R).angle();
     // Prefer the better overlap; within 5 % prefer the smaller rotation from the canonical pose.
     if (!best || score > best_score + 0.05 || (std::abs(score - best_score) <= 0.05 && angle < best_angle)) {
@@ -440,188 +308,195 @@ std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::R
   return best;
 }
 
-TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat& mask_in) {
-  const auto t_start = Clock::now();
-  frame.validate("frame " + std::to_string(frames_));
-  if (mask_in.type() != CV_8U || mask_in.size() != frame.depth_m.size())
-    throw Error("MeshTracker::track", "mask must be CV_8U of the frame's size in frame " + std::to_string(frames_));
-  Impl& s = *impl_;
-  const core::Camera& cam = frame.camera;
-  TrackFrameResult r;
-  r.mask = mask_in != 0;
-  const cv::Mat& mask = r.mask;
+// ---------------------------------------------------------------------------------------------- track stages
+namespace {
+// The mask area the loss test compares [px], times the squared median depth of the mask [m²] with `metric`
+// (TrackerOptions::metric_area): pixel area x depth² ~ area in m² x f².
+double loss_area(const core::RgbdFrame& frame, const cv::Mat& mask, bool metric) {
   double area = cv::countNonZero(mask);
-  if (options_.metric_area && area > 0) {
-    // Departure from Diss §5.4.3 (see TrackerOptions::metric_area): pixel area x (median depth)^2 ~ area in m^2 f^2.
-    std::vector<float> z;
-    for (int y = 0; y < mask.rows; y += 2)
-      for (int x = 0; x < mask.cols; x += 2)
-        if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
-    if (!z.empty()) {
-      std::nth_element(z.begin(), z.begin() + static_cast<long>(z.size() / 2), z.end());
-      area *= static_cast<double>(z[z.size() / 2]) * z[z.size() / 2];
+  if (!metric || !(area > 0)) return area;
+  std::vector<float> z;
+  for (int y = 0; y < mask.rows; y += 2)
+    for (int x = 0; x < mask.cols; x += 2)
+      if (mask.at<uchar>(y, x) && frame.depth_m.at<float>(y, x) > 0) z.push_back(frame.depth_m.at<float>(y, x));
+  if (z.empty()) return area;
+  const float median = geometry::median_in_place(z);
+  return area * (static_cast<double>(median) * median);
+}
+
+// Marks the vertices of V projecting onto the mask in `visible`; returns their fraction.
+double mark_visible(const Eigen::Matrix3Xd& V, const cv::Mat& mask, const core::Camera& cam,
+                    std::vector<char>& visible) {
+  const int n = static_cast<int>(V.cols());
+  visible.assign(static_cast<std::size_t>(n), 0);
+  int count = 0;
+  for (int i = 0; i < n; ++i) {
+    if (!(V(2, i) > 0)) continue;
+    const Eigen::Vector2d p = cam.project(V.col(i));
+    const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
+    if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) {
+      visible[static_cast<std::size_t>(i)] = 1;
+      ++count;
     }
   }
-  const int n = mesh_.size();
-  if (frames_ == 0) s.reference_area = std::max(1e-9, area);
-  r.mask_area_fraction = area / s.reference_area;
+  return static_cast<double>(count) / n;
+}
+}  // namespace
 
-  auto visibility = [&](const Eigen::Matrix3Xd& V) {
-    r.visible.assign(static_cast<std::size_t>(n), 0);
-    int count = 0;
-    for (int i = 0; i < n; ++i) {
-      if (!(V(2, i) > 0)) continue;
-      const Eigen::Vector2d p = cam.project(V.col(i));
-      const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
-      if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && mask.at<uchar>(y, x)) {
-        r.visible[static_cast<std::size_t>(i)] = 1;
-        ++count;
-      }
-    }
-    r.visible_fraction = static_cast<double>(count) / n;
-  };
+std::vector<GraspPoint> MeshTracker::grasp_stage(const core::RgbdFrame& frame, TrackFrameResult& r, bool collapsed) {
+  // The hands holding the garment: in the first frame, and while lost for the recovery test and the placement.
+  const bool use_grasp = options_.recover_on_regrasp || options_.placement == TrackerOptions::Placement::kGraspPoints;
+  const bool look = frames_ == 0 || (options_.reinitialise && (impl_->lost || collapsed));
+  if (!(use_grasp && skin_ && skin_->trained() && look)) return {};
+  std::vector<GraspPoint> grasp = find_grasp_points(frame, skin_->detect(frame.color), r.mask);
+  if (grasp.size() > 2) grasp = {grasp.front(), grasp.back()};  // the outer two: the garment's top corners
+  r.grasp_points = static_cast<int>(grasp.size());
+  if (grasp.size() == 2) r.grasp_span_m = (grasp[1].point_m - grasp[0].point_m).norm();
+  if (frames_ == 0 && grasp.size() == 2) reference_grasp_ = grasp;
+  return grasp;
+}
 
-  // Features of this frame (kept for the next frame's matching).
-  auto t0 = Clock::now();
-  Features current;
-  const bool use_flow = options_.correspondence_source == CorrespondenceSource::kFlow;
-  if (options_.variant.correspondence && !use_flow) current = s.detector->detect(frame.color, mask);
-  r.features = static_cast<int>(current.size());
-  r.times.features_ms = ms_since(t0);
-
+bool MeshTracker::loss_stage(const core::RgbdFrame& frame, TrackFrameResult& r) {
+  Impl& s = *impl_;
   // [Diss §5.4.3] loss of data: the mask collapses (garment released and crumpled) or the mesh falls off it.
-  visibility(mesh_.vertices);
+  r.visible_fraction = mark_visible(mesh_.vertices, r.mask, frame.camera, r.visible);
   const bool collapsed = frames_ > 0 && (r.mask_area_fraction < options_.lost_area_fraction ||
                                          r.visible_fraction < options_.lost_visible_fraction * s.reference_visible);
-  // The hands holding the garment (first frame, and while lost for the recovery test and the placement).
-  std::vector<GraspPoint> grasp;
-  const bool use_grasp = options_.recover_on_regrasp || options_.placement == TrackerOptions::Placement::kGraspPoints;
-  if (use_grasp && skin_ && skin_->trained() && (frames_ == 0 || (options_.reinitialise && (s.lost || collapsed)))) {
-    grasp = find_grasp_points(frame, skin_->detect(frame.color), mask);
-    if (grasp.size() > 2) grasp = {grasp.front(), grasp.back()};  // the outer two: the garment's top corners
-    r.grasp_points = static_cast<int>(grasp.size());
-    if (grasp.size() == 2) r.grasp_span_m = (grasp[1].point_m - grasp[0].point_m).norm();
-    if (frames_ == 0 && grasp.size() == 2) reference_grasp_ = grasp;
-  }
-  bool reinit_now = false;
-  if (options_.reinitialise) {
-    if (!s.lost && collapsed) s.lost = true;
-    if (s.lost) {
-      bool back = r.mask_area_fraction >= options_.recovered_area_fraction;
-      if (back && options_.recover_on_regrasp && reference_grasp_.size() == 2 && skin_ && skin_->trained()) {
-        // Departure from Diss §5.4.3 (see TrackerOptions::recover_on_regrasp): two hands hold it, spread again.
-        const double span0 = (reference_grasp_[1].point_m - reference_grasp_[0].point_m).norm();
-        back = grasp.size() == 2 && r.grasp_span_m >= options_.regrasp_span_fraction * span0;
-      }
-      if (back) {
-        if (auto V = place_canonical_model(frame, mask, grasp)) {
-          mesh_.vertices = *V;
-          reinit_now = true;
-          s.lost = false;
-        }
-      }
-      if (s.lost && options_.track_while_lost) {
-        // Departure from Diss §5.4.3 (see TrackerOptions::track_while_lost): minimise on through the loss.
-        r.lost = true;
-      } else if (s.lost) {
-        r.lost = true;
-        r.vertices = mesh_.vertices;
-        s.previous_features = std::move(current);
-        s.have_previous = false;  // the features cannot be tied to the stale mesh
-        ++frames_;
-        r.times.total_ms = ms_since(t_start);
-        return r;
-      }
-    }
-  } else {
+  const std::vector<GraspPoint> grasp = grasp_stage(frame, r, collapsed);
+  if (!options_.reinitialise) {
     r.lost = collapsed;  // reported, but tracking goes on through it
+    return true;
   }
-  r.reinitialised = reinit_now;
+  if (!s.lost && collapsed) s.lost = true;
+  if (!s.lost) return true;
+  bool back = r.mask_area_fraction >= options_.recovered_area_fraction;
+  if (back && options_.recover_on_regrasp && reference_grasp_.size() == 2 && skin_ && skin_->trained()) {
+    // Departure from Diss §5.4.3 (see TrackerOptions::recover_on_regrasp): two hands hold it, spread again.
+    const double span0 = (reference_grasp_[1].point_m - reference_grasp_[0].point_m).norm();
+    back = grasp.size() == 2 && r.grasp_span_m >= options_.regrasp_span_fraction * span0;
+  }
+  if (back) {
+    if (auto V = place_canonical_model(frame, r.mask, grasp)) {
+      mesh_.vertices = *V;
+      r.reinitialised = true;
+      s.lost = false;
+    }
+  }
+  if (!s.lost) return true;
+  r.lost = true;
+  // Departure from Diss §5.4.3 (see TrackerOptions::track_while_lost): minimise on through the loss.
+  return options_.track_while_lost;
+}
 
+std::vector<Correspondence> MeshTracker::correspondence_stage(const core::RgbdFrame& frame, const Features& current,
+                                                              TrackFrameResult& r) {
   // Correspondences with the previous frame [Diss §5.2.2].
-  t0 = Clock::now();
+  const auto t0 = Clock::now();
+  Impl& s = *impl_;
   std::vector<Correspondence> C;
-  if (options_.variant.correspondence && s.have_previous && !reinit_now) {
-    if (use_flow) {
+  if (options_.variant.correspondence && s.have_previous && !r.reinitialised) {
+    if (options_.correspondence_source == CorrespondenceSource::kFlow) {
       // Departure from Diss §5.2.2.2 (see TrackerOptions::correspondence_source): dense optical flow.
       FlowStats fs;
       C = flow_correspondences(s.previous_color, frame.color, s.previous_mask, s.previous_vertices, mesh_.faces,
-                               mesh_.edge_px, cam, frame.depth_m, mask, options_.flow, &fs);
+                               mesh_.edge_px, frame.camera, frame.depth_m, r.mask, options_.flow, &fs);
       r.features = fs.seeded;
       r.matches = fs.consistent;
     } else {
       const auto matches = match_features(s.previous_features, current, options_.matching);
       r.matches = static_cast<int>(matches.size());
-      C = build_correspondences(s.previous_features, current, matches, s.previous_vertices, mesh_.faces, cam,
-                                frame.depth_m, mask);
+      C = build_correspondences(s.previous_features, current, matches, s.previous_vertices, mesh_.faces,
+                                frame.camera, frame.depth_m, r.mask);
     }
   }
   r.correspondences = static_cast<int>(C.size());
   r.times.matching_ms = ms_since(t0);
+  return C;
+}
 
+BoundaryContour MeshTracker::boundary_stage(const core::RgbdFrame& frame, TrackFrameResult& r) const {
   // Boundary points G of this frame [Diss §5.2.4].
-  t0 = Clock::now();
   BoundaryContour G;
   if (options_.variant.boundary) {
     const int step = options_.boundary_step_px > 0 ? options_.boundary_step_px
                                                    : std::max(1, static_cast<int>(std::lround(mesh_.edge_px)));
     if (options_.boundary_variant == BoundaryVariant::kNearestPoint) {
-      G = extract_boundary(mask, frame.depth_m, cam, step);
+      G = extract_boundary(r.mask, frame.depth_m, frame.camera, step);
     } else {
       // [Diss Fig. 5.5] centroids of contour groups, one group per boundary vertex
-      G = contour_centroids(extract_boundary(mask, frame.depth_m, cam, 1),
-                            static_cast<int>(s.boundary_vertices.size()));
+      G = contour_centroids(extract_boundary(r.mask, frame.depth_m, frame.camera, 1),
+                            static_cast<int>(impl_->boundary_vertices.size()));
     }
   }
   r.boundary_points = static_cast<int>(G.size());
+  return G;
+}
 
-  // Semi-implicit minimisation [Diss Eqs. 5.32-5.37]:
-  //   (K + alpha I) X_t = alpha X_{t-1} + lambda_C sum (x_c - X_{t-1}^T B) B
-  //                       + lambda_B sum (g - X_{t-1}^T F_i) F_i  (+ lambda_D sum (d - Z^T F_i) F_i for Z)
-  // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
+Eigen::Matrix3Xd MeshTracker::prediction_stage(const core::RgbdFrame& frame, const std::vector<Correspondence>& C,
+                                               TrackFrameResult& r) {
+  // Departure from Diss §5.3 (see TrackerOptions::predict_rigid, predict_translation): the mesh moved before the
+  // minimisation, by a rigid motion fitted to the correspondences, else by the shift of the garment's centroid.
+  Impl& s = *impl_;
   Eigen::Matrix3Xd V = mesh_.vertices;
-  const auto centroid = masked_centroid(frame, mask);
+  const auto centroid = masked_centroid(frame, r.mask);
   std::optional<RigidPrediction> rigid;
-  if (options_.predict_rigid && !reinit_now && !C.empty())  // Departure from Diss §5.3 (see TrackerOptions)
+  if (options_.predict_rigid && !r.reinitialised && !C.empty())
     rigid = predict_rigid_motion(V, C, options_.rigid, 0x5EED0000ULL + static_cast<std::uint64_t>(frames_));
   if (rigid) {
     V = rigid->motion * V;
     r.rigid_inliers = rigid->inliers;
-  } else if (options_.predict_translation && !reinit_now && centroid && s.previous_centroid) {
-    V.colwise() += *centroid - *s.previous_centroid;  // Departure from Diss §5.3 (see TrackerOptions)
+  } else if (options_.predict_translation && !r.reinitialised && centroid && s.previous_centroid) {
+    V.colwise() += *centroid - *s.previous_centroid;
   }
   s.previous_centroid = centroid;
-  Eigen::Matrix3Xd grad(3, n), force(3, n);
-  std::vector<DepthSample> D;
-  std::vector<BoundaryPair> Bp;
+  return V;
+}
+
+void MeshTracker::stabilise_alpha(const DataTerms& data) {
+  // Departure from Diss §5.3 (see TrackerOptions::stable_alpha): alpha at least the largest per-vertex data
+  // stiffness h_i (Gershgorin bound of the data terms' Hessian: lambda_D per depth sample, lambda_B per boundary
+  // pair, lambda_C beta_i per correspondence on the vertex); (K + alpha I) is refactorised when alpha changes.
+  std::vector<double> h(static_cast<std::size_t>(mesh_.size()), 0.0);
+  for (const auto& d : data.depth) h[static_cast<std::size_t>(d.vertex)] += options_.lambda_d;
+  for (const auto& b : data.boundary) h[static_cast<std::size_t>(b.vertex)] += options_.lambda_b;
+  for (const auto& c : *data.correspondences)
+    for (int k = 0; k < 3; ++k)
+      h[static_cast<std::size_t>(c.triangle[static_cast<std::size_t>(k)])] += options_.lambda_c * c.beta(k);
+  const double want = std::max(options_.alpha, *std::max_element(h.begin(), h.end()));
+  if (want != impl_->alpha) impl_->factorise(want);
+}
+
+Eigen::Matrix3Xd MeshTracker::data_force(const core::RgbdFrame& frame, const cv::Mat& mask, const Eigen::Matrix3Xd& V,
+                                         DataTerms& data) const {
+  // -sum_terms lambda grad Psi_term(V) with this iteration's data (depth samples and boundary pairs at V).
+  Eigen::Matrix3Xd grad(3, V.cols()), force = Eigen::Matrix3Xd::Zero(3, V.cols());
+  if (options_.variant.depth) {
+    data.depth = sample_depth(V, frame.depth_m, mask, frame.camera);
+    depth_energy(V, data.depth, &grad);
+    force -= options_.lambda_d * grad;
+  }
+  if (options_.variant.boundary && data.contour->size() > 0) {
+    data.boundary = boundary_pairs(V, impl_->boundary_vertices, *data.contour, frame.camera);
+    boundary_energy(V, data.boundary, &grad);
+    force -= options_.lambda_b * grad;
+  }
+  if (!data.correspondences->empty()) {
+    correspondence_energy(V, *data.correspondences, &grad);
+    force -= options_.lambda_c * grad;
+  }
+  return force;
+}
+
+void MeshTracker::solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V,
+                              TrackFrameResult& r) {
+  // Semi-implicit minimisation [Diss Eqs. 5.32-5.37]:
+  //   (K + alpha I) X_t = alpha X_{t-1} + lambda_C sum (x_c - X_{t-1}^T B) B
+  //                       + lambda_B sum (g - X_{t-1}^T F_i) F_i  (+ lambda_D sum (d - Z^T F_i) F_i for Z)
+  // i.e. rhs = alpha V_{t-1} - sum_terms lambda grad Psi_term(V_{t-1}).
+  Impl& s = *impl_;
   for (int it = 0; it < options_.max_iterations; ++it) {
-    force.setZero();
-    if (options_.variant.depth) {
-      D = sample_depth(V, frame.depth_m, mask, cam);
-      depth_energy(V, D, &grad);
-      force -= options_.lambda_d * grad;
-    }
-    if (options_.variant.boundary && G.size() > 0) {
-      Bp = boundary_pairs(V, s.boundary_vertices, G, cam);
-      boundary_energy(V, Bp, &grad);
-      force -= options_.lambda_b * grad;
-    }
-    if (!C.empty()) {
-      correspondence_energy(V, C, &grad);
-      force -= options_.lambda_c * grad;
-    }
-    if (it == 0 && options_.stable_alpha) {
-      // Departure from Diss §5.3 (see TrackerOptions::stable_alpha): alpha at least the largest per-vertex data
-      // stiffness h_i (Gershgorin bound of the data terms' Hessian: lambda_D per depth sample, lambda_B per boundary
-      // pair, lambda_C beta_i per correspondence on the vertex); (K + alpha I) is refactorised when alpha changes.
-      std::vector<double> h(static_cast<std::size_t>(n), 0.0);
-      for (const auto& d : D) h[static_cast<std::size_t>(d.vertex)] += options_.lambda_d;
-      for (const auto& b : Bp) h[static_cast<std::size_t>(b.vertex)] += options_.lambda_b;
-      for (const auto& c : C)
-        for (int k = 0; k < 3; ++k) h[static_cast<std::size_t>(c.triangle[static_cast<std::size_t>(k)])] += options_.lambda_c * c.beta(k);
-      const double want = std::max(options_.alpha, *std::max_element(h.begin(), h.end()));
-      if (want != s.alpha) s.factorise(want);
-    }
+    const Eigen::Matrix3Xd force = data_force(frame, r.mask, V, data);
+    if (it == 0 && options_.stable_alpha) stabilise_alpha(data);
     r.alpha = s.alpha;
     const Eigen::MatrixXd rhs = (s.alpha * V + force).transpose();  // n x 3: columns X, Y, Z
     const Eigen::MatrixXd sol = s.solver.solve(rhs);                 // back-substitution only
@@ -634,35 +509,81 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
       break;
     }
   }
-  r.depth_samples = static_cast<int>(D.size());
+  r.depth_samples = static_cast<int>(data.depth.size());
   // Psi(V) [Diss Eq. 5.2] with the data of the last iteration.
   r.energy = smoothness_energy(V, s.K);
-  if (options_.variant.depth) r.energy += options_.lambda_d * depth_energy(V, D);
-  if (options_.variant.boundary) r.energy += options_.lambda_b * boundary_energy(V, Bp);
-  if (!C.empty()) r.energy += options_.lambda_c * correspondence_energy(V, C);
-  r.times.solve_ms = ms_since(t0);
+  if (options_.variant.depth) r.energy += options_.lambda_d * depth_energy(V, data.depth);
+  if (options_.variant.boundary) r.energy += options_.lambda_b * boundary_energy(V, data.boundary);
+  if (!data.correspondences->empty())
+    r.energy += options_.lambda_c * correspondence_energy(V, *data.correspondences);
+}
 
-  // A guard, not in [Diss]: the explicit data forces can make the semi-implicit step diverge (a tiny mesh meeting a
-  // large mask sent vertices 700 m away, issue 9). Such a result is not kept: the previous mesh stands.
-  if (frames_ > 0 && (!V.allFinite() || (V - mesh_.vertices).colwise().norm().maxCoeff() > options_.max_frame_motion_m)) {
+void MeshTracker::guard_stage(Eigen::Matrix3Xd& V, TrackFrameResult& r) const {
+  // A guard, not in [Diss]: the explicit data forces can make the semi-implicit step diverge. Such a result is
+  // not kept: the previous mesh stands (see TrackerOptions::max_frame_motion_m).
+  if (frames_ > 0 &&
+      (!V.allFinite() || (V - mesh_.vertices).colwise().norm().maxCoeff() > options_.max_frame_motion_m)) {
     r.diverged = true;
     V = mesh_.vertices;
   }
+}
+
+void MeshTracker::end_frame(const core::RgbdFrame& frame, Features current, bool tracked, TrackFrameResult& r) {
+  Impl& s = *impl_;
+  s.previous_features = std::move(current);
+  if (tracked) {
+    if (options_.correspondence_source == CorrespondenceSource::kFlow) {
+      s.previous_color = frame.color.clone();  // a copy: the caller may reuse the frame's buffers
+      s.previous_mask = r.mask.clone();
+    }
+    s.previous_vertices = r.vertices;
+  }
+  s.have_previous = tracked;  // after a frozen frame the features cannot be tied to the stale mesh
+  ++frames_;
+}
+
+TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat& mask_in) {
+  const auto t_start = Clock::now();
+  frame.validate("frame " + std::to_string(frames_));
+  if (mask_in.type() != CV_8U || mask_in.size() != frame.depth_m.size())
+    throw Error("MeshTracker::track", "mask must be CV_8U of the frame's size in frame " + std::to_string(frames_));
+  Impl& s = *impl_;
+  TrackFrameResult r;
+  r.mask = mask_in != 0;
+  const double area = loss_area(frame, r.mask, options_.metric_area);
+  if (frames_ == 0) s.reference_area = std::max(1e-9, area);
+  r.mask_area_fraction = area / s.reference_area;
+  // Features of this frame (kept for the next frame's matching).
+  auto t0 = Clock::now();
+  Features current;
+  if (options_.variant.correspondence && options_.correspondence_source == CorrespondenceSource::kFeatures)
+    current = s.detector->detect(frame.color, r.mask);
+  r.features = static_cast<int>(current.size());
+  r.times.features_ms = ms_since(t0);
+  if (!loss_stage(frame, r)) {  // lost, the mesh frozen [Diss §5.4.3]
+    r.vertices = mesh_.vertices;
+    end_frame(frame, std::move(current), false, r);
+    r.times.total_ms = ms_since(t_start);
+    return r;
+  }
+  DataTerms data;
+  const std::vector<Correspondence> C = correspondence_stage(frame, current, r);
+  data.correspondences = &C;
+  t0 = Clock::now();
+  const BoundaryContour G = boundary_stage(frame, r);
+  data.contour = &G;
+  Eigen::Matrix3Xd V = prediction_stage(frame, C, r);
+  solve_stage(frame, data, V, r);
+  r.times.solve_ms = ms_since(t0);
+  guard_stage(V, r);
   mesh_.vertices = V;
-  visibility(V);
+  r.visible_fraction = mark_visible(V, r.mask, frame.camera, r.visible);
   if (frames_ == 0) {
     reference_ = V;  // the canonical model: the first frame's fitted mesh
     s.reference_visible = std::max(1e-3, r.visible_fraction);
   }
   r.vertices = V;
-  s.previous_features = std::move(current);
-  if (use_flow) {
-    s.previous_color = frame.color.clone();  // a copy: the caller may reuse the frame's buffers
-    s.previous_mask = mask.clone();
-  }
-  s.previous_vertices = V;
-  s.have_previous = true;
-  ++frames_;
+  end_frame(frame, std::move(current), true, r);
   r.times.total_ms = ms_since(t_start);
   return r;
 }

@@ -6,7 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
-#include "clothsense/core/rng.hpp"
+#include "clothsense/geometry/plane_fit.hpp"
 
 namespace clothsense::tracking {
 
@@ -55,68 +55,35 @@ std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, con
   if (pts.size() < 3) return std::nullopt;
   const int n = static_cast<int>(pts.size());
   const double cos_normal = std::cos(25.0 * M_PI / 180.0);  // local normal against the plane's: depth noise
-  auto inlier = [&](int i, const Eigen::Vector3d& nn, double d) {
-    const std::size_t k = static_cast<std::size_t>(i);
-    return std::abs(nn.dot(pts[k]) + d) < o.inlier_m && std::abs(nn.dot(normals[k])) > cos_normal;
-  };
   // Hypotheses from three points that face up (their local normal within max_tilt_deg of up), scored on a fixed
-  // subsample (every k-th point), the winner refined on every point.
-  core::Rng rng(o.seed);
-  std::vector<int> seeds;
+  // subsample (every k-th point), the winner refined by least squares on every inlier.
+  geometry::PlaneRansacHooks hooks;
   for (int i = 0; i < n; ++i)
-    if (normals[static_cast<std::size_t>(i)].dot(up) > cos_tilt) seeds.push_back(i);
-  if (seeds.size() < 3) return std::nullopt;
-  const int ns = static_cast<int>(seeds.size());
-  auto seed_point = [&]() -> const Eigen::Vector3d& {
-    return pts[static_cast<std::size_t>(seeds[static_cast<std::size_t>(rng.uniform_int(0, ns - 1))])];
+    if (normals[static_cast<std::size_t>(i)].dot(up) > cos_tilt) hooks.candidates.push_back(i);
+  if (hooks.candidates.size() < 3) return std::nullopt;
+  hooks.accept = [&](geometry::Plane& h) {
+    if (h.offset < 0) h.normal = -h.normal, h.offset = -h.offset;  // height of the camera (the origin) is > 0
+    return h.normal.dot(up) >= cos_tilt;  // near-horizontal, and the camera above it
   };
-  const int k = std::max(1, n / 3000);
-  int best_count = -1;
-  Eigen::Vector3d best_n = up;
-  double best_d = 0;
-  for (int it = 0; it < o.iterations; ++it) {
-    const Eigen::Vector3d& a = seed_point();
-    const Eigen::Vector3d& b = seed_point();
-    const Eigen::Vector3d& c = seed_point();
-    Eigen::Vector3d nn = (b - a).cross(c - a);
-    if (nn.norm() < 1e-9) continue;
-    nn.normalize();
-    double d = -nn.dot(a);
-    if (d < 0) nn = -nn, d = -d;  // height of the camera (the origin) above the plane is d > 0
-    if (nn.dot(up) < cos_tilt) continue;  // not near-horizontal, or the camera is not above it
-    int count = 0;
-    for (int i = 0; i < n; i += k)
-      if (inlier(i, nn, d)) ++count;
-    if (count > best_count) {
-      best_count = count;
-      best_n = nn;
-      best_d = d;
-    }
-  }
-  if (best_count < 0) return std::nullopt;
-  // Least-squares refinement on every inlier: the normal is the scatter matrix's smallest eigenvector.
-  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
-  std::vector<int> in;
-  for (int i = 0; i < n; ++i)
-    if (inlier(i, best_n, best_d)) {
-      in.push_back(i);
-      centroid += pts[static_cast<std::size_t>(i)];
-    }
-  if (in.size() < 3 || static_cast<double>(in.size()) < o.min_inlier_fraction * n) return std::nullopt;
-  centroid /= static_cast<double>(in.size());
-  Eigen::Matrix3d C = Eigen::Matrix3d::Zero();
-  for (int i : in) {
-    const Eigen::Vector3d d = pts[static_cast<std::size_t>(i)] - centroid;
-    C += d * d.transpose();
-  }
-  Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(C);
-  Eigen::Vector3d nn = es.eigenvectors().col(0);
-  if (nn.dot(best_n) < 0) nn = -nn;
+  hooks.inlier = [&](int i, const geometry::Plane& h) {
+    const std::size_t k = static_cast<std::size_t>(i);
+    return std::abs(h.distance(pts[k])) < o.inlier_m && std::abs(h.normal.dot(normals[k])) > cos_normal;
+  };
+  geometry::PlaneRansacOptions ransac;
+  ransac.inlier_m = o.inlier_m;
+  ransac.iterations = o.iterations;
+  ransac.seed = o.seed;
+  ransac.score_stride = std::max(1, n / 3000);
+  ransac.refinements = 1;
+  const auto fit = geometry::fit_plane_ransac(pts, ransac, hooks);
+  if (!fit) return std::nullopt;
+  const int in = fit->hypothesis_inliers;
+  if (in < 3 || static_cast<double>(in) < o.min_inlier_fraction * n) return std::nullopt;
   SupportPlane p;
-  p.normal = nn;
-  p.offset = -nn.dot(centroid);
-  p.inliers = static_cast<int>(in.size());
-  if (!(p.offset > 0) || nn.dot(up) < cos_tilt) return std::nullopt;
+  p.normal = fit->plane.normal;
+  p.offset = fit->plane.offset;
+  p.inliers = in;
+  if (!(p.offset > 0) || p.normal.dot(up) < cos_tilt) return std::nullopt;
   return p;
 }
 

@@ -72,57 +72,49 @@ double triangle_coverage(const cv::Mat& mask, const Eigen::Vector2d& a, const Ei
   return in_tri ? static_cast<double>(on_object) / static_cast<double>(in_tri) : 0.0;
 }
 
-std::optional<TrackingMesh> generate_mesh(const cv::Mat& mask, const cv::Mat& depth_m, const core::Camera& camera,
-                                          const MeshGeneratorOptions& options) {
-  if (auto err = options.validate()) throw Error("MeshGeneratorOptions", *err);
-  if (mask.empty() || mask.type() != CV_8U) throw Error("generate_mesh", "mask must be CV_8U");
-  if (depth_m.type() != CV_32F || depth_m.size() != mask.size())
-    throw Error("generate_mesh", "depth must be CV_32F of the mask's size");
-  const cv::Mat object = mask != 0;
-  const cv::Rect box = cv::boundingRect(object);
-  if (box.area() == 0) return std::nullopt;
+namespace {
+using LatticeIndex = std::map<std::pair<int, int>, int>;  // lattice (a, b) -> vertex index
 
-  // Lattice: p(a, b) = origin + a e1 + b e2, e1 = (s, 0), e2 = (s/2, s sqrt(3)/2): equilateral triangles.
-  const double s = options.edge_px, h = s * std::sqrt(3.0) / 2.0;
-  const Eigen::Vector2d origin(box.x - 0.5, box.y - 0.5);
-  const Eigen::Vector2d e1(s, 0), e2(s / 2, h);
-  auto pos = [&](int a, int b) -> Eigen::Vector2d { return origin + a * e1 + b * e2; };
+// The lattice over a bounding box: p(a, b) = origin + a e1 + b e2, e1 = (s, 0), e2 = (s/2, s sqrt(3)/2), so that
+// the triangles are equilateral.
+struct Lattice {
+  Eigen::Vector2d origin, e1, e2;
+  Eigen::Vector2d pos(int a, int b) const { return origin + a * e1 + b * e2; }
+};
+
+// The faces over the box kept by [Diss §5.4.2] (more than min_coverage of the object), their vertices in `lat`.
+void add_covered_faces(const cv::Mat& object, const cv::Rect& box, const Lattice& L, double s, double min_coverage,
+                       TrackingMesh& mesh, LatticeIndex& index, std::vector<Eigen::Vector2i>& lat) {
+  const double h = s * std::sqrt(3.0) / 2.0;
   const int b_max = static_cast<int>(std::ceil(box.height / h)) + 1;
   const int a_max = static_cast<int>(std::ceil(box.width / s)) + 1;
-
-  // Triangles over the box: "up" (a,b),(a+1,b),(a,b+1) and "down" (a+1,b),(a+1,b+1),(a,b+1).
-  std::map<std::pair<int, int>, int> index;
-  TrackingMesh mesh;
-  std::vector<Eigen::Vector2i> lat;
   auto vertex = [&](int a, int b) {
     auto [it, added] = index.try_emplace({a, b}, static_cast<int>(lat.size()));
     if (added) lat.emplace_back(a, b);
     return it->second;
   };
+  // Triangles over the box: "up" (a,b),(a+1,b),(a,b+1) and "down" (a+1,b),(a+1,b+1),(a,b+1).
   for (int b = 0; b < b_max; ++b) {
     const int a0 = -(b + 1) / 2 - 1;  // shift so rows cover the box despite the e2 skew
     for (int a = a0; a <= a0 + a_max + 1; ++a) {
       const std::array<std::array<int, 2>, 3> up = {{{a, b}, {a, b + 1}, {a + 1, b}}};
       const std::array<std::array<int, 2>, 3> down = {{{a + 1, b}, {a, b + 1}, {a + 1, b + 1}}};
       for (const auto& t : {up, down}) {
-        const Eigen::Vector2d p0 = pos(t[0][0], t[0][1]), p1 = pos(t[1][0], t[1][1]), p2 = pos(t[2][0], t[2][1]);
+        const Eigen::Vector2d p0 = L.pos(t[0][0], t[0][1]), p1 = L.pos(t[1][0], t[1][1]), p2 = L.pos(t[2][0], t[2][1]);
         // [Diss §5.4.2] omit every triangle that does not contain more than 10 % of the object
-        if (triangle_coverage(object, p0, p1, p2) > options.min_coverage)
+        if (triangle_coverage(object, p0, p1, p2) > min_coverage)
           mesh.faces.push_back({vertex(t[0][0], t[0][1]), vertex(t[1][0], t[1][1]), vertex(t[2][0], t[2][1])});
       }
     }
   }
-  if (mesh.faces.empty()) return std::nullopt;
-  const int n = static_cast<int>(lat.size());
-  mesh.edge_px = s;
-  mesh.lattice.resize(2, n);
-  mesh.canonical_px.resize(2, n);
-  for (int i = 0; i < n; ++i) {
-    mesh.lattice.col(i) = lat[static_cast<std::size_t>(i)];
-    mesh.canonical_px.col(i) = pos(lat[static_cast<std::size_t>(i)].x(), lat[static_cast<std::size_t>(i)].y());
-  }
+}
 
-  // Boundary vertices: endpoints of edges used by exactly one triangle.
+// Boundary vertices (endpoints of edges used by exactly one triangle) and the collinear triplets E [Diss §5.2.1]:
+// (i, j, k) with j the middle vertex, along the three lattice directions e1, e2, e2 - e1, where both edges (i, j)
+// and (j, k) belong to the mesh.
+void add_boundary_and_triplets(const LatticeIndex& index, const std::vector<Eigen::Vector2i>& lat,
+                               TrackingMesh& mesh) {
+  const int n = static_cast<int>(lat.size());
   std::map<std::pair<int, int>, int> edge_use;
   for (const auto& f : mesh.faces)
     for (int k = 0; k < 3; ++k) {
@@ -132,9 +124,6 @@ std::optional<TrackingMesh> generate_mesh(const cv::Mat& mask, const cv::Mat& de
   mesh.boundary.assign(static_cast<std::size_t>(n), 0);
   for (const auto& [e, count] : edge_use)
     if (count == 1) mesh.boundary[static_cast<std::size_t>(e.first)] = mesh.boundary[static_cast<std::size_t>(e.second)] = 1;
-
-  // Collinear triplets E [Diss §5.2.1]: (i, j, k) with j the middle vertex, along the three lattice
-  // directions e1, e2, e2 - e1, where both edges (i, j) and (j, k) belong to the mesh.
   auto has_edge = [&](int u, int v) { return edge_use.count({std::min(u, v), std::max(u, v)}) > 0; };
   const int dirs[3][2] = {{1, 0}, {0, 1}, {-1, 1}};
   for (int j = 0; j < n; ++j) {
@@ -146,26 +135,62 @@ std::optional<TrackingMesh> generate_mesh(const cv::Mat& mask, const cv::Mat& de
       if (has_edge(ii->second, j) && has_edge(j, kk->second)) mesh.triplets.push_back({ii->second, j, kk->second});
     }
   }
+}
 
-  // Lift to 3-D: back-project the depth under each vertex; fronto-parallel fill where there is none.
+// Lifts the canonical mesh to 3-D: the depth under each vertex back-projected; where there is none, the mean object
+// depth within lift_radius_px, else the mean depth of the object (fronto-parallel fill). False without depth on it.
+bool lift(const cv::Mat& object, const cv::Mat& depth_m, const core::Camera& camera, double lift_radius_px,
+          TrackingMesh& mesh) {
   const cv::Mat valid = object & (depth_m > 0);
   const double mean_depth = cv::countNonZero(valid) ? cv::mean(depth_m, valid)[0] : 0.0;
-  if (!(mean_depth > 0)) return std::nullopt;  // no depth on the object: cannot lift
+  if (!(mean_depth > 0)) return false;  // no depth on the object: cannot lift
+  const int n = static_cast<int>(mesh.canonical_px.cols());
   mesh.vertices.resize(3, n);
-  const int r = static_cast<int>(std::ceil(options.lift_radius_px));
+  const int r = static_cast<int>(std::ceil(lift_radius_px));
   for (int i = 0; i < n; ++i) {
     const Eigen::Vector2d p = mesh.canonical_px.col(i);
     const int x = static_cast<int>(std::lround(p.x())), y = static_cast<int>(std::lround(p.y()));
     double z = 0;
-    if (x >= 0 && y >= 0 && x < mask.cols && y < mask.rows && valid.at<uchar>(y, x)) {
+    if (x >= 0 && y >= 0 && x < object.cols && y < object.rows && valid.at<uchar>(y, x)) {
       z = depth_m.at<float>(y, x);
     } else {
-      const cv::Rect win = cv::Rect(x - r, y - r, 2 * r + 1, 2 * r + 1) & cv::Rect(0, 0, mask.cols, mask.rows);
+      const cv::Rect win = cv::Rect(x - r, y - r, 2 * r + 1, 2 * r + 1) & cv::Rect(0, 0, object.cols, object.rows);
       if (win.area() > 0 && cv::countNonZero(valid(win)) > 0) z = cv::mean(depth_m(win), valid(win))[0];
       if (!(z > 0)) z = mean_depth;
     }
     mesh.vertices.col(i) = camera.back_project(p.x(), p.y(), z);
   }
+  return true;
+}
+}  // namespace
+
+std::optional<TrackingMesh> generate_mesh(const cv::Mat& mask, const cv::Mat& depth_m, const core::Camera& camera,
+                                          const MeshGeneratorOptions& options) {
+  if (auto err = options.validate()) throw Error("MeshGeneratorOptions", *err);
+  if (mask.empty() || mask.type() != CV_8U) throw Error("generate_mesh", "mask must be CV_8U");
+  if (depth_m.type() != CV_32F || depth_m.size() != mask.size())
+    throw Error("generate_mesh", "depth must be CV_32F of the mask's size");
+  const cv::Mat object = mask != 0;
+  const cv::Rect box = cv::boundingRect(object);
+  if (box.area() == 0) return std::nullopt;
+  const double s = options.edge_px;
+  const Lattice L{Eigen::Vector2d(box.x - 0.5, box.y - 0.5), Eigen::Vector2d(s, 0),
+                  Eigen::Vector2d(s / 2, s * std::sqrt(3.0) / 2.0)};
+  LatticeIndex index;
+  std::vector<Eigen::Vector2i> lat;
+  TrackingMesh mesh;
+  add_covered_faces(object, box, L, s, options.min_coverage, mesh, index, lat);
+  if (mesh.faces.empty()) return std::nullopt;
+  const int n = static_cast<int>(lat.size());
+  mesh.edge_px = s;
+  mesh.lattice.resize(2, n);
+  mesh.canonical_px.resize(2, n);
+  for (int i = 0; i < n; ++i) {
+    mesh.lattice.col(i) = lat[static_cast<std::size_t>(i)];
+    mesh.canonical_px.col(i) = L.pos(lat[static_cast<std::size_t>(i)].x(), lat[static_cast<std::size_t>(i)].y());
+  }
+  add_boundary_and_triplets(index, lat, mesh);
+  if (!lift(object, depth_m, camera, options.lift_radius_px, mesh)) return std::nullopt;
   return mesh;
 }
 

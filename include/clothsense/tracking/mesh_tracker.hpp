@@ -9,7 +9,8 @@
 /// When the data collapses (a hand releases the garment) the frame is marked lost; when it returns the mesh is
 /// reinitialised from the canonical model rotated onto a least-squares plane [Diss §5.4.3].
 ///
-/// Usage: `MeshTracker tracker(mesh, options); for (frame : video) results.push_back(tracker.track(frame));`
+/// Usage: `TrackerStart s = MeshTracker::start(video[0], options, skin);`
+///        `if (s.tracker) for (t = 1; t < n; ++t) results.push_back(s.tracker->track(video[t]));`
 
 #include <Eigen/Core>
 #include <memory>
@@ -19,11 +20,11 @@
 #include <vector>
 
 #include "clothsense/core/rgbd_frame.hpp"
-#include "clothsense/segmentation/depth_graph_cut.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/boundary_targets.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
+#include "clothsense/tracking/garment_segmentation.hpp"
 #include "clothsense/tracking/rigid_prediction.hpp"
 #include "clothsense/tracking/support_plane.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
@@ -40,98 +41,6 @@ struct EnergyVariant {
   std::string name() const;
 };
 
-/// Garment segmentation used by the tracker [Diss §5.4.1].
-struct GarmentSegmentationOptions {
-  /// The graph cut [Diss §5.4.1]; sigma_t = 0.15 m in the first frame (a fronto-parallel garment, as the mesh
-  /// generator assumes), then see adaptive_sigma_t.
-  segmentation::DepthGraphCutOptions graph_cut;
-  /// Departure from Diss §5.4.1 ([Diss] calls sigma_t "the deviation at which the object moves within the depth
-  /// image" and gives no value): after the first frame sigma_t = max(graph_cut.sigma_t_m, sigma_t_factor x half the
-  /// 5-95 % range of the tracked mesh's vertex depths). With w_sink = 1 - w_source a pixel is garment only while
-  /// |d - mu_d| < 0.83 sigma_t; a shirt turned out of plane spans about +-0.16 m, and a fixed 0.15 m cut it in half
-  /// (15 of 30 out-of-plane frames lost, issue 9), while a fixed 0.3 m joined the table to a garment hanging onto it
-  /// after a release (regrasp sequence). false = graph_cut.sigma_t_m in every frame.
-  bool adaptive_sigma_t = true;
-  double sigma_t_factor = 1.5;
-  /// Departure from Diss §5.4.1: mu_d is the mean depth of the tracked mesh (after the first frame) rather than
-  /// the mean of the whole image, which lies between garment and background whenever the background has depth.
-  /// false = [Diss]'s image mean in every frame.
-  bool mu_from_mesh = true;
-  /// Departure from Diss §5.4.1 (used when mu_from_mesh): mu_d is the median of the current frame's depth read at
-  /// the tracked mesh's vertex projections (readings within mu_window_m of the mesh's mean depth), not the mean
-  /// depth of the mesh itself. The mesh's own depth lags a garment moving toward or away from the camera by
-  /// several centimetres per frame, and with sigma_t = 0.15 m that lag cut the nearer half of the garment off
-  /// (scale sequence, issue 9). false = the mesh's mean depth.
-  bool mu_from_depth_under_mesh = true;
-  double mu_window_m = 0.5;  ///< depth readings farther than this from the mesh's mean depth are ignored [m]
-  double first_frame_mu_d_m = 0;  ///< mu_d for the first frame (0 = [Diss]'s image mean)
-  /// Departure from Diss §5.4.1 (used by segment_first_frame; 0 = off = [Diss]'s single cut): after the first
-  /// frame's cut, cut again up to this many times with mu_d = the median depth of the mask and sigma_t widened so
-  /// that the mask's depths plus first_frame_margin_m are garment, until the mask changes by less than 1 %. A long garment
-  /// held up by its top (pants: waist 0.2 m farther than the legs, which swing toward the camera) is otherwise cut
-  /// in two by the 0.15 m sigma_t, and the mesh is generated on the wrong half (issue 9). Needs the table excluded
-  /// (exclude_support): with a table top joined to the first cut, the median depth is the table's and the re-cut
-  /// keeps the table alone.
-  int first_frame_refinements = 3;
-  double first_frame_margin_m = 0.05;  ///< how far in depth each re-cut may reach beyond the mask [m]
-  /// Keep only one connected region (drops specks and clutter): the one overlapping the `prior` region most
-  /// (the tracked mesh's projection after the first frame), else the largest.
-  bool largest_component = true;
-  /// Speed option: after the first frame, build the graph only over the tracked mesh's image bounding box grown
-  /// by this margin [px] (the garment moves little between frames). 0 = the whole image, as [Diss].
-  int roi_margin_px = 48;
-  /// Departure from Diss §5.4.1 / §5.4.3 (support_plane.hpp; [Diss] cuts by depth and colour alone): drop from the
-  /// garment mask every pixel less than support_margin_m above the dominant near-horizontal plane (the table top,
-  /// find_support_plane), before the connected region is chosen. After a release the garment drapes onto the table
-  /// at its own depth, the cut joined the two and the reinitialised mesh was laid on the table (issue 9, regrasp);
-  /// pants hang down to it in every frame. kWhileLost: only in the first frame and while the tracker is lost
-  /// (MeshTracker::track(frame) turns it off otherwise; segment_garment applies it whenever it is not kOff).
-  /// kOff = [Diss].
-  enum class SupportExclusion { kOff, kWhileLost, kAlways };
-  SupportExclusion exclude_support = SupportExclusion::kAlways;
-  SupportPlaneOptions support_plane;
-  double support_margin_m = 0.03;  ///< cloth lying on the table (a few mm) and the table's depth noise [m]
-  std::optional<std::string> validate() const;
-};
-
-/// The garment mask of a frame: graph cut on depth and colour with the skin detector's pixels pushed to the
-/// background. `skin` may be null (no skin detection). `mu_d_m` overrides the options' mu_d when > 0; `roi`
-/// (optional) limits the graph to a rectangle. `prior` (optional, CV_8U of the frame's size): where the garment is
-/// expected; with largest_component the region overlapping it most is kept (the largest if none does).
-/// Departure from Diss §5.4.1: [Diss] keeps the whole cut; a table at the garment's depth is cut with it (issue 9:
-/// the quick shirt's first-frame mesh was laid over the table).
-cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                        const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {},
-                        const cv::Mat& prior = {});
-
-/// The garment mask of a sequence's first frame, the one the mesh is generated on [Diss §5.4.2]: segment_garment
-/// with mu_d = options.first_frame_mu_d_m (0 = [Diss]'s image mean) and the central prior, then the
-/// first_frame_refinements (see GarmentSegmentationOptions). MeshTracker::track segments its first frame with it.
-cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                            const GarmentSegmentationOptions& options);
-
-/// Departure from Diss §5.4.1 (an option for callers; [Diss]'s detector is trained once, on hand-labelled images):
-/// a copy of `skin` that has also seen the first frame's central ninth as not-skin. The camera faces the held
-/// garment and the hands hold its top corners, so the centre is garment; a garment whose colour lies in the skin
-/// chroma range (a tan shirt: 57 % of its pixels taken for skin in the demo, issue 9) is then no longer cut away
-/// with the hands. `weight` = how many times those pixels are counted. Returns `skin` itself when it is null or
-/// untrained. Measured on the demo's tan shirt (seed 1): skin on the garment 57 % -> 30 % (weight 4), 0 % (weight
-/// 20, but then the hands join the garment and the mean surface error rises from 10 to 133 mm); frames lost 31 -> 19.
-std::shared_ptr<const segmentation::SkinDetector> adapt_skin_to_first_frame(
-    const std::shared_ptr<const segmentation::SkinDetector>& skin, const core::RgbdFrame& frame, int weight = 4);
-
-/// The central ninth of the image as a CV_8U prior for segment_garment's first frame (the camera faces the held
-/// garment).
-cv::Mat central_prior(const cv::Size& size);
-/// The median valid depth [m] of the central ninth of the image: the first frame's mu_d when the camera faces the
-/// held garment ([Diss]'s image mean lies between garment and wall). 0 without any valid depth there.
-/// `exclude` (optional, CV_8U of the frame's size): pixels left out, e.g. support_pixels(): between a pair of
-/// pants' legs the table behind outnumbered the legs and mu_d landed on it (issue 9, in-plane pants).
-double central_depth_m(const core::RgbdFrame& frame, const cv::Mat& exclude = {});
-/// The pixels segment_garment drops as support (GarmentSegmentationOptions::exclude_support): CV_8U, 255 on or
-/// under the support plane; empty when the option is kOff or no plane is found.
-cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options);
-
 struct TrackerOptions {
   double lambda_c = 1.3;  ///< lambda_C [Diss §5.5]
   double lambda_b = 0.8;  ///< lambda_B [Diss §5.5]
@@ -139,10 +48,10 @@ struct TrackerOptions {
   /// alpha, the adaptation rate of the semi-implicit scheme [Diss Eq. 5.32] ([Diss] gives no value). The explicit
   /// data terms are stable while their per-vertex stiffness stays below about 2 alpha.
   double alpha = 4.0;
-  /// Departure from Diss §5.3 (an option; false = alpha fixed): per frame, alpha is raised to the largest per-vertex
-  /// stiffness of the data terms when that exceeds it. The data forces are explicit: a vertex under many matched
-  /// features (a richly printed shirt) got a stiffness above 2 alpha and the solve diverged to 1e30 m (issue 9,
-  /// 12-article run). The minimiser does not depend on alpha (at convergence K V = forces(V)); only the steps do.
+  /// Departure from Diss §5.3 (false = alpha fixed): per frame, alpha is raised to the largest per-vertex stiffness
+  /// of the data terms (Gershgorin bound: lambda_D per depth sample, lambda_B per boundary pair, lambda_C beta_i per
+  /// correspondence) when that exceeds it, so the explicit data step cannot diverge under many matched features.
+  /// The minimiser does not depend on alpha (at convergence K V = forces(V)); only the steps do. Default true.
   bool stable_alpha = true;
   EnergyVariant variant;  ///< default S+D+C+B, [Diss]'s full method
   BoundaryVariant boundary_variant = BoundaryVariant::kNearestPoint;  ///< [Diss Eq. 5.15]; Fig. 5.5 as option
@@ -161,9 +70,9 @@ struct TrackerOptions {
   /// prediction (if on) is used.
   bool predict_rigid = false;
   RigidPredictionOptions rigid;
-  /// A result moving some vertex farther than this from the previous frame's mesh (or not finite) is taken for a
-  /// diverged solve and dropped (the previous mesh stands; TrackFrameResult::diverged). A held garment moves a few
-  /// centimetres per frame.
+  /// A guard, not in [Diss]: a result moving some vertex farther than this [m] from the previous frame's mesh (or
+  /// not finite) is taken for a diverged solve and dropped (the previous mesh stands; TrackFrameResult::diverged).
+  /// A held garment moves a few centimetres per frame. Default 0.5 m.
   double max_frame_motion_m = 0.5;
 
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
@@ -182,10 +91,9 @@ struct TrackerOptions {
   /// ... or the fraction of vertices projecting onto the mask drops below this fraction of the first frame's
   double lost_visible_fraction = 0.5;
   double recovered_area_fraction = 0.75;  ///< data is back once the mask area is this fraction of the first frame's
-  /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): the mask areas are compared in square metres,
-  /// i.e. the pixel area times the squared median depth of the mask, so that a garment carried away from the
-  /// camera (scale sequence: 0.37 of its first pixel area at the far end) is not taken for a collapsed one.
-  /// false = pixel areas.
+  /// Departure from Diss §5.4.3 ([Diss] gives no rule): the mask areas are compared in square metres, i.e. the
+  /// pixel area times the squared median depth of the mask, so that a garment carried away from the camera is not
+  /// taken for a collapsed one. false = pixel areas. Default true.
   bool metric_area = true;
   bool reinitialise = true;  ///< false: keep tracking through the loss without reinitialising (Fig. 5.15 middle)
   /// Departure from Diss §5.4.3 ("the algorithm halts momentarily"; an option): while lost, keep minimising the
@@ -194,12 +102,12 @@ struct TrackerOptions {
   bool track_while_lost = true;
   /// How place_canonical_model turns the canonical model in its plane and where it moves it.
   /// kPrincipalAxes = [Diss §5.4.3]'s least-squares plane (about X and Y), the major axis of the data (about Z),
-  /// the centroid of the data. kGraspPoints: Departure from Diss §5.4.3: the garment is regrasped by its two top
-  /// corners [Diss §5.5.5], so the model's hand-to-hand direction (the grasp points seen in the first frame, see
-  /// find_grasp_points) is turned onto the current one and the hands' midpoint onto the current hands' midpoint,
-  /// with the plane normal as close to the least-squares one as that allows; the major axis of a half-spread or
-  /// twisted garment turned the model by up to 90 degrees and its centroid, pulled down by a hanging sleeve, moved
-  /// it (issue 9, regrasp). Needs a skin detector and two grasp points in both frames; else kPrincipalAxes.
+  /// the centroid of the data. kGraspPoints (default), Departure from Diss §5.4.3: the garment is regrasped by its
+  /// two top corners [Diss §5.5.5], so the model's hand-to-hand direction (the grasp points seen in the first frame,
+  /// see find_grasp_points) is turned onto the current one and the hands' midpoint onto the current hands'
+  /// midpoint, with the plane normal as close to the least-squares one as that allows (the major axis and centroid
+  /// of a half-spread garment are unreliable). Needs a skin detector and two grasp points in both frames; else
+  /// kPrincipalAxes.
   enum class Placement { kPrincipalAxes, kGraspPoints };
   Placement placement = Placement::kGraspPoints;
   /// Departure from Diss §5.4.3 ([Diss] gives no rule; an option): while lost, the data counts as back only once two
@@ -245,8 +153,38 @@ struct TrackFrameResult {
   StageTimes times;
 };
 
+/// How MeshTracker::start begins a sequence: the callers' choices for the first frame.
+struct TrackerStartOptions {
+  /// Where the first frame's mu_d comes from. kCentralDepth: Departure from Diss §5.4.1, the median valid depth of
+  /// the image's central ninth without the support plane's pixels (central_depth_m(frame, support_pixels(frame,
+  /// options.segmentation))): the camera faces the held garment, and [Diss]'s image mean lies between garment and
+  /// background. kFromOptions: options.segmentation.first_frame_mu_d_m as given (0 = [Diss]'s image mean).
+  enum class FirstFrameMu { kCentralDepth, kFromOptions };
+  FirstFrameMu first_frame_mu = FirstFrameMu::kCentralDepth;
+  /// > 0: the skin detector is first adapted to the first frame with this weight (adapt_skin_to_first_frame,
+  /// a departure from Diss §5.4.1) and the tracker keeps the adapted copy (MeshTracker::skin()). 0 = as given.
+  int adapt_skin_weight = 0;
+  /// The first frame's garment mask (CV_8U of the frame's size, non-zero = garment), e.g. ground truth or a mask
+  /// file: used instead of segment_first_frame and tracked with track(frame, mask). Empty = segment the frame.
+  cv::Mat mask;
+  MeshGeneratorOptions mesh;  ///< the mesh generated on the first frame's mask [Diss §5.4.2]
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+};
+
+struct TrackerStart;
+
 class MeshTracker {
  public:
+  /// Starts tracking a sequence: mu_d of the first frame (TrackerStartOptions::first_frame_mu), its garment mask
+  /// (segment_first_frame with the possibly adapted skin detector, or the given mask), the mesh generated on it
+  /// [Diss §5.4.2], the tracker, and the first frame tracked on that same mask (segmented once). The tracker's
+  /// options() carry the mu_d used. Without a garment in the first frame (empty mask, or no depth on it) the
+  /// result has no tracker, and its `first` holds only the mask, with lost = true. Throws clothsense::Error on
+  /// invalid options, an invalid frame or a given mask of the wrong type or size.
+  static TrackerStart start(const core::RgbdFrame& first_frame, TrackerOptions options,
+                            std::shared_ptr<const segmentation::SkinDetector> skin = nullptr,
+                            const TrackerStartOptions& start = {});
+
   /// Precomputes K = K_col^T K_col and factorises (K + alpha I). `skin` (optional) is shared, not copied.
   /// Throws clothsense::Error on invalid options or an empty mesh.
   MeshTracker(TrackingMesh mesh, TrackerOptions options,
@@ -264,6 +202,8 @@ class MeshTracker {
   /// The canonical model used for reinitialisation: the mesh after the first frame's fit.
   const Eigen::Matrix3Xd& reference_vertices() const { return reference_; }
   const TrackerOptions& options() const { return options_; }
+  /// The skin detector segmentation uses (null = none); after start() with adapt_skin_weight, the adapted copy.
+  const std::shared_ptr<const segmentation::SkinDetector>& skin() const { return skin_; }
   int frames_tracked() const { return frames_; }
 
   /// [Diss §5.4.3] places the canonical model on the data: least-squares plane of the masked 3-D points, the
@@ -278,6 +218,30 @@ class MeshTracker {
 
  private:
   struct Impl;
+  /// The data of one frame's minimisation: fixed for the frame (correspondences, contour) or per iteration.
+  struct DataTerms {
+    const std::vector<Correspondence>* correspondences = nullptr;  ///< Psi_C's C
+    const BoundaryContour* contour = nullptr;                        ///< Psi_B's G
+    std::vector<DepthSample> depth;                                  ///< Psi_D's samples at the current V
+    std::vector<BoundaryPair> boundary;                              ///< Psi_B's pairs at the current V
+  };
+  // The stages of track(frame, mask), in order.
+  TrackFrameResult track_segmented(const core::RgbdFrame& frame, const cv::Mat& mask, double mu_d_m,
+                                   double segmentation_ms);
+  std::vector<GraspPoint> grasp_stage(const core::RgbdFrame& frame, TrackFrameResult& r, bool collapsed);
+  bool loss_stage(const core::RgbdFrame& frame, TrackFrameResult& r);  ///< false: lost, the mesh frozen
+  std::vector<Correspondence> correspondence_stage(const core::RgbdFrame& frame, const Features& current,
+                                                   TrackFrameResult& r);
+  BoundaryContour boundary_stage(const core::RgbdFrame& frame, TrackFrameResult& r) const;
+  Eigen::Matrix3Xd prediction_stage(const core::RgbdFrame& frame, const std::vector<Correspondence>& C,
+                                    TrackFrameResult& r);
+  Eigen::Matrix3Xd data_force(const core::RgbdFrame& frame, const cv::Mat& mask, const Eigen::Matrix3Xd& V,
+                              DataTerms& data) const;
+  void stabilise_alpha(const DataTerms& data);
+  void solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V, TrackFrameResult& r);
+  void guard_stage(Eigen::Matrix3Xd& V, TrackFrameResult& r) const;
+  void end_frame(const core::RgbdFrame& frame, Features current, bool tracked, TrackFrameResult& r);
+
   TrackingMesh mesh_;
   TrackerOptions options_;
   std::shared_ptr<const segmentation::SkinDetector> skin_;
@@ -285,6 +249,12 @@ class MeshTracker {
   std::vector<GraspPoint> reference_grasp_;
   std::unique_ptr<Impl> impl_;
   int frames_ = 0;
+};
+
+/// What MeshTracker::start returns.
+struct TrackerStart {
+  std::optional<MeshTracker> tracker;  ///< nullopt: no garment in the first frame
+  TrackFrameResult first;              ///< the first frame's result (only its mask, lost = true, without a tracker)
 };
 
 /// The depth image d at each vertex's projection [Diss §5.2.3]: bilinear where the four pixels around it are on

@@ -6,8 +6,8 @@
 /// Departure from Diss §5.4.3 ([Diss] reinitialises from a least-squares plane of "the 3D input data" alone): after
 /// one hand lets go, the garment drapes onto the table in front of the camera, the table top near the garment's
 /// depth joins the garment in the graph cut [Diss §5.4.1], and the least-squares plane (and the mesh rebuilt on
-/// it) lands on the table (issue 9, regrasp sequences). find_support_plane finds that table top by RANSAC among
-/// near-horizontal planes; support_plane_mask marks the pixels on or below it, which segment_garment then drops.
+/// it) lands on the table. find_support_plane finds that table top by RANSAC among near-horizontal planes
+/// (geometry::fit_plane_ransac); support_plane_mask marks the pixels on or below it, which segment_garment drops.
 ///
 /// Usage: `if (auto p = find_support_plane(frame)) fg.setTo(0, support_plane_mask(frame, *p, 0.03));`
 
@@ -49,8 +49,10 @@ struct SupportPlane {
   double height(const Eigen::Vector3d& p) const { return normal.dot(p) + offset; }
 };
 
-/// The dominant near-horizontal plane of the frame below the camera (RANSAC over three sampled points, refined by
-/// least squares on the inliers). nullopt when no plane has enough support. Throws clothsense::Error on invalid
+/// The dominant near-horizontal plane of the frame below the camera: geometry::fit_plane_ransac on every stride-th
+/// pixel's 3-D point, hypotheses drawn from the points whose local normal lies within max_tilt_deg of up, kept only
+/// when near-horizontal with the camera above, scored on at most ~3000 of the points, an inlier within inlier_m
+/// whose local normal lies within 25 degrees of the plane's; one least-squares refinement on every inlier. nullopt when no plane has enough support. Throws clothsense::Error on invalid
 /// options or an invalid frame.
 std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, const SupportPlaneOptions& options = {});
 
