@@ -28,6 +28,243 @@ struct TrackArgs {
   int max_frames = 0;
   bool no_predict = false, no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, fixed_sigma_t = false, quiet = false;
 };
+
+
+// The options of the energy, the solver and the correspondences.
+void add_model_options(CLI::App* sub, TrackArgs& a) {
+  sub->add_option("--variant", a.variant, "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
+  sub->add_option("--lambda-c", a.options.lambda_c, "weight of the correspondence term (default 1.3, [Diss §5.5])")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--lambda-d", a.options.lambda_d, "weight of the depth term (default 0.6)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--lambda-b", a.options.lambda_b, "weight of the boundary term (default 0.8)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--alpha", a.options.alpha, "adaptation rate of the semi-implicit scheme (default 4)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--max-iterations", a.options.max_iterations, "iterations per frame at most (default 100)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--boundary", a.boundary,
+                  "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
+      ->check(CLI::IsMember({"nearest", "centroids"}));
+  sub->add_option("--features", a.features, "feature detector: sift (default; [Diss] used SURF) or orb")
+      ->check(CLI::IsMember({"sift", "orb"}));
+  sub->add_option("--correspondences", a.correspondences,
+                  "where the correspondence term's matches come from: features (default, [Diss §5.2.2]) or flow "
+                  "(a grid of points followed by optical flow; beyond [Diss])")
+      ->check(CLI::IsMember({"features", "flow"}));
+  sub->add_option("--flow-min-eigenvalue", a.options.flow.min_eigenvalue,
+                  "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_option("--flow-fb-px", a.options.flow.max_forward_backward_px,
+                  "flow: largest forward-backward error kept [px] (default 1)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--flow-window", a.options.flow.window_px, "flow: Lucas-Kanade window side [px], odd (default 21)")
+      ->check(CLI::Range(5, 101));
+  sub->add_option("--edge-px", a.mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
+      ->check(CLI::Range(2.0, 200.0));
+}
+
+// The options of the segmentation, the loss of data and the output.
+void add_segmentation_options(CLI::App* sub, TrackArgs& a) {
+  sub->add_option("--skin-model", a.skin_model, "skin detector model file (default: no skin detection)");
+  sub->add_option("--mu-d", a.options.segmentation.first_frame_mu_d_m,
+                  "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
+                  "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
+      ->check(CLI::NonNegativeNumber);
+  sub->add_flag("--image-mean-mu", a.image_mean_mu,
+                "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
+                "read under the tracked mesh)");
+  sub->add_option("--sigma-t", a.options.segmentation.graph_cut.sigma_t_m,
+                  "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
+                  "(default 0.15)")
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--first-frame-refinements", a.options.segmentation.first_frame_refinements,
+                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
+                  "single cut)")
+      ->check(CLI::Range(0, 20));
+  sub->add_flag("--fixed-sigma-t", a.fixed_sigma_t,
+                "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
+  sub->add_option("--graph-downsample", a.options.segmentation.graph_cut.downsample,
+                  "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
+      ->check(CLI::Range(1, 16));
+  sub->add_flag("--mask-files", a.mask_files,
+                "use the sequence's NNNNNN.mask.png instead of segmenting: the garment is the label "
+                "garment_mask_id of the folder's labels.json (our simulated sequences), else every label but 0 and "
+                "255 (hands)");
+  sub->add_flag("--no-predict", a.no_predict,
+                "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
+  sub->add_flag("--rigid-prediction", a.options.predict_rigid,
+                "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond "
+                "[Diss]; helps where the garment turns in the image plane)");
+  sub->add_option("--exclude-table", a.exclude_table,
+                  "drop the support plane (table top, found by RANSAC) from the garment mask: always (default), "
+                  "while-lost, never ([Diss])")
+      ->check(CLI::IsMember({"always", "while-lost", "never"}));
+  sub->add_flag("--freeze-while-lost", a.freeze_while_lost,
+                "keep the last good mesh while data is lost ([Diss §5.4.3]; default: track on through the loss)");
+  sub->add_option("--placement", a.placement,
+                  "reinitialisation: grasps (default: the canonical model placed by the two grasp points) or axes "
+                  "([Diss §5.4.3]: least-squares plane and principal axes)")
+      ->check(CLI::IsMember({"grasps", "axes"}));
+  sub->add_flag("--area-recovery", a.area_recovery,
+                "data is back once the mask area is (default: also two hands holding the garment spread again)");
+  sub->add_flag("--no-reinit", a.no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
+  sub->add_option("--max-frames", a.max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
+  sub->add_flag("--no-overlays", a.no_overlays, "skip the overlay PNGs");
+  sub->add_flag("--masks", a.write_masks, "also write OUT/NNNNNN.mask.png (the garment mask used)");
+  sub->add_flag("--quiet", a.quiet, "no progress bar");
+}
+
+tracking::TrackerOptions tracker_options(const TrackArgs& a) {
+  tracking::TrackerOptions o = a.options;
+  o.variant = tracking::EnergyVariant::parse(a.variant);
+  o.boundary_variant =
+      a.boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
+  o.features = tracking::feature_kind_from_string(a.features);
+  o.correspondence_source = tracking::correspondence_source_from_string(a.correspondences);
+  o.reinitialise = !a.no_reinit;
+  using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
+  o.segmentation.exclude_support = a.exclude_table == "always"       ? Exclusion::kAlways
+                                   : a.exclude_table == "while-lost" ? Exclusion::kWhileLost
+                                                                     : Exclusion::kOff;
+  o.track_while_lost = !a.freeze_while_lost;
+  o.placement = a.placement == "grasps" ? tracking::TrackerOptions::Placement::kGraspPoints
+                                        : tracking::TrackerOptions::Placement::kPrincipalAxes;
+  o.recover_on_regrasp = !a.area_recovery;
+  o.predict_translation = !a.no_predict;
+  o.segmentation.mu_from_mesh = !a.image_mean_mu;
+  if (a.fixed_sigma_t) o.segmentation.adaptive_sigma_t = false;
+  if (auto err = o.validate()) throw Error("track", *err);
+  return o;
+}
+
+// The sequence's NNNNNN.mask.png files (--mask-files): the garment is the label garment_mask_id of labels.json,
+// else every label but 0 and 255 (hands).
+class MaskFiles {
+ public:
+  MaskFiles(const std::string& folder, const core::FrameSequence& seq, bool on) : folder_(folder), seq_(seq), on_(on) {
+    if (!on) return;
+    const auto labels = std::filesystem::path(folder) / "labels.json";
+    if (!std::filesystem::exists(labels)) return;
+    try {
+      garment_label_ = nlohmann::json::parse(core::read_text_file(labels.string())).value("garment_mask_id", -1);
+    } catch (const nlohmann::json::exception& e) {
+      throw Error(labels.string(), std::string("not valid JSON: ") + e.what());
+    }
+  }
+  // The garment mask of frame i (CV_8U, 255 = garment); empty without --mask-files.
+  cv::Mat read(std::size_t i, const core::RgbdFrame& f) const {
+    if (!on_) return {};
+    if (seq_.layout() != core::FrameSequence::Layout::kClothsense)
+      throw Error("track", "--mask-files needs our layout (NNNNNN.mask.png beside the frames)");
+    const auto path = std::filesystem::path(folder_) / (core::frame_stem(seq_.frame_number(i)) + ".mask.png");
+    const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
+    if (m.empty() || m.type() != CV_8U || m.size() != f.depth_m.size())
+      throw Error(path.string(), "missing or not an 8-bit mask of the frame's size");
+    if (garment_label_ >= 0) return m == garment_label_;
+    return (m > 0) & (m < 255);
+  }
+
+ private:
+  std::string folder_;
+  const core::FrameSequence& seq_;
+  bool on_;
+  int garment_label_ = -1;  // -1: every label but 0 and 255
+};
+
+nlohmann::json options_log(const TrackArgs& a, const tracking::TrackerOptions& o) {
+  return {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
+          {"max_iterations", o.max_iterations}, {"boundary", a.boundary}, {"features", a.features},
+          {"correspondences", a.correspondences},
+          {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
+                    {"window_px", o.flow.window_px}}},
+          {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
+          {"first_frame_refinements", o.segmentation.first_frame_refinements},
+          {"edge_px", a.mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation},
+          {"predict_rigid", o.predict_rigid}, {"exclude_table", a.exclude_table},
+          {"track_while_lost", o.track_while_lost}, {"placement", a.placement},
+          {"recover_on_regrasp", o.recover_on_regrasp}, {"mask_files", a.mask_files}};
+}
+
+nlohmann::json frame_log(int frame_number, const tracking::TrackFrameResult& r) {
+  return {{"frame", frame_number}, {"lost", r.lost}, {"reinitialised", r.reinitialised},
+          {"iterations", r.iterations}, {"converged", r.converged}, {"energy", r.energy},
+          {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
+          {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
+          {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
+          {"rigid_inliers", r.rigid_inliers}, {"diverged", r.diverged}, {"alpha", r.alpha},
+          {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
+                        {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
+                        {"total", r.times.total_ms}}}};
+}
+
+// OUT/NNNNNN.mesh.ply, the overlay and the mask (as asked) of one tracked frame.
+void write_frame(const TrackArgs& a, const std::string& stem, const core::RgbdFrame& f,
+                 const tracking::MeshTracker& tracker, const tracking::TrackFrameResult& r) {
+  const auto out = std::filesystem::path(a.out);
+  tracking::TrackingMesh shown = tracker.mesh();
+  shown.vertices = r.vertices;
+  core::write_ply((out / (stem + ".mesh.ply")).string(), shown.to_mesh());
+  if (!a.no_overlays)
+    core::write_image((out / (stem + ".overlay.png")).string(),
+                      tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
+                                                  r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
+  if (a.write_masks) core::write_image((out / (stem + ".mask.png")).string(), r.mask);
+}
+
+int run_track(const TrackArgs& a) {
+  const tracking::TrackerOptions o = tracker_options(a);
+  core::FrameSequence seq(a.input);
+  if (seq.size() == 0) throw Error(a.input, "no frames");
+  std::shared_ptr<const segmentation::SkinDetector> skin;
+  if (!a.skin_model.empty())
+    skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::load(a.skin_model));
+  const std::size_t n_frames =
+      a.max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a.max_frames)) : seq.size();
+  const MaskFiles masks(a.input, seq, a.mask_files);
+
+  const core::RgbdFrame first = seq.read(0);
+  tracking::TrackerStartOptions start;
+  // Departure from Diss §5.4.1 (as the pose experiment) unless --mu-d or --image-mean-mu: the first frame's mu_d is
+  // the depth at the image's centre, where the camera sees the held garment.
+  if (a.image_mean_mu || o.segmentation.first_frame_mu_d_m > 0)
+    start.first_frame_mu = tracking::TrackerStartOptions::FirstFrameMu::kFromOptions;
+  start.mask = masks.read(0, first);
+  start.mesh = a.mesh;
+  tracking::TrackerStart started = tracking::MeshTracker::start(first, o, skin, start);
+  if (!started.tracker) throw Error(a.input, "no garment found in the first frame (empty mask or no depth on it)");
+  tracking::MeshTracker& tracker = *started.tracker;
+  core::ensure_directory(a.out);  // only once the first frame gave a mesh: a failed start writes nothing
+
+  nlohmann::json log;
+  log["sequence"] = a.input;
+  log["variant"] = o.variant.name();
+  log["options"] = options_log(a, tracker.options());
+  log["vertices"] = tracker.mesh().size();
+  log["faces"] = tracker.mesh().faces.size();
+  log["boundary_vertices"] = tracker.mesh().boundary_vertices().size();
+  nlohmann::json frames = nlohmann::json::array();
+  const auto progress = progress_bar(a.quiet);
+  int lost = 0;
+  double total_ms = 0;
+  for (std::size_t i = 0; i < n_frames; ++i) {
+    const core::RgbdFrame f = i == 0 ? first : seq.read(i);
+    const cv::Mat m = i == 0 ? cv::Mat() : masks.read(i, f);
+    const tracking::TrackFrameResult r = i == 0 ? started.first : m.empty() ? tracker.track(f) : tracker.track(f, m);
+    write_frame(a, core::frame_stem(seq.frame_number(i)), f, tracker, r);
+    lost += r.lost ? 1 : 0;
+    total_ms += r.times.total_ms;
+    frames.push_back(frame_log(seq.frame_number(i), r));
+    core::report(progress, "tracking", i + 1, n_frames);
+  }
+  log["frames"] = frames;
+  log["lost_frames"] = lost;
+  log["mean_frame_ms"] = total_ms / static_cast<double>(n_frames);
+  const std::string json_path = (std::filesystem::path(a.out) / "track.json").string();
+  core::write_text_file(json_path, log.dump(2) + "\n");
+  end_progress();
+  std::printf("frames %zu\nvertices %d\nlost frames %d\nmean time per frame %.1f ms\nwrote %s\n", n_frames,
+              tracker.mesh().size(), lost, total_ms / static_cast<double>(n_frames), json_path.c_str());
+  return 0;
+}
 }  // namespace
 
 Command register_track(CLI::App& app) {
@@ -41,204 +278,9 @@ Command register_track(CLI::App& app) {
       "Writes OUT/NNNNNN.mesh.ply (camera frame, metres), OUT/NNNNNN.overlay.png and OUT/track.json.");
   sub->add_option("sequence", a->input, "frame folder (our layout or TUM RGB-D)")->required();
   sub->add_option("--out", a->out, "output folder (created if needed)")->required();
-  sub->add_option("--variant", a->variant, "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
-  sub->add_option("--lambda-c", a->options.lambda_c, "weight of the correspondence term (default 1.3, [Diss §5.5])")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--lambda-d", a->options.lambda_d, "weight of the depth term (default 0.6)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--lambda-b", a->options.lambda_b, "weight of the boundary term (default 0.8)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--alpha", a->options.alpha, "adaptation rate of the semi-implicit scheme (default 4)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--max-iterations", a->options.max_iterations, "iterations per frame at most (default 100)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--boundary", a->boundary,
-                  "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
-      ->check(CLI::IsMember({"nearest", "centroids"}));
-  sub->add_option("--features", a->features, "feature detector: sift (default; [Diss] used SURF) or orb")
-      ->check(CLI::IsMember({"sift", "orb"}));
-  sub->add_option("--correspondences", a->correspondences,
-                  "where the correspondence term's matches come from: features (default, [Diss §5.2.2]) or flow "
-                  "(a grid of points followed by optical flow; beyond [Diss])")
-      ->check(CLI::IsMember({"features", "flow"}));
-  sub->add_option("--flow-min-eigenvalue", a->options.flow.min_eigenvalue,
-                  "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--flow-fb-px", a->options.flow.max_forward_backward_px,
-                  "flow: largest forward-backward error kept [px] (default 1)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--flow-window", a->options.flow.window_px, "flow: Lucas-Kanade window side [px], odd (default 21)")
-      ->check(CLI::Range(5, 101));
-  sub->add_option("--edge-px", a->mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
-      ->check(CLI::Range(2.0, 200.0));
-  sub->add_option("--skin-model", a->skin_model, "skin detector model file (default: no skin detection)");
-  sub->add_option("--mu-d", a->options.segmentation.first_frame_mu_d_m,
-                  "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
-                  "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_flag("--image-mean-mu", a->image_mean_mu,
-                "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
-                "read under the tracked mesh)");
-  sub->add_option("--sigma-t", a->options.segmentation.graph_cut.sigma_t_m,
-                  "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
-                  "(default 0.15)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--first-frame-refinements", a->options.segmentation.first_frame_refinements,
-                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
-                  "single cut)")
-      ->check(CLI::Range(0, 20));
-  sub->add_flag("--fixed-sigma-t", a->fixed_sigma_t,
-                "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
-  sub->add_option("--graph-downsample", a->options.segmentation.graph_cut.downsample,
-                  "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
-      ->check(CLI::Range(1, 16));
-  sub->add_flag("--mask-files", a->mask_files,
-                "use the sequence's NNNNNN.mask.png instead of segmenting: the garment is the label "
-                "garment_mask_id of the folder's labels.json (our simulated sequences), else every label but 0 and "
-                "255 (hands)");
-  sub->add_flag("--no-predict", a->no_predict,
-                "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
-  sub->add_flag("--rigid-prediction", a->options.predict_rigid,
-                "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond "
-                "[Diss]; helps where the garment turns in the image plane)");
-  sub->add_option("--exclude-table", a->exclude_table,
-                  "drop the support plane (table top, found by RANSAC) from the garment mask: always (default), "
-                  "while-lost, never ([Diss])")
-      ->check(CLI::IsMember({"always", "while-lost", "never"}));
-  sub->add_flag("--freeze-while-lost", a->freeze_while_lost,
-                "keep the last good mesh while data is lost ([Diss §5.4.3]; default: track on through the loss)");
-  sub->add_option("--placement", a->placement,
-                  "reinitialisation: grasps (default: the canonical model placed by the two grasp points) or axes "
-                  "([Diss §5.4.3]: least-squares plane and principal axes)")
-      ->check(CLI::IsMember({"grasps", "axes"}));
-  sub->add_flag("--area-recovery", a->area_recovery,
-                "data is back once the mask area is (default: also two hands holding the garment spread again)");
-  sub->add_flag("--no-reinit", a->no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
-  sub->add_option("--max-frames", a->max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
-  sub->add_flag("--no-overlays", a->no_overlays, "skip the overlay PNGs");
-  sub->add_flag("--masks", a->write_masks, "also write OUT/NNNNNN.mask.png (the garment mask used)");
-  sub->add_flag("--quiet", a->quiet, "no progress bar");
-
-  auto run = [a]() -> int {
-    tracking::TrackerOptions o = a->options;
-    o.variant = tracking::EnergyVariant::parse(a->variant);
-    o.boundary_variant =
-        a->boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
-    o.features = tracking::feature_kind_from_string(a->features);
-    o.correspondence_source = tracking::correspondence_source_from_string(a->correspondences);
-    o.reinitialise = !a->no_reinit;
-    using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
-    o.segmentation.exclude_support = a->exclude_table == "always"       ? Exclusion::kAlways
-                                     : a->exclude_table == "while-lost" ? Exclusion::kWhileLost
-                                                                        : Exclusion::kOff;
-    o.track_while_lost = !a->freeze_while_lost;
-    o.placement = a->placement == "grasps" ? tracking::TrackerOptions::Placement::kGraspPoints
-                                           : tracking::TrackerOptions::Placement::kPrincipalAxes;
-    o.recover_on_regrasp = !a->area_recovery;
-    o.predict_translation = !a->no_predict;
-    o.segmentation.mu_from_mesh = !a->image_mean_mu;
-    if (a->fixed_sigma_t) o.segmentation.adaptive_sigma_t = false;
-    if (auto err = o.validate()) throw Error("track", *err);
-
-    core::FrameSequence seq(a->input);
-    if (seq.size() == 0) throw Error(a->input, "no frames");
-    std::shared_ptr<const segmentation::SkinDetector> skin;
-    if (!a->skin_model.empty())
-      skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::load(a->skin_model));
-    const std::size_t n_frames = a->max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a->max_frames)) : seq.size();
-    int garment_label = -1;  // -1: every label but 0 and 255
-    if (a->mask_files) {
-      const auto labels = std::filesystem::path(a->input) / "labels.json";
-      if (std::filesystem::exists(labels)) {
-        try {
-          garment_label = nlohmann::json::parse(core::read_text_file(labels.string())).value("garment_mask_id", -1);
-        } catch (const nlohmann::json::exception& e) {
-          throw Error(labels.string(), std::string("not valid JSON: ") + e.what());
-        }
-      }
-    }
-    auto garment_mask = [&](std::size_t i, const core::RgbdFrame& f) -> cv::Mat {
-      if (!a->mask_files) return {};
-      if (seq.layout() != core::FrameSequence::Layout::kClothsense)
-        throw Error("track", "--mask-files needs our layout (NNNNNN.mask.png beside the frames)");
-      const auto path = std::filesystem::path(a->input) / (core::frame_stem(seq.frame_number(i)) + ".mask.png");
-      const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-      if (m.empty() || m.type() != CV_8U || m.size() != f.depth_m.size())
-        throw Error(path.string(), "missing or not an 8-bit mask of the frame's size");
-      if (garment_label >= 0) return m == garment_label;
-      return (m > 0) & (m < 255);
-    };
-
-    const core::RgbdFrame first = seq.read(0);
-    // Departure from Diss §5.4.1 (as the pose experiment): the first frame's mu_d is the depth at the image's centre,
-    // where the camera sees the held garment; [Diss]'s image mean lies between garment and wall.
-    if (o.segmentation.first_frame_mu_d_m == 0 && !a->image_mean_mu)
-      o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(first, tracking::support_pixels(first, o.segmentation));
-    cv::Mat mask0 = garment_mask(0, first);
-    if (mask0.empty())
-      mask0 = tracking::segment_first_frame(first, skin.get(), o.segmentation);
-    auto mesh = tracking::generate_mesh(mask0, first.depth_m, first.camera, a->mesh);
-    if (!mesh) throw Error(a->input, "no garment found in the first frame (empty mask or no depth on it)");
-    tracking::MeshTracker tracker(*mesh, o, skin);
-    core::ensure_directory(a->out);  // only once the first frame gave a mesh: a failed start writes nothing
-
-    nlohmann::json log;
-    log["sequence"] = a->input;
-    log["variant"] = o.variant.name();
-    log["options"] = {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
-                      {"max_iterations", o.max_iterations}, {"boundary", a->boundary}, {"features", a->features},
-                      {"correspondences", a->correspondences},
-                      {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
-                                {"window_px", o.flow.window_px}}},
-                      {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
-                      {"first_frame_refinements", o.segmentation.first_frame_refinements},
-                      {"edge_px", a->mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation},
-                      {"predict_rigid", o.predict_rigid}, {"exclude_table", a->exclude_table},
-                      {"track_while_lost", o.track_while_lost}, {"placement", a->placement},
-                      {"recover_on_regrasp", o.recover_on_regrasp}, {"mask_files", a->mask_files}};
-    log["vertices"] = mesh->size();
-    log["faces"] = mesh->faces.size();
-    log["boundary_vertices"] = mesh->boundary_vertices().size();
-    nlohmann::json frames = nlohmann::json::array();
-    const auto progress = progress_bar(a->quiet);
-    int lost = 0;
-    double total_ms = 0;
-    for (std::size_t i = 0; i < n_frames; ++i) {
-      const core::RgbdFrame f = i == 0 ? first : seq.read(i);
-      const cv::Mat m = garment_mask(i, f);
-      const tracking::TrackFrameResult r = m.empty() ? tracker.track(f) : tracker.track(f, m);
-      const std::string stem = core::frame_stem(seq.frame_number(i));
-      const auto out = std::filesystem::path(a->out);
-      tracking::TrackingMesh shown = tracker.mesh();
-      shown.vertices = r.vertices;
-      core::write_ply((out / (stem + ".mesh.ply")).string(), shown.to_mesh());
-      if (!a->no_overlays)
-        core::write_image((out / (stem + ".overlay.png")).string(),
-                          tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
-                                                      r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
-      if (a->write_masks) core::write_image((out / (stem + ".mask.png")).string(), r.mask);
-      lost += r.lost ? 1 : 0;
-      total_ms += r.times.total_ms;
-      frames.push_back({{"frame", seq.frame_number(i)}, {"lost", r.lost}, {"reinitialised", r.reinitialised},
-                        {"iterations", r.iterations}, {"converged", r.converged}, {"energy", r.energy},
-                        {"features", r.features}, {"matches", r.matches}, {"correspondences", r.correspondences},
-                        {"boundary_points", r.boundary_points}, {"depth_samples", r.depth_samples},
-                        {"mask_area_fraction", r.mask_area_fraction}, {"visible_fraction", r.visible_fraction},
-                        {"rigid_inliers", r.rigid_inliers}, {"diverged", r.diverged}, {"alpha", r.alpha},
-                        {"times_ms", {{"segmentation", r.times.segmentation_ms}, {"features", r.times.features_ms},
-                                      {"matching", r.times.matching_ms}, {"solve", r.times.solve_ms},
-                                      {"total", r.times.total_ms}}}});
-      core::report(progress, "tracking", i + 1, n_frames);
-    }
-    log["frames"] = frames;
-    log["lost_frames"] = lost;
-    log["mean_frame_ms"] = total_ms / static_cast<double>(n_frames);
-    const std::string json_path = (std::filesystem::path(a->out) / "track.json").string();
-    core::write_text_file(json_path, log.dump(2) + "\n");
-    end_progress();
-    std::printf("frames %zu\nvertices %d\nlost frames %d\nmean time per frame %.1f ms\nwrote %s\n", n_frames,
-                mesh->size(), lost, total_ms / static_cast<double>(n_frames), json_path.c_str());
-    return 0;
-  };
-  return {sub, run};
+  add_model_options(sub, *a);
+  add_segmentation_options(sub, *a);
+  return {sub, [a]() -> int { return run_track(*a); }};
 }
 
 }  // namespace clothsense::app
