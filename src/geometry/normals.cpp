@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/geometry/plane_fit.hpp"
 
 namespace clothsense::geometry {
 
@@ -31,19 +32,16 @@ void gather(const KdTree3& tree, const Eigen::Vector3f& query, const NormalOptio
 
 // PCA normal of a neighbourhood: the eigenvector of the smallest eigenvalue of
 // C = 1/n sum (p_i - mean)(p_i - mean)^T, oriented so that n . (viewpoint - anchor) >= 0.
+// `scratch` holds the neighbourhood's points (reused between calls).
 bool pca_normal(const std::vector<Eigen::Vector3f>& pts, const Neighbours& nb, const Eigen::Vector3f& anchor,
-                const NormalOptions& o, Eigen::Vector3f& normal, float& curvature) {
+                const NormalOptions& o, std::vector<Eigen::Vector3d>& scratch, Eigen::Vector3f& normal,
+                float& curvature) {
   const std::size_t n = nb.size();
-  if (n < static_cast<std::size_t>(o.min_neighbours)) return false;
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::uint32_t i : nb.indices) mean += pts[i].cast<double>();
-  mean /= static_cast<double>(n);
-  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
-  for (std::uint32_t i : nb.indices) {
-    const Eigen::Vector3d d = pts[i].cast<double>() - mean;
-    cov.noalias() += d * d.transpose();
-  }
-  cov /= static_cast<double>(n);
+  if (n < static_cast<std::size_t>(o.min_neighbours) || n == 0) return false;
+  scratch.clear();
+  for (std::uint32_t i : nb.indices) scratch.push_back(pts[i].cast<double>());
+  const Eigen::Matrix3d cov = scatter_of(scratch).S / static_cast<double>(n);
+  // The closed-form 3 x 3 solver (computeDirect): fast for one neighbourhood per point.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);
   const Eigen::Vector3d ev = es.eigenvalues();  // ascending
@@ -67,9 +65,10 @@ Normals estimate_normals(const KdTree3& tree, const NormalOptions& options) {
   out.normals.assign(pts.size(), Eigen::Vector3f::Constant(kNaN));
   out.curvature.assign(pts.size(), kNaN);
   Neighbours nb;
+  std::vector<Eigen::Vector3d> scratch;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     gather(tree, pts[i], options, nb);
-    if (pca_normal(pts, nb, pts[i], options, out.normals[i], out.curvature[i])) {
+    if (pca_normal(pts, nb, pts[i], options, scratch, out.normals[i], out.curvature[i])) {
       ++out.valid_count;
     } else {
       out.normals[i] = Eigen::Vector3f::Constant(kNaN);
@@ -87,7 +86,8 @@ std::optional<Eigen::Vector3f> estimate_normal_at(const KdTree3& tree, const Eig
   gather(tree, query, options, nb);
   Eigen::Vector3f n;
   float c = 0.0f;
-  if (!pca_normal(tree.points(), nb, query, options, n, c)) return std::nullopt;
+  std::vector<Eigen::Vector3d> scratch;
+  if (!pca_normal(tree.points(), nb, query, options, scratch, n, c)) return std::nullopt;
   return n;
 }
 
