@@ -69,7 +69,8 @@ std::optional<std::pair<Plane, int>> best_hypothesis(const std::vector<Eigen::Ve
   core::Rng rng(o.seed);
   auto draw = [&]() -> const Eigen::Vector3d& {
     const int k = rng.uniform_int(0, m - 1);
-    return points[static_cast<std::size_t>(hooks.candidates.empty() ? k : hooks.candidates[static_cast<std::size_t>(k)])];
+    return points[static_cast<std::size_t>(hooks.candidates.empty() ? k
+                                                                    : hooks.candidates[static_cast<std::size_t>(k)])];
   };
   std::optional<std::pair<Plane, int>> best;
   for (int it = 0; it < o.iterations; ++it) {

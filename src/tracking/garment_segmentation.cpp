@@ -129,8 +129,9 @@ cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::Sk
     // With w_sink = 1 - w_source a pixel is garment while |d - mu_d| < sigma_t sqrt(ln 2) [Diss Eq. 5.38]: widen
     // sigma_t so that the mask's depths (1-99 %) plus first_frame_margin_m pass, i.e. the cut may grow by the
     // margin into depth continuing the garment.
-    const double reach = std::max(mu - geometry::percentile_of_sorted(z, 1), geometry::percentile_of_sorted(z, 99) - mu) +
-                         options.first_frame_margin_m;
+    const double reach =
+        std::max(mu - geometry::percentile_of_sorted(z, 1), geometry::percentile_of_sorted(z, 99) - mu) +
+        options.first_frame_margin_m;
     o.graph_cut.sigma_t_m = std::max(options.graph_cut.sigma_t_m, reach / std::sqrt(std::log(2.0)));
     const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask);
     cv::Mat changed;

@@ -273,7 +273,8 @@ std::optional<Eigen::Matrix3Xd> MeshTracker::place_canonical_model(const core::R
   std::vector<Eigen::Vector3d> model(static_cast<std::size_t>(reference_.cols()));
   for (int i = 0; i < reference_.cols(); ++i) model[static_cast<std::size_t>(i)] = reference_.col(i);
   const geometry::PrincipalAxes data = oriented_axes(pts), canonical = oriented_axes(model);
-  if (options_.placement == TrackerOptions::Placement::kGraspPoints && grasp.size() == 2 && reference_grasp_.size() == 2) {
+  if (options_.placement == TrackerOptions::Placement::kGraspPoints && grasp.size() == 2 &&
+      reference_grasp_.size() == 2) {
     // Departure from Diss §5.4.3 (see TrackerOptions::placement): the grasp frame of the model onto that of the
     // data, and the hands' midpoint of the first frame onto the current one.
     Eigen::Matrix3d F_model, F_data;

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/geometry/order_statistics.hpp"
 #include "clothsense/geometry/plane_fit.hpp"
 
 namespace clothsense::tracking {
@@ -133,14 +134,11 @@ std::vector<GraspPoint> find_grasp_points(const core::RgbdFrame& frame, const cv
         pix += Eigen::Vector2d(gx, gy);
       }
     if (xs.size() < 5) continue;
-    auto median = [](std::vector<double>& v) {
-      std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-      return v[v.size() / 2];
-    };
     GraspPoint g;
     g.contact_pixels = static_cast<int>(xs.size());
     g.pixel = pix / static_cast<double>(xs.size());
-    g.point_m = Eigen::Vector3d(median(xs), median(ys), median(zs));
+    g.point_m =
+        Eigen::Vector3d(geometry::median_in_place(xs), geometry::median_in_place(ys), geometry::median_in_place(zs));
     g.skin_pixels = stats.at<int>(i, cv::CC_STAT_AREA);
     out.push_back(g);
   }

@@ -123,7 +123,8 @@ void add_boundary_and_triplets(const LatticeIndex& index, const std::vector<Eige
     }
   mesh.boundary.assign(static_cast<std::size_t>(n), 0);
   for (const auto& [e, count] : edge_use)
-    if (count == 1) mesh.boundary[static_cast<std::size_t>(e.first)] = mesh.boundary[static_cast<std::size_t>(e.second)] = 1;
+    if (count == 1)
+      mesh.boundary[static_cast<std::size_t>(e.first)] = mesh.boundary[static_cast<std::size_t>(e.second)] = 1;
   auto has_edge = [&](int u, int v) { return edge_use.count({std::min(u, v), std::max(u, v)}) > 0; };
   const int dirs[3][2] = {{1, 0}, {0, 1}, {-1, 1}};
   for (int j = 0; j < n; ++j) {

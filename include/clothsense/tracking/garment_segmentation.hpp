@@ -111,7 +111,8 @@ cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOp
 /// mean depth, and with mu_from_depth_under_mesh the median of this frame's depth read at V's projections (only
 /// readings within mu_window_m of that mean; used when at least a quarter of the vertices read one). 0 (= [Diss]'s
 /// image mean) when mu_from_mesh is off.
-double tracked_mu_d_m(const core::RgbdFrame& frame, const Eigen::Matrix3Xd& V, const GarmentSegmentationOptions& options);
+double tracked_mu_d_m(const core::RgbdFrame& frame, const Eigen::Matrix3Xd& V,
+                      const GarmentSegmentationOptions& options);
 
 /// The graph's region for a frame after the first (GarmentSegmentationOptions::roi_margin_px): the bounding box of
 /// V's projection grown by `margin_px` [px], clipped to the image. Empty (= the whole image) when margin_px is 0 or

@@ -6,9 +6,9 @@
 /// frame from the previous mesh): the smoothness term K (second differences along collinear triplets,
 /// [Diss Eq. 5.10]) vanishes on every affine map of the mesh, so nothing but the correspondences turns the mesh when
 /// the garment turns in the image plane; with tens of sparse, partly wrong matches on nearly uniform cloth, the
-/// semi-implicit scheme turns it only part of the way and the vertices slide. Here a rotation and translation are fitted to the correspondences by RANSAC
-/// (three-point hypotheses, Umeyama's least squares on the inliers) and applied to the mesh as the starting point;
-/// the energy is minimised from there as before.
+/// semi-implicit scheme turns it only part of the way and the vertices slide. Here a rotation and translation are
+/// fitted to the correspondences by RANSAC (three-point hypotheses, Umeyama's least squares on the inliers) and
+/// applied to the mesh as the starting point; the energy is minimised from there as before.
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
