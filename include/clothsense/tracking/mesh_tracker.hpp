@@ -145,7 +145,7 @@ struct TrackFrameResult {
   int rigid_inliers = 0;          ///< correspondences agreeing with the rigid prediction (0 = none made)
   bool diverged = false;          ///< the solve diverged and its result was dropped (see max_frame_motion_m)
   double alpha = 0;               ///< the alpha the solve used (see TrackerOptions::stable_alpha)
-  double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean; track(frame) only)
+  double mu_d_m = 0;              ///< mu_d the segmentation used [m] (0 = [Diss]'s image mean, or no segmentation: a given mask)
   /// Grasp points found (first frame and lost frames, with a skin detector; -1 = not looked for) and the distance
   /// between the outer two [m].
   int grasp_points = -1;
