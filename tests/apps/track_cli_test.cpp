@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "../tracking/textured_plane_scene.hpp"
 #include "clothsense/core/frame_io.hpp"
@@ -67,6 +68,39 @@ TEST(TrackCli, FlowCorrespondencesFollowASheetInFrontOfAWallSeed42) {
   EXPECT_NE(log.find("\"lost_frames\": 0"), std::string::npos) << log.substr(0, 400);
   EXPECT_NE(log.find("\"correspondences\": \"flow\""), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(out / (core::frame_stem(0) + ".overlay.png")));
+}
+
+TEST(TrackCli, MaskFilesAreUsedFromTheFirstFrameOnSeed43) {
+  // The sheet's label 7 in NNNNNN.mask.png, hands (255) beside it: --mask-files tracks on exactly those masks, the
+  // first frame included (the start-up takes it instead of segmenting).
+  const auto dir = test::fresh_temp_dir("seq");
+  const auto out = test::fresh_temp_dir("out");
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(43);
+  test::PlanePose pose;
+  std::vector<cv::Mat> truth;
+  for (int t = 0; t < 3; ++t) {
+    const core::RgbdFrame f = scene.render(pose);
+    core::write_frame(dir.string(), t, f);
+    cv::Mat labels = cv::Mat::zeros(f.depth_m.size(), CV_8U);
+    labels.setTo(7, f.depth_m < 1.5f);                             // the sheet (the wall is at 2 m)
+    labels(cv::Rect(0, 0, 30, 30)).setTo(255);                      // a "hand"
+    labels(cv::Rect(300, 200, 40, 40)) &= cv::Mat(40, 40, CV_8U, cv::Scalar(0));  // a hole in the sheet's mask
+    cv::imwrite((dir / (core::frame_stem(t) + ".mask.png")).string(), labels);
+    truth.push_back((labels > 0) & (labels < 255));
+    pose.centre_m.x() += 0.004;
+  }
+  const auto r = test::run_cli("track '" + dir.string() + "' --out '" + out.string() + "' --mask-files --masks --quiet",
+                               out / "log");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  for (int t = 0; t < 3; ++t) {
+    const cv::Mat used = cv::imread((out / (core::frame_stem(t) + ".mask.png")).string(), cv::IMREAD_UNCHANGED);
+    ASSERT_FALSE(used.empty()) << "frame " << t;
+    cv::Mat d;
+    cv::bitwise_xor(used, truth[static_cast<std::size_t>(t)], d);
+    EXPECT_EQ(cv::countNonZero(d), 0) << "frame " << t;
+  }
+  EXPECT_NE(test::slurp(out / "track.json").find("\"mask_files\": true"), std::string::npos);
 }
 
 TEST(TrackCli, NoGarmentInTheFirstFrameIsAnErrorAndWritesNothing) {
