@@ -21,7 +21,7 @@ include(ClothsenseModule)
 
 # Modules in dependency order (arrows run downward only, see DESIGN.md).
 set(CLOTHSENSE_MODULES core geometry segmentation stereo features simulation
-    isolation classification unfolding tracking experiments)
+    isolation classification unfolding tracking report groundtruth experiments demo)
 foreach(m IN LISTS CLOTHSENSE_MODULES)
   if(EXISTS ${PROJECT_SOURCE_DIR}/src/${m}/CMakeLists.txt)
     add_subdirectory(src/${m})

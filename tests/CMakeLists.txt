@@ -50,7 +50,8 @@ if(TARGET clothsense)
 endif()
 
 # Modules added later register their tests here, one line each.
-foreach(m geometry segmentation stereo features simulation isolation classification unfolding tracking experiments)
+foreach(m geometry segmentation stereo features simulation isolation classification unfolding tracking report groundtruth
+         experiments demo)
   if(TARGET clothsense::${m} AND IS_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/${m})
     clothsense_add_tests(${m} DEPS clothsense::${m})
   endif()
@@ -58,7 +59,7 @@ endforeach()
 
 # Tests that run the CLI (apps, and the demo's in experiments) need the current binary.
 if(TARGET clothsense)
-  foreach(t clothsense_experiments_tests clothsense_experiments_slow_tests)
+  foreach(t clothsense_experiments_tests clothsense_experiments_slow_tests clothsense_demo_tests clothsense_demo_slow_tests)
     if(TARGET ${t})
       add_dependencies(${t} clothsense)
     endif()
@@ -73,4 +74,17 @@ if(CLOTHSENSE_BUILD_EXAMPLES AND EXISTS "${PROJECT_SOURCE_DIR}/../shared/data/op
                        PASS_REGULAR_EXPRESSION "^(grasp at pixel \\([0-9]+, [0-9]+\\), [0-9.]+ m from the camera|no top item found)\n$")
   add_test(NAME Examples.GraspTopItemRejectsAMissingFolder COMMAND grasp_top_item "${CMAKE_BINARY_DIR}/no/such/folder")
   set_tests_properties(Examples.GraspTopItemRejectsAMissingFolder PROPERTIES LABELS "examples" WILL_FAIL TRUE)
+endif()
+
+# The demo's tests reach its private stage header (src/demo/demo_stages.hpp).
+if(TARGET clothsense_demo_tests)
+  target_include_directories(clothsense_demo_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/demo)
+endif()
+# statistics_test checks a statistic against classification's mean TPR (an oracle from another module).
+if(TARGET clothsense_report_tests)
+  target_link_libraries(clothsense_report_tests PRIVATE clothsense::classification)
+endif()
+# The pose experiment's scoring test reaches its private header (src/experiments/pose_scoring.hpp).
+if(TARGET clothsense_experiments_tests)
+  target_include_directories(clothsense_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiments)
 endif()

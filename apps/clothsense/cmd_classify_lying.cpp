@@ -10,7 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "clothsense/experiments/json_matrix.hpp"
+#include "clothsense/report/json_matrix.hpp"
 #include "clothsense/classification/lcsh_model.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
@@ -104,8 +104,8 @@ std::vector<const features::InstanceFeatures*> instances_of(const LoadedData& d,
 json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
   return {{"mean_tpr", classification::mean_tpr(counts)},
           {"categories", categories},
-          {"confusion", experiments::matrix_json(classification::row_normalised(counts))},
-          {"counts", experiments::matrix_json(counts)}};
+          {"confusion", report::matrix_json(classification::row_normalised(counts))},
+          {"counts", report::matrix_json(counts)}};
 }
 
 json prediction_json(const classification::LcshModel& m, const classification::LcshPrediction& p) {

@@ -1,9 +1,9 @@
-// clothsense demo: the whole process of [Diss Fig. 1.1] end to end on a simulated laundry pile (experiments/demo.hpp).
+// clothsense demo: the whole process of [Diss Fig. 1.1] end to end on a simulated laundry pile (demo/demo.hpp).
 
 #include <cstdio>
 #include <memory>
 
-#include "clothsense/experiments/demo.hpp"
+#include "clothsense/demo/demo.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
 
@@ -38,12 +38,12 @@ Command register_demo(CLI::App& app) {
       ->check(CLI::NonNegativeNumber);
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   auto run = [a]() -> int {
-    experiments::DemoOptions o = a->quick ? experiments::DemoOptions::quick() : experiments::DemoOptions();
+    demo::DemoOptions o = a->quick ? demo::DemoOptions::quick() : demo::DemoOptions();
     o.out_dir = a->out;
     o.seed = a->seed;
     if (a->garments > 0) o.garments = a->garments;
     if (a->pulls >= 0) o.unfolding_max_pulls = a->pulls;
-    const experiments::DemoReport r = experiments::run_demo(o, progress_bar(a->quiet));
+    const demo::DemoReport r = demo::run_demo(o, progress_bar(a->quiet));
     end_progress();
     const auto& s = r.json.at("summary");
     std::printf("isolated %d of %d items; hanging right %d/%d; lying right %d/%d ([Diss] settings), %d/%d (*); %.0f s\n",

@@ -1,68 +1,135 @@
 // clothsense experiment <name>|all --out DIR [--seed N] [--quick]: reproduce [Diss]'s experiments.
-// One leaf command per registry entry (experiments/registry.hpp), with the entry's extra options.
+// One leaf command per registry entry (experiments/registry.hpp); each experiment's own flags fill its typed
+// options struct (IsolationExperimentOptions, ...), which the driver validates.
 
 #include <cstdio>
+#include <functional>
+#include <map>
 #include <memory>
 
+#include "clothsense/experiments/hanging.hpp"
+#include "clothsense/experiments/isolation.hpp"
+#include "clothsense/experiments/lying.hpp"
+#include "clothsense/experiments/pose.hpp"
 #include "clothsense/experiments/registry.hpp"
+#include "clothsense/experiments/unfolding.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
 
 namespace clothsense::app {
 
 namespace {
+namespace ex = clothsense::experiments;
+
 struct ExperimentArgs {
   std::string out;
   std::uint64_t seed = 1;
   bool quick = false;
   bool quiet = false;
-  std::map<std::string, std::string> options;
 };
 
 void add_common_flags(CLI::App* sub, ExperimentArgs& a, const std::string& quick_help) {
   sub->add_option("--out", a.out, "output folder (created): <name>.json, <name>.md, figures, data/ cache")->required();
   sub->add_option("--seed", a.seed, "seed of the generated data and of every random choice (default 1)");
-  sub->add_flag("--quick", a.quick,
-                "small version for tests and CI, not the [Diss] protocol" + (quick_help.empty() ? "" : ": " + quick_help));
+  sub->add_flag(
+      "--quick", a.quick,
+      "small version for tests and CI, not the [Diss] protocol" + (quick_help.empty() ? "" : ": " + quick_help));
   sub->add_flag("--quiet,--no-progress", a.quiet, "no progress bar");
 }
 
-experiments::ExperimentContext context(const ExperimentArgs& a) {
-  experiments::ExperimentContext ctx;
+ex::ExperimentContext context(const ExperimentArgs& a) {
+  ex::ExperimentContext ctx;
   ctx.out_dir = a.out;
   ctx.seed = a.seed;
   ctx.quick = a.quick;
   ctx.progress = progress_bar(a.quiet);
-  ctx.options = a.options;
   return ctx;
 }
+
+/// --<name> N into `target` (unset when the flag is not given: the experiment's default).
+void add_int(CLI::App* sub, const std::string& name, std::optional<int>& target, const std::string& help) {
+  sub->add_option_function<int>(
+      "--" + name, [&target](const int& v) { target = v; }, help);
+}
+
+using Runner = std::function<void(const ex::ExperimentContext&)>;
+
+// One binder per experiment: adds the experiment's own flags to `sub` and returns what runs it with them.
+Runner bind_isolation(CLI::App* sub) {
+  auto o = std::make_shared<ex::IsolationExperimentOptions>();
+  add_int(sub, "piles", o->piles, "piles to clear (default 20 as the protocol; 2 with --quick)");
+  return [o](const ex::ExperimentContext& ctx) { ex::run_isolation_experiment(ctx, *o); };
+}
+
+Runner bind_hanging(CLI::App* sub) {
+  auto o = std::make_shared<ex::HangingExperimentOptions>();
+  sub->add_option("--data", o->data, "use this existing hanging dataset folder instead of generating OUT/data/hanging");
+  add_int(sub, "items", o->items,
+          "items per category of the generated dataset (default 5 as [Diss]; a reduced protocol)");
+  add_int(sub, "grasps", o->grasps,
+          "grasps per item of the generated dataset (default 10 as [Diss]; a reduced protocol)");
+  return [o](const ex::ExperimentContext& ctx) { ex::run_hanging_experiment(ctx, *o); };
+}
+
+Runner bind_lying(CLI::App* sub) {
+  auto o = std::make_shared<ex::LyingExperimentOptions>();
+  add_int(sub, "articles", o->articles,
+          "articles of the generated dataset (default 202 as [Diss Table 3.1]; a reduced protocol)");
+  add_int(sub, "instances", o->instances, "instances per article (default 5 as [Diss]; a reduced protocol)");
+  return [o](const ex::ExperimentContext& ctx) { ex::run_lying_experiment(ctx, *o); };
+}
+
+Runner bind_unfolding(CLI::App* sub) {
+  auto o = std::make_shared<ex::UnfoldingExperimentOptions>();
+  add_int(sub, "starts", o->starts, "seeded starts per start type for the statistics (default 20; 2 with --quick)");
+  add_int(sub, "max-pulls", o->max_pulls, "pull limit of an episode (default 100 as [Diss]'s runs; 10 with --quick)");
+  return [o](const ex::ExperimentContext& ctx) { ex::run_unfolding_experiment(ctx, *o); };
+}
+
+Runner bind_pose(CLI::App* sub) {
+  auto o = std::make_shared<ex::PoseExperimentOptions>();
+  sub->add_option("--articles", o->articles, "track-dataset articles (0 = default: 12 as [Diss §5.5], 2 with --quick)");
+  sub->add_option("--motion", o->motion,
+                  "track only the sequences of this motion (translate, scale, in_plane, out_of_plane, regrasp); "
+                  "the report says it is a filtered run");
+  sub->add_option_function<int>(
+         "--frame-log", [o](const int& v) { o->frame_log = v == 1; },
+         "1 = write per-frame diagnostics (JSON + mask/mesh strips) to OUT/pose_frames")
+      ->check(CLI::Range(0, 1));
+  return [o](const ex::ExperimentContext& ctx) { ex::run_pose_experiment(ctx, *o); };
+}
+
+const std::map<std::string, Runner (*)(CLI::App*)> kBinders = {{"isolation", bind_isolation},
+                                                               {"hanging", bind_hanging},
+                                                               {"lying", bind_lying},
+                                                               {"unfolding", bind_unfolding},
+                                                               {"pose", bind_pose}};
 }  // namespace
 
 std::vector<Command> register_experiment(CLI::App& app) {
   CLI::App& group = group_command(app, "experiment");
   std::vector<Command> commands;
-  for (const auto& e : experiments::experiment_registry()) {
+  for (const auto& e : ex::experiment_registry()) {
     auto args = std::make_shared<ExperimentArgs>();
     CLI::App* sub = group.add_subcommand(e.name, e.summary);
     add_common_flags(sub, *args, e.quick_help);
-    for (const auto& option : e.options) sub->add_option("--" + option.name, args->options[option.name], option.help);
-    const experiments::ExperimentEntry* entry = &e;
-    commands.push_back({sub, [args, entry]() -> int {
-                          // Options left unset on the command line mean the experiment's default.
-                          for (auto it = args->options.begin(); it != args->options.end();)
-                            it = it->second.empty() ? args->options.erase(it) : std::next(it);
-                          entry->run(context(*args));
+    const auto binder = kBinders.find(e.name);
+    Runner run = binder != kBinders.end() ? binder->second(sub) : Runner(e.run);
+    const std::string name = e.name;
+    commands.push_back({sub, [args, run, name]() -> int {
+                          run(context(*args));
                           end_progress();
-                          std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), entry->name.c_str(),
-                                      entry->name.c_str());
+                          std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), name.c_str(),
+                                      name.c_str());
                           return 0;
                         }});
   }
   auto all_args = std::make_shared<ExperimentArgs>();
-  CLI::App* all = group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
+  CLI::App* all =
+      group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
   add_common_flags(all, *all_args, "every experiment's small version (the CI smoke test)");
   commands.push_back({all, [all_args]() -> int {
-                        experiments::run_all_experiments(context(*all_args));
+                        ex::run_all_experiments(context(*all_args));
                         end_progress();
                         std::printf("wrote %s/index.md\n", all_args->out.c_str());
                         return 0;

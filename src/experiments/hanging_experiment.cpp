@@ -7,9 +7,9 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 #include <set>
 
 #include "clothsense/classification/hanging_dataset.hpp"
@@ -19,11 +19,13 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/hanging.hpp"
-#include "clothsense/experiments/plot.hpp"
-#include "clothsense/experiments/statistics.hpp"
+#include "clothsense/report/plot.hpp"
+#include "clothsense/report/statistics.hpp"
 #include "clothsense/simulation/datasets.hpp"
 
 namespace clothsense::experiments {
+
+using namespace clothsense::report;  // Report, markdown_table, percent, fixed, plots, statistics
 
 namespace cls = clothsense::classification;
 using nlohmann::json;
@@ -145,7 +147,8 @@ std::vector<RateCluster> article_clusters(const cls::HangingProtocolResult& r, c
 
 constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
 
-Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ctx, Report& report, const std::string& tag) {
+Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ctx, Report& report,
+                    const std::string& tag) {
   Evaluation ev;
   const int n = static_cast<int>(data.size());
   ev.categories = cls::hanging_categories(data.labels);
@@ -156,7 +159,8 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
   for (const auto& a : articles) ++articles_per_category[data.labels[static_cast<std::size_t>(a.front())].category];
   int min_articles = 1 << 30;
   for (const auto& [c, k] : articles_per_category) min_articles = std::min(min_articles, k);
-  if (min_articles < 2) throw Error("experiment hanging", "every category needs at least two articles (train and test)");
+  if (min_articles < 2)
+    throw Error("experiment hanging", "every category needs at least two articles (train and test)");
   ev.views_per_article = articles.front().size();
   for (const auto& a : articles) ev.views_per_article = std::min(ev.views_per_article, a.size());
 
@@ -240,68 +244,75 @@ json protocols_json(const Evaluation& ev) {
   return out;
 }
 
-}  // namespace
+/// Silhouettes by background subtraction against the true silhouettes, over the views that have both.
+struct SilhouetteIou {
+  double sum = 0, min = 1;
+  int n = 0;
+  std::string worst;
+};
 
-void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s);
-
-void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
-  run_hanging_experiment_on(dataset_dir, ctx, -1.0);
+SilhouetteIou silhouette_iou(const cls::HangingDataset& data) {
+  SilhouetteIou s;
+  for (std::size_t i = 0; i < data.silhouette_iou.size(); ++i) {
+    const double v = data.silhouette_iou[i];
+    if (std::isnan(v)) continue;
+    s.sum += v, ++s.n;
+    if (v <= s.min) s.min = v, s.worst = data.labels[i].id;
+  }
+  return s;
 }
 
-void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s) {
-  Report report("hanging", ctx);
-  if (generation_s >= 0) report.add_timing("dataset", generation_s);
-  auto t0 = std::chrono::steady_clock::now();
-  const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction, pixels as they come
-  const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
-  report.add_timing("features", seconds_since(t0));
-  const int n = static_cast<int>(data.size());
-  const Evaluation ev = evaluate(data, ctx, report, "");
-  const auto& categories = ev.categories;
-  const auto& articles = ev.articles;
-  const auto& loo = ev.loo;
-  const auto& tt = ev.tt;
-  const auto& mv = ev.mv;
-  const auto& ad = ev.ad;
-  const auto& curves = ev.curves;
-  const auto& view_counts = ev.view_counts;
-  const int repeats = ev.repeats;
-  const int same_article_matches = ev.same_article_matches;
-  const auto& combo_a_loo = ev.combo_a_loo;
-  const auto& combo_a_disjoint = ev.combo_a_disjoint;
+/// Beyond [Diss]: 95% intervals of the headline rates (Combo A), resampling whole articles.
+struct ComboAIntervals {
+  Interval loo, disjoint, multi_view;
+};
 
-  // Beyond [Diss]: the same run with every view rescaled to one viewing distance (needs depth).
-  std::optional<Evaluation> normalised;
-  cls::HangingViewOptions normalised_options = view_options;
-  normalised_options.normalise_distance_m = 2.5;  // farther than any fitted side camera: views shrink, none is cropped
+ComboAIntervals combo_a_intervals(const cls::HangingDataset& data, const Evaluation& ev, std::uint64_t seed) {
+  auto interval_of = [&](const cls::HangingProtocolResult& r, bool article_queries) {
+    return bootstrap_rate_interval(article_clusters(r, data, ev.categories, article_queries),
+                                   core::derive_seed(seed, 77));
+  };
+  return {interval_of(ev.combo_a_loo, false), interval_of(ev.combo_a_disjoint, false),
+          interval_of(ev.combo_a_multi_view, true)};
+}
+
+std::string interval_text(const Interval& i) {
+  return "[" + fixed(100 * i.low, 1) + "–" + fixed(100 * i.high, 1) + "]";
+}
+
+/// Beyond [Diss]: the same run with every view rescaled to one viewing distance (needs depth).
+struct Normalised {
+  cls::HangingViewOptions options;
+  std::optional<Evaluation> ev;
+};
+
+Normalised evaluate_normalised(const std::string& dataset_dir, const cls::HangingViewOptions& view_options,
+                               const ExperimentContext& ctx, Report& report) {
+  Normalised out{view_options, std::nullopt};
+  out.options.normalise_distance_m = 2.5;  // farther than any fitted side camera: views shrink, none is cropped
   bool has_depth = true;
   for (const auto& item : core::read_dataset_index(dataset_dir).items)
     has_depth = has_depth && item.files.count("depth") && item.files.count("camera");
   if (has_depth) {
-    t0 = std::chrono::steady_clock::now();
-    const cls::HangingDataset nd = cls::load_hanging_dataset(dataset_dir, normalised_options, ctx.progress);
+    const auto t0 = std::chrono::steady_clock::now();
+    const cls::HangingDataset nd = cls::load_hanging_dataset(dataset_dir, out.options, ctx.progress);
     report.add_timing("features_distance_normalised", seconds_since(t0));
-    normalised = evaluate(nd, ctx, report, "_distance_normalised");
+    out.ev = evaluate(nd, ctx, report, "_distance_normalised");
   }
-  double iou_sum = 0, iou_min = 1;
-  int iou_n = 0;
-  std::string iou_worst;
-  for (std::size_t i = 0; i < data.silhouette_iou.size(); ++i) {
-    const double v = data.silhouette_iou[i];
-    if (std::isnan(v)) continue;
-    iou_sum += v, ++iou_n;
-    if (v <= iou_min) iou_min = v, iou_worst = data.labels[i].id;
-  }
+  return out;
+}
 
-  // Beyond [Diss]: 95% intervals of the headline rates (Combo A), resampling whole articles.
-  auto interval_of = [&](const cls::HangingProtocolResult& r, bool article_queries) {
-    return bootstrap_rate_interval(article_clusters(r, data, categories, article_queries), core::derive_seed(ctx.seed, 77));
-  };
-  const Interval i_loo = interval_of(ev.combo_a_loo, false), i_ad = interval_of(ev.combo_a_disjoint, false),
-                 i_mv = interval_of(ev.combo_a_multi_view, true);
-  auto interval_text = [](const Interval& i) { return "[" + fixed(100 * i.low, 1) + "–" + fixed(100 * i.high, 1) + "]"; };
-
-  // ---- results ------------------------------------------------------------------------------------
+void write_results(Report& report, const Evaluation& ev, const Normalised& norm, const SilhouetteIou& iou,
+                   const ComboAIntervals& ci, int n) {
+  const auto& loo = ev.loo;
+  const auto& mv = ev.mv;
+  const auto& ad = ev.ad;
+  const Interval &i_loo = ci.loo, &i_ad = ci.disjoint, &i_mv = ci.multi_view;
+  const auto& curves = ev.curves;
+  const auto& view_counts = ev.view_counts;
+  const int repeats = ev.repeats;
+  const auto& normalised = norm.ev;
+  const auto& normalised_options = norm.options;
   const json protocols = protocols_json(ev);
   for (const auto& [key, value] : protocols.items()) report.results[key] = value;
   report.results["combo_a_interval_95"] = {{"image_loo", {i_loo.low, i_loo.high}},
@@ -321,38 +332,51 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
         {"ours_image_loo", loo.by_test.at("combo_a").mean},
         {"ours_article_disjoint_loo", ad.by_test.at("combo_a").mean}}},
       {"combo_a_multi_view_mean", {{"diss", kDissComboAMultiView}, {"ours", mv.by_test.at("combo_a").mean}}}};
-  report.results["combo_a_image_loo_same_article_match_fraction"] = static_cast<double>(same_article_matches) / n;
-  if (iou_n > 0)
-    report.results["silhouette_iou"] = {{"mean", iou_sum / iou_n}, {"min", iou_min}, {"worst_view", iou_worst}, {"views", iou_n}};
+  report.results["combo_a_image_loo_same_article_match_fraction"] = static_cast<double>(ev.same_article_matches) / n;
+  if (iou.n > 0)
+    report.results["silhouette_iou"] = {
+        {"mean", iou.sum / iou.n}, {"min", iou.min}, {"worst_view", iou.worst}, {"views", iou.n}};
   if (normalised) {
     json b = protocols_json(*normalised);
     b["normalise_distance_m"] = normalised_options.normalise_distance_m;
     b["views_curve_combos"] = normalised->curves;
     report.results["beyond_diss"] = {{"distance_normalised", b}};
   }
+}
 
-  report.config = {{"dataset", dataset_dir},
-                   {"views", n},
-                   {"articles", articles.size()},
-                   {"categories", categories},
-                   {"views_per_article", ev.views_per_article},
-                   {"percentile", kPercentile},
-                   {"normalisers_all", ev.m_all},
-                   {"normalisers_train", ev.m_train},
-                   {"train_articles_per_category", ev.train_per_category},
-                   {"train_articles", ev.train_articles},
-                   {"silhouette_source", cls::to_string(view_options.source)},
-                   {"silhouette_difference_threshold", view_options.silhouette.difference_threshold},
-                   {"canny_thresholds", {view_options.features.gray_canny.low_threshold,
-                                         view_options.features.gray_canny.high_threshold}},
-                   {"gray_edges_inside_silhouette", view_options.features.gray_edges_inside_silhouette},
-                   {"tests", [] {
-                      json t = json::object();
-                      for (const auto& x : cls::hanging_tests()) t[x.key()] = x.weights;
-                      return t;
-                    }()}};
+json config_json(const std::string& dataset_dir, int n, const Evaluation& ev,
+                 const cls::HangingViewOptions& view_options) {
+  return {{"dataset", dataset_dir},
+          {"views", n},
+          {"articles", ev.articles.size()},
+          {"categories", ev.categories},
+          {"views_per_article", ev.views_per_article},
+          {"percentile", kPercentile},
+          {"normalisers_all", ev.m_all},
+          {"normalisers_train", ev.m_train},
+          {"train_articles_per_category", ev.train_per_category},
+          {"train_articles", ev.train_articles},
+          {"silhouette_source", cls::to_string(view_options.source)},
+          {"silhouette_difference_threshold", view_options.silhouette.difference_threshold},
+          {"canny_thresholds",
+           {view_options.features.gray_canny.low_threshold, view_options.features.gray_canny.high_threshold}},
+          {"gray_edges_inside_silhouette", view_options.features.gray_edges_inside_silhouette},
+          {"tests", [] {
+             json t = json::object();
+             for (const auto& x : cls::hanging_tests()) t[x.key()] = x.weights;
+             return t;
+           }()}};
+}
 
-  // ---- report -------------------------------------------------------------------------------------
+void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIou& iou, const ComboAIntervals& ci,
+                        int n) {
+  const auto& categories = ev.categories;
+  const auto& loo = ev.loo;
+  const auto& mv = ev.mv;
+  const auto& ad = ev.ad;
+  const auto& articles = ev.articles;
+  const Interval &i_loo = ci.loo, &i_ad = ci.disjoint, &i_mv = ci.multi_view;
+  const int same_article_matches = ev.same_article_matches;
   report.add_markdown(
       "Hanging classification [Diss §3.3.1, §3.5]: " + std::to_string(n) + " views of " +
       std::to_string(articles.size()) + " articles in " + std::to_string(categories.size()) +
@@ -360,23 +384,30 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       "m_i the 95th percentile of f_i over the pairs; 1-NN. Rates are per category; the mean is over categories.");
   report.add_markdown(
       "## Against [Diss]\n\n" +
-      markdown_table({"Combo A, mean over categories", "[Diss]", "ours", "ours, 95% interval"},
-                     {{"single view, leave-one-out (a)", percent(kDissComboASingleView, 2), percent(loo.by_test.at("combo_a").mean, 2),
-                       interval_text(i_loo)},
-                      {"single view, article-disjoint (d)", "—", percent(ad.by_test.at("combo_a").mean, 2),
-                       interval_text(i_ad)},
-                      {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2),
-                       interval_text(i_mv)}}) +
+      markdown_table(
+          {"Combo A, mean over categories", "[Diss]", "ours", "ours, 95% interval"},
+          {{"single view, leave-one-out (a)", percent(kDissComboASingleView, 2),
+            percent(loo.by_test.at("combo_a").mean, 2), interval_text(i_loo)},
+           {"single view, article-disjoint (d)", "—", percent(ad.by_test.at("combo_a").mean, 2), interval_text(i_ad)},
+           {"all views, multi-view (c)", percent(kDissComboAMultiView, 2), percent(mv.by_test.at("combo_a").mean, 2),
+            interval_text(i_mv)}}) +
       "\nIntervals: stratified bootstrap over articles (2000 resamples; an article's views are resampled together, "
       "since they are not independent), percentile 95%. [Diss] reports point estimates only.\n" +
       "\nIn protocol (a), as in [Diss], a view may match another view of its own article; with Combo A that "
-      "happened for " + percent(static_cast<double>(same_article_matches) / n) +
+      "happened for " +
+      percent(static_cast<double>(same_article_matches) / n) +
       " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article. "
-      "Chance is " + percent(1.0 / static_cast<double>(categories.size())) + ".");
-  if (iou_n > 0)
+      "Chance is " +
+      percent(1.0 / static_cast<double>(categories.size())) + ".");
+  if (iou.n > 0)
     report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
-                        fixed(iou_sum / iou_n, 3) + ", worst " + fixed(iou_min, 3) + " (" + iou_worst + ") over " + std::to_string(iou_n) +
-                        " views.");
+                        fixed(iou.sum / iou.n, 3) + ", worst " + fixed(iou.min, 3) + " (" + iou.worst + ") over " +
+                        std::to_string(iou.n) + " views.");
+}
+
+void write_normalised_table(Report& report, const Evaluation& ev, const Normalised& norm) {
+  const auto& normalised = norm.ev;
+  const auto& normalised_options = norm.options;
   if (normalised) {
     std::vector<std::vector<std::string>> rows;
     for (const cls::HangingTest& t : cls::hanging_tests()) {
@@ -390,21 +421,35 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
     report.add_markdown(
         "## Beyond [Diss]: views rescaled to one distance\n\n"
         "The side camera backs off to fit long items, so pixel areas and edge distances mix garment size with "
-        "camera distance. Rescaling each view by z / " + fixed(normalised_options.normalise_distance_m, 1) +
+        "camera distance. Rescaling each view by z / " +
+        fixed(normalised_options.normalise_distance_m, 1) +
         " m (z = median depth of its silhouette) removes that; mean rates, [Diss]'s features → rescaled:\n\n" +
-        markdown_table({"Test", "(a) Diss", "(a) ours", "(d) Diss", "(d) ours", "(b) Diss", "(b) ours", "(c) Diss", "(c) ours"},
-                       rows));
+        markdown_table(
+            {"Test", "(a) Diss", "(a) ours", "(d) Diss", "(d) ours", "(b) Diss", "(b) ours", "(c) Diss", "(c) ours"},
+            rows));
   }
+}
+
+void write_protocols(Report& report, const Evaluation& ev) {
+  const auto& categories = ev.categories;
+  const auto& loo = ev.loo;
+  const auto& tt = ev.tt;
+  const auto& mv = ev.mv;
+  const auto& ad = ev.ad;
   for (const ProtocolTable* p : {&loo, &tt, &mv, &ad}) report.add_markdown(protocol_markdown(*p, categories));
-  report.add_markdown("Train and test used " + std::to_string(ev.train_per_category) + " articles per category for training (" +
-                      std::to_string(ev.train.size()) + " views) and the rest for testing (" + std::to_string(ev.test.size()) +
+  report.add_markdown("Train and test used " + std::to_string(ev.train_per_category) +
+                      " articles per category for training (" + std::to_string(ev.train.size()) +
+                      " views) and the rest for testing (" + std::to_string(ev.test.size()) +
                       " views); m_i from the training pairs only.");
 
-  report.add_figure("hanging_fig_3_21_image_loo.png", protocol_chart(loo, categories, "Leave-one-out (as Diss Fig. 3.21)"),
+  report.add_figure("hanging_fig_3_21_image_loo.png",
+                    protocol_chart(loo, categories, "Leave-one-out (as Diss Fig. 3.21)"),
                     "Leave-one-out classification, all categories, eight tests (cf. [Diss] Fig. 3.21)");
-  report.add_figure("hanging_fig_3_22_train_test.png", protocol_chart(tt, categories, "Train and test (as Diss Fig. 3.22)"),
+  report.add_figure("hanging_fig_3_22_train_test.png",
+                    protocol_chart(tt, categories, "Train and test (as Diss Fig. 3.22)"),
                     "Train-and-test classification (cf. [Diss] Fig. 3.22)");
-  report.add_figure("hanging_fig_3_23_multi_view.png", protocol_chart(mv, categories, "All views per article (as Diss Fig. 3.23)"),
+  report.add_figure("hanging_fig_3_23_multi_view.png",
+                    protocol_chart(mv, categories, "All views per article (as Diss Fig. 3.23)"),
                     "Article classification with all views (cf. [Diss] Fig. 3.23)");
   report.add_figure("hanging_article_disjoint_loo.png",
                     protocol_chart(ad, categories, "Article-disjoint leave-one-out (ours)"),
@@ -425,6 +470,13 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
     report.add_figure("hanging_fig_3_24_single_vs_multi.png", draw_bar_chart(c),
                       "Single view against all views for the combination tests (cf. [Diss] Fig. 3.24)");
   }
+}
+
+void write_views_curve(Report& report, const Evaluation& ev) {
+  const auto& categories = ev.categories;
+  const auto& curves = ev.curves;
+  const auto& view_counts = ev.view_counts;
+  const int repeats = ev.repeats;
   {
     LineChart c;
     c.title = "Accuracy against number of views";
@@ -449,20 +501,30 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
                           std::to_string(repeats) + " random view subsets per article");
     std::vector<std::vector<std::string>> rows;
     for (std::size_t i = 0; i < view_counts.size(); ++i)
-      rows.push_back({std::to_string(view_counts[i]), percent(curves.at("combo_a")[i]), percent(curves.at("combo_b")[i]),
-                      percent(curves.at("combo_c")[i]), percent(curves.at("combo_d")[i])});
+      rows.push_back({std::to_string(view_counts[i]), percent(curves.at("combo_a")[i]),
+                      percent(curves.at("combo_b")[i]), percent(curves.at("combo_c")[i]),
+                      percent(curves.at("combo_d")[i])});
     report.add_markdown("### Accuracy against number of views\n\n" +
                         markdown_table({"views", "Combo A", "Combo B", "Combo C", "Combo D"}, rows));
   }
+}
+
+void write_confusions_and_examples(Report& report, const cls::HangingDataset& data, const Evaluation& ev,
+                                   const cls::HangingViewOptions& view_options) {
+  const auto& categories = ev.categories;
+  const auto& combo_a_loo = ev.combo_a_loo;
+  const auto& combo_a_disjoint = ev.combo_a_disjoint;
+  const int n = static_cast<int>(data.size());
   std::vector<std::string> pretty;
   for (const auto& c : categories) pretty.push_back(pretty_category(c));
-  report.add_figure("hanging_confusion_combo_a_loo.png",
-                    draw_confusion_matrix(pretty, row_normalised(combo_a_loo.rates.confusion), "Combo A, leave-one-out (a)"),
-                    "Confusion of Combo A, leave-one-out (rows: true category)");
-  report.add_figure("hanging_confusion_combo_a_disjoint.png",
-                    draw_confusion_matrix(pretty, row_normalised(combo_a_disjoint.rates.confusion),
-                                          "Combo A, article-disjoint (d)"),
-                    "Confusion of Combo A, article-disjoint leave-one-out (rows: true category)");
+  report.add_figure(
+      "hanging_confusion_combo_a_loo.png",
+      draw_confusion_matrix(pretty, row_normalised(combo_a_loo.rates.confusion), "Combo A, leave-one-out (a)"),
+      "Confusion of Combo A, leave-one-out (rows: true category)");
+  report.add_figure(
+      "hanging_confusion_combo_a_disjoint.png",
+      draw_confusion_matrix(pretty, row_normalised(combo_a_disjoint.rates.confusion), "Combo A, article-disjoint (d)"),
+      "Confusion of Combo A, article-disjoint leave-one-out (rows: true category)");
   {
     // Example views and their silhouettes, one article per category (cf. [Diss] Fig. 3.5).
     std::vector<cv::Mat> images;
@@ -489,17 +551,50 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
       report.add_figure("hanging_examples.png", image_strip(images, captions, 200),
                         "One view per category and its silhouette by background subtraction (cf. [Diss] Fig. 3.5)");
   }
+}
+
+}  // namespace
+
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx) {
+  run_hanging_experiment_on(dataset_dir, ctx, {}, -1.0);
+}
+
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx,
+                               const HangingExperimentOptions& options, double generation_s) {
+  Report report("hanging", run_info(ctx, options.to_json(), options.flags()));
+  if (generation_s >= 0) report.add_timing("dataset", generation_s);
+  // Set-up: the views' features.
+  auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingViewOptions view_options;  // [Diss §3.3.1] background subtraction, pixels as they come
+  const cls::HangingDataset data = cls::load_hanging_dataset(dataset_dir, view_options, ctx.progress);
+  report.add_timing("features", seconds_since(t0));
+  const int n = static_cast<int>(data.size());
+  // Run: every protocol, with [Diss]'s features and (beyond [Diss]) with views rescaled to one distance.
+  const Evaluation ev = evaluate(data, ctx, report, "");
+  const Normalised norm = evaluate_normalised(dataset_dir, view_options, ctx, report);
+  // Score.
+  const SilhouetteIou iou = silhouette_iou(data);
+  const ComboAIntervals ci = combo_a_intervals(data, ev, ctx.seed);
+  // Write.
+  write_results(report, ev, norm, iou, ci, n);
+  report.config = config_json(dataset_dir, n, ev, view_options);
+  write_against_diss(report, ev, iou, ci, n);
+  if (norm.ev) write_normalised_table(report, ev, norm);
+  write_protocols(report, ev);
+  write_views_curve(report, ev);
+  write_confusions_and_examples(report, data, ev, view_options);
   report.write();
 }
 
-void run_hanging_experiment(const ExperimentContext& ctx) {
+void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
+  if (auto e = options.validate()) throw Error("experiment hanging", *e);
+  if (!options.data.empty()) return run_hanging_experiment_on(options.data, ctx, options, -1.0);
   // The world's `hanging` dataset [Diss §3.5]: 6 categories × 5 items × 10 grasps × 2 views (quick:
   // 6 × 2 × 2 × 2), cached: the generator skips finished units, so a second run reuses it.
   simulation::DatasetOptions o;
   // --items / --grasps: a reduced dataset (0 = the default size), cached in a folder of its own.
-  o.count = option_int(ctx, "hanging", "items", 0, 0, 1000);
-  o.grasps = option_int(ctx, "hanging", "grasps", 0, 0, 1000);
-  if ((o.count > 0 && o.count < 2)) throw Error("experiment hanging", "--items must be at least 2 (train and test articles)");
+  o.count = options.items.value_or(0);
+  o.grasps = options.grasps.value_or(0);
   const std::string kind = o.count == 0 && o.grasps == 0
                                ? std::string("hanging")
                                : "hanging-" + std::to_string(o.count) + "x" + std::to_string(o.grasps);
@@ -514,7 +609,7 @@ void run_hanging_experiment(const ExperimentContext& ctx) {
   if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
     throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +
                                           std::to_string(index.items.size()) + " items)");
-  run_hanging_experiment_on(o.out_dir, ctx, generation_s);
+  run_hanging_experiment_on(o.out_dir, ctx, options, generation_s);
 }
 
 }  // namespace clothsense::experiments

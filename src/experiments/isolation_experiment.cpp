@@ -13,10 +13,11 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
-#include "isolation_cell.hpp"
-#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/experiments/isolation.hpp"
-#include "clothsense/experiments/plot.hpp"
+#include "clothsense/groundtruth/isolation_cell.hpp"
+#include "clothsense/groundtruth/isolation_observer.hpp"
+#include "clothsense/report/plot.hpp"
+#include "clothsense/report/statistics.hpp"
 #include "clothsense/segmentation/foreground_regions.hpp"
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/scenes.hpp"
@@ -27,11 +28,13 @@ namespace fs = std::filesystem;
 
 namespace clothsense::experiments {
 
+using namespace clothsense::report;  // Report, markdown_table, percent, fixed, plots, statistics
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
-using namespace cell;  // the cell: table, overhead rig, disparity range, ground-truth tests
+using namespace groundtruth;  // the isolation cell: table, overhead rig, disparity range, ground-truth tests
 
 simulation::SceneOptions scene_options(const IsolationPileOptions& o) {
   simulation::SceneOptions s;
@@ -50,7 +53,8 @@ std::vector<simulation::Garment> pile_garments(std::uint64_t pile_seed, const Is
   std::vector<simulation::Garment> garments;
   for (int g = 0; g < o.garments; ++g) {
     const core::Category cat = cats[static_cast<std::size_t>(rng.uniform_int(0, static_cast<int>(cats.size()) - 1))];
-    garments.push_back(simulation::make_garment(cat, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)), go));
+    garments.push_back(
+        simulation::make_garment(cat, core::derive_seed(pile_seed, 10 + static_cast<std::uint64_t>(g)), go));
   }
   return garments;
 }
@@ -60,8 +64,8 @@ simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOp
   const std::vector<simulation::Garment> garments = pile_garments(pile_seed, o);
   const simulation::SceneOptions so = scene_options(o);
   std::ostringstream name;
-  name << "pile_" << std::hex << pile_seed << std::dec << "_n" << o.garments << "_s" << std::lround(o.rest_spacing_m * 1000)
-       << "_z" << std::lround(o.size_scale * 100);
+  name << "pile_" << std::hex << pile_seed << std::dec << "_n" << o.garments << "_s"
+       << std::lround(o.rest_spacing_m * 1000) << "_z" << std::lround(o.size_scale * 100);
   const fs::path dir = o.cache_dir.empty() ? fs::path() : fs::path(o.cache_dir) / name.str();
   if (!dir.empty() && fs::exists(dir / "complete")) {
     simulation::ClothWorld world(so.cloth, so.table);
@@ -90,19 +94,54 @@ simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOp
   return std::move(scene.world);
 }
 
-/// Scores every step of the loop against the world.
-class GroundTruthObserver : public isolation::ExtractionObserver {
+/// Scores every step of the loop against the world: the shared ground-truth counts (IsolationObserver), and the
+/// stereo, the grasp height and the Fig. 3.20 pictures of each analysis.
+class GroundTruthObserver : public IsolationObserver {
  public:
   GroundTruthObserver(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
                       const OverheadStereo& sensor, const isolation::PileAnalysisOptions& analysis, bool figures,
                       IsolationPileResult& out, std::uint64_t seed)
-      : world_(world), cams_(cams), sensor_(sensor), analysis_(analysis), figures_(figures), out_(out), rng_(seed) {
-    for (int g = 0; g < world.garment_count(); ++g)
-      if (!on_table(world, g)) off_table_.insert(g);
-  }
+      : IsolationObserver(world),
+        cams_(cams),
+        sensor_(sensor),
+        analysis_(analysis),
+        figures_(figures),
+        out_(out),
+        rng_(seed) {}
 
   void on_analysis(const isolation::OverheadImages& images, const isolation::PileAnalysis& a) override {
-    // Stereo against the true disparity, on true foreground (garment pixels) inside the searched area.
+    score_stereo(a);
+    score_grasp_height(a);
+    if (figures_) {
+      pending_ = {images.left.clone(), segmentation::colorize_labels(a.segmentation.labels),
+                  isolation::draw_pile_analysis(images.left, a)};
+    }
+  }
+
+ protected:
+  void on_lifted(const isolation::ExtractionRound&, const isolation::BobAttempt&,
+                 const std::vector<int>& lifted) override {
+    if (figures_ && !lifted.empty()) {
+      side_ = cams_.capture_side_view(world(), lifted.front(), 1.5707963267948966, rng_).color;
+    }
+  }
+
+  void on_scored(const isolation::ExtractionRound& round, const isolation::BobAttempt& at,
+                 const std::vector<int>& lifted) override {
+    if (at.extracted && !lifted.empty()) {
+      out_.attempts_per_item.push_back(static_cast<int>(round.attempts.size()));
+      if (figures_ && pending_.size() == 3) {
+        std::vector<cv::Mat> col = pending_;
+        col.push_back(side_.empty() ? cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)) : side_);
+        out_.figure_columns.push_back(col);
+      }
+    }
+    side_ = cv::Mat();
+  }
+
+ private:
+  // Stereo against the true disparity, on true foreground (garment pixels) inside the searched area.
+  void score_stereo(const isolation::PileAnalysis& a) {
     const simulation::StereoPair& truth = sensor_.last();
     const int half = analysis_.stereo.block_size / 2, x0 = kMinDisparity + kNumDisparities - 1 + half;
     for (int y = half; y < truth.mask.rows - half; ++y)
@@ -112,63 +151,28 @@ class GroundTruthObserver : public isolation::ExtractionObserver {
         ++out_.fg_px;
         if (!a.disparity.valid.at<uchar>(y, x)) continue;
         ++out_.fg_valid_px;
-        if (std::abs(a.disparity.disparity_px.at<float>(y, x) - truth.disparity_px.at<float>(y, x)) > 1.0f) ++out_.fg_bad_px;
+        if (std::abs(a.disparity.disparity_px.at<float>(y, x) - truth.disparity_px.at<float>(y, x)) > 1.0f)
+          ++out_.fg_bad_px;
       }
-    if (a.grasp && a.grasp->point_world_m) {
-      // Estimated height of the grasp point against the true surface there (true disparity -> depth -> world z).
-      const float d = truth.disparity_px.at<float>(a.grasp->pixel);
-      if (d > 0) {
-        const auto& c = sensor_.calibration();
-        const double z = c.depth_from_disparity(d);
-        const Eigen::Vector3d p = *c.T_world_camera * c.camera.back_project(a.grasp->pixel.x, a.grasp->pixel.y, z);
-        out_.grasp_height_error_m.push_back(a.grasp->point_world_m->z() - p.z());
-      }
-    }
-    if (figures_) {
-      pending_ = {images.left.clone(), segmentation::colorize_labels(a.segmentation.labels),
-                  isolation::draw_pile_analysis(images.left, a)};
-    }
+  }
+  // Estimated height of the grasp point against the true surface there (true disparity -> depth -> world z).
+  void score_grasp_height(const isolation::PileAnalysis& a) {
+    if (!a.grasp || !a.grasp->point_world_m) return;
+    const simulation::StereoPair& truth = sensor_.last();
+    const float d = truth.disparity_px.at<float>(a.grasp->pixel);
+    if (d <= 0) return;
+    const auto& c = sensor_.calibration();
+    const double z = c.depth_from_disparity(d);
+    const Eigen::Vector3d p = *c.T_world_camera * c.camera.back_project(a.grasp->pixel.x, a.grasp->pixel.y, z);
+    out_.grasp_height_error_m.push_back(a.grasp->point_world_m->z() - p.z());
   }
 
-  void on_aside(const isolation::ExtractionRound&, const isolation::BobAttempt&) override {
-    lifted_.clear();
-    for (int g = 0; g < world_.garment_count(); ++g)
-      if (!off_table_.count(g) && mean_position(world_, g).x() > world_.table().x_max) lifted_.push_back(g);
-    if (figures_ && !lifted_.empty()) {
-      side_ = cams_.capture_side_view(world_, lifted_.front(), 1.5707963267948966, rng_).color;
-    }
-  }
-
-  void on_attempt(const isolation::ExtractionRound& round, const isolation::BobAttempt& at) override {
-    ++out_.attempts;
-    const int n = static_cast<int>(lifted_.size());
-    if (n > 1) ++out_.multi_picks;
-    if (at.extracted && n == 0) ++out_.false_success;
-    if (!at.extracted && n > 0) ++out_.missed;
-    if (at.extracted && n > 0) {
-      out_.attempts_per_item.push_back(static_cast<int>(round.attempts.size()));
-      if (figures_ && pending_.size() == 3) {
-        std::vector<cv::Mat> col = pending_;
-        col.push_back(side_.empty() ? cv::Mat(480, 640, CV_8UC3, cv::Scalar(0, 0, 0)) : side_);
-        out_.figure_columns.push_back(col);
-      }
-    }
-    for (int g = 0; g < world_.garment_count(); ++g)
-      if (!on_table(world_, g)) off_table_.insert(g);
-    lifted_.clear();
-    side_ = cv::Mat();
-  }
-
- private:
-  const simulation::ClothWorld& world_;
   const simulation::WorldCameras& cams_;
   const OverheadStereo& sensor_;
   isolation::PileAnalysisOptions analysis_;
   bool figures_;
   IsolationPileResult& out_;
   core::Rng rng_;
-  std::set<int> off_table_;
-  std::vector<int> lifted_;
   std::vector<cv::Mat> pending_;
   cv::Mat side_;
 };
@@ -205,7 +209,8 @@ IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationP
   ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
   simulation::SimRobot robot(world, ro);
   OverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
-  GroundTruthObserver observer(world, cams, sensor, o.extraction.analysis, o.keep_figures, r, core::derive_seed(pile_seed, 3));
+  GroundTruthObserver observer(world, cams, sensor, o.extraction.analysis, o.keep_figures, r,
+                               core::derive_seed(pile_seed, 3));
 
   const auto t1 = Clock::now();
   const isolation::ExtractionResult er = isolation::clear_pile(robot, sensor, o.extraction, &observer);
@@ -213,6 +218,10 @@ IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationP
   r.stop_reason = er.stop_reason;
   r.rounds = static_cast<int>(er.rounds.size());
   r.loop_rounds = er.rounds;
+  r.attempts = observer.counts().attempts;
+  r.multi_picks = observer.counts().multi_picks;
+  r.false_success = observer.counts().false_success;
+  r.missed = observer.counts().missed;
   for (int g = 0; g < world.garment_count(); ++g) {
     if (on_table(world, g))
       ++r.left_on_table;
@@ -307,54 +316,63 @@ struct Variant {
   isolation::ExtractionOptions extraction;
 };
 
-}  // namespace
-
-void run_isolation_experiment(const ExperimentContext& ctx) {
-  // Issue 5: full 20 piles of 5–8 garments, quick 2 piles of 3; --piles for a reduced run.
-  const int piles = option_int(ctx, "isolation", "piles", ctx.quick ? 2 : 20, 1, 1000);
-  Report report("isolation", ctx);
-  IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
-  base.cache_dir = data_dir(ctx, "isolation_piles");
-
-  // [Diss]'s method as published, and ours beside it on the same piles: thin strips of blended colour that the
-  // segmentation leaves along edges are not ranked (min_clearance_px, PileAnalysisOptions), and disparities of
-  // textureless windows are dropped (min_texture, BlockMatchingOptions).
-  std::vector<Variant> variants = {{"diss", "[Diss] method", base.extraction},
-                                   {"guarded", "+ clearance guard + texture threshold", base.extraction}};
+/// [Diss]'s method as published, and ours beside it on the same piles: thin strips of blended colour that the
+/// segmentation leaves along edges are not ranked (min_clearance_px, PileAnalysisOptions), and disparities of
+/// textureless windows are dropped (min_texture, BlockMatchingOptions).
+std::vector<Variant> variants_of(const isolation::ExtractionOptions& base) {
+  std::vector<Variant> variants = {{"diss", "[Diss] method", base},
+                                   {"guarded", "+ clearance guard + texture threshold", base}};
   variants[1].extraction.analysis.min_clearance_px = 3.0;
   variants[1].extraction.analysis.stereo.min_texture = 4.0;
+  return variants;
+}
+
+nlohmann::json config_json(const IsolationPileOptions& base, int piles, bool quick) {
   const isolation::ExtractionOptions& ex = base.extraction;
+  return {{"piles", piles},
+          {"garments_per_pile", quick ? "3" : "5-8"},
+          {"garment_size_scale", base.size_scale},
+          {"rest_spacing_m", base.rest_spacing_m},
+          {"robot_speed_m_s", base.robot_speed_m_s},
+          {"overhead", "stereo pair 640x480, fx 525 px, baseline 0.2 m, 1.3 m above the table"},
+          {"disparity_search_px", {kMinDisparity, kMinDisparity + kNumDisparities - 1}},
+          {"segmentation_k_at_320x240", ex.analysis.segmentation.k_reference},
+          {"segmentation_width_px", ex.analysis.segmentation.max_processing_width},
+          {"sad_block_px", ex.analysis.stereo.block_size},
+          {"left_right_max_diff_px", ex.analysis.stereo.left_right_max_diff},
+          {"min_region_fraction", ex.analysis.min_region_fraction},
+          {"stop_region_fraction", ex.stop_region_fraction},
+          {"first_reach_above_m", ex.first_reach_above_m},
+          {"reach_step_m", ex.reach_step_m},
+          {"min_height_m", ex.min_height_m},
+          {"difference_pixel_threshold", ex.difference.pixel_threshold},
+          {"difference_changed_fraction", ex.difference.changed_fraction},
+          {"max_failed_rounds", ex.max_failed_rounds},
+          {"variants",
+           {{"diss", "min_clearance_px 0, min_texture 0 ([Diss])"},
+            {"guarded", "min_clearance_px 3, min_texture 4 grey levels"}}}};
+}
 
-  report.config = {{"piles", piles},
-                   {"garments_per_pile", ctx.quick ? "3" : "5-8"},
-                   {"garment_size_scale", base.size_scale},
-                   {"rest_spacing_m", base.rest_spacing_m},
-                   {"robot_speed_m_s", base.robot_speed_m_s},
-                   {"overhead", "stereo pair 640x480, fx 525 px, baseline 0.2 m, 1.3 m above the table"},
-                   {"disparity_search_px", {kMinDisparity, kMinDisparity + kNumDisparities - 1}},
-                   {"segmentation_k_at_320x240", ex.analysis.segmentation.k_reference},
-                   {"segmentation_width_px", ex.analysis.segmentation.max_processing_width},
-                   {"sad_block_px", ex.analysis.stereo.block_size},
-                   {"left_right_max_diff_px", ex.analysis.stereo.left_right_max_diff},
-                   {"min_region_fraction", ex.analysis.min_region_fraction},
-                   {"stop_region_fraction", ex.stop_region_fraction},
-                   {"first_reach_above_m", ex.first_reach_above_m},
-                   {"reach_step_m", ex.reach_step_m},
-                   {"min_height_m", ex.min_height_m},
-                   {"difference_pixel_threshold", ex.difference.pixel_threshold},
-                   {"difference_changed_fraction", ex.difference.changed_fraction},
-                   {"max_failed_rounds", ex.max_failed_rounds},
-                   {"variants",
-                    {{"diss", "min_clearance_px 0, min_texture 0 ([Diss])"},
-                     {"guarded", "min_clearance_px 3, min_texture 4 grey levels"}}}};
-
-  std::vector<Totals> totals(variants.size());
+/// Every pile cleared by every variant: totals per variant, one table row per (pile, variant), the Fig. 3.20 columns.
+struct PileRuns {
+  std::vector<Totals> totals;
   std::vector<std::vector<std::string>> rows;
   std::vector<std::vector<cv::Mat>> figure_columns;
   double sim_s = 0, skill_s = 0;
+};
+
+/// The seed of pile p: derive_seed(seed, 500 + p).
+std::uint64_t pile_seed_of(std::uint64_t seed, int p) {
+  return core::derive_seed(seed, 500 + static_cast<std::uint64_t>(p));
+}
+
+PileRuns clear_piles(const ExperimentContext& ctx, const IsolationPileOptions& base,
+                     const std::vector<Variant>& variants, int piles) {
+  PileRuns out;
+  out.totals.resize(variants.size());
   const std::size_t runs = static_cast<std::size_t>(piles) * variants.size();
   for (int p = 0; p < piles; ++p) {
-    const std::uint64_t pile_seed = core::derive_seed(ctx.seed, 500 + static_cast<std::uint64_t>(p));
+    const std::uint64_t pile_seed = pile_seed_of(ctx.seed, p);
     for (std::size_t v = 0; v < variants.size(); ++v) {
       core::report(ctx.progress, "isolation: clearing piles", p * variants.size() + v, runs);
       IsolationPileOptions o = base;
@@ -362,94 +380,112 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
       if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
       o.keep_figures = p == 0 && v == 0;
       IsolationPileResult r = run_isolation_pile(pile_seed, o);
-      sim_s += r.simulate_s;
-      skill_s += r.skill_s;
-      totals[v].add(r);
+      out.sim_s += r.simulate_s;
+      out.skill_s += r.skill_s;
+      out.totals[v].add(r);
       const int sum_att = std::accumulate(r.attempts_per_item.begin(), r.attempts_per_item.end(), 0);
-      rows.push_back({std::to_string(p + 1), variants[v].label, std::to_string(r.items), std::to_string(r.extracted),
-                      r.cleared ? "yes" : "no", std::to_string(r.rounds), std::to_string(r.attempts),
-                      r.attempts_per_item.empty() ? "n/a" : fixed(double(sum_att) / r.attempts_per_item.size(), 2),
-                      std::to_string(r.multi_picks), std::to_string(r.false_success), std::to_string(r.missed),
-                      r.stop_reason});
-      if (o.keep_figures) figure_columns = std::move(r.figure_columns);
+      out.rows.push_back(
+          {std::to_string(p + 1), variants[v].label, std::to_string(r.items), std::to_string(r.extracted),
+           r.cleared ? "yes" : "no", std::to_string(r.rounds), std::to_string(r.attempts),
+           r.attempts_per_item.empty() ? "n/a" : fixed(double(sum_att) / r.attempts_per_item.size(), 2),
+           std::to_string(r.multi_picks), std::to_string(r.false_success), std::to_string(r.missed), r.stop_reason});
+      if (o.keep_figures) out.figure_columns = std::move(r.figure_columns);
     }
   }
   core::report(ctx.progress, "isolation: clearing piles", runs, runs);
+  return out;
+}
 
-  report.results = totals[0].json();  // the issue's keys: [Diss]'s method
-  report.results["variants"] = nlohmann::json::object();
-  for (std::size_t v = 0; v < variants.size(); ++v) report.results["variants"][variants[v].key] = totals[v].json();
-  report.add_timing("build_piles", sim_s);
-  report.add_timing("clear_piles", skill_s);
-
-  std::ostringstream md;
-  md << "# Isolation: taking a pile apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)\n\n"
-     << (ctx.quick      ? "Quick run (smoke test): " + std::to_string(piles) + " piles of 3 coarse garments, not the [Diss] protocol.\n\n"
-         : piles == 20 ? std::string("Full run: 20 simulated piles of 5–8 garments.\n\n")
-                       : "**Reduced run**: " + std::to_string(piles) + " simulated piles of 5–8 garments (protocol: 20).\n\n")
-     << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of [Diss] "
-        "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
-        "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "
-        "driving the simulator's SimRobot through core::Robot. Ground truth comes from the world: a garment counts as "
-        "extracted when it is no longer over the table, as lifted when the arm carried it beyond the table edge. "
-        "Garments are scaled to " << fixed(base.size_scale, 1) << " of adult size so that a pile fits the overhead view "
-        "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
-        "(beyond [Diss]) leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking and drops "
-        "disparities of windows with a mean |dI/dx| below 4 grey levels (textureless cloth matches anywhere).\n\n";
+std::vector<std::vector<std::string>> summary_rows(const std::vector<Totals>& totals) {
   std::vector<std::vector<std::string>> summary;
   auto row = [&](const std::string& what, const std::string& diss, auto cell) {
     std::vector<std::string> r = {what, diss};
     for (const Totals& t : totals) r.push_back(cell(t));
     summary.push_back(r);
   };
-  row("piles cleared", "all (\"successfully removed all items from the pile one at a time\")",
-      [](const Totals& t) {
-        // Beyond [Diss]: Wilson 95% interval (piles are independent by construction: one seed each).
-        const Interval i = wilson_interval(t.cleared, std::max(1, t.piles));
-        return std::to_string(t.cleared) + " / " + std::to_string(t.piles) + " (95%: " + fixed(100 * i.low, 0) + "–" +
-               fixed(100 * i.high, 0) + "%)";
-      });
-  row("items extracted", "all", [](const Totals& t) { return std::to_string(t.extracted) + " / " + std::to_string(t.items); });
+  row("piles cleared", "all (\"successfully removed all items from the pile one at a time\")", [](const Totals& t) {
+    // Beyond [Diss]: Wilson 95% interval (piles are independent by construction: one seed each).
+    const Interval i = wilson_interval(t.cleared, std::max(1, t.piles));
+    return std::to_string(t.cleared) + " / " + std::to_string(t.piles) + " (95%: " + fixed(100 * i.low, 0) + "–" +
+           fixed(100 * i.high, 0) + "%)";
+  });
+  row("items extracted", "all",
+      [](const Totals& t) { return std::to_string(t.extracted) + " / " + std::to_string(t.items); });
   row("bobbing attempts per extracted item", "\"for the most part, no more than two\"",
       [](const Totals& t) { return "mean " + fixed(t.att_mean(), 2) + ", max " + std::to_string(t.att_max); });
   row("grasps lifting more than one item", "not reported", [](const Totals& t) { return std::to_string(t.multi); });
   row("false successes (differencing yes, nothing out)", "not reported",
       [](const Totals& t) { return std::to_string(t.false_success); });
-  row("missed extractions (item out, differencing no)", "not reported", [](const Totals& t) { return std::to_string(t.missed); });
-  row("stereo: bad pixels (> 1 px) on foreground", "not reported", [](const Totals& t) { return percent(t.bad_rate()); });
+  row("missed extractions (item out, differencing no)", "not reported",
+      [](const Totals& t) { return std::to_string(t.missed); });
+  row("stereo: bad pixels (> 1 px) on foreground", "not reported",
+      [](const Totals& t) { return percent(t.bad_rate()); });
   row("stereo: density on foreground", "not reported", [](const Totals& t) { return percent(t.density()); });
   row("grasp-point height, estimated − true: mean; mean absolute", "not reported", [](const Totals& t) {
     return fixed(t.height_error_mean(false) * 100, 1) + " cm; " + fixed(t.height_error_mean(true) * 100, 1) + " cm";
   });
+  return summary;
+}
+
+std::string markdown_text(const IsolationPileOptions& base, const std::vector<Variant>& variants, const PileRuns& runs,
+                          int piles, bool quick) {
+  const std::vector<Totals>& totals = runs.totals;
+  std::ostringstream md;
+  md << "# Isolation: taking a pile apart one item at a time ([Diss] §3.2, §3.4, Fig. 3.20)\n\n"
+     << (quick ? "Quick run (smoke test): " + std::to_string(piles) +
+                     " piles of 3 coarse garments, not the [Diss] protocol.\n\n"
+         : piles == 20
+             ? std::string("Full run: 20 simulated piles of 5–8 garments.\n\n")
+             : "**Reduced run**: " + std::to_string(piles) + " simulated piles of 5–8 garments (protocol: 20).\n\n")
+     << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of "
+        "[Diss] "
+        "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
+        "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "
+        "driving the simulator's SimRobot through core::Robot. Ground truth comes from the world: a garment counts as "
+        "extracted when it is no longer over the table, as lifted when the arm carried it beyond the table edge. "
+        "Garments are scaled to "
+     << fixed(base.size_scale, 1)
+     << " of adult size so that a pile fits the overhead view "
+        "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
+        "(beyond [Diss]) leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking and drops "
+        "disparities of windows with a mean |dI/dx| below 4 grey levels (textureless cloth matches anywhere).\n\n";
   std::vector<std::string> header = {"", "[Diss] §3.4"};
   for (const Variant& v : variants) header.push_back("clothsense, " + v.label);
-  md << markdown_table(header, summary) << "\n"
+  md << markdown_table(header, summary_rows(totals)) << "\n"
      << markdown_table({"pile", "variant", "items", "extracted", "cleared", "rounds", "attempts", "attempts / item",
                         "multi picks", "false successes", "missed", "loop stopped"},
-                       rows);
+                       runs.rows);
   if (totals.size() == 2) {
     const Totals &d = totals[0], &g = totals[1];
-    md << "\nWhere [Diss]'s method struggles in this world: a textureless patch of cloth matches anywhere and about half "
+    md << "\nWhere [Diss]'s method struggles in this world: a textureless patch of cloth matches anywhere and about "
+          "half "
           "of those guesses survive the left-right check, so a plain region can get a mean disparity well above its "
           "true height; it then wins the top-item ranking and bobbing has to work down from too high (up to "
-       << d.att_max << " attempts for one item). The segmentation also leaves strips of blended colour one or two pixels "
+       << d.att_max
+       << " attempts for one item). The segmentation also leaves strips of blended colour one or two pixels "
           "wide along edges that can win the ranking and put the grasp point on an item's rim. Dropping textureless "
           "windows and thin segments costs stereo density ("
-       << percent(d.density()) << " → " << percent(g.density()) << " of the foreground) but the grasp-point height error "
+       << percent(d.density()) << " → " << percent(g.density())
+       << " of the foreground) but the grasp-point height error "
           "falls from "
        << fixed(d.height_error_mean(true) * 100, 1) << " to " << fixed(g.height_error_mean(true) * 100, 1)
-       << " cm (mean absolute) and the attempts per item from " << fixed(d.att_mean(), 2) << " to " << fixed(g.att_mean(), 2)
-       << " (max " << g.att_max << "). Bobbing is what makes [Diss]'s rough estimate good enough: with it "
-       << d.extracted << " of " << d.items << " items came out"
+       << " cm (mean absolute) and the attempts per item from " << fixed(d.att_mean(), 2) << " to "
+       << fixed(g.att_mean(), 2) << " (max " << g.att_max
+       << "). Bobbing is what makes [Diss]'s rough estimate good enough: with it " << d.extracted << " of " << d.items
+       << " items came out"
        << (d.extracted == d.items ? ", all of them, as [Diss] reports.\n" : " ([Diss] reports all).\n");
   }
-  report.add_markdown(md.str());
+  return md.str();
+}
 
-  if (!figure_columns.empty())
-    report.add_figure("isolation_fig3_20.png", figure_3_20(figure_columns),
-                      "[Diss Fig. 3.20] for pile 1 ([Diss] method), one column per extracted item (time flows left to right): "
-                      "the left overhead image, its graph-based segmentation, the top region with its grasp point (red "
-                      "dot), and the side camera's view of the lifted item.");
+void write_figures(Report& report, const std::vector<Variant>& variants, const PileRuns& runs) {
+  const std::vector<Totals>& totals = runs.totals;
+  if (!runs.figure_columns.empty())
+    report.add_figure(
+        "isolation_fig3_20.png", figure_3_20(runs.figure_columns),
+        "[Diss Fig. 3.20] for pile 1 ([Diss] method), one column per extracted item (time flows left to right): "
+        "the left overhead image, its graph-based segmentation, the top region with its grasp point (red "
+        "dot), and the side camera's view of the lifted item.");
   BarChart chart;
   chart.title = "Bobbing attempts per extracted item";
   chart.y_label = "items";
@@ -466,6 +502,29 @@ void run_isolation_experiment(const ExperimentContext& ctx) {
   report.add_figure("isolation_attempts.png", draw_bar_chart(chart),
                     "Number of bobbing attempts (x) the extracted items needed ([Diss] §3.2.4: \"for the most part, no "
                     "more than two\").");
+}
+
+}  // namespace
+
+void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExperimentOptions& options) {
+  if (auto e = options.validate()) throw Error("experiment isolation", *e);
+  // Set-up. Full: 20 piles of 5–8 garments; quick: 2 piles of 3.
+  const int piles = options.piles.value_or(ctx.quick ? 2 : 20);
+  Report report("isolation", run_info(ctx, options.to_json(), options.flags()));
+  IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
+  base.cache_dir = data_dir(ctx, "isolation_piles");
+  const std::vector<Variant> variants = variants_of(base.extraction);
+  report.config = config_json(base, piles, ctx.quick);
+  // Run and score.
+  const PileRuns runs = clear_piles(ctx, base, variants, piles);
+  // Write.
+  report.results = runs.totals[0].json();  // the issue's keys: [Diss]'s method
+  report.results["variants"] = nlohmann::json::object();
+  for (std::size_t v = 0; v < variants.size(); ++v) report.results["variants"][variants[v].key] = runs.totals[v].json();
+  report.add_timing("build_piles", runs.sim_s);
+  report.add_timing("clear_piles", runs.skill_s);
+  report.add_markdown(markdown_text(base, variants, runs, piles, ctx.quick));
+  write_figures(report, variants, runs);
   report.write();
 }
 

@@ -4,24 +4,26 @@
 #include <map>
 #include <sstream>
 
-#include "clothsense/experiments/json_matrix.hpp"
-#include "clothsense/experiments/statistics.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/lying.hpp"
-#include "clothsense/experiments/plot.hpp"
+#include "clothsense/report/json_matrix.hpp"
+#include "clothsense/report/plot.hpp"
+#include "clothsense/report/statistics.hpp"
 #include "clothsense/simulation/datasets.hpp"
 
 namespace clothsense::experiments {
 
+using namespace clothsense::report;  // Report, markdown_table, percent, fixed, plots, statistics
+
 namespace {
 
-using nlohmann::json;
 using classification::LcshOptions;
 using classification::LyingCvResult;
 using features::FeatureSet;
+using nlohmann::json;
 
 struct CategorySet {
   std::string key;
@@ -51,16 +53,21 @@ const std::vector<std::string>& methods() {
 
 /// [Diss Table 6.1] average TPR (percent in the table, fractions here).
 json diss_table_6_1() {
-  auto row = [](double l, double g, double lg) { return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}}; };
-  return {{"baseline", {{"3", row(61.73, 34.37, 31.52)}, {"4", row(46.3, 38.28, 19.22)}, {"7", row(26.46, 22.81, 13.03)}}},
-          {"L-C-S-H", {{"3", row(90.06, 62.45, 57.52)}, {"4", row(67.54, 46.84, 43.13)}, {"7", row(38.60, 26.77, 27.99)}}}};
+  auto row = [](double l, double g, double lg) {
+    return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}};
+  };
+  return {
+      {"baseline", {{"3", row(61.73, 34.37, 31.52)}, {"4", row(46.3, 38.28, 19.22)}, {"7", row(26.46, 22.81, 13.03)}}},
+      {"L-C-S-H", {{"3", row(90.06, 62.45, 57.52)}, {"4", row(67.54, 46.84, 43.13)}, {"7", row(38.60, 26.77, 27.99)}}}};
 }
 
 /// [Diss Tables 3.6, 3.7] L-C-H average TPR (3 and 7 categories; 4 is not reported). Table 3.6's
 /// global value is printed garbled ("05.100"); 25.10 is the mean of its rows' diagonal
 /// (15.29 + 60.00 + 0.00) / 3.
 json diss_lch() {
-  auto row = [](double l, double g, double lg) { return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}}; };
+  auto row = [](double l, double g, double lg) {
+    return json{{"local", l / 100}, {"global", g / 100}, {"local+global", lg / 100}};
+  };
   return {{"3", row(36.76, 25.10, 33.73)}, {"7", row(14.45, 11.73, 14.45)}};
 }
 
@@ -74,23 +81,25 @@ struct LyingSize {
   }
 };
 
-LyingSize lying_size(const ExperimentContext& ctx) {
-  return {option_int(ctx, "lying", "articles", 0, 0, 100000), option_int(ctx, "lying", "instances", 0, 0, 1000)};
+LyingSize lying_size(const LyingExperimentOptions& options) {
+  return {options.articles.value_or(0), options.instances.value_or(0)};
 }
 
 /// The lying dataset: full = one generator run of [Diss Table 3.1]'s 202 articles × 5; quick =
 /// three quick runs of 7 articles (one per category) × 2 instances, so 3 articles per category.
-core::DatasetIndex lying_dataset(const ExperimentContext& ctx, json& config) {
+core::DatasetIndex lying_dataset(const ExperimentContext& ctx, const LyingExperimentOptions& options, json& config) {
   simulation::DatasetOptions o;
   o.progress = ctx.progress;
   if (!ctx.quick) {
     // --articles / --instances: a reduced dataset (0 = [Diss]'s size), cached in a folder of its own.
-    const LyingSize size = lying_size(ctx);
+    const LyingSize size = lying_size(options);
     o.count = size.articles;
     o.instances = size.instances;
     o.out_dir = data_dir(ctx, size.kind());
     o.seed = ctx.seed;
-    config["dataset"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", false},
+    config["dataset"] = {{"generator", "lying"},
+                         {"seed", o.seed},
+                         {"quick", false},
                          {"count", o.count == 0 ? json("default (202)") : json(o.count)},
                          {"instances", o.instances == 0 ? json("default (5)") : json(o.instances)}};
     core::DatasetIndex index = simulation::generate_lying_dataset(o);
@@ -166,46 +175,57 @@ const std::vector<Variant>& variants() {
   return v;
 }
 
-}  // namespace
-
-void run_lying_experiment(const ExperimentContext& ctx) {
-  Report report("lying", ctx);
-  auto stage_start = std::chrono::steady_clock::now();
-  auto stage_done = [&](const std::string& name) {
-    report.add_timing(name, seconds_since(stage_start));
-    stage_start = std::chrono::steady_clock::now();
-  };
-
-  // ---- data ------------------------------------------------------------------------------------
-  const core::DatasetIndex index = lying_dataset(ctx, report.config);
-  stage_done("dataset");
-  const std::vector<classification::LyingArticle> articles = classification::group_lying_articles(index);
+/// The data of a run: the articles, their folds, and the article vectors of every fold.
+struct LyingData {
+  core::DatasetIndex index;
+  std::vector<classification::LyingArticle> articles;
   std::map<std::string, int> per_category;
   std::size_t instances = 0;
-  for (const auto& a : articles) {
-    ++per_category[a.category];
-    instances += a.items.size();
+  classification::CrossValidationOptions cv;  // [Diss §3.6.1] 5 folds
+  std::vector<int> folds;
+  features::ArticleFeatureOptions article_options;
+  std::vector<Eigen::MatrixXd> fold_vectors;
+};
+
+/// Stage timings: add_timing(name, time since the previous stage ended).
+struct StageClock {
+  Report& report;
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  void done(const std::string& name) {
+    report.add_timing(name, seconds_since(start));
+    start = std::chrono::steady_clock::now();
+  }
+};
+
+LyingData prepare_data(const ExperimentContext& ctx, const LyingExperimentOptions& options, Report& report,
+                       StageClock& clock) {
+  LyingData d;
+  d.index = lying_dataset(ctx, options, report.config);
+  clock.done("dataset");
+  d.articles = classification::group_lying_articles(d.index);
+  for (const auto& a : d.articles) {
+    ++d.per_category[a.category];
+    d.instances += a.items.size();
   }
   for (const std::string& c : core::lying_categories())
-    if (!per_category.count(c)) throw Error("experiment lying", "the dataset has no " + c + " article");
-
-  classification::CrossValidationOptions cv;  // [Diss §3.6.1] 5 folds
-  cv.seed = core::derive_seed(ctx.seed, 3);
-  const std::vector<int> folds = classification::lying_article_folds(index, articles, cv);
+    if (!d.per_category.count(c)) throw Error("experiment lying", "the dataset has no " + c + " article");
+  d.cv.seed = core::derive_seed(ctx.seed, 3);
+  d.folds = classification::lying_article_folds(d.index, d.articles, d.cv);
 
   std::vector<int> items;
-  for (const auto& a : articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
   const features::InstanceFeatureOptions instance_options;
-  const std::vector<features::InstanceFeatures> feats = classification::lying_instance_features(
-      index, items, instance_options, data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_size(ctx).kind() + "_features"), ctx.progress);
-  std::vector<const features::InstanceFeatures*> by_item(index.items.size(), nullptr);
+  const std::string feature_cache =
+      data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_size(options).kind() + "_features");
+  const std::vector<features::InstanceFeatures> feats =
+      classification::lying_instance_features(d.index, items, instance_options, feature_cache, ctx.progress);
+  std::vector<const features::InstanceFeatures*> by_item(d.index.items.size(), nullptr);
   for (std::size_t k = 0; k < items.size(); ++k) by_item[static_cast<std::size_t>(items[k])] = &feats[k];
-  stage_done("instance_features");
+  clock.done("instance_features");
 
-  features::ArticleFeatureOptions article_options;
   if (ctx.quick) {
     // Quick only: smaller k-means fits so CI stays fast (the full run uses the defaults).
-    for (features::CodebookOptions* c : {&article_options.sift_codebook, &article_options.fpfh_codebook}) {
+    for (features::CodebookOptions* c : {&d.article_options.sift_codebook, &d.article_options.fpfh_codebook}) {
       c->max_training_descriptors = 10000;
       c->max_iterations = 20;
     }
@@ -213,14 +233,21 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   // Departure from [Diss §3.3.4.3] (which names no folds): one pair of codebooks per fold, fitted
   // on that fold's training articles of all seven categories and shared by the three category
   // sets; no test article of any set is ever in it.
-  const std::vector<Eigen::MatrixXd> fold_vectors =
-      classification::fold_article_vectors(articles, by_item, folds, cv.folds, article_options, ctx.progress);
-  stage_done("codebooks_and_article_vectors");
+  d.fold_vectors =
+      classification::fold_article_vectors(d.articles, by_item, d.folds, d.cv.folds, d.article_options, ctx.progress);
+  clock.done("codebooks_and_article_vectors");
+  return d;
+}
 
-  // ---- cross-validation ------------------------------------------------------------------------
+/// Every cell of the cross-validation: method (+ variant suffix) x category set x feature set.
+struct CvTables {
   json summary, improved, confusion, improved_confusion, intervals;
   std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
   LyingCvResult three_lg, three_lg_cv;         // Fig. 3.25 ([Diss]'s and the ** selection input)
+};
+
+CvTables cross_validate_all(const ExperimentContext& ctx, const LyingData& d) {
+  CvTables t;
   std::size_t cell = 0;
   const std::size_t cells = variants().size() * feature_sets().size() * category_sets().size();
   for (const CategorySet& set : category_sets()) {
@@ -230,30 +257,38 @@ void run_lying_experiment(const ExperimentContext& ctx) {
         core::report(ctx.progress, "lying cross-validation", cell++, cells);
         const Variant& v = variants()[variant];
         const LcshOptions o = v.options(fs, ctx.seed);
-        const LyingCvResult r = classification::cross_validate_lying(set.categories, articles, folds, fold_vectors, o);
+        const LyingCvResult r =
+            classification::cross_validate_lying(set.categories, d.articles, d.folds, d.fold_vectors, o);
         for (const std::string& m : v.methods) {
           const Eigen::MatrixXd& c = confusion_of(r, m);
           const std::string key = m + v.suffix;
-          (variant == 0 ? summary : improved)[key][set.key][fname] = classification::mean_tpr(c);
+          (variant == 0 ? t.summary : t.improved)[key][set.key][fname] = classification::mean_tpr(c);
           // Beyond [Diss]: 95% interval of the mean TPR, bootstrap over test articles within categories.
           const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
-          intervals[key][set.key][fname] = {iv.low, iv.high};
-          (variant == 0 ? confusion : improved_confusion)[key][set.key][fname] = {
-              {"categories", set.categories}, {"matrix", matrix_json(classification::row_normalised(c))},
+          t.intervals[key][set.key][fname] = {iv.low, iv.high};
+          (variant == 0 ? t.confusion : t.improved_confusion)[key][set.key][fname] = {
+              {"categories", set.categories},
+              {"matrix", matrix_json(classification::row_normalised(c))},
               {"counts", matrix_json(c)}};
         }
-        if (variant == 0 && set.key == "7") seven[fname] = r;
-        if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) three_lg = r;
-        if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) three_lg_cv = r;
+        if (variant == 0 && set.key == "7") t.seven[fname] = r;
+        if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg = r;
+        if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg_cv = r;
       }
     }
   }
   core::report(ctx.progress, "lying cross-validation", cells, cells);
-  stage_done("cross_validation");
+  return t;
+}
 
-  // ---- results ---------------------------------------------------------------------------------
+/// Per characteristic (7 categories): test accuracy and TPR by feature set.
+struct CharacteristicTables {
+  json acc_by, tpr;  ///< {feature set: {characteristic: value}}
+};
+
+CharacteristicTables characteristic_tables(const std::map<std::string, LyingCvResult>& seven) {
   const auto& names = core::characteristic_names();
-  json char_acc, char_acc_by, char_tpr;
+  json char_acc_by, char_tpr;
   for (const auto& [fname, r] : seven) {
     json acc, tpr;
     for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k)
@@ -263,48 +298,59 @@ void run_lying_experiment(const ExperimentContext& ctx) {
     char_tpr[fname] = tpr;
     for (int k = 0; k < core::kCharacteristicCount; ++k)
       acc[names[static_cast<std::size_t>(k)]] =
-          r.tested_articles > 0 ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
-                                : std::nan("");
+          r.tested_articles > 0
+              ? static_cast<double>(r.characteristic_correct[static_cast<std::size_t>(k)]) / r.tested_articles
+              : std::nan("");
     char_acc_by[fname] = acc;
   }
-  char_acc = char_acc_by["local+global"];
+  return {char_acc_by, char_tpr};
+}
 
-  // Fig. 3.25: training TPR of each category against characteristics removed, mean over folds.
-  auto selection_chart = [](const LyingCvResult& r, const std::string& title, json& curves) {
-    LineChart chart;
-    chart.title = title;
-    chart.x_label = "characteristics removed";
-    chart.y_label = "training TPR";
-    chart.y_min = 0;
-    chart.y_max = 1;
-    for (std::size_t w = 0; w < r.categories.size(); ++w) {
-      std::vector<double> mean(core::kCharacteristicCount + 1, 0.0);
-      int n = 0;
-      double removed = 0;
-      for (const auto& fold_curves : r.curves) {
-        if (w >= fold_curves.size() || fold_curves[w].score.empty()) continue;
-        for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += fold_curves[w].score[k];
-        removed += fold_curves[w].removed;
-        ++n;
-      }
-      if (n == 0) continue;
-      LineSeries s;
-      s.name = r.categories[w];
-      for (std::size_t k = 0; k < mean.size(); ++k) {
-        mean[k] /= n;
-        s.x.push_back(static_cast<double>(k));
-        s.y.push_back(mean[k]);
-      }
-      curves[s.name] = {{"tpr", mean}, {"mean_removed", removed / n}, {"folds", n}};
-      chart.series.push_back(std::move(s));
+// Fig. 3.25: training TPR of each category against characteristics removed, mean over folds.
+LineChart selection_chart(const LyingCvResult& r, const std::string& title, json& curves) {
+  LineChart chart;
+  chart.title = title;
+  chart.x_label = "characteristics removed";
+  chart.y_label = "training TPR";
+  chart.y_min = 0;
+  chart.y_max = 1;
+  for (std::size_t w = 0; w < r.categories.size(); ++w) {
+    std::vector<double> mean(core::kCharacteristicCount + 1, 0.0);
+    int n = 0;
+    double removed = 0;
+    for (const auto& fold_curves : r.curves) {
+      if (w >= fold_curves.size() || fold_curves[w].score.empty()) continue;
+      for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += fold_curves[w].score[k];
+      removed += fold_curves[w].removed;
+      ++n;
     }
-    return chart;
-  };
-  json curves, curves_cv;
-  const LineChart chart = selection_chart(three_lg, "Fig. 3.25: training C outputs, 3 categories, l+g", curves);
-  const LineChart chart_cv =
-      selection_chart(three_lg_cv, "Fig. 3.25 (**): cross-validated C outputs, 3 cat., l+g", curves_cv);
+    if (n == 0) continue;
+    LineSeries s;
+    s.name = r.categories[w];
+    for (std::size_t k = 0; k < mean.size(); ++k) {
+      mean[k] /= n;
+      s.x.push_back(static_cast<double>(k));
+      s.y.push_back(mean[k]);
+    }
+    curves[s.name] = {{"tpr", mean}, {"mean_removed", removed / n}, {"folds", n}};
+    chart.series.push_back(std::move(s));
+  }
+  return chart;
+}
 
+void write_results(Report& report, const LyingData& d, const CvTables& t, const CharacteristicTables& ch,
+                   const json& curves, const json& curves_cv) {
+  const auto& summary = t.summary;
+  const auto& confusion = t.confusion;
+  const auto& improved = t.improved;
+  const auto& intervals = t.intervals;
+  const auto& improved_confusion = t.improved_confusion;
+  const json& char_acc_by = ch.acc_by;
+  const json& char_tpr = ch.tpr;
+  const json char_acc = ch.acc_by.at("local+global");
+  const auto& articles = d.articles;
+  const auto& instances = d.instances;
+  const auto& per_category = d.per_category;
   report.results["summary"] = summary;
   report.results["confusion"] = confusion;
   report.results["characteristic_accuracy"] = char_acc;
@@ -315,29 +361,38 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.results["improved_confusion"] = improved_confusion;
   report.results["characteristic_accuracy_by_features"] = char_acc_by;
   report.results["characteristic_tpr_by_features"] = char_tpr;
-  report.results["selection_curves"] = {
-      {"category_set", "3"}, {"features", "local+global"}, {"curves", curves}, {"curves_cross_validated_input", curves_cv}};
+  report.results["selection_curves"] = {{"category_set", "3"},
+                                        {"features", "local+global"},
+                                        {"curves", curves},
+                                        {"curves_cross_validated_input", curves_cv}};
   report.results["dataset"] = {{"articles", articles.size()}, {"instances", instances}, {"per_category", per_category}};
 
-  report.config["folds"] = cv.folds;
-  report.config["cv_seed"] = cv.seed;
+  report.config["folds"] = d.cv.folds;
+  report.config["cv_seed"] = d.cv.seed;
   report.config["category_sets"] = json::object();
   for (const CategorySet& s : category_sets()) report.config["category_sets"][s.key] = s.categories;
-  report.config["codebook_max_training_descriptors"] = article_options.sift_codebook.max_training_descriptors;
-  report.config["codebook_max_iterations"] = article_options.sift_codebook.max_iterations;
+  report.config["codebook_max_training_descriptors"] = d.article_options.sift_codebook.max_training_descriptors;
+  report.config["codebook_max_iterations"] = d.article_options.sift_codebook.max_iterations;
   report.config["diss_method"] = {
       {"svm", "libsvm RBF C-SVC, C = 1, gamma = 1/num_features (libsvm defaults; [Diss] names none)"},
       {"characteristic_output", "binary, f(x) > 0 [Diss 3.6.1]"},
       {"baseline", "one-vs-all, highest Platt probability [Diss 3.6.2]"},
       {"means", "ground-truth characteristics of the training articles [Diss 3.6.3]"},
-      {"selection", "backward elimination, per-category training TPR on the C level's training outputs, mask at the last "
-                    "peak [Diss 3.3.5.2, 3.6.4]; categories searched in order with earlier masks applied"}};
+      {"selection",
+       "backward elimination, per-category training TPR on the C level's training outputs, mask at the last "
+       "peak [Diss 3.3.5.2, 3.6.4]; categories searched in order with earlier masks applied"}};
   report.config["improved_method"] = {
       {"*", "as [Diss] but gamma = 1/(num_features * variance) and class-balanced C (C+/C- = n-/n+)"},
-      {"**", "as * and the selection masks searched on inner 5-fold cross-validated characteristic outputs of the "
-             "training articles"}};
+      {"**",
+       "as * and the selection masks searched on inner 5-fold cross-validated characteristic outputs of the "
+       "training articles"}};
+}
 
-  // ---- report ----------------------------------------------------------------------------------
+void write_dataset_paragraph(Report& report, const LyingData& d, bool quick) {
+  const auto& articles = d.articles;
+  const auto& instances = d.instances;
+  auto per_category = d.per_category;
+  const auto& cv = d.cv;
   std::ostringstream md;
   md << "# Lying classification: L-C-S-H against the SVM baseline ([Diss] §3.6, Table 6.1)\n\n"
      << articles.size() << " simulated articles (" << instances << " instances; ";
@@ -347,10 +402,18 @@ void run_lying_experiment(const ExperimentContext& ctx) {
     first = false;
   }
   md << "), " << cv.folds << "-fold cross-validation with all instances of an article in one fold"
-     << (ctx.quick ? " (quick run: 3 articles per category, 2 instances each, small codebook fits)" : "") << ".";
+     << (quick ? " (quick run: 3 articles per category, 2 instances each, small codebook fits)" : "") << ".";
   report.add_markdown(md.str());
+}
 
-  const json diss = diss_table_6_1(), dlch = diss_lch();
+const json* diss_cell(const std::string& m, const std::string& set, const std::string& f) {
+  static const json diss = diss_table_6_1(), dlch = diss_lch();
+  if (m != "L-C-H" && diss.contains(m)) return &diss[m][set][f];
+  if (m == "L-C-H" && dlch.contains(set)) return &dlch[set][f];
+  return nullptr;
+}
+
+void write_table_6_1(Report& report, const json& summary) {
   auto cell_text = [](double ours, const json* theirs) {
     return percent(ours) + (theirs ? " (" + percent(theirs->get<double>()) + ")" : " (n/a)");
   };
@@ -360,24 +423,27 @@ void run_lying_experiment(const ExperimentContext& ctx) {
       std::vector<std::string> row = {m, s.key};
       for (FeatureSet fs : feature_sets()) {
         const std::string f = features::feature_set_name(fs);
-        const json* theirs = nullptr;
-        if (m != "L-C-H" && diss.contains(m)) theirs = &diss[m][s.key][f];
-        if (m == "L-C-H" && dlch.contains(s.key)) theirs = &dlch[s.key][f];
-        row.push_back(cell_text(summary[m][s.key][f].get<double>(), theirs));
+        row.push_back(cell_text(summary.at(m).at(s.key).at(f).get<double>(), diss_cell(m, s.key, f)));
       }
       rows.push_back(row);
     }
-  report.add_markdown("## Table 6.1: mean TPR, ours ([Diss])\n\n[Diss] values for L-C-H are from its Tables 3.6 and 3.7 "
-                      "(4 categories not reported there).\n\n" +
-                      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+  report.add_markdown(
+      "## Table 6.1: mean TPR, ours ([Diss])\n\n[Diss] values for L-C-H are from its Tables 3.6 and 3.7 "
+      "(4 categories not reported there).\n\n" +
+      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+}
 
-  rows.clear();
+/// Returns the cells in which L-C-S-H beats the baseline, and all cells.
+std::pair<int, int> write_increase(Report& report, const json& summary) {
+  const json diss = diss_table_6_1();
+  std::vector<std::vector<std::string>> rows;
   int lcsh_wins = 0, total_cells = 0;
   for (const CategorySet& s : category_sets()) {
     std::vector<std::string> row = {s.key};
     for (FeatureSet fs : feature_sets()) {
       const std::string f = features::feature_set_name(fs);
-      const double ours = summary["L-C-S-H"][s.key][f].get<double>() - summary["baseline"][s.key][f].get<double>();
+      const double ours =
+          summary.at("L-C-S-H").at(s.key).at(f).get<double>() - summary.at("baseline").at(s.key).at(f).get<double>();
       const double theirs = diss["L-C-S-H"][s.key][f].get<double>() - diss["baseline"][s.key][f].get<double>();
       lcsh_wins += ours > 0;
       ++total_cells;
@@ -388,7 +454,13 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   report.add_markdown("## Increase from baseline to L-C-S-H, TPR points, ours ([Diss])\n\n" +
                       markdown_table({"# categories", "local", "global", "local+global"}, rows));
 
-  rows.clear();
+  return {lcsh_wins, total_cells};
+}
+
+void write_improved(Report& report, const CvTables& t) {
+  const json& summary = t.summary;
+  const json& improved = t.improved;
+  std::vector<std::vector<std::string>> rows;
   for (const Variant& v : variants()) {
     if (v.suffix.empty()) continue;
     for (const std::string& m : v.methods)
@@ -396,72 +468,91 @@ void run_lying_experiment(const ExperimentContext& ctx) {
         std::vector<std::string> row = {m + v.suffix, s.key};
         for (FeatureSet fs : feature_sets()) {
           const std::string f = features::feature_set_name(fs);
-          row.push_back(percent(improved[m + v.suffix][s.key][f].get<double>()) + " (" +
-                        percent(summary[m][s.key][f].get<double>()) + ")");
+          row.push_back(percent(improved.at(m + v.suffix).at(s.key).at(f).get<double>()) + " (" +
+                        percent(summary.at(m).at(s.key).at(f).get<double>()) + ")");
         }
         rows.push_back(row);
       }
   }
-  report.add_markdown("## Beyond [Diss]: our settings, mean TPR, ours ([Diss]'s settings)\n\nSame folds, codebooks "
-                      "and means. (*) the SVMs use gamma = 1/(d var) and class-balanced C; (**) as (*), and the "
-                      "selection masks are searched on inner cross-validated characteristic outputs of the training "
-                      "articles (RBF SVMs reproduce their own training labels, so on the training outputs every mask "
-                      "looks harmless).\n\n" +
-                      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+  report.add_markdown(
+      "## Beyond [Diss]: our settings, mean TPR, ours ([Diss]'s settings)\n\nSame folds, codebooks "
+      "and means. (*) the SVMs use gamma = 1/(d var) and class-balanced C; (**) as (*), and the "
+      "selection masks are searched on inner cross-validated characteristic outputs of the training "
+      "articles (RBF SVMs reproduce their own training labels, so on the training outputs every mask "
+      "looks harmless).\n\n" +
+      markdown_table({"method", "# categories", "local", "global", "local+global"}, rows));
+}
 
-  rows.clear();
-  for (const auto& [key, by_set] : intervals.items()) {
+void write_intervals(Report& report, const CvTables& t) {
+  const json& summary = t.summary;
+  const json& improved = t.improved;
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& [key, by_set] : t.intervals.items()) {
     if (!by_set.contains("7")) continue;
     std::vector<std::string> row = {key};
     for (FeatureSet fs : feature_sets()) {
       const std::string f = features::feature_set_name(fs);
-      const json& iv = by_set["7"][f];
-      const double rate = (summary.contains(key) ? summary : improved)[key]["7"][f].get<double>();
+      const json& iv = by_set.at("7").at(f);
+      const double rate = (summary.contains(key) ? summary : improved).at(key).at("7").at(f).get<double>();
       row.push_back(percent_with_interval(rate, {iv[0].get<double>(), iv[1].get<double>()}));
     }
     rows.push_back(row);
   }
-  report.add_markdown("## Beyond [Diss]: how sure these rates are (7 categories)\n\nMean TPR with its 95% interval: "
-                      "stratified bootstrap over the test articles (2000 resamples; each article is tested once, in "
-                      "its fold), percentile interval. [Diss] reports point estimates only; differences smaller than "
-                      "these intervals are not evidence either way.\n\n" +
-                      markdown_table({"method", "local", "global", "local+global"}, rows));
+  report.add_markdown(
+      "## Beyond [Diss]: how sure these rates are (7 categories)\n\nMean TPR with its 95% interval: "
+      "stratified bootstrap over the test articles (2000 resamples; each article is tested once, in "
+      "its fold), percentile interval. [Diss] reports point estimates only; differences smaller than "
+      "these intervals are not evidence either way.\n\n" +
+      markdown_table({"method", "local", "global", "local+global"}, rows));
+}
 
-  rows.clear();
+void write_characteristics(Report& report, const LyingData& d, const CharacteristicTables& ch) {
+  const auto& names = core::characteristic_names();
+  const auto& articles = d.articles;
+  const json& char_acc = ch.acc_by.at("local+global");
+  const json& char_acc_by = ch.acc_by;
+  const json& char_tpr = ch.tpr;
+  std::vector<std::vector<std::string>> rows;
   double acc_sum = 0, acc_min = 1, acc_max = 0;
   for (int k = 0; k < core::kCharacteristicCount; ++k) {
     const std::string& n = names[static_cast<std::size_t>(k)];
     int carriers = 0;
     for (const auto& a : articles) carriers += a.characteristics.test(static_cast<std::size_t>(k));
-    const double a = char_acc[n].get<double>();
+    const double a = char_acc.at(n).get<double>();
     acc_sum += a;
     acc_min = std::min(acc_min, a);
     acc_max = std::max(acc_max, a);
-    const json& t = char_tpr["local+global"][n];
+    const json& t = char_tpr.at("local+global").at(n);
     rows.push_back({n, std::to_string(carriers), percent(a), t.is_number() ? percent(t.get<double>()) : "n/a",
-                    percent(char_acc_by["local"][n].get<double>()), percent(char_acc_by["global"][n].get<double>())});
+                    percent(char_acc_by.at("local").at(n).get<double>()),
+                    percent(char_acc_by.at("global").at(n).get<double>())});
   }
-  report.add_markdown("## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
-                      "(local and global features). Ours, local+global: " +
-                      percent(acc_min) + " to " + percent(acc_max) + ", mean " +
-                      percent(acc_sum / core::kCharacteristicCount) +
-                      ". A characteristic few articles carry is scored high by an SVM that always says \"absent\"; the "
-                      "TPR column (fraction of the articles with it that were found) shows that.\n\n" +
-                      markdown_table({"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "accuracy local",
-                                      "accuracy global"},
-                                     rows));
+  report.add_markdown(
+      "## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
+      "(local and global features). Ours, local+global: " +
+      percent(acc_min) + " to " + percent(acc_max) + ", mean " + percent(acc_sum / core::kCharacteristicCount) +
+      ". A characteristic few articles carry is scored high by an SVM that always says \"absent\"; the "
+      "TPR column (fraction of the articles with it that were found) shows that.\n\n" +
+      markdown_table(
+          {"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "accuracy local", "accuracy global"},
+          rows));
+}
 
+void write_failures(Report& report, const CvTables& t, std::pair<int, int> wins) {
+  const int lcsh_wins = wins.first, total_cells = wins.second;
+  const LyingCvResult& seven_lg = t.seven.at("local+global");
   std::ostringstream honest;
   honest << "## Where the method fails\n\n"
          << "L-C-S-H beats the baseline in " << lcsh_wins << " of " << total_cells << " cells here ([Diss]: 9 of 9). ";
   for (const CategorySet& s : category_sets()) {
     if (s.key != "7") continue;
-    const Eigen::MatrixXd c = classification::row_normalised(seven["local+global"].confusion_lcsh);
+    const Eigen::MatrixXd c = classification::row_normalised(seven_lg.confusion_lcsh);
     std::vector<std::string> zero;
     for (int w = 0; w < c.rows(); ++w)
-      if (c(w, w) == 0.0 && seven["local+global"].confusion_lcsh.row(w).sum() > 0) zero.push_back(s.categories[static_cast<std::size_t>(w)]);
+      if (c(w, w) == 0.0 && seven_lg.confusion_lcsh.row(w).sum() > 0)
+        zero.push_back(s.categories[static_cast<std::size_t>(w)]);
     honest << "With 7 categories and local+global features, L-C-S-H never recognises: "
-           << (zero.empty() ? std::string("none") : "") ;
+           << (zero.empty() ? std::string("none") : "");
     for (std::size_t i = 0; i < zero.size(); ++i) honest << (i ? ", " : "") << zero[i];
     honest << ". ";
   }
@@ -469,26 +560,31 @@ void run_lying_experiment(const ExperimentContext& ctx) {
             "articles is close to 0, so the SVMs memorise their training set and answer mostly one class on new "
             "articles; the starred rows show what a unit-free gamma and balanced classes change.";
   report.add_markdown(honest.str());
+}
 
+void write_figures(Report& report, const CvTables& t, const LineChart& chart, const LineChart& chart_cv) {
+  const json& confusion = t.confusion;
+  const json& summary = t.summary;
   for (const std::string& m : methods())
     for (const CategorySet& s : category_sets()) {
       std::vector<cv::Mat> images;
       std::vector<std::string> captions;
       for (FeatureSet fs : feature_sets()) {
         const std::string f = features::feature_set_name(fs);
-        const json& c = confusion[m][s.key][f];
-        std::vector<std::vector<double>> mat = c["matrix"].get<std::vector<std::vector<double>>>();
+        const json& c = confusion.at(m).at(s.key).at(f);
+        std::vector<std::vector<double>> mat = c.at("matrix").get<std::vector<std::vector<double>>>();
         images.push_back(draw_confusion_matrix(s.categories, mat,
                                                m + ", " + s.key + " categories, " + f + ": mean TPR " +
-                                                   percent(summary[m][s.key][f].get<double>())));
+                                                   percent(summary.at(m).at(s.key).at(f).get<double>())));
         captions.push_back(f);
       }
       std::string file = "lying_confusion_" + m + "_" + s.key + ".png";
       for (char& ch : file)
         if (ch == '-') ch = '_';
       report.add_figure(file, image_strip(images, captions, 360),
-                        m + ", " + s.key + " categories: confusion matrices (rows = true category), local / global / "
-                                           "local+global features");
+                        m + ", " + s.key +
+                            " categories: confusion matrices (rows = true category), local / global / "
+                            "local+global features");
     }
   if (!chart.series.empty())
     report.add_figure("lying_selection_curves.png", draw_line_chart(chart),
@@ -497,7 +593,37 @@ void run_lying_experiment(const ExperimentContext& ctx) {
   if (!chart_cv.series.empty())
     report.add_figure("lying_selection_curves_cross_validated.png", draw_line_chart(chart_cv),
                       "The same search on inner cross-validated C outputs (**), with our SVM settings");
-  stage_done("report");
+}
+
+}  // namespace
+
+void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOptions& options) {
+  if (auto e = options.validate()) throw Error("experiment lying", *e);
+  Report report("lying", run_info(ctx, options.to_json(), options.flags()));
+  StageClock clock{report};
+  // Set-up and run: the data, the cross-validation of every cell.
+  const LyingData data = prepare_data(ctx, options, report, clock);
+  const CvTables t = cross_validate_all(ctx, data);
+  clock.done("cross_validation");
+
+  // Score: the characteristics, the selection curves.
+  const CharacteristicTables ch = characteristic_tables(t.seven);
+  json curves, curves_cv;
+  const LineChart chart = selection_chart(t.three_lg, "Fig. 3.25: training C outputs, 3 categories, l+g", curves);
+  const LineChart chart_cv =
+      selection_chart(t.three_lg_cv, "Fig. 3.25 (**): cross-validated C outputs, 3 cat., l+g", curves_cv);
+
+  // Write.
+  write_results(report, data, t, ch, curves, curves_cv);
+  write_dataset_paragraph(report, data, ctx.quick);
+  write_table_6_1(report, t.summary);
+  const std::pair<int, int> wins = write_increase(report, t.summary);
+  write_improved(report, t);
+  write_intervals(report, t);
+  write_characteristics(report, data, ch);
+  write_failures(report, t, wins);
+  write_figures(report, t, chart, chart_cv);
+  clock.done("report");
   report.write();
 }
 

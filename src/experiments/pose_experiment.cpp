@@ -8,25 +8,28 @@
 #include <filesystem>
 #include <map>
 #include <memory>
-#include <set>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <set>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
-#include "clothsense/experiments/plot.hpp"
 #include "clothsense/experiments/pose.hpp"
+#include "clothsense/groundtruth/true_surface.hpp"
+#include "clothsense/report/plot.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/simulation/datasets.hpp"
 #include "clothsense/simulation/render_scene.hpp"
 #include "clothsense/tracking/mesh_tracker.hpp"
-#include "true_surface.hpp"
+#include "pose_scoring.hpp"
 
 namespace clothsense::experiments {
+
+using namespace clothsense::report;  // Report, markdown_table, percent, fixed, plots, statistics
 
 namespace {
 
@@ -54,7 +57,8 @@ Sequence read_sequence(const core::DatasetItem& item) {
   Eigen::Matrix4d T;
   const auto& rows = labels.at("T_world_camera");
   for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) T(r, c) = rows.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
+    for (int c = 0; c < 4; ++c)
+      T(r, c) = rows.at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
   Eigen::Isometry3d T_world_camera;
   T_world_camera.matrix() = T;
   s.T_camera_world = T_world_camera.inverse();
@@ -66,7 +70,7 @@ std::string frame_file(const Sequence& s, int frame, const std::string& suffix) 
 }
 
 // True mesh of a frame in the camera frame.
-using TrueMesh = truth::TrueSurface;
+using TrueMesh = groundtruth::TrueSurface;
 TrueMesh read_true_mesh(const Sequence& s, int frame) {
   const std::string path = frame_file(s, frame, "vertices.ply");
   const core::Mesh m = core::read_ply(path);
@@ -77,47 +81,25 @@ TrueMesh read_true_mesh(const Sequence& s, int frame) {
 }
 
 // The garment point each vertex was placed on in the first frame.
-using Anchor = truth::SurfacePoint;
-Anchor nearest_on_mesh(const Eigen::Vector3d& p, const TrueMesh& t) { return truth::nearest_on_surface(p, t); }
+using Anchor = groundtruth::SurfacePoint;
+Anchor nearest_on_mesh(const Eigen::Vector3d& p, const TrueMesh& t) {
+  return groundtruth::nearest_on_surface(p, t);
+}
 std::vector<Anchor> anchor_vertices(const Eigen::Matrix3Xd& V, const TrueMesh& truth) {
   std::vector<Anchor> out;
   out.reserve(static_cast<std::size_t>(V.cols()));
   for (int i = 0; i < V.cols(); ++i) out.push_back(nearest_on_mesh(V.col(i), truth));
   return out;
 }
-Eigen::Vector3d anchor_position(const Anchor& a, const TrueMesh& t) { return truth::position(a, t); }
 
-struct Score {
-  double se_all = 0, se_boundary = 0, se_3d = 0;
-  double se_surface_px = 0, se_surface_3d = 0;  // vertex to the nearest point of the true mesh ([Diss]'s reading)
-  long n_all = 0, n_boundary = 0, n_total = 0;
-  int lost_frames = 0, frames = 0;
-  double track_s = 0;
-  std::vector<double> rmse_per_frame_mm;
-  void add(const Score& o) {
-    se_all += o.se_all, se_boundary += o.se_boundary, se_3d += o.se_3d;
-    se_surface_px += o.se_surface_px, se_surface_3d += o.se_surface_3d;
-    n_all += o.n_all, n_boundary += o.n_boundary, n_total += o.n_total;
-    lost_frames += o.lost_frames, frames += o.frames, track_s += o.track_s;
-  }
-  nlohmann::json to_json() const {
-    return {{"mse_all_px2", n_all ? se_all / n_all : 0.0},
-            {"mse_boundary_px2", n_boundary ? se_boundary / n_boundary : 0.0},
-            {"viewed_pct", n_total ? 100.0 * n_all / n_total : 0.0},
-            {"rmse_3d_mm", n_all ? 1000.0 * std::sqrt(se_3d / n_all) : 0.0},
-            {"mse_surface_px2", n_all ? se_surface_px / n_all : 0.0},
-            {"rmse_surface_mm", n_all ? 1000.0 * std::sqrt(se_surface_3d / n_all) : 0.0},
-            {"lost_frames", lost_frames},
-            {"frames", frames}};
-  }
-};
+using Score = PoseScore;
 
 struct RunOutput {
   Score score;
   std::vector<cv::Mat> overlays;  // a few frames, Fig. 5.16 style
   std::vector<int> overlay_frames;
   nlohmann::json frame_log = nlohmann::json::array();  // with frame_log: one record per frame
-  std::vector<cv::Mat> frame_views;                      // with frame_log: every 3rd frame, mask and mesh
+  std::vector<cv::Mat> frame_views;                    // with frame_log: every 3rd frame, mask and mesh
   std::vector<std::string> frame_captions;
 };
 
@@ -130,11 +112,16 @@ cv::Mat frame_view(const core::RgbdFrame& f, const cv::Mat& mask, const cv::Mat&
     for (int x = 0; x < img.cols; ++x) {
       const bool m = mask.at<uchar>(y, x) != 0, g = gt.at<uchar>(y, x) == garment_id;
       cv::Vec3b tint;
-      if (m && g) tint = {0, 200, 0};
-      else if (m && gt.at<uchar>(y, x) == simulation::kMaskTable) tint = {0, 220, 255};
-      else if (m) tint = {0, 0, 255};
-      else if (g) tint = {255, 0, 0};
-      else continue;
+      if (m && g)
+        tint = {0, 200, 0};
+      else if (m && gt.at<uchar>(y, x) == simulation::kMaskTable)
+        tint = {0, 220, 255};
+      else if (m)
+        tint = {0, 0, 255};
+      else if (g)
+        tint = {255, 0, 0};
+      else
+        continue;
       cv::Vec3b& px = img.at<cv::Vec3b>(y, x);
       for (int c = 0; c < 3; ++c) px[c] = static_cast<uchar>((px[c] + tint[c]) / 2);
     }
@@ -163,6 +150,35 @@ SequenceData read_sequence_data(const Sequence& s) {
   return d;
 }
 
+// The frame log's record of frame t, and every 3rd frame's picture.
+void log_frame(RunOutput& out, const Sequence& s, const core::RgbdFrame& f, const tracking::TrackFrameResult& r,
+               const cv::Mat& gt_mask, int t, const FrameError& fe, const tracking::TrackingMesh& mesh) {
+  // The mask against the truth: precision (mask on the garment), recall (garment in the mask), table share.
+  const cv::Mat g = gt_mask == s.garment_id, tab = gt_mask == simulation::kMaskTable;
+  const double m_area = cv::countNonZero(r.mask), g_area = cv::countNonZero(g);
+  const double both = cv::countNonZero(r.mask & g), on_table = cv::countNonZero(r.mask & tab);
+  out.frame_log.push_back({{"frame", t},
+                           {"lost", r.lost},
+                           {"reinitialised", r.reinitialised},
+                           {"mu_d_m", r.mu_d_m},
+                           {"mask_area_fraction", r.mask_area_fraction},
+                           {"visible_fraction", r.visible_fraction},
+                           {"mask_precision", m_area > 0 ? both / m_area : 0.0},
+                           {"mask_recall", g_area > 0 ? both / g_area : 0.0},
+                           {"mask_table_share", m_area > 0 ? on_table / m_area : 0.0},
+                           {"mse_px2", fe.n ? fe.se_px / fe.n : 0.0},
+                           {"rmse_3d_mm", fe.n ? 1000.0 * std::sqrt(fe.se_3d / fe.n) : 0.0},
+                           {"mean_z_m", r.vertices.row(2).mean()},
+                           {"grasp_points", r.grasp_points},
+                           {"grasp_span_m", r.grasp_span_m},
+                           {"iterations", r.iterations},
+                           {"correspondences", r.correspondences}});
+  if (t % 3 == 0 || r.reinitialised) {
+    out.frame_views.push_back(frame_view(f, r.mask, gt_mask, s.garment_id, mesh, r.vertices, r.lost));
+    out.frame_captions.push_back(std::to_string(t) + (r.lost ? " lost" : "") + (r.reinitialised ? " reinit" : ""));
+  }
+}
+
 RunOutput track_sequence(const Sequence& s, const SequenceData& data, const tracking::TrackerOptions& options,
                          const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays,
                          bool true_masks = false, bool frame_log = false) {
@@ -187,71 +203,19 @@ RunOutput track_sequence(const Sequence& s, const SequenceData& data, const trac
     const core::RgbdFrame& f = data.frames[static_cast<std::size_t>(t)];
     const auto t0 = Clock::now();
     const cv::Mat gt_mask = read_true_mask(t);
-    const tracking::TrackFrameResult r = true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id)) : tracker.track(f);
+    const tracking::TrackFrameResult r =
+        true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id)) : tracker.track(f);
     out.score.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const TrueMesh& truth = data.truth[static_cast<std::size_t>(t)];
     if (t == 0) anchors = anchor_vertices(r.vertices, truth);
     ++out.score.frames;
     if (r.lost) ++out.score.lost_frames;
-    double se3 = 0, se2 = 0;
-    long n = 0;
-    for (int i = 0; i < r.vertices.cols(); ++i) {
-      ++out.score.n_total;
-      const Eigen::Vector3d p = anchor_position(anchors[static_cast<std::size_t>(i)], truth);
-      if (!(p.z() > 0)) continue;
-      const Eigen::Vector2d q = f.camera.project(p);
-      const int x = static_cast<int>(std::lround(q.x())), y = static_cast<int>(std::lround(q.y()));
-      // Viewed: the true point projects onto the garment and is not hidden (its depth matches what is seen).
-      if (x < 0 || y < 0 || x >= gt_mask.cols || y >= gt_mask.rows || gt_mask.at<uchar>(y, x) != s.garment_id) continue;
-      const float d = f.depth_m.at<float>(y, x);
-      if (d > 0 && std::abs(d - p.z()) > 0.03) continue;
-      const Eigen::Vector3d v = r.vertices.col(i);
-      const double e2px = v.z() > 0 ? (f.camera.project(v) - q).squaredNorm() : 1e6;
-      const double e3 = (v - p).squaredNorm();
-      out.score.se_all += e2px;
-      out.score.se_3d += e3;
-      se2 += e2px;
-      // [Diss Table 5.1]'s reading: "the distance from actual points in the simulated point cloud to the mesh
-      // vertices", i.e. to the nearest true point, whichever garment point it is (sliding is not counted).
-      const Eigen::Vector3d w = nearest_on_mesh(v, truth).point;
-      out.score.se_surface_px += v.z() > 0 && w.z() > 0 ? (f.camera.project(v) - f.camera.project(w)).squaredNorm() : 1e6;
-      out.score.se_surface_3d += (v - w).squaredNorm();
-      ++out.score.n_all;
-      se3 += e3;
-      ++n;
-      if (tracker.mesh().boundary[static_cast<std::size_t>(i)]) {
-        out.score.se_boundary += e2px;
-        ++out.score.n_boundary;
-      }
-    }
-    out.score.rmse_per_frame_mm.push_back(n ? 1000.0 * std::sqrt(se3 / n) : 0.0);
-    if (frame_log) {
-      // The mask against the truth: precision (mask on the garment), recall (garment in the mask), table share.
-      const cv::Mat g = gt_mask == s.garment_id, tab = gt_mask == simulation::kMaskTable;
-      const double m_area = cv::countNonZero(r.mask), g_area = cv::countNonZero(g);
-      const double both = cv::countNonZero(r.mask & g), on_table = cv::countNonZero(r.mask & tab);
-      out.frame_log.push_back({{"frame", t},
-                               {"lost", r.lost},
-                               {"reinitialised", r.reinitialised},
-                               {"mu_d_m", r.mu_d_m},
-                               {"mask_area_fraction", r.mask_area_fraction},
-                               {"visible_fraction", r.visible_fraction},
-                               {"mask_precision", m_area > 0 ? both / m_area : 0.0},
-                               {"mask_recall", g_area > 0 ? both / g_area : 0.0},
-                               {"mask_table_share", m_area > 0 ? on_table / m_area : 0.0},
-                               {"mse_px2", n ? se2 / n : 0.0},
-                               {"rmse_3d_mm", n ? 1000.0 * std::sqrt(se3 / n) : 0.0},
-                               {"mean_z_m", r.vertices.row(2).mean()},
-                               {"grasp_points", r.grasp_points},
-                               {"grasp_span_m", r.grasp_span_m},
-                               {"iterations", r.iterations},
-                               {"correspondences", r.correspondences}});
-      if (t % 3 == 0 || r.reinitialised) {
-        out.frame_views.push_back(frame_view(f, r.mask, gt_mask, s.garment_id, tracker.mesh(), r.vertices, r.lost));
-        out.frame_captions.push_back(std::to_string(t) + (r.lost ? " lost" : "") + (r.reinitialised ? " reinit" : ""));
-      }
-    }
-    if (keep_overlays && (t == 0 || t == n_frames - 1 || t == n_frames / 4 || t == n_frames / 2 || t == 3 * n_frames / 4) &&
+    const FrameError fe =
+        score_frame(r.vertices, anchors, truth, f, gt_mask, s.garment_id, tracker.mesh().boundary, out.score);
+    out.score.rmse_per_frame_mm.push_back(fe.n ? 1000.0 * std::sqrt(fe.se_3d / fe.n) : 0.0);
+    if (frame_log) log_frame(out, s, f, r, gt_mask, t, fe, tracker.mesh());
+    if (keep_overlays &&
+        (t == 0 || t == n_frames - 1 || t == n_frames / 4 || t == n_frames / 2 || t == 3 * n_frames / 4) &&
         (out.overlay_frames.empty() || out.overlay_frames.back() != t)) {
       tracking::TrackingMesh shown = tracker.mesh();
       out.overlays.push_back(tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
@@ -267,7 +231,8 @@ constexpr const char* kTrueMaskRun = "S+D+C+B true masks";
 // Beyond [Diss]: the correspondence term from optical flow instead of matched features (flow_correspondence.hpp).
 constexpr const char* kFlowRun = "S+D+C+B flow";
 constexpr const char* kFlowRunC = "S+D+C flow";
-// Beyond [Diss]: the mesh moved by a rigid motion fitted to the correspondences before minimising (rigid_prediction.hpp).
+// Beyond [Diss]: the mesh moved by a rigid motion fitted to the correspondences before minimising
+// (rigid_prediction.hpp).
 constexpr const char* kRigidRun = "S+D+C+B rigid";
 constexpr const char* kFlowRigidRun = "S+D+C+B flow rigid";
 
@@ -279,7 +244,7 @@ tracking::TrackerOptions diss_options() {
   o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
   o.segmentation.mu_from_depth_under_mesh = false;
   o.segmentation.first_frame_refinements = 0;  // one cut of the first frame
-  o.stable_alpha = false;                       // alpha = 4 in every frame (the divergence guard stays on)
+  o.stable_alpha = false;                      // alpha = 4 in every frame (the divergence guard stays on)
   o.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
   o.track_while_lost = false;
   o.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
@@ -304,11 +269,52 @@ std::shared_ptr<const segmentation::SkinDetector> train_skin(const std::vector<S
   return d;
 }
 
-}  // namespace
+// [Diss Table 5.1]: MSE of the projected vertices (all, boundary) and the share of vertices viewed, per energy.
+struct DissTable51Row {
+  const char* energy;
+  double mse_all_px2, mse_boundary_px2, viewed_pct;
+};
+constexpr DissTable51Row kDissTable51[] = {
+    {"S+D+C", 6.46, 6.75, 87.85}, {"S+D+B", 6.25, 6.19, 87.85}, {"S+D+C+B", 6.23, 5.93, 87.85}};
 
-void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptions& options) {
-  if (options.articles < 0) throw Error("experiment pose", "articles must be >= 0");
-  Report report("pose", ctx);
+nlohmann::json diss_json() {
+  nlohmann::json j = nlohmann::json::object();
+  for (const auto& d : kDissTable51)
+    j[d.energy] = {
+        {"mse_all_px2", d.mse_all_px2}, {"mse_boundary_px2", d.mse_boundary_px2}, {"viewed_pct", d.viewed_pct}};
+  return j;
+}
+
+/// [Diss]'s row to compare run `v` with: its own energy, else S+D+C for the "S+D+C ..." runs, else S+D+C+B.
+const DissTable51Row& diss_row(const std::string& v) {
+  const std::string energy = v == "S+D+C" || v == "S+D+B" || v == "S+D+C+B" ? v
+                             : v.rfind("S+D+C ", 0) == 0                    ? std::string("S+D+C")
+                                                                            : std::string("S+D+C+B");
+  for (const auto& d : kDissTable51)
+    if (energy == d.energy) return d;
+  return kDissTable51[2];
+}
+
+std::string num(double x, int d = 2) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%.*f", d, x);
+  return std::string(b);
+}
+
+const std::vector<std::string> kVariants = {"S+D+C", "S+D+B", "S+D+C+B"};
+
+/// The sequences to track, their articles, and a skin detector per article (trained on the other articles).
+struct PoseData {
+  std::vector<Sequence> seqs;
+  std::set<int> articles;
+  std::map<int, std::shared_ptr<const segmentation::SkinDetector>> skin;
+};
+
+PoseData load_pose_data(const ExperimentContext& ctx, const PoseExperimentOptions& options, Report& report) {
+  PoseData pd;
+  auto& seqs = pd.seqs;
+  auto& articles = pd.articles;
+  auto& skin = pd.skin;
   const auto t_gen = Clock::now();
   simulation::DatasetOptions dopt;
   dopt.out_dir = data_dir(ctx, "track");
@@ -320,14 +326,11 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   const core::DatasetIndex index = core::read_dataset_index(dopt.out_dir);
   report.add_timing("generate", std::chrono::duration<double>(Clock::now() - t_gen).count());
 
-  std::vector<Sequence> seqs;
   for (const auto& item : index.items) seqs.push_back(read_sequence(item));
   if (seqs.empty()) throw Error(dopt.out_dir, "the track dataset holds no sequence");
-  std::set<int> articles;
   for (const auto& s : seqs) articles.insert(s.article);
 
   const auto t_skin = Clock::now();
-  std::map<int, std::shared_ptr<const segmentation::SkinDetector>> skin;
   for (int a : articles) {
     skin[a] = train_skin(seqs, articles.size() > 1 ? a : -1);
     if (!skin[a]->trained()) {
@@ -335,7 +338,8 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       continue;
     }
     // Kept beside the data, for `clothsense track --skin-model` on the same sequences.
-    skin[a]->save((fs::path(data_dir(ctx, "skin")) / ("skin_model_for_article_" + std::to_string(a) + ".txt")).string());
+    skin[a]->save(
+        (fs::path(data_dir(ctx, "skin")) / ("skin_model_for_article_" + std::to_string(a) + ".txt")).string());
   }
   report.add_timing("train_skin", std::chrono::duration<double>(Clock::now() - t_skin).count());
   if (!options.motion.empty()) {
@@ -352,140 +356,188 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
                seqs.end());
   }
 
-  const std::vector<std::string> variants = {"S+D+C", "S+D+B", "S+D+C+B"};
-  const tracking::TrackerOptions defaults;
-  report.config = {{"variants", variants},
-                   {"articles_requested", options.articles},
-                   {"lambda_c", defaults.lambda_c},
-                   {"lambda_d", defaults.lambda_d},
-                   {"lambda_b", defaults.lambda_b},
-                   {"alpha", defaults.alpha},
-                   {"max_iterations", defaults.max_iterations},
-                   {"predict_translation", defaults.predict_translation},
-                   {"sigma_t_m", defaults.segmentation.graph_cut.sigma_t_m},
-                   {"adaptive_sigma_t", defaults.segmentation.adaptive_sigma_t},
-                   {"sigma_t_factor", defaults.segmentation.sigma_t_factor},
-                   {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
-                   {"metric_area", defaults.metric_area},
-                   {"exclude_support", "always (table top found by RANSAC, dropped from the garment mask)"},
-                   {"track_while_lost", defaults.track_while_lost},
-                   {"placement", "grasp points"},
-                   {"recover_on_regrasp", defaults.recover_on_regrasp},
-                   {"regrasp_span_fraction", defaults.regrasp_span_fraction},
-                   {"diss_run", "S+D+C+B [Diss]: prediction off, fixed alpha and sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel "
-                                 "areas, table "
-                                "kept, mesh frozen while lost, principal-axes placement, area recovery"},
-                   {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
-                   {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
-                   {"rigid_runs", "S+D+C+B rigid, S+D+C+B flow rigid: RANSAC rigid prediction (beyond Diss)"},
-                   {"features", "sift (Diss: SURF)"},
-                   {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
-                   {"first_frame_mu_d", "median depth of the image's central ninth"},
-                   {"sequences", seqs.size()},
-                   {"motion_filter", options.motion},
-                   {"articles", articles.size()}};
+  return pd;
+}
 
+nlohmann::json config_json(const PoseExperimentOptions& options, const PoseData& pd) {
+  const auto& variants = kVariants;
+  const auto& seqs = pd.seqs;
+  const auto& articles = pd.articles;
+  const tracking::TrackerOptions defaults;
+  return {{"variants", variants},
+          {"articles_requested", options.articles},
+          {"lambda_c", defaults.lambda_c},
+          {"lambda_d", defaults.lambda_d},
+          {"lambda_b", defaults.lambda_b},
+          {"alpha", defaults.alpha},
+          {"max_iterations", defaults.max_iterations},
+          {"predict_translation", defaults.predict_translation},
+          {"sigma_t_m", defaults.segmentation.graph_cut.sigma_t_m},
+          {"adaptive_sigma_t", defaults.segmentation.adaptive_sigma_t},
+          {"sigma_t_factor", defaults.segmentation.sigma_t_factor},
+          {"mu_from_depth_under_mesh", defaults.segmentation.mu_from_depth_under_mesh},
+          {"metric_area", defaults.metric_area},
+          {"exclude_support", "always (table top found by RANSAC, dropped from the garment mask)"},
+          {"track_while_lost", defaults.track_while_lost},
+          {"placement", "grasp points"},
+          {"recover_on_regrasp", defaults.recover_on_regrasp},
+          {"regrasp_span_fraction", defaults.regrasp_span_fraction},
+          {"diss_run",
+           "S+D+C+B [Diss]: prediction off, fixed alpha and sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel "
+           "areas, table "
+           "kept, mesh frozen while lost, principal-axes placement, area recovery"},
+          {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
+          {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
+          {"rigid_runs", "S+D+C+B rigid, S+D+C+B flow rigid: RANSAC rigid prediction (beyond Diss)"},
+          {"features", "sift (Diss: SURF)"},
+          {"skin_detector", "CrCb histogram, trained on the other articles' textured frames"},
+          {"first_frame_mu_d", "median depth of the image's central ninth"},
+          {"sequences", seqs.size()},
+          {"motion_filter", options.motion},
+          {"articles", articles.size()}};
+}
+
+/// The runs of one sequence: the three energies, [Diss]'s method, the oracle and the runs beyond [Diss]; the
+/// regrasp sequences also without reinitialisation and with each of its departures switched back.
+std::vector<std::pair<std::string, tracking::TrackerOptions>> runs_for(const Sequence& s) {
+  std::vector<std::pair<std::string, tracking::TrackerOptions>> runs;
+  for (const auto& v : kVariants) {
+    tracking::TrackerOptions o;
+    o.variant = tracking::EnergyVariant::parse(v);
+    runs.push_back({v, o});
+  }
+  runs.push_back({kDissRun, diss_options()});
+  runs.push_back({kTrueMaskRun, tracking::TrackerOptions{}});
+  for (const char* flow_run : {kFlowRunC, kFlowRun}) {
+    tracking::TrackerOptions o;
+    o.variant = tracking::EnergyVariant::parse(flow_run == kFlowRun ? "S+D+C+B" : "S+D+C");
+    o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+    runs.push_back({flow_run, o});
+  }
+  for (const char* rigid_run : {kRigidRun, kFlowRigidRun}) {
+    tracking::TrackerOptions o;
+    o.predict_rigid = true;
+    if (rigid_run == kFlowRigidRun) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+    runs.push_back({rigid_run, o});
+  }
+  if (s.motion == "regrasp") {
+    tracking::TrackerOptions o;
+    o.reinitialise = false;
+    runs.push_back({"S+D+C+B no reinit", o});
+    // Each departure of the reinitialisation switched back to [Diss] alone.
+    tracking::TrackerOptions frozen;
+    frozen.track_while_lost = false;
+    runs.push_back({"S+D+C+B frozen while lost", frozen});
+    tracking::TrackerOptions axes;
+    axes.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
+    runs.push_back({"S+D+C+B axes placement", axes});
+    tracking::TrackerOptions area;
+    area.recover_on_regrasp = false;
+    runs.push_back({"S+D+C+B area recovery", area});
+    tracking::TrackerOptions table;
+    table.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
+    runs.push_back({"S+D+C+B with table", table});
+  }
+  return runs;
+}
+
+/// Everything the tracking of every sequence gives.
+struct PoseRuns {
   nlohmann::json sequences = nlohmann::json::object();
   std::map<std::string, Score> table;
   std::map<std::string, std::map<std::string, Score>> regrasp;  // run -> texture -> pooled over the regrasp sequences
-  std::map<std::string, std::vector<double>> curve;  // error per frame of the first Table 5.1 sequence
+  std::map<std::string, std::vector<double>> curve;             // error per frame of the first Table 5.1 sequence
   std::string curve_id;
   cv::Mat strip;
   std::vector<cv::Mat> regrasp_views;
   std::vector<std::string> regrasp_captions;
   double track_s = 0;
   long frames_tracked = 0;
-  const auto t_track = Clock::now();
+};
+
+// --frame-log: per sequence and run, the frame records (JSON) and strips of four frame views.
+void write_frame_log(const ExperimentContext& ctx, const Sequence& s, const std::string& name, const RunOutput& r) {
+  const std::string dir = (fs::path(ctx.out_dir) / "pose_frames").string();
+  core::ensure_directory(dir);
+  std::string stem = s.id + "__" + name;
+  for (char& c : stem)
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '-';
+  core::write_text_file((fs::path(dir) / (stem + ".json")).string(), r.frame_log.dump(1) + "\n");
+  for (std::size_t k = 0; k < r.frame_views.size(); k += 4) {  // strips of four frames
+    const std::size_t e = std::min(r.frame_views.size(), k + 4);
+    const std::vector<cv::Mat> views(r.frame_views.begin() + static_cast<long>(k),
+                                     r.frame_views.begin() + static_cast<long>(e));
+    const std::vector<std::string> caps(r.frame_captions.begin() + static_cast<long>(k),
+                                        r.frame_captions.begin() + static_cast<long>(e));
+    core::write_image((fs::path(dir) / (stem + "_" + std::to_string(k / 4) + ".png")).string(),
+                      image_strip(views, caps, 300));
+  }
+}
+
+void record_run(PoseRuns& pr, const Sequence& s, const std::string& name, const RunOutput& r, bool overlays,
+                bool table_seq) {
+  auto& track_s = pr.track_s;
+  auto& frames_tracked = pr.frames_tracked;
+  auto& regrasp = pr.regrasp;
+  auto& table = pr.table;
+  auto& curve_id = pr.curve_id;
+  auto& curve = pr.curve;
+  auto& strip = pr.strip;
+  auto& regrasp_views = pr.regrasp_views;
+  auto& regrasp_captions = pr.regrasp_captions;
+  track_s += r.score.track_s;
+  frames_tracked += r.score.frames;
+  if (s.motion == "regrasp") regrasp[name][s.texture].add(r.score);
+  if (table_seq) {
+    table[name].add(r.score);
+    if (curve_id.empty() || curve_id == s.id) {
+      curve_id = s.id;
+      curve[name] = r.score.rmse_per_frame_mm;
+    }
+  }
+  if (overlays && table_seq && !r.overlays.empty()) {
+    std::vector<std::string> caps;
+    for (int f : r.overlay_frames) caps.push_back("frame " + std::to_string(f));
+    strip = image_strip(r.overlays, caps);
+  }
+  if (overlays && s.motion == "regrasp" && !r.overlays.empty()) {
+    regrasp_views.push_back(r.overlays.back());
+    regrasp_captions.push_back(s.id + " " + name + " (last frame)");
+  }
+}
+
+PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& options, PoseData& pd) {
+  PoseRuns pr;
   std::size_t done = 0;
-  for (const auto& s : seqs) {
+  for (const auto& s : pd.seqs) {
     const bool table_seq = s.object == "shirt" && s.texture == "textured" && s.motion != "regrasp";
     nlohmann::json per = nlohmann::json::object();
-    std::vector<std::pair<std::string, tracking::TrackerOptions>> runs;
-    for (const auto& v : variants) {
-      tracking::TrackerOptions o;
-      o.variant = tracking::EnergyVariant::parse(v);
-      runs.push_back({v, o});
-    }
-    runs.push_back({kDissRun, diss_options()});
-    runs.push_back({kTrueMaskRun, tracking::TrackerOptions{}});
-    for (const char* flow_run : {kFlowRunC, kFlowRun}) {
-      tracking::TrackerOptions o;
-      o.variant = tracking::EnergyVariant::parse(flow_run == kFlowRun ? "S+D+C+B" : "S+D+C");
-      o.correspondence_source = tracking::CorrespondenceSource::kFlow;
-      runs.push_back({flow_run, o});
-    }
-    for (const char* rigid_run : {kRigidRun, kFlowRigidRun}) {
-      tracking::TrackerOptions o;
-      o.predict_rigid = true;
-      if (rigid_run == kFlowRigidRun) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
-      runs.push_back({rigid_run, o});
-    }
-    if (s.motion == "regrasp") {
-      tracking::TrackerOptions o;
-      o.reinitialise = false;
-      runs.push_back({"S+D+C+B no reinit", o});
-      // Each departure of the reinitialisation switched back to [Diss] alone.
-      tracking::TrackerOptions frozen;
-      frozen.track_while_lost = false;
-      runs.push_back({"S+D+C+B frozen while lost", frozen});
-      tracking::TrackerOptions axes;
-      axes.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
-      runs.push_back({"S+D+C+B axes placement", axes});
-      tracking::TrackerOptions area;
-      area.recover_on_regrasp = false;
-      runs.push_back({"S+D+C+B area recovery", area});
-      tracking::TrackerOptions table;
-      table.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
-      runs.push_back({"S+D+C+B with table", table});
-    }
+    const auto runs = runs_for(s);
     const SequenceData data = read_sequence_data(s);
     for (const auto& [name, o] : runs) {
-      const bool overlays = (table_seq && name == "S+D+C+B" && strip.empty()) ||
-                            (s.motion == "regrasp" && s.texture == "textured" && regrasp_views.size() < 4 &&
+      const bool overlays = (table_seq && name == "S+D+C+B" && pr.strip.empty()) ||
+                            (s.motion == "regrasp" && s.texture == "textured" && pr.regrasp_views.size() < 4 &&
                              (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
-      const RunOutput r = track_sequence(s, data, o, skin[s.article], overlays, name == kTrueMaskRun, options.frame_log);
+      const RunOutput r =
+          track_sequence(s, data, o, pd.skin[s.article], overlays, name == kTrueMaskRun, options.frame_log);
       per[name] = r.score.to_json();
-      if (options.frame_log) {
-        const std::string dir = (fs::path(ctx.out_dir) / "pose_frames").string();
-        core::ensure_directory(dir);
-        std::string stem = s.id + "__" + name;
-        for (char& c : stem)
-          if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_') c = '-';
-        core::write_text_file((fs::path(dir) / (stem + ".json")).string(), r.frame_log.dump(1) + "\n");
-        for (std::size_t k = 0; k < r.frame_views.size(); k += 4) {  // strips of four frames
-          const std::size_t e = std::min(r.frame_views.size(), k + 4);
-          const std::vector<cv::Mat> views(r.frame_views.begin() + static_cast<long>(k), r.frame_views.begin() + static_cast<long>(e));
-          const std::vector<std::string> caps(r.frame_captions.begin() + static_cast<long>(k),
-                                              r.frame_captions.begin() + static_cast<long>(e));
-          core::write_image((fs::path(dir) / (stem + "_" + std::to_string(k / 4) + ".png")).string(),
-                            image_strip(views, caps, 300));
-        }
-      }
-      track_s += r.score.track_s;
-      frames_tracked += r.score.frames;
-      if (s.motion == "regrasp") regrasp[name][s.texture].add(r.score);
-      if (table_seq) {
-        table[name].add(r.score);
-        if (curve_id.empty() || curve_id == s.id) {
-          curve_id = s.id;
-          curve[name] = r.score.rmse_per_frame_mm;
-        }
-      }
-      if (overlays && table_seq && !r.overlays.empty()) {
-        std::vector<std::string> caps;
-        for (int f : r.overlay_frames) caps.push_back("frame " + std::to_string(f));
-        strip = image_strip(r.overlays, caps);
-      }
-      if (overlays && s.motion == "regrasp" && !r.overlays.empty()) {
-        regrasp_views.push_back(r.overlays.back());
-        regrasp_captions.push_back(s.id + " " + name + " (last frame)");
-      }
+      if (options.frame_log) write_frame_log(ctx, s, name, r);
+      record_run(pr, s, name, r, overlays, table_seq);
     }
-    sequences[s.id] = per;
-    core::report(ctx.progress, "tracking sequences", ++done, seqs.size());
+    pr.sequences[s.id] = per;
+    core::report(ctx.progress, "tracking sequences", ++done, pd.seqs.size());
   }
-  report.add_timing("track", std::chrono::duration<double>(Clock::now() - t_track).count());
+  return pr;
+}
 
+/// Writes the results; returns Table 5.1 (run -> columns).
+nlohmann::json write_results(Report& report, const PoseRuns& pr) {
+  const auto& variants = kVariants;
+  auto table = pr.table;
+  const auto& sequences = pr.sequences;
+  const auto& regrasp = pr.regrasp;
+  const double track_s = pr.track_s;
+  const long frames_tracked = pr.frames_tracked;
   nlohmann::json t51 = nlohmann::json::object();
   for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
   for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun, kFlowRigidRun})
@@ -497,56 +549,55 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
     for (const auto& [texture, score] : by_texture) jregrasp[name][texture] = score.to_json();
   report.results["regrasp"] = jregrasp;
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
-  report.results["diss"] = {{"S+D+C", {{"mse_all_px2", 6.46}, {"mse_boundary_px2", 6.75}, {"viewed_pct", 87.85}}},
-                            {"S+D+B", {{"mse_all_px2", 6.25}, {"mse_boundary_px2", 6.19}, {"viewed_pct", 87.85}}},
-                            {"S+D+C+B", {{"mse_all_px2", 6.23}, {"mse_boundary_px2", 5.93}, {"viewed_pct", 87.85}}}};
+  report.results["diss"] = diss_json();
+  return t51;
+}
 
-  // Markdown: Table 5.1 beside [Diss]'s numbers.
+void write_table_5_1(Report& report, const nlohmann::json& t51, const std::string& motion) {
   std::vector<std::vector<std::string>> rows;
-  auto num = [](double x, int d = 2) {
-    char b[32];
-    std::snprintf(b, sizeof b, "%.*f", d, x);
-    return std::string(b);
-  };
-  const std::map<std::string, std::array<double, 3>> diss = {
-      {"S+D+C", {6.46, 6.75, 87.85}}, {"S+D+B", {6.25, 6.19, 87.85}}, {"S+D+C+B", {6.23, 5.93, 87.85}}};
-  for (const std::string& v :
-       std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun,
-                                kFlowRigidRun}) {
+  for (const std::string& v : std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC,
+                                                       kFlowRun, kRigidRun, kFlowRigidRun}) {
     if (!t51.contains(v)) continue;
-    const auto j = t51[v];
+    const auto j = t51.at(v);
     if (j.empty()) continue;
-    const auto dv = diss.at(diss.count(v) ? v : v.rfind("S+D+C ", 0) == 0 ? std::string("S+D+C") : std::string("S+D+C+B"));
-    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv[0]), num(j["mse_boundary_px2"].get<double>()),
-                    num(dv[1]), num(j["viewed_pct"].get<double>(), 1), num(dv[2], 1),
-                    num(j["rmse_3d_mm"].get<double>(), 1), num(j["mse_surface_px2"].get<double>()),
-                    num(j["rmse_surface_mm"].get<double>(), 1), std::to_string(j["lost_frames"].get<int>())});
+    const DissTable51Row& dv = diss_row(v);
+    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv.mse_all_px2),
+                    num(j["mse_boundary_px2"].get<double>()), num(dv.mse_boundary_px2),
+                    num(j["viewed_pct"].get<double>(), 1), num(dv.viewed_pct, 1), num(j["rmse_3d_mm"].get<double>(), 1),
+                    num(j["mse_surface_px2"].get<double>()), num(j["rmse_surface_mm"].get<double>(), 1),
+                    std::to_string(j["lost_frames"].get<int>())});
   }
-  if (!options.motion.empty())
-    report.add_markdown("**Filtered run**: only the `" + options.motion + "` sequences were tracked (`--motion " +
-                        options.motion + "`); Table 5.1 is empty unless that motion is one of its four.");
-  report.add_markdown("## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +
-                      markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]",
-                                      "viewed %", "[Diss]", "RMSE 3-D [mm]", "MSE to surface [px²]",
-                                      "RMSE to surface [mm]", "lost frames"},
-                                     rows) +
-                      "\n\nMSE all / boundary / RMSE 3-D: each vertex against the true position of the garment point it "
-                      "was placed on in the first frame (the issue's definition; sliding along the cloth counts). "
-                      "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
-                      "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
-                      "(sliding does not count). Frames marked lost are scored with the mesh the tracker reports: the "
-                      "last good mesh when it is frozen while lost ([Diss]), else the mesh tracked on through the loss. `" +
-                      std::string(kDissRun) + "`: every departure off (no translation prediction, fixed alpha = 4 and sigma_t = 0.15 m, one cut of the first frame, "
-                      "mu_d = the mesh's mean depth, pixel areas for the loss test, the table kept in the mask, the mesh "
-                      "frozen while lost, principal-axes placement, recovery by mask area alone). `" + std::string(kTrueMaskRun) +
-                      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
-                      std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +
-                      "` (beyond [Diss]): the correspondence term from a grid of points followed by optical flow "
-                      "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features. `" +
-                      std::string(kRigidRun) + "`, `" + std::string(kFlowRigidRun) +
-                      "` (beyond [Diss]): before minimising, the mesh is moved by a rigid motion fitted to the "
-                      "correspondences by RANSAC (the smoothness term does not resist rotation, so without it the mesh "
-                      "turns only part of the way).");
+  if (!motion.empty())
+    report.add_markdown("**Filtered run**: only the `" + motion + "` sequences were tracked (`--motion " + motion +
+                        "`); Table 5.1 is empty unless that motion is one of its four.");
+  report.add_markdown(
+      "## Table 5.1: textured shirt sequences (translate, scale, in-plane, out-of-plane)\n\n" +
+      markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]", "viewed %", "[Diss]",
+                      "RMSE 3-D [mm]", "MSE to surface [px²]", "RMSE to surface [mm]", "lost frames"},
+                     rows) +
+      "\n\nMSE all / boundary / RMSE 3-D: each vertex against the true position of the garment point it "
+      "was placed on in the first frame (the issue's definition; sliding along the cloth counts). "
+      "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
+      "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
+      "(sliding does not count). Frames marked lost are scored with the mesh the tracker reports: the "
+      "last good mesh when it is frozen while lost ([Diss]), else the mesh tracked on through the loss. `" +
+      std::string(kDissRun) +
+      "`: every departure off (no translation prediction, fixed alpha = 4 and sigma_t = 0.15 m, one cut of the first "
+      "frame, "
+      "mu_d = the mesh's mean depth, pixel areas for the loss test, the table kept in the mask, the mesh "
+      "frozen while lost, principal-axes placement, recovery by mask area alone). `" +
+      std::string(kTrueMaskRun) +
+      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
+      std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +
+      "` (beyond [Diss]): the correspondence term from a grid of points followed by optical flow "
+      "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features. `" +
+      std::string(kRigidRun) + "`, `" + std::string(kFlowRigidRun) +
+      "` (beyond [Diss]): before minimising, the mesh is moved by a rigid motion fitted to the "
+      "correspondences by RANSAC (the smoothness term does not resist rotation, so without it the mesh "
+      "turns only part of the way).");
+}
+
+void write_regrasp(Report& report, const std::map<std::string, std::map<std::string, Score>>& regrasp) {
   if (!regrasp.empty()) {
     std::vector<std::vector<std::string>> grows;
     for (const auto& [name, by_texture] : regrasp)
@@ -558,8 +609,8 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
       }
     report.add_markdown(
         "## Release and regrasp ([Diss §5.4.3, §5.5.5], Fig. 5.15): every regrasp sequence pooled\n\n" +
-        markdown_table({"run", "texture", "MSE all [px²]", "MSE boundary [px²]", "RMSE 3-D [mm]", "MSE to surface [px²]",
-                        "lost frames"},
+        markdown_table({"run", "texture", "MSE all [px²]", "MSE boundary [px²]", "RMSE 3-D [mm]",
+                        "MSE to surface [px²]", "lost frames"},
                        grows) +
         "\n\nOne hand lets go, the garment hangs from the other (and drapes onto the table), the hand regrasps its "
         "corner and carries it back. `no reinit`: tracked through without reinitialising. `frozen while lost`, `axes "
@@ -567,20 +618,33 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
         "back to [Diss] (the mesh held while lost; the canonical model turned by the data's principal axes and moved "
         "to its centroid; recovery by mask area alone; the table kept in the garment mask).");
   }
+}
+
+void write_every_sequence(Report& report, const nlohmann::json& sequences) {
   std::vector<std::vector<std::string>> srows;  // every sequence
   for (auto it = sequences.begin(); it != sequences.end(); ++it)
     for (auto jt = it.value().begin(); jt != it.value().end(); ++jt)
       srows.push_back({it.key(), jt.key(), num(jt.value()["mse_all_px2"].get<double>()),
-                       num(jt.value()["mse_boundary_px2"].get<double>()), num(jt.value()["viewed_pct"].get<double>(), 1),
-                       num(jt.value()["rmse_3d_mm"].get<double>(), 1), num(jt.value()["mse_surface_px2"].get<double>()),
+                       num(jt.value()["mse_boundary_px2"].get<double>()),
+                       num(jt.value()["viewed_pct"].get<double>(), 1), num(jt.value()["rmse_3d_mm"].get<double>(), 1),
+                       num(jt.value()["mse_surface_px2"].get<double>()),
                        std::to_string(jt.value()["lost_frames"].get<int>())});
-  report.add_markdown("## Every sequence\n\n" + markdown_table({"sequence", "energy", "MSE all [px²]", "MSE boundary [px²]",
-                                                                 "viewed %", "RMSE 3-D [mm]", "MSE to surface [px²]",
-                                                                 "lost frames"},
-                                                                srows));
+  report.add_markdown("## Every sequence\n\n" +
+                      markdown_table({"sequence", "energy", "MSE all [px²]", "MSE boundary [px²]", "viewed %",
+                                      "RMSE 3-D [mm]", "MSE to surface [px²]", "lost frames"},
+                                     srows));
   report.add_markdown("Tracking speed: " + num(report.results["fps"].get<double>(), 1) +
                       " frames/s (segmentation, features and solve; wall time on a shared machine).");
-  if (!strip.empty()) report.add_figure("pose_overlays.png", strip, "Mesh (S+D+C+B) on " + curve_id + ", Fig. 5.16 style");
+}
+
+void write_figures(Report& report, const PoseRuns& pr) {
+  const auto& strip = pr.strip;
+  const auto& curve_id = pr.curve_id;
+  const auto& curve = pr.curve;
+  const auto& regrasp_views = pr.regrasp_views;
+  const auto& regrasp_captions = pr.regrasp_captions;
+  if (!strip.empty())
+    report.add_figure("pose_overlays.png", strip, "Mesh (S+D+C+B) on " + curve_id + ", Fig. 5.16 style");
   if (!curve.empty()) {
     LineChart chart;
     chart.title = "3-D RMSE per frame, " + curve_id;
@@ -600,6 +664,26 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   if (!regrasp_views.empty())
     report.add_figure("pose_regrasp.png", image_strip(regrasp_views, regrasp_captions),
                       "After release and regrasp, with and without reinitialisation (Fig. 5.15 style)");
+}
+
+}  // namespace
+
+void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptions& options) {
+  if (auto e = options.validate()) throw Error("experiment pose", *e);
+  Report report("pose", run_info(ctx, options.to_json(), options.flags()));
+  // Set-up: the track dataset, its sequences and the skin detectors.
+  PoseData pd = load_pose_data(ctx, options, report);
+  report.config = config_json(options, pd);
+  // Run and score: every run of every sequence.
+  const auto t_track = Clock::now();
+  const PoseRuns pr = track_all(ctx, options, pd);
+  report.add_timing("track", std::chrono::duration<double>(Clock::now() - t_track).count());
+  // Write.
+  const nlohmann::json t51 = write_results(report, pr);
+  write_table_5_1(report, t51, options.motion);
+  write_regrasp(report, pr.regrasp);
+  write_every_sequence(report, pr.sequences);
+  write_figures(report, pr);
   report.write();
 }
 

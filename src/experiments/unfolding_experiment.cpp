@@ -7,16 +7,17 @@
 #include <map>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+#include <optional>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/depth_colormap.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
-#include "table_observation.hpp"
-#include "clothsense/experiments/statistics.hpp"
-#include "clothsense/experiments/plot.hpp"
 #include "clothsense/experiments/unfolding.hpp"
+#include "clothsense/groundtruth/table_observation.hpp"
+#include "clothsense/report/plot.hpp"
+#include "clothsense/report/statistics.hpp"
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/scenes.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
@@ -29,6 +30,8 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace clothsense::experiments {
+
+using namespace clothsense::report;  // Report, markdown_table, percent, fixed, plots, statistics
 
 namespace {
 
@@ -44,6 +47,11 @@ struct Setup {
 };
 
 const std::vector<std::string> kStartTypes = {"dropped", "folded", "placed"};
+
+// The simulated cloth's thickness: its collision distance (0.8 x the particle spacing when unset).
+double thickness_m(const Setup& s) {
+  return s.scene.cloth.collision_distance_m > 0 ? s.scene.cloth.collision_distance_m : 0.8 * s.rest_spacing_m;
+}
 
 // The washcloth of [Diss ch. 4] (about 30 x 30 cm): the first cloth of the seeded sequence whose
 // sides both lie in 25-35 cm (the world's cloth category draws washcloths and towels).
@@ -94,8 +102,9 @@ simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, 
 // cloth mask from the sensor's segmentation (the simulator's instance mask: [Diss] plans on the
 // "depth image of segmented cloth", App. A.4). Holes in the depth inside the cloth are filled from
 // their neighbours.
-unfolding::HeightImage observe(const simulation::ClothWorld& world, const simulation::WorldCameras& cams, core::Rng& rng) {
-  return observe_cloth_on_table(world, cams, rng);
+unfolding::HeightImage observe(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
+                               core::Rng& rng) {
+  return groundtruth::observe_cloth_on_table(world, cams, rng);
 }
 
 // A small picture of a height image for panels: heights 0..max_m in the Turbo map, table black.
@@ -113,7 +122,8 @@ cv::Mat height_picture(const unfolding::HeightImage& img, double max_m, const cv
 // The middle of the table (where the starts are put), 0.7 m x 0.5 m, for the panels.
 cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
   const double cx = 0.5 * (t.x_min + t.x_max), cy = 0.5 * (t.y_min + t.y_max);
-  const Eigen::Vector2d a = img.view.world_to_pixel({cx - 0.35, cy + 0.25, 0}), b = img.view.world_to_pixel({cx + 0.35, cy - 0.25, 0});
+  const Eigen::Vector2d a = img.view.world_to_pixel({cx - 0.35, cy + 0.25, 0}),
+                        b = img.view.world_to_pixel({cx + 0.35, cy - 0.25, 0});
   cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
              cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
   r &= cv::Rect(0, 0, img.width(), img.rows());
@@ -127,23 +137,81 @@ double median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+// [Diss §4.4]'s reported numbers, in one place: Fig. 4.9 (PC_flat before / after phase 1 per start) and the
+// both-phases run of Figs. 4.10/4.11.
+struct DissPhase1 {
+  const char* start;
+  double initial, final;
+};
+constexpr DissPhase1 kDissPhase1[] = {{"dropped", 0.048, 0.181}, {"folded", 0.111, 0.835}, {"placed", 0.306, 0.562}};
+constexpr double kDissBothPhasesFinalPcFlat = 0.9557;
+constexpr int kDissBothPhasesPulls = 49;
+
+const DissPhase1& diss_phase1(const std::string& start) {
+  for (const auto& d : kDissPhase1)
+    if (start == d.start) return d;
+  throw Error("unfolding experiment", "no [Diss] phase-1 numbers for start '" + start + "'");
+}
+
+json diss_json() {
+  json phase1 = json::object();
+  for (const auto& d : kDissPhase1) phase1[d.start] = {{"initial", d.initial}, {"final", d.final}};
+  return {{"phase1", phase1},
+          {"folded_phase1", phase1.at("folded")},
+          {"both_phases_final_pc_flat", kDissBothPhasesFinalPcFlat},
+          {"both_phases_pulls", kDissBothPhasesPulls}};
+}
+
+/// The seed of start `k` of start type `type`: derive_seed(seed, 2000 | 3000 | 4000 + k).
+std::uint64_t episode_seed(std::uint64_t seed, const std::string& type, int k) {
+  return core::derive_seed(seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+}
+
+/// One episode: both phases from one seeded start.
 struct Episode {
   std::string type;
   std::uint64_t seed = 0;
-  unfolding::UnfoldingRun run;
+  unfolding::UnfoldingRun run;  ///< of the pulls only their number is kept in the cache
   double initial_coverage = 0, final_nc = 0;
-  int pulls_to_95 = -1;  // first pull after which PC_flat >= 0.95; -1 = never
+  int pulls_to_95 = -1;           // first pull after which PC_flat >= 0.95; -1 = never
   std::vector<cv::Mat> pictures;  // after each observation (only for the figure episodes)
   std::vector<double> curve;      // PC_flat at the start and after every pull
+
+  /// The numbers of the episode (the cache's record; the pictures are PNG files beside it).
+  json to_json() const {
+    return {{"seed", seed},
+            {"initial_pc_flat", run.initial_pc_flat},
+            {"initial_coverage_m2", run.initial_coverage_m2},
+            {"pc_flat_after_phase1", run.pc_flat_after_phase1},
+            {"final_pc_flat", run.final_pc_flat},
+            {"final_coverage_m2", run.final_coverage_m2},
+            {"stop_reason", run.stop_reason},
+            {"pulls", run.pulls.size()},
+            {"curve", curve},
+            {"pulls_to_95", pulls_to_95},
+            {"final_nc", std::isfinite(final_nc) ? json(final_nc) : json(nullptr)}};
+  }
+  /// The numbers back from to_json (type and pictures are not in the record).
+  static Episode from_json(const json& j) {
+    Episode e;
+    e.seed = j.at("seed");
+    e.run.initial_pc_flat = j.at("initial_pc_flat");
+    e.run.initial_coverage_m2 = j.at("initial_coverage_m2");
+    e.run.pc_flat_after_phase1 = j.at("pc_flat_after_phase1");
+    e.run.final_pc_flat = j.at("final_pc_flat");
+    e.run.final_coverage_m2 = j.at("final_coverage_m2");
+    e.run.stop_reason = j.at("stop_reason");
+    e.run.pulls.resize(j.at("pulls").get<std::size_t>());
+    e.curve = j.at("curve").get<std::vector<double>>();
+    e.initial_coverage = e.run.initial_coverage_m2;
+    e.pulls_to_95 = j.at("pulls_to_95");
+    e.final_nc = j.at("final_nc").is_null() ? std::nan("") : j.at("final_nc").get<double>();
+    return e;
+  }
 };
 
-}  // namespace
-
-void run_unfolding_experiment(const ExperimentContext& ctx) {
-  // Options first: a bad one fails before anything is written.
-  const int starts_per_type = option_int(ctx, "unfolding", "starts", ctx.quick ? 2 : Setup{}.starts_per_type, 1, 1000);
-  const int max_pulls = option_int(ctx, "unfolding", "max-pulls", ctx.quick ? 10 : Setup{}.max_pulls, 1, 10000);
-  Report report("unfolding", ctx);
+/// The settings of a run: [Diss]'s protocol, or the quick one; PC_flat's mu and th in metres.
+Setup make_setup(const ExperimentContext& ctx, int starts_per_type, int max_pulls) {
   Setup s;
   if (ctx.quick) {
     // Quick: a coarse cloth, 2 starts per type, few pulls (a smoke test, not the protocol).
@@ -155,15 +223,10 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   // After each release the world settles; a pull takes a few seconds of simulated time.
   s.robot.settle.max_time_s = ctx.quick ? 1.5 : 3.0;
   s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
-  const simulation::Garment cloth = washcloth(ctx.seed, s.rest_spacing_m);
-
-  // PC_flat's mu and the discontinuity th in metres. A flat layer of the simulated cloth lies at the
-  // particles' table offset; a second layer sits one collision distance (the simulated thickness,
-  // 0.8 x the particle spacing) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half
-  // way between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
-  const double thickness_m = s.scene.cloth.collision_distance_m > 0 ? s.scene.cloth.collision_distance_m : 0.8 * s.rest_spacing_m;
-  const double one_layer_m = s.scene.cloth.table_offset_m;
-  s.loop.plan.pc_flat_mu_m = one_layer_m + 0.5 * thickness_m;
+  // A flat layer of the simulated cloth lies at the particles' table offset; a second layer sits one collision
+  // distance (the simulated thickness) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half way
+  // between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
+  s.loop.plan.pc_flat_mu_m = s.scene.cloth.table_offset_m + 0.5 * thickness_m(s);
   s.loop.plan.discontinuity_th_m = 0.005;
   s.loop.plan.away_distance_m = 0.05;
   // The arm keeps its pulls on the table, 15 cm (half a washcloth) inside its edges.
@@ -174,226 +237,245 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   s.loop.plan.workspace_y_max_m = s.scene.table.y_max - 0.15;
   s.loop.max_pulls = s.max_pulls;
   s.loop.seed = ctx.seed;
+  return s;
+}
 
-  report.config = {{"cloth", {{"width_m", cloth.width_m}, {"height_m", cloth.height_m}, {"particles", cloth.particle_count()},
-                              {"rest_spacing_m", s.rest_spacing_m}, {"thickness_m", thickness_m}}},
-                   {"starts_per_type", s.starts_per_type},
-                   {"max_pulls", s.max_pulls},
-                   {"target_pc_flat", s.loop.target_pc_flat},
-                   {"unchanged_pulls_to_stop", s.loop.unchanged_pulls_to_stop},
-                   {"pc_flat_mu_m", s.loop.plan.pc_flat_mu_m},
-                   {"discontinuity_th_m", s.loop.plan.discontinuity_th_m},
-                   {"peak_fraction", s.loop.plan.peak_fraction},
-                   {"direction_rule", unfolding::to_string(s.loop.plan.direction_rule)},
-                   {"away_distance_m", s.loop.plan.away_distance_m},
-                   {"toward_fraction", s.loop.plan.toward_fraction},
-                   {"lift_height_m", s.loop.plan.lift_height_m},
-                   {"workspace_m", {s.loop.plan.workspace_x_min_m, s.loop.plan.workspace_x_max_m, s.loop.plan.workspace_y_min_m,
-                                    s.loop.plan.workspace_y_max_m}},
-                   {"grasp_radius_m", s.robot.grasp_radius_m},
-                   {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
+json config_json(const Setup& s, const simulation::Garment& cloth) {
+  const auto& plan = s.loop.plan;
+  return {
+      {"cloth",
+       {{"width_m", cloth.width_m},
+        {"height_m", cloth.height_m},
+        {"particles", cloth.particle_count()},
+        {"rest_spacing_m", s.rest_spacing_m},
+        {"thickness_m", thickness_m(s)}}},
+      {"starts_per_type", s.starts_per_type},
+      {"max_pulls", s.max_pulls},
+      {"target_pc_flat", s.loop.target_pc_flat},
+      {"unchanged_pulls_to_stop", s.loop.unchanged_pulls_to_stop},
+      {"pc_flat_mu_m", plan.pc_flat_mu_m},
+      {"discontinuity_th_m", plan.discontinuity_th_m},
+      {"peak_fraction", plan.peak_fraction},
+      {"direction_rule", unfolding::to_string(plan.direction_rule)},
+      {"away_distance_m", plan.away_distance_m},
+      {"toward_fraction", plan.toward_fraction},
+      {"lift_height_m", plan.lift_height_m},
+      {"workspace_m", {plan.workspace_x_min_m, plan.workspace_x_max_m, plan.workspace_y_min_m, plan.workspace_y_max_m}},
+      {"grasp_radius_m", s.robot.grasp_radius_m},
+      {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
+}
 
+std::string setup_markdown(const Setup& s, const simulation::Garment& cloth, bool quick) {
+  const double thick = thickness_m(s), one_layer_m = s.scene.cloth.table_offset_m;
+  return "Washcloth " + fixed(cloth.width_m * 100, 1) + " x " + fixed(cloth.height_m * 100, 1) + " cm, " +
+         std::to_string(cloth.particle_count()) + " particles at " + fixed(s.rest_spacing_m * 100, 1) +
+         " cm; simulated thickness (collision distance) " + fixed(thick * 1000, 1) +
+         " mm. Overhead Kinect at 1.1 m (noisy depth); the cloth mask is the simulator's segmentation. "
+         "PC_flat (Eq. 4.4) uses mu = " +
+         fixed(s.loop.plan.pc_flat_mu_m * 1000, 1) + " mm: half way between one layer lying on the table (" +
+         fixed(one_layer_m * 1000, 1) + " mm) and two layers (" + fixed((one_layer_m + thick) * 1000, 1) +
+         " mm), so a double layer (a fold) counts as not flat while sensor noise (about 1.7 mm at 1.1 m) "
+         "on a single layer does not; [Diss]'s mu = 20 is in the units of its own simulated depth image. "
+         "th of Eq. 4.2 = 5 mm (below one layer's step, above the noise). Pulls: away pulls " +
+         fixed(s.loop.plan.away_distance_m * 100, 0) + " cm, toward pulls onto the cloth's centroid, lift " +
+         fixed(s.loop.plan.lift_height_m * 100, 0) +
+         " cm ([Diss] gives no distances); pull targets are kept 15 cm inside the table's edges (not in [Diss]). "
+         "Cloth hanging below the table top is not counted as cloth. Each start is moved rigidly to the middle of the "
+         "table before the first pull, so outward pulls do not drag it over the edge. " +
+         (quick ? "**Quick run**: coarse cloth, " + std::to_string(s.starts_per_type) + " starts per type, at most " +
+                      std::to_string(s.max_pulls) + " pulls: a smoke test, not the protocol."
+          : s.starts_per_type == Setup{}.starts_per_type && s.max_pulls == Setup{}.max_pulls
+              ? std::string("Full protocol.")
+              : "**Reduced protocol**: " + std::to_string(s.starts_per_type) +
+                    " starts per type (protocol: " + std::to_string(Setup{}.starts_per_type) + "), at most " +
+                    std::to_string(s.max_pulls) + " pulls (protocol: " + std::to_string(Setup{}.max_pulls) + ").");
+}
+
+/// Everything a stage of the run needs: the settings, the cloth, the caches and the progress count.
+struct Run {
+  const ExperimentContext& ctx;
+  Setup s;
+  simulation::Garment cloth;
+  std::string start_cache, episode_cache;
+  simulation::WorldCameras cams;
+  std::size_t total_units = 0, done_units = 0;
+  double flat_cov = 0;  ///< coverage of the cloth lying flat: NC's cov_flat
+  cv::Rect crop;        ///< the panels' crop, from the first observation of the first episode run here
+  json config;          ///< report.config
+};
+
+// Coverage of the cloth lying flat: NC's cov_flat.
+void flat_reference(Run& r, Report& report) {
+  const simulation::ClothWorld flat =
+      start_world("flat", core::derive_seed(r.ctx.seed, 9), r.cloth, r.s, r.start_cache);
+  core::Rng rng(core::derive_seed(r.ctx.seed, 19));
+  const unfolding::HeightImage img = observe(flat, r.cams, rng);
+  r.flat_cov = unfolding::coverage_m2(img);
+  report.results["flat_reference"] = {{"coverage_m2", r.flat_cov},
+                                      {"pc_flat", unfolding::pc_flat(img, r.s.loop.plan.pc_flat_mu_m)}};
+  ++r.done_units;
+}
+
+void write_directions(Report& report, const Run& r, const std::vector<double>& diff, const std::vector<cv::Mat>& pics,
+                      const std::vector<std::string>& caps) {
   report.add_markdown(
-      "Washcloth " + fixed(cloth.width_m * 100, 1) + " x " + fixed(cloth.height_m * 100, 1) + " cm, " +
-      std::to_string(cloth.particle_count()) + " particles at " + fixed(s.rest_spacing_m * 100, 1) +
-      " cm; simulated thickness (collision distance) " + fixed(thickness_m * 1000, 1) +
-      " mm. Overhead Kinect at 1.1 m (noisy depth); the cloth mask is the simulator's segmentation. "
-      "PC_flat (Eq. 4.4) uses mu = " + fixed(s.loop.plan.pc_flat_mu_m * 1000, 1) +
-      " mm: half way between one layer lying on the table (" + fixed(one_layer_m * 1000, 1) +
-      " mm) and two layers (" + fixed((one_layer_m + thickness_m) * 1000, 1) +
-      " mm), so a double layer (a fold) counts as not flat while sensor noise (about 1.7 mm at 1.1 m) "
-      "on a single layer does not; [Diss]'s mu = 20 is in the units of its own simulated depth image. "
-      "th of Eq. 4.2 = 5 mm (below one layer's step, above the noise). Pulls: away pulls " +
-      fixed(s.loop.plan.away_distance_m * 100, 0) + " cm, toward pulls onto the cloth's centroid, lift " +
-      fixed(s.loop.plan.lift_height_m * 100, 0) +
-      " cm ([Diss] gives no distances); pull targets are kept 15 cm inside the table's edges (not in [Diss]). "
-      "Cloth hanging below the table top is not counted as cloth. Each start is moved rigidly to the middle of the table before the "
-      "first pull, so outward pulls do not drag it over the edge. " +
-      (ctx.quick ? "**Quick run**: coarse cloth, " + std::to_string(s.starts_per_type) + " starts per type, at most " +
-                       std::to_string(s.max_pulls) + " pulls: a smoke test, not the protocol."
-       : s.starts_per_type == Setup{}.starts_per_type && s.max_pulls == Setup{}.max_pulls
-           ? std::string("Full protocol.")
-           : "**Reduced protocol**: " + std::to_string(s.starts_per_type) + " starts per type (protocol: " +
-                 std::to_string(Setup{}.starts_per_type) + "), at most " + std::to_string(s.max_pulls) + " pulls (protocol: " +
-                 std::to_string(Setup{}.max_pulls) + ")."));
-  const std::string suffix = ctx.quick ? "-quick" : "";
-  const std::string cache = data_dir(ctx, "unfolding-starts" + suffix);
-  const std::string ep_cache = data_dir(ctx, "unfolding-episodes" + suffix);
-  const simulation::WorldCameras cams;
-  const std::size_t total_units = 1 + 8 + kStartTypes.size() * static_cast<std::size_t>(s.starts_per_type);
-  std::size_t done_units = 0;
-  core::report(ctx.progress, "unfolding: flat reference", done_units, total_units);
+      "## Pulling one grasp point in eight directions ([Diss §4.4.1], Figs. 4.6/4.7)\n\n"
+      "The folded start, grasped at one point (red) and pulled " +
+      fixed(r.s.loop.plan.away_distance_m * 100, 0) +
+      " cm in each of the eight directions (0° toward the image bottom, counter-clockwise). "
+      "Difference = pixels whose cloth/table label differs from the start (binary-mask XOR).");
+  report.add_figure("unfolding_directions.png", image_strip(pics, caps, 160),
+                    "Start I_C and the eight results ([Diss Fig. 4.6]).");
+  BarChart bc;
+  bc.title = "Mask difference from the start per pull direction (Fig. 4.7)";
+  bc.y_label = "pixels";
+  bc.series = {"difference"};
+  bc.values = {diff};
+  for (std::size_t k = 1; k < caps.size(); ++k) bc.groups.push_back(caps[k]);
+  report.add_figure("unfolding_directions_difference.png", draw_bar_chart(bc), "[Diss Fig. 4.7] on our washcloth.");
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t k = 0; k < diff.size(); ++k) rows.push_back({caps[k + 1], fixed(diff[k], 0)});
+  report.add_markdown(markdown_table({"direction", "mask difference [px]"}, rows));
+}
 
-  // Coverage of the cloth lying flat: NC's cov_flat.
-  auto t0 = Clock::now();
-  double flat_cov = 0;
-  {
-    const simulation::ClothWorld flat = start_world("flat", core::derive_seed(ctx.seed, 9), cloth, s, cache);
-    core::Rng rng(core::derive_seed(ctx.seed, 19));
-    const unfolding::HeightImage img = observe(flat, cams, rng);
-    flat_cov = unfolding::coverage_m2(img);
-    report.results["flat_reference"] = {{"coverage_m2", flat_cov}, {"pc_flat", unfolding::pc_flat(img, s.loop.plan.pc_flat_mu_m)}};
+// [Diss §4.4.1, Figs. 4.6/4.7] one start, one grasp point, eight directions.
+void eight_directions(Run& r, Report& report) {
+  const Setup& s = r.s;
+  const simulation::ClothWorld start =
+      start_world("folded", core::derive_seed(r.ctx.seed, 1000), r.cloth, s, r.start_cache);
+  core::Rng rng(core::derive_seed(r.ctx.seed, 1001));
+  const unfolding::HeightImage img0 = observe(start, r.cams, rng);
+  const cv::Rect crop = table_crop(img0, s.scene.table);
+  // (x_G, y_G): the grasp of the first phase-1 pull (the corner nearest the bottom of the cloth).
+  const auto p0 = unfolding::plan_phase1(img0, 0, s.loop.plan);
+  if (!p0.action) throw Error("unfolding experiment", "no grasp point on the direction start");
+  const cv::Point g = p0.action->grasp_px;
+  std::vector<double> diff;
+  std::vector<cv::Mat> pics;
+  std::vector<std::string> caps;
+  cv::Mat first = height_picture(img0, 0.06, crop);
+  cv::circle(first, g - crop.tl(), 5, {0, 0, 255}, cv::FILLED, cv::LINE_AA);
+  pics.push_back(first);
+  caps.push_back("I_C");
+  const auto angles = unfolding::phase1_angles_rad(s.loop.plan);
+  for (std::size_t k = 0; k < angles.size(); ++k) {
+    simulation::ClothWorld w = start;
+    simulation::SimRobot robot(w, s.robot);
+    const unfolding::PullAction a = unfolding::make_pull(img0, g, angles[k], s.loop.plan.away_distance_m, s.loop.plan);
+    unfolding::execute_pull(robot, a);
+    core::Rng r2(core::derive_seed(r.ctx.seed, 1100 + k));
+    const unfolding::HeightImage img = observe(w, r.cams, r2);
+    diff.push_back(unfolding::mask_difference_px(img0.cloth_mask, img.cloth_mask));
+    pics.push_back(height_picture(img, 0.06, crop));
+    caps.push_back(std::to_string(static_cast<int>(std::lround(angles[k] * 180 / M_PI))) + " deg");
+    core::report(r.ctx.progress, "unfolding: eight directions", ++r.done_units, r.total_units);
   }
-  ++done_units;
-  report.add_timing("flat_reference", seconds_since(t0));
+  report.results["directions_difference"] = diff;
+  report.results["directions_grasp_px"] = {g.x, g.y};
+  write_directions(report, r, diff, pics, caps);
+}
 
-  // --- [Diss §4.4.1, Figs. 4.6/4.7] one start, one grasp point, eight directions -----------------
-  t0 = Clock::now();
-  {
-    const simulation::ClothWorld start = start_world("folded", core::derive_seed(ctx.seed, 1000), cloth, s, cache);
-    core::Rng rng(core::derive_seed(ctx.seed, 1001));
-    const unfolding::HeightImage img0 = observe(start, cams, rng);
-    const cv::Rect crop = table_crop(img0, s.scene.table);
-    // (x_G, y_G): the grasp of the first phase-1 pull (the corner nearest the bottom of the cloth).
-    const auto p0 = unfolding::plan_phase1(img0, 0, s.loop.plan);
-    if (!p0.action) throw Error("unfolding experiment", "no grasp point on the direction start");
-    const cv::Point g = p0.action->grasp_px;
-    std::vector<double> diff;
-    std::vector<cv::Mat> pics;
-    std::vector<std::string> caps;
-    cv::Mat first = height_picture(img0, 0.06, crop);
-    cv::circle(first, g - crop.tl(), 5, {0, 0, 255}, cv::FILLED, cv::LINE_AA);
-    pics.push_back(first);
-    caps.push_back("I_C");
-    const auto angles = unfolding::phase1_angles_rad(s.loop.plan);
-    for (std::size_t k = 0; k < angles.size(); ++k) {
-      simulation::ClothWorld w = start;
-      simulation::SimRobot robot(w, s.robot);
-      const unfolding::PullAction a = unfolding::make_pull(img0, g, angles[k], s.loop.plan.away_distance_m, s.loop.plan);
-      unfolding::execute_pull(robot, a);
-      core::Rng r2(core::derive_seed(ctx.seed, 1100 + k));
-      const unfolding::HeightImage img = observe(w, cams, r2);
-      diff.push_back(unfolding::mask_difference_px(img0.cloth_mask, img.cloth_mask));
-      pics.push_back(height_picture(img, 0.06, crop));
-      caps.push_back(std::to_string(static_cast<int>(std::lround(angles[k] * 180 / M_PI))) + " deg");
-      core::report(ctx.progress, "unfolding: eight directions", ++done_units, total_units);
-    }
-    report.results["directions_difference"] = diff;
-    report.results["directions_grasp_px"] = {g.x, g.y};
-    report.add_markdown("## Pulling one grasp point in eight directions ([Diss §4.4.1], Figs. 4.6/4.7)\n\n"
-                        "The folded start, grasped at one point (red) and pulled " +
-                        fixed(s.loop.plan.away_distance_m * 100, 0) +
-                        " cm in each of the eight directions (0° toward the image bottom, counter-clockwise). "
-                        "Difference = pixels whose cloth/table label differs from the start (binary-mask XOR).");
-    report.add_figure("unfolding_directions.png", image_strip(pics, caps, 160),
-                      "Start I_C and the eight results ([Diss Fig. 4.6]).");
-    BarChart bc;
-    bc.title = "Mask difference from the start per pull direction (Fig. 4.7)";
-    bc.y_label = "pixels";
-    bc.series = {"difference"};
-    bc.values = {diff};
-    for (std::size_t k = 1; k < caps.size(); ++k) bc.groups.push_back(caps[k]);
-    report.add_figure("unfolding_directions_difference.png", draw_bar_chart(bc), "[Diss Fig. 4.7] on our washcloth.");
-    std::vector<std::vector<std::string>> rows;
-    for (std::size_t k = 0; k < diff.size(); ++k) rows.push_back({caps[k + 1], fixed(diff[k], 0)});
-    report.add_markdown(markdown_table({"direction", "mask difference [px]"}, rows));
+fs::path episode_file(const Run& r, const std::string& type, int k) {
+  return fs::path(r.episode_cache) / (type + "_" + std::to_string(k) + ".json");
+}
+fs::path picture_file(const Run& r, const std::string& type, int k, std::size_t i) {
+  return fs::path(r.episode_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png");
+}
+
+// A finished episode is cached (its numbers, and for the figure episodes its pictures), so a second run, or one
+// that was interrupted, continues where it was. The episode depends on every setting but the number of starts:
+// a run with more starts reuses it.
+std::optional<Episode> load_episode(const Run& r, const std::string& type, int k, std::uint64_t seed, bool keep) {
+  const fs::path file = episode_file(r, type, k);
+  if (!fs::exists(file)) return std::nullopt;
+  const json j = json::parse(core::read_text_file(file.string()));
+  auto episode_config = [](json c) {
+    if (c.is_object()) c.erase("starts_per_type");
+    return c;
+  };
+  if (j.value("seed", std::uint64_t{0}) != seed ||
+      episode_config(j.value("config", json())) != episode_config(r.config))
+    return std::nullopt;
+  Episode e = Episode::from_json(j);
+  e.type = type;
+  for (std::size_t i = 0; keep; ++i) {
+    const fs::path pic = picture_file(r, type, k, i);
+    if (!fs::exists(pic)) break;
+    e.pictures.push_back(cv::imread(pic.string()));
   }
-  report.add_timing("directions", seconds_since(t0));
+  if (keep && e.pictures.size() != e.curve.size()) return std::nullopt;
+  return e;
+}
 
-  // --- episodes: both phases from every start ([Diss §4.4.2-4.4.4] and the statistics) ----------
-  t0 = Clock::now();
+void save_episode(const Run& r, const Episode& e, int k) {
+  json cached = e.to_json();
+  cached["config"] = r.config;
+  for (std::size_t i = 0; i < e.pictures.size(); ++i)
+    core::write_image(picture_file(r, e.type, k, i).string(), e.pictures[i]);
+  core::write_text_file(episode_file(r, e.type, k).string(), cached.dump() + "\n");
+}
+
+// Both phases from one seeded start in the simulated world; `keep` = keep a picture after every observation.
+Episode run_episode(Run& r, const std::string& type, std::uint64_t seed, bool keep) {
+  Episode e;
+  e.type = type;
+  e.seed = seed;
+  simulation::ClothWorld w = start_world(type, e.seed, r.cloth, r.s, r.start_cache);
+  simulation::SimRobot robot(w, r.s.robot);
+  core::Rng rng(core::derive_seed(e.seed, 77));
+  auto obs = [&]() {
+    unfolding::HeightImage img = observe(w, r.cams, rng);
+    if (r.crop.area() == 0) r.crop = table_crop(img, r.s.scene.table);
+    if (keep) e.pictures.push_back(height_picture(img, 0.06, r.crop));
+    return img;
+  };
+  unfolding::UnfoldingLoopOptions lo = r.s.loop;
+  lo.seed = e.seed;
+  e.run = unfolding::run_unfolding(robot, obs, lo);
+  e.initial_coverage = e.run.initial_coverage_m2;
+  e.curve.push_back(e.run.initial_pc_flat);
+  if (e.run.initial_pc_flat >= lo.target_pc_flat) e.pulls_to_95 = 0;
+  for (std::size_t i = 0; i < e.run.pulls.size(); ++i) {
+    e.curve.push_back(e.run.pulls[i].pc_flat);
+    if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= lo.target_pc_flat) e.pulls_to_95 = static_cast<int>(i) + 1;
+  }
+  e.final_nc = std::abs(r.flat_cov - e.initial_coverage) > 1e-9
+                   ? unfolding::normalised_coverage(e.run.final_coverage_m2, e.initial_coverage, r.flat_cov)
+                   : std::nan("");
+  return e;
+}
+
+// Both phases from every start ([Diss §4.4.2-4.4.4] and the statistics), each from the cache when it is there.
+std::vector<Episode> run_episodes(Run& r) {
   std::vector<Episode> episodes;
-  cv::Rect crop;
   for (const std::string& type : kStartTypes) {
-    for (int k = 0; k < s.starts_per_type; ++k) {
-      Episode e;
-      e.type = type;
-      e.seed = core::derive_seed(ctx.seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+    for (int k = 0; k < r.s.starts_per_type; ++k) {
+      const std::uint64_t seed = episode_seed(r.ctx.seed, type, k);
       const bool keep = k == 0;
-      // A finished episode is cached (its numbers, and for the figure episodes its pictures), so a
-      // second run, or one that was interrupted, continues where it was.
-      const fs::path ep_file = fs::path(ep_cache) / (type + "_" + std::to_string(k) + ".json");
-      if (fs::exists(ep_file)) {
-        const json j = json::parse(core::read_text_file(ep_file.string()));
-        // The episode depends on every setting but the number of starts: a run with more starts reuses it.
-        auto episode_config = [](json c) {
-          if (c.is_object()) c.erase("starts_per_type");
-          return c;
-        };
-        if (j.value("seed", std::uint64_t{0}) == e.seed &&
-            episode_config(j.value("config", json())) == episode_config(report.config)) {
-          e.run.initial_pc_flat = j.at("initial_pc_flat");
-          e.run.initial_coverage_m2 = j.at("initial_coverage_m2");
-          e.run.pc_flat_after_phase1 = j.at("pc_flat_after_phase1");
-          e.run.final_pc_flat = j.at("final_pc_flat");
-          e.run.final_coverage_m2 = j.at("final_coverage_m2");
-          e.run.stop_reason = j.at("stop_reason");
-          e.run.pulls.resize(j.at("pulls").get<std::size_t>());
-          e.curve = j.at("curve").get<std::vector<double>>();
-          e.initial_coverage = e.run.initial_coverage_m2;
-          e.pulls_to_95 = j.at("pulls_to_95");
-          e.final_nc = j.at("final_nc").is_null() ? std::nan("") : j.at("final_nc").get<double>();
-          for (int i = 0; keep; ++i) {
-            const fs::path pic = fs::path(ep_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png");
-            if (!fs::exists(pic)) break;
-            e.pictures.push_back(cv::imread(pic.string()));
-          }
-          if (!keep || e.pictures.size() == e.curve.size()) {
-            episodes.push_back(std::move(e));
-            core::report(ctx.progress, "unfolding: episodes", ++done_units, total_units);
-            continue;
-          }
-          e = Episode{};
-          e.type = type;
-          e.seed = core::derive_seed(ctx.seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
-        }
+      std::optional<Episode> e = load_episode(r, type, k, seed, keep);
+      if (!e) {
+        e = run_episode(r, type, seed, keep);
+        save_episode(r, *e, k);
       }
-      simulation::ClothWorld w = start_world(type, e.seed, cloth, s, cache);
-      simulation::SimRobot robot(w, s.robot);
-      core::Rng rng(core::derive_seed(e.seed, 77));
-      auto obs = [&]() {
-        unfolding::HeightImage img = observe(w, cams, rng);
-        if (crop.area() == 0) crop = table_crop(img, s.scene.table);
-        if (keep) e.pictures.push_back(height_picture(img, 0.06, crop));
-        return img;
-      };
-      unfolding::UnfoldingLoopOptions lo = s.loop;
-      lo.seed = e.seed;
-      e.run = unfolding::run_unfolding(robot, obs, lo);
-      e.initial_coverage = e.run.initial_coverage_m2;
-      e.curve.push_back(e.run.initial_pc_flat);
-      if (e.run.initial_pc_flat >= lo.target_pc_flat) e.pulls_to_95 = 0;
-      for (std::size_t i = 0; i < e.run.pulls.size(); ++i) {
-        e.curve.push_back(e.run.pulls[i].pc_flat);
-        if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= lo.target_pc_flat) e.pulls_to_95 = static_cast<int>(i) + 1;
-      }
-      e.final_nc = std::abs(flat_cov - e.initial_coverage) > 1e-9
-                       ? unfolding::normalised_coverage(e.run.final_coverage_m2, e.initial_coverage, flat_cov)
-                       : std::nan("");
-      json cached = {{"seed", e.seed},
-                     {"config", report.config},
-                     {"initial_pc_flat", e.run.initial_pc_flat},
-                     {"initial_coverage_m2", e.run.initial_coverage_m2},
-                     {"pc_flat_after_phase1", e.run.pc_flat_after_phase1},
-                     {"final_pc_flat", e.run.final_pc_flat},
-                     {"final_coverage_m2", e.run.final_coverage_m2},
-                     {"stop_reason", e.run.stop_reason},
-                     {"pulls", e.run.pulls.size()},
-                     {"curve", e.curve},
-                     {"pulls_to_95", e.pulls_to_95},
-                     {"final_nc", std::isfinite(e.final_nc) ? json(e.final_nc) : json(nullptr)}};
-      for (std::size_t i = 0; i < e.pictures.size(); ++i)
-        core::write_image((fs::path(ep_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png")).string(),
-                          e.pictures[i]);
-      core::write_text_file(ep_file.string(), cached.dump() + "\n");
-      episodes.push_back(std::move(e));
-      core::report(ctx.progress, "unfolding: episodes", ++done_units, total_units);
+      episodes.push_back(std::move(*e));
+      core::report(r.ctx.progress, "unfolding: episodes", ++r.done_units, r.total_units);
     }
   }
-  report.add_timing("episodes", seconds_since(t0));
+  return episodes;
+}
 
-  // --- Fig. 4.9: phase 1 from each start type (the first start of each) -------------------------
+// Fig. 4.9: phase 1 from each start type (the first start of each).
+void write_phase1(Report& report, const Run& r, const std::vector<Episode>& episodes) {
   json phase1 = json::object();
   std::vector<std::vector<std::string>> p1rows;
   std::vector<cv::Mat> p1pics;
   std::vector<std::string> p1caps;
-  const std::map<std::string, std::pair<double, double>> diss49 = {{"dropped", {0.048, 0.181}}, {"folded", {0.111, 0.835}}, {"placed", {0.306, 0.562}}};
   for (const Episode& e : episodes) {
-    if (e.seed != core::derive_seed(ctx.seed, (e.type == "dropped" ? 2000 : e.type == "folded" ? 3000 : 4000))) continue;
+    if (e.seed != episode_seed(r.ctx.seed, e.type, 0)) continue;
     const double after = e.run.pc_flat_after_phase1 >= 0 ? e.run.pc_flat_after_phase1 : e.run.final_pc_flat;
     phase1[e.type] = {{"initial", e.run.initial_pc_flat}, {"final", after}};
-    p1rows.push_back({e.type, percent(e.run.initial_pc_flat), percent(after), percent(diss49.at(e.type).first),
-                      percent(diss49.at(e.type).second)});
+    const DissPhase1& d = diss_phase1(e.type);
+    p1rows.push_back({e.type, percent(e.run.initial_pc_flat), percent(after), percent(d.initial), percent(d.final)});
     const std::size_t after_idx = std::min<std::size_t>(8, e.pictures.size() - 1);
     p1pics.push_back(e.pictures.front());
     p1caps.push_back(e.type + " initial " + percent(e.run.initial_pc_flat));
@@ -402,11 +484,15 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
   }
   report.results["phase1"] = phase1;
   report.add_markdown("## Phase 1 from three starts ([Diss §4.4.3], Fig. 4.9)\n\nPC_flat (Eq. 4.4, mu = " +
-                      fixed(s.loop.plan.pc_flat_mu_m * 1000, 1) + " mm) before and after the eight pulls of phase 1.");
+                      fixed(r.s.loop.plan.pc_flat_mu_m * 1000, 1) +
+                      " mm) before and after the eight pulls of phase 1.");
   report.add_markdown(markdown_table({"start", "initial", "after phase 1", "[Diss] initial", "[Diss] final"}, p1rows));
-  report.add_figure("unfolding_phase1.png", image_strip(p1pics, p1caps, 180), "Before/after phase 1 per start type ([Diss Fig. 4.9]).");
+  report.add_figure("unfolding_phase1.png", image_strip(p1pics, p1caps, 180),
+                    "Before/after phase 1 per start type ([Diss Fig. 4.9]).");
+}
 
-  // --- Figs. 4.10/4.11: both phases from the folded start ---------------------------------------
+// Figs. 4.10/4.11: both phases from the folded start, and the flatness curve of every figure episode.
+void write_folded_run(Report& report, const std::vector<Episode>& episodes) {
   const Episode* fig = nullptr;
   for (const Episode& e : episodes)
     if (e.type == "folded" && !fig) fig = &e;
@@ -425,10 +511,13 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
       pics.push_back(fig->pictures.back());
       caps.push_back("pull " + std::to_string(n - 1) + ": " + percent(fig->curve.back()));
     }
-    report.add_markdown("## Both phases from the folded start ([Diss §4.4.4], Figs. 4.10/4.11)\n\nStopped: " +
-                        fig->run.stop_reason + " after " + std::to_string(fig->run.pulls.size()) + " pulls, final PC_flat " +
-                        percent(fig->run.final_pc_flat) + " ([Diss]: 95.57% after 49 pulls).");
-    report.add_figure("unfolding_folded_run.png", image_strip(pics, caps, 160), "Selected configurations ([Diss Fig. 4.10]).");
+    report.add_markdown(
+        "## Both phases from the folded start ([Diss §4.4.4], Figs. 4.10/4.11)\n\nStopped: " + fig->run.stop_reason +
+        " after " + std::to_string(fig->run.pulls.size()) + " pulls, final PC_flat " + percent(fig->run.final_pc_flat) +
+        " ([Diss]: " + percent(kDissBothPhasesFinalPcFlat, 2) + " after " + std::to_string(kDissBothPhasesPulls) +
+        " pulls).");
+    report.add_figure("unfolding_folded_run.png", image_strip(pics, caps, 160),
+                      "Selected configurations ([Diss Fig. 4.10]).");
   }
   LineChart lc;
   lc.title = "PC_flat per pull (Fig. 4.11), first start of each type";
@@ -444,12 +533,39 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
     lc.series.push_back(ls);
   }
   report.add_figure("unfolding_flatness_curves.png", draw_line_chart(lc), "Flatness per pull ([Diss Fig. 4.11]).");
+}
 
-  // --- statistics ------------------------------------------------------------------------------
+// Beyond [Diss]: Wilson 95% interval of a success rate (episodes are independent: one seed each).
+std::string interval_text(int successes, int n) {
+  if (n <= 0) return std::string();
+  const Interval i = wilson_interval(successes, n);
+  return " [" + fixed(100 * i.low, 0) + "–" + fixed(100 * i.high, 0) + "]";
+}
+
+// The per-type table of the statistics: episodes, median final PC_flat, reached 95 %, median final NC.
+std::vector<std::vector<std::string>> per_type_rows(const std::vector<Episode>& episodes) {
+  std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
+  std::map<std::string, int> by_type_success, by_type_n;
+  for (const Episode& e : episodes) {
+    by_type_final[e.type].push_back(e.run.final_pc_flat);
+    if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
+    by_type_success[e.type] += e.pulls_to_95 >= 0;
+    ++by_type_n[e.type];
+  }
+  std::vector<std::vector<std::string>> erows;
+  for (const std::string& t : kStartTypes)
+    erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
+                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])) +
+                         interval_text(by_type_success[t], by_type_n[t]),
+                     fixed(median(by_type_nc[t]), 2)});
+  return erows;
+}
+
+// Statistics over seeded starts (not in [Diss]).
+void write_statistics(Report& report, const Setup& s, const std::vector<Episode>& episodes) {
   json eps = json::array();
   std::vector<double> finals, ncs, pulls95;
   int success = 0;
-  std::vector<std::vector<std::string>> erows;
   for (const Episode& e : episodes) {
     eps.push_back({{"type", e.type},
                    {"seed", e.seed},
@@ -464,45 +580,60 @@ void run_unfolding_experiment(const ExperimentContext& ctx) {
     if (std::isfinite(e.final_nc)) ncs.push_back(e.final_nc);
     if (e.pulls_to_95 >= 0) ++success, pulls95.push_back(e.pulls_to_95);
   }
-  std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
-  std::map<std::string, int> by_type_success, by_type_n;
-  // Beyond [Diss]: Wilson 95% interval of a success rate (episodes are independent: one seed each).
-  auto interval_text = [](int successes, int n) {
-    if (n <= 0) return std::string();
-    const Interval i = wilson_interval(successes, n);
-    return " [" + fixed(100 * i.low, 0) + "–" + fixed(100 * i.high, 0) + "]";
-  };
-  for (const Episode& e : episodes) {
-    by_type_final[e.type].push_back(e.run.final_pc_flat);
-    if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
-    by_type_success[e.type] += e.pulls_to_95 >= 0;
-    ++by_type_n[e.type];
-  }
-  for (const std::string& t : kStartTypes)
-    erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
-                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])) +
-                         interval_text(by_type_success[t], by_type_n[t]),
-                     fixed(median(by_type_nc[t]), 2)});
   report.results["episodes"] = eps;
   report.results["median_final_pc_flat"] = median(finals);
   report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
   report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
   report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
-  report.results["diss"] = {{"phase1", {{"dropped", {{"initial", 0.048}, {"final", 0.181}}},
-                                        {"folded", {{"initial", 0.111}, {"final", 0.835}}},
-                                        {"placed", {{"initial", 0.306}, {"final", 0.562}}}}},
-                            {"folded_phase1", {{"initial", 0.111}, {"final", 0.835}}},
-                            {"both_phases_final_pc_flat", 0.9557},
-                            {"both_phases_pulls", 49}};
+  report.results["diss"] = diss_json();
   report.add_markdown("## Statistics over seeded starts (not in [Diss])\n\n" + std::to_string(s.starts_per_type) +
                       " starts per type, both phases, up to " + std::to_string(s.max_pulls) +
                       " pulls; stop when PC_flat >= 95% or the mask stops changing. NC = SoftGym normalised coverage "
                       "(cov - cov0)/(cov_flat - cov0).");
-  report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"}, erows));
-  report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " + percent(report.results["success_rate_95"].get<double>()) +
+  report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"},
+                                     per_type_rows(episodes)));
+  report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " +
+                      percent(report.results["success_rate_95"].get<double>()) +
                       interval_text(success, static_cast<int>(episodes.size())) +
-                      " of episodes reach 95% (bracketed: Wilson 95% interval), median pulls to 95% " + (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) +
-                      ", median final NC " + (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
+                      " of episodes reach 95% (bracketed: Wilson 95% interval), median pulls to 95% " +
+                      (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) + ", median final NC " +
+                      (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
+}
+
+}  // namespace
+
+void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExperimentOptions& options) {
+  // Options first: a bad one fails before anything is written.
+  if (auto e = options.validate()) throw Error("experiment unfolding", *e);
+  const int starts_per_type = options.starts.value_or(ctx.quick ? 2 : Setup{}.starts_per_type);
+  const int max_pulls = options.max_pulls.value_or(ctx.quick ? 10 : Setup{}.max_pulls);
+  Report report("unfolding", run_info(ctx, options.to_json(), options.flags()));
+  // Set-up: the settings, the washcloth, the caches.
+  const Setup s = make_setup(ctx, starts_per_type, max_pulls);
+  Run r{ctx, s, washcloth(ctx.seed, s.rest_spacing_m), {}, {}, simulation::WorldCameras(), 0, 0, 0, {}, {}};
+  r.config = report.config = config_json(r.s, r.cloth);
+  report.add_markdown(setup_markdown(r.s, r.cloth, ctx.quick));
+  const std::string suffix = ctx.quick ? "-quick" : "";
+  r.start_cache = data_dir(ctx, "unfolding-starts" + suffix);
+  r.episode_cache = data_dir(ctx, "unfolding-episodes" + suffix);
+  r.total_units = 1 + 8 + kStartTypes.size() * static_cast<std::size_t>(r.s.starts_per_type);
+  core::report(ctx.progress, "unfolding: flat reference", r.done_units, r.total_units);
+
+  // Run: the flat reference, the eight directions, the episodes.
+  auto t0 = Clock::now();
+  flat_reference(r, report);
+  report.add_timing("flat_reference", seconds_since(t0));
+  t0 = Clock::now();
+  eight_directions(r, report);
+  report.add_timing("directions", seconds_since(t0));
+  t0 = Clock::now();
+  const std::vector<Episode> episodes = run_episodes(r);
+  report.add_timing("episodes", seconds_since(t0));
+
+  // Score and write.
+  write_phase1(report, r, episodes);
+  write_folded_run(report, episodes);
+  write_statistics(report, r.s, episodes);
   report.write();
 }
 

@@ -66,7 +66,10 @@ TEST(HangingExperiment, QuickRunOnToyDatasetWritesAllKeysSeed1) {
     EXPECT_EQ(r.at(k).size(), 8u) << k;
     for (const auto& [test, rates] : r.at(k).items()) {
       EXPECT_EQ(rates.size(), 7u) << k << " " << test;  // six categories + mean
-      EXPECT_GE(rates.at("mean").get<double>(), 0.0);
+      double sum = 0;  // every category has views: the mean is the mean of the six category rates
+      for (const auto& [name, rate] : rates.items())
+        if (name != "mean") sum += rate.get<double>();
+      EXPECT_NEAR(rates.at("mean").get<double>(), sum / 6.0, 1e-12) << k << " " << test;
     }
   }
   // Well-separated shapes: the area alone classifies every protocol perfectly.

@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 
@@ -22,13 +23,9 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   EXPECT_EQ(j.at("experiment"), "unfolding");
   const auto& r = j.at("results");
   ASSERT_EQ(r.at("directions_difference").size(), 8u);
-  for (const char* t : {"dropped", "folded", "placed"}) {
-    const double a = r.at("phase1").at(t).at("initial"), b = r.at("phase1").at(t).at("final");
-    EXPECT_GE(a, 0.0);
-    EXPECT_LE(a, 1.0);
-    EXPECT_GE(b, 0.0);
-    EXPECT_LE(b, 1.0);
-  }
+  // Phase 1 only pulls outward from the first flat state it reaches: it never ends less flat than it started.
+  for (const char* t : {"dropped", "folded", "placed"})
+    EXPECT_GE(r.at("phase1").at(t).at("final").get<double>(), r.at("phase1").at(t).at("initial").get<double>()) << t;
   EXPECT_GE(r.at("curve").size(), 9u);  // the start and at least the eight phase-1 pulls
   EXPECT_EQ(r.at("episodes").size(), 6u);  // quick: 2 starts x 3 types
   for (const auto& e : r.at("episodes")) {
@@ -38,7 +35,19 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   }
   for (const char* k : {"median_final_pc_flat", "success_rate_95", "median_pulls_to_95", "median_final_nc", "diss"})
     EXPECT_TRUE(r.contains(k)) << k;
-  EXPECT_DOUBLE_EQ(r.at("diss").at("both_phases_final_pc_flat").get<double>(), 0.9557);
+  // The statistics from the episodes they summarise (oracle: recomputed here).
+  std::vector<double> finals;
+  int reached = 0;
+  for (const auto& e : r.at("episodes")) {
+    finals.push_back(e.at("final_pc_flat").get<double>());
+    reached += e.at("pulls_to_95").is_null() ? 0 : 1;  // reached 95 % at some pull
+  }
+  std::sort(finals.begin(), finals.end());
+  EXPECT_DOUBLE_EQ(r.at("median_final_pc_flat").get<double>(), 0.5 * (finals[2] + finals[3]));  // 6 episodes
+  EXPECT_DOUBLE_EQ(r.at("success_rate_95").get<double>(), reached / 6.0);
+  // Seed 1, quick: the dropped start's PC_flat, pinned so that a change of the world or the driver shows
+  // (the value of commit 7149dc8).
+  EXPECT_NEAR(r.at("phase1").at("dropped").at("initial").get<double>(), 0.6668717790939158, 1e-12);
   for (const char* f : {"unfolding.md", "unfolding_directions.png", "unfolding_phase1.png", "unfolding_flatness_curves.png",
                         "unfolding_folded_run.png", "unfolding_directions_difference.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;

@@ -13,17 +13,33 @@
 
 #include <string>
 
-#include "clothsense/experiments/report.hpp"
+#include "clothsense/experiments/context.hpp"
 
 namespace clothsense::experiments {
 
-/// Generates (or reuses) the dataset under data_dir(ctx, "hanging") and runs the experiment on it.
-void run_hanging_experiment(const ExperimentContext& ctx);
+/// The experiment's own options (beside ExperimentContext).
+struct HangingExperimentOptions {
+  /// An existing hanging dataset folder to run on instead of generating DIR/data/hanging ("" = generate).
+  std::string data;
+  /// Items per category of the generated dataset, 0 or in [2, 1000]; unset or 0 = 5 as [Diss] (a reduced protocol).
+  std::optional<int> items;
+  /// Grasps per item of the generated dataset, in [0, 1000]; unset or 0 = 10 as [Diss] (a reduced protocol).
+  std::optional<int> grasps;
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+  nlohmann::json to_json() const;
+  std::string flags() const;  ///< the options that were set, as command-line flags
+};
+
+/// Generates (or reuses) the dataset under data_dir(ctx, "hanging") (or uses options.data) and runs the
+/// experiment on it.
+void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimentOptions& options = {});
 
 /// The experiment on an existing `hanging` dataset folder (an index.json as the world writes it).
 /// Throws clothsense::Error when the folder is not a dataset with at least two articles per category.
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx);
-/// The same, recording `generation_s` (the dataset's generation time, < 0 = not generated here).
-void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx, double generation_s);
+/// The same with the options the report records, and `generation_s` (the dataset's generation time, < 0 = not
+/// generated here).
+void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx,
+                               const HangingExperimentOptions& options, double generation_s);
 
 }  // namespace clothsense::experiments

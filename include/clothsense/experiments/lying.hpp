@@ -15,11 +15,21 @@
 /// Full: [Diss Table 3.1]'s 202 articles × 5 instances. Quick: 3 articles per category (three
 /// quick datasets of one article per category each) × 2 instances, smaller codebook fits.
 
-#include "clothsense/experiments/report.hpp"
+#include "clothsense/experiments/context.hpp"
 
 namespace clothsense::experiments {
 
 /// Throws clothsense::Error on bad input (e.g. a dataset folder generated with other settings).
-void run_lying_experiment(const ExperimentContext& ctx);
+/// The experiment's own options (beside ExperimentContext).
+struct LyingExperimentOptions {
+  std::optional<int>
+      articles;  ///< articles of the generated dataset, in [0, 100000]; unset or 0 = 202 as [Diss Table 3.1]
+  std::optional<int> instances;                 ///< instances per article, in [0, 1000]; unset or 0 = 5 as [Diss]
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+  nlohmann::json to_json() const;
+  std::string flags() const;  ///< the options that were set, as command-line flags
+};
+
+void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOptions& options = {});
 
 }  // namespace clothsense::experiments

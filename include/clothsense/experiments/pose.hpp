@@ -10,12 +10,12 @@
 /// point it was placed on in the first frame (the nearest point of the true mesh to the fitted first-frame
 /// vertex, carried through the frames by its triangle and barycentric coordinates).
 ///
-/// Beside the three energies (with the defaults, i.e. issue 9's departures on) every sequence is also tracked by
-/// "S+D+C+B [Diss]" (every departure off: no translation prediction, fixed sigma_t = 0.15 m, mu_d = the mesh's mean
-/// depth, pixel areas in the loss test, the table kept in the garment mask, the mesh frozen while lost, the
-/// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's garment masks,
-/// an oracle that separates segmentation failures from energy failures). The regrasp sequences are also tracked
-/// without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
+/// Beside the three energies (with the defaults, i.e. the tracker's departures from [Diss] on) every sequence is also
+/// tracked by "S+D+C+B [Diss]" (every departure off: no translation prediction, fixed sigma_t = 0.15 m, mu_d = the
+/// mesh's mean depth, pixel areas in the loss test, the table kept in the garment mask, the mesh frozen while lost, the
+/// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's
+/// garment masks, an oracle that separates segmentation failures from energy failures). The regrasp sequences are also
+/// tracked without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
 /// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions).
 ///
 /// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
@@ -28,7 +28,7 @@
 
 #include <string>
 
-#include "clothsense/experiments/report.hpp"
+#include "clothsense/experiments/context.hpp"
 
 namespace clothsense::experiments {
 
@@ -43,6 +43,9 @@ struct PoseExperimentOptions {
   /// mu_d, mask area and visible fractions, the mask's precision / recall / table share against the simulator's
   /// mask, errors) and a .png strip of every 3rd frame (mask against the truth under the mesh).
   bool frame_log = false;
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+  nlohmann::json to_json() const;
+  std::string flags() const;  ///< the options that differ from the defaults, as command-line flags
 };
 
 /// Throws clothsense::Error on bad input (an unreadable or inconsistent dataset).

@@ -4,13 +4,22 @@
 /// grasp (Figs. 4.6/4.7), phase 1 from the dropped, folded and placed starts (Fig. 4.9), both phases
 /// from the folded start until PC_flat > 95% (Figs. 4.10/4.11), and seeded statistics over many starts.
 
-#include "clothsense/experiments/report.hpp"
+#include "clothsense/experiments/context.hpp"
 
 namespace clothsense::experiments {
+
+/// The experiment's own options (beside ExperimentContext).
+struct UnfoldingExperimentOptions {
+  std::optional<int> starts;     ///< seeded starts per start type, in [1, 1000]; unset = 20, 2 with --quick
+  std::optional<int> max_pulls;  ///< pull limit of an episode, in [1, 10000]; unset = 100 as [Diss], 10 with --quick
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+  nlohmann::json to_json() const;
+  std::string flags() const;  ///< the options that were set, as command-line flags
+};
 
 /// Writes DIR/unfolding.json (results: directions_difference, phase1, curve, episodes,
 /// median_final_pc_flat, success_rate_95, median_pulls_to_95, median_final_nc, diss), DIR/unfolding.md
 /// and the figures. Start configurations are cached under DIR/data/unfolding-starts.
-void run_unfolding_experiment(const ExperimentContext& ctx);
+void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExperimentOptions& options = {});
 
 }  // namespace clothsense::experiments
