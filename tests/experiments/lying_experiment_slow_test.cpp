@@ -21,8 +21,12 @@ TEST(LyingExperiment, Seed1QuickRunHasTheIssuesKeysAndRepeatsItself) {
     for (const char* s : {"3", "4", "7"})
       for (const char* f : {"local", "global", "local+global"}) {
         const double tpr = r.at("summary").at(m).at(s).at(f).get<double>();
-        // [Diss Table 6.1] has the same cell for every method, category set and feature set.
-        EXPECT_TRUE(r.at("diss_summary").at(m).at(s).contains(f)) << m << " " << s << " " << f;
+        // [Diss] reports this cell (Table 6.1; L-C-H from Tables 3.6 / 3.7, which have no 4-category row).
+        if (std::string(m) != "L-C-H") {
+          EXPECT_TRUE(r.at("diss_summary").at(m).at(s).contains(f)) << m << " " << s << " " << f;
+        } else if (std::string(s) != "4") {
+          EXPECT_TRUE(r.at("diss_lch").at(s).contains(f)) << s << " " << f;
+        }
         const auto& c = r.at("confusion").at(m).at(s).at(f);
         const auto mat = c.at("matrix").get<std::vector<std::vector<double>>>();
         ASSERT_EQ(mat.size(), c.at("categories").size());

@@ -1,6 +1,7 @@
 #pragma once
-// The simulated cell of the isolation experiment and the demo (private to the experiments module): the table,
-// the overhead stereo rig and its disparity range, and the ground-truth tests of where a garment is.
+/// \file isolation_cell.hpp
+/// The simulated cell of the isolation experiment and the demo: the table, the overhead stereo rig and its
+/// disparity range, and the ground-truth tests of where a garment is.
 
 #include <Eigen/Core>
 #include <cstdint>

@@ -1,6 +1,7 @@
 #pragma once
-// The overhead Kinect's view of garment 0 on the table as a height image (private to the experiments module; the
-// unfolding experiment and the demo observe the cloth this way).
+/// \file table_observation.hpp
+/// The overhead Kinect's view of garment 0 on the table as a height image (the unfolding experiment and the demo
+/// observe the cloth this way).
 
 #include <opencv2/core.hpp>
 

@@ -1,6 +1,7 @@
 #pragma once
-// The true garment surface of a simulated frame and the nearest point on it, for the tracking scores of the pose
-// experiment and the demo.
+/// \file true_surface.hpp
+/// The true garment surface of a simulated frame and the nearest point on it, for the tracking scores of the pose
+/// experiment and the demo.
 
 #include <Eigen/Core>
 #include <array>
