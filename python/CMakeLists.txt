@@ -21,5 +21,6 @@ target_compile_options(clothsense_python PRIVATE ${CLOTHSENSE_WARNINGS})
 set(CLOTHSENSE_PYTHON_DIR ${PROJECT_BINARY_DIR}/python PARENT_SCOPE)
 set(CLOTHSENSE_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
 # `cmake --install` puts the module in the prefix's dist-packages, where Debian's python3 looks
-# (/usr/local/lib/python3/dist-packages for the default prefix).
-install(TARGETS clothsense_python LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/python3/dist-packages)
+# (/usr/local/lib/python3.11/dist-packages for the default prefix).
+install(TARGETS clothsense_python
+        LIBRARY DESTINATION lib/python${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}/dist-packages)

@@ -13,3 +13,12 @@ if [[ -n "${CLOTHSENSE_TARGETS:-}" ]]; then
   for t in "${names[@]}"; do targets+=(--target "$t"); done
 fi
 cmake --build build --parallel "$jobs" "${targets[@]}"
+# The Python module: a .pth file in Debian's site folder points python3 at build/python, so that
+# `python3 -c "import clothsense"` works after the set-up (as `pip install -e` would); skipped without root.
+module=$(ls build/python/clothsense*.so 2>/dev/null | head -n 1 || true)
+if [[ -n "$module" && -x /usr/bin/python3 ]]; then
+  site=$(/usr/bin/python3 -c 'import sysconfig; print(sysconfig.get_path("purelib", "posix_local"))' 2>/dev/null || true)
+  if [[ -n "$site" ]] && mkdir -p "$site" 2>/dev/null && [[ -w "$site" ]]; then
+    echo "$PWD/build/python" >"$site/clothsense.pth"
+  fi
+fi

@@ -24,19 +24,16 @@ class Tracker {
   /// The first frame's garment (its mask, or the cut over the image centre), the mesh generated on it, and the fit
   /// of the mesh to that frame.
   static std::pair<Tracker, tracking::TrackFrameResult> start(const core::RgbdFrame& f0, const cv::Mat& mask,
-                                                              TrackerOptions o) {
-    if (auto e = o.validate()) throw Error("Tracker options", *e);
-    // Departure from Diss §5.4.1 (as `clothsense track`): the first frame's mu_d is the depth at the image centre.
-    if (o.segmentation.first_frame_mu_d_m == 0)
-      o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0, tracking::support_pixels(f0, o.segmentation));
-    const cv::Mat mask0 = mask.empty() ? tracking::segment_first_frame(f0, nullptr, o.segmentation) : mask;
-    auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
-    if (!mesh) throw Error("Tracker.start", "no garment found in the first frame (empty mask or no depth on it)");
+                                                              const TrackerOptions& o) {
+    // As `clothsense track`: the first frame's mu_d is the depth at the image centre (a departure from Diss §5.4.1).
+    tracking::TrackerStartOptions start;
+    start.mask = mask;
+    tracking::TrackerStart started = tracking::MeshTracker::start(f0, o, nullptr, start);
+    if (!started.tracker) throw Error("Tracker.start", "no garment found in the first frame (empty mask or no depth on it)");
     Tracker t;
-    t.tracker_ = std::make_shared<tracking::MeshTracker>(std::move(*mesh), o);
+    t.tracker_ = std::make_shared<tracking::MeshTracker>(std::move(*started.tracker));
     t.camera_ = f0.camera;
-    tracking::TrackFrameResult r = mask.empty() ? t.tracker_->track(f0) : t.tracker_->track(f0, mask);
-    return {std::move(t), std::move(r)};
+    return {std::move(t), std::move(started.first)};
   }
   tracking::TrackFrameResult track(const core::RgbdFrame& f, const cv::Mat& mask) {
     return mask.empty() ? tracker_->track(f) : tracker_->track(f, mask);

@@ -94,21 +94,21 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
       if (h.holding) hands.push_back(h);
     const simulation::RgbdCapture c = cams.capture_rgbd(world, T, rng, hands);
     const auto t0 = Clock::now();
+    std::optional<tracking::TrackFrameResult> first;
     if (!tracker) {
-      tracking::TrackerOptions to;  // [Diss §5.5]: S+D+C+B, lambda_C 1.3, lambda_B 0.8, lambda_D 0.6
-      to.segmentation.first_frame_mu_d_m =
-          tracking::central_depth_m(c.frame, tracking::support_pixels(c.frame, to.segmentation));
-      // The first frame's cut keeps the region over the image centre (the camera faces the held garment), as the
-      // pose experiment.
-      skin = tracking::adapt_skin_to_first_frame(skin, c.frame);  // Departure (see mesh_tracker.hpp)
-      const cv::Mat mask0 = tracking::segment_first_frame(c.frame, skin.get(), to.segmentation);
-      const auto mesh = tracking::generate_mesh(mask0, c.frame.depth_m, c.frame.camera);
-      if (!mesh) break;  // nothing to track: reported as mesh_created = false
-      tracker.emplace(*mesh, to, skin);
+      // [Diss §5.5] S+D+C+B defaults; mu_d from the image centre without the table (the camera faces the held
+      // garment, as in the pose experiment); the skin detector adapted to the first frame (a departure).
+      tracking::TrackerStartOptions start;
+      start.adapt_skin_weight = 4;
+      tracking::TrackerStart started = tracking::MeshTracker::start(c.frame, tracking::TrackerOptions(), skin, start);
+      if (!started.tracker) break;  // nothing to track: reported as mesh_created = false
+      tracker.emplace(std::move(*started.tracker));
+      skin = tracker->skin();
       out.mesh_created = true;
-      out.vertices = static_cast<int>(mesh->vertices.cols());
+      out.vertices = static_cast<int>(tracker->mesh().vertices.cols());
+      first = std::move(started.first);
     }
-    const tracking::TrackFrameResult r = tracker->track(c.frame);
+    const tracking::TrackFrameResult r = first ? std::move(*first) : tracker->track(c.frame);
     track_s += std::chrono::duration<double>(Clock::now() - t0).count();
     const cv::Mat true_mask = c.mask == simulation::garment_mask_id(0);
     if (skin) {

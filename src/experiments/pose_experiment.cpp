@@ -184,28 +184,29 @@ RunOutput track_sequence(const Sequence& s, const SequenceData& data, const trac
                          bool true_masks = false, bool frame_log = false) {
   RunOutput out;
   const core::RgbdFrame& f0 = data.frames.front();
-  tracking::TrackerOptions o = options;
-  // The central ninth's median depth, the table top left out when the options drop it from the mask.
-  o.segmentation.first_frame_mu_d_m = tracking::central_depth_m(f0, tracking::support_pixels(f0, o.segmentation));
   auto read_true_mask = [&](int t) { return data.masks[static_cast<std::size_t>(t)]; };
-  const cv::Mat mask0 = true_masks ? cv::Mat(read_true_mask(0) == s.garment_id)
-                                   : tracking::segment_first_frame(f0, skin.get(), o.segmentation);
-  const auto mesh = tracking::generate_mesh(mask0, f0.depth_m, f0.camera);
-  if (!mesh) {
+  // The first frame's mu_d: the central ninth's median depth, the table top left out when the options drop it.
+  tracking::TrackerStartOptions start;
+  if (true_masks) start.mask = cv::Mat(read_true_mask(0) == s.garment_id);
+  const auto t_start = Clock::now();
+  tracking::TrackerStart started = tracking::MeshTracker::start(f0, options, skin, start);
+  const double start_s = std::chrono::duration<double>(Clock::now() - t_start).count();
+  if (!started.tracker) {
     out.score.frames = static_cast<int>(data.frames.size());
     out.score.lost_frames = out.score.frames;
     return out;
   }
-  tracking::MeshTracker tracker(*mesh, o, skin);
+  tracking::MeshTracker& tracker = *started.tracker;
   std::vector<Anchor> anchors;
   const int n_frames = static_cast<int>(data.frames.size());
   for (int t = 0; t < n_frames; ++t) {
     const core::RgbdFrame& f = data.frames[static_cast<std::size_t>(t)];
     const auto t0 = Clock::now();
     const cv::Mat gt_mask = read_true_mask(t);
-    const tracking::TrackFrameResult r =
-        true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id)) : tracker.track(f);
-    out.score.track_s += std::chrono::duration<double>(Clock::now() - t0).count();
+    const tracking::TrackFrameResult r = t == 0       ? started.first
+                                         : true_masks ? tracker.track(f, cv::Mat(gt_mask == s.garment_id))
+                                                      : tracker.track(f);
+    out.score.track_s += t == 0 ? start_s : std::chrono::duration<double>(Clock::now() - t0).count();
     const TrueMesh& truth = data.truth[static_cast<std::size_t>(t)];
     if (t == 0) anchors = anchor_vertices(r.vertices, truth);
     ++out.score.frames;

@@ -66,7 +66,7 @@ TEST(DepthPng, MissingFileTruncatedAndEightBitAreClearErrors) {
   const std::string text = read_text_file(good);
   const std::string trunc = (dir / "trunc.png").string();
   std::ofstream(trunc, std::ios::binary) << text.substr(0, 40);
-  expect_error_containing([&] { read_depth_png(trunc); }, "cannot decode");
+  expect_error_containing([&] { read_depth_png(trunc); }, "truncated");
 
   const std::string eight = (dir / "eight.png").string();
   cv::imwrite(eight, cv::Mat(4, 4, CV_8U, cv::Scalar(9)));
