@@ -68,3 +68,19 @@ def test_experiment_names_and_an_unknown_one():
     assert clothsense.experiment.names() == ["isolation", "hanging", "lying", "unfolding", "pose"]
     with pytest.raises(clothsense.Error, match="unknown experiment"):
         clothsense.experiment.run("nothing", "/tmp/clothsense-no-such-experiment")
+
+
+def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(tmp_path):
+    import os
+    import signal
+    import threading
+    import time
+
+    timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    start = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        clothsense.simulate.dataset("lying", str(tmp_path / "lying"), quick=True)  # ~30 s when not stopped
+    timer.join()
+    kStopWithinS = 10  # the next progress report after the signal
+    assert time.monotonic() - start < kStopWithinS
