@@ -29,7 +29,7 @@ Command register_demo(CLI::App& app) {
       "two hands. Writes DIR/report.json and DIR/index.html (one self-contained page; open it in a browser).\n"
       "About 2-5 minutes on two cores, depending on their load; --quick takes well under a minute.");
   sub->add_option("--out", a->out, "output folder (default clothsense-demo); created if missing");
-  sub->add_option("--seed", a->seed, "seed of the pile, the training set and every simulation (default 1)");
+  add_seed_option(sub, a->seed, "seed of the pile, the training set and every simulation (default 1)");
   sub->add_flag("--quick", a->quick,
                 "the small version: 2 garments (washcloth, shirt), coarse cloth, 1 training article per category, "
                 "3 pulls, a short held sequence");

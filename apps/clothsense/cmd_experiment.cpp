@@ -30,7 +30,7 @@ struct ExperimentArgs {
 
 void add_common_flags(CLI::App* sub, ExperimentArgs& a, const std::string& quick_help) {
   sub->add_option("--out", a.out, "output folder (created): <name>.json, <name>.md, figures, data/ cache")->required();
-  sub->add_option("--seed", a.seed, "seed of the generated data and of every random choice (default 1)");
+  add_seed_option(sub, a.seed, "seed of the generated data and of every random choice (default 1)");
   sub->add_flag(
       "--quick", a.quick,
       "small version for tests and CI, not the [Diss] protocol" + (quick_help.empty() ? "" : ": " + quick_help));
