@@ -48,17 +48,6 @@ classification::LcshOptions lcsh_options(const LyingTrainArgs& a) {
   return classification::lying_training_options(*set, a.seed, a.improved, a.grid_search);
 }
 
-using LoadedData = classification::LyingData;
-
-LoadedData load_data(const std::string& dir, const std::vector<std::string>& wanted, const std::string& cache,
-                     const core::ProgressFn& progress) {
-  return classification::load_lying_data(dir, wanted, cache, progress);
-}
-
-std::vector<const features::InstanceFeatures*> instances_of(const LoadedData& d, const classification::LyingArticle& a) {
-  return d.instances(a);
-}
-
 json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
   return {{"mean_tpr", classification::mean_tpr(counts)},
           {"categories", categories},
@@ -115,7 +104,7 @@ void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
 
 int run_train(const LyingTrainArgs& a) {
   const core::ProgressFn progress = progress_bar(a.quiet);
-  const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
+  const classification::LyingData d = classification::load_lying_data(a.data, a.categories, a.cache, progress);
   const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
   const classification::LcshModel m = classification::train_lying_model(d, cats, lcsh_options(a), progress);
   m.save(a.model);
@@ -133,14 +122,14 @@ int run_train(const LyingTrainArgs& a) {
 json eval_model(const LyingTrainArgs& a, const core::ProgressFn& progress) {
   const auto& names = core::characteristic_names();
   const classification::LcshModel m = classification::LcshModel::load(a.eval_model);
-  const LoadedData d = load_data(a.data, m.categories(), a.cache, progress);
+  const classification::LyingData d = classification::load_lying_data(a.data, m.categories(), a.cache, progress);
   const std::size_t K = m.categories().size();
   Eigen::MatrixXd cb = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(K));
   Eigen::MatrixXd cl = cb, cs = cb;
   std::vector<int> correct(core::kCharacteristicCount, 0);
   for (const auto& art : d.articles) {
     std::vector<features::InstanceFeatures> inst;
-    for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+    for (const auto* f : d.instances(art)) inst.push_back(*f);
     const classification::LcshPrediction p = m.predict_instances(inst);
     const int t = static_cast<int>(std::find(m.categories().begin(), m.categories().end(), art.category) -
                                    m.categories().begin());
@@ -163,7 +152,7 @@ json eval_model(const LyingTrainArgs& a, const core::ProgressFn& progress) {
 /// Article-disjoint stratified k-fold cross-validation [Diss 3.6.1], codebooks per fold from its training articles.
 json eval_cross_validated(const LyingTrainArgs& a, const core::ProgressFn& progress) {
   const auto& names = core::characteristic_names();
-  const LoadedData d = load_data(a.data, a.categories, a.cache, progress);
+  const classification::LyingData d = classification::load_lying_data(a.data, a.categories, a.cache, progress);
   const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
   classification::CrossValidationOptions cv;
   cv.folds = a.folds;
@@ -212,11 +201,11 @@ int run_predict(const LyingTrainArgs& a, const std::string& article_dir) {
   const classification::LcshModel m = classification::LcshModel::load(a.eval_model);
   json out;
   if (fs::exists(fs::path(article_dir) / "index.json")) {
-    const LoadedData d = load_data(article_dir, {}, "", {});
+    const classification::LyingData d = classification::load_lying_data(article_dir, {}, "", {});
     out = json::array();
     for (const auto& art : d.articles) {
       std::vector<features::InstanceFeatures> inst;
-      for (const auto* f : instances_of(d, art)) inst.push_back(*f);
+      for (const auto* f : d.instances(art)) inst.push_back(*f);
       json j = prediction_json(m, m.predict_instances(inst));
       j["article"] = art.article;
       j["true_category"] = art.category;

@@ -116,11 +116,6 @@ Frame frame_from(const py::array& color, const py::array& depth, const core::Cam
 
 py::object to_python(const nlohmann::json& j) { return py::module_::import("json").attr("loads")(j.dump()); }
 
-nlohmann::json to_json(const py::handle& o) {
-  const std::string text = py::str(py::module_::import("json").attr("dumps")(o));
-  return nlohmann::json::parse(text);
-}
-
 core::ProgressFn interruptible() {
   return [](const core::Progress&) {
     py::gil_scoped_acquire gil;

@@ -49,8 +49,6 @@ Frame frame_from(const py::array& color, const py::array& depth, const core::Cam
 
 /// JSON → a Python dict/list (through Python's json module).
 py::object to_python(const nlohmann::json& j);
-/// A Python dict/list → JSON.
-nlohmann::json to_json(const py::handle& o);
 
 /// A progress callback for long calls made without the GIL: it takes the GIL, checks for Ctrl-C and throws
 /// py::error_already_set (KeyboardInterrupt) when it was pressed.

@@ -2,6 +2,7 @@
 
 #include <png.h>
 
+#include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <filesystem>
@@ -39,6 +40,13 @@ cv::Size jpeg_size(std::ifstream& in) {
     in.seekg(length - 2, std::ios::cur);
   }
   return {-1, -1};
+}
+
+bool image_is_png(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[8] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  return in.gcount() == 8 && std::equal(kPngSignature, kPngSignature + 8, head);
 }
 
 void check_limits(const cv::Size& s, const std::string& path) {
@@ -102,25 +110,18 @@ cv::Mat decode_png(const std::string& path, int flags) {
   if (!r.info) throw Error(path, "cannot start the PNG decoder");
   cv::Mat img;
   std::vector<png_bytep> rows;
-  bool too_large = false;
-  png_uint_32 w = 0, h = 0;
   if (setjmp(png_jmpbuf(r.png))) throw Error(path, "corrupt or truncated PNG (" + r.error + ")");
   png_init_io(r.png, r.file);
   png_read_info(r.png, r.info);
-  w = png_get_image_width(r.png, r.info);
-  h = png_get_image_height(r.png, r.info);
-  too_large = w > static_cast<png_uint_32>(kMaxImageSidePx) || h > static_cast<png_uint_32>(kMaxImageSidePx);
-  if (!too_large) {
-    set_transforms(r.png, r.info, flags);
-    png_read_update_info(r.png, r.info);
-    const int depth = png_get_bit_depth(r.png, r.info) == 16 ? CV_16U : CV_8U;
-    img.create(static_cast<int>(h), static_cast<int>(w), CV_MAKETYPE(depth, png_get_channels(r.png, r.info)));
-    rows.resize(h);
-    for (png_uint_32 y = 0; y < h; ++y) rows[y] = img.ptr(static_cast<int>(y));
-    png_read_image(r.png, rows.data());
-    png_read_end(r.png, nullptr);
-  }
-  if (too_large) check_limits({static_cast<int>(w), static_cast<int>(h)}, path);
+  const png_uint_32 w = png_get_image_width(r.png, r.info), h = png_get_image_height(r.png, r.info);
+  set_transforms(r.png, r.info, flags);
+  png_read_update_info(r.png, r.info);
+  const int depth = png_get_bit_depth(r.png, r.info) == 16 ? CV_16U : CV_8U;
+  img.create(static_cast<int>(h), static_cast<int>(w), CV_MAKETYPE(depth, png_get_channels(r.png, r.info)));
+  rows.resize(h);
+  for (png_uint_32 y = 0; y < h; ++y) rows[y] = img.ptr(static_cast<int>(y));
+  png_read_image(r.png, rows.data());
+  png_read_end(r.png, nullptr);
   return img;
 }
 
@@ -144,12 +145,10 @@ cv::Mat read_image_file(const std::string& path, int flags) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a folder, not an image file");
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "no such file");
+  // The size from the raw header (before any decoder, whose checks a broken header could stop first).
   const cv::Size size = image_file_size(path);
   check_limits(size, path);
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[8] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof head);
-  if (in.gcount() == 8 && std::equal(kPngSignature, kPngSignature + 8, head)) return decode_png(path, flags);
+  if (size.width >= 0 && image_is_png(path)) return decode_png(path, flags);
   cv::Mat img = cv::imread(path, flags);
   if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
   check_limits(img.size(), path);
