@@ -8,6 +8,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/core/staged_folder.hpp"
 #include "clothsense/simulation/scenes.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
@@ -159,8 +160,8 @@ int run_simulate_scene(const SimulateSceneArgs& args) {
   go.rest_spacing_m = args.spacing_m;
   simulation::SceneOptions so;
   so.progress = progress_bar(args.quiet);
-  core::ensure_directory(args.out);
-  SceneWriter w{std::filesystem::path(args.out), args.ascii ? core::PlyFormat::kAscii : core::PlyFormat::kBinaryLittleEndian,
+  core::StagedFolder out(args.out);  // all or nothing: the files appear in OUT once the scene is complete
+  SceneWriter w{std::filesystem::path(out.path()), args.ascii ? core::PlyFormat::kAscii : core::PlyFormat::kBinaryLittleEndian,
                 {{"format_version", 1}, {"scene", args.scene}, {"seed", args.seed},
                  {"units", "metres, world frame z up, table top z = 0"}}};
   const simulation::Garment garment = simulation::make_garment(*category, args.seed, go);
@@ -175,6 +176,7 @@ int run_simulate_scene(const SimulateSceneArgs& args) {
   w.files.push_back("labels.json");
   w.labels["files"] = w.files;
   core::write_text_file((w.out / "labels.json").string(), w.labels.dump(2) + "\n");
+  out.commit();
   std::printf("scene %s, %s seed %llu: %zu particles, %.2f s simulated%s\nwrote %zu files to %s\n", sc.c_str(),
               args.category.c_str(), static_cast<unsigned long long>(args.seed), garment.particle_count(),
               w.labels.value("simulated_s", 0.0), w.labels.value("settled", true) ? "" : " (time cap reached)", w.files.size(),

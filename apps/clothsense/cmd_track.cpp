@@ -5,12 +5,13 @@
 #include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/ply.hpp"
+#include "clothsense/core/staged_folder.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/mesh_tracker.hpp"
 #include "command.hpp"
@@ -156,9 +157,9 @@ class MaskFiles {
     if (seq_.layout() != core::FrameSequence::Layout::kClothsense)
       throw Error("track", "--mask-files needs our layout (NNNNNN.mask.png beside the frames)");
     const auto path = std::filesystem::path(folder_) / (core::frame_stem(seq_.frame_number(i)) + ".mask.png");
-    const cv::Mat m = cv::imread(path.string(), cv::IMREAD_UNCHANGED);
-    if (m.empty() || m.type() != CV_8U || m.size() != f.depth_m.size())
-      throw Error(path.string(), "missing or not an 8-bit mask of the frame's size");
+    const cv::Mat m = core::read_image_file(path.string(), cv::IMREAD_UNCHANGED);
+    if (m.type() != CV_8U || m.size() != f.depth_m.size())
+      throw Error(path.string(), "not an 8-bit mask of the frame's size");
     if (garment_label_ >= 0) return m == garment_label_;
     return (m > 0) & (m < 255);
   }
@@ -197,17 +198,16 @@ nlohmann::json frame_log(int frame_number, const tracking::TrackFrameResult& r) 
 }
 
 // OUT/NNNNNN.mesh.ply, the overlay and the mask (as asked) of one tracked frame.
-void write_frame(const TrackArgs& a, const std::string& stem, const core::RgbdFrame& f,
+void write_frame(const TrackArgs& a, const core::StagedFolder& out, const std::string& stem, const core::RgbdFrame& f,
                  const tracking::MeshTracker& tracker, const tracking::TrackFrameResult& r) {
-  const auto out = std::filesystem::path(a.out);
   tracking::TrackingMesh shown = tracker.mesh();
   shown.vertices = r.vertices;
-  core::write_ply((out / (stem + ".mesh.ply")).string(), shown.to_mesh());
+  core::write_ply(out.file(stem + ".mesh.ply"), shown.to_mesh());
   if (!a.no_overlays)
-    core::write_image((out / (stem + ".overlay.png")).string(),
+    core::write_image(out.file(stem + ".overlay.png"),
                       tracking::draw_mesh_overlay(f.color, shown, r.vertices, f.camera,
                                                   r.lost ? cv::Scalar(0, 0, 255) : cv::Scalar(255, 80, 0)));
-  if (a.write_masks) core::write_image((out / (stem + ".mask.png")).string(), r.mask);
+  if (a.write_masks) core::write_image(out.file(stem + ".mask.png"), r.mask);
 }
 
 int run_track(const TrackArgs& a) {
@@ -220,6 +220,9 @@ int run_track(const TrackArgs& a) {
   const std::size_t n_frames =
       a.max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a.max_frames)) : seq.size();
   const MaskFiles masks(a.input, seq, a.mask_files);
+  // All or nothing: the frames go into a temporary folder beside OUT and move into OUT once the last is tracked,
+  // so a bad frame in the middle (or an interrupt) leaves no earlier frame's files behind.
+  core::StagedFolder out(a.out);
 
   const core::RgbdFrame first = seq.read(0);
   tracking::TrackerStartOptions start;
@@ -232,7 +235,6 @@ int run_track(const TrackArgs& a) {
   tracking::TrackerStart started = tracking::MeshTracker::start(first, o, skin, start);
   if (!started.tracker) throw Error(a.input, "no garment found in the first frame (empty mask or no depth on it)");
   tracking::MeshTracker& tracker = *started.tracker;
-  core::ensure_directory(a.out);  // only once the first frame gave a mesh: a failed start writes nothing
 
   nlohmann::json log;
   log["sequence"] = a.input;
@@ -249,7 +251,7 @@ int run_track(const TrackArgs& a) {
     const core::RgbdFrame f = i == 0 ? first : seq.read(i);
     const cv::Mat m = i == 0 ? cv::Mat() : masks.read(i, f);
     const tracking::TrackFrameResult r = i == 0 ? started.first : m.empty() ? tracker.track(f) : tracker.track(f, m);
-    write_frame(a, core::frame_stem(seq.frame_number(i)), f, tracker, r);
+    write_frame(a, out, core::frame_stem(seq.frame_number(i)), f, tracker, r);
     lost += r.lost ? 1 : 0;
     total_ms += r.times.total_ms;
     frames.push_back(frame_log(seq.frame_number(i), r));
@@ -258,8 +260,9 @@ int run_track(const TrackArgs& a) {
   log["frames"] = frames;
   log["lost_frames"] = lost;
   log["mean_frame_ms"] = total_ms / static_cast<double>(n_frames);
-  const std::string json_path = (std::filesystem::path(a.out) / "track.json").string();
-  core::write_text_file(json_path, log.dump(2) + "\n");
+  core::write_text_file(out.file("track.json"), log.dump(2) + "\n");
+  out.commit();
+  const std::string json_path = out.final_file("track.json");
   end_progress();
   std::printf("frames %zu\nvertices %d\nlost frames %d\nmean time per frame %.1f ms\nwrote %s\n", n_frames,
               tracker.mesh().size(), lost, total_ms / static_cast<double>(n_frames), json_path.c_str());

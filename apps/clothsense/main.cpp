@@ -5,6 +5,7 @@
 #include <exception>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/staged_folder.hpp"
 #include "clothsense/version.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
@@ -20,6 +21,8 @@ int main(int argc, char** argv) try {
   app.require_subcommand(1);
   app.fallthrough(false);
   auto commands = clothsense::app::register_commands(app);
+  // An interrupted command leaves no half-written output folder (core/staged_folder.hpp).
+  clothsense::core::remove_staged_folders_on_signal();
 
   try {
     app.parse(argc, argv);

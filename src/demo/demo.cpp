@@ -11,6 +11,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/staged_folder.hpp"
 #include "clothsense/report/report.hpp"
 #include "clothsense/version.hpp"
 #include "demo_page.hpp"
@@ -68,17 +69,6 @@ const std::vector<std::string>& demo_stage_names() {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-/// The folder is usable: created, and a file can be written into it (checked before any work).
-void check_output_folder(const std::string& dir) {
-  core::ensure_directory(dir);
-  const fs::path probe = fs::path(dir) / ".clothsense-demo-write-check";
-  core::write_text_file(probe.string(), "clothsense demo: the output folder is writable\n");
-  std::error_code ec;
-  fs::remove(probe, ec);
-  // A page or report of an earlier run would be taken for this one's if the run is interrupted.
-  for (const char* name : {"index.html", "report.json"}) fs::remove(fs::path(dir) / name, ec);
-}
 
 /// The demo's steps on the terminal and their wall times under DemoReport::timing_s (stage names of
 /// demo_stage_names(); "pile" and "isolation" are one step, so there is one step fewer than stages).
@@ -226,11 +216,8 @@ void track_shirt(DemoRun& run, const std::vector<int>& order, const core::Progre
 // report.json and index.html. Wall times under one key, so that two runs can be compared without them. The page
 // shows the times up to its own rendering; report.json (written after it) also has the time of the report stage
 // and the total.
-void write_report(const DemoRun& run, DemoReport& rep, const StageClock& clock) {
-  const DemoOptions& o = run.options;
+void write_report(const DemoRun& run, DemoReport& rep, const StageClock& clock, core::StagedFolder& out) {
   rep.json = report_json(run, rep.items);
-  rep.report_path = (fs::path(o.out_dir) / "report.json").string();
-  rep.page_path = (fs::path(o.out_dir) / "index.html").string();
   auto timing_json = [&]() {
     json t = json::object();
     for (const auto& [k, v] : rep.timing_s) t[k] = v;
@@ -244,8 +231,11 @@ void write_report(const DemoRun& run, DemoReport& rep, const StageClock& clock) 
   rep.timing_s["total"] = clock.total_s();
   with_times["timing_s"] = timing_json();
   with_times["timing_s"]["total"] = rep.timing_s["total"];
-  core::write_text_file(rep.report_path, with_times.dump(1) + "\n");
-  core::write_text_file(rep.page_path, page);  // last: a page exists only when the run completed
+  core::write_text_file(out.file("report.json"), with_times.dump(1) + "\n");
+  core::write_text_file(out.file("index.html"), page);
+  out.commit();  // both files appear together, and only when the run completed
+  rep.report_path = out.final_file("report.json");
+  rep.page_path = out.final_file("index.html");
   rep.json = with_times;
 }
 
@@ -253,7 +243,8 @@ void write_report(const DemoRun& run, DemoReport& rep, const StageClock& clock) 
 
 DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
   if (auto bad = o.validate()) throw Error("demo options", *bad);
-  check_output_folder(o.out_dir);
+  // All or nothing, checked before any work: the files are written beside the folder and move into it at the end.
+  core::StagedFolder out(o.out_dir);
   DemoReport rep;
   DemoRun run;
   run.options = o;
@@ -290,7 +281,7 @@ DemoReport run_demo(const DemoOptions& o, const core::ProgressFn& progress) {
   if (run.tracking) rep.timing_s["tracking_fps"] = run.tracking->fps;
 
   clock.begin("writing the report");
-  write_report(run, rep, clock);
+  write_report(run, rep, clock, out);
   clock.done();
   return rep;
 }

@@ -7,7 +7,6 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
@@ -17,6 +16,7 @@
 #include "clothsense/classification/hanging_protocols.hpp"
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/report/plot.hpp"
@@ -534,12 +534,11 @@ void write_confusions_and_examples(Report& report, const cls::HangingDataset& da
       const std::string& c = data.labels[static_cast<std::size_t>(i)].category;
       if (shown.count(c) || data.color_files[static_cast<std::size_t>(i)].empty()) continue;
       shown.insert(c);
-      const cv::Mat color = cv::imread(data.color_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
-      if (color.empty()) continue;
+      const cv::Mat color = core::read_image_file(data.color_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
       cls::HangingViewImages view;
       view.color = color;
       if (!data.background_files[static_cast<std::size_t>(i)].empty())
-        view.background = cv::imread(data.background_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
+        view.background = core::read_image_file(data.background_files[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
       cv::Mat sil;
       cls::hanging_view_features(view, view_options, &sil);
       images.push_back(color);

@@ -9,7 +9,6 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <set>
 
@@ -17,6 +16,7 @@
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/groundtruth/true_surface.hpp"
@@ -142,8 +142,7 @@ SequenceData read_sequence_data(const Sequence& s) {
   SequenceData d;
   for (std::size_t t = 0; t < seq.size(); ++t) {
     d.frames.push_back(seq.read(t));
-    const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
-    if (m.empty()) throw Error(s.dir, "missing mask of frame " + std::to_string(t));
+    const cv::Mat m = core::read_image_file(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
     d.masks.push_back(m);
     d.truth.push_back(read_true_mesh(s, seq.frame_number(t)));
   }
@@ -262,8 +261,7 @@ std::shared_ptr<const segmentation::SkinDetector> train_skin(const std::vector<S
     core::FrameSequence seq(s.dir);
     for (std::size_t t = 0; t < seq.size(); t += std::max<std::size_t>(1, seq.size() / 3)) {
       const core::RgbdFrame f = seq.read(t);
-      const cv::Mat m = cv::imread(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
-      if (m.empty()) continue;
+      const cv::Mat m = core::read_image_file(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
       d->add_training_image(f.color, m == 255, m > 0);  // labelled: every pixel that hit a surface
     }
   }

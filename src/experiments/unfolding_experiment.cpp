@@ -5,13 +5,13 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/depth_colormap.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/unfolding.hpp"
@@ -388,7 +388,9 @@ fs::path picture_file(const Run& r, const std::string& type, int k, std::size_t 
 std::optional<Episode> load_episode(const Run& r, const std::string& type, int k, std::uint64_t seed, bool keep) {
   const fs::path file = episode_file(r, type, k);
   if (!fs::exists(file)) return std::nullopt;
-  const json j = json::parse(core::read_text_file(file.string()));
+  // A cache entry that does not parse (written by something else: ours are written atomically) is recomputed.
+  const json j = json::parse(core::read_text_file(file.string()), nullptr, false);
+  if (j.is_discarded() || !j.is_object()) return std::nullopt;
   auto episode_config = [](json c) {
     if (c.is_object()) c.erase("starts_per_type");
     return c;
@@ -401,7 +403,11 @@ std::optional<Episode> load_episode(const Run& r, const std::string& type, int k
   for (std::size_t i = 0; keep; ++i) {
     const fs::path pic = picture_file(r, type, k, i);
     if (!fs::exists(pic)) break;
-    e.pictures.push_back(cv::imread(pic.string()));
+    try {
+      e.pictures.push_back(core::read_image_file(pic.string(), cv::IMREAD_COLOR));
+    } catch (const Error&) {
+      return std::nullopt;  // an unreadable picture: the episode is recomputed
+    }
   }
   if (keep && e.pictures.size() != e.curve.size()) return std::nullopt;
   return e;

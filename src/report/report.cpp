@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
@@ -14,7 +15,6 @@ namespace clothsense::report {
 Report::Report(std::string name, RunInfo run)
     : name_(std::move(name)), run_(std::move(run)), start_(std::chrono::steady_clock::now()) {
   if (run_.out_dir.empty()) throw Error("experiment " + name_, "no output folder given");
-  core::ensure_directory(run_.out_dir);
 }
 
 void Report::add_markdown(const std::string& text) {
@@ -24,7 +24,10 @@ void Report::add_markdown(const std::string& text) {
 }
 
 void Report::add_figure(const std::string& file_name, const cv::Mat& bgr, const std::string& caption) {
-  core::write_image((fs::path(run_.out_dir) / file_name).string(), bgr);
+  if (bgr.empty()) throw Error("experiment " + name_, "figure " + file_name + " is an empty image");
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", bgr, png)) throw Error("experiment " + name_, "cannot encode figure " + file_name);
+  figures_.emplace_back(file_name, std::move(png));
   add_markdown("![" + caption + "](" + file_name + ")\n\n*" + caption + "*");
 }
 
@@ -36,6 +39,10 @@ void Report::write() {
   const nlohmann::json j = {{"experiment", name_}, {"seed", run_.seed}, {"quick", run_.quick},
                             {"options", run_.options}, {"config", config},    {"results", results}, {"timing_s", timing}};
   const fs::path dir(run_.out_dir);
+  // Nothing is written before the report is complete: a failed run leaves no figure and no empty folder.
+  core::ensure_directory(run_.out_dir);
+  for (const auto& [file_name, png] : figures_)
+    core::write_text_file((dir / file_name).string(), std::string(png.begin(), png.end()));
   core::write_text_file((dir / (name_ + ".json")).string(), j.dump(2) + "\n");
   std::string md = "# Experiment: " + name_ + "\n\n";
   // Extra options change the protocol: name them instead of "full protocol".

@@ -20,6 +20,17 @@ TEST(ExperimentCli, OutOfRangeValueFailsWithOneLineNamingTheFlagAndWritesNothing
   EXPECT_FALSE(std::filesystem::exists(dir / "out"));
 }
 
+TEST(ExperimentCli, AMissingDataFolderFailsWithOneLineAndWritesNothing) {
+  const auto dir = fresh_temp_dir("data");
+  const auto r = run_cli("experiment hanging --quiet --data '" + (dir / "no_such_dataset").string() + "' --out '" +
+                             (dir / "out").string() + "'",
+                         dir / "run");
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("no_such_dataset"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "out"));
+}
+
 TEST(ExperimentCli, NonNumberIsAUsageError) {
   const auto dir = fresh_temp_dir("usage");
   const auto r =

@@ -2,10 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <csignal>
 #include <filesystem>
 
 #include "clothsense/core/ply.hpp"
 #include "support/cli_runner.hpp"
+#include "support/cli_spawn.hpp"
+#include "support/test_paths.hpp"
 
 namespace fs = std::filesystem;
 using clothsense::test::run_cli;
@@ -30,4 +34,27 @@ TEST(SimulateSceneCli, UnknownSceneOrCategoryFails) {
   const fs::path dir = fs::path(CLOTHSENSE_TEST_TMP_DIR) / "simulate_scene_bad";
   EXPECT_EQ(run_cli("simulate scene spin --out '" + (dir / "o").string() + "'", dir).exit_code, 2);
   EXPECT_EQ(run_cli("simulate scene flat --category robe --out '" + (dir / "o").string() + "'", dir).exit_code, 1);
+}
+
+TEST(SimulateSceneCli, FailedOrInterruptedRunLeavesNoFolder) {
+  const fs::path tmp = clothsense::test::fresh_temp_dir("t");
+  auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : fs::directory_iterator(tmp))
+      if (e.path().filename().string().find(".tmp-") != std::string::npos) ++n;
+    return n;
+  };
+  // Interrupted while the pile settles: neither OUT nor the temporary folder beside it is left.
+  const fs::path out = tmp / "pile";
+  clothsense::test::SpawnedCli child({"simulate", "scene", "pile", "--category", "cloth", "--spacing", "0.03",
+                                      "--quiet", "--out", out.string()},
+                                     tmp / "run");
+  ASSERT_TRUE(child.started());
+  ASSERT_TRUE(child.wait_until([&] { return temporaries() > 0; }, std::chrono::seconds(30)));
+  ASSERT_TRUE(child.running()) << "the pile settled before it could be interrupted";
+  child.signal(SIGINT);
+  const int status = child.wait();
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_EQ(temporaries(), 0);
 }

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <opencv2/imgcodecs.hpp>
 
 #include "../tracking/textured_plane_scene.hpp"
@@ -101,6 +102,32 @@ TEST(TrackCli, MaskFilesAreUsedFromTheFirstFrameOnSeed43) {
     EXPECT_EQ(cv::countNonZero(d), 0) << "frame " << t;
   }
   EXPECT_NE(test::slurp(out / "track.json").find("\"mask_files\": true"), std::string::npos);
+}
+
+TEST(TrackCli, ABadFrameInTheMiddleFailsWithOneLineAndLeavesNoEarlierFrameSeed44) {
+  const auto dir = test::fresh_temp_dir("seq");
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(44);
+  test::PlanePose pose;
+  for (int t = 0; t < 4; ++t) {
+    core::write_frame(dir.string(), t, scene.render(pose));
+    pose.centre_m.x() += 0.004;
+  }
+  const auto depth2 = dir / (core::frame_stem(2) + ".depth.png");
+  const std::string bytes = test::slurp(depth2);
+  {
+    std::ofstream cut(depth2, std::ios::binary | std::ios::trunc);
+    cut << bytes.substr(0, bytes.size() / 2);  // a truncated PNG
+  }
+  const auto tmp = test::fresh_temp_dir("out");
+  const auto out = tmp / "tracked";
+  const auto r = test::run_cli("track '" + dir.string() + "' --out '" + out.string() + "' --quiet", tmp / "log");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(test::line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("000002.depth.png"), std::string::npos) << r.err;
+  EXPECT_FALSE(std::filesystem::exists(out)) << "frames 0 and 1 were tracked, but nothing is left of them";
+  for (const auto& e : std::filesystem::directory_iterator(tmp))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
 }
 
 TEST(TrackCli, NoGarmentInTheFirstFrameIsAnErrorAndWritesNothing) {

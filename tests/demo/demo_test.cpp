@@ -92,21 +92,26 @@ TEST(DemoCli, LibraryRefusesAnUnusableFolderBeforeAnyWork) {
   EXPECT_EQ(clothsense::core::read_text_file((tmp / "f").string()), "x\n");
 }
 
-TEST(DemoCli, InterruptedRunLeavesNoIndexHtmlAndExitsNonZero) {
+TEST(DemoCli, InterruptedRunLeavesNothingAndExitsBySignal) {
   REQUIRE_CLI();
   const fs::path tmp = clothsense::test::fresh_temp_dir("sigint");
   const fs::path out = tmp / "out";
   clothsense::test::SpawnedCli child({"demo", "--quick", "--seed", "3", "--out", out.string()}, tmp / "run");
   ASSERT_TRUE(child.started());
-  // The output folder is made (and checked) before the first stage starts: interrupt the run as soon as it exists
-  // (the page and report.json are written only after the last stage, many seconds later).
-  ASSERT_TRUE(child.wait_until([&] { return fs::is_directory(out); }, std::chrono::seconds(60)));
+  // The temporary folder beside OUT is made (and checked) before the first stage starts: interrupt the run as soon
+  // as it exists (its files move into OUT only after the last stage, many seconds later).
+  auto temporary = [&] {
+    for (const auto& e : fs::directory_iterator(tmp))
+      if (e.path().filename().string().rfind(".out.tmp-", 0) == 0) return true;
+    return false;
+  };
+  ASSERT_TRUE(child.wait_until(temporary, std::chrono::seconds(60)));
   ASSERT_TRUE(child.running()) << "the quick demo finished before it could be interrupted";
   child.signal(SIGINT);
   const int status = child.wait();
-  EXPECT_TRUE(WIFSIGNALED(status) || (WIFEXITED(status) && WEXITSTATUS(status) != 0)) << status;
-  EXPECT_FALSE(fs::exists(out / "index.html"));
-  EXPECT_FALSE(fs::exists(out / "report.json"));
+  EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT) << status;
+  EXPECT_FALSE(fs::exists(out));
+  EXPECT_FALSE(temporary()) << "the temporary folder is removed on the interrupt";
 }
 
 TEST(DemoCli, QuickSeed7TwiceGivesTheSameReportWithoutTimingsAndAPageWithItsImages) {

@@ -47,6 +47,26 @@ TEST(Report, WritesJsonWithStableKeysMarkdownAndFigures) {
   EXPECT_FALSE(cv::imread((dir / "bars.png").string()).empty());
 }
 
+TEST(Report, WritesNothingBeforeWriteSoAFailedRunLeavesNoFigureOrFolder) {
+  const auto dir = test::fresh_temp_dir("report") / "out";
+  RunInfo run;
+  run.out_dir = dir.string();
+  const cv::Mat fig = draw_bar_chart({"t", "y", {"g1", "g2"}, {"s"}, {{1.0, 2.0}}});
+  {
+    Report r("failing", run);
+    r.add_figure("bars.png", fig, "bars");
+    // the experiment fails here: the report is never written
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir));
+  Report r("ok", run);
+  r.add_figure("bars.png", fig, "bars");
+  EXPECT_THROW(r.add_figure("empty.png", cv::Mat(), "nothing"), Error);
+  r.write();
+  const cv::Mat back = cv::imread((dir / "bars.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_EQ(back.size(), fig.size());
+  EXPECT_EQ(cv::norm(back, fig, cv::NORM_INF), 0.0);
+}
+
 TEST(Report, MarkdownTableRejectsRaggedRows) {
   EXPECT_THROW(markdown_table({"a", "b"}, {{"1"}}), Error);
   EXPECT_EQ(markdown_table({"a", "b"}, {{"1", "2"}}), "| a | b |\n| :--- | ---: |\n| 1 | 2 |\n");

@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>  // the cv::IMREAD_* flags read_image_file takes
 #include <string>
 
 namespace clothsense::core {

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace clothsense::report {
@@ -34,11 +35,12 @@ class Report {
 
   /// Appends Markdown text (a paragraph, a table) to the report, followed by a blank line.
   void add_markdown(const std::string& text);
-  /// Writes `bgr` as DIR/<file_name> (PNG) atomically and adds it to the report with a caption.
+  /// Adds `bgr` to the report with a caption; write() writes it as DIR/<file_name> (PNG).
   void add_figure(const std::string& file_name, const cv::Mat& bgr, const std::string& caption);
   /// Records the wall time of one stage under timing_s.<stage>.
   void add_timing(const std::string& stage, double seconds);
-  /// Writes DIR/<name>.json and DIR/<name>.md atomically. timing_s.total = wall time since construction.
+  /// Creates DIR if needed and writes the figures, DIR/<name>.json and DIR/<name>.md, each atomically; nothing is
+  /// written before this call. timing_s.total = wall time since construction.
   void write();
 
   const std::string& name() const { return name_; }
@@ -50,6 +52,7 @@ class Report {
   std::chrono::steady_clock::time_point start_;
   std::string markdown_;
   nlohmann::json timing_ = nlohmann::json::object();
+  std::vector<std::pair<std::string, std::vector<unsigned char>>> figures_;  // file name, PNG bytes
 };
 
 /// A Markdown table; every row must have as many cells as the header (else clothsense::Error).
