@@ -106,6 +106,7 @@ cls::HangingViewImages read_view(const ClassifyHangingArgs& args, std::size_t i,
   const std::string& path = args.images[i];
   cls::HangingViewImages view;
   view.color = core::read_image_file(path, cv::IMREAD_COLOR);
+  core::check_sensor_image_size(view.color, path);
   view.background = background;
   if (!args.depths.empty()) {
     const core::CameraInfo cam = core::read_camera_json(args.camera);
@@ -174,7 +175,7 @@ CLI::App* add_train(CLI::App* sub, ClassifyHangingArgs& args) {
                     "silhouette source: background_subtraction ([Diss], default) or ground_truth_mask (the dataset's true mask)");
   train->add_option("--normalise-distance", args.normalise_distance_m,
                     "beyond [Diss]: rescale every view to this camera distance [m] using its depth image (0 = off, [Diss])")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 10));
   train->add_flag("--quiet", args.quiet, "no progress bar");
   return train;
 }

@@ -19,7 +19,6 @@
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
-#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/rng.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
@@ -189,8 +188,8 @@ json predict_article_folder(const classification::LcshModel& m, const std::strin
   for (std::size_t i = 0; i < seq.size(); ++i) {
     const core::RgbdFrame frame = seq.read(i);
     const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
-    const cv::Mat ids = core::read_image_file(mask_path, cv::IMREAD_UNCHANGED);
-    inst.push_back(features::compute_instance_features(frame, classification::article_mask(ids)));
+    inst.push_back(features::compute_instance_features(
+        frame, classification::read_article_mask(mask_path, frame.color.size())));
   }
   json out = prediction_json(m, m.predict_instances(inst));
   out["instances"] = inst.size();

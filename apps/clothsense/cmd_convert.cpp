@@ -35,12 +35,12 @@ Command register_convert(CLI::App& app) {
       "Writes OUT/<stem>.cloud.ply and OUT/<stem>.depth_vis.png (legend in metres),\n"
       "and prints the image size, the fraction of pixels with depth and the depth range.");
   sub->add_option("input", args->input, "frame folder (any supported layout)");
-  sub->add_option("--index", args->index, "frame number in the folder (0-based position)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--index", args->index, "frame number in the folder (0-based position)")->check(in_range(0, 999999));
   sub->add_option("--color", args->color, "colour image of a single frame pair");
   sub->add_option("--depth", args->depth, "16-bit depth PNG of a single frame pair");
   sub->add_option("--camera", args->camera, "camera.json with the intrinsics (default: the folder's, else Kinect 525 px)");
   sub->add_option("--depth-scale", args->depth_scale, "depth units per metre (default: camera.json's, 5000 for TUM, else 1000)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1000000.0, true));
   sub->add_option("--out", args->out, "output folder (created if needed)")->required();
   sub->add_flag("--ascii", args->ascii, "write ASCII PLY instead of binary little-endian");
 

@@ -35,7 +35,7 @@ Command register_demo(CLI::App& app) {
                 "3 pulls, a short held sequence");
   sub->add_option("--garments", a->garments, "garments in the pile (default 6, with --quick 2)")->check(CLI::Range(1, 12));
   sub->add_option("--pulls", a->pulls, "most unfolding pulls per cloth (default 30, with --quick 3)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1000));
   sub->add_flag("--quiet", a->quiet, "no progress bar");
   auto run = [a]() -> int {
     demo::DemoOptions o = a->quick ? demo::DemoOptions::quick() : demo::DemoOptions();

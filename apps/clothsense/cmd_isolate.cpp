@@ -62,33 +62,33 @@ Command register_isolate(CLI::App& app) {
   sub->add_option("--right", args->right, "right image of the pair");
   sub->add_option("--stereo-calib", args->calib, "stereo calibration JSON of the pair");
   sub->add_option("--frame", args->frame_dir, "RGB-D frame folder (NNNNNN.color.png/.depth.png + camera.json, or TUM)");
-  sub->add_option("--index", args->index, "frame of --frame to use (0-based position)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--index", args->index, "frame of --frame to use (0-based position)")->check(in_range(0, 999999));
   sub->add_option("--pose", args->pose,
                   "JSON with \"T_world_camera\" (16 numbers, row-major) for --frame: heights above the table and "
                   "world grasp point");
   sub->add_option("--overlay", args->overlay, "write the overlay PNG (segment boundaries, top region, red grasp point)");
   auto& o = args->options;
   sub->add_option("--k", o.segmentation.k_reference, "segmentation scale k at 320x240, scaled with the pixel count [Diss: 500]")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1000000.0, true));
   sub->add_option("--segmentation-width", o.segmentation.max_processing_width,
                   "shrink wider images to this width before segmenting; 0 = never [default 320, Diss's resolution]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 16384));
   sub->add_option("--min-region", o.min_region_fraction,
                   "smallest ranked region, fraction of the image [Diss: 0.0004 = 0.04 %]")
       ->check(CLI::Range(0.0, 1.0));
   sub->add_option("--min-clearance", o.min_clearance_px,
                   "beyond Diss: leave out regions thinner than this (innermost pixel to boundary) [px, default 0 = off]")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--block-size", o.stereo.block_size, "SAD window side, odd [Diss: 11]")->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1000));
+  sub->add_option("--block-size", o.stereo.block_size, "SAD window side, odd [Diss: 11]")->check(in_range(1, 255));
   sub->add_option("--min-disparity", args->min_disparity, "smallest disparity searched [px] (default: calibration's)")
       ->check(CLI::Range(0, stereo::kMaxDisparityPx - 1));
   sub->add_option("--num-disparities", args->num_disparities, "disparities searched [px] (default: calibration's)")
       ->check(CLI::Range(1, stereo::kMaxDisparityPx));
   sub->add_option("--lr-max-diff", o.stereo.left_right_max_diff, "left-right check tolerance [px, default 1]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 8192));
   sub->add_option("--min-texture", o.stereo.min_texture,
                   "beyond Diss: drop disparities of windows whose mean |dI/dx| is below this [grey levels, default 0 = off]")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1000000.0));
   sub->add_flag("--no-gain-matching", args->no_gain, "do not scale the right image's gain to the left's");
   sub->add_flag("--no-lr-check", args->no_check, "keep disparities the left-right check would remove");
   sub->add_flag("--euclidean", args->euclidean, "exact Euclidean distance for the grasp point instead of chamfer");

@@ -73,12 +73,12 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
     sub->add_option("--out", args->out, "dataset folder (created; an interrupted run resumes there)")->required();
     add_seed_option(sub, args->seed, "base seed: the same seed gives the same bytes");
     sub->add_option("--count", args->count, "dataset size (meaning per kind, see above; 0 = default)")
-        ->check(CLI::NonNegativeNumber);
+        ->check(in_range(0, 100000));
     if (k == "lying")
       sub->add_option("--instances", args->instances, "instances per article (default 5: 1 flat + 4 drops; quick 2)")
-          ->check(CLI::PositiveNumber);
+          ->check(in_range(1, 1000));
     if (k == "hanging")
-      sub->add_option("--grasps", args->grasps, "grasps per item (default 10; quick 2)")->check(CLI::PositiveNumber);
+      sub->add_option("--grasps", args->grasps, "grasps per item (default 10; quick 2)")->check(in_range(1, 1000));
     sub->add_flag("--quick", args->quick, "smallest set that exercises everything (seconds to a minute)");
     sub->add_option("--shard", args->shard, "generate share i of n (0-based), e.g. 2/8; index.json is written "
                                             "by the run that completes the dataset");

@@ -35,13 +35,13 @@ struct TrackArgs {
 void add_model_options(CLI::App* sub, TrackArgs& a) {
   sub->add_option("--variant", a.variant, "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
   sub->add_option("--lambda-c", a.options.lambda_c, "weight of the correspondence term (default 1.3, [Diss §5.5])")
-      ->check(CLI::NonNegativeNumber);
-  sub->add_option("--lambda-d", a.options.lambda_d, "weight of the depth term (default 0.6)")->check(CLI::NonNegativeNumber);
-  sub->add_option("--lambda-b", a.options.lambda_b, "weight of the boundary term (default 0.8)")->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1000000.0));
+  sub->add_option("--lambda-d", a.options.lambda_d, "weight of the depth term (default 0.6)")->check(in_range(0, 1000000.0));
+  sub->add_option("--lambda-b", a.options.lambda_b, "weight of the boundary term (default 0.8)")->check(in_range(0, 1000000.0));
   sub->add_option("--alpha", a.options.alpha, "adaptation rate of the semi-implicit scheme (default 4)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1000000.0, true));
   sub->add_option("--max-iterations", a.options.max_iterations, "iterations per frame at most (default 100)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(1, 10000));
   sub->add_option("--boundary", a.boundary,
                   "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
       ->check(CLI::IsMember({"nearest", "centroids"}));
@@ -53,10 +53,10 @@ void add_model_options(CLI::App* sub, TrackArgs& a) {
       ->check(CLI::IsMember({"features", "flow"}));
   sub->add_option("--flow-min-eigenvalue", a.options.flow.min_eigenvalue,
                   "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 1000));
   sub->add_option("--flow-fb-px", a.options.flow.max_forward_backward_px,
                   "flow: largest forward-backward error kept [px] (default 1)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1000, true));
   sub->add_option("--flow-window", a.options.flow.window_px, "flow: Lucas-Kanade window side [px], odd (default 21)")
       ->check(CLI::Range(5, 101));
   sub->add_option("--edge-px", a.mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
@@ -69,14 +69,14 @@ void add_segmentation_options(CLI::App* sub, TrackArgs& a) {
   sub->add_option("--mu-d", a.options.segmentation.first_frame_mu_d_m,
                   "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
                   "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 100));
   sub->add_flag("--image-mean-mu", a.image_mean_mu,
                 "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
                 "read under the tracked mesh)");
   sub->add_option("--sigma-t", a.options.segmentation.graph_cut.sigma_t_m,
                   "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
                   "(default 0.15)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 100, true));
   sub->add_option("--first-frame-refinements", a.options.segmentation.first_frame_refinements,
                   "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
                   "single cut)")
@@ -108,7 +108,7 @@ void add_segmentation_options(CLI::App* sub, TrackArgs& a) {
   sub->add_flag("--area-recovery", a.area_recovery,
                 "data is back once the mask area is (default: also two hands holding the garment spread again)");
   sub->add_flag("--no-reinit", a.no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
-  sub->add_option("--max-frames", a.max_frames, "track at most this many frames (0 = all)")->check(CLI::NonNegativeNumber);
+  sub->add_option("--max-frames", a.max_frames, "track at most this many frames (0 = all)")->check(in_range(0, 1000000000.0));
   sub->add_flag("--no-overlays", a.no_overlays, "skip the overlay PNGs");
   sub->add_flag("--masks", a.write_masks, "also write OUT/NNNNNN.mask.png (the garment mask used)");
   sub->add_flag("--quiet", a.quiet, "no progress bar");

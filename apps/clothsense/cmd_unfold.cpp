@@ -128,10 +128,10 @@ Command register_unfold(CLI::App& app) {
                   "--camera-height; default for --height: an orthographic top view of --pixel-size pixels;\n"
                   "default for --depth: Kinect 525 px)");
   sub->add_option("--camera-height", args->camera_height_m, "with --height and --camera: camera height above the table [m] (default 1.0)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 100, true));
   sub->add_option("--pixel-size", args->pixel_size_m, "with --height and no --camera: pixel size of the top view [m] (default 0.001)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--height-units", args->height_units, "height PNG units per metre (default 10000 = 0.1 mm)")->check(CLI::PositiveNumber);
+      ->check(in_range(0, 1, true));
+  sub->add_option("--height-units", args->height_units, "height PNG units per metre (default 10000 = 0.1 mm)")->check(in_range(0, 1000000.0, true));
   sub->add_option("--overlay", args->overlay, "write a picture of the plan: peak ridge, corners on/off the peak's fold, discontinuities, the pull");
   sub->add_option("--phase", args->phase, "1 = phase-1 pull number --direction [Diss §4.2]; 2 = phase-2 pull [Diss §4.3] (default 2)")
       ->check(CLI::IsMember({1, 2}));
@@ -140,20 +140,20 @@ Command register_unfold(CLI::App& app) {
   add_seed_option(sub, args->seed, "seed of the phase-2 choice among the peak's corners (default 1)");
   sub->add_option("--peak-fraction", args->options.peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
       ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--th", args->options.discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")->check(CLI::PositiveNumber);
-  sub->add_option("--mu", args->options.pc_flat_mu_m, "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")->check(CLI::PositiveNumber);
+  sub->add_option("--th", args->options.discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")->check(in_range(0, 1, true));
+  sub->add_option("--mu", args->options.pc_flat_mu_m, "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")->check(in_range(0, 1, true));
   sub->add_option("--smooth", args->options.height_smoothing_sigma_px, "Gaussian smoothing of E before steps 1 and 3 [px] (default 0 = none, as [Diss])")
-      ->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 50));
   sub->add_option("--rule", args->rule,
                   "step-six direction rule: all-corners ([Diss App. A.4]: away iff every corner is on the peak's\n"
                   "surface) or ridge (away iff every corner of C_C is on the peak ridge) (default all-corners)")
       ->check(CLI::IsMember({"all-corners", "ridge"}));
   sub->add_option("--away-distance", args->options.away_distance_m, "pull length away from the centroid [m] (default 0.05)")
-      ->check(CLI::PositiveNumber);
+      ->check(in_range(0, 10, true));
   sub->add_option("--toward-fraction", args->options.toward_fraction,
                   "pull toward the centroid: fraction of the grasp's distance to it (default 1 = onto it)")
-      ->check(CLI::PositiveNumber);
-  sub->add_option("--lift", args->options.lift_height_m, "lift height of the pull [m] (default 0.05)")->check(CLI::NonNegativeNumber);
+      ->check(in_range(0, 10, true));
+  sub->add_option("--lift", args->options.lift_height_m, "lift height of the pull [m] (default 0.05)")->check(in_range(0, 5));
 
   return {sub, [args]() -> int { return run_plan(*args); }};
 }

@@ -25,6 +25,11 @@ CLI::App& group_command(CLI::App& app, const std::string& name);
 /// 18446744073709551615 without a word).
 CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::string& help);
 
+/// A number in [lo, hi] (or (lo, hi] with `open_low`): a CLI11 check whose message names the bounds as written
+/// ("must be in (0, 50], got 1e+06"); CLI11's own PositiveNumber printed 1.79e308 as the upper bound. Every option
+/// a user can size has an upper bound, so no value makes a command run without end or fill the memory.
+CLI::Validator in_range(double lo, double hi, bool open_low = false);
+
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);

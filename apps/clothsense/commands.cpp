@@ -1,3 +1,5 @@
+#include <cmath>
+#include <cstdio>
 #include <map>
 
 #include "command.hpp"
@@ -45,6 +47,23 @@ CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::stri
       },
       "UINT64");
   return sub->add_option("--seed", seed, help)->check(whole_uint64);
+}
+
+CLI::Validator in_range(double lo, double hi, bool open_low) {
+  auto text = [](double v) {
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%g", v);
+    return std::string(buf);
+  };
+  const std::string range = (open_low ? "(" : "[") + text(lo) + ", " + text(hi) + "]";
+  return CLI::Validator(
+      [=](std::string& s) -> std::string {
+        double v = 0;
+        if (!CLI::detail::lexical_cast(s, v) || !std::isfinite(v) || (open_low ? v <= lo : v < lo) || v > hi)
+          return "must be a number in " + range + ", got '" + s + "'";
+        return "";
+      },
+      "in " + range);
 }
 
 }  // namespace clothsense::app

@@ -276,9 +276,8 @@ void HangingClassifier::save(const std::string& path) const {
 }
 
 HangingClassifier HangingClassifier::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(path, "cannot open hanging model");
-  const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string text = core::read_text_file(path);  // a folder or a missing file: one line naming it
+  const std::vector<std::uint8_t> bytes(text.begin(), text.end());
   json j;
   try {
     j = json::from_cbor(bytes);

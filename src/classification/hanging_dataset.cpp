@@ -69,7 +69,9 @@ features::SilhouetteFeatures hanging_view_features(const cv::Mat& color, const c
 namespace {
 cv::Mat read_image(const std::string& path, int flags, const std::string& where) {
   try {
-    return core::read_image_file(path, flags);
+    cv::Mat image = core::read_image_file(path, flags);
+    core::check_sensor_image_size(image, path);
+    return image;
   } catch (const Error& e) {
     throw Error(where, e.what());
   }
@@ -80,6 +82,7 @@ HangingDataset load_hanging_dataset(const std::string& dir, const HangingViewOpt
                                     const core::ProgressFn& progress) {
   if (auto e = options.validate()) throw Error("hanging view options", *e);
   const core::DatasetIndex index = core::read_dataset_index(dir);
+  core::check_dataset_kind(index, dir, "hanging");
   if (index.items.empty()) throw Error(dir, "dataset has no items");
   HangingDataset data;
   for (std::size_t i = 0; i < index.items.size(); ++i) {

@@ -44,22 +44,30 @@ cv::Mat article_mask(const cv::Mat& ids, int garment_id) {
   return ids != 0;
 }
 
+cv::Mat read_article_mask(const std::string& path, const cv::Size& frame_size, int garment_id) {
+  const cv::Mat ids = core::read_image_file(path, cv::IMREAD_UNCHANGED);
+  if (ids.type() != CV_8UC1) throw Error(path, "not an 8-bit single-channel mask");
+  if (ids.size() != frame_size)
+    throw Error(path, "mask is " + std::to_string(ids.cols) + "x" + std::to_string(ids.rows) + ", the frame " +
+                          std::to_string(frame_size.width) + "x" + std::to_string(frame_size.height));
+  cv::Mat mask = article_mask(ids, garment_id);
+  if (cv::countNonZero(mask) == 0) throw Error(path, "the mask holds no article pixel");
+  return mask;
+}
+
 LyingInstance read_lying_instance(const core::DatasetItem& item) {
   const std::string where = "item '" + item.id + "'";
   try {
     const core::CameraInfo cam = core::read_camera_json(item.file("camera"));
     LyingInstance inst;
     inst.frame = core::read_frame_pair(item.file("color"), item.file("depth"), cam.camera, cam.depth_scale);
-    const cv::Mat ids = core::read_image_file(item.file("mask"), cv::IMREAD_UNCHANGED);
-    if (ids.empty() || ids.type() != CV_8UC1) throw Error(item.file("mask"), "not an 8-bit single-channel mask");
-    if (ids.size() != inst.frame.color.size()) throw Error(item.file("mask"), "mask size differs from the frame's");
     int garment_id = -1;
     if (item.files.count("labels")) {
       const nlohmann::json labels = nlohmann::json::parse(core::read_text_file(item.file("labels")), nullptr, false);
       if (labels.is_object() && labels.contains("garment_mask_id") && labels["garment_mask_id"].is_number_integer())
         garment_id = labels["garment_mask_id"].get<int>();
     }
-    inst.mask = article_mask(ids, garment_id);
+    inst.mask = read_article_mask(item.file("mask"), inst.frame.color.size(), garment_id);
     return inst;
   } catch (const Error& e) {
     throw Error(where, e.what());

@@ -18,6 +18,7 @@ LyingData load_lying_data(const std::string& dir, const std::vector<std::string>
                           const core::ProgressFn& progress) {
   LyingData d;
   d.index = core::read_dataset_index(dir);
+  core::check_dataset_kind(d.index, dir, "lying");
   std::vector<LyingArticle> all = group_lying_articles(d.index);
   for (auto& a : all)
     if (wanted.empty() || std::find(wanted.begin(), wanted.end(), a.category) != wanted.end()) d.articles.push_back(a);

@@ -18,6 +18,7 @@ void write_atomically(const std::string& path, const std::function<void(const st
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw Error(path, "cannot write: folder " + dir.string() + " does not exist");
+  if (fs::is_directory(target, ec)) throw Error(path, "cannot write: is a folder (give a file name)");
   const fs::path tmp =
       dir / ("." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) + target.extension().string());
   try {
@@ -29,8 +30,9 @@ void write_atomically(const std::string& path, const std::function<void(const st
   if (!fs::exists(tmp, ec)) throw Error(path, "cannot write (nothing was written)");
   fs::rename(tmp, target, ec);
   if (ec) {
+    const std::string why = ec.message();
     fs::remove(tmp, ec);
-    throw Error(path, "cannot write: " + ec.message());
+    throw Error(path, "cannot write: " + why);
   }
 }
 
@@ -59,6 +61,7 @@ void write_image(const std::string& path, const cv::Mat& image) {
 
 std::string read_text_file(const std::string& path) {
   std::error_code ec;
+  if (fs::is_directory(path, ec)) throw Error(path, "is a folder, not a file");
   if (!fs::is_regular_file(path, ec)) throw Error(path, "no such file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "cannot open for reading");

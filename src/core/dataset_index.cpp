@@ -117,4 +117,9 @@ void write_dataset_index(const std::string& dir, const DatasetIndex& index) {
   write_text_file((root / "index.json").string(), j.dump(1) + "\n");
 }
 
+void check_dataset_kind(const DatasetIndex& index, const std::string& dir, const std::string& kind) {
+  if (!index.kind.empty() && index.kind != kind)
+    throw Error(dir, "is a " + index.kind + " dataset, not a " + kind + " dataset");
+}
+
 }  // namespace clothsense::core

@@ -29,9 +29,9 @@ cv::Mat colorize_depth(const cv::Mat& depth_m, const DepthColormapOptions& optio
 
   // Colour bar with labels on the right: near (lo) at the bottom, far (hi) at the top.
   const int bar_w = 24, pad = 8, label_w = 72;
-  const int h = colored.rows;
+  const int h = std::max(colored.rows, 120);  // room for the bar and its five labels beside a small image
   cv::Mat out(h, colored.cols + pad + bar_w + label_w, CV_8UC3, cv::Scalar(255, 255, 255));
-  colored.copyTo(out(cv::Rect(0, 0, colored.cols, h)));
+  colored.copyTo(out(cv::Rect(0, 0, colored.cols, colored.rows)));
   const int top = 12, bottom = h - 12;
   cv::Mat ramp(bottom - top, 1, CV_8U);
   for (int i = 0; i < ramp.rows; ++i) ramp.at<unsigned char>(i) = static_cast<unsigned char>(255 - (255 * i) / std::max(1, ramp.rows - 1));

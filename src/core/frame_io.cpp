@@ -96,6 +96,7 @@ cv::Mat read_depth_png(const std::string& path, double depth_scale) {
   if (raw.depth() != CV_16U)
     throw Error(path, "depth must be a 16-bit image, this one is " + std::to_string(8 * raw.elemSize1()) + "-bit");
   if (raw.channels() != 1) throw Error(path, "depth must have one channel, this one has " + std::to_string(raw.channels()));
+  check_sensor_image_size(raw, path);
   return depth_to_metres(raw, depth_scale);
 }
 
@@ -107,6 +108,7 @@ void write_depth_png(const std::string& path, const cv::Mat& depth_m, double dep
 cv::Mat read_color_image(const std::string& path) {
   cv::Mat img = read_image_file(path, cv::IMREAD_UNCHANGED);
   if (img.depth() != CV_8U) throw Error(path, "colour must be an 8-bit image");
+  check_sensor_image_size(img, path);
   if (img.channels() == 1) cv::cvtColor(img, img, cv::COLOR_GRAY2BGR);
   else if (img.channels() == 4) cv::cvtColor(img, img, cv::COLOR_BGRA2BGR);
   else if (img.channels() != 3) throw Error(path, "colour must have 1, 3 or 4 channels");

@@ -155,4 +155,11 @@ cv::Mat read_image_file(const std::string& path, int flags) {
   return img;
 }
 
+void check_sensor_image_size(const cv::Mat& image, const std::string& path) {
+  if (image.cols < kMinSensorImageSidePx || image.rows < kMinSensorImageSidePx)
+    throw Error(path, "image is " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                          " px, smaller than the " + std::to_string(kMinSensorImageSidePx) + " px a side a sensor "
+                          "image must have");
+}
+
 }  // namespace clothsense::core

@@ -39,7 +39,7 @@ std::string HangingExperimentOptions::flags() const {
 }
 
 std::optional<std::string> LyingExperimentOptions::validate() const {
-  return first_error({check_range("articles", articles, 0, 100000), check_range("instances", instances, 0, 1000)});
+  return first_error({check_range("articles", articles, 1, 100000), check_range("instances", instances, 1, 1000)});
 }
 nlohmann::json LyingExperimentOptions::to_json() const {
   return {{"articles", optional_json(articles)}, {"instances", optional_json(instances)}};

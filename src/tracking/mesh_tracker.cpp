@@ -52,7 +52,7 @@ std::string EnergyVariant::name() const {
 std::optional<std::string> TrackerOptions::validate() const {
   if (!(lambda_c >= 0 && lambda_b >= 0 && lambda_d >= 0)) return "the lambdas must be >= 0";
   if (!(alpha > 0)) return "alpha must be positive";
-  if (max_iterations < 1) return "max_iterations must be >= 1";
+  if (max_iterations < 1 || max_iterations > 10000) return "max_iterations must be in [1, 10000]";
   if (!(convergence_m >= 0)) return "convergence_m must be >= 0";
   if (boundary_step_px < 0) return "boundary_step_px must be >= 0";
   if (max_features < 0) return "max_features must be >= 0";

@@ -249,6 +249,7 @@ HeightImage read_height_png(const std::string& path, const std::optional<TableVi
   if (!(units_per_metre > 0)) throw Error(path, "units_per_metre must be positive");
   const cv::Mat raw = core::read_image_file(path, cv::IMREAD_UNCHANGED);
   if (raw.type() != CV_16UC1) throw Error(path, "a height PNG must be 16-bit single channel");
+  core::check_sensor_image_size(raw, path);
   HeightImage img;
   raw.convertTo(img.height_m, CV_32F, 1.0 / units_per_metre);
   img.cloth_mask = raw > 0;

@@ -20,7 +20,8 @@ std::optional<std::string> UnfoldOptions::validate() const {
   if (!(peak_fraction > 0 && peak_fraction <= 1)) return "peak_fraction must be in (0, 1]";
   if (auto e = corners.validate()) return "corners: " + *e;
   if (!(discontinuity_th_m > 0)) return "discontinuity_th_m must be positive";
-  if (!(height_smoothing_sigma_px >= 0)) return "height_smoothing_sigma_px must be >= 0";
+  if (!(height_smoothing_sigma_px >= 0 && height_smoothing_sigma_px <= 50))
+    return "height_smoothing_sigma_px must be in [0, 50]";
   if (!(corner_match_radius_px >= 0)) return "corner_match_radius_px must be >= 0";
   if (!(away_distance_m > 0)) return "away_distance_m must be positive";
   if (!(toward_fraction > 0)) return "toward_fraction must be positive";

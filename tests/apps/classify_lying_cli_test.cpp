@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include "support/cli_runner.hpp"
 #include "support/test_paths.hpp"
@@ -42,6 +43,44 @@ TEST(ClassifyLyingCli, Seed61TrainEvalPredictOnAToyDataset) {
   const nlohmann::json ev = nlohmann::json::parse(r.out);
   EXPECT_EQ(ev["articles"], 6);
   EXPECT_EQ(ev["L-C-S-H"]["categories"].size(), 2u);
+}
+
+TEST(ClassifyLyingCli, Seed62AnEmptyMaskOrADatasetOfTheOtherKindIsRefused) {
+  const auto dir = fresh_temp_dir("refused");
+  const auto data = dir / "data";
+  write_toy_lying_dataset(data, 2, 62);
+  const auto model = dir / "m.json";
+  CliResult r = run_cli("classify lying train --quiet --features global --data '" + data.string() + "' --model '" +
+                            model.string() + "'",
+                        dir / "train");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  // An all-zero mask predicted "shirt": there is no article to classify.
+  const auto article = dir / "article";
+  fs::create_directories(article);
+  for (const auto& e : fs::directory_iterator(data / "a0_i0"))
+    if (e.path().filename() != "index.json") fs::copy_file(e.path(), article / e.path().filename());
+  const cv::Mat ids = cv::imread((article / "000000.mask.png").string(), cv::IMREAD_UNCHANGED);
+  ASSERT_FALSE(ids.empty());
+  cv::imwrite((article / "000000.mask.png").string(), cv::Mat::zeros(ids.size(), CV_8U));
+  r = run_cli("classify lying predict --model '" + model.string() + "' '" + article.string() + "'", dir / "p");
+  EXPECT_EQ(r.exit_code, 1) << r.out;
+  EXPECT_EQ(line_count(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("000000.mask.png: the mask holds no article pixel"), std::string::npos) << r.err;
+  // The hanging classifier refuses the lying dataset and writes no model.
+  r = run_cli("classify hanging train --quiet --data '" + data.string() + "' --model '" + (dir / "h.cbor").string() + "'",
+              dir / "h");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is a lying dataset, not a hanging dataset"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir / "h.cbor"));
+  // A model path that is a folder, read or written: one line naming it.
+  r = run_cli("classify lying predict --model '" + dir.string() + "' '" + article.string() + "'", dir / "f");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is a folder, not a file"), std::string::npos) << r.err;
+  r = run_cli("classify lying train --quiet --features global --data '" + data.string() + "' --model '" +
+                  article.string() + "'",
+              dir / "w");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("is a folder (give a file name)"), std::string::npos) << r.err;
 }
 
 TEST(ClassifyLyingCli, BadInputExitsOneWithOneLine) {

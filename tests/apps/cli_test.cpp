@@ -53,6 +53,28 @@ TEST(Cli, SeedOutsideUint64IsAUsageErrorNotAWrappedNumber) {
   }
 }
 
+TEST(Cli, OptionsThatSizeWorkHaveBoundsNamedAsWritten) {
+  // `unfold plan --smooth 1e6` filled 4 GB and `track --max-iterations 2147483647` ran for minutes; CLI11's
+  // PositiveNumber printed 1.79e308 (in full) as the bound.
+  const auto dir = fresh_temp_dir("bounds");
+  const std::string out = " --out '" + (dir / "o").string() + "'";
+  const std::vector<std::pair<std::string, std::string>> cases = {
+      {"unfold plan --height h.png --smooth 1e6", "--smooth: must be a number in [0, 50], got '1e6'"},
+      {"unfold plan --height h.png --pixel-size -1", "--pixel-size: must be a number in (0, 1], got '-1'"},
+      {"unfold plan --height h.png --lift nan", "--lift: must be a number in [0, 5], got 'nan'"},
+      {"track seq" + out + " --max-iterations 2147483647", "--max-iterations: must be a number in [1, 10000]"},
+      {"isolate --frame f --k 0", "--k: must be a number in (0, 1e+06], got '0'"},
+      {"simulate lying --count 100001" + out, "--count: must be a number in [0, 100000]"}};
+  for (const auto& [cmd, message] : cases) {
+    const CliResult r = run_cli(cmd, dir);
+    EXPECT_EQ(r.exit_code, 2) << cmd;
+    EXPECT_EQ(line_count(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(message), std::string::npos) << cmd << ": " << r.err;
+    EXPECT_EQ(r.err.find("179769"), std::string::npos) << r.err;
+  }
+  EXPECT_FALSE(fs::exists(dir / "o"));
+}
+
 TEST(Cli, MissingInputIsExit1WithOneLineAndNoOutput) {
   const auto dir = fresh_temp_dir("missing");
   const auto out = dir / "out";

@@ -36,6 +36,25 @@ TEST(AtomicFile, TemporaryNameKeepsTheExtension) {
   EXPECT_TRUE(std::filesystem::exists(dir / "a.png"));
 }
 
+TEST(AtomicFile, AFolderIsNamedAsAFolderWhenWrittenOrRead) {
+  // Writing a model "into" a folder said "cannot write: Success" (the message read after a second call reset the
+  // error code); reading one said "basic_filebuf::underflow".
+  const auto dir = test::fresh_temp_dir("folder");
+  try {
+    write_text_file(dir.string(), "x");
+    FAIL() << "a folder was written as a file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+  try {
+    (void)read_text_file(dir.string());
+    FAIL() << "a folder was read as a file";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder, not a file"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(std::filesystem::is_directory(dir));
+}
+
 TEST(AtomicFile, MissingFolderIsAnError) {
   EXPECT_THROW(write_text_file("/nonexistent-clothsense-dir/x.txt", "x"), Error);
   EXPECT_THROW(write_image("/tmp/x.png", cv::Mat()), Error);

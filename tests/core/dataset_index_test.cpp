@@ -22,6 +22,20 @@ TEST(Clothing, NamesRoundTripAndTableOrder) {
   EXPECT_EQ(total, 202);  // [Diss Table 3.1]
 }
 
+TEST(DatasetIndex, AnotherKindIsRefusedAndNoKindAccepted) {
+  DatasetIndex idx;
+  idx.kind = "lying";
+  EXPECT_NO_THROW(check_dataset_kind(idx, "d", "lying"));
+  try {
+    check_dataset_kind(idx, "d", "hanging");
+    FAIL() << "a lying dataset passed as a hanging one";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("d: is a lying dataset, not a hanging dataset"), std::string::npos) << e.what();
+  }
+  idx.kind.clear();  // written by hand
+  EXPECT_NO_THROW(check_dataset_kind(idx, "d", "hanging"));
+}
+
 TEST(DatasetIndex, WriteThenReadRoundTrip) {
   const auto dir = test::fresh_temp_dir("ds");
   write_text_file((dir / "a.png").string(), "x");

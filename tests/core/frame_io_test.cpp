@@ -44,7 +44,7 @@ cv::Mat ramp_depth(int w, int h) {
 
 TEST(DepthPng, WriteThenReadIsEqualWithinQuantisation) {
   const fs::path dir = fresh_temp_dir("png");
-  const cv::Mat d = ramp_depth(40, 30);
+  const cv::Mat d = ramp_depth(48, 36);
   for (double scale : {1000.0, 5000.0}) {
     const std::string p = (dir / ("d" + std::to_string(int(scale)) + ".png")).string();
     write_depth_png(p, d, scale);
@@ -106,9 +106,9 @@ TEST(CameraJson, MissingOrNegativeFieldIsNamed) {
 TEST(FrameLayout, OurLayoutWriteThenSequenceRead) {
   const fs::path dir = fresh_temp_dir("ours");
   RgbdFrame f;
-  f.camera = Camera{60, 60, 19.5, 14.5, 40, 30};
-  f.color = cv::Mat(30, 40, CV_8UC3, cv::Scalar(1, 2, 3));
-  f.depth_m = ramp_depth(40, 30);
+  f.camera = Camera{60, 60, 23.5, 17.5, 48, 36};
+  f.color = cv::Mat(36, 48, CV_8UC3, cv::Scalar(1, 2, 3));
+  f.depth_m = ramp_depth(48, 36);
   write_frame(dir.string(), 0, f);
   write_frame(dir.string(), 1, f);
   const FrameSequence seq(dir.string());
@@ -123,11 +123,23 @@ TEST(FrameLayout, OurLayoutWriteThenSequenceRead) {
 
 TEST(FrameLayout, ColourAndDepthOfDifferentSizesAreRejected) {
   const fs::path dir = fresh_temp_dir("sizes");
-  cv::imwrite((dir / "c.png").string(), cv::Mat(30, 40, CV_8UC3, cv::Scalar(5, 5, 5)));
-  write_depth_png((dir / "d.png").string(), ramp_depth(20, 15));
+  cv::imwrite((dir / "c.png").string(), cv::Mat(36, 48, CV_8UC3, cv::Scalar(5, 5, 5)));
+  write_depth_png((dir / "d.png").string(), ramp_depth(40, 32));
   expect_error_containing(
-      [&] { read_frame_pair((dir / "c.png").string(), (dir / "d.png").string(), Camera{60, 60, 19.5, 14.5, 40, 30}); },
+      [&] { read_frame_pair((dir / "c.png").string(), (dir / "d.png").string(), Camera{60, 60, 23.5, 17.5, 48, 36}); },
       "does not match color");
+}
+
+TEST(FrameLayout, FramesSmallerThanASensorGivesAreRejectedNamingTheFile) {
+  // A 1x1 frame used to pass the readers and fail deep inside OpenCV (a maxFlow assertion in track, a setSize one in
+  // convert).
+  const fs::path dir = fresh_temp_dir("tiny");
+  cv::imwrite((dir / "c.png").string(), cv::Mat(1, 1, CV_8UC3, cv::Scalar(5, 5, 5)));
+  write_depth_png((dir / "d.png").string(), ramp_depth(31, 40));
+  expect_error_containing([&] { read_color_image((dir / "c.png").string()); }, "c.png: image is 1x1 px, smaller than");
+  expect_error_containing([&] { read_depth_png((dir / "d.png").string()); }, "d.png: image is 31x40 px");
+  cv::imwrite((dir / "c32.png").string(), cv::Mat(32, 32, CV_8UC3, cv::Scalar(5, 5, 5)));
+  EXPECT_EQ(read_color_image((dir / "c32.png").string()).size(), cv::Size(32, 32));
 }
 
 TEST(FrameLayout, TumAssociationFolder) {

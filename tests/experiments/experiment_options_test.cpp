@@ -53,6 +53,12 @@ TEST(ExperimentOptions, RangesAreTheFlagsOnesAndTheErrorNamesTheFlag) {
   LyingExperimentOptions l;
   l.instances = -1;
   EXPECT_NE(l.validate().value_or("").find("--instances"), std::string::npos);
+  // An explicit 0 ran the full 202 x 5 protocol without a word: unset is the default, 0 is out of range.
+  l.instances = 0;
+  EXPECT_NE(l.validate().value_or("").find("--instances must be a whole number in [1, 1000], got 0"), std::string::npos);
+  l.instances.reset();
+  l.articles = 0;
+  EXPECT_NE(l.validate().value_or("").find("--articles must be a whole number in [1, 100000], got 0"), std::string::npos);
 
   PoseExperimentOptions p;
   p.articles = 1001;

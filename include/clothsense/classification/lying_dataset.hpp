@@ -38,6 +38,9 @@ struct LyingInstance {
 /// garment ids 1..249 of the simulated datasets (docs/formats.md) when any pixel has one; else
 /// every non-zero pixel. Returns 255 = article.
 cv::Mat article_mask(const cv::Mat& ids, int garment_id = -1);
+/// article_mask of the mask file at `path`, checked: an 8-bit single-channel image of `frame_size` with at least
+/// one article pixel; throws clothsense::Error naming the file otherwise (an empty mask has no features to classify).
+cv::Mat read_article_mask(const std::string& path, const cv::Size& frame_size, int garment_id = -1);
 
 /// Reads an item's colour, depth and camera files and its article mask: the item's "mask" file
 /// (instance ids) through article_mask, with the "garment_mask_id" of the item's labels.json when it

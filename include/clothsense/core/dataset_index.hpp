@@ -46,6 +46,9 @@ struct DatasetIndex {
 /// Reads DIR/index.json; throws clothsense::Error naming the file and item on a missing field, an
 /// unknown category, a malformed characteristics string or a listed file that does not exist.
 DatasetIndex read_dataset_index(const std::string& dir);
+/// Throws clothsense::Error naming `dir` when the index says it is a dataset of another kind than `kind` (a lying
+/// dataset handed to the hanging classifier); an index without a kind (written by hand) is accepted.
+void check_dataset_kind(const DatasetIndex& index, const std::string& dir, const std::string& kind);
 /// Writes DIR/index.json atomically; `files` paths may be absolute or relative to `dir` (written relative).
 void write_dataset_index(const std::string& dir, const DatasetIndex& index);
 

@@ -32,11 +32,12 @@ struct CameraInfo {
 CameraInfo read_camera_json(const std::string& path);
 void write_camera_json(const std::string& path, const CameraInfo& info);
 
-/// 16-bit depth PNG → metres. Throws if the file is missing or unreadable, or not 16-bit single-channel.
+/// 16-bit depth PNG → metres. Throws if the file is missing or unreadable, not 16-bit single-channel, or smaller
+/// than kMinSensorImageSidePx on a side (image_file.hpp).
 cv::Mat read_depth_png(const std::string& path, double depth_scale = 1000.0);
 /// Metres → 16-bit depth PNG (atomically). Depth beyond 65535 units is written as 0 (no reading).
 void write_depth_png(const std::string& path, const cv::Mat& depth_m, double depth_scale = 1000.0);
-/// 8-bit colour image (PNG/JPEG) as BGR; grey images are expanded to 3 channels.
+/// 8-bit colour image (PNG/JPEG) as BGR; grey images are expanded to 3 channels. Throws as read_depth_png.
 cv::Mat read_color_image(const std::string& path);
 
 /// One frame from a colour and a depth file. Throws if sizes differ from each other or from the camera.

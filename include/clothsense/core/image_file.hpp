@@ -16,6 +16,12 @@ constexpr int kMaxImageSidePx = 16384;
 /// Largest image area any reader decodes [px]: 64 Mi pixels (a 16-bit 8k x 8k image, 128 MB decoded).
 constexpr std::int64_t kMaxImagePixels = std::int64_t{64} << 20;
 
+/// Smallest side of a sensor image the readers of frames, height images and hanging views accept [px]: every depth
+/// camera gives more, and the skills' windows and graphs need it (a 1x1 frame failed deep inside OpenCV).
+constexpr int kMinSensorImageSidePx = 32;
+/// Throws clothsense::Error naming `path` when `image` is smaller than kMinSensorImageSidePx on a side.
+void check_sensor_image_size(const cv::Mat& image, const std::string& path);
+
 /// Reads an image file as cv::imread(path, flags) does for flags cv::IMREAD_UNCHANGED, cv::IMREAD_COLOR,
 /// cv::IMREAD_GRAYSCALE or cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR (BGR channel order), with the checks above.
 /// Throws clothsense::Error naming `path`: no such file, a folder, larger than the limits, truncated or corrupt (the

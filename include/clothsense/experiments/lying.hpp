@@ -23,8 +23,8 @@ namespace clothsense::experiments {
 /// The experiment's own options (beside ExperimentContext).
 struct LyingExperimentOptions {
   std::optional<int>
-      articles;  ///< articles of the generated dataset, in [0, 100000]; unset or 0 = 202 as [Diss Table 3.1]
-  std::optional<int> instances;                 ///< instances per article, in [0, 1000]; unset or 0 = 5 as [Diss]
+      articles;  ///< articles of the generated dataset, in [1, 100000]; unset = 202 as [Diss Table 3.1]
+  std::optional<int> instances;                 ///< instances per article, in [1, 1000]; unset = 5 as [Diss]
   std::optional<std::string> validate() const;  ///< nullopt = valid
   nlohmann::json to_json() const;
   std::string flags() const;  ///< the options that were set, as command-line flags

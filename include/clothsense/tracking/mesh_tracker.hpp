@@ -55,7 +55,7 @@ struct TrackerOptions {
   bool stable_alpha = true;
   EnergyVariant variant;  ///< default S+D+C+B, [Diss]'s full method
   BoundaryVariant boundary_variant = BoundaryVariant::kNearestPoint;  ///< [Diss Eq. 5.15]; Fig. 5.5 as option
-  int max_iterations = 100;         ///< iterate to convergence or this many [Diss Fig. A.5, 4c]
+  int max_iterations = 100;         ///< iterate to convergence or this many [Diss Fig. A.5, 4c]; in [1, 10000]
   double convergence_m = 1e-5;      ///< stop when no vertex moved more than this in an iteration [m]
   /// Boundary points every this many contour pixels; 0 = one per mesh edge length, so the two sums of Eq. 5.15
   /// weigh about the same.

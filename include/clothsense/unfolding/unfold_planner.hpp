@@ -50,7 +50,7 @@ struct UnfoldOptions {
   /// as millimetres (with its mu = 20 they keep the ratio mu/th = 4): 5 mm.
   double discontinuity_th_m = 0.005;
   /// Gaussian smoothing of E before step three [px]; 0 = none ([Diss]: its simulated image was clean).
-  /// Departure from Diss §4.3.3 when > 0: sensor noise otherwise fills D_C with speckle.
+  /// Departure from Diss §4.3.3 when > 0: sensor noise otherwise fills D_C with speckle. In [0, 50].
   double height_smoothing_sigma_px = 0.0;
   // --- step five, [Diss §4.3.5, Eq. 4.3]
   /// A corner is on C_P (C_C = C_L ∩ C_P) when a C_P pixel lies within this radius of it [px]. Ours:
