@@ -8,6 +8,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(embree 3 REQUIRED)
 find_package(Threads REQUIRED)
+find_package(JPEG REQUIRED)  # libjpeg-dev (with OpenCV): JPEGs decoded with our own error manager, as PNGs
 find_package(PNG REQUIRED)  # libpng-dev (with OpenCV): PNGs decoded with our own error handler, see core/image_file.cpp
 
 # libsvm ships no CMake config: wrap it in an imported target.

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libopencv-dev libopencv-contrib-dev   # images, FH segmentation, StereoBM, SIFT, Canny, Harris, k-means
+  libpng-dev libjpeg-dev                 # PNG and JPEG decoded with our own error handlers (core/image_file.cpp)
   libeigen3-dev                          # linear algebra, sparse Cholesky
   libsvm-dev                             # SVMs [Chang01]
   libnanoflann-dev                       # kd-tree

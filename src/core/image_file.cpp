@@ -1,13 +1,19 @@
 #include "clothsense/core/image_file.hpp"
 
 #include <png.h>
+// jpeglib.h needs FILE and size_t declared first.
+#include <cstddef>
+#include <cstdio>
+#include <jpeglib.h>
 
 #include <algorithm>
 #include <csetjmp>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <memory>
+#include <optional>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <vector>
@@ -125,6 +131,69 @@ cv::Mat decode_png(const std::string& path, int flags) {
   return img;
 }
 
+/// libjpeg's error manager: errors and warnings (corrupt data, a premature end) both end the decode with the
+/// library's message, which would otherwise go to stderr; trace messages are dropped.
+struct JpegErrorManager {
+  jpeg_error_mgr mgr;
+  std::jmp_buf jump;
+  char message[JMSG_LENGTH_MAX] = {};
+};
+void jpeg_fail(j_common_ptr c) {
+  auto* e = reinterpret_cast<JpegErrorManager*>(c->err);
+  (*c->err->format_message)(c, e->message);
+  std::longjmp(e->jump, 1);
+}
+void jpeg_message(j_common_ptr c, int level) {
+  if (level < 0) jpeg_fail(c);  // a warning: corrupt data, which libjpeg would patch over with grey
+}
+
+struct JpegReader {
+  jpeg_decompress_struct info{};
+  JpegErrorManager error;
+  bool created = false;
+  ~JpegReader() {
+    if (created) jpeg_destroy_decompress(&info);
+  }
+};
+
+/// A JPEG decoded as cv::imread(path, flags) decodes it (the same libjpeg, BGR order, grey expanded or kept as the
+/// flags say), except that EXIF orientation is not applied. std::nullopt for CMYK/YCCK files, which OpenCV converts
+/// itself. Throws clothsense::Error with libjpeg's message on a corrupt or truncated file.
+std::optional<cv::Mat> decode_jpeg(const std::string& path, int flags) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "cannot open");
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  JpegReader r;
+  r.info.err = jpeg_std_error(&r.error.mgr);
+  r.error.mgr.error_exit = jpeg_fail;
+  r.error.mgr.emit_message = jpeg_message;
+  cv::Mat img;
+  if (setjmp(r.error.jump)) throw Error(path, std::string("corrupt or truncated JPEG (") + r.error.message + ")");
+  jpeg_create_decompress(&r.info);
+  r.created = true;
+  jpeg_mem_src(&r.info, bytes.data(), static_cast<unsigned long>(bytes.size()));
+  jpeg_read_header(&r.info, TRUE);
+  if (r.info.jpeg_color_space == JCS_CMYK || r.info.jpeg_color_space == JCS_YCCK) return std::nullopt;
+  const bool keep = flags == cv::IMREAD_UNCHANGED || (flags & cv::IMREAD_ANYCOLOR);
+  const bool gray = flags == cv::IMREAD_GRAYSCALE || (keep && r.info.num_components == 1);
+  r.info.out_color_space = gray ? JCS_GRAYSCALE : JCS_EXT_BGR;
+  jpeg_start_decompress(&r.info);
+  img.create(static_cast<int>(r.info.output_height), static_cast<int>(r.info.output_width), gray ? CV_8UC1 : CV_8UC3);
+  while (r.info.output_scanline < r.info.output_height) {
+    JSAMPROW row = img.ptr(static_cast<int>(r.info.output_scanline));
+    jpeg_read_scanlines(&r.info, &row, 1);
+  }
+  jpeg_finish_decompress(&r.info);
+  return img;
+}
+
+bool image_is_jpeg(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  unsigned char head[3] = {};
+  in.read(reinterpret_cast<char*>(head), sizeof head);
+  return in.gcount() == 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF;
+}
+
 }  // namespace
 
 cv::Size image_file_size(const std::string& path) {
@@ -149,6 +218,8 @@ cv::Mat read_image_file(const std::string& path, int flags) {
   const cv::Size size = image_file_size(path);
   check_limits(size, path);
   if (size.width >= 0 && image_is_png(path)) return decode_png(path, flags);
+  if (size.width >= 0 && image_is_jpeg(path))
+    if (std::optional<cv::Mat> jpeg = decode_jpeg(path, flags)) return *jpeg;
   cv::Mat img = cv::imread(path, flags);
   if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
   check_limits(img.size(), path);

@@ -5,6 +5,8 @@
 
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <vector>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
@@ -67,6 +69,49 @@ TEST(ImageFile, CorruptPngIsOneErrorWithTheDecodersReasonAndNothingOnStderr) {
   testing::internal::CaptureStderr();
   EXPECT_THROW(core::read_image_file(bad, cv::IMREAD_UNCHANGED), Error);
   EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+}
+
+TEST(ImageFile, JpegPixelsEqualOpenCvsOnRealAndWrittenFramesSeed5) {
+  // Real PrimeSense colour JPEGs (../shared/data) and written grey and colour ones, for every flag.
+  std::vector<std::string> paths;
+  const auto real = shared_data_dir() / "open3d-rgbd" / "color" / "00000.jpg";
+  if (std::filesystem::exists(real)) paths.push_back(real.string());
+  const auto dir = fresh_temp_dir("image_file_jpeg");
+  for (const int type : {CV_8UC1, CV_8UC3}) {
+    const std::string path = (dir / ("t" + std::to_string(type) + ".jpg")).string();
+    cv::Mat img = random_image(type, 5);
+    cv::GaussianBlur(img, img, cv::Size(5, 5), 2.0);  // something a JPEG encodes like a photograph
+    ASSERT_TRUE(cv::imwrite(path, img));
+    paths.push_back(path);
+  }
+  const int flags[] = {cv::IMREAD_UNCHANGED, cv::IMREAD_COLOR, cv::IMREAD_GRAYSCALE, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR};
+  for (const auto& path : paths)
+    for (const int f : flags) {
+      const cv::Mat want = cv::imread(path, f), got = core::read_image_file(path, f);
+      ASSERT_EQ(got.type(), want.type()) << path << " flags " << f;
+      ASSERT_EQ(got.size(), want.size());
+      EXPECT_EQ(cv::norm(got, want, cv::NORM_INF), 0) << path << " flags " << f;
+    }
+}
+
+TEST(ImageFile, CorruptOrTruncatedJpegIsOneErrorAndNothingOnStderr) {
+  // libjpeg's "Premature end of JPEG file" and "Corrupt JPEG data" went to stderr and the image came back patched
+  // with grey.
+  const auto dir = fresh_temp_dir("image_file_jpeg_corrupt");
+  const std::string good = (dir / "good.jpg").string(), bad = (dir / "bad.jpg").string();
+  cv::Mat img = random_image(CV_8UC3, 6);
+  cv::resize(img, img, cv::Size(320, 240));
+  ASSERT_TRUE(cv::imwrite(good, img));
+  const std::string bytes = core::read_text_file(good);
+  std::string flipped = bytes;
+  for (std::size_t i = bytes.size() / 2; i < bytes.size() / 2 + 64; ++i) flipped[i] = static_cast<char>(flipped[i] ^ 0x55);
+  for (const std::string& broken : {bytes.substr(0, bytes.size() / 2), flipped}) {
+    core::write_text_file(bad, broken);
+    testing::internal::CaptureStderr();
+    const std::string msg = error_of(bad, cv::IMREAD_COLOR);
+    EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+    EXPECT_NE(msg.find(bad + ": corrupt or truncated JPEG ("), std::string::npos) << msg;
+  }
 }
 
 TEST(ImageFile, HugeHeaderIsRefusedBeforeDecoding) {
