@@ -11,10 +11,11 @@ std::optional<std::string> Camera::validate() const {
     s << name << " must be " << rule << ", got " << v;
     return std::optional<std::string>(s.str());
   };
-  if (!(std::isfinite(fx) && fx > 0)) return bad("fx", fx, "positive");
-  if (!(std::isfinite(fy) && fy > 0)) return bad("fy", fy, "positive");
-  if (!std::isfinite(cx)) return bad("cx", cx, "finite");
-  if (!std::isfinite(cy)) return bad("cy", cy, "finite");
+  // Focal lengths of real cameras lie far inside [1, 1e6] px; 1e-300 made every back-projected point infinite.
+  if (!(fx >= 1 && fx <= 1e6)) return bad("fx", fx, "in [1, 1e6] px");
+  if (!(fy >= 1 && fy <= 1e6)) return bad("fy", fy, "in [1, 1e6] px");
+  if (!(std::abs(cx) <= 1e6)) return bad("cx", cx, "finite, in [-1e6, 1e6] px");
+  if (!(std::abs(cy) <= 1e6)) return bad("cy", cy, "finite, in [-1e6, 1e6] px");
   if (width <= 0) return bad("width", width, "positive");
   if (height <= 0) return bad("height", height, "positive");
   return std::nullopt;

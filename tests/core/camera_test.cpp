@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 namespace clothsense::core {
 namespace {
 
@@ -36,6 +38,16 @@ TEST(Camera, ValidateNamesTheBadField) {
   cam = Camera{};
   cam.height = 0;
   EXPECT_NE(cam.validate()->find("height"), std::string::npos);
+  // fx 1e-300 passed as "positive" and gave a PLY of -inf: focal lengths and the principal point have sane bounds.
+  for (double bad : {1e-300, 0.5, 2e6, std::numeric_limits<double>::infinity()}) {
+    cam = Camera{};
+    cam.fy = bad;
+    ASSERT_TRUE(cam.validate()) << bad;
+    EXPECT_NE(cam.validate()->find("fy must be in [1, 1e6] px"), std::string::npos) << *cam.validate();
+  }
+  cam = Camera{};
+  cam.cx = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_NE(cam.validate().value_or("").find("cx"), std::string::npos);
 }
 
 TEST(Camera, HalfResolutionKeepsRaysOfPixelCentres) {

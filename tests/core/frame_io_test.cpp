@@ -96,7 +96,7 @@ TEST(CameraJson, MissingOrNegativeFieldIsNamed) {
   write_text_file(p, R"({"fx": 525, "fy": 525, "cx": 319.5, "width": 640, "height": 480})");
   expect_error_containing([&] { read_camera_json(p); }, "missing field \"cy\"");
   write_text_file(p, R"({"fx": -525, "fy": 525, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480})");
-  expect_error_containing([&] { read_camera_json(p); }, "fx must be positive");
+  expect_error_containing([&] { read_camera_json(p); }, "fx must be in [1, 1e6] px, got -525");
   write_text_file(p, R"({"fx": 525, "fy": 525, "cx": 319.5, "cy": 239.5, "width": 640, "height": 480, "depth_scale": -1})");
   expect_error_containing([&] { read_camera_json(p); }, "depth_scale");
   write_text_file(p, "{not json");
