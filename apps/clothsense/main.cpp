@@ -3,6 +3,7 @@
 
 #include <cstdio>
 #include <exception>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/staged_folder.hpp"
@@ -21,6 +22,8 @@ int main(int argc, char** argv) try {
   app.require_subcommand(1);
   app.fallthrough(false);
   auto commands = clothsense::app::register_commands(app);
+  // Errors are ours to report, in one line: OpenCV's own warnings stay off stderr.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_SILENT);
   // An interrupted command leaves no half-written output folder (core/staged_folder.hpp).
   clothsense::core::remove_staged_folders_on_signal();
 

@@ -2,10 +2,13 @@
 
 #include <unistd.h>
 
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <opencv2/imgcodecs.hpp>
 #include <sstream>
+#include <vector>
 
 #include "clothsense/core/error.hpp"
 
@@ -39,7 +42,7 @@ void write_atomically(const std::string& path, const std::function<void(const st
 void write_text_file(const std::string& path, const std::string& text) {
   write_atomically(path, [&](const std::string& tmp) {
     std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw Error(path, "cannot open for writing");
+    if (!out) throw Error(path, std::string("cannot open for writing: ") + std::strerror(errno));
     out << text;
     out.close();
     if (!out) throw Error(path, "write failed");
@@ -48,14 +51,19 @@ void write_text_file(const std::string& path, const std::string& text) {
 
 void write_image(const std::string& path, const cv::Mat& image) {
   if (image.empty()) throw Error(path, "refusing to write an empty image");
+  // Encoded in memory and written here: cv::imwrite reports an unwritable place as a warning line on stderr.
+  std::vector<unsigned char> bytes;
+  try {
+    if (!cv::imencode(fs::path(path).extension().string(), image, bytes)) throw Error(path, "cannot encode image");
+  } catch (const cv::Exception& e) {
+    throw Error(path, std::string("cannot encode image: ") + e.err);
+  }
   write_atomically(path, [&](const std::string& tmp) {
-    bool ok = false;
-    try {
-      ok = cv::imwrite(tmp, image);
-    } catch (const cv::Exception& e) {
-      throw Error(path, std::string("cannot encode image: ") + e.err);
-    }
-    if (!ok) throw Error(path, "cannot encode or write image");
+    std::ofstream out(tmp, std::ios::binary);
+    if (!out) throw Error(path, std::string("cannot open for writing: ") + std::strerror(errno));
+    out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+    out.close();
+    if (!out) throw Error(path, std::string("write failed: ") + std::strerror(errno));
   });
 }
 

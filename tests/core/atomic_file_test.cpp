@@ -55,6 +55,21 @@ TEST(AtomicFile, AFolderIsNamedAsAFolderWhenWrittenOrRead) {
   EXPECT_TRUE(std::filesystem::is_directory(dir));
 }
 
+TEST(AtomicFile, AnUnwritablePlaceIsOneErrorWithItsReasonAndNothingOnStderr) {
+  // cv::imwrite printed "[ WARN ...] imwrite_(...): can't open file for writing" before our error. Tests run as root,
+  // so a permission cannot stop a write; sysfs refuses new files to anyone.
+  if (!std::filesystem::is_directory("/sys/kernel")) GTEST_SKIP() << "no sysfs here";
+  testing::internal::CaptureStderr();
+  try {
+    write_image("/sys/kernel/clothsense-test.png", cv::Mat(4, 4, CV_8UC3, cv::Scalar(1, 2, 3)));
+    ADD_FAILURE() << "wrote into sysfs";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot open for writing: "), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  EXPECT_THROW(write_image((test::fresh_temp_dir("ext") / "x.bogus").string(), cv::Mat(4, 4, CV_8U)), Error);
+}
+
 TEST(AtomicFile, MissingFolderIsAnError) {
   EXPECT_THROW(write_text_file("/nonexistent-clothsense-dir/x.txt", "x"), Error);
   EXPECT_THROW(write_image("/tmp/x.png", cv::Mat()), Error);
