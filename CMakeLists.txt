@@ -15,10 +15,14 @@ option(CLOTHSENSE_BUILD_BENCH "Build the Google Benchmark kernels" OFF)
 option(CLOTHSENSE_BUILD_APPS "Build the clothsense command-line tool" ON)
 option(CLOTHSENSE_BUILD_EXAMPLES "Build the library examples (examples/)" ON)
 option(CLOTHSENSE_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
+option(CLOTHSENSE_BUILD_FUZZ "Build the libFuzzer targets of the file readers (fuzz/; clang only)" OFF)
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(ClothsenseDependencies)
 include(ClothsenseModule)
+if(CLOTHSENSE_BUILD_FUZZ)
+  include(${PROJECT_SOURCE_DIR}/fuzz/FuzzFlags.cmake)  # before the modules: they are built instrumented
+endif()
 
 # Modules in dependency order (arrows run downward only, see DESIGN.md).
 set(CLOTHSENSE_MODULES core geometry segmentation stereo features simulation
@@ -48,6 +52,10 @@ endif()
 
 if(CLOTHSENSE_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+
+if(CLOTHSENSE_BUILD_FUZZ)
+  add_subdirectory(fuzz)
 endif()
 
 # --- install and export -------------------------------------------------------

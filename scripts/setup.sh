@@ -16,7 +16,7 @@ packages=(
   chromium                               # headless browser: the demo page's browser test (slow label)
 )
 # Extra packages for optional, labelled checks (e.g. the browser test of the demo page) are listed
-# in CLOTHSENSE_EXTRA_PACKAGES by the scripts that need them.
+# in CLOTHSENSE_EXTRA_PACKAGES by the scripts that need them (scripts/fuzz.sh: clang-14 libfuzzer-14-dev).
 if [[ -n "${CLOTHSENSE_EXTRA_PACKAGES:-}" ]]; then
   read -r -a extra <<<"$CLOTHSENSE_EXTRA_PACKAGES"
   packages+=("${extra[@]}")
