@@ -55,6 +55,7 @@ if(CLOTHSENSE_BUILD_BENCH)
 endif()
 
 if(CLOTHSENSE_BUILD_FUZZ)
+  enable_testing()  # also when the GoogleTest suite is off (scripts/fuzz.sh builds without it)
   add_subdirectory(fuzz)
 endif()
 

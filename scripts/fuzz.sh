@@ -42,7 +42,10 @@ for t in "${targets[@]}"; do
   cov=$(sed -n 's/.* cov: \([0-9]*\).*/\1/p' <<<"$last")
   ft=$(sed -n 's/.* ft: \([0-9]*\).*/\1/p' <<<"$last")
   findings=none
-  if ((rc != 0)); then
+  if [[ -z $execs ]]; then
+    findings="did not run (see $log)"
+    status=1
+  elif ((rc != 0)); then
     findings="rc $rc: $(grep -m1 -E '==[0-9]+==ERROR|SUMMARY: |deadly signal|uncaught exception|timeout after|out-of-memory' "$log" || echo 'see log')"
     status=1
   fi

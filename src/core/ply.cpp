@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <vector>
 
@@ -230,6 +232,12 @@ PropertyRoles property_roles(const Element& e) {
   return p;
 }
 
+/// True when v is an integer that an int holds (the lists of PLY hold counts and vertex indices).
+bool is_int_value(double v) {
+  return std::isfinite(v) && v == std::floor(v) && v >= std::numeric_limits<int>::min() &&
+         v <= std::numeric_limits<int>::max();
+}
+
 /// Reads one list property of item i; a face's vertex indices become a triangle fan in mesh.faces.
 void read_list(ValueReader& reader, const Element& e, std::size_t i, const Property& p, bool face_list, Mesh& mesh,
                const std::string& path) {
@@ -237,12 +245,17 @@ void read_list(ValueReader& reader, const Element& e, std::size_t i, const Prope
   if (!reader.read(p.count_type, cnt))
     throw Error(path, "file ends inside " + e.name + " " + std::to_string(i) + " of " + std::to_string(e.count) +
                           " declared in the header");
+  const std::string where = e.name + " " + std::to_string(i);
+  if (!is_int_value(cnt) || cnt < 0) throw Error(path, where + " has a list length that is not a count");
   const int n = static_cast<int>(cnt);
-  std::vector<int> idx(static_cast<std::size_t>(std::max(0, n)));
+  // Grown as values arrive: a count larger than the file ends at the end of the file, not in one huge allocation.
+  std::vector<int> idx;
+  idx.reserve(static_cast<std::size_t>(std::min(n, 64)));
   for (int j = 0; j < n; ++j) {
     double v;
-    if (!reader.read(p.type, v)) throw Error(path, "file ends inside " + e.name + " " + std::to_string(i));
-    idx[static_cast<std::size_t>(j)] = static_cast<int>(v);
+    if (!reader.read(p.type, v)) throw Error(path, "file ends inside " + where);
+    if (!is_int_value(v)) throw Error(path, where + " holds a list value that is not an integer in range");
+    idx.push_back(static_cast<int>(v));
   }
   if (!face_list) return;
   if (n < 3) throw Error(path, "face " + std::to_string(i) + " has fewer than 3 vertices");
@@ -257,6 +270,7 @@ void add_vertex(const Element& e, const PropertyRoles& pr, const std::vector<dou
     auto to_u8 = [&](int k) {
       double v = vals[k];
       if (e.props[k].type == Type::kF32 || e.props[k].type == Type::kF64) v *= 255.0;
+      if (std::isnan(v)) v = 0;
       return static_cast<unsigned char>(std::clamp(v, 0.0, 255.0));
     };
     mesh.colors.push_back({to_u8(pr.r), to_u8(pr.g), to_u8(pr.b)});
@@ -269,6 +283,7 @@ void read_element(ValueReader& reader, const Element& e, Mesh& mesh, const std::
   const bool is_vertex = e.name == "vertex", is_face = e.name == "face";
   const PropertyRoles pr = property_roles(e);
   if (is_vertex && (pr.x < 0 || pr.y < 0 || pr.z < 0)) throw Error(path, "vertex element lacks x, y or z");
+  if (e.props.empty()) return;  // nothing to read, however many items the header declares
   std::vector<double> vals(e.props.size());
   for (std::size_t i = 0; i < e.count; ++i) {
     for (std::size_t k = 0; k < e.props.size(); ++k) {
