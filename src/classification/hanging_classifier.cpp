@@ -8,6 +8,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/json_number.hpp"
 
 namespace clothsense::classification {
 
@@ -221,11 +222,11 @@ EdgePoints points_from_binary(const json& j, const std::string& where) {
 json canny_json(const features::CannyOptions& c) {
   return {{"low_threshold", c.low_threshold}, {"high_threshold", c.high_threshold}, {"aperture", c.aperture}};
 }
-features::CannyOptions canny_from(const json& j) {
+features::CannyOptions canny_from(const json& j, const std::string& path) {
   features::CannyOptions c;
   c.low_threshold = j.at("low_threshold").get<double>();
   c.high_threshold = j.at("high_threshold").get<double>();
-  c.aperture = j.at("aperture").get<int>();
+  c.aperture = core::json_integer<int>(j.at("aperture"), path, "aperture");
   return c;
 }
 
@@ -288,7 +289,7 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
   try {
     if (!j.is_object() || j.value("format", std::string()) != kFormatName)
       throw Error(path, std::string("not a clothsense hanging model (format is not \"") + kFormatName + "\")");
-    const int version = j.at("format_version").get<int>();
+    const int version = core::json_integer<int>(j.at("format_version"), path, "format_version");
     if (version != kFormatVersion)
       throw Error(path, "hanging model format_version " + std::to_string(version) + " is not supported (this build reads " +
                             std::to_string(kFormatVersion) + ")");
@@ -300,19 +301,21 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     o.view.normalise_distance_m = v.value("normalise_distance_m", 0.0);
     const json& s = v.at("silhouette");
     o.view.silhouette.difference_threshold = s.at("difference_threshold").get<double>();
-    o.view.silhouette.open_radius_px = s.at("open_radius_px").get<int>();
-    o.view.silhouette.close_radius_px = s.at("close_radius_px").get<int>();
+    o.view.silhouette.open_radius_px = core::json_integer<int>(s.at("open_radius_px"), path, "open_radius_px");
+    o.view.silhouette.close_radius_px = core::json_integer<int>(s.at("close_radius_px"), path, "close_radius_px");
     o.view.silhouette.keep_largest_component = s.at("keep_largest_component").get<bool>();
-    o.view.silhouette.border_px = s.at("border_px").get<int>();
+    o.view.silhouette.border_px = core::json_integer<int>(s.at("border_px"), path, "border_px");
     const json& fo = v.at("features");
-    o.view.features.silhouette_canny = canny_from(fo.at("silhouette_canny"));
-    o.view.features.gray_canny = canny_from(fo.at("gray_canny"));
+    o.view.features.silhouette_canny = canny_from(fo.at("silhouette_canny"), path);
+    o.view.features.gray_canny = canny_from(fo.at("gray_canny"), path);
     o.view.features.gray_edges_inside_silhouette = fo.at("gray_edges_inside_silhouette").get<bool>();
-    o.view.features.gray_edge_margin_px = fo.at("gray_edge_margin_px").get<int>();
-    const cv::Size size(j.at("image_size").at(0).get<int>(), j.at("image_size").at(1).get<int>());
+    o.view.features.gray_edge_margin_px = core::json_integer<int>(fo.at("gray_edge_margin_px"), path, "gray_edge_margin_px");
+    const cv::Size size(core::json_integer<int>(j.at("image_size").at(0), path, "image_size[0]"),
+                        core::json_integer<int>(j.at("image_size").at(1), path, "image_size[1]"));
     HangingDataset refs;
     for (const json& r : j.at("references")) {
-      HangingViewLabel l{r.at("id").get<std::string>(), r.at("article").get<int>(), r.at("category").get<std::string>()};
+      HangingViewLabel l{r.at("id").get<std::string>(), core::json_integer<int>(r.at("article"), path, "article"),
+                         r.at("category").get<std::string>()};
       SilhouetteFeatures f;
       f.image_size = size;
       f.area_px = r.at("area_px").get<double>();

@@ -7,6 +7,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/rng.hpp"
 #include "svm_json.hpp"
 
@@ -217,7 +218,7 @@ LcshOptions lcsh_options_from_json(const json& j, const std::string& where) {
   o.selection.search = parsed(parse_selection_search(ss), where, "selection search", ss);
   const std::string so = j.at("selection_objective").get<std::string>();
   o.selection.objective = parsed(parse_selection_objective(so), where, "selection objective", so);
-  o.selection_folds = j.at("selection_folds").get<int>();
+  o.selection_folds = core::json_integer<int>(j.at("selection_folds"), where, "options.selection_folds");
   const std::string sr = j.at("selection_order").get<std::string>();
   if (sr != "sequential" && sr != "independent") throw Error(where, "unknown selection order '" + sr + "'");
   o.selection.order = sr == "sequential" ? SelectionOrder::kSequential : SelectionOrder::kIndependent;
@@ -268,9 +269,9 @@ LcshModel LcshModel::load(const std::string& path) {
   } catch (const json::exception& e) {
     throw Error(path, std::string("not JSON: ") + e.what());
   }
-  if (!j.is_object() || j.value("format", "") != kModelFormat) throw Error(path, "not a clothsense lying model");
-  if (j.value("format_version", 0) != kModelFormatVersion)
-    throw Error(path, "unsupported lying model format version " + std::to_string(j.value("format_version", 0)) +
+  if (!j.is_object() || !j.contains("format") || j["format"] != kModelFormat) throw Error(path, "not a clothsense lying model");
+  if (!j.contains("format_version") || j["format_version"] != kModelFormatVersion)
+    throw Error(path, "unsupported lying model format version " + j.value("format_version", json()).dump() +
                           " (this build reads " + std::to_string(kModelFormatVersion) + ")");
   try {
     LcshModel m;
@@ -279,7 +280,7 @@ LcshModel LcshModel::load(const std::string& path) {
     const auto& ours = core::characteristic_names();
     if (names.size() != ours.size() || !std::equal(names.begin(), names.end(), ours.begin()))
       throw Error(path, "the model's characteristics differ from this build's Table 3.2 list");
-    if (j.at("feature_dimension").get<int>() != features::kLowLevelSize)
+    if (core::json_integer<int>(j.at("feature_dimension"), path, "feature_dimension") != features::kLowLevelSize)
       throw Error(path, "the model's feature dimension differs from this build's");
     m.options_ = lcsh_options_from_json(j.at("options"), path);
     m.columns_ = features::feature_indices(m.options_.feature_set);
@@ -299,10 +300,10 @@ LcshModel LcshModel::load(const std::string& path) {
       throw Error(path, "selection masks do not match the categories");
     for (const json& c : j.at("selection_curves")) {
       SelectionCurve sc;
-      sc.order = c.at("order").get<std::vector<int>>();
+      sc.order = core::json_integers<int>(c.at("order"), path, "selection_curves.order");
       sc.score = c.at("score").get<std::vector<double>>();
-      sc.chosen_steps = c.at("chosen_steps").get<int>();
-      sc.removed = c.at("removed").get<int>();
+      sc.chosen_steps = core::json_integer<int>(c.at("chosen_steps"), path, "selection_curves.chosen_steps");
+      sc.removed = core::json_integer<int>(c.at("removed"), path, "selection_curves.removed");
       m.curves_.push_back(std::move(sc));
     }
     if (!j.at("baseline_svms").is_null()) {
@@ -315,7 +316,13 @@ LcshModel LcshModel::load(const std::string& path) {
       if (static_cast<int>(b.size()) != K) throw Error(path, "baseline SVMs do not match the categories");
       m.baseline_ = BaselineSvm::from_svms(std::move(b), std::move(bp));
     }
-    if (!j.at("feature_builder").is_null()) m.builder_ = features::ArticleFeatureBuilder::from_text(j.at("feature_builder").dump());
+    if (!j.at("feature_builder").is_null()) {
+      try {
+        m.builder_ = features::ArticleFeatureBuilder::from_text(j.at("feature_builder").dump());
+      } catch (const Error& e) {
+        throw Error(path, e.what());
+      }
+    }
     return m;
   } catch (const json::exception& e) {
     throw Error(path, std::string("malformed lying model: ") + e.what());

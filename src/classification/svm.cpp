@@ -10,6 +10,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/rng.hpp"
 #include "svm_json.hpp"
 
@@ -371,7 +372,8 @@ json matrix_to_json(const Eigen::MatrixXd& m) {
 
 Eigen::MatrixXd matrix_from_json(const json& j, const std::string& where) {
   try {
-    const auto rows = j.at("rows").get<Eigen::Index>(), cols = j.at("cols").get<Eigen::Index>();
+    const auto rows = core::json_integer<Eigen::Index>(j.at("rows"), where, "rows"),
+               cols = core::json_integer<Eigen::Index>(j.at("cols"), where, "cols");
     const json& data = j.at("data");
     if (rows < 0 || cols < 0 || static_cast<Eigen::Index>(data.size()) != rows)
       throw Error(where, "matrix size does not match its data");
@@ -429,15 +431,16 @@ json svm_to_json(const BinarySvm& svm, bool as_indices) {
 
 BinarySvm svm_from_json(const json& j, const Eigen::MatrixXd* training_rows, const std::string& where) {
   try {
-    const int d = j.at("dimension").get<int>();
+    const int d = core::json_integer<int>(j.at("dimension"), where, "dimension");
+    if (d < 0) throw Error(where, "SVM dimension must be >= 0, got " + std::to_string(d));
     Eigen::VectorXd coef = vector_from_json(j.at("coefficients"), where);
     Eigen::MatrixXd sv;
     std::vector<int> idx;
     if (j.contains("support_indices")) {
       if (!training_rows) throw Error(where, "support vectors are indices but no training matrix was given");
-      idx = j.at("support_indices").get<std::vector<int>>();
-      sv.resize(static_cast<Eigen::Index>(idx.size()), d);
+      idx = core::json_integers<int>(j.at("support_indices"), where, "support_indices");
       if (training_rows->cols() != d) throw Error(where, "training matrix width does not match the model dimension");
+      sv.resize(static_cast<Eigen::Index>(idx.size()), d);
       for (std::size_t k = 0; k < idx.size(); ++k) {
         if (idx[k] < 0 || idx[k] >= training_rows->rows()) throw Error(where, "support index out of range");
         sv.row(static_cast<Eigen::Index>(k)) = training_rows->row(idx[k]);
@@ -450,8 +453,8 @@ BinarySvm svm_from_json(const json& j, const Eigen::MatrixXd* training_rows, con
     if (j.contains("sigmoid")) ab = std::make_pair(j["sigmoid"].at("A").get<double>(), j["sigmoid"].at("B").get<double>());
     SvmTrainingSummary s;
     const json& js = j.at("summary");
-    s.positives = js.at("positives").get<int>();
-    s.negatives = js.at("negatives").get<int>();
+    s.positives = core::json_integer<int>(js.at("positives"), where, "summary.positives");
+    s.negatives = core::json_integer<int>(js.at("negatives"), where, "summary.negatives");
     s.C = js.at("C").get<double>();
     s.gamma = js.at("gamma").get<double>();
     s.grid_score = js.at("grid_score").get<double>();
@@ -492,14 +495,14 @@ SvmOptions svm_options_from_json(const json& j, const std::string& where) {
     o.positive_weight = j.at("positive_weight").get<double>();
     o.balance_classes = j.at("balance_classes").get<bool>();
     o.probability = j.at("probability").get<bool>();
-    o.probability_folds = j.at("probability_folds").get<int>();
+    o.probability_folds = core::json_integer<int>(j.at("probability_folds"), where, "probability_folds");
     o.eps = j.at("eps").get<double>();
     o.cache_mb = j.at("cache_mb").get<double>();
     o.grid_search = j.at("grid_search").get<bool>();
     o.grid_log2_C = j.at("grid_log2_C").get<std::vector<double>>();
     o.grid_log2_gamma_factor = j.at("grid_log2_gamma_factor").get<std::vector<double>>();
-    o.grid_folds = j.at("grid_folds").get<int>();
-    o.seed = j.at("seed").get<std::uint64_t>();
+    o.grid_folds = core::json_integer<int>(j.at("grid_folds"), where, "grid_folds");
+    o.seed = core::json_integer<std::uint64_t>(j.at("seed"), where, "seed");
     if (auto err = o.validate()) throw Error(where, *err);
     return o;
   } catch (const json::exception& e) {
@@ -523,10 +526,11 @@ BinarySvm load_svm(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path, std::string("not JSON: ") + e.what());
   }
-  if (j.value("format", "") != kSvmFormat) throw Error(path, "not a clothsense SVM file");
-  if (j.value("format_version", 0) != kSvmFormatVersion)
-    throw Error(path, "unsupported SVM format version " + std::to_string(j.value("format_version", 0)));
-  return detail::svm_from_json(j.at("model"), nullptr, path);
+  if (!j.is_object() || !j.contains("format") || j["format"] != kSvmFormat) throw Error(path, "not a clothsense SVM file");
+  if (!j.contains("format_version") || j["format_version"] != kSvmFormatVersion)
+    throw Error(path, "unsupported SVM format version " + j.value("format_version", nlohmann::json()).dump());
+  if (!j.contains("model")) throw Error(path, "SVM file has no \"model\"");
+  return detail::svm_from_json(j["model"], nullptr, path);
 }
 
 }  // namespace clothsense::classification

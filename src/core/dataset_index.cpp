@@ -5,6 +5,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/format_version.hpp"
 #include "clothsense/version.hpp"
 
@@ -44,7 +45,7 @@ DatasetIndex read_dataset_index(const std::string& dir) {
   json j;
   try {
     j = json::parse(read_text_file(path));
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond a double
     throw Error(path, std::string("not valid JSON: ") + e.what());
   }
   auto need = [&](const json& o, const char* key, const std::string& where) -> const json& {
@@ -55,7 +56,7 @@ DatasetIndex read_dataset_index(const std::string& dir) {
   DatasetIndex index;
   try {
     index.kind = need(j, "kind", "index").get<std::string>();
-    index.seed = j.value("seed", std::uint64_t{0});
+    index.seed = j.contains("seed") ? json_integer<std::uint64_t>(j["seed"], path, "seed") : 0;
     index.quick = j.value("quick", false);
     const json& items = need(j, "items", "index");
     if (!items.is_array()) throw Error(path, "\"items\" must be an array");
@@ -65,13 +66,13 @@ DatasetIndex read_dataset_index(const std::string& dir) {
       const std::string where = "item " + std::to_string(n);
       item.id = need(it, "id", where).get<std::string>();
       const std::string w = "item " + item.id;
-      item.article = it.value("article", -1);
+      item.article = it.contains("article") ? json_integer<int>(it["article"], path, w + " article") : -1;
       item.category = it.value("category", std::string());
       if (!item.category.empty() && !category_from_name(item.category))
         throw Error(path, w + ": unknown category \"" + item.category + "\"");
       if (it.contains("characteristics"))
         item.characteristics = characteristics_from_string(it["characteristics"].get<std::string>(), path + ": " + w);
-      item.instance = it.value("instance", 0);
+      item.instance = it.contains("instance") ? json_integer<int>(it["instance"], path, w + " instance") : 0;
       if (it.contains("attributes"))
         for (const auto& [k, v] : it["attributes"].items()) item.attributes[k] = v.get<std::string>();
       if (it.contains("files"))

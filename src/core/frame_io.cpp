@@ -1,6 +1,7 @@
 #include "clothsense/core/frame_io.hpp"
 
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -38,7 +39,7 @@ CameraInfo read_camera_json(const std::string& path) {
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error& e) {
+  } catch (const json::exception& e) {  // parse_error, or out_of_range for a number beyond a double
     throw Error(path, std::string("not valid JSON: ") + e.what());
   }
   if (!j.is_object()) throw Error(path, "expected a JSON object");
@@ -164,8 +165,13 @@ std::vector<FrameFiles> find_our_frames(const fs::path& root) {
     std::smatch m;
     const std::string name = e.path().filename().string();
     if (std::regex_match(name, m, kOurs)) {
-      FrameFiles& en = ours[std::stoi(m[1])];
-      en.number = std::stoi(m[1]);
+      const std::string digits = m[1];
+      int number = 0;
+      const auto [end, err] = std::from_chars(digits.data(), digits.data() + digits.size(), number);
+      if (err != std::errc() || end != digits.data() + digits.size())
+        throw Error(e.path().string(), "frame number " + digits + " is out of range");
+      FrameFiles& en = ours[number];
+      en.number = number;
       (m[2] == "color" ? en.color : en.depth) = e.path().string();
     }
   }

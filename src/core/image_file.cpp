@@ -148,7 +148,8 @@ cv::Mat read_image_file(const std::string& path, int flags) {
   // The size from the raw header (before any decoder, whose checks a broken header could stop first).
   const cv::Size size = image_file_size(path);
   check_limits(size, path);
-  if (size.width >= 0 && image_is_png(path)) return decode_png(path, flags);
+  // Every PNG, also one too short to hold its header (size unknown): cv::imread's libpng would print to stderr.
+  if (image_is_png(path)) return decode_png(path, flags);
   cv::Mat img = cv::imread(path, flags);
   if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
   check_limits(img.size(), path);

@@ -8,6 +8,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/point_cloud.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/geometry/kdtree.hpp"
@@ -400,12 +401,13 @@ nlohmann::json codebook_options_json(const CodebookOptions& o) {
 }
 CodebookOptions codebook_options_from(const nlohmann::json& j) {
   CodebookOptions o;
-  o.words = j.at("words").get<int>();
-  o.max_iterations = j.at("max_iterations").get<int>();
+  const std::string where = "ArticleFeatureBuilder";
+  o.words = core::json_integer<int>(j.at("words"), where, "words");
+  o.max_iterations = core::json_integer<int>(j.at("max_iterations"), where, "max_iterations");
   o.epsilon = j.at("epsilon").get<double>();
-  o.attempts = j.at("attempts").get<int>();
-  o.seed = j.at("seed").get<std::uint64_t>();
-  o.max_training_descriptors = j.at("max_training_descriptors").get<int>();
+  o.attempts = core::json_integer<int>(j.at("attempts"), where, "attempts");
+  o.seed = core::json_integer<std::uint64_t>(j.at("seed"), where, "seed");
+  o.max_training_descriptors = core::json_integer<int>(j.at("max_training_descriptors"), where, "max_training_descriptors");
   return o;
 }
 nlohmann::json words_json(const Codebook& c) {
@@ -414,7 +416,8 @@ nlohmann::json words_json(const Codebook& c) {
   return {{"rows", c.size()}, {"cols", c.dimension()}, {"data", data}};
 }
 Codebook words_from(const nlohmann::json& j, int expected_cols) {
-  const int rows = j.at("rows").get<int>(), cols = j.at("cols").get<int>();
+  const int rows = core::json_integer<int>(j.at("rows"), "ArticleFeatureBuilder", "rows"),
+            cols = core::json_integer<int>(j.at("cols"), "ArticleFeatureBuilder", "cols");
   const auto data = j.at("data").get<std::vector<float>>();
   if (rows == 0) return Codebook();
   if (rows != kBagOfWordsSize || cols != expected_cols || data.size() != static_cast<std::size_t>(rows) * static_cast<std::size_t>(cols)) {
@@ -447,9 +450,8 @@ ArticleFeatureBuilder ArticleFeatureBuilder::from_text(const std::string& text) 
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
     if (j.at("format").get<std::string>() != kBuilderFormat) throw Error("ArticleFeatureBuilder", "not a low-level feature builder");
-    if (j.at("version").get<int>() != kBuilderVersion) {
-      throw Error("ArticleFeatureBuilder", "unsupported version " + std::to_string(j.at("version").get<int>()));
-    }
+    if (j.at("version") != kBuilderVersion)
+      throw Error("ArticleFeatureBuilder", "unsupported version " + j.at("version").dump());
     ArticleFeatureOptions o;
     o.sift_codebook = codebook_options_from(j.at("options").at("sift_codebook"));
     o.fpfh_codebook = codebook_options_from(j.at("options").at("fpfh_codebook"));

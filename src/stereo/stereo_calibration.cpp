@@ -7,6 +7,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/format_version.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/pose_json.hpp"
 #include "clothsense/stereo/block_matching.hpp"
 
@@ -37,10 +38,14 @@ constexpr int kFormatVersion = 1;
 template <typename T>
 T field(const json& j, const char* name, const std::string& path) {
   if (!j.contains(name)) throw Error(path, std::string("missing field \"") + name + "\"");
-  try {
-    return j.at(name).get<T>();
-  } catch (const json::exception&) {
-    throw Error(path, std::string("field \"") + name + "\" has the wrong type");
+  if constexpr (std::is_integral_v<T>) {
+    return core::json_integer<T>(j.at(name), path, name);  // get<int>() of 1e300 would be undefined behaviour
+  } else {
+    try {
+      return j.at(name).get<T>();
+    } catch (const json::exception&) {
+      throw Error(path, std::string("field \"") + name + "\" has the wrong type");
+    }
   }
 }
 }  // namespace

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <nlohmann/json.hpp>
+
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
@@ -108,6 +111,38 @@ TEST(LcshModel, BadInputThrows) {
   core::write_text_file((dir / "x.json").string(), "{\"format\": \"clothsense.lying_model\", \"format_version\": 99}");
   EXPECT_THROW(LcshModel::load((dir / "x.json").string()), Error);
   EXPECT_THROW(LcshModel::load((dir / "missing.json").string()), Error);
+}
+
+// Model files that made LcshModel::load throw a json exception, cast 1e300 to int or trip an Eigen assertion
+// (found with fuzz/lying_model_fuzz.cpp's target, docs/reliability.md): each is a clothsense::Error naming the file.
+TEST(LcshModel, Seed43MalformedModelFilesAreErrorsNamingTheFile) {
+  const Toy train = make_toy(43, 4);
+  const auto dir = test::fresh_temp_dir("bad_model");
+  const std::string path = (dir / "lying.model.json").string();
+  LcshModel::train({"a", "b", "c"}, train.X, train.labels, train.chars, fast_options(features::FeatureSet::kGlobal))
+      .save(path);
+  const nlohmann::json good = nlohmann::json::parse(core::read_text_file(path));
+  auto expect_error = [&](const std::function<void(nlohmann::json&)>& edit, const std::string& fragment) {
+    nlohmann::json j = good;
+    edit(j);
+    core::write_text_file(path, j.dump());
+    try {
+      LcshModel::load(path);
+      ADD_FAILURE() << "loaded: " << fragment;
+    } catch (const Error& e) {
+      const std::string what = e.what();
+      EXPECT_EQ(what.rfind(path, 0), 0u) << what;
+      EXPECT_NE(what.find(fragment), std::string::npos) << what;
+    }
+  };
+  expect_error([](nlohmann::json& j) { j["format"] = 1; }, "not a clothsense lying model");
+  expect_error([](nlohmann::json& j) { j["format_version"] = "x"; }, "format version \"x\"");
+  expect_error([](nlohmann::json& j) { j["feature_dimension"] = 1e300; }, "must be an integer");
+  expect_error([](nlohmann::json& j) { j["characteristic_svms"][0]["dimension"] = -5; }, "dimension must be >= 0");
+  expect_error([](nlohmann::json& j) { j["characteristic_svms"][0]["support_indices"][0] = 1e20; }, "must be an integer");
+  expect_error([](nlohmann::json& j) { j["options"]["selection_folds"] = 3e9; }, "must be an integer");
+  core::write_text_file(path, "[1, 2]");
+  EXPECT_THROW(LcshModel::load(path), Error);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
@@ -205,6 +206,17 @@ TEST(BinarySvm, BadInputThrows) {
   EXPECT_THROW(BinarySvm::train(X, {true, false, true}, SvmOptions{}), Error);
   const BinarySvm ok = BinarySvm::train(Eigen::MatrixXd::Identity(2, 2), {true, false}, SvmOptions{});
   EXPECT_THROW(ok.decision_value(Eigen::VectorXd::Zero(3)), Error);
+}
+
+// load_svm read "format" with json::value, which throws a json exception on a non-object or a non-string.
+TEST(BinarySvm, MalformedSvmFilesAreErrors) {
+  const auto dir = clothsense::test::fresh_temp_dir("bad_svm");
+  const std::string path = (dir / "svm.json").string();
+  for (const char* text : {"[1, 2]", R"({"format": 1})", R"({"format": "clothsense.svm"})",
+                           R"({"format": "clothsense.svm", "format_version": 1})"}) {
+    std::ofstream(path) << text;
+    EXPECT_THROW(load_svm(path), Error) << text;
+  }
 }
 
 }  // namespace

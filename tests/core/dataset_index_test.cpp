@@ -84,5 +84,34 @@ TEST(DatasetIndex, BadEntriesAreNamed) {
   EXPECT_THROW(read_dataset_index(dir.string()), Error);
 }
 
+// Inputs found by fuzz/dataset_index_fuzz.cpp (docs/reliability.md): clothsense::Error, never another exception or UB.
+TEST(DatasetIndex, NumberBeyondADoubleIsAnError) {
+  const auto dir = test::fresh_temp_dir("overflow");
+  // nlohmann's parser throws out_of_range (not parse_error) for -6e308: it escaped the reader.
+  write_text_file((dir / "index.json").string(), R"({"format_version": 1, "items": [{"id": "a"}, -6e308]})");
+  try {
+    read_dataset_index(dir.string());
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("not valid JSON"), std::string::npos) << e.what();
+  }
+}
+
+TEST(DatasetIndex, IntegerFieldOutsideTheIntRangeIsAnError) {
+  const auto dir = test::fresh_temp_dir("int_range");
+  for (const char* item : {R"({"id": "a", "article": 1e300})", R"({"id": "a", "instance": 4294967296})",
+                           R"({"id": "a", "article": 2.5})"}) {
+    write_text_file((dir / "index.json").string(), std::string(R"({"kind": "lying", "items": [)") + item + "]}");
+    try {
+      read_dataset_index(dir.string());
+      ADD_FAILURE() << item;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("must be an integer"), std::string::npos) << e.what();
+    }
+  }
+  write_text_file((dir / "index.json").string(), R"({"kind": "lying", "seed": -1, "items": []})");
+  EXPECT_THROW(read_dataset_index(dir.string()), Error);
+}
+
 }  // namespace
 }  // namespace clothsense::core

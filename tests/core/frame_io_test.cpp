@@ -101,6 +101,16 @@ TEST(CameraJson, MissingOrNegativeFieldIsNamed) {
   expect_error_containing([&] { read_camera_json(p); }, "depth_scale");
   write_text_file(p, "{not json");
   expect_error_containing([&] { read_camera_json(p); }, "not valid JSON");
+  // A number beyond a double makes nlohmann's parser throw out_of_range, not parse_error (fuzz/camera_json_fuzz.cpp).
+  write_text_file(p, R"({"fx": 1e999})");
+  expect_error_containing([&] { read_camera_json(p); }, "not valid JSON");
+}
+
+// std::stoi threw std::out_of_range on a frame number beyond int (found by fuzz/frame_folder_fuzz.cpp).
+TEST(FrameLayout, FrameNumberBeyondIntIsANamedError) {
+  const fs::path dir = fresh_temp_dir("frame_number");
+  write_text_file((dir / "99999999999.color.png").string(), "x");
+  expect_error_containing([&] { FrameSequence seq(dir.string()); }, "frame number 99999999999 is out of range");
 }
 
 TEST(FrameLayout, OurLayoutWriteThenSequenceRead) {

@@ -53,7 +53,9 @@ TEST(ImageFile, CorruptPngIsOneErrorWithTheDecodersReasonAndNothingOnStderr) {
   const std::string good = (dir / "good.png").string(), bad = (dir / "bad.png").string();
   ASSERT_TRUE(cv::imwrite(good, random_image(CV_8UC3, 4)));
   std::string bytes = core::read_text_file(good);
-  for (const std::size_t cut : {bytes.size() / 2, std::size_t{40}}) {
+  // 20 and 12 bytes: too short for the size in the header; such a PNG went to cv::imread, whose libpng printed
+  // "libpng error: Read Error" (found by fuzz/frame_folder_fuzz.cpp).
+  for (const std::size_t cut : {bytes.size() / 2, std::size_t{40}, std::size_t{20}, std::size_t{12}}) {
     core::write_text_file(bad, bytes.substr(0, cut));  // truncated
     testing::internal::CaptureStderr();
     const std::string msg = error_of(bad, cv::IMREAD_UNCHANGED);

@@ -56,6 +56,22 @@ TEST(StereoCalibration, MinimalFileAndErrorsNameTheField) {
   EXPECT_THROW(read_stereo_calibration((dir / "missing.json").string()), Error);
 }
 
+// get<int>() of a float beyond int's range is undefined behaviour; every integer field is range-checked instead.
+TEST(StereoCalibration, IntegerFieldOutsideTheIntRangeIsNamed) {
+  const auto dir = test::fresh_temp_dir("calib_int");
+  const std::string path = (dir / "s.json").string();
+  for (const char* field : {R"("width": 1e300)", R"("num_disparities": -3e9)", R"("min_disparity": 0.5)"}) {
+    core::write_text_file(path, std::string(R"({"fx": 500, "fy": 500, "cx": 319.5, "cy": 239.5, "width": 640,
+                                              "height": 480, "baseline_m": 0.1, )") + field + "}");
+    try {
+      read_stereo_calibration(path);
+      ADD_FAILURE() << field;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("must be an integer"), std::string::npos) << e.what();
+    }
+  }
+}
+
 // Issue 22, item 5: the pile datasets write "format_version"; a file of another version was read as current.
 TEST(StereoCalibration, AnotherFormatVersionIsRefusedUnderEitherKey) {
   const auto dir = test::fresh_temp_dir("calib_version");
