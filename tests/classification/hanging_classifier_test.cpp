@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <cmath>
 #include <opencv2/imgcodecs.hpp>
 
@@ -90,6 +92,29 @@ TEST(HangingDataset, LoadsIndexAndUsesBackgroundSeed3) {
   HangingViewOptions gt;
   gt.source = HangingSilhouetteSource::kGroundTruthMask;
   EXPECT_THROW(load_hanging_dataset(dir.string(), gt), Error);  // no "mask" files
+}
+
+// get<int>() of a float beyond int's range is undefined behaviour; the loader names the field instead.
+TEST(HangingClassifier, IntegerFieldOutsideTheIntRangeIsAnErrorSeed12) {
+  const auto dir = clothsense::test::fresh_temp_dir("model_int");
+  const std::string path = (dir / "hanging.model").string();
+  HangingClassifier(test::toy_dataset(3, 1, 1.0, 12), HangingClassifierOptions{}).save(path);
+  const std::string bytes = core::read_text_file(path);
+  const nlohmann::json good = nlohmann::json::from_cbor(bytes.begin(), bytes.end());
+  for (const char* field : {"image_size", "aperture", "format_version"}) {
+    nlohmann::json j = good;
+    if (std::string(field) == "image_size") j["image_size"][0] = 1e300;
+    if (std::string(field) == "aperture") j["view_options"]["features"]["gray_canny"]["aperture"] = -3e9;
+    if (std::string(field) == "format_version") j["format_version"] = 4294967297.0;
+    const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(j);
+    core::write_text_file(path, std::string(cbor.begin(), cbor.end()));
+    try {
+      HangingClassifier::load(path);
+      ADD_FAILURE() << field;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("must be an integer"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
