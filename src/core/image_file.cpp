@@ -173,6 +173,7 @@ std::optional<cv::Mat> decode_jpeg(const std::string& path, int flags) {
   r.created = true;
   jpeg_mem_src(&r.info, bytes.data(), static_cast<unsigned long>(bytes.size()));
   jpeg_read_header(&r.info, TRUE);
+  check_limits({static_cast<int>(r.info.image_width), static_cast<int>(r.info.image_height)}, path);
   if (r.info.jpeg_color_space == JCS_CMYK || r.info.jpeg_color_space == JCS_YCCK) return std::nullopt;
   const bool keep = flags == cv::IMREAD_UNCHANGED || (flags & cv::IMREAD_ANYCOLOR);
   const bool gray = flags == cv::IMREAD_GRAYSCALE || (keep && r.info.num_components == 1);
@@ -217,8 +218,10 @@ cv::Mat read_image_file(const std::string& path, int flags) {
   // The size from the raw header (before any decoder, whose checks a broken header could stop first).
   const cv::Size size = image_file_size(path);
   check_limits(size, path);
-  if (size.width >= 0 && image_is_png(path)) return decode_png(path, flags);
-  if (size.width >= 0 && image_is_jpeg(path))
+  // Every PNG and JPEG, also one too short to hold its header (size unknown): OpenCV's libpng and libjpeg would
+  // print to stderr.
+  if (image_is_png(path)) return decode_png(path, flags);
+  if (image_is_jpeg(path))
     if (std::optional<cv::Mat> jpeg = decode_jpeg(path, flags)) return *jpeg;
   cv::Mat img = cv::imread(path, flags);
   if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");
