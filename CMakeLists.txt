@@ -6,8 +6,14 @@ set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
 set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
+include(ClothsenseSanitize)  # option CLOTHSENSE_SANITIZE (ASan + UBSan) and the Sanitize build type
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
-  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  if(CLOTHSENSE_SANITIZE)
+    set(CMAKE_BUILD_TYPE Sanitize CACHE STRING "Build type" FORCE)
+  else()
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
 endif()
 
 option(CLOTHSENSE_BUILD_TESTS "Build the GoogleTest suite" ON)
@@ -16,7 +22,6 @@ option(CLOTHSENSE_BUILD_APPS "Build the clothsense command-line tool" ON)
 option(CLOTHSENSE_BUILD_EXAMPLES "Build the library examples (examples/)" ON)
 option(CLOTHSENSE_BUILD_PYTHON "Build the Python module (python/) when pybind11 is found" ON)
 
-list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/cmake)
 include(ClothsenseDependencies)
 include(ClothsenseModule)
 

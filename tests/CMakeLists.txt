@@ -110,4 +110,11 @@ if(TARGET clothsense_python)
            WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   set_tests_properties(Examples.PythonPlanPull PROPERTIES LABELS "examples;python" ENVIRONMENT "PYTHONPATH=${CLOTHSENSE_PYTHON_DIR}"
                        PASS_REGULAR_EXPRESSION "grasp at pixel \\([0-9]+, [0-9]+\\)|nothing to pull")
+  # Sanitized build: python3 is not instrumented, so the ASan runtime is preloaded to come first in the process; leak
+  # checking is off there (the interpreter keeps its objects to the end; our code's leaks are caught by the C++ tests).
+  if(CLOTHSENSE_SANITIZE)
+    set_property(TEST Python.fast Python.slow Examples.PythonPlanPull APPEND PROPERTY ENVIRONMENT "LD_PRELOAD=${CLOTHSENSE_ASAN_RUNTIME}")
+    set_property(TEST Python.fast Python.slow Examples.PythonPlanPull PROPERTY ENVIRONMENT_MODIFICATION
+                 "ASAN_OPTIONS=string_append::detect_leaks=0")
+  endif()
 endif()

@@ -1,0 +1,28 @@
+# CLOTHSENSE_SANITIZE: every target of the project (library modules, CLI, tests, examples, Python module) built with
+# AddressSanitizer + UndefinedBehaviorSanitizer. scripts/sanitize.sh configures build-asan/ with it and runs the default
+# suite. Third-party libraries (OpenCV, Embree, libsvm: Debian packages) are not instrumented; their code inlined from
+# headers (Eigen, nanoflann, OpenCV templates) is.
+#
+# The sanitized build defaults to the build type "Sanitize": -O1 -g (readable stacks, ~half the compile time of -O3)
+# with NDEBUG, so the checked code paths are the ones Release ships.
+option(CLOTHSENSE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (see scripts/sanitize.sh)" OFF)
+
+set(CMAKE_C_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (C)")
+set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (C++)")
+mark_as_advanced(CMAKE_C_FLAGS_SANITIZE CMAKE_CXX_FLAGS_SANITIZE)
+
+if(CLOTHSENSE_SANITIZE)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "GNU|Clang")
+    message(FATAL_ERROR "CLOTHSENSE_SANITIZE needs GCC or Clang (compiler: ${CMAKE_CXX_COMPILER_ID})")
+  endif()
+  # -fno-sanitize-recover=undefined: the first undefined behaviour ends the process with a non-zero status, so a test
+  # cannot pass over it.
+  set(CLOTHSENSE_SANITIZE_FLAGS -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(${CLOTHSENSE_SANITIZE_FLAGS})  # directory scope: every target defined below the top folder
+  add_link_options(${CLOTHSENSE_SANITIZE_FLAGS})
+  # An uninstrumented python3 loading the instrumented module needs the ASan runtime first in the process
+  # (LD_PRELOAD), see the Python tests in tests/CMakeLists.txt.
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
+                  OUTPUT_VARIABLE CLOTHSENSE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+  message(STATUS "clothsense: AddressSanitizer + UndefinedBehaviorSanitizer on (ASan runtime ${CLOTHSENSE_ASAN_RUNTIME})")
+endif()
