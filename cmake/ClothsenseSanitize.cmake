@@ -7,8 +7,13 @@
 # with NDEBUG, so the checked code paths are the ones Release ships.
 option(CLOTHSENSE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (see scripts/sanitize.sh)" OFF)
 
-set(CMAKE_C_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (C)")
-set(CMAKE_CXX_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (C++)")
+# project() has already made these cache entries, empty, when the build type was given as -DCMAKE_BUILD_TYPE=Sanitize:
+# an empty one is filled (FORCE), one set by hand is kept.
+foreach(lang C CXX)
+  if(NOT CMAKE_${lang}_FLAGS_SANITIZE)
+    set(CMAKE_${lang}_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (${lang})" FORCE)
+  endif()
+endforeach()
 mark_as_advanced(CMAKE_C_FLAGS_SANITIZE CMAKE_CXX_FLAGS_SANITIZE)
 
 if(CLOTHSENSE_SANITIZE)
