@@ -3,15 +3,16 @@
 # suite. Third-party libraries (OpenCV, Embree, libsvm: Debian packages) are not instrumented; their code inlined from
 # headers (Eigen, nanoflann, OpenCV templates) is.
 #
-# The sanitized build defaults to the build type "Sanitize": -O1 -g (readable stacks, ~half the compile time of -O3)
-# with NDEBUG, so the checked code paths are the ones Release ships.
+# The sanitized build defaults to the build type "Sanitize": -O1 -g1 with NDEBUG, so the checked code paths are the ones
+# Release ships. -g1 (line tables) gives reports with function, file and line; full -g doubled the compile time
+# (cloth_world.cpp: 39 s CPU at -O1 -g, 20 s at -O1 -g1, 19 s at -O0).
 option(CLOTHSENSE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer (see scripts/sanitize.sh)" OFF)
 
 # project() has already made these cache entries, empty, when the build type was given as -DCMAKE_BUILD_TYPE=Sanitize:
 # an empty one is filled (FORCE), one set by hand is kept.
 foreach(lang C CXX)
   if(NOT CMAKE_${lang}_FLAGS_SANITIZE)
-    set(CMAKE_${lang}_FLAGS_SANITIZE "-O1 -g -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (${lang})" FORCE)
+    set(CMAKE_${lang}_FLAGS_SANITIZE "-O1 -g1 -DNDEBUG" CACHE STRING "Flags of the Sanitize build type (${lang})" FORCE)
   endif()
 endforeach()
 mark_as_advanced(CMAKE_C_FLAGS_SANITIZE CMAKE_CXX_FLAGS_SANITIZE)

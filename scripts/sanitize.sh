@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The default test run (as scripts/test.sh: every test not labelled "slow") on a build with AddressSanitizer and
-# UndefinedBehaviorSanitizer (CMake option CLOTHSENSE_SANITIZE, build type Sanitize = -O1 -g) in build-asan/.
+# UndefinedBehaviorSanitizer (CMake option CLOTHSENSE_SANITIZE, build type Sanitize = -O1 -g1) in build-asan/.
 # Any sanitizer report fails the test it comes from: memory errors, undefined behaviour, and leaks in our code.
 # Arguments go to CMake's configure step. CI runs it after the normal tests (.ci/run).
 set -euo pipefail
