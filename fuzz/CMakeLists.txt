@@ -14,7 +14,8 @@ set(fuzz_targets
   dataset_index clothsense::core json
   stereo_calibration clothsense::stereo json
   hanging_model clothsense::classification hanging_model
-  lying_model clothsense::classification lying_model)
+  lying_model clothsense::classification lying_model
+  instance_features clothsense::features -)
 
 add_custom_target(clothsense_fuzz)
 list(LENGTH fuzz_targets n)

@@ -249,6 +249,23 @@ int main(int argc, char** argv) {
       classification::LcshModel::train({"a", "b", "c"}, X, labels, chars, o).save((tmp / "lying.json").string());
       s.add_file(tmp / "lying.json");
     }
+    {  // the lying dataset's feature cache: one instance with a few SIFT and FPFH descriptors
+      Seeds s = seeds_for(out, "instance_features");
+      features::InstanceFeatures f;
+      f.cloud_points = 1234;
+      f.color_histogram.assign(features::kColorHistogramSize, 0.01);
+      f.line_lengths.assign(features::kLineLengthBins, 0.5);
+      f.tpfh.assign(features::kTpfhSize, 0.25);
+      f.boundary.assign(features::kBoundaryRadii, 2.0);
+      f.sift_descriptors = cv::Mat(3, features::kSiftDimension, CV_32F, cv::Scalar(0.1));
+      f.fpfh_descriptors = cv::Mat(2, features::kFpfhSize, CV_32F, cv::Scalar(0.2));
+      features::save_instance_features(f, (tmp / "f.bin").string());
+      s.add_file(tmp / "f.bin");
+      f.sift_descriptors = cv::Mat();
+      f.fpfh_descriptors = cv::Mat();
+      features::save_instance_features(f, (tmp / "f.bin").string());
+      s.add_file(tmp / "f.bin");
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "clothsense_fuzz_seeds: %s\n", e.what());
     return 1;

@@ -156,6 +156,14 @@ cv::Mat get_mat(std::istream& is, const std::string& path, int cols, const char*
   const auto rows = get<std::uint32_t>(is, path);
   const auto c = get<std::uint32_t>(is, path);
   if (c != static_cast<std::uint32_t>(cols) || rows > (1u << 24)) throw Error(path, std::string("bad ") + name + " matrix header");
+  // The bytes the header declares must be in the file before they are allocated (16 Mi rows of SIFT are 8 GB).
+  const std::streampos here = is.tellg();
+  is.seekg(0, std::ios::end);
+  const std::streamoff left = is.tellg() - here;
+  is.seekg(here);
+  if (here < 0 || left < static_cast<std::streamoff>(std::uint64_t{rows} * static_cast<std::uint64_t>(cols) * sizeof(float)))
+    throw Error(path, std::string("truncated instance-features file: the ") + name + " matrix declares " +
+                          std::to_string(rows) + " rows");
   cv::Mat m(static_cast<int>(rows), cols, CV_32F);
   if (rows > 0 && !is.read(reinterpret_cast<char*>(m.ptr<float>(0)), static_cast<std::streamsize>(m.total() * sizeof(float)))) {
     throw Error(path, "truncated instance-features file");

@@ -4,6 +4,8 @@
 
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <numeric>
 
 #include "clothsense/core/error.hpp"
@@ -184,6 +186,35 @@ TEST(LowLevel, InstanceFeaturesFileRoundTripSeed51) {
   std::filesystem::resize_file(path, 100);
   EXPECT_THROW(load_instance_features(path), Error);
   EXPECT_THROW(load_instance_features(dir + "/missing.bin"), Error);
+}
+
+// A 2 KB cache file whose SIFT header declares 2^24 rows made the reader allocate 8 GB before reading
+// (found with fuzz/instance_features_fuzz.cpp's target). The declared bytes are checked against the file first.
+TEST(LowLevel, InstanceFeaturesFileDeclaringMoreRowsThanItHoldsIsRefusedBeforeAllocating) {
+  InstanceFeatures f;
+  f.color_histogram.assign(kColorHistogramSize, 0.0);
+  f.line_lengths.assign(kLineLengthBins, 0.0);
+  f.tpfh.assign(kTpfhSize, 0.0);
+  f.boundary.assign(kBoundaryRadii, 0.0);
+  const std::string path = (test::fresh_temp_dir("instance_rows") / "instance.bin").string();
+  save_instance_features(f, path);  // no descriptors: the SIFT header (rows, cols) follows the four vectors
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  const std::size_t sift_header = 8 + 4 + 8 + (4 + 8 * kColorHistogramSize) + (4 + 8 * kLineLengthBins) +
+                                  (4 + 8 * kTpfhSize) + (4 + 8 * kBoundaryRadii);
+  ASSERT_EQ(bytes.size(), sift_header + 16);
+  const std::uint32_t rows = 1u << 24;
+  std::memcpy(&bytes[sift_header], &rows, sizeof rows);
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+  try {
+    load_instance_features(path);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("sift matrix declares 16777216 rows"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace
