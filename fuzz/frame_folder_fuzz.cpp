@@ -14,8 +14,8 @@ bool valid_name(std::string_view name) {
   if (name.empty() || name.size() > 64 || name.front() == '/' || name.back() == '/') return false;
   int slashes = 0;
   for (char c : name) {
-    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
-                    c == '-' || c == '/';
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '.' ||
+                    c == '_' || c == '-' || c == '/';
     if (!ok) return false;
     slashes += c == '/';
   }
@@ -42,12 +42,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (name_end == std::string_view::npos) break;
     const std::string_view name = in.substr(name_begin, name_end - name_begin);
     const std::size_t next = in.find("\n@@ ", name_end);
-    const std::string_view body = in.substr(name_end + 1, next == std::string_view::npos ? std::string_view::npos
-                                                                                         : next - name_end - 1);
+    const std::string_view body =
+        in.substr(name_end + 1, next == std::string_view::npos ? std::string_view::npos : next - name_end - 1);
     if (valid_name(name)) {
       const fs::path p = dir / std::string(name);
       fs::create_directories(p.parent_path(), ec);
-      if (!ec && !fs::is_directory(p, ec)) fz::write_bytes(p, reinterpret_cast<const std::uint8_t*>(body.data()), body.size());
+      if (!ec && !fs::is_directory(p, ec))
+        fz::write_bytes(p, reinterpret_cast<const std::uint8_t*>(body.data()), body.size());
       ++files;
     }
     pos = next;

@@ -4,12 +4,12 @@
 // Contract: on any input a reader returns or throws clothsense::Error. Every other exception escapes the target
 // (libFuzzer reports it as a crash), as do sanitizer reports, timeouts and running out of the memory limit.
 
+#include <unistd.h>
 #include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include "clothsense/core/error.hpp"
 

@@ -15,14 +15,30 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string path = clothsense::fuzz::input_file(data + 1, size - 1, "image");
   clothsense::fuzz::expect_value_or_error([&] {
     switch (reader) {
-      case 0: (void)core::read_image_file(path, cv::IMREAD_UNCHANGED); break;
-      case 1: (void)core::read_image_file(path, cv::IMREAD_COLOR); break;
-      case 2: (void)core::read_image_file(path, cv::IMREAD_GRAYSCALE); break;
-      case 3: (void)core::read_image_file(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR); break;
-      case 4: (void)core::read_depth_png(path, 1000.0); break;
-      case 5: (void)core::read_color_image(path); break;
-      case 6: (void)clothsense::unfolding::read_height_png(path); break;
-      default: (void)core::image_file_size(path); break;
+      case 0:
+        (void)core::read_image_file(path, cv::IMREAD_UNCHANGED);
+        break;
+      case 1:
+        (void)core::read_image_file(path, cv::IMREAD_COLOR);
+        break;
+      case 2:
+        (void)core::read_image_file(path, cv::IMREAD_GRAYSCALE);
+        break;
+      case 3:
+        (void)core::read_image_file(path, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+        break;
+      case 4:
+        (void)core::read_depth_png(path, 1000.0);
+        break;
+      case 5:
+        (void)core::read_color_image(path);
+        break;
+      case 6:
+        (void)clothsense::unfolding::read_height_png(path);
+        break;
+      default:
+        (void)core::image_file_size(path);
+        break;
     }
   });
   return 0;

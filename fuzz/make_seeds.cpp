@@ -86,11 +86,13 @@ core::Mesh small_mesh() {
 
 void frame_seeds(const fs::path& out, const fs::path& tmp, const fs::path& shared) {
   Seeds s = seeds_for(out, "frame_folder");
-  const std::string depth = encoded([] {
-    cv::Mat u;
-    small_depth_m(8, 6).convertTo(u, CV_16U, 1000.0);
-    return u;
-  }(), ".png");
+  const std::string depth = encoded(
+      [] {
+        cv::Mat u;
+        small_depth_m(8, 6).convertTo(u, CV_16U, 1000.0);
+        return u;
+      }(),
+      ".png");
   const std::string color = encoded(small_color(8, 6), ".png");
   core::CameraInfo info;
   info.camera = {6.0, 6.0, 3.5, 2.5, 8, 6};
@@ -104,8 +106,8 @@ void frame_seeds(const fs::path& out, const fs::path& tmp, const fs::path& share
   // TUM: association file; rgb.txt + depth.txt
   s.add(rec("associations.txt", "# t rgb t depth\n1.0 rgb/1.png 1.01 depth/1.png\n") + rec("rgb/1.png", color) +
         rec("depth/1.png", depth) + rec("camera.json", camera));
-  s.add(rec("rgb.txt", "# rgb\n1.000 rgb/a.png\n2.000 rgb/b.png\n") + rec("depth.txt", "1.005 depth/a.png\n2.5 depth/b.png\n") +
-        rec("rgb/a.png", color) + rec("depth/a.png", depth));
+  s.add(rec("rgb.txt", "# rgb\n1.000 rgb/a.png\n2.000 rgb/b.png\n") +
+        rec("depth.txt", "1.005 depth/a.png\n2.5 depth/b.png\n") + rec("rgb/a.png", color) + rec("depth/a.png", depth));
   // a match file and Open3D's camera file, from ../shared/data
   std::string o3d_camera = "{\"width\": 8, \"height\": 6, \"intrinsic_matrix\": [6, 0, 0, 0, 6, 0, 3.5, 2.5, 1]}";
   if (fs::exists(shared / "open3d-rgbd/camera_primesense.json")) {
@@ -136,7 +138,8 @@ int main(int argc, char** argv) {
       info.camera = {6.0, 6.0, 3.5, 2.5, 8, 6};
       core::write_camera_json((tmp / "camera.json").string(), info);
       s.add_file(tmp / "camera.json");
-      if (fs::exists(shared / "open3d-rgbd/camera_primesense.json")) s.add_file(shared / "open3d-rgbd/camera_primesense.json");
+      if (fs::exists(shared / "open3d-rgbd/camera_primesense.json"))
+        s.add_file(shared / "open3d-rgbd/camera_primesense.json");
     }
     {  // images: first byte picks the reader (image_fuzz.cpp)
       Seeds s = seeds_for(out, "image");
@@ -152,10 +155,12 @@ int main(int argc, char** argv) {
       cv::Mat bgra;
       cv::cvtColor(small_color(8, 6), bgra, cv::COLOR_BGR2BGRA);
       files.push_back(encoded(bgra, ".png"));
-      const auto h = unfolding::make_height_image(small_depth_m(8, 6) * 0.05, unfolding::TableView::orthographic(8, 6, 0.01));
+      const auto h =
+          unfolding::make_height_image(small_depth_m(8, 6) * 0.05, unfolding::TableView::orthographic(8, 6, 0.01));
       unfolding::write_height_png((tmp / "h.png").string(), h);
       files.push_back(slurp(tmp / "h.png"));
-      for (const char* real : {"open3d-rgbd/depth/00000.png", "open3d-rgbd/color/00000.jpg", "clopema-example/cloD00023.png"})
+      for (const char* real :
+           {"open3d-rgbd/depth/00000.png", "open3d-rgbd/color/00000.jpg", "clopema-example/cloD00023.png"})
         if (fs::exists(shared / real)) files.push_back(slurp(shared / real));
       for (std::size_t i = 0; i < files.size(); ++i)
         for (int reader : {0, 1, 4, 5, 6}) s.add(std::string(1, static_cast<char>(reader + 8 * (i % 4))) + files[i]);
@@ -185,8 +190,9 @@ int main(int argc, char** argv) {
       c.T_world_camera = T;
       stereo::write_stereo_calibration((tmp / "s.json").string(), c);
       s.add_file(tmp / "s.json");
-      s.add("{\"format_version\": 1, \"fx\": 6, \"fy\": 6, \"cx\": 3.5, \"cy\": 2.5, \"width\": 8, \"height\": 6, "
-            "\"baseline_m\": 0.1, \"T_world_left\": [[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 1.2], [0, 0, 0, 1]]}");
+      s.add(
+          "{\"format_version\": 1, \"fx\": 6, \"fy\": 6, \"cx\": 3.5, \"cy\": 2.5, \"width\": 8, \"height\": 6, "
+          "\"baseline_m\": 0.1, \"T_world_left\": [[1, 0, 0, 0], [0, -1, 0, 0], [0, 0, -1, 1.2], [0, 0, 0, 1]]}");
     }
     {  // dataset index: files name "a.png", which the fuzz target's folder holds
       Seeds s = seeds_for(out, "dataset_index");

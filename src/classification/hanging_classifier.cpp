@@ -309,7 +309,8 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     o.view.features.silhouette_canny = canny_from(fo.at("silhouette_canny"), path);
     o.view.features.gray_canny = canny_from(fo.at("gray_canny"), path);
     o.view.features.gray_edges_inside_silhouette = fo.at("gray_edges_inside_silhouette").get<bool>();
-    o.view.features.gray_edge_margin_px = core::json_integer<int>(fo.at("gray_edge_margin_px"), path, "gray_edge_margin_px");
+    o.view.features.gray_edge_margin_px =
+        core::json_integer<int>(fo.at("gray_edge_margin_px"), path, "gray_edge_margin_px");
     const cv::Size size(core::json_integer<int>(j.at("image_size").at(0), path, "image_size[0]"),
                         core::json_integer<int>(j.at("image_size").at(1), path, "image_size[1]"));
     HangingDataset refs;

@@ -269,7 +269,8 @@ LcshModel LcshModel::load(const std::string& path) {
   } catch (const json::exception& e) {
     throw Error(path, std::string("not JSON: ") + e.what());
   }
-  if (!j.is_object() || !j.contains("format") || j["format"] != kModelFormat) throw Error(path, "not a clothsense lying model");
+  if (!j.is_object() || !j.contains("format") || j["format"] != kModelFormat)
+    throw Error(path, "not a clothsense lying model");
   if (!j.contains("format_version") || j["format_version"] != kModelFormatVersion)
     throw Error(path, "unsupported lying model format version " + j.value("format_version", json()).dump() +
                           " (this build reads " + std::to_string(kModelFormatVersion) + ")");

@@ -526,7 +526,8 @@ BinarySvm load_svm(const std::string& path) {
   } catch (const nlohmann::json::exception& e) {
     throw Error(path, std::string("not JSON: ") + e.what());
   }
-  if (!j.is_object() || !j.contains("format") || j["format"] != kSvmFormat) throw Error(path, "not a clothsense SVM file");
+  if (!j.is_object() || !j.contains("format") || j["format"] != kSvmFormat)
+    throw Error(path, "not a clothsense SVM file");
   if (!j.contains("format_version") || j["format_version"] != kSvmFormatVersion)
     throw Error(path, "unsupported SVM format version " + j.value("format_version", nlohmann::json()).dump());
   if (!j.contains("model")) throw Error(path, "SVM file has no \"model\"");

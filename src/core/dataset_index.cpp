@@ -5,8 +5,8 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
-#include "clothsense/core/json_number.hpp"
 #include "clothsense/core/format_version.hpp"
+#include "clothsense/core/json_number.hpp"
 #include "clothsense/version.hpp"
 
 namespace fs = std::filesystem;

@@ -161,7 +161,8 @@ cv::Mat get_mat(std::istream& is, const std::string& path, int cols, const char*
   is.seekg(0, std::ios::end);
   const std::streamoff left = is.tellg() - here;
   is.seekg(here);
-  if (here < 0 || left < static_cast<std::streamoff>(std::uint64_t{rows} * static_cast<std::uint64_t>(cols) * sizeof(float)))
+  if (here < 0 ||
+      left < static_cast<std::streamoff>(std::uint64_t{rows} * static_cast<std::uint64_t>(cols) * sizeof(float)))
     throw Error(path, std::string("truncated instance-features file: the ") + name + " matrix declares " +
                           std::to_string(rows) + " rows");
   cv::Mat m(static_cast<int>(rows), cols, CV_32F);
@@ -415,7 +416,8 @@ CodebookOptions codebook_options_from(const nlohmann::json& j) {
   o.epsilon = j.at("epsilon").get<double>();
   o.attempts = core::json_integer<int>(j.at("attempts"), where, "attempts");
   o.seed = core::json_integer<std::uint64_t>(j.at("seed"), where, "seed");
-  o.max_training_descriptors = core::json_integer<int>(j.at("max_training_descriptors"), where, "max_training_descriptors");
+  o.max_training_descriptors =
+      core::json_integer<int>(j.at("max_training_descriptors"), where, "max_training_descriptors");
   return o;
 }
 nlohmann::json words_json(const Codebook& c) {

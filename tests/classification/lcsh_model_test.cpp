@@ -139,7 +139,8 @@ TEST(LcshModel, Seed43MalformedModelFilesAreErrorsNamingTheFile) {
   expect_error([](nlohmann::json& j) { j["format_version"] = "x"; }, "format version \"x\"");
   expect_error([](nlohmann::json& j) { j["feature_dimension"] = 1e300; }, "must be an integer");
   expect_error([](nlohmann::json& j) { j["characteristic_svms"][0]["dimension"] = -5; }, "dimension must be >= 0");
-  expect_error([](nlohmann::json& j) { j["characteristic_svms"][0]["support_indices"][0] = 1e20; }, "must be an integer");
+  expect_error([](nlohmann::json& j) { j["characteristic_svms"][0]["support_indices"][0] = 1e20; },
+               "must be an integer");
   expect_error([](nlohmann::json& j) { j["options"]["selection_folds"] = 3e9; }, "must be an integer");
   core::write_text_file(path, "[1, 2]");
   EXPECT_THROW(LcshModel::load(path), Error);

@@ -21,8 +21,8 @@ TEST(JsonInteger, IntegersAndIntegralFloatsInRangeAreRead) {
 
 // get<int>() of these casts a double or a wider integer to int: undefined behaviour, found by the fuzz targets.
 TEST(JsonInteger, OutOfRangeFractionalOrNonNumbersAreNamedErrors) {
-  for (const char* text : {"1e300", "-1e300", "2147483648", "-2147483649", "2147483648.0", "0.5", "\"3\"", "null",
-                           "[1]", "true"}) {
+  for (const char* text :
+       {"1e300", "-1e300", "2147483648", "-2147483649", "2147483648.0", "0.5", "\"3\"", "null", "[1]", "true"}) {
     try {
       json_integer<int>(json::parse(text), "model.json", "dimension");
       ADD_FAILURE() << text;
@@ -31,7 +31,7 @@ TEST(JsonInteger, OutOfRangeFractionalOrNonNumbersAreNamedErrors) {
     }
   }
   EXPECT_THROW(json_integer<std::uint64_t>(json(-1), "f", "x"), Error);
-  EXPECT_THROW(json_integer<std::uint64_t>(json(1.8446744073709552e19), "f", "x"), Error);  // 2^64
+  EXPECT_THROW(json_integer<std::uint64_t>(json(1.8446744073709552e19), "f", "x"), Error);   // 2^64
   EXPECT_THROW(json_integer<std::int64_t>(json(9.223372036854775808e18), "f", "x"), Error);  // 2^63
   EXPECT_THROW(json_integers<int>(json::parse("[1, 1e10]"), "f", "x"), Error);
   EXPECT_THROW(json_integers<int>(json(1), "f", "x"), Error);

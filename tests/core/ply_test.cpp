@@ -124,14 +124,16 @@ TEST(Ply, ListLongerThanTheFileEndsAtTheEndOfTheFile) {
 
 TEST(Ply, ElementWithoutPropertiesIsSkippedWhateverItsCount) {
   const std::string path = (test::fresh_temp_dir("empty_element") / "x.ply").string();
-  write_text_file(path, "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                        "property float z\nelement junk 999999999999999\nend_header\n0 0 0\n");
+  write_text_file(path,
+                  "ply\nformat ascii 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+                  "property float z\nelement junk 999999999999999\nend_header\n0 0 0\n");
   EXPECT_EQ(read_ply(path).vertices.size(), 1u);  // returns at once: no loop over the declared items
 }
 
 TEST(Ply, NanFloatColourReadsAsZero) {
-  std::string ply = "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
-                    "property float z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n";
+  std::string ply =
+      "ply\nformat binary_little_endian 1.0\nelement vertex 1\nproperty float x\nproperty float y\n"
+      "property float z\nproperty float red\nproperty float green\nproperty float blue\nend_header\n";
   const float values[6] = {0.f, 0.f, 1.f, std::numeric_limits<float>::quiet_NaN(), 1.f, 0.5f};
   ply.append(reinterpret_cast<const char*>(values), sizeof values);
   const std::string path = (test::fresh_temp_dir("nan_colour") / "x.ply").string();

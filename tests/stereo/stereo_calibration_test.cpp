@@ -62,7 +62,8 @@ TEST(StereoCalibration, IntegerFieldOutsideTheIntRangeIsNamed) {
   const std::string path = (dir / "s.json").string();
   for (const char* field : {R"("width": 1e300)", R"("num_disparities": -3e9)", R"("min_disparity": 0.5)"}) {
     core::write_text_file(path, std::string(R"({"fx": 500, "fy": 500, "cx": 319.5, "cy": 239.5, "width": 640,
-                                              "height": 480, "baseline_m": 0.1, )") + field + "}");
+                                              "height": 480, "baseline_m": 0.1, )") +
+                                    field + "}");
     try {
       read_stereo_calibration(path);
       ADD_FAILURE() << field;
