@@ -28,7 +28,12 @@ if(CLOTHSENSE_SANITIZE)
   add_link_options(${CLOTHSENSE_SANITIZE_FLAGS})
   # An uninstrumented python3 loading the instrumented module needs the ASan runtime first in the process
   # (LD_PRELOAD), see the Python tests in tests/CMakeLists.txt.
+  # libstdc++ too: python3 does not link it, and ASan resolves the real __cxa_throw when it starts; without it the
+  # first C++ exception through the module stops the process ("CHECK failed ... real___cxa_throw").
   execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libasan.so
-                  OUTPUT_VARIABLE CLOTHSENSE_ASAN_RUNTIME OUTPUT_STRIP_TRAILING_WHITESPACE)
+                  OUTPUT_VARIABLE asan_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  execute_process(COMMAND ${CMAKE_CXX_COMPILER} -print-file-name=libstdc++.so
+                  OUTPUT_VARIABLE stdcxx_runtime OUTPUT_STRIP_TRAILING_WHITESPACE)
+  set(CLOTHSENSE_ASAN_RUNTIME "${asan_runtime} ${stdcxx_runtime}")
   message(STATUS "clothsense: AddressSanitizer + UndefinedBehaviorSanitizer on (ASan runtime ${CLOTHSENSE_ASAN_RUNTIME})")
 endif()
