@@ -48,13 +48,6 @@ cv::Size jpeg_size(std::ifstream& in) {
   return {-1, -1};
 }
 
-bool image_is_png(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[8] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof head);
-  return in.gcount() == 8 && std::equal(kPngSignature, kPngSignature + 8, head);
-}
-
 void check_limits(const cv::Size& s, const std::string& path) {
   if (s.width < 0) return;  // a format whose header we do not read: OpenCV's own limits apply
   if (s.width == 0 || s.height == 0) throw Error(path, "image header gives an empty image");
@@ -188,40 +181,47 @@ std::optional<cv::Mat> decode_jpeg(const std::string& path, int flags) {
   return img;
 }
 
-bool image_is_jpeg(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  unsigned char head[3] = {};
-  in.read(reinterpret_cast<char*>(head), sizeof head);
-  return in.gcount() == 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF;
-}
+/// What the first bytes of an image file say: its format, and its size when the header holds it ((-1, -1) for
+/// other formats and for a PNG too short to hold its header). One read serves the limit check and the decoder's
+/// choice.
+struct ImageHeader {
+  enum class Kind { kPng, kJpeg, kOther } kind = Kind::kOther;
+  cv::Size size{-1, -1};
+};
 
-}  // namespace
-
-cv::Size image_file_size(const std::string& path) {
+ImageHeader read_image_header(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "cannot open");
   unsigned char head[24] = {};
   in.read(reinterpret_cast<char*>(head), sizeof head);
-  if (in.gcount() >= 24 && std::equal(kPngSignature, kPngSignature + 8, head))
-    return {static_cast<int>(big_endian_u32(head + 16)), static_cast<int>(big_endian_u32(head + 20))};
-  if (in.gcount() >= 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF) {
+  const std::streamsize n = in.gcount();
+  ImageHeader h;
+  if (n >= 8 && std::equal(kPngSignature, kPngSignature + 8, head)) {
+    h.kind = ImageHeader::Kind::kPng;
+    if (n >= 24) h.size = {static_cast<int>(big_endian_u32(head + 16)), static_cast<int>(big_endian_u32(head + 20))};
+  } else if (n >= 3 && head[0] == 0xFF && head[1] == 0xD8 && head[2] == 0xFF) {
+    h.kind = ImageHeader::Kind::kJpeg;
     in.clear();
-    return jpeg_size(in);
+    h.size = jpeg_size(in);
   }
-  return {-1, -1};
+  return h;
 }
+
+}  // namespace
+
+cv::Size image_file_size(const std::string& path) { return read_image_header(path).size; }
 
 cv::Mat read_image_file(const std::string& path, int flags) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(path, "is a folder, not an image file");
   if (!std::filesystem::is_regular_file(path, ec)) throw Error(path, "no such file");
   // The size from the raw header (before any decoder, whose checks a broken header could stop first).
-  const cv::Size size = image_file_size(path);
-  check_limits(size, path);
+  const ImageHeader header = read_image_header(path);
+  check_limits(header.size, path);
   // Every PNG and JPEG, also one too short to hold its header (size unknown): OpenCV's libpng and libjpeg would
   // print to stderr.
-  if (image_is_png(path)) return decode_png(path, flags);
-  if (image_is_jpeg(path))
+  if (header.kind == ImageHeader::Kind::kPng) return decode_png(path, flags);
+  if (header.kind == ImageHeader::Kind::kJpeg)
     if (std::optional<cv::Mat> jpeg = decode_jpeg(path, flags)) return *jpeg;
   cv::Mat img = cv::imread(path, flags);
   if (img.empty()) throw Error(path, "cannot decode image (truncated or not an image)");

@@ -94,6 +94,7 @@ StagedFolder::StagedFolder(const std::string& target) : target_(target) {
   if (fs::exists(target, ec) && !fs::is_directory(target, ec)) throw Error(target, "exists and is not a folder");
   fs::path full = fs::absolute(target, ec).lexically_normal();
   if (full.filename().empty()) full = full.parent_path();  // "out/" → "out"
+  full_target_ = full.string();
   if (full == full.root_path()) throw Error(target, "cannot write into the file system's root as an output folder");
   // The temporary folder lives in the nearest existing ancestor, on the same file system as the target, so that
   // commit() is a rename.
@@ -133,8 +134,7 @@ void StagedFolder::commit() {
   try {
     std::error_code ec;
     if (!fs::exists(target_)) {
-      fs::path full = fs::absolute(target_).lexically_normal();
-      if (full.filename().empty()) full = full.parent_path();
+      const fs::path full(full_target_);
       fs::create_directories(full.parent_path(), ec);
       if (ec) throw Error(target_, "cannot create the folder's parent: " + ec.message());
       fs::rename(staging_, full, ec);

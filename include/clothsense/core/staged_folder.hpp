@@ -41,7 +41,7 @@ class StagedFolder {
   void commit();
 
  private:
-  std::string target_, staging_;
+  std::string target_, full_target_, staging_;  // as given; absolute and normalised; the temporary folder
   int slot_ = -1;  // this folder's entry in the signal handler's table, or -1
   bool committed_ = false;
 };
