@@ -7,6 +7,8 @@
 #include <map>
 #include <memory>
 
+#include "clothsense/core/task_pool.hpp"
+#include "clothsense/experiments/context.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/lying.hpp"
@@ -26,6 +28,8 @@ struct ExperimentArgs {
   std::uint64_t seed = 1;
   bool quick = false;
   bool quiet = false;
+  int threads = 1;
+  std::string shard;  // "i/n", empty = unsharded
 };
 
 void add_common_flags(CLI::App* sub, ExperimentArgs& a, const std::string& quick_help) {
@@ -35,14 +39,17 @@ void add_common_flags(CLI::App* sub, ExperimentArgs& a, const std::string& quick
       "--quick", a.quick,
       "small version for tests and CI, not the [Diss] protocol" + (quick_help.empty() ? "" : ": " + quick_help));
   sub->add_flag("--quiet,--no-progress", a.quiet, "no progress bar");
+  add_threads_option(sub, a.threads);
 }
 
-ex::ExperimentContext context(const ExperimentArgs& a) {
+ex::ExperimentContext context(const ExperimentArgs& a, core::TaskPool& pool) {
   ex::ExperimentContext ctx;
   ctx.out_dir = a.out;
   ctx.seed = a.seed;
   ctx.quick = a.quick;
   ctx.progress = progress_bar(a.quiet);
+  ctx.pool = &pool;
+  if (!a.shard.empty()) parse_shard(a.shard, ctx.shard_index, ctx.shard_count);
   return ctx;
 }
 
@@ -113,14 +120,24 @@ std::vector<Command> register_experiment(CLI::App& app) {
     auto args = std::make_shared<ExperimentArgs>();
     CLI::App* sub = group.add_subcommand(e.name, e.summary);
     add_common_flags(sub, *args, e.quick_help);
+    add_shard_option(sub, args->shard,
+                     "scale-out: make share i of n (0-based) of the experiment's data (dataset units, episodes) into "
+                     "OUT/data and write no report; `clothsense experiment merge` joins the shards' folders and an "
+                     "unsharded run there writes the report");
     const auto binder = kBinders.find(e.name);
     Runner run = binder != kBinders.end() ? binder->second(sub) : Runner(e.run);
     const std::string name = e.name;
     commands.push_back({sub, [args, run, name]() -> int {
-                          run(context(*args));
+                          core::TaskPool pool(args->threads);
+                          const ex::ExperimentContext ctx = context(*args, pool);
+                          run(ctx);
                           end_progress();
-                          std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), name.c_str(),
-                                      name.c_str());
+                          if (ctx.sharded())
+                            std::printf("shard %d/%d of %s: its data is in %s/data (no report written)\n",
+                                        ctx.shard_index, ctx.shard_count, name.c_str(), args->out.c_str());
+                          else
+                            std::printf("wrote %s/%s.json, %s.md and figures\n", args->out.c_str(), name.c_str(),
+                                        name.c_str());
                           return 0;
                         }});
   }
@@ -129,9 +146,25 @@ std::vector<Command> register_experiment(CLI::App& app) {
       group.add_subcommand("all", "Run every experiment and write DIR/index.md with every table and figure.");
   add_common_flags(all, *all_args, "every experiment's small version (the CI smoke test)");
   commands.push_back({all, [all_args]() -> int {
-                        ex::run_all_experiments(context(*all_args));
+                        core::TaskPool pool(all_args->threads);
+                        ex::run_all_experiments(context(*all_args, pool));
                         end_progress();
                         std::printf("wrote %s/index.md\n", all_args->out.c_str());
+                        return 0;
+                      }});
+  // experiment merge: the scale-out's last step before the unsharded run.
+  auto merge_out = std::make_shared<std::string>();
+  auto merge_in = std::make_shared<std::vector<std::string>>();
+  CLI::App* merge = group.add_subcommand(
+      "merge",
+      "Join the output folders of a sharded experiment (each made by `clothsense experiment NAME --shard i/n --out\n"
+      "DIR_i`) into --out: its datasets merged as `clothsense simulate merge` does, its cached episodes copied. Then\n"
+      "`clothsense experiment NAME --out OUT` finds everything made and writes the report of one unsharded run.");
+  merge->add_option("--out", *merge_out, "the merged experiment folder (created; may be one of the shards)")->required();
+  merge->add_option("shards", *merge_in, "the shards' output folders")->required()->check(CLI::ExistingDirectory);
+  commands.push_back({merge, [merge_out, merge_in]() -> int {
+                        ex::merge_experiment_shards(*merge_in, *merge_out);
+                        std::printf("merged %zu shard folders into %s/data\n", merge_in->size(), merge_out->c_str());
                         return 0;
                       }});
   return commands;

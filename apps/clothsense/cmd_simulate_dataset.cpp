@@ -8,6 +8,7 @@
 #include <string>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/simulation/datasets.hpp"
 #include "command.hpp"
 #include "terminal.hpp"
@@ -24,23 +25,9 @@ struct SimulateDatasetArgs {
   int grasps = 0;
   bool quick = false;
   std::string shard;  // "i/n"
+  int threads = 1;
   bool quiet = false;
 };
-
-void parse_shard(const std::string& s, int& index, int& count) {
-  const auto slash = s.find('/');
-  try {
-    if (slash == std::string::npos) throw std::invalid_argument(s);
-    std::size_t a = 0, b = 0;
-    index = std::stoi(s.substr(0, slash), &a);
-    count = std::stoi(s.substr(slash + 1), &b);
-    if (a != slash || b != s.size() - slash - 1) throw std::invalid_argument(s);
-  } catch (const std::exception&) {
-    throw Error("--shard", "expected i/n (e.g. 0/4), got \"" + s + "\"");
-  }
-  if (count < 1 || index < 0 || index >= count)
-    throw Error("--shard", "need 0 <= i < n, got \"" + s + "\"");
-}
 
 const char* describe(const std::string& kind) {
   if (kind == "pile")
@@ -80,8 +67,11 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
     if (k == "hanging")
       sub->add_option("--grasps", args->grasps, "grasps per item (default 10; quick 2)")->check(in_range(1, 1000));
     sub->add_flag("--quick", args->quick, "smallest set that exercises everything (seconds to a minute)");
-    sub->add_option("--shard", args->shard, "generate share i of n (0-based), e.g. 2/8; index.json is written "
-                                            "by the run that completes the dataset");
+    add_shard_option(sub, args->shard,
+                     "generate share i of n (0-based), e.g. 2/8, into --out: shards may share one folder (index.json "
+                     "is written by the run that completes the dataset) or write folders of their own, joined by "
+                     "`clothsense simulate merge`");
+    add_threads_option(sub, args->threads);
     sub->add_flag("--quiet", args->quiet, "no progress bar");
     auto run = [args, k]() -> int {
       simulation::DatasetOptions o;
@@ -93,6 +83,8 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
       o.grasps = args->grasps;
       if (!args->shard.empty()) parse_shard(args->shard, o.shard_index, o.shard_count);
       o.progress = progress_bar(args->quiet);
+      core::TaskPool pool(args->threads);
+      o.pool = &pool;
       const auto t0 = std::chrono::steady_clock::now();
       const core::DatasetIndex index = simulation::generate_dataset(k, o);
       end_progress();
@@ -107,6 +99,22 @@ std::vector<Command> register_simulate_dataset(CLI::App& app) {
     };
     commands.push_back({sub, run});
   }
+  // simulate merge: the scale-out's last step.
+  auto merge_out = std::make_shared<std::string>();
+  auto merge_in = std::make_shared<std::vector<std::string>>();
+  CLI::App* merge = group.add_subcommand(
+      "merge",
+      "Join the folders of a sharded dataset (each made by `clothsense simulate KIND --shard i/n --out DIR_i` with the\n"
+      "same settings, e.g. one per Slurm array task or Kubernetes job index) into one dataset: the same bytes as one\n"
+      "unsharded run. Checks every shard's settings and that every unit is there before copying anything.");
+  merge->add_option("--out", *merge_out, "the merged dataset folder (created; may be one of the shards)")->required();
+  merge->add_option("shards", *merge_in, "the shards' dataset folders")->required()->check(CLI::ExistingDirectory);
+  commands.push_back({merge, [merge_out, merge_in]() -> int {
+                        const core::DatasetIndex index = simulation::merge_dataset_shards(*merge_in, *merge_out);
+                        std::printf("%s dataset in %s: %zu items from %zu shard folders, index.json written\n",
+                                    index.kind.c_str(), merge_out->c_str(), index.items.size(), merge_in->size());
+                        return 0;
+                      }});
   return commands;
 }
 

@@ -30,6 +30,15 @@ CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::stri
 /// a user can size has an upper bound, so no value makes a command run without end or fill the memory.
 CLI::Validator in_range(double lo, double hi, bool open_low = false);
 
+/// --threads on `sub`: worker threads in [1, 256] for work that runs item by item (episodes, articles, dataset
+/// units), default the machine's hardware threads. The output does not depend on it.
+CLI::Option* add_threads_option(CLI::App* sub, int& threads);
+
+/// --shard i/n on `sub` (scale-out, README "Scaling out"), parsed by parse_shard.
+CLI::Option* add_shard_option(CLI::App* sub, std::string& shard, const std::string& help);
+/// "i/n" into (index, count); throws clothsense::Error naming --shard unless 0 <= i < n <= 100000.
+void parse_shard(const std::string& text, int& index, int& count);
+
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);

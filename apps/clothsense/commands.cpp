@@ -1,7 +1,11 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <stdexcept>
+#include <string>
 
+#include "clothsense/core/error.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "command.hpp"
 
 namespace clothsense::app {
@@ -47,6 +51,34 @@ CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::stri
       },
       "UINT64");
   return sub->add_option("--seed", seed, help)->check(whole_uint64);
+}
+
+CLI::Option* add_threads_option(CLI::App* sub, int& threads) {
+  threads = core::hardware_threads();
+  return sub
+      ->add_option("--threads", threads,
+                   "threads for the work that runs item by item (default: the machine's " +
+                       std::to_string(threads) + "); the results do not depend on it")
+      ->check(in_range(1, 256));
+}
+
+CLI::Option* add_shard_option(CLI::App* sub, std::string& shard, const std::string& help) {
+  return sub->add_option("--shard", shard, help);
+}
+
+void parse_shard(const std::string& s, int& index, int& count) {
+  const auto slash = s.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument(s);
+    std::size_t a = 0, b = 0;
+    index = std::stoi(s.substr(0, slash), &a);
+    count = std::stoi(s.substr(slash + 1), &b);
+    if (a != slash || b != s.size() - slash - 1) throw std::invalid_argument(s);
+  } catch (const std::exception&) {
+    throw Error("--shard", "expected i/n (e.g. 0/4), got \"" + s + "\"");
+  }
+  if (count < 1 || count > 100000 || index < 0 || index >= count)
+    throw Error("--shard", "need 0 <= i < n <= 100000, got \"" + s + "\"");
 }
 
 CLI::Validator in_range(double lo, double hi, bool open_low) {

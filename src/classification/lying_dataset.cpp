@@ -78,26 +78,29 @@ std::vector<features::InstanceFeatures> lying_instance_features(const core::Data
                                                                 const std::vector<int>& items,
                                                                 const features::InstanceFeatureOptions& options,
                                                                 const std::string& cache_dir,
-                                                                const core::ProgressFn& progress) {
+                                                                const core::ProgressFn& progress,
+                                                                core::TaskPool* pool) {
   if (!cache_dir.empty()) core::ensure_directory(cache_dir);
-  std::vector<features::InstanceFeatures> out;
-  out.reserve(items.size());
-  for (std::size_t k = 0; k < items.size(); ++k) {
-    core::report(progress, "instance features", k, items.size());
-    const int i = items[k];
-    if (i < 0 || static_cast<std::size_t>(i) >= index.items.size()) throw Error("lying_instance_features", "item index out of range");
-    const core::DatasetItem& item = index.items[static_cast<std::size_t>(i)];
-    const std::string cached =
-        cache_dir.empty() ? std::string() : (std::filesystem::path(cache_dir) / (item.id + ".features.bin")).string();
-    if (!cached.empty() && std::filesystem::exists(cached)) {
-      out.push_back(features::load_instance_features(cached));
-      continue;
-    }
-    const LyingInstance inst = read_lying_instance(item);
-    out.push_back(features::compute_instance_features(inst.frame, inst.mask, options));
-    if (!cached.empty()) features::save_instance_features(out.back(), cached);
-  }
-  core::report(progress, "instance features", items.size(), items.size());
+  for (const int i : items)
+    if (i < 0 || static_cast<std::size_t>(i) >= index.items.size())
+      throw Error("lying_instance_features", "item index " + std::to_string(i) + " out of range");
+  std::vector<features::InstanceFeatures> out(items.size());
+  core::report(progress, "instance features", 0, items.size());
+  core::parallel_for(
+      pool, items.size(),
+      [&](std::size_t k) {
+        const core::DatasetItem& item = index.items[static_cast<std::size_t>(items[k])];
+        const std::string cached =
+            cache_dir.empty() ? std::string() : (std::filesystem::path(cache_dir) / (item.id + ".features.bin")).string();
+        if (!cached.empty() && std::filesystem::exists(cached)) {
+          out[k] = features::load_instance_features(cached);
+          return;
+        }
+        const LyingInstance inst = read_lying_instance(item);
+        out[k] = features::compute_instance_features(inst.frame, inst.mask, options);
+        if (!cached.empty()) features::save_instance_features(out[k], cached);
+      },
+      [&](std::size_t done) { core::report(progress, "instance features", done, items.size()); });
   return out;
 }
 

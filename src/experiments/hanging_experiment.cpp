@@ -602,8 +602,12 @@ void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimen
   o.seed = ctx.seed;
   o.quick = ctx.quick;
   o.progress = ctx.progress;
+  o.pool = ctx.pool;
+  o.shard_index = ctx.shard_index;
+  o.shard_count = ctx.shard_count;
   const auto t0 = std::chrono::steady_clock::now();
   const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
+  if (ctx.sharded()) return;  // a shard makes its share of the dataset only; the unsharded run writes the report
   const double generation_s = seconds_since(t0);
   if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
     throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +

@@ -370,16 +370,25 @@ PileRuns clear_piles(const ExperimentContext& ctx, const IsolationPileOptions& b
                      const std::vector<Variant>& variants, int piles) {
   PileRuns out;
   out.totals.resize(variants.size());
-  const std::size_t runs = static_cast<std::size_t>(piles) * variants.size();
-  for (int p = 0; p < piles; ++p) {
-    const std::uint64_t pile_seed = pile_seed_of(ctx.seed, p);
+  // Piles in parallel (a pile's variants one after the other: they share its cached drop); combined in pile order.
+  std::vector<std::vector<IsolationPileResult>> results(static_cast<std::size_t>(piles));
+  core::report(ctx.progress, "isolation: clearing piles", 0, static_cast<std::size_t>(piles));
+  core::parallel_for(
+      ctx.pool, static_cast<std::size_t>(piles),
+      [&](std::size_t p) {
+        const std::uint64_t pile_seed = pile_seed_of(ctx.seed, static_cast<int>(p));
+        for (std::size_t v = 0; v < variants.size(); ++v) {
+          IsolationPileOptions o = base;
+          o.extraction = variants[v].extraction;
+          if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
+          o.keep_figures = p == 0 && v == 0;
+          results[p].push_back(run_isolation_pile(pile_seed, o));
+        }
+      },
+      [&](std::size_t done) { core::report(ctx.progress, "isolation: clearing piles", done, static_cast<std::size_t>(piles)); });
+  for (int p = 0; p < piles; ++p)
     for (std::size_t v = 0; v < variants.size(); ++v) {
-      core::report(ctx.progress, "isolation: clearing piles", p * variants.size() + v, runs);
-      IsolationPileOptions o = base;
-      o.extraction = variants[v].extraction;
-      if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
-      o.keep_figures = p == 0 && v == 0;
-      IsolationPileResult r = run_isolation_pile(pile_seed, o);
+      IsolationPileResult& r = results[static_cast<std::size_t>(p)][v];
       out.sim_s += r.simulate_s;
       out.skill_s += r.skill_s;
       out.totals[v].add(r);
@@ -389,10 +398,8 @@ PileRuns clear_piles(const ExperimentContext& ctx, const IsolationPileOptions& b
            r.cleared ? "yes" : "no", std::to_string(r.rounds), std::to_string(r.attempts),
            r.attempts_per_item.empty() ? "n/a" : fixed(double(sum_att) / r.attempts_per_item.size(), 2),
            std::to_string(r.multi_picks), std::to_string(r.false_success), std::to_string(r.missed), r.stop_reason});
-      if (o.keep_figures) out.figure_columns = std::move(r.figure_columns);
+      if (p == 0 && v == 0) out.figure_columns = std::move(r.figure_columns);
     }
-  }
-  core::report(ctx.progress, "isolation: clearing piles", runs, runs);
   return out;
 }
 

@@ -90,6 +90,9 @@ LyingSize lying_size(const LyingExperimentOptions& options) {
 core::DatasetIndex lying_dataset(const ExperimentContext& ctx, const LyingExperimentOptions& options, json& config) {
   simulation::DatasetOptions o;
   o.progress = ctx.progress;
+  o.pool = ctx.pool;
+  o.shard_index = ctx.shard_index;
+  o.shard_count = ctx.shard_count;
   if (!ctx.quick) {
     // --articles / --instances: a reduced dataset (0 = [Diss]'s size), cached in a folder of its own.
     const LyingSize size = lying_size(options);
@@ -218,7 +221,7 @@ LyingData prepare_data(const ExperimentContext& ctx, const LyingExperimentOption
   const std::string feature_cache =
       data_dir(ctx, ctx.quick ? "lying_quick_features" : lying_size(options).kind() + "_features");
   const std::vector<features::InstanceFeatures> feats =
-      classification::lying_instance_features(d.index, items, instance_options, feature_cache, ctx.progress);
+      classification::lying_instance_features(d.index, items, instance_options, feature_cache, ctx.progress, ctx.pool);
   std::vector<const features::InstanceFeatures*> by_item(d.index.items.size(), nullptr);
   for (std::size_t k = 0; k < items.size(); ++k) by_item[static_cast<std::size_t>(items[k])] = &feats[k];
   clock.done("instance_features");
@@ -247,37 +250,49 @@ struct CvTables {
 };
 
 CvTables cross_validate_all(const ExperimentContext& ctx, const LyingData& d) {
+  struct Cell {
+    const CategorySet* set;
+    FeatureSet fs;
+    std::size_t variant;
+  };
+  std::vector<Cell> cells;
+  for (const CategorySet& set : category_sets())
+    for (FeatureSet fs : feature_sets())
+      for (std::size_t variant = 0; variant < variants().size(); ++variant) cells.push_back({&set, fs, variant});
+  // The cells in parallel (each trains its own SVMs from its own seeds), combined in cell order.
+  std::vector<LyingCvResult> results(cells.size());
+  core::report(ctx.progress, "lying cross-validation", 0, cells.size());
+  core::parallel_for(
+      ctx.pool, cells.size(),
+      [&](std::size_t k) {
+        const LcshOptions o = variants()[cells[k].variant].options(cells[k].fs, ctx.seed);
+        results[k] = classification::cross_validate_lying(cells[k].set->categories, d.articles, d.folds, d.fold_vectors, o);
+      },
+      [&](std::size_t done) { core::report(ctx.progress, "lying cross-validation", done, cells.size()); });
   CvTables t;
-  std::size_t cell = 0;
-  const std::size_t cells = variants().size() * feature_sets().size() * category_sets().size();
-  for (const CategorySet& set : category_sets()) {
-    for (FeatureSet fs : feature_sets()) {
-      const std::string fname = features::feature_set_name(fs);
-      for (std::size_t variant = 0; variant < variants().size(); ++variant) {
-        core::report(ctx.progress, "lying cross-validation", cell++, cells);
-        const Variant& v = variants()[variant];
-        const LcshOptions o = v.options(fs, ctx.seed);
-        const LyingCvResult r =
-            classification::cross_validate_lying(set.categories, d.articles, d.folds, d.fold_vectors, o);
-        for (const std::string& m : v.methods) {
-          const Eigen::MatrixXd& c = confusion_of(r, m);
-          const std::string key = m + v.suffix;
-          (variant == 0 ? t.summary : t.improved)[key][set.key][fname] = classification::mean_tpr(c);
-          // Beyond [Diss]: 95% interval of the mean TPR, bootstrap over test articles within categories.
-          const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
-          t.intervals[key][set.key][fname] = {iv.low, iv.high};
-          (variant == 0 ? t.confusion : t.improved_confusion)[key][set.key][fname] = {
-              {"categories", set.categories},
-              {"matrix", matrix_json(classification::row_normalised(c))},
-              {"counts", matrix_json(c)}};
-        }
-        if (variant == 0 && set.key == "7") t.seven[fname] = r;
-        if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg = r;
-        if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg_cv = r;
-      }
+  for (std::size_t k = 0; k < cells.size(); ++k) {
+    const CategorySet& set = *cells[k].set;
+    const FeatureSet fs = cells[k].fs;
+    const std::size_t variant = cells[k].variant;
+    const std::string fname = features::feature_set_name(fs);
+    const Variant& v = variants()[variant];
+    const LyingCvResult& r = results[k];
+    for (const std::string& m : v.methods) {
+      const Eigen::MatrixXd& c = confusion_of(r, m);
+      const std::string key = m + v.suffix;
+      (variant == 0 ? t.summary : t.improved)[key][set.key][fname] = classification::mean_tpr(c);
+      // Beyond [Diss]: 95% interval of the mean TPR, bootstrap over test articles within categories.
+      const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
+      t.intervals[key][set.key][fname] = {iv.low, iv.high};
+      (variant == 0 ? t.confusion : t.improved_confusion)[key][set.key][fname] = {
+          {"categories", set.categories},
+          {"matrix", matrix_json(classification::row_normalised(c))},
+          {"counts", matrix_json(c)}};
     }
+    if (variant == 0 && set.key == "7") t.seven[fname] = r;
+    if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg = r;
+    if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg_cv = r;
   }
-  core::report(ctx.progress, "lying cross-validation", cells, cells);
   return t;
 }
 
@@ -599,6 +614,11 @@ void write_figures(Report& report, const CvTables& t, const LineChart& chart, co
 
 void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOptions& options) {
   if (auto e = options.validate()) throw Error("experiment lying", *e);
+  if (ctx.sharded()) {  // a shard makes its share of the dataset only; the unsharded run writes the report
+    json config;
+    lying_dataset(ctx, options, config);
+    return;
+  }
   Report report("lying", run_info(ctx, options.to_json(), options.flags()));
   StageClock clock{report};
   // Set-up and run: the data, the cross-validation of every cell.

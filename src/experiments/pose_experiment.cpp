@@ -321,7 +321,11 @@ PoseData load_pose_data(const ExperimentContext& ctx, const PoseExperimentOption
   dopt.quick = ctx.quick;
   dopt.count = options.articles;
   dopt.progress = ctx.progress;
+  dopt.pool = ctx.pool;
+  dopt.shard_index = ctx.shard_index;
+  dopt.shard_count = ctx.shard_count;
   simulation::generate_track_dataset(dopt);
+  if (ctx.sharded()) return pd;  // a shard makes its share of the dataset only
   const core::DatasetIndex index = core::read_dataset_index(dopt.out_dir);
   report.add_timing("generate", std::chrono::duration<double>(Clock::now() - t_gen).count());
 
@@ -506,25 +510,42 @@ void record_run(PoseRuns& pr, const Sequence& s, const std::string& name, const 
 }
 
 PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& options, PoseData& pd) {
+  // Sequences in parallel, every run of a sequence on one thread; combined in sequence order. A run that may give a
+  // figure keeps its overlays; which ones do is decided in that order afterwards, as a serial loop would.
+  auto table_seq_of = [](const Sequence& s) { return s.object == "shirt" && s.texture == "textured" && s.motion != "regrasp"; };
+  auto may_overlay = [](const Sequence& s, bool table_seq, const std::string& name) {
+    return (table_seq && name == "S+D+C+B") ||
+           (s.motion == "regrasp" && s.texture == "textured" && (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
+  };
+  std::vector<std::vector<std::pair<std::string, RunOutput>>> outputs(pd.seqs.size());
+  core::parallel_for(
+      ctx.pool, pd.seqs.size(),
+      [&](std::size_t i) {
+        const Sequence& s = pd.seqs[i];
+        const bool table_seq = table_seq_of(s);
+        const SequenceData data = read_sequence_data(s);
+        for (const auto& [name, o] : runs_for(s)) {
+          RunOutput r = track_sequence(s, data, o, pd.skin.at(s.article), may_overlay(s, table_seq, name),
+                                       name == kTrueMaskRun, options.frame_log);
+          if (options.frame_log) write_frame_log(ctx, s, name, r);
+          outputs[i].emplace_back(name, std::move(r));
+        }
+      },
+      [&](std::size_t done) { core::report(ctx.progress, "tracking sequences", done, pd.seqs.size()); });
   PoseRuns pr;
-  std::size_t done = 0;
-  for (const auto& s : pd.seqs) {
-    const bool table_seq = s.object == "shirt" && s.texture == "textured" && s.motion != "regrasp";
+  for (std::size_t i = 0; i < pd.seqs.size(); ++i) {
+    const Sequence& s = pd.seqs[i];
+    const bool table_seq = table_seq_of(s);
     nlohmann::json per = nlohmann::json::object();
-    const auto runs = runs_for(s);
-    const SequenceData data = read_sequence_data(s);
-    for (const auto& [name, o] : runs) {
+    for (const auto& [name, r] : outputs[i]) {
       const bool overlays = (table_seq && name == "S+D+C+B" && pr.strip.empty()) ||
                             (s.motion == "regrasp" && s.texture == "textured" && pr.regrasp_views.size() < 4 &&
                              (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
-      const RunOutput r =
-          track_sequence(s, data, o, pd.skin[s.article], overlays, name == kTrueMaskRun, options.frame_log);
       per[name] = r.score.to_json();
-      if (options.frame_log) write_frame_log(ctx, s, name, r);
       record_run(pr, s, name, r, overlays, table_seq);
     }
     pr.sequences[s.id] = per;
-    core::report(ctx.progress, "tracking sequences", ++done, pd.seqs.size());
+    outputs[i].clear();
   }
   return pr;
 }
@@ -672,6 +693,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   Report report("pose", run_info(ctx, options.to_json(), options.flags()));
   // Set-up: the track dataset, its sequences and the skin detectors.
   PoseData pd = load_pose_data(ctx, options, report);
+  if (ctx.sharded()) return;  // the unsharded run writes the report
   report.config = config_json(options, pd);
   // Run and score: every run of every sequence.
   const auto t_track = Clock::now();

@@ -300,7 +300,7 @@ struct Run {
   simulation::WorldCameras cams;
   std::size_t total_units = 0, done_units = 0;
   double flat_cov = 0;  ///< coverage of the cloth lying flat: NC's cov_flat
-  cv::Rect crop;        ///< the panels' crop, from the first observation of the first episode run here
+  cv::Rect crop;        ///< the panels' crop (it depends on the view only), set by flat_reference
   json config;          ///< report.config
 };
 
@@ -311,6 +311,7 @@ void flat_reference(Run& r, Report& report) {
   core::Rng rng(core::derive_seed(r.ctx.seed, 19));
   const unfolding::HeightImage img = observe(flat, r.cams, rng);
   r.flat_cov = unfolding::coverage_m2(img);
+  r.crop = table_crop(img, r.s.scene.table);
   report.results["flat_reference"] = {{"coverage_m2", r.flat_cov},
                                       {"pc_flat", unfolding::pc_flat(img, r.s.loop.plan.pc_flat_mu_m)}};
   ++r.done_units;
@@ -422,7 +423,7 @@ void save_episode(const Run& r, const Episode& e, int k) {
 }
 
 // Both phases from one seeded start in the simulated world; `keep` = keep a picture after every observation.
-Episode run_episode(Run& r, const std::string& type, std::uint64_t seed, bool keep) {
+Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, bool keep) {
   Episode e;
   e.type = type;
   e.seed = seed;
@@ -431,7 +432,6 @@ Episode run_episode(Run& r, const std::string& type, std::uint64_t seed, bool ke
   core::Rng rng(core::derive_seed(e.seed, 77));
   auto obs = [&]() {
     unfolding::HeightImage img = observe(w, r.cams, rng);
-    if (r.crop.area() == 0) r.crop = table_crop(img, r.s.scene.table);
     if (keep) e.pictures.push_back(height_picture(img, 0.06, r.crop));
     return img;
   };
@@ -452,21 +452,33 @@ Episode run_episode(Run& r, const std::string& type, std::uint64_t seed, bool ke
 }
 
 // Both phases from every start ([Diss §4.4.2-4.4.4] and the statistics), each from the cache when it is there.
+// Episodes run in parallel on the context's pool (each from its own seeded start, writing its own cache files) and
+// are combined in start order; a sharded run makes only its share (ctx.mine) and returns none.
 std::vector<Episode> run_episodes(Run& r) {
+  std::vector<std::pair<std::string, int>> jobs;
+  for (const std::string& type : kStartTypes)
+    for (int k = 0; k < r.s.starts_per_type; ++k) jobs.emplace_back(type, k);
+  std::vector<std::optional<Episode>> slots(jobs.size());
+  const std::size_t done_before = r.done_units;
+  core::parallel_for(
+      r.ctx.pool, jobs.size(),
+      [&](std::size_t j) {
+        if (!r.ctx.mine(j)) return;
+        const auto& [type, k] = jobs[j];
+        const std::uint64_t seed = episode_seed(r.ctx.seed, type, k);
+        const bool keep = k == 0;
+        std::optional<Episode> e = load_episode(r, type, k, seed, keep);
+        if (!e) {
+          e = run_episode(r, type, seed, keep);
+          save_episode(r, *e, k);
+        }
+        slots[j] = std::move(e);
+      },
+      [&](std::size_t done) { core::report(r.ctx.progress, "unfolding: episodes", done_before + done, r.total_units); });
+  r.done_units = done_before + jobs.size();
   std::vector<Episode> episodes;
-  for (const std::string& type : kStartTypes) {
-    for (int k = 0; k < r.s.starts_per_type; ++k) {
-      const std::uint64_t seed = episode_seed(r.ctx.seed, type, k);
-      const bool keep = k == 0;
-      std::optional<Episode> e = load_episode(r, type, k, seed, keep);
-      if (!e) {
-        e = run_episode(r, type, seed, keep);
-        save_episode(r, *e, k);
-      }
-      episodes.push_back(std::move(*e));
-      core::report(r.ctx.progress, "unfolding: episodes", ++r.done_units, r.total_units);
-    }
-  }
+  if (r.ctx.sharded()) return episodes;
+  for (auto& e : slots) episodes.push_back(std::move(*e));
   return episodes;
 }
 
@@ -629,6 +641,10 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
   auto t0 = Clock::now();
   flat_reference(r, report);
   report.add_timing("flat_reference", seconds_since(t0));
+  if (ctx.sharded()) {  // a shard makes its episodes' cache entries only; the unsharded run writes the report
+    run_episodes(r);
+    return;
+  }
   t0 = Clock::now();
   eight_directions(r, report);
   report.add_timing("directions", seconds_since(t0));

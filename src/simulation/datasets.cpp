@@ -15,6 +15,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/scenes.hpp"
 
@@ -69,30 +70,8 @@ void check_generator_file(const std::string& kind, const DatasetOptions& o, int 
   core::write_text_file(path.string(), want.dump(1) + "\n");
 }
 
-core::DatasetIndex run_units(const std::string& kind, const DatasetOptions& o, int count,
-                             const std::vector<Unit>& units) {
-  if (auto e = o.validate()) throw Error("DatasetOptions", *e);
-  check_generator_file(kind, o, count);
-  const std::size_t n = units.size();
-  std::size_t done = 0, mine = 0;
-  for (std::size_t k = 0; k < n; ++k)
-    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index) ++mine;
-  for (std::size_t k = 0; k < n; ++k) {
-    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) != o.shard_index) continue;
-    const std::string dir = unit_dir(o, units[k]);
-    if (!read_unit(dir)) {
-      core::report(o.progress, kind + " " + units[k].name, done, mine);
-      core::ensure_directory(dir);
-      core::DatasetIndex part;
-      part.kind = kind;
-      part.seed = o.seed;
-      part.quick = o.quick;
-      part.items = units[k].make(dir);
-      core::write_dataset_index(dir, part);  // written last: marks the unit complete
-    }
-    ++done;
-    core::report(o.progress, kind + " " + units[k].name, done, mine);
-  }
+// The dataset's index from its unit folders; written to DIR/index.json when every unit is there.
+core::DatasetIndex collect_index(const std::string& kind, const DatasetOptions& o, const std::vector<Unit>& units) {
   core::DatasetIndex index;
   index.kind = kind;
   index.seed = o.seed;
@@ -108,6 +87,33 @@ core::DatasetIndex run_units(const std::string& kind, const DatasetOptions& o, i
   }
   if (complete) core::write_dataset_index(o.out_dir, index);
   return index;
+}
+
+core::DatasetIndex run_units(const std::string& kind, const DatasetOptions& o, int count,
+                             const std::vector<Unit>& units) {
+  if (auto e = o.validate()) throw Error("DatasetOptions", *e);
+  check_generator_file(kind, o, count);
+  // This shard's units, made in parallel when a pool is given: each unit writes only its own folder and takes
+  // its seeds from its own index, so the bytes do not depend on the thread count or the order of completion.
+  std::vector<std::size_t> mine;
+  for (std::size_t k = 0; k < units.size(); ++k)
+    if (static_cast<int>(k % static_cast<std::size_t>(o.shard_count)) == o.shard_index) mine.push_back(k);
+  core::parallel_for(
+      o.pool, mine.size(),
+      [&](std::size_t m) {
+        const Unit& u = units[mine[m]];
+        const std::string dir = unit_dir(o, u);
+        if (read_unit(dir)) return;
+        core::ensure_directory(dir);
+        core::DatasetIndex part;
+        part.kind = kind;
+        part.seed = o.seed;
+        part.quick = o.quick;
+        part.items = u.make(dir);
+        core::write_dataset_index(dir, part);  // written last: marks the unit complete
+      },
+      [&](std::size_t done) { core::report(o.progress, kind + " units", done, mine.size()); });
+  return collect_index(kind, o, units);
 }
 
 // ---- writing helpers ---------------------------------------------------------------------------
@@ -718,6 +724,8 @@ core::DatasetIndex generate_dataset(const std::string& kind, const DatasetOption
   // top index is written relative to it.
   DatasetOptions o = options;
   o.out_dir = fs::absolute(options.out_dir).lexically_normal().string();
+  // Units run side by side on the pool's threads: one ray-casting thread each (the output does not depend on it).
+  if (o.pool && o.pool->threads() > 1) o.cameras.render.threads = 1;
   return run_units(kind, o, o.count, units_of(kind, o));
 }
 
@@ -734,6 +742,84 @@ const std::vector<std::string>& dataset_kinds() {
 
 int dataset_unit_count(const std::string& kind, const DatasetOptions& options) {
   return static_cast<int>(units_of(kind, options).size());
+}
+
+namespace {
+
+// The settings a dataset folder was generated with (its generator.json), as options that name the same units.
+DatasetOptions generator_settings(const std::string& dir, std::string& kind, std::string& text) {
+  const fs::path path = fs::path(dir) / "generator.json";
+  if (!fs::exists(path)) throw Error(dir, "not a dataset folder (no generator.json)");
+  text = core::read_text_file(path.string());
+  const json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) throw Error(path.string(), "not valid JSON");
+  DatasetOptions o;
+  try {
+    if (j.at("format_version").get<int>() != kSimulatedDatasetVersion)
+      throw Error(path.string(), "format_version " + j.at("format_version").dump() + ", this build reads " +
+                                     std::to_string(kSimulatedDatasetVersion));
+    kind = j.at("kind").get<std::string>();
+    o.seed = j.at("seed").get<std::uint64_t>();
+    o.quick = j.at("quick").get<bool>();
+    o.count = j.at("count").get<int>();
+    o.instances = j.at("instances").get<int>();
+    o.grasps = j.at("grasps").get<int>();
+  } catch (const json::exception& e) {
+    throw Error(path.string(), std::string("missing or mistyped field: ") + e.what());
+  }
+  return o;
+}
+
+}  // namespace
+
+core::DatasetIndex merge_dataset_shards(const std::vector<std::string>& shard_dirs, const std::string& out_dir) {
+  if (shard_dirs.empty()) throw Error("dataset merge", "no shard folders given");
+  if (out_dir.empty()) throw Error("dataset merge", "the output folder is empty");
+  std::string kind, generator;
+  DatasetOptions o = generator_settings(shard_dirs[0], kind, generator);
+  for (std::size_t s = 1; s < shard_dirs.size(); ++s) {
+    std::string k, g;
+    generator_settings(shard_dirs[s], k, g);
+    if (g != generator)
+      throw Error(shard_dirs[s], "generated with other settings than " + shard_dirs[0] + " (generator.json differs)");
+  }
+  o.out_dir = fs::absolute(out_dir).lexically_normal().string();
+  const std::vector<Unit> units = units_of(kind, o);
+  // Where each unit comes from: the output folder itself (an earlier merge) or the first shard that has it.
+  // Everything is checked before anything is copied: a merge with a unit missing writes nothing.
+  std::vector<std::string> source(units.size());
+  std::size_t missing = 0;
+  std::string first_missing;
+  for (std::size_t k = 0; k < units.size(); ++k) {
+    if (read_unit(unit_dir(o, units[k]))) continue;
+    for (const std::string& d : shard_dirs)
+      if (read_unit((fs::path(d) / units[k].name).string())) {
+        source[k] = (fs::path(d) / units[k].name).string();
+        break;
+      }
+    if (source[k].empty() && missing++ == 0) first_missing = units[k].name;
+  }
+  if (missing > 0)
+    throw Error("dataset merge", std::to_string(missing) + " of " + std::to_string(units.size()) + " " + kind +
+                                     " units are in none of the shard folders (first: " + first_missing +
+                                     "); run the missing shards first");
+  check_generator_file(kind, o, o.count);
+  for (std::size_t k = 0; k < units.size(); ++k) {
+    if (source[k].empty()) continue;
+    // Copied beside the target and renamed, so an interrupted merge leaves no half unit.
+    const fs::path target = unit_dir(o, units[k]);
+    const fs::path tmp = fs::path(o.out_dir) / ("." + units[k].name + ".merge-tmp");
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    fs::copy(source[k], tmp, fs::copy_options::recursive, ec);
+    if (!ec) fs::remove_all(target, ec);
+    if (!ec) fs::rename(tmp, target, ec);
+    if (ec) {
+      fs::remove_all(tmp);
+      throw Error(target.string(), "cannot copy the unit from " + source[k] + ": " + ec.message());
+    }
+  }
+  return collect_index(kind, o, units);
 }
 
 }  // namespace clothsense::simulation

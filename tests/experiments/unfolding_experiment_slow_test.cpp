@@ -2,9 +2,12 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/task_pool.hpp"
+#include "clothsense/experiments/context.hpp"
 #include "clothsense/experiments/unfolding.hpp"
 #include "support/test_paths.hpp"
 
@@ -55,6 +58,53 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   experiments::run_unfolding_experiment(ctx);
   const auto j2 = nlohmann::json::parse(core::read_text_file((dir / "unfolding.json").string()));
   EXPECT_EQ(j2.at("results"), j.at("results"));
+}
+
+// Every file under `dir` (relative path -> bytes).
+std::map<std::string, std::string> tree_bytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[std::filesystem::relative(e.path(), dir).string()] = core::read_text_file(e.path().string());
+  return files;
+}
+
+// Scale-out of an experiment: two shards (each on a pool of two threads) into folders of their own, merged, then
+// one unsharded run there: the same results and the same cached data as one serial run.
+TEST(UnfoldingExperiment, TwoShardsMergedGiveTheResultsOfOneSerialRun) {
+  experiments::UnfoldingExperimentOptions o;
+  o.starts = 1;
+  o.max_pulls = 3;
+  experiments::ExperimentContext serial;
+  serial.out_dir = fresh_temp_dir("serial").string();
+  serial.seed = 2;
+  serial.quick = true;
+  experiments::run_unfolding_experiment(serial, o);
+
+  core::TaskPool pool(2);
+  std::vector<std::string> shards;
+  for (int i = 0; i < 2; ++i) {
+    experiments::ExperimentContext shard = serial;
+    shard.out_dir = fresh_temp_dir("shard" + std::to_string(i)).string();
+    shard.pool = &pool;
+    shard.shard_index = i;
+    shard.shard_count = 2;
+    experiments::run_unfolding_experiment(shard, o);
+    EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(shard.out_dir) / "unfolding.json"));  // no report
+    shards.push_back(shard.out_dir);
+  }
+  experiments::ExperimentContext merged = serial;
+  merged.out_dir = fresh_temp_dir("merged").string();
+  merged.pool = &pool;
+  experiments::merge_experiment_shards(shards, merged.out_dir);
+  const auto episodes = tree_bytes(std::filesystem::path(merged.out_dir) / "data" / "unfolding-episodes-quick");
+  EXPECT_EQ(episodes, tree_bytes(std::filesystem::path(serial.out_dir) / "data" / "unfolding-episodes-quick"));
+  experiments::run_unfolding_experiment(merged, o);
+  const auto a = nlohmann::json::parse(core::read_text_file(serial.out_dir + "/unfolding.json"));
+  const auto b = nlohmann::json::parse(core::read_text_file(merged.out_dir + "/unfolding.json"));
+  EXPECT_EQ(a.at("results"), b.at("results"));
+  // The merged episodes were used as they were: the unsharded run made none of them again.
+  EXPECT_EQ(episodes, tree_bytes(std::filesystem::path(merged.out_dir) / "data" / "unfolding-episodes-quick"));
 }
 
 }  // namespace

@@ -5,12 +5,14 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <map>
 #include <opencv2/imgcodecs.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "support/test_paths.hpp"
 
 namespace cs = clothsense;
@@ -129,4 +131,76 @@ TEST(Datasets, RelativeOutputFolderGivesTheSameIndex_Seed2) {
   for (const auto& item : index.items) EXPECT_TRUE(fs::exists(item.file("color"))) << item.file("color");
   const std::string text = cs::core::read_text_file((fs::path(abs_dir) / "index.json").string());
   EXPECT_NE(text.find("\"a0000_i0/000000.color.png\""), std::string::npos) << text.substr(0, 400);
+}
+
+namespace {
+// Every file under `dir` (relative path -> bytes).
+std::map<std::string, std::string> tree_bytes(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = cs::core::read_text_file(e.path().string());
+  return files;
+}
+
+void expect_same_tree(const fs::path& a, const fs::path& b) {
+  const auto ta = tree_bytes(a), tb = tree_bytes(b);
+  ASSERT_EQ(ta.size(), tb.size()) << a << " and " << b << " hold different numbers of files";
+  for (const auto& [name, bytes] : ta) {
+    const auto it = tb.find(name);
+    ASSERT_NE(it, tb.end()) << name << " missing in " << b;
+    EXPECT_TRUE(it->second == bytes) << name << " differs between " << a << " and " << b;
+  }
+}
+}  // namespace
+
+// Scale-out: the same dataset made on one thread, on a pool of three, and as two shards in folders of their own
+// merged afterwards — the same bytes, every file.
+TEST(Datasets, PoolAndMergedShardsGiveTheBytesOfOneSerialRun_Seed6) {
+  sim::DatasetOptions serial = quick_lying(fresh_dir("lying_seed6_serial"), 6);
+  sim::generate_lying_dataset(serial);
+
+  cs::core::TaskPool pool(3);
+  sim::DatasetOptions pooled = quick_lying(fresh_dir("lying_seed6_pool"), 6);
+  pooled.pool = &pool;
+  sim::generate_lying_dataset(pooled);
+  expect_same_tree(serial.out_dir, pooled.out_dir);
+
+  std::vector<std::string> shards;
+  for (int i = 0; i < 2; ++i) {
+    sim::DatasetOptions o = quick_lying(fresh_dir("lying_seed6_shard" + std::to_string(i)), 6);
+    o.shard_index = i;
+    o.shard_count = 2;
+    EXPECT_EQ(sim::generate_lying_dataset(o).items.size(), 1u);
+    EXPECT_FALSE(fs::exists(fs::path(o.out_dir) / "index.json"));
+    shards.push_back(o.out_dir);
+  }
+  // One shard alone is refused before anything is written.
+  const std::string merged = fresh_dir("lying_seed6_merged");
+  EXPECT_THROW(sim::merge_dataset_shards({shards[0]}, merged), cs::Error);
+  EXPECT_FALSE(fs::exists(merged));
+  const cs::core::DatasetIndex index = sim::merge_dataset_shards(shards, merged);
+  EXPECT_EQ(index.items.size(), 2u);
+  expect_same_tree(serial.out_dir, merged);
+  // Merging into one of the shard folders gives the same bytes too.
+  sim::merge_dataset_shards(shards, shards[1]);
+  expect_same_tree(serial.out_dir, shards[1]);
+}
+
+TEST(Datasets, MergeRefusesShardsOfOtherSettings) {
+  sim::DatasetOptions a = quick_lying(fresh_dir("lying_merge_a"), 7);
+  a.shard_count = 2;
+  sim::generate_lying_dataset(a);
+  sim::DatasetOptions b = quick_lying(fresh_dir("lying_merge_b"), 8);  // another seed
+  b.shard_count = 2;
+  b.shard_index = 1;
+  sim::generate_lying_dataset(b);
+  const std::string merged = fresh_dir("lying_merge_out");
+  try {
+    sim::merge_dataset_shards({a.out_dir, b.out_dir}, merged);
+    FAIL() << "no error";
+  } catch (const cs::Error& e) {
+    EXPECT_NE(std::string(e.what()).find("other settings"), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(merged));
+  EXPECT_THROW(sim::merge_dataset_shards({fresh_dir("not_a_dataset")}, merged), cs::Error);
 }

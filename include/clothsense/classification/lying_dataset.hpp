@@ -12,6 +12,7 @@
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/progress.hpp"
 #include "clothsense/core/rgbd_frame.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/features/low_level.hpp"
 
 namespace clothsense::classification {
@@ -51,11 +52,12 @@ LyingInstance read_lying_instance(const core::DatasetItem& item);
 /// Low-level instance features (features::compute_instance_features) of the items `items` of
 /// `index`, in that order. With a non-empty `cache_dir`, each is stored as
 /// cache_dir/<item id>.features.bin and read from there on a later call (the caller keeps one cache
-/// folder per feature options).
+/// folder per feature options). With a pool, the items are computed in parallel on its threads (same results).
 std::vector<features::InstanceFeatures> lying_instance_features(const core::DatasetIndex& index,
                                                                 const std::vector<int>& items,
                                                                 const features::InstanceFeatureOptions& options,
                                                                 const std::string& cache_dir,
-                                                                const core::ProgressFn& progress = {});
+                                                                const core::ProgressFn& progress = {},
+                                                                core::TaskPool* pool = nullptr);
 
 }  // namespace clothsense::classification

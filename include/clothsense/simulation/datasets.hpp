@@ -32,6 +32,7 @@
 
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/progress.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
 
 namespace clothsense::simulation {
@@ -52,6 +53,7 @@ struct DatasetOptions {
   double quick_rest_spacing_m = 0.045; ///< coarse garments of quick datasets [m]
   WorldCameraOptions cameras;    ///< sensors
   core::ProgressFn progress;     ///< one call per finished (or skipped) work unit
+  core::TaskPool* pool = nullptr;  ///< units in parallel on its threads (same bytes as one thread); null = serial
   std::optional<std::string> validate() const;
 };
 
@@ -70,6 +72,13 @@ const std::vector<std::string>& dataset_kinds();
 
 /// Number of work units (simulations) the dataset needs, for planning shards.
 int dataset_unit_count(const std::string& kind, const DatasetOptions& options);
+
+/// Scale-out (README, "Scaling out"): the datasets that shards made into folders of their own (same settings,
+/// `shard_index` i of `shard_count` n each, e.g. one per Slurm array task or Kubernetes job index) merged into
+/// `out_dir`: their unit folders copied in, generator.json and index.json written — the same bytes as one unsharded
+/// run. Throws clothsense::Error, before copying anything, when the shards were made with other settings or a unit
+/// is in none of them. `out_dir` may be one of the shard folders or hold units of an earlier merge.
+core::DatasetIndex merge_dataset_shards(const std::vector<std::string>& shard_dirs, const std::string& out_dir);
 
 /// The version of the layouts written here (docs/formats.md, "Simulated datasets").
 inline constexpr int kSimulatedDatasetVersion = 1;
