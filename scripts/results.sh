@@ -49,9 +49,11 @@ for name in "${names[@]}"; do
   extra=""
   [[ $full -eq 0 ]] && extra="${flags[$name]}"
   echo "== experiment $name $extra" >&2
+  start=$(date +%s)
   # shellcheck disable=SC2086
   "$tool" experiment "$name" --seed "$seed" --out "$out" $extra
   echo "clothsense experiment $name --seed $seed --out DIR $extra" > "$out/$name.command"
+  echo $(( $(date +%s) - start )) > "$out/$name.seconds"  # wall time, data generation included
 done
 
 # Gather: every report, headings one level down, figure lines dropped (the images stay in $out). A hand-written
@@ -66,6 +68,14 @@ summary=""
   echo "Every experiment of [Diss] on simulated data, as \`scripts/results.sh\` last produced it,"
   echo "gathered $(date -u +%Y-%m-%d) at commit $(git rev-parse --short HEAD), seed $seed, on $(nproc) CPU cores. Each section"
   echo "names the command that produced it; figures are written beside the reports in the run's output folder (not committed)."
+  walls="" total=0
+  for name in isolation hanging lying unfolding pose; do
+    [[ -f "$out/$name.seconds" ]] || continue
+    t=$(cat "$out/$name.seconds")
+    total=$((total + t))
+    walls+="${walls:+, }$name $t s"
+  done
+  [[ -n "$walls" ]] && echo "Wall time of the run (cached data reused where the output folder had it): $walls; total $((total / 60)) min."
   echo
   [[ -n "$summary" ]] && { echo "$summary"; echo; }
   for name in isolation hanging lying unfolding pose; do
