@@ -2,12 +2,13 @@
 // time to generate the quick and (estimated from a sample) the full `lying` dataset.
 //
 //   cmake -S . -B build -DCLOTHSENSE_BUILD_BENCH=ON && cmake --build build --target clothsense_bench_render
-//   build/bench/clothsense_bench_render --benchmark_filter=Pile       # render kernels
+//   build/bench/clothsense_bench_render --benchmark_filter=Pile       # render kernels (threads:1 is the budget)
 //   build/bench/clothsense_bench_render --benchmark_filter=Lying      # dataset generation (minutes)
 
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 
 #include "clothsense/core/clothing.hpp"
@@ -41,8 +42,17 @@ const sim::ClothWorld& six_garment_pile() {
   return world;
 }
 
+// The budget (DESIGN.md: render + Kinect model of a 6-garment pile ≤ 15 ms CPU) is CPU time on one
+// core: the kernels run with RenderOptions::threads = 1 and 2 (Arg "threads"); at 1 thread real time
+// is the CPU time.
+sim::WorldCameraOptions with_threads(std::int64_t threads) {
+  sim::WorldCameraOptions o;
+  o.render.threads = static_cast<int>(threads);
+  return o;
+}
+
 void BM_PileRgbdFrame(benchmark::State& state) {
-  const sim::WorldCameras cams;
+  const sim::WorldCameras cams(with_threads(state.range(0)));
   const auto& world = six_garment_pile();
   cs::core::Rng rng(1);
   std::size_t tris = 0;
@@ -50,22 +60,43 @@ void BM_PileRgbdFrame(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(cams.capture_overhead_rgbd(world, rng));
   state.counters["garment_triangles"] = static_cast<double>(tris);
 }
-BENCHMARK(BM_PileRgbdFrame)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PileRgbdFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PileRenderOnly(benchmark::State& state) {
-  const sim::WorldCameras cams;
+  const sim::WorldCameras cams(with_threads(state.range(0)));
   const sim::RenderScene scene = sim::scene_from_world(six_garment_pile());
   for (auto _ : state)
     benchmark::DoNotOptimize(cams.renderer().render(scene, cams.options().kinect.camera, cams.overhead_rgbd_pose()));
 }
-BENCHMARK(BM_PileRenderOnly)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PileRenderOnly)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The Kinect model alone (depth noise, holes, quantisation, colour noise) on a prepared render.
+void BM_PileKinectModel(benchmark::State& state) {
+  const sim::WorldCameras cams(with_threads(1));
+  const sim::RenderScene scene = sim::scene_from_world(six_garment_pile());
+  const sim::RenderOutput truth = cams.renderer().render(scene, cams.options().kinect.camera, cams.overhead_rgbd_pose());
+  cs::core::Rng rng(1);
+  for (auto _ : state) benchmark::DoNotOptimize(sim::kinect_frame(truth, cams.options().kinect, rng));
+}
+BENCHMARK(BM_PileKinectModel)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The world → render scene conversion every capture starts with (meshes, table, floor).
+void BM_PileSceneFromWorld(benchmark::State& state) {
+  for (auto _ : state) benchmark::DoNotOptimize(sim::scene_from_world(six_garment_pile()));
+}
+BENCHMARK(BM_PileSceneFromWorld)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PileOverheadStereoAndRgbd(benchmark::State& state) {
-  const sim::WorldCameras cams;
+  const sim::WorldCameras cams(with_threads(state.range(0)));
   cs::core::Rng rng(1);
   for (auto _ : state) benchmark::DoNotOptimize(cams.capture_overhead(six_garment_pile(), rng));
 }
-BENCHMARK(BM_PileOverheadStereoAndRgbd)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_PileOverheadStereoAndRgbd)
+    ->ArgName("threads")
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 std::string bench_dir(const std::string& name) {
   const fs::path d = fs::temp_directory_path() / ("clothsense_bench_" + name);

@@ -32,6 +32,67 @@ double Rng::normal(double mean, double stddev) {
   return mean + stddev * r * std::cos(a);
 }
 
+namespace {
+
+// The 256-layer ziggurat of exp(-x²/2) [Marsaglia00]: every layer (the base strip with the tail
+// beyond R included) has area V. x_1 = R, f(x_{i+1}) = f(x_i) + V / x_i, x_0 = V / f(R), x_256 = 0.
+constexpr int kZigLayers = 256;
+constexpr double kZigR = 3.6541528853610088;
+
+struct Ziggurat {
+  double x[kZigLayers + 1];
+  double f[kZigLayers + 1];
+  Ziggurat() {
+    auto pdf = [](double v) { return std::exp(-0.5 * v * v); };
+    const double V = kZigR * pdf(kZigR) + std::sqrt(M_PI / 2) * std::erfc(kZigR / std::sqrt(2.0));
+    x[0] = V / pdf(kZigR);
+    x[1] = kZigR;
+    for (int i = 1; i < kZigLayers - 1; ++i) x[i + 1] = std::sqrt(-2.0 * std::log(V / x[i] + pdf(x[i])));
+    x[kZigLayers] = 0.0;
+    for (int i = 0; i <= kZigLayers; ++i) f[i] = pdf(x[i]);
+  }
+};
+
+const Ziggurat& ziggurat() {
+  static const Ziggurat z;
+  return z;
+}
+
+std::uint64_t splitmix64(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ULL);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+NoiseRng::NoiseRng(std::uint64_t seed) : zig_x_(ziggurat().x), zig_f_(ziggurat().f) {
+  std::uint64_t state = seed;
+  for (auto& w : s_) w = splitmix64(state);
+}
+
+double NoiseRng::normal_slow(int layer, double x) {
+  for (;;) {
+    if (layer == 0) {
+      // The tail |x| > R [Marsaglia64]: x = -ln(u1) / R, y = -ln(u2), accept when 2y > x²; u in (0, 1].
+      double t, y;
+      do {
+        t = -std::log(static_cast<double>((next_u64() >> 11) + 1) * 0x1.0p-53) / kZigR;
+        y = -std::log(static_cast<double>((next_u64() >> 11) + 1) * 0x1.0p-53);
+      } while (y + y < t * t);
+      return x < 0 ? -(kZigR + t) : kZigR + t;
+    }
+    // The wedge between the core rectangle and the curve: y uniform in [f(x_i), f(x_{i+1})].
+    const double y = zig_f_[layer] + (zig_f_[layer + 1] - zig_f_[layer]) * uniform();
+    if (y < std::exp(-0.5 * x * x)) return x;
+    const std::uint64_t bits = next_u64();
+    layer = static_cast<int>(bits & 0xff);
+    x = (static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0) * zig_x_[layer];
+    if (std::abs(x) < zig_x_[layer + 1]) return x;
+  }
+}
+
 std::uint64_t derive_seed(std::uint64_t base_seed, std::uint64_t index) {
   std::uint64_t z = base_seed + 0x9E3779B97F4A7C15ULL * (index + 1);
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;

@@ -31,34 +31,32 @@ std::string embree_error_text(RTCError e) {
 }
 
 // Area-weighted vertex normals (unnormalised face normals summed, then normalised).
-std::vector<Eigen::Vector3d> vertex_normals(const core::Mesh& m) {
-  std::vector<Eigen::Vector3d> n(m.vertices.size(), Eigen::Vector3d::Zero());
+std::vector<Eigen::Vector3f> vertex_normals(const core::Mesh& m) {
+  std::vector<Eigen::Vector3f> n(m.vertices.size(), Eigen::Vector3f::Zero());
   for (const auto& f : m.faces) {
-    const Eigen::Vector3d p0 = m.vertices[f[0]].cast<double>(), p1 = m.vertices[f[1]].cast<double>(),
-                          p2 = m.vertices[f[2]].cast<double>();
-    const Eigen::Vector3d fn = (p1 - p0).cross(p2 - p0);
+    const Eigen::Vector3f& p0 = m.vertices[f[0]];
+    const Eigen::Vector3f fn = (m.vertices[f[1]] - p0).cross(m.vertices[f[2]] - p0);
     for (int k = 0; k < 3; ++k) n[f[k]] += fn;
   }
   for (auto& v : n) {
-    const double len = v.norm();
-    v = len > 0 ? Eigen::Vector3d(v / len) : Eigen::Vector3d::UnitZ();
+    const float len = v.norm();
+    v = len > 0 ? Eigen::Vector3f(v / len) : Eigen::Vector3f::UnitZ();
   }
   return n;
 }
 
-cv::Vec3d sample_bilinear(const cv::Mat& tex, double u, double v) {
+cv::Vec3f sample_bilinear(const cv::Mat& tex, float u, float v) {
   // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
-  const double x = std::clamp(u, 0.0, 1.0) * tex.cols - 0.5;
-  const double y = std::clamp(v, 0.0, 1.0) * tex.rows - 0.5;
+  const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
+  const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
   const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, tex.cols - 1);
   const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, tex.rows - 1);
   const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
-  const double ax = std::clamp(x - x0, 0.0, 1.0), ay = std::clamp(y - y0, 0.0, 1.0);
-  const cv::Vec3b& c00 = tex.at<cv::Vec3b>(y0, x0);
-  const cv::Vec3b& c01 = tex.at<cv::Vec3b>(y0, x1);
-  const cv::Vec3b& c10 = tex.at<cv::Vec3b>(y1, x0);
-  const cv::Vec3b& c11 = tex.at<cv::Vec3b>(y1, x1);
-  cv::Vec3d out;
+  const float ax = std::clamp(x - x0, 0.0f, 1.0f), ay = std::clamp(y - y0, 0.0f, 1.0f);
+  const cv::Vec3b* r0 = tex.ptr<cv::Vec3b>(y0);
+  const cv::Vec3b* r1 = tex.ptr<cv::Vec3b>(y1);
+  const cv::Vec3b &c00 = r0[x0], &c01 = r0[x1], &c10 = r1[x0], &c11 = r1[x1];
+  cv::Vec3f out;
   for (int c = 0; c < 3; ++c)
     out[c] = (1 - ay) * ((1 - ax) * c00[c] + ax * c01[c]) + ay * ((1 - ax) * c10[c] + ax * c11[c]);
   return out;
@@ -142,48 +140,97 @@ void validate_scene(const RenderScene& scene, const core::Camera& camera) {
       throw Error("render capsule " + std::to_string(k), "radius must be positive");
 }
 
-/// The scene's triangle meshes as one committed Embree scene; geometry id = object index.
-RTCScene build_embree_scene(RTCDevice device, const RenderScene& scene) {
-  RTCScene rtc_scene = rtcNewScene(device);
+/// The scene's triangle meshes as one committed Embree scene; geometry id = object index. The scene is
+/// rebuilt for every frame (the cloth moves), so the BVH is built at low quality: the fast Morton
+/// builder costs less than the traversal it would save on one 640×480 frame.
+class EmbreeScene {
+ public:
+  EmbreeScene(RTCDevice device, const RenderScene& scene) : scene_(rtcNewScene(device)) {
+    rtcSetSceneBuildQuality(scene_, RTC_BUILD_QUALITY_LOW);
+    for (std::size_t i = 0; i < scene.objects.size(); ++i) {
+      const core::Mesh& m = scene.objects[i].mesh;
+      if (m.faces.empty()) continue;
+      RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+      rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_LOW);
+      auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                             3 * sizeof(float), m.vertices.size()));
+      auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
+                                                                3 * sizeof(unsigned), m.faces.size()));
+      if (!vb || !ib) {
+        rtcReleaseGeometry(geom);
+        throw Error("renderer", "Embree buffer allocation failed: " + embree_error_text(rtcGetDeviceError(device)));
+      }
+      for (std::size_t v = 0; v < m.vertices.size(); ++v)
+        for (int c = 0; c < 3; ++c) vb[3 * v + c] = m.vertices[v][c];
+      for (std::size_t f = 0; f < m.faces.size(); ++f)
+        for (int c = 0; c < 3; ++c) ib[3 * f + c] = static_cast<unsigned>(m.faces[f][c]);
+      rtcCommitGeometry(geom);
+      rtcAttachGeometryByID(scene_, geom, static_cast<unsigned>(i));
+      rtcReleaseGeometry(geom);
+    }
+    rtcCommitScene(scene_);
+  }
+  ~EmbreeScene() { rtcReleaseScene(scene_); }
+  EmbreeScene(const EmbreeScene&) = delete;
+  EmbreeScene& operator=(const EmbreeScene&) = delete;
+  RTCScene get() const { return scene_; }
+
+ private:
+  RTCScene scene_;
+};
+
+/// Per-frame shading data of one mesh object: unit vertex normals when smoothing (the mesh's own when it
+/// has them, else area-weighted ones), and whether its albedo comes from vertex colours.
+struct ObjectShading {
+  std::vector<Eigen::Vector3f> normals;
+  bool vertex_colors = false;
+};
+
+std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth) {
+  std::vector<ObjectShading> shading(scene.objects.size());
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
-    if (m.faces.empty()) continue;
-    RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* vb = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                           3 * sizeof(float), m.vertices.size()));
-    auto* ib = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                              3 * sizeof(unsigned), m.faces.size()));
-    if (!vb || !ib) {
-      rtcReleaseGeometry(geom);
-      rtcReleaseScene(rtc_scene);
-      throw Error("renderer", "Embree buffer allocation failed: " + embree_error_text(rtcGetDeviceError(device)));
+    shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
+    if (!smooth) continue;
+    if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
+      shading[i].normals.resize(m.normals.size());
+      for (std::size_t v = 0; v < m.normals.size(); ++v) shading[i].normals[v] = m.normals[v].normalized();
+    } else {
+      shading[i].normals = vertex_normals(m);
     }
-    for (std::size_t v = 0; v < m.vertices.size(); ++v)
-      for (int c = 0; c < 3; ++c) vb[3 * v + c] = m.vertices[v][c];
-    for (std::size_t f = 0; f < m.faces.size(); ++f)
-      for (int c = 0; c < 3; ++c) ib[3 * f + c] = static_cast<unsigned>(m.faces[f][c]);
-    rtcCommitGeometry(geom);
-    rtcAttachGeometryByID(rtc_scene, geom, static_cast<unsigned>(i));
-    rtcReleaseGeometry(geom);
   }
-  rtcCommitScene(rtc_scene);
-  return rtc_scene;
+  return shading;
 }
 
-/// Unit vertex normals per object (the mesh's own when it has them), empty when not smoothing.
-std::vector<std::vector<Eigen::Vector3d>> object_normals(const RenderScene& scene, bool smooth) {
-  std::vector<std::vector<Eigen::Vector3d>> normals(scene.objects.size());
-  if (!smooth) return normals;
-  for (std::size_t i = 0; i < scene.objects.size(); ++i) {
-    const core::Mesh& m = scene.objects[i].mesh;
-    if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
-      normals[i].resize(m.normals.size());
-      for (std::size_t v = 0; v < m.normals.size(); ++v) normals[i][v] = m.normals[v].cast<double>().normalized();
-    } else {
-      normals[i] = vertex_normals(m);
-    }
+/// Pixels [x0, x1) × [y0, y1) whose rays may meet a capsule.
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  bool contains(int x, int y) const { return x >= x0 && x < x1 && y >= y0 && y < y1; }
+};
+
+/// A conservative screen rectangle of a capsule: the bounding box of the projected corners of its world
+/// bounding box (the image of a convex set in front of the camera is the hull of its corners' images),
+/// one pixel wider on every side; the whole image when a corner is not in front of the camera.
+PixelRect capsule_screen_rect(const Capsule& c, const core::Camera& cam, const Eigen::Isometry3d& T_camera_world) {
+  const PixelRect all{0, 0, cam.width, cam.height};
+  const Eigen::Vector3d lo = c.a.cwiseMin(c.b).array() - c.radius_m, hi = c.a.cwiseMax(c.b).array() + c.radius_m;
+  double u_min = kInf, u_max = -kInf, v_min = kInf, v_max = -kInf;
+  for (int k = 0; k < 8; ++k) {
+    const Eigen::Vector3d corner(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+    const Eigen::Vector3d p = T_camera_world * corner;
+    if (!(p.z() > 1e-6)) return all;
+    const double u = cam.fx * p.x() / p.z() + cam.cx, v = cam.fy * p.y() / p.z() + cam.cy;
+    u_min = std::min(u_min, u), u_max = std::max(u_max, u), v_min = std::min(v_min, v), v_max = std::max(v_max, v);
   }
-  return normals;
+  auto clamp_to = [](double value, int hi_px) {
+    return static_cast<int>(std::clamp(value, -1.0, static_cast<double>(hi_px) + 1.0));
+  };
+  PixelRect r;
+  r.x0 = std::max(0, clamp_to(std::floor(u_min) - 1, cam.width));
+  r.y0 = std::max(0, clamp_to(std::floor(v_min) - 1, cam.height));
+  r.x1 = std::min(cam.width, clamp_to(std::ceil(u_max) + 2, cam.width));
+  r.y1 = std::min(cam.height, clamp_to(std::ceil(v_max) + 2, cam.height));
+  return r;
 }
 
 RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera) {
@@ -209,61 +256,34 @@ struct RayHit {
   double u = 0, v = 0;
 };
 
-/// Embree's hit on the meshes, refined in double precision (Möller–Trumbore on the hit triangle), so depth and
-/// barycentrics are exact to the float vertex positions, not to Embree's float arithmetic.
-RayHit intersect_meshes(RTCScene rtc_scene, const RenderScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& d) {
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  RTCRayHit rh;
-  rh.ray.org_x = static_cast<float>(origin.x());
-  rh.ray.org_y = static_cast<float>(origin.y());
-  rh.ray.org_z = static_cast<float>(origin.z());
-  rh.ray.dir_x = static_cast<float>(d.x());
-  rh.ray.dir_y = static_cast<float>(d.y());
-  rh.ray.dir_z = static_cast<float>(d.z());
-  rh.ray.tnear = 0.0f;
-  rh.ray.tfar = std::numeric_limits<float>::infinity();
-  rh.ray.time = 0.0f;
-  rh.ray.mask = 0xFFFFFFFFu;
-  rh.ray.id = 0;
-  rh.ray.flags = 0;
-  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
-  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(rtc_scene, &ctx, &rh);
-
-  RayHit hit;
-  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return hit;
-  hit.object = static_cast<int>(rh.hit.geomID);
-  hit.triangle = static_cast<int>(rh.hit.primID);
-  hit.t = rh.ray.tfar;
-  hit.u = rh.hit.u;
-  hit.v = rh.hit.v;
-  const core::Mesh& m = scene.objects[hit.object].mesh;
+/// Embree's hit on triangle `triangle` of `m`, refined in double precision (Möller–Trumbore on the hit triangle),
+/// so depth and barycentrics are exact to the float vertex positions, not to Embree's float arithmetic.
+void refine_triangle_hit(const core::Mesh& m, const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
   const auto& f = m.faces[hit.triangle];
   const Eigen::Vector3d p0 = m.vertices[f[0]].cast<double>(), p1 = m.vertices[f[1]].cast<double>(),
                         p2 = m.vertices[f[2]].cast<double>();
   const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, pv = d.cross(e2);
   const double det = e1.dot(pv);
   if (std::abs(det) > 1e-300) {
+    const double inv_det = 1.0 / det;
     const Eigen::Vector3d tv = origin - p0, qv = tv.cross(e1);
-    const double u = tv.dot(pv) / det, v = d.dot(qv) / det, t = e2.dot(qv) / det;
+    const double u = tv.dot(pv) * inv_det, v = d.dot(qv) * inv_det, t = e2.dot(qv) * inv_det;
     if (t > 0 && std::abs(t - hit.t) < 1e-3 * std::max(1.0, hit.t)) {
       hit.t = t;
       hit.u = u;
       hit.v = v;
     }
   }
-  return hit;
 }
 
-/// A capsule nearer than the mesh hit replaces it.
-void intersect_capsules(const RenderScene& scene, const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
+/// A capsule nearer than the mesh hit replaces it; only capsules whose screen rectangle holds the pixel are cast.
+void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& rects, int x, int y,
+                        const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
   const int n_objects = static_cast<int>(scene.objects.size());
-  const double d_len = d.norm();
-  const Eigen::Vector3d d_unit = d / d_len;
   for (std::size_t k = 0; k < scene.capsules.size(); ++k) {
-    const double s = intersect_capsule(origin, d_unit, scene.capsules[k]);
+    if (!rects[k].contains(x, y)) continue;
+    const double d_len = d.norm();
+    const double s = intersect_capsule(origin, d / d_len, scene.capsules[k]);
     const double t = s / d_len;  // along the unit-z direction
     if (t < hit.t) {
       hit.t = t;
@@ -276,72 +296,160 @@ void intersect_capsules(const RenderScene& scene, const Eigen::Vector3d& origin,
 
 /// What the surface looks like at a hit: unit normal (not yet facing the camera), albedo (BGR) and instance id.
 struct SurfaceSample {
-  Eigen::Vector3d n;
-  cv::Vec3d albedo;
+  Eigen::Vector3f n;
+  cv::Vec3f albedo;
   std::uint8_t id;
 };
 
-SurfaceSample sample_surface(const RenderScene& scene, const std::vector<std::vector<Eigen::Vector3d>>& normals,
-                             bool smooth_normals, const RayHit& hit, const Eigen::Vector3d& p) {
+SurfaceSample sample_surface(const RenderScene& scene, const std::vector<ObjectShading>& shading, bool smooth_normals,
+                             const RayHit& hit, const Eigen::Vector3d& p) {
   const int n_objects = static_cast<int>(scene.objects.size());
   SurfaceSample s;
   if (hit.object >= n_objects) {
     const Capsule& c = scene.capsules[hit.object - n_objects];
-    s.n = capsule_normal(p, c);
-    s.albedo = cv::Vec3d(c.color[0], c.color[1], c.color[2]);
+    s.n = capsule_normal(p, c).cast<float>();
+    s.albedo = cv::Vec3f(c.color[0], c.color[1], c.color[2]);
     s.id = c.instance_id;
     return s;
   }
   const RenderObject& o = scene.objects[hit.object];
+  const ObjectShading& sh = shading[hit.object];
   const core::Mesh& m = o.mesh;
   const auto& f = m.faces[hit.triangle];
-  const double w0 = 1 - hit.u - hit.v, w1 = hit.u, w2 = hit.v;
-  Eigen::Vector3d& n = s.n;
+  const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
+              w2 = static_cast<float>(hit.v);
+  Eigen::Vector3f& n = s.n;
   if (smooth_normals) {
-    n = w0 * normals[hit.object][f[0]] + w1 * normals[hit.object][f[1]] + w2 * normals[hit.object][f[2]];
+    n = w0 * sh.normals[f[0]] + w1 * sh.normals[f[1]] + w2 * sh.normals[f[2]];
   } else {
-    n = (m.vertices[f[1]] - m.vertices[f[0]]).cast<double>().cross((m.vertices[f[2]] - m.vertices[f[0]]).cast<double>());
+    n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
   }
-  if (n.norm() == 0) n = Eigen::Vector3d::UnitZ();
-  n.normalize();
+  const float len = n.norm();
+  n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
   if (!o.texture.empty()) {
-    const Eigen::Vector2d uv =
-        w0 * m.uvs[f[0]].cast<double>() + w1 * m.uvs[f[1]].cast<double>() + w2 * m.uvs[f[2]].cast<double>();
+    const Eigen::Vector2f uv = w0 * m.uvs[f[0]] + w1 * m.uvs[f[1]] + w2 * m.uvs[f[2]];
     s.albedo = sample_bilinear(o.texture, uv.x(), uv.y());
-  } else if (m.colors.size() == m.vertices.size() && !m.colors.empty()) {
+  } else if (sh.vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
     for (int c = 0; c < 3; ++c)
       s.albedo[2 - c] = w0 * m.colors[f[0]][c] + w1 * m.colors[f[1]][c] + w2 * m.colors[f[2]][c];
   } else {
-    s.albedo = cv::Vec3d(o.color[0], o.color[1], o.color[2]);
+    s.albedo = cv::Vec3f(o.color[0], o.color[1], o.color[2]);
   }
   s.id = o.instance_id;
   return s;
 }
 
-void write_background(RenderOutput& out, int x, int y, const cv::Vec3b& sky) {
-  out.color.at<cv::Vec3b>(y, x) = sky;
-  out.depth_m.at<float>(y, x) = 0.0f;
-  out.mask.at<std::uint8_t>(y, x) = kMaskNone;
-  out.object.at<int>(y, x) = -1;
-  out.triangle.at<int>(y, x) = -1;
-  out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(0, 0);
-  out.normal_camera.at<cv::Vec3f>(y, x) = cv::Vec3f(0, 0, 0);
+/// What every pixel of one render shares.
+struct FrameSetup {
+  const RenderScene& scene;
+  const core::Camera& camera;
+  RTCScene rtc_scene;
+  std::vector<ObjectShading> shading;
+  std::vector<PixelRect> capsule_rects;
+  Eigen::Matrix3d R;          ///< camera to world rotation
+  Eigen::Vector3d origin;     ///< camera centre, world
+  Eigen::Vector3f to_light;   ///< unit, world
+  bool smooth_normals;
+};
+
+/// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
+Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
+  return f.R * Eigen::Vector3d((x - f.camera.cx) / f.camera.fx, (y - f.camera.cy) / f.camera.fy, 1.0);
 }
 
-/// Runs `row(y)` for every row, in contiguous bands of rows per thread (threads never share cache lines).
-template <class RowFn>
-void for_each_row(int H, int threads, const RowFn& row) {
-  const int n_threads = std::max(1, std::min(threads, H));
+void write_pixel(const FrameSetup& f, int x, int y, const Eigen::Vector3d& d, RayHit hit, RenderOutput& out) {
+  if (!f.capsule_rects.empty()) intersect_capsules(f.scene, f.capsule_rects, x, y, f.origin, d, hit);
+  if (hit.object < 0) {
+    out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
+    out.depth_m.ptr<float>(y)[x] = 0.0f;
+    out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
+    out.object.ptr<int>(y)[x] = -1;
+    out.triangle.ptr<int>(y)[x] = -1;
+    out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
+    out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+    return;
+  }
+  const Eigen::Vector3d p = f.origin + hit.t * d;
+  SurfaceSample s = sample_surface(f.scene, f.shading, f.smooth_normals, hit, p);
+  if (s.n.dot(d.cast<float>()) > 0) s.n = -s.n;  // two-sided: the normal faces the camera
+  // colour = albedo · (ambient + diffuse · max(0, n·l))
+  const float shade = static_cast<float>(f.scene.light.ambient) +
+                      static_cast<float>(f.scene.light.diffuse) * std::max(0.0f, s.n.dot(f.to_light));
+  cv::Vec3b col;
+  for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(s.albedo[c] * shade);
+  const Eigen::Vector3f n_cam = f.R.transpose().cast<float>() * s.n;
+  out.color.ptr<cv::Vec3b>(y)[x] = col;
+  out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit.t);
+  out.mask.ptr<std::uint8_t>(y)[x] = s.id;
+  out.object.ptr<int>(y)[x] = hit.object;
+  out.triangle.ptr<int>(y)[x] = hit.triangle;
+  out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit.u), static_cast<float>(hit.v));
+  out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+}
+
+/// Primary rays are cast as coherent packets of 16 over 4 × 4 pixel tiles. The tiling is fixed by the image
+/// alone, so every ray meets the same packet whatever the thread count.
+constexpr int kTileSide = 4;
+
+void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
+  const int W = f.camera.width, H = f.camera.height;
+  alignas(64) int valid[16];
+  RTCRayHit16 rh;
+  for (int i = 0; i < 16; ++i) {
+    const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
+    valid[i] = x < W && y < H ? -1 : 0;
+    const Eigen::Vector3d d = pixel_ray(f, std::min(x, W - 1), std::min(y, H - 1));
+    rh.ray.org_x[i] = static_cast<float>(f.origin.x());
+    rh.ray.org_y[i] = static_cast<float>(f.origin.y());
+    rh.ray.org_z[i] = static_cast<float>(f.origin.z());
+    rh.ray.dir_x[i] = static_cast<float>(d.x());
+    rh.ray.dir_y[i] = static_cast<float>(d.y());
+    rh.ray.dir_z[i] = static_cast<float>(d.z());
+    rh.ray.tnear[i] = 0.0f;
+    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
+    rh.ray.time[i] = 0.0f;
+    rh.ray.mask[i] = 0xFFFFFFFFu;
+    rh.ray.id[i] = static_cast<unsigned>(i);
+    rh.ray.flags[i] = 0;
+    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcIntersect16(valid, f.rtc_scene, &ctx, &rh);
+  for (int i = 0; i < 16; ++i) {
+    if (!valid[i]) continue;
+    const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
+    const Eigen::Vector3d d = pixel_ray(f, x, y);
+    RayHit hit;
+    if (rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
+      hit.object = static_cast<int>(rh.hit.geomID[i]);
+      hit.triangle = static_cast<int>(rh.hit.primID[i]);
+      hit.t = rh.ray.tfar[i];
+      hit.u = rh.hit.u[i];
+      hit.v = rh.hit.v[i];
+      refine_triangle_hit(f.scene.objects[hit.object].mesh, f.origin, d, hit);
+    }
+    write_pixel(f, x, y, d, hit, out);
+  }
+}
+
+/// Runs `band(i)` for every i in [0, n), in contiguous ranges per thread (threads never share cache lines).
+template <class BandFn>
+void for_each_band(int n, int threads, const BandFn& band) {
+  const int n_threads = std::max(1, std::min(threads, n));
   if (n_threads == 1) {
-    for (int y = 0; y < H; ++y) row(y);
+    for (int i = 0; i < n; ++i) band(i);
     return;
   }
   std::vector<std::thread> workers;
   for (int t = 0; t < n_threads; ++t)
     workers.emplace_back([&, t]() {
-      const int y0 = H * t / n_threads, y1 = H * (t + 1) / n_threads;
-      for (int y = y0; y < y1; ++y) row(y);
+      const int i0 = n * t / n_threads, i1 = n * (t + 1) / n_threads;
+      for (int i = i0; i < i1; ++i) band(i);
     });
   for (auto& w : workers) w.join();
 }
@@ -351,45 +459,26 @@ void for_each_row(int H, int threads, const RowFn& row) {
 RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& camera,
                               const Eigen::Isometry3d& T_world_camera) const {
   validate_scene(scene, camera);
-  RTCScene rtc_scene = build_embree_scene(impl_->device, scene);
-  const std::vector<std::vector<Eigen::Vector3d>> normals = object_normals(scene, options_.smooth_normals);
-  RenderOutput out = allocate_output(camera, T_world_camera);
-  const Eigen::Matrix3d R = T_world_camera.linear();
-  const Eigen::Vector3d origin = T_world_camera.translation();
+  const EmbreeScene rtc_scene(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
-
-  auto shade_row = [&](int y) {
-    for (int x = 0; x < camera.width; ++x) {
-      // Ray direction with unit z in the camera frame, so the ray parameter t equals the depth z.
-      const Eigen::Vector3d d_cam((x - camera.cx) / camera.fx, (y - camera.cy) / camera.fy, 1.0);
-      const Eigen::Vector3d d = R * d_cam;
-      RayHit hit = intersect_meshes(rtc_scene, scene, origin, d);
-      intersect_capsules(scene, origin, d, hit);
-      if (hit.object < 0) {
-        write_background(out, x, y, scene.sky_color);
-        continue;
-      }
-      const Eigen::Vector3d p = origin + hit.t * d;
-      SurfaceSample s = sample_surface(scene, normals, options_.smooth_normals, hit, p);
-      if (s.n.dot(d) > 0) s.n = -s.n;  // two-sided: the normal faces the camera
-      // colour = albedo · (ambient + diffuse · max(0, n·l))
-      const double shade = scene.light.ambient + scene.light.diffuse * std::max(0.0, s.n.dot(to_light));
-      cv::Vec3b col;
-      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(s.albedo[c] * shade);
-      const Eigen::Vector3d n_cam = R.transpose() * s.n;
-      out.color.at<cv::Vec3b>(y, x) = col;
-      out.depth_m.at<float>(y, x) = static_cast<float>(hit.t);
-      out.mask.at<std::uint8_t>(y, x) = s.id;
-      out.object.at<int>(y, x) = hit.object;
-      out.triangle.at<int>(y, x) = hit.triangle;
-      out.barycentric.at<cv::Vec2f>(y, x) = cv::Vec2f(static_cast<float>(hit.u), static_cast<float>(hit.v));
-      out.normal_camera.at<cv::Vec3f>(y, x) =
-          cv::Vec3f(static_cast<float>(n_cam.x()), static_cast<float>(n_cam.y()), static_cast<float>(n_cam.z()));
-    }
-  };
-  for_each_row(camera.height, options_.threads, shade_row);
-  rtcReleaseScene(rtc_scene);
+  FrameSetup f{scene,
+               camera,
+               rtc_scene.get(),
+               object_shading(scene, options_.smooth_normals),
+               {},
+               T_world_camera.linear(),
+               T_world_camera.translation(),
+               to_light.cast<float>(),
+               options_.smooth_normals};
+  const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
+  for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
+  RenderOutput out = allocate_output(camera, T_world_camera);
+  const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
+  const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
+  for_each_band(tiles_y, options_.threads, [&](int ty) {
+    for (int tx = 0; tx < tiles_x; ++tx) render_tile(f, tx * kTileSide, ty * kTileSide, out);
+  });
   return out;
 }
 

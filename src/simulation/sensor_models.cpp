@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "clothsense/core/error.hpp"
 
@@ -13,12 +15,87 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
+// Per-channel image noise: out = saturate(v + σ·z), z ~ N(0, 1), rounded to 8 bits. As v is an integer,
+// round(v + σz) = v + round(σz) (ties have probability zero), so the noise is the discrete "rounded Gaussian"
+//   P(k) = Φ((k + ½) / σ) − Φ((k − ½) / σ),
+// which Walker's alias method [Walker77] samples exactly (probabilities to 2⁻³²) from 32 random bits.
+// Its support is cut at ±K, K ≤ 256, with the tail mass P(|k| ≥ K) put on ±K: for K = 256 that is
+// exact after saturation (v ± 256 leaves [0, 255] for every v), below it the cut tail is < 1e-15.
+class RoundedGaussian {
+ public:
+  explicit RoundedGaussian(double sigma) {
+    const int K = std::min(256, static_cast<int>(std::ceil(8.0 * sigma)) + 1);
+    offset_ = -K;
+    const int support = 2 * K + 1;
+    bits_ = 0;
+    while ((1 << bits_) < support) ++bits_;
+    const int n = 1 << bits_;  // power-of-two bin count: the bin is exact in bits_ bits
+    auto Phi = [sigma](double k) { return 0.5 * std::erfc(-k / (sigma * std::sqrt(2.0))); };
+    std::vector<double> p(n, 0.0);
+    for (int k = -K; k <= K; ++k) {
+      const double lo = k == -K ? 0.0 : Phi(k - 0.5), hi = k == K ? 1.0 : Phi(k + 0.5);
+      p[k + K] = std::max(0.0, hi - lo);
+    }
+    // Vose's construction of the alias table: bin i keeps value i with probability q_i, else alias_i.
+    std::vector<double> q(n);
+    std::vector<int> small, large;
+    for (int i = 0; i < n; ++i) {
+      q[i] = p[i] * n;
+      (q[i] < 1.0 ? small : large).push_back(i);
+    }
+    keep_.assign(n, 0);
+    alias_.assign(n, 0);
+    while (!small.empty() && !large.empty()) {
+      const int s = small.back(), l = large.back();
+      small.pop_back();
+      keep_[s] = threshold(q[s]);
+      alias_[s] = static_cast<std::int16_t>(l);
+      q[l] -= 1.0 - q[s];
+      if (q[l] < 1.0) {
+        large.pop_back();
+        small.push_back(l);
+      }
+    }
+    for (int i : large) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);
+    for (int i : small) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);  // rounding leftovers
+  }
+
+  /// round(σ·z) from 32 uniform bits: the top bits_ pick the bin, the others decide keep or alias.
+  int sample(std::uint32_t r) const {
+    const std::uint32_t bin = r >> (32 - bits_);
+    const std::uint32_t rest = r & ((std::uint32_t{1} << (32 - bits_)) - 1);
+    return offset_ + (rest < keep_[bin] ? static_cast<int>(bin) : alias_[bin]);
+  }
+
+ private:
+  std::uint32_t threshold(double q) const {
+    const double scale = static_cast<double>(std::uint64_t{1} << (32 - bits_));
+    return static_cast<std::uint32_t>(std::min(scale, std::max(0.0, std::round(q * scale))));
+  }
+  int bits_ = 0, offset_ = 0;
+  std::vector<std::uint32_t> keep_;
+  std::vector<std::int16_t> alias_;
+};
+
+// Noise streams: one draw from the caller's Rng seeds a frame; row y of the frame has its own
+// generator NoiseRng(derive_seed(frame_seed, y)), so the noise of a row does not depend on the
+// order in which rows are processed.
 void add_color_noise(cv::Mat& bgr, double sigma, core::Rng& rng) {
   if (sigma <= 0) return;
+  const std::uint64_t frame_seed = rng.next_u64();
+  const RoundedGaussian noise(sigma);
+  const int n = bgr.cols * bgr.channels();
   for (int y = 0; y < bgr.rows; ++y) {
-    auto* row = bgr.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < bgr.cols; ++x)
-      for (int c = 0; c < 3; ++c) row[x][c] = cv::saturate_cast<std::uint8_t>(row[x][c] + rng.normal(0.0, sigma));
+    core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
+    std::uint8_t* row = bgr.ptr<std::uint8_t>(y);
+    int i = 0;
+    for (; i + 1 < n; i += 2) {
+      const std::uint64_t r = row_rng.next_u64();
+      row[i] = cv::saturate_cast<std::uint8_t>(row[i] + noise.sample(static_cast<std::uint32_t>(r >> 32)));
+      row[i + 1] = cv::saturate_cast<std::uint8_t>(row[i + 1] + noise.sample(static_cast<std::uint32_t>(r)));
+    }
+    if (i < n)
+      row[i] = cv::saturate_cast<std::uint8_t>(row[i] + noise.sample(static_cast<std::uint32_t>(row_rng.next_u64() >> 32)));
   }
 }
 
@@ -53,34 +130,37 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   frame.camera = cam;
   frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
   const cv::Mat& z = truth.depth_m;
-  for (int y = 0; y < H; ++y)
+  const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
+  const double jump = o.edge_jump_fraction;
+  for (int y = 0; y < H; ++y) {
+    const float* zr = z.ptr<float>(y);
+    const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
+    const float* zd = y + 1 < H ? z.ptr<float>(y + 1) : nullptr;
+    const cv::Vec3f* nr = truth.normal_camera.ptr<cv::Vec3f>(y);
+    float* out = frame.depth_m.ptr<float>(y);
+    core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
+    const double ry = (y - cam.cy) / cam.fy;
     for (int x = 0; x < W; ++x) {
-      const double zt = z.at<float>(y, x);
+      const double zt = zr[x];
       if (zt <= 0 || zt < o.min_depth_m || zt > o.max_depth_m) continue;
-      // Holes at depth discontinuities: the projector's pattern is lost on edges.
-      bool edge = false;
-      const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      for (const auto& d : nb) {
-        const int xn = x + d[0], yn = y + d[1];
-        if (xn < 0 || yn < 0 || xn >= W || yn >= H) continue;
-        const double zn = z.at<float>(yn, xn);
-        if (zn <= 0 || std::abs(zn - zt) > o.edge_jump_fraction * zt) {
-          edge = true;
-          break;
-        }
-      }
-      if (edge) continue;
+      // Holes at depth discontinuities: the projector's pattern is lost on edges (a 4-neighbour
+      // that hit nothing or whose depth differs by more than edge_jump_fraction · z).
+      auto is_edge = [&](double zn) { return zn <= 0 || std::abs(zn - zt) > jump * zt; };
+      if ((x + 1 < W && is_edge(zr[x + 1])) || (x > 0 && is_edge(zr[x - 1])) || (zd && is_edge(zd[x])) ||
+          (zu && is_edge(zu[x])))
+        continue;
       // Holes at grazing angles: cos θ = |n · r̂| with r̂ the unit viewing ray.
-      const cv::Vec3f n = truth.normal_camera.at<cv::Vec3f>(y, x);
-      const Eigen::Vector3d r = Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0).normalized();
-      const double cos_theta = std::abs(n[0] * r.x() + n[1] * r.y() + n[2] * r.z());
+      const double rx = (x - cam.cx) / cam.fx;
+      const cv::Vec3f& n = nr[x];
+      const double cos_theta = std::abs(n[0] * rx + n[1] * ry + n[2]) / std::sqrt(rx * rx + ry * ry + 1.0);
       if (cos_theta < cos_grazing) continue;
       double zm = zt;
-      if (o.noise) zm += rng.normal(0.0, kinect_axial_sigma_m(o, zt));  // σ(z) = σ_1m · z²
+      if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
       if (o.quantisation_m > 0) zm = std::round(zm / o.quantisation_m) * o.quantisation_m;
       if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
-      frame.depth_m.at<float>(y, x) = static_cast<float>(zm);
+      out[x] = static_cast<float>(zm);
     }
+  }
   frame.color = truth.color.clone();
   if (o.noise) add_color_noise(frame.color, o.color_noise_sigma, rng);
   return frame;

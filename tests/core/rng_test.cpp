@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace clothsense::core {
@@ -53,6 +54,77 @@ TEST(Rng, Seed9UniformIntCoversRangeInclusive) {
     ++counts[v + 2];
   }
   for (int c : counts) EXPECT_NEAR(c, 1000, 150);  // 1000 ± ~5 sigma
+}
+
+TEST(NoiseRng, SameSeedSameSequence) {
+  NoiseRng a(42), b(42), c(43);
+  bool differs = false;
+  for (int i = 0; i < 1000; ++i) {
+    const double x = a.normal();
+    EXPECT_EQ(x, b.normal());
+    differs |= x != c.normal();
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(NoiseRng, Seed5UniformMomentsOver1e6Draws) {
+  NoiseRng r(5);
+  constexpr int kN = 1000000;
+  double s = 0, s2 = 0, lo = 1, hi = 0;
+  for (int i = 0; i < kN; ++i) {
+    const double u = r.uniform();
+    s += u;
+    s2 += u * u;
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+  }
+  const double mean = s / kN, var = s2 / kN - mean * mean;
+  EXPECT_NEAR(mean, 0.5, 4 * std::sqrt(1.0 / 12 / kN));
+  EXPECT_NEAR(var, 1.0 / 12, 1e-3);  // sd of the variance estimate ≈ 0.3e-4
+  EXPECT_GE(lo, 0.0);
+  EXPECT_LT(hi, 1.0);
+}
+
+// The ziggurat against the normal distribution it claims to draw: moments over 1e6 draws, and the
+// probability mass beyond ±1, ±2, ±3, beyond the ziggurat's tail start R = 3.654 and beyond 4,
+// each against P(|Z| > a) = erfc(a / √2) within 4 binomial standard deviations.
+TEST(NoiseRng, Seed7ZigguratMatchesTheNormalDistributionOver1e6Draws) {
+  NoiseRng r(7);
+  constexpr int kN = 1000000;
+  const double cuts[] = {0.5, 1.0, 2.0, 3.0, 3.6541528853610088, 4.0};
+  int beyond[6] = {0, 0, 0, 0, 0, 0};
+  int positive = 0;
+  double s = 0, s2 = 0, s4 = 0;
+  for (int i = 0; i < kN; ++i) {
+    const double x = r.normal(2.0, 3.0);
+    const double z = (x - 2.0) / 3.0;
+    s += x;
+    s2 += (x - 2.0) * (x - 2.0);
+    s4 += z * z * z * z;
+    positive += z > 0;
+    for (int k = 0; k < 6; ++k) beyond[k] += std::abs(z) > cuts[k];
+  }
+  EXPECT_NEAR(s / kN, 2.0, 4 * 3.0 / std::sqrt(kN));
+  EXPECT_NEAR(std::sqrt(s2 / kN), 3.0, 4 * 3.0 / std::sqrt(2.0 * kN));
+  EXPECT_NEAR(s4 / kN, 3.0, 4 * std::sqrt(96.0 / kN));  // E z⁴ = 3, Var z⁴ = 105 - 9 = 96
+  EXPECT_NEAR(positive, kN / 2, 4 * std::sqrt(kN / 4.0));
+  for (int k = 0; k < 6; ++k) {
+    const double p = std::erfc(cuts[k] / std::sqrt(2.0));
+    EXPECT_NEAR(beyond[k], p * kN, 4 * std::sqrt(kN * p * (1 - p)) + 1) << "beyond " << cuts[k];
+  }
+}
+
+TEST(NoiseRng, Seed3TailDrawsReachBeyondR) {
+  // The tail sampler must produce values beyond R = 3.654 on both sides (~2.6e-4 of all draws).
+  NoiseRng r(3);
+  double lo = 0, hi = 0;
+  for (int i = 0; i < 200000; ++i) {
+    const double z = r.normal();
+    lo = std::min(lo, z);
+    hi = std::max(hi, z);
+  }
+  EXPECT_GT(hi, 3.66);
+  EXPECT_LT(lo, -3.66);
 }
 
 TEST(Rng, DeriveSeedIsStableAndSpreads) {

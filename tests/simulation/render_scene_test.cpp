@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 
 #include "clothsense/core/error.hpp"
 
@@ -142,4 +143,136 @@ TEST(RenderScene, RejectsTextureWithoutUvs) {
   scene.objects.push_back(o);
   sim::Renderer renderer;
   EXPECT_THROW(renderer.render(scene, cs::core::Camera::kinect(), sim::overhead_pose(0, 0, 1)), cs::Error);
+}
+
+namespace {
+
+// A scene with everything the renderer draws: a textured table, tilted planes, vertex colours and hands.
+sim::RenderScene busy_scene() {
+  sim::RenderScene scene;
+  scene.objects.push_back(sim::make_table(1.5, 1.0, 3));
+  scene.objects.push_back(plane_object({0.1, 0.0, 0.15}, Eigen::Vector3d(0.5, 0.2, 1.0), 0.4, 1));
+  sim::RenderObject coloured = plane_object({-0.2, 0.1, 0.05}, Eigen::Vector3d(-0.1, 0.4, 1.0), 0.3, 2);
+  for (std::size_t v = 0; v < coloured.mesh.vertices.size(); ++v)
+    coloured.mesh.colors.push_back({static_cast<unsigned char>(40 * (v % 6)), 120, static_cast<unsigned char>(7 * v)});
+  scene.objects.push_back(coloured);
+  for (const auto& c : sim::make_hand({-0.1, -0.2, 0.25}, {-1.0, -0.5, 0.6})) scene.capsules.push_back(c);
+  return scene;
+}
+
+bool same_bytes(const cv::Mat& a, const cv::Mat& b) {
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  for (int y = 0; y < a.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), a.cols * a.elemSize()) != 0) return false;
+  return true;
+}
+
+void expect_same_render(const sim::RenderOutput& a, const sim::RenderOutput& b) {
+  EXPECT_TRUE(same_bytes(a.color, b.color));
+  EXPECT_TRUE(same_bytes(a.depth_m, b.depth_m));
+  EXPECT_TRUE(same_bytes(a.mask, b.mask));
+  EXPECT_TRUE(same_bytes(a.object, b.object));
+  EXPECT_TRUE(same_bytes(a.triangle, b.triangle));
+  EXPECT_TRUE(same_bytes(a.barycentric, b.barycentric));
+  EXPECT_TRUE(same_bytes(a.normal_camera, b.normal_camera));
+}
+
+// Distance from the ray o + s·d̂ (s ≥ 0) to the segment [a, b]: the minimum over the segment of the
+// point-to-ray distance, by golden-section search (the distance is convex along the segment).
+double ray_segment_distance(const Eigen::Vector3d& o, const Eigen::Vector3d& d_unit, const Eigen::Vector3d& a,
+                            const Eigen::Vector3d& b) {
+  auto dist = [&](double s) {
+    const Eigen::Vector3d p = a + s * (b - a);
+    const double along = std::max(0.0, (p - o).dot(d_unit));
+    return (o + along * d_unit - p).norm();
+  };
+  double lo = 0, hi = 1;
+  const double g = (std::sqrt(5.0) - 1) / 2;
+  for (int i = 0; i < 50; ++i) {  // 0.618^50 ≈ 4e-11 of the segment
+    const double m1 = hi - g * (hi - lo), m2 = lo + g * (hi - lo);
+    if (dist(m1) < dist(m2)) {
+      hi = m2;
+    } else {
+      lo = m1;
+    }
+  }
+  return dist(0.5 * (lo + hi));
+}
+
+}  // namespace
+
+TEST(RenderScene, SameSceneSameBytesAtOneAndTwoThreads) {
+  const sim::RenderScene scene = busy_scene();
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::RenderOptions one, two, three;
+  one.threads = 1;
+  two.threads = 2;
+  three.threads = 3;
+  const sim::RenderOutput a = sim::Renderer(one).render(scene, cam, T);
+  const sim::RenderOutput b = sim::Renderer(two).render(scene, cam, T);
+  const sim::RenderOutput c = sim::Renderer(three).render(scene, cam, T);
+  const sim::RenderOutput again = sim::Renderer(one).render(scene, cam, T);
+  expect_same_render(a, b);
+  expect_same_render(a, c);
+  expect_same_render(a, again);
+  EXPECT_GT(cv::countNonZero(a.mask == sim::kMaskSkin), 100);
+  EXPECT_GT(cv::countNonZero(a.mask == 2), 100);  // the vertex-coloured plane is in view
+}
+
+TEST(RenderScene, OddImageSizeRendersEveryPixel) {
+  // 4 × 4 ray packets: an image whose sides are not multiples of 4 still gets every pixel, and the same
+  // pixels as the matching crop of a larger image with the same principal point.
+  const sim::RenderScene scene = busy_scene();
+  cs::core::Camera big = cs::core::Camera::kinect();
+  cs::core::Camera odd = big;
+  odd.width = 637;
+  odd.height = 479;
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::Renderer renderer;
+  const sim::RenderOutput a = renderer.render(scene, big, T);
+  const sim::RenderOutput b = renderer.render(scene, odd, T);
+  const cv::Rect crop(0, 0, odd.width, odd.height);
+  EXPECT_TRUE(same_bytes(a.depth_m(crop).clone(), b.depth_m));
+  EXPECT_TRUE(same_bytes(a.color(crop).clone(), b.color));
+  EXPECT_TRUE(same_bytes(a.mask(crop).clone(), b.mask));
+}
+
+TEST(RenderScene, CapsuleMaskMatchesRaySegmentDistance) {
+  // Oracle: a ray meets a capsule iff it passes within the radius of its axis segment. Capsules in the
+  // middle of the view, across the image border, and one reaching behind the camera (the whole image is
+  // then searched), over nothing but sky.
+  sim::RenderScene scene;
+  const Eigen::Isometry3d T = sim::overhead_pose(0.0, 0.0, 1.0);
+  sim::Capsule mid, border, behind;
+  mid.a = {-0.1, 0.05, 0.3};
+  mid.b = {0.12, -0.04, 0.45};
+  mid.radius_m = 0.03;
+  border.a = {0.45, 0.2, 0.1};
+  border.b = {0.8, 0.35, 0.2};
+  border.radius_m = 0.05;
+  behind.a = {-0.2, -0.15, 0.5};
+  behind.b = {-0.3, -0.25, 1.4};  // the far end lies above the camera (z = 1)
+  behind.radius_m = 0.02;
+  scene.capsules = {mid, border, behind};
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  sim::Renderer renderer;
+  const sim::RenderOutput out = renderer.render(scene, cam, T);
+  constexpr double kBoundaryTolM = 1e-6;  // rays this close to the surface may go either way
+  int hits = 0, mismatches = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      const Eigen::Vector3d d = (T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0)).normalized();
+      bool inside = false, unsure = false;
+      for (const auto& c : scene.capsules) {
+        const double gap = ray_segment_distance(T.translation(), d, c.a, c.b) - c.radius_m;
+        inside |= gap < 0;
+        unsure |= std::abs(gap) < kBoundaryTolM;
+      }
+      const bool skin = out.mask.at<std::uint8_t>(y, x) == sim::kMaskSkin;
+      hits += skin;
+      if (!unsure && skin != inside) ++mismatches;
+    }
+  EXPECT_EQ(mismatches, 0);
+  EXPECT_GT(hits, 1000);
 }

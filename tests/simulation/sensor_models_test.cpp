@@ -217,3 +217,78 @@ TEST(SideCamera, SilhouetteOfAHangingSheetInFrontOfPlainBackdrop) {
   const sim::SideView side = sim::capture_side_view(renderer, scene, {2.0, 0.0, 1.0}, M_PI / 2, o, rng);
   EXPECT_LT(cv::countNonZero(side.silhouette), area / 20);
 }
+
+TEST(KinectModel, ColourNoiseIsTheRoundedGaussian_Seed13) {
+  // A flat grey plane lit head-on: every pixel's true colour is v = 128 in each channel; the noisy colour is
+  // v + round(σz). Oracle: P(k) = Φ((k + ½)/σ) − Φ((k − ½)/σ) for the 921 600 channel values, each class
+  // within 4 binomial standard deviations, and the variance σ² + 1/12 (Sheppard's correction).
+  sim::RenderScene scene;
+  scene.objects.push_back(fronto_plane(1.5, 20.0, 1, {128, 128, 128}));
+  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
+  scene.light.ambient = 0.5;
+  scene.light.diffuse = 0.5;
+  sim::Renderer renderer;
+  sim::KinectOptions o;
+  o.color_noise_sigma = 3.0;
+  cs::core::Rng rng(13);
+  const auto cap = sim::capture_rgbd(renderer, scene, kCam, o, rng);
+  ASSERT_EQ(cap.truth.color.at<cv::Vec3b>(240, 320), cv::Vec3b(128, 128, 128));
+  std::vector<double> counts(61, 0.0);
+  double n = 0, s = 0, s2 = 0;
+  for (int y = 0; y < 480; ++y)
+    for (int x = 0; x < 640; ++x)
+      for (int c = 0; c < 3; ++c) {
+        const int k = cap.frame.color.at<cv::Vec3b>(y, x)[c] - cap.truth.color.at<cv::Vec3b>(y, x)[c];
+        ASSERT_LE(std::abs(k), 30);
+        counts[k + 30] += 1;
+        n += 1;
+        s += k;
+        s2 += double(k) * k;
+      }
+  const double sigma = o.color_noise_sigma;
+  auto Phi = [&](double v) { return 0.5 * std::erfc(-v / (sigma * std::sqrt(2.0))); };
+  for (int k = -12; k <= 12; ++k) {
+    const double p = Phi(k + 0.5) - Phi(k - 0.5);
+    EXPECT_NEAR(counts[k + 30], n * p, 4 * std::sqrt(n * p * (1 - p)) + 1) << "k = " << k;
+  }
+  const double mean = s / n, var = s2 / n - mean * mean;
+  EXPECT_NEAR(mean, 0.0, 4 * sigma / std::sqrt(n));
+  EXPECT_NEAR(var, sigma * sigma + 1.0 / 12, 0.05);  // sd of the variance estimate ≈ 0.013
+}
+
+TEST(KinectModel, ColourNoiseSaturatesAtBlackAndWhite_Seed2) {
+  sim::RenderScene scene;
+  scene.objects.push_back(fronto_plane(1.5, 20.0, 1, {0, 255, 0}));
+  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
+  scene.light.ambient = 0.5;
+  scene.light.diffuse = 0.5;
+  sim::Renderer renderer;
+  sim::KinectOptions o;
+  cs::core::Rng rng(2);
+  const auto cap = sim::capture_rgbd(renderer, scene, kCam, o, rng);
+  // Half of the noise pushes below 0 or above 255 and is clipped: the mean moves inwards by σ/√(2π).
+  constexpr double kShiftTol = 0.05;
+  const cv::Scalar mean = cv::mean(cap.frame.color);
+  const double shift = o.color_noise_sigma / std::sqrt(2 * M_PI);
+  EXPECT_NEAR(mean[0], shift, kShiftTol);
+  EXPECT_NEAR(mean[1], 255 - shift, kShiftTol);
+}
+
+TEST(KinectModel, SameBytesAtOneAndTwoRenderThreads_Seed21) {
+  sim::RenderScene scene;
+  scene.objects.push_back(sim::make_table(3, 3, 2));
+  scene.objects.push_back(fronto_plane(2.2, 0.5, 1));
+  for (const auto& c : sim::make_hand({0.1, -0.1, 1.2}, {1.0, 0.3, 0.4})) scene.capsules.push_back(c);
+  sim::RenderOptions one, two;
+  one.threads = 1;
+  two.threads = 2;
+  const sim::Renderer r1(one), r2(two);
+  const sim::KinectOptions o;
+  cs::core::Rng a(21), b(21);
+  const auto fa = sim::capture_rgbd(r1, scene, kCam, o, a);
+  const auto fb = sim::capture_rgbd(r2, scene, kCam, o, b);
+  EXPECT_EQ(cv::norm(fa.frame.depth_m, fb.frame.depth_m, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(fa.frame.color, fb.frame.color, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(fa.mask, fb.mask, cv::NORM_INF), 0.0);
+  EXPECT_EQ(a.next_u64(), b.next_u64());  // the caller's stream moved on by the same draws
+}

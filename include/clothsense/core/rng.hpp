@@ -46,6 +46,51 @@ class Rng {
   double spare_ = 0.0;
 };
 
+/// A fast generator for bulk noise (a sensor image draws about a million normals per frame), seeded
+/// once per image row or frame from an Rng. Same seed, same sequence on every machine.
+///
+/// Engine: xoshiro256++ [Blackman18], state filled by SplitMix64 from the seed. Normals: the
+/// 256-layer ziggurat [Marsaglia00] (one 64-bit draw for 99 % of variates, the tail beyond
+/// R = 3.654 by Marsaglia's exponential rejection), so no log/sin/cos on the common path.
+class NoiseRng {
+ public:
+  explicit NoiseRng(std::uint64_t seed);
+
+  /// Uniform 64-bit integer (xoshiro256++).
+  std::uint64_t next_u64() {
+    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
+    const std::uint64_t t = s_[1] << 17;
+    s_[2] ^= s_[0];
+    s_[3] ^= s_[1];
+    s_[1] ^= s_[2];
+    s_[0] ^= s_[3];
+    s_[2] ^= t;
+    s_[3] = rotl(s_[3], 45);
+    return result;
+  }
+  /// Uniform in [0, 1).
+  double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
+  /// Standard normal N(0, 1) (ziggurat).
+  double normal() {
+    const std::uint64_t bits = next_u64();
+    const int layer = static_cast<int>(bits & 0xff);
+    // u uniform in [-1, 1) from the top 53 bits, independent of the layer's low 8 bits.
+    const double u = static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;
+    const double x = u * zig_x_[layer];
+    if ((x < 0 ? -x : x) < zig_x_[layer + 1]) return x;  // inside the layer's core rectangle
+    return normal_slow(layer, x);
+  }
+  /// Normal with the given mean and standard deviation.
+  double normal(double mean, double stddev) { return mean + stddev * normal(); }
+
+ private:
+  static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  double normal_slow(int layer, double x);
+  std::uint64_t s_[4];
+  const double* zig_x_;  ///< 257 layer edges x_0 > x_1 = R > ... > x_256 = 0
+  const double* zig_f_;  ///< exp(-x_i² / 2)
+};
+
 /// Mixes a base seed with an item index into a new seed (SplitMix64), so item i of a dataset has
 /// the same seed however many items are generated and in whatever order.
 std::uint64_t derive_seed(std::uint64_t base_seed, std::uint64_t index);
