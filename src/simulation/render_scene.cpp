@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
 #include <thread>
 
 #include "clothsense/core/error.hpp"
@@ -107,8 +108,33 @@ std::optional<std::string> RenderOptions::validate() const {
   return std::nullopt;
 }
 
+namespace {
+
+/// Output images of earlier renders that their callers have released, for reuse: a 640×480 render writes
+/// 11 MB, and fresh pages from the system cost more than the ray cast (the allocator returns freed blocks
+/// this large to the system). An image is reused only when the pool holds its one reference.
+class ImagePool {
+ public:
+  cv::Mat take(int rows, int cols, int type) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (cv::Mat& m : images_)
+      if (m.rows == rows && m.cols == cols && m.type() == type && CV_XADD(&m.u->refcount, 0) == 1) return m;
+    cv::Mat fresh(rows, cols, type);
+    if (images_.size() < kMaxImages) images_.push_back(fresh);
+    return fresh;
+  }
+
+ private:
+  static constexpr std::size_t kMaxImages = 28;  ///< the 7 images of 4 renders in flight (a stereo + RGB-D capture)
+  std::mutex mutex_;
+  std::vector<cv::Mat> images_;
+};
+
+}  // namespace
+
 struct Renderer::Impl {
   RTCDevice device = nullptr;
+  ImagePool pool;
 };
 
 Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
@@ -183,6 +209,7 @@ class EmbreeScene {
 /// has them, else area-weighted ones), and whether its albedo comes from vertex colours.
 struct ObjectShading {
   std::vector<Eigen::Vector3f> normals;
+  bool textured = false;
   bool vertex_colors = false;
 };
 
@@ -190,6 +217,7 @@ std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth)
   std::vector<ObjectShading> shading(scene.objects.size());
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
+    shading[i].textured = !scene.objects[i].texture.empty();
     shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
     if (!smooth) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
@@ -233,18 +261,18 @@ PixelRect capsule_screen_rect(const Capsule& c, const core::Camera& cam, const E
   return r;
 }
 
-RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera) {
+RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool) {
   RenderOutput out;
   out.camera = camera;
   out.T_world_camera = T_world_camera;
   const int W = camera.width, H = camera.height;
-  out.color.create(H, W, CV_8UC3);
-  out.depth_m.create(H, W, CV_32F);
-  out.mask.create(H, W, CV_8U);
-  out.object.create(H, W, CV_32S);
-  out.triangle.create(H, W, CV_32S);
-  out.barycentric.create(H, W, CV_32FC2);
-  out.normal_camera.create(H, W, CV_32FC3);
+  out.color = pool.take(H, W, CV_8UC3);
+  out.depth_m = pool.take(H, W, CV_32F);
+  out.mask = pool.take(H, W, CV_8U);
+  out.object = pool.take(H, W, CV_32S);
+  out.triangle = pool.take(H, W, CV_32S);
+  out.barycentric = pool.take(H, W, CV_32FC2);
+  out.normal_camera = pool.take(H, W, CV_32FC3);
   return out;
 }
 
@@ -294,52 +322,6 @@ void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& 
   }
 }
 
-/// What the surface looks like at a hit: unit normal (not yet facing the camera), albedo (BGR) and instance id.
-struct SurfaceSample {
-  Eigen::Vector3f n;
-  cv::Vec3f albedo;
-  std::uint8_t id;
-};
-
-SurfaceSample sample_surface(const RenderScene& scene, const std::vector<ObjectShading>& shading, bool smooth_normals,
-                             const RayHit& hit, const Eigen::Vector3d& p) {
-  const int n_objects = static_cast<int>(scene.objects.size());
-  SurfaceSample s;
-  if (hit.object >= n_objects) {
-    const Capsule& c = scene.capsules[hit.object - n_objects];
-    s.n = capsule_normal(p, c).cast<float>();
-    s.albedo = cv::Vec3f(c.color[0], c.color[1], c.color[2]);
-    s.id = c.instance_id;
-    return s;
-  }
-  const RenderObject& o = scene.objects[hit.object];
-  const ObjectShading& sh = shading[hit.object];
-  const core::Mesh& m = o.mesh;
-  const auto& f = m.faces[hit.triangle];
-  const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
-              w2 = static_cast<float>(hit.v);
-  Eigen::Vector3f& n = s.n;
-  if (smooth_normals) {
-    n = w0 * sh.normals[f[0]] + w1 * sh.normals[f[1]] + w2 * sh.normals[f[2]];
-  } else {
-    n = (m.vertices[f[1]] - m.vertices[f[0]]).cross(m.vertices[f[2]] - m.vertices[f[0]]);
-  }
-  const float len = n.norm();
-  n = len > 0 ? Eigen::Vector3f(n / len) : Eigen::Vector3f::UnitZ();
-  if (!o.texture.empty()) {
-    const Eigen::Vector2f uv = w0 * m.uvs[f[0]] + w1 * m.uvs[f[1]] + w2 * m.uvs[f[2]];
-    s.albedo = sample_bilinear(o.texture, uv.x(), uv.y());
-  } else if (sh.vertex_colors) {
-    // Vertex colours are RGB; the images are BGR.
-    for (int c = 0; c < 3; ++c)
-      s.albedo[2 - c] = w0 * m.colors[f[0]][c] + w1 * m.colors[f[1]][c] + w2 * m.colors[f[2]][c];
-  } else {
-    s.albedo = cv::Vec3f(o.color[0], o.color[1], o.color[2]);
-  }
-  s.id = o.instance_id;
-  return s;
-}
-
 /// What every pixel of one render shares.
 struct FrameSetup {
   const RenderScene& scene;
@@ -354,58 +336,70 @@ struct FrameSetup {
 };
 
 /// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
-Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
+inline Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
   return f.R * Eigen::Vector3d((x - f.camera.cx) / f.camera.fx, (y - f.camera.cy) / f.camera.fy, 1.0);
 }
 
-void write_pixel(const FrameSetup& f, int x, int y, const Eigen::Vector3d& d, RayHit hit, RenderOutput& out) {
-  if (!f.capsule_rects.empty()) intersect_capsules(f.scene, f.capsule_rects, x, y, f.origin, d, hit);
-  if (hit.object < 0) {
-    out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-    out.depth_m.ptr<float>(y)[x] = 0.0f;
-    out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-    out.object.ptr<int>(y)[x] = -1;
-    out.triangle.ptr<int>(y)[x] = -1;
-    out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-    out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
-    return;
+/// The surface normal at a hit, not normalised and not yet facing the camera.
+Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& p) {
+  const int n_objects = static_cast<int>(f.scene.objects.size());
+  if (hit.object >= n_objects) return capsule_normal(p, f.scene.capsules[hit.object - n_objects]).cast<float>();
+  const core::Mesh& m = f.scene.objects[hit.object].mesh;
+  const auto& face = m.faces[hit.triangle];
+  if (!f.smooth_normals)
+    return (m.vertices[face[1]] - m.vertices[face[0]]).cross(m.vertices[face[2]] - m.vertices[face[0]]);
+  const std::vector<Eigen::Vector3f>& n = f.shading[hit.object].normals;
+  const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
+              w2 = static_cast<float>(hit.v);
+  return w0 * n[face[0]] + w1 * n[face[1]] + w2 * n[face[2]];
+}
+
+/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour.
+cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
+  const int n_objects = static_cast<int>(f.scene.objects.size());
+  if (hit.object >= n_objects) {
+    const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
+    return cv::Vec3f(c[0], c[1], c[2]);
   }
-  const Eigen::Vector3d p = f.origin + hit.t * d;
-  SurfaceSample s = sample_surface(f.scene, f.shading, f.smooth_normals, hit, p);
-  if (s.n.dot(d.cast<float>()) > 0) s.n = -s.n;  // two-sided: the normal faces the camera
-  // colour = albedo · (ambient + diffuse · max(0, n·l))
-  const float shade = static_cast<float>(f.scene.light.ambient) +
-                      static_cast<float>(f.scene.light.diffuse) * std::max(0.0f, s.n.dot(f.to_light));
-  cv::Vec3b col;
-  for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(s.albedo[c] * shade);
-  const Eigen::Vector3f n_cam = f.R.transpose().cast<float>() * s.n;
-  out.color.ptr<cv::Vec3b>(y)[x] = col;
-  out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit.t);
-  out.mask.ptr<std::uint8_t>(y)[x] = s.id;
-  out.object.ptr<int>(y)[x] = hit.object;
-  out.triangle.ptr<int>(y)[x] = hit.triangle;
-  out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit.u), static_cast<float>(hit.v));
-  out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+  const RenderObject& o = f.scene.objects[hit.object];
+  const core::Mesh& m = o.mesh;
+  const auto& face = m.faces[hit.triangle];
+  const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
+              w2 = static_cast<float>(hit.v);
+  if (f.shading[hit.object].textured) {
+    const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
+    return sample_bilinear(o.texture, uv.x(), uv.y());
+  }
+  if (f.shading[hit.object].vertex_colors) {
+    // Vertex colours are RGB; the images are BGR.
+    cv::Vec3f a;
+    for (int c = 0; c < 3; ++c) a[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
+    return a;
+  }
+  return cv::Vec3f(o.color[0], o.color[1], o.color[2]);
 }
 
 /// Primary rays are cast as coherent packets of 16 over 4 × 4 pixel tiles. The tiling is fixed by the image
-/// alone, so every ray meets the same packet whatever the thread count.
+/// alone, so every ray meets the same packet whatever the thread count. Each stage below runs over all 16
+/// lanes before the next, so the CPU overlaps the lanes' independent arithmetic.
 constexpr int kTileSide = 4;
+constexpr int kLanes = kTileSide * kTileSide;
 
 void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   const int W = f.camera.width, H = f.camera.height;
-  alignas(64) int valid[16];
+  alignas(64) int valid[kLanes];
+  Eigen::Vector3d d[kLanes];
   RTCRayHit16 rh;
-  for (int i = 0; i < 16; ++i) {
+  for (int i = 0; i < kLanes; ++i) {
     const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
     valid[i] = x < W && y < H ? -1 : 0;
-    const Eigen::Vector3d d = pixel_ray(f, std::min(x, W - 1), std::min(y, H - 1));
+    d[i] = pixel_ray(f, std::min(x, W - 1), std::min(y, H - 1));
     rh.ray.org_x[i] = static_cast<float>(f.origin.x());
     rh.ray.org_y[i] = static_cast<float>(f.origin.y());
     rh.ray.org_z[i] = static_cast<float>(f.origin.z());
-    rh.ray.dir_x[i] = static_cast<float>(d.x());
-    rh.ray.dir_y[i] = static_cast<float>(d.y());
-    rh.ray.dir_z[i] = static_cast<float>(d.z());
+    rh.ray.dir_x[i] = static_cast<float>(d[i].x());
+    rh.ray.dir_y[i] = static_cast<float>(d[i].y());
+    rh.ray.dir_z[i] = static_cast<float>(d[i].z());
     rh.ray.tnear[i] = 0.0f;
     rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
     rh.ray.time[i] = 0.0f;
@@ -420,20 +414,70 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
   rtcIntersect16(valid, f.rtc_scene, &ctx, &rh);
-  for (int i = 0; i < 16; ++i) {
+
+  // Hits, refined in double precision; then capsules in front of them.
+  RayHit hit[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    hit[i].object = static_cast<int>(rh.hit.geomID[i]);
+    hit[i].triangle = static_cast<int>(rh.hit.primID[i]);
+    hit[i].t = rh.ray.tfar[i];
+    hit[i].u = rh.hit.u[i];
+    hit[i].v = rh.hit.v[i];
+    refine_triangle_hit(f.scene.objects[hit[i].object].mesh, f.origin, d[i], hit[i]);
+  }
+  if (!f.capsule_rects.empty())
+    for (int i = 0; i < kLanes; ++i)
+      if (valid[i])
+        intersect_capsules(f.scene, f.capsule_rects, x0 + (i % kTileSide), y0 + (i / kTileSide), f.origin, d[i], hit[i]);
+
+  // Surface normals and albedos; the normals are made unit in a pass of their own.
+  Eigen::Vector3f n[kLanes];
+  cv::Vec3f albedo[kLanes];
+  float len[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    if (hit[i].object < 0) {
+      n[i] = Eigen::Vector3f::UnitZ();
+      albedo[i] = cv::Vec3f(0, 0, 0);
+      continue;
+    }
+    n[i] = surface_normal(f, hit[i], f.origin + hit[i].t * d[i]);
+    albedo[i] = surface_albedo(f, hit[i]);
+  }
+  for (int i = 0; i < kLanes; ++i) len[i] = std::sqrt(n[i].x() * n[i].x() + n[i].y() * n[i].y() + n[i].z() * n[i].z());
+  for (int i = 0; i < kLanes; ++i) n[i] = len[i] > 0 ? Eigen::Vector3f(n[i] / len[i]) : Eigen::Vector3f::UnitZ();
+
+  // Shading and the writes: colour = albedo · (ambient + diffuse · max(0, n·l)).
+  const Eigen::Matrix3f Rt = f.R.transpose().cast<float>();
+  const float ambient = static_cast<float>(f.scene.light.ambient), diffuse = static_cast<float>(f.scene.light.diffuse);
+  for (int i = 0; i < kLanes; ++i) {
     if (!valid[i]) continue;
     const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
-    const Eigen::Vector3d d = pixel_ray(f, x, y);
-    RayHit hit;
-    if (rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) {
-      hit.object = static_cast<int>(rh.hit.geomID[i]);
-      hit.triangle = static_cast<int>(rh.hit.primID[i]);
-      hit.t = rh.ray.tfar[i];
-      hit.u = rh.hit.u[i];
-      hit.v = rh.hit.v[i];
-      refine_triangle_hit(f.scene.objects[hit.object].mesh, f.origin, d, hit);
+    if (hit[i].object < 0) {
+      out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
+      out.depth_m.ptr<float>(y)[x] = 0.0f;
+      out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
+      out.object.ptr<int>(y)[x] = -1;
+      out.triangle.ptr<int>(y)[x] = -1;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
+      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+      continue;
     }
-    write_pixel(f, x, y, d, hit, out);
+    Eigen::Vector3f ni = n[i];
+    if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
+    const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
+    cv::Vec3b col;
+    for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
+    const Eigen::Vector3f n_cam = Rt * ni;
+    const int n_objects = static_cast<int>(f.scene.objects.size());
+    out.color.ptr<cv::Vec3b>(y)[x] = col;
+    out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
+    out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
+                                                                 : f.scene.capsules[hit[i].object - n_objects].instance_id;
+    out.object.ptr<int>(y)[x] = hit[i].object;
+    out.triangle.ptr<int>(y)[x] = hit[i].triangle;
+    out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
+    out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
   }
 }
 
@@ -473,7 +517,7 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                options_.smooth_normals};
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
-  RenderOutput out = allocate_output(camera, T_world_camera);
+  RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
   const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
   for_each_band(tiles_y, options_.threads, [&](int ty) {

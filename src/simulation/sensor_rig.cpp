@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
+#include <vector>
 
 #include "clothsense/core/error.hpp"
 
@@ -35,6 +37,31 @@ cv::Vec3b mean_garment_color(const core::Mesh& mesh, const cv::Mat& texture) {
           cv::saturate_cast<std::uint8_t>(sum[2] / n)};
 }
 
+// The textured table top of make_table: its texture (sines of every texel) depends only on the size and the
+// seed and costs more to draw than a frame's ray cast, so the last few are kept; each scene gets its own copy.
+RenderObject table_top(double size_x_m, double size_y_m, std::uint64_t seed) {
+  struct Entry {
+    double size_x_m, size_y_m;
+    std::uint64_t seed;
+    RenderObject top;
+  };
+  constexpr std::size_t kKept = 4;
+  static std::mutex mutex;
+  static std::vector<Entry> kept;
+  std::lock_guard<std::mutex> lock(mutex);
+  auto it = std::find_if(kept.begin(), kept.end(), [&](const Entry& e) {
+    return e.size_x_m == size_x_m && e.size_y_m == size_y_m && e.seed == seed;
+  });
+  if (it == kept.end()) {
+    if (kept.size() == kKept) kept.erase(kept.begin());
+    kept.push_back({size_x_m, size_y_m, seed, make_table(size_x_m, size_y_m, seed)});
+    it = kept.end() - 1;
+  }
+  RenderObject top = it->top;
+  top.texture = it->top.texture.clone();
+  return top;
+}
+
 }  // namespace
 
 std::uint8_t garment_mask_id(int index) {
@@ -51,7 +78,7 @@ RenderScene scene_from_world(const ClothWorld& world, const WorldSceneOptions& o
   const double w = t.x_max - t.x_min, d = t.y_max - t.y_min, cx = 0.5 * (t.x_min + t.x_max),
                cy = 0.5 * (t.y_min + t.y_max);
   // Table top (z = 0) with its texture; the four sides in the top's mean colour; then the floor.
-  RenderObject top = make_table(w, d, o.table_texture_seed);
+  RenderObject top = table_top(w, d, o.table_texture_seed);
   for (auto& v : top.mesh.vertices) v += Eigen::Vector3f(static_cast<float>(cx), static_cast<float>(cy), 0.0f);
   const cv::Scalar mean = cv::mean(top.texture);
   s.objects.push_back(top);
