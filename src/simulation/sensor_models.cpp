@@ -80,23 +80,36 @@ class RoundedGaussian {
 // Noise streams: one draw from the caller's Rng seeds a frame; row y of the frame has its own
 // generator NoiseRng(derive_seed(frame_seed, y)), so the noise of a row does not depend on the
 // order in which rows are processed.
-void add_color_noise(cv::Mat& bgr, double sigma, core::Rng& rng) {
-  if (sigma <= 0) return;
+/// dst = src + per-channel noise of σ levels (saturated); dst may be src.
+void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& rng) {
+  if (sigma <= 0) {
+    if (dst.data != src.data) src.copyTo(dst);
+    return;
+  }
+  dst.create(src.size(), src.type());
   const std::uint64_t frame_seed = rng.next_u64();
   const RoundedGaussian noise(sigma);
-  const int n = bgr.cols * bgr.channels();
-  for (int y = 0; y < bgr.rows; ++y) {
+  const int n = src.cols * src.channels();
+  for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
-    std::uint8_t* row = bgr.ptr<std::uint8_t>(y);
+    const std::uint8_t* in = src.ptr<std::uint8_t>(y);
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
     int i = 0;
     for (; i + 1 < n; i += 2) {
       const std::uint64_t r = row_rng.next_u64();
-      row[i] = cv::saturate_cast<std::uint8_t>(row[i] + noise.sample(static_cast<std::uint32_t>(r >> 32)));
-      row[i + 1] = cv::saturate_cast<std::uint8_t>(row[i + 1] + noise.sample(static_cast<std::uint32_t>(r)));
+      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(r >> 32)));
+      out[i + 1] = cv::saturate_cast<std::uint8_t>(in[i + 1] + noise.sample(static_cast<std::uint32_t>(r)));
     }
     if (i < n)
-      row[i] = cv::saturate_cast<std::uint8_t>(row[i] + noise.sample(static_cast<std::uint32_t>(row_rng.next_u64() >> 32)));
+      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(row_rng.next_u64() >> 32)));
   }
+}
+
+void add_color_noise(cv::Mat& bgr, double sigma, core::Rng& rng) { add_color_noise(bgr, bgr, sigma, rng); }
+
+/// std::round (halves away from zero) without the library call for the usual non-negative argument.
+inline double round_half_away(double v) {
+  return v >= 0 && v < 9e15 ? static_cast<double>(static_cast<std::int64_t>(v + 0.5)) : std::round(v);
 }
 
 void check_truth_camera(const RenderOutput& truth, const core::Camera& camera, const std::string& where) {
@@ -126,6 +139,7 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const core::Camera& cam = o.camera;
   const int W = cam.width, H = cam.height;
   const double cos_grazing = std::cos(o.grazing_max_deg * kPi / 180.0);
+  const double cos2_grazing = cos_grazing * cos_grazing;
   core::RgbdFrame frame;
   frame.camera = cam;
   frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
@@ -149,20 +163,23 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
       if ((x + 1 < W && is_edge(zr[x + 1])) || (x > 0 && is_edge(zr[x - 1])) || (zd && is_edge(zd[x])) ||
           (zu && is_edge(zu[x])))
         continue;
-      // Holes at grazing angles: cos θ = |n · r̂| with r̂ the unit viewing ray.
+      // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray, compared squared.
       const double rx = (x - cam.cx) / cam.fx;
       const cv::Vec3f& n = nr[x];
-      const double cos_theta = std::abs(n[0] * rx + n[1] * ry + n[2]) / std::sqrt(rx * rx + ry * ry + 1.0);
-      if (cos_theta < cos_grazing) continue;
+      const double n_dot_r = n[0] * rx + n[1] * ry + n[2];
+      if (n_dot_r * n_dot_r < cos2_grazing * (rx * rx + ry * ry + 1.0)) continue;
       double zm = zt;
       if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
-      if (o.quantisation_m > 0) zm = std::round(zm / o.quantisation_m) * o.quantisation_m;
+      if (o.quantisation_m > 0) zm = round_half_away(zm / o.quantisation_m) * o.quantisation_m;
       if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
       out[x] = static_cast<float>(zm);
     }
   }
-  frame.color = truth.color.clone();
-  if (o.noise) add_color_noise(frame.color, o.color_noise_sigma, rng);
+  if (o.noise) {
+    add_color_noise(truth.color, frame.color, o.color_noise_sigma, rng);
+  } else {
+    frame.color = truth.color.clone();
+  }
   return frame;
 }
 
@@ -195,13 +212,13 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   const Eigen::Isometry3d T_world_right = T_world_left * Eigen::Translation3d(o.baseline_m, 0.0, 0.0);
   p.truth_left = renderer.render(scene, o.camera, T_world_left);
   const RenderOutput right = renderer.render(scene, o.camera, T_world_right);
-  p.left = p.truth_left.color.clone();
-  p.right = right.color.clone();
   // The right camera's photometric response differs: I_r' = gain · I_r + offset [Diss §3.2.2].
-  p.right.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
+  right.color.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
   if (o.noise) {
-    add_color_noise(p.left, o.image_noise_sigma, rng);
+    add_color_noise(p.truth_left.color, p.left, o.image_noise_sigma, rng);
     add_color_noise(p.right, o.image_noise_sigma, rng);
+  } else {
+    p.left = p.truth_left.color.clone();
   }
   p.depth_m = p.truth_left.depth_m.clone();
   p.mask = p.truth_left.mask.clone();
@@ -251,11 +268,12 @@ SideView capture_side_view(const Renderer& renderer, const RenderScene& scene, c
   bg.objects.push_back(backdrop);
   const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera);
   const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera);
-  v.color = out.color.clone();
-  v.background = back.color.clone();
   if (o.noise) {
-    add_color_noise(v.color, o.color_noise_sigma, rng);
-    add_color_noise(v.background, o.color_noise_sigma, rng);
+    add_color_noise(out.color, v.color, o.color_noise_sigma, rng);
+    add_color_noise(back.color, v.background, o.color_noise_sigma, rng);
+  } else {
+    v.color = out.color.clone();
+    v.background = back.color.clone();
   }
   v.mask = out.mask.clone();
   v.depth_m = out.depth_m.clone();
