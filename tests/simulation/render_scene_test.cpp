@@ -276,3 +276,27 @@ TEST(RenderScene, CapsuleMaskMatchesRaySegmentDistance) {
   EXPECT_EQ(mismatches, 0);
   EXPECT_GT(hits, 1000);
 }
+
+TEST(RenderScene, ARenderHeldByTheCallerIsNeverReusedForTheNext) {
+  // The renderer recycles output images only once their caller has let go of them.
+  const sim::RenderScene busy = busy_scene();
+  sim::RenderScene plain;
+  plain.objects.push_back(plane_object({0, 0, 0}, Eigen::Vector3d::UnitZ(), 4.0, 9));
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::Renderer renderer;
+  sim::RenderOutput held = renderer.render(busy, cam, T);
+  const cv::Mat depth_copy = held.depth_m.clone(), color_copy = held.color.clone();
+  for (int k = 0; k < 3; ++k) {
+    sim::RenderOutput other = renderer.render(plain, cam, T);
+    EXPECT_EQ(other.mask.at<std::uint8_t>(240, 320), 9);
+    EXPECT_NE(other.depth_m.data, held.depth_m.data);
+  }
+  EXPECT_TRUE(same_bytes(held.depth_m, depth_copy));
+  EXPECT_TRUE(same_bytes(held.color, color_copy));
+  // Released images are reused and fully rewritten.
+  held = sim::RenderOutput();
+  const sim::RenderOutput again = renderer.render(busy, cam, T);
+  EXPECT_TRUE(same_bytes(again.depth_m, depth_copy));
+  EXPECT_TRUE(same_bytes(again.color, color_copy));
+}

@@ -111,3 +111,18 @@ TEST(SensorRig, SimCameraStreamsTheCurrentWorld_Seed9) {
   // The towel fell towards the table: the depth at the centre grew.
   EXPECT_GT(f1->depth_m.at<float>(240, 320), f0->depth_m.at<float>(240, 320) + 0.05f);
 }
+
+TEST(SensorRig, EverySceneOwnsItsTableTexture) {
+  // scene_from_world keeps the table textures it has drawn; a scene that paints on its copy leaves the next alone.
+  sim::ClothWorld world;
+  sim::RenderScene a = sim::scene_from_world(world);
+  const cv::Mat original = a.objects[0].texture.clone();
+  a.objects[0].texture.setTo(cv::Scalar(1, 2, 3));
+  const sim::RenderScene b = sim::scene_from_world(world);
+  ASSERT_EQ(b.objects[0].kind, sim::SurfaceKind::kTable);
+  EXPECT_EQ(cv::norm(b.objects[0].texture, original, cv::NORM_INF), 0.0);
+  // The kept texture is the one make_table draws.
+  const sim::RenderObject fresh = sim::make_table(world.table().x_max - world.table().x_min,
+                                                  world.table().y_max - world.table().y_min, 1);
+  EXPECT_EQ(cv::norm(fresh.texture, original, cv::NORM_INF), 0.0);
+}
