@@ -4,6 +4,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <vector>
 
 #include "clothsense/core/error.hpp"
 
@@ -13,13 +15,101 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-void add_color_noise(cv::Mat& bgr, double sigma, core::Rng& rng) {
-  if (sigma <= 0) return;
-  for (int y = 0; y < bgr.rows; ++y) {
-    auto* row = bgr.ptr<cv::Vec3b>(y);
-    for (int x = 0; x < bgr.cols; ++x)
-      for (int c = 0; c < 3; ++c) row[x][c] = cv::saturate_cast<std::uint8_t>(row[x][c] + rng.normal(0.0, sigma));
+// Per-channel image noise: out = saturate(v + σ·z), z ~ N(0, 1), rounded to 8 bits. As v is an integer,
+// round(v + σz) = v + round(σz) (ties have probability zero), so the noise is the discrete "rounded Gaussian"
+//   P(k) = Φ((k + ½) / σ) − Φ((k − ½) / σ),
+// which Walker's alias method [Walker77] samples exactly (probabilities to 2⁻³²) from 32 random bits.
+// Its support is cut at ±K, K ≤ 256, with the tail mass P(|k| ≥ K) put on ±K: for K = 256 that is
+// exact after saturation (v ± 256 leaves [0, 255] for every v), below it the cut tail is < 1e-15.
+class RoundedGaussian {
+ public:
+  explicit RoundedGaussian(double sigma) {
+    const int K = std::min(256, static_cast<int>(std::ceil(8.0 * sigma)) + 1);
+    offset_ = -K;
+    const int support = 2 * K + 1;
+    bits_ = 0;
+    while ((1 << bits_) < support) ++bits_;
+    const int n = 1 << bits_;  // power-of-two bin count: the bin is exact in bits_ bits
+    auto Phi = [sigma](double k) { return 0.5 * std::erfc(-k / (sigma * std::sqrt(2.0))); };
+    std::vector<double> p(n, 0.0);
+    for (int k = -K; k <= K; ++k) {
+      const double lo = k == -K ? 0.0 : Phi(k - 0.5), hi = k == K ? 1.0 : Phi(k + 0.5);
+      p[k + K] = std::max(0.0, hi - lo);
+    }
+    // Vose's construction of the alias table: bin i keeps value i with probability q_i, else alias_i.
+    std::vector<double> q(n);
+    std::vector<int> small, large;
+    for (int i = 0; i < n; ++i) {
+      q[i] = p[i] * n;
+      (q[i] < 1.0 ? small : large).push_back(i);
+    }
+    keep_.assign(n, 0);
+    alias_.assign(n, 0);
+    while (!small.empty() && !large.empty()) {
+      const int s = small.back(), l = large.back();
+      small.pop_back();
+      keep_[s] = threshold(q[s]);
+      alias_[s] = static_cast<std::int16_t>(l);
+      q[l] -= 1.0 - q[s];
+      if (q[l] < 1.0) {
+        large.pop_back();
+        small.push_back(l);
+      }
+    }
+    for (int i : large) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);
+    for (int i : small) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);  // rounding leftovers
   }
+
+  /// round(σ·z) from 32 uniform bits: the top bits_ pick the bin, the others decide keep or alias.
+  int sample(std::uint32_t r) const {
+    const std::uint32_t bin = r >> (32 - bits_);
+    const std::uint32_t rest = r & ((std::uint32_t{1} << (32 - bits_)) - 1);
+    return offset_ + (rest < keep_[bin] ? static_cast<int>(bin) : alias_[bin]);
+  }
+
+ private:
+  std::uint32_t threshold(double q) const {
+    const double scale = static_cast<double>(std::uint64_t{1} << (32 - bits_));
+    return static_cast<std::uint32_t>(std::min(scale, std::max(0.0, std::round(q * scale))));
+  }
+  int bits_ = 0, offset_ = 0;
+  std::vector<std::uint32_t> keep_;
+  std::vector<std::int16_t> alias_;
+};
+
+// Noise streams: one draw from the caller's Rng seeds a frame; row y of the frame has its own
+// generator NoiseRng(derive_seed(frame_seed, y)), so the noise of a row does not depend on the
+// order in which rows are processed.
+/// dst = src + per-channel noise of σ levels (saturated); dst may be src.
+void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& rng) {
+  if (sigma <= 0) {
+    if (dst.data != src.data) src.copyTo(dst);
+    return;
+  }
+  dst.create(src.size(), src.type());
+  const std::uint64_t frame_seed = rng.next_u64();
+  const RoundedGaussian noise(sigma);
+  const int n = src.cols * src.channels();
+  for (int y = 0; y < src.rows; ++y) {
+    core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
+    const std::uint8_t* in = src.ptr<std::uint8_t>(y);
+    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
+    int i = 0;
+    for (; i + 1 < n; i += 2) {
+      const std::uint64_t r = row_rng.next_u64();
+      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(r >> 32)));
+      out[i + 1] = cv::saturate_cast<std::uint8_t>(in[i + 1] + noise.sample(static_cast<std::uint32_t>(r)));
+    }
+    if (i < n)
+      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(row_rng.next_u64() >> 32)));
+  }
+}
+
+void add_color_noise(cv::Mat& bgr, double sigma, core::Rng& rng) { add_color_noise(bgr, bgr, sigma, rng); }
+
+/// std::round (halves away from zero) without the library call for the usual non-negative argument.
+inline double round_half_away(double v) {
+  return v >= 0 && v < 9e15 ? static_cast<double>(static_cast<std::int64_t>(v + 0.5)) : std::round(v);
 }
 
 void check_truth_camera(const RenderOutput& truth, const core::Camera& camera, const std::string& where) {
@@ -49,40 +139,47 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const core::Camera& cam = o.camera;
   const int W = cam.width, H = cam.height;
   const double cos_grazing = std::cos(o.grazing_max_deg * kPi / 180.0);
+  const double cos2_grazing = cos_grazing * cos_grazing;
   core::RgbdFrame frame;
   frame.camera = cam;
   frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
   const cv::Mat& z = truth.depth_m;
-  for (int y = 0; y < H; ++y)
+  const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
+  const double jump = o.edge_jump_fraction;
+  for (int y = 0; y < H; ++y) {
+    const float* zr = z.ptr<float>(y);
+    const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
+    const float* zd = y + 1 < H ? z.ptr<float>(y + 1) : nullptr;
+    const cv::Vec3f* nr = truth.normal_camera.ptr<cv::Vec3f>(y);
+    float* out = frame.depth_m.ptr<float>(y);
+    core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
+    const double ry = (y - cam.cy) / cam.fy;
     for (int x = 0; x < W; ++x) {
-      const double zt = z.at<float>(y, x);
+      const double zt = zr[x];
       if (zt <= 0 || zt < o.min_depth_m || zt > o.max_depth_m) continue;
-      // Holes at depth discontinuities: the projector's pattern is lost on edges.
-      bool edge = false;
-      const int nb[4][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}};
-      for (const auto& d : nb) {
-        const int xn = x + d[0], yn = y + d[1];
-        if (xn < 0 || yn < 0 || xn >= W || yn >= H) continue;
-        const double zn = z.at<float>(yn, xn);
-        if (zn <= 0 || std::abs(zn - zt) > o.edge_jump_fraction * zt) {
-          edge = true;
-          break;
-        }
-      }
-      if (edge) continue;
-      // Holes at grazing angles: cos θ = |n · r̂| with r̂ the unit viewing ray.
-      const cv::Vec3f n = truth.normal_camera.at<cv::Vec3f>(y, x);
-      const Eigen::Vector3d r = Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0).normalized();
-      const double cos_theta = std::abs(n[0] * r.x() + n[1] * r.y() + n[2] * r.z());
-      if (cos_theta < cos_grazing) continue;
+      // Holes at depth discontinuities: the projector's pattern is lost on edges (a 4-neighbour
+      // that hit nothing or whose depth differs by more than edge_jump_fraction · z).
+      auto is_edge = [&](double zn) { return zn <= 0 || std::abs(zn - zt) > jump * zt; };
+      if ((x + 1 < W && is_edge(zr[x + 1])) || (x > 0 && is_edge(zr[x - 1])) || (zd && is_edge(zd[x])) ||
+          (zu && is_edge(zu[x])))
+        continue;
+      // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray, compared squared.
+      const double rx = (x - cam.cx) / cam.fx;
+      const cv::Vec3f& n = nr[x];
+      const double n_dot_r = n[0] * rx + n[1] * ry + n[2];
+      if (n_dot_r * n_dot_r < cos2_grazing * (rx * rx + ry * ry + 1.0)) continue;
       double zm = zt;
-      if (o.noise) zm += rng.normal(0.0, kinect_axial_sigma_m(o, zt));  // σ(z) = σ_1m · z²
-      if (o.quantisation_m > 0) zm = std::round(zm / o.quantisation_m) * o.quantisation_m;
+      if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
+      if (o.quantisation_m > 0) zm = round_half_away(zm / o.quantisation_m) * o.quantisation_m;
       if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
-      frame.depth_m.at<float>(y, x) = static_cast<float>(zm);
+      out[x] = static_cast<float>(zm);
     }
-  frame.color = truth.color.clone();
-  if (o.noise) add_color_noise(frame.color, o.color_noise_sigma, rng);
+  }
+  if (o.noise) {
+    add_color_noise(truth.color, frame.color, o.color_noise_sigma, rng);
+  } else {
+    frame.color = truth.color.clone();
+  }
   return frame;
 }
 
@@ -115,13 +212,13 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   const Eigen::Isometry3d T_world_right = T_world_left * Eigen::Translation3d(o.baseline_m, 0.0, 0.0);
   p.truth_left = renderer.render(scene, o.camera, T_world_left);
   const RenderOutput right = renderer.render(scene, o.camera, T_world_right);
-  p.left = p.truth_left.color.clone();
-  p.right = right.color.clone();
   // The right camera's photometric response differs: I_r' = gain · I_r + offset [Diss §3.2.2].
-  p.right.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
+  right.color.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
   if (o.noise) {
-    add_color_noise(p.left, o.image_noise_sigma, rng);
+    add_color_noise(p.truth_left.color, p.left, o.image_noise_sigma, rng);
     add_color_noise(p.right, o.image_noise_sigma, rng);
+  } else {
+    p.left = p.truth_left.color.clone();
   }
   p.depth_m = p.truth_left.depth_m.clone();
   p.mask = p.truth_left.mask.clone();
@@ -171,11 +268,12 @@ SideView capture_side_view(const Renderer& renderer, const RenderScene& scene, c
   bg.objects.push_back(backdrop);
   const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera);
   const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera);
-  v.color = out.color.clone();
-  v.background = back.color.clone();
   if (o.noise) {
-    add_color_noise(v.color, o.color_noise_sigma, rng);
-    add_color_noise(v.background, o.color_noise_sigma, rng);
+    add_color_noise(out.color, v.color, o.color_noise_sigma, rng);
+    add_color_noise(back.color, v.background, o.color_noise_sigma, rng);
+  } else {
+    v.color = out.color.clone();
+    v.background = back.color.clone();
   }
   v.mask = out.mask.clone();
   v.depth_m = out.depth_m.clone();
