@@ -2,7 +2,11 @@
 // ~20k points each <= 300 ms; our FPFH on 20k points).
 #include <benchmark/benchmark.h>
 
+#include <filesystem>
+
 #include "../tests/support/lying_scene.hpp"
+#include "clothsense/classification/lying_dataset.hpp"
+#include "clothsense/simulation/datasets.hpp"
 #include "clothsense/core/point_cloud.hpp"
 #include "clothsense/features/low_level.hpp"
 #include "clothsense/geometry/kdtree.hpp"
@@ -62,6 +66,36 @@ void BM_ArticleLowLevel(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_ArticleLowLevel)->Unit(benchmark::kMillisecond);
+
+// The budget on the world's own data: one simulated article of the full lying dataset (one flat and four
+// dropped instances of a full-resolution garment, generated once into the temp folder and reused), its five
+// instances' low-level features read from the dataset files as the experiment reads them.
+void BM_SimulatedArticleLowLevel(benchmark::State& state) {
+  static const std::vector<classification::LyingInstance> instances = [] {
+    simulation::DatasetOptions o;
+    o.out_dir = (std::filesystem::temp_directory_path() / "clothsense_bench_lying_article").string();
+    o.count = 1;  // one article: a shirt (Table 3.1's largest category)
+    o.instances = 5;
+    o.seed = 11;
+    const core::DatasetIndex index = simulation::generate_lying_dataset(o);
+    std::vector<classification::LyingInstance> v;
+    for (const auto& item : index.items)
+      if (item.article == index.items.front().article) v.push_back(classification::read_lying_instance(item));
+    return v;
+  }();
+  std::size_t points = 0;
+  for (auto _ : state) {
+    points = 0;
+    for (const auto& inst : instances) {
+      const auto f = features::compute_instance_features(inst.frame, inst.mask);
+      points += f.cloud_points;
+      benchmark::DoNotOptimize(f);
+    }
+  }
+  state.counters["instances"] = static_cast<double>(instances.size());
+  state.counters["points"] = static_cast<double>(points);
+}
+BENCHMARK(BM_SimulatedArticleLowLevel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 void BM_KdTreeAndNormals20k(benchmark::State& state) {
   const auto pts = cloud_points(0);
