@@ -10,12 +10,17 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <map>
 #include <utility>
 
 #include "clothsense/core/error.hpp"
 
 namespace clothsense::simulation {
+
+namespace {
+constexpr std::size_t kSweepStreams = 4;  // interleaved runs of the constraint sweep (see interleave_constraints)
+}  // namespace
 
 std::optional<std::string> ClothOptions::validate() const {
   if (!(mass_per_area_kg_m2 > 0)) return "mass_per_area_kg_m2 must be > 0";
@@ -88,7 +93,7 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   };
   auto add = [&](int a, int b, double compliance) {
     const float rest = (g.pattern_xy[a] - g.pattern_xy[b]).norm();
-    constraints_.push_back({off + a, off + b, rest, static_cast<float>(compliance)});
+    constraints_.push_back({off + a, off + b, rest, static_cast<float>(compliance), 0.f});
   };
   // Only edges that lie inside the panel's triangulation are structural, so two particles on
   // either side of a slit (between pant legs) are never joined.
@@ -99,6 +104,7 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
       if (a > b) std::swap(a, b);
       edge_in_face[{a, b}] = 1;
     }
+  const std::size_t first_constraint = constraints_.size();
   auto in_mesh = [&](int a, int b) { return edge_in_face.count({std::min(a, b), std::max(a, b)}) > 0; };
   for (int k = 0; k < n; ++k) {
     const int i = g.grid_ij[k][0], j = g.grid_ij[k][1], p = static_cast<int>(g.panel[k]);
@@ -115,14 +121,43 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   // Seams: short stitches one layer thickness long, so the canonical flat pose (front panel one
   // collision distance above the back) is at rest.
   for (const auto& [a, b] : g.seams) {
-    constraints_.push_back({off + a, off + b, static_cast<float>(collision_distance_), static_cast<float>(options_.seam_compliance)});
+    constraints_.push_back(
+        {off + a, off + b, static_cast<float>(collision_distance_), static_cast<float>(options_.seam_compliance), 0.f});
     seam_pairs_.emplace_back(off + a, off + b);
   }
+  interleave_constraints(first_constraint);
+  stiffness_stale_ = true;
 
   garment_offset_.push_back(off);
   garments_.push_back(std::move(g));
   rebuild_neighbour_exclusion();
   return gi;
+}
+
+void ClothWorld::interleave_constraints(std::size_t first) {
+  // The sweep in construction order updates one particle six times in a row, and each update
+  // waits for the previous one (a chain of sqrt and divide latencies). Cutting the garment's
+  // constraints into kSweepStreams contiguous runs and taking one from each in turn gives the
+  // processor independent updates to overlap. Runs that share no particle commute, so this is the
+  // construction-order Gauss-Seidel sweep up to the few constraints where two runs meet.
+  const std::size_t m = constraints_.size() - first;
+  const std::size_t q = (m + kSweepStreams - 1) / kSweepStreams;
+  std::vector<Constraint> order;
+  order.reserve(m);
+  for (std::size_t t = 0; t < q; ++t)
+    for (std::size_t c = 0; c < kSweepStreams; ++c)
+      if (c * q + t < m) order.push_back(constraints_[first + c * q + t]);
+  std::copy(order.begin(), order.end(), constraints_.begin() + static_cast<std::ptrdiff_t>(first));
+}
+
+void ClothWorld::update_constraint_stiffness() {
+  const float h = static_cast<float>(options_.frame_dt_s / options_.substeps);
+  const float inv_h2 = 1.f / (h * h);
+  for (auto& c : constraints_) {
+    const float w = inv_mass_[static_cast<std::size_t>(c.a)] + inv_mass_[static_cast<std::size_t>(c.b)];
+    c.k = w == 0.f ? 0.f : 1.f / (w + c.compliance * inv_h2);
+  }
+  stiffness_stale_ = false;
 }
 
 void ClothWorld::rebuild_neighbour_exclusion() {
@@ -184,96 +219,134 @@ core::Mesh ClothWorld::garment_mesh(int i) const {
 
 const cv::Mat& ClothWorld::garment_texture(int i) const { return garment(i).texture; }
 
-// ---- Collision candidates (spatial hash) ------------------------------------------------------
+// ---- Collision candidates (Verlet lists on a uniform grid) ------------------------------------
 
-namespace {
-inline std::uint64_t cell_hash(int ix, int iy, int iz) {
-  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) * 73856093ULL) ^
-         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(iy)) * 19349663ULL) ^
-         (static_cast<std::uint64_t>(static_cast<std::uint32_t>(iz)) * 83492791ULL);
-}
-}  // namespace
-
-bool ClothWorld::candidates_stale() const {
-  // Verlet list with a skin: the pairs within d + margin stay complete while no two particles
-  // have approached by more than the margin since the list was built, which holds while
-  // 2 max_i |Δx_i - mean Δx| <= margin (|Δx_i - Δx_j| <= |Δx_i - m| + |Δx_j - m| for any m;
+float ClothWorld::relative_motion(const std::vector<Eigen::Vector3f>& x_ref) const {
+  // Verlet list with a skin s: the pairs within d + s stay complete while no two particles have
+  // approached by more than s since the list was built, which holds while the two largest
+  // |Δx_i - mean Δx| sum to at most s (|Δx_i - Δx_j| <= |Δx_i - m| + |Δx_j - m| for any m;
   // a garment falling or carried as a whole needs no rebuild).
-  if (!options_.self_collision) return false;
-  if (x_at_candidates_.size() != x_.size()) return true;
   const std::size_t n = x_.size();
   Eigen::Vector3f mean = Eigen::Vector3f::Zero();
-  for (std::size_t i = 0; i < n; ++i) mean += x_[i] - x_at_candidates_[i];
+  for (std::size_t i = 0; i < n; ++i) mean += x_[i] - x_ref[i];
   mean /= static_cast<float>(n);
-  float dev2 = 0;
-  for (std::size_t i = 0; i < n; ++i) dev2 = std::max(dev2, (x_[i] - x_at_candidates_[i] - mean).squaredNorm());
-  return 2.f * std::sqrt(dev2) > candidate_margin_;
+  float first2 = 0, second2 = 0;  // the two largest squared deviations
+  for (std::size_t i = 0; i < n; ++i) {
+    const float e2 = (x_[i] - x_ref[i] - mean).squaredNorm();
+    if (e2 > second2) {
+      second2 = std::min(e2, first2);
+      first2 = std::max(e2, first2);
+    }
+  }
+  return std::sqrt(first2) + std::sqrt(second2);
 }
 
-void ClothWorld::find_collision_candidates() {
+void ClothWorld::update_contact_pairs() {
+  if (!options_.self_collision || x_.size() < 2) {
+    candidates_.clear();
+    near_pairs_.clear();
+    return;
+  }
+  const float d = static_cast<float>(collision_distance_);
+  const float skin_far = kFarSkin * d, skin_near = kNearSkin * d;
+  // The near list is filtered from the far one, so the far list must hold every pair within
+  // d + skin_near whenever the near list is rebuilt: rebuild it once particles have approached by
+  // more than skin_far - skin_near.
+  if (x_at_candidates_.size() != x_.size() || relative_motion(x_at_candidates_) > skin_far - skin_near) {
+    find_collision_candidates(d + skin_far);
+    filter_near_pairs(d + skin_near);
+  } else if (relative_motion(x_at_near_) > skin_near) {
+    filter_near_pairs(d + skin_near);
+  }
+}
+
+void ClothWorld::filter_near_pairs(float radius) {
+  // Keeps the far list's order (particle index, then partner), so the contact solve visits the
+  // pairs it acts on in the same order whichever list it reads.
+  near_pairs_.clear();
+  x_at_near_ = x_;
+  const float r2 = radius * radius;
+  for (const auto& [a, b] : candidates_)
+    if ((x_[static_cast<std::size_t>(a)] - x_[static_cast<std::size_t>(b)]).squaredNorm() <= r2) near_pairs_.emplace_back(a, b);
+}
+
+void ClothWorld::find_collision_candidates(float radius) {
   candidates_.clear();
   x_at_candidates_ = x_;
-  candidate_margin_ = static_cast<float>(collision_distance_);
-  if (!options_.self_collision || x_.size() < 2) return;
   const std::size_t n = x_.size();
-  // Search radius: the collision distance plus the skin (see candidates_stale).
-  const float d = static_cast<float>(collision_distance_);
-  const float r = d + candidate_margin_;
-  const float r2 = r * r;
-  const float inv = 1.f / r;
-  std::size_t table_size = 1;
-  while (table_size < 2 * n) table_size <<= 1;
-  const std::uint64_t mask = table_size - 1;
-  std::vector<int>& cell_start = hash_cell_start_;
-  std::vector<int>& sorted = hash_sorted_;
-  std::vector<std::uint32_t>& key = hash_key_;
-  std::vector<std::array<int, 3>>& cell = hash_cell_;
-  cell_start.assign(table_size + 1, 0);
+  // Uniform grid over the bounding box with cells at least `radius` wide, so every pair within
+  // the radius lies in the 3 x 3 x 3 cells around a particle. Cells are numbered x fastest, so the
+  // three cells of a row are one contiguous run of the cell-sorted particles.
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max());
+  Eigen::Vector3f hi = -lo;
+  for (const auto& p : x_)
+    if (p.allFinite()) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+  if (!(lo.x() <= hi.x())) return;  // no finite particle
+  float cell_m = radius;
+  const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
+  std::array<int, 3> dim{};
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dim[static_cast<std::size_t>(k)] = static_cast<int>((hi[k] - lo[k]) / cell_m) + 1;
+    if (static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]) <= kMaxCells) break;
+    cell_m *= 2;  // far-apart garments: coarser cells, still complete
+  }
+  const float inv = 1.f / cell_m;
+  const std::size_t cells = static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]);
+  std::vector<int>& cell_start = grid_cell_start_;
+  std::vector<int>& sorted = grid_sorted_;
+  std::vector<std::array<int, 3>>& cell = grid_cell_;
+  std::vector<int>& key = grid_key_;
+  cell_start.assign(cells + 1, 0);
   sorted.resize(n);
-  key.resize(n);
   cell.resize(n);
+  key.resize(n);
   for (std::size_t i = 0; i < n; ++i) {
-    cell[i] = {static_cast<int>(std::floor(x_[i].x() * inv)), static_cast<int>(std::floor(x_[i].y() * inv)),
-               static_cast<int>(std::floor(x_[i].z() * inv))};
-    key[i] = static_cast<std::uint32_t>(cell_hash(cell[i][0], cell[i][1], cell[i][2]) & mask);
-    ++cell_start[key[i] + 1];
+    std::array<int, 3> c{0, 0, 0};
+    if (x_[i].allFinite())
+      for (int k = 0; k < 3; ++k)
+        c[static_cast<std::size_t>(k)] = std::min(static_cast<int>((x_[i][k] - lo[k]) * inv), dim[static_cast<std::size_t>(k)] - 1);
+    cell[i] = c;
+    key[i] = c[0] + dim[0] * (c[1] + dim[1] * c[2]);
+    ++cell_start[static_cast<std::size_t>(key[i]) + 1];
   }
-  for (std::size_t k = 0; k < table_size; ++k) cell_start[k + 1] += cell_start[k];
+  for (std::size_t k = 0; k < cells; ++k) cell_start[k + 1] += cell_start[k];
   {
-    std::vector<int>& fill = hash_fill_;
+    std::vector<int>& fill = grid_fill_;
     fill.assign(cell_start.begin(), cell_start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[key[i]]++)] = static_cast<int>(i);
+    for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
   }
-  // Pairs (i, j > i) within r that are not constraint neighbours. The order is fixed by the
-  // particle order and the (deterministic) hash, so the same state gives the same list.
-  // Sorted positions, so a bucket scan reads contiguous memory.
-  std::vector<Eigen::Vector3f>& xs = hash_x_;
+  // Pairs (i, j > i) within the radius that are not constraint neighbours, in the order of i and
+  // then j: the list depends on the state only, not on the grid.
+  std::vector<Eigen::Vector3f>& xs = grid_x_;
   xs.resize(n);
   for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
-  std::vector<int>& found = hash_found_;
-  std::vector<std::uint32_t> buckets;
-  buckets.reserve(27);
+  std::vector<int>& found = grid_found_;
+  const float r2 = radius * radius;
   for (std::size_t i = 0; i < n; ++i) {
     found.clear();
-    buckets.clear();
-    const auto& ex = excluded_[i];
     const Eigen::Vector3f xi = x_[i];
-    for (int dx = -1; dx <= 1; ++dx)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dz = -1; dz <= 1; ++dz)
-          buckets.push_back(static_cast<std::uint32_t>(cell_hash(cell[i][0] + dx, cell[i][1] + dy, cell[i][2] + dz) & mask));
-    std::sort(buckets.begin(), buckets.end());  // two cells may share a bucket: scan it once
-    buckets.erase(std::unique(buckets.begin(), buckets.end()), buckets.end());
-    for (const std::uint32_t b : buckets)
-      for (int s = cell_start[b]; s < cell_start[b + 1]; ++s) {
-        if ((xs[static_cast<std::size_t>(s)] - xi).squaredNorm() > r2) continue;
-        const int j = sorted[static_cast<std::size_t>(s)];
-        if (j > static_cast<int>(i)) found.push_back(j);
+    const auto& c = cell[i];
+    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
+    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dim[2] - 1); ++z)
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dim[1] - 1); ++y) {
+        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+        const int s_end = cell_start[row + static_cast<std::size_t>(x1) + 1];
+        for (int s = cell_start[row + static_cast<std::size_t>(x0)]; s < s_end; ++s) {
+          const int j = sorted[static_cast<std::size_t>(s)];
+          if (j > static_cast<int>(i) && (xs[static_cast<std::size_t>(s)] - xi).squaredNorm() <= r2) found.push_back(j);
+        }
       }
     if (found.empty()) continue;
     std::sort(found.begin(), found.end());
-    for (int j : found)
-      if (!std::binary_search(ex.begin(), ex.end(), j)) candidates_.emplace_back(static_cast<int>(i), j);
+    const auto& ex = excluded_[i];
+    auto e = ex.begin();
+    for (int j : found) {
+      while (e != ex.end() && *e < j) ++e;  // both sorted: one merge pass
+      if (e == ex.end() || *e != j) candidates_.emplace_back(static_cast<int>(i), j);
+    }
   }
 }
 
@@ -285,7 +358,6 @@ void ClothWorld::step_frame() {
   std::vector<Eigen::Isometry3d> start(grasps_.size());
   for (std::size_t k = 0; k < grasps_.size(); ++k) start[k] = grasps_[k].pose;
   for (int s = 0; s < S; ++s) {
-    if (candidates_stale()) find_collision_candidates();
     // Grippers: interpolate pose from the frame start to the target.
     const double a = static_cast<double>(s + 1) / S;
     for (std::size_t k = 0; k < grasps_.size(); ++k) {
@@ -326,23 +398,21 @@ void ClothWorld::substep(float h) {
   }
   // Distance constraints, one XPBD pass per substep [Macklin19]:
   //   C = |x_a - x_b| - L,  α̃ = α / h²,  Δλ = -C / (w_a + w_b + α̃),  Δx_a = w_a Δλ n,  Δx_b = -w_b Δλ n
-  // (λ restarts at 0 every substep, so Δλ needs no accumulated λ.)
-  const float inv_h2 = 1.f / (h * h);
+  // (λ restarts at 0 every substep, so Δλ needs no accumulated λ; k = 1 / (w_a + w_b + α̃).)
+  if (stiffness_stale_) update_constraint_stiffness();
+  Eigen::Vector3f* x = x_.data();
+  const float* w = inv_mass_.data();
   for (const auto& c : constraints_) {
-    const float wa = inv_mass_[static_cast<std::size_t>(c.a)], wb = inv_mass_[static_cast<std::size_t>(c.b)];
-    const float w = wa + wb;
-    if (w == 0.f) continue;
-    Eigen::Vector3f& xa = x_[static_cast<std::size_t>(c.a)];
-    Eigen::Vector3f& xb = x_[static_cast<std::size_t>(c.b)];
-    const Eigen::Vector3f dvec = xa - xb;
+    if (c.k == 0.f) continue;
+    const std::size_t a = static_cast<std::size_t>(c.a), b = static_cast<std::size_t>(c.b);
+    const Eigen::Vector3f dvec = x[a] - x[b];
     const float len = dvec.norm();
     if (len < 1e-9f) continue;
-    const float C = len - c.rest;
-    const float dl = -C / (w + c.compliance * inv_h2);
-    const Eigen::Vector3f corr = (dl / len) * dvec;
-    xa += wa * corr;
-    xb -= wb * corr;
+    const float s = -(len - c.rest) * c.k / len;  // Δλ / |x_a - x_b|
+    x[a] += (w[a] * s) * dvec;
+    x[b] -= (w[b] * s) * dvec;
   }
+  update_contact_pairs();
   solve_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
   const float inv_h = 1.f / h;
@@ -350,10 +420,10 @@ void ClothWorld::substep(float h) {
 }
 
 void ClothWorld::solve_contacts() {
-  if (candidates_.empty()) return;
+  if (near_pairs_.empty()) return;
   const float d = static_cast<float>(collision_distance_);
   const float mu = static_cast<float>(options_.self_friction);
-  for (const auto& [a, b] : candidates_) {
+  for (const auto& [a, b] : near_pairs_) {
     const std::size_t i = static_cast<std::size_t>(a), j = static_cast<std::size_t>(b);
     const float wi = inv_mass_[i], wj = inv_mass_[j];
     const float w = wi + wj;
@@ -503,6 +573,7 @@ GraspId ClothWorld::attach(Grasp gr) {
     inv_mass_[static_cast<std::size_t>(i)] = 0.f;
     v_[static_cast<std::size_t>(i)].setZero();
   }
+  stiffness_stale_ = true;
   grasps_.push_back(std::move(gr));
   return id;
 }
@@ -578,6 +649,7 @@ void ClothWorld::release(GraspId id) {
     held_by_[static_cast<std::size_t>(i)] = -1;
     inv_mass_[static_cast<std::size_t>(i)] = 1.f / mass_[static_cast<std::size_t>(i)];
   }
+  stiffness_stale_ = true;
   gr.active = false;
   gr.particles.clear();
   gr.local.clear();
@@ -622,3 +694,4 @@ double ClothWorld::min_height_over_table() const {
 }
 
 }  // namespace clothsense::simulation
+

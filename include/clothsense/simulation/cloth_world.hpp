@@ -142,6 +142,7 @@ class ClothWorld {
   struct Constraint {
     int a, b;
     float rest, compliance;
+    float k;   ///< 1 / (w_a + w_b + compliance / h²) for the substep h; 0 = both ends pinned
   };
   struct Grasp {
     bool active = false;
@@ -153,16 +154,29 @@ class ClothWorld {
   /// Pins the grasp's particles (infinite mass, at rest) and stores it; returns its id.
   GraspId attach(Grasp grasp);
   void rebuild_neighbour_exclusion();
-  void find_collision_candidates();
-  bool candidates_stale() const;
+  /// Interleaves constraints [first, end) (one garment's) so that neighbours in the sweep rarely share a particle.
+  void interleave_constraints(std::size_t first);
+  /// Recomputes every Constraint::k (after inverse masses changed).
+  void update_constraint_stiffness();
+  /// The two largest |(x_i - x_ref_i) - mean| over all particles, summed: how far any two
+  /// particles may have approached each other since `x_ref` [m].
+  float relative_motion(const std::vector<Eigen::Vector3f>& x_ref) const;
+  /// Brings the far and near pair lists up to date for the current positions.
+  void update_contact_pairs();
+  /// Far list: all non-neighbour pairs within `radius` [m], from a uniform grid.
+  void find_collision_candidates(float radius);
+  /// Near list: the far pairs within `radius` [m] (the ones the contact solve reads).
+  void filter_near_pairs(float radius);
   void substep(float h);
   void apply_table(int i, const Eigen::Vector3f& x_prev);
   void solve_contacts();
 
   ClothOptions options_;
   Table table_;
+  /// Verlet-list skins as fractions of the collision distance: the far list (grid search) is
+  /// rebuilt rarely, the near list (filtered from it every few substeps) is what contacts read.
+  static constexpr float kFarSkin = 1.0f, kNearSkin = 0.25f;
   double collision_distance_ = 0.016;
-  float candidate_margin_ = 0.008f;
   double time_s_ = 0;
   std::vector<Garment> garments_;
   std::vector<int> garment_offset_;   ///< first global particle index of each garment
@@ -171,14 +185,15 @@ class ClothWorld {
   std::vector<float> inv_mass_, mass_;
   std::vector<int> held_by_;          ///< grasp id holding each particle or -1
   std::vector<Constraint> constraints_;
+  bool stiffness_stale_ = true;       ///< Constraint::k needs update_constraint_stiffness()
   std::vector<std::pair<int, int>> seam_pairs_;  ///< global indices
   std::vector<std::vector<int>> excluded_;  ///< per particle: sorted constraint neighbours (no collision)
-  std::vector<std::pair<int, int>> candidates_;
-  std::vector<Eigen::Vector3f> x_at_candidates_;                // positions when candidates_ was built
-  std::vector<int> hash_cell_start_, hash_sorted_, hash_fill_, hash_found_;   // spatial-hash buffers (reused)
-  std::vector<std::uint32_t> hash_key_;
-  std::vector<std::array<int, 3>> hash_cell_;
-  std::vector<Eigen::Vector3f> hash_x_;
+  std::vector<std::pair<int, int>> candidates_;   ///< far list, sorted by (i, j)
+  std::vector<std::pair<int, int>> near_pairs_;   ///< near list, a sorted subset of candidates_
+  std::vector<Eigen::Vector3f> x_at_candidates_, x_at_near_;    // positions when each list was built
+  std::vector<int> grid_cell_start_, grid_sorted_, grid_fill_, grid_found_, grid_key_;   // grid buffers (reused)
+  std::vector<std::array<int, 3>> grid_cell_;
+  std::vector<Eigen::Vector3f> grid_x_;
   std::vector<Grasp> grasps_;
 };
 
