@@ -261,13 +261,19 @@ void ClothWorld::update_contact_pairs() {
 }
 
 void ClothWorld::filter_near_pairs(float radius) {
-  // Keeps the far list's order (particle index, then partner), so the contact solve visits the
-  // pairs it acts on in the same order whichever list it reads.
-  near_pairs_.clear();
   x_at_near_ = x_;
   const float r2 = radius * radius;
+  std::vector<std::pair<int, int>>& kept = near_kept_;
+  kept.clear();
   for (const auto& [a, b] : candidates_)
-    if ((x_[static_cast<std::size_t>(a)] - x_[static_cast<std::size_t>(b)]).squaredNorm() <= r2) near_pairs_.emplace_back(a, b);
+    if ((x_[static_cast<std::size_t>(a)] - x_[static_cast<std::size_t>(b)]).squaredNorm() <= r2) kept.emplace_back(a, b);
+  // Interleaved from kSweepStreams contiguous runs of the (i, j)-sorted pairs, as the constraint
+  // sweep is (see interleave_constraints): consecutive pairs then rarely share a particle.
+  near_pairs_.clear();
+  const std::size_t m = kept.size(), q = (m + kSweepStreams - 1) / kSweepStreams;
+  for (std::size_t t = 0; t < q; ++t)
+    for (std::size_t c = 0; c < kSweepStreams; ++c)
+      if (c * q + t < m) near_pairs_.push_back(kept[c * q + t]);
 }
 
 void ClothWorld::find_collision_candidates(float radius) {
@@ -323,10 +329,16 @@ void ClothWorld::find_collision_candidates(float radius) {
   std::vector<Eigen::Vector3f>& xs = grid_x_;
   xs.resize(n);
   for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
+  // Constraint neighbours are marked per particle (mark[j] == i), so the scan drops them at once.
   std::vector<int>& found = grid_found_;
+  std::vector<int>& mark = grid_mark_;
+  found.resize(n);
+  mark.assign(n, -1);
   const float r2 = radius * radius;
   for (std::size_t i = 0; i < n; ++i) {
-    found.clear();
+    const int ii = static_cast<int>(i);
+    for (int e : excluded_[i]) mark[static_cast<std::size_t>(e)] = ii;
+    std::size_t count = 0;
     const Eigen::Vector3f xi = x_[i];
     const auto& c = cell[i];
     const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
@@ -335,18 +347,16 @@ void ClothWorld::find_collision_candidates(float radius) {
         const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
         const int s_end = cell_start[row + static_cast<std::size_t>(x1) + 1];
         for (int s = cell_start[row + static_cast<std::size_t>(x0)]; s < s_end; ++s) {
+          // Branch-free: which pairs qualify is unpredictable, so write always and advance on a hit.
           const int j = sorted[static_cast<std::size_t>(s)];
-          if (j > static_cast<int>(i) && (xs[static_cast<std::size_t>(s)] - xi).squaredNorm() <= r2) found.push_back(j);
+          const bool hit = (j > ii) & ((xs[static_cast<std::size_t>(s)] - xi).squaredNorm() <= r2) &
+                           (mark[static_cast<std::size_t>(j)] != ii);
+          found[count] = j;
+          count += hit;
         }
       }
-    if (found.empty()) continue;
-    std::sort(found.begin(), found.end());
-    const auto& ex = excluded_[i];
-    auto e = ex.begin();
-    for (int j : found) {
-      while (e != ex.end() && *e < j) ++e;  // both sorted: one merge pass
-      if (e == ex.end() || *e != j) candidates_.emplace_back(static_cast<int>(i), j);
-    }
+    std::sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(count));
+    for (std::size_t k = 0; k < count; ++k) candidates_.emplace_back(ii, found[k]);
   }
 }
 
@@ -381,13 +391,14 @@ void ClothWorld::substep(float h) {
   const Eigen::Vector3f g(0.f, 0.f, -static_cast<float>(options_.gravity_m_s2));
   const float damp = std::exp(-static_cast<float>(options_.damping_per_s) * h);
   const float vmax = static_cast<float>(options_.max_speed_m_s);
+  const float vmax2 = vmax * vmax;
   // Predict: v += h g; v *= exp(-c h); x_prev = x; x += h v  [Macklin16 Alg. 1]
   for (std::size_t i = 0; i < n; ++i) {
     x_prev_[i] = x_[i];
     if (inv_mass_[i] == 0.f) continue;
     Eigen::Vector3f v = (v_[i] + h * g) * damp;
-    const float sp = v.norm();
-    if (sp > vmax) v *= vmax / sp;
+    const float sp2 = v.squaredNorm();
+    if (sp2 > vmax2) v *= vmax / std::sqrt(sp2);
     x_[i] += h * v;
   }
   // Held particles follow their gripper.
@@ -423,6 +434,7 @@ void ClothWorld::solve_contacts() {
   if (near_pairs_.empty()) return;
   const float d = static_cast<float>(collision_distance_);
   const float mu = static_cast<float>(options_.self_friction);
+  const float d2_max = d * d;
   for (const auto& [a, b] : near_pairs_) {
     const std::size_t i = static_cast<std::size_t>(a), j = static_cast<std::size_t>(b);
     const float wi = inv_mass_[i], wj = inv_mass_[j];
@@ -430,20 +442,22 @@ void ClothWorld::solve_contacts() {
     if (w == 0.f) continue;
     const Eigen::Vector3f dvec = x_[i] - x_[j];
     const float d2 = dvec.squaredNorm();
-    if (d2 >= d * d || d2 < 1e-14f) continue;
+    if (d2 >= d2_max || d2 < 1e-14f) continue;
     const float len = std::sqrt(d2);
-    const Eigen::Vector3f nrm = dvec / len;
+    const Eigen::Vector3f nrm = dvec * (1.f / len);
     const float pen = d - len;
+    const float si = wi / w, sj = wj / w;
     // Non-penetration: C = |x_i - x_j| - d >= 0  [Macklin14 §5]
-    x_[i] += (wi / w) * pen * nrm;
-    x_[j] -= (wj / w) * pen * nrm;
+    x_[i] += si * pen * nrm;
+    x_[j] -= sj * pen * nrm;
     // Pre-stabilisation [Macklin14 §4.4]: the part of the push that only removes penetration
     // already present before this substep moves x_prev too, so it adds no velocity (otherwise
     // resolving old overlap launches particles, v = Δx / h with a tiny h).
-    const float pen_old = std::min(pen, d - (x_prev_[i] - x_prev_[j]).norm());
+    const float dp2 = (x_prev_[i] - x_prev_[j]).squaredNorm();
+    const float pen_old = dp2 < d2_max ? std::min(pen, d - std::sqrt(dp2)) : 0.f;
     if (pen_old > 0.f) {
-      x_prev_[i] += (wi / w) * pen_old * nrm;
-      x_prev_[j] -= (wj / w) * pen_old * nrm;
+      x_prev_[i] += si * pen_old * nrm;
+      x_prev_[j] -= sj * pen_old * nrm;
     }
     // Friction on the relative tangential displacement of this substep, limited by μ · penetration
     // [Macklin14 Eq. 24-25].
@@ -452,8 +466,8 @@ void ClothWorld::solve_contacts() {
     const float rl = rel.norm();
     if (rl > 0.f) {
       const float k = std::min(1.f, mu * pen / rl);
-      x_[i] -= (wi / w) * k * rel;
-      x_[j] += (wj / w) * k * rel;
+      x_[i] -= si * k * rel;
+      x_[j] += sj * k * rel;
     }
   }
 }
