@@ -1,5 +1,5 @@
-// Cloth simulator speed: wall time per simulated second (DESIGN.md budget: ≤ 2 s wall per
-// simulated second for a 2.5k-particle garment settling on the table, one core).
+// Cloth simulator speed: wall time per simulated second (DESIGN.md budget: ≤ 0.25 s wall per
+// simulated second for a 2.5k-particle garment settling on the table, one core, i.e. 4x real time).
 
 #include <benchmark/benchmark.h>
 
@@ -53,13 +53,16 @@ BENCHMARK(BM_GarmentSettlingOnTable)->Arg(1000)->Arg(2500)->Unit(benchmark::kMil
 // A quick-mode lying-dataset drop: ~1k-particle garment, hang, release, settle.
 static void BM_QuickDrop(benchmark::State& state) {
   const cs::Garment g = garment_with_particles(1000, 2);
-  double sim_s = 0;
+  double sim_s = 0, wall_s = 0;
   for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
     const cs::Scene s = cs::drop_scene(g, 2);
+    wall_s += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     sim_s += s.simulated_s;
   }
   state.counters["particles"] = static_cast<double>(g.particle_count());
   state.counters["simulated_s"] = sim_s / static_cast<double>(state.iterations());
+  state.counters["wall_per_sim_s"] = wall_s / sim_s;
 }
 BENCHMARK(BM_QuickDrop)->Unit(benchmark::kMillisecond)->Iterations(2);
 
