@@ -134,6 +134,42 @@ TEST(ClothWorld, ClothSlidesOverTableEdgeAndHangsDown_Seed6) {
   EXPECT_GE(w.min_height_over_table(), 0.0);
 }
 
+TEST(ClothWorld, TowelDroppedOnATowelStaysOnTopWithoutPassingThrough_Seed13) {
+  // Garment-garment contact through the pair lists: the top towel falls 8 cm onto a flat one.
+  cs::ClothWorld w;
+  w.add_garment(coarse(Category::kCloth, 13, 0.03));
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  T.translation() = Eigen::Vector3d(0.03, 0.02, 0.08);
+  T.linear() = Eigen::AngleAxisd(0.4, Eigen::Vector3d::UnitZ()).toRotationMatrix();
+  w.add_garment(coarse(Category::kCloth, 14, 0.03), T);
+  w.simulate(1.5);
+  ASSERT_FALSE(w.has_non_finite());
+  const auto bottom = w.garment_positions(0), top = w.garment_positions(1);
+  // Both towels as one mesh: a crossing edge is one towel passing through the other (or itself).
+  clothsense::core::Mesh both = w.garment_mesh(0);
+  const clothsense::core::Mesh upper = w.garment_mesh(1);
+  const int off = static_cast<int>(both.vertices.size());
+  both.vertices.insert(both.vertices.end(), upper.vertices.begin(), upper.vertices.end());
+  for (const auto& f : upper.faces) both.faces.push_back({f[0] + off, f[1] + off, f[2] + off});
+  const auto p = cs::count_self_penetrations(both);
+  constexpr double kMaxPenetratingFraction = 0.01;  // the drop tests' bound
+  EXPECT_LE(p.fraction(), kMaxPenetratingFraction) << p.crossing_edges << " of " << p.edges;
+  // Where the towels overlap, the top one lies a layer above the bottom one.
+  Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+  for (const auto& q : bottom) lo = lo.cwiseMin(q.head<2>()), hi = hi.cwiseMax(q.head<2>());
+  double z_top = 0, z_bottom = 0;
+  int n_top = 0;
+  constexpr float kInsetM = 0.05f;  // away from the bottom towel's border
+  for (const auto& q : top)
+    if (q.x() > lo.x() + kInsetM && q.x() < hi.x() - kInsetM && q.y() > lo.y() + kInsetM && q.y() < hi.y() - kInsetM) {
+      z_top += q.z();
+      ++n_top;
+    }
+  for (const auto& q : bottom) z_bottom += q.z();
+  ASSERT_GT(n_top, 0);
+  EXPECT_GT(z_top / n_top - z_bottom / static_cast<double>(bottom.size()), 0.5 * w.collision_distance());
+}
+
 TEST(ClothWorld, MeshHasUnitNormalsAndUvsPerParticle_Seed7) {
   cs::ClothWorld w;
   w.add_garment(coarse(Category::kJacket, 7));
