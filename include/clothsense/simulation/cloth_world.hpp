@@ -4,8 +4,8 @@
 /// (XPBD, [Macklin16]) in small substeps ([Macklin19]), in the style of NVIDIA FleX as wrapped by
 /// SoftGym: stretch, shear and bending distance constraints with compliance, gravity, damping,
 /// a finite table (top plane z = 0, a rectangle with edges) with static and dynamic friction,
-/// particle-particle self- and garment-garment collision through a spatial hash, and grippers
-/// that attach the particles they actually reach.
+/// particle-particle self- and garment-garment collision through Verlet pair lists found on a
+/// uniform grid, and grippers that attach the particles they actually reach.
 ///
 /// Units: metres, seconds, kilograms. World frame: z up, table top at z = 0.
 /// Deterministic: single-threaded, fixed iteration orders; the same calls give the same bytes.
@@ -33,7 +33,7 @@ struct ClothOptions {
   double seam_compliance = 1e-7;         ///< compliance of the seams joining front and back [m/N]
   double gravity_m_s2 = 9.81;            ///< along -z
   double damping_per_s = 2.0;            ///< velocity damping rate (air drag): v *= exp(-damping dt)
-  double frame_dt_s = 1.0 / 60.0;        ///< one frame; collisions are found once per frame
+  double frame_dt_s = 1.0 / 60.0;        ///< one frame [s]
   int substeps = 16;                     ///< XPBD substeps per frame (one constraint pass each)
   double collision_distance_m = 0;       ///< particle-particle distance (≈ thickness); 0 = 1.0 × rest spacing
   double table_offset_m = 0.002;         ///< particles rest this far above the table top [m]
