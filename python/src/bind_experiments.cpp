@@ -8,6 +8,7 @@
 #include "bindings.hpp"
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/lying.hpp"
@@ -28,9 +29,11 @@ void bind_experiment(py::module_& m, const char* class_name, const char* fn_name
   cls.def("__repr__", [class_name](const Options& o) { return std::string(class_name) + "(" + o.to_json().dump() + ")"; });
   m.def(
       fn_name,
-      [run, fn_name](const std::string& out, std::uint64_t seed, bool quick, const Options& options) {
+      [run, fn_name](const std::string& out, std::uint64_t seed, bool quick, const Options& options, int threads) {
         if (auto e = options.validate()) throw Error(std::string("experiment.") + fn_name, *e);
+        core::TaskPool pool(threads);  // throws for threads outside [1, 256]
         ex::ExperimentContext ctx;
+        ctx.pool = &pool;
         ctx.out_dir = out;
         ctx.seed = seed;
         ctx.quick = quick;
@@ -42,7 +45,8 @@ void bind_experiment(py::module_& m, const char* class_name, const char* fn_name
         const std::string path = (std::filesystem::path(out) / (std::string(fn_name) + ".json")).string();
         return to_python(nlohmann::json::parse(core::read_text_file(path)));
       },
-      py::arg("out"), py::kw_only(), py::arg("seed") = 1, py::arg("quick") = false, py::arg("options") = Options{}, doc);
+      py::arg("out"), py::kw_only(), py::arg("seed") = 1, py::arg("quick") = false, py::arg("options") = Options{},
+      py::arg("threads") = 1, doc);
 }
 
 }  // namespace

@@ -11,6 +11,7 @@
 #include "clothsense/core/clothing.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/core/task_pool.hpp"
 #include "clothsense/simulation/datasets.hpp"
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/scenes.hpp"
@@ -171,8 +172,10 @@ void bind_simulation(py::module_ m) {
       "`clothsense simulate scene` does, and returns the World.");
   m.def(
       "dataset",
-      [](const std::string& kind, const std::string& out, std::uint64_t seed, int count, bool quick) {
+      [](const std::string& kind, const std::string& out, std::uint64_t seed, int count, bool quick, int threads) {
+        core::TaskPool pool(threads);  // throws for threads outside [1, 256]
         sim::DatasetOptions o;
+        o.pool = &pool;
         o.out_dir = out;
         o.seed = seed;
         o.count = count;
@@ -182,8 +185,10 @@ void bind_simulation(py::module_ m) {
         return sim::generate_dataset(kind, o).items.size();
       },
       py::arg("kind"), py::arg("out"), py::kw_only(), py::arg("seed") = 1, py::arg("count") = 0, py::arg("quick") = false,
+      py::arg("threads") = 1,
       "Writes a labelled dataset (pile, lying, hanging, unfold, track) into folder out, as `clothsense simulate` does "
-      "(docs/formats.md); returns the number of items. A second call resumes.");
+      "(docs/formats.md), its units on `threads` threads (the same bytes for any number); returns the number of "
+      "items. A second call resumes.");
   m.attr("categories") = [] {
     std::vector<std::string> names;
     for (core::Category c : core::all_categories()) names.push_back(core::category_name(c));

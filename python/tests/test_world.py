@@ -84,3 +84,13 @@ def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(tmp_path):
     timer.join()
     kStopWithinS = 10  # the next progress report after the signal
     assert time.monotonic() - start < kStopWithinS
+
+
+def test_dataset_on_two_threads_gives_the_bytes_of_one(tmp_path):
+    one, two = tmp_path / "one", tmp_path / "two"
+    assert clothsense.simulate.dataset("lying", str(one), seed=3, count=1, quick=True, threads=1) == 2
+    assert clothsense.simulate.dataset("lying", str(two), seed=3, count=1, quick=True, threads=2) == 2
+    for name in ["index.json", "a0000_i1/000000.depth.png", "a0000_i1/000000.color.png"]:
+        assert (one / name).read_bytes() == (two / name).read_bytes(), name
+    with pytest.raises(clothsense.Error):
+        clothsense.simulate.dataset("lying", str(tmp_path / "bad"), quick=True, threads=0)

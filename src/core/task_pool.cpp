@@ -59,8 +59,13 @@ void TaskPool::run(Job& job) {
     if (job.failed.load()) break;
     const std::size_t i = job.next.fetch_add(1);
     if (i >= job.n) break;
+    // An exception from the body or from on_done (a progress callback may throw to interrupt) stops the loop; it
+    // never leaves a worker thread.
     try {
       (*job.body)(i);
+      std::lock_guard<std::mutex> lock(job.mutex);
+      ++job.done;
+      if (*job.on_done) (*job.on_done)(job.done);
     } catch (...) {
       std::lock_guard<std::mutex> lock(job.mutex);
       job.failed = true;
@@ -68,11 +73,7 @@ void TaskPool::run(Job& job) {
         job.error_index = i;
         job.error = std::current_exception();
       }
-      continue;
     }
-    std::lock_guard<std::mutex> lock(job.mutex);
-    ++job.done;
-    if (*job.on_done) (*job.on_done)(job.done);
   }
   t_inside_loop = was_inside;
 }

@@ -85,6 +85,18 @@ TEST(TaskPool, RethrowsTheLowestFailingIndexAndStaysUsable) {
   EXPECT_EQ(count.load(), 10);
 }
 
+TEST(TaskPool, AThrowingProgressCallbackStopsTheLoopOnTheCallersThread) {
+  TaskPool pool(2);
+  std::atomic<int> ran{0};
+  EXPECT_THROW(pool.for_each(
+                   1000, [&](std::size_t) { ++ran; },
+                   [](std::size_t done) {
+                     if (done == 3) throw Error("progress", "interrupted");
+                   }),
+               Error);
+  EXPECT_LT(ran.load(), 1000);
+}
+
 TEST(TaskPool, NestedLoopsRunSeriallyWithoutDeadlock) {
   TaskPool pool(2);
   std::vector<int> sums(6, 0);

@@ -31,8 +31,8 @@ class TaskPool {
 
   /// Runs body(i) for every i in [0, n) exactly once, on the workers and the calling thread, and returns when
   /// all have finished. `on_done(count)` (may be empty) is called after each iteration with the number finished
-  /// so far, one call at a time, for progress. If iterations throw, the ones not yet started are skipped and
-  /// the exception of the lowest index that threw is rethrown once the running ones have finished.
+  /// so far, one call at a time, for progress. If iterations (or on_done) throw, the ones not yet started are
+  /// skipped and the exception of the lowest index that threw is rethrown once the running ones have finished.
   /// Called from inside a body (a nested loop) or while another loop runs, it runs serially on the calling
   /// thread, so a nested loop cannot deadlock.
   void for_each(std::size_t n, const std::function<void(std::size_t)>& body,
