@@ -45,9 +45,12 @@ const sim::ClothWorld& six_garment_pile() {
 // The budget (DESIGN.md: render + Kinect model of a 6-garment pile ≤ 15 ms CPU) is CPU time on one
 // core: the kernels run with RenderOptions::threads = 1 and 2 (Arg "threads"); at 1 thread real time
 // is the CPU time.
+// The captures keep what a sensor stream needs (truth_outputs = kRenderSensor: colour, depth, mask, normals),
+// not the per-pixel hit images of ground-truth lookups; BM_PileRenderOnly renders everything.
 sim::WorldCameraOptions with_threads(std::int64_t threads) {
   sim::WorldCameraOptions o;
   o.render.threads = static_cast<int>(threads);
+  o.truth_outputs = sim::kRenderSensor;
   return o;
 }
 

@@ -261,18 +261,21 @@ PixelRect capsule_screen_rect(const Capsule& c, const core::Camera& cam, const E
   return r;
 }
 
-RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool) {
+RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool,
+                             RenderOutputSet outputs) {
   RenderOutput out;
   out.camera = camera;
   out.T_world_camera = T_world_camera;
   const int W = camera.width, H = camera.height;
-  out.color = pool.take(H, W, CV_8UC3);
-  out.depth_m = pool.take(H, W, CV_32F);
-  out.mask = pool.take(H, W, CV_8U);
-  out.object = pool.take(H, W, CV_32S);
-  out.triangle = pool.take(H, W, CV_32S);
-  out.barycentric = pool.take(H, W, CV_32FC2);
-  out.normal_camera = pool.take(H, W, CV_32FC3);
+  if (outputs & kRenderColor) out.color = pool.take(H, W, CV_8UC3);
+  if (outputs & kRenderDepth) out.depth_m = pool.take(H, W, CV_32F);
+  if (outputs & kRenderMask) out.mask = pool.take(H, W, CV_8U);
+  if (outputs & kRenderHits) {
+    out.object = pool.take(H, W, CV_32S);
+    out.triangle = pool.take(H, W, CV_32S);
+    out.barycentric = pool.take(H, W, CV_32FC2);
+  }
+  if (outputs & kRenderNormal) out.normal_camera = pool.take(H, W, CV_32FC3);
   return out;
 }
 
@@ -333,6 +336,7 @@ struct FrameSetup {
   Eigen::Vector3d origin;     ///< camera centre, world
   Eigen::Vector3f to_light;   ///< unit, world
   bool smooth_normals;
+  RenderOutputSet outputs;    ///< the images to write
 };
 
 /// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
@@ -435,14 +439,16 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   Eigen::Vector3f n[kLanes];
   cv::Vec3f albedo[kLanes];
   float len[kLanes];
+  const bool want_color = (f.outputs & kRenderColor) != 0;
+  const bool want_normal = (f.outputs & (kRenderColor | kRenderNormal)) != 0;
   for (int i = 0; i < kLanes; ++i) {
-    if (hit[i].object < 0) {
+    if (hit[i].object < 0 || !want_normal) {
       n[i] = Eigen::Vector3f::UnitZ();
       albedo[i] = cv::Vec3f(0, 0, 0);
       continue;
     }
     n[i] = surface_normal(f, hit[i], f.origin + hit[i].t * d[i]);
-    albedo[i] = surface_albedo(f, hit[i]);
+    albedo[i] = want_color ? surface_albedo(f, hit[i]) : cv::Vec3f(0, 0, 0);
   }
   for (int i = 0; i < kLanes; ++i) len[i] = std::sqrt(n[i].x() * n[i].x() + n[i].y() * n[i].y() + n[i].z() * n[i].z());
   for (int i = 0; i < kLanes; ++i) n[i] = len[i] > 0 ? Eigen::Vector3f(n[i] / len[i]) : Eigen::Vector3f::UnitZ();
@@ -450,34 +456,47 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   // Shading and the writes: colour = albedo · (ambient + diffuse · max(0, n·l)).
   const Eigen::Matrix3f Rt = f.R.transpose().cast<float>();
   const float ambient = static_cast<float>(f.scene.light.ambient), diffuse = static_cast<float>(f.scene.light.diffuse);
+  const bool want_depth = (f.outputs & kRenderDepth) != 0, want_mask = (f.outputs & kRenderMask) != 0,
+             want_hits = (f.outputs & kRenderHits) != 0, want_n = (f.outputs & kRenderNormal) != 0;
+  const int n_objects = static_cast<int>(f.scene.objects.size());
   for (int i = 0; i < kLanes; ++i) {
     if (!valid[i]) continue;
     const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
     if (hit[i].object < 0) {
-      out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-      out.depth_m.ptr<float>(y)[x] = 0.0f;
-      out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-      out.object.ptr<int>(y)[x] = -1;
-      out.triangle.ptr<int>(y)[x] = -1;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+      if (want_color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
+      if (want_depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
+      if (want_mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
+      if (want_hits) {
+        out.object.ptr<int>(y)[x] = -1;
+        out.triangle.ptr<int>(y)[x] = -1;
+        out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
+      }
+      if (want_n) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
       continue;
     }
-    Eigen::Vector3f ni = n[i];
-    if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
-    const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
-    cv::Vec3b col;
-    for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
-    const Eigen::Vector3f n_cam = Rt * ni;
-    const int n_objects = static_cast<int>(f.scene.objects.size());
-    out.color.ptr<cv::Vec3b>(y)[x] = col;
-    out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
-    out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
-                                                                 : f.scene.capsules[hit[i].object - n_objects].instance_id;
-    out.object.ptr<int>(y)[x] = hit[i].object;
-    out.triangle.ptr<int>(y)[x] = hit[i].triangle;
-    out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
-    out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+    if (want_normal) {
+      Eigen::Vector3f ni = n[i];
+      if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
+      if (want_color) {
+        const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
+        cv::Vec3b col;
+        for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
+        out.color.ptr<cv::Vec3b>(y)[x] = col;
+      }
+      if (want_n) {
+        const Eigen::Vector3f n_cam = Rt * ni;
+        out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+      }
+    }
+    if (want_depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
+    if (want_mask)
+      out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
+                                                                   : f.scene.capsules[hit[i].object - n_objects].instance_id;
+    if (want_hits) {
+      out.object.ptr<int>(y)[x] = hit[i].object;
+      out.triangle.ptr<int>(y)[x] = hit[i].triangle;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
+    }
   }
 }
 
@@ -501,23 +520,27 @@ void for_each_band(int n, int threads, const BandFn& band) {
 }  // namespace
 
 RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& camera,
-                              const Eigen::Isometry3d& T_world_camera) const {
+                              const Eigen::Isometry3d& T_world_camera, RenderOutputSet outputs) const {
   validate_scene(scene, camera);
+  if ((outputs & kRenderAll) == 0 || (outputs & ~kRenderAll) != 0)
+    throw Error("render", "the output set must name at least one image and only known ones, got " +
+                              std::to_string(outputs));
   const EmbreeScene rtc_scene(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
   FrameSetup f{scene,
                camera,
                rtc_scene.get(),
-               object_shading(scene, options_.smooth_normals),
+               object_shading(scene, options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal)) != 0),
                {},
                T_world_camera.linear(),
                T_world_camera.translation(),
                to_light.cast<float>(),
-               options_.smooth_normals};
+               options_.smooth_normals,
+               outputs};
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
-  RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool);
+  RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
   const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
   for_each_band(tiles_y, options_.threads, [&](int ty) {

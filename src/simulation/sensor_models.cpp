@@ -184,10 +184,10 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
 }
 
 RgbdCapture capture_rgbd(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_camera,
-                         const KinectOptions& options, core::Rng& rng) {
+                         const KinectOptions& options, core::Rng& rng, RenderOutputSet truth_outputs) {
   if (auto e = options.validate()) throw Error("KinectOptions", *e);
   RgbdCapture c;
-  c.truth = renderer.render(scene, options.camera, T_world_camera);
+  c.truth = renderer.render(scene, options.camera, T_world_camera, (truth_outputs & kRenderAll) | kRenderSensor);
   c.frame = kinect_frame(c.truth, options, rng);
   c.mask = c.truth.mask;
   return c;
@@ -202,7 +202,7 @@ std::optional<std::string> StereoOptions::validate() const {
 }
 
 StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_left,
-                          const StereoOptions& o, core::Rng& rng) {
+                          const StereoOptions& o, core::Rng& rng, RenderOutputSet truth_outputs) {
   if (auto e = o.validate()) throw Error("StereoOptions", *e);
   StereoPair p;
   p.camera = o.camera;
@@ -210,8 +210,9 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   p.T_world_left = T_world_left;
   // Rectified rig: the right camera has the left's orientation, shifted by B along the left's x.
   const Eigen::Isometry3d T_world_right = T_world_left * Eigen::Translation3d(o.baseline_m, 0.0, 0.0);
-  p.truth_left = renderer.render(scene, o.camera, T_world_left);
-  const RenderOutput right = renderer.render(scene, o.camera, T_world_right);
+  p.truth_left = renderer.render(scene, o.camera, T_world_left,
+                                 (truth_outputs & kRenderAll) | kRenderColor | kRenderDepth | kRenderMask);
+  const RenderOutput right = renderer.render(scene, o.camera, T_world_right, kRenderColor);
   // The right camera's photometric response differs: I_r' = gain · I_r + offset [Diss §3.2.2].
   right.color.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
   if (o.noise) {
@@ -266,8 +267,8 @@ SideView capture_side_view(const Renderer& renderer, const RenderScene& scene, c
   RenderObject backdrop = make_backdrop(target_world + o.backdrop_behind_m * dir, -dir, o.backdrop_size_m, o.backdrop_color);
   s.objects.push_back(backdrop);
   bg.objects.push_back(backdrop);
-  const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera);
-  const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera);
+  const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera, kRenderColor | kRenderDepth | kRenderMask);
+  const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera, kRenderColor);
   if (o.noise) {
     add_color_noise(out.color, v.color, o.color_noise_sigma, rng);
     add_color_noise(back.color, v.background, o.color_noise_sigma, rng);

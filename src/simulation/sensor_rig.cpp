@@ -148,6 +148,7 @@ RenderScene scene_from_world(const ClothWorld& world, const WorldSceneOptions& o
 
 std::optional<std::string> WorldCameraOptions::validate() const {
   if (auto e = render.validate()) return "render: " + *e;
+  if ((truth_outputs & ~kRenderAll) != 0) return "truth_outputs names unknown images: " + std::to_string(truth_outputs);
   if (auto e = kinect.validate()) return "kinect: " + *e;
   if (auto e = stereo.validate()) return "stereo: " + *e;
   if (auto e = side.validate()) return "side: " + *e;
@@ -172,7 +173,7 @@ Eigen::Isometry3d WorldCameras::overhead_left_pose() const {
 RgbdCapture WorldCameras::capture_rgbd(const ClothWorld& world, const Eigen::Isometry3d& T_world_camera, core::Rng& rng,
                                        const std::vector<HandPose>& hands) const {
   const RenderScene s = scene_from_world(world, options_.scene, hands);
-  RgbdCapture c = simulation::capture_rgbd(renderer_, s, T_world_camera, options_.kinect, rng);
+  RgbdCapture c = simulation::capture_rgbd(renderer_, s, T_world_camera, options_.kinect, rng, options_.truth_outputs);
   c.frame.t_s = world.time_s();
   return c;
 }
@@ -184,7 +185,7 @@ RgbdCapture WorldCameras::capture_overhead_rgbd(const ClothWorld& world, core::R
 
 StereoPair WorldCameras::capture_overhead_stereo(const ClothWorld& world, core::Rng& rng) const {
   const RenderScene s = scene_from_world(world, options_.scene);
-  return capture_stereo(renderer_, s, overhead_left_pose(), options_.stereo, rng);
+  return capture_stereo(renderer_, s, overhead_left_pose(), options_.stereo, rng, options_.truth_outputs);
 }
 
 OverheadCapture WorldCameras::capture_overhead(const ClothWorld& world, core::Rng& rng,
@@ -193,9 +194,9 @@ OverheadCapture WorldCameras::capture_overhead(const ClothWorld& world, core::Rn
   OverheadCapture c;
   c.T_world_rgbd = overhead_rgbd_pose();
   c.T_world_left = overhead_left_pose();
-  c.rgbd = simulation::capture_rgbd(renderer_, s, c.T_world_rgbd, options_.kinect, rng);
+  c.rgbd = simulation::capture_rgbd(renderer_, s, c.T_world_rgbd, options_.kinect, rng, options_.truth_outputs);
   c.rgbd.frame.t_s = world.time_s();
-  c.stereo = capture_stereo(renderer_, s, c.T_world_left, options_.stereo, rng);
+  c.stereo = capture_stereo(renderer_, s, c.T_world_left, options_.stereo, rng, options_.truth_outputs);
   c.height_m = height_image(c.rgbd.truth);
   c.measured_height_m = height_from_depth(c.rgbd.frame.depth_m, c.rgbd.frame.camera, c.T_world_rgbd);
   return c;
@@ -203,7 +204,7 @@ OverheadCapture WorldCameras::capture_overhead(const ClothWorld& world, core::Rn
 
 cv::Mat WorldCameras::overhead_height_image(const ClothWorld& world) const {
   const RenderScene s = scene_from_world(world, options_.scene);
-  return height_image(renderer_.render(s, options_.kinect.camera, overhead_rgbd_pose()));
+  return height_image(renderer_.render(s, options_.kinect.camera, overhead_rgbd_pose(), kRenderDepth));
 }
 
 SideView WorldCameras::capture_side_view(const ClothWorld& world, int garment, double azimuth_rad,

@@ -300,3 +300,39 @@ TEST(RenderScene, ARenderHeldByTheCallerIsNeverReusedForTheNext) {
   EXPECT_TRUE(same_bytes(again.depth_m, depth_copy));
   EXPECT_TRUE(same_bytes(again.color, color_copy));
 }
+
+TEST(RenderScene, AnOutputSubsetWritesThoseImagesByteForByteAndLeavesTheOthersEmpty) {
+  const sim::RenderScene scene = busy_scene();
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  const sim::RenderOutput all = renderer.render(scene, cam, T);
+  const sim::RenderOutputSet sets[] = {sim::kRenderColor,  sim::kRenderDepth,  sim::kRenderMask,
+                                       sim::kRenderHits,   sim::kRenderNormal, sim::kRenderSensor,
+                                       sim::kRenderDepth | sim::kRenderHits};
+  for (const sim::RenderOutputSet s : sets) {
+    SCOPED_TRACE("output set " + std::to_string(s));
+    const sim::RenderOutput out = renderer.render(scene, cam, T, s);
+    auto check = [&](const cv::Mat& got, const cv::Mat& full, sim::RenderOutputSet flag) {
+      if (s & flag) {
+        EXPECT_TRUE(same_bytes(got, full));
+      } else {
+        EXPECT_TRUE(got.empty());
+      }
+    };
+    check(out.color, all.color, sim::kRenderColor);
+    check(out.depth_m, all.depth_m, sim::kRenderDepth);
+    check(out.mask, all.mask, sim::kRenderMask);
+    check(out.object, all.object, sim::kRenderHits);
+    check(out.triangle, all.triangle, sim::kRenderHits);
+    check(out.barycentric, all.barycentric, sim::kRenderHits);
+    check(out.normal_camera, all.normal_camera, sim::kRenderNormal);
+  }
+  // Without hit images there is no surface point to look up; with them it is the full render's.
+  const sim::RenderOutput no_hits = renderer.render(scene, cam, T, sim::kRenderSensor);
+  EXPECT_FALSE(sim::surface_point_world(scene, no_hits, 320, 240).has_value());
+  EXPECT_THROW(renderer.render(scene, cam, T, 0), cs::Error);
+  EXPECT_THROW(renderer.render(scene, cam, T, sim::kRenderAll + 1), cs::Error);
+}

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "clothsense/core/error.hpp"
 #include "clothsense/simulation/garment.hpp"
 
 namespace cs = clothsense;
@@ -26,7 +27,7 @@ sim::Garment coarse(cs::core::Category c, std::uint64_t seed) {
 TEST(SensorRig, OverheadCaptureOfAFlatTowel_Seed4) {
   sim::ClothWorld world;
   world.add_garment(coarse(cs::core::Category::kCloth, 4));
-  const sim::WorldCameras cams;
+  const sim::WorldCameras cams;  // truth_outputs = kRenderAll: the truth keeps its hit images
   cs::core::Rng rng(4);
   const sim::OverheadCapture c = cams.capture_overhead(world, rng);
   const cv::Mat& m = c.rgbd.mask;
@@ -125,4 +126,32 @@ TEST(SensorRig, EverySceneOwnsItsTableTexture) {
   const sim::RenderObject fresh = sim::make_table(world.table().x_max - world.table().x_min,
                                                   world.table().y_max - world.table().y_min, 1);
   EXPECT_EQ(cv::norm(fresh.texture, original, cv::NORM_INF), 0.0);
+}
+
+TEST(SensorRig, SensorOnlyTruthGivesTheSameSensorBytesWithoutHitImages) {
+  sim::ClothWorld world;
+  world.add_garment(coarse(cs::core::Category::kCloth, 4));
+  sim::WorldCameraOptions lean;
+  lean.truth_outputs = sim::kRenderSensor;
+  const sim::WorldCameras full_cams, lean_cams(lean);
+  cs::core::Rng rng_a(9), rng_b(9);
+  const sim::OverheadCapture a = full_cams.capture_overhead(world, rng_a);
+  const sim::OverheadCapture b = lean_cams.capture_overhead(world, rng_b);
+  auto same = [](const cv::Mat& x, const cv::Mat& y) {
+    return x.size() == y.size() && x.type() == y.type() && cv::norm(x, y, cv::NORM_INF) == 0;
+  };
+  EXPECT_TRUE(same(a.rgbd.frame.depth_m, b.rgbd.frame.depth_m));
+  EXPECT_TRUE(same(a.rgbd.frame.color, b.rgbd.frame.color));
+  EXPECT_TRUE(same(a.rgbd.mask, b.rgbd.mask));
+  EXPECT_TRUE(same(a.stereo.left, b.stereo.left));
+  EXPECT_TRUE(same(a.stereo.right, b.stereo.right));
+  EXPECT_TRUE(same(a.stereo.disparity_px, b.stereo.disparity_px));
+  EXPECT_TRUE(same(a.height_m, b.height_m));
+  EXPECT_FALSE(a.rgbd.truth.object.empty());
+  EXPECT_TRUE(b.rgbd.truth.object.empty());
+  EXPECT_TRUE(b.rgbd.truth.barycentric.empty());
+  EXPECT_FALSE(b.rgbd.truth.normal_camera.empty());
+  sim::WorldCameraOptions bad;
+  bad.truth_outputs = 1u << 7;
+  EXPECT_THROW(sim::WorldCameras{bad}, cs::Error);
 }

@@ -72,7 +72,21 @@ struct RenderOptions {
   std::optional<std::string> validate() const;
 };
 
-/// Everything one cast gives, all images of the camera's size.
+/// Which images one render writes: a bitwise or of the flags below (kRenderAll by default). Images not asked
+/// for stay empty and cost neither the writes nor, where nothing asked for needs it, the shading; the images
+/// that are written are byte for byte those of a full render.
+using RenderOutputSet = unsigned;
+inline constexpr RenderOutputSet kRenderColor = 1u << 0;   ///< `color`
+inline constexpr RenderOutputSet kRenderDepth = 1u << 1;   ///< `depth_m`
+inline constexpr RenderOutputSet kRenderMask = 1u << 2;    ///< `mask`
+inline constexpr RenderOutputSet kRenderHits = 1u << 3;    ///< `object`, `triangle`, `barycentric` (ground-truth lookups)
+inline constexpr RenderOutputSet kRenderNormal = 1u << 4;  ///< `normal_camera`
+inline constexpr RenderOutputSet kRenderAll = kRenderColor | kRenderDepth | kRenderMask | kRenderHits | kRenderNormal;
+/// What a depth sensor model needs (kinect_frame reads depth and normals; captures return colour and mask).
+inline constexpr RenderOutputSet kRenderSensor = kRenderColor | kRenderDepth | kRenderMask | kRenderNormal;
+
+/// Everything one cast gives, all images of the camera's size (those of a render's RenderOutputSet; the
+/// others empty).
 struct RenderOutput {
   core::Camera camera;
   Eigen::Isometry3d T_world_camera = Eigen::Isometry3d::Identity();
@@ -94,10 +108,11 @@ class Renderer {
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
 
-  /// Casts one ray per pixel centre. Throws clothsense::Error for an invalid camera, a mesh that
-  /// fails validation, or a texture without uvs.
-  RenderOutput render(const RenderScene& scene, const core::Camera& camera,
-                      const Eigen::Isometry3d& T_world_camera) const;
+  /// Casts one ray per pixel centre and writes the images of `outputs` (all by default). Throws
+  /// clothsense::Error for an invalid camera, a mesh that fails validation, a texture without uvs, or
+  /// an empty output set.
+  RenderOutput render(const RenderScene& scene, const core::Camera& camera, const Eigen::Isometry3d& T_world_camera,
+                      RenderOutputSet outputs = kRenderAll) const;
 
   const RenderOptions& options() const { return options_; }
 
@@ -108,7 +123,8 @@ class Renderer {
 };
 
 /// The world point of pixel (x, y) from its hit record: barycentric interpolation of the mesh for
-/// triangles, the ray point at the stored depth for capsules; nullopt where nothing was hit.
+/// triangles, the ray point at the stored depth for capsules; nullopt where nothing was hit or the render
+/// has no hit images (rendered without kRenderHits).
 std::optional<Eigen::Vector3d> surface_point_world(const RenderScene& scene, const RenderOutput& out, int x,
                                                    int y);
 

@@ -45,11 +45,13 @@ inline double kinect_axial_sigma_m(const KinectOptions& o, double z_m) { return 
 struct RgbdCapture {
   core::RgbdFrame frame;  ///< what the sensor delivers
   cv::Mat mask;           ///< CV_8U true instance ids (kMask* of render_scene.hpp)
-  RenderOutput truth;     ///< the noise-free render (depth, hits, normals)
+  RenderOutput truth;     ///< the noise-free render (depth, hits, normals: the images of its output set)
 };
 
+/// `truth_outputs`: the images `truth` keeps; those the Kinect model needs (kRenderSensor) are always rendered,
+/// kRenderHits only when asked for (the default keeps everything).
 RgbdCapture capture_rgbd(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_camera,
-                         const KinectOptions& options, core::Rng& rng);
+                         const KinectOptions& options, core::Rng& rng, RenderOutputSet truth_outputs = kRenderAll);
 
 // --- Overhead rectified stereo pair ------------------------------------------------------------
 
@@ -73,12 +75,14 @@ struct StereoPair {
   core::Camera camera;
   double baseline_m = 0;
   Eigen::Isometry3d T_world_left = Eigen::Isometry3d::Identity();
-  RenderOutput truth_left; ///< the noise-free left render
+  RenderOutput truth_left; ///< the noise-free left render (the images of its output set)
 };
 
-/// Renders both cameras of the rig whose left camera has pose T_world_left.
+/// Renders both cameras of the rig whose left camera has pose T_world_left. `truth_outputs`: the images
+/// `truth_left` keeps; colour, depth and mask are always rendered (the default keeps everything). The right
+/// camera's render is colour only.
 StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_left,
-                          const StereoOptions& options, core::Rng& rng);
+                          const StereoOptions& options, core::Rng& rng, RenderOutputSet truth_outputs = kRenderAll);
 
 // --- Side camera for hanging items ------------------------------------------------------------
 

@@ -56,6 +56,11 @@ struct WorldCameraOptions {
   StereoOptions stereo;       ///< overhead pair, centred on overhead_position_m (left at -B/2 along x)
   SideCameraOptions side;     ///< side camera for held items
   bool side_fit_item = true;  ///< move the side camera back until the held item fits with a margin
+  /// The images the captures' noise-free renders (RgbdCapture::truth, StereoPair::truth_left) keep; the images
+  /// the sensor models need are rendered whatever this says. kRenderSensor drops the per-pixel hit images
+  /// (kRenderHits: object, triangle, barycentric), a third of a render's writes, for callers that do not look
+  /// up surface points in the truth (surface_point_world).
+  RenderOutputSet truth_outputs = kRenderAll;
   std::optional<std::string> validate() const;
 };
 
