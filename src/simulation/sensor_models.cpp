@@ -221,15 +221,19 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   } else {
     p.left = p.truth_left.color.clone();
   }
-  p.depth_m = p.truth_left.depth_m.clone();
-  p.mask = p.truth_left.mask.clone();
-  p.disparity_px = cv::Mat(p.depth_m.size(), CV_32F, cv::Scalar(0));
+  // Depth and mask share the truth's images (as RgbdCapture::mask does): no copy of 1.5 MB per capture.
+  p.depth_m = p.truth_left.depth_m;
+  p.mask = p.truth_left.mask;
+  p.disparity_px.create(p.depth_m.size(), CV_32F);
   const double fB = o.camera.fx * o.baseline_m;
-  for (int y = 0; y < p.depth_m.rows; ++y)
+  for (int y = 0; y < p.depth_m.rows; ++y) {
+    const float* zr = p.depth_m.ptr<float>(y);
+    float* dr = p.disparity_px.ptr<float>(y);
     for (int x = 0; x < p.depth_m.cols; ++x) {
-      const float z = p.depth_m.at<float>(y, x);
-      if (z > 0) p.disparity_px.at<float>(y, x) = static_cast<float>(fB / z);  // d = f·B / z
+      const float z = zr[x];
+      dr[x] = z > 0 ? static_cast<float>(fB / z) : 0.0f;  // d = f·B / z
     }
+  }
   return p;
 }
 
@@ -273,17 +277,18 @@ SideView capture_side_view(const Renderer& renderer, const RenderScene& scene, c
     add_color_noise(out.color, v.color, o.color_noise_sigma, rng);
     add_color_noise(back.color, v.background, o.color_noise_sigma, rng);
   } else {
-    v.color = out.color.clone();
-    v.background = back.color.clone();
+    v.color = out.color;
+    v.background = back.color;
   }
-  v.mask = out.mask.clone();
-  v.depth_m = out.depth_m.clone();
-  v.silhouette = cv::Mat(v.mask.size(), CV_8U, cv::Scalar(0));
-  for (int y = 0; y < v.mask.rows; ++y)
-    for (int x = 0; x < v.mask.cols; ++x) {
-      const std::uint8_t id = v.mask.at<std::uint8_t>(y, x);
-      if (id >= kMaskFirstGarment && id <= kMaskLastGarment) v.silhouette.at<std::uint8_t>(y, x) = 255;
-    }
+  v.mask = out.mask;  // the render is this function's own: its images are handed over, not copied
+  v.depth_m = out.depth_m;
+  v.silhouette.create(v.mask.size(), CV_8U);
+  for (int y = 0; y < v.mask.rows; ++y) {
+    const std::uint8_t* mr = v.mask.ptr<std::uint8_t>(y);
+    std::uint8_t* sr = v.silhouette.ptr<std::uint8_t>(y);
+    for (int x = 0; x < v.mask.cols; ++x)
+      sr[x] = mr[x] >= kMaskFirstGarment && mr[x] <= kMaskLastGarment ? 255 : 0;
+  }
   return v;
 }
 

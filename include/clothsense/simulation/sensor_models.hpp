@@ -70,8 +70,8 @@ struct StereoOptions {
 struct StereoPair {
   cv::Mat left, right;     ///< CV_8UC3 BGR, rectified (epipolar lines are rows)
   cv::Mat disparity_px;    ///< CV_32F ground-truth disparity of the left image, d = f·B / z; 0 = no hit
-  cv::Mat depth_m;         ///< CV_32F true depth of the left image [m]; 0 = no hit
-  cv::Mat mask;            ///< CV_8U true instance ids of the left image
+  cv::Mat depth_m;         ///< CV_32F true depth of the left image [m]; 0 = no hit (shares truth_left.depth_m)
+  cv::Mat mask;            ///< CV_8U true instance ids of the left image (shares truth_left.mask)
   core::Camera camera;
   double baseline_m = 0;
   Eigen::Isometry3d T_world_left = Eigen::Isometry3d::Identity();
