@@ -130,12 +130,59 @@ class ImagePool {
   std::vector<cv::Mat> images_;
 };
 
+
+/// Half-resolution levels of large textures: each texel the rounded mean of a 2 × 2 block of the full texture.
+/// A 640×480 view of the pile sees ~1.6 garment texels per pixel; sampling the full atlases (11 MB) misses the
+/// cache on nearly every read, the half levels (a quarter of that) do not, and they are the better prefiltered
+/// image for pixels that span more than one texel. Kept per texture buffer: an entry holds a reference to its
+/// texture, so the buffer cannot be freed and its address reused while the entry lives; textures are read as
+/// immutable (a texture changed in place after a render keeps its old half level until evicted).
+class HalfTextureCache {
+ public:
+  /// The half level of `tex`, or an empty image for textures too small to need one or not owned by OpenCV.
+  cv::Mat half_of(const cv::Mat& tex) {
+    if (tex.u == nullptr || tex.rows < 2 * kMinSide || tex.cols < 2 * kMinSide) return {};
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Entry& e : entries_)
+      if (e.full.data == tex.data && e.full.u == tex.u && e.full.rows == tex.rows && e.full.cols == tex.cols &&
+          e.full.step[0] == tex.step[0])
+        return e.half;
+    if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
+    entries_.push_back({tex, half_level(tex)});
+    return entries_.back().half;
+  }
+
+ private:
+  static cv::Mat half_level(const cv::Mat& tex) {
+    cv::Mat half(tex.rows / 2, tex.cols / 2, CV_8UC3);
+    for (int y = 0; y < half.rows; ++y) {
+      const std::uint8_t* r0 = tex.ptr<std::uint8_t>(2 * y);
+      const std::uint8_t* r1 = tex.ptr<std::uint8_t>(2 * y + 1);
+      std::uint8_t* o = half.ptr<std::uint8_t>(y);
+      for (int x = 0; x < half.cols; ++x)
+        for (int c = 0; c < 3; ++c)
+          o[3 * x + c] = static_cast<std::uint8_t>(
+              (r0[6 * x + c] + r0[6 * x + 3 + c] + r1[6 * x + c] + r1[6 * x + 3 + c] + 2) / 4);
+    }
+    return half;
+  }
+  struct Entry {
+    cv::Mat full, half;
+  };
+  static constexpr int kMinSide = 128;            ///< the half level exists for textures of at least 256 × 256
+  static constexpr std::size_t kMaxEntries = 32;  ///< garment textures of a few scenes
+  std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
 }  // namespace
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
   ImagePool pool;
+  HalfTextureCache half_textures;
 };
+
 
 Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
   if (auto e = options_.validate()) throw Error("RenderOptions", *e);
@@ -211,13 +258,37 @@ struct ObjectShading {
   std::vector<Eigen::Vector3f> normals;
   bool textured = false;
   bool vertex_colors = false;
+  cv::Mat half_texture;  ///< the texture's half level (empty: always the full texture)
+  /// Hits at least this deep (unit-z ray parameter) read the half level: there a pixel spans ≥ √2 full texels
+  /// (texture level of detail ≥ ½, the nearer level), from the object's mean texel size on the surface.
+  double half_from_depth = kInf;
 };
 
-std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth) {
+/// Mean edge of a full texel on the mesh surface [m]: √(surface area / texture area in texels²), 0 if degenerate.
+double texel_size_m(const core::Mesh& m, const cv::Mat& tex) {
+  double area_world = 0, area_uv = 0;
+  for (const auto& f : m.faces) {
+    const Eigen::Vector3f& p0 = m.vertices[f[0]];
+    area_world += (m.vertices[f[1]] - p0).cross(m.vertices[f[2]] - p0).norm();
+    const Eigen::Vector2f a = m.uvs[f[1]] - m.uvs[f[0]], b = m.uvs[f[2]] - m.uvs[f[0]];
+    area_uv += std::abs(a.x() * b.y() - a.y() * b.x());
+  }
+  area_uv *= static_cast<double>(tex.cols) * tex.rows;
+  return area_uv > 0 ? std::sqrt(area_world / area_uv) : 0.0;
+}
+
+std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth, bool color, const core::Camera& cam,
+                                          HalfTextureCache& half_textures) {
   std::vector<ObjectShading> shading(scene.objects.size());
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
     shading[i].textured = !scene.objects[i].texture.empty();
+    if (color && shading[i].textured) {
+      shading[i].half_texture = half_textures.half_of(scene.objects[i].texture);
+      const double texel = texel_size_m(m, scene.objects[i].texture);
+      if (!shading[i].half_texture.empty() && texel > 0)
+        shading[i].half_from_depth = std::sqrt(2.0) * texel * std::min(cam.fx, cam.fy);
+    }
     shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
     if (!smooth) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
@@ -370,9 +441,10 @@ cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
   const auto& face = m.faces[hit.triangle];
   const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
               w2 = static_cast<float>(hit.v);
-  if (f.shading[hit.object].textured) {
+  const ObjectShading& sh = f.shading[hit.object];
+  if (sh.textured) {
     const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    return sample_bilinear(o.texture, uv.x(), uv.y());
+    return sample_bilinear(hit.t >= sh.half_from_depth ? sh.half_texture : o.texture, uv.x(), uv.y());
   }
   if (f.shading[hit.object].vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
@@ -531,7 +603,8 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   FrameSetup f{scene,
                camera,
                rtc_scene.get(),
-               object_shading(scene, options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal)) != 0),
+               object_shading(scene, options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal)) != 0,
+                              (outputs & kRenderColor) != 0, camera, impl_->half_textures),
                {},
                T_world_camera.linear(),
                T_world_camera.translation(),

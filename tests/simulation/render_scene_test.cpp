@@ -336,3 +336,42 @@ TEST(RenderScene, AnOutputSubsetWritesThoseImagesByteForByteAndLeavesTheOthersEm
   EXPECT_THROW(renderer.render(scene, cam, T, 0), cs::Error);
   EXPECT_THROW(renderer.render(scene, cam, T, sim::kRenderAll + 1), cs::Error);
 }
+
+// A texture finer than the pixels is read at its half level (2 × 2 texel means): a one-texel checkerboard seen
+// from far away renders as its mean grey, from close up as its black and white squares; a renderer that has
+// cached the half level renders the same bytes as a fresh one.
+TEST(RenderScene, ATextureFinerThanThePixelsIsReadAtItsHalfLevel) {
+  auto checker_scene = [](double size_m) {
+    sim::RenderScene scene;
+    sim::RenderObject o;
+    o.mesh = sim::make_plane_mesh(size_m, size_m, 1, 1);
+    o.texture.create(512, 512, CV_8UC3);
+    for (int y = 0; y < 512; ++y)
+      for (int x = 0; x < 512; ++x) o.texture.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(250, 250, 250) : cv::Vec3b(10, 10, 10);
+    scene.objects.push_back(o);
+    scene.light.ambient = 1.0;
+    scene.light.diffuse = 0.0;
+    return scene;
+  };
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  // 0.512 m / 512 texels = 1 mm texels; at 2 m a pixel spans 2000 / 525 ≈ 3.8 mm.
+  const sim::RenderScene far_scene = checker_scene(0.512);
+  const sim::RenderOutput far = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  const cv::Rect centre(300, 220, 40, 40);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(far.color(centre).reshape(1), &lo, &hi);
+  EXPECT_GE(lo, 125);
+  EXPECT_LE(hi, 135);
+  // At 0.2 m a pixel spans 0.38 mm: the full texture, its squares at full contrast.
+  const sim::RenderOutput near = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 0.2));
+  cv::minMaxLoc(near.color(centre).reshape(1), &lo, &hi);
+  EXPECT_LT(lo, 30);
+  EXPECT_GT(hi, 230);
+  const sim::RenderOutput again = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  const sim::RenderOutput fresh = sim::Renderer(one).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  EXPECT_TRUE(same_bytes(far.color, again.color));
+  EXPECT_TRUE(same_bytes(far.color, fresh.color));
+}
