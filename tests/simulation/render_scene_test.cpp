@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "clothsense/core/error.hpp"
 
@@ -374,4 +375,18 @@ TEST(RenderScene, ATextureFinerThanThePixelsIsReadAtItsHalfLevel) {
   const sim::RenderOutput fresh = sim::Renderer(one).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
   EXPECT_TRUE(same_bytes(far.color, again.color));
   EXPECT_TRUE(same_bytes(far.color, fresh.color));
+  // Same bytes at 2 and 3 ray-casting threads, and from two threads sharing one fresh renderer (its cache).
+  sim::RenderOptions two, three;
+  two.threads = 2;
+  three.threads = 3;
+  EXPECT_TRUE(same_bytes(far.color, sim::Renderer(two).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)).color));
+  EXPECT_TRUE(same_bytes(far.color, sim::Renderer(three).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)).color));
+  const sim::Renderer shared(one);
+  sim::RenderOutput from_a, from_b;
+  std::thread a([&] { from_a = shared.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)); });
+  std::thread b([&] { from_b = shared.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)); });
+  a.join();
+  b.join();
+  EXPECT_TRUE(same_bytes(far.color, from_a.color));
+  EXPECT_TRUE(same_bytes(far.color, from_b.color));
 }
