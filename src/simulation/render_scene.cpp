@@ -130,12 +130,59 @@ class ImagePool {
   std::vector<cv::Mat> images_;
 };
 
+
+/// Half-resolution levels of large textures: each texel the rounded mean of a 2 × 2 block of the full texture.
+/// A 640×480 view of the pile sees ~1.6 garment texels per pixel; sampling the full atlases (11 MB) misses the
+/// cache on nearly every read, the half levels (a quarter of that) do not, and they are the better prefiltered
+/// image for pixels that span more than one texel. Kept per texture buffer: an entry holds a reference to its
+/// texture, so the buffer cannot be freed and its address reused while the entry lives; textures are read as
+/// immutable (a texture changed in place after a render keeps its old half level until evicted).
+class HalfTextureCache {
+ public:
+  /// The half level of `tex`, or an empty image for textures too small to need one or not owned by OpenCV.
+  cv::Mat half_of(const cv::Mat& tex) {
+    if (tex.u == nullptr || tex.rows < 2 * kMinSide || tex.cols < 2 * kMinSide) return {};
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const Entry& e : entries_)
+      if (e.full.data == tex.data && e.full.u == tex.u && e.full.rows == tex.rows && e.full.cols == tex.cols &&
+          e.full.step[0] == tex.step[0])
+        return e.half;
+    if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
+    entries_.push_back({tex, half_level(tex)});
+    return entries_.back().half;
+  }
+
+ private:
+  static cv::Mat half_level(const cv::Mat& tex) {
+    cv::Mat half(tex.rows / 2, tex.cols / 2, CV_8UC3);
+    for (int y = 0; y < half.rows; ++y) {
+      const std::uint8_t* r0 = tex.ptr<std::uint8_t>(2 * y);
+      const std::uint8_t* r1 = tex.ptr<std::uint8_t>(2 * y + 1);
+      std::uint8_t* o = half.ptr<std::uint8_t>(y);
+      for (int x = 0; x < half.cols; ++x)
+        for (int c = 0; c < 3; ++c)
+          o[3 * x + c] = static_cast<std::uint8_t>(
+              (r0[6 * x + c] + r0[6 * x + 3 + c] + r1[6 * x + c] + r1[6 * x + 3 + c] + 2) / 4);
+    }
+    return half;
+  }
+  struct Entry {
+    cv::Mat full, half;
+  };
+  static constexpr int kMinSide = 128;            ///< the half level exists for textures of at least 256 × 256
+  static constexpr std::size_t kMaxEntries = 32;  ///< garment textures of a few scenes
+  std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
 }  // namespace
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
   ImagePool pool;
+  HalfTextureCache half_textures;
 };
+
 
 Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
   if (auto e = options_.validate()) throw Error("RenderOptions", *e);
@@ -211,13 +258,37 @@ struct ObjectShading {
   std::vector<Eigen::Vector3f> normals;
   bool textured = false;
   bool vertex_colors = false;
+  cv::Mat half_texture;  ///< the texture's half level (empty: always the full texture)
+  /// Hits at least this deep (unit-z ray parameter) read the half level: there a pixel spans ≥ √2 full texels
+  /// (texture level of detail ≥ ½, the nearer level), from the object's mean texel size on the surface.
+  double half_from_depth = kInf;
 };
 
-std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth) {
+/// Mean edge of a full texel on the mesh surface [m]: √(surface area / texture area in texels²), 0 if degenerate.
+double texel_size_m(const core::Mesh& m, const cv::Mat& tex) {
+  double area_world = 0, area_uv = 0;
+  for (const auto& f : m.faces) {
+    const Eigen::Vector3f& p0 = m.vertices[f[0]];
+    area_world += (m.vertices[f[1]] - p0).cross(m.vertices[f[2]] - p0).norm();
+    const Eigen::Vector2f a = m.uvs[f[1]] - m.uvs[f[0]], b = m.uvs[f[2]] - m.uvs[f[0]];
+    area_uv += std::abs(a.x() * b.y() - a.y() * b.x());
+  }
+  area_uv *= static_cast<double>(tex.cols) * tex.rows;
+  return area_uv > 0 ? std::sqrt(area_world / area_uv) : 0.0;
+}
+
+std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth, bool color, const core::Camera& cam,
+                                          HalfTextureCache& half_textures) {
   std::vector<ObjectShading> shading(scene.objects.size());
   for (std::size_t i = 0; i < scene.objects.size(); ++i) {
     const core::Mesh& m = scene.objects[i].mesh;
     shading[i].textured = !scene.objects[i].texture.empty();
+    if (color && shading[i].textured) {
+      shading[i].half_texture = half_textures.half_of(scene.objects[i].texture);
+      const double texel = texel_size_m(m, scene.objects[i].texture);
+      if (!shading[i].half_texture.empty() && texel > 0)
+        shading[i].half_from_depth = std::sqrt(2.0) * texel * std::min(cam.fx, cam.fy);
+    }
     shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
     if (!smooth) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
@@ -261,18 +332,21 @@ PixelRect capsule_screen_rect(const Capsule& c, const core::Camera& cam, const E
   return r;
 }
 
-RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool) {
+RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool,
+                             RenderOutputSet outputs) {
   RenderOutput out;
   out.camera = camera;
   out.T_world_camera = T_world_camera;
   const int W = camera.width, H = camera.height;
-  out.color = pool.take(H, W, CV_8UC3);
-  out.depth_m = pool.take(H, W, CV_32F);
-  out.mask = pool.take(H, W, CV_8U);
-  out.object = pool.take(H, W, CV_32S);
-  out.triangle = pool.take(H, W, CV_32S);
-  out.barycentric = pool.take(H, W, CV_32FC2);
-  out.normal_camera = pool.take(H, W, CV_32FC3);
+  if (outputs & kRenderColor) out.color = pool.take(H, W, CV_8UC3);
+  if (outputs & kRenderDepth) out.depth_m = pool.take(H, W, CV_32F);
+  if (outputs & kRenderMask) out.mask = pool.take(H, W, CV_8U);
+  if (outputs & kRenderHits) {
+    out.object = pool.take(H, W, CV_32S);
+    out.triangle = pool.take(H, W, CV_32S);
+    out.barycentric = pool.take(H, W, CV_32FC2);
+  }
+  if (outputs & kRenderNormal) out.normal_camera = pool.take(H, W, CV_32FC3);
   return out;
 }
 
@@ -333,6 +407,7 @@ struct FrameSetup {
   Eigen::Vector3d origin;     ///< camera centre, world
   Eigen::Vector3f to_light;   ///< unit, world
   bool smooth_normals;
+  RenderOutputSet outputs;    ///< the images to write
 };
 
 /// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
@@ -366,9 +441,10 @@ cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
   const auto& face = m.faces[hit.triangle];
   const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
               w2 = static_cast<float>(hit.v);
-  if (f.shading[hit.object].textured) {
+  const ObjectShading& sh = f.shading[hit.object];
+  if (sh.textured) {
     const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    return sample_bilinear(o.texture, uv.x(), uv.y());
+    return sample_bilinear(hit.t >= sh.half_from_depth ? sh.half_texture : o.texture, uv.x(), uv.y());
   }
   if (f.shading[hit.object].vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
@@ -435,14 +511,16 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   Eigen::Vector3f n[kLanes];
   cv::Vec3f albedo[kLanes];
   float len[kLanes];
+  const bool want_color = (f.outputs & kRenderColor) != 0;
+  const bool want_normal = (f.outputs & (kRenderColor | kRenderNormal)) != 0;
   for (int i = 0; i < kLanes; ++i) {
-    if (hit[i].object < 0) {
+    if (hit[i].object < 0 || !want_normal) {
       n[i] = Eigen::Vector3f::UnitZ();
       albedo[i] = cv::Vec3f(0, 0, 0);
       continue;
     }
     n[i] = surface_normal(f, hit[i], f.origin + hit[i].t * d[i]);
-    albedo[i] = surface_albedo(f, hit[i]);
+    albedo[i] = want_color ? surface_albedo(f, hit[i]) : cv::Vec3f(0, 0, 0);
   }
   for (int i = 0; i < kLanes; ++i) len[i] = std::sqrt(n[i].x() * n[i].x() + n[i].y() * n[i].y() + n[i].z() * n[i].z());
   for (int i = 0; i < kLanes; ++i) n[i] = len[i] > 0 ? Eigen::Vector3f(n[i] / len[i]) : Eigen::Vector3f::UnitZ();
@@ -450,34 +528,47 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   // Shading and the writes: colour = albedo · (ambient + diffuse · max(0, n·l)).
   const Eigen::Matrix3f Rt = f.R.transpose().cast<float>();
   const float ambient = static_cast<float>(f.scene.light.ambient), diffuse = static_cast<float>(f.scene.light.diffuse);
+  const bool want_depth = (f.outputs & kRenderDepth) != 0, want_mask = (f.outputs & kRenderMask) != 0,
+             want_hits = (f.outputs & kRenderHits) != 0, want_n = (f.outputs & kRenderNormal) != 0;
+  const int n_objects = static_cast<int>(f.scene.objects.size());
   for (int i = 0; i < kLanes; ++i) {
     if (!valid[i]) continue;
     const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
     if (hit[i].object < 0) {
-      out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-      out.depth_m.ptr<float>(y)[x] = 0.0f;
-      out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-      out.object.ptr<int>(y)[x] = -1;
-      out.triangle.ptr<int>(y)[x] = -1;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+      if (want_color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
+      if (want_depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
+      if (want_mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
+      if (want_hits) {
+        out.object.ptr<int>(y)[x] = -1;
+        out.triangle.ptr<int>(y)[x] = -1;
+        out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
+      }
+      if (want_n) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
       continue;
     }
-    Eigen::Vector3f ni = n[i];
-    if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
-    const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
-    cv::Vec3b col;
-    for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
-    const Eigen::Vector3f n_cam = Rt * ni;
-    const int n_objects = static_cast<int>(f.scene.objects.size());
-    out.color.ptr<cv::Vec3b>(y)[x] = col;
-    out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
-    out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
-                                                                 : f.scene.capsules[hit[i].object - n_objects].instance_id;
-    out.object.ptr<int>(y)[x] = hit[i].object;
-    out.triangle.ptr<int>(y)[x] = hit[i].triangle;
-    out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
-    out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+    if (want_normal) {
+      Eigen::Vector3f ni = n[i];
+      if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
+      if (want_color) {
+        const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
+        cv::Vec3b col;
+        for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
+        out.color.ptr<cv::Vec3b>(y)[x] = col;
+      }
+      if (want_n) {
+        const Eigen::Vector3f n_cam = Rt * ni;
+        out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+      }
+    }
+    if (want_depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
+    if (want_mask)
+      out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
+                                                                   : f.scene.capsules[hit[i].object - n_objects].instance_id;
+    if (want_hits) {
+      out.object.ptr<int>(y)[x] = hit[i].object;
+      out.triangle.ptr<int>(y)[x] = hit[i].triangle;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
+    }
   }
 }
 
@@ -501,23 +592,28 @@ void for_each_band(int n, int threads, const BandFn& band) {
 }  // namespace
 
 RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& camera,
-                              const Eigen::Isometry3d& T_world_camera) const {
+                              const Eigen::Isometry3d& T_world_camera, RenderOutputSet outputs) const {
   validate_scene(scene, camera);
+  if ((outputs & kRenderAll) == 0 || (outputs & ~kRenderAll) != 0)
+    throw Error("render", "the output set must name at least one image and only known ones, got " +
+                              std::to_string(outputs));
   const EmbreeScene rtc_scene(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
   FrameSetup f{scene,
                camera,
                rtc_scene.get(),
-               object_shading(scene, options_.smooth_normals),
+               object_shading(scene, options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal)) != 0,
+                              (outputs & kRenderColor) != 0, camera, impl_->half_textures),
                {},
                T_world_camera.linear(),
                T_world_camera.translation(),
                to_light.cast<float>(),
-               options_.smooth_normals};
+               options_.smooth_normals,
+               outputs};
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
-  RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool);
+  RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
   const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
   for_each_band(tiles_y, options_.threads, [&](int ty) {

@@ -184,10 +184,10 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
 }
 
 RgbdCapture capture_rgbd(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_camera,
-                         const KinectOptions& options, core::Rng& rng) {
+                         const KinectOptions& options, core::Rng& rng, RenderOutputSet truth_outputs) {
   if (auto e = options.validate()) throw Error("KinectOptions", *e);
   RgbdCapture c;
-  c.truth = renderer.render(scene, options.camera, T_world_camera);
+  c.truth = renderer.render(scene, options.camera, T_world_camera, (truth_outputs & kRenderAll) | kRenderSensor);
   c.frame = kinect_frame(c.truth, options, rng);
   c.mask = c.truth.mask;
   return c;
@@ -202,7 +202,7 @@ std::optional<std::string> StereoOptions::validate() const {
 }
 
 StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, const Eigen::Isometry3d& T_world_left,
-                          const StereoOptions& o, core::Rng& rng) {
+                          const StereoOptions& o, core::Rng& rng, RenderOutputSet truth_outputs) {
   if (auto e = o.validate()) throw Error("StereoOptions", *e);
   StereoPair p;
   p.camera = o.camera;
@@ -210,8 +210,9 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   p.T_world_left = T_world_left;
   // Rectified rig: the right camera has the left's orientation, shifted by B along the left's x.
   const Eigen::Isometry3d T_world_right = T_world_left * Eigen::Translation3d(o.baseline_m, 0.0, 0.0);
-  p.truth_left = renderer.render(scene, o.camera, T_world_left);
-  const RenderOutput right = renderer.render(scene, o.camera, T_world_right);
+  p.truth_left = renderer.render(scene, o.camera, T_world_left,
+                                 (truth_outputs & kRenderAll) | kRenderColor | kRenderDepth | kRenderMask);
+  const RenderOutput right = renderer.render(scene, o.camera, T_world_right, kRenderColor);
   // The right camera's photometric response differs: I_r' = gain · I_r + offset [Diss §3.2.2].
   right.color.convertTo(p.right, CV_8UC3, o.right_gain, o.right_offset);
   if (o.noise) {
@@ -220,15 +221,19 @@ StereoPair capture_stereo(const Renderer& renderer, const RenderScene& scene, co
   } else {
     p.left = p.truth_left.color.clone();
   }
-  p.depth_m = p.truth_left.depth_m.clone();
-  p.mask = p.truth_left.mask.clone();
-  p.disparity_px = cv::Mat(p.depth_m.size(), CV_32F, cv::Scalar(0));
+  // Depth and mask share the truth's images (as RgbdCapture::mask does): no copy of 1.5 MB per capture.
+  p.depth_m = p.truth_left.depth_m;
+  p.mask = p.truth_left.mask;
+  p.disparity_px.create(p.depth_m.size(), CV_32F);
   const double fB = o.camera.fx * o.baseline_m;
-  for (int y = 0; y < p.depth_m.rows; ++y)
+  for (int y = 0; y < p.depth_m.rows; ++y) {
+    const float* zr = p.depth_m.ptr<float>(y);
+    float* dr = p.disparity_px.ptr<float>(y);
     for (int x = 0; x < p.depth_m.cols; ++x) {
-      const float z = p.depth_m.at<float>(y, x);
-      if (z > 0) p.disparity_px.at<float>(y, x) = static_cast<float>(fB / z);  // d = f·B / z
+      const float z = zr[x];
+      dr[x] = z > 0 ? static_cast<float>(fB / z) : 0.0f;  // d = f·B / z
     }
+  }
   return p;
 }
 
@@ -266,23 +271,24 @@ SideView capture_side_view(const Renderer& renderer, const RenderScene& scene, c
   RenderObject backdrop = make_backdrop(target_world + o.backdrop_behind_m * dir, -dir, o.backdrop_size_m, o.backdrop_color);
   s.objects.push_back(backdrop);
   bg.objects.push_back(backdrop);
-  const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera);
-  const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera);
+  const RenderOutput out = renderer.render(s, o.camera, v.T_world_camera, kRenderColor | kRenderDepth | kRenderMask);
+  const RenderOutput back = renderer.render(bg, o.camera, v.T_world_camera, kRenderColor);
   if (o.noise) {
     add_color_noise(out.color, v.color, o.color_noise_sigma, rng);
     add_color_noise(back.color, v.background, o.color_noise_sigma, rng);
   } else {
-    v.color = out.color.clone();
-    v.background = back.color.clone();
+    v.color = out.color;
+    v.background = back.color;
   }
-  v.mask = out.mask.clone();
-  v.depth_m = out.depth_m.clone();
-  v.silhouette = cv::Mat(v.mask.size(), CV_8U, cv::Scalar(0));
-  for (int y = 0; y < v.mask.rows; ++y)
-    for (int x = 0; x < v.mask.cols; ++x) {
-      const std::uint8_t id = v.mask.at<std::uint8_t>(y, x);
-      if (id >= kMaskFirstGarment && id <= kMaskLastGarment) v.silhouette.at<std::uint8_t>(y, x) = 255;
-    }
+  v.mask = out.mask;  // the render is this function's own: its images are handed over, not copied
+  v.depth_m = out.depth_m;
+  v.silhouette.create(v.mask.size(), CV_8U);
+  for (int y = 0; y < v.mask.rows; ++y) {
+    const std::uint8_t* mr = v.mask.ptr<std::uint8_t>(y);
+    std::uint8_t* sr = v.silhouette.ptr<std::uint8_t>(y);
+    for (int x = 0; x < v.mask.cols; ++x)
+      sr[x] = mr[x] >= kMaskFirstGarment && mr[x] <= kMaskLastGarment ? 255 : 0;
+  }
   return v;
 }
 

@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <thread>
 
 #include "clothsense/core/error.hpp"
 
@@ -299,4 +300,93 @@ TEST(RenderScene, ARenderHeldByTheCallerIsNeverReusedForTheNext) {
   const sim::RenderOutput again = renderer.render(busy, cam, T);
   EXPECT_TRUE(same_bytes(again.depth_m, depth_copy));
   EXPECT_TRUE(same_bytes(again.color, color_copy));
+}
+
+TEST(RenderScene, AnOutputSubsetWritesThoseImagesByteForByteAndLeavesTheOthersEmpty) {
+  const sim::RenderScene scene = busy_scene();
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.4, -0.6, 1.1}, {0.0, 0.0, 0.0});
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  const sim::RenderOutput all = renderer.render(scene, cam, T);
+  const sim::RenderOutputSet sets[] = {sim::kRenderColor,  sim::kRenderDepth,  sim::kRenderMask,
+                                       sim::kRenderHits,   sim::kRenderNormal, sim::kRenderSensor,
+                                       sim::kRenderDepth | sim::kRenderHits};
+  for (const sim::RenderOutputSet s : sets) {
+    SCOPED_TRACE("output set " + std::to_string(s));
+    const sim::RenderOutput out = renderer.render(scene, cam, T, s);
+    auto check = [&](const cv::Mat& got, const cv::Mat& full, sim::RenderOutputSet flag) {
+      if (s & flag) {
+        EXPECT_TRUE(same_bytes(got, full));
+      } else {
+        EXPECT_TRUE(got.empty());
+      }
+    };
+    check(out.color, all.color, sim::kRenderColor);
+    check(out.depth_m, all.depth_m, sim::kRenderDepth);
+    check(out.mask, all.mask, sim::kRenderMask);
+    check(out.object, all.object, sim::kRenderHits);
+    check(out.triangle, all.triangle, sim::kRenderHits);
+    check(out.barycentric, all.barycentric, sim::kRenderHits);
+    check(out.normal_camera, all.normal_camera, sim::kRenderNormal);
+  }
+  // Without hit images there is no surface point to look up; with them it is the full render's.
+  const sim::RenderOutput no_hits = renderer.render(scene, cam, T, sim::kRenderSensor);
+  EXPECT_FALSE(sim::surface_point_world(scene, no_hits, 320, 240).has_value());
+  EXPECT_THROW(renderer.render(scene, cam, T, 0), cs::Error);
+  EXPECT_THROW(renderer.render(scene, cam, T, sim::kRenderAll + 1), cs::Error);
+}
+
+// A texture finer than the pixels is read at its half level (2 × 2 texel means): a one-texel checkerboard seen
+// from far away renders as its mean grey, from close up as its black and white squares; a renderer that has
+// cached the half level renders the same bytes as a fresh one.
+TEST(RenderScene, ATextureFinerThanThePixelsIsReadAtItsHalfLevel) {
+  auto checker_scene = [](double size_m) {
+    sim::RenderScene scene;
+    sim::RenderObject o;
+    o.mesh = sim::make_plane_mesh(size_m, size_m, 1, 1);
+    o.texture.create(512, 512, CV_8UC3);
+    for (int y = 0; y < 512; ++y)
+      for (int x = 0; x < 512; ++x) o.texture.at<cv::Vec3b>(y, x) = (x + y) % 2 ? cv::Vec3b(250, 250, 250) : cv::Vec3b(10, 10, 10);
+    scene.objects.push_back(o);
+    scene.light.ambient = 1.0;
+    scene.light.diffuse = 0.0;
+    return scene;
+  };
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  // 0.512 m / 512 texels = 1 mm texels; at 2 m a pixel spans 2000 / 525 ≈ 3.8 mm.
+  const sim::RenderScene far_scene = checker_scene(0.512);
+  const sim::RenderOutput far = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  const cv::Rect centre(300, 220, 40, 40);
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(far.color(centre).reshape(1), &lo, &hi);
+  EXPECT_GE(lo, 125);
+  EXPECT_LE(hi, 135);
+  // At 0.2 m a pixel spans 0.38 mm: the full texture, its squares at full contrast.
+  const sim::RenderOutput near = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 0.2));
+  cv::minMaxLoc(near.color(centre).reshape(1), &lo, &hi);
+  EXPECT_LT(lo, 30);
+  EXPECT_GT(hi, 230);
+  const sim::RenderOutput again = renderer.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  const sim::RenderOutput fresh = sim::Renderer(one).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0));
+  EXPECT_TRUE(same_bytes(far.color, again.color));
+  EXPECT_TRUE(same_bytes(far.color, fresh.color));
+  // Same bytes at 2 and 3 ray-casting threads, and from two threads sharing one fresh renderer (its cache).
+  sim::RenderOptions two, three;
+  two.threads = 2;
+  three.threads = 3;
+  EXPECT_TRUE(same_bytes(far.color, sim::Renderer(two).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)).color));
+  EXPECT_TRUE(same_bytes(far.color, sim::Renderer(three).render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)).color));
+  const sim::Renderer shared(one);
+  sim::RenderOutput from_a, from_b;
+  std::thread a([&] { from_a = shared.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)); });
+  std::thread b([&] { from_b = shared.render(far_scene, cam, sim::overhead_pose(0, 0, 2.0)); });
+  a.join();
+  b.join();
+  EXPECT_TRUE(same_bytes(far.color, from_a.color));
+  EXPECT_TRUE(same_bytes(far.color, from_b.color));
 }
