@@ -726,6 +726,7 @@ core::DatasetIndex generate_dataset(const std::string& kind, const DatasetOption
   o.out_dir = fs::absolute(options.out_dir).lexically_normal().string();
   // Units run side by side on the pool's threads: one ray-casting thread each (the output does not depend on it).
   if (o.pool && o.pool->threads() > 1) o.cameras.render.threads = 1;
+  o.cameras.truth_outputs = kRenderSensor;  // no dataset file holds the renders' hit images
   return run_units(kind, o, o.count, units_of(kind, o));
 }
 

@@ -49,8 +49,9 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   EXPECT_DOUBLE_EQ(r.at("median_final_pc_flat").get<double>(), 0.5 * (finals[2] + finals[3]));  // 6 episodes
   EXPECT_DOUBLE_EQ(r.at("success_rate_95").get<double>(), reached / 6.0);
   // Seed 1, quick: the dropped start's PC_flat, pinned so that a change of the world or the driver shows
-  // (the value of commit 7149dc8).
-  EXPECT_NEAR(r.at("phase1").at("dropped").at("initial").get<double>(), 0.6668717790939158, 1e-12);
+  // (the value of commit 556d1b3: the faster cloth's pair lists and sweep order and the renderer's noise streams
+  // moved it from 0.6668717790939158).
+  EXPECT_NEAR(r.at("phase1").at("dropped").at("initial").get<double>(), 0.61085468725131309, 1e-12);
   for (const char* f : {"unfolding.md", "unfolding_directions.png", "unfolding_phase1.png", "unfolding_flatness_curves.png",
                         "unfolding_folded_run.png", "unfolding_directions_difference.png"})
     EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
