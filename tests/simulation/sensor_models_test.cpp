@@ -218,15 +218,23 @@ TEST(SideCamera, SilhouetteOfAHangingSheetInFrontOfPlainBackdrop) {
   EXPECT_LT(cv::countNonZero(side.silhouette), area / 20);
 }
 
+namespace {
+// A flat plane of one colour 1.5 m in front of kCam, lit head-on so that it renders as exactly that colour.
+sim::RenderScene head_on_plane(const cv::Vec3b& color) {
+  sim::RenderScene scene;
+  scene.objects.push_back(fronto_plane(1.5, 20.0, 1, color));
+  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
+  scene.light.ambient = 0.5;
+  scene.light.diffuse = 0.5;
+  return scene;
+}
+}  // namespace
+
 TEST(KinectModel, ColourNoiseIsTheRoundedGaussian_Seed13) {
   // A flat grey plane lit head-on: every pixel's true colour is v = 128 in each channel; the noisy colour is
   // v + round(σz). Oracle: P(k) = Φ((k + ½)/σ) − Φ((k − ½)/σ) for the 921 600 channel values, each class
   // within 4 binomial standard deviations, and the variance σ² + 1/12 (Sheppard's correction).
-  sim::RenderScene scene;
-  scene.objects.push_back(fronto_plane(1.5, 20.0, 1, {128, 128, 128}));
-  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
-  scene.light.ambient = 0.5;
-  scene.light.diffuse = 0.5;
+  const sim::RenderScene scene = head_on_plane({128, 128, 128});
   sim::Renderer renderer;
   sim::KinectOptions o;
   o.color_noise_sigma = 3.0;
@@ -257,11 +265,7 @@ TEST(KinectModel, ColourNoiseIsTheRoundedGaussian_Seed13) {
 }
 
 TEST(KinectModel, ColourNoiseSaturatesAtBlackAndWhite_Seed2) {
-  sim::RenderScene scene;
-  scene.objects.push_back(fronto_plane(1.5, 20.0, 1, {0, 255, 0}));
-  scene.light.to_light_world = Eigen::Vector3d::UnitZ();
-  scene.light.ambient = 0.5;
-  scene.light.diffuse = 0.5;
+  const sim::RenderScene scene = head_on_plane({0, 255, 0});
   sim::Renderer renderer;
   sim::KinectOptions o;
   cs::core::Rng rng(2);
