@@ -461,21 +461,29 @@ cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
 constexpr int kTileSide = 4;
 constexpr int kLanes = kTileSide * kTileSide;
 
-void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
+/// One packet: its pixels, rays and hits.
+struct Tile {
+  int x0 = 0, y0 = 0;
+  alignas(64) int valid[kLanes];  ///< -1 for a lane inside the image (Embree's mask convention), 0 outside
+  Eigen::Vector3d d[kLanes];      ///< ray directions with unit camera z
+  RayHit hit[kLanes];
+  int x(int i) const { return x0 + (i % kTileSide); }
+  int y(int i) const { return y0 + (i / kTileSide); }
+};
+
+/// The packet's rays cast by Embree, the hits refined in double precision, then capsules in front of them.
+void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
-  alignas(64) int valid[kLanes];
-  Eigen::Vector3d d[kLanes];
   RTCRayHit16 rh;
   for (int i = 0; i < kLanes; ++i) {
-    const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
-    valid[i] = x < W && y < H ? -1 : 0;
-    d[i] = pixel_ray(f, std::min(x, W - 1), std::min(y, H - 1));
+    t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
+    t.d[i] = pixel_ray(f, std::min(t.x(i), W - 1), std::min(t.y(i), H - 1));
     rh.ray.org_x[i] = static_cast<float>(f.origin.x());
     rh.ray.org_y[i] = static_cast<float>(f.origin.y());
     rh.ray.org_z[i] = static_cast<float>(f.origin.z());
-    rh.ray.dir_x[i] = static_cast<float>(d[i].x());
-    rh.ray.dir_y[i] = static_cast<float>(d[i].y());
-    rh.ray.dir_z[i] = static_cast<float>(d[i].z());
+    rh.ray.dir_x[i] = static_cast<float>(t.d[i].x());
+    rh.ray.dir_y[i] = static_cast<float>(t.d[i].y());
+    rh.ray.dir_z[i] = static_cast<float>(t.d[i].z());
     rh.ray.tnear[i] = 0.0f;
     rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
     rh.ray.time[i] = 0.0f;
@@ -489,86 +497,107 @@ void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  rtcIntersect16(valid, f.rtc_scene, &ctx, &rh);
-
-  // Hits, refined in double precision; then capsules in front of them.
-  RayHit hit[kLanes];
+  rtcIntersect16(t.valid, f.rtc_scene, &ctx, &rh);
   for (int i = 0; i < kLanes; ++i) {
-    if (!valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-    hit[i].object = static_cast<int>(rh.hit.geomID[i]);
-    hit[i].triangle = static_cast<int>(rh.hit.primID[i]);
-    hit[i].t = rh.ray.tfar[i];
-    hit[i].u = rh.hit.u[i];
-    hit[i].v = rh.hit.v[i];
-    refine_triangle_hit(f.scene.objects[hit[i].object].mesh, f.origin, d[i], hit[i]);
+    if (!t.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+    RayHit& h = t.hit[i];
+    h.object = static_cast<int>(rh.hit.geomID[i]);
+    h.triangle = static_cast<int>(rh.hit.primID[i]);
+    h.t = rh.ray.tfar[i];
+    h.u = rh.hit.u[i];
+    h.v = rh.hit.v[i];
+    refine_triangle_hit(f.scene.objects[h.object].mesh, f.origin, t.d[i], h);
   }
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
-      if (valid[i])
-        intersect_capsules(f.scene, f.capsule_rects, x0 + (i % kTileSide), y0 + (i / kTileSide), f.origin, d[i], hit[i]);
+      if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
+}
 
+/// Writes one pixel's images: the ones the frame asks for, with what a tile needs of the frame once per tile.
+struct PixelWriter {
+  const FrameSetup& f;
+  RenderOutput& out;
+  bool color, depth, mask, hits, normal;
+  Eigen::Matrix3f Rt;  ///< world to camera rotation
+  float ambient, diffuse;
+  int n_objects;
+
+  PixelWriter(const FrameSetup& frame, RenderOutput& output)
+      : f(frame),
+        out(output),
+        color((frame.outputs & kRenderColor) != 0),
+        depth((frame.outputs & kRenderDepth) != 0),
+        mask((frame.outputs & kRenderMask) != 0),
+        hits((frame.outputs & kRenderHits) != 0),
+        normal((frame.outputs & kRenderNormal) != 0),
+        Rt(frame.R.transpose().cast<float>()),
+        ambient(static_cast<float>(frame.scene.light.ambient)),
+        diffuse(static_cast<float>(frame.scene.light.diffuse)),
+        n_objects(static_cast<int>(frame.scene.objects.size())) {}
+
+  void miss(int x, int y) const {
+    if (color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
+    if (depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
+    if (mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
+    if (hits) {
+      out.object.ptr<int>(y)[x] = -1;
+      out.triangle.ptr<int>(y)[x] = -1;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
+    }
+    if (normal) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+  }
+
+  /// `n`: the hit's unit normal facing the camera (read only for colour and normals);
+  /// colour = albedo · (ambient + diffuse · max(0, n·l)).
+  void hit(const RayHit& h, const Eigen::Vector3f& n, const cv::Vec3f& albedo, int x, int y) const {
+    if (color) {
+      const float shade = ambient + diffuse * std::max(0.0f, n.dot(f.to_light));
+      cv::Vec3b col;
+      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[c] * shade);
+      out.color.ptr<cv::Vec3b>(y)[x] = col;
+    }
+    if (normal) {
+      const Eigen::Vector3f n_cam = Rt * n;
+      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+    }
+    if (depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(h.t);
+    if (mask)
+      out.mask.ptr<std::uint8_t>(y)[x] =
+          h.object < n_objects ? f.scene.objects[h.object].instance_id : f.scene.capsules[h.object - n_objects].instance_id;
+    if (hits) {
+      out.object.ptr<int>(y)[x] = h.object;
+      out.triangle.ptr<int>(y)[x] = h.triangle;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+    }
+  }
+};
+
+void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
+  Tile t;
+  t.x0 = x0;
+  t.y0 = y0;
+  cast_tile(f, t);
   // Surface normals and albedos; the normals are made unit in a pass of their own.
+  const PixelWriter write(f, out);
+  const bool need_normal = write.color || write.normal;
   Eigen::Vector3f n[kLanes];
   cv::Vec3f albedo[kLanes];
   float len[kLanes];
-  const bool want_color = (f.outputs & kRenderColor) != 0;
-  const bool want_normal = (f.outputs & (kRenderColor | kRenderNormal)) != 0;
   for (int i = 0; i < kLanes; ++i) {
-    if (hit[i].object < 0 || !want_normal) {
-      n[i] = Eigen::Vector3f::UnitZ();
-      albedo[i] = cv::Vec3f(0, 0, 0);
-      continue;
-    }
-    n[i] = surface_normal(f, hit[i], f.origin + hit[i].t * d[i]);
-    albedo[i] = want_color ? surface_albedo(f, hit[i]) : cv::Vec3f(0, 0, 0);
+    const RayHit& h = t.hit[i];
+    n[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, f.origin + h.t * t.d[i]);
+    albedo[i] = h.object < 0 || !write.color ? cv::Vec3f(0, 0, 0) : surface_albedo(f, h);
   }
   for (int i = 0; i < kLanes; ++i) len[i] = std::sqrt(n[i].x() * n[i].x() + n[i].y() * n[i].y() + n[i].z() * n[i].z());
   for (int i = 0; i < kLanes; ++i) n[i] = len[i] > 0 ? Eigen::Vector3f(n[i] / len[i]) : Eigen::Vector3f::UnitZ();
-
-  // Shading and the writes: colour = albedo · (ambient + diffuse · max(0, n·l)).
-  const Eigen::Matrix3f Rt = f.R.transpose().cast<float>();
-  const float ambient = static_cast<float>(f.scene.light.ambient), diffuse = static_cast<float>(f.scene.light.diffuse);
-  const bool want_depth = (f.outputs & kRenderDepth) != 0, want_mask = (f.outputs & kRenderMask) != 0,
-             want_hits = (f.outputs & kRenderHits) != 0, want_n = (f.outputs & kRenderNormal) != 0;
-  const int n_objects = static_cast<int>(f.scene.objects.size());
   for (int i = 0; i < kLanes; ++i) {
-    if (!valid[i]) continue;
-    const int x = x0 + (i % kTileSide), y = y0 + (i / kTileSide);
-    if (hit[i].object < 0) {
-      if (want_color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-      if (want_depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
-      if (want_mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-      if (want_hits) {
-        out.object.ptr<int>(y)[x] = -1;
-        out.triangle.ptr<int>(y)[x] = -1;
-        out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-      }
-      if (want_n) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+    if (!t.valid[i]) continue;
+    if (t.hit[i].object < 0) {
+      write.miss(t.x(i), t.y(i));
       continue;
     }
-    if (want_normal) {
-      Eigen::Vector3f ni = n[i];
-      if (ni.dot(d[i].cast<float>()) > 0) ni = -ni;  // two-sided: the normal faces the camera
-      if (want_color) {
-        const float shade = ambient + diffuse * std::max(0.0f, ni.dot(f.to_light));
-        cv::Vec3b col;
-        for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[i][c] * shade);
-        out.color.ptr<cv::Vec3b>(y)[x] = col;
-      }
-      if (want_n) {
-        const Eigen::Vector3f n_cam = Rt * ni;
-        out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
-      }
-    }
-    if (want_depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(hit[i].t);
-    if (want_mask)
-      out.mask.ptr<std::uint8_t>(y)[x] = hit[i].object < n_objects ? f.scene.objects[hit[i].object].instance_id
-                                                                   : f.scene.capsules[hit[i].object - n_objects].instance_id;
-    if (want_hits) {
-      out.object.ptr<int>(y)[x] = hit[i].object;
-      out.triangle.ptr<int>(y)[x] = hit[i].triangle;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(hit[i].u), static_cast<float>(hit[i].v));
-    }
+    if (n[i].dot(t.d[i].cast<float>()) > 0) n[i] = -n[i];  // two-sided: the normal faces the camera
+    write.hit(t.hit[i], n[i], albedo[i], t.x(i), t.y(i));
   }
 }
 
