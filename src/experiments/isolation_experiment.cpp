@@ -515,6 +515,8 @@ void write_figures(Report& report, const std::vector<Variant>& variants, const P
 
 void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExperimentOptions& options) {
   if (auto e = options.validate()) throw Error("experiment isolation", *e);
+  if (ctx.sharded())  // only the piles' drops are cached, not their clearing: a shard would have nothing to hand on
+    throw Error("experiment isolation", "--shard is not supported (pile results are not cached); run it unsharded");
   // Set-up. Full: 20 piles of 5–8 garments; quick: 2 piles of 3.
   const int piles = options.piles.value_or(ctx.quick ? 2 : 20);
   Report report("isolation", run_info(ctx, options.to_json(), options.flags()));
