@@ -179,6 +179,17 @@ void ClothWorld::rebuild_neighbour_exclusion() {
     std::sort(e.begin(), e.end());
     e.erase(std::unique(e.begin(), e.end()), e.end());
   }
+  // The pair (i, j > i) is excluded when j is in i's list (the seam sharing above is not
+  // symmetric). Store that relation symmetrically, so the pair search may test a pair from
+  // either end.
+  std::vector<std::vector<int>> sym(x_.size());
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    for (int j : excluded_[i])
+      if (static_cast<std::size_t>(j) > i) {
+        sym[i].push_back(j);
+        sym[static_cast<std::size_t>(j)].push_back(static_cast<int>(i));
+      }
+  excluded_ = std::move(sym);
 }
 
 std::vector<Eigen::Vector3f> ClothWorld::garment_positions(int i) const {
@@ -325,39 +336,63 @@ void ClothWorld::find_collision_candidates(float radius) {
     for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
   }
   // Pairs (i, j > i) within the radius that are not constraint neighbours, in the order of i and
-  // then j: the list depends on the state only, not on the grid.
+  // then j: the list depends on the state only, not on the grid. Each pair is tested once, from
+  // the particle that comes first in cell order, over half the 3 x 3 x 3 stencil: the rest of its
+  // own row (later particles of its cell and the cell at x + 1), the row at y + 1 and the three
+  // rows at z + 1. The hits are then ordered by (i, j) with a counting sort on i.
   std::vector<Eigen::Vector3f>& xs = grid_x_;
   xs.resize(n);
   for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
-  // Constraint neighbours are marked per particle (mark[j] == i), so the scan drops them at once.
-  std::vector<int>& found = grid_found_;
+  // Excluded partners are marked per particle (mark[q] == p), so the scan drops them at once;
+  // excluded_ is symmetric, so the mark of either particle of a pair decides.
+  std::vector<std::pair<int, int>>& raw = grid_pairs_;
   std::vector<int>& mark = grid_mark_;
-  found.resize(n);
   mark.assign(n, -1);
   const float r2 = radius * radius;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int ii = static_cast<int>(i);
-    for (int e : excluded_[i]) mark[static_cast<std::size_t>(e)] = ii;
-    std::size_t count = 0;
-    const Eigen::Vector3f xi = x_[i];
-    const auto& c = cell[i];
-    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
-    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dim[2] - 1); ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dim[1] - 1); ++y) {
-        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
-        const int s_end = cell_start[row + static_cast<std::size_t>(x1) + 1];
-        for (int s = cell_start[row + static_cast<std::size_t>(x0)]; s < s_end; ++s) {
-          // Branch-free: which pairs qualify is unpredictable, so write always and advance on a hit.
-          const int j = sorted[static_cast<std::size_t>(s)];
-          const bool hit = (j > ii) & ((xs[static_cast<std::size_t>(s)] - xi).squaredNorm() <= r2) &
-                           (mark[static_cast<std::size_t>(j)] != ii);
-          found[count] = j;
-          count += hit;
-        }
+  std::size_t count = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const int p = sorted[s];
+    for (int e : excluded_[static_cast<std::size_t>(p)]) mark[static_cast<std::size_t>(e)] = p;
+    const Eigen::Vector3f xi = xs[s];
+    auto scan = [&](int s_begin, int s_end) {
+      if (s_end <= s_begin) return;
+      if (raw.size() < count + static_cast<std::size_t>(s_end - s_begin))
+        raw.resize(2 * (count + static_cast<std::size_t>(s_end - s_begin)));
+      for (int t = s_begin; t < s_end; ++t) {
+        // Branch-free: which pairs qualify is unpredictable, so write always and advance on a hit.
+        const int q = sorted[static_cast<std::size_t>(t)];
+        const bool hit = ((xs[static_cast<std::size_t>(t)] - xi).squaredNorm() <= r2) & (mark[static_cast<std::size_t>(q)] != p);
+        raw[count] = {std::min(p, q), std::max(p, q)};
+        count += hit;
       }
-    std::sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(count));
-    for (std::size_t k = 0; k < count; ++k) candidates_.emplace_back(ii, found[k]);
+    };
+    const auto& c = cell[static_cast<std::size_t>(p)];
+    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
+    auto row_of = [&](int y, int z) {
+      return static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+    };
+    scan(static_cast<int>(s) + 1, cell_start[row_of(c[1], c[2]) + static_cast<std::size_t>(x1) + 1]);
+    if (c[1] + 1 < dim[1]) {
+      const std::size_t row = row_of(c[1] + 1, c[2]);
+      scan(cell_start[row + static_cast<std::size_t>(x0)], cell_start[row + static_cast<std::size_t>(x1) + 1]);
+    }
+    if (c[2] + 1 < dim[2])
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dim[1] - 1); ++y) {
+        const std::size_t row = row_of(y, c[2] + 1);
+        scan(cell_start[row + static_cast<std::size_t>(x0)], cell_start[row + static_cast<std::size_t>(x1) + 1]);
+      }
   }
+  std::vector<int>& first = grid_found_;
+  first.assign(n + 1, 0);
+  for (std::size_t k = 0; k < count; ++k) ++first[static_cast<std::size_t>(raw[k].first) + 1];
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  std::vector<int>& fill = grid_fill_;
+  fill.assign(first.begin(), first.end() - 1);
+  candidates_.resize(count);
+  for (std::size_t k = 0; k < count; ++k) candidates_[static_cast<std::size_t>(fill[static_cast<std::size_t>(raw[k].first)]++)] = raw[k];
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(candidates_.begin() + first[i], candidates_.begin() + first[i + 1],
+              [](const std::pair<int, int>& u, const std::pair<int, int>& v) { return u.second < v.second; });
 }
 
 // ---- Time stepping ----------------------------------------------------------------------------

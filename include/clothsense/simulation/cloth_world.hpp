@@ -187,13 +187,14 @@ class ClothWorld {
   std::vector<Constraint> constraints_;
   bool stiffness_stale_ = true;       ///< Constraint::k needs update_constraint_stiffness()
   std::vector<std::pair<int, int>> seam_pairs_;  ///< global indices
-  std::vector<std::vector<int>> excluded_;  ///< per particle: sorted constraint neighbours (no collision)
+  std::vector<std::vector<int>> excluded_;  ///< per particle: partners of the pairs that never collide (symmetric)
   std::vector<std::pair<int, int>> candidates_;   ///< far list, sorted by (i, j)
   std::vector<std::pair<int, int>> near_pairs_;   ///< near list: candidates_ within reach, interleaved
   std::vector<std::pair<int, int>> near_kept_;    // filter buffer (reused)
   std::vector<Eigen::Vector3f> x_at_candidates_, x_at_near_;    // positions when each list was built
   std::vector<int> grid_cell_start_, grid_sorted_, grid_fill_, grid_found_, grid_key_, grid_mark_;   // grid buffers (reused)
   std::vector<std::array<int, 3>> grid_cell_;
+  std::vector<std::pair<int, int>> grid_pairs_;
   std::vector<Eigen::Vector3f> grid_x_;
   std::vector<Grasp> grasps_;
 };
