@@ -14,6 +14,10 @@
 #include <map>
 #include <utility>
 
+#ifdef __SSE2__
+#include <immintrin.h>
+#endif
+
 #include "clothsense/core/error.hpp"
 
 namespace clothsense::simulation {
@@ -156,6 +160,17 @@ void ClothWorld::update_constraint_stiffness() {
   for (auto& c : constraints_) {
     const float w = inv_mass_[static_cast<std::size_t>(c.a)] + inv_mass_[static_cast<std::size_t>(c.b)];
     c.k = w == 0.f ? 0.f : 1.f / (w + c.compliance * inv_h2);
+  }
+  // Groups of four consecutive constraints on eight distinct particles (see substep).
+  sweep_group_free_.assign(constraints_.size() / 4, 0);
+  for (std::size_t g = 0; g < sweep_group_free_.size(); ++g) {
+    int p[8];
+    for (int l = 0; l < 4; ++l) {
+      p[2 * l] = constraints_[4 * g + static_cast<std::size_t>(l)].a;
+      p[2 * l + 1] = constraints_[4 * g + static_cast<std::size_t>(l)].b;
+    }
+    std::sort(p, p + 8);
+    sweep_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
   }
   stiffness_stale_ = false;
 }
@@ -448,16 +463,59 @@ void ClothWorld::substep(float h) {
   if (stiffness_stale_) update_constraint_stiffness();
   Eigen::Vector3f* x = x_.data();
   const float* w = inv_mass_.data();
-  for (const auto& c : constraints_) {
-    if (c.k == 0.f) continue;
+  auto project = [x, w](const Constraint& c) {
+    if (c.k == 0.f) return;
     const std::size_t a = static_cast<std::size_t>(c.a), b = static_cast<std::size_t>(c.b);
     const Eigen::Vector3f dvec = x[a] - x[b];
     const float len = dvec.norm();
-    if (len < 1e-9f) continue;
+    if (len < 1e-9f) return;
     const float s = -(len - c.rest) * c.k / len;  // Δλ / |x_a - x_b|
     x[a] += (w[a] * s) * dvec;
     x[b] -= (w[b] * s) * dvec;
+  };
+  std::size_t ci = 0;
+#ifdef __SSE2__
+  // Four consecutive constraints come from four different runs (interleave_constraints). When
+  // they touch eight distinct particles their sequential updates are independent, so they are
+  // evaluated side by side with the same IEEE operations (bit-identical to the sequential sweep);
+  // a group that shares a particle is swept one by one.
+  for (; ci + 4 <= constraints_.size(); ci += 4) {
+    const Constraint* c = &constraints_[ci];
+    if (!sweep_group_free_[ci / 4]) {
+      for (int l = 0; l < 4; ++l) project(c[l]);
+      continue;
+    }
+    const Eigen::Vector3f &a0 = x[c[0].a], &a1 = x[c[1].a], &a2 = x[c[2].a], &a3 = x[c[3].a];
+    const Eigen::Vector3f &b0 = x[c[0].b], &b1 = x[c[1].b], &b2 = x[c[2].b], &b3 = x[c[3].b];
+    const __m128 dx = _mm_sub_ps(_mm_setr_ps(a0.x(), a1.x(), a2.x(), a3.x()), _mm_setr_ps(b0.x(), b1.x(), b2.x(), b3.x()));
+    const __m128 dy = _mm_sub_ps(_mm_setr_ps(a0.y(), a1.y(), a2.y(), a3.y()), _mm_setr_ps(b0.y(), b1.y(), b2.y(), b3.y()));
+    const __m128 dz = _mm_sub_ps(_mm_setr_ps(a0.z(), a1.z(), a2.z(), a3.z()), _mm_setr_ps(b0.z(), b1.z(), b2.z(), b3.z()));
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx), _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));  // Eigen order
+    const __m128 len = _mm_sqrt_ps(d2);
+    const __m128 rest = _mm_setr_ps(c[0].rest, c[1].rest, c[2].rest, c[3].rest);
+    const __m128 k = _mm_setr_ps(c[0].k, c[1].k, c[2].k, c[3].k);
+    const __m128 neg = _mm_xor_ps(_mm_sub_ps(len, rest), _mm_set1_ps(-0.f));
+    const __m128 s = _mm_div_ps(_mm_mul_ps(neg, k), len);
+    const int skip = _mm_movemask_ps(_mm_or_ps(_mm_cmpeq_ps(k, _mm_setzero_ps()), _mm_cmplt_ps(len, _mm_set1_ps(1e-9f))));
+    const __m128 fa = _mm_mul_ps(_mm_setr_ps(w[c[0].a], w[c[1].a], w[c[2].a], w[c[3].a]), s);
+    const __m128 fb = _mm_mul_ps(_mm_setr_ps(w[c[0].b], w[c[1].b], w[c[2].b], w[c[3].b]), s);
+    alignas(16) float ax[4], ay[4], az[4], bx[4], by[4], bz[4];
+    _mm_store_ps(ax, _mm_mul_ps(fa, dx));
+    _mm_store_ps(ay, _mm_mul_ps(fa, dy));
+    _mm_store_ps(az, _mm_mul_ps(fa, dz));
+    _mm_store_ps(bx, _mm_mul_ps(fb, dx));
+    _mm_store_ps(by, _mm_mul_ps(fb, dy));
+    _mm_store_ps(bz, _mm_mul_ps(fb, dz));
+    for (int l = 0; l < 4; ++l) {
+      if (skip & (1 << l)) continue;
+      Eigen::Vector3f& xa = x[c[l].a];
+      Eigen::Vector3f& xb = x[c[l].b];
+      xa.x() += ax[l], xa.y() += ay[l], xa.z() += az[l];
+      xb.x() -= bx[l], xb.y() -= by[l], xb.z() -= bz[l];
+    }
   }
+#endif
+  for (; ci < constraints_.size(); ++ci) project(constraints_[ci]);
   update_contact_pairs();
   solve_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);

@@ -185,6 +185,7 @@ class ClothWorld {
   std::vector<float> inv_mass_, mass_;
   std::vector<int> held_by_;          ///< grasp id holding each particle or -1
   std::vector<Constraint> constraints_;
+  std::vector<std::uint8_t> sweep_group_free_;  ///< per group of 4 constraints: no shared particle
   bool stiffness_stale_ = true;       ///< Constraint::k needs update_constraint_stiffness()
   std::vector<std::pair<int, int>> seam_pairs_;  ///< global indices
   std::vector<std::vector<int>> excluded_;  ///< per particle: partners of the pairs that never collide (symmetric)
