@@ -300,6 +300,17 @@ void ClothWorld::filter_near_pairs(float radius) {
   for (std::size_t t = 0; t < q; ++t)
     for (std::size_t c = 0; c < kSweepStreams; ++c)
       if (c * q + t < m) near_pairs_.push_back(kept[c * q + t]);
+  // Groups of four consecutive pairs on eight distinct particles (see solve_contacts).
+  near_group_free_.assign(near_pairs_.size() / 4, 0);
+  for (std::size_t g = 0; g < near_group_free_.size(); ++g) {
+    int p[8];
+    for (int l = 0; l < 4; ++l) {
+      p[2 * l] = near_pairs_[4 * g + static_cast<std::size_t>(l)].first;
+      p[2 * l + 1] = near_pairs_[4 * g + static_cast<std::size_t>(l)].second;
+    }
+    std::sort(p, p + 8);
+    near_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
+  }
 }
 
 void ClothWorld::find_collision_candidates(float radius) {
@@ -528,14 +539,14 @@ void ClothWorld::solve_contacts() {
   const float d = static_cast<float>(collision_distance_);
   const float mu = static_cast<float>(options_.self_friction);
   const float d2_max = d * d;
-  for (const auto& [a, b] : near_pairs_) {
+  auto contact = [&](int a, int b) {
     const std::size_t i = static_cast<std::size_t>(a), j = static_cast<std::size_t>(b);
     const float wi = inv_mass_[i], wj = inv_mass_[j];
     const float w = wi + wj;
-    if (w == 0.f) continue;
+    if (w == 0.f) return;
     const Eigen::Vector3f dvec = x_[i] - x_[j];
     const float d2 = dvec.squaredNorm();
-    if (d2 >= d2_max || d2 < 1e-14f) continue;
+    if (d2 >= d2_max || d2 < 1e-14f) return;
     const float len = std::sqrt(d2);
     const Eigen::Vector3f nrm = dvec * (1.f / len);
     const float pen = d - len;
@@ -562,7 +573,86 @@ void ClothWorld::solve_contacts() {
       x_[i] -= si * k * rel;
       x_[j] += sj * k * rel;
     }
+  };
+  std::size_t pi = 0;
+#ifdef __SSE2__
+  // As in the constraint sweep: four consecutive pairs on eight distinct particles are
+  // independent, so they are solved side by side with the same IEEE operations in the same order
+  // as contact() (bit-identical); other groups are solved one by one.
+  const __m128 vd = _mm_set1_ps(d), vd2 = _mm_set1_ps(d2_max), vmu = _mm_set1_ps(mu), one = _mm_set1_ps(1.f);
+  const __m128 zero = _mm_setzero_ps(), tiny = _mm_set1_ps(1e-14f);
+  struct V3 {
+    __m128 x, y, z;
+  };
+  auto gather = [](const std::vector<Eigen::Vector3f>& v, const int* id) {
+    const Eigen::Vector3f &p0 = v[static_cast<std::size_t>(id[0])], &p1 = v[static_cast<std::size_t>(id[1])],
+                          &p2 = v[static_cast<std::size_t>(id[2])], &p3 = v[static_cast<std::size_t>(id[3])];
+    return V3{_mm_setr_ps(p0.x(), p1.x(), p2.x(), p3.x()), _mm_setr_ps(p0.y(), p1.y(), p2.y(), p3.y()),
+              _mm_setr_ps(p0.z(), p1.z(), p2.z(), p3.z())};
+  };
+  auto scatter = [](std::vector<Eigen::Vector3f>& v, const int* id, const V3& q, int mask) {
+    alignas(16) float qx[4], qy[4], qz[4];
+    _mm_store_ps(qx, q.x);
+    _mm_store_ps(qy, q.y);
+    _mm_store_ps(qz, q.z);
+    for (int l = 0; l < 4; ++l)
+      if (mask & (1 << l)) v[static_cast<std::size_t>(id[l])] = Eigen::Vector3f(qx[l], qy[l], qz[l]);
+  };
+  auto mul = [](__m128 s, const V3& q) { return V3{_mm_mul_ps(s, q.x), _mm_mul_ps(s, q.y), _mm_mul_ps(s, q.z)}; };
+  auto add = [](const V3& p, const V3& q) { return V3{_mm_add_ps(p.x, q.x), _mm_add_ps(p.y, q.y), _mm_add_ps(p.z, q.z)}; };
+  auto sub = [](const V3& p, const V3& q) { return V3{_mm_sub_ps(p.x, q.x), _mm_sub_ps(p.y, q.y), _mm_sub_ps(p.z, q.z)}; };
+  auto dot = [](const V3& p, const V3& q) {  // Eigen's order: x + (y + z)
+    return _mm_add_ps(_mm_mul_ps(p.x, q.x), _mm_add_ps(_mm_mul_ps(p.y, q.y), _mm_mul_ps(p.z, q.z)));
+  };
+  auto select = [](__m128 m, const V3& p, const V3& q) {  // m ? p : q
+    return V3{_mm_or_ps(_mm_and_ps(m, p.x), _mm_andnot_ps(m, q.x)), _mm_or_ps(_mm_and_ps(m, p.y), _mm_andnot_ps(m, q.y)),
+              _mm_or_ps(_mm_and_ps(m, p.z), _mm_andnot_ps(m, q.z))};
+  };
+  for (; pi + 4 <= near_pairs_.size(); pi += 4) {
+    const std::pair<int, int>* pr = &near_pairs_[pi];
+    if (!near_group_free_[pi / 4]) {
+      for (int l = 0; l < 4; ++l) contact(pr[l].first, pr[l].second);
+      continue;
+    }
+    const int ia[4] = {pr[0].first, pr[1].first, pr[2].first, pr[3].first};
+    const int ib[4] = {pr[0].second, pr[1].second, pr[2].second, pr[3].second};
+    const __m128 wi = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ia[0])], inv_mass_[static_cast<std::size_t>(ia[1])],
+                                  inv_mass_[static_cast<std::size_t>(ia[2])], inv_mass_[static_cast<std::size_t>(ia[3])]);
+    const __m128 wj = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ib[0])], inv_mass_[static_cast<std::size_t>(ib[1])],
+                                  inv_mass_[static_cast<std::size_t>(ib[2])], inv_mass_[static_cast<std::size_t>(ib[3])]);
+    const __m128 w = _mm_add_ps(wi, wj);
+    V3 xi = gather(x_, ia), xj = gather(x_, ib);
+    const V3 dvec = sub(xi, xj);
+    const __m128 d2 = dot(dvec, dvec);
+    const __m128 act = _mm_and_ps(_mm_cmpneq_ps(w, zero), _mm_and_ps(_mm_cmpnge_ps(d2, vd2), _mm_cmpnlt_ps(d2, tiny)));
+    const int mask = _mm_movemask_ps(act);
+    if (mask == 0) continue;
+    const __m128 len = _mm_sqrt_ps(d2);
+    const V3 nrm = mul(_mm_div_ps(one, len), dvec);
+    const __m128 pen = _mm_sub_ps(vd, len);
+    const __m128 si = _mm_div_ps(wi, w), sj = _mm_div_ps(wj, w);
+    xi = add(xi, mul(_mm_mul_ps(si, pen), nrm));
+    xj = sub(xj, mul(_mm_mul_ps(sj, pen), nrm));
+    V3 pi_ = gather(x_prev_, ia), pj_ = gather(x_prev_, ib);
+    const __m128 dp2 = dot(sub(pi_, pj_), sub(pi_, pj_));
+    const __m128 pen_old = _mm_and_ps(_mm_cmplt_ps(dp2, vd2), _mm_min_ps(_mm_sub_ps(vd, _mm_sqrt_ps(dp2)), pen));
+    const __m128 po = _mm_cmpgt_ps(pen_old, zero);
+    pi_ = select(po, add(pi_, mul(_mm_mul_ps(si, pen_old), nrm)), pi_);
+    pj_ = select(po, sub(pj_, mul(_mm_mul_ps(sj, pen_old), nrm)), pj_);
+    V3 rel = sub(sub(xi, pi_), sub(xj, pj_));
+    rel = sub(rel, mul(dot(rel, nrm), nrm));
+    const __m128 rl = _mm_sqrt_ps(dot(rel, rel));
+    const __m128 fr = _mm_cmpgt_ps(rl, zero);
+    const __m128 k = _mm_min_ps(_mm_div_ps(_mm_mul_ps(vmu, pen), rl), one);
+    xi = select(fr, sub(xi, mul(_mm_mul_ps(si, k), rel)), xi);
+    xj = select(fr, add(xj, mul(_mm_mul_ps(sj, k), rel)), xj);
+    scatter(x_, ia, xi, mask);
+    scatter(x_, ib, xj, mask);
+    scatter(x_prev_, ia, pi_, mask);
+    scatter(x_prev_, ib, pj_, mask);
   }
+#endif
+  for (; pi < near_pairs_.size(); ++pi) contact(near_pairs_[pi].first, near_pairs_[pi].second);
 }
 
 void ClothWorld::apply_table(int idx, const Eigen::Vector3f& xp) {

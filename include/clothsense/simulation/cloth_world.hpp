@@ -191,6 +191,7 @@ class ClothWorld {
   std::vector<std::vector<int>> excluded_;  ///< per particle: partners of the pairs that never collide (symmetric)
   std::vector<std::pair<int, int>> candidates_;   ///< far list, sorted by (i, j)
   std::vector<std::pair<int, int>> near_pairs_;   ///< near list: candidates_ within reach, interleaved
+  std::vector<std::uint8_t> near_group_free_;   ///< per group of 4 near pairs: no shared particle
   std::vector<std::pair<int, int>> near_kept_;    // filter buffer (reused)
   std::vector<Eigen::Vector3f> x_at_candidates_, x_at_near_;    // positions when each list was built
   std::vector<int> grid_cell_start_, grid_sorted_, grid_fill_, grid_found_, grid_key_, grid_mark_;   // grid buffers (reused)
