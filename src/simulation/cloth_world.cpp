@@ -14,6 +14,10 @@
 #include <map>
 #include <utility>
 
+#ifdef __SSE2__
+#include <immintrin.h>
+#endif
+
 #include "clothsense/core/error.hpp"
 
 namespace clothsense::simulation {
@@ -157,6 +161,17 @@ void ClothWorld::update_constraint_stiffness() {
     const float w = inv_mass_[static_cast<std::size_t>(c.a)] + inv_mass_[static_cast<std::size_t>(c.b)];
     c.k = w == 0.f ? 0.f : 1.f / (w + c.compliance * inv_h2);
   }
+  // Groups of four consecutive constraints on eight distinct particles (see substep).
+  sweep_group_free_.assign(constraints_.size() / 4, 0);
+  for (std::size_t g = 0; g < sweep_group_free_.size(); ++g) {
+    int p[8];
+    for (int l = 0; l < 4; ++l) {
+      p[2 * l] = constraints_[4 * g + static_cast<std::size_t>(l)].a;
+      p[2 * l + 1] = constraints_[4 * g + static_cast<std::size_t>(l)].b;
+    }
+    std::sort(p, p + 8);
+    sweep_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
+  }
   stiffness_stale_ = false;
 }
 
@@ -179,6 +194,17 @@ void ClothWorld::rebuild_neighbour_exclusion() {
     std::sort(e.begin(), e.end());
     e.erase(std::unique(e.begin(), e.end()), e.end());
   }
+  // The pair (i, j > i) is excluded when j is in i's list (the seam sharing above is not
+  // symmetric). Store that relation symmetrically, so the pair search may test a pair from
+  // either end.
+  std::vector<std::vector<int>> sym(x_.size());
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    for (int j : excluded_[i])
+      if (static_cast<std::size_t>(j) > i) {
+        sym[i].push_back(j);
+        sym[static_cast<std::size_t>(j)].push_back(static_cast<int>(i));
+      }
+  excluded_ = std::move(sym);
 }
 
 std::vector<Eigen::Vector3f> ClothWorld::garment_positions(int i) const {
@@ -274,6 +300,17 @@ void ClothWorld::filter_near_pairs(float radius) {
   for (std::size_t t = 0; t < q; ++t)
     for (std::size_t c = 0; c < kSweepStreams; ++c)
       if (c * q + t < m) near_pairs_.push_back(kept[c * q + t]);
+  // Groups of four consecutive pairs on eight distinct particles (see solve_contacts).
+  near_group_free_.assign(near_pairs_.size() / 4, 0);
+  for (std::size_t g = 0; g < near_group_free_.size(); ++g) {
+    int p[8];
+    for (int l = 0; l < 4; ++l) {
+      p[2 * l] = near_pairs_[4 * g + static_cast<std::size_t>(l)].first;
+      p[2 * l + 1] = near_pairs_[4 * g + static_cast<std::size_t>(l)].second;
+    }
+    std::sort(p, p + 8);
+    near_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
+  }
 }
 
 void ClothWorld::find_collision_candidates(float radius) {
@@ -325,39 +362,63 @@ void ClothWorld::find_collision_candidates(float radius) {
     for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
   }
   // Pairs (i, j > i) within the radius that are not constraint neighbours, in the order of i and
-  // then j: the list depends on the state only, not on the grid.
+  // then j: the list depends on the state only, not on the grid. Each pair is tested once, from
+  // the particle that comes first in cell order, over half the 3 x 3 x 3 stencil: the rest of its
+  // own row (later particles of its cell and the cell at x + 1), the row at y + 1 and the three
+  // rows at z + 1. The hits are then ordered by (i, j) with a counting sort on i.
   std::vector<Eigen::Vector3f>& xs = grid_x_;
   xs.resize(n);
   for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
-  // Constraint neighbours are marked per particle (mark[j] == i), so the scan drops them at once.
-  std::vector<int>& found = grid_found_;
+  // Excluded partners are marked per particle (mark[q] == p), so the scan drops them at once;
+  // excluded_ is symmetric, so the mark of either particle of a pair decides.
+  std::vector<std::pair<int, int>>& raw = grid_pairs_;
   std::vector<int>& mark = grid_mark_;
-  found.resize(n);
   mark.assign(n, -1);
   const float r2 = radius * radius;
-  for (std::size_t i = 0; i < n; ++i) {
-    const int ii = static_cast<int>(i);
-    for (int e : excluded_[i]) mark[static_cast<std::size_t>(e)] = ii;
-    std::size_t count = 0;
-    const Eigen::Vector3f xi = x_[i];
-    const auto& c = cell[i];
-    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
-    for (int z = std::max(c[2] - 1, 0); z <= std::min(c[2] + 1, dim[2] - 1); ++z)
-      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dim[1] - 1); ++y) {
-        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
-        const int s_end = cell_start[row + static_cast<std::size_t>(x1) + 1];
-        for (int s = cell_start[row + static_cast<std::size_t>(x0)]; s < s_end; ++s) {
-          // Branch-free: which pairs qualify is unpredictable, so write always and advance on a hit.
-          const int j = sorted[static_cast<std::size_t>(s)];
-          const bool hit = (j > ii) & ((xs[static_cast<std::size_t>(s)] - xi).squaredNorm() <= r2) &
-                           (mark[static_cast<std::size_t>(j)] != ii);
-          found[count] = j;
-          count += hit;
-        }
+  std::size_t count = 0;
+  for (std::size_t s = 0; s < n; ++s) {
+    const int p = sorted[s];
+    for (int e : excluded_[static_cast<std::size_t>(p)]) mark[static_cast<std::size_t>(e)] = p;
+    const Eigen::Vector3f xi = xs[s];
+    auto scan = [&](int s_begin, int s_end) {
+      if (s_end <= s_begin) return;
+      if (raw.size() < count + static_cast<std::size_t>(s_end - s_begin))
+        raw.resize(2 * (count + static_cast<std::size_t>(s_end - s_begin)));
+      for (int t = s_begin; t < s_end; ++t) {
+        // Branch-free: which pairs qualify is unpredictable, so write always and advance on a hit.
+        const int q = sorted[static_cast<std::size_t>(t)];
+        const bool hit = ((xs[static_cast<std::size_t>(t)] - xi).squaredNorm() <= r2) & (mark[static_cast<std::size_t>(q)] != p);
+        raw[count] = {std::min(p, q), std::max(p, q)};
+        count += hit;
       }
-    std::sort(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(count));
-    for (std::size_t k = 0; k < count; ++k) candidates_.emplace_back(ii, found[k]);
+    };
+    const auto& c = cell[static_cast<std::size_t>(p)];
+    const int x0 = std::max(c[0] - 1, 0), x1 = std::min(c[0] + 1, dim[0] - 1);
+    auto row_of = [&](int y, int z) {
+      return static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+    };
+    scan(static_cast<int>(s) + 1, cell_start[row_of(c[1], c[2]) + static_cast<std::size_t>(x1) + 1]);
+    if (c[1] + 1 < dim[1]) {
+      const std::size_t row = row_of(c[1] + 1, c[2]);
+      scan(cell_start[row + static_cast<std::size_t>(x0)], cell_start[row + static_cast<std::size_t>(x1) + 1]);
+    }
+    if (c[2] + 1 < dim[2])
+      for (int y = std::max(c[1] - 1, 0); y <= std::min(c[1] + 1, dim[1] - 1); ++y) {
+        const std::size_t row = row_of(y, c[2] + 1);
+        scan(cell_start[row + static_cast<std::size_t>(x0)], cell_start[row + static_cast<std::size_t>(x1) + 1]);
+      }
   }
+  std::vector<int>& first = grid_found_;
+  first.assign(n + 1, 0);
+  for (std::size_t k = 0; k < count; ++k) ++first[static_cast<std::size_t>(raw[k].first) + 1];
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  std::vector<int>& fill = grid_fill_;
+  fill.assign(first.begin(), first.end() - 1);
+  candidates_.resize(count);
+  for (std::size_t k = 0; k < count; ++k) candidates_[static_cast<std::size_t>(fill[static_cast<std::size_t>(raw[k].first)]++)] = raw[k];
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(candidates_.begin() + first[i], candidates_.begin() + first[i + 1],
+              [](const std::pair<int, int>& u, const std::pair<int, int>& v) { return u.second < v.second; });
 }
 
 // ---- Time stepping ----------------------------------------------------------------------------
@@ -413,16 +474,59 @@ void ClothWorld::substep(float h) {
   if (stiffness_stale_) update_constraint_stiffness();
   Eigen::Vector3f* x = x_.data();
   const float* w = inv_mass_.data();
-  for (const auto& c : constraints_) {
-    if (c.k == 0.f) continue;
+  auto project = [x, w](const Constraint& c) {
+    if (c.k == 0.f) return;
     const std::size_t a = static_cast<std::size_t>(c.a), b = static_cast<std::size_t>(c.b);
     const Eigen::Vector3f dvec = x[a] - x[b];
     const float len = dvec.norm();
-    if (len < 1e-9f) continue;
+    if (len < 1e-9f) return;
     const float s = -(len - c.rest) * c.k / len;  // Δλ / |x_a - x_b|
     x[a] += (w[a] * s) * dvec;
     x[b] -= (w[b] * s) * dvec;
+  };
+  std::size_t ci = 0;
+#ifdef __SSE2__
+  // Four consecutive constraints come from four different runs (interleave_constraints). When
+  // they touch eight distinct particles their sequential updates are independent, so they are
+  // evaluated side by side with the same IEEE operations (bit-identical to the sequential sweep);
+  // a group that shares a particle is swept one by one.
+  for (; ci + 4 <= constraints_.size(); ci += 4) {
+    const Constraint* c = &constraints_[ci];
+    if (!sweep_group_free_[ci / 4]) {
+      for (int l = 0; l < 4; ++l) project(c[l]);
+      continue;
+    }
+    const Eigen::Vector3f &a0 = x[c[0].a], &a1 = x[c[1].a], &a2 = x[c[2].a], &a3 = x[c[3].a];
+    const Eigen::Vector3f &b0 = x[c[0].b], &b1 = x[c[1].b], &b2 = x[c[2].b], &b3 = x[c[3].b];
+    const __m128 dx = _mm_sub_ps(_mm_setr_ps(a0.x(), a1.x(), a2.x(), a3.x()), _mm_setr_ps(b0.x(), b1.x(), b2.x(), b3.x()));
+    const __m128 dy = _mm_sub_ps(_mm_setr_ps(a0.y(), a1.y(), a2.y(), a3.y()), _mm_setr_ps(b0.y(), b1.y(), b2.y(), b3.y()));
+    const __m128 dz = _mm_sub_ps(_mm_setr_ps(a0.z(), a1.z(), a2.z(), a3.z()), _mm_setr_ps(b0.z(), b1.z(), b2.z(), b3.z()));
+    const __m128 d2 = _mm_add_ps(_mm_mul_ps(dx, dx), _mm_add_ps(_mm_mul_ps(dy, dy), _mm_mul_ps(dz, dz)));  // Eigen order
+    const __m128 len = _mm_sqrt_ps(d2);
+    const __m128 rest = _mm_setr_ps(c[0].rest, c[1].rest, c[2].rest, c[3].rest);
+    const __m128 k = _mm_setr_ps(c[0].k, c[1].k, c[2].k, c[3].k);
+    const __m128 neg = _mm_xor_ps(_mm_sub_ps(len, rest), _mm_set1_ps(-0.f));
+    const __m128 s = _mm_div_ps(_mm_mul_ps(neg, k), len);
+    const int skip = _mm_movemask_ps(_mm_or_ps(_mm_cmpeq_ps(k, _mm_setzero_ps()), _mm_cmplt_ps(len, _mm_set1_ps(1e-9f))));
+    const __m128 fa = _mm_mul_ps(_mm_setr_ps(w[c[0].a], w[c[1].a], w[c[2].a], w[c[3].a]), s);
+    const __m128 fb = _mm_mul_ps(_mm_setr_ps(w[c[0].b], w[c[1].b], w[c[2].b], w[c[3].b]), s);
+    alignas(16) float ax[4], ay[4], az[4], bx[4], by[4], bz[4];
+    _mm_store_ps(ax, _mm_mul_ps(fa, dx));
+    _mm_store_ps(ay, _mm_mul_ps(fa, dy));
+    _mm_store_ps(az, _mm_mul_ps(fa, dz));
+    _mm_store_ps(bx, _mm_mul_ps(fb, dx));
+    _mm_store_ps(by, _mm_mul_ps(fb, dy));
+    _mm_store_ps(bz, _mm_mul_ps(fb, dz));
+    for (int l = 0; l < 4; ++l) {
+      if (skip & (1 << l)) continue;
+      Eigen::Vector3f& xa = x[c[l].a];
+      Eigen::Vector3f& xb = x[c[l].b];
+      xa.x() += ax[l], xa.y() += ay[l], xa.z() += az[l];
+      xb.x() -= bx[l], xb.y() -= by[l], xb.z() -= bz[l];
+    }
   }
+#endif
+  for (; ci < constraints_.size(); ++ci) project(constraints_[ci]);
   update_contact_pairs();
   solve_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
@@ -435,14 +539,14 @@ void ClothWorld::solve_contacts() {
   const float d = static_cast<float>(collision_distance_);
   const float mu = static_cast<float>(options_.self_friction);
   const float d2_max = d * d;
-  for (const auto& [a, b] : near_pairs_) {
+  auto contact = [&](int a, int b) {
     const std::size_t i = static_cast<std::size_t>(a), j = static_cast<std::size_t>(b);
     const float wi = inv_mass_[i], wj = inv_mass_[j];
     const float w = wi + wj;
-    if (w == 0.f) continue;
+    if (w == 0.f) return;
     const Eigen::Vector3f dvec = x_[i] - x_[j];
     const float d2 = dvec.squaredNorm();
-    if (d2 >= d2_max || d2 < 1e-14f) continue;
+    if (d2 >= d2_max || d2 < 1e-14f) return;
     const float len = std::sqrt(d2);
     const Eigen::Vector3f nrm = dvec * (1.f / len);
     const float pen = d - len;
@@ -469,7 +573,86 @@ void ClothWorld::solve_contacts() {
       x_[i] -= si * k * rel;
       x_[j] += sj * k * rel;
     }
+  };
+  std::size_t pi = 0;
+#ifdef __SSE2__
+  // As in the constraint sweep: four consecutive pairs on eight distinct particles are
+  // independent, so they are solved side by side with the same IEEE operations in the same order
+  // as contact() (bit-identical); other groups are solved one by one.
+  const __m128 vd = _mm_set1_ps(d), vd2 = _mm_set1_ps(d2_max), vmu = _mm_set1_ps(mu), one = _mm_set1_ps(1.f);
+  const __m128 zero = _mm_setzero_ps(), tiny = _mm_set1_ps(1e-14f);
+  struct V3 {
+    __m128 x, y, z;
+  };
+  auto gather = [](const std::vector<Eigen::Vector3f>& v, const int* id) {
+    const Eigen::Vector3f &p0 = v[static_cast<std::size_t>(id[0])], &p1 = v[static_cast<std::size_t>(id[1])],
+                          &p2 = v[static_cast<std::size_t>(id[2])], &p3 = v[static_cast<std::size_t>(id[3])];
+    return V3{_mm_setr_ps(p0.x(), p1.x(), p2.x(), p3.x()), _mm_setr_ps(p0.y(), p1.y(), p2.y(), p3.y()),
+              _mm_setr_ps(p0.z(), p1.z(), p2.z(), p3.z())};
+  };
+  auto scatter = [](std::vector<Eigen::Vector3f>& v, const int* id, const V3& q, int mask) {
+    alignas(16) float qx[4], qy[4], qz[4];
+    _mm_store_ps(qx, q.x);
+    _mm_store_ps(qy, q.y);
+    _mm_store_ps(qz, q.z);
+    for (int l = 0; l < 4; ++l)
+      if (mask & (1 << l)) v[static_cast<std::size_t>(id[l])] = Eigen::Vector3f(qx[l], qy[l], qz[l]);
+  };
+  auto mul = [](__m128 s, const V3& q) { return V3{_mm_mul_ps(s, q.x), _mm_mul_ps(s, q.y), _mm_mul_ps(s, q.z)}; };
+  auto add = [](const V3& p, const V3& q) { return V3{_mm_add_ps(p.x, q.x), _mm_add_ps(p.y, q.y), _mm_add_ps(p.z, q.z)}; };
+  auto sub = [](const V3& p, const V3& q) { return V3{_mm_sub_ps(p.x, q.x), _mm_sub_ps(p.y, q.y), _mm_sub_ps(p.z, q.z)}; };
+  auto dot = [](const V3& p, const V3& q) {  // Eigen's order: x + (y + z)
+    return _mm_add_ps(_mm_mul_ps(p.x, q.x), _mm_add_ps(_mm_mul_ps(p.y, q.y), _mm_mul_ps(p.z, q.z)));
+  };
+  auto select = [](__m128 m, const V3& p, const V3& q) {  // m ? p : q
+    return V3{_mm_or_ps(_mm_and_ps(m, p.x), _mm_andnot_ps(m, q.x)), _mm_or_ps(_mm_and_ps(m, p.y), _mm_andnot_ps(m, q.y)),
+              _mm_or_ps(_mm_and_ps(m, p.z), _mm_andnot_ps(m, q.z))};
+  };
+  for (; pi + 4 <= near_pairs_.size(); pi += 4) {
+    const std::pair<int, int>* pr = &near_pairs_[pi];
+    if (!near_group_free_[pi / 4]) {
+      for (int l = 0; l < 4; ++l) contact(pr[l].first, pr[l].second);
+      continue;
+    }
+    const int ia[4] = {pr[0].first, pr[1].first, pr[2].first, pr[3].first};
+    const int ib[4] = {pr[0].second, pr[1].second, pr[2].second, pr[3].second};
+    const __m128 wi = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ia[0])], inv_mass_[static_cast<std::size_t>(ia[1])],
+                                  inv_mass_[static_cast<std::size_t>(ia[2])], inv_mass_[static_cast<std::size_t>(ia[3])]);
+    const __m128 wj = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ib[0])], inv_mass_[static_cast<std::size_t>(ib[1])],
+                                  inv_mass_[static_cast<std::size_t>(ib[2])], inv_mass_[static_cast<std::size_t>(ib[3])]);
+    const __m128 w = _mm_add_ps(wi, wj);
+    V3 xi = gather(x_, ia), xj = gather(x_, ib);
+    const V3 dvec = sub(xi, xj);
+    const __m128 d2 = dot(dvec, dvec);
+    const __m128 act = _mm_and_ps(_mm_cmpneq_ps(w, zero), _mm_and_ps(_mm_cmpnge_ps(d2, vd2), _mm_cmpnlt_ps(d2, tiny)));
+    const int mask = _mm_movemask_ps(act);
+    if (mask == 0) continue;
+    const __m128 len = _mm_sqrt_ps(d2);
+    const V3 nrm = mul(_mm_div_ps(one, len), dvec);
+    const __m128 pen = _mm_sub_ps(vd, len);
+    const __m128 si = _mm_div_ps(wi, w), sj = _mm_div_ps(wj, w);
+    xi = add(xi, mul(_mm_mul_ps(si, pen), nrm));
+    xj = sub(xj, mul(_mm_mul_ps(sj, pen), nrm));
+    V3 pi_ = gather(x_prev_, ia), pj_ = gather(x_prev_, ib);
+    const __m128 dp2 = dot(sub(pi_, pj_), sub(pi_, pj_));
+    const __m128 pen_old = _mm_and_ps(_mm_cmplt_ps(dp2, vd2), _mm_min_ps(_mm_sub_ps(vd, _mm_sqrt_ps(dp2)), pen));
+    const __m128 po = _mm_cmpgt_ps(pen_old, zero);
+    pi_ = select(po, add(pi_, mul(_mm_mul_ps(si, pen_old), nrm)), pi_);
+    pj_ = select(po, sub(pj_, mul(_mm_mul_ps(sj, pen_old), nrm)), pj_);
+    V3 rel = sub(sub(xi, pi_), sub(xj, pj_));
+    rel = sub(rel, mul(dot(rel, nrm), nrm));
+    const __m128 rl = _mm_sqrt_ps(dot(rel, rel));
+    const __m128 fr = _mm_cmpgt_ps(rl, zero);
+    const __m128 k = _mm_min_ps(_mm_div_ps(_mm_mul_ps(vmu, pen), rl), one);
+    xi = select(fr, sub(xi, mul(_mm_mul_ps(si, k), rel)), xi);
+    xj = select(fr, add(xj, mul(_mm_mul_ps(sj, k), rel)), xj);
+    scatter(x_, ia, xi, mask);
+    scatter(x_, ib, xj, mask);
+    scatter(x_prev_, ia, pi_, mask);
+    scatter(x_prev_, ib, pj_, mask);
   }
+#endif
+  for (; pi < near_pairs_.size(); ++pi) contact(near_pairs_[pi].first, near_pairs_[pi].second);
 }
 
 void ClothWorld::apply_table(int idx, const Eigen::Vector3f& xp) {
