@@ -24,6 +24,36 @@ namespace clothsense::simulation {
 
 namespace {
 constexpr std::size_t kSweepStreams = 4;  // interleaved runs of the constraint sweep (see interleave_constraints)
+
+/// `items` cut into kSweepStreams contiguous runs, one taken from each in turn.
+template <class T>
+std::vector<T> interleaved(const T* items, std::size_t m) {
+  const std::size_t q = (m + kSweepStreams - 1) / kSweepStreams;
+  std::vector<T> order;
+  order.reserve(m);
+  for (std::size_t t = 0; t < q; ++t)
+    for (std::size_t c = 0; c < kSweepStreams; ++c)
+      if (c * q + t < m) order.push_back(items[c * q + t]);
+  return order;
+}
+
+/// Per group of four consecutive items (ends(k) = the two particles of item k): 1 when the group's eight particles
+/// are distinct, so its four updates are independent and may run side by side.
+template <class Ends>
+std::vector<std::uint8_t> distinct_groups_of_four(std::size_t count, const Ends& ends) {
+  std::vector<std::uint8_t> free(count / 4, 0);
+  for (std::size_t g = 0; g < free.size(); ++g) {
+    int p[8];
+    for (std::size_t l = 0; l < 4; ++l) {
+      const std::pair<int, int> e = ends(4 * g + l);
+      p[2 * l] = e.first;
+      p[2 * l + 1] = e.second;
+    }
+    std::sort(p, p + 8);
+    free[g] = std::adjacent_find(p, p + 8) == p + 8;
+  }
+  return free;
+}
 }  // namespace
 
 std::optional<std::string> ClothOptions::validate() const {
@@ -144,13 +174,7 @@ void ClothWorld::interleave_constraints(std::size_t first) {
   // constraints into kSweepStreams contiguous runs and taking one from each in turn gives the
   // processor independent updates to overlap. Runs that share no particle commute, so this is the
   // construction-order Gauss-Seidel sweep up to the few constraints where two runs meet.
-  const std::size_t m = constraints_.size() - first;
-  const std::size_t q = (m + kSweepStreams - 1) / kSweepStreams;
-  std::vector<Constraint> order;
-  order.reserve(m);
-  for (std::size_t t = 0; t < q; ++t)
-    for (std::size_t c = 0; c < kSweepStreams; ++c)
-      if (c * q + t < m) order.push_back(constraints_[first + c * q + t]);
+  const std::vector<Constraint> order = interleaved(constraints_.data() + first, constraints_.size() - first);
   std::copy(order.begin(), order.end(), constraints_.begin() + static_cast<std::ptrdiff_t>(first));
 }
 
@@ -162,16 +186,9 @@ void ClothWorld::update_constraint_stiffness() {
     c.k = w == 0.f ? 0.f : 1.f / (w + c.compliance * inv_h2);
   }
   // Groups of four consecutive constraints on eight distinct particles (see substep).
-  sweep_group_free_.assign(constraints_.size() / 4, 0);
-  for (std::size_t g = 0; g < sweep_group_free_.size(); ++g) {
-    int p[8];
-    for (int l = 0; l < 4; ++l) {
-      p[2 * l] = constraints_[4 * g + static_cast<std::size_t>(l)].a;
-      p[2 * l + 1] = constraints_[4 * g + static_cast<std::size_t>(l)].b;
-    }
-    std::sort(p, p + 8);
-    sweep_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
-  }
+  sweep_group_free_ = distinct_groups_of_four(constraints_.size(), [&](std::size_t k) {
+    return std::pair<int, int>(constraints_[k].a, constraints_[k].b);
+  });
   stiffness_stale_ = false;
 }
 
@@ -295,27 +312,20 @@ void ClothWorld::filter_near_pairs(float radius) {
     if ((x_[static_cast<std::size_t>(a)] - x_[static_cast<std::size_t>(b)]).squaredNorm() <= r2) kept.emplace_back(a, b);
   // Interleaved from kSweepStreams contiguous runs of the (i, j)-sorted pairs, as the constraint
   // sweep is (see interleave_constraints): consecutive pairs then rarely share a particle.
-  near_pairs_.clear();
-  const std::size_t m = kept.size(), q = (m + kSweepStreams - 1) / kSweepStreams;
-  for (std::size_t t = 0; t < q; ++t)
-    for (std::size_t c = 0; c < kSweepStreams; ++c)
-      if (c * q + t < m) near_pairs_.push_back(kept[c * q + t]);
+  near_pairs_ = interleaved(kept.data(), kept.size());
   // Groups of four consecutive pairs on eight distinct particles (see solve_contacts).
-  near_group_free_.assign(near_pairs_.size() / 4, 0);
-  for (std::size_t g = 0; g < near_group_free_.size(); ++g) {
-    int p[8];
-    for (int l = 0; l < 4; ++l) {
-      p[2 * l] = near_pairs_[4 * g + static_cast<std::size_t>(l)].first;
-      p[2 * l + 1] = near_pairs_[4 * g + static_cast<std::size_t>(l)].second;
-    }
-    std::sort(p, p + 8);
-    near_group_free_[g] = std::adjacent_find(p, p + 8) == p + 8;
-  }
+  near_group_free_ = distinct_groups_of_four(near_pairs_.size(), [&](std::size_t k) { return near_pairs_[k]; });
 }
 
 void ClothWorld::find_collision_candidates(float radius) {
   candidates_.clear();
   x_at_candidates_ = x_;
+  const std::array<int, 3> dim = sort_particles_into_grid(radius);
+  if (dim[0] == 0) return;
+  order_candidates(scan_grid_pairs(radius, dim));
+}
+
+std::array<int, 3> ClothWorld::sort_particles_into_grid(float radius) {
   const std::size_t n = x_.size();
   // Uniform grid over the bounding box with cells at least `radius` wide, so every pair within
   // the radius lies in the 3 x 3 x 3 cells around a particle. Cells are numbered x fastest, so the
@@ -327,7 +337,7 @@ void ClothWorld::find_collision_candidates(float radius) {
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
-  if (!(lo.x() <= hi.x())) return;  // no finite particle
+  if (!(lo.x() <= hi.x())) return {0, 0, 0};  // no finite particle
   float cell_m = radius;
   const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
   std::array<int, 3> dim{};
@@ -361,6 +371,14 @@ void ClothWorld::find_collision_candidates(float radius) {
     fill.assign(cell_start.begin(), cell_start.end() - 1);
     for (std::size_t i = 0; i < n; ++i) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
   }
+  return dim;
+}
+
+std::size_t ClothWorld::scan_grid_pairs(float radius, const std::array<int, 3>& dim) {
+  const std::size_t n = x_.size();
+  const std::vector<int>& cell_start = grid_cell_start_;
+  const std::vector<int>& sorted = grid_sorted_;
+  const std::vector<std::array<int, 3>>& cell = grid_cell_;
   // Pairs (i, j > i) within the radius that are not constraint neighbours, in the order of i and
   // then j: the list depends on the state only, not on the grid. Each pair is tested once, from
   // the particle that comes first in cell order, over half the 3 x 3 x 3 stencil: the rest of its
@@ -408,6 +426,12 @@ void ClothWorld::find_collision_candidates(float radius) {
         scan(cell_start[row + static_cast<std::size_t>(x0)], cell_start[row + static_cast<std::size_t>(x1) + 1]);
       }
   }
+  return count;
+}
+
+void ClothWorld::order_candidates(std::size_t count) {
+  const std::size_t n = x_.size();
+  const std::vector<std::pair<int, int>>& raw = grid_pairs_;
   std::vector<int>& first = grid_found_;
   first.assign(n + 1, 0);
   for (std::size_t k = 0; k < count; ++k) ++first[static_cast<std::size_t>(raw[k].first) + 1];
@@ -534,17 +558,21 @@ void ClothWorld::substep(float h) {
   for (std::size_t i = 0; i < n; ++i) v_[i] = (x_[i] - x_prev_[i]) * inv_h;
 }
 
-void ClothWorld::solve_contacts() {
-  if (near_pairs_.empty()) return;
-  const float d = static_cast<float>(collision_distance_);
-  const float mu = static_cast<float>(options_.self_friction);
-  const float d2_max = d * d;
-  auto contact = [&](int a, int b) {
+namespace {
+
+/// One substep's particle-particle contacts [Macklin14 §4.4, §5, Eq. 24-25] on the world's arrays.
+struct ContactSolver {
+  std::vector<Eigen::Vector3f>& x;
+  std::vector<Eigen::Vector3f>& x_prev;
+  const std::vector<float>& inv_mass;
+  float d, d2_max, mu;
+
+  void one(int a, int b) const {
     const std::size_t i = static_cast<std::size_t>(a), j = static_cast<std::size_t>(b);
-    const float wi = inv_mass_[i], wj = inv_mass_[j];
+    const float wi = inv_mass[i], wj = inv_mass[j];
     const float w = wi + wj;
     if (w == 0.f) return;
-    const Eigen::Vector3f dvec = x_[i] - x_[j];
+    const Eigen::Vector3f dvec = x[i] - x[j];
     const float d2 = dvec.squaredNorm();
     if (d2 >= d2_max || d2 < 1e-14f) return;
     const float len = std::sqrt(d2);
@@ -552,88 +580,84 @@ void ClothWorld::solve_contacts() {
     const float pen = d - len;
     const float si = wi / w, sj = wj / w;
     // Non-penetration: C = |x_i - x_j| - d >= 0  [Macklin14 §5]
-    x_[i] += si * pen * nrm;
-    x_[j] -= sj * pen * nrm;
+    x[i] += si * pen * nrm;
+    x[j] -= sj * pen * nrm;
     // Pre-stabilisation [Macklin14 §4.4]: the part of the push that only removes penetration
     // already present before this substep moves x_prev too, so it adds no velocity (otherwise
     // resolving old overlap launches particles, v = Δx / h with a tiny h).
-    const float dp2 = (x_prev_[i] - x_prev_[j]).squaredNorm();
+    const float dp2 = (x_prev[i] - x_prev[j]).squaredNorm();
     const float pen_old = dp2 < d2_max ? std::min(pen, d - std::sqrt(dp2)) : 0.f;
     if (pen_old > 0.f) {
-      x_prev_[i] += si * pen_old * nrm;
-      x_prev_[j] -= sj * pen_old * nrm;
+      x_prev[i] += si * pen_old * nrm;
+      x_prev[j] -= sj * pen_old * nrm;
     }
     // Friction on the relative tangential displacement of this substep, limited by μ · penetration
     // [Macklin14 Eq. 24-25].
-    Eigen::Vector3f rel = (x_[i] - x_prev_[i]) - (x_[j] - x_prev_[j]);
+    Eigen::Vector3f rel = (x[i] - x_prev[i]) - (x[j] - x_prev[j]);
     rel -= rel.dot(nrm) * nrm;
     const float rl = rel.norm();
     if (rl > 0.f) {
       const float k = std::min(1.f, mu * pen / rl);
-      x_[i] -= si * k * rel;
-      x_[j] += sj * k * rel;
+      x[i] -= si * k * rel;
+      x[j] += sj * k * rel;
     }
-  };
-  std::size_t pi = 0;
+  }
+
 #ifdef __SSE2__
-  // As in the constraint sweep: four consecutive pairs on eight distinct particles are
-  // independent, so they are solved side by side with the same IEEE operations in the same order
-  // as contact() (bit-identical); other groups are solved one by one.
-  const __m128 vd = _mm_set1_ps(d), vd2 = _mm_set1_ps(d2_max), vmu = _mm_set1_ps(mu), one = _mm_set1_ps(1.f);
-  const __m128 zero = _mm_setzero_ps(), tiny = _mm_set1_ps(1e-14f);
+  /// Four lanes of 3-vectors, and the operations one() uses, in its order (Eigen's dot: x + (y + z)).
   struct V3 {
     __m128 x, y, z;
   };
-  auto gather = [](const std::vector<Eigen::Vector3f>& v, const int* id) {
+  static V3 gather(const std::vector<Eigen::Vector3f>& v, const int* id) {
     const Eigen::Vector3f &p0 = v[static_cast<std::size_t>(id[0])], &p1 = v[static_cast<std::size_t>(id[1])],
                           &p2 = v[static_cast<std::size_t>(id[2])], &p3 = v[static_cast<std::size_t>(id[3])];
     return V3{_mm_setr_ps(p0.x(), p1.x(), p2.x(), p3.x()), _mm_setr_ps(p0.y(), p1.y(), p2.y(), p3.y()),
               _mm_setr_ps(p0.z(), p1.z(), p2.z(), p3.z())};
-  };
-  auto scatter = [](std::vector<Eigen::Vector3f>& v, const int* id, const V3& q, int mask) {
+  }
+  static void scatter(std::vector<Eigen::Vector3f>& v, const int* id, const V3& q, int mask) {
     alignas(16) float qx[4], qy[4], qz[4];
     _mm_store_ps(qx, q.x);
     _mm_store_ps(qy, q.y);
     _mm_store_ps(qz, q.z);
     for (int l = 0; l < 4; ++l)
       if (mask & (1 << l)) v[static_cast<std::size_t>(id[l])] = Eigen::Vector3f(qx[l], qy[l], qz[l]);
-  };
-  auto mul = [](__m128 s, const V3& q) { return V3{_mm_mul_ps(s, q.x), _mm_mul_ps(s, q.y), _mm_mul_ps(s, q.z)}; };
-  auto add = [](const V3& p, const V3& q) { return V3{_mm_add_ps(p.x, q.x), _mm_add_ps(p.y, q.y), _mm_add_ps(p.z, q.z)}; };
-  auto sub = [](const V3& p, const V3& q) { return V3{_mm_sub_ps(p.x, q.x), _mm_sub_ps(p.y, q.y), _mm_sub_ps(p.z, q.z)}; };
-  auto dot = [](const V3& p, const V3& q) {  // Eigen's order: x + (y + z)
+  }
+  static V3 mul(__m128 s, const V3& q) { return V3{_mm_mul_ps(s, q.x), _mm_mul_ps(s, q.y), _mm_mul_ps(s, q.z)}; }
+  static V3 add(const V3& p, const V3& q) { return V3{_mm_add_ps(p.x, q.x), _mm_add_ps(p.y, q.y), _mm_add_ps(p.z, q.z)}; }
+  static V3 sub(const V3& p, const V3& q) { return V3{_mm_sub_ps(p.x, q.x), _mm_sub_ps(p.y, q.y), _mm_sub_ps(p.z, q.z)}; }
+  static __m128 dot(const V3& p, const V3& q) {
     return _mm_add_ps(_mm_mul_ps(p.x, q.x), _mm_add_ps(_mm_mul_ps(p.y, q.y), _mm_mul_ps(p.z, q.z)));
-  };
-  auto select = [](__m128 m, const V3& p, const V3& q) {  // m ? p : q
+  }
+  static V3 select(__m128 m, const V3& p, const V3& q) {  // m ? p : q
     return V3{_mm_or_ps(_mm_and_ps(m, p.x), _mm_andnot_ps(m, q.x)), _mm_or_ps(_mm_and_ps(m, p.y), _mm_andnot_ps(m, q.y)),
               _mm_or_ps(_mm_and_ps(m, p.z), _mm_andnot_ps(m, q.z))};
-  };
-  for (; pi + 4 <= near_pairs_.size(); pi += 4) {
-    const std::pair<int, int>* pr = &near_pairs_[pi];
-    if (!near_group_free_[pi / 4]) {
-      for (int l = 0; l < 4; ++l) contact(pr[l].first, pr[l].second);
-      continue;
-    }
+  }
+
+  /// Four pairs on eight distinct particles side by side: the same IEEE operations in the same order as one()
+  /// (bit-identical), so the pairs' independent updates overlap.
+  void four(const std::pair<int, int>* pr) const {
+    const __m128 vd = _mm_set1_ps(d), vd2 = _mm_set1_ps(d2_max), vmu = _mm_set1_ps(mu), one_ = _mm_set1_ps(1.f);
+    const __m128 zero = _mm_setzero_ps(), tiny = _mm_set1_ps(1e-14f);
     const int ia[4] = {pr[0].first, pr[1].first, pr[2].first, pr[3].first};
     const int ib[4] = {pr[0].second, pr[1].second, pr[2].second, pr[3].second};
-    const __m128 wi = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ia[0])], inv_mass_[static_cast<std::size_t>(ia[1])],
-                                  inv_mass_[static_cast<std::size_t>(ia[2])], inv_mass_[static_cast<std::size_t>(ia[3])]);
-    const __m128 wj = _mm_setr_ps(inv_mass_[static_cast<std::size_t>(ib[0])], inv_mass_[static_cast<std::size_t>(ib[1])],
-                                  inv_mass_[static_cast<std::size_t>(ib[2])], inv_mass_[static_cast<std::size_t>(ib[3])]);
+    const __m128 wi = _mm_setr_ps(inv_mass[static_cast<std::size_t>(ia[0])], inv_mass[static_cast<std::size_t>(ia[1])],
+                                  inv_mass[static_cast<std::size_t>(ia[2])], inv_mass[static_cast<std::size_t>(ia[3])]);
+    const __m128 wj = _mm_setr_ps(inv_mass[static_cast<std::size_t>(ib[0])], inv_mass[static_cast<std::size_t>(ib[1])],
+                                  inv_mass[static_cast<std::size_t>(ib[2])], inv_mass[static_cast<std::size_t>(ib[3])]);
     const __m128 w = _mm_add_ps(wi, wj);
-    V3 xi = gather(x_, ia), xj = gather(x_, ib);
+    V3 xi = gather(x, ia), xj = gather(x, ib);
     const V3 dvec = sub(xi, xj);
     const __m128 d2 = dot(dvec, dvec);
     const __m128 act = _mm_and_ps(_mm_cmpneq_ps(w, zero), _mm_and_ps(_mm_cmpnge_ps(d2, vd2), _mm_cmpnlt_ps(d2, tiny)));
     const int mask = _mm_movemask_ps(act);
-    if (mask == 0) continue;
+    if (mask == 0) return;
     const __m128 len = _mm_sqrt_ps(d2);
-    const V3 nrm = mul(_mm_div_ps(one, len), dvec);
+    const V3 nrm = mul(_mm_div_ps(one_, len), dvec);
     const __m128 pen = _mm_sub_ps(vd, len);
     const __m128 si = _mm_div_ps(wi, w), sj = _mm_div_ps(wj, w);
     xi = add(xi, mul(_mm_mul_ps(si, pen), nrm));
     xj = sub(xj, mul(_mm_mul_ps(sj, pen), nrm));
-    V3 pi_ = gather(x_prev_, ia), pj_ = gather(x_prev_, ib);
+    V3 pi_ = gather(x_prev, ia), pj_ = gather(x_prev, ib);
     const __m128 dp2 = dot(sub(pi_, pj_), sub(pi_, pj_));
     const __m128 pen_old = _mm_and_ps(_mm_cmplt_ps(dp2, vd2), _mm_min_ps(_mm_sub_ps(vd, _mm_sqrt_ps(dp2)), pen));
     const __m128 po = _mm_cmpgt_ps(pen_old, zero);
@@ -643,16 +667,37 @@ void ClothWorld::solve_contacts() {
     rel = sub(rel, mul(dot(rel, nrm), nrm));
     const __m128 rl = _mm_sqrt_ps(dot(rel, rel));
     const __m128 fr = _mm_cmpgt_ps(rl, zero);
-    const __m128 k = _mm_min_ps(_mm_div_ps(_mm_mul_ps(vmu, pen), rl), one);
+    const __m128 k = _mm_min_ps(_mm_div_ps(_mm_mul_ps(vmu, pen), rl), one_);
     xi = select(fr, sub(xi, mul(_mm_mul_ps(si, k), rel)), xi);
     xj = select(fr, add(xj, mul(_mm_mul_ps(sj, k), rel)), xj);
-    scatter(x_, ia, xi, mask);
-    scatter(x_, ib, xj, mask);
-    scatter(x_prev_, ia, pi_, mask);
-    scatter(x_prev_, ib, pj_, mask);
+    scatter(x, ia, xi, mask);
+    scatter(x, ib, xj, mask);
+    scatter(x_prev, ia, pi_, mask);
+    scatter(x_prev, ib, pj_, mask);
   }
 #endif
-  for (; pi < near_pairs_.size(); ++pi) contact(near_pairs_[pi].first, near_pairs_[pi].second);
+};
+
+}  // namespace
+
+void ClothWorld::solve_contacts() {
+  if (near_pairs_.empty()) return;
+  const float d = static_cast<float>(collision_distance_);
+  const ContactSolver solver{x_, x_prev_, inv_mass_, d, d * d, static_cast<float>(options_.self_friction)};
+  std::size_t pi = 0;
+#ifdef __SSE2__
+  // As in the constraint sweep: a group of four consecutive pairs on eight distinct particles is solved side by
+  // side; other groups one by one.
+  for (; pi + 4 <= near_pairs_.size(); pi += 4) {
+    const std::pair<int, int>* pr = &near_pairs_[pi];
+    if (near_group_free_[pi / 4]) {
+      solver.four(pr);
+    } else {
+      for (int l = 0; l < 4; ++l) solver.one(pr[l].first, pr[l].second);
+    }
+  }
+#endif
+  for (; pi < near_pairs_.size(); ++pi) solver.one(near_pairs_[pi].first, near_pairs_[pi].second);
 }
 
 void ClothWorld::apply_table(int idx, const Eigen::Vector3f& xp) {

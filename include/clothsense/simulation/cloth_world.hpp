@@ -165,6 +165,12 @@ class ClothWorld {
   void update_contact_pairs();
   /// Far list: all non-neighbour pairs within `radius` [m], from a uniform grid.
   void find_collision_candidates(float radius);
+  /// find_collision_candidates' steps: the particles sorted into a uniform grid of cells ≥ radius (returns its
+  /// size, {0, 0, 0} when no particle is finite); the pairs within radius found in the grid (returns how many are in
+  /// grid_pairs_); those put into candidates_ in (i, j) order.
+  std::array<int, 3> sort_particles_into_grid(float radius);
+  std::size_t scan_grid_pairs(float radius, const std::array<int, 3>& dim);
+  void order_candidates(std::size_t count);
   /// Near list: the far pairs within `radius` [m] (the ones the contact solve reads).
   void filter_near_pairs(float radius);
   void substep(float h);
