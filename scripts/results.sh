@@ -56,8 +56,9 @@ for name in "${names[@]}"; do
   echo $(( $(date +%s) - start )) > "$out/$name.seconds"  # wall time, data generation included
 done
 
-# Gather: every report, headings one level down, figure lines dropped (the images stay in $out). A hand-written
-# summary between <!-- summary --> and <!-- /summary --> in the old docs/results.md is kept.
+# Gather: the at-a-glance table (scripts/glance.py, from the reports' JSON), then every report, headings one level
+# down, figure lines dropped (the images stay in $out). A hand-written summary between <!-- summary --> and
+# <!-- /summary --> in the old docs/results.md is kept (below the table: prose only, the numbers are the table's).
 doc=docs/results.md
 tmp="$doc.tmp"
 summary=""
@@ -76,6 +77,13 @@ summary=""
     walls+="${walls:+, }$name $t s"
   done
   [[ -n "$walls" ]] && echo "Wall time of the run (cached data reused where the output folder had it): $walls; total $((total / 60)) min."
+  echo
+  echo "## At a glance"
+  echo
+  echo "Generated from the run's reports by \`scripts/glance.py\`; 95 % intervals in brackets. [Diss]'s numbers are its own,"
+  echo "on its robot and data; ours are on the simulated world, so they compare methods, not setups."
+  echo
+  python3 scripts/glance.py "$out"
   echo
   [[ -n "$summary" ]] && { echo "$summary"; echo; }
   for name in isolation hanging lying unfolding pose; do

@@ -21,6 +21,7 @@
 #include "clothsense/experiments/pose.hpp"
 #include "clothsense/groundtruth/true_surface.hpp"
 #include "clothsense/report/plot.hpp"
+#include "clothsense/report/statistics.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/simulation/datasets.hpp"
 #include "clothsense/simulation/render_scene.hpp"
@@ -448,6 +449,7 @@ std::vector<std::pair<std::string, tracking::TrackerOptions>> runs_for(const Seq
 struct PoseRuns {
   nlohmann::json sequences = nlohmann::json::object();
   std::map<std::string, Score> table;
+  std::map<std::string, std::map<int, Score>> table_by_article;  // run -> article -> its Table 5.1 sequences
   std::map<std::string, std::map<std::string, Score>> regrasp;  // run -> texture -> pooled over the regrasp sequences
   std::map<std::string, std::vector<double>> curve;             // error per frame of the first Table 5.1 sequence
   std::string curve_id;
@@ -493,6 +495,7 @@ void record_run(PoseRuns& pr, const Sequence& s, const std::string& name, const 
   if (s.motion == "regrasp") regrasp[name][s.texture].add(r.score);
   if (table_seq) {
     table[name].add(r.score);
+    pr.table_by_article[name][s.article].add(r.score);
     if (curve_id.empty() || curve_id == s.id) {
       curve_id = s.id;
       curve[name] = r.score.rmse_per_frame_mm;
@@ -550,8 +553,27 @@ PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& op
   return pr;
 }
 
+/// Table 5.1's columns of one run, with 95 % intervals of MSE all and RMSE 3-D from a bootstrap over articles
+/// (an article's sequences share its garment, so the article is the unit of resampling); none from fewer than three
+/// articles, where a bootstrap says nothing.
+nlohmann::json table_row_json(const Score& pooled, const std::map<int, Score>& by_article, std::uint64_t seed) {
+  nlohmann::json j = pooled.to_json();
+  std::vector<RatioCluster> px, mm;
+  for (const auto& [article, sc] : by_article) {
+    px.push_back({sc.se_all, static_cast<double>(sc.n_all)});
+    mm.push_back({sc.se_3d, static_cast<double>(sc.n_all)});
+  }
+  const Interval ipx = bootstrap_ratio_interval(px, seed), imm = bootstrap_ratio_interval(mm, seed);
+  if (by_article.size() >= 3 && !std::isnan(ipx.low)) {
+    j["mse_all_px2_interval_95"] = {ipx.low, ipx.high};
+    j["rmse_3d_mm_interval_95"] = {1000.0 * std::sqrt(imm.low), 1000.0 * std::sqrt(imm.high)};
+  }
+  j["articles"] = by_article.size();
+  return j;
+}
+
 /// Writes the results; returns Table 5.1 (run -> columns).
-nlohmann::json write_results(Report& report, const PoseRuns& pr) {
+nlohmann::json write_results(Report& report, const PoseRuns& pr, std::uint64_t seed) {
   const auto& variants = kVariants;
   auto table = pr.table;
   const auto& sequences = pr.sequences;
@@ -559,9 +581,10 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr) {
   const double track_s = pr.track_s;
   const long frames_tracked = pr.frames_tracked;
   nlohmann::json t51 = nlohmann::json::object();
-  for (const auto& v : variants) t51[v] = table.count(v) ? table[v].to_json() : nlohmann::json::object();
+  auto row = [&](const std::string& run) { return table_row_json(table[run], pr.table_by_article.at(run), seed); };
+  for (const auto& v : variants) t51[v] = table.count(v) ? row(v) : nlohmann::json::object();
   for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun, kFlowRigidRun})
-    if (table.count(extra)) t51[extra] = table[extra].to_json();
+    if (table.count(extra)) t51[extra] = row(extra);
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
   nlohmann::json jregrasp = nlohmann::json::object();
@@ -573,6 +596,15 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr) {
   return t51;
 }
 
+/// "1277 [980–1610]": a Table 5.1 column with its 95 % interval when the row has one.
+std::string with_interval(const nlohmann::json& row, const std::string& key, int decimals) {
+  std::string out = num(row.at(key).get<double>(), decimals);
+  const std::string ik = key + "_interval_95";
+  if (row.contains(ik))
+    out += " [" + num(row[ik][0].get<double>(), decimals) + "–" + num(row[ik][1].get<double>(), decimals) + "]";
+  return out;
+}
+
 void write_table_5_1(Report& report, const nlohmann::json& t51, const std::string& motion) {
   std::vector<std::vector<std::string>> rows;
   for (const std::string& v : std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC,
@@ -581,9 +613,9 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
     const auto j = t51.at(v);
     if (j.empty()) continue;
     const DissTable51Row& dv = diss_row(v);
-    rows.push_back({v, num(j["mse_all_px2"].get<double>()), num(dv.mse_all_px2),
+    rows.push_back({v, with_interval(j, "mse_all_px2", 2), num(dv.mse_all_px2),
                     num(j["mse_boundary_px2"].get<double>()), num(dv.mse_boundary_px2),
-                    num(j["viewed_pct"].get<double>(), 1), num(dv.viewed_pct, 1), num(j["rmse_3d_mm"].get<double>(), 1),
+                    num(j["viewed_pct"].get<double>(), 1), num(dv.viewed_pct, 1), with_interval(j, "rmse_3d_mm", 1),
                     num(j["mse_surface_px2"].get<double>()), num(j["rmse_surface_mm"].get<double>(), 1),
                     std::to_string(j["lost_frames"].get<int>())});
   }
@@ -595,7 +627,8 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
       markdown_table({"energy", "MSE all [px²]", "[Diss]", "MSE boundary [px²]", "[Diss]", "viewed %", "[Diss]",
                       "RMSE 3-D [mm]", "MSE to surface [px²]", "RMSE to surface [mm]", "lost frames"},
                      rows) +
-      "\n\nMSE all / boundary / RMSE 3-D: each vertex against the true position of the garment point it "
+      "\n\nIn brackets: 95 % intervals by a bootstrap over articles (an article's sequences are one unit). "
+      "MSE all / boundary / RMSE 3-D: each vertex against the true position of the garment point it "
       "was placed on in the first frame (the issue's definition; sliding along the cloth counts). "
       "MSE / RMSE to surface: each vertex against the nearest point of the true mesh, one reading of "
       "[Diss]'s \"distance from actual points in the simulated point cloud to the mesh vertices\" "
@@ -700,7 +733,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   const PoseRuns pr = track_all(ctx, options, pd);
   report.add_timing("track", std::chrono::duration<double>(Clock::now() - t_track).count());
   // Write.
-  const nlohmann::json t51 = write_results(report, pr);
+  const nlohmann::json t51 = write_results(report, pr, ctx.seed);
   write_table_5_1(report, t51, options.motion);
   write_regrasp(report, pr.regrasp);
   write_every_sequence(report, pr.sequences);

@@ -25,6 +25,21 @@ std::vector<std::vector<RateCluster>> by_category(const std::vector<RateCluster>
   for (auto& [category, group] : groups) out.push_back(std::move(group));
   return out;
 }
+
+void check_bootstrap(const char* where, int resamples, double level) {
+  if (!(level > 0 && level < 1)) throw Error(where, "level must be in (0, 1), got " + std::to_string(level));
+  if (resamples < 100) throw Error(where, "resamples must be >= 100, got " + std::to_string(resamples));
+}
+
+// Percentile interval of resampled estimates: the (1-level)/2 and (1+level)/2 quantiles, nearest-rank rule.
+Interval percentile_interval(std::vector<double> values, double level) {
+  std::sort(values.begin(), values.end());
+  const double n = static_cast<double>(values.size());
+  auto quantile = [&](double q) {
+    return values[static_cast<std::size_t>(std::clamp(std::ceil(q * n) - 1.0, 0.0, n - 1.0))];
+  };
+  return {quantile((1 - level) / 2), quantile((1 + level) / 2)};
+}
 }  // namespace
 
 double mean_category_rate(const std::vector<RateCluster>& clusters) {
@@ -41,8 +56,7 @@ double mean_category_rate(const std::vector<RateCluster>& clusters) {
 
 Interval bootstrap_rate_interval(const std::vector<RateCluster>& clusters, std::uint64_t seed, int resamples,
                                  double level) {
-  if (!(level > 0 && level < 1)) throw Error("bootstrap_rate_interval", "level must be in (0, 1), got " + std::to_string(level));
-  if (resamples < 100) throw Error("bootstrap_rate_interval", "resamples must be >= 100, got " + std::to_string(resamples));
+  check_bootstrap("bootstrap_rate_interval", resamples, level);
   const auto groups = by_category(clusters);
   if (groups.empty()) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
@@ -63,13 +77,38 @@ Interval bootstrap_rate_interval(const std::vector<RateCluster>& clusters, std::
     }
     rate = sum / static_cast<double>(groups.size());
   }
-  std::sort(rates.begin(), rates.end());
-  // Percentile interval: the (1-level)/2 and (1+level)/2 quantiles, by the nearest-rank rule.
-  auto quantile = [&](double q) {
-    const auto k = static_cast<std::size_t>(std::clamp(std::ceil(q * resamples) - 1.0, 0.0, resamples - 1.0));
-    return rates[k];
-  };
-  return {quantile((1 - level) / 2), quantile((1 + level) / 2)};
+  return percentile_interval(std::move(rates), level);
+}
+
+Interval bootstrap_ratio_interval(const std::vector<RatioCluster>& clusters, std::uint64_t seed, int resamples,
+                                  double level) {
+  check_bootstrap("bootstrap_ratio_interval", resamples, level);
+  bool any = false;
+  for (const RatioCluster& c : clusters) {
+    if (!std::isfinite(c.numerator) || !std::isfinite(c.denominator) || c.numerator < 0 || c.denominator < 0)
+      throw Error("bootstrap_ratio_interval", "a cluster has numerator " + std::to_string(c.numerator) +
+                                                  ", denominator " + std::to_string(c.denominator));
+    any = any || c.denominator > 0;
+  }
+  if (!any) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan};
+  }
+  core::Rng rng(seed);
+  const int n = static_cast<int>(clusters.size());
+  std::vector<double> ratios(static_cast<std::size_t>(resamples));
+  for (double& ratio : ratios) {
+    double num = 0, den = 0;
+    for (int draw = 0; draw < 1000 && den <= 0; ++draw) {  // all-zero resamples are drawn again
+      num = den = 0;
+      for (int i = 0; i < n; ++i) {
+        const RatioCluster& c = clusters[static_cast<std::size_t>(rng.uniform_int(0, n - 1))];
+        num += c.numerator, den += c.denominator;
+      }
+    }
+    ratio = den > 0 ? num / den : 0.0;
+  }
+  return percentile_interval(std::move(ratios), level);
 }
 
 std::vector<RateCluster> clusters_from_confusion(const Eigen::MatrixXd& counts) {

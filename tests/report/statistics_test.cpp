@@ -63,6 +63,38 @@ TEST(Statistics, BootstrapIntervalCoversTheTrueRateAboutNineteenTimesInTwenty_Se
   EXPECT_LE(covered, static_cast<int>(0.99 * experiments));
 }
 
+TEST(Statistics, RatioBootstrapIsDegenerateWhenEveryClusterHasTheSameRatio) {
+  // Clusters of different sizes, each with squared errors 2.5 px² per vertex: every resample gives 2.5.
+  const std::vector<RatioCluster> c = {{25, 10}, {50, 20}, {5, 2}, {0, 0}};
+  const Interval i = bootstrap_ratio_interval(c, 1);
+  EXPECT_DOUBLE_EQ(i.low, 2.5);
+  EXPECT_DOUBLE_EQ(i.high, 2.5);
+  const Interval none = bootstrap_ratio_interval({{0, 0}}, 1);
+  EXPECT_TRUE(std::isnan(none.low) && std::isnan(none.high));
+}
+
+TEST(Statistics, RatioBootstrapCoversTheTrueRatioAboutNineteenTimesInTwenty_Seed13) {
+  // Oracle: 30 clusters (articles) of 50-150 vertices each, per-vertex squared error exponential with mean 4.
+  core::Rng rng(13);
+  int covered = 0;
+  const int experiments = 200;
+  for (int e = 0; e < experiments; ++e) {
+    std::vector<RatioCluster> c;
+    for (int k = 0; k < 30; ++k) {
+      const int n = rng.uniform_int(50, 150);
+      double se = 0;
+      for (int v = 0; v < n; ++v) se += -4.0 * std::log(1.0 - rng.uniform(0.0, 1.0));
+      c.push_back({se, static_cast<double>(n)});
+    }
+    const Interval i = bootstrap_ratio_interval(c, 200 + static_cast<std::uint64_t>(e), 500);
+    covered += i.low <= 4.0 && 4.0 <= i.high;
+  }
+  EXPECT_GE(covered, static_cast<int>(0.88 * experiments));
+  EXPECT_LE(covered, static_cast<int>(0.99 * experiments));
+  EXPECT_THROW(bootstrap_ratio_interval({{-1, 2}}, 1), Error);
+  EXPECT_THROW(bootstrap_ratio_interval({{1, 2}}, 1, 10), Error);
+}
+
 TEST(Statistics, WilsonIntervalMatchesTheClosedForm) {
   const Interval half = wilson_interval(5, 10);  // (0.2366, 0.7634) by hand
   EXPECT_NEAR(half.low, 0.23659, 1e-4);

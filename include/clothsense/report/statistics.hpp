@@ -37,6 +37,20 @@ double mean_category_rate(const std::vector<RateCluster>& clusters);
 Interval bootstrap_rate_interval(const std::vector<RateCluster>& clusters, std::uint64_t seed, int resamples = 2000,
                                  double level = 0.95);
 
+/// The sums one cluster (e.g. one article's frames) adds to a ratio estimate such as a mean squared error
+/// Σ numerator / Σ denominator (squared errors over vertex counts).
+struct RatioCluster {
+  double numerator = 0;
+  double denominator = 0;  ///< >= 0; clusters with 0 take part in the resampling but add nothing
+};
+
+/// Percentile interval of Σ numerator / Σ denominator by a cluster bootstrap (each resample draws as many
+/// clusters as there are, with replacement; a resample whose denominators sum to 0 is drawn again, up to a
+/// bound). NaN bounds without any cluster of positive denominator. Deterministic for a seed; `level` in (0, 1),
+/// `resamples` >= 100; throws clothsense::Error otherwise or on a negative or non-finite sum.
+Interval bootstrap_ratio_interval(const std::vector<RatioCluster>& clusters, std::uint64_t seed, int resamples = 2000,
+                                  double level = 0.95);
+
 /// One cluster per counted item of a confusion matrix (row = true category, counts of items; each item
 /// its own cluster): what the interval needs when items were tested once each.
 std::vector<RateCluster> clusters_from_confusion(const Eigen::MatrixXd& counts);
