@@ -11,6 +11,7 @@
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/image_file.hpp"
 #include "clothsense/core/ply.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/isolation.hpp"
@@ -366,8 +367,106 @@ std::uint64_t pile_seed_of(std::uint64_t seed, int p) {
   return core::derive_seed(seed, 500 + static_cast<std::uint64_t>(p));
 }
 
+// ---------------------------------------------------------------------------------------------- pile results cache
+// A cleared pile's numbers (and for the figure pile its Fig. 3.20 pictures) are kept in DIR/data, so that an
+// interrupted run continues where it was and a sharded run (--shard i/n) hands its piles on to the merged one.
+// The loop's own record of rounds (IsolationPileResult::loop_rounds) is not kept: the report does not use it.
+struct PileCache {
+  std::string dir;      // "" = no cache
+  nlohmann::json config;  // the settings every result depends on (config_json without the pile count)
+};
+
+fs::path pile_result_file(const PileCache& c, int p, const std::string& variant) {
+  return fs::path(c.dir) / ("pile_" + std::to_string(p) + "_" + variant + ".json");
+}
+fs::path pile_picture_file(const PileCache& c, int p, const std::string& variant, std::size_t col, std::size_t row) {
+  return fs::path(c.dir) /
+         ("pile_" + std::to_string(p) + "_" + variant + "_c" + std::to_string(col) + "_r" + std::to_string(row) + ".png");
+}
+
+nlohmann::json result_json(const IsolationPileResult& r) {
+  return {{"items", r.items}, {"extracted", r.extracted}, {"left_on_table", r.left_on_table}, {"cleared", r.cleared},
+          {"stop_reason", r.stop_reason}, {"rounds", r.rounds}, {"attempts", r.attempts},
+          {"attempts_per_item", r.attempts_per_item}, {"multi_picks", r.multi_picks},
+          {"false_success", r.false_success}, {"missed", r.missed}, {"grasp_height_error_m", r.grasp_height_error_m},
+          {"fg_px", r.fg_px}, {"fg_valid_px", r.fg_valid_px}, {"fg_bad_px", r.fg_bad_px},
+          {"figure_columns", r.figure_columns.size()},
+          {"figure_rows", r.figure_columns.empty() ? 0 : r.figure_columns[0].size()}};
+}
+
+IsolationPileResult result_from_json(const nlohmann::json& j) {
+  IsolationPileResult r;
+  r.items = j.at("items"), r.extracted = j.at("extracted"), r.left_on_table = j.at("left_on_table");
+  r.cleared = j.at("cleared"), r.stop_reason = j.at("stop_reason"), r.rounds = j.at("rounds");
+  r.attempts = j.at("attempts");
+  r.attempts_per_item = j.at("attempts_per_item").get<std::vector<int>>();
+  r.multi_picks = j.at("multi_picks"), r.false_success = j.at("false_success"), r.missed = j.at("missed");
+  r.grasp_height_error_m = j.at("grasp_height_error_m").get<std::vector<double>>();
+  r.fg_px = j.at("fg_px"), r.fg_valid_px = j.at("fg_valid_px"), r.fg_bad_px = j.at("fg_bad_px");
+  return r;
+}
+
+// The cached result of pile p and a variant, when its entry is there, parses and was made with these settings and
+// seed (an entry that does not is recomputed).
+std::optional<IsolationPileResult> load_pile_result(const PileCache& c, int p, const std::string& variant,
+                                                    std::uint64_t seed) {
+  if (c.dir.empty() || !fs::exists(pile_result_file(c, p, variant))) return std::nullopt;
+  const nlohmann::json j =
+      nlohmann::json::parse(core::read_text_file(pile_result_file(c, p, variant).string()), nullptr, false);
+  if (j.is_discarded() || !j.is_object() || j.value("seed", std::uint64_t{0}) != seed ||
+      j.value("config", nlohmann::json()) != c.config)
+    return std::nullopt;
+  try {
+    IsolationPileResult r = result_from_json(j);
+    const std::size_t cols = j.at("figure_columns"), rows = j.at("figure_rows");
+    for (std::size_t k = 0; k < cols; ++k) {
+      r.figure_columns.emplace_back();
+      for (std::size_t i = 0; i < rows; ++i)
+        r.figure_columns.back().push_back(
+            core::read_image_file(pile_picture_file(c, p, variant, k, i).string(), cv::IMREAD_COLOR));
+    }
+    return r;
+  } catch (const std::exception&) {  // a missing field or picture: the pile is cleared again
+    return std::nullopt;
+  }
+}
+
+void save_pile_result(const PileCache& c, int p, const std::string& variant, std::uint64_t seed,
+                      const IsolationPileResult& r) {
+  if (c.dir.empty()) return;
+  core::ensure_directory(c.dir);
+  for (std::size_t k = 0; k < r.figure_columns.size(); ++k)
+    for (std::size_t i = 0; i < r.figure_columns[k].size(); ++i)
+      core::write_image(pile_picture_file(c, p, variant, k, i).string(), r.figure_columns[k][i]);
+  nlohmann::json j = result_json(r);
+  j["seed"] = seed;
+  j["config"] = c.config;
+  core::write_text_file(pile_result_file(c, p, variant).string(), j.dump() + "\n");  // last: marks it complete
+}
+
+/// Pile p cleared by every variant, each result from the cache when it is there.
+std::vector<IsolationPileResult> pile_results(const ExperimentContext& ctx, const IsolationPileOptions& base,
+                                              const std::vector<Variant>& variants, const PileCache& cache, int p) {
+  const std::uint64_t pile_seed = pile_seed_of(ctx.seed, p);
+  std::vector<IsolationPileResult> out;
+  for (std::size_t v = 0; v < variants.size(); ++v) {
+    if (auto cached = load_pile_result(cache, p, variants[v].key, pile_seed)) {
+      out.push_back(std::move(*cached));
+      continue;
+    }
+    IsolationPileOptions o = base;
+    o.extraction = variants[v].extraction;
+    if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
+    o.keep_figures = p == 0 && v == 0;
+    out.push_back(run_isolation_pile(pile_seed, o));
+    save_pile_result(cache, p, variants[v].key, pile_seed, out.back());
+  }
+  return out;
+}
+
+/// Every pile (a sharded run: its share only, and then nothing is returned).
 PileRuns clear_piles(const ExperimentContext& ctx, const IsolationPileOptions& base,
-                     const std::vector<Variant>& variants, int piles) {
+                     const std::vector<Variant>& variants, const PileCache& cache, int piles) {
   PileRuns out;
   out.totals.resize(variants.size());
   // Piles in parallel (a pile's variants one after the other: they share its cached drop); combined in pile order.
@@ -376,16 +475,10 @@ PileRuns clear_piles(const ExperimentContext& ctx, const IsolationPileOptions& b
   core::parallel_for(
       ctx.pool, static_cast<std::size_t>(piles),
       [&](std::size_t p) {
-        const std::uint64_t pile_seed = pile_seed_of(ctx.seed, static_cast<int>(p));
-        for (std::size_t v = 0; v < variants.size(); ++v) {
-          IsolationPileOptions o = base;
-          o.extraction = variants[v].extraction;
-          if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
-          o.keep_figures = p == 0 && v == 0;
-          results[p].push_back(run_isolation_pile(pile_seed, o));
-        }
+        if (ctx.mine(p)) results[p] = pile_results(ctx, base, variants, cache, static_cast<int>(p));
       },
       [&](std::size_t done) { core::report(ctx.progress, "isolation: clearing piles", done, static_cast<std::size_t>(piles)); });
+  if (ctx.sharded()) return out;
   for (int p = 0; p < piles; ++p)
     for (std::size_t v = 0; v < variants.size(); ++v) {
       IsolationPileResult& r = results[static_cast<std::size_t>(p)][v];
@@ -515,8 +608,6 @@ void write_figures(Report& report, const std::vector<Variant>& variants, const P
 
 void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExperimentOptions& options) {
   if (auto e = options.validate()) throw Error("experiment isolation", *e);
-  if (ctx.sharded())  // only the piles' drops are cached, not their clearing: a shard would have nothing to hand on
-    throw Error("experiment isolation", "--shard is not supported (pile results are not cached); run it unsharded");
   // Set-up. Full: 20 piles of 5–8 garments; quick: 2 piles of 3.
   const int piles = options.piles.value_or(ctx.quick ? 2 : 20);
   Report report("isolation", run_info(ctx, options.to_json(), options.flags()));
@@ -524,8 +615,11 @@ void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExper
   base.cache_dir = data_dir(ctx, "isolation_piles");
   const std::vector<Variant> variants = variants_of(base.extraction);
   report.config = config_json(base, piles, ctx.quick);
-  // Run and score.
-  const PileRuns runs = clear_piles(ctx, base, variants, piles);
+  PileCache cache{data_dir(ctx, "isolation_results"), report.config};
+  cache.config.erase("piles");  // a run with more piles reuses the first ones
+  // Run and score (a sharded run makes its piles' cache entries only; the unsharded run writes the report).
+  const PileRuns runs = clear_piles(ctx, base, variants, cache, piles);
+  if (ctx.sharded()) return;
   // Write.
   report.results = runs.totals[0].json();  // the keys: [Diss]'s method
   report.results["variants"] = nlohmann::json::object();

@@ -45,11 +45,6 @@ TEST(ScaleOutCli, BadShardOrThreadsFailInOneLineAndWriteNothing) {
   EXPECT_EQ(line_count(shard.err), 1) << shard.err;
   EXPECT_NE(shard.err.find("--shard"), std::string::npos) << shard.err;
   EXPECT_FALSE(fs::exists(dir / "a"));
-  const auto iso = run_cli("experiment isolation --quick --quiet --shard 0/2 --out '" + (dir / "iso").string() + "'",
-                           dir / "run_iso");
-  EXPECT_EQ(iso.exit_code, 1) << iso.err;
-  EXPECT_NE(iso.err.find("--shard is not supported"), std::string::npos) << iso.err;
-  EXPECT_FALSE(fs::exists(dir / "iso"));
   const auto threads =
       run_cli("simulate lying --quick --quiet --threads 0 --out '" + (dir / "b").string() + "'", dir / "run_b");
   EXPECT_EQ(threads.exit_code, 2) << threads.err;  // a usage error

@@ -61,14 +61,6 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   EXPECT_EQ(j2.at("results"), j.at("results"));
 }
 
-// Every file under `dir` (relative path -> bytes).
-std::map<std::string, std::string> tree_bytes(const std::filesystem::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
-    if (e.is_regular_file())
-      files[std::filesystem::relative(e.path(), dir).string()] = core::read_text_file(e.path().string());
-  return files;
-}
 
 // Scale-out of an experiment: two shards (each on a pool of two threads) into folders of their own, merged, then
 // one unsharded run there: the same results and the same cached data as one serial run.

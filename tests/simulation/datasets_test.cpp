@@ -134,16 +134,8 @@ TEST(Datasets, RelativeOutputFolderGivesTheSameIndex_Seed2) {
 }
 
 namespace {
-// Every file under `dir` (relative path -> bytes).
-std::map<std::string, std::string> tree_bytes(const fs::path& dir) {
-  std::map<std::string, std::string> files;
-  for (const auto& e : fs::recursive_directory_iterator(dir))
-    if (e.is_regular_file()) files[fs::relative(e.path(), dir).string()] = cs::core::read_text_file(e.path().string());
-  return files;
-}
-
 void expect_same_tree(const fs::path& a, const fs::path& b) {
-  const auto ta = tree_bytes(a), tb = tree_bytes(b);
+  const auto ta = cs::test::tree_bytes(a), tb = cs::test::tree_bytes(b);
   ASSERT_EQ(ta.size(), tb.size()) << a << " and " << b << " hold different numbers of files";
   for (const auto& [name, bytes] : ta) {
     const auto it = tb.find(name);

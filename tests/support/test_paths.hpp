@@ -5,7 +5,10 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <map>
 #include <string>
+
+#include "clothsense/core/atomic_file.hpp"
 
 namespace clothsense::test {
 
@@ -24,6 +27,15 @@ inline std::filesystem::path fresh_temp_dir(const std::string& name) {
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
+}
+
+/// Every file under `dir` (path relative to it -> bytes): for tests that compare what two runs wrote.
+inline std::map<std::string, std::string> tree_bytes(const std::filesystem::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : std::filesystem::recursive_directory_iterator(dir))
+    if (e.is_regular_file())
+      files[std::filesystem::relative(e.path(), dir).string()] = core::read_text_file(e.path().string());
+  return files;
 }
 
 /// Skips the test when the shared data folder is absent (a clone without ../shared).

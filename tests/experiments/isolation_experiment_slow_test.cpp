@@ -1,0 +1,63 @@
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/task_pool.hpp"
+#include "clothsense/experiments/context.hpp"
+#include "clothsense/experiments/isolation.hpp"
+#include "support/test_paths.hpp"
+
+namespace clothsense::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Scale-out of the isolation experiment: two shards (each on a pool of two threads) into folders of their own,
+// merged, then one unsharded run there give the results, the figures and the cached pile results of one serial run;
+// the unsharded run clears no pile again.
+TEST(IsolationExperiment, TwoShardsMergedGiveTheResultsAndFiguresOfOneSerialRun_Seed3) {
+  experiments::IsolationExperimentOptions o;
+  o.piles = 2;
+  experiments::ExperimentContext serial;
+  serial.out_dir = fresh_temp_dir("serial").string();
+  serial.seed = 3;
+  serial.quick = true;
+  experiments::run_isolation_experiment(serial, o);
+
+  core::TaskPool pool(2);
+  std::vector<std::string> shards;
+  for (int i = 0; i < 2; ++i) {
+    experiments::ExperimentContext shard = serial;
+    shard.out_dir = fresh_temp_dir("shard" + std::to_string(i)).string();
+    shard.pool = &pool;
+    shard.shard_index = i;
+    shard.shard_count = 2;
+    experiments::run_isolation_experiment(shard, o);
+    EXPECT_FALSE(fs::exists(fs::path(shard.out_dir) / "isolation.json"));  // no report
+    shards.push_back(shard.out_dir);
+  }
+  experiments::ExperimentContext merged = serial;
+  merged.out_dir = fresh_temp_dir("merged").string();
+  merged.pool = &pool;
+  experiments::merge_experiment_shards(shards, merged.out_dir);
+  const fs::path cache = fs::path(merged.out_dir) / "data" / "isolation_results";
+  const auto cached = tree_bytes(cache);
+  EXPECT_TRUE(cached == tree_bytes(fs::path(serial.out_dir) / "data" / "isolation_results"));  // (bytes: no dump)
+  EXPECT_GE(cached.size(), 4u);  // two piles × two variants, and the figure pile's pictures
+  experiments::run_isolation_experiment(merged, o);
+  const auto a = nlohmann::json::parse(core::read_text_file(serial.out_dir + "/isolation.json"));
+  const auto b = nlohmann::json::parse(core::read_text_file(merged.out_dir + "/isolation.json"));
+  EXPECT_EQ(a.at("results"), b.at("results"));
+  for (const auto& e : fs::directory_iterator(serial.out_dir)) {
+    if (e.path().extension() != ".png") continue;
+    EXPECT_TRUE(core::read_text_file(e.path().string()) ==
+                core::read_text_file((fs::path(merged.out_dir) / e.path().filename()).string()))
+        << e.path().filename() << " differs";
+  }
+  EXPECT_TRUE(cached == tree_bytes(cache));  // used as it was: nothing cleared again
+}
+
+}  // namespace
+}  // namespace clothsense::test
