@@ -3,6 +3,7 @@
 #include "clothsense/simulation/render_scene.hpp"
 
 #include <embree3/rtcore.h>
+#include <emmintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -46,21 +47,45 @@ std::vector<Eigen::Vector3f> vertex_normals(const core::Mesh& m) {
   return n;
 }
 
-cv::Vec3f sample_bilinear(const cv::Mat& tex, float u, float v) {
+/// Where one bilinear texture read takes its four texels and with what weights; texel_quad finds them,
+/// blend_texels reads and mixes them. Textured lanes of a packet find all their quads first and then blend,
+/// so the texel reads of different lanes (cache misses on large textures) are in flight together.
+struct TexelQuad {
+  const std::uint8_t* r0 = nullptr;  ///< texel row y0
+  const std::uint8_t* r1 = nullptr;  ///< texel row y1
+  int b0 = 0, b1 = 0;                ///< byte offsets of texel columns x0 and x1 in a row
+  float ax = 0, ay = 0;              ///< weights of column x1 and row y1
+};
+
+TexelQuad texel_quad(const cv::Mat& tex, float u, float v) {
   // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
   const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
   const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
   const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, tex.cols - 1);
   const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, tex.rows - 1);
   const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
-  const float ax = std::clamp(x - x0, 0.0f, 1.0f), ay = std::clamp(y - y0, 0.0f, 1.0f);
-  const cv::Vec3b* r0 = tex.ptr<cv::Vec3b>(y0);
-  const cv::Vec3b* r1 = tex.ptr<cv::Vec3b>(y1);
-  const cv::Vec3b &c00 = r0[x0], &c01 = r0[x1], &c10 = r1[x0], &c11 = r1[x1];
-  cv::Vec3f out;
-  for (int c = 0; c < 3; ++c)
-    out[c] = (1 - ay) * ((1 - ax) * c00[c] + ax * c01[c]) + ay * ((1 - ax) * c10[c] + ax * c11[c]);
-  return out;
+  TexelQuad q;
+  q.r0 = tex.ptr<std::uint8_t>(y0);
+  q.r1 = tex.ptr<std::uint8_t>(y1);
+  q.b0 = 3 * x0;
+  q.b1 = 3 * x1;
+  q.ax = std::clamp(x - x0, 0.0f, 1.0f);
+  q.ay = std::clamp(y - y0, 0.0f, 1.0f);
+  return q;
+}
+
+inline __m128 texel_ps(const std::uint8_t* p) { return _mm_cvtepi32_ps(_mm_setr_epi32(p[0], p[1], p[2], 0)); }
+
+/// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
+/// register: per channel the same float operations in the same order as a scalar loop, so the same bits.
+cv::Vec3f blend_texels(const TexelQuad& q) {
+  const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
+  const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
+  const __m128 top = _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r0 + q.b0)), _mm_mul_ps(ax, texel_ps(q.r0 + q.b1)));
+  const __m128 bottom = _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r1 + q.b0)), _mm_mul_ps(ax, texel_ps(q.r1 + q.b1)));
+  alignas(16) float out[4];
+  _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom)));
+  return cv::Vec3f(out[0], out[1], out[2]);
 }
 
 // Ray (origin o, unit direction d) against a capsule; returns the ray parameter of the first hit in
@@ -358,26 +383,6 @@ struct RayHit {
   double u = 0, v = 0;
 };
 
-/// Embree's hit on triangle `triangle` of `m`, refined in double precision (Möller–Trumbore on the hit triangle),
-/// so depth and barycentrics are exact to the float vertex positions, not to Embree's float arithmetic.
-void refine_triangle_hit(const core::Mesh& m, const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
-  const auto& f = m.faces[hit.triangle];
-  const Eigen::Vector3d p0 = m.vertices[f[0]].cast<double>(), p1 = m.vertices[f[1]].cast<double>(),
-                        p2 = m.vertices[f[2]].cast<double>();
-  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0, pv = d.cross(e2);
-  const double det = e1.dot(pv);
-  if (std::abs(det) > 1e-300) {
-    const double inv_det = 1.0 / det;
-    const Eigen::Vector3d tv = origin - p0, qv = tv.cross(e1);
-    const double u = tv.dot(pv) * inv_det, v = d.dot(qv) * inv_det, t = e2.dot(qv) * inv_det;
-    if (t > 0 && std::abs(t - hit.t) < 1e-3 * std::max(1.0, hit.t)) {
-      hit.t = t;
-      hit.u = u;
-      hit.v = v;
-    }
-  }
-}
-
 /// A capsule nearer than the mesh hit replaces it; only capsules whose screen rectangle holds the pixel are cast.
 void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& rects, int x, int y,
                         const Eigen::Vector3d& origin, const Eigen::Vector3d& d, RayHit& hit) {
@@ -408,11 +413,14 @@ struct FrameSetup {
   Eigen::Vector3f to_light;   ///< unit, world
   bool smooth_normals;
   RenderOutputSet outputs;    ///< the images to write
+  std::vector<Eigen::Vector3d> ray_x;  ///< R · ((x − cx) / fx, 0, 0) of every column
+  std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
 };
 
 /// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
 inline Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
-  return f.R * Eigen::Vector3d((x - f.camera.cx) / f.camera.fx, (y - f.camera.cy) / f.camera.fy, 1.0);
+  // R · (rx, ry, 1) as Eigen evaluates it, column by column: (R₀ rx + R₁ ry) + R₂, with the first two per frame.
+  return (f.ray_x[x] + f.ray_y[y]) + f.R.col(2);
 }
 
 /// The surface normal at a hit, not normalised and not yet facing the camera.
@@ -429,12 +437,14 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
   return w0 * n[face[0]] + w1 * n[face[1]] + w2 * n[face[2]];
 }
 
-/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour.
-cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
+/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns
+/// false with its texels in `quad` (the albedo is blend_texels(quad)); every other hit returns true and sets `albedo`.
+bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, TexelQuad& quad) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
     const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
-    return cv::Vec3f(c[0], c[1], c[2]);
+    albedo = cv::Vec3f(c[0], c[1], c[2]);
+    return true;
   }
   const RenderObject& o = f.scene.objects[hit.object];
   const core::Mesh& m = o.mesh;
@@ -444,15 +454,17 @@ cv::Vec3f surface_albedo(const FrameSetup& f, const RayHit& hit) {
   const ObjectShading& sh = f.shading[hit.object];
   if (sh.textured) {
     const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    return sample_bilinear(hit.t >= sh.half_from_depth ? sh.half_texture : o.texture, uv.x(), uv.y());
+    quad = texel_quad(hit.t >= sh.half_from_depth ? sh.half_texture : o.texture, uv.x(), uv.y());
+    return false;
   }
   if (f.shading[hit.object].vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
-    cv::Vec3f a;
-    for (int c = 0; c < 3; ++c) a[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
-    return a;
+    for (int c = 0; c < 3; ++c)
+      albedo[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
+    return true;
   }
-  return cv::Vec3f(o.color[0], o.color[1], o.color[2]);
+  albedo = cv::Vec3f(o.color[0], o.color[1], o.color[2]);
+  return true;
 }
 
 /// Primary rays are cast as coherent packets of 16 over 4 × 4 pixel tiles. The tiling is fixed by the image
@@ -470,6 +482,58 @@ struct Tile {
   int x(int i) const { return x0 + (i % kTileSide); }
   int y(int i) const { return y0 + (i / kTileSide); }
 };
+
+/// (a0 b0 + a1 b1) + a2 b2, the order of Eigen's Vector3d::dot.
+inline double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
+  return (a0 * b0 + a1 * b1) + a2 * b2;
+}
+
+/// Embree's triangle hits refined in double precision (Möller–Trumbore on each hit triangle), so depth and
+/// barycentrics are exact to the float vertex positions, not to Embree's float arithmetic. The lanes' corners are
+/// gathered first, then all lanes run the same arithmetic side by side (lanes without a hit on zeros, det = 0),
+/// then a lane keeps its refined hit where det ≠ 0 and the refined t agrees with Embree's.
+void refine_triangle_hits(const FrameSetup& f, Tile& t) {
+  alignas(16) double p0[3][kLanes], e1[3][kLanes], e2[3][kLanes], d[3][kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    const RayHit& h = t.hit[i];
+    for (int c = 0; c < 3; ++c) d[c][i] = t.d[i][c];
+    if (h.object < 0) {
+      for (int c = 0; c < 3; ++c) p0[c][i] = e1[c][i] = e2[c][i] = 0.0;
+      continue;
+    }
+    const core::Mesh& m = f.scene.objects[h.object].mesh;
+    const auto& face = m.faces[h.triangle];
+    const Eigen::Vector3f &v0 = m.vertices[face[0]], &v1 = m.vertices[face[1]], &v2 = m.vertices[face[2]];
+    for (int c = 0; c < 3; ++c) {
+      p0[c][i] = v0[c];
+      e1[c][i] = static_cast<double>(v1[c]) - static_cast<double>(v0[c]);
+      e2[c][i] = static_cast<double>(v2[c]) - static_cast<double>(v0[c]);
+    }
+  }
+  alignas(16) double det[kLanes], u[kLanes], v[kLanes], tr[kLanes];
+  const double ox = f.origin.x(), oy = f.origin.y(), oz = f.origin.z();
+  for (int i = 0; i < kLanes; ++i) {
+    const double pv0 = d[1][i] * e2[2][i] - d[2][i] * e2[1][i], pv1 = d[2][i] * e2[0][i] - d[0][i] * e2[2][i],
+                 pv2 = d[0][i] * e2[1][i] - d[1][i] * e2[0][i];  // pv = d × e2
+    det[i] = dot3(e1[0][i], e1[1][i], e1[2][i], pv0, pv1, pv2);
+    const double inv_det = 1.0 / det[i];
+    const double tv0 = ox - p0[0][i], tv1 = oy - p0[1][i], tv2 = oz - p0[2][i];
+    const double qv0 = tv1 * e1[2][i] - tv2 * e1[1][i], qv1 = tv2 * e1[0][i] - tv0 * e1[2][i],
+                 qv2 = tv0 * e1[1][i] - tv1 * e1[0][i];  // qv = tv × e1
+    u[i] = dot3(tv0, tv1, tv2, pv0, pv1, pv2) * inv_det;
+    v[i] = dot3(d[0][i], d[1][i], d[2][i], qv0, qv1, qv2) * inv_det;
+    tr[i] = dot3(e2[0][i], e2[1][i], e2[2][i], qv0, qv1, qv2) * inv_det;
+  }
+  for (int i = 0; i < kLanes; ++i) {
+    RayHit& h = t.hit[i];
+    if (h.object < 0 || !(std::abs(det[i]) > 1e-300)) continue;
+    if (tr[i] > 0 && std::abs(tr[i] - h.t) < 1e-3 * std::max(1.0, h.t)) {
+      h.t = tr[i];
+      h.u = u[i];
+      h.v = v[i];
+    }
+  }
+}
 
 /// The packet's rays cast by Embree, the hits refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
@@ -506,8 +570,8 @@ void cast_tile(const FrameSetup& f, Tile& t) {
     h.t = rh.ray.tfar[i];
     h.u = rh.hit.u[i];
     h.v = rh.hit.v[i];
-    refine_triangle_hit(f.scene.objects[h.object].mesh, f.origin, t.d[i], h);
   }
+  refine_triangle_hits(f, t);
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
       if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
@@ -572,32 +636,53 @@ struct PixelWriter {
   }
 };
 
-void render_tile(const FrameSetup& f, int x0, int y0, RenderOutput& out) {
+/// Makes the packet's normals (one array per component) unit, four lanes at a time; a normal of zero (or NaN)
+/// length becomes +z. Per lane the scalar n / √(x² + y² + z²) (sum in that order): the same IEEE operations.
+void normalise_lanes(float* nx, float* ny, float* nz) {
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
+  auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
+  for (int i = 0; i < kLanes; i += 4) {
+    const __m128 x = _mm_loadu_ps(nx + i), y = _mm_loadu_ps(ny + i), z = _mm_loadu_ps(nz + i);
+    const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
+    const __m128 ok = _mm_cmpgt_ps(len, zero);
+    _mm_storeu_ps(nx + i, select(ok, _mm_div_ps(x, len), zero));
+    _mm_storeu_ps(ny + i, select(ok, _mm_div_ps(y, len), zero));
+    _mm_storeu_ps(nz + i, select(ok, _mm_div_ps(z, len), one));
+  }
+}
+
+void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
   cast_tile(f, t);
-  // Surface normals and albedos; the normals are made unit in a pass of their own.
-  const PixelWriter write(f, out);
+  // Surface normals and albedos in stages over all lanes: normals, texel quads, texel blends, unit normals.
   const bool need_normal = write.color || write.normal;
-  Eigen::Vector3f n[kLanes];
+  alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
   cv::Vec3f albedo[kLanes];
-  float len[kLanes];
+  TexelQuad quad[kLanes];
+  bool textured[kLanes];
   for (int i = 0; i < kLanes; ++i) {
     const RayHit& h = t.hit[i];
-    n[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, f.origin + h.t * t.d[i]);
-    albedo[i] = h.object < 0 || !write.color ? cv::Vec3f(0, 0, 0) : surface_albedo(f, h);
+    const Eigen::Vector3f n =
+        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, f.origin + h.t * t.d[i]);
+    nx[i] = n.x(), ny[i] = n.y(), nz[i] = n.z();
+    textured[i] = false;
+    albedo[i] = cv::Vec3f(0, 0, 0);
+    if (h.object >= 0 && write.color) textured[i] = !surface_albedo(f, h, albedo[i], quad[i]);
   }
-  for (int i = 0; i < kLanes; ++i) len[i] = std::sqrt(n[i].x() * n[i].x() + n[i].y() * n[i].y() + n[i].z() * n[i].z());
-  for (int i = 0; i < kLanes; ++i) n[i] = len[i] > 0 ? Eigen::Vector3f(n[i] / len[i]) : Eigen::Vector3f::UnitZ();
+  for (int i = 0; i < kLanes; ++i)
+    if (textured[i]) albedo[i] = blend_texels(quad[i]);
+  normalise_lanes(nx, ny, nz);
   for (int i = 0; i < kLanes; ++i) {
     if (!t.valid[i]) continue;
     if (t.hit[i].object < 0) {
       write.miss(t.x(i), t.y(i));
       continue;
     }
-    if (n[i].dot(t.d[i].cast<float>()) > 0) n[i] = -n[i];  // two-sided: the normal faces the camera
-    write.hit(t.hit[i], n[i], albedo[i], t.x(i), t.y(i));
+    Eigen::Vector3f n(nx[i], ny[i], nz[i]);
+    if (n.dot(t.d[i].cast<float>()) > 0) n = -n;  // two-sided: the normal faces the camera
+    write.hit(t.hit[i], n, albedo[i], t.x(i), t.y(i));
   }
 }
 
@@ -639,14 +724,19 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                T_world_camera.translation(),
                to_light.cast<float>(),
                options_.smooth_normals,
-               outputs};
+               outputs,
+               {},
+               {}};
+  for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
+  for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
   RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
   const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
+  const PixelWriter write(f, out);
   for_each_band(tiles_y, options_.threads, [&](int ty) {
-    for (int tx = 0; tx < tiles_x; ++tx) render_tile(f, tx * kTileSide, ty * kTileSide, out);
+    for (int tx = 0; tx < tiles_x; ++tx) render_tile(f, write, tx * kTileSide, ty * kTileSide);
   });
   return out;
 }

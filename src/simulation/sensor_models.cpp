@@ -146,6 +146,8 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   const double jump = o.edge_jump_fraction;
+  std::vector<double> ray_x(W);  // (x − cx) / fx of every column, divided once per frame
+  for (int x = 0; x < W; ++x) ray_x[x] = (x - cam.cx) / cam.fx;
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
@@ -164,7 +166,7 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
           (zu && is_edge(zu[x])))
         continue;
       // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray, compared squared.
-      const double rx = (x - cam.cx) / cam.fx;
+      const double rx = ray_x[x];
       const cv::Vec3f& n = nr[x];
       const double n_dot_r = n[0] * rx + n[1] * ry + n[2];
       if (n_dot_r * n_dot_r < cos2_grazing * (rx * rx + ry * ry + 1.0)) continue;
