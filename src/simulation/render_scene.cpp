@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <mutex>
 #include <thread>
@@ -55,14 +56,16 @@ struct TexelQuad {
   const std::uint8_t* r1 = nullptr;  ///< texel row y1
   int b0 = 0, b1 = 0;                ///< byte offsets of texel columns x0 and x1 in a row
   float ax = 0, ay = 0;              ///< weights of column x1 and row y1
+  bool wide = false;                 ///< a texel may be read as 4 bytes (the 4th lies inside the image)
 };
 
 TexelQuad texel_quad(const cv::Mat& tex, float u, float v) {
   // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
   const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
   const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
-  const int x0 = std::clamp(static_cast<int>(std::floor(x)), 0, tex.cols - 1);
-  const int y0 = std::clamp(static_cast<int>(std::floor(y)), 0, tex.rows - 1);
+  // x, y ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0 (same x0, y0).
+  const int x0 = std::clamp(static_cast<int>(x), 0, tex.cols - 1);
+  const int y0 = std::clamp(static_cast<int>(y), 0, tex.rows - 1);
   const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
   TexelQuad q;
   q.r0 = tex.ptr<std::uint8_t>(y0);
@@ -71,18 +74,29 @@ TexelQuad texel_quad(const cv::Mat& tex, float u, float v) {
   q.b1 = 3 * x1;
   q.ax = std::clamp(x - x0, 0.0f, 1.0f);
   q.ay = std::clamp(y - y0, 0.0f, 1.0f);
+  q.wide = q.r1 + q.b1 + 4 <= tex.dataend;
   return q;
 }
 
-inline __m128 texel_ps(const std::uint8_t* p) { return _mm_cvtepi32_ps(_mm_setr_epi32(p[0], p[1], p[2], 0)); }
+/// The texel at p as floats (B, G, R, ·); `wide`: one 4-byte read whose 4th byte is ignored.
+inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
+  if (!wide) return _mm_cvtepi32_ps(_mm_setr_epi32(p[0], p[1], p[2], 0));
+  std::uint32_t bytes;
+  std::memcpy(&bytes, p, sizeof bytes);
+  const __m128i zero = _mm_setzero_si128();
+  const __m128i b = _mm_unpacklo_epi8(_mm_cvtsi32_si128(static_cast<int>(bytes)), zero);
+  return _mm_cvtepi32_ps(_mm_unpacklo_epi16(b, zero));
+}
 
 /// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
 /// register: per channel the same float operations in the same order as a scalar loop, so the same bits.
 cv::Vec3f blend_texels(const TexelQuad& q) {
   const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
   const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
-  const __m128 top = _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r0 + q.b0)), _mm_mul_ps(ax, texel_ps(q.r0 + q.b1)));
-  const __m128 bottom = _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r1 + q.b0)), _mm_mul_ps(ax, texel_ps(q.r1 + q.b1)));
+  const __m128 top =
+      _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r0 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r0 + q.b1, q.wide)));
+  const __m128 bottom =
+      _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r1 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r1 + q.b1, q.wide)));
   alignas(16) float out[4];
   _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom)));
   return cv::Vec3f(out[0], out[1], out[2]);
