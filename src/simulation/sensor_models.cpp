@@ -60,11 +60,21 @@ class RoundedGaussian {
     for (int i : small) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);  // rounding leftovers
   }
 
-  /// round(σ·z) from 32 uniform bits: the top bits_ pick the bin, the others decide keep or alias.
-  int sample(std::uint32_t r) const {
-    const std::uint32_t bin = r >> (32 - bits_);
-    const std::uint32_t rest = r & ((std::uint32_t{1} << (32 - bits_)) - 1);
-    return offset_ + (rest < keep_[bin] ? static_cast<int>(bin) : alias_[bin]);
+  /// The table as plain values and pointers, to be held in registers by a sampling loop (its byte stores could
+  /// otherwise alias the vectors' members, so that every sample would read them again).
+  struct View {
+    const std::uint32_t* keep;
+    const std::int16_t* alias;
+    int shift, offset;
+    std::uint32_t rest_mask;
+    /// round(σ·z) from 32 uniform bits: the top bits pick the bin, the others decide keep or alias.
+    int sample(std::uint32_t r) const {
+      const std::uint32_t bin = r >> shift;
+      return offset + ((r & rest_mask) < keep[bin] ? static_cast<int>(bin) : alias[bin]);
+    }
+  };
+  View view() const {
+    return {keep_.data(), alias_.data(), 32 - bits_, offset_, (std::uint32_t{1} << (32 - bits_)) - 1};
   }
 
  private:
@@ -88,7 +98,8 @@ void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& 
   }
   dst.create(src.size(), src.type());
   const std::uint64_t frame_seed = rng.next_u64();
-  const RoundedGaussian noise(sigma);
+  const RoundedGaussian table(sigma);
+  const RoundedGaussian::View noise = table.view();
   const int n = src.cols * src.channels();
   for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
