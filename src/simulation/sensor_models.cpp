@@ -60,11 +60,21 @@ class RoundedGaussian {
     for (int i : small) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);  // rounding leftovers
   }
 
-  /// round(σ·z) from 32 uniform bits: the top bits_ pick the bin, the others decide keep or alias.
-  int sample(std::uint32_t r) const {
-    const std::uint32_t bin = r >> (32 - bits_);
-    const std::uint32_t rest = r & ((std::uint32_t{1} << (32 - bits_)) - 1);
-    return offset_ + (rest < keep_[bin] ? static_cast<int>(bin) : alias_[bin]);
+  /// The table as plain values and pointers, to be held in registers by a sampling loop (its byte stores could
+  /// otherwise alias the vectors' members, so that every sample would read them again).
+  struct View {
+    const std::uint32_t* keep;
+    const std::int16_t* alias;
+    int shift, offset;
+    std::uint32_t rest_mask;
+    /// round(σ·z) from 32 uniform bits: the top bits pick the bin, the others decide keep or alias.
+    int sample(std::uint32_t r) const {
+      const std::uint32_t bin = r >> shift;
+      return offset + ((r & rest_mask) < keep[bin] ? static_cast<int>(bin) : alias[bin]);
+    }
+  };
+  View view() const {
+    return {keep_.data(), alias_.data(), 32 - bits_, offset_, (std::uint32_t{1} << (32 - bits_)) - 1};
   }
 
  private:
@@ -88,7 +98,8 @@ void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& 
   }
   dst.create(src.size(), src.type());
   const std::uint64_t frame_seed = rng.next_u64();
-  const RoundedGaussian noise(sigma);
+  const RoundedGaussian table(sigma);
+  const RoundedGaussian::View noise = table.view();
   const int n = src.cols * src.channels();
   for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
@@ -146,6 +157,8 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   const double jump = o.edge_jump_fraction;
+  std::vector<double> ray_x(W);  // (x − cx) / fx of every column, divided once per frame
+  for (int x = 0; x < W; ++x) ray_x[x] = (x - cam.cx) / cam.fx;
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
@@ -164,7 +177,7 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
           (zu && is_edge(zu[x])))
         continue;
       // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray, compared squared.
-      const double rx = (x - cam.cx) / cam.fx;
+      const double rx = ray_x[x];
       const cv::Vec3f& n = nr[x];
       const double n_dot_r = n[0] * rx + n[1] * ry + n[2];
       if (n_dot_r * n_dot_r < cos2_grazing * (rx * rx + ry * ry + 1.0)) continue;
