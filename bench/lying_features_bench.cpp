@@ -11,6 +11,7 @@
 #include "clothsense/features/low_level.hpp"
 #include "clothsense/geometry/kdtree.hpp"
 #include "clothsense/geometry/normals.hpp"
+#include "clothsense/geometry/pixel_grid.hpp"
 
 namespace {
 
@@ -70,7 +71,7 @@ BENCHMARK(BM_ArticleLowLevel)->Unit(benchmark::kMillisecond);
 // The budget on the world's own data: one simulated article of the full lying dataset (one flat and four
 // dropped instances of a full-resolution garment, generated once into the temp folder and reused), its five
 // instances' low-level features read from the dataset files as the experiment reads them.
-void BM_SimulatedArticleLowLevel(benchmark::State& state) {
+const std::vector<classification::LyingInstance>& simulated_article() {
   static const std::vector<classification::LyingInstance> instances = [] {
     simulation::DatasetOptions o;
     o.out_dir = (std::filesystem::temp_directory_path() / "clothsense_bench_lying_article").string();
@@ -83,6 +84,11 @@ void BM_SimulatedArticleLowLevel(benchmark::State& state) {
       if (item.article == index.items.front().article) v.push_back(classification::read_lying_instance(item));
     return v;
   }();
+  return instances;
+}
+
+void BM_SimulatedArticleLowLevel(benchmark::State& state) {
+  const auto& instances = simulated_article();
   std::size_t points = 0;
   for (auto _ : state) {
     points = 0;
@@ -96,6 +102,59 @@ void BM_SimulatedArticleLowLevel(benchmark::State& state) {
   state.counters["points"] = static_cast<double>(points);
 }
 BENCHMARK(BM_SimulatedArticleLowLevel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
+
+// The stages of BM_SimulatedArticleLowLevel, each over the five instances: 0 colour histogram + line lengths +
+// boundary, 1 SIFT, 2 the pixel grid of the cloud (every 2nd pixel) + normals, 3 TPFH, 4 FPFH (2000 descriptors).
+void BM_SimulatedArticleStage(benchmark::State& state) {
+  const int stage = static_cast<int>(state.range(0));
+  const features::InstanceFeatureOptions o;
+  struct Prepared {
+    std::unique_ptr<geometry::PixelGrid> grid;
+    geometry::Normals normals;
+  };
+  std::vector<Prepared> prepared;
+  std::vector<core::PointCloud> clouds;
+  for (const auto& inst : simulated_article()) {
+    core::PointCloud c = core::back_project(inst.frame.depth_m, inst.frame.camera, cv::Mat(), inst.mask);
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < c.size(); ++i)
+      if (c.pixels[i].x % 2 == 0 && c.pixels[i].y % 2 == 0) {
+        c.points[kept] = c.points[i];
+        c.pixels[kept++] = c.pixels[i];
+      }
+    c.points.resize(kept);
+    c.pixels.resize(kept);
+    Prepared p;
+    p.grid = std::make_unique<geometry::PixelGrid>(c.points, c.pixels, inst.frame.camera, 2);
+    p.normals = geometry::estimate_normals(*p.grid, o.normals);
+    prepared.push_back(std::move(p));
+    clouds.push_back(std::move(c));
+  }
+  for (auto _ : state) {
+    for (std::size_t k = 0; k < prepared.size(); ++k) {
+      const auto& inst = simulated_article()[k];
+      const auto& p = prepared[k];
+      if (stage == 0) {
+        benchmark::DoNotOptimize(features::color_histogram(inst.frame.color, inst.mask));
+        benchmark::DoNotOptimize(features::histogram_of_line_lengths(inst.frame.color, inst.mask));
+        benchmark::DoNotOptimize(features::boundary_feature(inst.mask));
+      } else if (stage == 1) {
+        benchmark::DoNotOptimize(features::sift_descriptors(inst.frame.color, inst.mask));
+      } else if (stage == 2) {
+        const geometry::PixelGrid grid(clouds[k].points, clouds[k].pixels, inst.frame.camera, 2);
+        benchmark::DoNotOptimize(geometry::estimate_normals(grid, o.normals));
+      } else if (stage == 3) {
+        benchmark::DoNotOptimize(features::tpfh(p.grid->points(), p.normals, o.tpfh));
+      } else {
+        std::vector<std::uint32_t> q;
+        const std::size_t n = p.grid->size(), keep = 2000;
+        for (std::size_t i = 0; i < keep; ++i) q.push_back(static_cast<std::uint32_t>(i * n / keep));
+        benchmark::DoNotOptimize(features::compute_fpfh(*p.grid, p.normals, o.fpfh, q));
+      }
+    }
+  }
+}
+BENCHMARK(BM_SimulatedArticleStage)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
 
 void BM_KdTreeAndNormals20k(benchmark::State& state) {
   const auto pts = cloud_points(0);

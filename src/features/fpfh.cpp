@@ -59,21 +59,42 @@ std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::
   return f;
 }
 
-double median_point_spacing(const geometry::KdTree3& tree, std::size_t max_samples) {
-  const std::size_t n = tree.size();
+namespace {
+
+/// The two neighbour searches FPFH needs, of point i: on a kd-tree or on an organised cloud's pixel grid.
+struct TreeSearch {
+  const geometry::KdTree3& tree;
+  const std::vector<Eigen::Vector3f>& points() const { return tree.points(); }
+  std::size_t knn(std::uint32_t i, std::size_t k, geometry::Neighbours& nb) const { return tree.knn(tree.points()[i], k, nb); }
+  void radius(std::uint32_t i, float r, geometry::Neighbours& nb, std::size_t cap) const { tree.radius(tree.points()[i], r, nb, cap); }
+  void radius_append(std::uint32_t i, float r, std::vector<std::uint32_t>& idx, std::vector<float>& d2) const {
+    tree.radius_append(tree.points()[i], r, idx, d2);
+  }
+};
+struct GridSearch {
+  const geometry::PixelGrid& grid;
+  const std::vector<Eigen::Vector3f>& points() const { return grid.points(); }
+  std::size_t knn(std::uint32_t i, std::size_t k, geometry::Neighbours& nb) const { return grid.knn(i, k, nb); }
+  void radius(std::uint32_t i, float r, geometry::Neighbours& nb, std::size_t cap) const { grid.radius(i, r, nb, cap); }
+  void radius_append(std::uint32_t i, float r, std::vector<std::uint32_t>& idx, std::vector<float>& d2) const {
+    grid.radius_append(i, r, idx, d2);
+  }
+};
+
+template <typename Search>
+double median_spacing(const Search& search, std::size_t max_samples) {
+  const std::size_t n = search.points().size();
   if (n < 2) return 0.0;
   const std::size_t stride = std::max<std::size_t>(1, max_samples ? n / max_samples : 1);
   std::vector<float> d;
   geometry::Neighbours nb;
   for (std::size_t i = 0; i < n; i += stride) {
-    if (tree.knn(tree.points()[i], 2, nb) == 2) d.push_back(std::sqrt(nb.squared_distances_m2[1]));
+    if (search.knn(static_cast<std::uint32_t>(i), 2, nb) == 2) d.push_back(std::sqrt(nb.squared_distances_m2[1]));
   }
   if (d.empty()) return 0.0;
   std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
   return d[d.size() / 2];
 }
-
-namespace {
 
 /// Radius neighbourhoods in compressed rows: row r is point row_point[r], its neighbours
 /// nb_index[row_begin[r] .. row_begin[r + 1]) with squared distances nb_d2; row_of[i] = row of point i or -1.
@@ -89,10 +110,10 @@ struct NeighbourRows {
 
 /// One radius search per point involved: first the queries (with a valid normal), then every neighbour of theirs
 /// whose SPFH is needed.
-NeighbourRows neighbour_rows(const geometry::KdTree3& tree, const geometry::Normals& normals,
+template <typename Search>
+NeighbourRows neighbour_rows(const Search& search, const geometry::Normals& normals,
                              const std::vector<std::uint32_t>& queries, float radius, std::size_t cap) {
-  const std::size_t n = tree.size();
-  const auto& pts = tree.points();
+  const std::size_t n = search.points().size();
   NeighbourRows nr;
   nr.row_of.assign(n, -1);
   nr.nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
@@ -103,9 +124,9 @@ NeighbourRows neighbour_rows(const geometry::KdTree3& tree, const geometry::Norm
     nr.row_point.push_back(i);
     if (normals.valid(i)) {
       if (cap == 0) {
-        tree.radius_append(pts[i], radius, nr.nb_index, nr.nb_d2);
+        search.radius_append(i, radius, nr.nb_index, nr.nb_d2);
       } else {
-        tree.radius(pts[i], radius, nb, cap);
+        search.radius(i, radius, nb, cap);
         nr.nb_index.insert(nr.nb_index.end(), nb.indices.begin(), nb.indices.end());
         nr.nb_d2.insert(nr.nb_d2.end(), nb.squared_distances_m2.begin(), nb.squared_distances_m2.end());
       }
@@ -191,12 +212,11 @@ bool append_fpfh(const NeighbourRows& nr, const std::vector<Hist>& spfh, std::si
   return true;
 }
 
-}  // namespace
-
-FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const FpfhOptions& options,
-                        const std::vector<std::uint32_t>& query_indices) {
+template <typename Search>
+FpfhResult fpfh_on(const Search& search, const geometry::Normals& normals, const FpfhOptions& options,
+                   const std::vector<std::uint32_t>& query_indices) {
   if (auto err = options.validate()) throw Error("FpfhOptions", *err);
-  const std::size_t n = tree.size();
+  const std::size_t n = search.points().size();
   if (normals.size() != n) {
     throw Error("compute_fpfh", std::to_string(normals.size()) + " normals for " + std::to_string(n) + " points");
   }
@@ -204,7 +224,7 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
     if (q >= n) throw Error("compute_fpfh", "query index " + std::to_string(q) + " out of range (" + std::to_string(n) + " points)");
   }
   FpfhResult result;
-  result.radius_m = options.radius_m > 0.0 ? options.radius_m : options.radius_spacing_factor * median_point_spacing(tree);
+  result.radius_m = options.radius_m > 0.0 ? options.radius_m : options.radius_spacing_factor * median_spacing(search, 2000);
   result.descriptors = cv::Mat(0, kFpfhSize, CV_32F);
   if (n == 0 || !(result.radius_m > 0.0)) return result;
   const std::size_t cap = static_cast<std::size_t>(options.max_neighbours);
@@ -214,8 +234,8 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
     queries.resize(n);
     for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
   }
-  const NeighbourRows nr = neighbour_rows(tree, normals, queries, static_cast<float>(result.radius_m), cap);
-  const std::vector<Hist> spfh = spfh_histograms(nr, tree.points(), normals, cap == 0);
+  const NeighbourRows nr = neighbour_rows(search, normals, queries, static_cast<float>(result.radius_m), cap);
+  const std::vector<Hist> spfh = spfh_histograms(nr, search.points(), normals, cap == 0);
 
   std::vector<float> rows;
   rows.reserve(nr.query_rows * kFpfhSize);
@@ -229,6 +249,24 @@ FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& 
   result.descriptors = cv::Mat(static_cast<int>(result.point_indices.size()), kFpfhSize, CV_32F);
   if (!rows.empty()) std::copy(rows.begin(), rows.end(), result.descriptors.ptr<float>(0));
   return result;
+}
+
+}  // namespace
+
+double median_point_spacing(const geometry::KdTree3& tree, std::size_t max_samples) {
+  return median_spacing(TreeSearch{tree}, max_samples);
+}
+double median_point_spacing(const geometry::PixelGrid& grid, std::size_t max_samples) {
+  return median_spacing(GridSearch{grid}, max_samples);
+}
+
+FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const FpfhOptions& options,
+                        const std::vector<std::uint32_t>& query_indices) {
+  return fpfh_on(TreeSearch{tree}, normals, options, query_indices);
+}
+FpfhResult compute_fpfh(const geometry::PixelGrid& grid, const geometry::Normals& normals, const FpfhOptions& options,
+                        const std::vector<std::uint32_t>& query_indices) {
+  return fpfh_on(GridSearch{grid}, normals, options, query_indices);
 }
 
 }  // namespace clothsense::features

@@ -11,7 +11,7 @@
 #include "clothsense/core/json_number.hpp"
 #include "clothsense/core/point_cloud.hpp"
 #include "clothsense/core/rng.hpp"
-#include "clothsense/geometry/kdtree.hpp"
+#include "clothsense/geometry/pixel_grid.hpp"
 
 namespace clothsense::features {
 
@@ -95,17 +95,21 @@ InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const c
   if (stride > 1) {
     std::size_t kept = 0;
     for (std::size_t i = 0; i < cloud.size(); ++i) {
-      if (cloud.pixels[i].x % stride == 0 && cloud.pixels[i].y % stride == 0) cloud.points[kept++] = cloud.points[i];
+      if (cloud.pixels[i].x % stride == 0 && cloud.pixels[i].y % stride == 0) {
+        cloud.points[kept] = cloud.points[i];
+        cloud.pixels[kept++] = cloud.pixels[i];
+      }
     }
     cloud.points.resize(kept);
+    cloud.pixels.resize(kept);
   }
-  const geometry::KdTree3 tree(std::move(cloud.points));
-  const geometry::Normals normals = geometry::estimate_normals(tree, options.normals);
-  f.tpfh = tpfh(tree, normals, options.tpfh);
-  const geometry::KdTree3& fpfh_tree = tree;
-  const geometry::Normals& fpfh_normals = normals;
+  // The cloud is organised (one point per pixel of the depth image): neighbours come from the pixel
+  // grid, the same sets a kd-tree finds (geometry/pixel_grid.hpp).
+  const geometry::PixelGrid grid(std::move(cloud.points), cloud.pixels, frame.camera, stride);
+  const geometry::Normals normals = geometry::estimate_normals(grid, options.normals);
+  f.tpfh = tpfh(grid.points(), normals, options.tpfh);
   std::vector<std::uint32_t> queries;
-  const std::size_t n = fpfh_tree.size();
+  const std::size_t n = grid.size();
   const std::size_t keep = static_cast<std::size_t>(options.max_fpfh_descriptors);
   if (keep > 0 && n > keep) {
     // Departure from Diss §3.3.4.2 (see InstanceFeatureOptions::max_fpfh_descriptors): an even
@@ -113,7 +117,7 @@ InstanceFeatures compute_instance_features(const core::RgbdFrame& frame, const c
     queries.resize(keep);
     for (std::size_t i = 0; i < keep; ++i) queries[i] = static_cast<std::uint32_t>(i * n / keep);
   }
-  if (n > 0) f.fpfh_descriptors = compute_fpfh(fpfh_tree, fpfh_normals, options.fpfh, queries).descriptors;
+  if (n > 0) f.fpfh_descriptors = compute_fpfh(grid, normals, options.fpfh, queries).descriptors;
   return f;
 }
 

@@ -40,21 +40,52 @@ std::optional<std::string> TpfhOptions::validate() const {
   return std::nullopt;
 }
 
-std::vector<double> tpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const TpfhOptions& options) {
-  if (auto err = options.validate()) throw Error("TpfhOptions", *err);
-  if (normals.size() != tree.size()) {
-    throw Error("tpfh", std::to_string(normals.size()) + " normals for " + std::to_string(tree.size()) + " points");
-  }
-  std::vector<double> hist(kTpfhSize, 0.0);
-  const auto& pts = tree.points();
-  if (normals.valid_count == 0) return hist;
+namespace {
 
-  // The centre point C (centroid of the cloud) and its normal n_C, estimated from the neighbourhood
-  // of C [Diss §3.3.3.3]. Without one (too few points), the mean of the normals stands in.
+Eigen::Vector3d centroid_of(const std::vector<Eigen::Vector3f>& pts) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
   for (const auto& p : pts) c += p.cast<double>();
-  c /= static_cast<double>(pts.size());
-  std::optional<Eigen::Vector3f> nc_opt = geometry::estimate_normal_at(tree, c.cast<float>(), options.centroid_normal);
+  return c / static_cast<double>(pts.size());
+}
+
+void check_sizes(std::size_t normals, std::size_t points) {
+  if (normals != points) throw Error("tpfh", std::to_string(normals) + " normals for " + std::to_string(points) + " points");
+}
+
+/// The histogram about centre c with normal nc_opt (see tpfh()).
+std::vector<double> tpfh_about(const std::vector<Eigen::Vector3f>& pts, const geometry::Normals& normals,
+                               const Eigen::Vector3d& c, const std::optional<Eigen::Vector3f>& nc_opt,
+                               const TpfhOptions& options);
+
+}  // namespace
+
+std::vector<double> tpfh(const geometry::KdTree3& tree, const geometry::Normals& normals, const TpfhOptions& options) {
+  if (auto err = options.validate()) throw Error("TpfhOptions", *err);
+  check_sizes(normals.size(), tree.size());
+  if (normals.valid_count == 0) return std::vector<double>(kTpfhSize, 0.0);
+  const Eigen::Vector3d c = centroid_of(tree.points());
+  return tpfh_about(tree.points(), normals, c, geometry::estimate_normal_at(tree, c.cast<float>(), options.centroid_normal),
+                    options);
+}
+
+std::vector<double> tpfh(const std::vector<Eigen::Vector3f>& points, const geometry::Normals& normals,
+                         const TpfhOptions& options) {
+  if (auto err = options.validate()) throw Error("TpfhOptions", *err);
+  check_sizes(normals.size(), points.size());
+  if (normals.valid_count == 0) return std::vector<double>(kTpfhSize, 0.0);
+  const Eigen::Vector3d c = centroid_of(points);
+  return tpfh_about(points, normals, c, geometry::estimate_normal_at(points, c.cast<float>(), options.centroid_normal),
+                    options);
+}
+
+namespace {
+
+std::vector<double> tpfh_about(const std::vector<Eigen::Vector3f>& pts, const geometry::Normals& normals,
+                               const Eigen::Vector3d& c, const std::optional<Eigen::Vector3f>& nc_opt,
+                               const TpfhOptions& options) {
+  std::vector<double> hist(kTpfhSize, 0.0);
+  // The centre point C (centroid of the cloud) and its normal n_C, estimated from the neighbourhood
+  // of C [Diss §3.3.3.3]. Without one (too few points), the mean of the normals stands in.
   Eigen::Vector3d u;
   if (nc_opt) {
     u = nc_opt->cast<double>();
@@ -99,5 +130,7 @@ std::vector<double> tpfh(const geometry::KdTree3& tree, const geometry::Normals&
   for (int j = 3 * kTpfhAngleBins; j < kTpfhSize && counted_table > 0; ++j) hist[j] /= counted_table;
   return hist;
 }
+
+}  // namespace
 
 }  // namespace clothsense::features

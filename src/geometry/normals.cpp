@@ -1,6 +1,8 @@
 #include "clothsense/geometry/normals.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <utility>
 #include <cmath>
 #include <limits>
 
@@ -56,18 +58,16 @@ bool pca_normal(const std::vector<Eigen::Vector3f>& pts, const Neighbours& nb, c
   return true;
 }
 
-}  // namespace
-
-Normals estimate_normals(const KdTree3& tree, const NormalOptions& options) {
-  if (auto err = options.validate()) throw Error("NormalOptions", *err);
-  const auto& pts = tree.points();
+// The normal of every point, its neighbourhood from gather_of(i, nb).
+template <typename GatherOf>
+Normals normals_of(const std::vector<Eigen::Vector3f>& pts, const NormalOptions& options, GatherOf&& gather_of) {
   Normals out;
   out.normals.assign(pts.size(), Eigen::Vector3f::Constant(kNaN));
   out.curvature.assign(pts.size(), kNaN);
   Neighbours nb;
   std::vector<Eigen::Vector3d> scratch;
   for (std::size_t i = 0; i < pts.size(); ++i) {
-    gather(tree, pts[i], options, nb);
+    gather_of(static_cast<std::uint32_t>(i), nb);
     if (pca_normal(pts, nb, pts[i], options, scratch, out.normals[i], out.curvature[i])) {
       ++out.valid_count;
     } else {
@@ -76,6 +76,58 @@ Normals estimate_normals(const KdTree3& tree, const NormalOptions& options) {
     }
   }
   return out;
+}
+
+}  // namespace
+
+Normals estimate_normals(const KdTree3& tree, const NormalOptions& options) {
+  if (auto err = options.validate()) throw Error("NormalOptions", *err);
+  return normals_of(tree.points(), options,
+                    [&](std::uint32_t i, Neighbours& nb) { gather(tree, tree.points()[i], options, nb); });
+}
+
+Normals estimate_normals(const PixelGrid& grid, const NormalOptions& options) {
+  if (auto err = options.validate()) throw Error("NormalOptions", *err);
+  return normals_of(grid.points(), options, [&](std::uint32_t i, Neighbours& nb) {
+    if (options.radius_m > 0.0) {
+      grid.radius(i, static_cast<float>(options.radius_m), nb, static_cast<std::size_t>(options.max_neighbours));
+    } else {
+      grid.knn(i, static_cast<std::size_t>(options.k), nb);
+    }
+  });
+}
+
+std::optional<Eigen::Vector3f> estimate_normal_at(const std::vector<Eigen::Vector3f>& points,
+                                                  const Eigen::Vector3f& query, const NormalOptions& options) {
+  if (auto err = options.validate()) throw Error("NormalOptions", *err);
+  if (!query.allFinite()) throw Error("estimate_normal_at", "query point is not finite");
+  // Brute force: every squared distance (as KdTree3 computes it), then the k nearest or those
+  // within the radius, ascending by (distance, index).
+  std::vector<std::pair<float, std::uint32_t>> all;
+  all.reserve(points.size());
+  const float r2 = static_cast<float>(options.radius_m * options.radius_m);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    float d2 = 0.0f;
+    for (int d = 0; d < 3; ++d) {
+      const float diff = query[d] - points[i][d];
+      d2 += diff * diff;
+    }
+    if (options.radius_m == 0.0 || d2 < r2) all.emplace_back(d2, static_cast<std::uint32_t>(i));
+  }
+  std::size_t count = all.size();
+  if (options.radius_m == 0.0) count = std::min(count, static_cast<std::size_t>(options.k));
+  else if (options.max_neighbours > 0) count = std::min(count, static_cast<std::size_t>(options.max_neighbours));
+  std::partial_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(count), all.end());
+  Neighbours nb;
+  for (std::size_t k = 0; k < count; ++k) {
+    nb.indices.push_back(all[k].second);
+    nb.squared_distances_m2.push_back(all[k].first);
+  }
+  Eigen::Vector3f n;
+  float c = 0.0f;
+  std::vector<Eigen::Vector3d> scratch;
+  if (!pca_normal(points, nb, query, options, scratch, n, c)) return std::nullopt;
+  return n;
 }
 
 std::optional<Eigen::Vector3f> estimate_normal_at(const KdTree3& tree, const Eigen::Vector3f& query,

@@ -6,7 +6,9 @@
 #include <array>
 #include <cmath>
 
+#include "../../tests/support/lying_scene.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/point_cloud.hpp"
 #include "clothsense/core/rng.hpp"
 
 namespace clothsense::features {
@@ -163,6 +165,30 @@ TEST(Fpfh, AdaptiveRadiusFollowsSpacingAndBadInputThrows) {
   FpfhOptions bad;
   bad.radius_m = -1;
   EXPECT_THROW(compute_fpfh(tree, nr, bad), Error);
+}
+
+// The pixel grid finds the kd-tree's neighbourhoods, so with the same normals the descriptors agree
+// up to the float rounding of another summation order.
+TEST(Fpfh, PixelGridGivesTheKdTreesDescriptorsSeed9) {
+  const test::LyingScene s = test::make_lying_scene(9, {60, 40});
+  const core::PointCloud c = core::back_project(s.frame.depth_m, s.frame.camera, cv::Mat(), s.mask);
+  const geometry::KdTree3 tree(c.points);
+  const geometry::PixelGrid grid(c.points, c.pixels, s.frame.camera);
+  const geometry::Normals normals = geometry::estimate_normals(tree);
+  ASSERT_GT(normals.valid_count, 1000u);
+  EXPECT_EQ(median_point_spacing(grid), median_point_spacing(tree));
+  std::vector<std::uint32_t> queries;
+  for (std::uint32_t i = 0; i < c.size(); i += 7) queries.push_back(i);
+  for (const int cap : {0, 12}) {
+    FpfhOptions o;
+    o.max_neighbours = cap;
+    const FpfhResult a = compute_fpfh(grid, normals, o, queries), b = compute_fpfh(tree, normals, o, queries);
+    EXPECT_EQ(a.radius_m, b.radius_m);
+    ASSERT_EQ(a.point_indices, b.point_indices);
+    ASSERT_GT(a.descriptors.rows, 100);
+    constexpr double kTol = 1e-3;  // float sums of ~10 terms of up to 100, in another order
+    EXPECT_LE(cv::norm(a.descriptors, b.descriptors, cv::NORM_INF), kTol) << "cap " << cap;
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@
 
 #include "clothsense/geometry/kdtree.hpp"
 #include "clothsense/geometry/normals.hpp"
+#include "clothsense/geometry/pixel_grid.hpp"
 
 namespace clothsense::features {
 
@@ -58,9 +59,15 @@ struct FpfhResult {
 FpfhResult compute_fpfh(const geometry::KdTree3& tree, const geometry::Normals& normals,
                         const FpfhOptions& options = {},
                         const std::vector<std::uint32_t>& query_indices = {});
+/// The same on an organised cloud's pixel grid: the same neighbourhoods as on the kd-tree (in
+/// another order, so the same descriptors up to float rounding), found in a window of pixels.
+FpfhResult compute_fpfh(const geometry::PixelGrid& grid, const geometry::Normals& normals,
+                        const FpfhOptions& options = {},
+                        const std::vector<std::uint32_t>& query_indices = {});
 
 /// Median distance from each point to its nearest other point [m] (0 for fewer than 2 points);
 /// on at most `max_samples` evenly strided points.
 double median_point_spacing(const geometry::KdTree3& tree, std::size_t max_samples = 2000);
+double median_point_spacing(const geometry::PixelGrid& grid, std::size_t max_samples = 2000);
 
 }  // namespace clothsense::features

@@ -45,5 +45,9 @@ struct TpfhOptions {
 /// options.
 std::vector<double> tpfh(const geometry::KdTree3& tree, const geometry::Normals& normals,
                          const TpfhOptions& options = {});
+/// The same without a tree: n_C from the brute-force neighbourhood of C in `points` (the same
+/// neighbours up to the order of equal distances).
+std::vector<double> tpfh(const std::vector<Eigen::Vector3f>& points, const geometry::Normals& normals,
+                         const TpfhOptions& options = {});
 
 }  // namespace clothsense::features

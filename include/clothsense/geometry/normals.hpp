@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "clothsense/geometry/kdtree.hpp"
+#include "clothsense/geometry/pixel_grid.hpp"
 
 namespace clothsense::geometry {
 
@@ -44,9 +45,18 @@ struct Normals {
 /// Throws clothsense::Error on invalid options.
 Normals estimate_normals(const KdTree3& tree, const NormalOptions& options = {});
 
+/// The same rule with the neighbourhoods of an organised cloud's pixel grid (the same sets as the
+/// kd-tree's up to the order of equal distances, so the same normals up to float rounding).
+Normals estimate_normals(const PixelGrid& grid, const NormalOptions& options = {});
+
 /// The normal of the neighbourhood of an arbitrary `query` point (not necessarily in the set), by
 /// the same rule; std::nullopt when undefined.
 std::optional<Eigen::Vector3f> estimate_normal_at(const KdTree3& tree, const Eigen::Vector3f& query,
                                                   const NormalOptions& options = {});
+
+/// The same without a tree: the neighbourhood by brute force over `points` (one query's worth of
+/// work, O(points)), ties by index.
+std::optional<Eigen::Vector3f> estimate_normal_at(const std::vector<Eigen::Vector3f>& points,
+                                                  const Eigen::Vector3f& query, const NormalOptions& options = {});
 
 }  // namespace clothsense::geometry
