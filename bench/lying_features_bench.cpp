@@ -104,12 +104,14 @@ void BM_SimulatedArticleLowLevel(benchmark::State& state) {
 BENCHMARK(BM_SimulatedArticleLowLevel)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime()->UseRealTime();
 
 // The stages of BM_SimulatedArticleLowLevel, each over the five instances: 0 colour histogram + line lengths +
-// boundary, 1 SIFT, 2 the pixel grid of the cloud (every 2nd pixel) + normals, 3 TPFH, 4 FPFH (2000 descriptors).
+// boundary, 1 SIFT, 2 the pixel grid of the cloud (every 2nd pixel) + normals, 3 TPFH, 4 FPFH (2000 descriptors);
+// 5 and 6 are 2 and 4 on a kd-tree.
 void BM_SimulatedArticleStage(benchmark::State& state) {
   const int stage = static_cast<int>(state.range(0));
   const features::InstanceFeatureOptions o;
   struct Prepared {
     std::unique_ptr<geometry::PixelGrid> grid;
+    std::unique_ptr<geometry::KdTree3> tree;
     geometry::Normals normals;
   };
   std::vector<Prepared> prepared;
@@ -127,6 +129,7 @@ void BM_SimulatedArticleStage(benchmark::State& state) {
     Prepared p;
     p.grid = std::make_unique<geometry::PixelGrid>(c.points, c.pixels, inst.frame.camera, 2);
     p.normals = geometry::estimate_normals(*p.grid, o.normals);
+    p.tree = std::make_unique<geometry::KdTree3>(c.points);
     prepared.push_back(std::move(p));
     clouds.push_back(std::move(c));
   }
@@ -145,6 +148,14 @@ void BM_SimulatedArticleStage(benchmark::State& state) {
         benchmark::DoNotOptimize(geometry::estimate_normals(grid, o.normals));
       } else if (stage == 3) {
         benchmark::DoNotOptimize(features::tpfh(p.grid->points(), p.normals, o.tpfh));
+      } else if (stage == 5) {
+        const geometry::KdTree3 tree(clouds[k].points);
+        benchmark::DoNotOptimize(geometry::estimate_normals(tree, o.normals));
+      } else if (stage == 6) {
+        std::vector<std::uint32_t> q;
+        const std::size_t n = p.tree->size(), keep = 2000;
+        for (std::size_t i = 0; i < keep; ++i) q.push_back(static_cast<std::uint32_t>(i * n / keep));
+        benchmark::DoNotOptimize(features::compute_fpfh(*p.tree, p.normals, o.fpfh, q));
       } else {
         std::vector<std::uint32_t> q;
         const std::size_t n = p.grid->size(), keep = 2000;
@@ -154,7 +165,7 @@ void BM_SimulatedArticleStage(benchmark::State& state) {
     }
   }
 }
-BENCHMARK(BM_SimulatedArticleStage)->DenseRange(0, 4)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulatedArticleStage)->DenseRange(0, 6)->Unit(benchmark::kMillisecond);
 
 void BM_KdTreeAndNormals20k(benchmark::State& state) {
   const auto pts = cloud_points(0);

@@ -27,8 +27,11 @@ std::optional<std::string> FpfhOptions::validate() const {
   return std::nullopt;
 }
 
-std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
-                                        const Eigen::Vector3f& n2) {
+namespace {
+
+// pair_feature, inlined into the SPFH loop.
+inline std::optional<PairFeature> pair_feature_inline(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1,
+                                                      const Eigen::Vector3f& p2, const Eigen::Vector3f& n2) {
   // [Rusu09] Darboux frame of a pair: the source is the point whose normal makes the smaller angle
   // with the line joining them (PCL's computePairFeatures).
   Eigen::Vector3f d = p2 - p1;
@@ -57,6 +60,13 @@ std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::
   f.f3 = f3;                                 // phi = u . d / |d|
   f.f4 = f4;
   return f;
+}
+
+}  // namespace
+
+std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
+                                        const Eigen::Vector3f& n2) {
+  return pair_feature_inline(p1, n1, p2, n2);
 }
 
 namespace {
@@ -111,11 +121,14 @@ struct NeighbourRows {
 /// One radius search per point involved: first the queries (with a valid normal), then every neighbour of theirs
 /// whose SPFH is needed.
 template <typename Search>
-NeighbourRows neighbour_rows(const Search& search, const geometry::Normals& normals,
-                             const std::vector<std::uint32_t>& queries, float radius, std::size_t cap) {
+void neighbour_rows(const Search& search, const geometry::Normals& normals, const std::vector<std::uint32_t>& queries,
+                    float radius, std::size_t cap, NeighbourRows& nr) {
   const std::size_t n = search.points().size();
-  NeighbourRows nr;
   nr.row_of.assign(n, -1);
+  nr.row_point.clear();
+  nr.row_begin.assign(1, 0);
+  nr.nb_index.clear();
+  nr.nb_d2.clear();
   nr.nb_index.reserve(n * 64);  // ~50 neighbours at the automatic radius
   nr.nb_d2.reserve(n * 64);
   geometry::Neighbours nb;
@@ -142,18 +155,17 @@ NeighbourRows neighbour_rows(const Search& search, const geometry::Normals& norm
       if (nr.row_of[nr.nb_index[k]] < 0) add_row(nr.nb_index[k]);
     }
   }
-  return nr;
 }
 
 /// SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds 100 / (neighbours - 1) to one bin per
 /// feature; f1 in [-pi, pi], f2 and f3 in [-1, 1]. Without a neighbour cap the radius relation is symmetric (the same
 /// float distance both ways), and a pair's feature does not depend on its order, so each pair of rows is computed
 /// once and counted in both histograms.
-std::vector<Hist> spfh_histograms(const NeighbourRows& nr, const std::vector<Eigen::Vector3f>& pts,
-                                  const geometry::Normals& normals, bool symmetric) {
+void spfh_histograms(const NeighbourRows& nr, const std::vector<Eigen::Vector3f>& pts, const geometry::Normals& normals,
+                     bool symmetric, std::vector<Hist>& spfh) {
   const auto& nrm = normals.normals;
   const std::size_t rows_total = nr.row_point.size();
-  std::vector<Hist> spfh(rows_total);
+  spfh.resize(rows_total);
   for (Hist& h : spfh) h.fill(0.0f);
   for (std::size_t r = 0; r < rows_total; ++r) {
     const std::uint32_t i = nr.row_point[r];
@@ -165,7 +177,7 @@ std::vector<Hist> spfh_histograms(const NeighbourRows& nr, const std::vector<Eig
       if (j == i || !normals.valid(j)) continue;
       const std::int32_t rj = nr.row_of[j];
       if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
-      const auto f = pair_feature(pts[i], nrm[i], pts[j], nrm[j]);
+      const auto f = pair_feature_inline(pts[i], nrm[i], pts[j], nrm[j]);
       if (!f) continue;
       const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
       const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
@@ -184,7 +196,6 @@ std::vector<Hist> spfh_histograms(const NeighbourRows& nr, const std::vector<Eig
       }
     }
   }
-  return spfh;
 }
 
 /// [Diss Eq. 3.22] FPFH(p) = SPFH(p) + 1/k sum w_i SPFH(p_i) of query row r into `rows`; as PCL's
@@ -234,8 +245,11 @@ FpfhResult fpfh_on(const Search& search, const geometry::Normals& normals, const
     queries.resize(n);
     for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
   }
-  const NeighbourRows nr = neighbour_rows(search, normals, queries, static_cast<float>(result.radius_m), cap);
-  const std::vector<Hist> spfh = spfh_histograms(nr, search.points(), normals, cap == 0);
+  // Scratch kept between calls: the ~10 MB of neighbour rows are not page-faulted in afresh for every cloud.
+  thread_local NeighbourRows nr;
+  thread_local std::vector<Hist> spfh;
+  neighbour_rows(search, normals, queries, static_cast<float>(result.radius_m), cap, nr);
+  spfh_histograms(nr, search.points(), normals, cap == 0, spfh);
 
   std::vector<float> rows;
   rows.reserve(nr.query_rows * kFpfhSize);

@@ -10,6 +10,9 @@
 namespace clothsense::geometry {
 namespace {
 
+// Pixels of a back-projected point and of its projection differ by float rounding only (~1e-4 px).
+constexpr double kRoundingPx = 0.01;
+
 // The squared distance as nanoflann's L2_Simple_Adaptor computes it (query minus point, summed in
 // x, y, z order), so that the radius test "d2 < r^2" selects the same points as KdTree3.
 inline float squared_distance(const Eigen::Vector3f& q, const Eigen::Vector3f& p) {
@@ -47,6 +50,11 @@ PixelGrid::PixelGrid(std::vector<Eigen::Vector3f> points, const std::vector<cv::
   }
   px_per_m_x_ = camera.fx * std::sqrt(1.0 + tx * tx) / z_min;
   px_per_m_y_ = camera.fy * std::sqrt(1.0 + ty * ty) / z_min;
+  px_per_m_disc_ = std::max(camera.fx, camera.fy) * std::sqrt(1.0 + tx * tx + ty * ty) / z_min;
+  on_lattice_ = true;  // every pixel at the same offset within its cell: cells |dc| apart are stride |dc| pixels apart
+  for (const cv::Point& p : pixels) {
+    on_lattice_ = on_lattice_ && p.x % stride_ == pixels[0].x % stride_ && p.y % stride_ == pixels[0].y % stride_;
+  }
   cols_ = hi.x - lo.x + 1;
   rows_ = hi.y - lo.y + 1;
   grid_.assign(static_cast<std::size_t>(cols_) * static_cast<std::size_t>(rows_), -1);
@@ -66,6 +74,39 @@ cv::Point PixelGrid::window_cells(float distance_m) const {
     return static_cast<int>(std::min(c, static_cast<double>(std::max(cols_, rows_))));
   };
   return {cells(px_per_m_x_), cells(px_per_m_y_)};
+}
+
+double PixelGrid::reach_px(float distance_m) const {
+  return px_per_m_disc_ * static_cast<double>(distance_m) + kRoundingPx;
+}
+
+int PixelGrid::gap_px(int dc) const {
+  const int a = std::abs(dc);
+  return on_lattice_ ? stride_ * a : std::max(0, stride_ * a - (stride_ - 1));
+}
+
+template <typename Visit>
+void PixelGrid::visit_disc(std::uint32_t i, double reach, cv::Point skip, Visit&& visit) const {
+  const cv::Point c = cell_of_[i];
+  int hy = 0;
+  while (hy < rows_ && gap_px(hy + 1) <= reach) ++hy;
+  const int y0 = std::max(0, c.y - hy), y1 = std::min(rows_ - 1, c.y + hy);
+  for (int y = y0; y <= y1; ++y) {
+    const double gy = gap_px(y - c.y);
+    const double left = reach * reach - gy * gy;
+    int hx = 0;  // the widest |dx| whose gap fits what is left
+    while (hx < cols_ && static_cast<double>(gap_px(hx + 1)) * gap_px(hx + 1) <= left) ++hx;
+    const int x0 = std::max(0, c.x - hx), x1 = std::min(cols_ - 1, c.x + hx);
+    const std::int32_t* row = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_);
+    const bool inner_row = std::abs(y - c.y) <= skip.y;
+    for (int x = x0; x <= x1; ++x) {
+      if (inner_row && std::abs(x - c.x) <= skip.x) {  // the inner window, visited before: jump over it
+        x = c.x + skip.x;
+        continue;
+      }
+      if (row[x] >= 0) visit(static_cast<std::uint32_t>(row[x]));
+    }
+  }
 }
 
 template <typename Visit>
@@ -92,7 +133,7 @@ std::size_t PixelGrid::radius_append(std::uint32_t i, float radius_m, std::vecto
   const float r2 = radius_m * radius_m;
   const Eigen::Vector3f q = points_[i];
   const std::size_t before = indices.size();
-  visit_window(i, window_cells(radius_m), cv::Point(-1, -1), [&](std::uint32_t j) {
+  visit_disc(i, reach_px(radius_m), cv::Point(-1, -1), [&](std::uint32_t j) {
     const float d2 = squared_distance(q, points_[j]);
     if (d2 < r2) {
       indices.push_back(j);
@@ -149,10 +190,15 @@ std::size_t PixelGrid::knn(std::uint32_t i, std::size_t k, Neighbours& out) cons
     if (found.size() >= k || whole) {
       const std::size_t kk = std::min(k, found.size());
       std::nth_element(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kk - 1), found.end());
-      // Every point at most as far as the k-th lies inside the window it needs.
-      const cv::Point need = window_cells(std::sqrt(found[kk - 1].first) * (1.0f + 1e-6f));
-      if (whole || (need.x <= half.x && need.y <= half.y)) break;
-      half = cv::Point(std::max(need.x, half.x), std::max(need.y, half.y));
+      if (whole) break;
+      // Every point at most as far as the k-th lies in the disc of its distance: add the disc's
+      // cells outside the window.
+      const double reach = reach_px(std::sqrt(found[kk - 1].first) * (1.0f + 1e-6f));
+      if (gap_px(half.x + 1) <= reach || gap_px(half.y + 1) <= reach) {
+        visit_disc(i, reach, half, [&](std::uint32_t j) { found.emplace_back(squared_distance(q, points_[j]), j); });
+        std::nth_element(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kk - 1), found.end());
+      }
+      break;
     } else {
       half = cv::Point(std::min(2 * half.x, cols_), std::min(2 * half.y, rows_));
     }

@@ -126,6 +126,31 @@ TEST_P(PixelGridStride, NormalsEqualKdTreesWithoutTiesSeed5) {
   EXPECT_GT(compared, grid.size() / 2);
 }
 
+// One pixel per 2 x 2 cell at an offset that changes from cell to cell (not a lattice): the grid
+// must fall back to the looser cell gap and stay exact.
+TEST(PixelGrid, OffLatticePixelsStayExactSeed6) {
+  core::PointCloud c = organised_cloud(6, 1);
+  std::size_t kept = 0;
+  for (std::size_t i = 0; i < c.size(); ++i) {
+    const cv::Point p = c.pixels[i];
+    if (p.x % 2 != (p.y / 2) % 2 || p.y % 2 != (p.x / 2) % 2) continue;
+    c.points[kept] = c.points[i];
+    c.pixels[kept++] = c.pixels[i];
+  }
+  c.points.resize(kept);
+  c.pixels.resize(kept);
+  const PixelGrid grid(c.points, c.pixels, core::Camera::kinect(), 2);
+  const KdTree3 tree(c.points);
+  Neighbours a, b;
+  for (std::uint32_t i = 0; i < grid.size(); i += 53) {
+    grid.radius(i, 0.0075f, a);
+    tree.radius(c.points[i], 0.0075f, b);
+    ASSERT_EQ(sorted_pairs(a), sorted_pairs(b)) << "point " << i;
+    grid.knn(i, 10, a);
+    ASSERT_EQ(sorted_pairs(a), brute_knn(c.points, i, 10)) << "point " << i;
+  }
+}
+
 INSTANTIATE_TEST_SUITE_P(Strides, PixelGridStride, ::testing::Values(1, 2, 3));
 
 TEST(PixelGrid, KnnOfASparseGridReachesFarPoints) {

@@ -6,8 +6,9 @@
 /// Why it is exact: a point P = (X, Y, Z) projects to u = fx X / Z + cx, and |du/dP| =
 /// fx / Z sqrt(1 + (X / Z)^2). Along the segment between two points of the cloud Z >= z_min and
 /// |X / Z| <= t_max (the image of a segment is a segment), so points closer than d in 3-D lie within
-/// fx sqrt(1 + t_max^2) / z_min d + 1 pixels of each other (the 1 covers rounding), and likewise in y.
-/// A query scans that window of the grid.
+/// fx sqrt(1 + t_max^2) / z_min d + 1 pixels of each other in x, and likewise in y; jointly
+/// |(du, dv)| <= max(fx, fy) sqrt(1 + tx_max^2 + ty_max^2) / z_min d (+ 0.01 px for the rounding
+/// of the back-projection). A query scans the cells of that disc.
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -46,6 +47,12 @@ class PixelGrid {
  private:
   /// Half-widths in cells of the window that holds every point within distance_m of any point.
   cv::Point window_cells(float distance_m) const;
+  /// Pixels a point within distance_m of a point may be from it, and the least pixel distance of cells dc apart.
+  double reach_px(float distance_m) const;
+  int gap_px(int dc) const;
+  /// Visits the points of the cells within `reach` pixels of point i's cell, less those within `skip`.
+  template <typename Visit>
+  void visit_disc(std::uint32_t i, double reach, cv::Point skip, Visit&& visit) const;
   /// Visits the points of the cells within `half` of point i's cell, less those within `skip`.
   template <typename Visit>
   void visit_window(std::uint32_t i, cv::Point half, cv::Point skip, Visit&& visit) const;
@@ -55,6 +62,10 @@ class PixelGrid {
   std::vector<std::int32_t> grid_;   ///< cols_ x rows_, point index or -1
   int cols_ = 0, rows_ = 0, stride_ = 1;
   double px_per_m_x_ = 0.0, px_per_m_y_ = 0.0;  ///< fx sqrt(1 + t_max^2) / z_min, and in y
+  /// Bound on |(du, dv)| per metre: max(fx, fy) sqrt(1 + tx_max^2 + ty_max^2) / z_min (the norm of
+  /// the projection's Jacobian [[1, 0, -X/Z], [0, 1, -Y/Z]] f / Z is at most that).
+  double px_per_m_disc_ = 0.0;
+  bool on_lattice_ = true;
 };
 
 }  // namespace clothsense::geometry
