@@ -245,9 +245,8 @@ FpfhResult fpfh_on(const Search& search, const geometry::Normals& normals, const
     queries.resize(n);
     for (std::size_t i = 0; i < n; ++i) queries[i] = static_cast<std::uint32_t>(i);
   }
-  // Scratch kept between calls: the ~10 MB of neighbour rows are not page-faulted in afresh for every cloud.
-  thread_local NeighbourRows nr;
-  thread_local std::vector<Hist> spfh;
+  NeighbourRows nr;
+  std::vector<Hist> spfh;
   neighbour_rows(search, normals, queries, static_cast<float>(result.radius_m), cap, nr);
   spfh_histograms(nr, search.points(), normals, cap == 0, spfh);
 
