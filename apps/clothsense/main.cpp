@@ -5,6 +5,7 @@
 #include <exception>
 #include <opencv2/core/utils/logger.hpp>
 
+#include "clothsense/core/allocator.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/staged_folder.hpp"
 #include "clothsense/version.hpp"
@@ -12,6 +13,7 @@
 #include "terminal.hpp"
 
 int main(int argc, char** argv) try {
+  clothsense::core::keep_large_blocks_in_heap();  // image-sized buffers are reused, not page-faulted in again
   CLI::App app{
       "clothsense: a laundry robot's perception of clothing with RGB-D and stereo sensors.\n"
       "Isolates the top item of a pile, classifies clothing hanging and lying, plans unfolding pulls,\n"
