@@ -49,8 +49,10 @@ std::vector<std::uint8_t> distinct_groups_of_four(std::size_t count, const Ends&
       p[2 * l] = e.first;
       p[2 * l + 1] = e.second;
     }
-    std::sort(p, p + 8);
-    free[g] = std::adjacent_find(p, p + 8) == p + 8;
+    bool shared = false;  // all 28 comparisons, branch-free (a sort of eight mispredicts)
+    for (int u = 0; u < 8; ++u)
+      for (int v = u + 1; v < 8; ++v) shared |= p[u] == p[v];
+    free[g] = !shared;
   }
   return free;
 }
@@ -293,14 +295,67 @@ void ClothWorld::update_contact_pairs() {
   const float d = static_cast<float>(collision_distance_);
   const float skin_far = kFarSkin * d, skin_near = kNearSkin * d;
   // The near list is filtered from the far one, so the far list must hold every pair within
-  // d + skin_near whenever the near list is rebuilt: rebuild it once particles have approached by
-  // more than skin_far - skin_near.
-  if (x_at_candidates_.size() != x_.size() || relative_motion(x_at_candidates_) > skin_far - skin_near) {
-    find_collision_candidates(d + skin_far);
-    filter_near_pairs(d + skin_near);
-  } else if (relative_motion(x_at_near_) > skin_near) {
-    filter_near_pairs(d + skin_near);
+  // d + skin_near whenever the near list is rebuilt. The near list is rebuilt once particles have
+  // approached by more than skin_near since its last build, and also on the far schedule: once they
+  // have approached by more than skin_far - skin_near since the schedule's last point. The far list
+  // built at that point is complete until the next one. A far list kept from before is checked at
+  // each rebuild of the near list (by all particles, or by garment: see far_list_holds_by_garment)
+  // and searched again only when it may have become incomplete. A near list filtered from any
+  // complete far list is the same (the pairs within reach, in (i, j) order), so the results do not
+  // depend on when the far list was searched.
+  const float slack = skin_far - skin_near;
+  const bool fresh = x_at_far_schedule_.size() != x_.size() || x_at_candidates_.size() != x_.size();
+  const bool schedule = fresh || relative_motion(x_at_far_schedule_) > slack;
+  if (!schedule && !(relative_motion(x_at_near_) > skin_near)) return;
+  if (schedule) {
+    x_at_far_schedule_ = x_;
+    far_at_schedule_ = false;
   }
+  if (fresh || (!far_at_schedule_ && relative_motion(x_at_candidates_) > slack &&
+                !far_list_holds_by_garment(d, skin_far, skin_near))) {
+    find_collision_candidates(d + skin_far);
+    far_at_schedule_ = schedule;
+  }
+  filter_near_pairs(d + skin_near);
+}
+
+bool ClothWorld::far_list_holds_by_garment(float d, float skin_far, float skin_near) {
+  // The far list holds every pair that was within d + skin_far when it was built, and a pair (i of
+  // garment A, j of B) was then at least the gap between A's and B's boxes apart. It can have come
+  // within d + skin_near only if it approached by more than max(gap, d + skin_far) - (d + skin_near),
+  // and |Δx_i - Δx_j| <= |Δx_i - m_A| + |m_A - m_B| + |Δx_j - m_B| with m_A, m_B the garments' mean
+  // motions; pairs within one garment as in relative_motion. So a garment carried or falling far
+  // from the others, while the rest lies still, needs no rebuild. False also when anything is not finite.
+  const std::size_t G = garments_.size();
+  std::vector<Eigen::Vector3f>& mean = motion_mean_;
+  std::vector<float>& dev = motion_dev_;  // per garment: the largest and the second largest deviation
+  mean.assign(G, Eigen::Vector3f::Zero());
+  dev.assign(2 * G, 0.f);
+  for (std::size_t g = 0; g < G; ++g) {
+    const std::size_t lo = static_cast<std::size_t>(garment_offset_[g]), hi = lo + garments_[g].particle_count();
+    for (std::size_t i = lo; i < hi; ++i) mean[g] += x_[i] - x_at_candidates_[i];
+    mean[g] /= static_cast<float>(hi - lo);
+    float first2 = 0, second2 = 0;
+    for (std::size_t i = lo; i < hi; ++i) {
+      const float e2 = (x_[i] - x_at_candidates_[i] - mean[g]).squaredNorm();
+      if (!(e2 <= second2)) {
+        second2 = std::min(e2, first2);
+        first2 = std::max(e2, first2);
+      }
+    }
+    dev[2 * g] = std::sqrt(first2);
+    dev[2 * g + 1] = std::sqrt(second2);
+    if (!(dev[2 * g] + dev[2 * g + 1] <= skin_far - skin_near)) return false;
+  }
+  for (std::size_t a = 0; a < G; ++a)
+    for (std::size_t b = a + 1; b < G; ++b) {
+      const bool boxes = (far_box_lo_[a].array() <= far_box_hi_[a].array()).all() &&
+                         (far_box_lo_[b].array() <= far_box_hi_[b].array()).all();
+      const Eigen::Vector3f gap = (far_box_lo_[b] - far_box_hi_[a]).cwiseMax(far_box_lo_[a] - far_box_hi_[b]).cwiseMax(0.f);
+      const float budget = std::max(boxes ? gap.norm() : 0.f, d + skin_far) - (d + skin_near);
+      if (!(dev[2 * a] + dev[2 * b] + (mean[a] - mean[b]).norm() <= budget)) return false;
+    }
+  return true;
 }
 
 void ClothWorld::filter_near_pairs(float radius) {
@@ -320,6 +375,15 @@ void ClothWorld::filter_near_pairs(float radius) {
 void ClothWorld::find_collision_candidates(float radius) {
   candidates_.clear();
   x_at_candidates_ = x_;
+  // Each garment's bounding box now (see far_list_holds_by_garment); empty (lo > hi) when it has no finite particle.
+  far_box_lo_.assign(garments_.size(), Eigen::Vector3f::Constant(std::numeric_limits<float>::infinity()));
+  far_box_hi_.assign(garments_.size(), Eigen::Vector3f::Constant(-std::numeric_limits<float>::infinity()));
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    if (x_[i].allFinite()) {
+      const std::size_t g = static_cast<std::size_t>(garment_of_[i]);
+      far_box_lo_[g] = far_box_lo_[g].cwiseMin(x_[i]);
+      far_box_hi_[g] = far_box_hi_[g].cwiseMax(x_[i]);
+    }
   const std::array<int, 3> dim = sort_particles_into_grid(radius);
   if (dim[0] == 0) return;
   order_candidates(scan_grid_pairs(radius, dim));
@@ -383,7 +447,7 @@ std::size_t ClothWorld::scan_grid_pairs(float radius, const std::array<int, 3>& 
   // then j: the list depends on the state only, not on the grid. Each pair is tested once, from
   // the particle that comes first in cell order, over half the 3 x 3 x 3 stencil: the rest of its
   // own row (later particles of its cell and the cell at x + 1), the row at y + 1 and the three
-  // rows at z + 1. The hits are then ordered by (i, j) with a counting sort on i.
+  // rows at z + 1. The hits are then put in (i, j) order (order_candidates).
   std::vector<Eigen::Vector3f>& xs = grid_x_;
   xs.resize(n);
   for (std::size_t s = 0; s < n; ++s) xs[s] = x_[static_cast<std::size_t>(sorted[s])];
@@ -430,19 +494,21 @@ std::size_t ClothWorld::scan_grid_pairs(float radius, const std::array<int, 3>& 
 }
 
 void ClothWorld::order_candidates(std::size_t count) {
+  // Two stable counting sorts, by j and then by i, give the (i, j) order (the pairs are distinct).
   const std::size_t n = x_.size();
-  const std::vector<std::pair<int, int>>& raw = grid_pairs_;
   std::vector<int>& first = grid_found_;
-  first.assign(n + 1, 0);
-  for (std::size_t k = 0; k < count; ++k) ++first[static_cast<std::size_t>(raw[k].first) + 1];
-  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
   std::vector<int>& fill = grid_fill_;
-  fill.assign(first.begin(), first.end() - 1);
+  auto counting_sort = [&](const std::pair<int, int>* in, std::pair<int, int>* out, auto key) {
+    first.assign(n + 1, 0);
+    for (std::size_t k = 0; k < count; ++k) ++first[static_cast<std::size_t>(key(in[k])) + 1];
+    for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+    fill.assign(first.begin(), first.end() - 1);
+    for (std::size_t k = 0; k < count; ++k) out[fill[static_cast<std::size_t>(key(in[k]))]++] = in[k];
+  };
+  grid_pairs_by_j_.resize(count);
   candidates_.resize(count);
-  for (std::size_t k = 0; k < count; ++k) candidates_[static_cast<std::size_t>(fill[static_cast<std::size_t>(raw[k].first)]++)] = raw[k];
-  for (std::size_t i = 0; i < n; ++i)
-    std::sort(candidates_.begin() + first[i], candidates_.begin() + first[i + 1],
-              [](const std::pair<int, int>& u, const std::pair<int, int>& v) { return u.second < v.second; });
+  counting_sort(grid_pairs_.data(), grid_pairs_by_j_.data(), [](const std::pair<int, int>& p) { return p.second; });
+  counting_sort(grid_pairs_by_j_.data(), candidates_.data(), [](const std::pair<int, int>& p) { return p.first; });
 }
 
 // ---- Time stepping ----------------------------------------------------------------------------

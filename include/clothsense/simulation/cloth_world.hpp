@@ -161,6 +161,9 @@ class ClothWorld {
   /// The two largest |(x_i - x_ref_i) - mean| over all particles, summed: how far any two
   /// particles may have approached each other since `x_ref` [m].
   float relative_motion(const std::vector<Eigen::Vector3f>& x_ref) const;
+  /// True when the far list is still complete by garment: each garment's own motion since the build within the
+  /// skin, and every two garments still farther apart than their gap then allows (see the definition).
+  bool far_list_holds_by_garment(float d, float skin_far, float skin_near);
   /// Brings the far and near pair lists up to date for the current positions.
   void update_contact_pairs();
   /// Far list: all non-neighbour pairs within `radius` [m], from a uniform grid.
@@ -200,9 +203,14 @@ class ClothWorld {
   std::vector<std::uint8_t> near_group_free_;   ///< per group of 4 near pairs: no shared particle
   std::vector<std::pair<int, int>> near_kept_;    // filter buffer (reused)
   std::vector<Eigen::Vector3f> x_at_candidates_, x_at_near_;    // positions when each list was built
+  std::vector<Eigen::Vector3f> x_at_far_schedule_;              // positions at the far schedule's last point
+  bool far_at_schedule_ = false;      ///< the far list was searched at the far schedule's last point
+  std::vector<Eigen::Vector3f> far_box_lo_, far_box_hi_;        // per garment: its bounding box when the far list was built
+  std::vector<Eigen::Vector3f> motion_mean_;                    // far_list_holds_by_garment buffers (reused)
+  std::vector<float> motion_dev_;
   std::vector<int> grid_cell_start_, grid_sorted_, grid_fill_, grid_found_, grid_key_, grid_mark_;   // grid buffers (reused)
   std::vector<std::array<int, 3>> grid_cell_;
-  std::vector<std::pair<int, int>> grid_pairs_;
+  std::vector<std::pair<int, int>> grid_pairs_, grid_pairs_by_j_;
   std::vector<Eigen::Vector3f> grid_x_;
   std::vector<Grasp> grasps_;
 };
