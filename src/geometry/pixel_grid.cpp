@@ -86,6 +86,19 @@ int PixelGrid::gap_px(int dc) const {
 }
 
 template <typename Visit>
+void PixelGrid::visit_row(cv::Point c, int y, int x0, int x1, cv::Point skip, Visit& visit) const {
+  const std::int32_t* row = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_);
+  const bool inner_row = std::abs(y - c.y) <= skip.y;
+  for (int x = x0; x <= x1; ++x) {
+    if (inner_row && std::abs(x - c.x) <= skip.x) {  // the inner window, visited before: jump over it
+      x = c.x + skip.x;
+      continue;
+    }
+    if (row[x] >= 0) visit(static_cast<std::uint32_t>(row[x]));
+  }
+}
+
+template <typename Visit>
 void PixelGrid::visit_disc(std::uint32_t i, double reach, cv::Point skip, Visit&& visit) const {
   const cv::Point c = cell_of_[i];
   int hy = 0;
@@ -97,15 +110,7 @@ void PixelGrid::visit_disc(std::uint32_t i, double reach, cv::Point skip, Visit&
     int hx = 0;  // the widest |dx| whose gap fits what is left
     while (hx < cols_ && static_cast<double>(gap_px(hx + 1)) * gap_px(hx + 1) <= left) ++hx;
     const int x0 = std::max(0, c.x - hx), x1 = std::min(cols_ - 1, c.x + hx);
-    const std::int32_t* row = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_);
-    const bool inner_row = std::abs(y - c.y) <= skip.y;
-    for (int x = x0; x <= x1; ++x) {
-      if (inner_row && std::abs(x - c.x) <= skip.x) {  // the inner window, visited before: jump over it
-        x = c.x + skip.x;
-        continue;
-      }
-      if (row[x] >= 0) visit(static_cast<std::uint32_t>(row[x]));
-    }
+    visit_row(c, y, x0, x1, skip, visit);
   }
 }
 
@@ -114,17 +119,7 @@ void PixelGrid::visit_window(std::uint32_t i, cv::Point half, cv::Point skip, Vi
   const cv::Point c = cell_of_[i];
   const int x0 = std::max(0, c.x - half.x), x1 = std::min(cols_ - 1, c.x + half.x);
   const int y0 = std::max(0, c.y - half.y), y1 = std::min(rows_ - 1, c.y + half.y);
-  for (int y = y0; y <= y1; ++y) {
-    const std::int32_t* row = grid_.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(cols_);
-    const bool inner_row = std::abs(y - c.y) <= skip.y;
-    for (int x = x0; x <= x1; ++x) {
-      if (inner_row && std::abs(x - c.x) <= skip.x) {  // the inner window, visited before: jump over it
-        x = c.x + skip.x;
-        continue;
-      }
-      if (row[x] >= 0) visit(static_cast<std::uint32_t>(row[x]));
-    }
-  }
+  for (int y = y0; y <= y1; ++y) visit_row(c, y, x0, x1, skip, visit);
 }
 
 std::size_t PixelGrid::radius_append(std::uint32_t i, float radius_m, std::vector<std::uint32_t>& indices,

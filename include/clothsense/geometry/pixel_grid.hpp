@@ -53,6 +53,9 @@ class PixelGrid {
   /// Visits the points of the cells within `reach` pixels of point i's cell, less those within `skip`.
   template <typename Visit>
   void visit_disc(std::uint32_t i, double reach, cv::Point skip, Visit&& visit) const;
+  /// Visits the points of the cells x0..x1 of row y, less those within `skip` of cell c.
+  template <typename Visit>
+  void visit_row(cv::Point c, int y, int x0, int x1, cv::Point skip, Visit& visit) const;
   /// Visits the points of the cells within `half` of point i's cell, less those within `skip`.
   template <typename Visit>
   void visit_window(std::uint32_t i, cv::Point half, cv::Point skip, Visit&& visit) const;
