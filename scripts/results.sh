@@ -5,8 +5,9 @@
 #   bash scripts/results.sh [--full] [--seed N] [--out DIR] [--only NAME...] [--gather]
 #
 # --gather only rewrites docs/results.md from the reports already in DIR.
-# Without --full the sizes are the reduced protocols below (each 10-30 minutes on two shared cores);
-# --full runs [Diss]'s protocols (hours each: see each experiment's --help). Figures stay in DIR
+# --full runs [Diss]'s protocols (see each experiment's --help; all five with datasets from an empty DIR took
+# about 40 minutes on two cores at the 2026-12-21 run, see docs/results.md); without it the sizes are the reduced
+# protocols below (a few minutes each). Figures stay in DIR
 # (docs/results.md links none: generated images are not committed). Experiments already run into DIR
 # reuse their cached data (DIR/data).
 set -euo pipefail
@@ -32,10 +33,10 @@ done
 
 declare -A flags=(
   [isolation]="--piles 4"
-  [hanging]=""  # the full protocol: 600 views, ~10 min generation as two shards, ~20 min as one
+  [hanging]=""  # the full protocol: 600 views, ~2 min
   [lying]="--articles 70 --instances 2"
   [unfolding]="--starts 6"
-  [pose]=""  # the full protocol: 12 articles, ~30 min
+  [pose]=""  # the full protocol: 12 articles
 )
 names=(isolation hanging lying unfolding pose)
 [[ ${#only[@]} -gt 0 ]] && names=("${only[@]}")

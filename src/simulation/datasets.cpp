@@ -282,7 +282,7 @@ std::vector<Unit> lying_units(const DatasetOptions& o) {
         const Garment garment = make_garment(cat, core::derive_seed(article_seed, 1), garment_options(o));
         const std::uint64_t scene_seed = core::derive_seed(article_seed, 100 + static_cast<std::uint64_t>(i));
         const SceneOptions so = scene_options(o);
-        Scene scene = i == 0 ? flat_scene(garment, scene_seed, so) : drop_scene(garment, scene_seed, so);
+        Scene scene = i == 0 ? flat_scene(garment, scene_seed, so) : drop_onto_table_scene(garment, scene_seed, so);
         const WorldCameras cams(o.cameras);
         core::Rng rng(core::derive_seed(scene_seed, 7));
         const RgbdCapture c = cams.capture_overhead_rgbd(scene.world, rng);

@@ -105,6 +105,22 @@ Scene drop_scene(const Garment& garment, std::uint64_t seed, const SceneOptions&
   return s;
 }
 
+double share_on_table(const ClothWorld& world, int g) {
+  const std::vector<Eigen::Vector3f> x = world.garment_positions(g);
+  long on = 0;
+  for (const Eigen::Vector3f& q : x) on += world.table().contains_xy(q.x(), q.y()) && q.z() > -0.05f;
+  return x.empty() ? 0.0 : static_cast<double>(on) / static_cast<double>(x.size());
+}
+
+Scene drop_onto_table_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  Scene scene = drop_scene(garment, seed, o);
+  for (int attempt = 1; attempt < 8 && share_on_table(scene.world, 0) < 0.5; ++attempt) {
+    scene = drop_scene(garment, core::derive_seed(seed, 1000 + static_cast<std::uint64_t>(attempt)), o);
+    scene.parameters["drop_attempt"] = attempt;
+  }
+  return scene;
+}
+
 Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
   check(o, "flat_scene");
   core::Rng rng(seed);

@@ -68,6 +68,32 @@ TEST(Scenes, NoParticleBelowTableAfterAnyScene_Seed4) {
   }
 }
 
+TEST(Scenes, DropOntoTableKeepsAFirstDropOnTheTableAndRetakesOneThatFellOff_Seed7) {
+  const cs::Garment g = coarse(Category::kDress, 7);
+  cs::SceneOptions o;
+  o.settle.max_time_s = 1.5;
+  // A drop in the middle of the default table stays on it: the first drop is kept as it is.
+  const cs::Scene kept = cs::drop_onto_table_scene(g, 7, o);
+  EXPECT_GE(cs::share_on_table(kept.world, 0), 0.5);
+  EXPECT_EQ(kept.parameters.count("drop_attempt"), 0u);
+  EXPECT_EQ(kept.world.garment_positions(0), cs::drop_scene(g, 7, o).world.garment_positions(0));
+  // On a table of 10 cm × 10 cm no drop of a dress stays on: every attempt is made, and the last is kept.
+  o.table.x_min = o.table.y_min = -0.05;
+  o.table.x_max = o.table.y_max = 0.05;
+  const cs::Scene off = cs::drop_onto_table_scene(g, 7, o);
+  EXPECT_LT(cs::share_on_table(off.world, 0), 0.5);
+  EXPECT_EQ(off.parameters.at("drop_attempt"), 7.0);
+  // The share itself, by construction: laid flat over the table, then moved 3 m aside onto the floor.
+  cs::ClothWorld world;
+  world.add_garment(coarse(Category::kShortSleeveShirt, 3));
+  world.simulate(0.05);
+  EXPECT_DOUBLE_EQ(cs::share_on_table(world, 0), 1.0);
+  auto x = world.garment_positions(0);
+  for (auto& q : x) q.x() += 3.0f;
+  world.set_garment_positions(0, x);
+  EXPECT_DOUBLE_EQ(cs::share_on_table(world, 0), 0.0);
+}
+
 TEST(Scenes, DropIsDeterministic_Seed7) {
   const cs::Garment g = coarse(Category::kDress, 7);
   const auto a = cs::drop_scene(g, 7).world.garment_positions(0);

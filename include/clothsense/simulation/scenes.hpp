@@ -43,6 +43,14 @@ struct Scene {
 /// from four random grasp points"; [Diss §4.4.3] "dropping the cloth onto the table from a
 /// predefined height").
 Scene drop_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// A crumpled drop that stays on the table, as the lying dataset's instances [Diss §3.3.2.2]: a long garment dropped
+/// from one point can slide off an edge onto the floor (a dress of 1.1 m did, twice in the 808 drops of the seed-1
+/// lying dataset), which no one collecting lying garments would keep. Such a drop is made again from a seed of its
+/// own (attempt k: derive_seed(seed, 1000 + k)) until at least half of the garment lies on the table or 8 attempts
+/// were made; parameters["drop_attempt"] = k when the kept drop was not the first (the first: drop_scene's bytes).
+Scene drop_onto_table_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Share of garment g's particles that lie on the table: over its rectangle and not fallen below its top (z > -5 cm).
+double share_on_table(const ClothWorld& world, int g);
 /// Canonical flat pose [Diss §3.3.2.2] ("laid flat on a table in a canonical position"), seeded
 /// position and rotation about the vertical, settled.
 Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
