@@ -7,6 +7,7 @@
 #include "clothsense/core/task_pool.hpp"
 #include "clothsense/experiments/context.hpp"
 #include "clothsense/experiments/isolation.hpp"
+#include "support/sharded_runs.hpp"
 #include "support/test_paths.hpp"
 
 namespace clothsense::test {
@@ -27,21 +28,9 @@ TEST(IsolationExperiment, TwoShardsMergedGiveTheResultsAndFiguresOfOneSerialRun_
   experiments::run_isolation_experiment(serial, o);
 
   core::TaskPool pool(2);
-  std::vector<std::string> shards;
-  for (int i = 0; i < 2; ++i) {
-    experiments::ExperimentContext shard = serial;
-    shard.out_dir = fresh_temp_dir("shard" + std::to_string(i)).string();
-    shard.pool = &pool;
-    shard.shard_index = i;
-    shard.shard_count = 2;
-    experiments::run_isolation_experiment(shard, o);
-    EXPECT_FALSE(fs::exists(fs::path(shard.out_dir) / "isolation.json"));  // no report
-    shards.push_back(shard.out_dir);
-  }
-  experiments::ExperimentContext merged = serial;
-  merged.out_dir = fresh_temp_dir("merged").string();
-  merged.pool = &pool;
-  experiments::merge_experiment_shards(shards, merged.out_dir);
+  const experiments::ExperimentContext merged =
+      shard_and_merge(serial, 2, pool, "isolation.json",
+                      [&](const experiments::ExperimentContext& c) { experiments::run_isolation_experiment(c, o); });
   const fs::path cache = fs::path(merged.out_dir) / "data" / "isolation_results";
   const auto cached = tree_bytes(cache);
   EXPECT_TRUE(cached == tree_bytes(fs::path(serial.out_dir) / "data" / "isolation_results"));  // (bytes: no dump)

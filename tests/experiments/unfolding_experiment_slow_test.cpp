@@ -9,6 +9,7 @@
 #include "clothsense/core/task_pool.hpp"
 #include "clothsense/experiments/context.hpp"
 #include "clothsense/experiments/unfolding.hpp"
+#include "support/sharded_runs.hpp"
 #include "support/test_paths.hpp"
 
 namespace clothsense::test {
@@ -75,21 +76,9 @@ TEST(UnfoldingExperiment, TwoShardsMergedGiveTheResultsOfOneSerialRun) {
   experiments::run_unfolding_experiment(serial, o);
 
   core::TaskPool pool(2);
-  std::vector<std::string> shards;
-  for (int i = 0; i < 2; ++i) {
-    experiments::ExperimentContext shard = serial;
-    shard.out_dir = fresh_temp_dir("shard" + std::to_string(i)).string();
-    shard.pool = &pool;
-    shard.shard_index = i;
-    shard.shard_count = 2;
-    experiments::run_unfolding_experiment(shard, o);
-    EXPECT_FALSE(std::filesystem::exists(std::filesystem::path(shard.out_dir) / "unfolding.json"));  // no report
-    shards.push_back(shard.out_dir);
-  }
-  experiments::ExperimentContext merged = serial;
-  merged.out_dir = fresh_temp_dir("merged").string();
-  merged.pool = &pool;
-  experiments::merge_experiment_shards(shards, merged.out_dir);
+  const experiments::ExperimentContext merged =
+      shard_and_merge(serial, 2, pool, "unfolding.json",
+                      [&](const experiments::ExperimentContext& c) { experiments::run_unfolding_experiment(c, o); });
   const auto episodes = tree_bytes(std::filesystem::path(merged.out_dir) / "data" / "unfolding-episodes-quick");
   EXPECT_EQ(episodes, tree_bytes(std::filesystem::path(serial.out_dir) / "data" / "unfolding-episodes-quick"));
   experiments::run_unfolding_experiment(merged, o);
