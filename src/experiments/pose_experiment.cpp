@@ -558,17 +558,18 @@ PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& op
 /// articles, where a bootstrap says nothing.
 nlohmann::json table_row_json(const Score& pooled, const std::map<int, Score>& by_article, std::uint64_t seed) {
   nlohmann::json j = pooled.to_json();
+  j["articles"] = by_article.size();
+  if (by_article.size() < 3) return j;
   std::vector<RatioCluster> px, mm;
   for (const auto& [article, sc] : by_article) {
     px.push_back({sc.se_all, static_cast<double>(sc.n_all)});
     mm.push_back({sc.se_3d, static_cast<double>(sc.n_all)});
   }
   const Interval ipx = bootstrap_ratio_interval(px, seed), imm = bootstrap_ratio_interval(mm, seed);
-  if (by_article.size() >= 3 && !std::isnan(ipx.low)) {
+  if (!std::isnan(ipx.low)) {
     j["mse_all_px2_interval_95"] = {ipx.low, ipx.high};
     j["rmse_3d_mm_interval_95"] = {1000.0 * std::sqrt(imm.low), 1000.0 * std::sqrt(imm.high)};
   }
-  j["articles"] = by_article.size();
   return j;
 }
 
