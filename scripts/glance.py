@@ -5,21 +5,12 @@
 
 Every number comes from DIR's JSON files, so the table cannot drift from the run it summarises; an experiment
 without its JSON file is left out. 95 % intervals are the reports' own (bootstraps over articles) or, for
-outcomes independent by construction (piles, episodes), Wilson intervals computed here.
+outcomes independent by construction (piles, episodes), the reports' Wilson intervals.
 """
 import json
 import math
 import os
 import sys
-
-
-def wilson(k, n, z=1.959964):
-    """Wilson score interval of k successes in n trials (as report::wilson_interval)."""
-    if n <= 0:
-        return (math.nan, math.nan)
-    p, z2 = k / n, z * z
-    centre, half = p + z2 / (2 * n), z * math.sqrt(p * (1 - p) / n + z2 / (4 * n * n))
-    return (max(0.0, (centre - half) / (1 + z2 / n)), min(1.0, (centre + half) / (1 + z2 / n)))
 
 
 def get(j, *path):
@@ -55,9 +46,9 @@ def isolation_rows(r):
     piles, items = d["piles"], d["items"]
 
     def cleared(v):
-        k = round(v["cleared_fraction"] * v["piles"])
-        lo, hi = wilson(k, v["piles"])
-        return f"{k} / {v['piles']} [{100 * lo:.0f}–{100 * hi:.0f} %]"
+        s = f"{v['piles_cleared']} / {v['piles']}"
+        iv = v.get("piles_cleared_interval_95")
+        return s + (f" [{100 * iv[0]:.0f}–{100 * iv[1]:.0f} %]" if iv else "")
 
     def attempts(v):
         return f"{v['attempts_mean']:.2f} (max {v['attempts_max']})"
@@ -108,12 +99,12 @@ def unfolding_rows(r):
     for e in eps:
         per_type[e["type"]] = per_type.get(e["type"], 0) + 1
     d, ours = get(r, "diss", "folded_phase1"), get(r, "phase1", "folded")
-    k = sum(1 for e in eps if e["final_pc_flat"] >= 0.95)
+    k = r["episodes_reaching_95"]
     label = f"unfolding ({len(eps)} episodes: " + ", ".join(f"{v} {t}" for t, v in sorted(per_type.items())) + ")"
     arrow = lambda p: "—" if not p else f"{pct(p['initial'])} → {pct(p['final'])}"
     return [(label, "folded start: PC_flat after phase 1", arrow(d), arrow(ours), "—"),
             ("unfolding", "episodes reaching 95 % flat", "(one run: 95.6 % in 49 pulls)",
-             f"{k} / {len(eps)} {pct(k / len(eps), wilson(k, len(eps)))}", "—"),
+             f"{k} / {len(eps)} {pct(r['success_rate_95'], r.get('success_rate_95_interval_95'))}", "—"),
             ("unfolding", "median final PC_flat", "—", pct(r.get("median_final_pc_flat")), "—")]
 
 

@@ -294,12 +294,20 @@ struct Totals {
     for (int a : r.attempts_per_item) att_max = std::max(att_max, a);
     height_error.insert(height_error.end(), r.grasp_height_error_m.begin(), r.grasp_height_error_m.end());
   }
+  // Beyond [Diss]: Wilson 95% interval of the share of piles cleared (piles are independent: one seed each).
+  nlohmann::json cleared_interval() const {
+    if (piles <= 0) return nullptr;
+    const Interval i = wilson_interval(cleared, piles);
+    return {i.low, i.high};
+  }
   nlohmann::json json() const {
     auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
     return {{"piles", piles},
             {"items", items},
             {"extracted", extracted},
             {"cleared_fraction", piles > 0 ? double(cleared) / piles : 0.0},
+            {"piles_cleared", cleared},
+            {"piles_cleared_interval_95", cleared_interval()},
             {"attempts_mean", num(att_mean())},
             {"attempts_max", att_max},
             {"multi_picks", multi},

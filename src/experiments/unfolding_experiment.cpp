@@ -601,6 +601,11 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
   report.results["episodes"] = eps;
   report.results["median_final_pc_flat"] = median(finals);
   report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
+  report.results["episodes_reaching_95"] = success;
+  if (!episodes.empty()) {
+    const Interval i = wilson_interval(success, static_cast<int>(episodes.size()));
+    report.results["success_rate_95_interval_95"] = {i.low, i.high};
+  }
   report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
   report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
   report.results["diss"] = diss_json();

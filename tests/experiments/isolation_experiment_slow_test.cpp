@@ -39,6 +39,12 @@ TEST(IsolationExperiment, TwoShardsMergedGiveTheResultsAndFiguresOfOneSerialRun_
   const auto a = nlohmann::json::parse(core::read_text_file(serial.out_dir + "/isolation.json"));
   const auto b = nlohmann::json::parse(core::read_text_file(merged.out_dir + "/isolation.json"));
   EXPECT_EQ(a.at("results"), b.at("results"));
+  for (const auto& [name, v] : a.at("results").at("variants").items()) {  // the count, its share, its interval
+    const int piles = v.at("piles").get<int>(), cleared = v.at("piles_cleared").get<int>();
+    EXPECT_DOUBLE_EQ(v.at("cleared_fraction").get<double>(), double(cleared) / piles) << name;
+    EXPECT_LE(v.at("piles_cleared_interval_95").at(0).get<double>(), double(cleared) / piles) << name;
+    EXPECT_GE(v.at("piles_cleared_interval_95").at(1).get<double>(), double(cleared) / piles) << name;
+  }
   for (const auto& e : fs::directory_iterator(serial.out_dir)) {
     if (e.path().extension() != ".png") continue;
     EXPECT_TRUE(core::read_text_file(e.path().string()) ==

@@ -49,6 +49,13 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
   std::sort(finals.begin(), finals.end());
   EXPECT_DOUBLE_EQ(r.at("median_final_pc_flat").get<double>(), 0.5 * (finals[2] + finals[3]));  // 6 episodes
   EXPECT_DOUBLE_EQ(r.at("success_rate_95").get<double>(), reached / 6.0);
+  EXPECT_EQ(r.at("episodes_reaching_95").get<int>(), reached);
+  // The Wilson interval holds the rate and stays in [0, 1].
+  const auto iv = r.at("success_rate_95_interval_95");
+  EXPECT_LE(0.0, iv.at(0).get<double>());
+  EXPECT_LE(iv.at(0).get<double>(), reached / 6.0);
+  EXPECT_LE(reached / 6.0, iv.at(1).get<double>());
+  EXPECT_LE(iv.at(1).get<double>(), 1.0);
   // Seed 1, quick: the dropped start's PC_flat, pinned so that a change of the world or the driver shows
   // (the value of commit 556d1b3: the faster cloth's pair lists and sweep order and the renderer's noise streams
   // moved it from 0.6668717790939158).

@@ -61,8 +61,9 @@ struct IsolationExperimentOptions {
 };
 
 /// `clothsense experiment isolation`: full = 20 piles of 5–8 garments, quick = 2 piles of 3.
-/// Writes DIR/isolation.json ({piles, items, extracted, cleared_fraction, attempts_mean, attempts_max, multi_picks,
-/// false_success, stereo_bad_pixel_rate, stereo_density}), DIR/isolation.md and the figures.
+/// Writes DIR/isolation.json (results.variants.<diss|guarded>: {piles, items, extracted, cleared_fraction,
+/// piles_cleared, piles_cleared_interval_95 (Wilson, [low, high]), attempts_mean, attempts_max, multi_picks,
+/// false_success, stereo_bad_pixel_rate, stereo_density, ...}), DIR/isolation.md and the figures.
 void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExperimentOptions& options = {});
 
 }  // namespace clothsense::experiments

@@ -18,7 +18,8 @@ struct UnfoldingExperimentOptions {
 };
 
 /// Writes DIR/unfolding.json (results: directions_difference, phase1, curve, episodes,
-/// median_final_pc_flat, success_rate_95, median_pulls_to_95, median_final_nc, diss), DIR/unfolding.md
+/// median_final_pc_flat, success_rate_95, episodes_reaching_95, success_rate_95_interval_95 (Wilson, [low, high]),
+/// median_pulls_to_95, median_final_nc, diss), DIR/unfolding.md
 /// and the figures. Start configurations are cached under DIR/data/unfolding-starts.
 void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExperimentOptions& options = {});
 
