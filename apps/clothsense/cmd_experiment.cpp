@@ -123,7 +123,7 @@ std::vector<Command> register_experiment(CLI::App& app) {
     add_shard_option(sub, args->shard,
                      "scale-out: make share i of n (0-based) of the experiment's data (dataset units, episodes) into "
                      "OUT/data and write no report; `clothsense experiment merge` joins the shards' folders and an "
-                     "unsharded run there writes the report (not for isolation: its pile results are not cached)");
+                     "unsharded run there writes the report (every experiment: datasets, episodes, cleared piles)");
     const auto binder = kBinders.find(e.name);
     Runner run = binder != kBinders.end() ? binder->second(sub) : Runner(e.run);
     const std::string name = e.name;
