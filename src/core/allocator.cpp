@@ -1,5 +1,8 @@
 #include "clothsense/core/allocator.hpp"
 
+// <cstdlib> first: it defines __GLIBC__ (through <features.h>), which the test below needs; without a C library
+// header before it the test is always false and the function does nothing.
+#include <cstdlib>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
