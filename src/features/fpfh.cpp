@@ -6,15 +6,17 @@
 #include <cmath>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/features/angle_bin.hpp"
 
 namespace clothsense::features {
 namespace {
 
-constexpr float kPiF = 3.14159265358979323846f;
 using Hist = std::array<float, kFpfhSize>;
 
-int clamp_bin(float t) {  // t in [0, 1] -> one of 11 bins
-  const int b = static_cast<int>(std::floor(static_cast<float>(kFpfhSubBins) * t));
+int clamp_bin(float t) {  // t in [0, 1] -> one of 11 bins, clamp(floor(11 t), 0, 10)
+  // Truncation instead of floor: they differ only below 0, where both clamp to bin 0 (and floor is a library
+  // call or a long sequence without SSE4.1).
+  const int b = static_cast<int>(static_cast<float>(kFpfhSubBins) * t);
   return std::clamp(b, 0, kFpfhSubBins - 1);
 }
 
@@ -29,9 +31,15 @@ std::optional<std::string> FpfhOptions::validate() const {
 
 namespace {
 
-// pair_feature, inlined into the SPFH loop.
-inline std::optional<PairFeature> pair_feature_inline(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1,
-                                                      const Eigen::Vector3f& p2, const Eigen::Vector3f& n2) {
+// The Darboux frame of a pair and its features, with theta left as the two arguments of its atan2 (the SPFH loop
+// bins them with atan2_bin, pair_feature takes the atan2).
+struct PairFrame {
+  float theta_y, theta_x;  ///< theta = atan2(theta_y, theta_x)
+  float f2, f3, f4;
+};
+
+inline std::optional<PairFrame> pair_frame(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1,
+                                           const Eigen::Vector3f& p2, const Eigen::Vector3f& n2) {
   // [Rusu09] Darboux frame of a pair: the source is the point whose normal makes the smaller angle
   // with the line joining them (PCL's computePairFeatures).
   Eigen::Vector3f d = p2 - p1;
@@ -54,10 +62,11 @@ inline std::optional<PairFeature> pair_feature_inline(const Eigen::Vector3f& p1,
   if (vn == 0.0f) return std::nullopt;
   v /= vn;
   const Eigen::Vector3f w = ns.cross(v);
-  PairFeature f;
-  f.f2 = v.dot(nt);                          // alpha = v . n_t
-  f.f1 = std::atan2(w.dot(nt), ns.dot(nt));  // theta = atan2(w . n_t, u . n_t)
-  f.f3 = f3;                                 // phi = u . d / |d|
+  PairFrame f;
+  f.theta_y = w.dot(nt);   // theta = atan2(w . n_t, u . n_t)
+  f.theta_x = ns.dot(nt);
+  f.f2 = v.dot(nt);        // alpha = v . n_t
+  f.f3 = f3;               // phi = u . d / |d|
   f.f4 = f4;
   return f;
 }
@@ -66,7 +75,9 @@ inline std::optional<PairFeature> pair_feature_inline(const Eigen::Vector3f& p1,
 
 std::optional<PairFeature> pair_feature(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, const Eigen::Vector3f& p2,
                                         const Eigen::Vector3f& n2) {
-  return pair_feature_inline(p1, n1, p2, n2);
+  const auto f = pair_frame(p1, n1, p2, n2);
+  if (!f) return std::nullopt;
+  return PairFeature{std::atan2(f->theta_y, f->theta_x), f->f2, f->f3, f->f4};
 }
 
 namespace {
@@ -177,9 +188,10 @@ void spfh_histograms(const NeighbourRows& nr, const std::vector<Eigen::Vector3f>
       if (j == i || !normals.valid(j)) continue;
       const std::int32_t rj = nr.row_of[j];
       if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
-      const auto f = pair_feature_inline(pts[i], nrm[i], pts[j], nrm[j]);
+      const auto f = pair_frame(pts[i], nrm[i], pts[j], nrm[j]);
       if (!f) continue;
-      const std::size_t b1 = static_cast<std::size_t>(clamp_bin((f->f1 + kPiF) / (2.0f * kPiF)));
+      // f1 = theta in [-pi, pi]: the bin of its atan2, the library's bin without the library call (angle_bin.hpp).
+      const std::size_t b1 = static_cast<std::size_t>(atan2_bin(f->theta_y, f->theta_x, kFpfhSubBins));
       const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
       const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
       Hist& h = spfh[r];
