@@ -167,38 +167,66 @@ std::size_t PixelGrid::radius(std::uint32_t i, float radius_m, Neighbours& out, 
   return out.size();
 }
 
+namespace {
+
+// The k smallest (squared distance, index) pairs offered, ascending: the first k of a sort of all of them, kept by
+// insertion (k is about 10, the candidates a few dozen).
+class NearestK {
+ public:
+  NearestK(std::vector<std::pair<float, std::uint32_t>>& best, std::size_t k) : best_(best), k_(k) { best_.clear(); }
+  void offer(float d2, std::uint32_t j) {
+    const std::pair<float, std::uint32_t> c(d2, j);
+    if (full()) {
+      if (!(c < best_.back())) return;
+      best_.pop_back();
+    }
+    std::size_t at = best_.size();
+    best_.push_back(c);
+    for (; at > 0 && c < best_[at - 1]; --at) best_[at] = best_[at - 1];
+    best_[at] = c;
+  }
+  bool full() const { return best_.size() == k_; }
+  float last_d2() const { return best_.back().first; }
+
+ private:
+  std::vector<std::pair<float, std::uint32_t>>& best_;
+  std::size_t k_;
+};
+
+}  // namespace
+
 std::size_t PixelGrid::knn(std::uint32_t i, std::size_t k, Neighbours& out) const {
   out.clear();
   if (i >= points_.size() || k == 0) return 0;
   k = std::min(k, points_.size());
-  thread_local std::vector<std::pair<float, std::uint32_t>> found;
+  thread_local std::vector<std::pair<float, std::uint32_t>> best;
+  NearestK nearest(best, k);
   const Eigen::Vector3f q = points_[i];
+  const auto offer = [&](std::uint32_t j) { nearest.offer(squared_distance(q, points_[j]), j); };
   // Start with a window of about k cells, then grow it by rings until it holds every point as near
   // as the k-th.
   const int start = std::max(1, static_cast<int>(std::ceil(0.5 * std::sqrt(static_cast<double>(k)))));
   cv::Point half(start, start), visited(-1, -1);
-  found.clear();
   for (;;) {
-    visit_window(i, half, visited, [&](std::uint32_t j) { found.emplace_back(squared_distance(q, points_[j]), j); });
+    visit_window(i, half, visited, offer);
     visited = half;
     const bool whole = half.x >= cols_ && half.y >= rows_;
-    if (found.size() >= k || whole) {
-      const std::size_t kk = std::min(k, found.size());
-      std::nth_element(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kk - 1), found.end());
-      if (whole) break;
+    if (whole) break;
+    if (nearest.full()) {
       // Every point at most as far as the k-th lies in the disc of its distance: add the disc's
       // cells outside the window.
-      const double reach = reach_px(std::sqrt(found[kk - 1].first) * (1.0f + 1e-6f));
-      if (gap_px(half.x + 1) <= reach || gap_px(half.y + 1) <= reach) {
-        visit_disc(i, reach, half, [&](std::uint32_t j) { found.emplace_back(squared_distance(q, points_[j]), j); });
-        std::nth_element(found.begin(), found.begin() + static_cast<std::ptrdiff_t>(kk - 1), found.end());
-      }
+      const double reach = reach_px(std::sqrt(nearest.last_d2()) * (1.0f + 1e-6f));
+      if (gap_px(half.x + 1) <= reach || gap_px(half.y + 1) <= reach) visit_disc(i, reach, half, offer);
       break;
-    } else {
-      half = cv::Point(std::min(2 * half.x, cols_), std::min(2 * half.y, rows_));
     }
+    half = cv::Point(std::min(2 * half.x, cols_), std::min(2 * half.y, rows_));
   }
-  sorted_into(found, k, out);
+  out.indices.resize(best.size());
+  out.squared_distances_m2.resize(best.size());
+  for (std::size_t m = 0; m < best.size(); ++m) {
+    out.squared_distances_m2[m] = best[m].first;
+    out.indices[m] = best[m].second;
+  }
   return out.size();
 }
 
