@@ -168,6 +168,68 @@ void neighbour_rows(const Search& search, const geometry::Normals& normals, cons
   }
 }
 
+/// The pairs of one point p1 (normal n1) with some of its neighbours, in structure-of-arrays form so that the
+/// pair loop has no branch and the compiler can vectorise it: the neighbours' points and normals in, pair_frame's
+/// results out (the same float operations, Eigen's order of a 3-vector sum: e0 + (e1 + e2)).
+struct PairBatch {
+  std::vector<float> x, y, z, nx, ny, nz;          ///< p2 and n2 of each pair
+  std::vector<float> theta_y, theta_x, f2, f3;     ///< theta = atan2(theta_y, theta_x), alpha, phi
+  std::vector<std::int32_t> defined;               ///< 0 where pair_frame gives std::nullopt
+  std::vector<std::int32_t> row;                   ///< the neighbour's row, -1 for none
+  std::size_t size = 0;
+
+  void clear() { size = 0; }
+  void push(const Eigen::Vector3f& p, const Eigen::Vector3f& n, std::int32_t r) {
+    if (size == x.size()) {
+      const std::size_t grown = std::max<std::size_t>(64, 2 * size);
+      for (auto* v : {&x, &y, &z, &nx, &ny, &nz, &theta_y, &theta_x, &f2, &f3}) v->resize(grown);
+      defined.resize(grown);
+      row.resize(grown);
+    }
+    x[size] = p.x(), y[size] = p.y(), z[size] = p.z();
+    nx[size] = n.x(), ny[size] = n.y(), nz[size] = n.z();
+    row[size++] = r;
+  }
+};
+
+inline float dot3(float ax, float ay, float az, float bx, float by, float bz) { return ax * bx + (ay * by + az * bz); }
+
+struct PairIn {
+  const float *__restrict x, *__restrict y, *__restrict z, *__restrict nx, *__restrict ny, *__restrict nz;
+};
+struct PairOut {
+  float *__restrict theta_y, *__restrict theta_x, *__restrict f2, *__restrict f3;
+  std::int32_t* __restrict defined;
+};
+
+/// pair_frame(p1, n1, p2_k, n2_k) for k < m, written out without branches.
+void pair_frames(const Eigen::Vector3f& p1, const Eigen::Vector3f& n1, std::size_t m, PairIn in, PairOut out) {
+  const float px = p1.x(), py = p1.y(), pz = p1.z(), n1x = n1.x(), n1y = n1.y(), n1z = n1.z();
+  for (std::size_t k = 0; k < m; ++k) {
+    const float dx0 = in.x[k] - px, dy0 = in.y[k] - py, dz0 = in.z[k] - pz;
+    const float f4 = std::sqrt(dot3(dx0, dy0, dz0, dx0, dy0, dz0));
+    const float n2x = in.nx[k], n2y = in.ny[k], n2z = in.nz[k];
+    const float a1 = dot3(n1x, n1y, n1z, dx0, dy0, dz0) / f4, a2 = dot3(n2x, n2y, n2z, dx0, dy0, dz0) / f4;
+    // The source is the point whose normal makes the smaller angle with d (PCL's computePairFeatures).
+    const bool swap = std::fabs(a1) < std::fabs(a2);
+    const float sx = swap ? n2x : n1x, sy = swap ? n2y : n1y, sz = swap ? n2z : n1z;  // u = n_s
+    const float tx = swap ? n1x : n2x, ty = swap ? n1y : n2y, tz = swap ? n1z : n2z;  // n_t
+    const float dx = swap ? -dx0 : dx0, dy = swap ? -dy0 : dy0, dz = swap ? -dz0 : dz0;
+    out.f3[k] = swap ? -a2 : a1;  // phi = u . d / |d|
+    // v = d x u / |d x u|, w = u x v
+    float vx = dy * sz - dz * sy, vy = dz * sx - dx * sz, vz = dx * sy - dy * sx;
+    const float vn = std::sqrt(dot3(vx, vy, vz, vx, vy, vz));
+    vx = vx / vn;
+    vy = vy / vn;
+    vz = vz / vn;
+    const float wx = sy * vz - sz * vy, wy = sz * vx - sx * vz, wz = sx * vy - sy * vx;
+    out.f2[k] = dot3(vx, vy, vz, tx, ty, tz);       // alpha = v . n_t
+    out.theta_y[k] = dot3(wx, wy, wz, tx, ty, tz);  // theta = atan2(w . n_t, u . n_t)
+    out.theta_x[k] = dot3(sx, sy, sz, tx, ty, tz);
+    out.defined[k] = (f4 != 0.0f && vn != 0.0f) ? 1 : 0;
+  }
+}
+
 /// SPFH of every row. PCL's computePointSPFHSignature: each defined pair adds 100 / (neighbours - 1) to one bin per
 /// feature; f1 in [-pi, pi], f2 and f3 in [-1, 1]. Without a neighbour cap the radius relation is symmetric (the same
 /// float distance both ways), and a pair's feature does not depend on its order, so each pair of rows is computed
@@ -178,28 +240,35 @@ void spfh_histograms(const NeighbourRows& nr, const std::vector<Eigen::Vector3f>
   const std::size_t rows_total = nr.row_point.size();
   spfh.resize(rows_total);
   for (Hist& h : spfh) h.fill(0.0f);
+  PairBatch batch;
   for (std::size_t r = 0; r < rows_total; ++r) {
     const std::uint32_t i = nr.row_point[r];
     const std::size_t count = nr.count(r);
     if (count < 2) continue;
     const float incr = 100.0f / static_cast<float>(count - 1);
+    batch.clear();
     for (std::size_t k = nr.row_begin[r]; k < nr.row_begin[r + 1]; ++k) {
       const std::uint32_t j = nr.nb_index[k];
       if (j == i || !normals.valid(j)) continue;
       const std::int32_t rj = nr.row_of[j];
       if (symmetric && rj >= 0 && j < i) continue;  // done from j's row
-      const auto f = pair_frame(pts[i], nrm[i], pts[j], nrm[j]);
-      if (!f) continue;
+      batch.push(pts[j], nrm[j], symmetric ? rj : -1);
+    }
+    pair_frames(pts[i], nrm[i], batch.size,
+                {batch.x.data(), batch.y.data(), batch.z.data(), batch.nx.data(), batch.ny.data(), batch.nz.data()},
+                {batch.theta_y.data(), batch.theta_x.data(), batch.f2.data(), batch.f3.data(), batch.defined.data()});
+    Hist& h = spfh[r];
+    for (std::size_t m = 0; m < batch.size; ++m) {
+      if (!batch.defined[m]) continue;
       // f1 = theta in [-pi, pi]: the bin of its atan2, the library's bin without the library call (angle_bin.hpp).
-      const std::size_t b1 = static_cast<std::size_t>(atan2_bin(f->theta_y, f->theta_x, kFpfhSubBins));
-      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((f->f2 + 1.0f) * 0.5f));
-      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((f->f3 + 1.0f) * 0.5f));
-      Hist& h = spfh[r];
+      const std::size_t b1 = static_cast<std::size_t>(atan2_bin(batch.theta_y[m], batch.theta_x[m], kFpfhSubBins));
+      const std::size_t b2 = static_cast<std::size_t>(kFpfhSubBins + clamp_bin((batch.f2[m] + 1.0f) * 0.5f));
+      const std::size_t b3 = static_cast<std::size_t>(2 * kFpfhSubBins + clamp_bin((batch.f3[m] + 1.0f) * 0.5f));
       h[b1] += incr;
       h[b2] += incr;
       h[b3] += incr;
-      if (symmetric && rj >= 0) {
-        const std::size_t rjs = static_cast<std::size_t>(rj);
+      if (batch.row[m] >= 0) {
+        const std::size_t rjs = static_cast<std::size_t>(batch.row[m]);
         const float incr_j = 100.0f / static_cast<float>(nr.count(rjs) - 1);
         Hist& hj = spfh[rjs];
         hj[b1] += incr_j;
