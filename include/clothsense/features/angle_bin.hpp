@@ -2,7 +2,8 @@
 /// \file angle_bin.hpp
 /// The bin of an angle atan2(y, x) among equal bins of [-pi, pi], found with a polynomial arctangent and exactly
 /// the bin std::atan2's value falls into: the library's atan2 is called only where the polynomial's value lies
-/// within its error bound of a bin edge (a few in 10^4 of FPFH's pairs). Inline: FPFH calls it once per pair.
+/// within its error bound of a bin edge (a band of 2 x 3e-5 rad at each inner edge: about 1e-4 of uniformly spread
+/// angles). Inline: FPFH calls it once per pair.
 
 #include <algorithm>
 #include <cmath>
