@@ -16,6 +16,9 @@ namespace {
 // 128 KB back to the system (mallinfo2().arena shrinks). After keep_large_blocks_in_heap an 8 MB block (a few
 // 640x480 float images) comes from the heap and its memory stays there once freed.
 TEST(KeepLargeBlocksInHeap, An8MbBlockComesFromTheHeapAndStaysAfterFree) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "AddressSanitizer serves malloc from its own allocator: glibc's heap statistics do not see it";
+#endif
   keep_large_blocks_in_heap();
   constexpr std::size_t kBlockBytes = std::size_t{8} << 20;
   const std::size_t mapped_before = mallinfo2().hblkhd;
