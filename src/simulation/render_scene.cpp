@@ -164,7 +164,7 @@ class ImagePool {
   }
 
  private:
-  static constexpr std::size_t kMaxImages = 28;  ///< the 7 images of 4 renders in flight (a stereo + RGB-D capture)
+  static constexpr std::size_t kMaxImages = 32;  ///< the 8 images of 4 renders in flight (a stereo + RGB-D capture)
   std::mutex mutex_;
   std::vector<cv::Mat> images_;
 };
@@ -386,6 +386,7 @@ RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d
     out.barycentric = pool.take(H, W, CV_32FC2);
   }
   if (outputs & kRenderNormal) out.normal_camera = pool.take(H, W, CV_32FC3);
+  if (outputs & kRenderViewCos) out.view_cos = pool.take(H, W, CV_32F);
   return out;
 }
 
@@ -415,6 +416,50 @@ void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& 
   }
 }
 
+/// (a0 b0 + a1 b1) + a2 b2, the order of Eigen's Vector3d::dot.
+inline double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
+  return (a0 * b0 + a1 * b1) + a2 * b2;
+}
+
+/// The plane of every triangle of the frame: n = e1 × e2 of the float corners and c = n · (p0 − o), o the camera
+/// centre, in double precision; a ray o + t·d meets it at t = c / (n · d). `base[k]`: the first face of object k.
+struct FacePlanes {
+  struct Plane {
+    double n[3], c;
+  };
+  std::vector<Plane> planes;
+  std::vector<std::size_t> base;
+};
+
+FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin) {
+  FacePlanes fp;
+  std::size_t total = 0;
+  for (const RenderObject& o : scene.objects) {
+    fp.base.push_back(total);
+    total += o.mesh.faces.size();
+  }
+  fp.planes.resize(total);
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    const core::Mesh& m = scene.objects[k].mesh;
+    FacePlanes::Plane* out = fp.planes.data() + fp.base[k];
+    for (const auto& face : m.faces) {
+      const Eigen::Vector3f &v0 = m.vertices[face[0]], &v1 = m.vertices[face[1]], &v2 = m.vertices[face[2]];
+      double e1[3], e2[3], w[3];
+      for (int c = 0; c < 3; ++c) {
+        e1[c] = static_cast<double>(v1[c]) - static_cast<double>(v0[c]);
+        e2[c] = static_cast<double>(v2[c]) - static_cast<double>(v0[c]);
+        w[c] = static_cast<double>(v0[c]) - origin[c];
+      }
+      FacePlanes::Plane& p = *out++;
+      p.n[0] = e1[1] * e2[2] - e1[2] * e2[1];
+      p.n[1] = e1[2] * e2[0] - e1[0] * e2[2];
+      p.n[2] = e1[0] * e2[1] - e1[1] * e2[0];
+      p.c = dot3(p.n[0], p.n[1], p.n[2], w[0], w[1], w[2]);
+    }
+  }
+  return fp;
+}
+
 /// What every pixel of one render shares.
 struct FrameSetup {
   const RenderScene& scene;
@@ -429,6 +474,7 @@ struct FrameSetup {
   RenderOutputSet outputs;    ///< the images to write
   std::vector<Eigen::Vector3d> ray_x;  ///< R · ((x − cx) / fx, 0, 0) of every column
   std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
+  FacePlanes planes;                   ///< of every triangle, for the depth refinement
 };
 
 /// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
@@ -497,59 +543,22 @@ struct Tile {
   int y(int i) const { return y0 + (i / kTileSide); }
 };
 
-/// (a0 b0 + a1 b1) + a2 b2, the order of Eigen's Vector3d::dot.
-inline double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
-  return (a0 * b0 + a1 * b1) + a2 * b2;
-}
-
-/// Embree's triangle hits refined in double precision (Möller–Trumbore on each hit triangle), so depth and
-/// barycentrics are exact to the float vertex positions, not to Embree's float arithmetic. The lanes' corners are
-/// gathered first, then all lanes run the same arithmetic side by side (lanes without a hit on zeros, det = 0),
-/// then a lane keeps its refined hit where det ≠ 0 and the refined t agrees with Embree's.
-void refine_triangle_hits(const FrameSetup& f, Tile& t) {
-  alignas(16) double p0[3][kLanes], e1[3][kLanes], e2[3][kLanes], d[3][kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    const RayHit& h = t.hit[i];
-    for (int c = 0; c < 3; ++c) d[c][i] = t.d[i][c];
-    if (h.object < 0) {
-      for (int c = 0; c < 3; ++c) p0[c][i] = e1[c][i] = e2[c][i] = 0.0;
-      continue;
-    }
-    const core::Mesh& m = f.scene.objects[h.object].mesh;
-    const auto& face = m.faces[h.triangle];
-    const Eigen::Vector3f &v0 = m.vertices[face[0]], &v1 = m.vertices[face[1]], &v2 = m.vertices[face[2]];
-    for (int c = 0; c < 3; ++c) {
-      p0[c][i] = v0[c];
-      e1[c][i] = static_cast<double>(v1[c]) - static_cast<double>(v0[c]);
-      e2[c][i] = static_cast<double>(v2[c]) - static_cast<double>(v0[c]);
-    }
-  }
-  alignas(16) double det[kLanes], u[kLanes], v[kLanes], tr[kLanes];
-  const double ox = f.origin.x(), oy = f.origin.y(), oz = f.origin.z();
-  for (int i = 0; i < kLanes; ++i) {
-    const double pv0 = d[1][i] * e2[2][i] - d[2][i] * e2[1][i], pv1 = d[2][i] * e2[0][i] - d[0][i] * e2[2][i],
-                 pv2 = d[0][i] * e2[1][i] - d[1][i] * e2[0][i];  // pv = d × e2
-    det[i] = dot3(e1[0][i], e1[1][i], e1[2][i], pv0, pv1, pv2);
-    const double inv_det = 1.0 / det[i];
-    const double tv0 = ox - p0[0][i], tv1 = oy - p0[1][i], tv2 = oz - p0[2][i];
-    const double qv0 = tv1 * e1[2][i] - tv2 * e1[1][i], qv1 = tv2 * e1[0][i] - tv0 * e1[2][i],
-                 qv2 = tv0 * e1[1][i] - tv1 * e1[0][i];  // qv = tv × e1
-    u[i] = dot3(tv0, tv1, tv2, pv0, pv1, pv2) * inv_det;
-    v[i] = dot3(d[0][i], d[1][i], d[2][i], qv0, qv1, qv2) * inv_det;
-    tr[i] = dot3(e2[0][i], e2[1][i], e2[2][i], qv0, qv1, qv2) * inv_det;
-  }
+/// Embree's triangle depths refined in double precision on the hit triangle's plane (FacePlanes), so depth is exact
+/// to the float vertex positions, not to Embree's float arithmetic; the barycentrics stay Embree's (float). A lane
+/// keeps the refined depth where n · d ≠ 0 and it agrees with Embree's.
+void refine_triangle_depths(const FrameSetup& f, Tile& t) {
   for (int i = 0; i < kLanes; ++i) {
     RayHit& h = t.hit[i];
-    if (h.object < 0 || !(std::abs(det[i]) > 1e-300)) continue;
-    if (tr[i] > 0 && std::abs(tr[i] - h.t) < 1e-3 * std::max(1.0, h.t)) {
-      h.t = tr[i];
-      h.u = u[i];
-      h.v = v[i];
-    }
+    if (h.object < 0) continue;
+    const FacePlanes::Plane& p = f.planes.planes[f.planes.base[h.object] + h.triangle];
+    const double nd = dot3(p.n[0], p.n[1], p.n[2], t.d[i].x(), t.d[i].y(), t.d[i].z());
+    if (!(std::abs(nd) > 1e-300)) continue;
+    const double tr = p.c / nd;
+    if (tr > 0 && std::abs(tr - h.t) < 1e-3 * std::max(1.0, h.t)) h.t = tr;
   }
 }
 
-/// The packet's rays cast by Embree, the hits refined in double precision, then capsules in front of them.
+/// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
   RTCRayHit16 rh;
@@ -585,7 +594,7 @@ void cast_tile(const FrameSetup& f, Tile& t) {
     h.u = rh.hit.u[i];
     h.v = rh.hit.v[i];
   }
-  refine_triangle_hits(f, t);
+  refine_triangle_depths(f, t);
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
       if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
@@ -595,7 +604,7 @@ void cast_tile(const FrameSetup& f, Tile& t) {
 struct PixelWriter {
   const FrameSetup& f;
   RenderOutput& out;
-  bool color, depth, mask, hits, normal;
+  bool color, depth, mask, hits, normal, view;
   Eigen::Matrix3f Rt;  ///< world to camera rotation
   float ambient, diffuse;
   int n_objects;
@@ -608,6 +617,7 @@ struct PixelWriter {
         mask((frame.outputs & kRenderMask) != 0),
         hits((frame.outputs & kRenderHits) != 0),
         normal((frame.outputs & kRenderNormal) != 0),
+        view((frame.outputs & kRenderViewCos) != 0),
         Rt(frame.R.transpose().cast<float>()),
         ambient(static_cast<float>(frame.scene.light.ambient)),
         diffuse(static_cast<float>(frame.scene.light.diffuse)),
@@ -623,11 +633,12 @@ struct PixelWriter {
       out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
     }
     if (normal) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
+    if (view) out.view_cos.ptr<float>(y)[x] = 0.0f;
   }
 
-  /// `n`: the hit's unit normal facing the camera (read only for colour and normals);
-  /// colour = albedo · (ambient + diffuse · max(0, n·l)).
-  void hit(const RayHit& h, const Eigen::Vector3f& n, const cv::Vec3f& albedo, int x, int y) const {
+  /// `n`: the hit's unit normal facing the camera (read only for colour and normals), `view_cos` its cos θ with the
+  /// viewing ray; colour = albedo · (ambient + diffuse · max(0, n·l)).
+  void hit(const RayHit& h, const Eigen::Vector3f& n, float view_cos, const cv::Vec3f& albedo, int x, int y) const {
     if (color) {
       const float shade = ambient + diffuse * std::max(0.0f, n.dot(f.to_light));
       cv::Vec3b col;
@@ -638,6 +649,7 @@ struct PixelWriter {
       const Eigen::Vector3f n_cam = Rt * n;
       out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
     }
+    if (view) out.view_cos.ptr<float>(y)[x] = view_cos;
     if (depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(h.t);
     if (mask)
       out.mask.ptr<std::uint8_t>(y)[x] =
@@ -671,7 +683,7 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   t.y0 = y0;
   cast_tile(f, t);
   // Surface normals and albedos in stages over all lanes: normals, texel quads, texel blends, unit normals.
-  const bool need_normal = write.color || write.normal;
+  const bool need_normal = write.color || write.normal || write.view;
   alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
   cv::Vec3f albedo[kLanes];
   TexelQuad quad[kLanes];
@@ -695,8 +707,11 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
       continue;
     }
     Eigen::Vector3f n(nx[i], ny[i], nz[i]);
-    if (n.dot(t.d[i].cast<float>()) > 0) n = -n;  // two-sided: the normal faces the camera
-    write.hit(t.hit[i], n, albedo[i], t.x(i), t.y(i));
+    const Eigen::Vector3f d = t.d[i].cast<float>();
+    const float n_dot_d = n.dot(d);
+    if (n_dot_d > 0) n = -n;  // two-sided: the normal faces the camera
+    const float view_cos = write.view ? std::min(1.0f, std::abs(n_dot_d) / d.norm()) : 0.0f;
+    write.hit(t.hit[i], n, view_cos, albedo[i], t.x(i), t.y(i));
   }
 }
 
@@ -731,7 +746,8 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   FrameSetup f{scene,
                camera,
                rtc_scene.get(),
-               object_shading(scene, options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal)) != 0,
+               object_shading(scene,
+                              options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0,
                               (outputs & kRenderColor) != 0, camera, impl_->half_textures),
                {},
                T_world_camera.linear(),
@@ -740,9 +756,11 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                options_.smooth_normals,
                outputs,
                {},
+               {},
                {}};
   for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
   for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
+  f.planes = face_planes(scene, f.origin);
   const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
   RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "clothsense/core/error.hpp"
@@ -18,78 +19,68 @@ constexpr double kPi = 3.14159265358979323846;
 // Per-channel image noise: out = saturate(v + σ·z), z ~ N(0, 1), rounded to 8 bits. As v is an integer,
 // round(v + σz) = v + round(σz) (ties have probability zero), so the noise is the discrete "rounded Gaussian"
 //   P(k) = Φ((k + ½) / σ) − Φ((k − ½) / σ),
-// which Walker's alias method [Walker77] samples exactly (probabilities to 2⁻³²) from 32 random bits.
-// Its support is cut at ±K, K ≤ 256, with the tail mass P(|k| ≥ K) put on ±K: for K = 256 that is
-// exact after saturation (v ± 256 leaves [0, 255] for every v), below it the cut tail is < 1e-15.
+// sampled exactly (probabilities to 2⁻³²) by inverting its cumulative distribution: a 32-bit uniform u gives
+// k_j for the first j with u < C_j, C_j = round(2³² · Σ_{i ≤ j} P(k_i)). Its support is cut at ±K, K ≤ 256, with
+// the tail mass P(|k| ≥ K) put on ±K: for K = 256 that is exact after saturation (v ± 256 leaves [0, 255] for
+// every v), below it the cut tail is < 1e-15. A table over u's top 12 bits answers at once in every cell that no
+// C_j falls into (all but at most 2K of the 4096: ~1 % of draws for σ = 3); a cell with a step takes u's other
+// 20 bits from a further draw and finds k among the steps inside the cell.
 class RoundedGaussian {
  public:
   explicit RoundedGaussian(double sigma) {
     const int K = std::min(256, static_cast<int>(std::ceil(8.0 * sigma)) + 1);
     offset_ = -K;
-    const int support = 2 * K + 1;
-    bits_ = 0;
-    while ((1 << bits_) < support) ++bits_;
-    const int n = 1 << bits_;  // power-of-two bin count: the bin is exact in bits_ bits
     auto Phi = [sigma](double k) { return 0.5 * std::erfc(-k / (sigma * std::sqrt(2.0))); };
-    std::vector<double> p(n, 0.0);
-    for (int k = -K; k <= K; ++k) {
-      const double lo = k == -K ? 0.0 : Phi(k - 0.5), hi = k == K ? 1.0 : Phi(k + 0.5);
-      p[k + K] = std::max(0.0, hi - lo);
+    const double scale = 4294967296.0;  // 2³²
+    for (int k = -K; k < K; ++k)  // C_j for j < 2K; the last value takes everything above
+      cdf_.push_back(static_cast<std::uint64_t>(std::min(scale, std::max(0.0, std::round(Phi(k + 0.5) * scale)))));
+    cdf_.push_back(std::uint64_t{1} << 32);
+    cell_.resize(kCells);
+    first_.resize(kCells);
+    for (int c = 0; c < kCells; ++c) {
+      const std::uint64_t lo = std::uint64_t(c) << kRestBits, hi = lo + (std::uint64_t{1} << kRestBits) - 1;
+      first_[c] = static_cast<std::int16_t>(index_of(lo));
+      cell_[c] = index_of(hi) == first_[c] ? static_cast<std::int16_t>(first_[c] + offset_) : kStep;
     }
-    // Vose's construction of the alias table: bin i keeps value i with probability q_i, else alias_i.
-    std::vector<double> q(n);
-    std::vector<int> small, large;
-    for (int i = 0; i < n; ++i) {
-      q[i] = p[i] * n;
-      (q[i] < 1.0 ? small : large).push_back(i);
-    }
-    keep_.assign(n, 0);
-    alias_.assign(n, 0);
-    while (!small.empty() && !large.empty()) {
-      const int s = small.back(), l = large.back();
-      small.pop_back();
-      keep_[s] = threshold(q[s]);
-      alias_[s] = static_cast<std::int16_t>(l);
-      q[l] -= 1.0 - q[s];
-      if (q[l] < 1.0) {
-        large.pop_back();
-        small.push_back(l);
-      }
-    }
-    for (int i : large) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);
-    for (int i : small) keep_[i] = threshold(1.0), alias_[i] = static_cast<std::int16_t>(i);  // rounding leftovers
   }
 
-  /// The table as plain values and pointers, to be held in registers by a sampling loop (its byte stores could
-  /// otherwise alias the vectors' members, so that every sample would read them again).
+  static constexpr int kCellBits = 12, kCells = 1 << kCellBits, kRestBits = 32 - kCellBits;
+  static constexpr std::int16_t kStep = std::numeric_limits<std::int16_t>::min();  ///< a cell with a step of C
+
+  /// The table as plain pointers, to be held in registers by a sampling loop (its byte stores could otherwise
+  /// alias the vectors' members, so that every sample would read them again).
   struct View {
-    const std::uint32_t* keep;
-    const std::int16_t* alias;
-    int shift, offset;
-    std::uint32_t rest_mask;
-    /// round(σ·z) from 32 uniform bits: the top bits pick the bin, the others decide keep or alias.
-    int sample(std::uint32_t r) const {
-      const std::uint32_t bin = r >> shift;
-      return offset + ((r & rest_mask) < keep[bin] ? static_cast<int>(bin) : alias[bin]);
+    const std::int16_t* cell;
+    const std::int16_t* first;
+    const std::uint64_t* cdf;
+    int offset;
+    /// round(σ·z) from a 12-bit cell; `rest` gives the other 20 bits of u where the cell holds a step of C.
+    template <class Rest>
+    int sample(std::uint32_t c, const Rest& rest) const {
+      const int k = cell[c];
+      if (k != kStep) return k;
+      const std::uint64_t u = (std::uint64_t{c} << kRestBits) | rest();
+      int j = first[c];
+      while (u >= cdf[j]) ++j;
+      return offset + j;
     }
   };
-  View view() const {
-    return {keep_.data(), alias_.data(), 32 - bits_, offset_, (std::uint32_t{1} << (32 - bits_)) - 1};
-  }
+  View view() const { return {cell_.data(), first_.data(), cdf_.data(), offset_}; }
 
  private:
-  std::uint32_t threshold(double q) const {
-    const double scale = static_cast<double>(std::uint64_t{1} << (32 - bits_));
-    return static_cast<std::uint32_t>(std::min(scale, std::max(0.0, std::round(q * scale))));
+  int index_of(std::uint64_t u) const {
+    int j = 0;
+    while (u >= cdf_[j]) ++j;
+    return j;
   }
-  int bits_ = 0, offset_ = 0;
-  std::vector<std::uint32_t> keep_;
-  std::vector<std::int16_t> alias_;
+  int offset_ = 0;
+  std::vector<std::uint64_t> cdf_;
+  std::vector<std::int16_t> cell_, first_;
 };
 
 // Noise streams: one draw from the caller's Rng seeds a frame; row y of the frame has its own
 // generator NoiseRng(derive_seed(frame_seed, y)), so the noise of a row does not depend on the
-// order in which rows are processed.
+// order in which rows are processed. One 64-bit draw gives five 12-bit cells.
 /// dst = src + per-channel noise of σ levels (saturated); dst may be src.
 void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& rng) {
   if (sigma <= 0) {
@@ -100,19 +91,20 @@ void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& 
   const std::uint64_t frame_seed = rng.next_u64();
   const RoundedGaussian table(sigma);
   const RoundedGaussian::View noise = table.view();
+  constexpr int kPerDraw = 64 / RoundedGaussian::kCellBits;
+  constexpr std::uint32_t kCellMask = RoundedGaussian::kCells - 1;
   const int n = src.cols * src.channels();
   for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
+    auto rest = [&row_rng] { return row_rng.next_u64() >> (64 - RoundedGaussian::kRestBits); };
     const std::uint8_t* in = src.ptr<std::uint8_t>(y);
     std::uint8_t* out = dst.ptr<std::uint8_t>(y);
-    int i = 0;
-    for (; i + 1 < n; i += 2) {
-      const std::uint64_t r = row_rng.next_u64();
-      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(r >> 32)));
-      out[i + 1] = cv::saturate_cast<std::uint8_t>(in[i + 1] + noise.sample(static_cast<std::uint32_t>(r)));
+    for (int i0 = 0; i0 < n; i0 += kPerDraw) {
+      std::uint64_t r = row_rng.next_u64();
+      const int i1 = std::min(n, i0 + kPerDraw);
+      for (int i = i0; i < i1; ++i, r >>= RoundedGaussian::kCellBits)
+        out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(r) & kCellMask, rest));
     }
-    if (i < n)
-      out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(row_rng.next_u64() >> 32)));
   }
 }
 
@@ -125,6 +117,7 @@ inline double round_half_away(double v) {
 
 void check_truth_camera(const RenderOutput& truth, const core::Camera& camera, const std::string& where) {
   if (truth.depth_m.empty()) throw Error(where, "the render is empty");
+  if (truth.view_cos.empty()) throw Error(where, "the render has no view_cos image (render with kRenderSensor)");
   if (truth.depth_m.cols != camera.width || truth.depth_m.rows != camera.height)
     throw Error(where, "render " + std::to_string(truth.depth_m.cols) + "x" + std::to_string(truth.depth_m.rows) +
                            " does not match the sensor camera " + std::to_string(camera.width) + "x" +
@@ -150,23 +143,20 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const core::Camera& cam = o.camera;
   const int W = cam.width, H = cam.height;
   const double cos_grazing = std::cos(o.grazing_max_deg * kPi / 180.0);
-  const double cos2_grazing = cos_grazing * cos_grazing;
+  const double per_step = o.quantisation_m > 0 ? 1.0 / o.quantisation_m : 0.0;  // steps per metre
   core::RgbdFrame frame;
   frame.camera = cam;
   frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   const double jump = o.edge_jump_fraction;
-  std::vector<double> ray_x(W);  // (x − cx) / fx of every column, divided once per frame
-  for (int x = 0; x < W; ++x) ray_x[x] = (x - cam.cx) / cam.fx;
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
     const float* zd = y + 1 < H ? z.ptr<float>(y + 1) : nullptr;
-    const cv::Vec3f* nr = truth.normal_camera.ptr<cv::Vec3f>(y);
+    const float* cr = truth.view_cos.ptr<float>(y);
     float* out = frame.depth_m.ptr<float>(y);
     core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
-    const double ry = (y - cam.cy) / cam.fy;
     for (int x = 0; x < W; ++x) {
       const double zt = zr[x];
       if (zt <= 0 || zt < o.min_depth_m || zt > o.max_depth_m) continue;
@@ -176,14 +166,11 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
       if ((x + 1 < W && is_edge(zr[x + 1])) || (x > 0 && is_edge(zr[x - 1])) || (zd && is_edge(zd[x])) ||
           (zu && is_edge(zu[x])))
         continue;
-      // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray, compared squared.
-      const double rx = ray_x[x];
-      const cv::Vec3f& n = nr[x];
-      const double n_dot_r = n[0] * rx + n[1] * ry + n[2];
-      if (n_dot_r * n_dot_r < cos2_grazing * (rx * rx + ry * ry + 1.0)) continue;
+      // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray (the render's view_cos).
+      if (cr[x] < cos_grazing) continue;
       double zm = zt;
       if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
-      if (o.quantisation_m > 0) zm = round_half_away(zm / o.quantisation_m) * o.quantisation_m;
+      if (o.quantisation_m > 0) zm = round_half_away(zm * per_step) * o.quantisation_m;
       if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
       out[x] = static_cast<float>(zm);
     }

@@ -55,6 +55,34 @@ TEST(RenderScene, TiltedPlaneMatchesAnalyticDepth) {
   EXPECT_LT(worst, kDepthTolM);
 }
 
+TEST(RenderScene, ViewCosOfATiltedPlaneIsTheAnalyticAngle) {
+  // Ground truth by construction: on the plane with unit normal n, the ray of pixel (x, y) with direction d meets
+  // the surface at cos θ = |n·d| / |d|, the same at every pixel of the ray's direction.
+  constexpr double kCosTol = 1e-5;  // float normals and float arithmetic
+  const Eigen::Vector3d p0(0.05, -0.02, 0.1);
+  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  sim::RenderScene scene;
+  scene.objects.push_back(plane_object(p0, n, 6.0, 7));
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at({0.3, -1.0, 1.4}, {0.0, 0.0, 0.0});
+  const sim::RenderOutput out = sim::Renderer().render(scene, cam, T, sim::kRenderViewCos | sim::kRenderMask);
+  ASSERT_EQ(out.view_cos.type(), CV_32F);
+  double worst = 0, lo = 1, hi = 0;
+  for (int y = 0; y < cam.height; ++y)
+    for (int x = 0; x < cam.width; ++x) {
+      ASSERT_EQ(out.mask.at<std::uint8_t>(y, x), 7);
+      const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+      const double c = std::abs(n.dot(d)) / d.norm();
+      lo = std::min(lo, c), hi = std::max(hi, c);
+      worst = std::max(worst, std::abs(out.view_cos.at<float>(y, x) - c));
+    }
+  EXPECT_LT(worst, kCosTol);
+  EXPECT_GT(hi - lo, 0.1);  // the angle varies over the image: the oracle is not one constant
+  // Nothing hit: 0.
+  const sim::RenderOutput empty = sim::Renderer().render(sim::RenderScene{}, cam, T, sim::kRenderViewCos);
+  EXPECT_EQ(cv::countNonZero(empty.view_cos), 0);
+}
+
 TEST(RenderScene, EveryMaskedPixelReprojectsToItself) {
   constexpr double kReprojTolPx = 1e-3;  // barycentrics stored as float
   sim::RenderScene scene;
@@ -176,6 +204,7 @@ void expect_same_render(const sim::RenderOutput& a, const sim::RenderOutput& b) 
   EXPECT_TRUE(same_bytes(a.triangle, b.triangle));
   EXPECT_TRUE(same_bytes(a.barycentric, b.barycentric));
   EXPECT_TRUE(same_bytes(a.normal_camera, b.normal_camera));
+  EXPECT_TRUE(same_bytes(a.view_cos, b.view_cos));
 }
 
 // Distance from the ray o + s·d̂ (s ≥ 0) to the segment [a, b]: the minimum over the segment of the
@@ -312,7 +341,7 @@ TEST(RenderScene, AnOutputSubsetWritesThoseImagesByteForByteAndLeavesTheOthersEm
   const sim::RenderOutput all = renderer.render(scene, cam, T);
   const sim::RenderOutputSet sets[] = {sim::kRenderColor,  sim::kRenderDepth,  sim::kRenderMask,
                                        sim::kRenderHits,   sim::kRenderNormal, sim::kRenderSensor,
-                                       sim::kRenderDepth | sim::kRenderHits};
+                                       sim::kRenderViewCos, sim::kRenderDepth | sim::kRenderHits};
   for (const sim::RenderOutputSet s : sets) {
     SCOPED_TRACE("output set " + std::to_string(s));
     const sim::RenderOutput out = renderer.render(scene, cam, T, s);
@@ -330,6 +359,7 @@ TEST(RenderScene, AnOutputSubsetWritesThoseImagesByteForByteAndLeavesTheOthersEm
     check(out.triangle, all.triangle, sim::kRenderHits);
     check(out.barycentric, all.barycentric, sim::kRenderHits);
     check(out.normal_camera, all.normal_camera, sim::kRenderNormal);
+    check(out.view_cos, all.view_cos, sim::kRenderViewCos);
   }
   // Without hit images there is no surface point to look up; with them it is the full render's.
   const sim::RenderOutput no_hits = renderer.render(scene, cam, T, sim::kRenderSensor);

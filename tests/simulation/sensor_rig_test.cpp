@@ -150,7 +150,8 @@ TEST(SensorRig, SensorOnlyTruthGivesTheSameSensorBytesWithoutHitImages) {
   EXPECT_FALSE(a.rgbd.truth.object.empty());
   EXPECT_TRUE(b.rgbd.truth.object.empty());
   EXPECT_TRUE(b.rgbd.truth.barycentric.empty());
-  EXPECT_FALSE(b.rgbd.truth.normal_camera.empty());
+  EXPECT_TRUE(b.rgbd.truth.normal_camera.empty());
+  EXPECT_FALSE(b.rgbd.truth.view_cos.empty());
   sim::WorldCameraOptions bad;
   bad.truth_outputs = 1u << 7;
   EXPECT_THROW(sim::WorldCameras{bad}, cs::Error);

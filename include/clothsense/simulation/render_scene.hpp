@@ -85,9 +85,11 @@ inline constexpr RenderOutputSet kRenderDepth = 1u << 1;   ///< `depth_m`
 inline constexpr RenderOutputSet kRenderMask = 1u << 2;    ///< `mask`
 inline constexpr RenderOutputSet kRenderHits = 1u << 3;    ///< `object`, `triangle`, `barycentric` (ground-truth lookups)
 inline constexpr RenderOutputSet kRenderNormal = 1u << 4;  ///< `normal_camera`
-inline constexpr RenderOutputSet kRenderAll = kRenderColor | kRenderDepth | kRenderMask | kRenderHits | kRenderNormal;
-/// What a depth sensor model needs (kinect_frame reads depth and normals; captures return colour and mask).
-inline constexpr RenderOutputSet kRenderSensor = kRenderColor | kRenderDepth | kRenderMask | kRenderNormal;
+inline constexpr RenderOutputSet kRenderViewCos = 1u << 5;  ///< `view_cos`
+inline constexpr RenderOutputSet kRenderAll =
+    kRenderColor | kRenderDepth | kRenderMask | kRenderHits | kRenderNormal | kRenderViewCos;
+/// What a depth sensor model needs (kinect_frame reads depth and the viewing angle; captures return colour and mask).
+inline constexpr RenderOutputSet kRenderSensor = kRenderColor | kRenderDepth | kRenderMask | kRenderViewCos;
 
 /// Everything one cast gives, all images of the camera's size (those of a render's RenderOutputSet; the
 /// others empty).
@@ -102,6 +104,10 @@ struct RenderOutput {
   cv::Mat triangle;       ///< CV_32S face index into the object's mesh; -1 for capsules and no hit
   cv::Mat barycentric;    ///< CV_32FC2 (u, v): hit = (1 - u - v)·p0 + u·p1 + v·p2 of the face
   cv::Mat normal_camera;  ///< CV_32FC3 unit surface normal in the camera frame, facing the camera
+  /// CV_32F cos θ = |n · d| / |d| of the angle θ between the viewing ray d and the surface normal n (the one that
+  /// normal_camera holds, in float arithmetic), in [0, 1]; 0 = no hit. A depth sensor's grazing-angle holes need
+  /// only this (4 bytes a pixel instead of the normal's 12).
+  cv::Mat view_cos;
 };
 
 /// Owns the Embree device. Rendering is const and may be called from several threads.
