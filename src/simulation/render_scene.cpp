@@ -59,7 +59,19 @@ struct TexelQuad {
   bool wide = false;                 ///< a texel may be read as 4 bytes (the 4th lies inside the image)
 };
 
-TexelQuad texel_quad(const cv::Mat& tex, float u, float v) {
+/// A CV_8UC3 texture as plain values (no cv::Mat header to read per texel): rows, columns, first row, row step and
+/// the end of its data.
+struct TextureView {
+  const std::uint8_t* data = nullptr;
+  const std::uint8_t* end = nullptr;
+  std::size_t step = 0;
+  int rows = 0, cols = 0;
+  TextureView() = default;
+  explicit TextureView(const cv::Mat& tex)
+      : data(tex.data), end(tex.dataend), step(tex.step[0]), rows(tex.rows), cols(tex.cols) {}
+};
+
+TexelQuad texel_quad(const TextureView& tex, float u, float v) {
   // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
   const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
   const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
@@ -68,13 +80,13 @@ TexelQuad texel_quad(const cv::Mat& tex, float u, float v) {
   const int y0 = std::clamp(static_cast<int>(y), 0, tex.rows - 1);
   const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
   TexelQuad q;
-  q.r0 = tex.ptr<std::uint8_t>(y0);
-  q.r1 = tex.ptr<std::uint8_t>(y1);
+  q.r0 = tex.data + tex.step * y0;
+  q.r1 = tex.data + tex.step * y1;
   q.b0 = 3 * x0;
   q.b1 = 3 * x1;
   q.ax = std::clamp(x - x0, 0.0f, 1.0f);
   q.ay = std::clamp(y - y0, 0.0f, 1.0f);
-  q.wide = q.r1 + q.b1 + 4 <= tex.dataend;
+  q.wide = q.r1 + q.b1 + 4 <= tex.end;
   return q;
 }
 
@@ -298,6 +310,7 @@ struct ObjectShading {
   bool textured = false;
   bool vertex_colors = false;
   cv::Mat half_texture;  ///< the texture's half level (empty: always the full texture)
+  TextureView full_view, half_view;  ///< the texture and its half level
   /// Hits at least this deep (unit-z ray parameter) read the half level: there a pixel spans ≥ √2 full texels
   /// (texture level of detail ≥ ½, the nearer level), from the object's mean texel size on the surface.
   double half_from_depth = kInf;
@@ -324,6 +337,8 @@ std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth,
     shading[i].textured = !scene.objects[i].texture.empty();
     if (color && shading[i].textured) {
       shading[i].half_texture = half_textures.half_of(scene.objects[i].texture);
+      shading[i].full_view = TextureView(scene.objects[i].texture);
+      shading[i].half_view = TextureView(shading[i].half_texture);
       const double texel = texel_size_m(m, scene.objects[i].texture);
       if (!shading[i].half_texture.empty() && texel > 0)
         shading[i].half_from_depth = std::sqrt(2.0) * texel * std::min(cam.fx, cam.fy);
@@ -483,10 +498,11 @@ inline Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
   return (f.ray_x[x] + f.ray_y[y]) + f.R.col(2);
 }
 
-/// The surface normal at a hit, not normalised and not yet facing the camera.
-Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& p) {
+/// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
+Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
-  if (hit.object >= n_objects) return capsule_normal(p, f.scene.capsules[hit.object - n_objects]).cast<float>();
+  if (hit.object >= n_objects)
+    return capsule_normal(f.origin + hit.t * d, f.scene.capsules[hit.object - n_objects]).cast<float>();
   const core::Mesh& m = f.scene.objects[hit.object].mesh;
   const auto& face = m.faces[hit.triangle];
   if (!f.smooth_normals)
@@ -514,7 +530,7 @@ bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, T
   const ObjectShading& sh = f.shading[hit.object];
   if (sh.textured) {
     const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    quad = texel_quad(hit.t >= sh.half_from_depth ? sh.half_texture : o.texture, uv.x(), uv.y());
+    quad = texel_quad(hit.t >= sh.half_from_depth ? sh.half_view : sh.full_view, uv.x(), uv.y());
     return false;
   }
   if (f.shading[hit.object].vertex_colors) {
@@ -691,7 +707,7 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   for (int i = 0; i < kLanes; ++i) {
     const RayHit& h = t.hit[i];
     const Eigen::Vector3f n =
-        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, f.origin + h.t * t.d[i]);
+        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
     nx[i] = n.x(), ny[i] = n.y(), nz[i] = n.z();
     textured[i] = false;
     albedo[i] = cv::Vec3f(0, 0, 0);

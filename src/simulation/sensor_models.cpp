@@ -124,6 +124,28 @@ void check_truth_camera(const RenderOutput& truth, const core::Camera& camera, c
                            std::to_string(camera.height));
 }
 
+/// readable[x] = 1 where the true depth of pixel x of a row gives a reading, 0 where it is a hole: nothing hit,
+/// out of range, a depth discontinuity (the projector's pattern is lost on edges: a 4-neighbour that hit nothing
+/// or whose depth differs by more than edge_jump_fraction · z) or a grazing angle (cos θ = |n · r| / |r| below
+/// cos θ_max, r the viewing ray: the render's view_cos). `up`, `down`: the neighbouring rows, or the row itself at
+/// the image border (a pixel is no edge to itself). Without branches, so that the compiler can vectorise it.
+void readable_pixels(const float* row, const float* up, const float* down, const float* view_cos, int W,
+                     const KinectOptions& o, std::uint8_t* readable) {
+  const double jump = o.edge_jump_fraction, lo = o.min_depth_m, hi = o.max_depth_m;
+  const float cos_grazing = static_cast<float>(std::cos(o.grazing_max_deg * kPi / 180.0));
+  auto check = [&](int x, double left, double right) {
+    const double zt = row[x];
+    auto is_edge = [&](double zn) { return (zn <= 0) | (std::abs(zn - zt) > jump * zt); };
+    const bool hole = (zt <= 0) | (zt < lo) | (zt > hi) | is_edge(left) | is_edge(right) | is_edge(up[x]) |
+                      is_edge(down[x]) | (view_cos[x] < cos_grazing);
+    readable[x] = !hole;
+  };
+  if (W == 1) return check(0, row[0], row[0]);
+  check(0, row[0], row[1]);
+  for (int x = 1; x + 1 < W; ++x) check(x, row[x - 1], row[x + 1]);
+  check(W - 1, row[W - 2], row[W - 1]);
+}
+
 }  // namespace
 
 std::optional<std::string> KinectOptions::validate() const {
@@ -142,32 +164,22 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   check_truth_camera(truth, o.camera, "kinect_frame");
   const core::Camera& cam = o.camera;
   const int W = cam.width, H = cam.height;
-  const double cos_grazing = std::cos(o.grazing_max_deg * kPi / 180.0);
   const double per_step = o.quantisation_m > 0 ? 1.0 / o.quantisation_m : 0.0;  // steps per metre
   core::RgbdFrame frame;
   frame.camera = cam;
   frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
-  const double jump = o.edge_jump_fraction;
+  std::vector<std::uint8_t> readable(W);
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
-    const float* zu = y > 0 ? z.ptr<float>(y - 1) : nullptr;
-    const float* zd = y + 1 < H ? z.ptr<float>(y + 1) : nullptr;
-    const float* cr = truth.view_cos.ptr<float>(y);
+    readable_pixels(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
+                    truth.view_cos.ptr<float>(y), W, o, readable.data());
     float* out = frame.depth_m.ptr<float>(y);
     core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
     for (int x = 0; x < W; ++x) {
+      if (!readable[x]) continue;
       const double zt = zr[x];
-      if (zt <= 0 || zt < o.min_depth_m || zt > o.max_depth_m) continue;
-      // Holes at depth discontinuities: the projector's pattern is lost on edges (a 4-neighbour
-      // that hit nothing or whose depth differs by more than edge_jump_fraction · z).
-      auto is_edge = [&](double zn) { return zn <= 0 || std::abs(zn - zt) > jump * zt; };
-      if ((x + 1 < W && is_edge(zr[x + 1])) || (x > 0 && is_edge(zr[x - 1])) || (zd && is_edge(zd[x])) ||
-          (zu && is_edge(zu[x])))
-        continue;
-      // Holes at grazing angles: cos θ = |n · r| / |r| < cos θ_max, r the viewing ray (the render's view_cos).
-      if (cr[x] < cos_grazing) continue;
       double zm = zt;
       if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
       if (o.quantisation_m > 0) zm = round_half_away(zm * per_step) * o.quantisation_m;
