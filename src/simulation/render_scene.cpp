@@ -693,6 +693,27 @@ void normalise_lanes(float* nx, float* ny, float* nz) {
   }
 }
 
+/// n · d and cos θ = min(1, |n · d| / |d|) of every lane, four lanes at a time (SSE), for the unit normals n and
+/// the lanes' ray directions d in float.
+void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
+                      float* view_cos) {
+  alignas(16) float dx[kLanes], dy[kLanes], dz[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    dx[i] = static_cast<float>(t.d[i].x());
+    dy[i] = static_cast<float>(t.d[i].y());
+    dz[i] = static_cast<float>(t.d[i].z());
+  }
+  const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
+  for (int i = 0; i < kLanes; i += 4) {
+    const __m128 x = _mm_load_ps(dx + i), y = _mm_load_ps(dy + i), z = _mm_load_ps(dz + i);
+    const __m128 dot = _mm_add_ps(_mm_add_ps(_mm_mul_ps(_mm_loadu_ps(nx + i), x), _mm_mul_ps(_mm_loadu_ps(ny + i), y)),
+                                  _mm_mul_ps(_mm_loadu_ps(nz + i), z));
+    const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
+    _mm_store_ps(n_dot_d + i, dot);
+    _mm_store_ps(view_cos + i, _mm_min_ps(one, _mm_div_ps(_mm_andnot_ps(sign, dot), len)));
+  }
+}
+
 void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) {
   Tile t;
   t.x0 = x0;
@@ -716,6 +737,8 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   for (int i = 0; i < kLanes; ++i)
     if (textured[i]) albedo[i] = blend_texels(quad[i]);
   normalise_lanes(nx, ny, nz);
+  alignas(16) float n_dot_d[kLanes], view_cos[kLanes];
+  view_angle_lanes(t, nx, ny, nz, n_dot_d, view_cos);
   for (int i = 0; i < kLanes; ++i) {
     if (!t.valid[i]) continue;
     if (t.hit[i].object < 0) {
@@ -723,11 +746,8 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
       continue;
     }
     Eigen::Vector3f n(nx[i], ny[i], nz[i]);
-    const Eigen::Vector3f d = t.d[i].cast<float>();
-    const float n_dot_d = n.dot(d);
-    if (n_dot_d > 0) n = -n;  // two-sided: the normal faces the camera
-    const float view_cos = write.view ? std::min(1.0f, std::abs(n_dot_d) / d.norm()) : 0.0f;
-    write.hit(t.hit[i], n, view_cos, albedo[i], t.x(i), t.y(i));
+    if (n_dot_d[i] > 0) n = -n;  // two-sided: the normal faces the camera
+    write.hit(t.hit[i], n, view_cos[i], albedo[i], t.x(i), t.y(i));
   }
 }
 
