@@ -2,6 +2,8 @@
 
 #include "clothsense/simulation/sensor_models.hpp"
 
+#include <emmintrin.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -78,6 +80,19 @@ class RoundedGaussian {
   std::vector<std::int16_t> cell_, first_;
 };
 
+/// out[i] = saturate(in[i] + k[i]) to [0, 255], |k| ≤ 256: eight values at a time in 16 bits (SSE2), where packing
+/// to unsigned bytes saturates exactly as cv::saturate_cast does.
+void add_saturated(const std::uint8_t* in, const std::int16_t* k, int n, std::uint8_t* out) {
+  const __m128i zero = _mm_setzero_si128();
+  int i = 0;
+  for (; i + 8 <= n; i += 8) {
+    const __m128i v = _mm_unpacklo_epi8(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(in + i)), zero);
+    const __m128i sum = _mm_add_epi16(v, _mm_loadu_si128(reinterpret_cast<const __m128i*>(k + i)));
+    _mm_storel_epi64(reinterpret_cast<__m128i*>(out + i), _mm_packus_epi16(sum, sum));
+  }
+  for (; i < n; ++i) out[i] = cv::saturate_cast<std::uint8_t>(in[i] + k[i]);
+}
+
 // Noise streams: one draw from the caller's Rng seeds a frame; row y of the frame has its own
 // generator NoiseRng(derive_seed(frame_seed, y)), so the noise of a row does not depend on the
 // order in which rows are processed. One 64-bit draw gives five 12-bit cells.
@@ -94,17 +109,17 @@ void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& 
   constexpr int kPerDraw = 64 / RoundedGaussian::kCellBits;
   constexpr std::uint32_t kCellMask = RoundedGaussian::kCells - 1;
   const int n = src.cols * src.channels();
+  std::vector<std::int16_t> k(n);  // a row's noise, drawn first, then added eight channels at a time
   for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
     auto rest = [&row_rng] { return row_rng.next_u64() >> (64 - RoundedGaussian::kRestBits); };
-    const std::uint8_t* in = src.ptr<std::uint8_t>(y);
-    std::uint8_t* out = dst.ptr<std::uint8_t>(y);
     for (int i0 = 0; i0 < n; i0 += kPerDraw) {
       std::uint64_t r = row_rng.next_u64();
       const int i1 = std::min(n, i0 + kPerDraw);
       for (int i = i0; i < i1; ++i, r >>= RoundedGaussian::kCellBits)
-        out[i] = cv::saturate_cast<std::uint8_t>(in[i] + noise.sample(static_cast<std::uint32_t>(r) & kCellMask, rest));
+        k[i] = static_cast<std::int16_t>(noise.sample(static_cast<std::uint32_t>(r) & kCellMask, rest));
     }
+    add_saturated(src.ptr<std::uint8_t>(y), k.data(), n, dst.ptr<std::uint8_t>(y));
   }
 }
 
