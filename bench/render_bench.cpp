@@ -73,6 +73,24 @@ void BM_PileRenderOnly(benchmark::State& state) {
 }
 BENCHMARK(BM_PileRenderOnly)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The split of a sensor render by output: depth alone (ray cast and refinement), depth and the viewing angle
+// (adds the normals), and the sensor set (adds colour: texture reads and shading, and the mask).
+void BM_PileRenderOutputs(benchmark::State& state) {
+  const sim::WorldCameras cams(with_threads(1));
+  const sim::RenderScene scene = sim::scene_from_world(six_garment_pile());
+  const auto outputs = static_cast<sim::RenderOutputSet>(state.range(0));
+  for (auto _ : state)
+    benchmark::DoNotOptimize(
+        cams.renderer().render(scene, cams.options().kinect.camera, cams.overhead_rgbd_pose(), outputs));
+}
+BENCHMARK(BM_PileRenderOutputs)
+    ->ArgName("outputs")
+    ->Arg(sim::kRenderDepth)
+    ->Arg(sim::kRenderDepth | sim::kRenderViewCos)
+    ->Arg(sim::kRenderSensor)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 // The Kinect model alone (depth noise, holes, quantisation, colour noise) on a prepared render.
 void BM_PileKinectModel(benchmark::State& state) {
   const sim::WorldCameras cams(with_threads(1));
