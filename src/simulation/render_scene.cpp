@@ -736,9 +736,11 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   }
   for (int i = 0; i < kLanes; ++i)
     if (textured[i]) albedo[i] = blend_texels(quad[i]);
-  normalise_lanes(nx, ny, nz);
-  alignas(16) float n_dot_d[kLanes], view_cos[kLanes];
-  view_angle_lanes(t, nx, ny, nz, n_dot_d, view_cos);
+  alignas(16) float n_dot_d[kLanes] = {}, view_cos[kLanes] = {};
+  if (need_normal) {
+    normalise_lanes(nx, ny, nz);
+    view_angle_lanes(t, nx, ny, nz, n_dot_d, view_cos);
+  }
   for (int i = 0; i < kLanes; ++i) {
     if (!t.valid[i]) continue;
     if (t.hit[i].object < 0) {
