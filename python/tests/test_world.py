@@ -80,7 +80,8 @@ def test_ctrl_c_stops_a_long_call_with_keyboard_interrupt(tmp_path):
     timer.start()
     start = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
-        clothsense.simulate.dataset("lying", str(tmp_path / "lying"), quick=True)  # ~30 s when not stopped
+        # ~30 s when not stopped (200 quick articles; the quick dataset's default 7 now take about 1 s)
+        clothsense.simulate.dataset("lying", str(tmp_path / "lying"), count=200, quick=True)
     timer.join()
     kStopWithinS = 10  # the next progress report after the signal
     assert time.monotonic() - start < kStopWithinS
