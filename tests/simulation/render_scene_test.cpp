@@ -27,29 +27,39 @@ sim::RenderObject plane_object(const Eigen::Vector3d& point, const Eigen::Vector
   return o;
 }
 
+/// A tilted plane (id 7) that fills the Kinect's view: ground truth by construction for the per-pixel tests.
+struct TiltedPlaneView {
+  Eigen::Vector3d p0{0.05, -0.02, 0.1};
+  Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
+  cs::core::Camera cam = cs::core::Camera::kinect();
+  Eigen::Isometry3d T = sim::look_at({0.3, -1.0, 1.4}, {0.0, 0.0, 0.0});
+  sim::RenderScene scene() const {
+    sim::RenderScene s;
+    s.objects.push_back(plane_object(p0, n, 6.0, 7));
+    return s;
+  }
+  /// Direction in the world of pixel (x, y)'s ray, with unit camera z.
+  Eigen::Vector3d ray(int x, int y) const {
+    return T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
+  }
+};
+
 }  // namespace
 
 TEST(RenderScene, TiltedPlaneMatchesAnalyticDepth) {
   // Ground truth by construction: ray o + t·d (d has unit camera z, so t = depth) meets the plane
   // n·(p - p0) = 0 at t = n·(p0 - o) / n·d.
   constexpr double kDepthTolM = 1e-6;  // float storage of depth (~6e-8 m at 1.5 m) + float vertices
-  const Eigen::Vector3d p0(0.05, -0.02, 0.1);
-  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
-  sim::RenderScene scene;
-  scene.objects.push_back(plane_object(p0, n, 6.0, 7));
-  const cs::core::Camera cam = cs::core::Camera::kinect();
-  const Eigen::Isometry3d T = sim::look_at({0.3, -1.0, 1.4}, {0.0, 0.0, 0.0});
-  sim::Renderer renderer;
-  const sim::RenderOutput out = renderer.render(scene, cam, T);
+  const TiltedPlaneView v;
+  const sim::RenderOutput out = sim::Renderer().render(v.scene(), v.cam, v.T);
   ASSERT_EQ(out.depth_m.cols, 640);
   ASSERT_EQ(out.depth_m.rows, 480);
-  const Eigen::Vector3d o = T.translation();
+  const Eigen::Vector3d o = v.T.translation();
   double worst = 0;
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x) {
+  for (int y = 0; y < v.cam.height; ++y)
+    for (int x = 0; x < v.cam.width; ++x) {
       ASSERT_EQ(out.mask.at<std::uint8_t>(y, x), 7) << "pixel " << x << "," << y << " missed the plane";
-      const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
-      const double t = n.dot(p0 - o) / n.dot(d);
+      const double t = v.n.dot(v.p0 - o) / v.n.dot(v.ray(x, y));
       worst = std::max(worst, std::abs(out.depth_m.at<float>(y, x) - t));
     }
   EXPECT_LT(worst, kDepthTolM);
@@ -59,27 +69,22 @@ TEST(RenderScene, ViewCosOfATiltedPlaneIsTheAnalyticAngle) {
   // Ground truth by construction: on the plane with unit normal n, the ray of pixel (x, y) with direction d meets
   // the surface at cos θ = |n·d| / |d|, the same at every pixel of the ray's direction.
   constexpr double kCosTol = 1e-5;  // float normals and float arithmetic
-  const Eigen::Vector3d p0(0.05, -0.02, 0.1);
-  const Eigen::Vector3d n = Eigen::Vector3d(0.3, -0.2, 1.0).normalized();
-  sim::RenderScene scene;
-  scene.objects.push_back(plane_object(p0, n, 6.0, 7));
-  const cs::core::Camera cam = cs::core::Camera::kinect();
-  const Eigen::Isometry3d T = sim::look_at({0.3, -1.0, 1.4}, {0.0, 0.0, 0.0});
-  const sim::RenderOutput out = sim::Renderer().render(scene, cam, T, sim::kRenderViewCos | sim::kRenderMask);
+  const TiltedPlaneView v;
+  const sim::RenderOutput out = sim::Renderer().render(v.scene(), v.cam, v.T, sim::kRenderViewCos | sim::kRenderMask);
   ASSERT_EQ(out.view_cos.type(), CV_32F);
   double worst = 0, lo = 1, hi = 0;
-  for (int y = 0; y < cam.height; ++y)
-    for (int x = 0; x < cam.width; ++x) {
+  for (int y = 0; y < v.cam.height; ++y)
+    for (int x = 0; x < v.cam.width; ++x) {
       ASSERT_EQ(out.mask.at<std::uint8_t>(y, x), 7);
-      const Eigen::Vector3d d = T.linear() * Eigen::Vector3d((x - cam.cx) / cam.fx, (y - cam.cy) / cam.fy, 1.0);
-      const double c = std::abs(n.dot(d)) / d.norm();
+      const Eigen::Vector3d d = v.ray(x, y);
+      const double c = std::abs(v.n.dot(d)) / d.norm();
       lo = std::min(lo, c), hi = std::max(hi, c);
       worst = std::max(worst, std::abs(out.view_cos.at<float>(y, x) - c));
     }
   EXPECT_LT(worst, kCosTol);
   EXPECT_GT(hi - lo, 0.1);  // the angle varies over the image: the oracle is not one constant
   // Nothing hit: 0.
-  const sim::RenderOutput empty = sim::Renderer().render(sim::RenderScene{}, cam, T, sim::kRenderViewCos);
+  const sim::RenderOutput empty = sim::Renderer().render(sim::RenderScene{}, v.cam, v.T, sim::kRenderViewCos);
   EXPECT_EQ(cv::countNonZero(empty.view_cos), 0);
 }
 
