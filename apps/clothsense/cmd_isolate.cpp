@@ -29,6 +29,7 @@ struct IsolateArgs {
   isolation::PileAnalysisOptions options;
   int min_disparity = -1, num_disparities = -1;  // -1 = the calibration's
   bool no_gain = false, no_check = false, euclidean = false;
+  std::string engine = "sad";
 };
 
 /// T_world_camera from a JSON file with that field (16 numbers row-major or 4 rows of 4): a stereo calibration, a
@@ -89,6 +90,16 @@ Command register_isolate(CLI::App& app) {
   sub->add_option("--min-texture", o.stereo.min_texture,
                   "beyond Diss: drop disparities of windows whose mean |dI/dx| is below this [grey levels, default 0 = off]")
       ->check(in_range(0, 1000000.0));
+  sub->add_option("--stereo-engine", args->engine,
+                  "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the same SAD on "
+                  "x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [default sad]")
+      ->check(CLI::IsMember({"sad", "bm", "sgbm"}));
+  sub->add_option("--uniqueness", o.stereo.uniqueness_ratio,
+                  "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, default 0 = off]")
+      ->check(in_range(0, 100));
+  sub->add_option("--speckle-window", o.stereo.speckle_window_px,
+                  "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, default 0 = off]")
+      ->check(in_range(0, 1000000));
   sub->add_flag("--no-gain-matching", args->no_gain, "do not scale the right image's gain to the left's");
   sub->add_flag("--no-lr-check", args->no_check, "keep disparities the left-right check would remove");
   sub->add_flag("--euclidean", args->euclidean, "exact Euclidean distance for the grasp point instead of chamfer");
@@ -105,6 +116,7 @@ Command register_isolate(CLI::App& app) {
     isolation::PileAnalysisOptions options = args->options;
     options.stereo.match_gain = !args->no_gain;
     options.stereo.left_right_check = !args->no_check;
+    options.stereo.engine = *stereo::parse_engine(args->engine);  // checked by the option
     options.grasp_distance = args->euclidean ? isolation::BoundaryDistance::kEuclidean : isolation::BoundaryDistance::kChamfer;
     if (auto bad = options.validate()) throw Error("isolate options", *bad);
 

@@ -65,7 +65,23 @@ void bind_options(py::module_& m) {
       .def_property(
           "min_texture", [](const PileAnalysisOptions& o) { return o.stereo.min_texture; },
           [](PileAnalysisOptions& o, double t) { o.stereo.min_texture = t; },
-          "drop disparities of windows with less texture [grey levels]; 0 = off ([Diss])");
+          "drop disparities of windows with less texture [grey levels]; 0 = off ([Diss])")
+      .def_property(
+          "stereo_engine", [](const PileAnalysisOptions& o) { return std::string(stereo::engine_name(o.stereo.engine)); },
+          [](PileAnalysisOptions& o, const std::string& name) {
+            const auto e = stereo::parse_engine(name);
+            if (!e) throw Error("isolate options", "stereo_engine must be sad, bm or sgbm, got '" + name + "'");
+            o.stereo.engine = *e;
+          },
+          "matcher: 'sad' ([Diss §3.2.2], written here), 'bm' (OpenCV StereoBM), 'sgbm' (OpenCV StereoSGBM)")
+      .def_property(
+          "uniqueness_ratio", [](const PileAnalysisOptions& o) { return o.stereo.uniqueness_ratio; },
+          [](PileAnalysisOptions& o, int r) { o.stereo.uniqueness_ratio = r; },
+          "bm/sgbm: OpenCV's uniqueness margin [%]; 0 = off ([Diss])")
+      .def_property(
+          "speckle_window_px", [](const PileAnalysisOptions& o) { return o.stereo.speckle_window_px; },
+          [](PileAnalysisOptions& o, int w) { o.stereo.speckle_window_px = w; },
+          "bm/sgbm: remove disparity regions of fewer pixels [px]; 0 = off ([Diss])");
 }
 
 }  // namespace

@@ -22,6 +22,17 @@ def test_isolation_grasps_the_near_box_at_its_centre(box_frame):
     assert top[y, x] == 255 and 0.9 < (top > 0).sum() / (120 * 100) < 1.1
 
 
+def test_isolation_options_name_the_stereo_engine_and_refuse_others():
+    options = clothsense.isolate.Options()
+    assert options.stereo_engine == "sad"  # [Diss §3.2.2]'s SAD
+    options.stereo_engine = "bm"
+    options.uniqueness_ratio = 15
+    assert (options.stereo_engine, options.uniqueness_ratio) == ("bm", 15)
+    with pytest.raises(clothsense.Error, match="sad, bm or sgbm"):
+        options.stereo_engine = "census"
+    assert options.stereo_engine == "bm"
+
+
 def test_isolation_on_every_real_frame_returns_a_grasp_in_the_image_or_none(shared_data):
     for i in range(5):
         f = clothsense.read_frame(shared_data + "/open3d-rgbd", i)

@@ -3,12 +3,45 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
 #include "clothsense/core/error.hpp"
 
 namespace clothsense::stereo {
+
+const char* engine_name(StereoEngine engine) {
+  switch (engine) {
+    case StereoEngine::sad: return "sad";
+    case StereoEngine::bm: return "bm";
+    case StereoEngine::sgbm: return "sgbm";
+  }
+  return "?";
+}
+
+std::optional<StereoEngine> parse_engine(const std::string& name) {
+  for (StereoEngine e : {StereoEngine::sad, StereoEngine::bm, StereoEngine::sgbm})
+    if (name == engine_name(e)) return e;
+  return std::nullopt;
+}
+
+namespace {
+/// Why OpenCV's matchers cannot take the options (they need whole groups of 16 disparities, 16x disparities in 16
+/// bits, and StereoBM a window of at least 5 px); empty when they can.
+std::string opencv_limits(const BlockMatchingOptions& o) {
+  std::ostringstream s;
+  const char* e = engine_name(o.engine);
+  if (o.num_disparities % 16 != 0)
+    s << "num_disparities must be a multiple of 16 for the " << e << " engine (OpenCV), got " << o.num_disparities;
+  else if (o.min_disparity + o.num_disparities > 2048)
+    s << "min_disparity + num_disparities must be <= 2048 for the " << e << " engine (OpenCV), got "
+      << o.min_disparity + o.num_disparities;
+  else if (o.engine == StereoEngine::bm && o.block_size < 5)
+    s << "block_size must be >= 5 for the bm engine (OpenCV StereoBM), got " << o.block_size;
+  return s.str();
+}
+}  // namespace
 
 std::optional<std::string> BlockMatchingOptions::validate() const {
   std::ostringstream s;
@@ -21,6 +54,13 @@ std::optional<std::string> BlockMatchingOptions::validate() const {
       << num_disparities;
   else if (left_right_max_diff < 0) s << "left_right_max_diff must be >= 0, got " << left_right_max_diff;
   else if (!(min_texture >= 0)) s << "min_texture must be >= 0, got " << min_texture;
+  else if (uniqueness_ratio < 0 || uniqueness_ratio > 100)
+    s << "uniqueness_ratio must be in [0, 100] %, got " << uniqueness_ratio;
+  else if (speckle_window_px < 0 || speckle_window_px > 1000000)
+    s << "speckle_window_px must be in [0, 1000000], got " << speckle_window_px;
+  else if (speckle_range_px < 0 || speckle_range_px > 1000)
+    s << "speckle_range_px must be in [0, 1000], got " << speckle_range_px;
+  else if (engine != StereoEngine::sad && !opencv_limits(*this).empty()) s << opencv_limits(*this);
   else return std::nullopt;
   return s.str();
 }
@@ -38,6 +78,149 @@ double estimate_gain(const cv::Mat& left_gray, const cv::Mat& right_gray) {
   // [Diss §3.2.2]: the gain of one image is adjusted to match the other: g = mean(I_L) / mean(I_R).
   return mr > 0 ? ml / mr : 1.0;
 }
+
+namespace {
+
+/// The searched area: left pixels whose window and whole disparity range fit in both images,
+/// x - dmax - half >= 0 and x + half < W.
+struct SearchArea {
+  int x_begin, x_end, y_begin, y_end;
+  bool empty() const { return x_begin >= x_end || y_begin >= y_end; }
+  int pixels() const { return (x_end - x_begin) * (y_end - y_begin); }
+};
+
+/// Mean |I_L(x+1) - I_L(x)| over the window (beyond [Diss]; only with min_texture > 0, else empty).
+cv::Mat window_texture(const cv::Mat& L, const BlockMatchingOptions& o) {
+  cv::Mat texture;
+  if (o.min_texture <= 0) return texture;
+  cv::Mat dx(L.rows, L.cols, CV_8U, cv::Scalar(0));
+  cv::absdiff(L.colRange(1, L.cols), L.colRange(0, L.cols - 1), dx.colRange(0, L.cols - 1));
+  cv::boxFilter(dx, texture, CV_32F, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), true,
+                cv::BORDER_REPLICATE);
+  return texture;
+}
+
+/// [Diss §3.2.2]'s SAD: the best left disparities d_L and, for the check, the right image's own best d_R, from one
+/// cost volume (CV_16S each, -1 where none).
+void sad_disparities(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o, const SearchArea& a,
+                     cv::Mat& disp_l, cv::Mat& disp_r) {
+  const int W = L.cols, H = L.rows, half = o.block_size / 2;
+  const int dmin = o.min_disparity, dmax = o.min_disparity + o.num_disparities - 1;
+  constexpr std::uint16_t kNone = std::numeric_limits<std::uint16_t>::max();
+  cv::Mat best_l(H, W, CV_16U, cv::Scalar(kNone)), best_r(H, W, CV_16U, cv::Scalar(kNone));
+  disp_l = cv::Mat(H, W, CV_16S, cv::Scalar(-1));
+  disp_r = cv::Mat(H, W, CV_16S, cv::Scalar(-1));
+  cv::Mat diff, cost;
+  for (int d = dmin; d <= dmax && d < W; ++d) {
+    const int n = W - d;  // overlap: left columns d .. W-1 against right columns 0 .. W-d-1
+    // |I_L(x, y) - g I_R(x - d, y)|, column j = x - d.
+    cv::absdiff(L.colRange(d, W), R.colRange(0, n), diff);
+    // C(x, d) = sum over the 11x11 window [Diss §3.2.2] (running-sum box filter); 121 * 255 fits 16 bits.
+    cv::boxFilter(diff, cost, CV_16U, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), false,
+                  cv::BORDER_REPLICATE);
+    const int j_begin = half, j_end = n - half;  // windows that lie inside the overlap
+    const auto dd = static_cast<std::int16_t>(d);
+    for (int y = a.y_begin; y < a.y_end; ++y) {
+      const std::uint16_t* c = cost.ptr<std::uint16_t>(y);
+      std::uint16_t* bl = best_l.ptr<std::uint16_t>(y) + d;  // left pixel x = j + d
+      std::int16_t* dl = disp_l.ptr<std::int16_t>(y) + d;
+      std::uint16_t* br = best_r.ptr<std::uint16_t>(y);      // right pixel x_r = j
+      std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
+      for (int j = j_begin; j < j_end; ++j) {
+        const std::uint16_t cj = c[j];
+        if (cj < bl[j]) {
+          bl[j] = cj;
+          dl[j] = dd;
+        }
+        if (cj < br[j]) {
+          br[j] = cj;
+          dr[j] = dd;
+        }
+      }
+    }
+  }
+}
+
+/// Keeps [Diss §3.2.2]'s SAD disparities that pass the texture threshold and the left-right check.
+void keep_sad(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o, const SearchArea& a,
+              const cv::Mat& texture, DisparityMap& out) {
+  cv::Mat disp_l, disp_r;
+  sad_disparities(L, R, o, a, disp_l, disp_r);
+  for (int y = a.y_begin; y < a.y_end; ++y) {
+    const std::int16_t* dl = disp_l.ptr<std::int16_t>(y);
+    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
+    const std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
+    float* od = out.disparity_px.ptr<float>(y);
+    uchar* ov = out.valid.ptr<uchar>(y);
+    for (int x = a.x_begin; x < a.x_end; ++x) {
+      const int d = dl[x];
+      if (d < 0) continue;
+      if (tex && tex[x] < o.min_texture) {
+        ++out.rejected_by_texture_px;
+        continue;
+      }
+      if (o.left_right_check) {
+        // [Diss §3.2.2, left-right check]: keep d_L(x) only if |d_R(x - d_L(x)) - d_L(x)| <= max_diff.
+        const int xr = x - d;
+        const int d_back = dr[xr];
+        if (d_back < 0 || std::abs(d_back - d) > o.left_right_max_diff) {
+          ++out.rejected_by_check_px;
+          continue;
+        }
+      }
+      od[x] = static_cast<float>(d);
+      ov[x] = 255;
+    }
+  }
+}
+
+/// OpenCV's StereoBM or StereoSGBM on the same grey pair: CV_16S, 16 x disparity, below 16 min_disparity where none.
+cv::Mat opencv_disparities_x16(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o) {
+  const int max_diff = o.left_right_check ? o.left_right_max_diff : -1;
+  cv::Mat d16;
+  if (o.engine == StereoEngine::bm) {
+    const cv::Ptr<cv::StereoBM> bm = cv::StereoBM::create(o.num_disparities, o.block_size);
+    bm->setMinDisparity(o.min_disparity);
+    bm->setDisp12MaxDiff(max_diff);
+    bm->setTextureThreshold(0);  // the texture threshold is min_texture, the same measure for every engine
+    bm->setUniquenessRatio(o.uniqueness_ratio);
+    bm->setSpeckleWindowSize(o.speckle_window_px);
+    bm->setSpeckleRange(16 * o.speckle_range_px);  // StereoBM filters its 16x disparities with the range as given
+    bm->compute(L, R, d16);
+  } else {
+    // P1 = 8 b^2, P2 = 32 b^2: OpenCV's documented choice for grey images (smoothness of 1 px and larger steps).
+    const int b2 = o.block_size * o.block_size;
+    const cv::Ptr<cv::StereoSGBM> sgbm =
+        cv::StereoSGBM::create(o.min_disparity, o.num_disparities, o.block_size, 8 * b2, 32 * b2, max_diff, 0,
+                               o.uniqueness_ratio, o.speckle_window_px, o.speckle_range_px, cv::StereoSGBM::MODE_SGBM);
+    sgbm->compute(L, R, d16);
+  }
+  return d16;
+}
+
+/// Keeps OpenCV's disparities of the searched area that pass the texture threshold.
+void keep_opencv(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o, const SearchArea& a,
+                 const cv::Mat& texture, DisparityMap& out) {
+  const cv::Mat d16 = opencv_disparities_x16(L, R, o);
+  const int none_below = 16 * o.min_disparity;
+  for (int y = a.y_begin; y < a.y_end; ++y) {
+    const std::int16_t* dl = d16.ptr<std::int16_t>(y);
+    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
+    float* od = out.disparity_px.ptr<float>(y);
+    uchar* ov = out.valid.ptr<uchar>(y);
+    for (int x = a.x_begin; x < a.x_end; ++x) {
+      if (dl[x] < none_below) continue;
+      if (tex && tex[x] < o.min_texture) {
+        ++out.rejected_by_texture_px;
+        continue;
+      }
+      od[x] = static_cast<float>(dl[x]) / 16.f;
+      ov[x] = 255;
+    }
+  }
+}
+
+}  // namespace
 
 DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const BlockMatchingOptions& o) {
   if (auto bad = o.validate()) throw Error("block matching options", *bad);
@@ -59,82 +242,15 @@ DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const Block
       R = scaled;
     }
   }
-
   const int W = L.cols, H = L.rows, half = o.block_size / 2;
-  const int dmin = o.min_disparity, dmax = o.min_disparity + o.num_disparities - 1;
   out.disparity_px = cv::Mat(H, W, CV_32F, cv::Scalar(kInvalidDisparity));
   out.valid = cv::Mat::zeros(H, W, CV_8U);
-  // Left pixels whose window and whole disparity range fit: x - dmax - half >= 0, x + half < W.
-  const int x_begin = dmax + half, x_end = W - half, y_begin = half, y_end = H - half;
-  if (x_begin >= x_end || y_begin >= y_end) return out;  // image too small for the range: nothing searched
-  out.searched_px = (x_end - x_begin) * (y_end - y_begin);
-
-  constexpr std::uint16_t kNone = std::numeric_limits<std::uint16_t>::max();
-  cv::Mat best_l(H, W, CV_16U, cv::Scalar(kNone)), best_r(H, W, CV_16U, cv::Scalar(kNone));
-  cv::Mat disp_l(H, W, CV_16S, cv::Scalar(-1)), disp_r(H, W, CV_16S, cv::Scalar(-1));
-  cv::Mat diff, cost;
-  for (int d = dmin; d <= dmax && d < W; ++d) {
-    const int n = W - d;  // overlap: left columns d .. W-1 against right columns 0 .. W-d-1
-    // |I_L(x, y) - g I_R(x - d, y)|, column j = x - d.
-    cv::absdiff(L.colRange(d, W), R.colRange(0, n), diff);
-    // C(x, d) = sum over the 11x11 window [Diss §3.2.2] (running-sum box filter); 121 * 255 fits 16 bits.
-    cv::boxFilter(diff, cost, CV_16U, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), false,
-                  cv::BORDER_REPLICATE);
-    const int j_begin = half, j_end = n - half;  // windows that lie inside the overlap
-    const auto dd = static_cast<std::int16_t>(d);
-    for (int y = y_begin; y < y_end; ++y) {
-      const std::uint16_t* c = cost.ptr<std::uint16_t>(y);
-      std::uint16_t* bl = best_l.ptr<std::uint16_t>(y) + d;  // left pixel x = j + d
-      std::int16_t* dl = disp_l.ptr<std::int16_t>(y) + d;
-      std::uint16_t* br = best_r.ptr<std::uint16_t>(y);      // right pixel x_r = j
-      std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
-      for (int j = j_begin; j < j_end; ++j) {
-        const std::uint16_t cj = c[j];
-        if (cj < bl[j]) {
-          bl[j] = cj;
-          dl[j] = dd;
-        }
-        if (cj < br[j]) {
-          br[j] = cj;
-          dr[j] = dd;
-        }
-      }
-    }
-  }
-
-  cv::Mat texture;  // mean |I_L(x+1) - I_L(x)| over the window (beyond [Diss], only with min_texture > 0)
-  if (o.min_texture > 0) {
-    cv::Mat dx(H, W, CV_8U, cv::Scalar(0));
-    cv::absdiff(L.colRange(1, W), L.colRange(0, W - 1), dx.colRange(0, W - 1));
-    cv::boxFilter(dx, texture, CV_32F, cv::Size(o.block_size, o.block_size), cv::Point(-1, -1), true,
-                  cv::BORDER_REPLICATE);
-  }
-  for (int y = y_begin; y < y_end; ++y) {
-    const std::int16_t* dl = disp_l.ptr<std::int16_t>(y);
-    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
-    const std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
-    float* od = out.disparity_px.ptr<float>(y);
-    uchar* ov = out.valid.ptr<uchar>(y);
-    for (int x = x_begin; x < x_end; ++x) {
-      const int d = dl[x];
-      if (d < 0) continue;
-      if (tex && tex[x] < o.min_texture) {
-        ++out.rejected_by_texture_px;
-        continue;
-      }
-      if (o.left_right_check) {
-        // [Diss §3.2.2, left-right check]: keep d_L(x) only if |d_R(x - d_L(x)) - d_L(x)| <= max_diff.
-        const int xr = x - d;
-        const int d_back = dr[xr];
-        if (d_back < 0 || std::abs(d_back - d) > o.left_right_max_diff) {
-          ++out.rejected_by_check_px;
-          continue;
-        }
-      }
-      od[x] = static_cast<float>(d);
-      ov[x] = 255;
-    }
-  }
+  const SearchArea area{o.min_disparity + o.num_disparities - 1 + half, W - half, half, H - half};
+  if (area.empty()) return out;  // image too small for the range: nothing searched
+  out.searched_px = area.pixels();
+  const cv::Mat texture = window_texture(L, o);
+  if (o.engine == StereoEngine::sad) keep_sad(L, R, o, area, texture, out);
+  else keep_opencv(L, R, o, area, texture, out);
   return out;
 }
 

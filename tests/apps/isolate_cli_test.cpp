@@ -53,6 +53,32 @@ TEST(IsolateCli, StereoPairGivesTopRegionAndGraspPointJsonSeed91) {
   EXPECT_EQ(overlay.cols, 400);
 }
 
+TEST(IsolateCli, EveryStereoEngineFindsTheTopItemAndOpenCvsLimitsAreOneLineSeed92) {
+  const auto dir = fresh_temp_dir("isolate_engines");
+  const std::string in = write_pile(dir, 92);
+  for (const std::string engine : {"sad", "bm", "sgbm"}) {
+    // OpenCV's matchers search whole groups of 16 disparities: 32 from 50 cover the scene's 60-66.
+    const CliResult r =
+        run_cli("isolate " + in + " --min-clearance 3 --num-disparities 32 --stereo-engine " + engine, dir);
+    ASSERT_EQ(r.exit_code, 0) << engine << ": " << r.err;
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    ASSERT_FALSE(j.at("grasp").is_null()) << engine;
+    const auto& p = j.at("grasp").at("point_world_m");  // on the top (blue) item at 8 cm, as with sad above
+    EXPECT_GT(p[0].get<double>(), -0.20) << engine;
+    EXPECT_LT(p[0].get<double>(), 0.05) << engine;
+    EXPECT_GT(p[1].get<double>(), 0.0) << engine;
+    EXPECT_LT(p[1].get<double>(), 0.20) << engine;
+    EXPECT_NEAR(p[2].get<double>(), 0.08, 0.016) << engine;
+  }
+  const CliResult odd = run_cli("isolate " + in + " --stereo-engine bm", dir);  // the calibration's 24 disparities
+  EXPECT_EQ(odd.exit_code, 1) << odd.err;
+  EXPECT_NE(odd.err.find("multiple of 16"), std::string::npos) << odd.err;
+  EXPECT_EQ(line_count(odd.err), 1) << odd.err;
+  EXPECT_TRUE(odd.out.empty());
+  const CliResult unknown = run_cli("isolate " + in + " --stereo-engine census", dir);
+  EXPECT_EQ(unknown.exit_code, 2) << unknown.err;
+}
+
 TEST(IsolateCli, BadInputIsExit1OneLineAndUsageExit2) {
   const auto dir = fresh_temp_dir("isolate_bad");
   CliResult r = run_cli("isolate --left '" + (dir / "nope.png").string() + "' --right x.png --stereo-calib c.json", dir);

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <opencv2/core/utility.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
@@ -36,6 +38,24 @@ double correct_fraction(const DisparityMap& m, const cv::Mat& truth, double tol)
   return static_cast<double>(ok) / m.searched_px;
 }
 
+/// Background at disparity 4, a raised square at disparity 12. In the left image the 8 columns just left of the
+/// square show background the right camera cannot see (it is hidden behind the square there).
+struct RaisedSquare {
+  static constexpr int W = 200, H = 120, d_bg = 4, d_fg = 12;
+  cv::Rect sq{100, 30, 50, 60};  // the square in the left image
+  cv::Mat L = cv::Mat(H, W, CV_8U), R = cv::Mat(H, W, CV_8U);
+  explicit RaisedSquare(std::uint64_t seed) {
+    const cv::Mat bg = random_texture(W + 40, H, seed), fg = random_texture(W + 40, H, seed + 1);
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        L.at<uchar>(y, x) = sq.contains({x, y}) ? fg.at<uchar>(y, x) : bg.at<uchar>(y, x);
+        // Right pixel xr sees the square where xr + d_fg lies in it, else the background at xr + d_bg.
+        const bool on_square = sq.contains({x + d_fg, y});
+        R.at<uchar>(y, x) = on_square ? fg.at<uchar>(y, x + d_fg) : bg.at<uchar>(y, x + d_bg);
+      }
+  }
+};
+
 TEST(BlockMatching, FrontoParallelPlaneIsRecoveredExactlySeed21) {
   const cv::Mat L = random_texture(160, 100, 21);
   const cv::Mat R = shift_left(L, 9, 22);
@@ -69,19 +89,10 @@ TEST(BlockMatching, GainMatchingMakesADoubledGainRightImageMatchSeed31) {
 }
 
 TEST(BlockMatching, LeftRightCheckRemovesTheOccludedBandSeed41) {
-  // Background at disparity 4, a raised square at disparity 12. In the left image the 8 columns just left of the
-  // square show background the right camera cannot see (it is hidden behind the square there).
-  const int W = 200, H = 120, d_bg = 4, d_fg = 12;
-  const cv::Mat bg = random_texture(W + 40, H, 41), fg = random_texture(W + 40, H, 42);
-  const cv::Rect sq(100, 30, 50, 60);  // the square in the left image
-  cv::Mat L(H, W, CV_8U), R(H, W, CV_8U);
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      L.at<uchar>(y, x) = sq.contains({x, y}) ? fg.at<uchar>(y, x) : bg.at<uchar>(y, x);
-      // Right pixel xr sees the square where xr + d_fg lies in it, else the background at xr + d_bg.
-      const bool on_square = sq.contains({x + d_fg, y});
-      R.at<uchar>(y, x) = on_square ? fg.at<uchar>(y, x + d_fg) : bg.at<uchar>(y, x + d_bg);
-    }
+  const RaisedSquare scene(41);
+  const cv::Mat &L = scene.L, &R = scene.R;
+  const cv::Rect sq = scene.sq;
+  constexpr int d_bg = RaisedSquare::d_bg, d_fg = RaisedSquare::d_fg;
   BlockMatchingOptions o;
   o.num_disparities = 20;
   const DisparityMap checked = match_blocks(L, R, o);
@@ -166,6 +177,100 @@ TEST(BlockMatching, TextureThresholdRemovesTheTexturelessPatchNoiseSeed54Sigma2)
   EXPECT_EQ(cv::countNonZero(m.valid(textured)), textured.area());
 }
 
+TEST(StereoEngines, NamesParseBackAndOthersAreRefused) {
+  for (StereoEngine e : {StereoEngine::sad, StereoEngine::bm, StereoEngine::sgbm}) EXPECT_EQ(parse_engine(engine_name(e)), e);
+  EXPECT_FALSE(parse_engine("BM").has_value());
+  EXPECT_FALSE(parse_engine("").has_value());
+}
+
+TEST(StereoEngines, OpenCvEnginesRecoverAFrontoParallelPlaneToASixteenthSeed21) {
+  const cv::Mat L = random_texture(160, 100, 21);
+  const cv::Mat R = shift_left(L, 9, 22);
+  for (StereoEngine e : {StereoEngine::bm, StereoEngine::sgbm}) {
+    BlockMatchingOptions o;
+    o.engine = e;
+    o.num_disparities = 16;
+    const DisparityMap m = match_blocks(L, R, o);
+    EXPECT_EQ(m.searched_px, (160 - 5 - (15 + 5)) * (100 - 10)) << engine_name(e);  // the same area as sad
+    EXPECT_GT(m.density(), 0.95) << engine_name(e);
+    EXPECT_GT(correct_fraction(m, cv::Mat(100, 160, CV_32F, cv::Scalar(9)), 0.25), 0.95) << engine_name(e);
+    EXPECT_EQ(m.valid.at<uchar>(50, 10), 0) << engine_name(e);  // outside the searched area
+    EXPECT_EQ(m.rejected_by_check_px, 0) << engine_name(e);   // counted by sad only
+    for (int y = 0; y < m.disparity_px.rows; ++y)
+      for (int x = 0; x < m.disparity_px.cols; ++x)
+        if (m.valid.at<uchar>(y, x)) {
+          const float d16 = 16.f * m.disparity_px.at<float>(y, x);
+          ASSERT_EQ(d16, std::round(d16)) << engine_name(e) << ": not a multiple of 1/16 px";
+        }
+  }
+}
+
+TEST(StereoEngines, OpenCvEnginesAgreeWithTheSadOracleOnARaisedSquareSeed43) {
+  // The hand-written SAD is [Diss §3.2.2] exactly: where it and an OpenCV engine both keep a disparity, they agree
+  // to a pixel almost everywhere, and both find the square and the background.
+  const RaisedSquare scene(43);
+  BlockMatchingOptions o;
+  o.num_disparities = 32;
+  const DisparityMap sad = match_blocks(scene.L, scene.R, o);
+  for (StereoEngine e : {StereoEngine::bm, StereoEngine::sgbm}) {
+    o.engine = e;
+    const DisparityMap m = match_blocks(scene.L, scene.R, o);
+    int both = 0, agree = 0;
+    for (int y = 0; y < RaisedSquare::H; ++y)
+      for (int x = 0; x < RaisedSquare::W; ++x)
+        if (sad.valid.at<uchar>(y, x) && m.valid.at<uchar>(y, x)) {
+          ++both;
+          agree += std::abs(sad.disparity_px.at<float>(y, x) - m.disparity_px.at<float>(y, x)) <= 1.f;
+        }
+    EXPECT_GT(both, sad.searched_px / 2) << engine_name(e);
+    EXPECT_GT(agree, 0.98 * both) << engine_name(e);
+    EXPECT_NEAR(m.disparity_px.at<float>(60, 125), RaisedSquare::d_fg, 0.5) << engine_name(e);
+    EXPECT_NEAR(m.disparity_px.at<float>(60, 60), RaisedSquare::d_bg, 0.5) << engine_name(e);
+  }
+}
+
+TEST(StereoEngines, OpenCvEnginesGiveTheSameBytesOnOneAndTwoThreadsSeed61) {
+  const cv::Mat L = random_texture(320, 240, 61);
+  const cv::Mat R = shift_left(L, 11, 62);
+  const int threads = cv::getNumThreads();
+  for (StereoEngine e : {StereoEngine::bm, StereoEngine::sgbm}) {
+    BlockMatchingOptions o;
+    o.engine = e;
+    o.num_disparities = 32;
+    o.uniqueness_ratio = 10;
+    o.speckle_window_px = 50;
+    cv::setNumThreads(1);
+    const DisparityMap one = match_blocks(L, R, o);
+    cv::setNumThreads(2);
+    const DisparityMap two = match_blocks(L, R, o);
+    EXPECT_EQ(cv::norm(one.disparity_px, two.disparity_px, cv::NORM_INF), 0.0) << engine_name(e);
+  }
+  cv::setNumThreads(threads);
+}
+
+TEST(StereoEngines, UniquenessAndSpeckleFilteringRemoveTexturelessNoiseAndKeepTextureSeed57) {
+  // Beyond [Diss]: a flat grey patch with sensor noise (sigma 2) matches anywhere. OpenCV's uniqueness test and
+  // speckle filter remove much of it; the textured surround keeps its disparities.
+  const int W = 200, H = 120, d = 6;
+  cv::Mat L = random_texture(W, H, 57);
+  L(cv::Rect(70, 30, 60, 60)).setTo(128);
+  cv::Mat R = shift_left(L, d, 58);
+  core::Rng rng(59);
+  for (cv::Mat* m : {&L, &R})
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  const cv::Rect flat(80, 40, 40, 40), textured(150, 20, 40, 80);
+  BlockMatchingOptions o;
+  o.engine = StereoEngine::bm;
+  o.num_disparities = 32;
+  const DisparityMap plain = match_blocks(L, R, o);
+  o.uniqueness_ratio = 15;
+  o.speckle_window_px = 100;
+  const DisparityMap filtered = match_blocks(L, R, o);
+  EXPECT_LT(cv::countNonZero(filtered.valid(flat)), 0.5 * cv::countNonZero(plain.valid(flat)));
+  EXPECT_GT(cv::countNonZero(filtered.valid(textured)), 0.99 * textured.area());
+}
+
 TEST(BlockMatching, BadInputThrows) {
   const cv::Mat a(20, 30, CV_8U, cv::Scalar(0)), b(20, 31, CV_8U, cv::Scalar(0));
   EXPECT_THROW(match_blocks(a, b), Error);
@@ -173,6 +278,28 @@ TEST(BlockMatching, BadInputThrows) {
   BlockMatchingOptions o;
   o.block_size = 10;
   EXPECT_THROW(match_blocks(a, a, o), Error);
+  // The OpenCV engines' own limits are named: 16-disparity groups, StereoBM's smallest window; and OpenCV's filters'
+  // settings are bounded for every engine.
+  auto message = [](const BlockMatchingOptions& bad) { return bad.validate().value_or(""); };
+  BlockMatchingOptions bm;
+  bm.engine = StereoEngine::bm;
+  bm.num_disparities = 20;
+  EXPECT_NE(message(bm).find("multiple of 16 for the bm engine"), std::string::npos) << message(bm);
+  bm.num_disparities = 16;
+  bm.block_size = 3;
+  EXPECT_NE(message(bm).find(">= 5 for the bm engine"), std::string::npos) << message(bm);
+  BlockMatchingOptions sgbm;
+  sgbm.engine = StereoEngine::sgbm;
+  sgbm.block_size = 3;
+  EXPECT_FALSE(sgbm.validate().has_value());
+  sgbm.min_disparity = 2040;
+  EXPECT_NE(message(sgbm).find("<= 2048"), std::string::npos) << message(sgbm);
+  BlockMatchingOptions filters;
+  filters.uniqueness_ratio = 101;
+  EXPECT_TRUE(filters.validate().has_value());
+  filters.uniqueness_ratio = 0;
+  filters.speckle_window_px = -1;
+  EXPECT_TRUE(filters.validate().has_value());
   EXPECT_THROW(to_gray(cv::Mat(4, 4, CV_32F)), Error);
 }
 

@@ -15,8 +15,22 @@ constexpr float kInvalidDisparity = -1.0f;
 /// enough that no index arithmetic overflows.
 constexpr int kMaxDisparityPx = 8192;
 
-/// Settings of the SAD matcher. Defaults are [Diss §3.2.2]'s.
+/// The matcher behind match_blocks. Every engine gets the same grey images after gain matching, the same search
+/// range and left-right tolerance, and the same texture threshold (min_texture).
+enum class StereoEngine {
+  sad,   ///< the SAD matcher written here, [Diss §3.2.2] exactly: integer disparities
+  bm,    ///< OpenCV's StereoBM: the same SAD window and running sums, on x-Sobel-prefiltered images; 1/16 px
+  sgbm,  ///< beyond [Diss]: OpenCV's semi-global matcher (StereoSGBM, 5 paths); 1/16 px
+};
+
+/// "sad", "bm", "sgbm".
+const char* engine_name(StereoEngine engine);
+/// The engine of a name engine_name gives; nullopt for any other string.
+std::optional<StereoEngine> parse_engine(const std::string& name);
+
+/// Settings of the matcher. Defaults are [Diss §3.2.2]'s.
 struct BlockMatchingOptions {
+  StereoEngine engine = StereoEngine::sad;  ///< the matcher (sad = [Diss §3.2.2])
   int block_size = 11;            ///< side of the square SAD window [px], odd [Diss §3.2.2: 11x11]
   int min_disparity = 0;          ///< smallest disparity searched [px]
   int num_disparities = 64;       ///< disparities searched: min .. min + num - 1 [px]
@@ -29,17 +43,25 @@ struct BlockMatchingOptions {
   /// of |I_L(x+1, y) - I_L(x, y)| [grey levels] (a textureless patch matches anywhere; the left-right check alone keeps
   /// about half of such guesses). 0 = off ([Diss]).
   double min_texture = 0;
+  /// Beyond [Diss], bm and sgbm only: OpenCV's uniqueness test, the best cost must beat every disparity more than
+  /// 1 px away by this margin [%]; 0 = off.
+  int uniqueness_ratio = 0;
+  /// Beyond [Diss], bm and sgbm only: OpenCV's speckle filter removes connected regions of fewer pixels than this
+  /// whose disparities stay within speckle_range_px of their neighbours'; 0 = off.
+  int speckle_window_px = 0;
+  int speckle_range_px = 2;  ///< bm and sgbm: the largest disparity step inside one speckle region [px]
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
 /// Disparity of the left image.
 struct DisparityMap {
-  cv::Mat disparity_px;        ///< CV_32F, left image size, integer disparities [px]; kInvalidDisparity where none
+  /// CV_32F, left image size [px]: integers from sad, multiples of 1/16 from bm and sgbm; kInvalidDisparity where none
+  cv::Mat disparity_px;
   cv::Mat valid;               ///< CV_8U, 255 where disparity_px holds a kept disparity
   double gain = 1.0;           ///< factor the right image's grey levels were multiplied by
   int searched_px = 0;         ///< pixels whose window and whole disparity range lie inside both images
-  int rejected_by_check_px = 0;  ///< of those, disparities the left-right check removed
+  int rejected_by_check_px = 0;  ///< of those, disparities the left-right check removed (sad only: 0 otherwise)
   int rejected_by_texture_px = 0;  ///< of those, disparities the texture threshold removed (checked first)
   /// Fraction of the searched pixels that kept a disparity.
   double density() const { return searched_px > 0 ? static_cast<double>(cv::countNonZero(valid)) / searched_px : 0.0; }
@@ -57,6 +79,9 @@ double estimate_gain(const cv::Mat& left_gray, const cv::Mat& right_gray);
 /// and, with the left-right check, the right image's own best match d_R(x_r) = argmin_d C(x_r + d, d) from the same
 /// cost volume; d_L(x) is kept only if |d_R(x - d_L(x)) - d_L(x)| <= left_right_max_diff [Diss §3.2.2]. Ties go to
 /// the smaller disparity. Pixels whose window or disparity range leaves the image get no disparity.
+/// With engine bm or sgbm, OpenCV's matcher computes d_L on the same images, with disp12MaxDiff =
+/// left_right_max_diff (-1 without the check), its own texture threshold off, and uniqueness and speckle filtering
+/// as set; only pixels of the same searched area keep a disparity, so densities compare across engines.
 /// Throws clothsense::Error when the images are empty, differ in size or type, or the options are invalid.
 DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const BlockMatchingOptions& options = {});
 
