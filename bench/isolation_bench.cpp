@@ -69,11 +69,14 @@ const Pair& pair() {
   return p;
 }
 
+/// Arg = the stereo engine: 0 sad ([Diss]), 1 bm, 2 sgbm (stereo::StereoEngine).
 void BM_PileAnalysis640(benchmark::State& state) {
   const Pair& p = pair();
-  for (auto _ : state) benchmark::DoNotOptimize(isolation::analyze_stereo_pile(p.left, p.right, p.calib));
+  isolation::PileAnalysisOptions o;
+  o.stereo.engine = static_cast<stereo::StereoEngine>(state.range(0));
+  for (auto _ : state) benchmark::DoNotOptimize(isolation::analyze_stereo_pile(p.left, p.right, p.calib, o));
 }
-BENCHMARK(BM_PileAnalysis640)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PileAnalysis640)->ArgName("engine")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 void BM_GraphSegmentation(benchmark::State& state) {
   const Pair& p = pair();
@@ -83,14 +86,16 @@ void BM_GraphSegmentation(benchmark::State& state) {
 }
 BENCHMARK(BM_GraphSegmentation)->Arg(320)->Arg(0)->Unit(benchmark::kMillisecond);
 
-void BM_SadStereoGainLrCheck640(benchmark::State& state) {
+/// match_blocks with gain matching and the left-right check; Arg = the engine: 0 sad ([Diss]), 1 bm, 2 sgbm.
+void BM_MatchBlocks640(benchmark::State& state) {
   const Pair& p = pair();
   stereo::BlockMatchingOptions o;
+  o.engine = static_cast<stereo::StereoEngine>(state.range(0));
   o.min_disparity = 32;
   o.num_disparities = 32;
   for (auto _ : state) benchmark::DoNotOptimize(stereo::match_blocks(p.left, p.right, o));
 }
-BENCHMARK(BM_SadStereoGainLrCheck640)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MatchBlocks640)->ArgName("engine")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
 /// OpenCV's StereoBM with the same window and range (grey images; its own prefilter; disp12MaxDiff = 1 for a
 /// left-right check). Arg = OpenCV threads.
