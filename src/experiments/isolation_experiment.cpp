@@ -101,14 +101,18 @@ class GroundTruthObserver : public IsolationObserver {
  public:
   GroundTruthObserver(const simulation::ClothWorld& world, const simulation::WorldCameras& cams,
                       const OverheadStereo& sensor, const isolation::PileAnalysisOptions& analysis, bool figures,
-                      IsolationPileResult& out, std::uint64_t seed)
+                      IsolationPileResult& out, std::uint64_t seed, std::vector<StereoEngineSetting> engines)
       : IsolationObserver(world),
         cams_(cams),
         sensor_(sensor),
         analysis_(analysis),
         figures_(figures),
         out_(out),
-        rng_(seed) {}
+        rng_(seed),
+        engines_(std::move(engines)) {
+    out_.engine_valid_px.assign(engines_.size(), 0);
+    out_.engine_bad_px.assign(engines_.size(), 0);
+  }
 
   void on_analysis(const isolation::OverheadImages& images, const isolation::PileAnalysis& a) override {
     score_stereo(a);
@@ -141,20 +145,38 @@ class GroundTruthObserver : public IsolationObserver {
   }
 
  private:
-  // Stereo against the true disparity, on true foreground (garment pixels) inside the searched area.
+  // Stereo against the true disparity, on true foreground (garment pixels) inside the searched area: the skill's
+  // own, and each compared engine's on the same pair and pixels.
   void score_stereo(const isolation::PileAnalysis& a) {
     const simulation::StereoPair& truth = sensor_.last();
+    out_.fg_px += count_foreground(truth);
+    count_disparities(truth, a.disparity, out_.fg_valid_px, out_.fg_bad_px);
+    for (std::size_t e = 0; e < engines_.size(); ++e)
+      count_disparities(truth, stereo::match_blocks(truth.left, truth.right, engines_[e].options),
+                        out_.engine_valid_px[e], out_.engine_bad_px[e]);
+  }
+  template <class Visit>
+  void visit_foreground(const simulation::StereoPair& truth, const Visit& visit) const {
     const int half = analysis_.stereo.block_size / 2, x0 = kMinDisparity + kNumDisparities - 1 + half;
     for (int y = half; y < truth.mask.rows - half; ++y)
       for (int x = x0; x < truth.mask.cols - half; ++x) {
         const int id = truth.mask.at<uchar>(y, x);
-        if (id < simulation::kMaskFirstGarment || id > simulation::kMaskLastGarment) continue;
-        ++out_.fg_px;
-        if (!a.disparity.valid.at<uchar>(y, x)) continue;
-        ++out_.fg_valid_px;
-        if (std::abs(a.disparity.disparity_px.at<float>(y, x) - truth.disparity_px.at<float>(y, x)) > 1.0f)
-          ++out_.fg_bad_px;
+        if (id >= simulation::kMaskFirstGarment && id <= simulation::kMaskLastGarment) visit(x, y);
       }
+  }
+  long long count_foreground(const simulation::StereoPair& truth) const {
+    long long n = 0;
+    visit_foreground(truth, [&](int, int) { ++n; });
+    return n;
+  }
+  // Kept disparities on the foreground, and those more than 1 px from the truth.
+  void count_disparities(const simulation::StereoPair& truth, const stereo::DisparityMap& d, long long& valid,
+                         long long& bad) const {
+    visit_foreground(truth, [&](int x, int y) {
+      if (!d.valid.at<uchar>(y, x)) return;
+      ++valid;
+      if (std::abs(d.disparity_px.at<float>(y, x) - truth.disparity_px.at<float>(y, x)) > 1.0f) ++bad;
+    });
   }
   // Estimated height of the grasp point against the true surface there (true disparity -> depth -> world z).
   void score_grasp_height(const isolation::PileAnalysis& a) {
@@ -174,11 +196,33 @@ class GroundTruthObserver : public IsolationObserver {
   bool figures_;
   IsolationPileResult& out_;
   core::Rng rng_;
+  std::vector<StereoEngineSetting> engines_;
   std::vector<cv::Mat> pending_;
   cv::Mat side_;
 };
 
 }  // namespace
+
+std::vector<StereoEngineSetting> stereo_engine_settings(const stereo::BlockMatchingOptions& base) {
+  using stereo::StereoEngine;
+  auto setting = [&](std::string key, std::string label, StereoEngine engine, double min_texture, int uniqueness,
+                     int speckle_window) {
+    StereoEngineSetting s{std::move(key), std::move(label), base};
+    s.options.engine = engine;
+    s.options.min_texture = min_texture;
+    s.options.uniqueness_ratio = uniqueness;
+    s.options.speckle_window_px = speckle_window;
+    s.options.speckle_range_px = 2;
+    return s;
+  };
+  return {setting("sad", "SAD ([Diss §3.2.2])", StereoEngine::sad, 0, 0, 0),
+          setting("sad_texture", "SAD + texture threshold 4 (the guarded variant's)", StereoEngine::sad, 4, 0, 0),
+          setting("bm", "OpenCV StereoBM, no filters", StereoEngine::bm, 0, 0, 0),
+          setting("bm_filtered", "OpenCV StereoBM + uniqueness 15 % + speckles < 100 px", StereoEngine::bm, 0, 15, 100),
+          setting("sgbm", "OpenCV StereoSGBM, no filters", StereoEngine::sgbm, 0, 0, 0),
+          setting("sgbm_filtered", "OpenCV StereoSGBM + uniqueness 10 % + speckles < 100 px", StereoEngine::sgbm, 0,
+                  10, 100)};
+}
 
 IsolationPileOptions isolation_pile_defaults(bool quick) {
   IsolationPileOptions o;
@@ -210,8 +254,12 @@ IsolationPileResult run_isolation_pile(std::uint64_t pile_seed, const IsolationP
   ro.home_m = Eigen::Vector3d(0.0, world.table().y_max + 0.5, 1.0);  // beside the table, out of the overhead view
   simulation::SimRobot robot(world, ro);
   OverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
-  GroundTruthObserver observer(world, cams, sensor, o.extraction.analysis, o.keep_figures, r,
-                               core::derive_seed(pile_seed, 3));
+  stereo::BlockMatchingOptions skill_stereo = o.extraction.analysis.stereo;  // with the rig's search range
+  skill_stereo.min_disparity = kMinDisparity;
+  skill_stereo.num_disparities = kNumDisparities;
+  GroundTruthObserver observer(
+      world, cams, sensor, o.extraction.analysis, o.keep_figures, r, core::derive_seed(pile_seed, 3),
+      o.score_stereo_engines ? stereo_engine_settings(skill_stereo) : std::vector<StereoEngineSetting>());
 
   const auto t1 = Clock::now();
   const isolation::ExtractionResult er = isolation::clear_pile(robot, sensor, o.extraction, &observer);
@@ -266,6 +314,7 @@ namespace {
 struct Totals {
   int piles = 0, items = 0, extracted = 0, cleared = 0, multi = 0, false_success = 0, missed = 0, att_max = 0;
   long long fg = 0, fg_valid = 0, fg_bad = 0;
+  std::vector<long long> engine_valid, engine_bad;  // per stereo_engine_settings(), where they were scored
   std::vector<int> attempts;
   std::vector<double> height_error;
   double att_mean() const {
@@ -290,6 +339,12 @@ struct Totals {
     fg += r.fg_px;
     fg_valid += r.fg_valid_px;
     fg_bad += r.fg_bad_px;
+    engine_valid.resize(std::max(engine_valid.size(), r.engine_valid_px.size()), 0);
+    engine_bad.resize(engine_valid.size(), 0);
+    for (std::size_t e = 0; e < r.engine_valid_px.size(); ++e) {
+      engine_valid[e] += r.engine_valid_px[e];
+      engine_bad[e] += r.engine_bad_px[e];
+    }
     attempts.insert(attempts.end(), r.attempts_per_item.begin(), r.attempts_per_item.end());
     for (int a : r.attempts_per_item) att_max = std::max(att_max, a);
     height_error.insert(height_error.end(), r.grasp_height_error_m.begin(), r.grasp_height_error_m.end());
@@ -336,6 +391,12 @@ std::vector<Variant> variants_of(const isolation::ExtractionOptions& base) {
   return variants;
 }
 
+nlohmann::json engine_keys(const stereo::BlockMatchingOptions& base) {
+  nlohmann::json keys = nlohmann::json::array();
+  for (const StereoEngineSetting& e : stereo_engine_settings(base)) keys.push_back(e.key);
+  return keys;
+}
+
 nlohmann::json config_json(const IsolationPileOptions& base, int piles, bool quick) {
   const isolation::ExtractionOptions& ex = base.extraction;
   return {{"piles", piles},
@@ -348,6 +409,7 @@ nlohmann::json config_json(const IsolationPileOptions& base, int piles, bool qui
           {"segmentation_k_at_320x240", ex.analysis.segmentation.k_reference},
           {"segmentation_width_px", ex.analysis.segmentation.max_processing_width},
           {"sad_block_px", ex.analysis.stereo.block_size},
+          {"stereo_engines_compared", engine_keys(ex.analysis.stereo)},
           {"left_right_max_diff_px", ex.analysis.stereo.left_right_max_diff},
           {"min_region_fraction", ex.analysis.min_region_fraction},
           {"stop_region_fraction", ex.stop_region_fraction},
@@ -398,6 +460,7 @@ nlohmann::json result_json(const IsolationPileResult& r) {
           {"attempts_per_item", r.attempts_per_item}, {"multi_picks", r.multi_picks},
           {"false_success", r.false_success}, {"missed", r.missed}, {"grasp_height_error_m", r.grasp_height_error_m},
           {"fg_px", r.fg_px}, {"fg_valid_px", r.fg_valid_px}, {"fg_bad_px", r.fg_bad_px},
+          {"engine_valid_px", r.engine_valid_px}, {"engine_bad_px", r.engine_bad_px},
           {"figure_columns", r.figure_columns.size()},
           {"figure_rows", r.figure_columns.empty() ? 0 : r.figure_columns[0].size()}};
 }
@@ -411,6 +474,8 @@ IsolationPileResult result_from_json(const nlohmann::json& j) {
   r.multi_picks = j.at("multi_picks"), r.false_success = j.at("false_success"), r.missed = j.at("missed");
   r.grasp_height_error_m = j.at("grasp_height_error_m").get<std::vector<double>>();
   r.fg_px = j.at("fg_px"), r.fg_valid_px = j.at("fg_valid_px"), r.fg_bad_px = j.at("fg_bad_px");
+  r.engine_valid_px = j.at("engine_valid_px").get<std::vector<long long>>();
+  r.engine_bad_px = j.at("engine_bad_px").get<std::vector<long long>>();
   return r;
 }
 
@@ -466,6 +531,7 @@ std::vector<IsolationPileResult> pile_results(const ExperimentContext& ctx, cons
     o.extraction = variants[v].extraction;
     if (!ctx.quick) o.garments = core::Rng(pile_seed ^ 0x51).uniform_int(5, 8);
     o.keep_figures = p == 0 && v == 0;
+    o.score_stereo_engines = v == 0;  // the engines on the frames of [Diss]'s loop
     out.push_back(run_isolation_pile(pile_seed, o));
     save_pile_result(cache, p, variants[v].key, pile_seed, out.back());
   }
@@ -535,6 +601,36 @@ std::vector<std::vector<std::string>> summary_rows(const std::vector<Totals>& to
   return summary;
 }
 
+/// Beyond [Diss] (issue 18): each compared matcher's bad-pixel rate and density on the pairs [Diss]'s loop analysed.
+nlohmann::json stereo_engines_json(const Totals& t, const std::vector<StereoEngineSetting>& settings) {
+  nlohmann::json j = nlohmann::json::object();
+  for (std::size_t e = 0; e < settings.size() && e < t.engine_valid.size(); ++e)
+    j[settings[e].key] = {
+        {"label", settings[e].label},
+        {"stereo_bad_pixel_rate", t.engine_valid[e] > 0 ? nlohmann::json(double(t.engine_bad[e]) / t.engine_valid[e])
+                                                        : nlohmann::json(nullptr)},
+        {"stereo_density", t.fg > 0 ? nlohmann::json(double(t.engine_valid[e]) / t.fg) : nlohmann::json(nullptr)}};
+  return j;
+}
+
+std::string stereo_engines_markdown(const Totals& t, const std::vector<StereoEngineSetting>& settings) {
+  std::vector<std::vector<std::string>> rows;
+  const nlohmann::json j = stereo_engines_json(t, settings);
+  for (const StereoEngineSetting& s : settings) {  // in the settings' order
+    if (!j.contains(s.key)) continue;
+    const nlohmann::json& e = j.at(s.key);
+    rows.push_back({s.label,
+                    e.at("stereo_bad_pixel_rate").is_null() ? "n/a" : percent(e.at("stereo_bad_pixel_rate").get<double>()),
+                    e.at("stereo_density").is_null() ? "n/a" : percent(e.at("stereo_density").get<double>())});
+  }
+  if (rows.empty()) return std::string();
+  return "\n## Stereo matchers on the same pairs (beyond [Diss])\n\nEvery overhead pair [Diss]'s loop analysed, matched "
+         "again by each matcher with the same window, search range, gain matching and left-right check, and scored on "
+         "the true garment pixels: bad pixels are kept disparities more than 1 px from the truth, density the share of "
+         "garment pixels that kept one. The skill itself uses the SAD.\n\n" +
+         markdown_table({"matcher", "bad pixels (> 1 px)", "density"}, rows);
+}
+
 std::string markdown_text(const IsolationPileOptions& base, const std::vector<Variant>& variants, const PileRuns& runs,
                           int piles, bool quick) {
   const std::vector<Totals>& totals = runs.totals;
@@ -583,6 +679,7 @@ std::string markdown_text(const IsolationPileOptions& base, const std::vector<Va
        << " items came out"
        << (d.extracted == d.items ? ", all of them, as [Diss] reports.\n" : " ([Diss] reports all).\n");
   }
+  md << stereo_engines_markdown(totals.front(), stereo_engine_settings(base.extraction.analysis.stereo));
   return md.str();
 }
 
@@ -632,6 +729,7 @@ void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExper
   report.results = runs.totals[0].json();  // the issue's keys: [Diss]'s method
   report.results["variants"] = nlohmann::json::object();
   for (std::size_t v = 0; v < variants.size(); ++v) report.results["variants"][variants[v].key] = runs.totals[v].json();
+  report.results["stereo_engines"] = stereo_engines_json(runs.totals[0], stereo_engine_settings(base.extraction.analysis.stereo));
   report.add_timing("build_piles", runs.sim_s);
   report.add_timing("clear_piles", runs.skill_s);
   report.add_markdown(markdown_text(base, variants, runs, piles, ctx.quick));

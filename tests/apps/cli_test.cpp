@@ -46,7 +46,7 @@ TEST(Cli, SeedOutsideUint64IsAUsageErrorNotAWrappedNumber) {
     EXPECT_FALSE(fs::exists(dir / "o")) << bad;
   }
   const std::string out = " --out '" + (dir / "o").string() + "'";
-  for (const std::string cmd : {"demo --quick" + out, "experiment unfolding --quick" + out, std::string("unfold plan --height h.png")}) {
+  for (const std::string& cmd : {"demo --quick" + out, "experiment unfolding --quick" + out, std::string("unfold plan --height h.png")}) {
     const CliResult r = run_cli(cmd + " --seed -1", dir);
     EXPECT_EQ(r.exit_code, 2) << cmd;
     EXPECT_NE(r.err.find("a seed is a whole number"), std::string::npos) << cmd << ": " << r.err;

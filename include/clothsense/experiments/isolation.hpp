@@ -24,7 +24,19 @@ struct IsolationPileOptions {
   isolation::ExtractionOptions extraction;  ///< the skill's settings ([Diss]'s by default; aside point set here)
   std::string cache_dir;                    ///< where the settled pile is kept for the next run ("" = no cache)
   bool keep_figures = false;                ///< collect the Fig. 3.20 images of every extracted item
+  /// Beyond [Diss]: also match every analysed pair with each of stereo_engine_settings() and score it
+  /// (IsolationPileResult::engine_*); the skill still uses extraction's own stereo.
+  bool score_stereo_engines = false;
 };
+
+/// A stereo matcher scored beside the skill's own on the same pairs.
+struct StereoEngineSetting {
+  std::string key, label;
+  stereo::BlockMatchingOptions options;  ///< search range, window and check as the skill's
+};
+/// The matchers the experiment compares ([Diss]'s SAD, OpenCV's StereoBM and StereoSGBM, with and without their
+/// filters), each with `base`'s window, range, gain matching and left-right check.
+std::vector<StereoEngineSetting> stereo_engine_settings(const stereo::BlockMatchingOptions& base);
 
 /// What happened to one pile.
 struct IsolationPileResult {
@@ -41,6 +53,8 @@ struct IsolationPileResult {
   int missed = 0;                            ///< a garment came out, frame differencing said no
   std::vector<double> grasp_height_error_m;  ///< estimated minus true height at each grasp point [m]
   long long fg_px = 0, fg_valid_px = 0, fg_bad_px = 0;  ///< stereo on true foreground, summed over analyses
+  /// With score_stereo_engines: fg_valid_px and fg_bad_px of each of stereo_engine_settings() on the same pixels.
+  std::vector<long long> engine_valid_px, engine_bad_px;
   /// Fig. 3.20 per extracted item: overhead image, segmentation, top region + grasp point, side view.
   std::vector<std::vector<cv::Mat>> figure_columns;
   double simulate_s = 0, skill_s = 0;  ///< wall time building the pile, running the loop [s]
@@ -63,7 +77,9 @@ struct IsolationExperimentOptions {
 /// `clothsense experiment isolation`: full = 20 piles of 5–8 garments, quick = 2 piles of 3.
 /// Writes DIR/isolation.json (results.variants.<diss|guarded>: {piles, items, extracted, cleared_fraction,
 /// piles_cleared, piles_cleared_interval_95 (Wilson, [low, high]), attempts_mean, attempts_max, multi_picks,
-/// false_success, stereo_bad_pixel_rate, stereo_density, ...}), DIR/isolation.md and the figures.
+/// false_success, stereo_bad_pixel_rate, stereo_density, ...}; results.stereo_engines.<key>: {label,
+/// stereo_bad_pixel_rate, stereo_density} of each of stereo_engine_settings() on the [Diss] loop's pairs),
+/// DIR/isolation.md and the figures.
 void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExperimentOptions& options = {});
 
 }  // namespace clothsense::experiments
