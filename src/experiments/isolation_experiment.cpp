@@ -68,31 +68,33 @@ simulation::ClothWorld build_pile(std::uint64_t pile_seed, const IsolationPileOp
   name << "pile_" << std::hex << pile_seed << std::dec << "_n" << o.garments << "_s"
        << std::lround(o.rest_spacing_m * 1000) << "_z" << std::lround(o.size_scale * 100);
   const fs::path dir = o.cache_dir.empty() ? fs::path() : fs::path(o.cache_dir) / name.str();
+  std::vector<std::vector<Eigen::Vector3f>> positions;
   if (!dir.empty() && fs::exists(dir / "complete")) {
-    simulation::ClothWorld world(so.cloth, so.table);
-    bool ok = true;
-    for (std::size_t g = 0; g < garments.size() && ok; ++g) {
-      const core::Mesh m = core::read_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string());
-      ok = m.vertices.size() == garments[g].particle_count();
-      if (ok) world.add_garment(garments[g], m.vertices);
+    for (std::size_t g = 0; g < garments.size(); ++g) {
+      core::Mesh m = core::read_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string());
+      if (m.vertices.size() != garments[g].particle_count()) break;
+      positions.push_back(std::move(m.vertices));
     }
-    if (ok) return world;
   }
-  simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
-  // Start from rest, as a pile read from the cache does (set_garment_positions zeroes the velocities): the first and
-  // the cached run then give the same bytes.
-  for (int g = 0; g < scene.world.garment_count(); ++g)
-    scene.world.set_garment_positions(g, scene.world.garment_positions(g));
-  if (!dir.empty()) {
-    core::ensure_directory(dir.string());
-    for (int g = 0; g < scene.world.garment_count(); ++g) {
-      core::Mesh m;
-      m.vertices = scene.world.garment_positions(g);
-      core::write_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string(), m);
+  if (positions.size() != garments.size()) {  // not cached (or not all of it): drop the pile and keep where it lies
+    const simulation::Scene scene = simulation::pile_scene(garments, core::derive_seed(pile_seed, 1), so);
+    positions.clear();
+    for (int g = 0; g < scene.world.garment_count(); ++g) positions.push_back(scene.world.garment_positions(g));
+    if (!dir.empty()) {
+      core::ensure_directory(dir.string());
+      for (std::size_t g = 0; g < positions.size(); ++g) {
+        core::Mesh m;
+        m.vertices = positions[g];  // binary float32 PLY: read back bit for bit
+        core::write_ply((dir / ("garment_" + std::to_string(g) + ".ply")).string(), m);
+      }
+      core::write_text_file((dir / "complete").string(), "settled pile, one PLY of particle positions per garment\n");
     }
-    core::write_text_file((dir / "complete").string(), "settled pile, one PLY of particle positions per garment\n");
   }
-  return std::move(scene.world);
+  // A new world with every garment at rest at its positions, whether just dropped or read from the cache: the
+  // dropped world's pair lists, schedule and history are not carried over, so both give the same bytes.
+  simulation::ClothWorld world(so.cloth, so.table);
+  for (std::size_t g = 0; g < garments.size(); ++g) world.add_garment(garments[g], positions[g]);
+  return world;
 }
 
 /// Scores every step of the loop against the world: the shared ground-truth counts (IsolationObserver), and the
