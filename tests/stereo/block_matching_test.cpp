@@ -56,6 +56,21 @@ struct RaisedSquare {
   }
 };
 
+/// A textured pair at disparity 6 with a flat grey patch (no texture) at (70..129, 30..89), and sensor noise of
+/// sigma 2 grey levels on both images: seeds `seed` (left texture), +1 (right strip), +2 (noise).
+struct NoisyFlatPatch {
+  static constexpr int W = 200, H = 120, d = 6;
+  cv::Mat L, R;
+  explicit NoisyFlatPatch(std::uint64_t seed) : L(random_texture(W, H, seed)) {
+    L(cv::Rect(70, 30, 60, 60)).setTo(128);
+    R = shift_left(L, d, seed + 1);
+    core::Rng rng(seed + 2);
+    for (cv::Mat* m : {&L, &R})
+      for (int y = 0; y < H; ++y)
+        for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  }
+};
+
 TEST(BlockMatching, FrontoParallelPlaneIsRecoveredExactlySeed21) {
   const cv::Mat L = random_texture(160, 100, 21);
   const cv::Mat R = shift_left(L, 9, 22);
@@ -121,14 +136,9 @@ TEST(BlockMatching, LeftRightCheckRemovesMuchOfATexturelessPatchNoiseSeed51Sigma
   // windows share most pixels, so the left and right searches often land on the same noise minimum: the check
   // removes a large share of the patch, not all of it ([Diss Fig. 3.3] keeps some noise too), and next to nothing
   // where there is texture.
-  const int W = 200, H = 120, d = 6;
-  cv::Mat L = random_texture(W, H, 51);
-  L(cv::Rect(70, 30, 60, 60)).setTo(128);
-  cv::Mat R = shift_left(L, d, 52);
-  core::Rng rng(53);
-  for (cv::Mat* m : {&L, &R})
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  constexpr int d = NoisyFlatPatch::d;
+  const NoisyFlatPatch pair(51);
+  const cv::Mat &L = pair.L, &R = pair.R;
   BlockMatchingOptions o;
   o.num_disparities = 24;
   const DisparityMap checked = match_blocks(L, R, o);
@@ -159,14 +169,8 @@ TEST(BlockMatching, LeftRightCheckRemovesMuchOfATexturelessPatchNoiseSeed51Sigma
 TEST(BlockMatching, TextureThresholdRemovesTheTexturelessPatchNoiseSeed54Sigma2) {
   // Beyond [Diss]: noise of sigma 2 gives a mean |dI/dx| of about 2 * sqrt(2) * 0.8 = 2.3 grey levels; a threshold of
   // 5 removes the flat patch and keeps the texture (mean |dI/dx| of the test texture is tens of grey levels).
-  const int W = 200, H = 120, d = 6;
-  cv::Mat L = random_texture(W, H, 54);
-  L(cv::Rect(70, 30, 60, 60)).setTo(128);
-  cv::Mat R = shift_left(L, d, 55);
-  core::Rng rng(56);
-  for (cv::Mat* m : {&L, &R})
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  const NoisyFlatPatch pair(54);
+  const cv::Mat &L = pair.L, &R = pair.R;
   BlockMatchingOptions o;
   o.num_disparities = 24;
   o.min_texture = 5;
@@ -251,14 +255,8 @@ TEST(StereoEngines, OpenCvEnginesGiveTheSameBytesOnOneAndTwoThreadsSeed61) {
 TEST(StereoEngines, UniquenessAndSpeckleFilteringRemoveTexturelessNoiseAndKeepTextureSeed57) {
   // Beyond [Diss]: a flat grey patch with sensor noise (sigma 2) matches anywhere. OpenCV's uniqueness test and
   // speckle filter remove much of it; the textured surround keeps its disparities.
-  const int W = 200, H = 120, d = 6;
-  cv::Mat L = random_texture(W, H, 57);
-  L(cv::Rect(70, 30, 60, 60)).setTo(128);
-  cv::Mat R = shift_left(L, d, 58);
-  core::Rng rng(59);
-  for (cv::Mat* m : {&L, &R})
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) m->at<uchar>(y, x) = cv::saturate_cast<uchar>(m->at<uchar>(y, x) + rng.normal(0, 2));
+  const NoisyFlatPatch pair(57);
+  const cv::Mat &L = pair.L, &R = pair.R;
   const cv::Rect flat(80, 40, 40, 40), textured(150, 20, 40, 80);
   BlockMatchingOptions o;
   o.engine = StereoEngine::bm;
