@@ -603,27 +603,29 @@ std::vector<std::vector<std::string>> summary_rows(const std::vector<Totals>& to
   return summary;
 }
 
-/// Beyond [Diss] (issue 18): each compared matcher's bad-pixel rate and density on the pairs [Diss]'s loop analysed.
+/// Beyond [Diss] (issue 18): compared matcher e's bad-pixel rate and density on the pairs [Diss]'s loop analysed
+/// (NaN where there is nothing to divide by).
+std::pair<double, double> engine_rates(const Totals& t, std::size_t e) {
+  const double nan = std::nan("");
+  return {t.engine_valid[e] > 0 ? double(t.engine_bad[e]) / t.engine_valid[e] : nan,
+          t.fg > 0 ? double(t.engine_valid[e]) / t.fg : nan};
+}
+
 nlohmann::json stereo_engines_json(const Totals& t, const std::vector<StereoEngineSetting>& settings) {
+  auto num = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
   nlohmann::json j = nlohmann::json::object();
-  for (std::size_t e = 0; e < settings.size() && e < t.engine_valid.size(); ++e)
-    j[settings[e].key] = {
-        {"label", settings[e].label},
-        {"stereo_bad_pixel_rate", t.engine_valid[e] > 0 ? nlohmann::json(double(t.engine_bad[e]) / t.engine_valid[e])
-                                                        : nlohmann::json(nullptr)},
-        {"stereo_density", t.fg > 0 ? nlohmann::json(double(t.engine_valid[e]) / t.fg) : nlohmann::json(nullptr)}};
+  for (std::size_t e = 0; e < settings.size() && e < t.engine_valid.size(); ++e) {
+    const auto [bad, density] = engine_rates(t, e);
+    j[settings[e].key] = {{"label", settings[e].label}, {"stereo_bad_pixel_rate", num(bad)}, {"stereo_density", num(density)}};
+  }
   return j;
 }
 
 std::string stereo_engines_markdown(const Totals& t, const std::vector<StereoEngineSetting>& settings) {
   std::vector<std::vector<std::string>> rows;
-  const nlohmann::json j = stereo_engines_json(t, settings);
-  for (const StereoEngineSetting& s : settings) {  // in the settings' order
-    if (!j.contains(s.key)) continue;
-    const nlohmann::json& e = j.at(s.key);
-    rows.push_back({s.label,
-                    e.at("stereo_bad_pixel_rate").is_null() ? "n/a" : percent(e.at("stereo_bad_pixel_rate").get<double>()),
-                    e.at("stereo_density").is_null() ? "n/a" : percent(e.at("stereo_density").get<double>())});
+  for (std::size_t e = 0; e < settings.size() && e < t.engine_valid.size(); ++e) {
+    const auto [bad, density] = engine_rates(t, e);
+    rows.push_back({settings[e].label, percent(bad), percent(density)});  // NaN: "n/a"
   }
   if (rows.empty()) return std::string();
   return "\n## Stereo matchers on the same pairs (beyond [Diss])\n\nEvery overhead pair [Diss]'s loop analysed, matched "

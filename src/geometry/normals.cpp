@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/geometry/plane_fit.hpp"
 
 namespace clothsense::geometry {
 
@@ -31,35 +32,13 @@ void gather(const KdTree3& tree, const Eigen::Vector3f& query, const NormalOptio
   }
 }
 
-// C = 1/n sum (p_i - mean)(p_i - mean)^T of the points `indices`, in double: scatter_of's sums in the same order
-// (so the same bits), without copying the points and with the six distinct entries of the symmetric sum.
-Eigen::Matrix3d covariance_of(const std::vector<Eigen::Vector3f>& pts, const std::vector<std::uint32_t>& indices) {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  for (std::uint32_t i : indices) mean += pts[i].cast<double>();
-  const double n = static_cast<double>(indices.size());
-  mean /= n;
-  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
-  for (std::uint32_t i : indices) {
-    const Eigen::Vector3d d = pts[i].cast<double>() - mean;
-    xx += d.x() * d.x();
-    xy += d.x() * d.y();
-    xz += d.x() * d.z();
-    yy += d.y() * d.y();
-    yz += d.y() * d.z();
-    zz += d.z() * d.z();
-  }
-  Eigen::Matrix3d cov;
-  cov << xx / n, xy / n, xz / n, xy / n, yy / n, yz / n, xz / n, yz / n, zz / n;
-  return cov;
-}
-
 // PCA normal of a neighbourhood: the eigenvector of the smallest eigenvalue of
 // C = 1/n sum (p_i - mean)(p_i - mean)^T, oriented so that n . (viewpoint - anchor) >= 0.
 bool pca_normal(const std::vector<Eigen::Vector3f>& pts, const Neighbours& nb, const Eigen::Vector3f& anchor,
                 const NormalOptions& o, Eigen::Vector3f& normal, float& curvature) {
   const std::size_t n = nb.size();
   if (n < static_cast<std::size_t>(o.min_neighbours) || n == 0) return false;
-  const Eigen::Matrix3d cov = covariance_of(pts, nb.indices);
+  const Eigen::Matrix3d cov = scatter_of(pts, nb.indices).S / static_cast<double>(n);
   // The closed-form 3 x 3 solver (computeDirect): fast for one neighbourhood per point.
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es;
   es.computeDirect(cov);

@@ -8,16 +8,36 @@
 
 namespace clothsense::geometry {
 
-Scatter scatter_of(const std::vector<Eigen::Vector3d>& points) {
-  if (points.empty()) throw Error("scatter_of", "no points");
+namespace {
+/// The scatter of the n points point(0) .. point(n - 1) (Eigen::Vector3d each), summed in order: the six distinct
+/// entries of the symmetric sum, each the sum of the same products d_i d_j as that of d dᵀ.
+template <class Point>
+Scatter scatter_of_points(std::size_t n, const Point& point) {
+  if (n == 0) throw Error("scatter_of", "no points");
   Scatter s;
-  for (const Eigen::Vector3d& p : points) s.centroid += p;
-  s.centroid /= static_cast<double>(points.size());
-  for (const Eigen::Vector3d& p : points) {
-    const Eigen::Vector3d d = p - s.centroid;
-    s.S += d * d.transpose();
+  for (std::size_t k = 0; k < n; ++k) s.centroid += point(k);
+  s.centroid /= static_cast<double>(n);
+  double xx = 0.0, xy = 0.0, xz = 0.0, yy = 0.0, yz = 0.0, zz = 0.0;
+  for (std::size_t k = 0; k < n; ++k) {
+    const Eigen::Vector3d d = point(k) - s.centroid;
+    xx += d.x() * d.x();
+    xy += d.x() * d.y();
+    xz += d.x() * d.z();
+    yy += d.y() * d.y();
+    yz += d.y() * d.z();
+    zz += d.z() * d.z();
   }
+  s.S << xx, xy, xz, xy, yy, yz, xz, yz, zz;
   return s;
+}
+}  // namespace
+
+Scatter scatter_of(const std::vector<Eigen::Vector3d>& points) {
+  return scatter_of_points(points.size(), [&](std::size_t k) { return points[k]; });
+}
+
+Scatter scatter_of(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& indices) {
+  return scatter_of_points(indices.size(), [&](std::size_t k) { return points[indices[k]].cast<double>(); });
 }
 
 PrincipalAxes principal_axes(const std::vector<Eigen::Vector3d>& points) {

@@ -60,8 +60,8 @@ std::optional<std::string> BlockMatchingOptions::validate() const {
     s << "speckle_window_px must be in [0, 1000000], got " << speckle_window_px;
   else if (speckle_range_px < 0 || speckle_range_px > 1000)
     s << "speckle_range_px must be in [0, 1000], got " << speckle_range_px;
-  else if (engine != StereoEngine::sad && !opencv_limits(*this).empty()) s << opencv_limits(*this);
-  else return std::nullopt;
+  else if (engine != StereoEngine::sad) s << opencv_limits(*this);
+  if (s.tellp() == 0) return std::nullopt;
   return s.str();
 }
 
@@ -141,37 +141,50 @@ void sad_disparities(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOpti
   }
 }
 
+/// Writes the disparities of the searched area into `out`: candidate(x, y, d) gives pixel (x, y)'s disparity d and
+/// returns false where the matcher has none; a candidate then passes the texture threshold (min_texture) and
+/// check(x, y, d), whose rejections are counted.
+template <class Candidate, class Check>
+void keep_disparities(const BlockMatchingOptions& o, const SearchArea& a, const cv::Mat& texture,
+                      const Candidate& candidate, const Check& check, DisparityMap& out) {
+  for (int y = a.y_begin; y < a.y_end; ++y) {
+    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
+    float* od = out.disparity_px.ptr<float>(y);
+    uchar* ov = out.valid.ptr<uchar>(y);
+    for (int x = a.x_begin; x < a.x_end; ++x) {
+      float d = 0.f;
+      if (!candidate(x, y, d)) continue;
+      if (tex && tex[x] < o.min_texture) {
+        ++out.rejected_by_texture_px;
+        continue;
+      }
+      if (!check(x, y, d)) {
+        ++out.rejected_by_check_px;
+        continue;
+      }
+      od[x] = d;
+      ov[x] = 255;
+    }
+  }
+}
+
 /// Keeps [Diss §3.2.2]'s SAD disparities that pass the texture threshold and the left-right check.
 void keep_sad(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o, const SearchArea& a,
               const cv::Mat& texture, DisparityMap& out) {
   cv::Mat disp_l, disp_r;
   sad_disparities(L, R, o, a, disp_l, disp_r);
-  for (int y = a.y_begin; y < a.y_end; ++y) {
-    const std::int16_t* dl = disp_l.ptr<std::int16_t>(y);
-    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
-    const std::int16_t* dr = disp_r.ptr<std::int16_t>(y);
-    float* od = out.disparity_px.ptr<float>(y);
-    uchar* ov = out.valid.ptr<uchar>(y);
-    for (int x = a.x_begin; x < a.x_end; ++x) {
-      const int d = dl[x];
-      if (d < 0) continue;
-      if (tex && tex[x] < o.min_texture) {
-        ++out.rejected_by_texture_px;
-        continue;
-      }
-      if (o.left_right_check) {
-        // [Diss §3.2.2, left-right check]: keep d_L(x) only if |d_R(x - d_L(x)) - d_L(x)| <= max_diff.
-        const int xr = x - d;
-        const int d_back = dr[xr];
-        if (d_back < 0 || std::abs(d_back - d) > o.left_right_max_diff) {
-          ++out.rejected_by_check_px;
-          continue;
-        }
-      }
-      od[x] = static_cast<float>(d);
-      ov[x] = 255;
-    }
-  }
+  const auto candidate = [&](int x, int y, float& d) {
+    const int dl = disp_l.ptr<std::int16_t>(y)[x];
+    d = static_cast<float>(dl);
+    return dl >= 0;
+  };
+  const auto check = [&](int x, int y, float d) {
+    if (!o.left_right_check) return true;
+    // [Diss §3.2.2, left-right check]: keep d_L(x) only if |d_R(x - d_L(x)) - d_L(x)| <= max_diff.
+    const int dl = static_cast<int>(d), d_back = disp_r.ptr<std::int16_t>(y)[x - dl];
+    return d_back >= 0 && std::abs(d_back - dl) <= o.left_right_max_diff;
+  };
+  keep_disparities(o, a, texture, candidate, check, out);
 }
 
 /// OpenCV's StereoBM or StereoSGBM on the same grey pair: CV_16S, 16 x disparity, below 16 min_disparity where none.
@@ -198,26 +211,17 @@ cv::Mat opencv_disparities_x16(const cv::Mat& L, const cv::Mat& R, const BlockMa
   return d16;
 }
 
-/// Keeps OpenCV's disparities of the searched area that pass the texture threshold.
+/// Keeps OpenCV's disparities of the searched area that pass the texture threshold (its own check ran inside).
 void keep_opencv(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o, const SearchArea& a,
                  const cv::Mat& texture, DisparityMap& out) {
   const cv::Mat d16 = opencv_disparities_x16(L, R, o);
   const int none_below = 16 * o.min_disparity;
-  for (int y = a.y_begin; y < a.y_end; ++y) {
-    const std::int16_t* dl = d16.ptr<std::int16_t>(y);
-    const float* tex = texture.empty() ? nullptr : texture.ptr<float>(y);
-    float* od = out.disparity_px.ptr<float>(y);
-    uchar* ov = out.valid.ptr<uchar>(y);
-    for (int x = a.x_begin; x < a.x_end; ++x) {
-      if (dl[x] < none_below) continue;
-      if (tex && tex[x] < o.min_texture) {
-        ++out.rejected_by_texture_px;
-        continue;
-      }
-      od[x] = static_cast<float>(dl[x]) / 16.f;
-      ov[x] = 255;
-    }
-  }
+  const auto candidate = [&](int x, int y, float& d) {
+    const int v = d16.ptr<std::int16_t>(y)[x];
+    d = static_cast<float>(v) / 16.f;
+    return v >= none_below;
+  };
+  keep_disparities(o, a, texture, candidate, [](int, int, float) { return true; }, out);
 }
 
 }  // namespace

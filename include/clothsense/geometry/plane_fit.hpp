@@ -23,6 +23,9 @@ struct Scatter {
 };
 /// The scatter of `points` (summed in order). Throws clothsense::Error when `points` is empty.
 Scatter scatter_of(const std::vector<Eigen::Vector3d>& points);
+/// The scatter of the points `indices` of `points`, in double: the same sums in the same order as the overload
+/// above on those points (so the same bits), without copying them. Throws clothsense::Error when `indices` is empty.
+Scatter scatter_of(const std::vector<Eigen::Vector3f>& points, const std::vector<std::uint32_t>& indices);
 
 /// Centroid and principal axes of a point set.
 struct PrincipalAxes {
