@@ -19,7 +19,8 @@ constexpr int kMaxDisparityPx = 8192;
 /// range and left-right tolerance, and the same texture threshold (min_texture).
 enum class StereoEngine {
   sad,   ///< the SAD matcher written here, [Diss §3.2.2] exactly: integer disparities
-  bm,    ///< OpenCV's StereoBM: the same SAD window and running sums, on x-Sobel-prefiltered images; 1/16 px
+  bm,    ///< OpenCV's StereoBM: the same SAD window and running sums, but on x-Sobel-prefiltered images (not in
+         ///< [Diss §3.2.2], which matches grey levels); 1/16 px
   sgbm,  ///< beyond [Diss]: OpenCV's semi-global matcher (StereoSGBM, 5 paths); 1/16 px
 };
 
