@@ -63,17 +63,25 @@ def isolation_rows(r):
 
 def hanging_rows(r):
     iv = r.get("combo_a_interval_95", {})
-    ours = get(r, "beyond_diss", "distance_normalised") or {}
     views = get(r, "silhouette_iou", "views")
     single = get(r, "diss", "combo_a_single_view_mean")
     multi = get(r, "diss", "combo_a_multi_view_mean")
+    test = get(r, "presets", "default")
+    if test:  # the defaults' test, with its intervals
+        div = r.get("default_interval_95", {})
+        name = " (" + test.replace("_", " ").capitalize() + ", the defaults)"
+        ours_disjoint = pct(get(r, "article_disjoint_loo", test, "mean"), div.get("article_disjoint_loo")) + name
+        ours_multi = pct(get(r, "multi_view", test, "mean"), div.get("multi_view")) + name
+    else:  # a report from before the presets
+        ours = get(r, "beyond_diss", "distance_normalised") or {}
+        ours_disjoint = pct(get(ours, "article_disjoint_loo", "combo_b", "mean")) + " (Combo B, rescaled)"
+        ours_multi = pct(get(ours, "multi_view", "combo_b", "mean")) + " (Combo B, rescaled)"
     return [(f"hanging ({views} views)", "Combo A, single view, leave-one-out", pct(single),
              pct(get(r, "image_loo", "combo_a", "mean"), iv.get("image_loo")), "—"),
             ("hanging", "single view, article-disjoint", "—",
-             pct(get(r, "article_disjoint_loo", "combo_a", "mean"), iv.get("article_disjoint_loo")),
-             pct(get(ours, "article_disjoint_loo", "combo_b", "mean")) + " (Combo B, rescaled)"),
+             pct(get(r, "article_disjoint_loo", "combo_a", "mean"), iv.get("article_disjoint_loo")), ours_disjoint),
             ("hanging", "multi-view", pct(multi), pct(get(r, "multi_view", "combo_a", "mean"), iv.get("multi_view")),
-             pct(get(ours, "multi_view", "combo_b", "mean")) + " (Combo B, rescaled)")]
+             ours_multi)]
 
 
 def lying_rows(r):

@@ -25,7 +25,7 @@ namespace cls = clothsense::classification;
 using nlohmann::json;
 
 struct ClassifyHangingArgs {
-  std::string data, model, out, test = "combo_a", source = "background_subtraction", background, camera;
+  std::string data, model, out, test, preset = "default", source = "background_subtraction", background, camera;
   std::vector<std::string> images, depths;
   double percentile = 0.95, normalise_distance_m = 0;
   bool quiet = false;
@@ -51,9 +51,9 @@ json scores_json(const std::map<std::string, double>& m) {
 }
 
 int run_train(const ClassifyHangingArgs& args) {
-  cls::HangingClassifierOptions o;
+  cls::HangingClassifierOptions o = args.preset == "diss" ? cls::HangingClassifierOptions::diss() : cls::HangingClassifierOptions{};
   o.view = view_options(args);
-  o.test = args.test;
+  if (!args.test.empty()) o.test = args.test;
   o.percentile = args.percentile;
   if (auto e = o.validate()) throw Error("classify hanging train", *e);
   const auto progress = progress_bar(args.quiet);
@@ -166,9 +166,10 @@ CLI::App* add_train(CLI::App* sub, ClassifyHangingArgs& args) {
   CLI::App* train = sub->add_subcommand("train", "Build a model from a labelled `hanging` dataset folder (index.json).");
   train->add_option("--data", args.data, "dataset folder with index.json (e.g. from 'clothsense simulate hanging')")->required();
   train->add_option("--model", args.model, "model file to write (CBOR, format version 1)")->required();
+  add_preset_option(train, args.preset, "the Binary Edges test, the best measured on unseen articles; diss: Combo A");
   train->add_option("--test", args.test,
-                    "test of [Diss Table 3.3]: area, eccentricity, binary_edges, canny_edges, combo_a (default), combo_b, "
-                    "combo_c, combo_d");
+                    "test of [Diss Table 3.3]: area, eccentricity, binary_edges (default), canny_edges, combo_a "
+                    "(--preset diss), combo_b, combo_c, combo_d");
   train->add_option("--percentile", args.percentile, "m_i = this percentile of f_i over the training pairs (default 0.95)")
       ->check(CLI::Range(0.0, 1.0));
   train->add_option("--silhouette", args.source,

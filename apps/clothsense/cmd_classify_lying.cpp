@@ -31,20 +31,22 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct LyingTrainArgs {
-  std::string data, model, cache, features = "local+global";
+  std::string data, model, cache, features = "local+global", preset = "default";
   std::vector<std::string> categories;
   std::uint64_t seed = 1;
-  bool improved = false, grid_search = false, quiet = false;
+  bool grid_search = false, quiet = false;
   int folds = 5;          // eval without --model
   std::string eval_model;  // eval with --model
   std::string out;         // eval / predict: JSON file instead of stdout
 };
 
-/// Training options from the flags: [Diss]'s defaults, or ours with --improved / --grid-search.
+/// Training options from the flags: ours (the default) or [Diss]'s (--preset diss), with --grid-search.
 classification::LcshOptions lcsh_options(const LyingTrainArgs& a) {
   const auto set = features::parse_feature_set(a.features);
   if (!set) throw Error("--features", "expected local, global or local+global, got '" + a.features + "'");
-  return classification::lying_training_options(*set, a.seed, a.improved, a.grid_search);
+  using classification::LcshOptions;
+  return classification::lying_training_options(a.preset == "diss" ? LcshOptions::diss() : LcshOptions{}, *set,
+                                                a.seed, a.grid_search);
 }
 
 json scores_json(const std::vector<std::string>& categories, const Eigen::MatrixXd& counts) {
@@ -96,8 +98,9 @@ void add_training_flags(CLI::App* sub, LyingTrainArgs& a) {
 void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
   sub->add_option("--features", a.features, "feature set: local (SIFT+FPFH words), global (CH, HLL, TPFH, boundary) "
                                              "or local+global [Diss 3.3.4.4] (default)");
-  sub->add_flag("--improved", a.improved,
-                "our SVM settings instead of libsvm's defaults: gamma = 1/(d * variance), class-balanced C");
+  add_preset_option(sub, a.preset,
+                    "our SVM settings, the best measured: gamma = 1/(d * variance), class-balanced C; diss: libsvm's "
+                    "defaults, gamma = 1/d and one C [Diss §3.6.1]");
   sub->add_flag("--grid-search", a.grid_search, "choose each SVM's C and gamma by inner cross-validation (ours, slow)");
 }
 

@@ -20,119 +20,143 @@
 namespace clothsense::app {
 
 namespace {
+using tracking::TrackerOptions;
+
 struct TrackArgs {
-  std::string input, out, variant = "S+D+C+B", boundary = "nearest", features = "sift", correspondences = "features", skin_model;
-  std::string exclude_table = "always", placement = "grasps";
-  bool freeze_while_lost = false, area_recovery = false;
-  tracking::TrackerOptions options;
+  std::string input, out, skin_model, preset = "default";
+  OptionEdits<TrackerOptions> edits;  // over the preset's options
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
-  bool no_predict = false, no_reinit = false, no_overlays = false, write_masks = false, mask_files = false, image_mean_mu = false, fixed_sigma_t = false, quiet = false;
+  bool no_overlays = false, write_masks = false, mask_files = false, quiet = false;
 };
 
+// The optical flow of --correspondences flow.
+void add_flow_options(CLI::App* sub, TrackArgs& a) {
+  auto& e = a.edits;
+  e.value<double>(sub, "--flow-min-eigenvalue", [](TrackerOptions& o, double v) { o.flow.min_eigenvalue = v; },
+                  "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
+      ->check(in_range(0, 1000));
+  e.value<double>(sub, "--flow-fb-px", [](TrackerOptions& o, double v) { o.flow.max_forward_backward_px = v; },
+                  "flow: largest forward-backward error kept [px] (default 1)")
+      ->check(in_range(0, 1000, true));
+  e.value<int>(sub, "--flow-window", [](TrackerOptions& o, int v) { o.flow.window_px = v; },
+               "flow: Lucas-Kanade window side [px], odd (default 21)")
+      ->check(CLI::Range(5, 101));
+}
 
 // The options of the energy, the solver and the correspondences.
 void add_model_options(CLI::App* sub, TrackArgs& a) {
-  sub->add_option("--variant", a.variant, "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
-  sub->add_option("--lambda-c", a.options.lambda_c, "weight of the correspondence term (default 1.3, [Diss §5.5])")
+  auto& e = a.edits;
+  e.value<std::string>(sub, "--variant", [](TrackerOptions& o, const std::string& v) { o.variant = tracking::EnergyVariant::parse(v); },
+                       "energy terms: S+D+C+B (default, [Diss]), S+D+C, S+D+B, S+D, S+C, ...");
+  e.value<double>(sub, "--lambda-c", [](TrackerOptions& o, double v) { o.lambda_c = v; },
+                  "weight of the correspondence term (default 1.3, [Diss §5.5])")
       ->check(in_range(0, 1000000.0));
-  sub->add_option("--lambda-d", a.options.lambda_d, "weight of the depth term (default 0.6)")->check(in_range(0, 1000000.0));
-  sub->add_option("--lambda-b", a.options.lambda_b, "weight of the boundary term (default 0.8)")->check(in_range(0, 1000000.0));
-  sub->add_option("--alpha", a.options.alpha, "adaptation rate of the semi-implicit scheme (default 4)")
+  e.value<double>(sub, "--lambda-d", [](TrackerOptions& o, double v) { o.lambda_d = v; }, "weight of the depth term (default 0.6)")
+      ->check(in_range(0, 1000000.0));
+  e.value<double>(sub, "--lambda-b", [](TrackerOptions& o, double v) { o.lambda_b = v; }, "weight of the boundary term (default 0.8)")
+      ->check(in_range(0, 1000000.0));
+  e.value<double>(sub, "--alpha", [](TrackerOptions& o, double v) { o.alpha = v; },
+                  "adaptation rate of the semi-implicit scheme (default 4)")
       ->check(in_range(0, 1000000.0, true));
-  sub->add_option("--max-iterations", a.options.max_iterations, "iterations per frame at most (default 100)")
+  e.value<int>(sub, "--max-iterations", [](TrackerOptions& o, int v) { o.max_iterations = v; },
+               "iterations per frame at most (default 100)")
       ->check(in_range(1, 10000));
-  sub->add_option("--boundary", a.boundary,
-                  "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
+  e.value<std::string>(sub, "--boundary",
+                       [](TrackerOptions& o, const std::string& v) {
+                         o.boundary_variant = v == "nearest" ? tracking::BoundaryVariant::kNearestPoint
+                                                             : tracking::BoundaryVariant::kContourCentroids;
+                       },
+                       "boundary term: nearest ([Diss Eq. 5.15], default) or centroids (extended, [Diss Fig. 5.5])")
       ->check(CLI::IsMember({"nearest", "centroids"}));
-  sub->add_option("--features", a.features, "feature detector: sift (default; [Diss] used SURF) or orb")
+  e.value<std::string>(sub, "--features", [](TrackerOptions& o, const std::string& v) { o.features = tracking::feature_kind_from_string(v); },
+                       "feature detector of --correspondences features: sift (default; [Diss] used SURF) or orb")
       ->check(CLI::IsMember({"sift", "orb"}));
-  sub->add_option("--correspondences", a.correspondences,
-                  "where the correspondence term's matches come from: features (default, [Diss §5.2.2]) or flow "
-                  "(a grid of points followed by optical flow; beyond [Diss])")
+  e.value<std::string>(sub, "--correspondences",
+                       [](TrackerOptions& o, const std::string& v) { o.correspondence_source = tracking::correspondence_source_from_string(v); },
+                       "where the correspondence term's matches come from: flow (default: a grid of points followed by "
+                       "optical flow; beyond [Diss]) or features (--preset diss, [Diss §5.2.2])")
       ->check(CLI::IsMember({"features", "flow"}));
-  sub->add_option("--flow-min-eigenvalue", a.options.flow.min_eigenvalue,
-                  "flow: Lucas-Kanade's minimum eigenvalue per window pixel; weaker texture is dropped (default 1e-3)")
-      ->check(in_range(0, 1000));
-  sub->add_option("--flow-fb-px", a.options.flow.max_forward_backward_px,
-                  "flow: largest forward-backward error kept [px] (default 1)")
-      ->check(in_range(0, 1000, true));
-  sub->add_option("--flow-window", a.options.flow.window_px, "flow: Lucas-Kanade window side [px], odd (default 21)")
-      ->check(CLI::Range(5, 101));
+  add_flow_options(sub, a);
   sub->add_option("--edge-px", a.mesh.edge_px, "triangle side of the mesh in the first frame [px] (default 14)")
       ->check(CLI::Range(2.0, 200.0));
 }
-
-// The options of the segmentation, the loss of data and the output.
+// The options of the segmentation and the loss of data.
 void add_segmentation_options(CLI::App* sub, TrackArgs& a) {
+  using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
+  auto& e = a.edits;
   sub->add_option("--skin-model", a.skin_model, "skin detector model file (default: no skin detection)");
-  sub->add_option("--mu-d", a.options.segmentation.first_frame_mu_d_m,
+  e.value<double>(sub, "--mu-d", [](TrackerOptions& o, double v) { o.segmentation.first_frame_mu_d_m = v; },
                   "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
                   "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
       ->check(in_range(0, 100));
-  sub->add_flag("--image-mean-mu", a.image_mean_mu,
-                "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
-                "read under the tracked mesh)");
-  sub->add_option("--sigma-t", a.options.segmentation.graph_cut.sigma_t_m,
+  e.flag(sub, "--image-mean-mu", [](TrackerOptions& o) { o.segmentation.mu_from_mesh = false; },
+         "use [Diss]'s mean image depth as mu_d in every frame, the first included (default: the median depth "
+         "read under the tracked mesh)");
+  e.value<double>(sub, "--sigma-t", [](TrackerOptions& o, double v) { o.segmentation.graph_cut.sigma_t_m = v; },
                   "sigma_t of the graph cut [m]: in the first frame, and the floor of the adaptive sigma_t after it "
                   "(default 0.15)")
       ->check(in_range(0, 100, true));
-  sub->add_option("--first-frame-refinements", a.options.segmentation.first_frame_refinements,
-                  "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
-                  "single cut)")
+  e.value<int>(sub, "--first-frame-refinements", [](TrackerOptions& o, int v) { o.segmentation.first_frame_refinements = v; },
+               "re-cuts of the first frame with mu_d and sigma_t from the mask just cut (default 3; 0 = [Diss]'s "
+               "single cut)")
       ->check(CLI::Range(0, 20));
-  sub->add_flag("--fixed-sigma-t", a.fixed_sigma_t,
-                "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
-  sub->add_option("--graph-downsample", a.options.segmentation.graph_cut.downsample,
-                  "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
+  e.flag(sub, "--fixed-sigma-t", [](TrackerOptions& o) { o.segmentation.adaptive_sigma_t = false; },
+         "keep sigma_t fixed in every frame (default: adapted to the tracked mesh's depth spread)");
+  e.value<int>(sub, "--graph-downsample", [](TrackerOptions& o, int v) { o.segmentation.graph_cut.downsample = v; },
+               "graph-cut on every k-th pixel (default 1 = every pixel, as [Diss])")
       ->check(CLI::Range(1, 16));
   sub->add_flag("--mask-files", a.mask_files,
                 "use the sequence's NNNNNN.mask.png instead of segmenting: the garment is the label "
                 "garment_mask_id of the folder's labels.json (our simulated sequences), else every label but 0 and "
                 "255 (hands)");
-  sub->add_flag("--no-predict", a.no_predict,
-                "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
-  sub->add_flag("--rigid-prediction", a.options.predict_rigid,
-                "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond "
-                "[Diss]; helps where the garment turns in the image plane)");
-  sub->add_option("--exclude-table", a.exclude_table,
-                  "drop the support plane (table top, found by RANSAC) from the garment mask: always (default), "
-                  "while-lost, never ([Diss])")
+  e.value<std::string>(sub, "--exclude-table",
+                       [](TrackerOptions& o, const std::string& v) {
+                         o.segmentation.exclude_support = v == "always"       ? Exclusion::kAlways
+                                                          : v == "while-lost" ? Exclusion::kWhileLost
+                                                                              : Exclusion::kOff;
+                       },
+                       "drop the support plane (table top, found by RANSAC) from the garment mask: always (default), "
+                       "while-lost, never ([Diss])")
       ->check(CLI::IsMember({"always", "while-lost", "never"}));
-  sub->add_flag("--freeze-while-lost", a.freeze_while_lost,
-                "keep the last good mesh while data is lost ([Diss §5.4.3]; default: track on through the loss)");
-  sub->add_option("--placement", a.placement,
-                  "reinitialisation: grasps (default: the canonical model placed by the two grasp points) or axes "
-                  "([Diss §5.4.3]: least-squares plane and principal axes)")
+}
+
+// The prediction, the loss of data and the reinitialisation.
+void add_motion_options(CLI::App* sub, TrackArgs& a) {
+  auto& e = a.edits;
+  e.flag(sub, "--no-predict", [](TrackerOptions& o) { o.predict_translation = false; },
+         "no translation prediction from the garment's centroid before minimising ([Diss]'s scheme as is)");
+  e.flag(sub, "--rigid-prediction", [](TrackerOptions& o) { o.predict_rigid = true; },
+         "before minimising, move the mesh by a rigid motion fitted to the correspondences by RANSAC (beyond [Diss]; "
+         "the default; helps where the garment turns in the image plane)");
+  e.flag(sub, "--no-rigid-prediction", [](TrackerOptions& o) { o.predict_rigid = false; },
+         "no rigid prediction (as --preset diss)");
+  e.flag(sub, "--freeze-while-lost", [](TrackerOptions& o) { o.track_while_lost = false; },
+         "keep the last good mesh while data is lost ([Diss §5.4.3]; default: track on through the loss)");
+  e.value<std::string>(sub, "--placement",
+                       [](TrackerOptions& o, const std::string& v) {
+                         o.placement = v == "grasps" ? TrackerOptions::Placement::kGraspPoints
+                                                     : TrackerOptions::Placement::kPrincipalAxes;
+                       },
+                       "reinitialisation: grasps (default: the canonical model placed by the two grasp points) or axes "
+                       "([Diss §5.4.3]: least-squares plane and principal axes)")
       ->check(CLI::IsMember({"grasps", "axes"}));
-  sub->add_flag("--area-recovery", a.area_recovery,
-                "data is back once the mask area is (default: also two hands holding the garment spread again)");
-  sub->add_flag("--no-reinit", a.no_reinit, "do not reinitialise after a loss of data ([Diss §5.4.3])");
+  e.flag(sub, "--area-recovery", [](TrackerOptions& o) { o.recover_on_regrasp = false; },
+         "data is back once the mask area is (default: also two hands holding the garment spread again)");
+  e.flag(sub, "--no-reinit", [](TrackerOptions& o) { o.reinitialise = false; },
+         "do not reinitialise after a loss of data ([Diss §5.4.3])");
+}
+
+// The output.
+void add_output_options(CLI::App* sub, TrackArgs& a) {
   sub->add_option("--max-frames", a.max_frames, "track at most this many frames (0 = all)")->check(in_range(0, 1000000000.0));
   sub->add_flag("--no-overlays", a.no_overlays, "skip the overlay PNGs");
   sub->add_flag("--masks", a.write_masks, "also write OUT/NNNNNN.mask.png (the garment mask used)");
   sub->add_flag("--quiet", a.quiet, "no progress bar");
 }
 
-tracking::TrackerOptions tracker_options(const TrackArgs& a) {
-  tracking::TrackerOptions o = a.options;
-  o.variant = tracking::EnergyVariant::parse(a.variant);
-  o.boundary_variant =
-      a.boundary == "nearest" ? tracking::BoundaryVariant::kNearestPoint : tracking::BoundaryVariant::kContourCentroids;
-  o.features = tracking::feature_kind_from_string(a.features);
-  o.correspondence_source = tracking::correspondence_source_from_string(a.correspondences);
-  o.reinitialise = !a.no_reinit;
-  using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
-  o.segmentation.exclude_support = a.exclude_table == "always"       ? Exclusion::kAlways
-                                   : a.exclude_table == "while-lost" ? Exclusion::kWhileLost
-                                                                     : Exclusion::kOff;
-  o.track_while_lost = !a.freeze_while_lost;
-  o.placement = a.placement == "grasps" ? tracking::TrackerOptions::Placement::kGraspPoints
-                                        : tracking::TrackerOptions::Placement::kPrincipalAxes;
-  o.recover_on_regrasp = !a.area_recovery;
-  o.predict_translation = !a.no_predict;
-  o.segmentation.mu_from_mesh = !a.image_mean_mu;
-  if (a.fixed_sigma_t) o.segmentation.adaptive_sigma_t = false;
+TrackerOptions tracker_options(const TrackArgs& a) {
+  const TrackerOptions o = a.edits.apply(a.preset == "diss" ? TrackerOptions::diss() : TrackerOptions{});
   if (auto err = o.validate()) throw Error("track", *err);
   return o;
 }
@@ -171,18 +195,25 @@ class MaskFiles {
   int garment_label_ = -1;  // -1: every label but 0 and 255
 };
 
-nlohmann::json options_log(const TrackArgs& a, const tracking::TrackerOptions& o) {
-  return {{"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b}, {"alpha", o.alpha},
-          {"max_iterations", o.max_iterations}, {"boundary", a.boundary}, {"features", a.features},
-          {"correspondences", a.correspondences},
+nlohmann::json options_log(const TrackArgs& a, const TrackerOptions& o) {
+  using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
+  const auto exclusion = o.segmentation.exclude_support;
+  return {{"preset", a.preset}, {"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b},
+          {"alpha", o.alpha}, {"stable_alpha", o.stable_alpha}, {"max_iterations", o.max_iterations},
+          {"boundary", o.boundary_variant == tracking::BoundaryVariant::kNearestPoint ? "nearest" : "centroids"},
+          {"features", o.features == tracking::FeatureKind::kSift ? "sift" : "orb"},
+          {"correspondences", tracking::to_string(o.correspondence_source)},
           {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
                     {"window_px", o.flow.window_px}}},
           {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
           {"first_frame_refinements", o.segmentation.first_frame_refinements},
+          {"adaptive_sigma_t", o.segmentation.adaptive_sigma_t},
           {"edge_px", a.mesh.edge_px}, {"reinitialise", o.reinitialise}, {"predict_translation", o.predict_translation},
-          {"predict_rigid", o.predict_rigid}, {"exclude_table", a.exclude_table},
-          {"track_while_lost", o.track_while_lost}, {"placement", a.placement},
-          {"recover_on_regrasp", o.recover_on_regrasp}, {"mask_files", a.mask_files}};
+          {"predict_rigid", o.predict_rigid},
+          {"exclude_table", exclusion == Exclusion::kAlways ? "always" : exclusion == Exclusion::kWhileLost ? "while-lost" : "never"},
+          {"track_while_lost", o.track_while_lost},
+          {"placement", o.placement == TrackerOptions::Placement::kGraspPoints ? "grasps" : "axes"},
+          {"recover_on_regrasp", o.recover_on_regrasp}, {"metric_area", o.metric_area}, {"mask_files", a.mask_files}};
 }
 
 nlohmann::json frame_log(int frame_number, const tracking::TrackFrameResult& r) {
@@ -228,7 +259,7 @@ int run_track(const TrackArgs& a) {
   tracking::TrackerStartOptions start;
   // Departure from Diss §5.4.1 (as the pose experiment) unless --mu-d or --image-mean-mu: the first frame's mu_d is
   // the depth at the image's centre, where the camera sees the held garment.
-  if (a.image_mean_mu || o.segmentation.first_frame_mu_d_m > 0)
+  if (!o.segmentation.mu_from_mesh || o.segmentation.first_frame_mu_d_m > 0)
     start.first_frame_mu = tracking::TrackerStartOptions::FirstFrameMu::kFromOptions;
   start.mask = masks.read(0, first);
   start.mesh = a.mesh;
@@ -281,8 +312,13 @@ Command register_track(CLI::App& app) {
       "Writes OUT/NNNNNN.mesh.ply (camera frame, metres), OUT/NNNNNN.overlay.png and OUT/track.json.");
   sub->add_option("sequence", a->input, "frame folder (our layout or TUM RGB-D)")->required();
   sub->add_option("--out", a->out, "output folder (created if needed)")->required();
+  add_preset_option(sub, a->preset,
+                    "the best measured: optical-flow correspondences with a rigid prediction, our segmentation and "
+                    "reinitialisation");
   add_model_options(sub, *a);
   add_segmentation_options(sub, *a);
+  add_motion_options(sub, *a);
+  add_output_options(sub, *a);
   return {sub, [a]() -> int { return run_track(*a); }};
 }
 

@@ -28,8 +28,9 @@ struct UnfoldPlanArgs {
   int phase = 2;
   int direction = 0;
   std::uint64_t seed = 1;
-  std::string rule = "all-corners";
-  unfolding::UnfoldOptions options;
+  std::string preset = "default";
+  OptionEdits<unfolding::UnfoldOptions> edits;  // over the preset's options
+  unfolding::UnfoldOptions options;             // the preset with the edits (run_plan)
 };
 
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
@@ -96,8 +97,7 @@ nlohmann::json plan_json(const UnfoldPlanArgs& a, const unfolding::HeightImage& 
 
 int run_plan(UnfoldPlanArgs& a) {
   if (a.height.empty() == a.depth.empty()) throw Error("unfold plan", "give exactly one of --height and --depth");
-  a.options.direction_rule = a.rule == "ridge" ? unfolding::DirectionRule::kCandidatesOnPeakRidge
-                                               : unfolding::DirectionRule::kAllCornersOnPeakSurface;
+  a.options = a.edits.apply(a.preset == "diss" ? unfolding::UnfoldOptions::diss() : unfolding::UnfoldOptions{});
   if (auto e = a.options.validate()) throw Error("unfold plan", *e);
   const unfolding::HeightImage image = read_input(a);
   unfolding::PlanResult plan = a.phase == 1 ? unfolding::plan_phase1(image, a.direction, a.options)
@@ -107,6 +107,42 @@ int run_plan(UnfoldPlanArgs& a) {
   if (!a.overlay.empty()) core::write_image(a.overlay, unfolding::draw_plan_overlay(image, plan));
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
+}
+
+// The planner's thresholds and pull parameters, over --preset's.
+void add_planner_options(CLI::App* sub, UnfoldPlanArgs& a) {
+  using unfolding::UnfoldOptions;
+  auto& e = a.edits;
+  add_preset_option(sub, a.preset, "today [Diss]'s method: no planner measured better yet");
+  e.value<double>(sub, "--peak-fraction", [](UnfoldOptions& o, double v) { o.peak_fraction = v; },
+                  "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
+      ->check(CLI::Range(0.0, 1.0));
+  e.value<double>(sub, "--th", [](UnfoldOptions& o, double v) { o.discontinuity_th_m = v; },
+                  "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")
+      ->check(in_range(0, 1, true));
+  e.value<double>(sub, "--mu", [](UnfoldOptions& o, double v) { o.pc_flat_mu_m = v; },
+                  "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")
+      ->check(in_range(0, 1, true));
+  e.value<double>(sub, "--smooth", [](UnfoldOptions& o, double v) { o.height_smoothing_sigma_px = v; },
+                  "Gaussian smoothing of E before steps 1 and 3 [px] (default 0 = none, as [Diss])")
+      ->check(in_range(0, 50));
+  e.value<std::string>(sub, "--rule",
+                       [](UnfoldOptions& o, const std::string& v) {
+                         o.direction_rule = v == "ridge" ? unfolding::DirectionRule::kCandidatesOnPeakRidge
+                                                         : unfolding::DirectionRule::kAllCornersOnPeakSurface;
+                       },
+                       "step-six direction rule: all-corners ([Diss App. A.4]: away iff every corner is on the peak's\n"
+                       "surface) or ridge (away iff every corner of C_C is on the peak ridge) (default all-corners)")
+      ->check(CLI::IsMember({"all-corners", "ridge"}));
+  e.value<double>(sub, "--away-distance", [](UnfoldOptions& o, double v) { o.away_distance_m = v; },
+                  "pull length away from the centroid [m] (default 0.05)")
+      ->check(in_range(0, 10, true));
+  e.value<double>(sub, "--toward-fraction", [](UnfoldOptions& o, double v) { o.toward_fraction = v; },
+                  "pull toward the centroid: fraction of the grasp's distance to it (default 1 = onto it)")
+      ->check(in_range(0, 10, true));
+  e.value<double>(sub, "--lift", [](UnfoldOptions& o, double v) { o.lift_height_m = v; },
+                  "lift height of the pull [m] (default 0.05)")
+      ->check(in_range(0, 5));
 }
 
 }  // namespace
@@ -138,23 +174,7 @@ Command register_unfold(CLI::App& app) {
   sub->add_option("--direction", args->direction, "phase 1: which of the eight directions d = 45°·k, k = 0..7 (default 0)")
       ->check(CLI::Range(0, 7));
   add_seed_option(sub, args->seed, "seed of the phase-2 choice among the peak's corners (default 1)");
-  sub->add_option("--peak-fraction", args->options.peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
-      ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--th", args->options.discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2] (default 0.005)")->check(in_range(0, 1, true));
-  sub->add_option("--mu", args->options.pc_flat_mu_m, "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")->check(in_range(0, 1, true));
-  sub->add_option("--smooth", args->options.height_smoothing_sigma_px, "Gaussian smoothing of E before steps 1 and 3 [px] (default 0 = none, as [Diss])")
-      ->check(in_range(0, 50));
-  sub->add_option("--rule", args->rule,
-                  "step-six direction rule: all-corners ([Diss App. A.4]: away iff every corner is on the peak's\n"
-                  "surface) or ridge (away iff every corner of C_C is on the peak ridge) (default all-corners)")
-      ->check(CLI::IsMember({"all-corners", "ridge"}));
-  sub->add_option("--away-distance", args->options.away_distance_m, "pull length away from the centroid [m] (default 0.05)")
-      ->check(in_range(0, 10, true));
-  sub->add_option("--toward-fraction", args->options.toward_fraction,
-                  "pull toward the centroid: fraction of the grasp's distance to it (default 1 = onto it)")
-      ->check(in_range(0, 10, true));
-  sub->add_option("--lift", args->options.lift_height_m, "lift height of the pull [m] (default 0.05)")->check(in_range(0, 5));
-
+  add_planner_options(sub, *args);
   return {sub, [args]() -> int { return run_plan(*args); }};
 }
 

@@ -39,6 +39,37 @@ CLI::Option* add_shard_option(CLI::App* sub, std::string& shard, const std::stri
 /// "i/n" into (index, count); throws clothsense::Error naming --shard unless 0 <= i < n <= 100000.
 void parse_shard(const std::string& text, int& index, int& count);
 
+/// --preset on `sub`: "default" (the best method measured, docs/results.md) or "diss" ([Diss]'s method, with the
+/// departures that stay marked in the options' documentation). Options given beside it change the preset's values.
+CLI::Option* add_preset_option(CLI::App* sub, std::string& preset, const std::string& what_default_is);
+
+/// Values given on the command line, applied over a preset's options: `--preset diss --lambda-c 2` is [Diss]'s method
+/// with lambda_C = 2, and an option not given keeps the preset's value. `Options` is a skill's options struct; the
+/// object must outlive the parse (commands keep their arguments in a shared_ptr).
+template <class Options>
+class OptionEdits {
+ public:
+  /// An option taking a value of type T: `set(options, value)` writes it (and may throw clothsense::Error, at run).
+  template <class T, class Set>
+  CLI::Option* value(CLI::App* sub, const std::string& name, Set set, const std::string& help) {
+    return sub->add_option_function<T>(
+        name, [this, set](const T& v) { edits_.push_back([set, v](Options& o) { set(o, v); }); }, help);
+  }
+  /// A flag: `set(options)` applies it.
+  template <class Set>
+  CLI::Option* flag(CLI::App* sub, const std::string& name, Set set, const std::string& help) {
+    return sub->add_flag_callback(name, [this, set] { edits_.push_back(set); }, help);
+  }
+  /// `preset` with every value given applied.
+  Options apply(Options preset) const {
+    for (const auto& e : edits_) e(preset);
+    return preset;
+  }
+
+ private:
+  std::vector<std::function<void(Options&)>> edits_;
+};
+
 // One function per subcommand file (cmd_<name>.cpp), each adding its node under `app`
 // (or under group_command(app, "<group>")).
 Command register_convert(CLI::App& app);

@@ -53,6 +53,14 @@ CLI::Option* add_seed_option(CLI::App* sub, std::uint64_t& seed, const std::stri
   return sub->add_option("--seed", seed, help)->check(whole_uint64);
 }
 
+CLI::Option* add_preset_option(CLI::App* sub, std::string& preset, const std::string& what_default_is) {
+  return sub
+      ->add_option("--preset", preset,
+                   "default (" + what_default_is + ") or diss ([Diss]'s method; docs/results.md shows both side by "
+                   "side). Options given beside it change the preset's values")
+      ->check(CLI::IsMember({"default", "diss"}));
+}
+
 CLI::Option* add_threads_option(CLI::App* sub, int& threads) {
   threads = core::hardware_threads();
   return sub

@@ -56,21 +56,25 @@ void bind_hanging(py::module_& m) {
                                      "of [Diss Table 3.3]; 1-NN for one view, article distance for several.")
       .def_static(
           "train",
-          [](const std::string& data, const std::string& test, double percentile, const std::string& silhouette,
-             double normalise_distance_m) {
-            cls::HangingClassifierOptions o;
+          [](const std::string& data, const std::string& preset, const std::string& test, double percentile,
+             const std::string& silhouette, double normalise_distance_m) {
+            cls::HangingClassifierOptions o = is_diss_preset(preset, "HangingClassifier.train")
+                                                  ? cls::HangingClassifierOptions::diss()
+                                                  : cls::HangingClassifierOptions{};
             o.view.source = cls::hanging_silhouette_source_from_string(silhouette);
             o.view.normalise_distance_m = normalise_distance_m;
-            o.test = test;
+            if (!test.empty()) o.test = test;
             o.percentile = percentile;
             if (auto e = o.validate()) throw Error("HangingClassifier.train", *e);
             py::gil_scoped_release release;
             cls::HangingDataset ds = cls::load_hanging_dataset(data, o.view, interruptible());
             return cls::HangingClassifier(std::move(ds), o, interruptible());
           },
-          py::arg("data"), py::kw_only(), py::arg("test") = "combo_a", py::arg("percentile") = 0.95,
-          py::arg("silhouette") = "background_subtraction", py::arg("normalise_distance_m") = 0.0,
-          "Train on a labelled hanging dataset folder (index.json, e.g. from clothsense.simulate.dataset('hanging')).")
+          py::arg("data"), py::kw_only(), py::arg("preset") = "default", py::arg("test") = "",
+          py::arg("percentile") = 0.95, py::arg("silhouette") = "background_subtraction",
+          py::arg("normalise_distance_m") = 0.0,
+          "Train on a labelled hanging dataset folder (index.json, e.g. from clothsense.simulate.dataset('hanging')). "
+          "preset='default': the Binary Edges test, the best measured; 'diss': Combo A [Diss §3.5.1]; test= overrides.")
       .def_static("load", &cls::HangingClassifier::load, py::arg("path"), "A model file written by save().")
       .def("save", &cls::HangingClassifier::save, py::arg("path"))
       .def_property_readonly("test", [](const cls::HangingClassifier& c) { return c.options().test; })
@@ -166,26 +170,30 @@ py::dict confusion(const std::vector<std::string>& cats, const Eigen::MatrixXd& 
   return d;
 }
 
+cls::LcshOptions lying_preset(const std::string& preset) {
+  return is_diss_preset(preset, "LyingClassifier") ? cls::LcshOptions::diss() : cls::LcshOptions{};
+}
+
 void bind_lying(py::module_& m) {
   py::class_<cls::LcshModel>(m, "LyingClassifier",
                              "Lying garments by L-C-S-H [Diss §3.3.2-3.6]: low-level features, 27 characteristic SVMs, "
                              "category means, selection masks; with the one-vs-all SVM baseline.")
       .def_static(
           "train",
-          [](const std::string& data, const std::string& feature_set, bool improved, bool grid_search, std::uint64_t seed,
-             const std::vector<std::string>& categories, const std::string& cache) {
+          [](const std::string& data, const std::string& feature_set, const std::string& preset, bool grid_search,
+             std::uint64_t seed, const std::vector<std::string>& categories, const std::string& cache) {
             const auto set = features::parse_feature_set(feature_set);
             if (!set) throw Error("LyingClassifier.train", "features must be local, global or local+global");
-            const cls::LcshOptions o = cls::lying_training_options(*set, seed, improved, grid_search);
+            const cls::LcshOptions o = cls::lying_training_options(lying_preset(preset), *set, seed, grid_search);
             py::gil_scoped_release release;
             const cls::LyingData d = cls::load_lying_data(data, categories, cache, interruptible());
             return cls::train_lying_model(d, cls::lying_categories_of(d.articles, categories), o, interruptible());
           },
-          py::arg("data"), py::kw_only(), py::arg("features") = "local+global", py::arg("improved") = false,
+          py::arg("data"), py::kw_only(), py::arg("features") = "local+global", py::arg("preset") = "default",
           py::arg("grid_search") = false, py::arg("seed") = 1, py::arg("categories") = std::vector<std::string>{},
           py::arg("cache") = "",
-          "Train on every article of a labelled lying dataset folder; improved=True uses our SVM settings instead of "
-          "[Diss]'s (libsvm defaults).")
+          "Train on every article of a labelled lying dataset folder; preset='default' uses our SVM settings (the best "
+          "measured), preset='diss' [Diss]'s (libsvm defaults).")
       .def_static("load", &cls::LcshModel::load, py::arg("path"))
       .def("save", &cls::LcshModel::save, py::arg("path"))
       .def_property_readonly("categories", &cls::LcshModel::categories)
@@ -201,10 +209,11 @@ void bind_lying(py::module_& m) {
           "Category of one article from its instances: a list of dicts {color, depth, camera, mask[, depth_scale]}.")
       .def_static(
           "cross_validate",
-          [](const std::string& data, int folds, const std::string& feature_set, bool improved, std::uint64_t seed) {
+          [](const std::string& data, int folds, const std::string& feature_set, const std::string& preset,
+             std::uint64_t seed) {
             const auto set = features::parse_feature_set(feature_set);
             if (!set) throw Error("LyingClassifier.cross_validate", "features must be local, global or local+global");
-            cls::LcshOptions o = cls::lying_training_options(*set, seed, improved, false);
+            cls::LcshOptions o = cls::lying_training_options(lying_preset(preset), *set, seed, false);
             o.characteristic_svm.probability = false;
             cls::CrossValidationOptions cv;
             cv.folds = folds;
@@ -228,7 +237,7 @@ void bind_lying(py::module_& m) {
             return out;
           },
           py::arg("data"), py::kw_only(), py::arg("folds") = 5, py::arg("features") = "local+global",
-          py::arg("improved") = false, py::arg("seed") = 1,
+          py::arg("preset") = "default", py::arg("seed") = 1,
           "Article-disjoint stratified k-fold cross-validation [Diss §3.6.1] on a dataset folder: mean TPR and "
           "confusion of L-C-S-H, L-C-H and the baseline.");
 }

@@ -9,6 +9,12 @@
 
 namespace clothsense::python {
 
+bool is_diss_preset(const std::string& preset, const char* where) {
+  if (preset != "diss" && preset != "default")
+    throw Error(where, "preset must be 'default' or 'diss', got '" + preset + "'");
+  return preset == "diss";
+}
+
 void bind_core(py::module_& m) {
   py::class_<core::Camera>(m, "Camera", "Pinhole camera without distortion: x right, y down, z forward (OpenCV).")
       .def(py::init([](double fx, double fy, double cx, double cy, int width, int height) {

@@ -81,8 +81,11 @@ void bind_options(py::module_& m) {
   py::enum_<tracking::CorrespondenceSource>(m, "CorrespondenceSource")
       .value("FEATURES", tracking::CorrespondenceSource::kFeatures)
       .value("FLOW", tracking::CorrespondenceSource::kFlow);
-  py::class_<TrackerOptions>(m, "Options", "tracking::TrackerOptions: [Diss §5.5]'s S+D+C+B weights by default.")
+  py::class_<TrackerOptions>(m, "Options",
+                             "tracking::TrackerOptions: the best measured by default (S+D+C+B with [Diss §5.5]'s "
+                             "weights, optical-flow correspondences, rigid prediction); Options.diss() is [Diss]'s method.")
       .def(py::init<>())
+      .def_static("diss", &TrackerOptions::diss, "[Diss ch. 5]'s method: the `diss` preset")
       .def_readwrite("lambda_c", &TrackerOptions::lambda_c, "lambda_C, correspondence weight [Diss §5.5]")
       .def_readwrite("lambda_b", &TrackerOptions::lambda_b, "lambda_B, boundary weight [Diss §5.5]")
       .def_readwrite("lambda_d", &TrackerOptions::lambda_d, "lambda_D, depth weight [Diss §5.5]")

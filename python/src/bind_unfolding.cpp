@@ -60,6 +60,7 @@ void bind_unfolding(py::module_ m) {
       .value("CANDIDATES_ON_PEAK_RIDGE", unfolding::DirectionRule::kCandidatesOnPeakRidge);
   py::class_<UnfoldOptions>(m, "Options", "unfolding::UnfoldOptions: the planner's parameters, [Diss]'s where it gives them.")
       .def(py::init<>())
+      .def_static("diss", &UnfoldOptions::diss, "[Diss ch. 4]'s planner: the `diss` preset (today equal to the defaults)")
       .def_readwrite("peak_fraction", &UnfoldOptions::peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1]")
       .def_readwrite("discontinuity_th_m", &UnfoldOptions::discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2]")
       .def_readwrite("height_smoothing_sigma_px", &UnfoldOptions::height_smoothing_sigma_px,

@@ -3,7 +3,13 @@
 
 #include <pybind11/pybind11.h>
 
+#include <string>
+
 namespace clothsense::python {
+
+/// `preset` of a skill: true for "diss" ([Diss]'s method), false for "default" (the best measured); anything else
+/// throws clothsense::Error naming `where`.
+bool is_diss_preset(const std::string& preset, const char* where);
 
 void bind_core(pybind11::module_& m);
 void bind_unfolding(pybind11::module_ m);

@@ -79,3 +79,20 @@ def test_options_carry_the_cpp_defaults():
     assert clothsense.isolate.Options().min_region_fraction == pytest.approx(0.0004)
     o = clothsense.track.Options()
     assert (o.lambda_c, o.lambda_b, o.lambda_d) == pytest.approx((1.3, 0.8, 0.6))
+
+
+def test_the_diss_preset_switches_the_tracker_departures_off():
+    default, diss = clothsense.track.Options(), clothsense.track.Options.diss()
+    assert default.correspondence_source == clothsense.track.CorrespondenceSource.FLOW
+    assert default.predict_rigid and default.predict_translation and default.stable_alpha
+    assert diss.correspondence_source == clothsense.track.CorrespondenceSource.FEATURES
+    assert not (diss.predict_rigid or diss.predict_translation or diss.stable_alpha)
+    assert (diss.lambda_c, diss.lambda_b, diss.lambda_d) == pytest.approx((1.3, 0.8, 0.6))  # [Diss §5.5]
+    assert clothsense.unfold.Options.diss().peak_fraction == 0.9
+
+
+def test_a_preset_that_is_not_known_is_refused(tmp_path):
+    with pytest.raises(clothsense.Error, match="preset"):
+        clothsense.classify.HangingClassifier.train(str(tmp_path), preset="best")
+    with pytest.raises(clothsense.Error, match="preset"):
+        clothsense.classify.LyingClassifier.train(str(tmp_path), preset="best")

@@ -21,6 +21,12 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr const char* kFormatName = "clothsense-hanging-model";
 }  // namespace
 
+HangingClassifierOptions HangingClassifierOptions::diss() {
+  HangingClassifierOptions o;
+  o.test = "combo_a";  // [Diss §3.5.1]
+  return o;
+}
+
 std::optional<std::string> HangingClassifierOptions::validate() const {
   if (auto e = view.validate()) return "view: " + *e;
   try {

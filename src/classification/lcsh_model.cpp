@@ -77,6 +77,20 @@ Eigen::MatrixXd select_feature_columns(const Eigen::MatrixXd& article_vectors, f
   return out;
 }
 
+SvmOptions balanced_svm_options() {
+  SvmOptions s;
+  s.gamma_rule = GammaRule::kInverseVariance;
+  s.balance_classes = true;
+  return s;
+}
+
+LcshOptions LcshOptions::diss() {
+  LcshOptions o;
+  o.characteristic_svm = SvmOptions{};  // libsvm's defaults [Diss §3.6.1]
+  o.baseline_svm = SvmOptions{};
+  return o;
+}
+
 std::optional<std::string> LcshOptions::validate() const {
   if (auto e = characteristic_svm.validate()) return "characteristic_svm: " + *e;
   if (auto e = baseline_svm.validate()) return "baseline_svm: " + *e;

@@ -45,18 +45,12 @@ std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& ar
   return out;
 }
 
-LcshOptions lying_training_options(features::FeatureSet feature_set, std::uint64_t seed, bool improved, bool grid_search) {
-  LcshOptions o;
+LcshOptions lying_training_options(LcshOptions o, features::FeatureSet feature_set, std::uint64_t seed,
+                                   bool grid_search) {
   o.feature_set = feature_set;
   o.characteristic_svm.seed = core::derive_seed(seed, 11);
   o.baseline_svm.seed = core::derive_seed(seed, 12);
-  for (SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
-    if (improved) {
-      s->gamma_rule = GammaRule::kInverseVariance;
-      s->balance_classes = true;
-    }
-    s->grid_search = grid_search;
-  }
+  for (SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) s->grid_search = grid_search;
   return o;
 }
 

@@ -6,6 +6,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/classification/hanging_dataset.hpp"
+#include "clothsense/classification/lying_training.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/report/plot.hpp"
 #include "demo_stages.hpp"
@@ -93,17 +94,12 @@ void train_lying(TrainedClassifiers& out, const TrainingSet& ts, const DemoOptio
   Eigen::MatrixXd vectors(static_cast<Eigen::Index>(instances.size()), features::kLowLevelSize);
   for (std::size_t a = 0; a < instances.size(); ++a)
     vectors.row(static_cast<Eigen::Index>(a)) = cls::to_eigen(builder.article_vector(instances[a])).transpose();
-  cls::LcshOptions lo;
-  lo.feature_set = features::FeatureSet::kLocalAndGlobal;
-  lo.characteristic_svm.probability = false;  // the C level uses the sign only [Diss §3.6.1]
-  lo.characteristic_svm.seed = core::derive_seed(o.seed, 11);
-  lo.baseline_svm.seed = core::derive_seed(o.seed, 12);
+  // [Diss]'s SVM settings and ours (the defaults, (*) of the lying experiment); the C level uses the sign only.
+  cls::LcshOptions lo = cls::lying_training_options(cls::LcshOptions::diss(), features::FeatureSet::kLocalAndGlobal, o.seed, false);
+  lo.characteristic_svm.probability = false;
   out.lying = cls::LcshModel::train(out.lying_categories, vectors, lying_labels, lying_chars, lo);
-  cls::LcshOptions li = lo;  // (*) of the lying experiment
-  for (cls::SvmOptions* s : {&li.characteristic_svm, &li.baseline_svm}) {
-    s->gamma_rule = cls::GammaRule::kInverseVariance;
-    s->balance_classes = true;
-  }
+  cls::LcshOptions li = cls::lying_training_options(cls::LcshOptions{}, features::FeatureSet::kLocalAndGlobal, o.seed, false);
+  li.characteristic_svm.probability = false;
   out.lying_improved = cls::LcshModel::train(out.lying_categories, vectors, lying_labels, lying_chars, li);
   out.lying_improved.set_feature_builder(builder);
   out.lying.set_feature_builder(std::move(builder));
@@ -136,7 +132,7 @@ TrainedClassifiers train_classifiers(const DemoOptions& o, const core::ProgressF
   }
   core::report(progress, "training classifiers", done, total + 1);
 
-  cls::HangingClassifierOptions ho;  // Combo A, [Diss]'s best test (§3.5.1), m_i = 95th percentile
+  cls::HangingClassifierOptions ho;  // the defaults: the best test measured, m_i = 95th percentile
   ho.view = view_options;
   out.hanging_views = static_cast<int>(ts.refs.size());
   out.hanging = std::make_unique<cls::HangingClassifier>(std::move(ts.refs), ho);

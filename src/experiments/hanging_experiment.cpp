@@ -11,6 +11,7 @@
 #include <optional>
 #include <set>
 
+#include "clothsense/classification/hanging_classifier.hpp"
 #include "clothsense/classification/hanging_dataset.hpp"
 #include "clothsense/classification/hanging_match.hpp"
 #include "clothsense/classification/hanging_protocols.hpp"
@@ -115,6 +116,8 @@ struct Evaluation {
   ProtocolTable mv{"multi_view", "(c) Multi-view: article against article, all views (Fig. 3.23)", {}};
   ProtocolTable ad{"article_disjoint_loo", "(d) Article-disjoint leave-one-out (ours)", {}};
   cls::HangingProtocolResult combo_a_loo, combo_a_disjoint, combo_a_multi_view;
+  // The same for the test of the defaults (HangingClassifierOptions{}.test; [Diss]'s preset is Combo A).
+  cls::HangingProtocolResult default_loo, default_disjoint, default_multi_view;
   std::vector<int> view_counts;
   int repeats = 0;
   std::map<std::string, std::vector<double>> curves;
@@ -146,6 +149,10 @@ std::vector<RateCluster> article_clusters(const cls::HangingProtocolResult& r, c
 }
 
 constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
+
+// The tests of `classify hanging train` with --preset diss and without.
+std::string diss_test() { return cls::hanging_test(cls::HangingClassifierOptions::diss().test).key(); }
+std::string default_test() { return cls::hanging_test(cls::HangingClassifierOptions{}.test).key(); }
 
 Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ctx, Report& report,
                     const std::string& tag) {
@@ -199,6 +206,7 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
     ev.mv.by_test[t.key()] = c.rates;
     ev.ad.by_test[t.key()] = d.rates;
     if (t.key() == "combo_a") ev.combo_a_loo = a, ev.combo_a_disjoint = d, ev.combo_a_multi_view = c;
+    if (t.key() == default_test()) ev.default_loo = a, ev.default_disjoint = d, ev.default_multi_view = c;
     score_matrices[t.key()] = s;
   }
   for (const auto& dec : ev.combo_a_loo.decisions)
@@ -262,9 +270,10 @@ SilhouetteIou silhouette_iou(const cls::HangingDataset& data) {
   return s;
 }
 
-/// Beyond [Diss]: 95% intervals of the headline rates (Combo A), resampling whole articles.
+/// Beyond [Diss]: 95% intervals of the headline rates (Combo A, and the defaults' test), resampling whole articles.
 struct ComboAIntervals {
   Interval loo, disjoint, multi_view;
+  Interval default_loo, default_disjoint, default_multi_view;
 };
 
 ComboAIntervals combo_a_intervals(const cls::HangingDataset& data, const Evaluation& ev, std::uint64_t seed) {
@@ -272,8 +281,9 @@ ComboAIntervals combo_a_intervals(const cls::HangingDataset& data, const Evaluat
     return bootstrap_rate_interval(article_clusters(r, data, ev.categories, article_queries),
                                    core::derive_seed(seed, 77));
   };
-  return {interval_of(ev.combo_a_loo, false), interval_of(ev.combo_a_disjoint, false),
-          interval_of(ev.combo_a_multi_view, true)};
+  return {interval_of(ev.combo_a_loo, false),     interval_of(ev.combo_a_disjoint, false),
+          interval_of(ev.combo_a_multi_view, true), interval_of(ev.default_loo, false),
+          interval_of(ev.default_disjoint, false),  interval_of(ev.default_multi_view, true)};
 }
 
 std::string interval_text(const Interval& i) {
@@ -318,6 +328,10 @@ void write_results(Report& report, const Evaluation& ev, const Normalised& norm,
   report.results["combo_a_interval_95"] = {{"image_loo", {i_loo.low, i_loo.high}},
                                            {"article_disjoint_loo", {i_ad.low, i_ad.high}},
                                            {"multi_view", {i_mv.low, i_mv.high}}};
+  report.results["presets"] = {{"diss", diss_test()}, {"default", default_test()}};
+  report.results["default_interval_95"] = {{"image_loo", {ci.default_loo.low, ci.default_loo.high}},
+                                           {"article_disjoint_loo", {ci.default_disjoint.low, ci.default_disjoint.high}},
+                                           {"multi_view", {ci.default_multi_view.low, ci.default_multi_view.high}}};
   report.results["views_curve"] = {{"test", "combo_a"},
                                    {"views", view_counts},
                                    {"mean", curves.at("combo_a")},
@@ -399,6 +413,19 @@ void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIo
       " of the queries. Protocol (d) forbids it and shows what a single view tells about an unseen article. "
       "Chance is " +
       percent(1.0 / static_cast<double>(categories.size())) + ".");
+  const std::string dt = default_test();
+  report.add_markdown(
+      "### The presets: `classify hanging train --preset diss` and the defaults\n\n" +
+      markdown_table({"test", "(a) leave-one-out", "(d) article-disjoint", "(c) multi-view"},
+                     {{"Combo A (`--preset diss`, [Diss §3.5.1])", percent(loo.by_test.at("combo_a").mean) + " " +
+                       interval_text(i_loo), percent(ad.by_test.at("combo_a").mean) + " " + interval_text(i_ad),
+                       percent(mv.by_test.at("combo_a").mean) + " " + interval_text(i_mv)},
+                      {cls::hanging_test(dt).name + " (the defaults)",
+                       percent(loo.by_test.at(dt).mean) + " " + interval_text(ci.default_loo),
+                       percent(ad.by_test.at(dt).mean) + " " + interval_text(ci.default_disjoint),
+                       percent(mv.by_test.at(dt).mean) + " " + interval_text(ci.default_multi_view)}}) +
+      "\nThe defaults' test was chosen as the best of the eight on protocol (d) in the seed-1 run of this "
+      "experiment (docs/results.md), so on that seed its rate is the best of eight, not an unbiased one.");
   if (iou.n > 0)
     report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
                         fixed(iou.sum / iou.n, 3) + ", worst " + fixed(iou.min, 3) + " (" + iou.worst + ") over " +

@@ -6,6 +6,7 @@
 
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
+#include "clothsense/classification/lying_training.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/experiments/lying.hpp"
@@ -139,21 +140,16 @@ const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& m
 /// [Diss]'s settings: libsvm defaults (C = 1, gamma = 1/num_features), selection by backward
 /// elimination on the training predictions, means from ground truth.
 LcshOptions diss_options(FeatureSet fs, std::uint64_t seed) {
-  LcshOptions o;
-  o.feature_set = fs;
+  LcshOptions o = classification::lying_training_options(LcshOptions::diss(), fs, seed, false);
   o.characteristic_svm.probability = false;  // the C level uses the sign only [Diss §3.6.1]
-  o.characteristic_svm.seed = core::derive_seed(seed, 11);
-  o.baseline_svm.seed = core::derive_seed(seed, 12);
   return o;
 }
 
-/// Ours (*): unit-free gamma = 1/(d var) and class-balanced C, for both SVM kinds; the rest as [Diss].
+/// Ours (*), the defaults (`classify lying` without --preset diss): unit-free gamma = 1/(d var) and class-balanced
+/// C, for both SVM kinds; the rest as [Diss].
 LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) {
-  LcshOptions o = diss_options(fs, seed);
-  for (classification::SvmOptions* s : {&o.characteristic_svm, &o.baseline_svm}) {
-    s->gamma_rule = classification::GammaRule::kInverseVariance;
-    s->balance_classes = true;
-  }
+  LcshOptions o = classification::lying_training_options(LcshOptions{}, fs, seed, false);
+  o.characteristic_svm.probability = false;
   return o;
 }
 
@@ -370,6 +366,8 @@ void write_results(Report& report, const LyingData& d, const CvTables& t, const 
   report.results["confusion"] = confusion;
   report.results["characteristic_accuracy"] = char_acc;
   report.results["diss_summary"] = diss_table_6_1();
+  // `classify lying` with --preset diss ([Diss]'s SVM settings) and without (ours, the "*" rows).
+  report.results["presets"] = {{"diss", "L-C-S-H"}, {"default", "L-C-S-H*"}};
   report.results["diss_lch"] = diss_lch();
   report.results["improved_summary"] = improved;
   report.results["mean_tpr_interval_95"] = intervals;  // [low, high] per method, category set, features

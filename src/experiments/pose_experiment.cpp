@@ -237,20 +237,12 @@ constexpr const char* kFlowRunC = "S+D+C flow";
 constexpr const char* kRigidRun = "S+D+C+B rigid";
 constexpr const char* kFlowRigidRun = "S+D+C+B flow rigid";
 
-// [Diss]'s method with every departure of issue 9 switched off (the mesh-mean mu_d of the earlier session stays:
-// [Diss]'s image mean lies between garment and wall here).
-tracking::TrackerOptions diss_options() {
+// The matched-features tracker with our other departures: the energy rows of Table 5.1 and the rows that switch
+// one departure back. The defaults (TrackerOptions{}) use flow and the rigid prediction (kFlowRigidRun).
+tracking::TrackerOptions features_options() {
   tracking::TrackerOptions o;
-  o.predict_translation = false;
-  o.segmentation.adaptive_sigma_t = false;  // sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
-  o.segmentation.mu_from_depth_under_mesh = false;
-  o.segmentation.first_frame_refinements = 0;  // one cut of the first frame
-  o.stable_alpha = false;                      // alpha = 4 in every frame (the divergence guard stays on)
-  o.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
-  o.track_while_lost = false;
-  o.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
-  o.recover_on_regrasp = false;
-  o.metric_area = false;
+  o.correspondence_source = tracking::CorrespondenceSource::kFeatures;
+  o.predict_rigid = false;
   return o;
 }
 
@@ -390,7 +382,7 @@ nlohmann::json config_json(const PoseExperimentOptions& options, const PoseData&
            "S+D+C+B [Diss]: prediction off, fixed alpha and sigma_t 0.15 m, one first-frame cut, mesh-mean mu_d, pixel "
            "areas, table "
            "kept, mesh frozen while lost, principal-axes placement, area recovery"},
-          {"true_mask_run", "S+D+C+B true masks: defaults on the simulator's garment masks"},
+          {"true_mask_run", "S+D+C+B true masks: the matched-features run on the simulator's garment masks"},
           {"flow_runs", "S+D+C flow, S+D+C+B flow: correspondences from optical flow (beyond Diss)"},
           {"rigid_runs", "S+D+C+B rigid, S+D+C+B flow rigid: RANSAC rigid prediction (beyond Diss)"},
           {"features", "sift (Diss: SURF)"},
@@ -406,39 +398,37 @@ nlohmann::json config_json(const PoseExperimentOptions& options, const PoseData&
 std::vector<std::pair<std::string, tracking::TrackerOptions>> runs_for(const Sequence& s) {
   std::vector<std::pair<std::string, tracking::TrackerOptions>> runs;
   for (const auto& v : kVariants) {
-    tracking::TrackerOptions o;
+    tracking::TrackerOptions o = features_options();
     o.variant = tracking::EnergyVariant::parse(v);
     runs.push_back({v, o});
   }
-  runs.push_back({kDissRun, diss_options()});
-  runs.push_back({kTrueMaskRun, tracking::TrackerOptions{}});
+  runs.push_back({kDissRun, tracking::TrackerOptions::diss()});
+  runs.push_back({kTrueMaskRun, features_options()});
   for (const char* flow_run : {kFlowRunC, kFlowRun}) {
-    tracking::TrackerOptions o;
+    tracking::TrackerOptions o = features_options();
     o.variant = tracking::EnergyVariant::parse(flow_run == kFlowRun ? "S+D+C+B" : "S+D+C");
     o.correspondence_source = tracking::CorrespondenceSource::kFlow;
     runs.push_back({flow_run, o});
   }
-  for (const char* rigid_run : {kRigidRun, kFlowRigidRun}) {
-    tracking::TrackerOptions o;
-    o.predict_rigid = true;
-    if (rigid_run == kFlowRigidRun) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
-    runs.push_back({rigid_run, o});
-  }
+  tracking::TrackerOptions rigid = features_options();
+  rigid.predict_rigid = true;
+  runs.push_back({kRigidRun, rigid});
+  runs.push_back({kFlowRigidRun, tracking::TrackerOptions{}});  // the defaults
   if (s.motion == "regrasp") {
-    tracking::TrackerOptions o;
+    tracking::TrackerOptions o = features_options();
     o.reinitialise = false;
     runs.push_back({"S+D+C+B no reinit", o});
     // Each departure of the reinitialisation switched back to [Diss] alone.
-    tracking::TrackerOptions frozen;
+    tracking::TrackerOptions frozen = features_options();
     frozen.track_while_lost = false;
     runs.push_back({"S+D+C+B frozen while lost", frozen});
-    tracking::TrackerOptions axes;
+    tracking::TrackerOptions axes = features_options();
     axes.placement = tracking::TrackerOptions::Placement::kPrincipalAxes;
     runs.push_back({"S+D+C+B axes placement", axes});
-    tracking::TrackerOptions area;
+    tracking::TrackerOptions area = features_options();
     area.recover_on_regrasp = false;
     runs.push_back({"S+D+C+B area recovery", area});
-    tracking::TrackerOptions table;
+    tracking::TrackerOptions table = features_options();
     table.segmentation.exclude_support = tracking::GarmentSegmentationOptions::SupportExclusion::kOff;
     runs.push_back({"S+D+C+B with table", table});
   }
@@ -594,6 +584,8 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr, std::uint64_t s
   report.results["regrasp"] = jregrasp;
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
   report.results["diss"] = diss_json();
+  // The runs of `clothsense track --preset diss` and of its defaults (TrackerOptions::diss() and TrackerOptions{}).
+  report.results["presets"] = {{"diss", kDissRun}, {"default", kFlowRigidRun}};
   return t51;
 }
 
@@ -641,14 +633,15 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
       "mu_d = the mesh's mean depth, pixel areas for the loss test, the table kept in the mask, the mesh "
       "frozen while lost, principal-axes placement, recovery by mask area alone). `" +
       std::string(kTrueMaskRun) +
-      "`: the defaults tracking on the simulator's garment masks (an oracle for the segmentation). `" +
+      "`: the matched-features run (`S+D+C+B`) on the simulator's garment masks (an oracle for the segmentation). `" +
       std::string(kFlowRunC) + "`, `" + std::string(kFlowRun) +
       "` (beyond [Diss]): the correspondence term from a grid of points followed by optical flow "
       "(pyramidal Lucas-Kanade, forward-backward checked) instead of matched SIFT features. `" +
       std::string(kRigidRun) + "`, `" + std::string(kFlowRigidRun) +
       "` (beyond [Diss]): before minimising, the mesh is moved by a rigid motion fitted to the "
       "correspondences by RANSAC (the smoothness term does not resist rotation, so without it the mesh "
-      "turns only part of the way).");
+      "turns only part of the way). `clothsense track` runs `" + std::string(kFlowRigidRun) + "` by default and `" +
+      std::string(kDissRun) + "` with `--preset diss`.");
 }
 
 void write_regrasp(Report& report, const std::map<std::string, std::map<std::string, Score>>& regrasp) {

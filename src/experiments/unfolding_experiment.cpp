@@ -226,6 +226,8 @@ Setup make_setup(const ExperimentContext& ctx, int starts_per_type, int max_pull
   // A flat layer of the simulated cloth lies at the particles' table offset; a second layer sits one collision
   // distance (the simulated thickness) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half way
   // between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
+  // [Diss]'s planner (the `diss` preset, today also the defaults: no planner here was measured better yet).
+  s.loop.plan = unfolding::UnfoldOptions::diss();
   s.loop.plan.pc_flat_mu_m = s.scene.cloth.table_offset_m + 0.5 * thickness_m(s);
   s.loop.plan.discontinuity_th_m = 0.005;
   s.loop.plan.away_distance_m = 0.05;
@@ -609,6 +611,8 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
   report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
   report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
   report.results["diss"] = diss_json();
+  // `unfold plan` with --preset diss and without: today the same planner, [Diss]'s (no planner measured better yet).
+  report.results["presets"] = {{"diss", "diss"}, {"default", "diss"}};
   report.add_markdown("## Statistics over seeded starts (not in [Diss])\n\n" + std::to_string(s.starts_per_type) +
                       " starts per type, both phases, up to " + std::to_string(s.max_pulls) +
                       " pulls; stop when PC_flat >= 95% or the mask stops changing. NC = SoftGym normalised coverage "

@@ -49,6 +49,23 @@ std::string EnergyVariant::name() const {
 }
 
 // ---------------------------------------------------------------------------------------------- options
+TrackerOptions TrackerOptions::diss() {
+  TrackerOptions o;
+  o.predict_translation = false;  // [Diss §5.3]: the semi-implicit scheme from the previous mesh
+  o.predict_rigid = false;
+  o.correspondence_source = CorrespondenceSource::kFeatures;  // [Diss §5.2.2.2] matched features (SIFT for SURF)
+  o.stable_alpha = false;                    // [Diss Eq. 5.32]: alpha fixed (4) in every frame
+  o.segmentation.adaptive_sigma_t = false;   // [Diss §5.4.1]: sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
+  o.segmentation.mu_from_depth_under_mesh = false;
+  o.segmentation.first_frame_refinements = 0;  // [Diss §5.4.1]: one cut of the first frame
+  o.segmentation.exclude_support = GarmentSegmentationOptions::SupportExclusion::kOff;  // the table stays in the mask
+  o.track_while_lost = false;                      // [Diss §5.4.3]: "the algorithm halts momentarily"
+  o.placement = Placement::kPrincipalAxes;         // [Diss §5.4.3]: least-squares plane and principal axes
+  o.recover_on_regrasp = false;                    // [Diss §5.4.3]: the mask area alone
+  o.metric_area = false;                           // pixel areas
+  return o;
+}
+
 std::optional<std::string> TrackerOptions::validate() const {
   if (!(lambda_c >= 0 && lambda_b >= 0 && lambda_d >= 0)) return "the lambdas must be >= 0";
   if (!(alpha > 0)) return "alpha must be positive";

@@ -16,6 +16,14 @@ const char* to_string(DirectionRule rule) {
   return "?";
 }
 
+UnfoldOptions UnfoldOptions::diss() {
+  UnfoldOptions o;
+  o.height_smoothing_sigma_px = 0;  // [Diss §4.3.3]: its simulated image was clean
+  o.clip_to_workspace = false;      // not in [Diss]
+  o.direction_rule = DirectionRule::kAllCornersOnPeakSurface;  // [Diss App. A.4]
+  return o;
+}
+
 std::optional<std::string> UnfoldOptions::validate() const {
   if (!(peak_fraction > 0 && peak_fraction <= 1)) return "peak_fraction must be in (0, 1]";
   if (auto e = corners.validate()) return "corners: " + *e;

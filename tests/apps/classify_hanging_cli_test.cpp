@@ -69,5 +69,28 @@ TEST(ClassifyHangingCli, TrainEvalPredict) {
   EXPECT_EQ(test::run_cli("classify hanging train --data x", dir / "u").exit_code, 2);
 }
 
+// --preset picks the test (the defaults' Binary Edges, [Diss]'s Combo A); --test given beside it wins.
+TEST(ClassifyHangingCli, PresetChoosesTheTestAndAnExplicitTestWins) {
+  const auto dir = test::fresh_temp_dir("cli");
+  write_toy_dataset(dir);
+  auto trained_test = [&](const std::string& flags, const std::string& name) {
+    const auto model = dir / (name + ".model");
+    const test::CliResult r = test::run_cli("classify hanging train --quiet " + flags + " --data '" + dir.string() +
+                                                "' --model '" + model.string() + "'",
+                                            dir / name);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out).at("test").get<std::string>() : std::string();
+  };
+  EXPECT_EQ(trained_test("", "d"), "binary_edges");
+  EXPECT_EQ(trained_test("--preset diss", "p"), "combo_a");
+  EXPECT_EQ(trained_test("--preset diss --test canny_edges", "o"), "canny_edges");
+  const test::CliResult bad = test::run_cli("classify hanging train --preset dis --data '" + dir.string() +
+                                                "' --model '" + (dir / "x.model").string() + "'",
+                                            dir / "b");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--preset"), std::string::npos) << bad.err;
+  EXPECT_FALSE(std::filesystem::exists(dir / "x.model"));
+}
+
 }  // namespace
 }  // namespace clothsense

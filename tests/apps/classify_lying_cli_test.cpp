@@ -45,6 +45,27 @@ TEST(ClassifyLyingCli, Seed61TrainEvalPredictOnAToyDataset) {
   EXPECT_EQ(ev["L-C-S-H"]["categories"].size(), 2u);
 }
 
+// The model file records the SVM settings: ours by default, libsvm's with --preset diss [Diss §3.6.1].
+TEST(ClassifyLyingCli, Seed63PresetDissTrainsWithLibsvmDefaults) {
+  const auto dir = fresh_temp_dir("lying");
+  const auto data = dir / "data";
+  write_toy_lying_dataset(data, 3, 63);
+  auto svm_of = [&](const std::string& flags, const std::string& name) {
+    const auto model = dir / (name + ".json");
+    const CliResult r = run_cli("classify lying train --quiet --features global " + flags + " --data '" + data.string() +
+                                    "' --model '" + model.string() + "' --cache '" + (dir / "cache").string() + "'",
+                                dir / name);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(slurp(model)).at("options").at("baseline_svm") : nlohmann::json();
+  };
+  const nlohmann::json ours = svm_of("", "d"), diss = svm_of("--preset diss", "p");
+  EXPECT_EQ(ours.at("gamma_rule"), "inverse_variance");
+  EXPECT_EQ(ours.at("balance_classes"), true);
+  EXPECT_EQ(diss.at("gamma_rule"), "inverse_dimension");
+  EXPECT_EQ(diss.at("balance_classes"), false);
+  EXPECT_EQ(diss.at("C"), 1.0);
+}
+
 TEST(ClassifyLyingCli, Seed62AnEmptyMaskOrADatasetOfTheOtherKindIsRefused) {
   const auto dir = fresh_temp_dir("refused");
   const auto data = dir / "data";

@@ -2,6 +2,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
 #include "../tracking/textured_plane_scene.hpp"
@@ -69,6 +70,48 @@ TEST(TrackCli, FlowCorrespondencesFollowASheetInFrontOfAWallSeed42) {
   EXPECT_NE(log.find("\"lost_frames\": 0"), std::string::npos) << log.substr(0, 400);
   EXPECT_NE(log.find("\"correspondences\": \"flow\""), std::string::npos);
   EXPECT_FALSE(std::filesystem::exists(out / (core::frame_stem(0) + ".overlay.png")));
+}
+
+// --preset diss switches every departure off; options given beside it change only themselves.
+TEST(TrackCli, PresetDissSwitchesTheDeparturesOffAndGivenOptionsOverrideItSeed45) {
+  const auto dir = test::fresh_temp_dir("seq");
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(45);
+  test::PlanePose pose;
+  for (int t = 0; t < 2; ++t) {
+    core::write_frame(dir.string(), t, scene.render(pose));
+    pose.centre_m.x() += 0.004;
+  }
+  auto options = [&](const std::string& flags) {
+    const auto out = test::fresh_temp_dir("out");
+    const auto r = test::run_cli("track '" + dir.string() + "' --out '" + out.string() + "' --quiet --no-overlays " + flags,
+                                 out / "log");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(test::slurp(out / "track.json")).at("options") : nlohmann::json();
+  };
+  const nlohmann::json defaults = options("");
+  EXPECT_EQ(defaults.at("preset"), "default");
+  EXPECT_EQ(defaults.at("correspondences"), "flow");
+  EXPECT_EQ(defaults.at("predict_rigid"), true);
+  EXPECT_EQ(defaults.at("track_while_lost"), true);
+  const nlohmann::json diss = options("--preset diss");
+  EXPECT_EQ(diss.at("correspondences"), "features");
+  for (const char* off : {"predict_rigid", "predict_translation", "stable_alpha", "adaptive_sigma_t", "track_while_lost",
+                          "recover_on_regrasp", "metric_area"})
+    EXPECT_EQ(diss.at(off), false) << off;
+  EXPECT_EQ(diss.at("first_frame_refinements"), 0);
+  EXPECT_EQ(diss.at("exclude_table"), "never");
+  EXPECT_EQ(diss.at("placement"), "axes");
+  const nlohmann::json edited = options("--preset diss --correspondences flow --lambda-c 2.5 --first-frame-refinements 2");
+  EXPECT_EQ(edited.at("correspondences"), "flow");
+  EXPECT_EQ(edited.at("lambda_c"), 2.5);
+  EXPECT_EQ(edited.at("first_frame_refinements"), 2);
+  EXPECT_EQ(edited.at("placement"), "axes");  // not given: the preset's
+  EXPECT_EQ(edited.at("predict_rigid"), false);
+  const auto out = test::fresh_temp_dir("out");
+  const auto bad = test::run_cli("track '" + dir.string() + "' --out '" + out.string() + "' --preset best", out / "log");
+  EXPECT_NE(bad.exit_code, 0);
+  EXPECT_NE(bad.err.find("--preset"), std::string::npos) << bad.err;
 }
 
 TEST(TrackCli, MaskFilesAreUsedFromTheFirstFrameOnSeed43) {

@@ -50,6 +50,20 @@ TEST(UnfoldCli, PlanPrintsThePullAsJsonAndWritesTheOverlay) {
   EXPECT_FALSE(j1["pull"]["toward_centroid"].get<bool>());
 }
 
+// [Diss]'s planner is also today's default: the same plan; an option given beside the preset changes the pull.
+TEST(UnfoldCli, PresetDissPlansAsTheDefaultsAndGivenOptionsOverrideIt) {
+  const auto dir = fresh_temp_dir("plan");
+  const std::string h = write_flap_png(dir);
+  auto plan = [&](const std::string& flags) {
+    const CliResult r = run_cli("unfold plan --height '" + h + "' --phase 1 --direction 2 " + flags, dir);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
+  };
+  EXPECT_EQ(plan("--preset diss"), plan(""));
+  EXPECT_NEAR(plan("--preset diss --away-distance 0.12").at("pull").at("distance_m").get<double>(), 0.12, 1e-9);
+  EXPECT_EQ(run_cli("unfold plan --height '" + h + "' --preset new", dir).exit_code, 2);
+}
+
 TEST(UnfoldCli, BadInputIsOneLineExit1AndUsageErrorsExit2) {
   const auto dir = fresh_temp_dir("bad");
   const auto overlay = dir / "overlay.png";

@@ -17,9 +17,14 @@ namespace clothsense::classification {
 
 struct HangingClassifierOptions {
   HangingViewOptions view;      ///< how a query's features are computed (stored in the model)
-  std::string test = "combo_a"; ///< the [Diss Table 3.3] test used; Combo A is [Diss]'s best (§3.5.1)
+  /// The [Diss Table 3.3] test used. Default Binary Edges, the best measured on unseen articles (docs/results.md,
+  /// hanging, protocol (d) article-disjoint: 72 % against Combo A's 51 %; all views: 93 % against 87 %).
+  std::string test = "binary_edges";
   double percentile = 0.95;     ///< m_i = this percentile of f_i over the references' pairs [Diss §3.3.1]
   std::optional<std::string> validate() const;
+
+  /// The `diss` preset: Combo A, [Diss]'s best test (§3.5.1), on [Diss]'s features (no distance rescaling).
+  static HangingClassifierOptions diss();
 };
 
 /// 1-NN of one view.

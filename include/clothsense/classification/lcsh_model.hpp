@@ -45,16 +45,26 @@ enum class SelectionInput {
   kCrossValidatedPredictions,
 };
 
+/// Our SVM settings (the default of LcshOptions' SVMs; "*" in the lying experiment): libsvm's RBF SVM with the
+/// unit-free gamma = 1 / (d · variance of the training values) and class-balanced C (C_+ / C_- = n_- / n_+).
+/// [Diss §3.6.1] used libsvm's defaults (gamma = 1 / d, one C), with which every classifier here predicts one class.
+SvmOptions balanced_svm_options();
+
 struct LcshOptions {
   features::FeatureSet feature_set = features::FeatureSet::kLocalAndGlobal;  ///< [Diss §3.3.4.4]: all 534 values
-  SvmOptions characteristic_svm;   ///< the 27 SVMs of the C level
-  SvmOptions baseline_svm;         ///< the one-versus-all SVMs of the baseline
+  SvmOptions characteristic_svm = balanced_svm_options();  ///< the 27 SVMs of the C level
+  SvmOptions baseline_svm = balanced_svm_options();        ///< the one-versus-all SVMs of the baseline
   bool train_baseline = true;
   MeanTraining mean_training = MeanTraining::kGroundTruth;
   SelectionInput selection_input = SelectionInput::kTrainingPredictions;
   SelectionMaskOptions selection;
   int selection_folds = 5;  ///< inner folds of SelectionInput::kCrossValidatedPredictions
   std::optional<std::string> validate() const;  ///< nullopt = valid
+
+  /// The `diss` preset [Diss §3.6.1]: both SVM kinds at libsvm's defaults (C = 1, gamma = 1 / number of features,
+  /// no class weights); the rest is as the defaults, which are [Diss]'s (ground-truth means, selection masks
+  /// searched on the C level's outputs on its training set).
+  static LcshOptions diss();
 };
 
 struct LcshPrediction {

@@ -34,10 +34,10 @@ LyingData load_lying_data(const std::string& dir, const std::vector<std::string>
 std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& articles,
                                              const std::vector<std::string>& wanted);
 
-/// Training options: [Diss]'s SVM settings (libsvm's defaults), or ours with `improved` (gamma = 1 / (d · variance),
-/// class-balanced C); `grid_search` chooses each SVM's C and gamma by inner cross-validation. The SVMs' inner folds
-/// are seeded from `seed`.
-LcshOptions lying_training_options(features::FeatureSet feature_set, std::uint64_t seed, bool improved, bool grid_search);
+/// Training options: `preset` (LcshOptions{} = ours, or LcshOptions::diss()) on `feature_set`, with the SVMs' inner
+/// folds seeded from `seed`; `grid_search` chooses each SVM's C and gamma by inner cross-validation.
+LcshOptions lying_training_options(LcshOptions preset, features::FeatureSet feature_set, std::uint64_t seed,
+                                   bool grid_search);
 
 /// Codebooks fitted on every instance, one article vector per article, and the model trained on them.
 LcshModel train_lying_model(const LyingData& data, const std::vector<std::string>& categories, const LcshOptions& options,

@@ -65,10 +65,10 @@ struct TrackerOptions {
   /// (rigid) modes of the mesh only by alpha / (alpha + h) per iteration, h the small average data stiffness, so
   /// without a prediction a mesh lags a garment moving several centimetres per frame.
   bool predict_translation = true;
-  /// Departure from Diss §5.3 (an option; false = [Diss]): before minimising, move the mesh by a rigid motion fitted
-  /// to this frame's correspondences by RANSAC (see rigid_prediction.hpp); where none is found, the translation
-  /// prediction (if on) is used.
-  bool predict_rigid = false;
+  /// Departure from Diss §5.3 (false = [Diss]): before minimising, move the mesh by a rigid motion fitted to this
+  /// frame's correspondences by RANSAC (see rigid_prediction.hpp); where none is found, the translation prediction
+  /// (if on) is used. Default true: with flow correspondences the best measured (docs/results.md, pose).
+  bool predict_rigid = true;
   RigidPredictionOptions rigid;
   /// A guard, not in [Diss]: a result moving some vertex farther than this [m] from the previous frame's mesh (or
   /// not finite) is taken for a diverged solve and dropped (the previous mesh stands; TrackFrameResult::diverged).
@@ -78,10 +78,10 @@ struct TrackerOptions {
   FeatureKind features = FeatureKind::kSift;  ///< Departure from Diss §5.2.2.2: SIFT instead of SURF
   int max_features = 600;                     ///< per frame, 0 = all the detector finds
   MatchOptions matching;
-  /// Departure from Diss §5.2.2.2 (an option; kFeatures = [Diss]): where Psi_C's correspondences come from. kFlow
-  /// follows a grid of points over the previous mesh by optical flow (see flow_correspondence.hpp); `features`,
-  /// `max_features` and `matching` are then unused.
-  CorrespondenceSource correspondence_source = CorrespondenceSource::kFeatures;
+  /// Departure from Diss §5.2.2.2 (kFeatures = [Diss]): where Psi_C's correspondences come from. kFlow (default, the
+  /// best measured) follows a grid of points over the previous mesh by optical flow (see flow_correspondence.hpp);
+  /// `features`, `max_features` and `matching` are then unused.
+  CorrespondenceSource correspondence_source = CorrespondenceSource::kFlow;
   FlowOptions flow;
 
   GarmentSegmentationOptions segmentation;
@@ -119,6 +119,14 @@ struct TrackerOptions {
   double regrasp_span_fraction = 0.8;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
+
+  /// The `diss` preset: [Diss ch. 5]'s method with every departure above switched off (no prediction, fixed alpha
+  /// and sigma_t, one cut of the first frame, matched features, pixel areas, the table kept in the mask, the mesh
+  /// frozen while lost, principal-axes placement, recovery by mask area). Two departures stay, as in the pose
+  /// experiment: SIFT instead of SURF (not in Debian's OpenCV) and mu_d read under the mesh ([Diss]'s image mean
+  /// lies between garment and background in a held-garment view). The default-constructed options are the best
+  /// measured: flow correspondences with the rigid prediction ("S+D+C+B flow rigid" in docs/results.md).
+  static TrackerOptions diss();
 };
 
 /// Wall time of each stage of one frame [ms].

@@ -80,6 +80,11 @@ struct UnfoldOptions {
   double pc_flat_mu_m = 0.008;
 
   std::optional<std::string> validate() const;
+
+  /// The `diss` preset: [Diss ch. 4]'s planner, every departure above off (no height smoothing, no workspace
+  /// clipping; the thresholds [Diss] does not give are ours, as documented). Today it equals the defaults: no planner
+  /// has been measured better in the world yet (docs/results.md, unfolding).
+  static UnfoldOptions diss();
 };
 
 enum class PullPhase { kPhase1, kPhase2 };
