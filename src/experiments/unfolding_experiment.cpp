@@ -130,6 +130,15 @@ cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& 
   return r.area() > 0 ? r : cv::Rect(0, 0, img.width(), img.rows());
 }
 
+// The whole table top in the view.
+cv::Rect whole_table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
+  const Eigen::Vector2d a = img.view.world_to_pixel({t.x_min, t.y_max, 0}), b = img.view.world_to_pixel({t.x_max, t.y_min, 0});
+  cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
+             cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
+  r &= cv::Rect(0, 0, img.width(), img.rows());
+  return r.area() > 0 ? r : cv::Rect(0, 0, img.width(), img.rows());
+}
+
 double median(std::vector<double> v) {
   if (v.empty()) return std::nan("");
   std::sort(v.begin(), v.end());
@@ -303,6 +312,7 @@ struct Run {
   std::size_t total_units = 0, done_units = 0;
   double flat_cov = 0;  ///< coverage of the cloth lying flat: NC's cov_flat
   cv::Rect crop;        ///< the panels' crop (it depends on the view only), set by flat_reference
+  cv::Rect whole_table; ///< the whole table top in the view (the failure panels: a failing cloth wanders)
   json config;          ///< report.config
 };
 
@@ -314,6 +324,7 @@ void flat_reference(Run& r, Report& report) {
   const unfolding::HeightImage img = observe(flat, r.cams, rng);
   r.flat_cov = unfolding::coverage_m2(img);
   r.crop = table_crop(img, r.s.scene.table);
+  r.whole_table = whole_table_crop(img, r.s.scene.table);
   report.results["flat_reference"] = {{"coverage_m2", r.flat_cov},
                                       {"pc_flat", unfolding::pc_flat(img, r.s.loop.plan.pc_flat_mu_m)}};
   ++r.done_units;
@@ -424,8 +435,10 @@ void save_episode(const Run& r, const Episode& e, int k) {
   core::write_text_file(episode_file(r, e.type, k).string(), cached.dump() + "\n");
 }
 
-// Both phases from one seeded start in the simulated world; `keep` = keep a picture after every observation.
-Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, bool keep) {
+// Both phases from one seeded start in the simulated world; `keep` = keep a picture after every observation (of
+// `panel`, else of r.crop).
+Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, bool keep,
+                    const std::optional<cv::Rect>& panel = std::nullopt) {
   Episode e;
   e.type = type;
   e.seed = seed;
@@ -434,7 +447,7 @@ Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, b
   core::Rng rng(core::derive_seed(e.seed, 77));
   auto obs = [&]() {
     unfolding::HeightImage img = observe(w, r.cams, rng);
-    if (keep) e.pictures.push_back(height_picture(img, 0.06, r.crop));
+    if (keep) e.pictures.push_back(height_picture(img, 0.06, panel.value_or(r.crop)));
     return img;
   };
   unfolding::UnfoldingLoopOptions lo = r.s.loop;
@@ -555,6 +568,86 @@ void write_folded_run(Report& report, const std::vector<Episode>& episodes) {
   report.add_figure("unfolding_flatness_curves.png", draw_line_chart(lc), "Flatness per pull ([Diss Fig. 4.11]).");
 }
 
+// Beyond [Diss] (issue 19): the episodes that never reached 95 % flat, run again with their pictures (the run is
+// deterministic: the same seed gives the same pulls), each picture with the pull planned on it: a circle at the
+// grasp and an arrow to the target, white toward the centroid, magenta away; phase-1 pulls grey.
+cv::Mat picture_with_pull(const cv::Mat& picture, const unfolding::PullRecord& pull, const cv::Rect& crop) {
+  cv::Mat out = picture.clone();
+  const cv::Point g = pull.action.grasp_px - crop.tl();
+  const cv::Point t(static_cast<int>(std::lround(pull.action.target_px.x)) - crop.x,
+                    static_cast<int>(std::lround(pull.action.target_px.y)) - crop.y);
+  const cv::Scalar colour = pull.action.phase == unfolding::PullPhase::kPhase1 ? cv::Scalar(160, 160, 160)
+                            : pull.action.toward_centroid                     ? cv::Scalar(255, 255, 255)
+                                                                              : cv::Scalar(255, 0, 255);
+  cv::circle(out, g, 5, colour, 2, cv::LINE_AA);
+  cv::arrowedLine(out, g, t, colour, 3, cv::LINE_AA, 0, 0.25);
+  if (!pull.grasped) cv::drawMarker(out, g, cv::Scalar(0, 0, 255), cv::MARKER_TILTED_CROSS, 12, 2);
+  return out;
+}
+
+// What the planner did in one failing episode, for its table row.
+std::vector<std::string> failure_row(const Episode& e) {
+  int phase2 = 0, toward = 0, missed = 0;
+  std::map<std::string, int> notes;
+  for (const unfolding::PullRecord& p : e.run.pulls) {
+    if (!p.grasped) ++missed;
+    if (p.action.phase != unfolding::PullPhase::kPhase2) continue;
+    ++phase2;
+    toward += p.action.toward_centroid ? 1 : 0;
+    ++notes[p.note];
+  }
+  std::string top;
+  for (const auto& [note, n] : notes)
+    if (top.empty() || n > notes[top]) top = note;
+  return {e.type, std::to_string(e.seed), percent(e.run.initial_pc_flat), percent(e.run.pc_flat_after_phase1),
+          percent(e.run.final_pc_flat), std::to_string(e.run.pulls.size()) + " (" + e.run.stop_reason + ")",
+          std::to_string(toward) + " / " + std::to_string(phase2), std::to_string(missed),
+          top.empty() ? "—" : top + " (" + std::to_string(notes[top]) + ")"};
+}
+
+void write_failures(Report& report, const Run& r, const std::vector<Episode>& episodes) {
+  constexpr std::size_t kShown = 4;
+  std::vector<const Episode*> failed;
+  for (const Episode& e : episodes)
+    if (e.pulls_to_95 < 0 && failed.size() < kShown) failed.push_back(&e);
+  if (failed.empty()) return;
+  std::vector<Episode> again(failed.size());  // the panels show the whole table: a failing cloth wanders
+  core::parallel_for(r.ctx.pool, failed.size(), [&](std::size_t i) {
+    again[i] = run_episode(r, failed[i]->type, failed[i]->seed, true, r.whole_table);
+  });
+  std::vector<std::vector<std::string>> rows;
+  for (std::size_t k = 0; k < again.size(); ++k) {
+    const Episode& e = again[k];
+    rows.push_back(failure_row(e));
+    rows.back().push_back(e.curve == failed[k]->curve ? "yes" : "no");  // same seed, same pulls (or an old cache)
+    // Eight panels: the start, after phase 1, then evenly to the last observation.
+    const std::size_t n = e.pictures.size();
+    std::vector<std::size_t> at = {0};
+    if (n > 9) at.push_back(8);
+    const std::size_t from = at.back();
+    for (int j = 1; j <= 6 && n > 1; ++j) {
+      const std::size_t i = from + (n - 1 - from) * static_cast<std::size_t>(j) / 6;
+      if (i != at.back()) at.push_back(i);
+    }
+    std::vector<cv::Mat> pics;
+    std::vector<std::string> caps;
+    for (std::size_t i : at) {
+      pics.push_back(i < e.run.pulls.size() ? picture_with_pull(e.pictures[i], e.run.pulls[i], r.whole_table) : e.pictures[i]);
+      caps.push_back("pull " + std::to_string(i) + ": " + percent(e.curve[i]));
+    }
+    report.add_figure("unfolding_failure_" + std::to_string(k) + ".png", image_strip(pics, caps, 160),
+                      "A " + e.type + " start that never reached 95 % flat (seed " + std::to_string(e.seed) +
+                          "): the pull planned on each picture (grey: phase 1; white: toward the centroid; magenta: "
+                          "away; a red cross: the gripper closed on nothing).");
+  }
+  report.add_markdown(
+      "## Where [Diss]'s method fails (not in [Diss]; issue 19)\n\nThe first " + std::to_string(again.size()) +
+      " episodes that never reached 95 % flat, run again with their pictures (figures `unfolding_failure_*.png`).\n\n" +
+      markdown_table({"start", "seed", "initial", "after phase 1", "final", "pulls", "phase 2 toward centroid",
+                      "empty grasps", "most frequent plan", "rerun = recorded run"},
+                     rows));
+}
+
 // Beyond [Diss]: Wilson 95% interval of a success rate (episodes are independent: one seed each).
 std::string interval_text(int successes, int n) {
   if (n <= 0) return std::string();
@@ -665,6 +758,7 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
   write_phase1(report, r, episodes);
   write_folded_run(report, episodes);
   write_statistics(report, r.s, episodes);
+  write_failures(report, r, episodes);
   report.write();
 }
 
