@@ -6,6 +6,7 @@
 
 #include "clothsense/core/rng.hpp"
 #include "clothsense/unfolding/flatness.hpp"
+#include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/unfold_planner.hpp"
 
 namespace {
@@ -49,6 +50,15 @@ void BM_PlanPhase2(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(unfolding::plan_phase2(img, ++seed, o));
 }
 BENCHMARK(BM_PlanPhase2)->Unit(benchmark::kMillisecond);
+
+// The default planner (issue 19's budget: one plan <= 20 ms at 640x480).
+void BM_PlanFlap(benchmark::State& state) {
+  const auto img = crumpled_cloth(1);
+  const unfolding::UnfoldOptions o;
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(unfolding::plan_flap(img, ++seed, o));
+}
+BENCHMARK(BM_PlanFlap)->Unit(benchmark::kMillisecond);
 
 void BM_PlanPhase1(benchmark::State& state) {
   const auto img = crumpled_cloth(1);

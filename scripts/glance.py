@@ -110,10 +110,22 @@ def unfolding_rows(r):
     k = r["episodes_reaching_95"]
     label = f"unfolding ({len(eps)} episodes: " + ", ".join(f"{v} {t}" for t, v in sorted(per_type.items())) + ")"
     arrow = lambda p: "—" if not p else f"{pct(p['initial'])} → {pct(p['final'])}"
+    flap = get(r, "pooled", "flap")  # the flap planner (ours) on the same starts, when the report has it
+
+    def reached(j):
+        return f"{j['episodes_reaching_95']} / {j['episodes']} {pct(j['success_rate_95'], j.get('success_rate_95_interval_95'))}"
+
+    def pulls(x):
+        return "—" if x is None else f"{x:.0f}"
+
     return [(label, "folded start: PC_flat after phase 1", arrow(d), arrow(ours), "—"),
             ("unfolding", "episodes reaching 95 % flat", "(one run: 95.6 % in 49 pulls)",
-             f"{k} / {len(eps)} {pct(r['success_rate_95'], r.get('success_rate_95_interval_95'))}", "—"),
-            ("unfolding", "median final PC_flat", "—", pct(r.get("median_final_pc_flat")), "—")]
+             f"{k} / {len(eps)} {pct(r['success_rate_95'], r.get('success_rate_95_interval_95'))}",
+             reached(flap) + " (flap planner)" if flap else "—"),
+            ("unfolding", "median pulls to 95 % flat", "49", pulls(r.get("median_pulls_to_95")),
+             pulls(flap.get("median_pulls_to_95")) if flap else "—"),
+            ("unfolding", "median final PC_flat", "—", pct(r.get("median_final_pc_flat")),
+             pct(flap.get("median_final_pc_flat")) if flap else "—")]
 
 
 def pose_rows(r):

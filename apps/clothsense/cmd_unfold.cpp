@@ -10,6 +10,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
+#include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/flatness.hpp"
 #include "clothsense/unfolding/height_image.hpp"
 #include "clothsense/unfolding/plan_overlay.hpp"
@@ -64,6 +65,7 @@ nlohmann::json plan_json(const UnfoldPlanArgs& a, const unfolding::HeightImage& 
   nlohmann::json j;
   j["input"] = a.height.empty() ? a.depth : a.height;
   j["phase"] = a.phase;
+  j["planner"] = a.phase == 1 ? "diss" : unfolding::to_string(a.options.planner);
   j["note"] = plan.note;
   j["pc_flat"] = unfolding::pc_flat(image, a.options.pc_flat_mu_m);
   j["coverage_m2"] = unfolding::coverage_m2(image);
@@ -101,7 +103,7 @@ int run_plan(UnfoldPlanArgs& a) {
   if (auto e = a.options.validate()) throw Error("unfold plan", *e);
   const unfolding::HeightImage image = read_input(a);
   unfolding::PlanResult plan = a.phase == 1 ? unfolding::plan_phase1(image, a.direction, a.options)
-                                            : unfolding::plan_phase2(image, a.seed, a.options);
+                                            : unfolding::plan_next(image, a.seed, a.options);
   if (a.phase == 1 && !a.overlay.empty()) plan.analysis = unfolding::analyse_folds(image, a.options);  // shown too
   const nlohmann::json j = plan_json(a, image, plan);
   if (!a.overlay.empty()) core::write_image(a.overlay, unfolding::draw_plan_overlay(image, plan));
@@ -113,7 +115,15 @@ int run_plan(UnfoldPlanArgs& a) {
 void add_planner_options(CLI::App* sub, UnfoldPlanArgs& a) {
   using unfolding::UnfoldOptions;
   auto& e = a.edits;
-  add_preset_option(sub, a.preset, "today [Diss]'s method: no planner measured better yet");
+  add_preset_option(sub, a.preset,
+                    "the flap planner, the best measured: a flap's free corner put down across its fold line; diss: "
+                    "[Diss]'s six steps");
+  e.value<std::string>(sub, "--planner",
+                       [](UnfoldOptions& o, const std::string& v) {
+                         o.planner = v == "flap" ? unfolding::Planner::kFlap : unfolding::Planner::kDiss;
+                       },
+                       "the --phase 2 planner: flap (default) or diss ([Diss §4.3])")
+      ->check(CLI::IsMember({"flap", "diss"}));
   e.value<double>(sub, "--peak-fraction", [](UnfoldOptions& o, double v) { o.peak_fraction = v; },
                   "P_R threshold, fraction of max height [Diss Eq. 4.1] (default 0.9)")
       ->check(CLI::Range(0.0, 1.0));

@@ -8,6 +8,7 @@
 #include "arrays.hpp"
 #include "bindings.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/flatness.hpp"
 #include "clothsense/unfolding/height_image.hpp"
 #include "clothsense/unfolding/plan_overlay.hpp"
@@ -58,9 +59,13 @@ void bind_unfolding(py::module_ m) {
   py::enum_<unfolding::DirectionRule>(m, "DirectionRule", "Step six's rule for pulling away from the centroid [Diss §4.3.6].")
       .value("ALL_CORNERS_ON_PEAK_SURFACE", unfolding::DirectionRule::kAllCornersOnPeakSurface)
       .value("CANDIDATES_ON_PEAK_RIDGE", unfolding::DirectionRule::kCandidatesOnPeakRidge);
+  py::enum_<unfolding::Planner>(m, "Planner", "Which planner plans the pulls after phase 1.")
+      .value("DISS", unfolding::Planner::kDiss)
+      .value("FLAP", unfolding::Planner::kFlap);
   py::class_<UnfoldOptions>(m, "Options", "unfolding::UnfoldOptions: the planner's parameters, [Diss]'s where it gives them.")
       .def(py::init<>())
-      .def_static("diss", &UnfoldOptions::diss, "[Diss ch. 4]'s planner: the `diss` preset (today equal to the defaults)")
+      .def_static("diss", &UnfoldOptions::diss, "[Diss ch. 4]'s planner: the `diss` preset")
+      .def_readwrite("planner", &UnfoldOptions::planner, "FLAP (default, the best measured) or DISS ([Diss §4.3])")
       .def_readwrite("peak_fraction", &UnfoldOptions::peak_fraction, "P_R threshold, fraction of max height [Diss Eq. 4.1]")
       .def_readwrite("discontinuity_th_m", &UnfoldOptions::discontinuity_th_m, "th of B_3x3 / B_5x5 [m] [Diss Eq. 4.2]")
       .def_readwrite("height_smoothing_sigma_px", &UnfoldOptions::height_smoothing_sigma_px,
@@ -86,7 +91,7 @@ void bind_unfolding(py::module_ m) {
         unfolding::PlanResult plan;
         {
           py::gil_scoped_release release;
-          plan = phase == 1 ? unfolding::plan_phase1(image, direction, options) : unfolding::plan_phase2(image, seed, options);
+          plan = phase == 1 ? unfolding::plan_phase1(image, direction, options) : unfolding::plan_next(image, seed, options);
         }
         py::dict d;
         d["phase"] = phase;

@@ -8,6 +8,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
 #include "clothsense/simulation/sim_robot.hpp"
+#include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/flatness.hpp"
 #include "clothsense/unfolding/plan_overlay.hpp"
 #include "demo_stages.hpp"
@@ -46,7 +47,7 @@ UnfoldOutcome unfold_cloth(const simulation::Garment& cloth, double flat_coverag
   const simulation::WorldCameras cams(co);
   core::Rng rng(core::derive_seed(seed, 3));
 
-  unfolding::UnfoldingLoopOptions loop;
+  unfolding::UnfoldingLoopOptions loop;  // the default planner, the best measured (the flap planner)
   // PC_flat's mu half way between one and two layers of the simulated cloth (a flat layer rests at the particles'
   // table offset, a second one collision distance higher); th = 5 mm ([Diss]: mu = 20, th = 5 in its depth units),
   // as the unfolding experiment.
@@ -73,7 +74,7 @@ UnfoldOutcome unfold_cloth(const simulation::Garment& cloth, double flat_coverag
   simulation::SimRobot robot(world, ro);
 
   const unfolding::HeightImage img0 = observe_table(world, cams, rng, &out.before);
-  out.plan = unfolding::draw_plan_overlay(img0, unfolding::plan_phase2(img0, loop.seed, loop.plan));
+  out.plan = unfolding::draw_plan_overlay(img0, unfolding::plan_next(img0, loop.seed, loop.plan));
   const double cov0 = unfolding::coverage_m2(img0);
   auto nc = [&](double cov) {
     return std::abs(flat_coverage_m2 - cov0) > 1e-9 ? unfolding::normalised_coverage(cov, cov0, flat_coverage_m2)

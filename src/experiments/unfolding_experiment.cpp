@@ -48,6 +48,20 @@ struct Setup {
 
 const std::vector<std::string> kStartTypes = {"dropped", "folded", "placed"};
 
+/// A planner the episodes run: [Diss]'s two phases, or (beyond [Diss], issue 19) the flap planner alone.
+struct Method {
+  std::string name;                    ///< "diss", "flap": results.methods' keys
+  std::string label;                   ///< for the tables
+  unfolding::UnfoldingLoopOptions loop;
+  std::string cache_prefix;            ///< "" for [Diss]'s (the cache of earlier runs), else "<name>_"
+};
+
+std::vector<Method> methods_of(const unfolding::UnfoldingLoopOptions& diss) {
+  unfolding::UnfoldingLoopOptions flap = diss;
+  flap.plan.planner = unfolding::Planner::kFlap;  // no phase 1: the flap pulls from the first observation on
+  return {{"diss", "[Diss] (phases 1 and 2)", diss, ""}, {"flap", "flap planner (ours)", flap, "flap_"}};
+}
+
 // The simulated cloth's thickness: its collision distance (0.8 x the particle spacing when unset).
 double thickness_m(const Setup& s) {
   return s.scene.cloth.collision_distance_m > 0 ? s.scene.cloth.collision_distance_m : 0.8 * s.rest_spacing_m;
@@ -389,18 +403,25 @@ void eight_directions(Run& r, Report& report) {
   write_directions(report, r, diff, pics, caps);
 }
 
-fs::path episode_file(const Run& r, const std::string& type, int k) {
-  return fs::path(r.episode_cache) / (type + "_" + std::to_string(k) + ".json");
+fs::path episode_file(const Run& r, const Method& m, const std::string& type, int k) {
+  return fs::path(r.episode_cache) / (m.cache_prefix + type + "_" + std::to_string(k) + ".json");
 }
-fs::path picture_file(const Run& r, const std::string& type, int k, std::size_t i) {
-  return fs::path(r.episode_cache) / (type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png");
+fs::path picture_file(const Run& r, const Method& m, const std::string& type, int k, std::size_t i) {
+  return fs::path(r.episode_cache) / (m.cache_prefix + type + "_" + std::to_string(k) + "_" + std::to_string(i) + ".png");
+}
+// The cache's record of the settings: the run's config, and the planner when it is not [Diss]'s.
+json method_config(const Run& r, const Method& m) {
+  json c = r.config;
+  if (!m.cache_prefix.empty()) c["planner"] = m.name;
+  return c;
 }
 
 // A finished episode is cached (its numbers, and for the figure episodes its pictures), so a second run, or one
 // that was interrupted, continues where it was. The episode depends on every setting but the number of starts:
 // a run with more starts reuses it.
-std::optional<Episode> load_episode(const Run& r, const std::string& type, int k, std::uint64_t seed, bool keep) {
-  const fs::path file = episode_file(r, type, k);
+std::optional<Episode> load_episode(const Run& r, const Method& m, const std::string& type, int k, std::uint64_t seed,
+                                    bool keep) {
+  const fs::path file = episode_file(r, m, type, k);
   if (!fs::exists(file)) return std::nullopt;
   // A cache entry that does not parse (written by something else: ours are written atomically) is recomputed.
   const json j = json::parse(core::read_text_file(file.string()), nullptr, false);
@@ -410,12 +431,12 @@ std::optional<Episode> load_episode(const Run& r, const std::string& type, int k
     return c;
   };
   if (j.value("seed", std::uint64_t{0}) != seed ||
-      episode_config(j.value("config", json())) != episode_config(r.config))
+      episode_config(j.value("config", json())) != episode_config(method_config(r, m)))
     return std::nullopt;
   Episode e = Episode::from_json(j);
   e.type = type;
   for (std::size_t i = 0; keep; ++i) {
-    const fs::path pic = picture_file(r, type, k, i);
+    const fs::path pic = picture_file(r, m, type, k, i);
     if (!fs::exists(pic)) break;
     try {
       e.pictures.push_back(core::read_image_file(pic.string(), cv::IMREAD_COLOR));
@@ -427,17 +448,17 @@ std::optional<Episode> load_episode(const Run& r, const std::string& type, int k
   return e;
 }
 
-void save_episode(const Run& r, const Episode& e, int k) {
+void save_episode(const Run& r, const Method& m, const Episode& e, int k) {
   json cached = e.to_json();
-  cached["config"] = r.config;
+  cached["config"] = method_config(r, m);
   for (std::size_t i = 0; i < e.pictures.size(); ++i)
-    core::write_image(picture_file(r, e.type, k, i).string(), e.pictures[i]);
-  core::write_text_file(episode_file(r, e.type, k).string(), cached.dump() + "\n");
+    core::write_image(picture_file(r, m, e.type, k, i).string(), e.pictures[i]);
+  core::write_text_file(episode_file(r, m, e.type, k).string(), cached.dump() + "\n");
 }
 
 // Both phases from one seeded start in the simulated world; `keep` = keep a picture after every observation (of
 // `panel`, else of r.crop).
-Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, bool keep,
+Episode run_episode(const Run& r, const Method& m, const std::string& type, std::uint64_t seed, bool keep,
                     const std::optional<cv::Rect>& panel = std::nullopt) {
   Episode e;
   e.type = type;
@@ -450,7 +471,7 @@ Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, b
     if (keep) e.pictures.push_back(height_picture(img, 0.06, panel.value_or(r.crop)));
     return img;
   };
-  unfolding::UnfoldingLoopOptions lo = r.s.loop;
+  unfolding::UnfoldingLoopOptions lo = m.loop;
   lo.seed = e.seed;
   e.run = unfolding::run_unfolding(robot, obs, lo);
   e.initial_coverage = e.run.initial_coverage_m2;
@@ -469,7 +490,7 @@ Episode run_episode(const Run& r, const std::string& type, std::uint64_t seed, b
 // Both phases from every start ([Diss §4.4.2-4.4.4] and the statistics), each from the cache when it is there.
 // Episodes run in parallel on the context's pool (each from its own seeded start, writing its own cache files) and
 // are combined in start order; a sharded run makes only its share (ctx.mine) and returns none.
-std::vector<Episode> run_episodes(Run& r) {
+std::vector<Episode> run_episodes(Run& r, const Method& m) {
   std::vector<std::pair<std::string, int>> jobs;
   for (const std::string& type : kStartTypes)
     for (int k = 0; k < r.s.starts_per_type; ++k) jobs.emplace_back(type, k);
@@ -481,15 +502,17 @@ std::vector<Episode> run_episodes(Run& r) {
         if (!r.ctx.mine(j)) return;
         const auto& [type, k] = jobs[j];
         const std::uint64_t seed = episode_seed(r.ctx.seed, type, k);
-        const bool keep = k == 0;
-        std::optional<Episode> e = load_episode(r, type, k, seed, keep);
+        const bool keep = k == 0 && m.cache_prefix.empty();  // the figures show [Diss]'s first starts
+        std::optional<Episode> e = load_episode(r, m, type, k, seed, keep);
         if (!e) {
-          e = run_episode(r, type, seed, keep);
-          save_episode(r, *e, k);
+          e = run_episode(r, m, type, seed, keep);
+          save_episode(r, m, *e, k);
         }
         slots[j] = std::move(e);
       },
-      [&](std::size_t done) { core::report(r.ctx.progress, "unfolding: episodes", done_before + done, r.total_units); });
+      [&](std::size_t done) {
+        core::report(r.ctx.progress, "unfolding: episodes (" + m.name + ")", done_before + done, r.total_units);
+      });
   r.done_units = done_before + jobs.size();
   std::vector<Episode> episodes;
   if (r.ctx.sharded()) return episodes;
@@ -599,13 +622,14 @@ std::vector<std::string> failure_row(const Episode& e) {
   std::string top;
   for (const auto& [note, n] : notes)
     if (top.empty() || n > notes[top]) top = note;
-  return {e.type, std::to_string(e.seed), percent(e.run.initial_pc_flat), percent(e.run.pc_flat_after_phase1),
+  return {e.type, std::to_string(e.seed), percent(e.run.initial_pc_flat),
+          e.run.pc_flat_after_phase1 < 0 ? std::string("—") : percent(e.run.pc_flat_after_phase1),
           percent(e.run.final_pc_flat), std::to_string(e.run.pulls.size()) + " (" + e.run.stop_reason + ")",
           std::to_string(toward) + " / " + std::to_string(phase2), std::to_string(missed),
           top.empty() ? "—" : top + " (" + std::to_string(notes[top]) + ")"};
 }
 
-void write_failures(Report& report, const Run& r, const std::vector<Episode>& episodes) {
+void write_failures(Report& report, const Run& r, const Method& m, const std::vector<Episode>& episodes) {
   constexpr std::size_t kShown = 4;
   std::vector<const Episode*> failed;
   for (const Episode& e : episodes)
@@ -613,7 +637,7 @@ void write_failures(Report& report, const Run& r, const std::vector<Episode>& ep
   if (failed.empty()) return;
   std::vector<Episode> again(failed.size());  // the panels show the whole table: a failing cloth wanders
   core::parallel_for(r.ctx.pool, failed.size(), [&](std::size_t i) {
-    again[i] = run_episode(r, failed[i]->type, failed[i]->seed, true, r.whole_table);
+    again[i] = run_episode(r, m, failed[i]->type, failed[i]->seed, true, r.whole_table);
   });
   std::vector<std::vector<std::string>> rows;
   for (std::size_t k = 0; k < again.size(); ++k) {
@@ -635,14 +659,16 @@ void write_failures(Report& report, const Run& r, const std::vector<Episode>& ep
       pics.push_back(i < e.run.pulls.size() ? picture_with_pull(e.pictures[i], e.run.pulls[i], r.whole_table) : e.pictures[i]);
       caps.push_back("pull " + std::to_string(i) + ": " + percent(e.curve[i]));
     }
-    report.add_figure("unfolding_failure_" + std::to_string(k) + ".png", image_strip(pics, caps, 160),
+    report.add_figure("unfolding_" + m.cache_prefix + "failure_" + std::to_string(k) + ".png",
+                      image_strip(pics, caps, 160),
                       "A " + e.type + " start that never reached 95 % flat (seed " + std::to_string(e.seed) +
                           "): the pull planned on each picture (grey: phase 1; white: toward the centroid; magenta: "
                           "away; a red cross: the gripper closed on nothing).");
   }
   report.add_markdown(
-      "## Where [Diss]'s method fails (not in [Diss]; issue 19)\n\nThe first " + std::to_string(again.size()) +
-      " episodes that never reached 95 % flat, run again with their pictures (figures `unfolding_failure_*.png`).\n\n" +
+      "## Where the " + m.label + " fails (not in [Diss]; issue 19)\n\nThe first " + std::to_string(again.size()) +
+      " episodes that never reached 95 % flat, run again with their pictures (figures `unfolding_" + m.cache_prefix +
+      "failure_*.png`).\n\n" +
       markdown_table({"start", "seed", "initial", "after phase 1", "final", "pulls", "phase 2 toward centroid",
                       "empty grasps", "most frequent plan", "rerun = recorded run"},
                      rows));
@@ -672,6 +698,75 @@ std::vector<std::vector<std::string>> per_type_rows(const std::vector<Episode>& 
                          interval_text(by_type_success[t], by_type_n[t]),
                      fixed(median(by_type_nc[t]), 2)});
   return erows;
+}
+
+// The numbers of a set of episodes (issue 19's keys).
+json method_stats(const std::vector<const Episode*>& eps) {
+  std::vector<double> finals, ncs, pulls95;
+  int success = 0;
+  for (const Episode* e : eps) {
+    finals.push_back(e->run.final_pc_flat);
+    if (std::isfinite(e->final_nc)) ncs.push_back(e->final_nc);
+    if (e->pulls_to_95 >= 0) ++success, pulls95.push_back(e->pulls_to_95);
+  }
+  const int n = static_cast<int>(eps.size());
+  const Interval i = wilson_interval(success, std::max(1, n));
+  return {{"episodes", n},
+          {"median_final_nc", ncs.empty() ? json(nullptr) : json(median(ncs))},
+          {"median_final_pc_flat", median(finals)},
+          {"success_rate_95", n ? static_cast<double>(success) / n : 0.0},
+          {"episodes_reaching_95", success},
+          {"success_rate_95_interval_95", {i.low, i.high}},
+          {"median_pulls_to_95", pulls95.empty() ? json(nullptr) : json(median(pulls95))}};
+}
+
+std::string stats_cell(const json& j, const std::string& key, bool pct) {
+  if (j.at(key).is_null()) return "—";
+  return pct ? percent(j.at(key).get<double>()) : fixed(j.at(key).get<double>(), key == "median_final_nc" ? 2 : 0);
+}
+
+// Beyond [Diss] (issue 19): every method on the same starts. results.methods[method]["washcloth"][start], the best
+// method (the most episodes reaching 95 %, then the fewest median pulls) and its numbers pooled over the starts.
+void write_methods(Report& report, const std::vector<Method>& methods, const std::vector<std::vector<Episode>>& runs) {
+  json jm = json::object(), pooled = json::object();
+  std::vector<std::vector<std::string>> rows;
+  std::string best;
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    std::vector<const Episode*> all;
+    for (const std::string& t : kStartTypes) {
+      std::vector<const Episode*> of_type;
+      for (const Episode& e : runs[i])
+        if (e.type == t) of_type.push_back(&e), all.push_back(&e);
+      const json st = method_stats(of_type);
+      jm[methods[i].name]["washcloth"][t] = st;
+      rows.push_back({methods[i].label, t, std::to_string(st.at("episodes").get<int>()),
+                      stats_cell(st, "median_final_pc_flat", true),
+                      std::to_string(st.at("episodes_reaching_95").get<int>()) +
+                          interval_text(st.at("episodes_reaching_95").get<int>(), st.at("episodes").get<int>()),
+                      stats_cell(st, "median_pulls_to_95", false), stats_cell(st, "median_final_nc", true)});
+    }
+    pooled[methods[i].name] = method_stats(all);
+    const json& p = pooled[methods[i].name];
+    auto key = [](const json& j) {
+      return std::make_pair(j.at("episodes_reaching_95").get<int>(),
+                            -(j.at("median_pulls_to_95").is_null() ? 1e9 : j.at("median_pulls_to_95").get<double>()));
+    };
+    if (best.empty() || key(p) > key(pooled[best])) best = methods[i].name;
+  }
+  report.results["methods"] = jm;
+  report.results["best"] = best;
+  report.results["best_pooled"] = pooled[best];
+  report.results["pooled"] = pooled;
+  report.add_markdown(
+      "## Planners on the same starts (not in [Diss]; issue 19)\n\nEach method from the same seeded starts of the "
+      "washcloth. The flap planner (`unfolding/flap_planner.hpp`) reads the depth image alone: the cloth raised above "
+      "PC_flat's mu is a second layer, where it meets the outline is the fold line, and its pixel farthest from that "
+      "line is the free corner, which is put down mirrored across the fold line; where no raised region meets the "
+      "outline it pulls as [Diss]'s phase 2. It has no phase 1. None of its parameters was tuned on these seeds.\n\n" +
+      markdown_table({"method", "start", "episodes", "median final PC_flat", "reached 95% [Wilson 95%]",
+                      "median pulls to 95%", "median final NC"},
+                     rows) +
+      "\nBest (most episodes reaching 95 %, then fewest pulls): " + best + ".");
 }
 
 // Statistics over seeded starts (not in [Diss]).
@@ -704,8 +799,8 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
   report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
   report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
   report.results["diss"] = diss_json();
-  // `unfold plan` with --preset diss and without: today the same planner, [Diss]'s (no planner measured better yet).
-  report.results["presets"] = {{"diss", "diss"}, {"default", "diss"}};
+  // `unfold plan` with --preset diss and without: results.methods' keys.
+  report.results["presets"] = {{"diss", "diss"}, {"default", unfolding::to_string(unfolding::UnfoldOptions{}.planner)}};
   report.add_markdown("## Statistics over seeded starts (not in [Diss])\n\n" + std::to_string(s.starts_per_type) +
                       " starts per type, both phases, up to " + std::to_string(s.max_pulls) +
                       " pulls; stop when PC_flat >= 95% or the mask stops changing. NC = SoftGym normalised coverage "
@@ -736,7 +831,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
   const std::string suffix = ctx.quick ? "-quick" : "";
   r.start_cache = data_dir(ctx, "unfolding-starts" + suffix);
   r.episode_cache = data_dir(ctx, "unfolding-episodes" + suffix);
-  r.total_units = 1 + 8 + kStartTypes.size() * static_cast<std::size_t>(r.s.starts_per_type);
+  const std::vector<Method> methods = methods_of(r.s.loop);
+  r.total_units = 1 + 8 + methods.size() * kStartTypes.size() * static_cast<std::size_t>(r.s.starts_per_type);
   core::report(ctx.progress, "unfolding: flat reference", r.done_units, r.total_units);
 
   // Run: the flat reference, the eight directions, the episodes.
@@ -744,21 +840,27 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
   flat_reference(r, report);
   report.add_timing("flat_reference", seconds_since(t0));
   if (ctx.sharded()) {  // a shard makes its episodes' cache entries only; the unsharded run writes the report
-    run_episodes(r);
+    for (const Method& m : methods) run_episodes(r, m);
     return;
   }
   t0 = Clock::now();
   eight_directions(r, report);
   report.add_timing("directions", seconds_since(t0));
   t0 = Clock::now();
-  const std::vector<Episode> episodes = run_episodes(r);
-  report.add_timing("episodes", seconds_since(t0));
+  std::vector<std::vector<Episode>> runs;
+  for (const Method& m : methods) {
+    runs.push_back(run_episodes(r, m));
+    report.add_timing(m.cache_prefix.empty() ? "episodes" : "episodes_" + m.name, seconds_since(t0));
+    t0 = Clock::now();
+  }
+  const std::vector<Episode>& episodes = runs.front();  // [Diss]'s
 
   // Score and write.
   write_phase1(report, r, episodes);
   write_folded_run(report, episodes);
   write_statistics(report, r.s, episodes);
-  write_failures(report, r, episodes);
+  write_methods(report, methods, runs);
+  for (std::size_t i = 0; i < methods.size(); ++i) write_failures(report, r, methods[i], runs[i]);
   report.write();
 }
 

@@ -16,8 +16,11 @@ const char* to_string(DirectionRule rule) {
   return "?";
 }
 
+const char* to_string(Planner planner) { return planner == Planner::kDiss ? "diss" : "flap"; }
+
 UnfoldOptions UnfoldOptions::diss() {
   UnfoldOptions o;
+  o.planner = Planner::kDiss;                   // [Diss §4.3]
   o.height_smoothing_sigma_px = 0;  // [Diss §4.3.3]: its simulated image was clean
   o.clip_to_workspace = false;      // not in [Diss]
   o.direction_rule = DirectionRule::kAllCornersOnPeakSurface;  // [Diss App. A.4]

@@ -4,6 +4,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
+#include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/flatness.hpp"
 
 namespace clothsense::unfolding {
@@ -61,7 +62,7 @@ UnfoldingRun run_unfolding(core::Robot& robot, const std::function<HeightImage()
     run.pulls.push_back(rec);
     core::report(progress, "unfolding pulls", run.pulls.size(), total);
   };
-  if (options.phase1) {
+  if (options.phase1 && options.plan.planner == Planner::kDiss) {
     const int n = static_cast<int>(phase1_angles_rad(options.plan).size());
     for (int k = 0; k < n && static_cast<int>(run.pulls.size()) < options.max_pulls; ++k) {
       const PlanResult plan = plan_phase1(image, k, options.plan);
@@ -80,7 +81,8 @@ UnfoldingRun run_unfolding(core::Robot& robot, const std::function<HeightImage()
     return run;
   }
   while (static_cast<int>(run.pulls.size()) < options.max_pulls) {
-    const PlanResult plan = plan_phase2(image, core::derive_seed(options.seed, run.pulls.size()), options.plan);
+    const std::uint64_t seed = core::derive_seed(options.seed, run.pulls.size());
+    const PlanResult plan = plan_next(image, seed, options.plan);
     if (!plan.action) {
       run.stop_reason = "no action";
       return run;

@@ -30,9 +30,11 @@ TEST(UnfoldCli, PlanPrintsThePullAsJsonAndWritesTheOverlay) {
   const auto dir = fresh_temp_dir("plan");
   const std::string h = write_flap_png(dir);
   const auto overlay = dir / "overlay.png";
-  const CliResult r = run_cli("unfold plan --height '" + h + "' --pixel-size 0.0015 --overlay '" + overlay.string() + "'", dir);
+  const CliResult r =
+      run_cli("unfold plan --preset diss --height '" + h + "' --pixel-size 0.0015 --overlay '" + overlay.string() + "'", dir);
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
+  EXPECT_EQ(j.at("planner"), "diss");
   ASSERT_TRUE(j.at("pull").is_object());
   EXPECT_TRUE(j["pull"]["toward_centroid"].get<bool>());  // the folded corner: a fold, pull toward
   EXPECT_EQ(j["corners"].get<int>(), 5);
@@ -59,8 +61,19 @@ TEST(UnfoldCli, PresetDissPlansAsTheDefaultsAndGivenOptionsOverrideIt) {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return r.exit_code == 0 ? nlohmann::json::parse(r.out) : nlohmann::json();
   };
-  EXPECT_EQ(plan("--preset diss"), plan(""));
+  EXPECT_EQ(plan("--preset diss"), plan(""));  // phase 1 is [Diss]'s in both
   EXPECT_NEAR(plan("--preset diss --away-distance 0.12").at("pull").at("distance_m").get<double>(), 0.12, 1e-9);
+  // Phase 2: the default flap planner puts the flap's free corner (140, 120) down across the fold line x + y = 380;
+  // --planner diss beside the default preset gives [Diss]'s pull toward the centroid.
+  const CliResult f = run_cli("unfold plan --height '" + h + "' --pixel-size 0.0015", dir);
+  ASSERT_EQ(f.exit_code, 0) << f.err;
+  const auto jf = nlohmann::json::parse(f.out);
+  EXPECT_EQ(jf.at("planner"), "flap");
+  EXPECT_NEAR(jf["pull"]["grasp_px"][0].get<double>(), 146, 3);
+  EXPECT_NEAR(jf["pull"]["grasp_px"][1].get<double>(), 126, 3);
+  const CliResult d = run_cli("unfold plan --planner diss --height '" + h + "' --pixel-size 0.0015", dir);
+  ASSERT_EQ(d.exit_code, 0) << d.err;
+  EXPECT_TRUE(nlohmann::json::parse(d.out)["pull"]["toward_centroid"].get<bool>());
   EXPECT_EQ(run_cli("unfold plan --height '" + h + "' --preset new", dir).exit_code, 2);
 }
 

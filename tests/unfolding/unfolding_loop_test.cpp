@@ -76,6 +76,7 @@ TEST(UnfoldingLoop, PhaseOneRunsEightPullsInOrderThenPhaseTwoUntilFlat) {
     return pulls_done >= kFlatAfterPulls ? flat : folded.image;
   };
   unfolding::UnfoldingLoopOptions o;
+  o.plan = unfolding::UnfoldOptions::diss();
   o.unchanged_pulls_to_stop = 0;  // the fake world does not change until it is flat
   const auto run = unfolding::run_unfolding(robot, observe, o);
   ASSERT_EQ(run.pulls.size(), static_cast<std::size_t>(kFlatAfterPulls));
@@ -99,6 +100,7 @@ TEST(UnfoldingLoop, StopsAtMaxPullsAndWhenTheShapeStopsChanging) {
   RecordingRobot robot;
   auto observe = [&]() { return folded.image; };
   unfolding::UnfoldingLoopOptions o;
+  o.plan = unfolding::UnfoldOptions::diss();
   o.max_pulls = 12;
   o.unchanged_pulls_to_stop = 0;
   auto run = unfolding::run_unfolding(robot, observe, o);
@@ -115,6 +117,21 @@ TEST(UnfoldingLoop, StopsAtMaxPullsAndWhenTheShapeStopsChanging) {
   EXPECT_EQ(run.stop_reason, "phase 1 done");
   o.max_pulls = -1;
   EXPECT_THROW(unfolding::run_unfolding(robot, observe, o), Error);
+}
+
+// The flap planner (the default) has no phase 1: its first pull opens the folded corner.
+TEST(UnfoldingLoop, TheDefaultPlannerOpensTheFlapWithoutPhaseOne) {
+  const FlapScene folded = folded_corner_square();
+  const auto flat = flat_square();
+  RecordingRobot robot;
+  int observed = 0;
+  auto observe = [&]() { return observed++ >= 1 ? flat : folded.image; };
+  const auto run = unfolding::run_unfolding(robot, observe, unfolding::UnfoldingLoopOptions{});
+  ASSERT_EQ(run.pulls.size(), 1u);
+  EXPECT_EQ(run.pulls[0].action.phase, unfolding::PullPhase::kPhase2);
+  EXPECT_NE(run.pulls[0].note.find("flap"), std::string::npos);
+  EXPECT_EQ(run.stop_reason, "target reached");
+  EXPECT_LT(run.pc_flat_after_phase1, 0);  // no phase 1
 }
 
 }  // namespace

@@ -39,8 +39,20 @@ enum class DirectionRule {
 
 const char* to_string(DirectionRule rule);
 
+/// Which planner plans the pulls after phase 1 (plan_next).
+enum class Planner {
+  kDiss,  ///< [Diss §4.3]'s six steps (plan_phase2), after [Diss §4.2]'s phase 1
+  /// Beyond [Diss] (issue 19), the default: open the largest flap across its fold line (plan_flap,
+  /// flap_planner.hpp), [Diss]'s phase-2 pull where none meets the outline; no phase 1.
+  kFlap,
+};
+const char* to_string(Planner planner);
+
 /// Every threshold of the planner. [Diss]'s values are the defaults where it gives one.
 struct UnfoldOptions {
+  /// The planner: the flap planner, the best measured (docs/results.md, unfolding: 58 of 60 episodes reach 95 % flat
+  /// against [Diss]'s 52); diss() sets [Diss]'s.
+  Planner planner = Planner::kFlap;
   // --- step one, [Diss §4.3.1, Eq. 4.1]
   double peak_fraction = 0.9;  ///< P_R: E >= peak_fraction · max E [Diss Eq. 4.1]
   // --- step two, [Diss §4.3.2]
@@ -82,8 +94,7 @@ struct UnfoldOptions {
   std::optional<std::string> validate() const;
 
   /// The `diss` preset: [Diss ch. 4]'s planner, every departure above off (no height smoothing, no workspace
-  /// clipping; the thresholds [Diss] does not give are ours, as documented). Today it equals the defaults: no planner
-  /// has been measured better in the world yet (docs/results.md, unfolding).
+  /// clipping; the thresholds [Diss] does not give are ours, as documented).
   static UnfoldOptions diss();
 };
 

@@ -23,8 +23,9 @@ namespace clothsense::unfolding {
 bool execute_pull(core::Robot& robot, const PullAction& action);
 
 struct UnfoldingLoopOptions {
-  UnfoldOptions plan;
-  bool phase1 = true;  ///< run the eight pulls of phase 1 first [Diss §4.2]
+  UnfoldOptions plan;  ///< the planner (plan.planner) and its thresholds
+  /// Run the eight pulls of phase 1 first [Diss §4.2]; with the diss planner only (the flap planner has no phase 1).
+  bool phase1 = true;
   bool phase2 = true;  ///< then phase 2 [Diss §4.3]
   /// Stop when PC_flat reaches this [Diss §4.4.4: "until the cloth obtained a flattened percentage
   /// greater than 95%"]. Checked after phase 1 and after every phase-2 pull (phase 1 always runs whole).
