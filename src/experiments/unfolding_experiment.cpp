@@ -246,6 +246,9 @@ Setup make_setup(const ExperimentContext& ctx, int starts_per_type, int max_pull
   // After each release the world settles; a pull takes a few seconds of simulated time.
   s.robot.settle.max_time_s = ctx.quick ? 1.5 : 3.0;
   s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
+  // The gripper pinches the top layer: the particles it reaches no lower than half a layer below the highest (a
+  // sphere of the grasp radius reached a second layer under a flap too, one collision distance lower).
+  s.robot.pinch_depth_m = 0.5 * thickness_m(s);
   // A flat layer of the simulated cloth lies at the particles' table offset; a second layer sits one collision
   // distance (the simulated thickness) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half way
   // between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
@@ -287,6 +290,7 @@ json config_json(const Setup& s, const simulation::Garment& cloth) {
       {"lift_height_m", plan.lift_height_m},
       {"workspace_m", {plan.workspace_x_min_m, plan.workspace_x_max_m, plan.workspace_y_min_m, plan.workspace_y_max_m}},
       {"grasp_radius_m", s.robot.grasp_radius_m},
+      {"pinch_depth_m", s.robot.pinch_depth_m},
       {"height_source", "overhead Kinect depth (noisy), simulator instance mask"}};
 }
 

@@ -854,8 +854,9 @@ double ClothWorld::total_energy() const {
 
 // ---- Grippers -----------------------------------------------------------------------------------
 
-std::optional<GraspId> ClothWorld::grasp(const Eigen::Vector3d& point_m, double radius_m) {
+std::optional<GraspId> ClothWorld::grasp(const Eigen::Vector3d& point_m, double radius_m, double pinch_depth_m) {
   if (!(radius_m > 0)) throw Error("ClothWorld::grasp", "radius must be > 0");
+  if (!(pinch_depth_m >= 0)) throw Error("ClothWorld::grasp", "pinch depth must be >= 0");
   const Eigen::Vector3f p = point_m.cast<float>();
   const float r2 = static_cast<float>(radius_m * radius_m);
   Grasp gr;
@@ -863,9 +864,13 @@ std::optional<GraspId> ClothWorld::grasp(const Eigen::Vector3d& point_m, double 
   gr.pose = Eigen::Isometry3d::Identity();
   gr.pose.translation() = point_m;
   gr.target = gr.pose;
+  float top = -std::numeric_limits<float>::infinity();
+  for (std::size_t i = 0; i < x_.size(); ++i)
+    if (held_by_[i] < 0 && (x_[i] - p).squaredNorm() <= r2) top = std::max(top, x_[i].z());
+  const float lowest = pinch_depth_m > 0 ? top - static_cast<float>(pinch_depth_m) : -std::numeric_limits<float>::infinity();
   for (std::size_t i = 0; i < x_.size(); ++i) {
     if (held_by_[i] >= 0) continue;
-    if ((x_[i] - p).squaredNorm() <= r2) {
+    if ((x_[i] - p).squaredNorm() <= r2 && x_[i].z() >= lowest) {
       gr.particles.push_back(static_cast<int>(i));
       gr.local.push_back(x_[i] - p);
     }

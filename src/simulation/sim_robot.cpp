@@ -8,6 +8,7 @@ namespace clothsense::simulation {
 
 std::optional<std::string> SimRobotOptions::validate() const {
   if (!(grasp_radius_m > 0)) return "grasp_radius_m must be > 0";
+  if (!(pinch_depth_m >= 0)) return "pinch_depth_m must be >= 0";
   if (!(speed_m_s > 0)) return "speed_m_s must be > 0";
   if (!(angular_speed_rad_s > 0)) return "angular_speed_rad_s must be > 0";
   return std::nullopt;
@@ -29,7 +30,7 @@ bool SimRobot::grasp(const Eigen::Vector3d& point_m) {
   // The open gripper comes down to the point (nothing is simulated while it moves empty), closes,
   // and holds whatever particles it reached.
   position_ = point_m;
-  grasp_ = world_.grasp(point_m, options_.grasp_radius_m);
+  grasp_ = world_.grasp(point_m, options_.grasp_radius_m, options_.pinch_depth_m);
   return grasp_.has_value();
 }
 

@@ -108,7 +108,9 @@ class ClothWorld {
   // ---- Grippers ----------------------------------------------------------------------------
   /// Closes a gripper at `point_m`: attaches every particle within `radius_m` of it (any garment).
   /// nullopt when no particle was reached (a gripper closed above the cloth grasps nothing).
-  std::optional<GraspId> grasp(const Eigen::Vector3d& point_m, double radius_m = 0.02);
+  /// `pinch_depth_m` > 0: only the reached particles no lower than this below the highest reached one (a gripper
+  /// pinching the top layer, as at a free corner); 0 = all reached.
+  std::optional<GraspId> grasp(const Eigen::Vector3d& point_m, double radius_m = 0.02, double pinch_depth_m = 0);
   /// Attaches exactly the listed particles of garment `garment` with the gripper frame at `point_m`.
   GraspId grasp_particles(int garment, const std::vector<int>& particles, const Eigen::Vector3d& point_m);
   /// Sets where the gripper is at the end of the next frame (it moves there linearly during it,

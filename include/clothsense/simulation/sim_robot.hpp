@@ -13,6 +13,8 @@ namespace clothsense::simulation {
 
 struct SimRobotOptions {
   double grasp_radius_m = 0.02;        ///< particles within this distance of the gripper are grasped [m]
+  /// > 0: of those, only the ones no lower than this below the highest (the top layer); 0 = all (ClothWorld::grasp)
+  double pinch_depth_m = 0;
   double speed_m_s = 0.3;              ///< linear speed of moves [m/s]
   double angular_speed_rad_s = 1.5;    ///< rotation speed [rad/s]
   Eigen::Vector3d home_m{0.0, 0.9, 1.0};  ///< home pose, out of the overhead view [m]
