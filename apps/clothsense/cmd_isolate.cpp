@@ -2,16 +2,19 @@
 // RGB-D frame, as JSON on stdout; optionally the [Diss Fig. 3.20] overlay picture.
 
 #include <cstdio>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 
 #include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/depth_registration.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/pose_json.hpp"
 #include "clothsense/isolation/pile_analysis.hpp"
-#include "clothsense/stereo/block_matching.hpp"
 #include "clothsense/isolation/pile_analysis_json.hpp"
+#include "clothsense/stereo/block_matching.hpp"
 #include "clothsense/stereo/stereo_calibration.hpp"
 #include "command.hpp"
 
@@ -21,16 +24,39 @@ namespace {
 
 using nlohmann::json;
 
+using Overrides = std::vector<std::function<void(isolation::PileAnalysisOptions&)>>;
+
 struct IsolateArgs {
   std::string left, right, calib;
   std::string frame_dir, pose;
+  std::string color, depth, camera, registration;
+  double depth_scale = 1000.0;
   int index = 0;
   std::string overlay;
-  isolation::PileAnalysisOptions options;
+  std::string preset = "default";
+  Overrides overrides;  // the options given on the command line, applied over the preset
   int min_disparity = -1, num_disparities = -1;  // -1 = the calibration's
-  bool no_gain = false, no_check = false, euclidean = false;
-  std::string engine = "sad";
 };
+
+/// An option that, when given, sets a field of the analysis options over the preset's value.
+template <class T, class Set>
+CLI::Option* add_override(CLI::App* sub, IsolateArgs& a, const std::string& flag, const std::string& help, Set set) {
+  auto value = std::make_shared<T>();
+  CLI::Option* opt = sub->add_option(flag, *value, help);
+  a.overrides.push_back([opt, value, set](isolation::PileAnalysisOptions& o) {
+    if (opt->count() > 0) set(o, *value);
+  });
+  return opt;
+}
+
+/// A flag that, when given, sets a field over the preset's value.
+template <class Set>
+void add_override_flag(CLI::App* sub, IsolateArgs& a, const std::string& flag, const std::string& help, Set set) {
+  CLI::Option* opt = sub->add_flag(flag, help);
+  a.overrides.push_back([opt, set](isolation::PileAnalysisOptions& o) {
+    if (opt->count() > 0) set(o);
+  });
+}
 
 /// T_world_camera from a JSON file with that field (16 numbers row-major or 4 rows of 4): a stereo calibration, a
 /// simulated dataset's labels.json, or {"T_world_camera": [...]}.
@@ -45,6 +71,136 @@ Eigen::Isometry3d read_pose(const std::string& path) {
   return core::pose_from_json(j.at("T_world_camera"), path, "T_world_camera");
 }
 
+/// A colour and a depth file, the depth resampled into the colour image when --registration is given. Intrinsics:
+/// --camera's (of the colour image), else a Kinect's (fx = fy = 525 px per 640 px of width, centred).
+core::RgbdFrame read_color_depth(const IsolateArgs& a) {
+  core::RgbdFrame f;
+  f.color = core::read_color_image(a.color);
+  cv::Mat depth = core::read_depth_png(a.depth, a.depth_scale);
+  if (!a.registration.empty()) {
+    std::string why;
+    const auto reg = core::DepthRegistration::parse(a.registration, &why);
+    if (!reg) throw Error("isolate", "--registration: " + why);
+    depth = core::depth_in_color(depth, f.color.size(), *reg);
+  } else if (depth.size() != f.color.size()) {
+    throw Error("isolate", "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                               " does not match colour " + std::to_string(f.color.cols) + "x" +
+                               std::to_string(f.color.rows) + ": give --registration (e.g. kinect-sxga)");
+  }
+  f.depth_m = depth;
+  if (!a.camera.empty()) {
+    f.camera = core::read_camera_json(a.camera).camera;
+  } else {
+    const double fx = 525.0 * f.color.cols / 640.0;
+    f.camera = core::Camera{fx, fx, (f.color.cols - 1) / 2.0, (f.color.rows - 1) / 2.0, f.color.cols, f.color.rows};
+  }
+  f.validate(a.color + " + " + a.depth);
+  return f;
+}
+
+void add_analysis_options(CLI::App* sub, IsolateArgs& a) {
+  using O = isolation::PileAnalysisOptions;
+  sub->add_option("--preset", a.preset,
+                  "default = the best method measured (clearance guard 3 px, texture threshold 4, RGB-D foreground "
+                  "above the support plane); diss = [Diss §3.2] exactly. Options below override it")
+      ->check(CLI::IsMember({"default", "diss"}));
+  add_override<double>(sub, a, "--k", "segmentation scale k at 320x240, scaled with the pixel count [500]",
+                       [](O& o, double v) { o.segmentation.k_reference = v; })
+      ->check(in_range(0, 1000000.0, true));
+  add_override<int>(sub, a, "--segmentation-width",
+                    "shrink wider images to this width before segmenting; 0 = never [320, Diss's resolution]",
+                    [](O& o, int v) { o.segmentation.max_processing_width = v; })
+      ->check(in_range(0, 16384));
+  add_override<double>(sub, a, "--min-region",
+                       "smallest ranked region, fraction of the image, border rule [Diss and default: 0.0004]",
+                       [](O& o, double v) { o.min_region_fraction = v; })
+      ->check(CLI::Range(0.0, 1.0));
+  add_override<double>(sub, a, "--min-clearance",
+                       "leave out regions thinner than this (innermost pixel to boundary) [px; default 3, diss 0 = off]",
+                       [](O& o, double v) { o.min_clearance_px = v; })
+      ->check(in_range(0, 1000));
+  add_override<std::string>(sub, a, "--foreground",
+                            "RGB-D foreground: plane = segments above the support plane (default), border = segments "
+                            "not touching the image border (diss)",
+                            [](O& o, const std::string& v) { o.support.enabled = v == "plane"; })
+      ->check(CLI::IsMember({"plane", "border"}));
+  add_override<double>(sub, a, "--min-height",
+                       "plane foreground: a pixel this far above the support plane is on the pile [m, default 0.003]",
+                       [](O& o, double v) { o.support.min_height_m = v; })
+      ->check(CLI::Range(0.0, 0.999));
+  add_override<double>(sub, a, "--plane-min-region",
+                       "plane foreground: smallest ranked region, fraction of the image [default 0.002]",
+                       [](O& o, double v) { o.support.min_region_fraction = v; })
+      ->check(CLI::Range(0.0, 0.999));
+}
+
+void add_stereo_options(CLI::App* sub, IsolateArgs& a) {
+  using O = isolation::PileAnalysisOptions;
+  add_override<int>(sub, a, "--block-size", "SAD window side, odd [Diss: 11]", [](O& o, int v) { o.stereo.block_size = v; })
+      ->check(in_range(1, 255));
+  sub->add_option("--min-disparity", a.min_disparity, "smallest disparity searched [px] (default: calibration's)")
+      ->check(CLI::Range(0, stereo::kMaxDisparityPx - 1));
+  sub->add_option("--num-disparities", a.num_disparities, "disparities searched [px] (default: calibration's)")
+      ->check(CLI::Range(1, stereo::kMaxDisparityPx));
+  add_override<int>(sub, a, "--lr-max-diff", "left-right check tolerance [px, default 1]",
+                    [](O& o, int v) { o.stereo.left_right_max_diff = v; })
+      ->check(in_range(0, 8192));
+  add_override<double>(sub, a, "--min-texture",
+                       "drop disparities of windows whose mean |dI/dx| is below this [grey levels; default 4, diss 0 = off]",
+                       [](O& o, double v) { o.stereo.min_texture = v; })
+      ->check(in_range(0, 1000000.0));
+  add_override<std::string>(sub, a, "--stereo-engine",
+                            "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the "
+                            "same SAD on x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [sad]",
+                            [](O& o, const std::string& v) { o.stereo.engine = *stereo::parse_engine(v); })
+      ->check(CLI::IsMember({"sad", "bm", "sgbm"}));
+  add_override<int>(sub, a, "--uniqueness",
+                    "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, 0 = off]",
+                    [](O& o, int v) { o.stereo.uniqueness_ratio = v; })
+      ->check(in_range(0, 100));
+  add_override<int>(sub, a, "--speckle-window",
+                    "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, 0 = off]",
+                    [](O& o, int v) { o.stereo.speckle_window_px = v; })
+      ->check(in_range(0, 1000000));
+  add_override_flag(sub, a, "--no-gain-matching", "do not scale the right image's gain to the left's",
+                    [](O& o) { o.stereo.match_gain = false; });
+  add_override_flag(sub, a, "--no-lr-check", "keep disparities the left-right check would remove",
+                    [](O& o) { o.stereo.left_right_check = false; });
+  add_override_flag(sub, a, "--euclidean", "exact Euclidean distance for the grasp point instead of chamfer",
+                    [](O& o) { o.grasp_distance = isolation::BoundaryDistance::kEuclidean; });
+}
+
+/// The analysis of whichever input the flags name.
+isolation::PileAnalysis analyse_input(const IsolateArgs& a, const isolation::PileAnalysisOptions& options,
+                                      cv::Mat& image) {
+  const bool stereo_in = !a.left.empty() || !a.right.empty() || !a.calib.empty();
+  const bool frame_in = !a.frame_dir.empty();
+  const bool pair_in = !a.color.empty() || !a.depth.empty();
+  if (stereo_in + frame_in + pair_in > 1)
+    throw Error("isolate", "give one input: --left/--right/--stereo-calib, --frame, or --color/--depth");
+  if (!stereo_in && !frame_in && !pair_in)
+    throw Error("isolate", "no input: give --left, --right and --stereo-calib, --frame, or --color and --depth");
+  if (stereo_in && (a.left.empty() || a.right.empty() || a.calib.empty()))
+    throw Error("isolate", "--left, --right and --stereo-calib go together");
+  if (pair_in && (a.color.empty() || a.depth.empty())) throw Error("isolate", "--color and --depth go together");
+  if (!a.pose.empty() && stereo_in) throw Error("isolate", "--pose is for RGB-D input; the stereo pose is in the calibration");
+  if (!pair_in && (!a.registration.empty() || !a.camera.empty()))
+    throw Error("isolate", "--registration and --camera are for --color/--depth");
+  if (stereo_in) {
+    stereo::StereoCalibration calib = stereo::read_stereo_calibration(a.calib);
+    if (a.min_disparity >= 0) calib.min_disparity = a.min_disparity;
+    if (a.num_disparities > 0) calib.num_disparities = a.num_disparities;
+    const cv::Mat left = core::read_color_image(a.left), right = core::read_color_image(a.right);
+    image = left;
+    return isolation::analyze_stereo_pile(left, right, calib, options);
+  }
+  const core::RgbdFrame frame =
+      frame_in ? core::FrameSequence(a.frame_dir).read(static_cast<std::size_t>(a.index)) : read_color_depth(a);
+  std::optional<Eigen::Isometry3d> pose;
+  if (!a.pose.empty()) pose = read_pose(a.pose);
+  image = frame.color;
+  return isolation::analyze_rgbd_pile(frame, pose, options);
+}
 
 }  // namespace
 
@@ -53,92 +209,46 @@ Command register_isolate(CLI::App& app) {
   CLI::App* sub = app.add_subcommand(
       "isolate",
       "Find the top item of a laundry pile and its grasp point [Diss §3.2]: graph-based segmentation of the\n"
-      "overhead image (foreground = segments not touching the border), relative height of each region from\n"
-      "SAD stereo with gain matching and a left-right check (or from RGB-D depth), the region with the largest\n"
-      "mean disparity as the top item, and the pixel farthest from its boundary as the grasp point.\n"
-      "Input: --left/--right with --stereo-calib (docs/formats.md, \"Stereo calibration\"), or --frame DIR\n"
-      "(an RGB-D frame folder) with an optional --pose. Prints JSON: every foreground region with its mean\n"
-      "disparity / depth / height, the top one, and the grasp point (pixel, camera and world metres).");
+      "overhead image, the foreground regions (--preset diss: segments not touching the border; default, with\n"
+      "depth: segments above the support plane, which is fitted to the depth when no --pose is given), their\n"
+      "relative height from SAD stereo with gain matching and a left-right check (or from RGB-D depth), the\n"
+      "highest region as the top item, and the pixel farthest from its boundary as the grasp point.\n"
+      "Input: --left/--right with --stereo-calib (docs/formats.md, \"Stereo calibration\"), --frame DIR (an\n"
+      "RGB-D frame folder), or --color/--depth files (with --registration when they are not registered).\n"
+      "Prints JSON: every foreground region with its mean disparity / depth / height, the top one, the grasp\n"
+      "point (pixel, camera and world metres), the support plane, and why there is no top item when there is none.");
   sub->add_option("--left", args->left, "left (reference) image of the rectified overhead pair");
   sub->add_option("--right", args->right, "right image of the pair");
   sub->add_option("--stereo-calib", args->calib, "stereo calibration JSON of the pair");
   sub->add_option("--frame", args->frame_dir, "RGB-D frame folder (NNNNNN.color.png/.depth.png + camera.json, or TUM)");
   sub->add_option("--index", args->index, "frame of --frame to use (0-based position)")->check(in_range(0, 999999));
-  sub->add_option("--pose", args->pose,
-                  "JSON with \"T_world_camera\" (16 numbers, row-major) for --frame: heights above the table and "
-                  "world grasp point");
-  sub->add_option("--overlay", args->overlay, "write the overlay PNG (segment boundaries, top region, red grasp point)");
-  auto& o = args->options;
-  sub->add_option("--k", o.segmentation.k_reference, "segmentation scale k at 320x240, scaled with the pixel count [Diss: 500]")
+  sub->add_option("--color", args->color, "colour image of an RGB-D pair (with --depth)");
+  sub->add_option("--depth", args->depth, "16-bit depth PNG of the pair, in units of --depth-scale");
+  sub->add_option("--depth-scale", args->depth_scale, "depth units per metre of --depth [1000 = mm]")
       ->check(in_range(0, 1000000.0, true));
-  sub->add_option("--segmentation-width", o.segmentation.max_processing_width,
-                  "shrink wider images to this width before segmenting; 0 = never [default 320, Diss's resolution]")
-      ->check(in_range(0, 16384));
-  sub->add_option("--min-region", o.min_region_fraction,
-                  "smallest ranked region, fraction of the image [Diss: 0.0004 = 0.04 %]")
-      ->check(CLI::Range(0.0, 1.0));
-  sub->add_option("--min-clearance", o.min_clearance_px,
-                  "beyond Diss: leave out regions thinner than this (innermost pixel to boundary) [px, default 0 = off]")
-      ->check(in_range(0, 1000));
-  sub->add_option("--block-size", o.stereo.block_size, "SAD window side, odd [Diss: 11]")->check(in_range(1, 255));
-  sub->add_option("--min-disparity", args->min_disparity, "smallest disparity searched [px] (default: calibration's)")
-      ->check(CLI::Range(0, stereo::kMaxDisparityPx - 1));
-  sub->add_option("--num-disparities", args->num_disparities, "disparities searched [px] (default: calibration's)")
-      ->check(CLI::Range(1, stereo::kMaxDisparityPx));
-  sub->add_option("--lr-max-diff", o.stereo.left_right_max_diff, "left-right check tolerance [px, default 1]")
-      ->check(in_range(0, 8192));
-  sub->add_option("--min-texture", o.stereo.min_texture,
-                  "beyond Diss: drop disparities of windows whose mean |dI/dx| is below this [grey levels, default 0 = off]")
-      ->check(in_range(0, 1000000.0));
-  sub->add_option("--stereo-engine", args->engine,
-                  "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the same SAD on "
-                  "x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [default sad]")
-      ->check(CLI::IsMember({"sad", "bm", "sgbm"}));
-  sub->add_option("--uniqueness", o.stereo.uniqueness_ratio,
-                  "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, default 0 = off]")
-      ->check(in_range(0, 100));
-  sub->add_option("--speckle-window", o.stereo.speckle_window_px,
-                  "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, default 0 = off]")
-      ->check(in_range(0, 1000000));
-  sub->add_flag("--no-gain-matching", args->no_gain, "do not scale the right image's gain to the left's");
-  sub->add_flag("--no-lr-check", args->no_check, "keep disparities the left-right check would remove");
-  sub->add_flag("--euclidean", args->euclidean, "exact Euclidean distance for the grasp point instead of chamfer");
+  sub->add_option("--registration", args->registration,
+                  "--depth not registered to --color: kinect-sxga (Kinect 1280x1024 colour beside 640x480 depth, "
+                  "as in CloPeMa) or SX,SY,OX,OY: depth pixel = (SX x + OX, SY y + OY) of colour pixel (x, y)");
+  sub->add_option("--camera", args->camera,
+                  "camera.json of --color's intrinsics [default: Kinect, fx = fy = 525 px per 640 px of width]");
+  sub->add_option("--pose", args->pose,
+                  "JSON with \"T_world_camera\" (16 numbers, row-major) for RGB-D input: heights above the table "
+                  "and world grasp point [default: the support plane is fitted to the depth]");
+  sub->add_option("--overlay", args->overlay, "write the overlay PNG (segment boundaries, top region, red grasp point)");
+  add_analysis_options(sub, *args);
+  add_stereo_options(sub, *args);
 
   auto run = [args]() -> int {
-    const bool stereo_in = !args->left.empty() || !args->right.empty() || !args->calib.empty();
-    const bool rgbd_in = !args->frame_dir.empty();
-    if (stereo_in && rgbd_in) throw Error("isolate", "give either --left/--right/--stereo-calib or --frame, not both");
-    if (!stereo_in && !rgbd_in) throw Error("isolate", "no input: give --left, --right and --stereo-calib, or --frame");
-    if (stereo_in && (args->left.empty() || args->right.empty() || args->calib.empty()))
-      throw Error("isolate", "--left, --right and --stereo-calib go together");
-    if (!args->pose.empty() && stereo_in) throw Error("isolate", "--pose is for --frame; the stereo pose is in the calibration");
-
-    isolation::PileAnalysisOptions options = args->options;
-    options.stereo.match_gain = !args->no_gain;
-    options.stereo.left_right_check = !args->no_check;
-    options.stereo.engine = *stereo::parse_engine(args->engine);  // checked by the option
-    options.grasp_distance = args->euclidean ? isolation::BoundaryDistance::kEuclidean : isolation::BoundaryDistance::kChamfer;
+    isolation::PileAnalysisOptions options =
+        args->preset == "diss" ? isolation::PileAnalysisOptions::diss() : isolation::PileAnalysisOptions{};
+    for (const auto& apply : args->overrides) apply(options);
     if (auto bad = options.validate()) throw Error("isolate options", *bad);
-
-    isolation::PileAnalysis a;
     cv::Mat image;
-    if (stereo_in) {
-      stereo::StereoCalibration calib = stereo::read_stereo_calibration(args->calib);
-      if (args->min_disparity >= 0) calib.min_disparity = args->min_disparity;
-      if (args->num_disparities > 0) calib.num_disparities = args->num_disparities;
-      const cv::Mat left = core::read_color_image(args->left), right = core::read_color_image(args->right);
-      a = isolation::analyze_stereo_pile(left, right, calib, options);
-      image = left;
-    } else {
-      core::FrameSequence seq(args->frame_dir);
-      const core::RgbdFrame frame = seq.read(static_cast<std::size_t>(args->index));
-      std::optional<Eigen::Isometry3d> pose;
-      if (!args->pose.empty()) pose = read_pose(args->pose);
-      a = isolation::analyze_rgbd_pile(frame, pose, options);
-      image = frame.color;
-    }
+    const isolation::PileAnalysis a = analyse_input(*args, options, image);
     if (!args->overlay.empty()) core::write_image(args->overlay, isolation::draw_pile_analysis(image, a));
-    std::printf("%s\n", isolation::pile_analysis_json(a).dump(2).c_str());
+    json out = isolation::pile_analysis_json(a);
+    out["preset"] = args->preset;
+    std::printf("%s\n", out.dump(2).c_str());
     return 0;
   };
   return {sub, run};

@@ -217,8 +217,11 @@ std::vector<StereoEngineSetting> stereo_engine_settings(const stereo::BlockMatch
     s.options.speckle_range_px = 2;
     return s;
   };
+  const double ours_texture = isolation::PileAnalysisOptions{}.stereo.min_texture;  // the defaults' threshold
   return {setting("sad", "SAD ([Diss §3.2.2])", StereoEngine::sad, 0, 0, 0),
-          setting("sad_texture", "SAD + texture threshold 4 (the guarded variant's)", StereoEngine::sad, 4, 0, 0),
+          setting("sad_texture",
+                  "SAD + texture threshold " + report::fixed(ours_texture, 0) + " (the guarded variant's)",
+                  StereoEngine::sad, ours_texture, 0, 0),
           setting("bm", "OpenCV StereoBM, no filters", StereoEngine::bm, 0, 0, 0),
           setting("bm_filtered", "OpenCV StereoBM + uniqueness 15 % + speckles < 100 px", StereoEngine::bm, 0, 15, 100),
           setting("sgbm", "OpenCV StereoSGBM, no filters", StereoEngine::sgbm, 0, 0, 0),
@@ -228,6 +231,7 @@ std::vector<StereoEngineSetting> stereo_engine_settings(const stereo::BlockMatch
 
 IsolationPileOptions isolation_pile_defaults(bool quick) {
   IsolationPileOptions o;
+  o.extraction = isolation::ExtractionOptions::diss();
   o.garments = 3;
   o.rest_spacing_m = quick ? 0.03 : 0.02;
   o.texture_px_per_m = quick ? 300.0 : 500.0;
@@ -382,15 +386,22 @@ struct Variant {
   isolation::ExtractionOptions extraction;
 };
 
-/// [Diss]'s method as published, and ours beside it on the same piles: thin strips of blended colour that the
-/// segmentation leaves along edges are not ranked (min_clearance_px, PileAnalysisOptions), and disparities of
-/// textureless windows are dropped (min_texture, BlockMatchingOptions).
+/// [Diss]'s method as published (PileAnalysisOptions::diss()), and our defaults beside it on the same piles: thin
+/// strips of blended colour that the segmentation leaves along edges are not ranked (min_clearance_px), and
+/// disparities of textureless windows are dropped (stereo.min_texture). `base` gives the arm's settings.
 std::vector<Variant> variants_of(const isolation::ExtractionOptions& base) {
   std::vector<Variant> variants = {{"diss", "[Diss] method", base},
                                    {"guarded", "+ clearance guard + texture threshold", base}};
-  variants[1].extraction.analysis.min_clearance_px = 3.0;
-  variants[1].extraction.analysis.stereo.min_texture = 4.0;
+  variants[0].extraction.analysis = isolation::PileAnalysisOptions::diss();
+  variants[1].extraction.analysis = isolation::PileAnalysisOptions{};
   return variants;
+}
+
+/// "min_clearance_px 3, min_texture 4": the two settings the variants differ in.
+std::string guard_settings(const isolation::PileAnalysisOptions& a) {
+  std::ostringstream s;
+  s << "min_clearance_px " << a.min_clearance_px << ", min_texture " << a.stereo.min_texture;
+  return s.str();
 }
 
 nlohmann::json engine_keys(const stereo::BlockMatchingOptions& base) {
@@ -399,7 +410,8 @@ nlohmann::json engine_keys(const stereo::BlockMatchingOptions& base) {
   return keys;
 }
 
-nlohmann::json config_json(const IsolationPileOptions& base, int piles, bool quick) {
+nlohmann::json config_json(const IsolationPileOptions& base, const std::vector<Variant>& variants, int piles,
+                           bool quick) {
   const isolation::ExtractionOptions& ex = base.extraction;
   return {{"piles", piles},
           {"garments_per_pile", quick ? "3" : "5-8"},
@@ -422,8 +434,8 @@ nlohmann::json config_json(const IsolationPileOptions& base, int piles, bool qui
           {"difference_changed_fraction", ex.difference.changed_fraction},
           {"max_failed_rounds", ex.max_failed_rounds},
           {"variants",
-           {{"diss", "min_clearance_px 0, min_texture 0 ([Diss])"},
-            {"guarded", "min_clearance_px 3, min_texture 4 grey levels"}}}};
+           {{"diss", guard_settings(variants[0].extraction.analysis) + " ([Diss])"},
+            {"guarded", guard_settings(variants[1].extraction.analysis) + " grey levels"}}}};
 }
 
 /// Every pile cleared by every variant: totals per variant, one table row per (pile, variant), the Fig. 3.20 columns.
@@ -655,8 +667,11 @@ std::string markdown_text(const IsolationPileOptions& base, const std::vector<Va
      << fixed(base.size_scale, 1)
      << " of adult size so that a pile fits the overhead view "
         "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
-        "(beyond [Diss]) leaves thin segments (innermost pixel < 3 px from the boundary) out of the ranking and drops "
-        "disparities of windows with a mean |dI/dx| below 4 grey levels (textureless cloth matches anywhere).\n\n";
+        "(beyond [Diss]: clothsense's defaults) leaves thin segments (innermost pixel < "
+     << variants[1].extraction.analysis.min_clearance_px
+     << " px from the boundary) out of the ranking and drops disparities of windows with a mean |dI/dx| below "
+     << variants[1].extraction.analysis.stereo.min_texture
+     << " grey levels (textureless cloth matches anywhere).\n\n";
   std::vector<std::string> header = {"", "[Diss] §3.4"};
   for (const Variant& v : variants) header.push_back("clothsense, " + v.label);
   md << markdown_table(header, summary_rows(totals)) << "\n"
@@ -723,7 +738,7 @@ void run_isolation_experiment(const ExperimentContext& ctx, const IsolationExper
   IsolationPileOptions base = isolation_pile_defaults(ctx.quick);
   base.cache_dir = data_dir(ctx, "isolation_piles");
   const std::vector<Variant> variants = variants_of(base.extraction);
-  report.config = config_json(base, piles, ctx.quick);
+  report.config = config_json(base, variants, piles, ctx.quick);
   PileCache cache{data_dir(ctx, "isolation_results"), report.config};
   cache.config.erase("piles");  // a run with more piles reuses the first ones
   // Run and score (a sharded run makes its piles' cache entries only; the unsharded run writes the report).

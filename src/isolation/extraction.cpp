@@ -8,6 +8,14 @@
 
 namespace clothsense::isolation {
 
+ExtractionOptions ExtractionOptions::diss() {
+  ExtractionOptions o;
+  o.analysis = PileAnalysisOptions::diss();  // [Diss §3.2.1–3.2.3]
+  o.stop_region_fraction = 0.005;            // [Diss §3.2.4]: "the minimum size of the foreground regions (0.5 %)"
+  o.require_holding = false;                 // [Diss §3.2.4]: "simple frame differencing with a threshold"
+  return o;
+}
+
 std::optional<std::string> ExtractionOptions::validate() const {
   if (auto bad = analysis.validate()) return "analysis: " + *bad;
   if (auto bad = difference.validate()) return "difference: " + *bad;

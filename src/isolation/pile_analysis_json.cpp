@@ -5,6 +5,14 @@ namespace clothsense::isolation {
 namespace {
 using nlohmann::json;
 json vec(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
+const char* support_source_key(SupportSource s) {
+  switch (s) {
+    case SupportSource::kPose: return "pose";
+    case SupportSource::kFitted: return "fitted";
+    case SupportSource::kNone: break;
+  }
+  return "none";
+}
 }  // namespace
 
 json pile_analysis_json(const PileAnalysis& a) {
@@ -21,6 +29,7 @@ json pile_analysis_json(const PileAnalysis& a) {
               {"score", r.score},
               {"eligible", r.eligible}};
     if (stereo_path) o["mean_disparity_px"] = r.mean_disparity_px;
+    if (r.above_fraction) o["above_fraction"] = *r.above_fraction;
     regions.push_back(o);
   }
   json out = {{"path", stereo_path ? "stereo" : "rgbd"},
@@ -38,6 +47,18 @@ json pile_analysis_json(const PileAnalysis& a) {
                      {"density", a.disparity.density()},
                      {"rejected_by_check_px", a.disparity.rejected_by_check_px}};
   if (const auto* top = a.top_region()) out["top"] = {{"index", *a.top}, {"label", top->region.label}};
+  out["no_top"] = a.top ? json(nullptr)
+                        : json{{"reason", no_top_reason_key(a.no_top)}, {"message", a.no_top_message}};
+  if (!stereo_path) {
+    json plane = nullptr;
+    if (a.support_plane_camera) {
+      const geometry::Plane& p = *a.support_plane_camera;
+      plane = {{"normal", vec(p.normal)}, {"offset_m", p.offset}};
+    }
+    out["support"] = {{"source", support_source_key(a.support_source)},
+                      {"plane_camera", plane},
+                      {"inlier_fraction", a.support_inlier_fraction ? json(*a.support_inlier_fraction) : json(nullptr)}};
+  }
   if (a.grasp) {
     out["grasp"] = {{"pixel", {a.grasp->pixel.x, a.grasp->pixel.y}},
                     {"clearance_px", a.grasp->clearance_px},

@@ -99,8 +99,11 @@ test::PileStereoScene four_items(std::uint64_t seed) {
 
 TEST(Extraction, ToyPileIsClearedTopItemFirstSeed81) {
   ToyWorld world(four_items(81));
-  ExtractionOptions o;
-  o.analysis.min_clearance_px = 3;  // the toy's hard colour edges leave thin strips (see PileAnalysis tests)
+  // [Diss]'s loop with the clearance guard: the toy's hard colour edges leave thin strips (see PileAnalysis tests).
+  // (The defaults' texture threshold is left out here: it drops enough of the toy's disparities that the 4 cm item
+  // outranks the 6 cm one after the first extraction on this seed.)
+  ExtractionOptions o = ExtractionOptions::diss();
+  o.analysis.min_clearance_px = 3;
   const ExtractionResult r = clear_pile(world, world, o);
   EXPECT_TRUE(r.cleared) << r.stop_reason;
   EXPECT_EQ(r.stop_reason, "cleared");
@@ -122,7 +125,7 @@ TEST(Extraction, ToyPileIsClearedTopItemFirstSeed81) {
 
 TEST(Extraction, GripperThatNeverHoldsReachesTheMinimumHeightThenGivesUpSeed82) {
   ToyWorld world(four_items(82), /*gripper_works=*/false);
-  ExtractionOptions o;
+  ExtractionOptions o = ExtractionOptions::diss();
   o.analysis.min_clearance_px = 3;
   o.max_failed_rounds = 2;
   const ExtractionResult r = clear_pile(world, world, o);

@@ -85,7 +85,7 @@ TEST(PileAnalysis, ClearanceGuardLeavesThinStripsOutSeed76) {
   // does not rank them.
   const test::PileStereoScene s = pile(76, true);
   const auto img = s.render(1.0, 1.0);
-  PileAnalysisOptions o;
+  PileAnalysisOptions o = PileAnalysisOptions::diss();
   const PileAnalysis diss = analyze_stereo_pile(img.left, img.right, s.calibration, o);
   o.min_clearance_px = 3;
   const PileAnalysis guarded = analyze_stereo_pile(img.left, img.right, s.calibration, o);
@@ -139,11 +139,13 @@ TEST(PileAnalysis, EmptyTableHasNoTopAndTinyRegionsAreNotRanked) {
   // below the 0.04 % minimum [Diss §3.2.2].
   s.layers = {{0.0, 0.0, 0.01, 0.01, 0.05, {40, 40, 200}}};
   const auto img = s.render();
-  const PileAnalysis a = analyze_stereo_pile(img.left, img.right, s.calibration);
+  const PileAnalysis a = analyze_stereo_pile(img.left, img.right, s.calibration, PileAnalysisOptions::diss());
   EXPECT_FALSE(a.top.has_value());
   EXPECT_FALSE(a.grasp.has_value());
+  EXPECT_EQ(a.no_top, NoTopReason::kTooSmall) << a.no_top_message;
+  EXPECT_NE(a.no_top_message.find("0.04 %"), std::string::npos) << a.no_top_message;
   EXPECT_LT(a.largest_region_fraction, 0.005);  // the extraction loop would call this pile cleared
-  PileAnalysisOptions o;
+  PileAnalysisOptions o = PileAnalysisOptions::diss();
   o.min_region_fraction = 0.00005;  // 6 px
   const PileAnalysis b = analyze_stereo_pile(img.left, img.right, s.calibration, o);
   EXPECT_TRUE(b.top.has_value());

@@ -21,7 +21,8 @@ struct IsolationPileOptions {
   double size_scale = 0.6;          ///< garment sizes relative to adult sizes (a pile must fit the overhead view)
   double settle_max_time_s = 3.0;   ///< cap of every settle [s]
   double robot_speed_m_s = 0.5;     ///< arm speed [m/s]
-  isolation::ExtractionOptions extraction;  ///< the skill's settings ([Diss]'s by default; aside point set here)
+  /// The skill's settings (isolation_pile_defaults: [Diss]'s, ExtractionOptions::diss(), with the cell's aside point)
+  isolation::ExtractionOptions extraction;
   std::string cache_dir;                    ///< where the settled pile is kept for the next run ("" = no cache)
   bool keep_figures = false;                ///< collect the Fig. 3.20 images of every extracted item
   /// Beyond [Diss]: also match every analysed pair with each of stereo_engine_settings() and score it

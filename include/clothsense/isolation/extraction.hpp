@@ -17,6 +17,7 @@
 namespace clothsense::isolation {
 
 /// Settings of the extraction loop. [Diss §3.2.4] gives the stop threshold; its heights are not given, ours below.
+/// Default-constructed: the analysis's defaults (the best measured); diss(): [Diss]'s analysis.
 struct ExtractionOptions {
   PileAnalysisOptions analysis;            ///< top item and grasp point [Diss §3.2.1–3.2.3]
   FrameDifferenceOptions difference;       ///< did something come out [Diss §3.2.4]
@@ -36,6 +37,9 @@ struct ExtractionOptions {
   int max_items = 100;                     ///< stop after this many extractions
   int max_failed_rounds = 3;               ///< give up after this many rounds in a row (home, start over) without success
 
+  /// [Diss §3.2.4]'s loop: PileAnalysisOptions::diss(), the stop at 0.5 % of the image (§3.2.4), success by frame
+  /// differencing alone (§3.2.4: the arm had no force sensor); the heights, which [Diss] does not give, as above.
+  static ExtractionOptions diss();
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
