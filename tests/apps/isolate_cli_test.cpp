@@ -3,10 +3,13 @@
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/frame_io.hpp"
 #include "support/cli_runner.hpp"
 #include "support/pile_stereo_scene.hpp"
+#include "support/tilted_table_scene.hpp"
 #include "support/test_paths.hpp"
 
 namespace clothsense::test {
@@ -92,6 +95,99 @@ TEST(IsolateCli, BadInputIsExit1OneLineAndUsageExit2) {
   r = run_cli("isolate --help", dir);
   EXPECT_EQ(r.exit_code, 0);
   EXPECT_NE(r.out.find("--stereo-calib"), std::string::npos);
+}
+
+/// A tilted table with boxes at 3, 6 and 9 cm, the 9 cm one running off the right border (x 300-399, y 40-149), as
+/// a frame folder in `dir`; returns the --frame flag.
+std::string write_tilted_boxes(const fs::path& dir, bool with_boxes = true) {
+  TiltedTableScene s;
+  s.seed = 11;
+  if (with_boxes)
+    s.boxes = {{cv::Rect(40, 60, 90, 80), 0.03, {40, 40, 190}},
+               {cv::Rect(160, 150, 100, 90), 0.06, {40, 170, 40}},
+               {cv::Rect(300, 40, 100, 110), 0.09, {180, 60, 30}}};
+  core::write_frame(dir.string(), 0, s.render());
+  core::write_camera_json((dir / "camera.json").string(), core::CameraInfo{s.camera, 1000.0});
+  return "--frame '" + dir.string() + "'";
+}
+
+bool on_border_box(const nlohmann::json& j) {
+  const auto& p = j.at("grasp").at("pixel");
+  return p[0].get<int>() >= 300 && p[1].get<int>() >= 40 && p[1].get<int>() < 150;
+}
+
+TEST(IsolateCli, PresetDissDropsTheBorderBoxTheDefaultKeepsItAndExplicitOptionsOverrideThePreset) {
+  const auto dir = fresh_temp_dir("isolate_preset");
+  const std::string in = write_tilted_boxes(dir);
+  const CliResult ours = run_cli("isolate " + in, dir);
+  ASSERT_EQ(ours.exit_code, 0) << ours.err;
+  nlohmann::json j = nlohmann::json::parse(ours.out);
+  EXPECT_EQ(j.at("preset"), "default");
+  EXPECT_EQ(j.at("support").at("source"), "fitted");
+  ASSERT_FALSE(j.at("grasp").is_null());
+  EXPECT_TRUE(on_border_box(j)) << j.at("grasp").dump();
+  EXPECT_NEAR(j.at("regions").at(j.at("top").at("index").get<int>()).at("mean_height_m").get<double>(), 0.09, 0.002);
+  const CliResult diss = run_cli("isolate " + in + " --preset diss --min-clearance 3", dir);
+  ASSERT_EQ(diss.exit_code, 0) << diss.err;
+  j = nlohmann::json::parse(diss.out);
+  EXPECT_EQ(j.at("preset"), "diss");
+  EXPECT_EQ(j.at("support").at("source"), "none");
+  ASSERT_FALSE(j.at("grasp").is_null());
+  EXPECT_FALSE(on_border_box(j)) << j.at("grasp").dump();
+  // The preset with the defaults' settings given explicitly is the default.
+  const CliResult over =
+      run_cli("isolate " + in + " --preset diss --min-clearance 3 --min-texture 4 --foreground plane", dir);
+  ASSERT_EQ(over.exit_code, 0) << over.err;
+  j = nlohmann::json::parse(over.out);
+  nlohmann::json d = nlohmann::json::parse(ours.out);
+  j.erase("preset");
+  d.erase("preset");
+  EXPECT_EQ(j, d);
+}
+
+TEST(IsolateCli, EmptyTableJsonSaysWhyThereIsNoTopItem) {
+  const auto dir = fresh_temp_dir("isolate_no_top");
+  const CliResult r = run_cli("isolate " + write_tilted_boxes(dir, false), dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  EXPECT_TRUE(j.at("top").is_null());
+  EXPECT_TRUE(j.at("grasp").is_null());
+  EXPECT_EQ(j.at("no_top").at("reason"), "no_foreground");
+  EXPECT_FALSE(j.at("no_top").at("message").get<std::string>().empty());
+}
+
+TEST(IsolateCli, UnregisteredColourAndDepthNeedARegistration) {
+  const auto dir = fresh_temp_dir("isolate_pair");
+  TiltedTableScene s;
+  s.boxes = {{cv::Rect(300, 40, 100, 110), 0.09, {180, 60, 30}}, {cv::Rect(160, 150, 100, 90), 0.06, {40, 170, 40}}};
+  const core::RgbdFrame f = s.render();
+  cv::imwrite((dir / "c.png").string(), f.color);
+  cv::Mat half;  // depth at half resolution: depth pixel = colour pixel / 2
+  cv::resize(f.depth_m, half, cv::Size(200, 150), 0, 0, cv::INTER_NEAREST);
+  core::write_depth_png((dir / "d.png").string(), half);
+  core::write_camera_json((dir / "cam.json").string(), core::CameraInfo{s.camera, 1000.0});
+  const std::string pair = "isolate --color '" + (dir / "c.png").string() + "' --depth '" + (dir / "d.png").string() + "'";
+  CliResult r = run_cli(pair + " --registration 0.5,0.5,0,0 --camera '" + (dir / "cam.json").string() + "'", dir);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(r.out);
+  ASSERT_FALSE(j.at("grasp").is_null());
+  EXPECT_TRUE(on_border_box(j)) << j.at("grasp").dump();
+  for (const std::string bad : {std::string(""), std::string(" --registration 0.5,0.5"),
+                                std::string(" --registration 0,1,0,0"), std::string(" --camera nope.json --registration kinect-sxga")}) {
+    r = run_cli(pair + bad, dir);
+    EXPECT_EQ(r.exit_code, 1) << bad << ": " << r.err;
+    EXPECT_EQ(line_count(r.err), 1) << bad << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << bad;
+  }
+  r = run_cli(pair, dir);
+  EXPECT_NE(r.err.find("--registration"), std::string::npos) << r.err;
+  r = run_cli("isolate --color '" + (dir / "c.png").string() + "'", dir);
+  EXPECT_EQ(r.exit_code, 1) << r.err;
+  EXPECT_NE(r.err.find("go together"), std::string::npos) << r.err;
+  r = run_cli(pair + " --preset best", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  r = run_cli(pair + " --registration kinect-sxga --foreground sky", dir);
+  EXPECT_EQ(r.exit_code, 2) << r.err;
 }
 
 // Issue 22, item 8: --pose refused the nested 4 x 4 T_world_camera of a simulated dataset's labels.json.
