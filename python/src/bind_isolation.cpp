@@ -39,8 +39,29 @@ std::optional<Eigen::Isometry3d> pose_from(const py::object& T) {
 }
 
 void bind_options(py::module_& m) {
-  py::class_<PileAnalysisOptions>(m, "Options", "isolation::PileAnalysisOptions: [Diss §3.2]'s parameters by default.")
+  py::class_<PileAnalysisOptions>(m, "Options",
+                                  "isolation::PileAnalysisOptions. Options(): the best method measured (clearance "
+                                  "guard, texture threshold, RGB-D foreground above the support plane); "
+                                  "Options.diss(): [Diss §3.2] exactly.")
       .def(py::init<>())
+      .def_static("diss", &PileAnalysisOptions::diss, "[Diss §3.2]'s method exactly (the --preset diss of the CLI)")
+      .def_property(
+          "foreground",
+          [](const PileAnalysisOptions& o) { return std::string(o.support.enabled ? "plane" : "border"); },
+          [](PileAnalysisOptions& o, const std::string& v) {
+            if (v != "plane" && v != "border") throw Error("isolate options", "foreground must be plane or border, got '" + v + "'");
+            o.support.enabled = v == "plane";
+          },
+          "RGB-D foreground: 'plane' = segments above the support plane (default), 'border' = segments off the "
+          "image border ([Diss §3.2.1])")
+      .def_property(
+          "min_height_m", [](const PileAnalysisOptions& o) { return o.support.min_height_m; },
+          [](PileAnalysisOptions& o, double v) { o.support.min_height_m = v; },
+          "plane foreground: a pixel this far above the support plane is on the pile [m]")
+      .def_property(
+          "plane_min_region_fraction", [](const PileAnalysisOptions& o) { return o.support.min_region_fraction; },
+          [](PileAnalysisOptions& o, double v) { o.support.min_region_fraction = v; },
+          "plane foreground: smallest ranked region, fraction of the image")
       .def_property(
           "k", [](const PileAnalysisOptions& o) { return o.segmentation.k_reference; },
           [](PileAnalysisOptions& o, double k) { o.segmentation.k_reference = k; },
@@ -107,7 +128,8 @@ void bind_isolation(py::module_ m) {
       "Top item of a pile in an RGB-D frame: dict as `clothsense isolate --frame` prints (regions, top, grasp with "
       "pixel, clearance, depth, camera and world point) plus top_mask (uint8, 255 on the top region), labels "
       "(int32 segment ids) and, with overlay=True, the [Diss Fig. 3.20] picture. T_world_camera (4 x 4) gives "
-      "heights above the table and the world grasp point.");
+      "heights above the table and the world grasp point; without it the support plane is fitted to the depth "
+      "(options.foreground 'plane'). With no top item, 'no_top' says why.");
   m.def(
       "stereo",
       [](const py::array& left, const py::array& right, const std::string& calibration, const PileAnalysisOptions& options,
