@@ -1,5 +1,5 @@
 // Pile analysis of [Diss §3.2] on a 640x480 stereo pair (segmentation + stereo + top region + grasp point), budget
-// <= 50 ms (DESIGN.md), beside its parts and OpenCV's StereoBM alone on the same pair.
+// <= 50 ms (DESIGN.md), beside the defaults, the RGB-D path on the same scene, its parts and OpenCV's StereoBM.
 #include <benchmark/benchmark.h>
 
 #include <opencv2/calib3d.hpp>
@@ -69,14 +69,50 @@ const Pair& pair() {
   return p;
 }
 
-/// Arg = the stereo engine: 0 sad ([Diss]), 1 bm, 2 sgbm (stereo::StereoEngine).
+/// [Diss]'s analysis (PileAnalysisOptions::diss()); Arg = the stereo engine: 0 sad ([Diss]), 1 bm, 2 sgbm.
 void BM_PileAnalysis640(benchmark::State& state) {
   const Pair& p = pair();
-  isolation::PileAnalysisOptions o;
+  isolation::PileAnalysisOptions o = isolation::PileAnalysisOptions::diss();
   o.stereo.engine = static_cast<stereo::StereoEngine>(state.range(0));
   for (auto _ : state) benchmark::DoNotOptimize(isolation::analyze_stereo_pile(p.left, p.right, p.calib, o));
 }
 BENCHMARK(BM_PileAnalysis640)->ArgName("engine")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+
+/// The defaults (clearance guard, texture threshold) on the same pair, SAD.
+void BM_PileAnalysisDefaults640(benchmark::State& state) {
+  const Pair& p = pair();
+  const isolation::PileAnalysisOptions o;
+  for (auto _ : state) benchmark::DoNotOptimize(isolation::analyze_stereo_pile(p.left, p.right, p.calib, o));
+}
+BENCHMARK(BM_PileAnalysisDefaults640)->Unit(benchmark::kMillisecond);
+
+/// The pair's left image with its true depth (z = f B / d) as a 640x480 RGB-D frame.
+core::RgbdFrame rgbd_frame() {
+  const Pair& p = pair();
+  const stereo::DisparityMap d = stereo::match_blocks(p.left, p.right, [] {
+    stereo::BlockMatchingOptions o;
+    o.min_disparity = 32;
+    o.num_disparities = 32;
+    return o;
+  }());
+  core::RgbdFrame f;
+  f.color = p.left;
+  f.camera = p.calib.camera;
+  f.depth_m = cv::Mat(p.left.size(), CV_32F, cv::Scalar(0));
+  cv::divide(p.calib.camera.fx * p.calib.baseline_m, d.disparity_px, f.depth_m);
+  f.depth_m.setTo(0, ~d.valid);
+  return f;
+}
+
+/// RGB-D pile analysis without a pose, 640x480. Arg 0: diss() (border rule, ranked by minus the depth); 1: the
+/// defaults (support plane fitted by RANSAC, foreground above it, ranked by height).
+void BM_RgbdPileAnalysis640(benchmark::State& state) {
+  static const core::RgbdFrame f = rgbd_frame();
+  const isolation::PileAnalysisOptions o =
+      state.range(0) == 0 ? isolation::PileAnalysisOptions::diss() : isolation::PileAnalysisOptions{};
+  for (auto _ : state) benchmark::DoNotOptimize(isolation::analyze_rgbd_pile(f, std::nullopt, o));
+}
+BENCHMARK(BM_RgbdPileAnalysis640)->ArgName("defaults")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 void BM_GraphSegmentation(benchmark::State& state) {
   const Pair& p = pair();

@@ -132,6 +132,10 @@ void add_analysis_options(CLI::App* sub, IsolateArgs& a) {
                        "plane foreground: smallest ranked region, fraction of the image [default 0.002]",
                        [](O& o, double v) { o.support.min_region_fraction = v; })
       ->check(CLI::Range(0.0, 0.999));
+  add_override<double>(sub, a, "--plane-min-clearance",
+                       "plane foreground: ranked regions hold a disc of this radius around the grasp [m, default 0.015]",
+                       [](O& o, double v) { o.support.min_clearance_m = v; })
+      ->check(CLI::Range(0.0, 0.999));
 }
 
 void add_stereo_options(CLI::App* sub, IsolateArgs& a) {

@@ -63,6 +63,10 @@ void bind_options(py::module_& m) {
           [](PileAnalysisOptions& o, double v) { o.support.min_region_fraction = v; },
           "plane foreground: smallest ranked region, fraction of the image")
       .def_property(
+          "plane_min_clearance_m", [](const PileAnalysisOptions& o) { return o.support.min_clearance_m; },
+          [](PileAnalysisOptions& o, double v) { o.support.min_clearance_m = v; },
+          "plane foreground: ranked regions hold a disc of this radius around the grasp point [m]")
+      .def_property(
           "k", [](const PileAnalysisOptions& o) { return o.segmentation.k_reference; },
           [](PileAnalysisOptions& o, double k) { o.segmentation.k_reference = k; },
           "segmentation scale k at 320x240 [Diss §3.2.1: 500]")

@@ -36,6 +36,7 @@ std::optional<std::string> SupportForegroundOptions::validate() const {
     s << "min_above_fraction must be in (0, 1], got " << min_above_fraction;
   else if (!(min_region_fraction >= 0 && min_region_fraction < 1))
     s << "min_region_fraction must be in [0, 1), got " << min_region_fraction;
+  else if (!(min_clearance_m >= 0 && min_clearance_m < 1)) s << "min_clearance_m must be in [0, 1) m, got " << min_clearance_m;
   else if (!(inlier_m > 0 && inlier_m < 1)) s << "inlier_m must be in (0, 1) m, got " << inlier_m;
   else if (iterations < 1 || iterations > 100000) s << "iterations must be in [1, 100000], got " << iterations;
   else if (stride_px < 1 || stride_px > 1000) s << "stride_px must be in [1, 1000], got " << stride_px;
@@ -102,8 +103,9 @@ cv::Mat height_image(const cv::Mat& depth_m, const cv::Mat& valid, const core::C
 }
 
 /// The support plane fitted to the depth: RANSAC over every stride-th pixel's 3-D point (stride scaled to the image
-/// width, so a 1280-wide frame samples as many points as a 640-wide one), two least-squares refinements, the camera
-/// on the positive side. nullopt below min_inlier_fraction.
+/// width, so a 1280-wide frame samples as many points as a 640-wide one), hypotheses scored on ~3000 of them (as
+/// tracking::find_support_plane does), two least-squares refinements on all, the camera on the positive side.
+/// nullopt below min_inlier_fraction.
 std::optional<std::pair<geometry::Plane, double>> fit_support_plane(const core::RgbdFrame& f,
                                                                     const SupportForegroundOptions& o) {
   const int stride = std::max(1, static_cast<int>(std::lround(o.stride_px * f.depth_m.cols / 640.0)));
@@ -118,6 +120,7 @@ std::optional<std::pair<geometry::Plane, double>> fit_support_plane(const core::
   ransac.inlier_m = o.inlier_m;
   ransac.iterations = o.iterations;
   ransac.seed = o.seed;
+  ransac.score_stride = std::max(1, static_cast<int>(pts.size() / 3000));  // hypotheses scored on ~3000 points
   ransac.refinements = 2;
   const auto fit = geometry::fit_plane_ransac(pts, ransac);
   if (!fit) return std::nullopt;
@@ -229,14 +232,17 @@ RankedRegion rank_one(const segmentation::Region& region, const LabelSums& s, co
   passed.size += big;
   r.eligible = big && r.valid_px >= o.min_valid_px;
   passed.depth += r.eligible;
-  if (r.eligible && o.min_clearance_px > 0) {
+  double min_clearance_px = o.min_clearance_px;
+  if (in.above_plane_foreground && r.mean_depth_m > 0)  // a gripper-sized clearance: d [m] = clearance [px] z / fx
+    min_clearance_px = std::max(min_clearance_px, o.support.min_clearance_m * in.camera.fx / r.mean_depth_m);
+  if (r.eligible && min_clearance_px > 0) {
     // Beyond [Diss]: thin strips are not ranked (distance of the innermost pixel to the boundary, on the bounding
     // box with a margin so the whole boundary is seen).
     const cv::Rect box(region.bbox.x - 1, region.bbox.y - 1, region.bbox.width + 2, region.bbox.height + 2);
     const cv::Rect inside = box & cv::Rect(0, 0, labels.cols, labels.rows);
     const auto inner = innermost_point(segmentation::region_mask(labels(inside), region.label), o.grasp_distance);
     r.clearance_px = inner ? inner->clearance_px : 0.0;
-    r.eligible = r.clearance_px >= o.min_clearance_px;
+    r.eligible = r.clearance_px >= min_clearance_px;
   }
   passed.clearance += r.eligible;
   return r;
@@ -264,6 +270,7 @@ void explain_no_top(PileAnalysis& a, std::size_t foreground, const Passed& p, co
   } else {
     a.no_top = NoTopReason::kTooThin;
     s << "every foreground region of the minimum size is thinner than " << o.min_clearance_px << " px";
+    if (in.above_plane_foreground) s << " or " << o.support.min_clearance_m * 100 << " cm";
   }
   a.no_top_message = s.str();
 }

@@ -13,6 +13,16 @@ const char* support_source_key(SupportSource s) {
   }
   return "none";
 }
+json support_json(const PileAnalysis& a) {
+  json plane = nullptr;
+  if (a.support_plane_camera) {
+    const geometry::Plane& p = *a.support_plane_camera;
+    plane = {{"normal", vec(p.normal)}, {"offset_m", p.offset}};
+  }
+  return {{"source", support_source_key(a.support_source)},
+          {"plane_camera", plane},
+          {"inlier_fraction", a.support_inlier_fraction ? json(*a.support_inlier_fraction) : json(nullptr)}};
+}
 }  // namespace
 
 json pile_analysis_json(const PileAnalysis& a) {
@@ -49,16 +59,7 @@ json pile_analysis_json(const PileAnalysis& a) {
   if (const auto* top = a.top_region()) out["top"] = {{"index", *a.top}, {"label", top->region.label}};
   out["no_top"] = a.top ? json(nullptr)
                         : json{{"reason", no_top_reason_key(a.no_top)}, {"message", a.no_top_message}};
-  if (!stereo_path) {
-    json plane = nullptr;
-    if (a.support_plane_camera) {
-      const geometry::Plane& p = *a.support_plane_camera;
-      plane = {{"normal", vec(p.normal)}, {"offset_m", p.offset}};
-    }
-    out["support"] = {{"source", support_source_key(a.support_source)},
-                      {"plane_camera", plane},
-                      {"inlier_fraction", a.support_inlier_fraction ? json(*a.support_inlier_fraction) : json(nullptr)}};
-  }
+  if (!stereo_path) out["support"] = support_json(a);
   if (a.grasp) {
     out["grasp"] = {{"pixel", {a.grasp->pixel.x, a.grasp->pixel.y}},
                     {"clearance_px", a.grasp->clearance_px},

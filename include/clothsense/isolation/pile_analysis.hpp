@@ -37,6 +37,11 @@ struct SupportForegroundOptions {
   /// the border is allowed here, so seams, stitches and labels of the garment are foreground too, and a grasp
   /// region should hold a gripper (0.2 % of 640x480 is a 28 px square, ~5 cm at 1.2 m).
   double min_region_fraction = 0.002;
+  /// Ranked regions must also hold a disc of this radius [m] (clearance_px z / fx at the region's mean depth; a gripper
+  /// grasping at the region's innermost point needs about this much cloth around it) beside
+  /// min_clearance_px: the strips of blended colour along a garment's edge are 1–2 px wide at the segmentation's
+  /// 320 px, so their width in image pixels grows with the image (7 px at 1280x1024), while a gripper's does not.
+  double min_clearance_m = 0.015;
   // The fit, when no pose is given (the values of unfolding::TablePlaneOptions):
   double inlier_m = 0.01;             ///< RANSAC inlier distance [m]
   int iterations = 300;               ///< RANSAC hypotheses
@@ -93,8 +98,8 @@ struct RankedRegion {
   /// What is ranked, larger = higher: the mean disparity (stereo); the mean height, else minus the mean depth (RGB-D).
   double score = 0;
   double clearance_px = 0;          ///< distance of the region's innermost pixel to its boundary [px]
-  /// area > min_region_fraction of the image (support.min_region_fraction with the support-plane foreground),
-  /// valid_px >= min_valid_px and clearance_px >= min_clearance_px
+  /// area > min_region_fraction of the image, valid_px >= min_valid_px and clearance_px >= min_clearance_px (with the
+  /// support-plane foreground: support.min_region_fraction, and also support.min_clearance_m)
   bool eligible = false;
   /// With the support-plane foreground: fraction of the valid pixels higher than support.min_height_m above it.
   std::optional<double> above_fraction;
