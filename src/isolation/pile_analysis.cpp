@@ -144,6 +144,10 @@ std::optional<double> window_median(const cv::Mat& value, const cv::Mat& valid, 
   return v[v.size() / 2];
 }
 
+/// Which segments are foreground: [Diss §3.2.1]'s (off the border), those above the support plane, or every one with
+/// depth (support-plane foreground asked for, but no plane found: the pile fills the view).
+enum class Foreground { kOffBorder, kAbovePlane, kAll };
+
 /// What the ranking reads: per pixel the disparity (stereo) or depth (RGB-D) `value`, valid where `valid` != 0, and
 /// the height above the support plane (`height`, empty without a plane); the camera and, for stereo, f B.
 struct RankInput {
@@ -152,7 +156,8 @@ struct RankInput {
   core::Camera camera;
   double fx_baseline = 0;
   std::optional<Eigen::Isometry3d> T_world_camera;
-  bool above_plane_foreground = false;  ///< foreground = above the support plane (else: off the border)
+  Foreground foreground = Foreground::kOffBorder;
+  bool border_allowed() const { return foreground != Foreground::kOffBorder; }
 };
 
 /// Per-label sums over the valid pixels, in raster order: value, height, count, count higher than `min_height_m`.
@@ -185,14 +190,16 @@ LabelSums label_sums(const cv::Mat& labels, int count, const RankInput& in, doub
 }
 
 /// The foreground segments, in label order: [Diss §3.2.1] "those that do not touch the boundary of the image"; or,
-/// beyond [Diss] with a support plane, those with at least min_above_fraction of their depth pixels above it.
+/// beyond [Diss] with a support plane, those with at least min_above_fraction of their depth pixels above it; or
+/// every segment with depth.
 std::vector<segmentation::Region> foreground_of(const segmentation::Segmentation& seg, const LabelSums& s,
                                                 const RankInput& in, const SupportForegroundOptions& o) {
-  if (!in.above_plane_foreground) return segmentation::foreground_regions(seg.labels, seg.count);
+  if (in.foreground == Foreground::kOffBorder) return segmentation::foreground_regions(seg.labels, seg.count);
   std::vector<segmentation::Region> fg;
   for (const segmentation::Region& r : segmentation::region_statistics(seg.labels, seg.count)) {
     const auto i = static_cast<std::size_t>(r.label);
-    if (r.area_px > 0 && s.n[i] > 0 && s.n_above[i] >= o.min_above_fraction * s.n[i]) fg.push_back(r);
+    const bool above = in.foreground == Foreground::kAll || s.n_above[i] >= o.min_above_fraction * s.n[i];
+    if (r.area_px > 0 && s.n[i] > 0 && above) fg.push_back(r);
   }
   return fg;
 }
@@ -224,7 +231,7 @@ RankedRegion rank_one(const segmentation::Region& region, const LabelSums& s, co
     if (!in.height.empty()) {
       r.mean_height_m = s.sum_h[i] / s.n[i];
       if (in.path == Path::kRgbd) r.score = *r.mean_height_m;
-      if (in.above_plane_foreground) r.above_fraction = static_cast<double>(s.n_above[i]) / s.n[i];
+      if (in.foreground == Foreground::kAbovePlane) r.above_fraction = static_cast<double>(s.n_above[i]) / s.n[i];
     }
   }
   // [Diss §3.2.2]: only "foreground regions exceeding a minimum size (0.04% of the image)" are ranked.
@@ -233,7 +240,7 @@ RankedRegion rank_one(const segmentation::Region& region, const LabelSums& s, co
   r.eligible = big && r.valid_px >= o.min_valid_px;
   passed.depth += r.eligible;
   double min_clearance_px = o.min_clearance_px;
-  if (in.above_plane_foreground && r.mean_depth_m > 0)  // a gripper-sized clearance: d [m] = clearance [px] z / fx
+  if (in.border_allowed() && r.mean_depth_m > 0)  // a gripper-sized clearance: d [m] = clearance [px] z / fx
     min_clearance_px = std::max(min_clearance_px, o.support.min_clearance_m * in.camera.fx / r.mean_depth_m);
   if (r.eligible && min_clearance_px > 0) {
     // Beyond [Diss]: thin strips are not ranked (distance of the innermost pixel to the boundary, on the bounding
@@ -254,7 +261,9 @@ void explain_no_top(PileAnalysis& a, std::size_t foreground, const Passed& p, co
   std::ostringstream s;
   if (foreground == 0) {
     a.no_top = NoTopReason::kNoForeground;
-    if (in.above_plane_foreground)
+    if (in.foreground == Foreground::kAll)
+      s << "no segment has depth";
+    else if (in.foreground == Foreground::kAbovePlane)
       s << "no segment lies above the support plane (" << o.support.min_above_fraction * 100
         << " % of its depth pixels more than " << o.support.min_height_m * 1000 << " mm above it)";
     else
@@ -270,7 +279,7 @@ void explain_no_top(PileAnalysis& a, std::size_t foreground, const Passed& p, co
   } else {
     a.no_top = NoTopReason::kTooThin;
     s << "every foreground region of the minimum size is thinner than " << o.min_clearance_px << " px";
-    if (in.above_plane_foreground) s << " or " << o.support.min_clearance_m * 100 << " cm";
+    if (in.border_allowed()) s << " or " << o.support.min_clearance_m * 100 << " cm";
   }
   a.no_top_message = s.str();
 }
@@ -303,7 +312,7 @@ PileAnalysis rank_regions(segmentation::Segmentation seg, const RankInput& in, c
   a.image_px = static_cast<double>(seg.labels.total());
   const LabelSums sums = label_sums(seg.labels, seg.count, in, o.support.min_height_m);
   const std::vector<segmentation::Region> fg = foreground_of(seg, sums, in, o.support);
-  const double min_fraction = in.above_plane_foreground ? o.support.min_region_fraction : o.min_region_fraction;
+  const double min_fraction = in.border_allowed() ? o.support.min_region_fraction : o.min_region_fraction;
   Passed passed;
   for (const segmentation::Region& region : fg) {
     a.largest_region_fraction = std::max(a.largest_region_fraction, region.area_px / a.image_px);
@@ -388,7 +397,7 @@ PileAnalysis analyze_rgbd_pile(const core::RgbdFrame& frame, const std::optional
     }
   }
   if (plane) in.height = height_image(frame.depth_m, in.valid, frame.camera, *plane);
-  in.above_plane_foreground = plane && options.support.enabled;
+  if (options.support.enabled) in.foreground = plane ? Foreground::kAbovePlane : Foreground::kAll;
   PileAnalysis a = rank_regions(std::move(seg), in, options);
   a.support_source = source;
   a.support_plane_camera = plane;

@@ -109,6 +109,31 @@ TEST(SupportForeground, EmptyTableSaysWhyThereIsNoTopSeed3) {
   EXPECT_EQ(pile_analysis_json(small).at("no_top").at("reason"), "too_small");
 }
 
+TEST(SupportForeground, WithoutASupportPlaneEverySegmentIsForegroundAndTheNearestIsTopSeed5) {
+  // Eight strips side by side over the whole image (12.5 % of it each) at heights going up and down; a tilted
+  // plane catches three of them (~34 % of the depth), so a support plane here must hold half of the depth.
+  test::TiltedTableScene s;
+  s.seed = 5;
+  s.pitch_deg = 0;
+  const cv::Vec3b colors[] = {{40, 40, 190}, {40, 170, 40}, {180, 60, 30}, {30, 170, 190},
+                              {170, 40, 170}, {200, 200, 200}, {20, 90, 140}, {140, 120, 20}};
+  const double heights[] = {0.04, 0.13, 0.01, 0.22, 0.07, 0.16, 0.10, 0.19};  // the 22 cm strip (x 150-199) is nearest
+  for (int k = 0; k < 8; ++k) s.boxes.push_back({cv::Rect(k * 50, 0, 50, 300), heights[k], colors[k]});
+  cv::Mat instance;
+  const core::RgbdFrame f = s.render(&instance);
+  PileAnalysisOptions o;
+  o.support.min_inlier_fraction = 0.5;
+  const PileAnalysis a = analyze_rgbd_pile(f, std::nullopt, o);
+  EXPECT_EQ(a.support_source, SupportSource::kNone);
+  ASSERT_TRUE(a.top.has_value()) << a.no_top_message;
+  EXPECT_GT(top_on(a, instance, 4), 0.95);
+  EXPECT_NEAR(a.top_region()->mean_depth_m, s.distance_m - 0.22, 1e-3);  // pitch 0: depth = distance - height
+  EXPECT_GT(a.largest_region_fraction, 0.1);  // the strips are foreground: the loop would not call this cleared
+  // [Diss]'s border rule: every strip touches the border, so none of them is foreground.
+  const PileAnalysis diss = analyze_rgbd_pile(f, std::nullopt, PileAnalysisOptions::diss());
+  EXPECT_LT(diss.largest_region_fraction, 0.005);
+}
+
 TEST(SupportForeground, OptionsAreValidatedAndDissDiffersOnlyWhereItSays) {
   PileAnalysisOptions o;
   o.support.min_above_fraction = 0;

@@ -42,12 +42,13 @@ struct SupportForegroundOptions {
   /// min_clearance_px: the strips of blended colour along a garment's edge are 1–2 px wide at the segmentation's
   /// 320 px, so their width in image pixels grows with the image (7 px at 1280x1024), while a gripper's does not.
   double min_clearance_m = 0.015;
-  // The fit, when no pose is given (the values of unfolding::TablePlaneOptions):
+  // The fit, when no pose is given (unfolding::TablePlaneOptions's values; hypotheses scored on ~3000 of the points):
   double inlier_m = 0.01;             ///< RANSAC inlier distance [m]
   int iterations = 300;               ///< RANSAC hypotheses
   int stride_px = 4;                  ///< fit on every stride-th pixel in x and y (of a 640-wide image; scaled)
   std::uint64_t seed = 1;             ///< seeds the RANSAC draws
-  /// No plane is accepted with fewer inliers (fraction of the sampled depth pixels); then every segment is foreground.
+  /// No plane is accepted with fewer inliers (fraction of the sampled depth pixels); then every segment with depth is
+  /// foreground (no table in view: the pile fills it), ranked by minus its mean depth.
   double min_inlier_fraction = 0.2;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
@@ -155,8 +156,8 @@ PileAnalysis analyze_stereo_pile(const cv::Mat& left, const cv::Mat& right, cons
 
 /// RGB-D path (an option beside [Diss]): heights straight from depth. `T_world_camera` turns depth into height above
 /// the table; without it the support plane is fitted to the depth (options.support), and without a plane (none
-/// found, or support.enabled false) regions are ranked by minus their mean depth. Throws clothsense::Error on bad
-/// input.
+/// found, or support.enabled false) regions are ranked by minus their mean depth (none found: every segment with
+/// depth is foreground). Throws clothsense::Error on bad input.
 PileAnalysis analyze_rgbd_pile(const core::RgbdFrame& frame, const std::optional<Eigen::Isometry3d>& T_world_camera,
                                const PileAnalysisOptions& options = {});
 
