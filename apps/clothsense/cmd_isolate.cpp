@@ -2,7 +2,6 @@
 // RGB-D frame, as JSON on stdout; optionally the [Diss Fig. 3.20] overlay picture.
 
 #include <cstdio>
-#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -24,8 +23,6 @@ namespace {
 
 using nlohmann::json;
 
-using Overrides = std::vector<std::function<void(isolation::PileAnalysisOptions&)>>;
-
 struct IsolateArgs {
   std::string left, right, calib;
   std::string frame_dir, pose;
@@ -34,29 +31,9 @@ struct IsolateArgs {
   int index = 0;
   std::string overlay;
   std::string preset = "default";
-  Overrides overrides;  // the options given on the command line, applied over the preset
-  int min_disparity = -1, num_disparities = -1;  // -1 = the calibration's
+  OptionEdits<isolation::PileAnalysisOptions> edits;  // the options given on the command line, over the preset
+  int min_disparity = -1, num_disparities = -1;       // -1 = the calibration's
 };
-
-/// An option that, when given, sets a field of the analysis options over the preset's value.
-template <class T, class Set>
-CLI::Option* add_override(CLI::App* sub, IsolateArgs& a, const std::string& flag, const std::string& help, Set set) {
-  auto value = std::make_shared<T>();
-  CLI::Option* opt = sub->add_option(flag, *value, help);
-  a.overrides.push_back([opt, value, set](isolation::PileAnalysisOptions& o) {
-    if (opt->count() > 0) set(o, *value);
-  });
-  return opt;
-}
-
-/// A flag that, when given, sets a field over the preset's value.
-template <class Set>
-void add_override_flag(CLI::App* sub, IsolateArgs& a, const std::string& flag, const std::string& help, Set set) {
-  CLI::Option* opt = sub->add_flag(flag, help);
-  a.overrides.push_back([opt, set](isolation::PileAnalysisOptions& o) {
-    if (opt->count() > 0) set(o);
-  });
-}
 
 /// T_world_camera from a JSON file with that field (16 numbers row-major or 4 rows of 4): a stereo calibration, a
 /// simulated dataset's labels.json, or {"T_world_camera": [...]}.
@@ -100,78 +77,97 @@ core::RgbdFrame read_color_depth(const IsolateArgs& a) {
 
 void add_analysis_options(CLI::App* sub, IsolateArgs& a) {
   using O = isolation::PileAnalysisOptions;
-  sub->add_option("--preset", a.preset,
-                  "default = the best method measured (clearance guard 3 px, texture threshold 4, RGB-D foreground "
-                  "above the support plane); diss = [Diss §3.2] exactly. Options below override it")
-      ->check(CLI::IsMember({"default", "diss"}));
-  add_override<double>(sub, a, "--k", "segmentation scale k at 320x240, scaled with the pixel count [500]",
-                       [](O& o, double v) { o.segmentation.k_reference = v; })
+  add_preset_option(sub, a.preset,
+                    "the best measured: clearance guard 3 px, texture threshold 4, RGB-D foreground above the support "
+                    "plane");
+  a.edits
+      .value<double>(
+          sub, "--k", [](O& o, double v) { o.segmentation.k_reference = v; },
+          "segmentation scale k at 320x240, scaled with the pixel count [500]")
       ->check(in_range(0, 1000000.0, true));
-  add_override<int>(sub, a, "--segmentation-width",
-                    "shrink wider images to this width before segmenting; 0 = never [320, Diss's resolution]",
-                    [](O& o, int v) { o.segmentation.max_processing_width = v; })
+  a.edits
+      .value<int>(
+          sub, "--segmentation-width", [](O& o, int v) { o.segmentation.max_processing_width = v; },
+          "shrink wider images to this width before segmenting; 0 = never [320, Diss's resolution]")
       ->check(in_range(0, 16384));
-  add_override<double>(sub, a, "--min-region",
-                       "smallest ranked region, fraction of the image, border rule [Diss and default: 0.0004]",
-                       [](O& o, double v) { o.min_region_fraction = v; })
+  a.edits
+      .value<double>(
+          sub, "--min-region", [](O& o, double v) { o.min_region_fraction = v; },
+          "smallest ranked region, fraction of the image, border rule [Diss and default: 0.0004]")
       ->check(CLI::Range(0.0, 1.0));
-  add_override<double>(sub, a, "--min-clearance",
-                       "leave out regions thinner than this (innermost pixel to boundary) [px; default 3, diss 0 = off]",
-                       [](O& o, double v) { o.min_clearance_px = v; })
+  a.edits
+      .value<double>(
+          sub, "--min-clearance", [](O& o, double v) { o.min_clearance_px = v; },
+          "leave out regions thinner than this (innermost pixel to boundary) [px; default 3, diss 0 = off]")
       ->check(in_range(0, 1000));
-  add_override<std::string>(sub, a, "--foreground",
-                            "RGB-D foreground: plane = segments above the support plane (default), border = segments "
-                            "not touching the image border (diss)",
-                            [](O& o, const std::string& v) { o.support.enabled = v == "plane"; })
+  a.edits
+      .value<std::string>(
+          sub, "--foreground", [](O& o, const std::string& v) { o.support.enabled = v == "plane"; },
+          "RGB-D foreground: plane = segments above the support plane (default), border = segments "
+          "not touching the image border (diss)")
       ->check(CLI::IsMember({"plane", "border"}));
-  add_override<double>(sub, a, "--min-height",
-                       "plane foreground: a pixel this far above the support plane is on the pile [m, default 0.003]",
-                       [](O& o, double v) { o.support.min_height_m = v; })
+  a.edits
+      .value<double>(
+          sub, "--min-height", [](O& o, double v) { o.support.min_height_m = v; },
+          "plane foreground: a pixel this far above the support plane is on the pile [m, default 0.003]")
       ->check(CLI::Range(0.0, 0.999));
-  add_override<double>(sub, a, "--plane-min-region",
-                       "plane foreground: smallest ranked region, fraction of the image [default 0.002]",
-                       [](O& o, double v) { o.support.min_region_fraction = v; })
+  a.edits
+      .value<double>(
+          sub, "--plane-min-region", [](O& o, double v) { o.support.min_region_fraction = v; },
+          "plane foreground: smallest ranked region, fraction of the image [default 0.002]")
       ->check(CLI::Range(0.0, 0.999));
-  add_override<double>(sub, a, "--plane-min-clearance",
-                       "plane foreground: ranked regions hold a disc of this radius around the grasp [m, default 0.015]",
-                       [](O& o, double v) { o.support.min_clearance_m = v; })
+  a.edits
+      .value<double>(
+          sub, "--plane-min-clearance", [](O& o, double v) { o.support.min_clearance_m = v; },
+          "plane foreground: ranked regions hold a disc of this radius around the grasp [m, default 0.015]")
       ->check(CLI::Range(0.0, 0.999));
 }
 
 void add_stereo_options(CLI::App* sub, IsolateArgs& a) {
   using O = isolation::PileAnalysisOptions;
-  add_override<int>(sub, a, "--block-size", "SAD window side, odd [Diss: 11]", [](O& o, int v) { o.stereo.block_size = v; })
+  a.edits
+      .value<int>(
+          sub, "--block-size", [](O& o, int v) { o.stereo.block_size = v; }, "SAD window side, odd [Diss: 11]")
       ->check(in_range(1, 255));
   sub->add_option("--min-disparity", a.min_disparity, "smallest disparity searched [px] (default: calibration's)")
       ->check(CLI::Range(0, stereo::kMaxDisparityPx - 1));
   sub->add_option("--num-disparities", a.num_disparities, "disparities searched [px] (default: calibration's)")
       ->check(CLI::Range(1, stereo::kMaxDisparityPx));
-  add_override<int>(sub, a, "--lr-max-diff", "left-right check tolerance [px, default 1]",
-                    [](O& o, int v) { o.stereo.left_right_max_diff = v; })
+  a.edits
+      .value<int>(
+          sub, "--lr-max-diff", [](O& o, int v) { o.stereo.left_right_max_diff = v; },
+          "left-right check tolerance [px, default 1]")
       ->check(in_range(0, 8192));
-  add_override<double>(sub, a, "--min-texture",
-                       "drop disparities of windows whose mean |dI/dx| is below this [grey levels; default 4, diss 0 = off]",
-                       [](O& o, double v) { o.stereo.min_texture = v; })
+  a.edits
+      .value<double>(
+          sub, "--min-texture", [](O& o, double v) { o.stereo.min_texture = v; },
+          "drop disparities of windows whose mean |dI/dx| is below this [grey levels; default 4, diss 0 = off]")
       ->check(in_range(0, 1000000.0));
-  add_override<std::string>(sub, a, "--stereo-engine",
-                            "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the "
-                            "same SAD on x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [sad]",
-                            [](O& o, const std::string& v) { o.stereo.engine = *stereo::parse_engine(v); })
+  a.edits
+      .value<std::string>(
+          sub, "--stereo-engine", [](O& o, const std::string& v) { o.stereo.engine = *stereo::parse_engine(v); },
+          "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the "
+          "same SAD on x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [sad]")
       ->check(CLI::IsMember({"sad", "bm", "sgbm"}));
-  add_override<int>(sub, a, "--uniqueness",
-                    "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, 0 = off]",
-                    [](O& o, int v) { o.stereo.uniqueness_ratio = v; })
+  a.edits
+      .value<int>(
+          sub, "--uniqueness", [](O& o, int v) { o.stereo.uniqueness_ratio = v; },
+          "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, 0 = off]")
       ->check(in_range(0, 100));
-  add_override<int>(sub, a, "--speckle-window",
-                    "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, 0 = off]",
-                    [](O& o, int v) { o.stereo.speckle_window_px = v; })
+  a.edits
+      .value<int>(
+          sub, "--speckle-window", [](O& o, int v) { o.stereo.speckle_window_px = v; },
+          "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, 0 = off]")
       ->check(in_range(0, 1000000));
-  add_override_flag(sub, a, "--no-gain-matching", "do not scale the right image's gain to the left's",
-                    [](O& o) { o.stereo.match_gain = false; });
-  add_override_flag(sub, a, "--no-lr-check", "keep disparities the left-right check would remove",
-                    [](O& o) { o.stereo.left_right_check = false; });
-  add_override_flag(sub, a, "--euclidean", "exact Euclidean distance for the grasp point instead of chamfer",
-                    [](O& o) { o.grasp_distance = isolation::BoundaryDistance::kEuclidean; });
+  a.edits.flag(
+      sub, "--no-gain-matching", [](O& o) { o.stereo.match_gain = false; },
+      "do not scale the right image's gain to the left's");
+  a.edits.flag(
+      sub, "--no-lr-check", [](O& o) { o.stereo.left_right_check = false; },
+      "keep disparities the left-right check would remove");
+  a.edits.flag(
+      sub, "--euclidean", [](O& o) { o.grasp_distance = isolation::BoundaryDistance::kEuclidean; },
+      "exact Euclidean distance for the grasp point instead of chamfer");
 }
 
 /// The analysis of whichever input the flags name.
@@ -187,7 +183,8 @@ isolation::PileAnalysis analyse_input(const IsolateArgs& a, const isolation::Pil
   if (stereo_in && (a.left.empty() || a.right.empty() || a.calib.empty()))
     throw Error("isolate", "--left, --right and --stereo-calib go together");
   if (pair_in && (a.color.empty() || a.depth.empty())) throw Error("isolate", "--color and --depth go together");
-  if (!a.pose.empty() && stereo_in) throw Error("isolate", "--pose is for RGB-D input; the stereo pose is in the calibration");
+  if (!a.pose.empty() && stereo_in)
+    throw Error("isolate", "--pose is for RGB-D input; the stereo pose is in the calibration");
   if (!pair_in && (!a.registration.empty() || !a.camera.empty()))
     throw Error("isolate", "--registration and --camera are for --color/--depth");
   if (stereo_in) {
@@ -238,14 +235,14 @@ Command register_isolate(CLI::App& app) {
   sub->add_option("--pose", args->pose,
                   "JSON with \"T_world_camera\" (16 numbers, row-major) for RGB-D input: heights above the table "
                   "and world grasp point [default: the support plane is fitted to the depth]");
-  sub->add_option("--overlay", args->overlay, "write the overlay PNG (segment boundaries, top region, red grasp point)");
+  sub->add_option("--overlay", args->overlay,
+                  "write the overlay PNG (segment boundaries, top region, red grasp point)");
   add_analysis_options(sub, *args);
   add_stereo_options(sub, *args);
 
   auto run = [args]() -> int {
-    isolation::PileAnalysisOptions options =
-        args->preset == "diss" ? isolation::PileAnalysisOptions::diss() : isolation::PileAnalysisOptions{};
-    for (const auto& apply : args->overrides) apply(options);
+    const isolation::PileAnalysisOptions options = args->edits.apply(
+        args->preset == "diss" ? isolation::PileAnalysisOptions::diss() : isolation::PileAnalysisOptions{});
     if (auto bad = options.validate()) throw Error("isolate options", *bad);
     cv::Mat image;
     const isolation::PileAnalysis a = analyse_input(*args, options, image);

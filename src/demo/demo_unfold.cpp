@@ -71,6 +71,7 @@ UnfoldOutcome unfold_cloth(const simulation::Garment& cloth, double flat_coverag
   simulation::SimRobotOptions ro;
   ro.settle.max_time_s = std::min(3.0, o.settle_max_time_s);
   ro.grasp_radius_m = 0.6 * spacing + 0.005;
+  ro.pinch_depth_m = 0.5 * thickness_m;  // the top layer, as the unfolding experiment's gripper
   simulation::SimRobot robot(world, ro);
 
   const unfolding::HeightImage img0 = observe_table(world, cams, rng, &out.before);
