@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <cmath>
 
 #include "clothsense/core/error.hpp"
@@ -100,6 +102,35 @@ TEST(ClothWorld, GripperClosedFiveCentimetresAboveClothGraspsNothing_Seed4) {
   EXPECT_NEAR(lifted, top + 0.3, 0.03);
   w.release(*id);
   EXPECT_FALSE(w.grasp_active(*id));
+}
+
+// Two cloths laid one 8 mm above the other (no simulation: the positions are the placements): a gripper sphere of
+// 11 mm at the top cloth reaches both; with a pinch depth of 4 mm it holds the top cloth's particles only.
+TEST(ClothWorld, APinchingGripperHoldsTheTopLayerOnly_Seed6) {
+  auto stacked = [] {
+    cs::ClothWorld w;
+    w.add_garment(coarse(Category::kCloth, 6));
+    Eigen::Isometry3d up = Eigen::Isometry3d::Identity();
+    up.translation() = Eigen::Vector3d(0, 0, 0.008);
+    w.add_garment(coarse(Category::kCloth, 6), up);
+    return w;
+  };
+  cs::ClothWorld w = stacked();
+  const auto top_cloth = w.garment_positions(1);
+  const Eigen::Vector3d at = top_cloth[top_cloth.size() / 2].cast<double>();
+  auto garments_held = [](const cs::ClothWorld& world, cs::GraspId id) {
+    std::set<int> g;
+    for (const auto& [garment, particle] : world.grasped_particles(id)) g.insert(garment);
+    return g;
+  };
+  const auto sphere = w.grasp(at, 0.011);
+  ASSERT_TRUE(sphere.has_value());
+  EXPECT_EQ(garments_held(w, *sphere), (std::set<int>{0, 1}));
+  cs::ClothWorld v = stacked();
+  const auto pinch = v.grasp(at, 0.011, 0.004);
+  ASSERT_TRUE(pinch.has_value());
+  EXPECT_EQ(garments_held(v, *pinch), (std::set<int>{1}));
+  EXPECT_THROW(v.grasp(at, 0.011, -1.0), clothsense::Error);
 }
 
 TEST(ClothWorld, SameCallsGiveIdenticalPositions_Seed5) {
