@@ -50,8 +50,8 @@ const char* to_string(Planner planner);
 
 /// Every threshold of the planner. [Diss]'s values are the defaults where it gives one.
 struct UnfoldOptions {
-  /// The planner: the flap planner, the best measured (docs/results.md, unfolding: 58 of 60 episodes reach 95 % flat
-  /// against [Diss]'s 52); diss() sets [Diss]'s.
+  /// The planner: the flap planner, the best measured (docs/results.md, unfolding; seed 2, which its design never
+  /// saw: 58 of 60 episodes reach 95 % flat in a median 6 pulls, [Diss]'s 48 in 7); diss() sets [Diss]'s.
   Planner planner = Planner::kFlap;
   // --- step one, [Diss §4.3.1, Eq. 4.1]
   double peak_fraction = 0.9;  ///< P_R: E >= peak_fraction · max E [Diss Eq. 4.1]
