@@ -130,7 +130,9 @@ def unfolding_rows(r):
 
 def pose_rows(r):
     t = r.get("table_5_1", {})
-    diss, ours, flow = t.get("S+D+C+B [Diss]", {}), t.get("S+D+C+B", {}), t.get("S+D+C+B flow", {})
+    diss, ours = t.get("S+D+C+B [Diss]", {}), t.get("S+D+C+B", {})
+    default_run = get(r, "presets", "default") or "S+D+C+B flow rigid"  # `clothsense track`'s defaults
+    best = t.get(default_run, {})
     if not ours:
         return []
 
@@ -143,16 +145,17 @@ def pose_rows(r):
     g = get(r, "regrasp")
     reg = lambda run: num(get(g, run, "textured", "mse_all_px2"))
     articles = ours.get("articles", "?")
+    tag = " (flow + rigid, the defaults)"
     return [(f"pose (Table 5.1: {articles} shirts)", "S+D+C+B, MSE all vertices [px²]",
              f"{get(r, 'diss', 'S+D+C+B', 'mse_all_px2')}", mse(diss),
-             f"{mse(ours)}; {mse(flow)} with optical flow"),
-            ("pose", "S+D+C+B, per-vertex 3-D RMSE [mm]", "—", rmse(diss), f"{rmse(ours)}; {rmse(flow)} with flow"),
+             f"{mse(best)}{tag}; {mse(ours)} matched features"),
+            ("pose", "S+D+C+B, per-vertex 3-D RMSE [mm]", "—", rmse(diss), f"{rmse(best)}{tag}; {rmse(ours)} matched features"),
             ("pose", "S+D+C+B, MSE to the true surface [px²]", "—", num(diss.get("mse_surface_px2"), d=1),
-             num(ours.get("mse_surface_px2"), d=1)),
+             num(best.get("mse_surface_px2"), d=1) + tag),
             ("pose", "viewed vertices", f"{get(r, 'diss', 'S+D+C+B', 'viewed_pct')} %",
-             f"{diss.get('viewed_pct', 0):.1f} %", f"{ours.get('viewed_pct', 0):.1f} %"),
+             f"{diss.get('viewed_pct', 0):.1f} %", f"{best.get('viewed_pct', 0):.1f} %"),
             ("pose", "release and regrasp, MSE all, textured [px²]", "—", reg("S+D+C+B [Diss]"),
-             f"{reg('S+D+C+B')}; {reg('S+D+C+B flow rigid')} with flow + rigid prediction")]
+             f"{reg(default_run)}{tag}; {reg('S+D+C+B')} matched features")]
 
 
 def main():
