@@ -110,7 +110,7 @@ IsolationOutcome isolate_pile(const DemoOptions& o, const core::ProgressFn& prog
   OverheadStereo sensor(world, cams, core::derive_seed(pile_seed, 2));
   PileWatcher watcher(world, cams, out, progress, core::derive_seed(pile_seed, 3));
 
-  isolation::ExtractionOptions ex;                                          // [Diss]'s thresholds
+  isolation::ExtractionOptions ex;                                          // the defaults (the best measured)
   ex.aside_point_m = Eigen::Vector3d(world.table().x_max + 0.4, 0.0, 0.5);  // over the floor, out of view
   ex.lift_height_m = 0.5;
   ex.max_items = o.garments + 2;
