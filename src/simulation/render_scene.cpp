@@ -48,7 +48,7 @@ std::vector<Eigen::Vector3f> vertex_normals(const core::Mesh& m) {
   return n;
 }
 
-/// Where one bilinear texture read takes its four texels and with what weights; texel_quad finds them,
+/// Where one bilinear texture read takes its four texels and with what weights; texel_quads4 finds them,
 /// blend_texels reads and mixes them. Textured lanes of a packet find all their quads first and then blend,
 /// so the texel reads of different lanes (cache misses on large textures) are in flight together.
 struct TexelQuad {
@@ -71,23 +71,60 @@ struct TextureView {
       : data(tex.data), end(tex.dataend), step(tex.step[0]), rows(tex.rows), cols(tex.cols) {}
 };
 
-TexelQuad texel_quad(const TextureView& tex, float u, float v) {
-  // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
-  const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
-  const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
-  // x, y ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0 (same x0, y0).
-  const int x0 = std::clamp(static_cast<int>(x), 0, tex.cols - 1);
-  const int y0 = std::clamp(static_cast<int>(y), 0, tex.rows - 1);
-  const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
-  TexelQuad q;
-  q.r0 = tex.data + tex.step * y0;
-  q.r1 = tex.data + tex.step * y1;
-  q.b0 = 3 * x0;
-  q.b1 = 3 * x1;
-  q.ax = std::clamp(x - x0, 0.0f, 1.0f);
-  q.ay = std::clamp(y - y0, 0.0f, 1.0f);
-  q.wide = q.r1 + q.b1 + 4 <= tex.end;
-  return q;
+/// std::clamp(v, lo, hi) of four floats, decided as std::clamp decides: v < lo ? lo : (hi < v ? hi : v).
+inline __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
+  const __m128 below = _mm_cmplt_ps(v, lo), above = _mm_cmplt_ps(hi, v);
+  const __m128 upper = _mm_or_ps(_mm_and_ps(above, hi), _mm_andnot_ps(above, v));
+  return _mm_or_ps(_mm_and_ps(below, lo), _mm_andnot_ps(below, upper));
+}
+
+/// m ? a : b of four ints.
+inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
+  return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
+}
+
+/// The texel quads of four lanes at once (SSE2): lane k reads tex[k] at (u[k], v[k]); lanes without a texture
+/// (nullptr) are skipped. Texel centres lie at ((i + ½) / W, (j + ½) / H), v runs down the image (core::Mesh):
+///   x = clamp(u, 0, 1) · W − ½,  x0 = clamp(trunc(x), 0, W − 1),  x1 = min(x0 + 1, W − 1),  ax = clamp(x − x0, 0, 1)
+/// and the same in y (x ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0).
+void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
+  alignas(16) float cols_f[4], rows_f[4];
+  alignas(16) int cols_max[4], rows_max[4];
+  for (int k = 0; k < 4; ++k) {
+    const int cols = tex[k] ? tex[k]->cols : 1, rows = tex[k] ? tex[k]->rows : 1;
+    cols_f[k] = static_cast<float>(cols), rows_f[k] = static_cast<float>(rows);
+    cols_max[k] = cols - 1, rows_max[k] = rows - 1;
+  }
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
+  const __m128 x = _mm_sub_ps(_mm_mul_ps(clamp_ps(_mm_loadu_ps(u), zero, one), _mm_load_ps(cols_f)), half);
+  const __m128 y = _mm_sub_ps(_mm_mul_ps(clamp_ps(_mm_loadu_ps(v), zero, one), _mm_load_ps(rows_f)), half);
+  const __m128i zero_i = _mm_setzero_si128(), one_i = _mm_set1_epi32(1);
+  const __m128i x_max = _mm_load_si128(reinterpret_cast<const __m128i*>(cols_max));
+  const __m128i y_max = _mm_load_si128(reinterpret_cast<const __m128i*>(rows_max));
+  auto clamp_epi32 = [&](__m128i i, __m128i hi) {  // std::clamp(i, 0, hi)
+    return select_epi32(_mm_cmplt_epi32(i, zero_i), zero_i, select_epi32(_mm_cmplt_epi32(hi, i), hi, i));
+  };
+  auto min_epi32 = [](__m128i a, __m128i b) { return select_epi32(_mm_cmplt_epi32(b, a), b, a); };  // std::min
+  const __m128i x0 = clamp_epi32(_mm_cvttps_epi32(x), x_max), y0 = clamp_epi32(_mm_cvttps_epi32(y), y_max);
+  const __m128i x1 = min_epi32(_mm_add_epi32(x0, one_i), x_max), y1 = min_epi32(_mm_add_epi32(y0, one_i), y_max);
+  alignas(16) int ix0[4], iy0[4], ix1[4], iy1[4];
+  alignas(16) float ax[4], ay[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix0), x0);
+  _mm_store_si128(reinterpret_cast<__m128i*>(iy0), y0);
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix1), x1);
+  _mm_store_si128(reinterpret_cast<__m128i*>(iy1), y1);
+  _mm_store_ps(ax, clamp_ps(_mm_sub_ps(x, _mm_cvtepi32_ps(x0)), zero, one));
+  _mm_store_ps(ay, clamp_ps(_mm_sub_ps(y, _mm_cvtepi32_ps(y0)), zero, one));
+  for (int k = 0; k < 4; ++k) {
+    if (!tex[k]) continue;
+    q[k].r0 = tex[k]->data + tex[k]->step * iy0[k];
+    q[k].r1 = tex[k]->data + tex[k]->step * iy1[k];
+    q[k].b0 = 3 * ix0[k];
+    q[k].b1 = 3 * ix1[k];
+    q[k].ax = ax[k];
+    q[k].ay = ay[k];
+    q[k].wide = q[k].r1 + q[k].b1 + 4 <= tex[k]->end;
+  }
 }
 
 /// The texel at p as floats (B, G, R, ·); `wide`: one 4-byte read whose 4th byte is ignored.
@@ -513,14 +550,15 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
   return w0 * n[face[0]] + w1 * n[face[1]] + w2 * n[face[2]];
 }
 
-/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns
-/// false with its texels in `quad` (the albedo is blend_texels(quad)); every other hit returns true and sets `albedo`.
-bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, TexelQuad& quad) {
+/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
+/// texture level it reads with its texture coordinates in `uv` (the albedo is blend_texels(texel_quad(level, uv)));
+/// every other hit returns nullptr and sets `albedo`.
+const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
     const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
     albedo = cv::Vec3f(c[0], c[1], c[2]);
-    return true;
+    return nullptr;
   }
   const RenderObject& o = f.scene.objects[hit.object];
   const core::Mesh& m = o.mesh;
@@ -529,18 +567,17 @@ bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, T
               w2 = static_cast<float>(hit.v);
   const ObjectShading& sh = f.shading[hit.object];
   if (sh.textured) {
-    const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    quad = texel_quad(hit.t >= sh.half_from_depth ? sh.half_view : sh.full_view, uv.x(), uv.y());
-    return false;
+    uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
+    return hit.t >= sh.half_from_depth ? &sh.half_view : &sh.full_view;
   }
   if (f.shading[hit.object].vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
     for (int c = 0; c < 3; ++c)
       albedo[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
-    return true;
+    return nullptr;
   }
   albedo = cv::Vec3f(o.color[0], o.color[1], o.color[2]);
-  return true;
+  return nullptr;
 }
 
 /// Primary rays are cast as coherent packets of 16 over 4 × 4 pixel tiles. The tiling is fixed by the image
@@ -616,14 +653,15 @@ void cast_tile(const FrameSetup& f, Tile& t) {
       if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
 }
 
-/// Writes one pixel's images: the ones the frame asks for, with what a tile needs of the frame once per tile.
+/// What a tile needs of the frame to write its images, once per frame: the images asked for, the light, the
+/// mask id of every object.
 struct PixelWriter {
   const FrameSetup& f;
   RenderOutput& out;
   bool color, depth, mask, hits, normal, view;
   Eigen::Matrix3f Rt;  ///< world to camera rotation
   float ambient, diffuse;
-  int n_objects;
+  std::vector<std::uint8_t> mask_ids;  ///< mask_ids[k + 1]: instance id of object k (objects, then capsules)
 
   PixelWriter(const FrameSetup& frame, RenderOutput& output)
       : f(frame),
@@ -636,46 +674,21 @@ struct PixelWriter {
         view((frame.outputs & kRenderViewCos) != 0),
         Rt(frame.R.transpose().cast<float>()),
         ambient(static_cast<float>(frame.scene.light.ambient)),
-        diffuse(static_cast<float>(frame.scene.light.diffuse)),
-        n_objects(static_cast<int>(frame.scene.objects.size())) {}
-
-  void miss(int x, int y) const {
-    if (color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-    if (depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
-    if (mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-    if (hits) {
-      out.object.ptr<int>(y)[x] = -1;
-      out.triangle.ptr<int>(y)[x] = -1;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-    }
-    if (normal) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
-    if (view) out.view_cos.ptr<float>(y)[x] = 0.0f;
+        diffuse(static_cast<float>(frame.scene.light.diffuse)) {
+    mask_ids.push_back(kMaskNone);
+    for (const RenderObject& o : frame.scene.objects) mask_ids.push_back(o.instance_id);
+    for (const Capsule& c : frame.scene.capsules) mask_ids.push_back(c.instance_id);
   }
+};
 
-  /// `n`: the hit's unit normal facing the camera (read only for colour and normals), `view_cos` its cos θ with the
-  /// viewing ray; colour = albedo · (ambient + diffuse · max(0, n·l)).
-  void hit(const RayHit& h, const Eigen::Vector3f& n, float view_cos, const cv::Vec3f& albedo, int x, int y) const {
-    if (color) {
-      const float shade = ambient + diffuse * std::max(0.0f, n.dot(f.to_light));
-      cv::Vec3b col;
-      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[c] * shade);
-      out.color.ptr<cv::Vec3b>(y)[x] = col;
-    }
-    if (normal) {
-      const Eigen::Vector3f n_cam = Rt * n;
-      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
-    }
-    if (view) out.view_cos.ptr<float>(y)[x] = view_cos;
-    if (depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(h.t);
-    if (mask)
-      out.mask.ptr<std::uint8_t>(y)[x] =
-          h.object < n_objects ? f.scene.objects[h.object].instance_id : f.scene.capsules[h.object - n_objects].instance_id;
-    if (hits) {
-      out.object.ptr<int>(y)[x] = h.object;
-      out.triangle.ptr<int>(y)[x] = h.triangle;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
-    }
-  }
+/// A tile's surfaces, one array per component so that four lanes share an SSE register: normals (unit after
+/// normalise_lanes), albedos (B, G, R) and the texture reads of textured lanes.
+struct TileSurface {
+  alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
+  alignas(16) float albedo[3][kLanes];
+  alignas(16) float u[kLanes], v[kLanes];  ///< texture coordinates of the textured lanes
+  const TextureView* texture[kLanes];      ///< the texture level a lane reads; nullptr: not textured
+  alignas(16) float n_dot_d[kLanes], view_cos[kLanes];
 };
 
 /// Makes the packet's normals (one array per component) unit, four lanes at a time; a normal of zero (or NaN)
@@ -714,43 +727,102 @@ void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const flo
   }
 }
 
+/// Normals and albedos of the lanes (lanes that miss: +z and black). Textured lanes read their texels in stages, four
+/// lanes at a time: all texel quads first, then the blends, so that the texel reads of different lanes (cache misses
+/// on large textures) are in flight together.
+void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
+  const bool need_normal = write.color || write.normal || write.view;
+  for (int i = 0; i < kLanes; ++i) {
+    const RayHit& h = t.hit[i];
+    const Eigen::Vector3f n =
+        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
+    s.nx[i] = n.x(), s.ny[i] = n.y(), s.nz[i] = n.z();
+    cv::Vec3f albedo(0, 0, 0);
+    Eigen::Vector2f uv(0, 0);
+    s.texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo, uv) : nullptr;
+    s.u[i] = uv.x(), s.v[i] = uv.y();
+    for (int c = 0; c < 3; ++c) s.albedo[c][i] = albedo[c];
+  }
+  if (!write.color) return;
+  TexelQuad quad[kLanes];
+  for (int i = 0; i < kLanes; i += 4)
+    if (s.texture[i] || s.texture[i + 1] || s.texture[i + 2] || s.texture[i + 3])
+      texel_quads4(s.texture + i, s.u + i, s.v + i, quad + i);
+  for (int i = 0; i < kLanes; ++i) {
+    if (!s.texture[i]) continue;
+    const cv::Vec3f a = blend_texels(quad[i]);
+    for (int c = 0; c < 3; ++c) s.albedo[c][i] = a[c];
+  }
+}
+
+/// Turns the lanes' unit normals to face the camera (n · d > 0: n = −n; an exact sign flip) and shades them:
+/// colour = saturate(albedo · (ambient + diffuse · max(0, n · l))), four lanes at a time (SSE2) with the float
+/// operations of the scalar formula in its order (Eigen's Vector3f dot: n_x l_x + (n_y l_y + n_z l_z)), rounded
+/// and saturated as cv::saturate_cast does. `bgr[c][i]`: channel c of lane i.
+void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
+  const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
+  const __m128 lx = _mm_set1_ps(w.f.to_light.x()), ly = _mm_set1_ps(w.f.to_light.y()),
+               lz = _mm_set1_ps(w.f.to_light.z());
+  const __m128 ambient = _mm_set1_ps(w.ambient), diffuse = _mm_set1_ps(w.diffuse);
+  for (int i = 0; i < kLanes; i += 4) {
+    const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(s.n_dot_d + i), zero), sign);
+    const __m128 nx = _mm_xor_ps(_mm_load_ps(s.nx + i), flip), ny = _mm_xor_ps(_mm_load_ps(s.ny + i), flip),
+                 nz = _mm_xor_ps(_mm_load_ps(s.nz + i), flip);
+    _mm_store_ps(s.nx + i, nx), _mm_store_ps(s.ny + i, ny), _mm_store_ps(s.nz + i, nz);
+    if (!w.color) continue;
+    const __m128 dot = _mm_add_ps(_mm_mul_ps(nx, lx), _mm_add_ps(_mm_mul_ps(ny, ly), _mm_mul_ps(nz, lz)));
+    const __m128 shade = _mm_add_ps(ambient, _mm_mul_ps(diffuse, _mm_max_ps(dot, zero)));
+    for (int c = 0; c < 3; ++c) {
+      const __m128i v = _mm_cvtps_epi32(_mm_mul_ps(_mm_load_ps(s.albedo[c] + i), shade));
+      const __m128i v16 = _mm_packs_epi32(v, v);
+      const int bytes = _mm_cvtsi128_si32(_mm_packus_epi16(v16, v16));
+      std::memcpy(bgr[c] + i, &bytes, sizeof bytes);
+    }
+  }
+}
+
+/// The tile's images, one image at a time over its lanes; lanes that miss get 0 (the sky's colour, no object).
+void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+  RenderOutput& out = w.out;
+  for (int i = 0; i < kLanes; ++i) {
+    if (!t.valid[i]) continue;
+    const int x = t.x(i), y = t.y(i);
+    const RayHit& h = t.hit[i];
+    const bool hit = h.object >= 0;
+    if (w.color)
+      out.color.ptr<cv::Vec3b>(y)[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : w.f.scene.sky_color;
+    if (w.depth) out.depth_m.ptr<float>(y)[x] = hit ? static_cast<float>(h.t) : 0.0f;
+    if (w.mask) out.mask.ptr<std::uint8_t>(y)[x] = w.mask_ids[h.object + 1];
+    if (w.view) out.view_cos.ptr<float>(y)[x] = hit ? s.view_cos[i] : 0.0f;
+    if (w.normal) {
+      const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
+                                        : Eigen::Vector3f::Zero();
+      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+    }
+    if (w.hits) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
+      out.object.ptr<int>(y)[x] = h.object;
+      out.triangle.ptr<int>(y)[x] = h.triangle;
+      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+    }
+  }
+}
+
 void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
   cast_tile(f, t);
-  // Surface normals and albedos in stages over all lanes: normals, texel quads, texel blends, unit normals.
-  const bool need_normal = write.color || write.normal || write.view;
-  alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
-  cv::Vec3f albedo[kLanes];
-  TexelQuad quad[kLanes];
-  bool textured[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    const RayHit& h = t.hit[i];
-    const Eigen::Vector3f n =
-        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
-    nx[i] = n.x(), ny[i] = n.y(), nz[i] = n.z();
-    textured[i] = false;
-    albedo[i] = cv::Vec3f(0, 0, 0);
-    if (h.object >= 0 && write.color) textured[i] = !surface_albedo(f, h, albedo[i], quad[i]);
+  TileSurface s;
+  tile_surfaces(f, write, t, s);
+  std::fill(s.n_dot_d, s.n_dot_d + kLanes, 0.0f);
+  std::fill(s.view_cos, s.view_cos + kLanes, 0.0f);
+  if (write.color || write.normal || write.view) {
+    normalise_lanes(s.nx, s.ny, s.nz);
+    view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
   }
-  for (int i = 0; i < kLanes; ++i)
-    if (textured[i]) albedo[i] = blend_texels(quad[i]);
-  alignas(16) float n_dot_d[kLanes] = {}, view_cos[kLanes] = {};
-  if (need_normal) {
-    normalise_lanes(nx, ny, nz);
-    view_angle_lanes(t, nx, ny, nz, n_dot_d, view_cos);
-  }
-  for (int i = 0; i < kLanes; ++i) {
-    if (!t.valid[i]) continue;
-    if (t.hit[i].object < 0) {
-      write.miss(t.x(i), t.y(i));
-      continue;
-    }
-    Eigen::Vector3f n(nx[i], ny[i], nz[i]);
-    if (n_dot_d[i] > 0) n = -n;  // two-sided: the normal faces the camera
-    write.hit(t.hit[i], n, view_cos[i], albedo[i], t.x(i), t.y(i));
-  }
+  std::uint8_t bgr[3][kLanes];
+  shade_lanes(write, s, bgr);
+  write_tile(write, t, s, bgr);
 }
 
 /// Runs `band(i)` for every i in [0, n), in contiguous ranges per thread (threads never share cache lines).
