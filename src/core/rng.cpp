@@ -72,6 +72,24 @@ NoiseRng::NoiseRng(std::uint64_t seed) : zig_x_(ziggurat().x), zig_f_(ziggurat()
   for (auto& w : s_) w = splitmix64(state);
 }
 
+void NoiseRng::normals(double* out, std::size_t n) {
+  std::uint64_t s[4] = {s_[0], s_[1], s_[2], s_[3]};
+  auto store = [&](std::uint64_t* to, const std::uint64_t* from) {  // element by element: s stays in registers
+    for (int k = 0; k < 4; ++k) to[k] = from[k];
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::uint64_t bits = step(s);
+    double x;
+    if (!core_draw(bits, x)) {
+      store(s_, s);  // the slow path draws from *this
+      x = normal_slow(static_cast<int>(bits & 0xff), x);
+      store(s, s_);
+    }
+    out[i] = x;
+  }
+  store(s_, s);
+}
+
 double NoiseRng::normal_slow(int layer, double x) {
   for (;;) {
     if (layer == 0) {

@@ -186,17 +186,22 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   std::vector<std::uint8_t> readable(W);
+  std::vector<double> normals(W);  // a row's draws, one per readable pixel in order
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     readable_pixels(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
                     truth.view_cos.ptr<float>(y), W, o, readable.data());
     float* out = frame.depth_m.ptr<float>(y);
-    core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
+    if (o.noise) {
+      core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
+      row_rng.normals(normals.data(), static_cast<std::size_t>(std::count(readable.begin(), readable.end(), 1)));
+    }
+    const double* normal = normals.data();
     for (int x = 0; x < W; ++x) {
       if (!readable[x]) continue;
       const double zt = zr[x];
       double zm = zt;
-      if (o.noise) zm += kinect_axial_sigma_m(o, zt) * row_rng.normal();  // σ(z) = σ_1m · z²
+      if (o.noise) zm += kinect_axial_sigma_m(o, zt) * *normal++;  // σ(z) = σ_1m · z²
       if (o.quantisation_m > 0) zm = round_half_away(zm * per_step) * o.quantisation_m;
       if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
       out[x] = static_cast<float>(zm);

@@ -67,6 +67,24 @@ TEST(NoiseRng, SameSeedSameSequence) {
   EXPECT_TRUE(differs);
 }
 
+// The batch draw is the sequence of single draws: 2e5 normals in blocks of every length 0 .. 63 pass through the
+// slow path (wedges and tail, ~1 % of draws) thousands of times, and the state afterwards is the same.
+TEST(NoiseRng, Seed11NormalsInBlocksEqualSingleDrawsOver2e5Draws) {
+  NoiseRng single(11), batch(11);
+  std::vector<double> block(64);
+  int slow = 0;
+  for (std::size_t drawn = 0, len = 0; drawn < 200000; drawn += len, len = (len + 1) % 64) {
+    batch.normals(block.data(), len);
+    for (std::size_t i = 0; i < len; ++i) {
+      const double x = single.normal();
+      ASSERT_EQ(x, block[i]) << "draw " << drawn + i;
+      slow += std::abs(x) > 2.0;  // beyond the innermost layers' edges: some came from the slow path
+    }
+  }
+  EXPECT_GT(slow, 1000);
+  EXPECT_EQ(single.next_u64(), batch.next_u64());
+}
+
 TEST(NoiseRng, Seed5UniformMomentsOver1e6Draws) {
   NoiseRng r(5);
   constexpr int kN = 1000000;

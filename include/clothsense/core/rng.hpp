@@ -6,6 +6,7 @@
 /// same seed could give different bytes with another compiler; Rng draws its own distributions from
 /// the (fully specified) std::mt19937_64 engine.
 
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -57,34 +58,45 @@ class NoiseRng {
   explicit NoiseRng(std::uint64_t seed);
 
   /// Uniform 64-bit integer (xoshiro256++).
-  std::uint64_t next_u64() {
-    const std::uint64_t result = rotl(s_[0] + s_[3], 23) + s_[0];
-    const std::uint64_t t = s_[1] << 17;
-    s_[2] ^= s_[0];
-    s_[3] ^= s_[1];
-    s_[1] ^= s_[2];
-    s_[0] ^= s_[3];
-    s_[2] ^= t;
-    s_[3] = rotl(s_[3], 45);
-    return result;
-  }
+  std::uint64_t next_u64() { return step(s_); }
   /// Uniform in [0, 1).
   double uniform() { return static_cast<double>(next_u64() >> 11) * 0x1.0p-53; }
   /// Standard normal N(0, 1) (ziggurat).
   double normal() {
     const std::uint64_t bits = next_u64();
-    const int layer = static_cast<int>(bits & 0xff);
-    // u uniform in [-1, 1) from the top 53 bits, independent of the layer's low 8 bits.
-    const double u = static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;
-    const double x = u * zig_x_[layer];
-    if ((x < 0 ? -x : x) < zig_x_[layer + 1]) return x;  // inside the layer's core rectangle
-    return normal_slow(layer, x);
+    double x;
+    if (core_draw(bits, x)) return x;
+    return normal_slow(static_cast<int>(bits & 0xff), x);
   }
+  /// n standard normals into out[0 .. n): the values of n calls of normal(), leaving the same state, with the
+  /// generator's state held in registers between the rare draws that leave the layers' core rectangles.
+  void normals(double* out, std::size_t n);
   /// Normal with the given mean and standard deviation.
   double normal(double mean, double stddev) { return mean + stddev * normal(); }
 
  private:
   static std::uint64_t rotl(std::uint64_t x, int k) { return (x << k) | (x >> (64 - k)); }
+  /// One xoshiro256++ step of the state s[0 .. 4); returns the output.
+  static std::uint64_t step(std::uint64_t* s) {
+    const std::uint64_t result = rotl(s[0] + s[3], 23) + s[0];
+    const std::uint64_t t = s[1] << 17;
+    s[2] ^= s[0];
+    s[3] ^= s[1];
+    s[1] ^= s[2];
+    s[0] ^= s[3];
+    s[2] ^= t;
+    s[3] = rotl(s[3], 45);
+    return result;
+  }
+  /// The ziggurat's common case from one draw: x = u · x_layer, u uniform in [-1, 1) from the top 53 bits
+  /// (independent of the layer's low 8 bits); true when x lies inside the layer's core rectangle (|x| < x_layer+1).
+  bool core_draw(std::uint64_t bits, double& x) const {
+    const int layer = static_cast<int>(bits & 0xff);
+    const double u = static_cast<double>(bits >> 11) * 0x1.0p-52 - 1.0;
+    const double v = u * zig_x_[layer];
+    x = v;
+    return std::fabs(v) < zig_x_[layer + 1];  // fabs, not a branch on the sign (half the draws would mispredict)
+  }
   double normal_slow(int layer, double x);
   std::uint64_t s_[4];
   const double* zig_x_;  ///< 257 layer edges x_0 > x_1 = R > ... > x_256 = 0
