@@ -88,19 +88,17 @@ inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
 ///   x = clamp(u, 0, 1) · W − ½,  x0 = clamp(trunc(x), 0, W − 1),  x1 = min(x0 + 1, W − 1),  ax = clamp(x − x0, 0, 1)
 /// and the same in y (x ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0).
 void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
-  alignas(16) float cols_f[4], rows_f[4];
-  alignas(16) int cols_max[4], rows_max[4];
-  for (int k = 0; k < 4; ++k) {
-    const int cols = tex[k] ? tex[k]->cols : 1, rows = tex[k] ? tex[k]->rows : 1;
-    cols_f[k] = static_cast<float>(cols), rows_f[k] = static_cast<float>(rows);
-    cols_max[k] = cols - 1, rows_max[k] = rows - 1;
-  }
+  // The lanes' sizes go into registers directly (four scalar stores read back as one vector would stall).
+  int cols[4], rows[4];
+  for (int k = 0; k < 4; ++k) cols[k] = tex[k] ? tex[k]->cols : 1, rows[k] = tex[k] ? tex[k]->rows : 1;
+  const __m128i cols_i = _mm_setr_epi32(cols[0], cols[1], cols[2], cols[3]);
+  const __m128i rows_i = _mm_setr_epi32(rows[0], rows[1], rows[2], rows[3]);
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
-  const __m128 x = _mm_sub_ps(_mm_mul_ps(clamp_ps(_mm_loadu_ps(u), zero, one), _mm_load_ps(cols_f)), half);
-  const __m128 y = _mm_sub_ps(_mm_mul_ps(clamp_ps(_mm_loadu_ps(v), zero, one), _mm_load_ps(rows_f)), half);
+  const __m128 u4 = _mm_setr_ps(u[0], u[1], u[2], u[3]), v4 = _mm_setr_ps(v[0], v[1], v[2], v[3]);
+  const __m128 x = _mm_sub_ps(_mm_mul_ps(clamp_ps(u4, zero, one), _mm_cvtepi32_ps(cols_i)), half);
+  const __m128 y = _mm_sub_ps(_mm_mul_ps(clamp_ps(v4, zero, one), _mm_cvtepi32_ps(rows_i)), half);
   const __m128i zero_i = _mm_setzero_si128(), one_i = _mm_set1_epi32(1);
-  const __m128i x_max = _mm_load_si128(reinterpret_cast<const __m128i*>(cols_max));
-  const __m128i y_max = _mm_load_si128(reinterpret_cast<const __m128i*>(rows_max));
+  const __m128i x_max = _mm_sub_epi32(cols_i, one_i), y_max = _mm_sub_epi32(rows_i, one_i);
   auto clamp_epi32 = [&](__m128i i, __m128i hi) {  // std::clamp(i, 0, hi)
     return select_epi32(_mm_cmplt_epi32(i, zero_i), zero_i, select_epi32(_mm_cmplt_epi32(hi, i), hi, i));
   };
@@ -138,17 +136,15 @@ inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
 }
 
 /// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
-/// register: per channel the same float operations in the same order as a scalar loop, so the same bits.
-cv::Vec3f blend_texels(const TexelQuad& q) {
+/// register (B, G, R, ·): per channel the same float operations in the same order as a scalar loop, so the same bits.
+__m128 blend_texels(const TexelQuad& q) {
   const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
   const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
   const __m128 top =
       _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r0 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r0 + q.b1, q.wide)));
   const __m128 bottom =
       _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r1 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r1 + q.b1, q.wide)));
-  alignas(16) float out[4];
-  _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom)));
-  return cv::Vec3f(out[0], out[1], out[2]);
+  return _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom));
 }
 
 // Ray (origin o, unit direction d) against a capsule; returns the ray parameter of the first hit in
@@ -591,6 +587,7 @@ struct Tile {
   int x0 = 0, y0 = 0;
   alignas(64) int valid[kLanes];  ///< -1 for a lane inside the image (Embree's mask convention), 0 outside
   Eigen::Vector3d d[kLanes];      ///< ray directions with unit camera z
+  RTCRayHit16 rh;                 ///< Embree's packet: the directions in float, its hits
   RayHit hit[kLanes];
   int x(int i) const { return x0 + (i % kTileSide); }
   int y(int i) const { return y0 + (i / kTileSide); }
@@ -614,7 +611,7 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
-  RTCRayHit16 rh;
+  RTCRayHit16& rh = t.rh;
   for (int i = 0; i < kLanes; ++i) {
     t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
     t.d[i] = pixel_ray(f, std::min(t.x(i), W - 1), std::min(t.y(i), H - 1));
@@ -681,23 +678,28 @@ struct PixelWriter {
   }
 };
 
-/// A tile's surfaces, one array per component so that four lanes share an SSE register: normals (unit after
-/// normalise_lanes), albedos (B, G, R) and the texture reads of textured lanes.
+/// A tile's surfaces. Lane by lane: the normals as surface_normal gives them and the albedos, each a 4-float row
+/// written as one vector (so that reading four lanes back as vectors does not wait on scalar stores), and the texture
+/// reads of textured lanes; then one array per component, four lanes to an SSE register: the unit normals.
 struct TileSurface {
+  alignas(16) float normal[kLanes][4];  ///< (x, y, z, ·)
+  alignas(16) float albedo[kLanes][4];  ///< (B, G, R, ·)
   alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
-  alignas(16) float albedo[3][kLanes];
-  alignas(16) float u[kLanes], v[kLanes];  ///< texture coordinates of the textured lanes
+  float u[kLanes], v[kLanes];              ///< texture coordinates of the textured lanes
   const TextureView* texture[kLanes];      ///< the texture level a lane reads; nullptr: not textured
   alignas(16) float n_dot_d[kLanes], view_cos[kLanes];
 };
 
-/// Makes the packet's normals (one array per component) unit, four lanes at a time; a normal of zero (or NaN)
+/// Makes the packet's normals unit (into one array per component), four lanes at a time; a normal of zero (or NaN)
 /// length becomes +z. Per lane the scalar n / √(x² + y² + z²) (sum in that order): the same IEEE operations.
-void normalise_lanes(float* nx, float* ny, float* nz) {
+void normalise_lanes(TileSurface& s) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
   auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
+  float *nx = s.nx, *ny = s.ny, *nz = s.nz;
   for (int i = 0; i < kLanes; i += 4) {
-    const __m128 x = _mm_loadu_ps(nx + i), y = _mm_loadu_ps(ny + i), z = _mm_loadu_ps(nz + i);
+    __m128 x = _mm_load_ps(s.normal[i]), y = _mm_load_ps(s.normal[i + 1]), z = _mm_load_ps(s.normal[i + 2]),
+           w = _mm_load_ps(s.normal[i + 3]);
+    _MM_TRANSPOSE4_PS(x, y, z, w);  // four lanes' (x, y, z, ·) rows to x, y, z of four lanes
     const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     const __m128 ok = _mm_cmpgt_ps(len, zero);
     _mm_storeu_ps(nx + i, select(ok, _mm_div_ps(x, len), zero));
@@ -710,12 +712,7 @@ void normalise_lanes(float* nx, float* ny, float* nz) {
 /// the lanes' ray directions d in float.
 void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
                       float* view_cos) {
-  alignas(16) float dx[kLanes], dy[kLanes], dz[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    dx[i] = static_cast<float>(t.d[i].x());
-    dy[i] = static_cast<float>(t.d[i].y());
-    dz[i] = static_cast<float>(t.d[i].z());
-  }
+  const float *dx = t.rh.ray.dir_x, *dy = t.rh.ray.dir_y, *dz = t.rh.ray.dir_z;  // the float directions
   const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
   for (int i = 0; i < kLanes; i += 4) {
     const __m128 x = _mm_load_ps(dx + i), y = _mm_load_ps(dy + i), z = _mm_load_ps(dz + i);
@@ -736,23 +733,20 @@ void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t,
     const RayHit& h = t.hit[i];
     const Eigen::Vector3f n =
         h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
-    s.nx[i] = n.x(), s.ny[i] = n.y(), s.nz[i] = n.z();
+    _mm_store_ps(s.normal[i], _mm_setr_ps(n.x(), n.y(), n.z(), 0.0f));
     cv::Vec3f albedo(0, 0, 0);
     Eigen::Vector2f uv(0, 0);
     s.texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo, uv) : nullptr;
     s.u[i] = uv.x(), s.v[i] = uv.y();
-    for (int c = 0; c < 3; ++c) s.albedo[c][i] = albedo[c];
+    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[0], albedo[1], albedo[2], 0.0f));
   }
   if (!write.color) return;
   TexelQuad quad[kLanes];
   for (int i = 0; i < kLanes; i += 4)
     if (s.texture[i] || s.texture[i + 1] || s.texture[i + 2] || s.texture[i + 3])
       texel_quads4(s.texture + i, s.u + i, s.v + i, quad + i);
-  for (int i = 0; i < kLanes; ++i) {
-    if (!s.texture[i]) continue;
-    const cv::Vec3f a = blend_texels(quad[i]);
-    for (int c = 0; c < 3; ++c) s.albedo[c][i] = a[c];
-  }
+  for (int i = 0; i < kLanes; ++i)
+    if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
 }
 
 /// Turns the lanes' unit normals to face the camera (n · d > 0: n = −n; an exact sign flip) and shades them:
@@ -772,8 +766,11 @@ void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLane
     if (!w.color) continue;
     const __m128 dot = _mm_add_ps(_mm_mul_ps(nx, lx), _mm_add_ps(_mm_mul_ps(ny, ly), _mm_mul_ps(nz, lz)));
     const __m128 shade = _mm_add_ps(ambient, _mm_mul_ps(diffuse, _mm_max_ps(dot, zero)));
+    __m128 albedo[4] = {_mm_load_ps(s.albedo[i]), _mm_load_ps(s.albedo[i + 1]), _mm_load_ps(s.albedo[i + 2]),
+                        _mm_load_ps(s.albedo[i + 3])};
+    _MM_TRANSPOSE4_PS(albedo[0], albedo[1], albedo[2], albedo[3]);  // rows (B, G, R, ·) to B, G, R of four lanes
     for (int c = 0; c < 3; ++c) {
-      const __m128i v = _mm_cvtps_epi32(_mm_mul_ps(_mm_load_ps(s.albedo[c] + i), shade));
+      const __m128i v = _mm_cvtps_epi32(_mm_mul_ps(albedo[c], shade));
       const __m128i v16 = _mm_packs_epi32(v, v);
       const int bytes = _mm_cvtsi128_si32(_mm_packus_epi16(v16, v16));
       std::memcpy(bgr[c] + i, &bytes, sizeof bytes);
@@ -814,14 +811,12 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   cast_tile(f, t);
   TileSurface s;
   tile_surfaces(f, write, t, s);
-  std::fill(s.n_dot_d, s.n_dot_d + kLanes, 0.0f);
-  std::fill(s.view_cos, s.view_cos + kLanes, 0.0f);
-  if (write.color || write.normal || write.view) {
-    normalise_lanes(s.nx, s.ny, s.nz);
-    view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
-  }
   std::uint8_t bgr[3][kLanes];
-  shade_lanes(write, s, bgr);
+  if (write.color || write.normal || write.view) {  // else no image reads the surfaces
+    normalise_lanes(s);
+    view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
+    shade_lanes(write, s, bgr);
+  }
   write_tile(write, t, s, bgr);
 }
 
