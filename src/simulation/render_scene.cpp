@@ -611,25 +611,31 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
-  RTCRayHit16& rh = t.rh;
   for (int i = 0; i < kLanes; ++i) {
     t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
     t.d[i] = pixel_ray(f, std::min(t.x(i), W - 1), std::min(t.y(i), H - 1));
-    rh.ray.org_x[i] = static_cast<float>(f.origin.x());
-    rh.ray.org_y[i] = static_cast<float>(f.origin.y());
-    rh.ray.org_z[i] = static_cast<float>(f.origin.z());
-    rh.ray.dir_x[i] = static_cast<float>(t.d[i].x());
-    rh.ray.dir_y[i] = static_cast<float>(t.d[i].y());
-    rh.ray.dir_z[i] = static_cast<float>(t.d[i].z());
-    rh.ray.tnear[i] = 0.0f;
-    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-    rh.ray.time[i] = 0.0f;
-    rh.ray.mask[i] = 0xFFFFFFFFu;
-    rh.ray.id[i] = static_cast<unsigned>(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+  }
+  // The packet four lanes at a time, written as vectors (Embree reads it as vectors); static_cast<float> of a
+  // double and _mm_cvtpd_ps round alike (to nearest).
+  RTCRayHit16& rh = t.rh;
+  const __m128 ox = _mm_set1_ps(static_cast<float>(f.origin.x())), oy = _mm_set1_ps(static_cast<float>(f.origin.y())),
+               oz = _mm_set1_ps(static_cast<float>(f.origin.z()));
+  const __m128 zero = _mm_setzero_ps(), inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128i all = _mm_set1_epi32(-1), none = _mm_setzero_si128();
+  auto to_float = [](double a, double b, double c, double d) {
+    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_setr_pd(a, b)), _mm_cvtpd_ps(_mm_setr_pd(c, d)));
+  };
+  auto store_i = [](unsigned* to, __m128i v) { _mm_store_si128(reinterpret_cast<__m128i*>(to), v); };
+  for (int i = 0; i < kLanes; i += 4) {
+    const Eigen::Vector3d* d = t.d + i;
+    _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
+    _mm_store_ps(rh.ray.dir_x + i, to_float(d[0].x(), d[1].x(), d[2].x(), d[3].x()));
+    _mm_store_ps(rh.ray.dir_y + i, to_float(d[0].y(), d[1].y(), d[2].y(), d[3].y()));
+    _mm_store_ps(rh.ray.dir_z + i, to_float(d[0].z(), d[1].z(), d[2].z(), d[3].z()));
+    _mm_store_ps(rh.ray.tnear + i, zero), _mm_store_ps(rh.ray.tfar + i, inf), _mm_store_ps(rh.ray.time + i, zero);
+    store_i(rh.ray.mask + i, all), store_i(rh.ray.id + i, _mm_setr_epi32(i, i + 1, i + 2, i + 3));
+    store_i(rh.ray.flags + i, none);
+    store_i(rh.hit.geomID + i, all), store_i(rh.hit.primID + i, all), store_i(rh.hit.instID[0] + i, all);
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -778,28 +784,57 @@ void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLane
   }
 }
 
-/// The tile's images, one image at a time over its lanes; lanes that miss get 0 (the sky's colour, no object).
-void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
-  RenderOutput& out = w.out;
-  for (int i = 0; i < kLanes; ++i) {
-    if (!t.valid[i]) continue;
-    const int x = t.x(i), y = t.y(i);
-    const RayHit& h = t.hit[i];
-    const bool hit = h.object >= 0;
-    if (w.color)
-      out.color.ptr<cv::Vec3b>(y)[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : w.f.scene.sky_color;
-    if (w.depth) out.depth_m.ptr<float>(y)[x] = hit ? static_cast<float>(h.t) : 0.0f;
-    if (w.mask) out.mask.ptr<std::uint8_t>(y)[x] = w.mask_ids[h.object + 1];
-    if (w.view) out.view_cos.ptr<float>(y)[x] = hit ? s.view_cos[i] : 0.0f;
-    if (w.normal) {
-      const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
-                                        : Eigen::Vector3f::Zero();
-      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+/// The first pixel of row y of every image a render writes (nullptr: not asked for). Held in locals while a tile
+/// row is written, so that its byte stores (which may alias anything) do not make every store re-read cv::Mat headers.
+struct ImageRows {
+  cv::Vec3b* color = nullptr;
+  float* depth = nullptr;
+  std::uint8_t* mask = nullptr;
+  float* view = nullptr;
+  cv::Vec3f* normal = nullptr;
+  int *object = nullptr, *triangle = nullptr;
+  cv::Vec2f* barycentric = nullptr;
+
+  ImageRows(const PixelWriter& w, int y) {
+    RenderOutput& out = w.out;
+    if (w.color) color = out.color.ptr<cv::Vec3b>(y);
+    if (w.depth) depth = out.depth_m.ptr<float>(y);
+    if (w.mask) mask = out.mask.ptr<std::uint8_t>(y);
+    if (w.view) view = out.view_cos.ptr<float>(y);
+    if (w.normal) normal = out.normal_camera.ptr<cv::Vec3f>(y);
+    if (w.hits) {
+      object = out.object.ptr<int>(y);
+      triangle = out.triangle.ptr<int>(y);
+      barycentric = out.barycentric.ptr<cv::Vec2f>(y);
     }
-    if (w.hits) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
-      out.object.ptr<int>(y)[x] = h.object;
-      out.triangle.ptr<int>(y)[x] = h.triangle;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+  }
+};
+
+/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object).
+void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+  const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
+  const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
+  const cv::Vec3b sky = w.f.scene.sky_color;
+  for (int r = 0; r < y_end; ++r) {
+    const ImageRows rows(w, t.y0 + r);
+    for (int c = 0; c < x_end; ++c) {
+      const int i = r * kTileSide + c, x = t.x0 + c;
+      const RayHit& h = t.hit[i];
+      const bool hit = h.object >= 0;
+      if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
+      if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h.t) : 0.0f;
+      if (rows.mask) rows.mask[x] = w.mask_ids[h.object + 1];
+      if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      if (rows.normal) {
+        const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
+                                          : Eigen::Vector3f::Zero();
+        rows.normal[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+      }
+      if (rows.object) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
+        rows.object[x] = h.object;
+        rows.triangle[x] = h.triangle;
+        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+      }
     }
   }
 }
