@@ -218,9 +218,10 @@ class ImagePool {
 /// Half-resolution levels of large textures: each texel the rounded mean of a 2 × 2 block of the full texture.
 /// A 640×480 view of the pile sees ~1.6 garment texels per pixel; sampling the full atlases (11 MB) misses the
 /// cache on nearly every read, the half levels (a quarter of that) do not, and they are the better prefiltered
-/// image for pixels that span more than one texel. Kept per texture buffer: an entry holds a reference to its
-/// texture, so the buffer cannot be freed and its address reused while the entry lives; textures are read as
-/// immutable (a texture changed in place after a render keeps its old half level until evicted).
+/// image for pixels that span more than one texel. Kept per texture buffer (and found again for a copy of the same
+/// pixels): an entry holds a reference to its texture, so the buffer cannot be freed and its address reused while
+/// the entry lives; textures are read as immutable (a texture changed in place after a render keeps its old half
+/// level until evicted).
 class HalfTextureCache {
  public:
   /// The half level of `tex`, or an empty image for textures too small to need one or not owned by OpenCV.
@@ -231,12 +232,23 @@ class HalfTextureCache {
       if (e.full.data == tex.data && e.full.u == tex.u && e.full.rows == tex.rows && e.full.cols == tex.cols &&
           e.full.step[0] == tex.step[0])
         return e.half;
+    // A copy of a texture seen before (each scene's table top is one) has the same half level: comparing the pixels
+    // costs a tenth of making it again.
+    for (const Entry& e : entries_)
+      if (same_pixels(e.full, tex)) return e.half;
     if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
     entries_.push_back({tex, half_level(tex)});
     return entries_.back().half;
   }
 
  private:
+  static bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+    if (a.rows != b.rows || a.cols != b.cols || a.type() != b.type()) return false;
+    const std::size_t row_bytes = static_cast<std::size_t>(a.cols) * a.elemSize();
+    for (int y = 0; y < a.rows; ++y)
+      if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+    return true;
+  }
   static cv::Mat half_level(const cv::Mat& tex) {
     cv::Mat half(tex.rows / 2, tex.cols / 2, CV_8UC3);
     for (int y = 0; y < half.rows; ++y) {
@@ -815,6 +827,7 @@ void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const
   const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
   const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
   const cv::Vec3b sky = w.f.scene.sky_color;
+  const std::uint8_t* mask_ids = w.mask_ids.data();  // a local: the byte stores below could alias the vector's
   for (int r = 0; r < y_end; ++r) {
     const ImageRows rows(w, t.y0 + r);
     for (int c = 0; c < x_end; ++c) {
@@ -823,7 +836,7 @@ void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const
       const bool hit = h.object >= 0;
       if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
       if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h.t) : 0.0f;
-      if (rows.mask) rows.mask[x] = w.mask_ids[h.object + 1];
+      if (rows.mask) rows.mask[x] = mask_ids[h.object + 1];
       if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
       if (rows.normal) {
         const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))

@@ -425,3 +425,34 @@ TEST(RenderScene, ATextureFinerThanThePixelsIsReadAtItsHalfLevel) {
   EXPECT_TRUE(same_bytes(far.color, from_a.color));
   EXPECT_TRUE(same_bytes(far.color, from_b.color));
 }
+
+// A renderer shares the half level of a texture with its copies (a scene's table top is a fresh copy each frame),
+// never with a texture of the same size and other pixels: a far view of a noise texture, of its copy and of the
+// same noise with one texel changed each render as a fresh renderer renders them.
+TEST(RenderScene, Seed9HalfLevelsAreSharedByCopiesOfATextureOnly) {
+  cv::Mat noise(512, 512, CV_8UC3);
+  cv::RNG rng(9);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 256);
+  cv::Mat changed = noise.clone();
+  changed.at<cv::Vec3b>(256, 256) = noise.at<cv::Vec3b>(256, 256) + cv::Vec3b(40, 40, 40);  // saturates at 255
+  ASSERT_NE(changed.at<cv::Vec3b>(256, 256), noise.at<cv::Vec3b>(256, 256));
+  auto scene_of = [](const cv::Mat& tex) {
+    sim::RenderScene scene;
+    sim::RenderObject o;
+    o.mesh = sim::make_plane_mesh(0.512, 0.512, 1, 1);
+    o.texture = tex;
+    scene.objects.push_back(o);
+    return scene;
+  };
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d far = sim::overhead_pose(0, 0, 2.0);  // ~3.8 texels a pixel: the half level is read
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  const sim::RenderOutput original = renderer.render(scene_of(noise), cam, far, sim::kRenderColor);
+  const sim::RenderOutput copy = renderer.render(scene_of(noise.clone()), cam, far, sim::kRenderColor);
+  const sim::RenderOutput other = renderer.render(scene_of(changed), cam, far, sim::kRenderColor);
+  EXPECT_TRUE(same_bytes(copy.color, original.color));
+  EXPECT_TRUE(same_bytes(other.color, sim::Renderer(one).render(scene_of(changed), cam, far, sim::kRenderColor).color));
+  EXPECT_FALSE(same_bytes(other.color, original.color));
+}

@@ -39,8 +39,8 @@ struct RenderObject {
   core::Mesh mesh;                      ///< vertices [m] in the world frame; uvs used with `texture`
   /// CV_8UC3 BGR, sampled bilinearly at the per-vertex uvs (v down); may be empty. Where a pixel spans more than
   /// √2 texels (mean texel size on the surface against the hit depth) a texture of at least 256 × 256 is read at
-  /// its half level (2 × 2 texel means), which the renderer keeps per texture buffer: a texture is read as
-  /// immutable, do not change its pixels in place between renders of one renderer.
+  /// its half level (2 × 2 texel means), which the renderer keeps per texture buffer and shares with copies of the
+  /// same pixels: a texture is read as immutable, do not change its pixels in place between renders of one renderer.
   cv::Mat texture;
   cv::Vec3b color{128, 128, 128};       ///< BGR albedo when there is neither texture nor vertex colours
   std::uint8_t instance_id = kMaskFirstGarment;  ///< value written into the mask
