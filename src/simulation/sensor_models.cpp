@@ -161,6 +161,47 @@ void readable_pixels(const float* row, const float* up, const float* down, const
   check(W - 1, row[W - 2], row[W - 1]);
 }
 
+/// The reading of one pixel (scalar): z_m = z_t + σ(z_t)·n, rounded to the quantisation step, 0 outside
+/// [min_depth_m, max_depth_m] or where the pixel is not readable.
+float depth_reading(double zt, bool readable, double n, const KinectOptions& o, double per_step) {
+  if (!readable) return 0.0f;
+  double zm = zt;
+  if (o.noise) zm += kinect_axial_sigma_m(o, zt) * n;  // σ(z) = σ_1m · z²
+  if (o.quantisation_m > 0) zm = round_half_away(zm * per_step) * o.quantisation_m;
+  if (zm < o.min_depth_m || zm > o.max_depth_m) return 0.0f;
+  return static_cast<float>(zm);
+}
+
+/// One row of depth_reading, two pixels at a time (SSE2) with its double operations in its order. `noise[x]`: the
+/// normal draw of pixel x (the row's draws spread over its readable pixels). Where a step count z_m / q lies outside
+/// [0, 2³¹ − 2) the pair takes the scalar path (round_half_away, as round(·) in 32 bits cannot hold it).
+void depth_reading_row(const float* zr, const std::uint8_t* readable, const double* noise, int W, const KinectOptions& o,
+                       double per_step, float* out) {
+  const __m128d sigma = _mm_set1_pd(o.axial_sigma_1m_m), steps = _mm_set1_pd(per_step),
+                q = _mm_set1_pd(o.quantisation_m), half = _mm_set1_pd(0.5), zero = _mm_setzero_pd(),
+                lo = _mm_set1_pd(o.min_depth_m), hi = _mm_set1_pd(o.max_depth_m), fits = _mm_set1_pd(2147483646.0);
+  const bool quantise = o.quantisation_m > 0;
+  int x = 0;
+  for (; x + 2 <= W; x += 2) {
+    const __m128d zt = _mm_setr_pd(zr[x], zr[x + 1]);
+    __m128d zm = zt;
+    if (o.noise) zm = _mm_add_pd(zt, _mm_mul_pd(_mm_mul_pd(_mm_mul_pd(sigma, zt), zt), _mm_loadu_pd(noise + x)));
+    if (quantise) {
+      const __m128d v = _mm_mul_pd(zm, steps);
+      if (_mm_movemask_pd(_mm_and_pd(_mm_cmpge_pd(v, zero), _mm_cmplt_pd(v, fits))) != 3) {
+        out[x] = depth_reading(zr[x], readable[x], noise[x], o, per_step);
+        out[x + 1] = depth_reading(zr[x + 1], readable[x + 1], noise[x + 1], o, per_step);
+        continue;
+      }
+      zm = _mm_mul_pd(_mm_cvtepi32_pd(_mm_cvttpd_epi32(_mm_add_pd(v, half))), q);  // (v + ½) truncated: v ≥ 0
+    }
+    const __m128d read = _mm_castsi128_pd(_mm_set_epi64x(-std::int64_t{readable[x + 1]}, -std::int64_t{readable[x]}));
+    const __m128d keep = _mm_and_pd(read, _mm_and_pd(_mm_cmpnlt_pd(zm, lo), _mm_cmpngt_pd(zm, hi)));
+    _mm_storel_pi(reinterpret_cast<__m64*>(out + x), _mm_cvtpd_ps(_mm_and_pd(keep, zm)));
+  }
+  for (; x < W; ++x) out[x] = depth_reading(zr[x], readable[x], noise[x], o, per_step);
+}
+
 }  // namespace
 
 std::optional<std::string> KinectOptions::validate() const {
@@ -182,30 +223,21 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const double per_step = o.quantisation_m > 0 ? 1.0 / o.quantisation_m : 0.0;  // steps per metre
   core::RgbdFrame frame;
   frame.camera = cam;
-  frame.depth_m = cv::Mat(H, W, CV_32F, cv::Scalar(0));
+  frame.depth_m.create(H, W, CV_32F);  // every pixel is written
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   std::vector<std::uint8_t> readable(W);
-  std::vector<double> normals(W);  // a row's draws, one per readable pixel in order
+  std::vector<double> normals(W + 1, 0.0), noise(W, 0.0);  // a row's draws, then spread over its readable pixels
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     readable_pixels(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
                     truth.view_cos.ptr<float>(y), W, o, readable.data());
-    float* out = frame.depth_m.ptr<float>(y);
     if (o.noise) {
       core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
       row_rng.normals(normals.data(), static_cast<std::size_t>(std::count(readable.begin(), readable.end(), 1)));
+      for (int x = 0, k = 0; x < W; k += readable[x], ++x) noise[x] = normals[k];  // readable pixel j: draw j
     }
-    const double* normal = normals.data();
-    for (int x = 0; x < W; ++x) {
-      if (!readable[x]) continue;
-      const double zt = zr[x];
-      double zm = zt;
-      if (o.noise) zm += kinect_axial_sigma_m(o, zt) * *normal++;  // σ(z) = σ_1m · z²
-      if (o.quantisation_m > 0) zm = round_half_away(zm * per_step) * o.quantisation_m;
-      if (zm < o.min_depth_m || zm > o.max_depth_m) continue;
-      out[x] = static_cast<float>(zm);
-    }
+    depth_reading_row(zr, readable.data(), noise.data(), W, o, per_step, frame.depth_m.ptr<float>(y));
   }
   if (o.noise) {
     add_color_noise(truth.color, frame.color, o.color_noise_sigma, rng);
