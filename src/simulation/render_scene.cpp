@@ -537,12 +537,6 @@ struct FrameSetup {
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
 };
 
-/// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
-inline Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
-  // R · (rx, ry, 1) as Eigen evaluates it, column by column: (R₀ rx + R₁ ry) + R₂, with the first two per frame.
-  return (f.ray_x[x] + f.ray_y[y]) + f.R.col(2);
-}
-
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
 Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
@@ -623,9 +617,14 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
+  // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
+  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
+  // frame's arrays are read through locals: Eigen's vector stores may alias them.
+  const Eigen::Vector3d *ray_x = f.ray_x.data(), *ray_y = f.ray_y.data();
+  const Eigen::Vector3d r2 = f.R.col(2);
   for (int i = 0; i < kLanes; ++i) {
     t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
-    t.d[i] = pixel_ray(f, std::min(t.x(i), W - 1), std::min(t.y(i), H - 1));
+    t.d[i] = (ray_x[std::min(t.x(i), W - 1)] + ray_y[std::min(t.y(i), H - 1)]) + r2;
   }
   // The packet four lanes at a time, written as vectors (Embree reads it as vectors); static_cast<float> of a
   // double and _mm_cvtpd_ps round alike (to nearest).
@@ -747,16 +746,23 @@ void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const flo
 /// on large textures) are in flight together.
 void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
   const bool need_normal = write.color || write.normal || write.view;
+  // Looked up into locals first: the vector and pointer stores into `s` may alias anything (SSE types may alias), so
+  // storing there between lookups would make every lookup read the vectors' and meshes' pointers again.
+  Eigen::Vector3f normal[kLanes];
+  cv::Vec3f albedo[kLanes];
+  const TextureView* texture[kLanes];
   for (int i = 0; i < kLanes; ++i) {
     const RayHit& h = t.hit[i];
-    const Eigen::Vector3f n =
-        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
-    _mm_store_ps(s.normal[i], _mm_setr_ps(n.x(), n.y(), n.z(), 0.0f));
-    cv::Vec3f albedo(0, 0, 0);
+    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
+    albedo[i] = cv::Vec3f(0, 0, 0);
     Eigen::Vector2f uv(0, 0);
-    s.texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo, uv) : nullptr;
+    texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[i], uv) : nullptr;
     s.u[i] = uv.x(), s.v[i] = uv.y();
-    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[0], albedo[1], albedo[2], 0.0f));
+  }
+  for (int i = 0; i < kLanes; ++i) {
+    _mm_store_ps(s.normal[i], _mm_setr_ps(normal[i].x(), normal[i].y(), normal[i].z(), 0.0f));
+    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[i][0], albedo[i][1], albedo[i][2], 0.0f));
+    s.texture[i] = texture[i];
   }
   if (!write.color) return;
   TexelQuad quad[kLanes];
