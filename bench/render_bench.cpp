@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include "clothsense/core/clothing.hpp"
 #include "clothsense/simulation/datasets.hpp"
@@ -64,6 +65,25 @@ void BM_PileRgbdFrame(benchmark::State& state) {
   state.counters["garment_triangles"] = static_cast<double>(tris);
 }
 BENCHMARK(BM_PileRgbdFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The same frame of a pile whose geometry changes every frame (three piles in turn, more than the renderer keeps
+// BVHs of): every frame builds its BVH, as a frame of a moving pile does. BM_PileRgbdFrame renders one resting pile,
+// whose BVH the renderer builds once.
+void BM_PileRgbdFrameNewGeometry(benchmark::State& state) {
+  const sim::WorldCameras cams(with_threads(state.range(0)));
+  std::vector<sim::ClothWorld> piles(3, six_garment_pile());
+  for (int k = 1; k < 3; ++k) {
+    for (int g = 0; g < piles[k].garment_count(); ++g) {
+      std::vector<Eigen::Vector3f> p = piles[k].garment_positions(g);
+      for (auto& v : p) v.x() += 0.001f * static_cast<float>(k);  // 1 mm, 2 mm along x
+      piles[k].set_garment_positions(g, p);
+    }
+  }
+  cs::core::Rng rng(1);
+  std::size_t frame = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(cams.capture_overhead_rgbd(piles[frame++ % 3], rng));
+}
+BENCHMARK(BM_PileRgbdFrameNewGeometry)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PileRenderOnly(benchmark::State& state) {
   const sim::WorldCameras cams(with_threads(state.range(0)));

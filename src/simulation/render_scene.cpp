@@ -6,9 +6,11 @@
 #include <emmintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -273,24 +275,6 @@ class HalfTextureCache {
 
 }  // namespace
 
-struct Renderer::Impl {
-  RTCDevice device = nullptr;
-  ImagePool pool;
-  HalfTextureCache half_textures;
-};
-
-
-Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
-  if (auto e = options_.validate()) throw Error("RenderOptions", *e);
-  const std::string config = "threads=" + std::to_string(options_.threads);
-  impl_->device = rtcNewDevice(config.c_str());
-  if (!impl_->device) throw Error("renderer", "cannot create the Embree device: " + embree_error_text(rtcGetDeviceError(nullptr)));
-}
-
-Renderer::~Renderer() {
-  if (impl_ && impl_->device) rtcReleaseDevice(impl_->device);
-}
-
 namespace {
 
 void validate_scene(const RenderScene& scene, const core::Camera& camera) {
@@ -347,6 +331,74 @@ class EmbreeScene {
  private:
   RTCScene scene_;
 };
+
+/// The Embree scenes of the last few renders with the geometry they were built from (every object's vertices and
+/// faces), so that renders of unchanged geometry (the RGB-D and both stereo views of one overhead capture, a pile
+/// seen again) share one BVH instead of building it again; a scene whose geometry differs in any byte is built anew.
+class SceneCache {
+ public:
+  std::shared_ptr<const EmbreeScene> scene_of(RTCDevice device, const RenderScene& scene) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const Entry& e : entries_)
+        if (same_geometry(e, scene)) return e.scene;
+    }
+    Entry e{{}, {}, std::make_shared<const EmbreeScene>(device, scene)};
+    for (const RenderObject& o : scene.objects) {
+      e.vertices.push_back(o.mesh.vertices);
+      e.faces.push_back(o.mesh.faces);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
+    entries_.push_back(std::move(e));
+    return entries_.back().scene;
+  }
+
+ private:
+  struct Entry {
+    std::vector<std::vector<Eigen::Vector3f>> vertices;
+    std::vector<std::vector<std::array<int, 3>>> faces;
+    std::shared_ptr<const EmbreeScene> scene;
+  };
+  template <class T>
+  static bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  }
+  static bool same_geometry(const Entry& e, const RenderScene& scene) {
+    if (e.vertices.size() != scene.objects.size()) return false;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      if (!same_bytes(e.faces[i], scene.objects[i].mesh.faces) ||
+          !same_bytes(e.vertices[i], scene.objects[i].mesh.vertices))
+        return false;
+    return true;
+  }
+  static constexpr std::size_t kMaxEntries = 2;  ///< the geometry of two scenes rendered in turn
+  std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  RTCDevice device = nullptr;
+  ImagePool pool;
+  HalfTextureCache half_textures;
+  SceneCache scenes;
+};
+
+
+Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
+  if (auto e = options_.validate()) throw Error("RenderOptions", *e);
+  const std::string config = "threads=" + std::to_string(options_.threads);
+  impl_->device = rtcNewDevice(config.c_str());
+  if (!impl_->device) throw Error("renderer", "cannot create the Embree device: " + embree_error_text(rtcGetDeviceError(nullptr)));
+}
+
+Renderer::~Renderer() {
+  if (impl_ && impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+namespace {
 
 /// Per-frame shading data of one mesh object: unit vertex normals when smoothing (the mesh's own when it
 /// has them, else area-weighted ones), and whether its albedo comes from vertex colours.
@@ -899,12 +951,12 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   if ((outputs & kRenderAll) == 0 || (outputs & ~kRenderAll) != 0)
     throw Error("render", "the output set must name at least one image and only known ones, got " +
                               std::to_string(outputs));
-  const EmbreeScene rtc_scene(impl_->device, scene);
+  const std::shared_ptr<const EmbreeScene> rtc_scene = impl_->scenes.scene_of(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
   FrameSetup f{scene,
                camera,
-               rtc_scene.get(),
+               rtc_scene->get(),
                object_shading(scene,
                               options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0,
                               (outputs & kRenderColor) != 0, camera, impl_->half_textures),

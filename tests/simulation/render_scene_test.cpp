@@ -426,6 +426,35 @@ TEST(RenderScene, ATextureFinerThanThePixelsIsReadAtItsHalfLevel) {
   EXPECT_TRUE(same_bytes(far.color, from_b.color));
 }
 
+// A renderer builds the BVH of a geometry once and renders unchanged geometry again from it, never a changed one: a
+// plane with one corner raised by 10 cm (one vertex, same face count) renders as on a fresh renderer, between renders
+// of the flat plane (which stay the first render's bytes).
+TEST(RenderScene, ChangedGeometryIsNeverRenderedFromACachedBvh) {
+  auto plane_scene = [](float corner_z) {
+    sim::RenderScene scene;
+    sim::RenderObject o;
+    o.mesh = sim::make_plane_mesh(1.0, 1.0, 4, 4);
+    o.mesh.vertices[0].z() = corner_z;
+    o.mesh.normals.clear();
+    scene.objects.push_back(o);
+    return scene;
+  };
+  const cs::core::Camera cam = cs::core::Camera::kinect();
+  const Eigen::Isometry3d T = sim::look_at(Eigen::Vector3d(0.3, -0.9, 1.2), Eigen::Vector3d::Zero());
+  sim::RenderOptions one;
+  one.threads = 1;
+  const sim::Renderer renderer(one);
+  const sim::RenderOutput flat = renderer.render(plane_scene(0.0f), cam, T);
+  const sim::RenderOutput raised = renderer.render(plane_scene(0.1f), cam, T);
+  const sim::RenderOutput flat_again = renderer.render(plane_scene(0.0f), cam, T);
+  const sim::RenderOutput raised_fresh = sim::Renderer(one).render(plane_scene(0.1f), cam, T);
+  EXPECT_FALSE(same_bytes(raised.depth_m, flat.depth_m));
+  EXPECT_TRUE(same_bytes(raised.depth_m, raised_fresh.depth_m));
+  EXPECT_TRUE(same_bytes(raised.triangle, raised_fresh.triangle));
+  EXPECT_TRUE(same_bytes(flat_again.depth_m, flat.depth_m));
+  EXPECT_TRUE(same_bytes(flat_again.triangle, flat.triangle));
+}
+
 // A renderer shares the half level of a texture with its copies (a scene's table top is a fresh copy each frame),
 // never with a texture of the same size and other pixels: a far view of a noise texture, of its copy and of the
 // same noise with one texel changed each render as a fresh renderer renders them.
