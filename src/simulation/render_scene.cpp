@@ -605,8 +605,8 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
 }
 
 /// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
-/// texture level it reads with its texture coordinates in `uv` (the albedo is blend_texels(texel_quad(level, uv)));
-/// every other hit returns nullptr and sets `albedo`.
+/// texture level it reads with its texture coordinates in `uv` (the albedo is the blend of its texel quad:
+/// texel_quads4, blend_texels); every other hit returns nullptr and sets `albedo`.
 const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
