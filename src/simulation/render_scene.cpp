@@ -6,9 +6,11 @@
 #include <emmintrin.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <memory>
 #include <mutex>
 #include <thread>
 
@@ -48,7 +50,7 @@ std::vector<Eigen::Vector3f> vertex_normals(const core::Mesh& m) {
   return n;
 }
 
-/// Where one bilinear texture read takes its four texels and with what weights; texel_quad finds them,
+/// Where one bilinear texture read takes its four texels and with what weights; texel_quads4 finds them,
 /// blend_texels reads and mixes them. Textured lanes of a packet find all their quads first and then blend,
 /// so the texel reads of different lanes (cache misses on large textures) are in flight together.
 struct TexelQuad {
@@ -71,23 +73,58 @@ struct TextureView {
       : data(tex.data), end(tex.dataend), step(tex.step[0]), rows(tex.rows), cols(tex.cols) {}
 };
 
-TexelQuad texel_quad(const TextureView& tex, float u, float v) {
-  // Texel centres at ((i + 0.5) / W, (j + 0.5) / H); v runs down the image (core::Mesh).
-  const float x = std::clamp(u, 0.0f, 1.0f) * tex.cols - 0.5f;
-  const float y = std::clamp(v, 0.0f, 1.0f) * tex.rows - 0.5f;
-  // x, y ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0 (same x0, y0).
-  const int x0 = std::clamp(static_cast<int>(x), 0, tex.cols - 1);
-  const int y0 = std::clamp(static_cast<int>(y), 0, tex.rows - 1);
-  const int x1 = std::min(x0 + 1, tex.cols - 1), y1 = std::min(y0 + 1, tex.rows - 1);
-  TexelQuad q;
-  q.r0 = tex.data + tex.step * y0;
-  q.r1 = tex.data + tex.step * y1;
-  q.b0 = 3 * x0;
-  q.b1 = 3 * x1;
-  q.ax = std::clamp(x - x0, 0.0f, 1.0f);
-  q.ay = std::clamp(y - y0, 0.0f, 1.0f);
-  q.wide = q.r1 + q.b1 + 4 <= tex.end;
-  return q;
+/// std::clamp(v, lo, hi) of four floats, decided as std::clamp decides: v < lo ? lo : (hi < v ? hi : v).
+inline __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
+  const __m128 below = _mm_cmplt_ps(v, lo), above = _mm_cmplt_ps(hi, v);
+  const __m128 upper = _mm_or_ps(_mm_and_ps(above, hi), _mm_andnot_ps(above, v));
+  return _mm_or_ps(_mm_and_ps(below, lo), _mm_andnot_ps(below, upper));
+}
+
+/// m ? a : b of four ints.
+inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
+  return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
+}
+
+/// The texel quads of four lanes at once (SSE2): lane k reads tex[k] at (u[k], v[k]); lanes without a texture
+/// (nullptr) are skipped. Texel centres lie at ((i + ½) / W, (j + ½) / H), v runs down the image (core::Mesh):
+///   x = clamp(u, 0, 1) · W − ½,  x0 = clamp(trunc(x), 0, W − 1),  x1 = min(x0 + 1, W − 1),  ax = clamp(x − x0, 0, 1)
+/// and the same in y (x ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0).
+void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
+  // The lanes' sizes go into registers directly (four scalar stores read back as one vector would stall).
+  int cols[4], rows[4];
+  for (int k = 0; k < 4; ++k) cols[k] = tex[k] ? tex[k]->cols : 1, rows[k] = tex[k] ? tex[k]->rows : 1;
+  const __m128i cols_i = _mm_setr_epi32(cols[0], cols[1], cols[2], cols[3]);
+  const __m128i rows_i = _mm_setr_epi32(rows[0], rows[1], rows[2], rows[3]);
+  const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f), half = _mm_set1_ps(0.5f);
+  const __m128 u4 = _mm_setr_ps(u[0], u[1], u[2], u[3]), v4 = _mm_setr_ps(v[0], v[1], v[2], v[3]);
+  const __m128 x = _mm_sub_ps(_mm_mul_ps(clamp_ps(u4, zero, one), _mm_cvtepi32_ps(cols_i)), half);
+  const __m128 y = _mm_sub_ps(_mm_mul_ps(clamp_ps(v4, zero, one), _mm_cvtepi32_ps(rows_i)), half);
+  const __m128i zero_i = _mm_setzero_si128(), one_i = _mm_set1_epi32(1);
+  const __m128i x_max = _mm_sub_epi32(cols_i, one_i), y_max = _mm_sub_epi32(rows_i, one_i);
+  auto clamp_epi32 = [&](__m128i i, __m128i hi) {  // std::clamp(i, 0, hi)
+    return select_epi32(_mm_cmplt_epi32(i, zero_i), zero_i, select_epi32(_mm_cmplt_epi32(hi, i), hi, i));
+  };
+  auto min_epi32 = [](__m128i a, __m128i b) { return select_epi32(_mm_cmplt_epi32(b, a), b, a); };  // std::min
+  const __m128i x0 = clamp_epi32(_mm_cvttps_epi32(x), x_max), y0 = clamp_epi32(_mm_cvttps_epi32(y), y_max);
+  const __m128i x1 = min_epi32(_mm_add_epi32(x0, one_i), x_max), y1 = min_epi32(_mm_add_epi32(y0, one_i), y_max);
+  alignas(16) int ix0[4], iy0[4], ix1[4], iy1[4];
+  alignas(16) float ax[4], ay[4];
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix0), x0);
+  _mm_store_si128(reinterpret_cast<__m128i*>(iy0), y0);
+  _mm_store_si128(reinterpret_cast<__m128i*>(ix1), x1);
+  _mm_store_si128(reinterpret_cast<__m128i*>(iy1), y1);
+  _mm_store_ps(ax, clamp_ps(_mm_sub_ps(x, _mm_cvtepi32_ps(x0)), zero, one));
+  _mm_store_ps(ay, clamp_ps(_mm_sub_ps(y, _mm_cvtepi32_ps(y0)), zero, one));
+  for (int k = 0; k < 4; ++k) {
+    if (!tex[k]) continue;
+    q[k].r0 = tex[k]->data + tex[k]->step * iy0[k];
+    q[k].r1 = tex[k]->data + tex[k]->step * iy1[k];
+    q[k].b0 = 3 * ix0[k];
+    q[k].b1 = 3 * ix1[k];
+    q[k].ax = ax[k];
+    q[k].ay = ay[k];
+    q[k].wide = q[k].r1 + q[k].b1 + 4 <= tex[k]->end;
+  }
 }
 
 /// The texel at p as floats (B, G, R, ·); `wide`: one 4-byte read whose 4th byte is ignored.
@@ -101,17 +138,15 @@ inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
 }
 
 /// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
-/// register: per channel the same float operations in the same order as a scalar loop, so the same bits.
-cv::Vec3f blend_texels(const TexelQuad& q) {
+/// register (B, G, R, ·): per channel the same float operations in the same order as a scalar loop, so the same bits.
+__m128 blend_texels(const TexelQuad& q) {
   const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
   const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
   const __m128 top =
       _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r0 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r0 + q.b1, q.wide)));
   const __m128 bottom =
       _mm_add_ps(_mm_mul_ps(bx, texel_ps(q.r1 + q.b0, q.wide)), _mm_mul_ps(ax, texel_ps(q.r1 + q.b1, q.wide)));
-  alignas(16) float out[4];
-  _mm_store_ps(out, _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom)));
-  return cv::Vec3f(out[0], out[1], out[2]);
+  return _mm_add_ps(_mm_mul_ps(by, top), _mm_mul_ps(ay, bottom));
 }
 
 // Ray (origin o, unit direction d) against a capsule; returns the ray parameter of the first hit in
@@ -185,9 +220,10 @@ class ImagePool {
 /// Half-resolution levels of large textures: each texel the rounded mean of a 2 × 2 block of the full texture.
 /// A 640×480 view of the pile sees ~1.6 garment texels per pixel; sampling the full atlases (11 MB) misses the
 /// cache on nearly every read, the half levels (a quarter of that) do not, and they are the better prefiltered
-/// image for pixels that span more than one texel. Kept per texture buffer: an entry holds a reference to its
-/// texture, so the buffer cannot be freed and its address reused while the entry lives; textures are read as
-/// immutable (a texture changed in place after a render keeps its old half level until evicted).
+/// image for pixels that span more than one texel. Kept per texture buffer (and found again for a copy of the same
+/// pixels): an entry holds a reference to its texture, so the buffer cannot be freed and its address reused while
+/// the entry lives; textures are read as immutable (a texture changed in place after a render keeps its old half
+/// level until evicted).
 class HalfTextureCache {
  public:
   /// The half level of `tex`, or an empty image for textures too small to need one or not owned by OpenCV.
@@ -198,12 +234,23 @@ class HalfTextureCache {
       if (e.full.data == tex.data && e.full.u == tex.u && e.full.rows == tex.rows && e.full.cols == tex.cols &&
           e.full.step[0] == tex.step[0])
         return e.half;
+    // A copy of a texture seen before (each scene's table top is one) has the same half level: comparing the pixels
+    // costs a tenth of making it again.
+    for (const Entry& e : entries_)
+      if (same_pixels(e.full, tex)) return e.half;
     if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
     entries_.push_back({tex, half_level(tex)});
     return entries_.back().half;
   }
 
  private:
+  static bool same_pixels(const cv::Mat& a, const cv::Mat& b) {
+    if (a.rows != b.rows || a.cols != b.cols || a.type() != b.type()) return false;
+    const std::size_t row_bytes = static_cast<std::size_t>(a.cols) * a.elemSize();
+    for (int y = 0; y < a.rows; ++y)
+      if (std::memcmp(a.ptr(y), b.ptr(y), row_bytes) != 0) return false;
+    return true;
+  }
   static cv::Mat half_level(const cv::Mat& tex) {
     cv::Mat half(tex.rows / 2, tex.cols / 2, CV_8UC3);
     for (int y = 0; y < half.rows; ++y) {
@@ -227,24 +274,6 @@ class HalfTextureCache {
 };
 
 }  // namespace
-
-struct Renderer::Impl {
-  RTCDevice device = nullptr;
-  ImagePool pool;
-  HalfTextureCache half_textures;
-};
-
-
-Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
-  if (auto e = options_.validate()) throw Error("RenderOptions", *e);
-  const std::string config = "threads=" + std::to_string(options_.threads);
-  impl_->device = rtcNewDevice(config.c_str());
-  if (!impl_->device) throw Error("renderer", "cannot create the Embree device: " + embree_error_text(rtcGetDeviceError(nullptr)));
-}
-
-Renderer::~Renderer() {
-  if (impl_ && impl_->device) rtcReleaseDevice(impl_->device);
-}
 
 namespace {
 
@@ -302,6 +331,74 @@ class EmbreeScene {
  private:
   RTCScene scene_;
 };
+
+/// The Embree scenes of the last few renders with the geometry they were built from (every object's vertices and
+/// faces), so that renders of unchanged geometry (the RGB-D and both stereo views of one overhead capture, a pile
+/// seen again) share one BVH instead of building it again; a scene whose geometry differs in any byte is built anew.
+class SceneCache {
+ public:
+  std::shared_ptr<const EmbreeScene> scene_of(RTCDevice device, const RenderScene& scene) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const Entry& e : entries_)
+        if (same_geometry(e, scene)) return e.scene;
+    }
+    Entry e{{}, {}, std::make_shared<const EmbreeScene>(device, scene)};
+    for (const RenderObject& o : scene.objects) {
+      e.vertices.push_back(o.mesh.vertices);
+      e.faces.push_back(o.mesh.faces);
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (entries_.size() == kMaxEntries) entries_.erase(entries_.begin());
+    entries_.push_back(std::move(e));
+    return entries_.back().scene;
+  }
+
+ private:
+  struct Entry {
+    std::vector<std::vector<Eigen::Vector3f>> vertices;
+    std::vector<std::vector<std::array<int, 3>>> faces;
+    std::shared_ptr<const EmbreeScene> scene;
+  };
+  template <class T>
+  static bool same_bytes(const std::vector<T>& a, const std::vector<T>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * sizeof(T)) == 0);
+  }
+  static bool same_geometry(const Entry& e, const RenderScene& scene) {
+    if (e.vertices.size() != scene.objects.size()) return false;
+    for (std::size_t i = 0; i < scene.objects.size(); ++i)
+      if (!same_bytes(e.faces[i], scene.objects[i].mesh.faces) ||
+          !same_bytes(e.vertices[i], scene.objects[i].mesh.vertices))
+        return false;
+    return true;
+  }
+  static constexpr std::size_t kMaxEntries = 2;  ///< the geometry of two scenes rendered in turn
+  std::mutex mutex_;
+  std::vector<Entry> entries_;
+};
+
+}  // namespace
+
+struct Renderer::Impl {
+  RTCDevice device = nullptr;
+  ImagePool pool;
+  HalfTextureCache half_textures;
+  SceneCache scenes;
+};
+
+
+Renderer::Renderer(RenderOptions options) : options_(options), impl_(std::make_unique<Impl>()) {
+  if (auto e = options_.validate()) throw Error("RenderOptions", *e);
+  const std::string config = "threads=" + std::to_string(options_.threads);
+  impl_->device = rtcNewDevice(config.c_str());
+  if (!impl_->device) throw Error("renderer", "cannot create the Embree device: " + embree_error_text(rtcGetDeviceError(nullptr)));
+}
+
+Renderer::~Renderer() {
+  if (impl_ && impl_->device) rtcReleaseDevice(impl_->device);
+}
+
+namespace {
 
 /// Per-frame shading data of one mesh object: unit vertex normals when smoothing (the mesh's own when it
 /// has them, else area-weighted ones), and whether its albedo comes from vertex colours.
@@ -492,12 +589,6 @@ struct FrameSetup {
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
 };
 
-/// Ray direction of pixel (x, y) in the world frame, scaled to unit camera z (so the ray parameter is the depth).
-inline Eigen::Vector3d pixel_ray(const FrameSetup& f, int x, int y) {
-  // R · (rx, ry, 1) as Eigen evaluates it, column by column: (R₀ rx + R₁ ry) + R₂, with the first two per frame.
-  return (f.ray_x[x] + f.ray_y[y]) + f.R.col(2);
-}
-
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
 Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
@@ -513,14 +604,15 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
   return w0 * n[face[0]] + w1 * n[face[1]] + w2 * n[face[2]];
 }
 
-/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns
-/// false with its texels in `quad` (the albedo is blend_texels(quad)); every other hit returns true and sets `albedo`.
-bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, TexelQuad& quad) {
+/// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
+/// texture level it reads with its texture coordinates in `uv` (the albedo is the blend of its texel quad:
+/// texel_quads4, blend_texels); every other hit returns nullptr and sets `albedo`.
+const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
     const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
     albedo = cv::Vec3f(c[0], c[1], c[2]);
-    return true;
+    return nullptr;
   }
   const RenderObject& o = f.scene.objects[hit.object];
   const core::Mesh& m = o.mesh;
@@ -529,18 +621,17 @@ bool surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, T
               w2 = static_cast<float>(hit.v);
   const ObjectShading& sh = f.shading[hit.object];
   if (sh.textured) {
-    const Eigen::Vector2f uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
-    quad = texel_quad(hit.t >= sh.half_from_depth ? sh.half_view : sh.full_view, uv.x(), uv.y());
-    return false;
+    uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
+    return hit.t >= sh.half_from_depth ? &sh.half_view : &sh.full_view;
   }
   if (f.shading[hit.object].vertex_colors) {
     // Vertex colours are RGB; the images are BGR.
     for (int c = 0; c < 3; ++c)
       albedo[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
-    return true;
+    return nullptr;
   }
   albedo = cv::Vec3f(o.color[0], o.color[1], o.color[2]);
-  return true;
+  return nullptr;
 }
 
 /// Primary rays are cast as coherent packets of 16 over 4 × 4 pixel tiles. The tiling is fixed by the image
@@ -554,6 +645,7 @@ struct Tile {
   int x0 = 0, y0 = 0;
   alignas(64) int valid[kLanes];  ///< -1 for a lane inside the image (Embree's mask convention), 0 outside
   Eigen::Vector3d d[kLanes];      ///< ray directions with unit camera z
+  RTCRayHit16 rh;                 ///< Embree's packet: the directions in float, its hits
   RayHit hit[kLanes];
   int x(int i) const { return x0 + (i % kTileSide); }
   int y(int i) const { return y0 + (i / kTileSide); }
@@ -577,25 +669,36 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
 void cast_tile(const FrameSetup& f, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
-  RTCRayHit16 rh;
+  // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
+  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
+  // frame's arrays are read through locals: Eigen's vector stores may alias them.
+  const Eigen::Vector3d *ray_x = f.ray_x.data(), *ray_y = f.ray_y.data();
+  const Eigen::Vector3d r2 = f.R.col(2);
   for (int i = 0; i < kLanes; ++i) {
     t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
-    t.d[i] = pixel_ray(f, std::min(t.x(i), W - 1), std::min(t.y(i), H - 1));
-    rh.ray.org_x[i] = static_cast<float>(f.origin.x());
-    rh.ray.org_y[i] = static_cast<float>(f.origin.y());
-    rh.ray.org_z[i] = static_cast<float>(f.origin.z());
-    rh.ray.dir_x[i] = static_cast<float>(t.d[i].x());
-    rh.ray.dir_y[i] = static_cast<float>(t.d[i].y());
-    rh.ray.dir_z[i] = static_cast<float>(t.d[i].z());
-    rh.ray.tnear[i] = 0.0f;
-    rh.ray.tfar[i] = std::numeric_limits<float>::infinity();
-    rh.ray.time[i] = 0.0f;
-    rh.ray.mask[i] = 0xFFFFFFFFu;
-    rh.ray.id[i] = static_cast<unsigned>(i);
-    rh.ray.flags[i] = 0;
-    rh.hit.geomID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.primID[i] = RTC_INVALID_GEOMETRY_ID;
-    rh.hit.instID[0][i] = RTC_INVALID_GEOMETRY_ID;
+    t.d[i] = (ray_x[std::min(t.x(i), W - 1)] + ray_y[std::min(t.y(i), H - 1)]) + r2;
+  }
+  // The packet four lanes at a time, written as vectors (Embree reads it as vectors); static_cast<float> of a
+  // double and _mm_cvtpd_ps round alike (to nearest).
+  RTCRayHit16& rh = t.rh;
+  const __m128 ox = _mm_set1_ps(static_cast<float>(f.origin.x())), oy = _mm_set1_ps(static_cast<float>(f.origin.y())),
+               oz = _mm_set1_ps(static_cast<float>(f.origin.z()));
+  const __m128 zero = _mm_setzero_ps(), inf = _mm_set1_ps(std::numeric_limits<float>::infinity());
+  const __m128i all = _mm_set1_epi32(-1), none = _mm_setzero_si128();
+  auto to_float = [](double a, double b, double c, double d) {
+    return _mm_movelh_ps(_mm_cvtpd_ps(_mm_setr_pd(a, b)), _mm_cvtpd_ps(_mm_setr_pd(c, d)));
+  };
+  auto store_i = [](unsigned* to, __m128i v) { _mm_store_si128(reinterpret_cast<__m128i*>(to), v); };
+  for (int i = 0; i < kLanes; i += 4) {
+    const Eigen::Vector3d* d = t.d + i;
+    _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
+    _mm_store_ps(rh.ray.dir_x + i, to_float(d[0].x(), d[1].x(), d[2].x(), d[3].x()));
+    _mm_store_ps(rh.ray.dir_y + i, to_float(d[0].y(), d[1].y(), d[2].y(), d[3].y()));
+    _mm_store_ps(rh.ray.dir_z + i, to_float(d[0].z(), d[1].z(), d[2].z(), d[3].z()));
+    _mm_store_ps(rh.ray.tnear + i, zero), _mm_store_ps(rh.ray.tfar + i, inf), _mm_store_ps(rh.ray.time + i, zero);
+    store_i(rh.ray.mask + i, all), store_i(rh.ray.id + i, _mm_setr_epi32(i, i + 1, i + 2, i + 3));
+    store_i(rh.ray.flags + i, none);
+    store_i(rh.hit.geomID + i, all), store_i(rh.hit.primID + i, all), store_i(rh.hit.instID[0] + i, all);
   }
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
@@ -616,14 +719,15 @@ void cast_tile(const FrameSetup& f, Tile& t) {
       if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
 }
 
-/// Writes one pixel's images: the ones the frame asks for, with what a tile needs of the frame once per tile.
+/// What a tile needs of the frame to write its images, once per frame: the images asked for, the light, the
+/// mask id of every object.
 struct PixelWriter {
   const FrameSetup& f;
   RenderOutput& out;
   bool color, depth, mask, hits, normal, view;
   Eigen::Matrix3f Rt;  ///< world to camera rotation
   float ambient, diffuse;
-  int n_objects;
+  std::vector<std::uint8_t> mask_ids;  ///< mask_ids[k + 1]: instance id of object k (objects, then capsules)
 
   PixelWriter(const FrameSetup& frame, RenderOutput& output)
       : f(frame),
@@ -636,55 +740,35 @@ struct PixelWriter {
         view((frame.outputs & kRenderViewCos) != 0),
         Rt(frame.R.transpose().cast<float>()),
         ambient(static_cast<float>(frame.scene.light.ambient)),
-        diffuse(static_cast<float>(frame.scene.light.diffuse)),
-        n_objects(static_cast<int>(frame.scene.objects.size())) {}
-
-  void miss(int x, int y) const {
-    if (color) out.color.ptr<cv::Vec3b>(y)[x] = f.scene.sky_color;
-    if (depth) out.depth_m.ptr<float>(y)[x] = 0.0f;
-    if (mask) out.mask.ptr<std::uint8_t>(y)[x] = kMaskNone;
-    if (hits) {
-      out.object.ptr<int>(y)[x] = -1;
-      out.triangle.ptr<int>(y)[x] = -1;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(0, 0);
-    }
-    if (normal) out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(0, 0, 0);
-    if (view) out.view_cos.ptr<float>(y)[x] = 0.0f;
-  }
-
-  /// `n`: the hit's unit normal facing the camera (read only for colour and normals), `view_cos` its cos θ with the
-  /// viewing ray; colour = albedo · (ambient + diffuse · max(0, n·l)).
-  void hit(const RayHit& h, const Eigen::Vector3f& n, float view_cos, const cv::Vec3f& albedo, int x, int y) const {
-    if (color) {
-      const float shade = ambient + diffuse * std::max(0.0f, n.dot(f.to_light));
-      cv::Vec3b col;
-      for (int c = 0; c < 3; ++c) col[c] = cv::saturate_cast<std::uint8_t>(albedo[c] * shade);
-      out.color.ptr<cv::Vec3b>(y)[x] = col;
-    }
-    if (normal) {
-      const Eigen::Vector3f n_cam = Rt * n;
-      out.normal_camera.ptr<cv::Vec3f>(y)[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
-    }
-    if (view) out.view_cos.ptr<float>(y)[x] = view_cos;
-    if (depth) out.depth_m.ptr<float>(y)[x] = static_cast<float>(h.t);
-    if (mask)
-      out.mask.ptr<std::uint8_t>(y)[x] =
-          h.object < n_objects ? f.scene.objects[h.object].instance_id : f.scene.capsules[h.object - n_objects].instance_id;
-    if (hits) {
-      out.object.ptr<int>(y)[x] = h.object;
-      out.triangle.ptr<int>(y)[x] = h.triangle;
-      out.barycentric.ptr<cv::Vec2f>(y)[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
-    }
+        diffuse(static_cast<float>(frame.scene.light.diffuse)) {
+    mask_ids.push_back(kMaskNone);
+    for (const RenderObject& o : frame.scene.objects) mask_ids.push_back(o.instance_id);
+    for (const Capsule& c : frame.scene.capsules) mask_ids.push_back(c.instance_id);
   }
 };
 
-/// Makes the packet's normals (one array per component) unit, four lanes at a time; a normal of zero (or NaN)
+/// A tile's surfaces. Lane by lane: the normals as surface_normal gives them and the albedos, each a 4-float row
+/// written as one vector (so that reading four lanes back as vectors does not wait on scalar stores), and the texture
+/// reads of textured lanes; then one array per component, four lanes to an SSE register: the unit normals.
+struct TileSurface {
+  alignas(16) float normal[kLanes][4];  ///< (x, y, z, ·)
+  alignas(16) float albedo[kLanes][4];  ///< (B, G, R, ·)
+  alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
+  float u[kLanes], v[kLanes];              ///< texture coordinates of the textured lanes
+  const TextureView* texture[kLanes];      ///< the texture level a lane reads; nullptr: not textured
+  alignas(16) float n_dot_d[kLanes], view_cos[kLanes];
+};
+
+/// Makes the packet's normals unit (into one array per component), four lanes at a time; a normal of zero (or NaN)
 /// length becomes +z. Per lane the scalar n / √(x² + y² + z²) (sum in that order): the same IEEE operations.
-void normalise_lanes(float* nx, float* ny, float* nz) {
+void normalise_lanes(TileSurface& s) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
   auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
+  float *nx = s.nx, *ny = s.ny, *nz = s.nz;
   for (int i = 0; i < kLanes; i += 4) {
-    const __m128 x = _mm_loadu_ps(nx + i), y = _mm_loadu_ps(ny + i), z = _mm_loadu_ps(nz + i);
+    __m128 x = _mm_load_ps(s.normal[i]), y = _mm_load_ps(s.normal[i + 1]), z = _mm_load_ps(s.normal[i + 2]),
+           w = _mm_load_ps(s.normal[i + 3]);
+    _MM_TRANSPOSE4_PS(x, y, z, w);  // four lanes' (x, y, z, ·) rows to x, y, z of four lanes
     const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     const __m128 ok = _mm_cmpgt_ps(len, zero);
     _mm_storeu_ps(nx + i, select(ok, _mm_div_ps(x, len), zero));
@@ -697,12 +781,7 @@ void normalise_lanes(float* nx, float* ny, float* nz) {
 /// the lanes' ray directions d in float.
 void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
                       float* view_cos) {
-  alignas(16) float dx[kLanes], dy[kLanes], dz[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    dx[i] = static_cast<float>(t.d[i].x());
-    dy[i] = static_cast<float>(t.d[i].y());
-    dz[i] = static_cast<float>(t.d[i].z());
-  }
+  const float *dx = t.rh.ray.dir_x, *dy = t.rh.ray.dir_y, *dz = t.rh.ray.dir_z;  // the float directions
   const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
   for (int i = 0; i < kLanes; i += 4) {
     const __m128 x = _mm_load_ps(dx + i), y = _mm_load_ps(dy + i), z = _mm_load_ps(dz + i);
@@ -714,43 +793,137 @@ void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const flo
   }
 }
 
+/// Normals and albedos of the lanes (lanes that miss: +z and black). Textured lanes read their texels in stages, four
+/// lanes at a time: all texel quads first, then the blends, so that the texel reads of different lanes (cache misses
+/// on large textures) are in flight together.
+void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
+  const bool need_normal = write.color || write.normal || write.view;
+  // Looked up into locals first: the vector and pointer stores into `s` may alias anything (SSE types may alias), so
+  // storing there between lookups would make every lookup read the vectors' and meshes' pointers again.
+  Eigen::Vector3f normal[kLanes];
+  cv::Vec3f albedo[kLanes];
+  const TextureView* texture[kLanes];
+  for (int i = 0; i < kLanes; ++i) {
+    const RayHit& h = t.hit[i];
+    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
+    albedo[i] = cv::Vec3f(0, 0, 0);
+    Eigen::Vector2f uv(0, 0);
+    texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[i], uv) : nullptr;
+    s.u[i] = uv.x(), s.v[i] = uv.y();
+  }
+  for (int i = 0; i < kLanes; ++i) {
+    _mm_store_ps(s.normal[i], _mm_setr_ps(normal[i].x(), normal[i].y(), normal[i].z(), 0.0f));
+    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[i][0], albedo[i][1], albedo[i][2], 0.0f));
+    s.texture[i] = texture[i];
+  }
+  if (!write.color) return;
+  TexelQuad quad[kLanes];
+  for (int i = 0; i < kLanes; i += 4)
+    if (s.texture[i] || s.texture[i + 1] || s.texture[i + 2] || s.texture[i + 3])
+      texel_quads4(s.texture + i, s.u + i, s.v + i, quad + i);
+  for (int i = 0; i < kLanes; ++i)
+    if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
+}
+
+/// Turns the lanes' unit normals to face the camera (n · d > 0: n = −n; an exact sign flip) and shades them:
+/// colour = saturate(albedo · (ambient + diffuse · max(0, n · l))), four lanes at a time (SSE2) with the float
+/// operations of the scalar formula in its order (Eigen's Vector3f dot: n_x l_x + (n_y l_y + n_z l_z)), rounded
+/// and saturated as cv::saturate_cast does. `bgr[c][i]`: channel c of lane i.
+void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
+  const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
+  const __m128 lx = _mm_set1_ps(w.f.to_light.x()), ly = _mm_set1_ps(w.f.to_light.y()),
+               lz = _mm_set1_ps(w.f.to_light.z());
+  const __m128 ambient = _mm_set1_ps(w.ambient), diffuse = _mm_set1_ps(w.diffuse);
+  for (int i = 0; i < kLanes; i += 4) {
+    const __m128 flip = _mm_and_ps(_mm_cmpgt_ps(_mm_load_ps(s.n_dot_d + i), zero), sign);
+    const __m128 nx = _mm_xor_ps(_mm_load_ps(s.nx + i), flip), ny = _mm_xor_ps(_mm_load_ps(s.ny + i), flip),
+                 nz = _mm_xor_ps(_mm_load_ps(s.nz + i), flip);
+    _mm_store_ps(s.nx + i, nx), _mm_store_ps(s.ny + i, ny), _mm_store_ps(s.nz + i, nz);
+    if (!w.color) continue;
+    const __m128 dot = _mm_add_ps(_mm_mul_ps(nx, lx), _mm_add_ps(_mm_mul_ps(ny, ly), _mm_mul_ps(nz, lz)));
+    const __m128 shade = _mm_add_ps(ambient, _mm_mul_ps(diffuse, _mm_max_ps(dot, zero)));
+    __m128 albedo[4] = {_mm_load_ps(s.albedo[i]), _mm_load_ps(s.albedo[i + 1]), _mm_load_ps(s.albedo[i + 2]),
+                        _mm_load_ps(s.albedo[i + 3])};
+    _MM_TRANSPOSE4_PS(albedo[0], albedo[1], albedo[2], albedo[3]);  // rows (B, G, R, ·) to B, G, R of four lanes
+    for (int c = 0; c < 3; ++c) {
+      const __m128i v = _mm_cvtps_epi32(_mm_mul_ps(albedo[c], shade));
+      const __m128i v16 = _mm_packs_epi32(v, v);
+      const int bytes = _mm_cvtsi128_si32(_mm_packus_epi16(v16, v16));
+      std::memcpy(bgr[c] + i, &bytes, sizeof bytes);
+    }
+  }
+}
+
+/// The first pixel of row y of every image a render writes (nullptr: not asked for). Held in locals while a tile
+/// row is written, so that its byte stores (which may alias anything) do not make every store re-read cv::Mat headers.
+struct ImageRows {
+  cv::Vec3b* color = nullptr;
+  float* depth = nullptr;
+  std::uint8_t* mask = nullptr;
+  float* view = nullptr;
+  cv::Vec3f* normal = nullptr;
+  int *object = nullptr, *triangle = nullptr;
+  cv::Vec2f* barycentric = nullptr;
+
+  ImageRows(const PixelWriter& w, int y) {
+    RenderOutput& out = w.out;
+    if (w.color) color = out.color.ptr<cv::Vec3b>(y);
+    if (w.depth) depth = out.depth_m.ptr<float>(y);
+    if (w.mask) mask = out.mask.ptr<std::uint8_t>(y);
+    if (w.view) view = out.view_cos.ptr<float>(y);
+    if (w.normal) normal = out.normal_camera.ptr<cv::Vec3f>(y);
+    if (w.hits) {
+      object = out.object.ptr<int>(y);
+      triangle = out.triangle.ptr<int>(y);
+      barycentric = out.barycentric.ptr<cv::Vec2f>(y);
+    }
+  }
+};
+
+/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object).
+void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+  const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
+  const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
+  const cv::Vec3b sky = w.f.scene.sky_color;
+  const std::uint8_t* mask_ids = w.mask_ids.data();  // a local: the byte stores below could alias the vector's
+  for (int r = 0; r < y_end; ++r) {
+    const ImageRows rows(w, t.y0 + r);
+    for (int c = 0; c < x_end; ++c) {
+      const int i = r * kTileSide + c, x = t.x0 + c;
+      const RayHit& h = t.hit[i];
+      const bool hit = h.object >= 0;
+      if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
+      if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h.t) : 0.0f;
+      if (rows.mask) rows.mask[x] = mask_ids[h.object + 1];
+      if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      if (rows.normal) {
+        const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
+                                          : Eigen::Vector3f::Zero();
+        rows.normal[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
+      }
+      if (rows.object) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
+        rows.object[x] = h.object;
+        rows.triangle[x] = h.triangle;
+        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+      }
+    }
+  }
+}
+
 void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
   cast_tile(f, t);
-  // Surface normals and albedos in stages over all lanes: normals, texel quads, texel blends, unit normals.
-  const bool need_normal = write.color || write.normal || write.view;
-  alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
-  cv::Vec3f albedo[kLanes];
-  TexelQuad quad[kLanes];
-  bool textured[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    const RayHit& h = t.hit[i];
-    const Eigen::Vector3f n =
-        h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
-    nx[i] = n.x(), ny[i] = n.y(), nz[i] = n.z();
-    textured[i] = false;
-    albedo[i] = cv::Vec3f(0, 0, 0);
-    if (h.object >= 0 && write.color) textured[i] = !surface_albedo(f, h, albedo[i], quad[i]);
+  TileSurface s;
+  tile_surfaces(f, write, t, s);
+  std::uint8_t bgr[3][kLanes];
+  if (write.color || write.normal || write.view) {  // else no image reads the surfaces
+    normalise_lanes(s);
+    view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
+    shade_lanes(write, s, bgr);
   }
-  for (int i = 0; i < kLanes; ++i)
-    if (textured[i]) albedo[i] = blend_texels(quad[i]);
-  alignas(16) float n_dot_d[kLanes] = {}, view_cos[kLanes] = {};
-  if (need_normal) {
-    normalise_lanes(nx, ny, nz);
-    view_angle_lanes(t, nx, ny, nz, n_dot_d, view_cos);
-  }
-  for (int i = 0; i < kLanes; ++i) {
-    if (!t.valid[i]) continue;
-    if (t.hit[i].object < 0) {
-      write.miss(t.x(i), t.y(i));
-      continue;
-    }
-    Eigen::Vector3f n(nx[i], ny[i], nz[i]);
-    if (n_dot_d[i] > 0) n = -n;  // two-sided: the normal faces the camera
-    write.hit(t.hit[i], n, view_cos[i], albedo[i], t.x(i), t.y(i));
-  }
+  write_tile(write, t, s, bgr);
 }
 
 /// Runs `band(i)` for every i in [0, n), in contiguous ranges per thread (threads never share cache lines).
@@ -778,12 +951,12 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   if ((outputs & kRenderAll) == 0 || (outputs & ~kRenderAll) != 0)
     throw Error("render", "the output set must name at least one image and only known ones, got " +
                               std::to_string(outputs));
-  const EmbreeScene rtc_scene(impl_->device, scene);
+  const std::shared_ptr<const EmbreeScene> rtc_scene = impl_->scenes.scene_of(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
   FrameSetup f{scene,
                camera,
-               rtc_scene.get(),
+               rtc_scene->get(),
                object_shading(scene,
                               options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0,
                               (outputs & kRenderColor) != 0, camera, impl_->half_textures),
