@@ -162,7 +162,9 @@ Command register_unfold(CLI::App& app) {
   CLI::App& group = group_command(app, "unfold");
   CLI::App* sub = group.add_subcommand(
       "plan",
-      "Plan the next pull of the two-phase unfolding algorithm [Diss ch. 4] and print it as JSON:\n"
+      "Plan the next pull and print it as JSON. --phase 2 (default): the flap planner (a flap's free corner put\n"
+      "down across its fold line; beyond [Diss]), or with --preset diss step six of [Diss ch. 4]; --phase 1: one\n"
+      "of [Diss]'s eight phase-1 pulls. The JSON gives the planner, the\n"
       "grasp pixel and 3-D point (world frame: table z = 0, z up), direction (image angle, 0 = toward\n"
       "the image bottom, counter-clockwise), distance, and whether it goes toward the cloth's centroid.\n"
       "Input: a height PNG (docs/formats.md, \"Height images\") or a 16-bit depth PNG of an overhead\n"
