@@ -414,16 +414,19 @@ void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIo
       "Chance is " +
       percent(1.0 / static_cast<double>(categories.size())) + ".");
   const std::string dt = default_test();
+  // One row: the test's mean rate in protocols (a), (d), (c), each with its interval.
+  auto row = [&](const std::string& label, const std::string& test, const Interval& a, const Interval& d,
+                 const Interval& c) -> std::vector<std::string> {
+    return {label, percent(loo.by_test.at(test).mean) + " " + interval_text(a),
+            percent(ad.by_test.at(test).mean) + " " + interval_text(d),
+            percent(mv.by_test.at(test).mean) + " " + interval_text(c)};
+  };
   report.add_markdown(
       "### The presets: `classify hanging train --preset diss` and the defaults\n\n" +
       markdown_table({"test", "(a) leave-one-out", "(d) article-disjoint", "(c) multi-view"},
-                     {{"Combo A (`--preset diss`, [Diss §3.5.1])", percent(loo.by_test.at("combo_a").mean) + " " +
-                       interval_text(i_loo), percent(ad.by_test.at("combo_a").mean) + " " + interval_text(i_ad),
-                       percent(mv.by_test.at("combo_a").mean) + " " + interval_text(i_mv)},
-                      {cls::hanging_test(dt).name + " (the defaults)",
-                       percent(loo.by_test.at(dt).mean) + " " + interval_text(ci.default_loo),
-                       percent(ad.by_test.at(dt).mean) + " " + interval_text(ci.default_disjoint),
-                       percent(mv.by_test.at(dt).mean) + " " + interval_text(ci.default_multi_view)}}) +
+                     {row("Combo A (`--preset diss`, [Diss §3.5.1])", "combo_a", i_loo, i_ad, i_mv),
+                      row(cls::hanging_test(dt).name + " (the defaults)", dt, ci.default_loo, ci.default_disjoint,
+                          ci.default_multi_view)}) +
       "\nThe defaults' test was chosen as the best of the eight on protocol (d) in the seed-1 run of this "
       "experiment (docs/results.md), so on that seed its rate is the best of eight, not an unbiased one.");
   if (iou.n > 0)

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
@@ -137,21 +138,23 @@ const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& m
   return r.confusion_lcsh;
 }
 
+/// A preset as the experiment trains it: on `fs`, the SVMs' folds seeded from `seed`, and no probabilities at the C
+/// level, which uses the sign only [Diss §3.6.1].
+LcshOptions experiment_options(LcshOptions preset, FeatureSet fs, std::uint64_t seed) {
+  LcshOptions o = classification::lying_training_options(std::move(preset), fs, seed, false);
+  o.characteristic_svm.probability = false;
+  return o;
+}
+
 /// [Diss]'s settings: libsvm defaults (C = 1, gamma = 1/num_features), selection by backward
 /// elimination on the training predictions, means from ground truth.
 LcshOptions diss_options(FeatureSet fs, std::uint64_t seed) {
-  LcshOptions o = classification::lying_training_options(LcshOptions::diss(), fs, seed, false);
-  o.characteristic_svm.probability = false;  // the C level uses the sign only [Diss §3.6.1]
-  return o;
+  return experiment_options(LcshOptions::diss(), fs, seed);
 }
 
 /// Ours (*), the defaults (`classify lying` without --preset diss): unit-free gamma = 1/(d var) and class-balanced
 /// C, for both SVM kinds; the rest as [Diss].
-LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) {
-  LcshOptions o = classification::lying_training_options(LcshOptions{}, fs, seed, false);
-  o.characteristic_svm.probability = false;
-  return o;
-}
+LcshOptions improved_options(FeatureSet fs, std::uint64_t seed) { return experiment_options(LcshOptions{}, fs, seed); }
 
 /// Ours (**): as (*), and the selection masks searched on inner cross-validated C outputs of the
 /// training articles instead of the C level's outputs on its own training set. Only L-C-S-H changes.

@@ -133,24 +133,26 @@ cv::Mat height_picture(const unfolding::HeightImage& img, double max_m, const cv
   return vis(crop).clone();
 }
 
-// The middle of the table (where the starts are put), 0.7 m x 0.5 m, for the panels.
-cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
-  const double cx = 0.5 * (t.x_min + t.x_max), cy = 0.5 * (t.y_min + t.y_max);
-  const Eigen::Vector2d a = img.view.world_to_pixel({cx - 0.35, cy + 0.25, 0}),
-                        b = img.view.world_to_pixel({cx + 0.35, cy - 0.25, 0});
+// The pixels of the view between two table points (world z = 0), clipped to the image (the whole image if nothing
+// is left).
+cv::Rect view_crop(const unfolding::HeightImage& img, const Eigen::Vector3d& corner_a,
+                   const Eigen::Vector3d& corner_b) {
+  const Eigen::Vector2d a = img.view.world_to_pixel(corner_a), b = img.view.world_to_pixel(corner_b);
   cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
              cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
   r &= cv::Rect(0, 0, img.width(), img.rows());
   return r.area() > 0 ? r : cv::Rect(0, 0, img.width(), img.rows());
 }
 
+// The middle of the table (where the starts are put), 0.7 m x 0.5 m, for the panels.
+cv::Rect table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
+  const double cx = 0.5 * (t.x_min + t.x_max), cy = 0.5 * (t.y_min + t.y_max);
+  return view_crop(img, {cx - 0.35, cy + 0.25, 0}, {cx + 0.35, cy - 0.25, 0});
+}
+
 // The whole table top in the view.
 cv::Rect whole_table_crop(const unfolding::HeightImage& img, const simulation::Table& t) {
-  const Eigen::Vector2d a = img.view.world_to_pixel({t.x_min, t.y_max, 0}), b = img.view.world_to_pixel({t.x_max, t.y_min, 0});
-  cv::Rect r(cv::Point(static_cast<int>(std::min(a.x(), b.x())), static_cast<int>(std::min(a.y(), b.y()))),
-             cv::Point(static_cast<int>(std::max(a.x(), b.x())), static_cast<int>(std::max(a.y(), b.y()))));
-  r &= cv::Rect(0, 0, img.width(), img.rows());
-  return r.area() > 0 ? r : cv::Rect(0, 0, img.width(), img.rows());
+  return view_crop(img, {t.x_min, t.y_max, 0}, {t.x_max, t.y_min, 0});
 }
 
 double median(std::vector<double> v) {
@@ -252,7 +254,7 @@ Setup make_setup(const ExperimentContext& ctx, int starts_per_type, int max_pull
   // A flat layer of the simulated cloth lies at the particles' table offset; a second layer sits one collision
   // distance (the simulated thickness) higher. [Diss]: mu = 20, th = 5 in its depth units; here mu is half way
   // between one and two layers, th = 5 mm (below one layer's step, above the sensor noise).
-  // [Diss]'s planner (the `diss` preset, today also the defaults: no planner here was measured better yet).
+  // [Diss]'s planner (the `diss` preset); methods_of adds the flap planner (the defaults) beside it.
   s.loop.plan = unfolding::UnfoldOptions::diss();
   s.loop.plan.pc_flat_mu_m = s.scene.cloth.table_offset_m + 0.5 * thickness_m(s);
   s.loop.plan.discontinuity_th_m = 0.005;
@@ -686,24 +688,6 @@ std::string interval_text(int successes, int n) {
 }
 
 // The per-type table of the statistics: episodes, median final PC_flat, reached 95 %, median final NC.
-std::vector<std::vector<std::string>> per_type_rows(const std::vector<Episode>& episodes) {
-  std::map<std::string, std::vector<double>> by_type_final, by_type_nc;
-  std::map<std::string, int> by_type_success, by_type_n;
-  for (const Episode& e : episodes) {
-    by_type_final[e.type].push_back(e.run.final_pc_flat);
-    if (std::isfinite(e.final_nc)) by_type_nc[e.type].push_back(e.final_nc);
-    by_type_success[e.type] += e.pulls_to_95 >= 0;
-    ++by_type_n[e.type];
-  }
-  std::vector<std::vector<std::string>> erows;
-  for (const std::string& t : kStartTypes)
-    erows.push_back({t, std::to_string(by_type_n[t]), percent(median(by_type_final[t])),
-                     percent(static_cast<double>(by_type_success[t]) / std::max(1, by_type_n[t])) +
-                         interval_text(by_type_success[t], by_type_n[t]),
-                     fixed(median(by_type_nc[t]), 2)});
-  return erows;
-}
-
 // The numbers of a set of episodes (issue 19's keys).
 json method_stats(const std::vector<const Episode*>& eps) {
   std::vector<double> finals, ncs, pulls95;
@@ -722,6 +706,22 @@ json method_stats(const std::vector<const Episode*>& eps) {
           {"episodes_reaching_95", success},
           {"success_rate_95_interval_95", {i.low, i.high}},
           {"median_pulls_to_95", pulls95.empty() ? json(nullptr) : json(median(pulls95))}};
+}
+
+// The statistics table's row of each start type.
+std::vector<std::vector<std::string>> per_type_rows(const std::vector<Episode>& episodes) {
+  std::vector<std::vector<std::string>> erows;
+  for (const std::string& t : kStartTypes) {
+    std::vector<const Episode*> of_type;
+    for (const Episode& e : episodes)
+      if (e.type == t) of_type.push_back(&e);
+    const json st = method_stats(of_type);
+    const int n = st.at("episodes"), success = st.at("episodes_reaching_95");
+    const double nc = st.at("median_final_nc").is_null() ? std::nan("") : st.at("median_final_nc").get<double>();
+    erows.push_back({t, std::to_string(n), percent(st.at("median_final_pc_flat").get<double>()),
+                     percent(st.at("success_rate_95").get<double>()) + interval_text(success, n), fixed(nc, 2)});
+  }
+  return erows;
 }
 
 std::string stats_cell(const json& j, const std::string& key, bool pct) {
@@ -776,8 +776,7 @@ void write_methods(Report& report, const std::vector<Method>& methods, const std
 // Statistics over seeded starts (not in [Diss]).
 void write_statistics(Report& report, const Setup& s, const std::vector<Episode>& episodes) {
   json eps = json::array();
-  std::vector<double> finals, ncs, pulls95;
-  int success = 0;
+  std::vector<const Episode*> all;
   for (const Episode& e : episodes) {
     eps.push_back({{"type", e.type},
                    {"seed", e.seed},
@@ -788,20 +787,14 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
                    {"final_nc", std::isfinite(e.final_nc) ? json(e.final_nc) : json(nullptr)},
                    {"pulls_to_95", e.pulls_to_95 >= 0 ? json(e.pulls_to_95) : json(nullptr)},
                    {"stop_reason", e.run.stop_reason}});
-    finals.push_back(e.run.final_pc_flat);
-    if (std::isfinite(e.final_nc)) ncs.push_back(e.final_nc);
-    if (e.pulls_to_95 >= 0) ++success, pulls95.push_back(e.pulls_to_95);
+    all.push_back(&e);
   }
   report.results["episodes"] = eps;
-  report.results["median_final_pc_flat"] = median(finals);
-  report.results["success_rate_95"] = episodes.empty() ? 0.0 : static_cast<double>(success) / episodes.size();
-  report.results["episodes_reaching_95"] = success;
-  if (!episodes.empty()) {
-    const Interval i = wilson_interval(success, static_cast<int>(episodes.size()));
-    report.results["success_rate_95_interval_95"] = {i.low, i.high};
-  }
-  report.results["median_pulls_to_95"] = pulls95.empty() ? json(nullptr) : json(median(pulls95));
-  report.results["median_final_nc"] = ncs.empty() ? json(nullptr) : json(median(ncs));
+  const json st = method_stats(all);
+  for (const char* key : {"median_final_pc_flat", "success_rate_95", "episodes_reaching_95", "median_pulls_to_95",
+                          "median_final_nc"})
+    report.results[key] = st.at(key);
+  if (!episodes.empty()) report.results["success_rate_95_interval_95"] = st.at("success_rate_95_interval_95");
   report.results["diss"] = diss_json();
   // `unfold plan` with --preset diss and without: results.methods' keys.
   report.results["presets"] = {{"diss", "diss"}, {"default", unfolding::to_string(unfolding::UnfoldOptions{}.planner)}};
@@ -811,12 +804,14 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
                       "(cov - cov0)/(cov_flat - cov0).");
   report.add_markdown(markdown_table({"start", "episodes", "median final PC_flat", "reached 95%", "median final NC"},
                                      per_type_rows(episodes)));
-  report.add_markdown("Overall: median final PC_flat " + percent(median(finals)) + ", " +
-                      percent(report.results["success_rate_95"].get<double>()) +
-                      interval_text(success, static_cast<int>(episodes.size())) +
+  const json& pulls = st.at("median_pulls_to_95");
+  const json& nc = st.at("median_final_nc");
+  report.add_markdown("Overall: median final PC_flat " + percent(st.at("median_final_pc_flat").get<double>()) + ", " +
+                      percent(st.at("success_rate_95").get<double>()) +
+                      interval_text(st.at("episodes_reaching_95").get<int>(), static_cast<int>(episodes.size())) +
                       " of episodes reach 95% (bracketed: Wilson 95% interval), median pulls to 95% " +
-                      (pulls95.empty() ? std::string("n/a") : fixed(median(pulls95), 0)) + ", median final NC " +
-                      (ncs.empty() ? std::string("n/a") : fixed(median(ncs), 2)) + ".");
+                      (pulls.is_null() ? std::string("n/a") : fixed(pulls.get<double>(), 0)) + ", median final NC " +
+                      (nc.is_null() ? std::string("n/a") : fixed(nc.get<double>(), 2)) + ".");
 }
 
 }  // namespace

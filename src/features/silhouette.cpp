@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/mask_regions.hpp"
 
 namespace clothsense::features {
 
@@ -60,16 +61,7 @@ cv::Mat subtract_background(const cv::Mat& color, const cv::Mat& background, con
   cv::Mat mask = maxdiff > options.difference_threshold;
   if (options.open_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_OPEN, disk(options.open_radius_px));
   if (options.close_radius_px > 0) cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, disk(options.close_radius_px));
-  if (options.keep_largest_component) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-    int best = 0, best_area = 0;
-    for (int i = 1; i < n; ++i) {
-      const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-      if (area > best_area) best = i, best_area = area;
-    }
-    mask = best > 0 ? (labels == best) : cv::Mat::zeros(mask.size(), CV_8UC1);
-  }
+  if (options.keep_largest_component) mask = core::largest_component(mask);
   return mask;
 }
 

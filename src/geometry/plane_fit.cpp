@@ -1,6 +1,7 @@
 #include "clothsense/geometry/plane_fit.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 
 #include "clothsense/core/error.hpp"
@@ -64,6 +65,7 @@ std::optional<std::string> PlaneRansacOptions::validate() const {
   if (!(inlier_m > 0)) return "inlier_m must be positive";
   if (iterations < 1) return "iterations must be >= 1";
   if (score_stride < 1) return "score_stride must be >= 1";
+  if (max_scored_points < 0) return "max_scored_points must be >= 0";
   if (refinements < 0) return "refinements must be >= 0";
   return std::nullopt;
 }
@@ -92,6 +94,7 @@ std::optional<std::pair<Plane, int>> best_hypothesis(const std::vector<Eigen::Ve
     return points[static_cast<std::size_t>(hooks.candidates.empty() ? k
                                                                     : hooks.candidates[static_cast<std::size_t>(k)])];
   };
+  const int stride = o.max_scored_points > 0 ? std::max(o.score_stride, n / o.max_scored_points) : o.score_stride;
   std::optional<std::pair<Plane, int>> best;
   for (int it = 0; it < o.iterations; ++it) {
     const Eigen::Vector3d& a = draw();
@@ -104,7 +107,7 @@ std::optional<std::pair<Plane, int>> best_hypothesis(const std::vector<Eigen::Ve
     h.offset = -h.normal.dot(a);
     if (hooks.accept && !hooks.accept(h)) continue;
     int count = 0;
-    for (int i = 0; i < n; i += o.score_stride)
+    for (int i = 0; i < n; i += stride)
       if (inlier(i, h)) ++count;
     if (!best || count > best->second) best = std::make_pair(h, count);
   }
@@ -137,6 +140,21 @@ std::optional<PlaneRansacFit> fit_plane_ransac(const std::vector<Eigen::Vector3d
     fit.plane = p;
   }
   fit.inliers = static_cast<int>(inliers_of(points, fit.plane, inlier).size());
+  return fit;
+}
+
+std::optional<PlaneRansacFit> fit_depth_plane(const cv::Mat& depth_m, const core::Camera& camera, int stride_px,
+                                              const PlaneRansacOptions& options, int* points) {
+  std::vector<Eigen::Vector3d> pts;
+  for (int y = 0; y < depth_m.rows; y += stride_px)
+    for (int x = 0; x < depth_m.cols; x += stride_px) {
+      const float z = depth_m.at<float>(y, x);
+      if (z > 0) pts.push_back(camera.back_project(x, y, z));
+    }
+  if (points) *points = static_cast<int>(pts.size());
+  if (pts.size() < 3) return std::nullopt;
+  auto fit = fit_plane_ransac(pts, options);
+  if (fit && fit->plane.offset < 0) fit->plane.normal = -fit->plane.normal, fit->plane.offset = -fit->plane.offset;
   return fit;
 }
 

@@ -102,33 +102,25 @@ cv::Mat height_image(const cv::Mat& depth_m, const cv::Mat& valid, const core::C
   return h;
 }
 
-/// The support plane fitted to the depth: RANSAC over every stride-th pixel's 3-D point (stride scaled to the image
-/// width, so a 1280-wide frame samples as many points as a 640-wide one), hypotheses scored on ~3000 of them (as
-/// tracking::find_support_plane does), two least-squares refinements on all, the camera on the positive side.
-/// nullopt below min_inlier_fraction.
+/// The support plane fitted to the depth (geometry::fit_depth_plane, as unfolding::fit_table_plane) on every
+/// stride-th pixel (stride scaled to the image width, so a 1280-wide frame samples as many points as a 640-wide one),
+/// hypotheses scored on ~3000 of them (as tracking::find_support_plane does), two least-squares refinements on all,
+/// the camera on the positive side. nullopt below min_inlier_fraction.
 std::optional<std::pair<geometry::Plane, double>> fit_support_plane(const core::RgbdFrame& f,
                                                                     const SupportForegroundOptions& o) {
   const int stride = std::max(1, static_cast<int>(std::lround(o.stride_px * f.depth_m.cols / 640.0)));
-  std::vector<Eigen::Vector3d> pts;
-  for (int y = 0; y < f.depth_m.rows; y += stride)
-    for (int x = 0; x < f.depth_m.cols; x += stride) {
-      const float z = f.depth_m.at<float>(y, x);
-      if (z > 0) pts.push_back(f.camera.back_project(x, y, z));
-    }
-  if (pts.size() < 3) return std::nullopt;
   geometry::PlaneRansacOptions ransac;
   ransac.inlier_m = o.inlier_m;
   ransac.iterations = o.iterations;
   ransac.seed = o.seed;
-  ransac.score_stride = std::max(1, static_cast<int>(pts.size() / 3000));  // hypotheses scored on ~3000 points
+  ransac.max_scored_points = 3000;  // as tracking::find_support_plane
   ransac.refinements = 2;
-  const auto fit = geometry::fit_plane_ransac(pts, ransac);
+  int n = 0;
+  const auto fit = geometry::fit_depth_plane(f.depth_m, f.camera, stride, ransac, &n);
   if (!fit) return std::nullopt;
-  const double fraction = static_cast<double>(fit->inliers) / static_cast<double>(pts.size());
+  const double fraction = static_cast<double>(fit->inliers) / static_cast<double>(n);
   if (fraction < o.min_inlier_fraction) return std::nullopt;
-  geometry::Plane p = fit->plane;
-  if (p.offset < 0) p.normal = -p.normal, p.offset = -p.offset;  // distance(camera centre) = offset > 0
-  return std::make_pair(p, fraction);
+  return std::make_pair(fit->plane, fraction);  // distance(camera centre) = offset > 0
 }
 
 /// Median of `value` over pixels of `mask` and `valid` inside a window centred on `c`; nullopt if there are none.

@@ -864,10 +864,13 @@ std::optional<GraspId> ClothWorld::grasp(const Eigen::Vector3d& point_m, double 
   gr.pose = Eigen::Isometry3d::Identity();
   gr.pose.translation() = point_m;
   gr.target = gr.pose;
-  float top = -std::numeric_limits<float>::infinity();
-  for (std::size_t i = 0; i < x_.size(); ++i)
-    if (held_by_[i] < 0 && (x_[i] - p).squaredNorm() <= r2) top = std::max(top, x_[i].z());
-  const float lowest = pinch_depth_m > 0 ? top - static_cast<float>(pinch_depth_m) : -std::numeric_limits<float>::infinity();
+  float lowest = -std::numeric_limits<float>::infinity();  // the lowest particle held: all reached, or the top layer
+  if (pinch_depth_m > 0) {
+    float top = lowest;
+    for (std::size_t i = 0; i < x_.size(); ++i)
+      if (held_by_[i] < 0 && (x_[i] - p).squaredNorm() <= r2) top = std::max(top, x_[i].z());
+    lowest = top - static_cast<float>(pinch_depth_m);
+  }
   for (std::size_t i = 0; i < x_.size(); ++i) {
     if (held_by_[i] >= 0) continue;
     if ((x_[i] - p).squaredNorm() <= r2 && x_[i].z() >= lowest) {

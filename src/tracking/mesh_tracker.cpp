@@ -53,9 +53,13 @@ TrackerOptions TrackerOptions::diss() {
   TrackerOptions o;
   o.predict_translation = false;  // [Diss §5.3]: the semi-implicit scheme from the previous mesh
   o.predict_rigid = false;
-  o.correspondence_source = CorrespondenceSource::kFeatures;  // [Diss §5.2.2.2] matched features (SIFT for SURF)
+  // [Diss §5.2.2.2] matched features. Departure kept: SIFT (features = kSift) for SURF, which Debian's OpenCV lacks.
+  o.correspondence_source = CorrespondenceSource::kFeatures;
   o.stable_alpha = false;                    // [Diss Eq. 5.32]: alpha fixed (4) in every frame
   o.segmentation.adaptive_sigma_t = false;   // [Diss §5.4.1]: sigma_t = graph_cut.sigma_t_m = 0.15 m in every frame
+  // Departure from Diss §5.4.1 kept in the preset (as the pose experiment's [Diss] run): mu_d stays the tracked
+  // mesh's mean depth (segmentation.mu_from_mesh), where [Diss] takes the image's mean depth, which lies between
+  // the held garment and the background; --image-mean-mu gives [Diss]'s.
   o.segmentation.mu_from_depth_under_mesh = false;
   o.segmentation.first_frame_refinements = 0;  // [Diss §5.4.1]: one cut of the first frame
   o.segmentation.exclude_support = GarmentSegmentationOptions::SupportExclusion::kOff;  // the table stays in the mask

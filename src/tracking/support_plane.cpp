@@ -74,7 +74,7 @@ std::optional<SupportPlane> find_support_plane(const core::RgbdFrame& frame, con
   ransac.inlier_m = o.inlier_m;
   ransac.iterations = o.iterations;
   ransac.seed = o.seed;
-  ransac.score_stride = std::max(1, n / 3000);
+  ransac.max_scored_points = 3000;
   ransac.refinements = 1;
   const auto fit = geometry::fit_plane_ransac(pts, ransac, hooks);
   if (!fit) return std::nullopt;

@@ -5,20 +5,11 @@
 #include <vector>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/mask_regions.hpp"
 
 namespace clothsense::unfolding {
 
 namespace {
-
-// The largest 8-connected region of `mask` (CV_8U), or an empty mask of its size.
-cv::Mat largest_region(const cv::Mat& mask) {
-  cv::Mat labels, stats, centroids;
-  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int best = 0, best_area = 0;
-  for (int i = 1; i < n; ++i)
-    if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) best_area = stats.at<int>(i, cv::CC_STAT_AREA), best = i;
-  return best > 0 ? cv::Mat(labels == best) : cv::Mat::zeros(mask.size(), CV_8U);
-}
 
 // Signed distance of `p` to the line through `a` with unit direction `d` [px].
 double signed_distance(const cv::Point2d& p, const cv::Point2d& a, const cv::Point2d& d) {
@@ -34,7 +25,7 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
   cv::Mat raised = image.cloth_mask & (image.height_m >= options.pc_flat_mu_m);
   cv::morphologyEx(raised, f.raised, cv::MORPH_OPEN, kernel);
-  f.flap = largest_region(f.raised);
+  f.flap = core::largest_component(f.raised);
   // The cloth's outline, two pixels wide: a flap's fold line lies on it (the crease is the cloth's edge there).
   cv::Mat inner;
   cv::erode(image.cloth_mask, inner, kernel, {-1, -1}, 2);

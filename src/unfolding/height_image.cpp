@@ -12,6 +12,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/image_file.hpp"
+#include "clothsense/core/mask_regions.hpp"
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/geometry/plane_fit.hpp"
@@ -135,14 +136,7 @@ cv::Mat clean_mask(const cv::Mat& mask, const HeightFromDepthOptions& o) {
     const int k = 2 * o.open_radius_px + 1;
     cv::morphologyEx(m, m, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k}));
   }
-  if (o.keep_largest_component) {
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(m, labels, stats, centroids, 8, CV_32S);
-    int best = 0, best_area = 0;
-    for (int i = 1; i < n; ++i)
-      if (stats.at<int>(i, cv::CC_STAT_AREA) > best_area) best = i, best_area = stats.at<int>(i, cv::CC_STAT_AREA);
-    m = best > 0 ? (labels == best) : cv::Mat::zeros(mask.size(), CV_8U);
-  }
+  if (o.keep_largest_component) m = core::largest_component(m);
   return m;
 }
 
@@ -194,26 +188,19 @@ std::optional<TablePlaneFit> fit_table_plane(const cv::Mat& depth_m, const core:
     throw Error("fit_table_plane", "depth " + size_str(depth_m.cols, depth_m.rows) + " does not match camera " +
                                        size_str(camera.width, camera.height));
   core::check_depth_m(depth_m, "fit_table_plane");
-  std::vector<Eigen::Vector3d> pts;
-  for (int y = 0; y < depth_m.rows; y += options.sample_stride_px)
-    for (int x = 0; x < depth_m.cols; x += options.sample_stride_px) {
-      const float z = depth_m.at<float>(y, x);
-      if (z > 0) pts.push_back(camera.back_project(x, y, z));
-    }
   geometry::PlaneRansacOptions ransac;
   ransac.inlier_m = options.inlier_distance_m;
   ransac.iterations = options.iterations;
   ransac.seed = options.seed;
   ransac.refinements = 2;
-  const auto plane = geometry::fit_plane_ransac(pts, ransac);
+  int n = 0;
+  const auto plane = geometry::fit_depth_plane(depth_m, camera, options.sample_stride_px, ransac, &n);
   if (!plane || plane->score < 3) return std::nullopt;
-  const int n = static_cast<int>(pts.size());
-  Eigen::Vector3d best_n = plane->plane.normal;
-  double best_d = plane->plane.offset;
+  // The camera centre (origin) is on the positive side: n·0 + d > 0.
+  const Eigen::Vector3d best_n = plane->plane.normal;
+  const double best_d = plane->plane.offset;
   const int best_count = plane->inliers;
   TablePlaneFit fit;
-  // The camera centre (origin) must be on the positive side: n·0 + d > 0.
-  if (best_d < 0) best_n = -best_n, best_d = -best_d;
   fit.normal_camera = best_n;
   fit.d = best_d;
   fit.inlier_fraction = static_cast<double>(best_count) / n;

@@ -2,17 +2,20 @@
 /// \file plane_fit.hpp
 /// Planes fitted to 3-D points: the least-squares plane (through the centroid, normal along the scatter matrix's
 /// smallest eigenvector) and RANSAC over three-point hypotheses refined by least squares on the inliers
-/// [Fischler81]. Used for the table under a garment (unfolding's fit_table_plane, tracking's find_support_plane)
-/// and for the plane a tracked garment lies in (the reinitialisation of [Diss §5.4.3]).
+/// [Fischler81]. Used for the table under a garment (fit_depth_plane: unfolding's fit_table_plane and isolation's
+/// support plane; tracking's find_support_plane with its own hooks) and for the plane a tracked garment lies in (the reinitialisation of [Diss §5.4.3]).
 ///
 /// Usage: `if (auto fit = fit_plane_ransac(points, {0.01, 300, seed})) height = fit->plane.distance(p);`
 
 #include <Eigen/Core>
 #include <cstdint>
 #include <functional>
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "clothsense/core/camera.hpp"
 
 namespace clothsense::geometry {
 
@@ -58,6 +61,9 @@ struct PlaneRansacOptions {
   int iterations = 300;      ///< three-point hypotheses drawn
   std::uint64_t seed = 1;    ///< seeds the draws: the same points and seed give the same plane
   int score_stride = 1;      ///< hypotheses are scored on every score_stride-th point (refinement uses them all)
+  /// > 0: the stride is raised to max(score_stride, points / max_scored_points), so that about this many points
+  /// score each hypothesis however many there are; 0 = score_stride as given.
+  int max_scored_points = 0;
   int refinements = 1;       ///< least-squares rounds, each on the inliers of the plane of the round before
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -88,5 +94,13 @@ struct PlaneRansacFit {
 /// options or a candidate index out of range.
 std::optional<PlaneRansacFit> fit_plane_ransac(const std::vector<Eigen::Vector3d>& points,
                                                const PlaneRansacOptions& options, const PlaneRansacHooks& hooks = {});
+
+/// The plane under an overhead depth image (the table under a pile or a cloth): fit_plane_ransac on the camera-frame
+/// 3-D points of every stride_px-th pixel in x and y (from (0, 0)) with depth > 0 (`depth_m` CV_32F metres of
+/// `camera`'s size), the fitted plane turned so that the camera centre lies on its positive side (plane.offset >= 0;
+/// `hypothesis` is left as fitted). `points` (optional) receives the number of points sampled. nullopt with fewer
+/// than 3 points or no plane. Callers check the depth image; throws clothsense::Error on invalid options.
+std::optional<PlaneRansacFit> fit_depth_plane(const cv::Mat& depth_m, const core::Camera& camera, int stride_px,
+                                              const PlaneRansacOptions& options, int* points = nullptr);
 
 }  // namespace clothsense::geometry
