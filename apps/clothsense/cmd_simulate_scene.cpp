@@ -23,6 +23,7 @@ struct SimulateSceneArgs {
   std::string out;
   double spacing_m = 0.02;
   int count = 4;
+  bool heap = false;
   bool ascii = false;
   bool quiet = false;
 };
@@ -116,6 +117,9 @@ void write_pile_scene(SceneWriter& w, const simulation::Garment& garment, const 
     gj["texture"] = w.texture(garments[static_cast<std::size_t>(k)], k);
     w.labels["garments"].push_back(gj);
   }
+  const simulation::PileFootprint f = simulation::pile_footprint(s.world);
+  w.labels["footprint"] = {{"covered_m2", f.covered_m2}, {"flat_m2", f.flat_m2},
+                           {"covered_fraction", f.covered_fraction()}, {"max_stacked", f.max_stacked}};
   w.scene(s);
 }
 
@@ -160,6 +164,7 @@ int run_simulate_scene(const SimulateSceneArgs& args) {
   go.rest_spacing_m = args.spacing_m;
   simulation::SceneOptions so;
   so.progress = progress_bar(args.quiet);
+  if (args.heap) so.pile_style = simulation::PileStyle::kHeap;
   core::StagedFolder out(args.out);  // all or nothing: the files appear in OUT once the scene is complete
   SceneWriter w{std::filesystem::path(out.path()), args.ascii ? core::PlyFormat::kAscii : core::PlyFormat::kBinaryLittleEndian,
                 {{"format_version", 1}, {"scene", args.scene}, {"seed", args.seed},
@@ -207,6 +212,9 @@ Command register_simulate_scene(CLI::App& app) {
   sub->add_option("--spacing", args->spacing_m, "particle rest spacing in metres (coarser = faster; 0.02 ≈ 2k particles per shirt)")
       ->check(CLI::Range(0.005, 0.1));
   sub->add_option("--count", args->count, "pile: number of garments")->check(CLI::Range(1, 20));
+  sub->add_flag("--heap", args->heap,
+                "pile: drop the garments into a basket (20 cm radius) and lift it off, so the pile heaps; without it "
+                "each garment falls 35 cm onto the pile and spreads");
   sub->add_flag("--ascii", args->ascii, "write ASCII PLY instead of binary little-endian");
   sub->add_flag("--quiet", args->quiet, "no progress bar");
   return {sub, [args]() -> int { return run_simulate_scene(*args); }};

@@ -620,6 +620,8 @@ void ClothWorld::substep(float h) {
   update_contact_pairs();
   solve_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
+  if (basket_)
+    for (std::size_t i = 0; i < n; ++i) apply_basket(static_cast<int>(i));
   const float inv_h = 1.f / h;
   for (std::size_t i = 0; i < n; ++i) v_[i] = (x_[i] - x_prev_[i]) * inv_h;
 }
@@ -764,6 +766,28 @@ void ClothWorld::solve_contacts() {
   }
 #endif
   for (; pi < near_pairs_.size(); ++pi) solver.one(near_pairs_[pi].first, near_pairs_[pi].second);
+}
+
+void ClothWorld::set_basket(const std::optional<Basket>& basket) {
+  if (basket && !(basket->radius_m > 0 && basket->height_m > 0 && std::isfinite(basket->x_m) &&
+                  std::isfinite(basket->y_m)))
+    throw Error("ClothWorld::set_basket", "the basket needs a finite axis and radius and height > 0");
+  basket_ = basket;
+}
+
+void ClothWorld::apply_basket(int idx) {
+  const std::size_t i = static_cast<std::size_t>(idx);
+  if (inv_mass_[i] == 0.f) return;
+  Eigen::Vector3f& x = x_[i];
+  if (x.z() > static_cast<float>(basket_->height_m)) return;
+  // Inside the wall, one table offset (the cloth's clearance) from it; the wall has no friction.
+  const float r = static_cast<float>(basket_->radius_m - options_.table_offset_m);
+  const float dx = x.x() - static_cast<float>(basket_->x_m), dy = x.y() - static_cast<float>(basket_->y_m);
+  const float d2 = dx * dx + dy * dy;
+  if (d2 <= r * r) return;
+  const float k = r / std::sqrt(d2);
+  x.x() = static_cast<float>(basket_->x_m) + k * dx;
+  x.y() = static_cast<float>(basket_->y_m) + k * dy;
 }
 
 void ClothWorld::apply_table(int idx, const Eigen::Vector3f& xp) {

@@ -15,6 +15,8 @@ std::optional<std::string> SceneOptions::validate() const {
   if (!(drop_height_m >= 0 && drop_height_m < 3)) return "drop_height_m must be in [0, 3) m";
   if (!(place_speed_m_s > 0)) return "place_speed_m_s must be > 0";
   if (!(grasp_radius_m > 0)) return "grasp_radius_m must be > 0";
+  if (!(basket_radius_m > 0 && basket_radius_m < 3)) return "basket_radius_m must be in (0, 3) m";
+  if (!(basket_height_m > 0 && basket_height_m < 3)) return "basket_height_m must be in (0, 3) m";
   if (!(settle.max_time_s > 0)) return "settle.max_time_s must be > 0";
   return std::nullopt;
 }
@@ -205,6 +207,27 @@ Scene place_scene(const Garment& garment, std::uint64_t seed, const SceneOptions
   return s;
 }
 
+namespace {
+
+/// Hung from one random particle above `xy` and let fall from `drop_height_m` above the pile's top.
+int drop_onto(ClothWorld& w, const Garment& g, const Eigen::Vector2d& xy, double top, double drop_height_m,
+              core::Rng& rng, const SceneOptions& o) {
+  const double size = std::max(g.width_m, g.height_m);
+  int p = -1;
+  const GraspId id = hang_from_random_particle(w, g, xy, top + drop_height_m + size + 0.1, rng, 0.6, &p,
+                                               o.grasp_radius_m);
+  const int gi = w.garment_count() - 1;
+  const Eigen::Vector3d at = w.grasp_pose(id).translation();
+  w.move_grasp(id, at + Eigen::Vector3d(0, 0, top + drop_height_m - lowest_z(w, gi)), 0.8);
+  w.release(id);
+  return p;
+}
+
+}  // namespace
+
+/// How far above the heap in the basket each garment's lowest point is let go [m].
+constexpr double kBasketDropM = 0.1;
+
 Scene pile_scene(const std::vector<Garment>& garments, std::uint64_t seed, const SceneOptions& o) {
   check(o, "pile_scene");
   if (garments.empty()) throw Error("pile_scene", "no garments");
@@ -212,26 +235,117 @@ Scene pile_scene(const std::vector<Garment>& garments, std::uint64_t seed, const
   Scene s{"pile", ClothWorld(o.cloth, o.table), {}, 0, true};
   SettleOptions between = o.settle;
   between.max_time_s = std::min(1.0, o.settle.max_time_s);
+  const bool heap = o.pile_style == PileStyle::kHeap;
+  // A heap is emptied from a basket standing on one spot; a spread pile's garments fall anywhere within
+  // 7 cm × 5 cm of the table's centre.
+  if (heap) {
+    Basket basket;
+    basket.x_m = rng.uniform(-0.05, 0.05);
+    basket.y_m = rng.uniform(-0.04, 0.04);
+    basket.radius_m = o.basket_radius_m;
+    basket.height_m = o.basket_height_m;
+    s.world.set_basket(basket);
+  }
   for (std::size_t k = 0; k < garments.size(); ++k) {
-    const Eigen::Vector2d xy(rng.uniform(-0.07, 0.07), rng.uniform(-0.05, 0.05));
-    const double size = std::max(garments[k].width_m, garments[k].height_m);
     const double top = highest_z_all(s.world);
     int p = -1;
-    const GraspId id = hang_from_random_particle(s.world, garments[k], xy, top + o.drop_height_m + size + 0.1, rng, 0.6,
-                                                 &p, o.grasp_radius_m);
-    const int gi = s.world.garment_count() - 1;
-    const Eigen::Vector3d at = s.world.grasp_pose(id).translation();
-    const double lz = lowest_z(s.world, gi);
-    s.world.move_grasp(id, at + Eigen::Vector3d(0, 0, top + o.drop_height_m - lz), 0.8);
-    s.world.release(id);
+    if (heap) {
+      const Basket& b = *s.world.basket();
+      const Eigen::Vector2d xy(b.x_m + rng.uniform(-0.02, 0.02), b.y_m + rng.uniform(-0.02, 0.02));
+      p = drop_onto(s.world, garments[k], xy, top, kBasketDropM, rng, o);
+    } else {
+      const Eigen::Vector2d xy(rng.uniform(-0.07, 0.07), rng.uniform(-0.05, 0.05));
+      p = drop_onto(s.world, garments[k], xy, top, o.drop_height_m, rng, o);
+    }
     s.world.settle(k + 1 == garments.size() ? o.settle : between);
     s.parameters["grasp_particle_" + std::to_string(k)] = p;
     core::report(o.progress, "pile: garment dropped", k + 1, garments.size());
   }
+  if (heap) {  // the basket is lifted off and the heap inside it slumps onto the table
+    s.world.set_basket(std::nullopt);
+    s.world.settle(o.settle);
+  }
   s.simulated_s = s.world.time_s();
   s.settled = s.world.kinetic_energy_per_particle() < o.settle.kinetic_energy_per_particle_j;
   s.parameters["count"] = static_cast<double>(garments.size());
+  s.parameters["heaped"] = heap ? 1 : 0;
   return s;
+}
+
+namespace {
+
+/// Marks in `cells` (nx × ny, origin x0/y0, side `cell`) every cell whose centre lies under a triangle of the mesh
+/// seen from above.
+void mark_footprint(const std::vector<Eigen::Vector3f>& v, const std::vector<std::array<int, 3>>& faces, double x0,
+                    double y0, double cell, int nx, int ny, std::vector<std::uint8_t>& cells) {
+  auto cross = [](double ux, double uy, double vx, double vy) { return ux * vy - uy * vx; };
+  for (const auto& f : faces) {
+    const Eigen::Vector3f &a = v[static_cast<std::size_t>(f[0])], &b = v[static_cast<std::size_t>(f[1])],
+                          &c = v[static_cast<std::size_t>(f[2])];
+    const double lo_x = std::min({a.x(), b.x(), c.x()}), hi_x = std::max({a.x(), b.x(), c.x()});
+    const double lo_y = std::min({a.y(), b.y(), c.y()}), hi_y = std::max({a.y(), b.y(), c.y()});
+    const int i0 = std::max(0, static_cast<int>(std::ceil((lo_x - x0) / cell - 0.5)));
+    const int i1 = std::min(nx - 1, static_cast<int>(std::floor((hi_x - x0) / cell - 0.5)));
+    const int j0 = std::max(0, static_cast<int>(std::ceil((lo_y - y0) / cell - 0.5)));
+    const int j1 = std::min(ny - 1, static_cast<int>(std::floor((hi_y - y0) / cell - 0.5)));
+    for (int j = j0; j <= j1; ++j)
+      for (int i = i0; i <= i1; ++i) {
+        const double px = x0 + (i + 0.5) * cell, py = y0 + (j + 0.5) * cell;
+        const double d1 = cross(b.x() - a.x(), b.y() - a.y(), px - a.x(), py - a.y());
+        const double d2 = cross(c.x() - b.x(), c.y() - b.y(), px - b.x(), py - b.y());
+        const double d3 = cross(a.x() - c.x(), a.y() - c.y(), px - c.x(), py - c.y());
+        const bool neg = d1 < 0 || d2 < 0 || d3 < 0, pos = d1 > 0 || d2 > 0 || d3 > 0;
+        if (!(neg && pos)) cells[static_cast<std::size_t>(j) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)] = 1;
+      }
+  }
+}
+
+/// The cells under `v`'s triangles, on a grid fitted around `v`; returns the count of marked cells.
+long footprint_cells(const std::vector<Eigen::Vector3f>& v, const std::vector<std::array<int, 3>>& faces, double cell,
+                     std::vector<std::uint8_t>* out = nullptr, double* x0_out = nullptr, double* y0_out = nullptr,
+                     int* nx_out = nullptr, int* ny_out = nullptr) {
+  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
+  for (const auto& p : v) x0 = std::min(x0, double(p.x())), y0 = std::min(y0, double(p.y())),
+                          x1 = std::max(x1, double(p.x())), y1 = std::max(y1, double(p.y()));
+  const int nx = static_cast<int>(std::ceil((x1 - x0) / cell)) + 1, ny = static_cast<int>(std::ceil((y1 - y0) / cell)) + 1;
+  std::vector<std::uint8_t> cells(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
+  mark_footprint(v, faces, x0, y0, cell, nx, ny, cells);
+  const long n = std::count(cells.begin(), cells.end(), std::uint8_t{1});
+  if (out) *out = std::move(cells), *x0_out = x0, *y0_out = y0, *nx_out = nx, *ny_out = ny;
+  return n;
+}
+
+}  // namespace
+
+PileFootprint pile_footprint(const ClothWorld& world, double cell_m) {
+  if (!(cell_m > 0)) throw Error("pile_footprint", "cell_m must be > 0");
+  PileFootprint out;
+  const double cell2 = cell_m * cell_m;
+  std::vector<Eigen::Vector3f> all;
+  for (int g = 0; g < world.garment_count(); ++g) {
+    const Garment& garment = world.garment(g);
+    out.flat_m2 += static_cast<double>(footprint_cells(garment.rest_positions, garment.faces, cell_m)) * cell2;
+    const std::vector<Eigen::Vector3f> x = world.garment_positions(g);
+    all.insert(all.end(), x.begin(), x.end());
+  }
+  if (all.empty()) return out;
+  std::vector<std::uint8_t> scratch;
+  double x0 = 0, y0 = 0;
+  int nx = 0, ny = 0;
+  footprint_cells(all, {}, cell_m, &scratch, &x0, &y0, &nx, &ny);  // the grid around every garment
+  std::vector<int> count(scratch.size(), 0);
+  for (int g = 0; g < world.garment_count(); ++g) {
+    std::fill(scratch.begin(), scratch.end(), std::uint8_t{0});
+    mark_footprint(world.garment_positions(g), world.garment(g).faces, x0, y0, cell_m, nx, ny, scratch);
+    for (std::size_t k = 0; k < scratch.size(); ++k) count[k] += scratch[k];
+  }
+  long covered = 0;
+  for (const int c : count) {
+    covered += c > 0;
+    out.max_stacked = std::max(out.max_stacked, c);
+  }
+  out.covered_m2 = static_cast<double>(covered) * cell2;
+  return out;
 }
 
 HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o, double hang_height_m) {

@@ -210,3 +210,31 @@ TEST(SimRobot, GraspLiftRotateReleaseThroughTheRobotInterface_Seed12) {
   r.home();
   EXPECT_EQ(robot.gripper_position(), cs::SimRobotOptions{}.home_m);
 }
+
+TEST(Scenes, PileFootprintOfFlatGarmentsSideBySideIsTheirFlatAreaAndOfAStackTheirCount) {
+  cs::GarmentOptions o;
+  o.rest_spacing_m = 0.04;
+  o.texture_px_per_m = 100;
+  const cs::Garment towel = cs::make_garment(Category::kCloth, 3, o);
+  cs::ClothWorld apart, stacked;
+  Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+  for (int k = 0; k < 3; ++k) {
+    T.translation() = Eigen::Vector3d(k * (towel.width_m + 0.1), 0, 0.01);
+    apart.add_garment(towel, T);
+    T.translation() = Eigen::Vector3d(0, 0, 0.01 + 0.05 * k);
+    stacked.add_garment(towel, T);
+  }
+  const cs::PileFootprint a = cs::pile_footprint(apart), s = cs::pile_footprint(stacked);
+  EXPECT_NEAR(a.covered_fraction(), 1.0, 1e-9);
+  EXPECT_EQ(a.max_stacked, 1);
+  double area = 0;  // the towel's own area: one layer, its triangles laid flat
+  for (const auto& f : towel.faces) {
+    const Eigen::Vector3f u = towel.rest_positions[f[1]] - towel.rest_positions[f[0]];
+    const Eigen::Vector3f v = towel.rest_positions[f[2]] - towel.rest_positions[f[0]];
+    area += 0.5 * std::abs(u.x() * v.y() - u.y() * v.x());
+  }
+  EXPECT_NEAR(a.flat_m2, 3 * area, 0.1 * a.flat_m2);
+  EXPECT_NEAR(s.covered_fraction(), 1.0 / 3, 1e-9);
+  EXPECT_EQ(s.max_stacked, 3);
+}
+

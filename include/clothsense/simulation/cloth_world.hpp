@@ -54,6 +54,15 @@ struct Table {
   bool contains_xy(double x, double y) const { return x >= x_min && x <= x_max && y >= y_min && y <= y_max; }
 };
 
+/// A laundry basket's wall standing on the table: a vertical cylinder (no bottom: the table is its floor) that
+/// keeps cloth inside it below its rim. Lifting the basket off (ClothWorld::set_basket with nullopt) lets the heap
+/// inside slump onto the table.
+struct Basket {
+  double x_m = 0, y_m = 0;   ///< axis [m]
+  double radius_m = 0.2;     ///< inner radius [m]
+  double height_m = 0.4;     ///< rim above the table top [m]
+};
+
 /// When a settle stops.
 struct SettleOptions {
   double kinetic_energy_per_particle_j = 2e-7;  ///< threshold on ½ m v² averaged over free particles [J]
@@ -104,6 +113,10 @@ class ClothWorld {
   double kinetic_energy_per_particle() const;
   /// Total kinetic + gravitational potential energy (z relative to the table top) [J].
   double total_energy() const;
+
+  /// Stands a basket wall on the table (cloth below its rim is kept inside it), or lifts it off (nullopt).
+  void set_basket(const std::optional<Basket>& basket);
+  const std::optional<Basket>& basket() const { return basket_; }
 
   // ---- Grippers ----------------------------------------------------------------------------
   /// Closes a gripper at `point_m`: attaches every particle within `radius_m` of it (any garment).
@@ -180,10 +193,12 @@ class ClothWorld {
   void filter_near_pairs(float radius);
   void substep(float h);
   void apply_table(int i, const Eigen::Vector3f& x_prev);
+  void apply_basket(int i);
   void solve_contacts();
 
   ClothOptions options_;
   Table table_;
+  std::optional<Basket> basket_;
   /// Verlet-list skins as fractions of the collision distance: the far list (grid search) is
   /// rebuilt rarely, the near list (filtered from it every few substeps) is what contacts read.
   static constexpr float kFarSkin = 1.0f, kNearSkin = 0.25f;

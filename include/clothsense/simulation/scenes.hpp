@@ -17,6 +17,12 @@
 
 namespace clothsense::simulation {
 
+/// How a pile is made. kHeap: the garments are dropped one by one into a laundry basket standing on the table (each
+/// hung from a random point and let go 10 cm above the heap in it), then the basket is lifted off and the heap
+/// slumps, as an emptied basket's does. kSpread: each garment hangs from one random point and falls drop_height_m
+/// onto the pile, spreading over the table.
+enum class PileStyle { kHeap, kSpread };
+
 /// Settings shared by every scene.
 struct SceneOptions {
   ClothOptions cloth;        ///< material and solver
@@ -25,6 +31,12 @@ struct SceneOptions {
   double drop_height_m = 0.35;    ///< height of the lowest particle above the table at release [m]
   double place_speed_m_s = 0.05;  ///< lowering speed of `place` [m/s]
   double grasp_radius_m = 0.02;   ///< gripper radius for scene grasps [m]
+  /// How `pile` drops its garments: spread (the default: each hung from one point and dropped from drop_height_m
+  /// above the pile) or heaped from a basket. Heaps are as compact as real ones only with thin layers: cloth here is
+  /// one particle spacing thick, so a heap of 3 cm cloth slumps to cover about 60 % of its flat area.
+  PileStyle pile_style = PileStyle::kSpread;
+  double basket_radius_m = 0.2;   ///< heaped piles: inner radius of the basket the garments are dropped into [m]
+  double basket_height_m = 0.4;   ///< heaped piles: the basket's rim above the table [m]
   core::ProgressFn progress;      ///< called once per simulated frame (may be empty)
   std::optional<std::string> validate() const;
 };
@@ -62,8 +74,20 @@ Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const Sce
 /// cloth"): held at a random particle at the drop height, lowered at place_speed_m_s until it
 /// touches, released.
 Scene place_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
-/// N garments dropped one after another on one spot (each crumpled from a random particle).
+/// N garments dropped one after another on one spot, heaped or spread (SceneOptions::pile_style).
 Scene pile_scene(const std::vector<Garment>& garments, std::uint64_t seed, const SceneOptions& options = {});
+
+/// How the garments of a world lie seen from above, on a grid of cells (a cell counts for a garment when its centre
+/// is under one of the garment's triangles).
+struct PileFootprint {
+  double covered_m2 = 0;  ///< area under at least one garment [m²]
+  double flat_m2 = 0;     ///< the garments' own footprints laid flat (canonical pose), summed [m²]
+  int max_stacked = 0;    ///< the most garments over one cell
+  /// covered_m2 / flat_m2: 1 for flat garments side by side, lower the more they heap.
+  double covered_fraction() const { return flat_m2 > 0 ? covered_m2 / flat_m2 : 0.0; }
+};
+/// The footprint of every garment of `world` on cells of cell_m (> 0).
+PileFootprint pile_footprint(const ClothWorld& world, double cell_m = 0.01);
 
 /// A hanging garment seen from two orthogonal directions [Diss §3.3.1]: held at one random
 /// particle in the air (clear of table and floor), settled; then rotated 90° about the vertical
