@@ -23,7 +23,7 @@ namespace {
 using tracking::TrackerOptions;
 
 struct TrackArgs {
-  std::string input, out, skin_model, preset = "default";
+  std::string input, out, skin_model = "builtin", preset = "default";
   OptionEdits<TrackerOptions> edits;  // over the preset's options
   tracking::MeshGeneratorOptions mesh;
   int max_frames = 0;
@@ -85,7 +85,10 @@ void add_model_options(CLI::App* sub, TrackArgs& a) {
 void add_segmentation_options(CLI::App* sub, TrackArgs& a) {
   using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
   auto& e = a.edits;
-  sub->add_option("--skin-model", a.skin_model, "skin detector model file (default: no skin detection)");
+  sub->add_option("--skin-model", a.skin_model,
+                  "skin detector: a model file (docs/formats.md), 'builtin' (the default: a generic skin-colour prior "
+                  "and the world's hands, segmentation::SkinDetector::builtin) or 'none' (no skin detection)")
+      ->capture_default_str();
   e.value<double>(sub, "--mu-d", [](TrackerOptions& o, double v) { o.segmentation.first_frame_mu_d_m = v; },
                   "garment depth mu_d of the first frame [m] (default: the median depth of the image's central ninth, "
                   "where the held garment is; with --image-mean-mu: [Diss]'s mean image depth)")
@@ -198,7 +201,7 @@ class MaskFiles {
 nlohmann::json options_log(const TrackArgs& a, const TrackerOptions& o) {
   using Exclusion = tracking::GarmentSegmentationOptions::SupportExclusion;
   const auto exclusion = o.segmentation.exclude_support;
-  return {{"preset", a.preset}, {"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b},
+  return {{"preset", a.preset}, {"skin_model", a.skin_model}, {"lambda_c", o.lambda_c}, {"lambda_d", o.lambda_d}, {"lambda_b", o.lambda_b},
           {"alpha", o.alpha}, {"stable_alpha", o.stable_alpha}, {"max_iterations", o.max_iterations},
           {"boundary", o.boundary_variant == tracking::BoundaryVariant::kNearestPoint ? "nearest" : "centroids"},
           {"features", o.features == tracking::FeatureKind::kSift ? "sift" : "orb"},
@@ -246,7 +249,9 @@ int run_track(const TrackArgs& a) {
   core::FrameSequence seq(a.input);
   if (seq.size() == 0) throw Error(a.input, "no frames");
   std::shared_ptr<const segmentation::SkinDetector> skin;
-  if (!a.skin_model.empty())
+  if (a.skin_model == "builtin")
+    skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::builtin());
+  else if (a.skin_model != "none")
     skin = std::make_shared<segmentation::SkinDetector>(segmentation::SkinDetector::load(a.skin_model));
   const std::size_t n_frames =
       a.max_frames > 0 ? std::min<std::size_t>(seq.size(), static_cast<std::size_t>(a.max_frames)) : seq.size();

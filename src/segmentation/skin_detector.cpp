@@ -145,4 +145,33 @@ SkinDetector SkinDetector::load(const std::string& path) {
   return d;
 }
 
+SkinDetector SkinDetector::builtin() {
+  SkinDetector d;
+  // Not skin: every chroma (steps of 2) at a mid luma, so no bin is unseen and the box's bins are skin by ratio.
+  cv::Mat other(128, 128, CV_8UC3);
+  for (int i = 0; i < 128; ++i)
+    for (int j = 0; j < 128; ++j) other.at<cv::Vec3b>(i, j) = cv::Vec3b(128, static_cast<uchar>(2 * i), static_cast<uchar>(2 * j));
+  cv::cvtColor(other, other, cv::COLOR_YCrCb2BGR);
+  d.add_training_image(other, cv::Mat::zeros(other.size(), CV_8U));
+  // Skin, the generic prior: the Chai-Ngan box at five lumas (converted to BGR and back, so out-of-gamut colours
+  // land where a camera would put them).
+  constexpr int kCr0 = 133, kCr1 = 173, kCb0 = 77, kCb1 = 127;
+  cv::Mat box(5 * (kCr1 - kCr0 + 1), kCb1 - kCb0 + 1, CV_8UC3);
+  for (int l = 0; l < 5; ++l)
+    for (int cr = kCr0; cr <= kCr1; ++cr)
+      for (int cb = kCb0; cb <= kCb1; ++cb)
+        box.at<cv::Vec3b>(l * (kCr1 - kCr0 + 1) + cr - kCr0, cb - kCb0) =
+            cv::Vec3b(static_cast<uchar>(60 + 35 * l), static_cast<uchar>(cr), static_cast<uchar>(cb));
+  cv::cvtColor(box, box, cv::COLOR_YCrCb2BGR);
+  d.add_training_image(box, cv::Mat(box.size(), CV_8U, cv::Scalar(255)));
+  // Skin, the world's hands: the renderer's albedo from 40 % to 100 % of its brightness.
+  const cv::Vec3b hand(120, 150, 205);  // = simulation::Capsule::color (segmentation does not depend on simulation)
+  cv::Mat hands(1, 61, CV_8UC3);
+  for (int k = 0; k <= 60; ++k)
+    for (int c = 0; c < 3; ++c)
+      hands.at<cv::Vec3b>(0, k)[c] = cv::saturate_cast<uchar>(hand[c] * (0.4 + 0.01 * k));
+  for (int r = 0; r < 20; ++r) d.add_training_image(hands, cv::Mat(hands.size(), CV_8U, cv::Scalar(255)));
+  return d;
+}
+
 }  // namespace clothsense::segmentation

@@ -147,6 +147,37 @@ TEST(TrackCli, MaskFilesAreUsedFromTheFirstFrameOnSeed43) {
   EXPECT_NE(test::slurp(out / "track.json").find("\"mask_files\": true"), std::string::npos);
 }
 
+TEST(TrackCli, TheBuiltinSkinModelKeepsTheHandsOutOfTheFirstMaskAndNoneKeepsThemIn) {
+  // Two hands (the world's skin colour, at the sheet's depth) hold the sheet's top corners. By default the built-in
+  // skin detector drops them from the garment mask; --skin-model none does not.
+  const auto dir = test::fresh_temp_dir("seq");
+  test::PlaneScene scene;
+  const cv::Rect hands[] = {cv::Rect(218, 164, 36, 36), cv::Rect(386, 164, 36, 36)};  // the sheet: x 215-425, y 161-319
+  for (int t = 0; t < 2; ++t) {
+    core::RgbdFrame f = scene.render(test::PlanePose{});
+    for (const cv::Rect& h : hands) {
+      ASSERT_LT(cv::countNonZero(f.depth_m(h) > 1.5f), 1) << "the hand is not on the sheet";
+      f.color(h).setTo(cv::Scalar(120, 150, 205));
+    }
+    core::write_frame(dir.string(), t, f);
+  }
+  auto hand_share = [&](const std::string& skin) {
+    const auto out = test::fresh_temp_dir("out");
+    const auto r = test::run_cli("track '" + dir.string() + "' --out '" + out.string() + "' --masks --quiet" + skin,
+                                 out / "log");
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    const cv::Mat used = cv::imread((out / (core::frame_stem(0) + ".mask.png")).string(), cv::IMREAD_UNCHANGED);
+    EXPECT_FALSE(used.empty());
+    if (used.empty()) return -1.0;
+    int in = 0;
+    for (const cv::Rect& h : hands) in += cv::countNonZero(used(h));
+    return in / (2.0 * 36 * 36);
+  };
+  const double builtin = hand_share(""), none = hand_share(" --skin-model none");
+  EXPECT_LE(builtin, 0.05);
+  EXPECT_GE(none, 0.5);
+}
+
 TEST(TrackCli, ABadFrameInTheMiddleFailsWithOneLineAndLeavesNoEarlierFrameSeed44) {
   const auto dir = test::fresh_temp_dir("seq");
   test::PlaneScene scene;

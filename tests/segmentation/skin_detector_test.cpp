@@ -94,3 +94,34 @@ TEST(SkinDetector, AColourNeverSeenInTrainingIsNotSkinSeed5) {
 
 }  // namespace
 }  // namespace clothsense::segmentation
+
+namespace clothsense::segmentation {
+namespace {
+
+TEST(SkinDetector, BuiltinFindsTheWorldsHandsAndTheGenericSkinBoxAndNotGarmentColours) {
+  const SkinDetector d = SkinDetector::builtin();
+  ASSERT_TRUE(d.trained());
+  const cv::Vec3b hand(120, 150, 205);  // simulation::Capsule::color
+  for (double k = 0.4; k <= 1.0; k += 0.05) {
+    const cv::Vec3b c(cv::saturate_cast<uchar>(hand[0] * k), cv::saturate_cast<uchar>(hand[1] * k),
+                      cv::saturate_cast<uchar>(hand[2] * k));
+    EXPECT_GE(d.skin_probability(c), 0.5) << "hand at brightness " << k;
+  }
+  // Real skin tones inside the Chai-Ngan box (light to dark), and colours of clothing outside it.
+  for (const cv::Vec3b c : {cv::Vec3b(150, 175, 225), cv::Vec3b(95, 125, 180), cv::Vec3b(60, 85, 130)})
+    EXPECT_GE(d.skin_probability(c), 0.5) << c;
+  for (const cv::Vec3b c : {cv::Vec3b(200, 60, 40), cv::Vec3b(60, 160, 60), cv::Vec3b(128, 128, 128),
+                            cv::Vec3b(30, 30, 160), cv::Vec3b(220, 220, 220), cv::Vec3b(90, 40, 20)})
+    EXPECT_LT(d.skin_probability(c), 0.5) << c;
+  // Deterministic: two builds decide alike on every colour of a coarse cube.
+  const SkinDetector e = SkinDetector::builtin();
+  for (int b = 0; b < 256; b += 15)
+    for (int g = 0; g < 256; g += 15)
+      for (int r = 0; r < 256; r += 15) {
+        const cv::Vec3b c(static_cast<uchar>(b), static_cast<uchar>(g), static_cast<uchar>(r));
+        ASSERT_EQ(d.skin_probability(c), e.skin_probability(c));
+      }
+}
+
+}  // namespace
+}  // namespace clothsense::segmentation

@@ -53,6 +53,12 @@ class SkinDetector {
   void save(const std::string& path) const;
   static SkinDetector load(const std::string& path);
 
+  /// The built-in detector (`clothsense track` uses it unless given --skin-model): trained on a generic prior for real
+  /// skin, the chroma box Cr in [133, 173], Cb in [77, 127] of Chai & Ngan (1999, "Face segmentation using skin-colour
+  /// map"), at lumas 60-200, and on the world's hands (the renderer's skin albedo, Capsule::color, at 40-100 % of its
+  /// brightness: ambient to full diffuse light); every chroma outside them is not skin. Deterministic, no file.
+  static SkinDetector builtin();
+
   const SkinDetectorOptions& options() const { return options_; }
 
  private:
