@@ -37,8 +37,9 @@ struct UnfoldPlanArgs {
 nlohmann::json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 /// The height image of the input: a height PNG (orthographic top view, or a camera looking straight down), or a depth
-/// PNG whose table plane is fitted and removed.
-unfolding::HeightImage read_input(const UnfoldPlanArgs& a) {
+/// PNG whose table plane is fitted and removed (the hysteresis cloth mask; [Diss]'s 5 mm threshold under --preset diss).
+/// `stats` receives what the depth mask measured (depth input only).
+unfolding::HeightImage read_input(const UnfoldPlanArgs& a, std::optional<unfolding::HeightMaskStats>& stats) {
   std::optional<core::CameraInfo> info;
   if (!a.camera.empty()) info = core::read_camera_json(a.camera);
   if (!a.height.empty()) {
@@ -57,13 +58,23 @@ unfolding::HeightImage read_input(const UnfoldPlanArgs& a) {
     throw Error(a.depth, "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
                              " does not match the camera " + std::to_string(ci.camera.width) + "x" +
                              std::to_string(ci.camera.height));
-  return unfolding::height_image_from_depth(depth, ci.camera, unfolding::TablePlaneOptions{});
+  const auto mask_options =
+      a.preset == "diss" ? unfolding::HeightFromDepthOptions::diss() : unfolding::HeightFromDepthOptions{};
+  stats.emplace();
+  return unfolding::height_image_from_depth(depth, ci.camera, unfolding::TablePlaneOptions{}, mask_options, &*stats);
 }
 
 /// The plan as the command prints it (docs/formats.md).
-nlohmann::json plan_json(const UnfoldPlanArgs& a, const unfolding::HeightImage& image, const unfolding::PlanResult& plan) {
+nlohmann::json plan_json(const UnfoldPlanArgs& a, const unfolding::HeightImage& image, const unfolding::PlanResult& plan,
+                         const std::optional<unfolding::HeightMaskStats>& stats) {
   nlohmann::json j;
   j["input"] = a.height.empty() ? a.depth : a.height;
+  if (stats)
+    j["mask"] = {{"method", a.preset == "diss" ? "threshold" : "hysteresis"},
+                 {"floor_sigma_m", stats->floor_sigma_m},
+                 {"low_threshold_m", stats->low_threshold_m},
+                 {"high_threshold_m", stats->high_threshold_m},
+                 {"holes_filled_px", stats->holes_filled_px}};
   j["phase"] = a.phase;
   j["planner"] = a.phase == 1 ? "diss" : unfolding::to_string(a.options.planner);
   j["note"] = plan.note;
@@ -101,11 +112,12 @@ int run_plan(UnfoldPlanArgs& a) {
   if (a.height.empty() == a.depth.empty()) throw Error("unfold plan", "give exactly one of --height and --depth");
   a.options = a.edits.apply(a.preset == "diss" ? unfolding::UnfoldOptions::diss() : unfolding::UnfoldOptions{});
   if (auto e = a.options.validate()) throw Error("unfold plan", *e);
-  const unfolding::HeightImage image = read_input(a);
+  std::optional<unfolding::HeightMaskStats> stats;
+  const unfolding::HeightImage image = read_input(a, stats);
   unfolding::PlanResult plan = a.phase == 1 ? unfolding::plan_phase1(image, a.direction, a.options)
                                             : unfolding::plan_next(image, a.seed, a.options);
   if (a.phase == 1 && !a.overlay.empty()) plan.analysis = unfolding::analyse_folds(image, a.options);  // shown too
-  const nlohmann::json j = plan_json(a, image, plan);
+  const nlohmann::json j = plan_json(a, image, plan, stats);
   if (!a.overlay.empty()) core::write_image(a.overlay, unfolding::draw_plan_overlay(image, plan));
   std::printf("%s\n", j.dump(2).c_str());
   return 0;
@@ -133,6 +145,10 @@ void add_planner_options(CLI::App* sub, UnfoldPlanArgs& a) {
   e.value<double>(sub, "--mu", [](UnfoldOptions& o, double v) { o.pc_flat_mu_m = v; },
                   "mu of PC_flat [m] [Diss Eq. 4.4] (default 0.008)")
       ->check(in_range(0, 1, true));
+  e.value<double>(sub, "--fold-layer-ratio", [](UnfoldOptions& o, double v) { o.fold_layer_ratio = v; },
+                  "flap planner: the second layer rises above min(mu, this x the single layer's height); 0 = mu\n"
+                  "alone (default 1.5; beyond [Diss])")
+      ->check(in_range(0, 10));
   e.value<double>(sub, "--smooth", [](UnfoldOptions& o, double v) { o.height_smoothing_sigma_px = v; },
                   "Gaussian smoothing of E before steps 1 and 3 [px] (default 0 = none, as [Diss])")
       ->check(in_range(0, 50));
@@ -168,7 +184,12 @@ Command register_unfold(CLI::App& app) {
       "grasp pixel and 3-D point (world frame: table z = 0, z up), direction (image angle, 0 = toward\n"
       "the image bottom, counter-clockwise), distance, and whether it goes toward the cloth's centroid.\n"
       "Input: a height PNG (docs/formats.md, \"Height images\") or a 16-bit depth PNG of an overhead\n"
-      "camera, whose table plane is fitted and removed.");
+      "camera, whose table plane is fitted and removed. The cloth mask of a depth PNG (default, beyond [Diss]):\n"
+      "heights smoothed (sigma 3 px), the floor's residual shape removed, hysteresis thresholds at 2.5 and 5\n"
+      "floor-noise sigmas (at least 1 and 1.5 mm), a 3 px opening, the largest region, its holes filled; a single\n"
+      "layer 2 mm above a table at 1 m is kept. Corners come from the outer contour only, and the flap's second\n"
+      "layer is what rises above min(mu, 1.5 x the single layer's height). --preset diss: the 5 mm threshold mask\n"
+      "and [Diss]'s planner. The JSON's \"mask\" says what the depth mask measured.");
   sub->add_option("--height", args->height, "height PNG: 16-bit, height above the table in 0.1 mm, 0 = table");
   sub->add_option("--depth", args->depth, "instead of --height: 16-bit depth PNG (units of camera.json's depth_scale)");
   sub->add_option("--camera", args->camera,

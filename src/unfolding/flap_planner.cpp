@@ -1,6 +1,8 @@
 #include "clothsense/unfolding/flap_planner.hpp"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <opencv2/imgproc.hpp>
 #include <vector>
 
@@ -16,6 +18,43 @@ double signed_distance(const cv::Point2d& p, const cv::Point2d& a, const cv::Poi
   return (p.x - a.x) * d.y - (p.y - a.y) * d.x;
 }
 
+struct FittedLine {
+  cv::Point2d point{0, 0}, direction{1, 0};  // a point and the unit direction [px]
+  double rms_px = 0;                         // RMS distance of the points to the line [px]
+};
+
+// The least-squares line of `pts` (at least 2) and its RMS residual.
+FittedLine fit_line(const std::vector<cv::Point>& pts) {
+  cv::Vec4f line;
+  cv::fitLine(pts, line, cv::DIST_L2, 0, 0.01, 0.01);
+  FittedLine l;
+  l.direction = {line[0], line[1]};
+  l.point = {line[2], line[3]};
+  double s2 = 0;
+  for (const cv::Point& p : pts) {
+    const double d = signed_distance(cv::Point2d(p), l.point, l.direction);
+    s2 += d * d;
+  }
+  l.rms_px = std::sqrt(s2 / static_cast<double>(pts.size()));
+  return l;
+}
+
+// Whether `pts` lie on a straight line: their RMS distance to their Huber line (a robust fit, so that a few speckle
+// pixels do not bend it) is at most `tol_px`. `line` receives that line.
+bool straight(const std::vector<cv::Point>& pts, double tol_px, FittedLine* line) {
+  cv::Vec4f v;
+  cv::fitLine(pts, v, cv::DIST_HUBER, 0, 0.01, 0.01);
+  line->direction = {v[0], v[1]};
+  line->point = {v[2], v[3]};
+  double s2 = 0;
+  for (const cv::Point& p : pts) {
+    const double d = signed_distance(cv::Point2d(p), line->point, line->direction);
+    s2 += d * d;
+  }
+  line->rms_px = std::sqrt(s2 / static_cast<double>(pts.size()));
+  return line->rms_px <= tol_px;
+}
+
 }  // namespace
 
 FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options, int min_fold_pixels) {
@@ -23,29 +62,125 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
   if (auto e = options.validate()) throw Error("analyse_flap", *e);
   FlapAnalysis f;
   const cv::Mat kernel = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
-  cv::Mat raised = image.cloth_mask & (image.height_m >= options.pc_flat_mu_m);
-  cv::morphologyEx(raised, f.raised, cv::MORPH_OPEN, kernel);
-  f.flap = core::largest_component(f.raised);
-  // The cloth's outline, two pixels wide: a flap's fold line lies on it (the crease is the cloth's edge there).
+  // The cloth's outline, 2 px wide (plus the 2 sigma over which smoothed heights fall off at the edge): a flap's
+  // fold line lies on it (the crease is the cloth's edge there).
+  const int ring_px = 2 + static_cast<int>(std::ceil(2 * image.smoothing_sigma_px));
   cv::Mat inner;
-  cv::erode(image.cloth_mask, inner, kernel, {-1, -1}, 2);
+  cv::erode(image.cloth_mask, inner, kernel, {-1, -1}, ring_px);
   const cv::Mat outline = image.cloth_mask & ~inner;
+  f.raised_threshold_m = options.pc_flat_mu_m;
+  if (options.fold_layer_ratio > 0) {
+    // The single layer's height b: the 25th percentile of E inside the outline (most of a folded cloth is one layer).
+    const cv::Mat& where = cv::countNonZero(inner) > 0 ? inner : image.cloth_mask;
+    std::vector<float> h;
+    h.reserve(static_cast<std::size_t>(cv::countNonZero(where)));
+    for (int y = 0; y < image.height_m.rows; ++y) {
+      const float* e = image.height_m.ptr<float>(y);
+      const std::uint8_t* m = where.ptr<std::uint8_t>(y);
+      for (int x = 0; x < image.height_m.cols; ++x)
+        if (m[x]) h.push_back(e[x]);
+    }
+    if (!h.empty()) {
+      const auto q = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 4);
+      std::nth_element(h.begin(), q, h.end());
+      if (*q > 0) f.raised_threshold_m = std::min(f.raised_threshold_m, options.fold_layer_ratio * static_cast<double>(*q));
+    }
+  }
+  cv::Mat raised = image.cloth_mask & (image.height_m >= f.raised_threshold_m);
+  cv::morphologyEx(raised, f.raised, cv::MORPH_OPEN, kernel);
+  // The raised regions, largest first; the first that shows a straight fold line is the flap. Two kinds:
+  //  - a folded corner: the region meets the outline along one straight segment, the fold line; its free corner is
+  //    the region's pixel farthest from that line (the only test for the largest region until issue 18);
+  //  - beyond that, a folded band (a cuff, a leg folded back): the region meets the outline on three sides, and
+  //    its one edge inside the cloth, the hem, is straight; the fold line is parallel to the hem through the
+  //    farthest contact, the free corner the hem's point nearest the region's centroid.
+  // A line is straight when its pixels' RMS distance to it is at most 1 px plus half the outline's width; a flap
+  // holds at least 2 % of the cloth.
+  cv::Mat labels, stats, centroids;
+  const int count = cv::connectedComponentsWithStats(f.raised, labels, stats, centroids, 8, CV_32S);
+  std::vector<int> order;
+  for (int i = 1; i < count; ++i) order.push_back(i);
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return stats.at<int>(a, cv::CC_STAT_AREA) > stats.at<int>(b, cv::CC_STAT_AREA);
+  });
+  constexpr int kMaxCandidates = 4;  // regions tried
+  const double tol_px = 1.0 + 0.5 * ring_px;
+  // A flap holds at least 2 % of the cloth (smaller raised regions are a seam, a wrinkle's crest or noise).
+  const int min_area_px = std::max(1, cv::countNonZero(image.cloth_mask) / 50);
+  cv::Mat outline_band;
+  cv::dilate(outline, outline_band, kernel);
+  // A corner flap of `region` along the line of its outline contact `on_fold`.
+  auto corner_flap = [&](const cv::Mat& region, const std::vector<cv::Point>& on_fold, const FittedLine& contact) {
+    std::vector<cv::Point> flap_px;
+    cv::findNonZero(region, flap_px);
+    double best = -1;
+    for (const cv::Point& p : flap_px) {
+      const double d = std::abs(signed_distance(cv::Point2d(p), contact.point, contact.direction));
+      if (d > best) best = d, f.tip = p;
+    }
+    f.flap = region;
+    f.fold_pixels = static_cast<int>(on_fold.size());
+    f.fold_point = contact.point;
+    f.fold_direction = contact.direction;
+    f.found = best > 2.0;  // a flap of a few pixels' depth is noise on the fold line
+  };
+  for (std::size_t k = 0; k < order.size() && k < static_cast<std::size_t>(kMaxCandidates); ++k) {
+    const cv::Mat region = labels == order[k];
+    std::vector<cv::Point> on_fold;
+    cv::findNonZero(region & outline, on_fold);
+    if (static_cast<int>(on_fold.size()) < std::max(2, min_fold_pixels)) continue;
+    if (stats.at<int>(order[k], cv::CC_STAT_AREA) < min_area_px) break;  // smaller ones follow
+    FittedLine contact;
+    const bool contact_straight = straight(on_fold, tol_px, &contact);
+    if (contact_straight) {
+      corner_flap(region, on_fold, contact);
+      if (f.found) return f;
+      continue;
+    }
+    // A folded band: its edge inside the cloth (boundary pixels away from the outline) is the hem.
+    cv::Mat eroded;
+    cv::erode(region, eroded, kernel);
+    std::vector<cv::Point> hem;
+    cv::findNonZero(region & ~eroded & ~outline_band, hem);
+    if (static_cast<int>(hem.size()) < std::max(2, min_fold_pixels)) continue;
+    FittedLine h;
+    const bool hem_straight = straight(hem, tol_px, &h);
+    if (!hem_straight) continue;
+    double far = 0, side = 0;  // the contact's farthest distance from the hem, and on which side it lies
+    for (const cv::Point& p : on_fold) {
+      const double d = signed_distance(cv::Point2d(p), h.point, h.direction);
+      far = std::max(far, std::abs(d));
+      side += d;
+    }
+    if (far <= 2.0) continue;
+    const cv::Point2d normal(h.direction.y, -h.direction.x);  // signed_distance grows along it
+    const cv::Point2d c(centroids.at<double>(order[k], 0), centroids.at<double>(order[k], 1));
+    const cv::Point2d on_hem = h.point + (c - h.point).dot(h.direction) * h.direction;
+    std::vector<cv::Point> flap_px;
+    cv::findNonZero(region, flap_px);
+    double best = 1e18;
+    for (const cv::Point& p : flap_px) {
+      const double d2 = (cv::Point2d(p) - on_hem).dot(cv::Point2d(p) - on_hem);
+      if (d2 < best) best = d2, f.tip = p;
+    }
+    f.flap = region;
+    f.fold_pixels = static_cast<int>(on_fold.size());
+    f.fold_direction = h.direction;
+    f.fold_point = h.point + (side >= 0 ? far : -far) * normal;
+    f.found = true;
+    return f;
+  }
+  // No straight fold line: the largest region's contact, straight or not (the flap planner as it was before).
+  const cv::Mat raised_px = f.raised;
+  const double threshold_m = f.raised_threshold_m;
+  f = FlapAnalysis{};
+  f.raised = raised_px;
+  f.raised_threshold_m = threshold_m;
+  f.flap = core::largest_component(f.raised);
   std::vector<cv::Point> on_fold;
   cv::findNonZero(f.flap & outline, on_fold);
-  f.fold_pixels = static_cast<int>(on_fold.size());
-  if (f.fold_pixels < std::max(2, min_fold_pixels)) return f;
-  cv::Vec4f line;
-  cv::fitLine(on_fold, line, cv::DIST_L2, 0, 0.01, 0.01);
-  f.fold_direction = {line[0], line[1]};
-  f.fold_point = {line[2], line[3]};
-  std::vector<cv::Point> flap_px;
-  cv::findNonZero(f.flap, flap_px);
-  double best = -1;
-  for (const cv::Point& p : flap_px) {
-    const double d = std::abs(signed_distance(cv::Point2d(p), f.fold_point, f.fold_direction));
-    if (d > best) best = d, f.tip = p;
-  }
-  f.found = best > 2.0;  // a flap of a few pixels' depth is noise on the fold line
+  if (static_cast<int>(on_fold.size()) >= std::max(2, min_fold_pixels)) corner_flap(f.flap, on_fold, fit_line(on_fold));
+  else f.fold_pixels = static_cast<int>(on_fold.size());
   return f;
 }
 

@@ -125,25 +125,182 @@ std::optional<std::string> HeightFromDepthOptions::validate() const {
   if (!(min_cloth_height_m >= 0)) return "min_cloth_height_m must be >= 0";
   if (!(max_cloth_height_m > min_cloth_height_m)) return "max_cloth_height_m must exceed min_cloth_height_m";
   if (open_radius_px < 0) return "open_radius_px must be >= 0";
+  if (!(smoothing_sigma_px >= 0 && smoothing_sigma_px <= 50)) return "smoothing_sigma_px must be in [0, 50]";
+  if (floor_refits < 0 || floor_refits > 20) return "floor_refits must be in [0, 20]";
+  if (!(floor_band_m > 0)) return "floor_band_m must be positive";
+  if (!(low_noise_factor >= 0 && high_noise_factor >= low_noise_factor))
+    return "noise factors must be >= 0 with high_noise_factor >= low_noise_factor";
+  if (!(min_low_m > 0 && min_high_m >= min_low_m)) return "min_low_m must be positive and min_high_m >= min_low_m";
+  if (!(max_cloth_height_m > min_high_m)) return "max_cloth_height_m must exceed min_high_m";
+  if (!(max_hole_fraction >= 0 && max_hole_fraction <= 1)) return "max_hole_fraction must be in [0, 1]";
   return std::nullopt;
+}
+
+HeightFromDepthOptions HeightFromDepthOptions::diss() {
+  HeightFromDepthOptions o;
+  o.hysteresis = false;
+  o.open_radius_px = 1;
+  return o;
 }
 
 namespace {
 
-cv::Mat clean_mask(const cv::Mat& mask, const HeightFromDepthOptions& o) {
+cv::Mat open_mask(const cv::Mat& mask, int radius_px) {
   cv::Mat m = mask.clone();
-  if (o.open_radius_px > 0) {
-    const int k = 2 * o.open_radius_px + 1;
+  if (radius_px > 0) {
+    const int k = 2 * radius_px + 1;
     cv::morphologyEx(m, m, cv::MORPH_OPEN, cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k}));
   }
+  return m;
+}
+
+// [Diss]'s mask: one threshold on the raw heights, the opening, the largest region.
+cv::Mat threshold_mask(const cv::Mat& height_m, const HeightFromDepthOptions& o) {
+  const cv::Mat in_range = (height_m > o.min_cloth_height_m) & (height_m < o.max_cloth_height_m);
+  cv::Mat m = open_mask(in_range, o.open_radius_px);
   if (o.keep_largest_component) m = core::largest_component(m);
+  return m;
+}
+
+// Normalised convolution: the Gaussian-weighted mean of the valid heights around each pixel. `support` receives
+// where enough valid pixels contribute (weight > 5 % of a full neighbourhood's).
+cv::Mat smooth_valid(const cv::Mat& height_m, const cv::Mat& valid, double sigma_px, cv::Mat* support) {
+  if (sigma_px <= 0) {
+    *support = valid.clone();
+    return height_m.clone();
+  }
+  cv::Mat w, hw, ws, hs;
+  valid.convertTo(w, CV_32F, 1.0 / 255.0);
+  hw = height_m.mul(w);
+  cv::GaussianBlur(hw, hs, cv::Size(), sigma_px, sigma_px, cv::BORDER_REPLICATE);
+  cv::GaussianBlur(w, ws, cv::Size(), sigma_px, sigma_px, cv::BORDER_REPLICATE);
+  *support = ws > 0.05f;
+  cv::divide(hs, cv::max(ws, 0.05f), hs);
+  hs.setTo(0.0f, ~*support);
+  return hs;
+}
+
+// The floor's residual shape: f(u, v) = c0 + c1 u + c2 v + c3 u² + c4 u v + c5 v², u, v = pixel offsets from the
+// image centre in units of half the width, fitted by least squares to every 4th pixel within
+// (-5 band, band) of the surface of the round before (the first round: of the plane, f = 0).
+cv::Mat floor_surface(const cv::Mat& hs, const cv::Mat& support, const HeightFromDepthOptions& o) {
+  cv::Mat surf = cv::Mat::zeros(hs.size(), CV_32F);
+  const double cx = 0.5 * hs.cols, cy = 0.5 * hs.rows, s = 2.0 / hs.cols;
+  for (int round = 0; round < o.floor_refits; ++round) {
+    Eigen::Matrix<double, 6, 6> AtA = Eigen::Matrix<double, 6, 6>::Zero();
+    Eigen::Matrix<double, 6, 1> Atb = Eigen::Matrix<double, 6, 1>::Zero();
+    int n = 0;
+    for (int y = 0; y < hs.rows; y += 4)
+      for (int x = 0; x < hs.cols; x += 4) {
+        if (!support.at<std::uint8_t>(y, x)) continue;
+        const double h = hs.at<float>(y, x), r = h - surf.at<float>(y, x);
+        if (!(r < o.floor_band_m && r > -5 * o.floor_band_m)) continue;
+        const double u = (x - cx) * s, v = (y - cy) * s;
+        Eigen::Matrix<double, 6, 1> a;
+        a << 1, u, v, u * u, u * v, v * v;
+        AtA += a * a.transpose();
+        Atb += a * h;
+        ++n;
+      }
+    if (n < 60) break;  // too little floor to shape: keep the surface of the round before
+    const Eigen::Matrix<double, 6, 1> c = AtA.ldlt().solve(Atb);
+    if (!c.allFinite()) break;
+    for (int y = 0; y < hs.rows; ++y) {
+      float* f = surf.ptr<float>(y);
+      const double v = (y - cy) * s;
+      for (int x = 0; x < hs.cols; ++x) {
+        const double u = (x - cx) * s;
+        f[x] = static_cast<float>(c[0] + c[1] * u + c[2] * v + c[3] * u * u + c[4] * u * v + c[5] * v * v);
+      }
+    }
+  }
+  return surf;
+}
+
+// Beyond [Diss]: the hysteresis mask of HeightFromDepthOptions' documentation. `height_m` (raw heights above the
+// plane, 0 without depth) is replaced by the smoothed heights above the floor surface on the cloth, 0 elsewhere.
+cv::Mat hysteresis_mask(cv::Mat& height_m, const cv::Mat& valid, const HeightFromDepthOptions& o, HeightMaskStats* stats) {
+  cv::Mat support;
+  cv::Mat r = smooth_valid(height_m, valid, o.smoothing_sigma_px, &support);
+  r -= floor_surface(r, support, o);
+  r.setTo(0.0f, ~support);
+  // The floor's noise: below the floor surface lies floor alone, so E[r² | r < 0] = sigma² (half-normal).
+  double s2 = 0;
+  long n = 0;
+  for (int y = 0; y < r.rows; ++y) {
+    const float* p = r.ptr<float>(y);
+    const std::uint8_t* sp = support.ptr<std::uint8_t>(y);
+    for (int x = 0; x < r.cols; ++x)
+      if (sp[x] && p[x] < 0) s2 += static_cast<double>(p[x]) * p[x], ++n;
+  }
+  const double sigma = n > 0 ? std::sqrt(s2 / n) : 0.0;
+  const double low = std::max(o.min_low_m, o.low_noise_factor * sigma);
+  const double high = std::max(o.min_high_m, o.high_noise_factor * sigma);
+  const cv::Mat weak = support & (r > low) & (r < o.max_cloth_height_m);
+  const cv::Mat strong = weak & (r > high);
+  // Hysteresis: the weak regions that hold a strong pixel.
+  cv::Mat labels;
+  const int count = cv::connectedComponents(weak, labels, 8, CV_32S);
+  std::vector<std::uint8_t> keep(static_cast<std::size_t>(count), 0);
+  for (int y = 0; y < r.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    const std::uint8_t* st = strong.ptr<std::uint8_t>(y);
+    for (int x = 0; x < r.cols; ++x)
+      if (st[x]) keep[static_cast<std::size_t>(l[x])] = 1;
+  }
+  keep[0] = 0;
+  cv::Mat m = cv::Mat::zeros(r.size(), CV_8U);
+  for (int y = 0; y < r.rows; ++y) {
+    const int* l = labels.ptr<int>(y);
+    std::uint8_t* mp = m.ptr<std::uint8_t>(y);
+    for (int x = 0; x < r.cols; ++x) mp[x] = keep[static_cast<std::size_t>(l[x])] ? 255 : 0;
+  }
+  m = open_mask(m, o.open_radius_px);
+  if (o.keep_largest_component) m = core::largest_component(m);
+  // Holes: the 4-connected background regions that do not reach the image border, up to max_hole_fraction of the
+  // cloth's area.
+  const cv::Mat before = m.clone();
+  cv::Mat bg_labels, bg_stats, bg_centroids;
+  const int bg = cv::connectedComponentsWithStats(~m, bg_labels, bg_stats, bg_centroids, 4, CV_32S);
+  const double max_hole_px = o.max_hole_fraction * cv::countNonZero(m);
+  std::vector<std::uint8_t> fill(static_cast<std::size_t>(bg), 0);
+  for (int i = 1; i < bg; ++i) {
+    const int x0 = bg_stats.at<int>(i, cv::CC_STAT_LEFT), y0 = bg_stats.at<int>(i, cv::CC_STAT_TOP);
+    const int x1 = x0 + bg_stats.at<int>(i, cv::CC_STAT_WIDTH), y1 = y0 + bg_stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const bool border = x0 == 0 || y0 == 0 || x1 == m.cols || y1 == m.rows;
+    fill[static_cast<std::size_t>(i)] = !border && bg_stats.at<int>(i, cv::CC_STAT_AREA) <= max_hole_px;
+  }
+  for (int y = 0; y < m.rows; ++y) {
+    const int* l = bg_labels.ptr<int>(y);
+    std::uint8_t* mp = m.ptr<std::uint8_t>(y);
+    for (int x = 0; x < m.cols; ++x)
+      if (!mp[x] && fill[static_cast<std::size_t>(l[x])]) mp[x] = 255;
+  }
+  // Heights: the smoothed ones; a filled hole's pixel without a usable neighbourhood (or below the low threshold)
+  // is given the low threshold, so that it counts as cloth.
+  cv::Mat out = cv::Mat::zeros(r.size(), CV_32F);
+  for (int y = 0; y < r.rows; ++y) {
+    const float* p = r.ptr<float>(y);
+    const std::uint8_t* mp = m.ptr<std::uint8_t>(y);
+    float* q = out.ptr<float>(y);
+    for (int x = 0; x < r.cols; ++x)
+      if (mp[x]) q[x] = std::max(p[x], static_cast<float>(low));
+  }
+  height_m = out;
+  if (stats) {
+    stats->floor_sigma_m = sigma;
+    stats->low_threshold_m = low;
+    stats->high_threshold_m = high;
+    stats->holes_filled_px = cv::countNonZero(m & ~before);
+  }
   return m;
 }
 
 }  // namespace
 
 HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& camera,
-                                    const Eigen::Isometry3d& T_world_camera, const HeightFromDepthOptions& options) {
+                                    const Eigen::Isometry3d& T_world_camera, const HeightFromDepthOptions& options,
+                                    HeightMaskStats* stats) {
   if (auto e = options.validate()) throw Error("height from depth options", *e);
   if (depth_m.empty() || depth_m.type() != CV_32FC1) throw Error("height_image_from_depth", "depth must be non-empty CV_32F");
   if (depth_m.cols != camera.width || depth_m.rows != camera.height)
@@ -165,9 +322,14 @@ HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& 
       h[x] = static_cast<float>(p.z());
     }
   }
-  const cv::Mat in_range = (img.height_m > options.min_cloth_height_m) & (img.height_m < options.max_cloth_height_m);
-  img.cloth_mask = clean_mask(in_range, options);
-  img.height_m.setTo(0.0f, ~img.cloth_mask);
+  if (options.hysteresis) {
+    img.cloth_mask = hysteresis_mask(img.height_m, depth_m > 0, options, stats);
+    img.smoothing_sigma_px = options.smoothing_sigma_px;
+  } else {
+    img.cloth_mask = threshold_mask(img.height_m, options);
+    img.height_m.setTo(0.0f, ~img.cloth_mask);
+    if (stats) *stats = HeightMaskStats{0, options.min_cloth_height_m, options.min_cloth_height_m, 0};
+  }
   img.validate("height_image_from_depth");
   return img;
 }
@@ -224,10 +386,11 @@ std::optional<TablePlaneFit> fit_table_plane(const cv::Mat& depth_m, const core:
 }
 
 HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& camera,
-                                    const TablePlaneOptions& plane_options, const HeightFromDepthOptions& options) {
+                                    const TablePlaneOptions& plane_options, const HeightFromDepthOptions& options,
+                                    HeightMaskStats* stats) {
   const auto fit = fit_table_plane(depth_m, camera, plane_options);
   if (!fit) throw Error("height_image_from_depth", "no table plane found in the depth image");
-  return height_image_from_depth(depth_m, camera, fit->T_world_camera, options);
+  return height_image_from_depth(depth_m, camera, fit->T_world_camera, options, stats);
 }
 
 // --- PNG ---------------------------------------------------------------------------------------

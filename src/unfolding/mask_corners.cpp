@@ -40,7 +40,15 @@ std::vector<MaskCorner> find_mask_corners(const cv::Mat& cloth_mask, const MaskC
   const cv::Rect roi = (bbox + cv::Size(2 * margin, 2 * margin) - cv::Point(margin, margin)) &
                        cv::Rect(0, 0, cloth_mask.cols, cloth_mask.rows);
   cv::Mat m;
-  cloth_mask(roi).convertTo(m, CV_32F, 1.0 / 255.0);
+  cv::Mat mask = cloth_mask;
+  if (options.outer_contour_only) {
+    // Every outer contour filled: the mask without its holes.
+    std::vector<std::vector<cv::Point>> contours;
+    cv::findContours(cloth_mask != 0, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_SIMPLE);
+    mask = cv::Mat::zeros(cloth_mask.size(), CV_8U);
+    cv::drawContours(mask, contours, -1, cv::Scalar(255), cv::FILLED);
+  }
+  mask(roi).convertTo(m, CV_32F, 1.0 / 255.0);
   cv::threshold(m, m, 0.0, 1.0, cv::THRESH_BINARY);
   // Pad so that a cloth touching the image border still has a background around it.
   cv::copyMakeBorder(m, m, margin, margin, margin, margin, cv::BORDER_CONSTANT, 0);
@@ -102,7 +110,7 @@ std::vector<MaskCorner> find_mask_corners(const cv::Mat& cloth_mask, const MaskC
       for (int dx = -r; dx <= r; ++dx) {
         if (dx * dx + dy * dy > options.orientation_radius_px * options.orientation_radius_px) continue;
         const int x = c.grasp_px.x + dx, y = c.grasp_px.y + dy;
-        if (x < 0 || y < 0 || x >= cloth_mask.cols || y >= cloth_mask.rows || !cloth_mask.at<std::uint8_t>(y, x)) continue;
+        if (x < 0 || y < 0 || x >= cloth_mask.cols || y >= cloth_mask.rows || !mask.at<std::uint8_t>(y, x)) continue;
         sx += dx, sy += dy;
       }
     const double norm = std::hypot(sx, sy);

@@ -24,6 +24,8 @@ UnfoldOptions UnfoldOptions::diss() {
   o.height_smoothing_sigma_px = 0;  // [Diss §4.3.3]: its simulated image was clean
   o.clip_to_workspace = false;      // not in [Diss]
   o.direction_rule = DirectionRule::kAllCornersOnPeakSurface;  // [Diss App. A.4]
+  o.corners.outer_contour_only = false;  // [Diss §4.3.2]: Harris on the mask as it is, holes included
+  o.fold_layer_ratio = 0;                // the flap planner's, not [Diss]'s
   return o;
 }
 
@@ -41,6 +43,7 @@ std::optional<std::string> UnfoldOptions::validate() const {
     return "the workspace rectangle is empty";
   if (!(phase1_step_deg > 0 && phase1_step_deg <= 360)) return "phase1_step_deg must be in (0, 360]";
   if (!(pc_flat_mu_m > 0)) return "pc_flat_mu_m must be positive";
+  if (!(fold_layer_ratio >= 0 && fold_layer_ratio <= 10)) return "fold_layer_ratio must be in [0, 10]";
   return std::nullopt;
 }
 

@@ -16,7 +16,8 @@ namespace clothsense::unfolding {
 
 /// What the flap planner saw.
 struct FlapAnalysis {
-  cv::Mat raised;                  ///< CV_8U: cloth at or above options.pc_flat_mu_m, speckle removed
+  cv::Mat raised;                  ///< CV_8U: cloth at or above raised_threshold_m, speckle removed
+  double raised_threshold_m = 0;   ///< min(pc_flat_mu_m, fold_layer_ratio · single-layer height) [m]
   cv::Mat flap;                    ///< CV_8U: the largest raised region
   int fold_pixels = 0;             ///< flap pixels on the cloth's outline (the fold line's support)
   cv::Point2d fold_point{0, 0};    ///< a point of the fold line [px]
@@ -25,8 +26,11 @@ struct FlapAnalysis {
   bool found = false;              ///< a flap meeting the outline was found
 };
 
-/// Finds the largest raised region and, when it meets the outline in at least `min_fold_pixels`, its fold line
-/// and free corner. Throws clothsense::Error on an invalid image.
+/// Finds the flap: of the four largest raised regions, the first that meets the outline in at least
+/// `min_fold_pixels` along a straight segment (a folded corner: the fold line is that segment) or whose edge inside
+/// the cloth is straight (a folded band, a cuff: the fold line is parallel to that hem through the farthest outline
+/// contact, the free corner on the hem); without either, the largest region's contact fitted as it is. Throws
+/// clothsense::Error on an invalid image.
 FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options, int min_fold_pixels = 8);
 
 /// The flap pull: grasp a tenth of the way from the free corner toward the fold line (on the top layer), put it

@@ -47,6 +47,9 @@ struct HeightImage {
   cv::Mat height_m;    ///< CV_32F, E(x, y): height above the table [m]; 0 off the cloth
   cv::Mat cloth_mask;  ///< CV_8U, 255 on cloth pixels (the segmented cloth of [Diss App. A.2]), 0 elsewhere
   TableView view;
+  /// The heights were smoothed by a Gaussian of this sigma [px] (the hysteresis mask of a depth image); 0 = raw.
+  /// A smoothed cloth's edge falls off over about 2 sigma: the flap planner widens its outline by that much.
+  double smoothing_sigma_px = 0;
 
   int width() const { return height_m.cols; }
   int rows() const { return height_m.rows; }
@@ -60,23 +63,56 @@ struct HeightImage {
 HeightImage make_height_image(const cv::Mat& height_m, const TableView& view, double min_cloth_height_m = 0.0);
 
 /// Options of the cloth segmentation in a height image made from depth.
+///
+/// The default (beyond [Diss], for real Kinect-class depth): the height above the fitted plane is smoothed
+/// (normalised Gaussian convolution over the valid pixels), the floor's residual shape (a quadratic surface fitted to
+/// the pixels near the plane: a real floor is not flat to a millimetre and a Kinect's depth bows) is taken out, the
+/// floor's own noise sigma is measured on the pixels below it, and the cloth is thresholded with hysteresis: cloth
+/// where the height exceeds max(min_low_m, low_noise_factor · sigma) and the region holds a pixel above
+/// max(min_high_m, high_noise_factor · sigma) (2.5 and 5 sigma: at 2 and 4 the shared CloPeMa frames' floor leaked in); then the opening, the largest region, its enclosed holes filled. A
+/// single layer 2 mm above a table 1.1 m away survives pixel noise of sigma 1.5–3 mm.
+/// diss(): one threshold at 5 mm on the raw heights, the opening and the largest region ([Diss] segments a clean
+/// simulated image; the 5 mm is ours).
 struct HeightFromDepthOptions {
-  /// A pixel is cloth when it lies more than this above the table [m]. Our choice ([Diss] segments a
-  /// clean simulated image): 3 sigma of Kinect-class depth noise at about 1 m (~1.5 mm) -> 5 mm.
+  /// Single-threshold mask (diss()) or the hysteresis mask on the smoothed heights (default).
+  bool hysteresis = true;
+  /// diss(): a pixel is cloth when it lies more than this above the table [m]. 3 sigma of Kinect-class depth noise
+  /// at about 1 m (~1.5 mm) -> 5 mm. Unused by the hysteresis mask.
   double min_cloth_height_m = 0.005;
   /// Heights above this are not cloth on the table (arms, the sensor rig) [m].
   double max_cloth_height_m = 0.5;
-  /// Morphological opening radius that removes isolated noise pixels from the mask [px]; 0 = none.
-  int open_radius_px = 1;
+  /// Morphological opening radius that removes isolated noise pixels and thin bridges to floor bumps [px]; 0 = none.
+  int open_radius_px = 3;
   /// Keep only the largest connected cloth region (one cloth on the table, [Diss] ch. 4).
   bool keep_largest_component = true;
+  // --- the hysteresis mask
+  double smoothing_sigma_px = 3.0;  ///< Gaussian sigma of the height smoothing [px]; the heights returned are smoothed
+  int floor_refits = 3;             ///< rounds of the quadratic floor surface fit (0 = the plane alone)
+  double floor_band_m = 0.001;      ///< a pixel within this above the floor surface takes part in its fit [m]
+  double low_noise_factor = 2.5;    ///< low threshold in floor sigmas
+  double high_noise_factor = 5.0;   ///< high threshold in floor sigmas
+  double min_low_m = 0.001;         ///< the low threshold is at least this [m]
+  double min_high_m = 0.0015;       ///< the high threshold is at least this [m]
+  /// Enclosed holes of the cloth (no depth, or a dip below the low threshold) up to this fraction of its area are
+  /// filled, their heights from the smoothed neighbourhood; larger ones are kept as holes. 1 = fill every hole.
+  double max_hole_fraction = 0.25;
   std::optional<std::string> validate() const;
+  /// [Diss]'s mask (single 5 mm threshold, 1 px opening, largest region), for the `diss` preset.
+  static HeightFromDepthOptions diss();
+};
+
+/// What the hysteresis mask measured (for reports and tests).
+struct HeightMaskStats {
+  double floor_sigma_m = 0;     ///< noise of the smoothed floor heights (from the pixels below the floor surface) [m]
+  double low_threshold_m = 0;   ///< the hysteresis thresholds used [m]
+  double high_threshold_m = 0;
+  int holes_filled_px = 0;      ///< pixels added by hole filling
 };
 
 /// Height image of a depth frame whose camera pose in the world (table z = 0) is known.
 HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& camera,
                                     const Eigen::Isometry3d& T_world_camera,
-                                    const HeightFromDepthOptions& options = {});
+                                    const HeightFromDepthOptions& options = {}, HeightMaskStats* stats = nullptr);
 
 /// Options of the RANSAC fit of the table plane in a depth image.
 struct TablePlaneOptions {
@@ -107,7 +143,7 @@ std::optional<TablePlaneFit> fit_table_plane(const cv::Mat& depth_m, const core:
 /// Throws clothsense::Error when no table plane is found.
 HeightImage height_image_from_depth(const cv::Mat& depth_m, const core::Camera& camera,
                                     const TablePlaneOptions& plane_options,
-                                    const HeightFromDepthOptions& options = {});
+                                    const HeightFromDepthOptions& options = {}, HeightMaskStats* stats = nullptr);
 
 /// Height PNG (docs/formats.md, "Height images"): 16-bit single channel, height above the table in
 /// units of 1/`units_per_metre` m (default 0.1 mm), 0 = table (not cloth).

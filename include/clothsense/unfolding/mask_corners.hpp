@@ -21,6 +21,10 @@ struct MaskCornerOptions {
   double min_distance_px = 12.0;    ///< non-maximum suppression radius [px]
   int max_corners = 32;             ///< at most this many corners, strongest first
   double orientation_radius_px = 8; ///< radius of the window whose cloth pixels give the orientation [px]
+  /// Beyond [Diss] (default): corners of the outer contour only: the mask's holes (missing depth, a dip in a real
+  /// cloth) are filled before Harris, so no corner comes from a hole's rim. False in diss(): Harris on the mask as
+  /// it is [Diss §4.3.2].
+  bool outer_contour_only = true;
   std::optional<std::string> validate() const;
 };
 

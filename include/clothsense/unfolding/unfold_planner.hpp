@@ -90,6 +90,10 @@ struct UnfoldOptions {
   /// mu of PC_flat. [Diss] gives mu = 20 in its depth units; ours in metres, see flatness defaults in
   /// the experiment (half way between one and two cloth layers of the simulated washcloth).
   double pc_flat_mu_m = 0.008;
+  /// Beyond [Diss] (the flap planner's second layer): the raised threshold is min(pc_flat_mu_m, fold_layer_ratio · b),
+  /// b = the cloth's single-layer height (the 25th percentile of E on the cloth), so that a thin real cloth (a 2 mm
+  /// layer, its fold at 4 mm) shows its fold; 0 = pc_flat_mu_m alone. Unused by [Diss]'s planner.
+  double fold_layer_ratio = 1.5;
 
   std::optional<std::string> validate() const;
 
