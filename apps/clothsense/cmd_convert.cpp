@@ -17,7 +17,7 @@ namespace clothsense::app {
 namespace {
 struct ConvertArgs {
   std::string input;
-  std::string color, depth, camera;
+  std::string color, depth, camera, registration;
   std::string out;
   int index = 0;
   double depth_scale = 0;  // 0 = from camera.json / layout default
@@ -39,6 +39,10 @@ Command register_convert(CLI::App& app) {
   sub->add_option("--color", args->color, "colour image of a single frame pair");
   sub->add_option("--depth", args->depth, "16-bit depth PNG of a single frame pair");
   sub->add_option("--camera", args->camera, "camera.json with the intrinsics (default: the folder's, else Kinect 525 px)");
+  sub->add_option("--registration", args->registration,
+                  "--depth not registered to --color: kinect-sxga (Kinect 1280x1024 colour beside 640x480 depth, as\n"
+                  "in CloPeMa) or SX,SY,OX,OY: depth pixel = (SX x + OX, SY y + OY) of colour pixel (x, y); the depth\n"
+                  "is resampled into the colour image (intrinsics: --camera's, else Kinect 525 px per 640 px of width)");
   sub->add_option("--depth-scale", args->depth_scale, "depth units per metre (default: camera.json's, 5000 for TUM, else 1000)")
       ->check(in_range(0, 1000000.0, true));
   sub->add_option("--out", args->out, "output folder (created if needed)")->required();
@@ -49,12 +53,17 @@ Command register_convert(CLI::App& app) {
     if (pair && !args->input.empty()) throw Error("convert", "give either a folder or --color/--depth, not both");
     if (pair && (args->color.empty() || args->depth.empty())) throw Error("convert", "--color and --depth go together");
     if (!pair && args->input.empty()) throw Error("convert", "no input: give a frame folder or --color and --depth");
+    if (!pair && !args->registration.empty()) throw Error("convert", "--registration is for --color/--depth");
 
     std::optional<core::CameraInfo> info;
     if (!args->camera.empty()) info = core::read_camera_json(args->camera);
     core::RgbdFrame frame;
     std::string stem;
-    if (pair) {
+    if (pair && !args->registration.empty()) {
+      frame = read_color_depth_files(args->color, args->depth, args->depth_scale > 0 ? args->depth_scale : 1000.0,
+                                     args->registration, args->camera, "convert");
+      stem = std::filesystem::path(args->depth).stem().string();
+    } else if (pair) {
       core::CameraInfo ci = info.value_or(core::CameraInfo{});
       if (args->depth_scale > 0) ci.depth_scale = args->depth_scale;
       frame = core::read_frame_pair(args->color, args->depth, ci.camera, ci.depth_scale);

@@ -48,31 +48,9 @@ Eigen::Isometry3d read_pose(const std::string& path) {
   return core::pose_from_json(j.at("T_world_camera"), path, "T_world_camera");
 }
 
-/// A colour and a depth file, the depth resampled into the colour image when --registration is given. Intrinsics:
-/// --camera's (of the colour image), else a Kinect's (fx = fy = 525 px per 640 px of width, centred).
+/// A colour and a depth file, the depth resampled into the colour image when --registration is given.
 core::RgbdFrame read_color_depth(const IsolateArgs& a) {
-  core::RgbdFrame f;
-  f.color = core::read_color_image(a.color);
-  cv::Mat depth = core::read_depth_png(a.depth, a.depth_scale);
-  if (!a.registration.empty()) {
-    std::string why;
-    const auto reg = core::DepthRegistration::parse(a.registration, &why);
-    if (!reg) throw Error("isolate", "--registration: " + why);
-    depth = core::depth_in_color(depth, f.color.size(), *reg);
-  } else if (depth.size() != f.color.size()) {
-    throw Error("isolate", "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
-                               " does not match colour " + std::to_string(f.color.cols) + "x" +
-                               std::to_string(f.color.rows) + ": give --registration (e.g. kinect-sxga)");
-  }
-  f.depth_m = depth;
-  if (!a.camera.empty()) {
-    f.camera = core::read_camera_json(a.camera).camera;
-  } else {
-    const double fx = 525.0 * f.color.cols / 640.0;
-    f.camera = core::Camera{fx, fx, (f.color.cols - 1) / 2.0, (f.color.rows - 1) / 2.0, f.color.cols, f.color.rows};
-  }
-  f.validate(a.color + " + " + a.depth);
-  return f;
+  return read_color_depth_files(a.color, a.depth, a.depth_scale, a.registration, a.camera, "isolate");
 }
 
 void add_analysis_options(CLI::App* sub, IsolateArgs& a) {

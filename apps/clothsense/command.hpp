@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "clothsense/core/rgbd_frame.hpp"
+
 namespace clothsense::app {
 
 struct Command {
@@ -42,6 +44,14 @@ void parse_shard(const std::string& text, int& index, int& count);
 /// --preset on `sub`: "default" (the best method measured, docs/results.md) or "diss" ([Diss]'s method, with the
 /// departures that stay marked in the options' documentation). Options given beside it change the preset's values.
 CLI::Option* add_preset_option(CLI::App* sub, std::string& preset, const std::string& what_default_is);
+
+/// A colour and a depth file as one frame (isolate, convert): the depth (`depth_scale` units per metre) resampled into
+/// the colour image when `registration` is given (core::DepthRegistration::parse: "kinect-sxga" or "SX,SY,OX,OY"),
+/// else the two must be the same size. Intrinsics: `camera_json`'s (of the colour image), else a Kinect's (fx = fy =
+/// 525 px per 640 px of width, centred). `who` names the command in errors.
+core::RgbdFrame read_color_depth_files(const std::string& color, const std::string& depth, double depth_scale,
+                                       const std::string& registration, const std::string& camera_json,
+                                       const std::string& who);
 
 /// Values given on the command line, applied over a preset's options: `--preset diss --lambda-c 2` is [Diss]'s method
 /// with lambda_C = 2, and an option not given keeps the preset's value. `Options` is a skill's options struct; the

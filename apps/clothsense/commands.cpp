@@ -4,7 +4,9 @@
 #include <stdexcept>
 #include <string>
 
+#include "clothsense/core/depth_registration.hpp"
 #include "clothsense/core/error.hpp"
+#include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/task_pool.hpp"
 #include "command.hpp"
 
@@ -104,6 +106,33 @@ CLI::Validator in_range(double lo, double hi, bool open_low) {
         return "";
       },
       "in " + range);
+}
+
+core::RgbdFrame read_color_depth_files(const std::string& color, const std::string& depth_path, double depth_scale,
+                                       const std::string& registration, const std::string& camera_json,
+                                       const std::string& who) {
+  core::RgbdFrame f;
+  f.color = core::read_color_image(color);
+  cv::Mat depth = core::read_depth_png(depth_path, depth_scale);
+  if (!registration.empty()) {
+    std::string why;
+    const auto reg = core::DepthRegistration::parse(registration, &why);
+    if (!reg) throw Error(who, "--registration: " + why);
+    depth = core::depth_in_color(depth, f.color.size(), *reg);
+  } else if (depth.size() != f.color.size()) {
+    throw Error(who, "depth " + std::to_string(depth.cols) + "x" + std::to_string(depth.rows) +
+                         " does not match colour " + std::to_string(f.color.cols) + "x" +
+                         std::to_string(f.color.rows) + ": give --registration (e.g. kinect-sxga)");
+  }
+  f.depth_m = depth;
+  if (!camera_json.empty()) {
+    f.camera = core::read_camera_json(camera_json).camera;
+  } else {
+    const double fx = 525.0 * f.color.cols / 640.0;
+    f.camera = core::Camera{fx, fx, (f.color.cols - 1) / 2.0, (f.color.rows - 1) / 2.0, f.color.cols, f.color.rows};
+  }
+  f.validate(color + " + " + depth_path);
+  return f;
 }
 
 }  // namespace clothsense::app

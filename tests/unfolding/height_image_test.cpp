@@ -72,12 +72,26 @@ TiltedScene tilted_scene() {
 
 TEST(HeightImage, KnownPoseGivesTrueHeights) {
   const auto s = tilted_scene();
-  const auto img = unfolding::height_image_from_depth(s.depth_m, s.camera, s.T_world_camera);
+  // [Diss]'s threshold mask keeps the raw heights.
+  const auto img = unfolding::height_image_from_depth(s.depth_m, s.camera, s.T_world_camera,
+                                                      unfolding::HeightFromDepthOptions::diss());
   EXPECT_EQ(cv::countNonZero(img.cloth_mask & ~(s.true_height > 0)), 0);  // only the box is above the table
   // The box's top (minus the opening at its rim) is cloth at 4 cm.
   double err = cv::norm(img.height_m, s.true_height, cv::NORM_INF, img.cloth_mask);
   EXPECT_LT(err, 1e-5);  // float depth, metres
   EXPECT_GT(cv::countNonZero(img.cloth_mask), 0.95 * cv::countNonZero(s.true_height > 0));
+  // The default (hysteresis) mask smooths the heights: exact inside the box's top, the box's 4 cm step spread over
+  // about 3 sigma of the smoothing at its rim.
+  const auto def = unfolding::height_image_from_depth(s.depth_m, s.camera, s.T_world_camera);
+  const int spread_px = static_cast<int>(std::ceil(3 * unfolding::HeightFromDepthOptions{}.smoothing_sigma_px));
+  cv::Mat box_out, box_in;
+  const cv::Mat box = s.true_height > 0;
+  cv::dilate(box, box_out, cv::Mat(), {-1, -1}, spread_px);
+  cv::erode(box, box_in, cv::Mat(), {-1, -1}, spread_px);
+  EXPECT_EQ(cv::countNonZero(def.cloth_mask & ~box_out), 0);
+  EXPECT_EQ(cv::countNonZero(box & ~def.cloth_mask), 0);
+  EXPECT_LT(cv::norm(def.height_m, s.true_height, cv::NORM_INF, box_in), 1e-4);
+  EXPECT_DOUBLE_EQ(def.smoothing_sigma_px, unfolding::HeightFromDepthOptions{}.smoothing_sigma_px);
 }
 
 TEST(HeightImage, FittedTablePlaneSeed1RemovesTheTable) {
@@ -87,7 +101,8 @@ TEST(HeightImage, FittedTablePlaneSeed1RemovesTheTable) {
   // The true table normal in the camera frame is the world z axis seen from the camera.
   const Eigen::Vector3d n_true = s.T_world_camera.linear().transpose() * Eigen::Vector3d::UnitZ();
   EXPECT_GT(fit->normal_camera.dot(n_true), std::cos(1e-4));
-  const auto img = unfolding::height_image_from_depth(s.depth_m, s.camera, unfolding::TablePlaneOptions{});
+  const auto img = unfolding::height_image_from_depth(s.depth_m, s.camera, unfolding::TablePlaneOptions{},
+                                                      unfolding::HeightFromDepthOptions::diss());
   constexpr double kHeightTolM = 1e-4;  // exact synthetic depth: only the fit's float round-off
   EXPECT_LT(cv::norm(img.height_m, s.true_height, cv::NORM_INF, img.cloth_mask), kHeightTolM);
   EXPECT_GT(cv::countNonZero(img.cloth_mask), 0.95 * cv::countNonZero(s.true_height > 0));
