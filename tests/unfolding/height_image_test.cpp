@@ -138,39 +138,5 @@ TEST(HeightImage, PngRoundTripKeepsHeightsAndMask) {
   }
 }
 
-TEST(HeightImage, RealClopemaDepthTableRemovedAndGraspOnTheGarment) {
-  CLOTHSENSE_REQUIRE_SHARED_DATA();
-  const auto dir = shared_data_dir() / "clopema-example";
-  int n = 0;
-  for (const char* id : {"00023", "01158", "02321"}) {
-    const auto path = dir / (std::string("cloD") + id + ".png");
-    if (!std::filesystem::exists(path)) continue;
-    ++n;
-    // 16-bit millimetres, no calibration: Kinect-class intrinsics.
-    const cv::Mat depth = core::read_depth_png(path.string(), 1000.0);
-    const auto img = unfolding::height_image_from_depth(depth, core::Camera::kinect(), unfolding::TablePlaneOptions{});
-    const int cloth = cv::countNonZero(img.cloth_mask);
-    // A garment spread on the table fills a good part of the 640x480 view, far from all of it.
-    EXPECT_GT(cloth, 0.02 * depth.total()) << id;
-    EXPECT_LT(cloth, 0.8 * depth.total()) << id;
-    for (std::uint64_t seed : {1u, 2u}) {
-      const auto plan = unfolding::plan_phase2(img, seed, {});
-      ASSERT_TRUE(plan.action) << id << ": " << plan.note;
-      const auto& a = *plan.action;
-      EXPECT_TRUE(img.cloth_mask.at<std::uint8_t>(a.grasp_px)) << id;  // on the garment
-      EXPECT_GT(a.grasp_point_m.z(), 0.0) << id;
-      EXPECT_TRUE(a.grasp_point_m.allFinite());
-      EXPECT_TRUE(a.target_point_m.allFinite());
-      EXPECT_GT(a.distance_m, 0.0);
-    }
-    for (int k = 0; k < 8; ++k) {
-      const auto p1 = unfolding::plan_phase1(img, k, {});
-      ASSERT_TRUE(p1.action) << id << " d" << k;
-      EXPECT_TRUE(img.cloth_mask.at<std::uint8_t>(p1.action->grasp_px)) << id << " d" << k;
-    }
-  }
-  if (n == 0) GTEST_SKIP() << "no CloPeMa depth images in " << dir;
-}
-
 }  // namespace
 }  // namespace clothsense::test

@@ -4,35 +4,18 @@
 
 #include <gtest/gtest.h>
 
-#include <fstream>
 #include <opencv2/imgproc.hpp>
-#include <regex>
 #include <string>
 #include <vector>
 
 #include "clothsense/core/depth_registration.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/isolation/pile_analysis.hpp"
+#include "support/clopema.hpp"
 #include "support/test_paths.hpp"
 
 namespace clothsense::isolation {
 namespace {
-
-/// The `poly_c` points of a CloPeMa annotation (`- [x, y]` lines after `poly_c:`), in colour pixels.
-std::vector<cv::Point2f> read_poly_c(const std::string& path) {
-  std::ifstream in(path);
-  std::string line;
-  std::vector<cv::Point2f> poly;
-  bool inside = false;
-  const std::regex point(R"(^\s*-\s*\[\s*([-0-9.eE]+)\s*,\s*([-0-9.eE]+)\s*\]\s*$)");
-  while (std::getline(in, line)) {
-    std::smatch m;
-    if (line.rfind("poly_c:", 0) == 0) inside = true;
-    else if (inside && std::regex_match(line, m, point)) poly.emplace_back(std::stof(m[1]), std::stof(m[2]));
-    else if (inside) break;
-  }
-  return poly;
-}
 
 /// The frame as `clothsense isolate --color --depth --registration kinect-sxga` reads it (Kinect intrinsics).
 core::RgbdFrame clopema_frame(const std::string& id) {
@@ -48,7 +31,8 @@ core::RgbdFrame clopema_frame(const std::string& id) {
 
 /// The grasp's signed distance to the poly_c outline [colour px]: > 0 inside (even-odd, cv::pointPolygonTest).
 double grasp_depth_inside_outline(const std::string& id) {
-  const auto poly = read_poly_c((test::shared_data_dir() / "clopema-example" / ("cloA" + id + ".yaml")).string());
+  const auto poly =
+      test::read_clopema_annotation((test::shared_data_dir() / "clopema-example" / ("cloA" + id + ".yaml")).string()).poly_c;
   EXPECT_GE(poly.size(), 3u) << id;
   const PileAnalysis a = analyze_rgbd_pile(clopema_frame(id), std::nullopt);
   EXPECT_EQ(a.support_source, SupportSource::kFitted) << id;
