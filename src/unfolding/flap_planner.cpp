@@ -18,6 +18,15 @@ double signed_distance(const cv::Point2d& p, const cv::Point2d& a, const cv::Poi
   return (p.x - a.x) * d.y - (p.y - a.y) * d.x;
 }
 
+// Whether the ray of pixel `p` meets the table plane in front of the camera (TableView::pixel_to_world's condition).
+bool reaches_table(const TableView& view, const cv::Point2d& p) {
+  if (view.is_orthographic()) return true;
+  const Eigen::Vector3d ray_c((p.x - view.camera.cx) / view.camera.fx, (p.y - view.camera.cy) / view.camera.fy, 1.0);
+  const Eigen::Vector3d d = view.T_world_camera.linear() * ray_c;
+  const double s = -view.T_world_camera.translation().z() / d.z();
+  return s > 0 && std::isfinite(s);
+}
+
 struct FittedLine {
   cv::Point2d point{0, 0}, direction{1, 0};  // a point and the unit direction [px]
   double rms_px = 0;                         // RMS distance of the points to the line [px]
@@ -199,7 +208,10 @@ PlanResult plan_flap(const HeightImage& image, std::uint64_t seed, const UnfoldO
   const cv::Point2d foot = tip - d * normal;
   const cv::Point2d g = tip + 0.1 * (foot - tip);
   const cv::Point grasp(static_cast<int>(std::lround(g.x)), static_cast<int>(std::lround(g.y)));
-  const cv::Point2d target = g - 2 * signed_distance(g, f.fold_point, f.fold_direction) * normal;
+  cv::Point2d target = g - 2 * signed_distance(g, f.fold_point, f.fold_direction) * normal;
+  // A target whose ray never meets the table (beyond the horizon of an oblique view) is moved back toward the grasp
+  // until it does.
+  for (int i = 0; i < 30 && !reaches_table(image.view, target); ++i) target = g + 0.5 * (target - g);
   const Eigen::Vector3d gw = image.view.pixel_to_world(g.x, g.y, 0.0), tw = image.view.pixel_to_world(target.x, target.y, 0.0);
   PlanResult r;
   PullAction a = make_pull(image, grasp, image_angle_rad(target.x - g.x, target.y - g.y), (tw - gw).norm(), options);
