@@ -187,9 +187,11 @@ Command register_unfold(CLI::App& app) {
       "camera, whose table plane is fitted and removed. The cloth mask of a depth PNG (default, beyond [Diss]):\n"
       "heights smoothed (sigma 3 px), the floor's residual shape removed, hysteresis thresholds at 2.5 and 5\n"
       "floor-noise sigmas (at least 1 and 1.5 mm), a 3 px opening, the largest region, its holes filled; a single\n"
-      "layer 2 mm above a table at 1 m is kept. Corners come from the outer contour only, and the flap's second\n"
-      "layer is what rises above min(mu, 1.5 x the single layer's height). --preset diss: the 5 mm threshold mask\n"
-      "and [Diss]'s planner. The JSON's \"mask\" says what the depth mask measured.");
+      "layer 2 mm above a table at 1 m is kept. Corners come from the outer contour only. The flap's second layer\n"
+      "is what rises above min(mu, 1.5 x the single layer's height); the flap is the largest such region that meets\n"
+      "the outline along a straight fold line (a folded corner) or whose edge inside the cloth is straight (a\n"
+      "folded band, a cuff: the fold line lies parallel to that hem). --preset diss: the 5 mm threshold mask and\n"
+      "[Diss]'s planner. The JSON's \"mask\" says what the depth mask measured.");
   sub->add_option("--height", args->height, "height PNG: 16-bit, height above the table in 0.1 mm, 0 = table");
   sub->add_option("--depth", args->depth, "instead of --height: 16-bit depth PNG (units of camera.json's depth_scale)");
   sub->add_option("--camera", args->camera,

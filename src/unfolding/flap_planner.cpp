@@ -214,6 +214,10 @@ PlanResult plan_flap(const HeightImage& image, std::uint64_t seed, const UnfoldO
   for (int i = 0; i < 30 && !reaches_table(image.view, target); ++i) target = g + 0.5 * (target - g);
   const Eigen::Vector3d gw = image.view.pixel_to_world(g.x, g.y, 0.0), tw = image.view.pixel_to_world(target.x, target.y, 0.0);
   PlanResult r;
+  // The cloth's area and centroid, as [Diss]'s analysis gives them (the JSON's cloth_pixels).
+  const cv::Moments m = cv::moments(image.cloth_mask, true);
+  r.analysis.cloth_area_px = static_cast<int>(m.m00);
+  if (m.m00 > 0) r.analysis.cloth_centroid_px = {m.m10 / m.m00, m.m01 / m.m00};
   PullAction a = make_pull(image, grasp, image_angle_rad(target.x - g.x, target.y - g.y), (tw - gw).norm(), options);
   a.phase = PullPhase::kPhase2;
   a.toward_centroid = false;

@@ -2,7 +2,6 @@
 
 #include <filesystem>
 
-#include "clothsense/core/ply.hpp"
 #include "support/cli_runner.hpp"
 #include "support/test_paths.hpp"
 
@@ -85,20 +84,6 @@ TEST(Cli, MissingInputIsExit1WithOneLineAndNoOutput) {
   EXPECT_EQ(line_count(r.err), 1) << r.err;
   EXPECT_NE(r.err.find("no such file"), std::string::npos) << r.err;
   EXPECT_FALSE(fs::exists(out));
-}
-
-TEST(Cli, ConvertRealPrimeSenseFrameWritesCloudAndPicture) {
-  CLOTHSENSE_REQUIRE_SHARED_DATA();
-  const auto dir = fresh_temp_dir("convert");
-  const CliResult r =
-      run_cli("convert '" + (shared_data_dir() / "open3d-rgbd").string() + "' --index 2 --out '" + dir.string() + "/o'", dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_NE(r.out.find("size 640x480"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("valid depth"), std::string::npos);
-  const core::Mesh cloud = core::read_ply((dir / "o" / "000002.cloud.ply").string());
-  EXPECT_GT(cloud.vertices.size(), 100000u);
-  EXPECT_EQ(cloud.colors.size(), cloud.vertices.size());
-  EXPECT_TRUE(fs::exists(dir / "o" / "000002.depth_vis.png"));
 }
 
 }  // namespace

@@ -159,7 +159,8 @@ TEST(RealDataCli, TrackOnTheOpen3dSequenceGivesAMeshInTheImageEveryFrame) {
   }
 }
 
-// convert on every frame: a point cloud and a depth picture, most pixels with depth, depths in the sensor's range.
+// convert on every frame (the CloPeMa pairs with --registration): a coloured point cloud and a depth picture, most
+// pixels with depth, depths in the sensor's range.
 TEST(RealDataCli, ConvertEveryFrame) {
   CLOTHSENSE_REQUIRE_SHARED_DATA();
   const auto dir = fresh_temp_dir("convert");
@@ -182,6 +183,10 @@ TEST(RealDataCli, ConvertEveryFrame) {
     double valid = 0, lo = 0, hi = 0;
     ASSERT_EQ(std::sscanf(r.out.substr(r.out.find("valid depth")).c_str(), "valid depth %lf%%", &valid), 1) << r.out;
     ASSERT_EQ(std::sscanf(r.out.substr(r.out.find("range")).c_str(), "range %lf .. %lf m", &lo, &hi), 1 + 1) << r.out;
+    EXPECT_NE(r.out.find(stem.rfind("clo", 0) == 0 ? "size 1280x1024" : "size 640x480"), std::string::npos) << r.out;
+    const core::Mesh cloud = core::read_ply((out / (stem + ".cloud.ply")).string());
+    EXPECT_EQ(cloud.colors.size(), cloud.vertices.size()) << stem;  // a coloured point per pixel with depth
+    EXPECT_NE(r.out.find("points " + std::to_string(cloud.vertices.size())), std::string::npos) << r.out;
     EXPECT_GT(valid, 50.0) << stem;
     EXPECT_GT(lo, 0.3) << stem;
     EXPECT_LT(hi, 10.0) << stem;

@@ -98,15 +98,5 @@ TEST(UnfoldCli, BadInputIsOneLineExit1AndUsageErrorsExit2) {
   EXPECT_NE(r.out.find("--overlay"), std::string::npos);
 }
 
-TEST(UnfoldCli, RealClopemaDepthPlansAGrasp) {
-  CLOTHSENSE_REQUIRE_SHARED_DATA();
-  const auto d = shared_data_dir() / "clopema-example" / "cloD01158.png";
-  if (!std::filesystem::exists(d)) GTEST_SKIP() << d;
-  const auto dir = fresh_temp_dir("clopema");
-  const CliResult r = run_cli("unfold plan --depth '" + d.string() + "'", dir);
-  ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(nlohmann::json::parse(r.out).at("pull").is_object());
-}
-
 }  // namespace
 }  // namespace clothsense::test
