@@ -66,6 +66,18 @@ void BM_PileRgbdFrame(benchmark::State& state) {
 }
 BENCHMARK(BM_PileRgbdFrame)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
+// The same frame with the primary hits ray cast through Embree's BVH (RenderOptions::primary = kRayCast) instead of
+// rasterised: the two ways side by side in one run.
+void BM_PileRgbdFrameRayCast(benchmark::State& state) {
+  sim::WorldCameraOptions o = with_threads(state.range(0));
+  o.render.primary = sim::PrimaryVisibility::kRayCast;
+  const sim::WorldCameras cams(o);
+  const auto& world = six_garment_pile();
+  cs::core::Rng rng(1);
+  for (auto _ : state) benchmark::DoNotOptimize(cams.capture_overhead_rgbd(world, rng));
+}
+BENCHMARK(BM_PileRgbdFrameRayCast)->ArgName("threads")->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
 // The same frame of a pile whose geometry changes every frame (three piles in turn, more than the renderer keeps
 // BVHs of): every frame builds its BVH, as a frame of a moving pile does. BM_PileRgbdFrame renders one resting pile,
 // whose BVH the renderer builds once.

@@ -16,6 +16,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
+#include "primary_raster.hpp"
 
 namespace clothsense::simulation {
 
@@ -191,6 +192,8 @@ Eigen::Vector3d capsule_normal(const Eigen::Vector3d& p, const Capsule& c) {
 
 std::optional<std::string> RenderOptions::validate() const {
   if (threads < 1) return "threads must be at least 1, got " + std::to_string(threads);
+  if (primary != PrimaryVisibility::kRasterise && primary != PrimaryVisibility::kRayCast)
+    return "primary must be kRasterise or kRayCast, got " + std::to_string(static_cast<int>(primary));
   return std::nullopt;
 }
 
@@ -377,6 +380,27 @@ class SceneCache {
   std::vector<Entry> entries_;
 };
 
+/// Rasterisers of earlier renders (projected vertices, faces by band), for reuse of their buffers.
+class RasterPool {
+ public:
+  std::unique_ptr<detail::PrimaryRaster> take() {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (free_.empty()) return std::make_unique<detail::PrimaryRaster>();
+    std::unique_ptr<detail::PrimaryRaster> r = std::move(free_.back());
+    free_.pop_back();
+    return r;
+  }
+  void give(std::unique_ptr<detail::PrimaryRaster> r) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (r && free_.size() < kMaxFree) free_.push_back(std::move(r));
+  }
+
+ private:
+  static constexpr std::size_t kMaxFree = 4;  ///< renders in flight at once
+  std::mutex mutex_;
+  std::vector<std::unique_ptr<detail::PrimaryRaster>> free_;
+};
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -384,6 +408,7 @@ struct Renderer::Impl {
   ImagePool pool;
   HalfTextureCache half_textures;
   SceneCache scenes;
+  RasterPool rasters;
 };
 
 
@@ -539,11 +564,17 @@ struct FacePlanes {
   struct Plane {
     double n[3], c;
   };
+  /// With the rasteriser, per face the vectors U = w × e2 and V = e1 × w (w = p0 − o) of the barycentrics of a ray
+  /// o + t·d: u = −(U · d) / (n · d), v = −(V · d) / (n · d) (Möller–Trumbore's, by the scalar triple product).
+  struct Bary {
+    double U[3], V[3];
+  };
   std::vector<Plane> planes;
+  std::vector<Bary> bary;  ///< empty when ray casting
   std::vector<std::size_t> base;
 };
 
-FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin) {
+FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin, bool barycentric) {
   FacePlanes fp;
   std::size_t total = 0;
   for (const RenderObject& o : scene.objects) {
@@ -551,6 +582,7 @@ FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin) 
     total += o.mesh.faces.size();
   }
   fp.planes.resize(total);
+  if (barycentric) fp.bary.resize(total);
   for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const core::Mesh& m = scene.objects[k].mesh;
     FacePlanes::Plane* out = fp.planes.data() + fp.base[k];
@@ -567,6 +599,10 @@ FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin) 
       p.n[1] = e1[2] * e2[0] - e1[0] * e2[2];
       p.n[2] = e1[0] * e2[1] - e1[1] * e2[0];
       p.c = dot3(p.n[0], p.n[1], p.n[2], w[0], w[1], w[2]);
+      if (!barycentric) continue;
+      FacePlanes::Bary& b = fp.bary[&p - fp.planes.data()];
+      b.U[0] = w[1] * e2[2] - w[2] * e2[1], b.U[1] = w[2] * e2[0] - w[0] * e2[2], b.U[2] = w[0] * e2[1] - w[1] * e2[0];
+      b.V[0] = e1[1] * w[2] - e1[2] * w[1], b.V[1] = e1[2] * w[0] - e1[0] * w[2], b.V[2] = e1[0] * w[1] - e1[1] * w[0];
     }
   }
   return fp;
@@ -587,6 +623,7 @@ struct FrameSetup {
   std::vector<Eigen::Vector3d> ray_x;  ///< R · ((x − cx) / fx, 0, 0) of every column
   std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
+  const detail::PrimaryRaster* raster = nullptr;  ///< the frame's z-buffer; nullptr: cast rays through rtc_scene
 };
 
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
@@ -666,8 +703,37 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
   }
 }
 
-/// The packet's rays cast by Embree, the depths refined in double precision, then capsules in front of them.
-void cast_tile(const FrameSetup& f, Tile& t) {
+/// The packet's hits from the frame's z-buffer: each lane's ray met with its pixel's triangle in double precision,
+/// the depth as refine_triangle_depths finds it (the same bits for the same triangle), the barycentrics by FacePlanes'
+/// U and V. A lane whose ray runs parallel to its triangle's plane, or meets it behind the camera, misses.
+void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
+  const FacePlanes& fp = f.planes;
+  for (int i = 0; i < kLanes; ++i) {
+    if (!t.valid[i]) continue;
+    const int face = band.face_at(t.x(i), t.y(i));
+    if (face < 0) continue;
+    const FacePlanes::Plane& p = fp.planes[face];
+    const FacePlanes::Bary& b = fp.bary[face];
+    const Eigen::Vector3d& d = t.d[i];
+    const double nd = dot3(p.n[0], p.n[1], p.n[2], d.x(), d.y(), d.z());
+    if (!(std::abs(nd) > 1e-300)) continue;
+    const double tr = p.c / nd;
+    if (!(tr > 0)) continue;
+    RayHit& h = t.hit[i];
+    // The object: the last one whose faces start at or before `face` (objects without faces share the next start).
+    h.object = static_cast<int>(std::upper_bound(fp.base.begin(), fp.base.end(), static_cast<std::size_t>(face)) -
+                                fp.base.begin()) - 1;
+    h.triangle = face - static_cast<int>(fp.base[h.object]);
+    h.t = tr;
+    const double minus_per_nd = -1.0 / nd;
+    h.u = std::clamp(dot3(b.U[0], b.U[1], b.U[2], d.x(), d.y(), d.z()) * minus_per_nd, 0.0, 1.0);
+    h.v = std::clamp(dot3(b.V[0], b.V[1], b.V[2], d.x(), d.y(), d.z()) * minus_per_nd, 0.0, 1.0);
+  }
+}
+
+/// The packet's rays cast by Embree (or taken from the frame's z-buffer), the depths refined in double precision,
+/// then capsules in front of them.
+void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
   // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
   // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
@@ -700,20 +766,24 @@ void cast_tile(const FrameSetup& f, Tile& t) {
     store_i(rh.ray.flags + i, none);
     store_i(rh.hit.geomID + i, all), store_i(rh.hit.primID + i, all), store_i(rh.hit.instID[0] + i, all);
   }
-  RTCIntersectContext ctx;
-  rtcInitIntersectContext(&ctx);
-  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  rtcIntersect16(t.valid, f.rtc_scene, &ctx, &rh);
-  for (int i = 0; i < kLanes; ++i) {
-    if (!t.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
-    RayHit& h = t.hit[i];
-    h.object = static_cast<int>(rh.hit.geomID[i]);
-    h.triangle = static_cast<int>(rh.hit.primID[i]);
-    h.t = rh.ray.tfar[i];
-    h.u = rh.hit.u[i];
-    h.v = rh.hit.v[i];
+  if (band) {
+    raster_hits(f, *band, t);
+  } else {
+    RTCIntersectContext ctx;
+    rtcInitIntersectContext(&ctx);
+    ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    rtcIntersect16(t.valid, f.rtc_scene, &ctx, &rh);
+    for (int i = 0; i < kLanes; ++i) {
+      if (!t.valid[i] || rh.hit.geomID[i] == RTC_INVALID_GEOMETRY_ID) continue;
+      RayHit& h = t.hit[i];
+      h.object = static_cast<int>(rh.hit.geomID[i]);
+      h.triangle = static_cast<int>(rh.hit.primID[i]);
+      h.t = rh.ray.tfar[i];
+      h.u = rh.hit.u[i];
+      h.v = rh.hit.v[i];
+    }
+    refine_triangle_depths(f, t);
   }
-  refine_triangle_depths(f, t);
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
       if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
@@ -910,11 +980,11 @@ void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const
   }
 }
 
-void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) {
+void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
-  cast_tile(f, t);
+  cast_tile(f, band, t);
   TileSurface s;
   tile_surfaces(f, write, t, s);
   std::uint8_t bgr[3][kLanes];
@@ -926,20 +996,18 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, int x0, int y0) 
   write_tile(write, t, s, bgr);
 }
 
-/// Runs `band(i)` for every i in [0, n), in contiguous ranges per thread (threads never share cache lines).
-template <class BandFn>
-void for_each_band(int n, int threads, const BandFn& band) {
+/// Runs `range(i0, i1)` over contiguous ranges that together cover [0, n), one range per thread (threads never
+/// share cache lines).
+template <class RangeFn>
+void for_each_range(int n, int threads, const RangeFn& range) {
   const int n_threads = std::max(1, std::min(threads, n));
   if (n_threads == 1) {
-    for (int i = 0; i < n; ++i) band(i);
+    range(0, n);
     return;
   }
   std::vector<std::thread> workers;
   for (int t = 0; t < n_threads; ++t)
-    workers.emplace_back([&, t]() {
-      const int i0 = n * t / n_threads, i1 = n * (t + 1) / n_threads;
-      for (int i = i0; i < i1; ++i) band(i);
-    });
+    workers.emplace_back([&, t]() { range(n * t / n_threads, n * (t + 1) / n_threads); });
   for (auto& w : workers) w.join();
 }
 
@@ -951,12 +1019,24 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   if ((outputs & kRenderAll) == 0 || (outputs & ~kRenderAll) != 0)
     throw Error("render", "the output set must name at least one image and only known ones, got " +
                               std::to_string(outputs));
-  const std::shared_ptr<const EmbreeScene> rtc_scene = impl_->scenes.scene_of(impl_->device, scene);
+  const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
+  // The z-buffer when rasterising (its buffers back to the pool however the render ends), else Embree's BVH.
+  struct RasterLease {
+    RasterPool& pool;
+    std::unique_ptr<detail::PrimaryRaster> raster;
+    ~RasterLease() { pool.give(std::move(raster)); }
+  } lease{impl_->rasters, nullptr};
+  if (options_.primary == PrimaryVisibility::kRasterise) {
+    lease.raster = impl_->rasters.take();
+    if (!lease.raster->setup(scene, camera, T_camera_world)) impl_->rasters.give(std::move(lease.raster));
+  }
+  const std::shared_ptr<const EmbreeScene> rtc_scene =
+      lease.raster ? nullptr : impl_->scenes.scene_of(impl_->device, scene);
   Eigen::Vector3d to_light = scene.light.to_light_world;
   to_light = to_light.norm() > 0 ? Eigen::Vector3d(to_light.normalized()) : Eigen::Vector3d::UnitZ();
   FrameSetup f{scene,
                camera,
-               rtc_scene->get(),
+               rtc_scene ? rtc_scene->get() : nullptr,
                object_shading(scene,
                               options_.smooth_normals && (outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0,
                               (outputs & kRenderColor) != 0, camera, impl_->half_textures),
@@ -968,18 +1048,29 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                outputs,
                {},
                {},
-               {}};
+               {},
+               lease.raster.get()};
   for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
   for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
-  f.planes = face_planes(scene, f.origin);
-  const Eigen::Isometry3d T_camera_world = T_world_camera.inverse();
+  f.planes = face_planes(scene, f.origin, f.raster != nullptr);
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
   RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
   const int tiles_y = (camera.height + kTileSide - 1) / kTileSide;
   const PixelWriter write(f, out);
-  for_each_band(tiles_y, options_.threads, [&](int ty) {
-    for (int tx = 0; tx < tiles_x; ++tx) render_tile(f, write, tx * kTileSide, ty * kTileSide);
+  // Bands of tile rows, each rasterised (into its thread's scratch z-buffer) just before its tiles are shaded.
+  static_assert(detail::PrimaryRaster::kBandRows % kTileSide == 0, "a band holds whole tile rows");
+  constexpr int kBandTiles = detail::PrimaryRaster::kBandRows / kTileSide;
+  const detail::PrimaryRaster* raster = lease.raster.get();
+  const int n_bands = (tiles_y + kBandTiles - 1) / kBandTiles;
+  for_each_range(n_bands, options_.threads, [&](int b0, int b1) {
+    detail::RasterBand band;
+    for (int b = b0; b < b1; ++b) {
+      if (raster) raster->rasterise_band(b, band);
+      for (int ty = b * kBandTiles; ty < std::min(tiles_y, (b + 1) * kBandTiles); ++ty)
+        for (int tx = 0; tx < tiles_x; ++tx)
+          render_tile(f, write, raster ? &band : nullptr, tx * kTileSide, ty * kTileSide);
+    }
   });
   return out;
 }

@@ -70,9 +70,21 @@ struct RenderScene {
   cv::Vec3b sky_color{0, 0, 0};  ///< BGR of pixels that hit nothing
 };
 
+/// How a render finds each pixel's nearest triangle. Either way the depth is the pixel's ray met with that triangle's
+/// plane in double precision; capsules are intersected ray by ray after either.
+enum class PrimaryVisibility {
+  /// Rasterise the triangle meshes into a z-buffer (per pixel centre the nearest triangle whose image holds it),
+  /// then intersect each ray with its pixel's triangle in double precision (depth and barycentrics). Falls back to kRayCast for a frame in which a mesh vertex
+  /// lies less than 1 mm in front of the camera (or behind it). Pixels on a triangle edge, or where two surfaces
+  /// meet at equal depth to float precision, may take the other of the two triangles than a ray cast does.
+  kRasterise,
+  kRayCast,  ///< cast every pixel's ray through Embree's BVH of the meshes (barycentrics: Embree's, in float)
+};
+
 struct RenderOptions {
-  int threads = 2;             ///< ray-casting threads
+  int threads = 2;             ///< rendering threads
   bool smooth_normals = true;  ///< shade with area-weighted vertex normals (else face normals)
+  PrimaryVisibility primary = PrimaryVisibility::kRasterise;
   std::optional<std::string> validate() const;
 };
 

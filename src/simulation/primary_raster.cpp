@@ -1,0 +1,172 @@
+// Primary visibility by rasterisation (see primary_raster.hpp).
+
+#include "primary_raster.hpp"
+
+#include <emmintrin.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace clothsense::simulation::detail {
+
+namespace {
+
+/// ⌊v⌋ and ⌈v⌉ of a double as ints, v held to ±2²⁴ first (bounds far outside any image stay far outside it); without
+/// SSE4.1 std::floor and std::ceil are library calls.
+inline int floor_int(double v) {
+  v = std::min(std::max(v, -16777216.0), 16777216.0);
+  const int i = static_cast<int>(v);  // truncation
+  return i - (v < i);
+}
+inline int ceil_int(double v) {
+  v = std::min(std::max(v, -16777216.0), 16777216.0);
+  const int i = static_cast<int>(v);
+  return i + (v > i);
+}
+
+/// Triangles whose bounding box is wider than this many pixels have each row's columns bounded by their edges first.
+constexpr int kSpanFromWidthPx = 24;
+
+}  // namespace
+
+bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
+                          const Eigen::Isometry3d& T_camera_world) {
+  std::size_t n_vertices = 0, n_faces = 0;
+  for (const RenderObject& o : scene.objects) n_vertices += o.mesh.vertices.size(), n_faces += o.mesh.faces.size();
+  sx_.resize(n_vertices), sy_.resize(n_vertices), inv_z_.resize(n_vertices);
+  corners_.resize(3 * n_faces);
+  const Eigen::Matrix3d R = T_camera_world.linear();
+  const Eigen::Vector3d t = T_camera_world.translation();
+  std::size_t v_base = 0, f_out = 0;
+  for (const RenderObject& o : scene.objects) {
+    const core::Mesh& m = o.mesh;
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      const Eigen::Vector3d p = R * m.vertices[v].cast<double>() + t;
+      if (!(p.z() >= kMinDepthM)) return false;
+      // The pinhole projection: pixel (x, y) is the ray R·((x − cx) / fx, (y − cy) / fy, 1).
+      sx_[v_base + v] = static_cast<float>(camera.fx * p.x() / p.z() + camera.cx);
+      sy_[v_base + v] = static_cast<float>(camera.fy * p.y() / p.z() + camera.cy);
+      inv_z_[v_base + v] = static_cast<float>(1.0 / p.z());
+    }
+    for (const auto& f : m.faces)
+      for (int c = 0; c < 3; ++c) corners_[f_out++] = static_cast<std::int32_t>(v_base + f[c]);
+    v_base += m.vertices.size();
+  }
+  width_ = camera.width;
+  height_ = camera.height;
+  // Faces into bands by their rows: a counting pass, then the faces in scene order (CSR).
+  const int n_bands = bands();
+  band_start_.assign(static_cast<std::size_t>(n_bands) + 1, 0);
+  std::vector<std::int32_t> first_band(n_faces), last_band(n_faces);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    const std::int32_t* c = &corners_[3 * f];
+    const float ymin = std::min({sy_[c[0]], sy_[c[1]], sy_[c[2]]}), ymax = std::max({sy_[c[0]], sy_[c[1]], sy_[c[2]]});
+    const int row_lo = std::max(0, ceil_int(ymin)), row_hi = std::min(height_ - 1, floor_int(ymax));
+    first_band[f] = row_lo / kBandRows, last_band[f] = row_hi / kBandRows;
+    if (row_lo > row_hi) first_band[f] = 1, last_band[f] = 0;  // no row
+    for (int b = first_band[f]; b <= last_band[f]; ++b) ++band_start_[b + 1];
+  }
+  for (int b = 0; b < n_bands; ++b) band_start_[b + 1] += band_start_[b];
+  band_faces_.resize(band_start_[n_bands]);
+  std::vector<std::size_t> fill(band_start_.begin(), band_start_.end() - 1);
+  for (std::size_t f = 0; f < n_faces; ++f)
+    for (int b = first_band[f]; b <= last_band[f]; ++b) band_faces_[fill[b]++] = static_cast<std::int32_t>(f);
+  return true;
+}
+
+
+// Each edge test is E(a, b, p) = (a_x − p_x)(b_y − p_y) − (a_y − p_y)(b_x − p_x), twice the signed area of (a, b, p),
+// four pixels p at once, with the corners ordered so that inside is E ≥ 0 (sign bit clear). E(b, a, p) is exactly
+// −E(a, b, p) in floating point (the same two products subtracted the other way; where one is −0 the other is +0), so
+// a pixel on an edge shared by two triangles is inside at least one of them: the test leaves no cracks in a mesh.
+void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
+  const int y0 = b * kBandRows, y1 = std::min(height_, y0 + kBandRows);
+  out.y0 = y0;
+  out.stride = (width_ + 3) / 4 * 4 + 4;  // a 4-pixel group that starts inside a row ends inside its padding
+  const std::size_t n_px = static_cast<std::size_t>(out.stride) * kBandRows;
+  out.depth.assign(n_px, 0.0f);
+  out.face.assign(n_px, -1);
+  const __m128 lane = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
+  // Nearer is larger 1 / z. Surfaces within a relative 2⁻¹⁸ of each other (4 µm at 1 m: coincident layers, to float
+  // precision) are a tie, which the later triangle wins.
+  const __m128 tie = _mm_set1_ps(1.0f - 1.0f / 262144.0f);
+  for (std::size_t k = band_start_[b]; k < band_start_[b + 1]; ++k) {
+    const std::int32_t f = band_faces_[k];
+    std::int32_t i0 = corners_[3 * f], i1 = corners_[3 * f + 1], i2 = corners_[3 * f + 2];
+    const float ymin = std::min({sy_[i0], sy_[i1], sy_[i2]}), ymax = std::max({sy_[i0], sy_[i1], sy_[i2]});
+    const int row_lo = std::max(y0, ceil_int(ymin)), row_hi = std::min(y1 - 1, floor_int(ymax));
+    if (row_lo > row_hi) continue;
+    const int col_lo = std::max(0, ceil_int(std::min({sx_[i0], sx_[i1], sx_[i2]})));
+    const int col_hi = std::min(width_ - 1, floor_int(std::max({sx_[i0], sx_[i1], sx_[i2]})));
+    if (col_lo > col_hi) continue;
+    // Twice the signed area, E(p0, p1, p2) in double; a clockwise triangle swaps p1 and p2 (exactly negating E).
+    double area = (double(sx_[i0]) - sx_[i2]) * (double(sy_[i1]) - sy_[i2]) -
+                  (double(sy_[i0]) - sy_[i2]) * (double(sx_[i1]) - sx_[i2]);
+    if (!(std::abs(area) > 0)) continue;
+    if (area < 0) std::swap(i1, i2), area = -area;
+    const float x0 = sx_[i0], x1 = sx_[i1], x2 = sx_[i2], ya0 = sy_[i0], ya1 = sy_[i1], ya2 = sy_[i2];
+    const float iz0 = inv_z_[i0], iz1 = inv_z_[i1], iz2 = inv_z_[i2];
+    // 1 / z is affine in the image: (E₀ / z₀ + E₁ / z₁ + E₂ / z₂) / area = a·x + b·y + c, held to the corners' range
+    // against rounding; E_k is linear with slope (a_y − b_y) in x and (b_x − a_x) in y.
+    const double per_area = 1.0 / area;
+    const double iz_dx = (iz0 * (double(ya1) - ya2) + iz1 * (double(ya2) - ya0) + iz2 * (double(ya0) - ya1)) * per_area;
+    const double iz_dy = (iz0 * (double(x2) - x1) + iz1 * (double(x0) - x2) + iz2 * (double(x1) - x0)) * per_area;
+    const double iz_c = iz0 - iz_dx * x0 - iz_dy * ya0;
+    const __m128 iz_lo = _mm_set1_ps(std::min({iz0, iz1, iz2})), iz_hi = _mm_set1_ps(std::max({iz0, iz1, iz2}));
+    const __m128 iz_step = _mm_set1_ps(static_cast<float>(iz_dx));
+    const __m128 vx0 = _mm_set1_ps(x0), vx1 = _mm_set1_ps(x1), vx2 = _mm_set1_ps(x2);
+    const __m128i id = _mm_set1_epi32(f);
+    const bool spans = col_hi - col_lo > kSpanFromWidthPx;
+    const float ex[3][2] = {{x1, x2}, {x2, x0}, {x0, x1}}, ey[3][2] = {{ya1, ya2}, {ya2, ya0}, {ya0, ya1}};
+    for (int y = row_lo; y <= row_hi; ++y) {
+      const float py = static_cast<float>(y);
+      int xa = col_lo, xb = col_hi;
+      if (spans) {
+        // The columns where each edge test can hold: E is linear in x with slope a_y − b_y; the span is widened by
+        // two pixels on either side (the exact float test decides every pixel in it). Nearly horizontal edges bound
+        // nothing (their crossing is ill-conditioned; the bounding box and the test still hold).
+        for (int e = 0; e < 3; ++e) {
+          const double ax = ex[e][0], bx = ex[e][1], ay = ey[e][0], by = ey[e][1];
+          const double slope = ay - by;
+          if (std::abs(slope) < 1e-3) continue;
+          const double cross = -(ax * (by - y) - (ay - y) * bx) / slope;  // E = 0 there
+          const double c = std::min(std::max(cross, -1e6), 1e6);
+          if (slope > 0)
+            xa = std::max(xa, static_cast<int>(c) - 2);
+          else
+            xb = std::min(xb, static_cast<int>(c) + 2);
+        }
+        if (xa > xb) continue;
+      }
+      // Groups of four start at multiples of 4: a group's load then meets earlier stores to the same 16 bytes only,
+      // never half of one (which would stall store forwarding between neighbouring triangles).
+      xa &= ~3;
+      const __m128 dy0 = _mm_set1_ps(ya0 - py), dy1 = _mm_set1_ps(ya1 - py), dy2 = _mm_set1_ps(ya2 - py);
+      const __m128 last = _mm_set1_ps(static_cast<float>(xb));
+      const float iz_row = static_cast<float>(iz_c + iz_dy * y);
+      float* depth_row = out.depth.data() + static_cast<std::size_t>(y - y0) * out.stride;
+      std::int32_t* face_row = out.face.data() + static_cast<std::size_t>(y - y0) * out.stride;
+      for (int x = xa; x <= xb; x += 4) {
+        const __m128 px = _mm_add_ps(_mm_set1_ps(static_cast<float>(x)), lane);
+        const __m128 dx0 = _mm_sub_ps(vx0, px), dx1 = _mm_sub_ps(vx1, px), dx2 = _mm_sub_ps(vx2, px);
+        const __m128 w0 = _mm_sub_ps(_mm_mul_ps(dx1, dy2), _mm_mul_ps(dy1, dx2));  // E(p1, p2, p)
+        const __m128 w1 = _mm_sub_ps(_mm_mul_ps(dx2, dy0), _mm_mul_ps(dy2, dx0));  // E(p2, p0, p)
+        const __m128 w2 = _mm_sub_ps(_mm_mul_ps(dx0, dy1), _mm_mul_ps(dy0, dx1));  // E(p0, p1, p)
+        // Outside: a sign bit set in any edge test or in last − x (a lane past the row's last column).
+        const __m128 any_negative = _mm_or_ps(_mm_or_ps(w0, w1), _mm_or_ps(w2, _mm_sub_ps(last, px)));
+        const __m128 outside = _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(any_negative), 31));
+        __m128 iz = _mm_add_ps(_mm_mul_ps(iz_step, px), _mm_set1_ps(iz_row));
+        iz = _mm_min_ps(_mm_max_ps(iz, iz_lo), iz_hi);
+        const __m128 old = _mm_load_ps(depth_row + x);
+        const __m128 take = _mm_andnot_ps(outside, _mm_cmpge_ps(iz, _mm_mul_ps(old, tie)));
+        _mm_store_ps(depth_row + x, _mm_or_ps(_mm_and_ps(take, iz), _mm_andnot_ps(take, old)));
+        const __m128i take_i = _mm_castps_si128(take);
+        __m128i* face_px = reinterpret_cast<__m128i*>(face_row + x);
+        const __m128i old_face = _mm_load_si128(face_px);
+        _mm_store_si128(face_px, _mm_or_si128(_mm_and_si128(take_i, id), _mm_andnot_si128(take_i, old_face)));
+      }
+    }
+  }
+}
+
+}  // namespace clothsense::simulation::detail
