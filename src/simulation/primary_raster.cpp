@@ -24,6 +24,10 @@ inline int ceil_int(double v) {
   return i + (v > i);
 }
 
+/// How far outside an edge [px] a pixel centre still counts as on it (a ray cast's rounding is ~1e-5 px).
+constexpr float kEdgeSlackPx = 1e-3f;
+constexpr double kBoxSlackPx = 2e-3;  ///< the bounding box's widening: more than the edges' (≤ √2 · kEdgeSlackPx)
+
 /// Triangles whose bounding box is wider than this many pixels have each row's columns bounded by their edges first.
 constexpr int kSpanFromWidthPx = 24;
 
@@ -61,7 +65,7 @@ bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
   for (std::size_t f = 0; f < n_faces; ++f) {
     const std::int32_t* c = &corners_[3 * f];
     const float ymin = std::min({sy_[c[0]], sy_[c[1]], sy_[c[2]]}), ymax = std::max({sy_[c[0]], sy_[c[1]], sy_[c[2]]});
-    const int row_lo = std::max(0, ceil_int(ymin)), row_hi = std::min(height_ - 1, floor_int(ymax));
+    const int row_lo = std::max(0, ceil_int(ymin - kBoxSlackPx)), row_hi = std::min(height_ - 1, floor_int(ymax + kBoxSlackPx));
     first_band[f] = row_lo / kBandRows, last_band[f] = row_hi / kBandRows;
     if (row_lo > row_hi) first_band[f] = 1, last_band[f] = 0;  // no row
     for (int b = first_band[f]; b <= last_band[f]; ++b) ++band_start_[b + 1];
@@ -76,9 +80,9 @@ bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
 
 
 // Each edge test is E(a, b, p) = (a_x − p_x)(b_y − p_y) − (a_y − p_y)(b_x − p_x), twice the signed area of (a, b, p),
-// four pixels p at once, with the corners ordered so that inside is E ≥ 0 (sign bit clear). E(b, a, p) is exactly
-// −E(a, b, p) in floating point (the same two products subtracted the other way; where one is −0 the other is +0), so
-// a pixel on an edge shared by two triangles is inside at least one of them: the test leaves no cracks in a mesh.
+// four pixels p at once, with the corners ordered so that inside is E ≥ −slack. E(b, a, p) is exactly −E(a, b, p) in
+// floating point (the same two products subtracted the other way), so a pixel on an edge shared by two triangles is
+// inside at least one of them: the test leaves no cracks in a mesh.
 void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
   const int y0 = b * kBandRows, y1 = std::min(height_, y0 + kBandRows);
   out.y0 = y0;
@@ -94,10 +98,10 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
     const std::int32_t f = band_faces_[k];
     std::int32_t i0 = corners_[3 * f], i1 = corners_[3 * f + 1], i2 = corners_[3 * f + 2];
     const float ymin = std::min({sy_[i0], sy_[i1], sy_[i2]}), ymax = std::max({sy_[i0], sy_[i1], sy_[i2]});
-    const int row_lo = std::max(y0, ceil_int(ymin)), row_hi = std::min(y1 - 1, floor_int(ymax));
+    const int row_lo = std::max(y0, ceil_int(ymin - kBoxSlackPx)), row_hi = std::min(y1 - 1, floor_int(ymax + kBoxSlackPx));
     if (row_lo > row_hi) continue;
-    const int col_lo = std::max(0, ceil_int(std::min({sx_[i0], sx_[i1], sx_[i2]})));
-    const int col_hi = std::min(width_ - 1, floor_int(std::max({sx_[i0], sx_[i1], sx_[i2]})));
+    const int col_lo = std::max(0, ceil_int(std::min({sx_[i0], sx_[i1], sx_[i2]}) - kBoxSlackPx));
+    const int col_hi = std::min(width_ - 1, floor_int(std::max({sx_[i0], sx_[i1], sx_[i2]}) + kBoxSlackPx));
     if (col_lo > col_hi) continue;
     // Twice the signed area, E(p0, p1, p2) in double; a clockwise triangle swaps p1 and p2 (exactly negating E).
     double area = (double(sx_[i0]) - sx_[i2]) * (double(sy_[i1]) - sy_[i2]) -
@@ -116,6 +120,11 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
     const __m128 iz_step = _mm_set1_ps(static_cast<float>(iz_dx));
     const __m128 vx0 = _mm_set1_ps(x0), vx1 = _mm_set1_ps(x1), vx2 = _mm_set1_ps(x2);
     const __m128i id = _mm_set1_epi32(f);
+    // Pixels within kEdgeSlackPx of an edge count as inside it (E / |b − a| is the distance, |b − a| ≤ the L1 length):
+    // a ray cast decides such pixels in its own rounding, and a silhouette pixel on the edge is kept as it keeps it.
+    const __m128 near0 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x1 - x2) + std::abs(ya1 - ya2)));
+    const __m128 near1 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x2 - x0) + std::abs(ya2 - ya0)));
+    const __m128 near2 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x0 - x1) + std::abs(ya0 - ya1)));
     const bool spans = col_hi - col_lo > kSpanFromWidthPx;
     const float ex[3][2] = {{x1, x2}, {x2, x0}, {x0, x1}}, ey[3][2] = {{ya1, ya2}, {ya2, ya0}, {ya0, ya1}};
     for (int y = row_lo; y <= row_hi; ++y) {
@@ -152,13 +161,12 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
         const __m128 w0 = _mm_sub_ps(_mm_mul_ps(dx1, dy2), _mm_mul_ps(dy1, dx2));  // E(p1, p2, p)
         const __m128 w1 = _mm_sub_ps(_mm_mul_ps(dx2, dy0), _mm_mul_ps(dy2, dx0));  // E(p2, p0, p)
         const __m128 w2 = _mm_sub_ps(_mm_mul_ps(dx0, dy1), _mm_mul_ps(dy0, dx1));  // E(p0, p1, p)
-        // Outside: a sign bit set in any edge test or in last − x (a lane past the row's last column).
-        const __m128 any_negative = _mm_or_ps(_mm_or_ps(w0, w1), _mm_or_ps(w2, _mm_sub_ps(last, px)));
-        const __m128 outside = _mm_castsi128_ps(_mm_srai_epi32(_mm_castps_si128(any_negative), 31));
+        const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(w0, near0), _mm_cmpge_ps(w1, near1)),
+                                         _mm_and_ps(_mm_cmpge_ps(w2, near2), _mm_cmple_ps(px, last)));
         __m128 iz = _mm_add_ps(_mm_mul_ps(iz_step, px), _mm_set1_ps(iz_row));
         iz = _mm_min_ps(_mm_max_ps(iz, iz_lo), iz_hi);
         const __m128 old = _mm_load_ps(depth_row + x);
-        const __m128 take = _mm_andnot_ps(outside, _mm_cmpge_ps(iz, _mm_mul_ps(old, tie)));
+        const __m128 take = _mm_and_ps(inside, _mm_cmpge_ps(iz, _mm_mul_ps(old, tie)));
         _mm_store_ps(depth_row + x, _mm_or_ps(_mm_and_ps(take, iz), _mm_andnot_ps(take, old)));
         const __m128i take_i = _mm_castps_si128(take);
         __m128i* face_px = reinterpret_cast<__m128i*>(face_row + x);

@@ -16,6 +16,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
+#include "image_pool.hpp"
 #include "primary_raster.hpp"
 
 namespace clothsense::simulation {
@@ -199,25 +200,6 @@ std::optional<std::string> RenderOptions::validate() const {
 
 namespace {
 
-/// Output images of earlier renders that their callers have released, for reuse: a 640×480 render writes
-/// 11 MB, and fresh pages from the system cost more than the ray cast (the allocator returns freed blocks
-/// this large to the system). An image is reused only when the pool holds its one reference.
-class ImagePool {
- public:
-  cv::Mat take(int rows, int cols, int type) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    for (cv::Mat& m : images_)
-      if (m.rows == rows && m.cols == cols && m.type() == type && CV_XADD(&m.u->refcount, 0) == 1) return m;
-    cv::Mat fresh(rows, cols, type);
-    if (images_.size() < kMaxImages) images_.push_back(fresh);
-    return fresh;
-  }
-
- private:
-  static constexpr std::size_t kMaxImages = 32;  ///< the 8 images of 4 renders in flight (a stereo + RGB-D capture)
-  std::mutex mutex_;
-  std::vector<cv::Mat> images_;
-};
 
 
 /// Half-resolution levels of large textures: each texel the rounded mean of a 2 × 2 block of the full texture.
@@ -405,7 +387,7 @@ class RasterPool {
 
 struct Renderer::Impl {
   RTCDevice device = nullptr;
-  ImagePool pool;
+  detail::ImagePool pool;
   HalfTextureCache half_textures;
   SceneCache scenes;
   RasterPool rasters;
@@ -508,7 +490,7 @@ PixelRect capsule_screen_rect(const Capsule& c, const core::Camera& cam, const E
   return r;
 }
 
-RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, ImagePool& pool,
+RenderOutput allocate_output(const core::Camera& camera, const Eigen::Isometry3d& T_world_camera, detail::ImagePool& pool,
                              RenderOutputSet outputs) {
   RenderOutput out;
   out.camera = camera;
@@ -568,6 +550,7 @@ struct FacePlanes {
   /// o + t·d: u = −(U · d) / (n · d), v = −(V · d) / (n · d) (Möller–Trumbore's, by the scalar triple product).
   struct Bary {
     double U[3], V[3];
+    int object, triangle;  ///< the face's object and its index in the object's mesh
   };
   std::vector<Plane> planes;
   std::vector<Bary> bary;  ///< empty when ray casting
@@ -603,6 +586,8 @@ FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin, 
       FacePlanes::Bary& b = fp.bary[&p - fp.planes.data()];
       b.U[0] = w[1] * e2[2] - w[2] * e2[1], b.U[1] = w[2] * e2[0] - w[0] * e2[2], b.U[2] = w[0] * e2[1] - w[1] * e2[0];
       b.V[0] = e1[1] * w[2] - e1[2] * w[1], b.V[1] = e1[2] * w[0] - e1[0] * w[2], b.V[2] = e1[0] * w[1] - e1[1] * w[0];
+      b.object = static_cast<int>(k);
+      b.triangle = static_cast<int>(&face - m.faces.data());
     }
   }
   return fp;
@@ -720,10 +705,8 @@ void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
     const double tr = p.c / nd;
     if (!(tr > 0)) continue;
     RayHit& h = t.hit[i];
-    // The object: the last one whose faces start at or before `face` (objects without faces share the next start).
-    h.object = static_cast<int>(std::upper_bound(fp.base.begin(), fp.base.end(), static_cast<std::size_t>(face)) -
-                                fp.base.begin()) - 1;
-    h.triangle = face - static_cast<int>(fp.base[h.object]);
+    h.object = b.object;
+    h.triangle = b.triangle;
     h.t = tr;
     const double minus_per_nd = -1.0 / nd;
     h.u = std::clamp(dot3(b.U[0], b.U[1], b.U[2], d.x(), d.y(), d.z()) * minus_per_nd, 0.0, 1.0);

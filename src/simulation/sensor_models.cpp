@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "clothsense/core/error.hpp"
+#include "image_pool.hpp"
 
 namespace clothsense::simulation {
 
@@ -221,9 +222,12 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const core::Camera& cam = o.camera;
   const int W = cam.width, H = cam.height;
   const double per_step = o.quantisation_m > 0 ? 1.0 / o.quantisation_m : 0.0;  // steps per metre
+  // The frame's images from the pool of released ones (every pixel is written), sparing a fresh 2 MB a frame.
+  static detail::ImagePool pool(8);  // the frames of a few captures in flight
   core::RgbdFrame frame;
   frame.camera = cam;
-  frame.depth_m.create(H, W, CV_32F);  // every pixel is written
+  frame.depth_m = pool.take(H, W, CV_32F);
+  if (o.noise && o.color_noise_sigma > 0 && !truth.color.empty()) frame.color = pool.take(truth.color.rows, truth.color.cols, CV_8UC3);
   const cv::Mat& z = truth.depth_m;
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   std::vector<std::uint8_t> readable(W);
