@@ -709,8 +709,8 @@ void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
     h.triangle = b.triangle;
     h.t = tr;
     const double minus_per_nd = -1.0 / nd;
-    h.u = std::clamp(dot3(b.U[0], b.U[1], b.U[2], d.x(), d.y(), d.z()) * minus_per_nd, 0.0, 1.0);
-    h.v = std::clamp(dot3(b.V[0], b.V[1], b.V[2], d.x(), d.y(), d.z()) * minus_per_nd, 0.0, 1.0);
+    h.u = dot3(b.U[0], b.U[1], b.U[2], d.x(), d.y(), d.z()) * minus_per_nd;  // may lie a hair outside [0, 1] at
+    h.v = dot3(b.V[0], b.V[1], b.V[2], d.x(), d.y(), d.z()) * minus_per_nd;  // an edge: the point stays on the ray
   }
 }
 
