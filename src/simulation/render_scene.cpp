@@ -1,4 +1,5 @@
-// Ray-cast renderer of the simulated world on Embree 3 (see render_scene.hpp).
+// Renderer of the simulated world: rasterised (primary_raster.hpp) or Embree 3 ray-cast primary hits, shaded
+// in 4 × 4 pixel tiles (see render_scene.hpp).
 
 #include "clothsense/simulation/render_scene.hpp"
 

@@ -1,9 +1,10 @@
 #pragma once
 /// \file render_scene.hpp
-/// Ray-cast rendering of the simulated world (Embree 3): textured triangle meshes (garments, the
-/// table, a background wall) and skin-coloured capsules (hands and forearms), seen from any camera
-/// pose. One cast gives colour, depth, the instance mask and, per pixel, the surface hit (object,
-/// triangle, barycentrics) from which exact correspondences to garment particles follow.
+/// Rendering of the simulated world: textured triangle meshes (garments, the table, a background wall) and
+/// skin-coloured capsules (hands and forearms), seen from any camera pose. Each pixel's nearest triangle comes from a
+/// z-buffer rasteriser (or Embree 3's ray cast, RenderOptions::primary), its ray is met with that triangle in double
+/// precision, and capsules are ray cast. One render gives colour, depth, the instance mask and, per pixel, the surface
+/// hit (object, triangle, barycentrics) from which exact correspondences to garment particles follow.
 ///
 /// Frames (DESIGN.md, "Conventions"): the world has the table top at z = 0, z up; the camera frame
 /// has x right, y down, z forward. `T_world_camera` maps camera coordinates to world coordinates,
