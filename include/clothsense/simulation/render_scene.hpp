@@ -1,9 +1,10 @@
 #pragma once
 /// \file render_scene.hpp
-/// Ray-cast rendering of the simulated world (Embree 3): textured triangle meshes (garments, the
-/// table, a background wall) and skin-coloured capsules (hands and forearms), seen from any camera
-/// pose. One cast gives colour, depth, the instance mask and, per pixel, the surface hit (object,
-/// triangle, barycentrics) from which exact correspondences to garment particles follow.
+/// Rendering of the simulated world: textured triangle meshes (garments, the table, a background wall) and
+/// skin-coloured capsules (hands and forearms), seen from any camera pose. Each pixel's nearest triangle comes from a
+/// z-buffer rasteriser (or Embree 3's ray cast, RenderOptions::primary), its ray is met with that triangle in double
+/// precision, and capsules are ray cast. One render gives colour, depth, the instance mask and, per pixel, the surface
+/// hit (object, triangle, barycentrics) from which exact correspondences to garment particles follow.
 ///
 /// Frames (DESIGN.md, "Conventions"): the world has the table top at z = 0, z up; the camera frame
 /// has x right, y down, z forward. `T_world_camera` maps camera coordinates to world coordinates,
@@ -70,9 +71,21 @@ struct RenderScene {
   cv::Vec3b sky_color{0, 0, 0};  ///< BGR of pixels that hit nothing
 };
 
+/// How a render finds each pixel's nearest triangle. Either way the depth is the pixel's ray met with that triangle's
+/// plane in double precision; capsules are intersected ray by ray after either.
+enum class PrimaryVisibility {
+  /// Rasterise the triangle meshes into a z-buffer (per pixel centre the nearest triangle whose image holds it),
+  /// then intersect each ray with its pixel's triangle in double precision (depth and barycentrics). Falls back to kRayCast for a frame in which a mesh vertex
+  /// lies less than 1 mm in front of the camera (or behind it). Pixels on a triangle edge, or where two surfaces
+  /// meet at equal depth to float precision, may take the other of the two triangles than a ray cast does.
+  kRasterise,
+  kRayCast,  ///< cast every pixel's ray through Embree's BVH of the meshes (barycentrics: Embree's, in float)
+};
+
 struct RenderOptions {
-  int threads = 2;             ///< ray-casting threads
+  int threads = 2;             ///< rendering threads
   bool smooth_normals = true;  ///< shade with area-weighted vertex normals (else face normals)
+  PrimaryVisibility primary = PrimaryVisibility::kRasterise;
   std::optional<std::string> validate() const;
 };
 
