@@ -56,12 +56,13 @@ std::vector<Eigen::Vector3f> vertex_normals(const core::Mesh& m) {
 /// Where one bilinear texture read takes its four texels and with what weights; texel_quads4 finds them,
 /// blend_texels reads and mixes them. Textured lanes of a packet find all their quads first and then blend,
 /// so the texel reads of different lanes (cache misses on large textures) are in flight together.
+/// No default member values: a tile's 16 quads are not cleared, each is set by texel_quads4 before it is read.
 struct TexelQuad {
-  const std::uint8_t* r0 = nullptr;  ///< texel row y0
-  const std::uint8_t* r1 = nullptr;  ///< texel row y1
-  int b0 = 0, b1 = 0;                ///< byte offsets of texel columns x0 and x1 in a row
-  float ax = 0, ay = 0;              ///< weights of column x1 and row y1
-  bool wide = false;                 ///< a texel may be read as 4 bytes (the 4th lies inside the image)
+  const std::uint8_t* r0;  ///< texel row y0
+  const std::uint8_t* r1;  ///< texel row y1
+  int b0, b1;              ///< byte offsets of texel columns x0 and x1 in a row
+  float ax, ay;            ///< weights of column x1 and row y1
+  bool wide;               ///< a texel may be read as 4 bytes (the 4th lies inside the image)
 };
 
 /// A CV_8UC3 texture as plain values (no cv::Mat header to read per texel): rows, columns, first row, row step and
@@ -594,6 +595,32 @@ FacePlanes face_planes(const RenderScene& scene, const Eigen::Vector3d& origin, 
   return fp;
 }
 
+/// The shading normals (ObjectShading::normals, when smoothing) and texture coordinates (textured objects, when
+/// colour is rendered) of a triangle's three corners, copied from its object so that a hit reads them in one place.
+struct alignas(64) FaceSurface {
+  Eigen::Vector3f normal[3];
+  Eigen::Vector2f uv[3];
+};
+
+std::vector<FaceSurface> face_surfaces(const RenderScene& scene, const std::vector<ObjectShading>& shading,
+                                       const FacePlanes& planes) {
+  std::vector<FaceSurface> out(planes.planes.size());
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
+    const core::Mesh& m = scene.objects[k].mesh;
+    const std::vector<Eigen::Vector3f>& n = shading[k].normals;
+    const bool uv = shading[k].textured;
+    FaceSurface* fs = out.data() + planes.base[k];
+    for (const auto& face : m.faces) {
+      for (int c = 0; c < 3; ++c) {
+        fs->normal[c] = n.empty() ? Eigen::Vector3f::Zero() : n[face[c]];
+        fs->uv[c] = uv ? m.uvs[face[c]] : Eigen::Vector2f::Zero();
+      }
+      ++fs;
+    }
+  }
+  return out;
+}
+
 /// What every pixel of one render shares.
 struct FrameSetup {
   const RenderScene& scene;
@@ -610,6 +637,9 @@ struct FrameSetup {
   std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
   const detail::PrimaryRaster* raster = nullptr;  ///< the frame's z-buffer; nullptr: cast rays through rtc_scene
+  /// Per triangle (FacePlanes' numbering) what shading reads of its corners, side by side: one cache line per hit
+  /// instead of a chain of mesh lookups. Empty when no image reads surfaces.
+  std::vector<FaceSurface> surfaces;
 };
 
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
@@ -618,13 +648,14 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
   if (hit.object >= n_objects)
     return capsule_normal(f.origin + hit.t * d, f.scene.capsules[hit.object - n_objects]).cast<float>();
   const core::Mesh& m = f.scene.objects[hit.object].mesh;
-  const auto& face = m.faces[hit.triangle];
-  if (!f.smooth_normals)
+  if (!f.smooth_normals) {
+    const auto& face = m.faces[hit.triangle];
     return (m.vertices[face[1]] - m.vertices[face[0]]).cross(m.vertices[face[2]] - m.vertices[face[0]]);
-  const std::vector<Eigen::Vector3f>& n = f.shading[hit.object].normals;
+  }
   const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
               w2 = static_cast<float>(hit.v);
-  return w0 * n[face[0]] + w1 * n[face[1]] + w2 * n[face[2]];
+  const Eigen::Vector3f* n = f.surfaces[f.planes.base[hit.object] + hit.triangle].normal;
+  return w0 * n[0] + w1 * n[1] + w2 * n[2];
 }
 
 /// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
@@ -639,15 +670,16 @@ const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Ve
   }
   const RenderObject& o = f.scene.objects[hit.object];
   const core::Mesh& m = o.mesh;
-  const auto& face = m.faces[hit.triangle];
   const float w0 = static_cast<float>(1 - hit.u - hit.v), w1 = static_cast<float>(hit.u),
               w2 = static_cast<float>(hit.v);
   const ObjectShading& sh = f.shading[hit.object];
   if (sh.textured) {
-    uv = w0 * m.uvs[face[0]] + w1 * m.uvs[face[1]] + w2 * m.uvs[face[2]];
+    const Eigen::Vector2f* c = f.surfaces[f.planes.base[hit.object] + hit.triangle].uv;
+    uv = w0 * c[0] + w1 * c[1] + w2 * c[2];
     return hit.t >= sh.half_from_depth ? &sh.half_view : &sh.full_view;
   }
   if (f.shading[hit.object].vertex_colors) {
+    const auto& face = m.faces[hit.triangle];
     // Vertex colours are RGB; the images are BGR.
     for (int c = 0; c < 3; ++c)
       albedo[2 - c] = w0 * m.colors[face[0]][c] + w1 * m.colors[face[1]][c] + w2 * m.colors[face[2]][c];
@@ -741,10 +773,11 @@ void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   auto store_i = [](unsigned* to, __m128i v) { _mm_store_si128(reinterpret_cast<__m128i*>(to), v); };
   for (int i = 0; i < kLanes; i += 4) {
     const Eigen::Vector3d* d = t.d + i;
-    _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
     _mm_store_ps(rh.ray.dir_x + i, to_float(d[0].x(), d[1].x(), d[2].x(), d[3].x()));
     _mm_store_ps(rh.ray.dir_y + i, to_float(d[0].y(), d[1].y(), d[2].y(), d[3].y()));
     _mm_store_ps(rh.ray.dir_z + i, to_float(d[0].z(), d[1].z(), d[2].z(), d[3].z()));
+    if (band) continue;  // the z-buffer's hits need the float directions alone (view_angle_lanes reads them)
+    _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
     _mm_store_ps(rh.ray.tnear + i, zero), _mm_store_ps(rh.ray.tfar + i, inf), _mm_store_ps(rh.ray.time + i, zero);
     store_i(rh.ray.mask + i, all), store_i(rh.ray.id + i, _mm_setr_epi32(i, i + 1, i + 2, i + 3));
     store_i(rh.ray.flags + i, none);
@@ -1033,10 +1066,12 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                {},
                {},
                {},
-               lease.raster.get()};
+               lease.raster.get(),
+               {}};
   for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
   for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
   f.planes = face_planes(scene, f.origin, f.raster != nullptr);
+  if ((outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0) f.surfaces = face_surfaces(scene, f.shading, f.planes);
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
   RenderOutput out = allocate_output(camera, T_world_camera, impl_->pool, outputs);
   const int tiles_x = (camera.width + kTileSide - 1) / kTileSide;
