@@ -2,7 +2,7 @@
 
 #include "primary_raster.hpp"
 
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
@@ -30,6 +30,89 @@ constexpr double kBoxSlackPx = 2e-3;  ///< the bounding box's widening: more tha
 
 /// Triangles whose bounding box is wider than this many pixels have each row's columns bounded by their edges first.
 constexpr int kSpanFromWidthPx = 24;
+
+/// What the pixels of one triangle's rows share (rasterise_band sets it up): corner columns, edge slacks, 1 / z's
+/// slope in x and its bounds, the face id.
+struct TriangleConsts {
+  float x0, x1, x2, near0, near1, near2, iz_step, iz_lo, iz_hi;
+  std::int32_t id;
+};
+
+/// One row of a triangle: the groups from column xa (a multiple of the group width) to the last column xb, the
+/// corners' rows minus the row's (dy), 1 / z at column 0 of the row, and the row's buffers.
+struct TriangleRow {
+  float dy0, dy1, dy2, iz_row;
+  int xa, xb;
+  float* depth;
+  std::int32_t* face;
+};
+
+/// Nearer is larger 1 / z. Surfaces within a relative 2⁻¹⁸ of each other (4 µm at 1 m: coincident layers, to float
+/// precision) are a tie, which the later triangle wins.
+constexpr float kTie = 1.0f - 1.0f / 262144.0f;
+
+/// One row's pixels four at a time (SSE2). The edge tests: see rasterise_band.
+void row_groups_sse2(const TriangleConsts& k, const TriangleRow& r) {
+  const __m128 lane = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f), tie = _mm_set1_ps(kTie);
+  const __m128 vx0 = _mm_set1_ps(k.x0), vx1 = _mm_set1_ps(k.x1), vx2 = _mm_set1_ps(k.x2);
+  const __m128 near0 = _mm_set1_ps(k.near0), near1 = _mm_set1_ps(k.near1), near2 = _mm_set1_ps(k.near2);
+  const __m128 iz_step = _mm_set1_ps(k.iz_step), iz_lo = _mm_set1_ps(k.iz_lo), iz_hi = _mm_set1_ps(k.iz_hi);
+  const __m128i id = _mm_set1_epi32(k.id);
+  const __m128 dy0 = _mm_set1_ps(r.dy0), dy1 = _mm_set1_ps(r.dy1), dy2 = _mm_set1_ps(r.dy2);
+  const __m128 last = _mm_set1_ps(static_cast<float>(r.xb)), iz_row = _mm_set1_ps(r.iz_row);
+  for (int x = r.xa; x <= r.xb; x += 4) {
+    const __m128 px = _mm_add_ps(_mm_set1_ps(static_cast<float>(x)), lane);
+    const __m128 dx0 = _mm_sub_ps(vx0, px), dx1 = _mm_sub_ps(vx1, px), dx2 = _mm_sub_ps(vx2, px);
+    const __m128 w0 = _mm_sub_ps(_mm_mul_ps(dx1, dy2), _mm_mul_ps(dy1, dx2));  // E(p1, p2, p)
+    const __m128 w1 = _mm_sub_ps(_mm_mul_ps(dx2, dy0), _mm_mul_ps(dy2, dx0));  // E(p2, p0, p)
+    const __m128 w2 = _mm_sub_ps(_mm_mul_ps(dx0, dy1), _mm_mul_ps(dy0, dx1));  // E(p0, p1, p)
+    const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(w0, near0), _mm_cmpge_ps(w1, near1)),
+                                     _mm_and_ps(_mm_cmpge_ps(w2, near2), _mm_cmple_ps(px, last)));
+    __m128 iz = _mm_add_ps(_mm_mul_ps(iz_step, px), iz_row);
+    iz = _mm_min_ps(_mm_max_ps(iz, iz_lo), iz_hi);
+    const __m128 old = _mm_load_ps(r.depth + x);
+    const __m128 take = _mm_and_ps(inside, _mm_cmpge_ps(iz, _mm_mul_ps(old, tie)));
+    _mm_store_ps(r.depth + x, _mm_or_ps(_mm_and_ps(take, iz), _mm_andnot_ps(take, old)));
+    const __m128i take_i = _mm_castps_si128(take);
+    __m128i* face_px = reinterpret_cast<__m128i*>(r.face + x);
+    const __m128i old_face = _mm_load_si128(face_px);
+    _mm_store_si128(face_px, _mm_or_si128(_mm_and_si128(take_i, id), _mm_andnot_si128(take_i, old_face)));
+  }
+}
+
+/// row_groups_sse2 eight pixels at a time, for CPUs with AVX2: per pixel the same IEEE operations in the same order
+/// (the function is compiled for AVX2 alone, without FMA, so no multiply-add is fused), hence the same bits.
+__attribute__((target("avx2"))) void row_groups_avx2(const TriangleConsts& k, const TriangleRow& r) {
+  const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f), tie = _mm256_set1_ps(kTie);
+  const __m256 vx0 = _mm256_set1_ps(k.x0), vx1 = _mm256_set1_ps(k.x1), vx2 = _mm256_set1_ps(k.x2);
+  const __m256 near0 = _mm256_set1_ps(k.near0), near1 = _mm256_set1_ps(k.near1), near2 = _mm256_set1_ps(k.near2);
+  const __m256 iz_step = _mm256_set1_ps(k.iz_step), iz_lo = _mm256_set1_ps(k.iz_lo), iz_hi = _mm256_set1_ps(k.iz_hi);
+  const __m256 id = _mm256_castsi256_ps(_mm256_set1_epi32(k.id));
+  const __m256 dy0 = _mm256_set1_ps(r.dy0), dy1 = _mm256_set1_ps(r.dy1), dy2 = _mm256_set1_ps(r.dy2);
+  const __m256 last = _mm256_set1_ps(static_cast<float>(r.xb)), iz_row = _mm256_set1_ps(r.iz_row);
+  for (int x = r.xa; x <= r.xb; x += 8) {
+    const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
+    const __m256 dx0 = _mm256_sub_ps(vx0, px), dx1 = _mm256_sub_ps(vx1, px), dx2 = _mm256_sub_ps(vx2, px);
+    const __m256 w0 = _mm256_sub_ps(_mm256_mul_ps(dx1, dy2), _mm256_mul_ps(dy1, dx2));
+    const __m256 w1 = _mm256_sub_ps(_mm256_mul_ps(dx2, dy0), _mm256_mul_ps(dy2, dx0));
+    const __m256 w2 = _mm256_sub_ps(_mm256_mul_ps(dx0, dy1), _mm256_mul_ps(dy0, dx1));
+    const __m256 inside =
+        _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(w0, near0, _CMP_GE_OS), _mm256_cmp_ps(w1, near1, _CMP_GE_OS)),
+                      _mm256_and_ps(_mm256_cmp_ps(w2, near2, _CMP_GE_OS), _mm256_cmp_ps(px, last, _CMP_LE_OS)));
+    __m256 iz = _mm256_add_ps(_mm256_mul_ps(iz_step, px), iz_row);
+    iz = _mm256_min_ps(_mm256_max_ps(iz, iz_lo), iz_hi);
+    const __m256 old = _mm256_loadu_ps(r.depth + x);
+    const __m256 take = _mm256_and_ps(inside, _mm256_cmp_ps(iz, _mm256_mul_ps(old, tie), _CMP_GE_OS));
+    _mm256_storeu_ps(r.depth + x, _mm256_blendv_ps(old, iz, take));
+    float* face_px = reinterpret_cast<float*>(r.face + x);
+    _mm256_storeu_ps(face_px, _mm256_blendv_ps(_mm256_loadu_ps(face_px), id, take));
+  }
+}
+
+bool cpu_has_avx2() {
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has;
+}
 
 }  // namespace
 
@@ -80,20 +163,19 @@ bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
 
 
 // Each edge test is E(a, b, p) = (a_x − p_x)(b_y − p_y) − (a_y − p_y)(b_x − p_x), twice the signed area of (a, b, p),
-// four pixels p at once, with the corners ordered so that inside is E ≥ −slack. E(b, a, p) is exactly −E(a, b, p) in
+// four or eight pixels p at once (row_groups_sse2; row_groups_avx2 where the CPU has AVX2), with the corners ordered
+// so that inside is E ≥ −slack. E(b, a, p) is exactly −E(a, b, p) in
 // floating point (the same two products subtracted the other way), so a pixel on an edge shared by two triangles is
 // inside at least one of them: the test leaves no cracks in a mesh.
 void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
   const int y0 = b * kBandRows, y1 = std::min(height_, y0 + kBandRows);
   out.y0 = y0;
-  out.stride = (width_ + 3) / 4 * 4 + 4;  // a 4-pixel group that starts inside a row ends inside its padding
+  out.stride = (width_ + 7) / 8 * 8 + 8;  // a group of 4 or 8 pixels that starts inside a row ends inside its padding
   const std::size_t n_px = static_cast<std::size_t>(out.stride) * kBandRows;
   out.depth.assign(n_px, 0.0f);
   out.face.assign(n_px, -1);
-  const __m128 lane = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f);
-  // Nearer is larger 1 / z. Surfaces within a relative 2⁻¹⁸ of each other (4 µm at 1 m: coincident layers, to float
-  // precision) are a tie, which the later triangle wins.
-  const __m128 tie = _mm_set1_ps(1.0f - 1.0f / 262144.0f);
+  const bool avx2 = cpu_has_avx2();
+  const int group = avx2 ? 8 : 4;
   for (std::size_t k = band_start_[b]; k < band_start_[b + 1]; ++k) {
     const std::int32_t f = band_faces_[k];
     std::int32_t i0 = corners_[3 * f], i1 = corners_[3 * f + 1], i2 = corners_[3 * f + 2];
@@ -116,15 +198,16 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
     const double iz_dx = (iz0 * (double(ya1) - ya2) + iz1 * (double(ya2) - ya0) + iz2 * (double(ya0) - ya1)) * per_area;
     const double iz_dy = (iz0 * (double(x2) - x1) + iz1 * (double(x0) - x2) + iz2 * (double(x1) - x0)) * per_area;
     const double iz_c = iz0 - iz_dx * x0 - iz_dy * ya0;
-    const __m128 iz_lo = _mm_set1_ps(std::min({iz0, iz1, iz2})), iz_hi = _mm_set1_ps(std::max({iz0, iz1, iz2}));
-    const __m128 iz_step = _mm_set1_ps(static_cast<float>(iz_dx));
-    const __m128 vx0 = _mm_set1_ps(x0), vx1 = _mm_set1_ps(x1), vx2 = _mm_set1_ps(x2);
-    const __m128i id = _mm_set1_epi32(f);
+    TriangleConsts tri;
+    tri.iz_lo = std::min({iz0, iz1, iz2}), tri.iz_hi = std::max({iz0, iz1, iz2});
+    tri.iz_step = static_cast<float>(iz_dx);
+    tri.x0 = x0, tri.x1 = x1, tri.x2 = x2;
+    tri.id = f;
     // Pixels within kEdgeSlackPx of an edge count as inside it (E / |b − a| is the distance, |b − a| ≤ the L1 length):
     // a ray cast decides such pixels in its own rounding, and a silhouette pixel on the edge is kept as it keeps it.
-    const __m128 near0 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x1 - x2) + std::abs(ya1 - ya2)));
-    const __m128 near1 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x2 - x0) + std::abs(ya2 - ya0)));
-    const __m128 near2 = _mm_set1_ps(-kEdgeSlackPx * (std::abs(x0 - x1) + std::abs(ya0 - ya1)));
+    tri.near0 = -kEdgeSlackPx * (std::abs(x1 - x2) + std::abs(ya1 - ya2));
+    tri.near1 = -kEdgeSlackPx * (std::abs(x2 - x0) + std::abs(ya2 - ya0));
+    tri.near2 = -kEdgeSlackPx * (std::abs(x0 - x1) + std::abs(ya0 - ya1));
     const bool spans = col_hi - col_lo > kSpanFromWidthPx;
     const float ex[3][2] = {{x1, x2}, {x2, x0}, {x0, x1}}, ey[3][2] = {{ya1, ya2}, {ya2, ya0}, {ya0, ya1}};
     for (int y = row_lo; y <= row_hi; ++y) {
@@ -147,32 +230,19 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
         }
         if (xa > xb) continue;
       }
-      // Groups of four start at multiples of 4: a group's load then meets earlier stores to the same 16 bytes only,
-      // never half of one (which would stall store forwarding between neighbouring triangles).
-      xa &= ~3;
-      const __m128 dy0 = _mm_set1_ps(ya0 - py), dy1 = _mm_set1_ps(ya1 - py), dy2 = _mm_set1_ps(ya2 - py);
-      const __m128 last = _mm_set1_ps(static_cast<float>(xb));
-      const float iz_row = static_cast<float>(iz_c + iz_dy * y);
-      float* depth_row = out.depth.data() + static_cast<std::size_t>(y - y0) * out.stride;
-      std::int32_t* face_row = out.face.data() + static_cast<std::size_t>(y - y0) * out.stride;
-      for (int x = xa; x <= xb; x += 4) {
-        const __m128 px = _mm_add_ps(_mm_set1_ps(static_cast<float>(x)), lane);
-        const __m128 dx0 = _mm_sub_ps(vx0, px), dx1 = _mm_sub_ps(vx1, px), dx2 = _mm_sub_ps(vx2, px);
-        const __m128 w0 = _mm_sub_ps(_mm_mul_ps(dx1, dy2), _mm_mul_ps(dy1, dx2));  // E(p1, p2, p)
-        const __m128 w1 = _mm_sub_ps(_mm_mul_ps(dx2, dy0), _mm_mul_ps(dy2, dx0));  // E(p2, p0, p)
-        const __m128 w2 = _mm_sub_ps(_mm_mul_ps(dx0, dy1), _mm_mul_ps(dy0, dx1));  // E(p0, p1, p)
-        const __m128 inside = _mm_and_ps(_mm_and_ps(_mm_cmpge_ps(w0, near0), _mm_cmpge_ps(w1, near1)),
-                                         _mm_and_ps(_mm_cmpge_ps(w2, near2), _mm_cmple_ps(px, last)));
-        __m128 iz = _mm_add_ps(_mm_mul_ps(iz_step, px), _mm_set1_ps(iz_row));
-        iz = _mm_min_ps(_mm_max_ps(iz, iz_lo), iz_hi);
-        const __m128 old = _mm_load_ps(depth_row + x);
-        const __m128 take = _mm_and_ps(inside, _mm_cmpge_ps(iz, _mm_mul_ps(old, tie)));
-        _mm_store_ps(depth_row + x, _mm_or_ps(_mm_and_ps(take, iz), _mm_andnot_ps(take, old)));
-        const __m128i take_i = _mm_castps_si128(take);
-        __m128i* face_px = reinterpret_cast<__m128i*>(face_row + x);
-        const __m128i old_face = _mm_load_si128(face_px);
-        _mm_store_si128(face_px, _mm_or_si128(_mm_and_si128(take_i, id), _mm_andnot_si128(take_i, old_face)));
-      }
+      // Groups start at multiples of their width: a group's load then meets earlier stores to the same bytes only,
+      // never part of one (which would stall store forwarding between neighbouring triangles).
+      TriangleRow r;
+      r.xa = xa & ~(group - 1);
+      r.xb = xb;
+      r.dy0 = ya0 - py, r.dy1 = ya1 - py, r.dy2 = ya2 - py;
+      r.iz_row = static_cast<float>(iz_c + iz_dy * y);
+      r.depth = out.depth.data() + static_cast<std::size_t>(y - y0) * out.stride;
+      r.face = out.face.data() + static_cast<std::size_t>(y - y0) * out.stride;
+      if (avx2)
+        row_groups_avx2(tri, r);
+      else
+        row_groups_sse2(tri, r);
     }
   }
 }
