@@ -726,24 +726,45 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// U and V. A lane whose ray runs parallel to its triangle's plane, or meets it behind the camera, misses.
 void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
   const FacePlanes& fp = f.planes;
+  // The lanes that hold a triangle, then two at a time in SSE2 doubles (the scalar operations per lane, in order:
+  // the same bits); an odd last lane is taken twice.
+  int lane[kLanes + 1], face[kLanes + 1], n = 0;
   for (int i = 0; i < kLanes; ++i) {
     if (!t.valid[i]) continue;
-    const int face = band.face_at(t.x(i), t.y(i));
-    if (face < 0) continue;
-    const FacePlanes::Plane& p = fp.planes[face];
-    const FacePlanes::Bary& b = fp.bary[face];
-    const Eigen::Vector3d& d = t.d[i];
-    const double nd = dot3(p.n[0], p.n[1], p.n[2], d.x(), d.y(), d.z());
-    if (!(std::abs(nd) > 1e-300)) continue;
-    const double tr = p.c / nd;
-    if (!(tr > 0)) continue;
-    RayHit& h = t.hit[i];
-    h.object = b.object;
-    h.triangle = b.triangle;
-    h.t = tr;
-    const double minus_per_nd = -1.0 / nd;
-    h.u = dot3(b.U[0], b.U[1], b.U[2], d.x(), d.y(), d.z()) * minus_per_nd;  // may lie a hair outside [0, 1] at
-    h.v = dot3(b.V[0], b.V[1], b.V[2], d.x(), d.y(), d.z()) * minus_per_nd;  // an edge: the point stays on the ray
+    const int fi = band.face_at(t.x(i), t.y(i));
+    if (fi < 0) continue;
+    lane[n] = i, face[n] = fi, ++n;
+  }
+  if (n % 2) lane[n] = lane[n - 1], face[n] = face[n - 1];
+  const __m128d minus_one = _mm_set1_pd(-1.0);
+  auto dot = [](const double* a, const double* b, const __m128d dx, const __m128d dy, const __m128d dz) {
+    return _mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_setr_pd(a[0], b[0]), dx), _mm_mul_pd(_mm_setr_pd(a[1], b[1]), dy)),
+                      _mm_mul_pd(_mm_setr_pd(a[2], b[2]), dz));
+  };
+  for (int j = 0; j < n; j += 2) {
+    const FacePlanes::Plane &pa = fp.planes[face[j]], &pb = fp.planes[face[j + 1]];
+    const FacePlanes::Bary &ba = fp.bary[face[j]], &bb = fp.bary[face[j + 1]];
+    const Eigen::Vector3d &da = t.d[lane[j]], &db = t.d[lane[j + 1]];
+    const __m128d dx = _mm_setr_pd(da.x(), db.x()), dy = _mm_setr_pd(da.y(), db.y()), dz = _mm_setr_pd(da.z(), db.z());
+    const __m128d nd = dot(pa.n, pb.n, dx, dy, dz);
+    const __m128d tr = _mm_div_pd(_mm_setr_pd(pa.c, pb.c), nd);
+    const __m128d minus_per_nd = _mm_div_pd(minus_one, nd);
+    // u, v may lie a hair outside [0, 1] at an edge: the point stays on the ray.
+    const __m128d u = _mm_mul_pd(dot(ba.U, bb.U, dx, dy, dz), minus_per_nd);
+    const __m128d v = _mm_mul_pd(dot(ba.V, bb.V, dx, dy, dz), minus_per_nd);
+    alignas(16) double nd_k[2], tr_k[2], u_k[2], v_k[2];
+    _mm_store_pd(nd_k, nd), _mm_store_pd(tr_k, tr), _mm_store_pd(u_k, u), _mm_store_pd(v_k, v);
+    for (int k = 0; k < 2; ++k) {
+      // A lane whose ray runs parallel to its triangle's plane, or meets it behind the camera, misses.
+      if (!(std::abs(nd_k[k]) > 1e-300) || !(tr_k[k] > 0)) continue;
+      const FacePlanes::Bary& b = k ? bb : ba;
+      RayHit& h = t.hit[lane[j + k]];
+      h.object = b.object;
+      h.triangle = b.triangle;
+      h.t = tr_k[k];
+      h.u = u_k[k];
+      h.v = v_k[k];
+    }
   }
 }
 
