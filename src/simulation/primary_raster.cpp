@@ -38,7 +38,7 @@ struct TriangleConsts {
   std::int32_t id;
 };
 
-/// One row of a triangle: the groups from column xa (a multiple of the group width) to the last column xb, the
+/// One row of a triangle: the pixels tested are columns xa (a multiple of 4) to xb, whatever the group width; the
 /// corners' rows minus the row's (dy), 1 / z at column 0 of the row, and the row's buffers.
 struct TriangleRow {
   float dy0, dy1, dy2, iz_row;
@@ -60,7 +60,7 @@ void row_groups_sse2(const TriangleConsts& k, const TriangleRow& r) {
   const __m128i id = _mm_set1_epi32(k.id);
   const __m128 dy0 = _mm_set1_ps(r.dy0), dy1 = _mm_set1_ps(r.dy1), dy2 = _mm_set1_ps(r.dy2);
   const __m128 last = _mm_set1_ps(static_cast<float>(r.xb)), iz_row = _mm_set1_ps(r.iz_row);
-  for (int x = r.xa; x <= r.xb; x += 4) {
+  for (int x = r.xa; x <= r.xb; x += 4) {  // xa: a multiple of 4
     const __m128 px = _mm_add_ps(_mm_set1_ps(static_cast<float>(x)), lane);
     const __m128 dx0 = _mm_sub_ps(vx0, px), dx1 = _mm_sub_ps(vx1, px), dx2 = _mm_sub_ps(vx2, px);
     const __m128 w0 = _mm_sub_ps(_mm_mul_ps(dx1, dy2), _mm_mul_ps(dy1, dx2));  // E(p1, p2, p)
@@ -81,7 +81,9 @@ void row_groups_sse2(const TriangleConsts& k, const TriangleRow& r) {
 }
 
 /// row_groups_sse2 eight pixels at a time, for CPUs with AVX2: per pixel the same IEEE operations in the same order
-/// (the function is compiled for AVX2 alone, without FMA, so no multiply-add is fused), hence the same bits.
+/// (the function is compiled for AVX2 alone, without FMA, so no multiply-add is fused), hence the same bits. A group
+/// starts at a multiple of 8 and leaves out the columns before xa, which the 4-wide groups do not test either (the
+/// edge slack can hold a pixel just outside the bounding box of a sliver).
 __attribute__((target("avx2"))) void row_groups_avx2(const TriangleConsts& k, const TriangleRow& r) {
   const __m256 lane = _mm256_setr_ps(0.0f, 1.0f, 2.0f, 3.0f, 4.0f, 5.0f, 6.0f, 7.0f), tie = _mm256_set1_ps(kTie);
   const __m256 vx0 = _mm256_set1_ps(k.x0), vx1 = _mm256_set1_ps(k.x1), vx2 = _mm256_set1_ps(k.x2);
@@ -90,7 +92,8 @@ __attribute__((target("avx2"))) void row_groups_avx2(const TriangleConsts& k, co
   const __m256 id = _mm256_castsi256_ps(_mm256_set1_epi32(k.id));
   const __m256 dy0 = _mm256_set1_ps(r.dy0), dy1 = _mm256_set1_ps(r.dy1), dy2 = _mm256_set1_ps(r.dy2);
   const __m256 last = _mm256_set1_ps(static_cast<float>(r.xb)), iz_row = _mm256_set1_ps(r.iz_row);
-  for (int x = r.xa; x <= r.xb; x += 8) {
+  const __m256 first = _mm256_set1_ps(static_cast<float>(r.xa));
+  for (int x = r.xa & ~7; x <= r.xb; x += 8) {
     const __m256 px = _mm256_add_ps(_mm256_set1_ps(static_cast<float>(x)), lane);
     const __m256 dx0 = _mm256_sub_ps(vx0, px), dx1 = _mm256_sub_ps(vx1, px), dx2 = _mm256_sub_ps(vx2, px);
     const __m256 w0 = _mm256_sub_ps(_mm256_mul_ps(dx1, dy2), _mm256_mul_ps(dy1, dx2));
@@ -98,7 +101,9 @@ __attribute__((target("avx2"))) void row_groups_avx2(const TriangleConsts& k, co
     const __m256 w2 = _mm256_sub_ps(_mm256_mul_ps(dx0, dy1), _mm256_mul_ps(dy0, dx1));
     const __m256 inside =
         _mm256_and_ps(_mm256_and_ps(_mm256_cmp_ps(w0, near0, _CMP_GE_OS), _mm256_cmp_ps(w1, near1, _CMP_GE_OS)),
-                      _mm256_and_ps(_mm256_cmp_ps(w2, near2, _CMP_GE_OS), _mm256_cmp_ps(px, last, _CMP_LE_OS)));
+                      _mm256_and_ps(_mm256_cmp_ps(w2, near2, _CMP_GE_OS),
+                                    _mm256_and_ps(_mm256_cmp_ps(px, last, _CMP_LE_OS),
+                                                  _mm256_cmp_ps(px, first, _CMP_GE_OS))));
     __m256 iz = _mm256_add_ps(_mm256_mul_ps(iz_step, px), iz_row);
     iz = _mm256_min_ps(_mm256_max_ps(iz, iz_lo), iz_hi);
     const __m256 old = _mm256_loadu_ps(r.depth + x);
@@ -175,7 +180,6 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
   out.depth.assign(n_px, 0.0f);
   out.face.assign(n_px, -1);
   const bool avx2 = cpu_has_avx2();
-  const int group = avx2 ? 8 : 4;
   for (std::size_t k = band_start_[b]; k < band_start_[b + 1]; ++k) {
     const std::int32_t f = band_faces_[k];
     std::int32_t i0 = corners_[3 * f], i1 = corners_[3 * f + 1], i2 = corners_[3 * f + 2];
@@ -233,7 +237,7 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
       // Groups start at multiples of their width: a group's load then meets earlier stores to the same bytes only,
       // never part of one (which would stall store forwarding between neighbouring triangles).
       TriangleRow r;
-      r.xa = xa & ~(group - 1);
+      r.xa = xa & ~3;
       r.xb = xb;
       r.dy0 = ya0 - py, r.dy1 = ya1 - py, r.dy2 = ya2 - py;
       r.iz_row = static_cast<float>(iz_c + iz_dy * y);
