@@ -32,13 +32,14 @@ struct FittedLine {
   double rms_px = 0;                         // RMS distance of the points to the line [px]
 };
 
-// The least-squares line of `pts` (at least 2) and its RMS residual.
-FittedLine fit_line(const std::vector<cv::Point>& pts) {
-  cv::Vec4f line;
-  cv::fitLine(pts, line, cv::DIST_L2, 0, 0.01, 0.01);
+// The line of `pts` (at least 2) fitted with `distance` (cv::DIST_L2: least squares; cv::DIST_HUBER: robust, so
+// that a few speckle pixels do not bend it) and its RMS residual.
+FittedLine fit_line(const std::vector<cv::Point>& pts, int distance = cv::DIST_L2) {
+  cv::Vec4f v;
+  cv::fitLine(pts, v, distance, 0, 0.01, 0.01);
   FittedLine l;
-  l.direction = {line[0], line[1]};
-  l.point = {line[2], line[3]};
+  l.direction = {v[0], v[1]};
+  l.point = {v[2], v[3]};
   double s2 = 0;
   for (const cv::Point& p : pts) {
     const double d = signed_distance(cv::Point2d(p), l.point, l.direction);
@@ -48,20 +49,79 @@ FittedLine fit_line(const std::vector<cv::Point>& pts) {
   return l;
 }
 
-// Whether `pts` lie on a straight line: their RMS distance to their Huber line (a robust fit, so that a few speckle
-// pixels do not bend it) is at most `tol_px`. `line` receives that line.
+// Whether `pts` lie on a straight line: their RMS distance to their Huber line is at most `tol_px`. `line` receives
+// that line.
 bool straight(const std::vector<cv::Point>& pts, double tol_px, FittedLine* line) {
-  cv::Vec4f v;
-  cv::fitLine(pts, v, cv::DIST_HUBER, 0, 0.01, 0.01);
-  line->direction = {v[0], v[1]};
-  line->point = {v[2], v[3]};
-  double s2 = 0;
-  for (const cv::Point& p : pts) {
-    const double d = signed_distance(cv::Point2d(p), line->point, line->direction);
-    s2 += d * d;
-  }
-  line->rms_px = std::sqrt(s2 / static_cast<double>(pts.size()));
+  *line = fit_line(pts, cv::DIST_HUBER);
   return line->rms_px <= tol_px;
+}
+
+// The raised-layer threshold: options.pc_flat_mu_m, or fold_layer_ratio times the single layer's height b when that
+// is lower; b is the 25th percentile of E over `where` (most of a folded cloth is one layer).
+double raised_threshold(const HeightImage& image, const cv::Mat& where, const UnfoldOptions& options) {
+  double threshold = options.pc_flat_mu_m;
+  if (options.fold_layer_ratio <= 0) return threshold;
+  std::vector<float> h;
+  h.reserve(static_cast<std::size_t>(cv::countNonZero(where)));
+  for (int y = 0; y < image.height_m.rows; ++y) {
+    const float* e = image.height_m.ptr<float>(y);
+    const std::uint8_t* m = where.ptr<std::uint8_t>(y);
+    for (int x = 0; x < image.height_m.cols; ++x)
+      if (m[x]) h.push_back(e[x]);
+  }
+  if (h.empty()) return threshold;
+  const auto q = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 4);
+  std::nth_element(h.begin(), q, h.end());
+  if (*q > 0) threshold = std::min(threshold, options.fold_layer_ratio * static_cast<double>(*q));
+  return threshold;
+}
+
+// A corner flap: `region` meets the outline at `on_fold` along the straight `contact`, the fold line; the free corner
+// is the region's pixel farthest from it. Found when that corner lies more than 2 px from the line (a flap of a few
+// pixels' depth is noise on the fold line).
+void set_corner_flap(const cv::Mat& region, const std::vector<cv::Point>& on_fold, const FittedLine& contact,
+                     FlapAnalysis& f) {
+  std::vector<cv::Point> flap_px;
+  cv::findNonZero(region, flap_px);
+  double best = -1;
+  for (const cv::Point& p : flap_px) {
+    const double d = std::abs(signed_distance(cv::Point2d(p), contact.point, contact.direction));
+    if (d > best) best = d, f.tip = p;
+  }
+  f.flap = region;
+  f.fold_pixels = static_cast<int>(on_fold.size());
+  f.fold_point = contact.point;
+  f.fold_direction = contact.direction;
+  f.found = best > 2.0;
+}
+
+// A folded band (a cuff, a leg folded back): `region`'s edge inside the cloth, the hem `h`, is straight; the fold line
+// is parallel to it through the outline contact farthest from it, the free corner the hem's pixel nearest the
+// region's centroid `c`. False (f untouched) when the contact lies within 2 px of the hem.
+bool set_band_flap(const cv::Mat& region, const std::vector<cv::Point>& on_fold, const FittedLine& h,
+                   const cv::Point2d& c, FlapAnalysis& f) {
+  double far = 0, side = 0;  // the contact's farthest distance from the hem, and on which side it lies
+  for (const cv::Point& p : on_fold) {
+    const double d = signed_distance(cv::Point2d(p), h.point, h.direction);
+    far = std::max(far, std::abs(d));
+    side += d;
+  }
+  if (far <= 2.0) return false;
+  const cv::Point2d normal(h.direction.y, -h.direction.x);  // signed_distance grows along it
+  const cv::Point2d on_hem = h.point + (c - h.point).dot(h.direction) * h.direction;
+  std::vector<cv::Point> flap_px;
+  cv::findNonZero(region, flap_px);
+  double best = 1e18;
+  for (const cv::Point& p : flap_px) {
+    const double d2 = (cv::Point2d(p) - on_hem).dot(cv::Point2d(p) - on_hem);
+    if (d2 < best) best = d2, f.tip = p;
+  }
+  f.flap = region;
+  f.fold_pixels = static_cast<int>(on_fold.size());
+  f.fold_direction = h.direction;
+  f.fold_point = h.point + (side >= 0 ? far : -far) * normal;
+  f.found = true;
+  return true;
 }
 
 }  // namespace
@@ -77,24 +137,8 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
   cv::Mat inner;
   cv::erode(image.cloth_mask, inner, kernel, {-1, -1}, ring_px);
   const cv::Mat outline = image.cloth_mask & ~inner;
-  f.raised_threshold_m = options.pc_flat_mu_m;
-  if (options.fold_layer_ratio > 0) {
-    // The single layer's height b: the 25th percentile of E inside the outline (most of a folded cloth is one layer).
-    const cv::Mat& where = cv::countNonZero(inner) > 0 ? inner : image.cloth_mask;
-    std::vector<float> h;
-    h.reserve(static_cast<std::size_t>(cv::countNonZero(where)));
-    for (int y = 0; y < image.height_m.rows; ++y) {
-      const float* e = image.height_m.ptr<float>(y);
-      const std::uint8_t* m = where.ptr<std::uint8_t>(y);
-      for (int x = 0; x < image.height_m.cols; ++x)
-        if (m[x]) h.push_back(e[x]);
-    }
-    if (!h.empty()) {
-      const auto q = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 4);
-      std::nth_element(h.begin(), q, h.end());
-      if (*q > 0) f.raised_threshold_m = std::min(f.raised_threshold_m, options.fold_layer_ratio * static_cast<double>(*q));
-    }
-  }
+  // The single layer's height is read inside the outline (on the whole cloth when nothing lies inside it).
+  f.raised_threshold_m = raised_threshold(image, cv::countNonZero(inner) > 0 ? inner : image.cloth_mask, options);
   cv::Mat raised = image.cloth_mask & (image.height_m >= f.raised_threshold_m);
   cv::morphologyEx(raised, f.raised, cv::MORPH_OPEN, kernel);
   // The raised regions, largest first; the first that shows a straight fold line is the flap. Two kinds:
@@ -118,21 +162,6 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
   const int min_area_px = std::max(1, cv::countNonZero(image.cloth_mask) / 50);
   cv::Mat outline_band;
   cv::dilate(outline, outline_band, kernel);
-  // A corner flap of `region` along the line of its outline contact `on_fold`.
-  auto corner_flap = [&](const cv::Mat& region, const std::vector<cv::Point>& on_fold, const FittedLine& contact) {
-    std::vector<cv::Point> flap_px;
-    cv::findNonZero(region, flap_px);
-    double best = -1;
-    for (const cv::Point& p : flap_px) {
-      const double d = std::abs(signed_distance(cv::Point2d(p), contact.point, contact.direction));
-      if (d > best) best = d, f.tip = p;
-    }
-    f.flap = region;
-    f.fold_pixels = static_cast<int>(on_fold.size());
-    f.fold_point = contact.point;
-    f.fold_direction = contact.direction;
-    f.found = best > 2.0;  // a flap of a few pixels' depth is noise on the fold line
-  };
   for (std::size_t k = 0; k < order.size() && k < static_cast<std::size_t>(kMaxCandidates); ++k) {
     const cv::Mat region = labels == order[k];
     std::vector<cv::Point> on_fold;
@@ -142,7 +171,7 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
     FittedLine contact;
     const bool contact_straight = straight(on_fold, tol_px, &contact);
     if (contact_straight) {
-      corner_flap(region, on_fold, contact);
+      set_corner_flap(region, on_fold, contact, f);
       if (f.found) return f;
       continue;
     }
@@ -155,29 +184,8 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
     FittedLine h;
     const bool hem_straight = straight(hem, tol_px, &h);
     if (!hem_straight) continue;
-    double far = 0, side = 0;  // the contact's farthest distance from the hem, and on which side it lies
-    for (const cv::Point& p : on_fold) {
-      const double d = signed_distance(cv::Point2d(p), h.point, h.direction);
-      far = std::max(far, std::abs(d));
-      side += d;
-    }
-    if (far <= 2.0) continue;
-    const cv::Point2d normal(h.direction.y, -h.direction.x);  // signed_distance grows along it
     const cv::Point2d c(centroids.at<double>(order[k], 0), centroids.at<double>(order[k], 1));
-    const cv::Point2d on_hem = h.point + (c - h.point).dot(h.direction) * h.direction;
-    std::vector<cv::Point> flap_px;
-    cv::findNonZero(region, flap_px);
-    double best = 1e18;
-    for (const cv::Point& p : flap_px) {
-      const double d2 = (cv::Point2d(p) - on_hem).dot(cv::Point2d(p) - on_hem);
-      if (d2 < best) best = d2, f.tip = p;
-    }
-    f.flap = region;
-    f.fold_pixels = static_cast<int>(on_fold.size());
-    f.fold_direction = h.direction;
-    f.fold_point = h.point + (side >= 0 ? far : -far) * normal;
-    f.found = true;
-    return f;
+    if (set_band_flap(region, on_fold, h, c, f)) return f;
   }
   // No straight fold line: the largest region's contact, straight or not (the flap planner as it was before).
   const cv::Mat raised_px = f.raised;
@@ -188,7 +196,7 @@ FlapAnalysis analyse_flap(const HeightImage& image, const UnfoldOptions& options
   f.flap = core::largest_component(f.raised);
   std::vector<cv::Point> on_fold;
   cv::findNonZero(f.flap & outline, on_fold);
-  if (static_cast<int>(on_fold.size()) >= std::max(2, min_fold_pixels)) corner_flap(f.flap, on_fold, fit_line(on_fold));
+  if (static_cast<int>(on_fold.size()) >= std::max(2, min_fold_pixels)) set_corner_flap(f.flap, on_fold, fit_line(on_fold), f);
   else f.fold_pixels = static_cast<int>(on_fold.size());
   return f;
 }
