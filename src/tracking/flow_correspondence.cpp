@@ -27,6 +27,7 @@ std::optional<std::string> FlowOptions::validate() const {
   if (!(max_forward_backward_px > 0)) return "max_forward_backward_px must be positive";
   if (!(min_eigenvalue >= 0)) return "min_eigenvalue must be >= 0";
   if (!(max_motion_px > 0)) return "max_motion_px must be positive";
+  if (!(global_guess_px >= 0)) return "global_guess_px must be >= 0 (0 = never)";
   return std::nullopt;
 }
 
@@ -38,6 +39,27 @@ cv::Mat grey_of(const cv::Mat& image, const char* what) {
   cv::Mat g;
   cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
   return g;
+}
+
+// The shift of the garment between the frames: the centroid of `mask` minus that of `previous_mask` (or of the
+// seeded points when there is no previous mask); (0, 0) without a current mask or under `min_px`.
+cv::Point2f global_shift(const cv::Mat& previous_mask, const cv::Mat& mask, const std::vector<cv::Point2f>& p0,
+                         double min_px) {
+  if (min_px <= 0 || mask.empty() || p0.empty()) return {0, 0};
+  const cv::Moments m1 = cv::moments(mask, true);
+  if (m1.m00 <= 0) return {0, 0};
+  cv::Point2d c0(0, 0);
+  if (!previous_mask.empty()) {
+    const cv::Moments m0 = cv::moments(previous_mask, true);
+    if (m0.m00 <= 0) return {0, 0};
+    c0 = {m0.m10 / m0.m00, m0.m01 / m0.m00};
+  } else {
+    for (const cv::Point2f& p : p0) c0 += cv::Point2d(p);
+    c0 *= 1.0 / static_cast<double>(p0.size());
+  }
+  const cv::Point2d shift = cv::Point2d(m1.m10 / m1.m00, m1.m01 / m1.m00) - c0;
+  if (shift.dot(shift) <= min_px * min_px) return {0, 0};
+  return cv::Point2f(shift);
 }
 }  // namespace
 
@@ -81,16 +103,23 @@ std::vector<Correspondence> flow_correspondences(const cv::Mat& previous_image, 
   std::vector<cv::Point2f> p1, p0_back;
   std::vector<uchar> ok1, ok0;
   std::vector<float> err1, err0;
-  cv::calcOpticalFlowPyrLK(g0, g1, p0, p1, ok1, err1, win, options.pyramid_levels, crit, 0, options.min_eigenvalue);
-  cv::calcOpticalFlowPyrLK(g1, g0, p1, p0_back, ok0, err0, win, options.pyramid_levels, crit, 0,
-                           options.min_eigenvalue);
+  st.guess_px = global_shift(previous_mask, mask, p0, options.global_guess_px);
+  const bool guessed = st.guess_px != cv::Point2f(0, 0);
+  if (guessed)
+    for (const cv::Point2f& p : p0) p1.push_back(p + st.guess_px);
+  cv::calcOpticalFlowPyrLK(g0, g1, p0, p1, ok1, err1, win, options.pyramid_levels, crit,
+                           guessed ? cv::OPTFLOW_USE_INITIAL_FLOW : 0, options.min_eigenvalue);
+  if (guessed)
+    for (const cv::Point2f& p : p1) p0_back.push_back(p - st.guess_px);
+  cv::calcOpticalFlowPyrLK(g1, g0, p1, p0_back, ok0, err0, win, options.pyramid_levels, crit,
+                           guessed ? cv::OPTFLOW_USE_INITIAL_FLOW : 0, options.min_eigenvalue);
   std::vector<cv::Point2f> a, b;
   const double fb2 = options.max_forward_backward_px * options.max_forward_backward_px;
   const double mm2 = options.max_motion_px * options.max_motion_px;
   for (std::size_t k = 0; k < p0.size(); ++k) {
     if (!ok1[k] || !ok0[k]) continue;
     ++st.tracked;
-    const cv::Point2f back = p0_back[k] - p0[k], motion = p1[k] - p0[k];
+    const cv::Point2f back = p0_back[k] - p0[k], motion = p1[k] - p0[k] - st.guess_px;
     if (static_cast<double>(back.dot(back)) > fb2 || static_cast<double>(motion.dot(motion)) > mm2) continue;
     ++st.consistent;
     a.push_back(p0[k]);

@@ -61,6 +61,30 @@ TEST(FlowCorrespondences, TargetsOfATranslatedTexturedPlaneAreTheMovedMeshPoints
   EXPECT_LT(err[err.size() * 9 / 10], kP90TolM);
 }
 
+TEST(FlowCorrespondences, AMoveBeyondLkReachIsFollowedFromTheMasksShiftAndLostWithoutIt_Seed52) {
+  // 20 cm sideways at 1 m: ~105 px, beyond LK's reach (window 21 x 2^3 / 2 = 84 px) and its 40 px gate.
+  const Eigen::Vector3d step(0.20, 0.0, 0.0);
+  const MovedPlane m = moved_plane(test::PlaneScene::random_texture(52), step);
+  FlowOptions off;
+  off.global_guess_px = 0;
+  FlowStats st_off, st;
+  const auto lost = flow(m, &st_off, off);
+  const auto C = flow(m, &st);
+  EXPECT_LT(lost.size(), static_cast<std::size_t>(st_off.seeded) / 10);
+  EXPECT_NEAR(st.guess_px.x, 0.20 * m.f0.camera.fx, 2.0);
+  EXPECT_NEAR(st.guess_px.y, 0.0, 2.0);
+  EXPECT_GT(C.size(), static_cast<std::size_t>(st.seeded) * 6 / 10);
+  std::vector<double> err;
+  for (const auto& c : C) {
+    const Eigen::Vector3d p = c.beta(0) * m.mesh.vertices.col(c.triangle[0]) +
+                              c.beta(1) * m.mesh.vertices.col(c.triangle[1]) +
+                              c.beta(2) * m.mesh.vertices.col(c.triangle[2]);
+    err.push_back((c.target_m - (p + step)).norm());
+  }
+  std::sort(err.begin(), err.end());
+  EXPECT_LT(err[err.size() / 2], 0.0005);  // as for a small move: the guess only starts the flow
+}
+
 TEST(FlowCorrespondences, TexturelessClothGivesAlmostNoCorrespondences) {
   const MovedPlane m = moved_plane(cv::Mat(), Eigen::Vector3d(0.006, -0.004, 0.0));
   FlowStats st;

@@ -43,7 +43,11 @@ struct FlowOptions {
   /// LK's minimum eigenvalue of the spatial gradient matrix (OpenCV's minEigThreshold, per pixel of the window):
   /// points on textureless cloth fall below it and are dropped.
   double min_eigenvalue = 1e-3;
-  double max_motion_px = 40.0;   ///< flows longer than this are dropped (the feature matches' gate radius [px])
+  double max_motion_px = 40.0;   ///< flows longer than this (beyond the global guess) are dropped [px]
+  /// Coarse to fine for motion beyond LK's reach: when the garment mask's centroid moved more than this between the
+  /// frames [px], every point's flow starts from that shift and max_motion_px bounds the flow beyond it (a real
+  /// garment moved 24 cm between two frames is ~120 px at 1 m: every flow was dropped). 0 = never.
+  double global_guess_px = 20.0;
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
@@ -53,6 +57,7 @@ struct FlowStats {
   int tracked = 0;     ///< found by LK forward and backward
   int consistent = 0;  ///< within max_forward_backward_px and max_motion_px
   int kept = 0;        ///< tied to a triangle with a depth reading on the current mask
+  cv::Point2f guess_px{0, 0};  ///< the global shift every flow started from (0, 0 when under global_guess_px)
 };
 
 /// Dense Psi_C correspondences by optical flow (see the file comment). `previous_image` and `current_image`: BGR
