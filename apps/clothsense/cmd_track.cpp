@@ -42,6 +42,10 @@ void add_flow_options(CLI::App* sub, TrackArgs& a) {
   e.value<int>(sub, "--flow-window", [](TrackerOptions& o, int v) { o.flow.window_px = v; },
                "flow: Lucas-Kanade window side [px], odd (default 21)")
       ->check(CLI::Range(5, 101));
+  e.value<double>(sub, "--flow-guess-px", [](TrackerOptions& o, double v) { o.flow.global_guess_px = v; },
+                  "flow: when the garment mask moved more than this between frames [px], the flow starts from that "
+                  "shift (motion beyond Lucas-Kanade's reach); 0 = never (default 20)")
+      ->check(in_range(0, 10000));
 }
 
 // The options of the energy, the solver and the correspondences.
@@ -207,7 +211,7 @@ nlohmann::json options_log(const TrackArgs& a, const TrackerOptions& o) {
           {"features", o.features == tracking::FeatureKind::kSift ? "sift" : "orb"},
           {"correspondences", tracking::to_string(o.correspondence_source)},
           {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
-                    {"window_px", o.flow.window_px}}},
+                    {"window_px", o.flow.window_px}, {"global_guess_px", o.flow.global_guess_px}}},
           {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
           {"first_frame_refinements", o.segmentation.first_frame_refinements},
           {"adaptive_sigma_t", o.segmentation.adaptive_sigma_t},
