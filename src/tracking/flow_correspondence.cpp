@@ -61,6 +61,47 @@ cv::Point2f global_shift(const cv::Mat& previous_mask, const cv::Mat& mask, cons
   if (shift.dot(shift) <= min_px * min_px) return {0, 0};
   return cv::Point2f(shift);
 }
+
+// The flow is tried again from the garment's shift when fewer than this fraction of the seeded points survived.
+constexpr double kRetryFraction = 0.25;
+
+struct FlowPass {
+  int tracked = 0;                  // found by LK forward and backward
+  std::vector<cv::Point2f> a, b;    // the consistent points and where they flowed
+};
+
+// Pyramidal LK forward and backward [Bouguet00] from `guess` (both ways; (0, 0) = none): the points that come back
+// within max_forward_backward_px and moved at most max_motion_px beyond the guess. Fixed iteration criteria, so the
+// result is deterministic.
+FlowPass lk_pass(const cv::Mat& g0, const cv::Mat& g1, const std::vector<cv::Point2f>& p0, const cv::Point2f& guess,
+                 const FlowOptions& options) {
+  const cv::Size win(options.window_px, options.window_px);
+  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
+  const bool guessed = guess != cv::Point2f(0, 0);
+  const int flags = guessed ? cv::OPTFLOW_USE_INITIAL_FLOW : 0;
+  std::vector<cv::Point2f> p1, p0_back;
+  std::vector<uchar> ok1, ok0;
+  std::vector<float> err1, err0;
+  if (guessed)
+    for (const cv::Point2f& p : p0) p1.push_back(p + guess);
+  cv::calcOpticalFlowPyrLK(g0, g1, p0, p1, ok1, err1, win, options.pyramid_levels, crit, flags, options.min_eigenvalue);
+  if (guessed)
+    for (const cv::Point2f& p : p1) p0_back.push_back(p - guess);
+  cv::calcOpticalFlowPyrLK(g1, g0, p1, p0_back, ok0, err0, win, options.pyramid_levels, crit, flags,
+                           options.min_eigenvalue);
+  FlowPass out;
+  const double fb2 = options.max_forward_backward_px * options.max_forward_backward_px;
+  const double mm2 = options.max_motion_px * options.max_motion_px;
+  for (std::size_t k = 0; k < p0.size(); ++k) {
+    if (!ok1[k] || !ok0[k]) continue;
+    ++out.tracked;
+    const cv::Point2f back = p0_back[k] - p0[k], motion = p1[k] - p0[k] - guess;
+    if (static_cast<double>(back.dot(back)) > fb2 || static_cast<double>(motion.dot(motion)) > mm2) continue;
+    out.a.push_back(p0[k]);
+    out.b.push_back(p1[k]);
+  }
+  return out;
+}
 }  // namespace
 
 std::vector<Correspondence> flow_correspondences(const cv::Mat& previous_image, const cv::Mat& current_image,
@@ -97,34 +138,16 @@ std::vector<Correspondence> flow_correspondences(const cv::Mat& previous_image, 
   st.seeded = static_cast<int>(p0.size());
   if (p0.empty()) return {};
 
-  // Pyramidal LK forward and backward [Bouguet00]; fixed iteration criteria, so the result is deterministic.
-  const cv::Size win(options.window_px, options.window_px);
-  const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 30, 0.01);
-  std::vector<cv::Point2f> p1, p0_back;
-  std::vector<uchar> ok1, ok0;
-  std::vector<float> err1, err0;
-  st.guess_px = global_shift(previous_mask, mask, p0, options.global_guess_px);
-  const bool guessed = st.guess_px != cv::Point2f(0, 0);
-  if (guessed)
-    for (const cv::Point2f& p : p0) p1.push_back(p + st.guess_px);
-  cv::calcOpticalFlowPyrLK(g0, g1, p0, p1, ok1, err1, win, options.pyramid_levels, crit,
-                           guessed ? cv::OPTFLOW_USE_INITIAL_FLOW : 0, options.min_eigenvalue);
-  if (guessed)
-    for (const cv::Point2f& p : p1) p0_back.push_back(p - st.guess_px);
-  cv::calcOpticalFlowPyrLK(g1, g0, p1, p0_back, ok0, err0, win, options.pyramid_levels, crit,
-                           guessed ? cv::OPTFLOW_USE_INITIAL_FLOW : 0, options.min_eigenvalue);
-  std::vector<cv::Point2f> a, b;
-  const double fb2 = options.max_forward_backward_px * options.max_forward_backward_px;
-  const double mm2 = options.max_motion_px * options.max_motion_px;
-  for (std::size_t k = 0; k < p0.size(); ++k) {
-    if (!ok1[k] || !ok0[k]) continue;
-    ++st.tracked;
-    const cv::Point2f back = p0_back[k] - p0[k], motion = p1[k] - p0[k] - st.guess_px;
-    if (static_cast<double>(back.dot(back)) > fb2 || static_cast<double>(motion.dot(motion)) > mm2) continue;
-    ++st.consistent;
-    a.push_back(p0[k]);
-    b.push_back(p1[k]);
+  // Pyramidal LK forward and backward; when few points survive it and the garment moved far, again from the move.
+  FlowPass pass = lk_pass(g0, g1, p0, {0, 0}, options);
+  const cv::Point2f shift = global_shift(previous_mask, mask, p0, options.global_guess_px);
+  if (shift != cv::Point2f(0, 0) && pass.a.size() < kRetryFraction * p0.size()) {
+    FlowPass guessed = lk_pass(g0, g1, p0, shift, options);
+    if (guessed.a.size() > pass.a.size()) pass = std::move(guessed), st.guess_px = shift;
   }
+  st.tracked = pass.tracked;
+  st.consistent = static_cast<int>(pass.a.size());
+  const std::vector<cv::Point2f>&a = pass.a, &b = pass.b;
   auto out = correspondences_from_points(a, b, ids, V_prev, faces, camera, depth_m, mask);
   st.kept = static_cast<int>(out.size());
   return out;

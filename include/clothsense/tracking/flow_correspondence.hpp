@@ -44,9 +44,10 @@ struct FlowOptions {
   /// points on textureless cloth fall below it and are dropped.
   double min_eigenvalue = 1e-3;
   double max_motion_px = 40.0;   ///< flows longer than this (beyond the global guess) are dropped [px]
-  /// Coarse to fine for motion beyond LK's reach: when the garment mask's centroid moved more than this between the
-  /// frames [px], every point's flow starts from that shift and max_motion_px bounds the flow beyond it (a real
-  /// garment moved 24 cm between two frames is ~120 px at 1 m: every flow was dropped). 0 = never.
+  /// Coarse to fine for motion beyond LK's reach: when fewer than a quarter of the points survive the flow and the
+  /// garment mask's centroid moved more than this between the frames [px], the flow is run again with every point
+  /// starting from that shift (max_motion_px then bounds the flow beyond it), and the run keeping more points wins.
+  /// A real garment moved 24 cm between two frames is ~120 px at 1 m: every flow was dropped. 0 = never.
   double global_guess_px = 20.0;
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -57,7 +58,7 @@ struct FlowStats {
   int tracked = 0;     ///< found by LK forward and backward
   int consistent = 0;  ///< within max_forward_backward_px and max_motion_px
   int kept = 0;        ///< tied to a triangle with a depth reading on the current mask
-  cv::Point2f guess_px{0, 0};  ///< the global shift every flow started from (0, 0 when under global_guess_px)
+  cv::Point2f guess_px{0, 0};  ///< the garment's shift the kept flow started from ((0, 0): the plain flow was kept)
 };
 
 /// Dense Psi_C correspondences by optical flow (see the file comment). `previous_image` and `current_image`: BGR
