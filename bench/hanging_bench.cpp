@@ -3,6 +3,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/classification/hanging_classifier.hpp"
@@ -81,5 +82,20 @@ void BM_HangingNearestOf600(benchmark::State& state) {
   state.SetLabel(test.name);
 }
 BENCHMARK(BM_HangingNearestOf600)->Arg(4)->Arg(5)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
+
+// The learned method (shape_svm): one view's category probabilities from a model of the 600 views
+// (features not included: BM_HangingViewFeatures), and its training (once, outside the loop).
+void BM_HangingShapeSvmOf600(benchmark::State& state) {
+  cls::HangingClassifierOptions o;
+  o.test = cls::kHangingShapeSvm;
+  const auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingClassifier model(references(), o);
+  const double train_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const cv::Mat background(480, 640, CV_8UC3, kBackdrop);
+  const auto query = cls::hanging_view_features(garment_view(7), background);
+  for (auto _ : state) benchmark::DoNotOptimize(model.predict_image(query).score);
+  state.counters["train_s"] = train_s;
+}
+BENCHMARK(BM_HangingShapeSvmOf600)->Unit(benchmark::kMillisecond);
 
 }  // namespace

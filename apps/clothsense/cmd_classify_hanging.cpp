@@ -64,7 +64,7 @@ int run_train(const ClassifyHangingArgs& args) {
   const auto& m = model.normalisers();
   emit({{"model", args.model},
         {"references", model.references().size()},
-        {"test", cls::hanging_test(o.test).key()},
+        {"test", cls::is_hanging_shape_method(o.test) ? o.test : cls::hanging_test(o.test).key()},
         {"weights", model.weights()},
         {"normalisers", m},
         {"image_size", {model.image_size().width, model.image_size().height}}},
@@ -165,11 +165,12 @@ int run_predict(const ClassifyHangingArgs& args) {
 CLI::App* add_train(CLI::App* sub, ClassifyHangingArgs& args) {
   CLI::App* train = sub->add_subcommand("train", "Build a model from a labelled `hanging` dataset folder (index.json).");
   train->add_option("--data", args.data, "dataset folder with index.json (e.g. from 'clothsense simulate hanging')")->required();
-  train->add_option("--model", args.model, "model file to write (CBOR, format version 1)")->required();
+  train->add_option("--model", args.model, "model file to write (CBOR, format version 2)")->required();
   add_preset_option(train, args.preset, "the Binary Edges test, the best measured on unseen articles; diss: Combo A");
   train->add_option("--test", args.test,
                     "test of [Diss Table 3.3]: area, eccentricity, binary_edges (default), canny_edges, combo_a "
-                    "(--preset diss), combo_b, combo_c, combo_d");
+                    "(--preset diss), combo_b, combo_c, combo_d; or shape_svm (ours: shape descriptor, one RBF SVM per "
+                    "category, views fused by summed log probabilities)");
   train->add_option("--percentile", args.percentile, "m_i = this percentile of f_i over the training pairs (default 0.95)")
       ->check(CLI::Range(0.0, 1.0));
   train->add_option("--silhouette", args.source,

@@ -9,6 +9,7 @@
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/json_number.hpp"
+#include "hanging_shape_model.hpp"
 
 namespace clothsense::classification {
 
@@ -27,12 +28,29 @@ HangingClassifierOptions HangingClassifierOptions::diss() {
   return o;
 }
 
+bool is_hanging_shape_method(const std::string& test) { return test == kHangingShapeSvm; }
+
+std::optional<std::string> HangingShapeOptions::validate() const {
+  if (!(C > 0) || !std::isfinite(C)) return "C must be > 0";
+  if (!(gamma_factor > 0) || !std::isfinite(gamma_factor)) return "gamma_factor must be > 0";
+  for (double w : {hog_weight, profile_weight, scalar_weight, fourier_weight, gray_hog_weight, size_weight})
+    if (!(w >= 0) || !std::isfinite(w)) return "group weights must be >= 0";
+  if (!(hog_weight + profile_weight + scalar_weight + fourier_weight + gray_hog_weight + size_weight > 0))
+    return "at least one group weight must be > 0";
+  if (!(probability_floor > 0 && probability_floor < 1)) return "probability_floor must be in (0, 1)";
+  return std::nullopt;
+}
+
 std::optional<std::string> HangingClassifierOptions::validate() const {
   if (auto e = view.validate()) return "view: " + *e;
-  try {
-    hanging_test(test);
-  } catch (const Error& e) {
-    return std::string(e.what());
+  if (is_hanging_shape_method(test)) {
+    if (auto e = shape.validate()) return "shape: " + *e;
+  } else {
+    try {
+      hanging_test(test);
+    } catch (const Error& e) {
+      return std::string(e.what()) + ", " + kHangingShapeSvm;
+    }
   }
   if (!(percentile > 0.0 && percentile <= 1.0)) return "percentile must be in (0, 1]";
   return std::nullopt;
@@ -48,7 +66,7 @@ void HangingClassifier::check_references() {
   if (auto e = options_.validate()) throw Error("hanging classifier options", *e);
   if (refs_.size() < 2) throw Error("hanging classifier", "need at least two reference views");
   if (refs_.features.size() != refs_.labels.size()) throw Error("hanging classifier", "labels and features differ in count");
-  w_ = hanging_test(options_.test).weights;
+  w_ = is_hanging_shape_method(options_.test) ? HangingFeatureVector{} : hanging_test(options_.test).weights;
   image_size_ = refs_.features.front().image_size;
   by_category_.clear();
   by_article_.clear();
@@ -65,6 +83,12 @@ HangingClassifier::HangingClassifier(HangingDataset references, const HangingCla
                                      const core::ProgressFn& progress)
     : refs_(std::move(references)), options_(options) {
   check_references();
+  if (is_hanging_shape_method(options_.test)) {
+    shape_ = std::make_shared<const detail::HangingShapeModel>(
+        detail::HangingShapeModel::train(refs_.features, refs_.labels, options_.shape, progress));
+    m_ = {1, 1, 1, 1};
+    return;
+  }
   // [Diss §3.3.1] "each value m_i is the 95th percentile of f_i among all the images in the dataset".
   m_ = hanging_normalisers(hanging_pair_distances(refs_.features, progress), {}, options_.percentile);
 }
@@ -72,6 +96,28 @@ HangingClassifier::HangingClassifier(HangingDataset references, const HangingCla
 HangingClassifier::HangingClassifier(HangingDataset references, const HangingClassifierOptions& options,
                                      const HangingFeatureVector& normalisers)
     : refs_(std::move(references)), options_(options), m_(normalisers) {
+  check_references();
+  if (is_hanging_shape_method(options_.test))
+    shape_ = std::make_shared<const detail::HangingShapeModel>(
+        detail::HangingShapeModel::train(refs_.features, refs_.labels, options_.shape));
+}
+
+std::map<std::string, double> HangingClassifier::category_probabilities(const SilhouetteFeatures& view) const {
+  if (!shape_) throw Error("hanging classifier", "test " + options_.test + " gives no probabilities (only " +
+                                                     kHangingShapeSvm + " does)");
+  if (view.image_size != image_size_)
+    throw Error("hanging classifier", "view " + std::to_string(view.image_size.width) + "x" +
+                                          std::to_string(view.image_size.height) + " does not match the model's " +
+                                          std::to_string(image_size_.width) + "x" + std::to_string(image_size_.height));
+  const std::vector<double> p = shape_->probabilities(view);
+  std::map<std::string, double> out;
+  for (std::size_t c = 0; c < p.size(); ++c) out[shape_->categories()[c]] = p[c];
+  return out;
+}
+
+HangingClassifier::HangingClassifier(HangingDataset references, const HangingClassifierOptions& options,
+                                     std::shared_ptr<const detail::HangingShapeModel> shape)
+    : refs_(std::move(references)), options_(options), m_{1, 1, 1, 1}, shape_(std::move(shape)) {
   check_references();
 }
 
@@ -156,8 +202,17 @@ std::pair<double, int> HangingClassifier::nearest(const Query& q, const std::vec
 }
 
 HangingImagePrediction HangingClassifier::predict_image(const SilhouetteFeatures& view) const {
-  const Query q = prepare(view);
   HangingImagePrediction p;
+  if (shape_) {
+    p.score = kInf;
+    for (const auto& [category, prob] : category_probabilities(view)) {
+      const double s = -std::log(prob);
+      p.category_scores[category] = s;
+      if (s < p.score) p.score = s, p.category = category;
+    }
+    return p;
+  }
+  const Query q = prepare(view);
   p.score = kInf;
   for (const auto& [category, members] : by_category_) {
     const auto [score, index] = nearest(q, members);
@@ -176,6 +231,17 @@ HangingImagePrediction HangingClassifier::predict_image(const SilhouetteFeatures
 
 HangingArticlePrediction HangingClassifier::predict_article(const std::vector<SilhouetteFeatures>& views) const {
   if (views.empty()) throw Error("hanging classifier", "no views to classify");
+  if (shape_) {
+    // Sum of log probabilities over the views (independent views): D_c = -Σ_v log max(P(c | v), floor).
+    HangingArticlePrediction p;
+    for (const SilhouetteFeatures& v : views)
+      for (const auto& [category, prob] : category_probabilities(v))
+        p.category_distances[category] -= std::log(std::max(prob, options_.shape.probability_floor));
+    p.distance = kInf;
+    for (const auto& [category, d] : p.category_distances)
+      if (d < p.distance) p.distance = d, p.category = category;
+    return p;
+  }
   std::vector<Query> queries;
   for (const SilhouetteFeatures& v : views) queries.push_back(prepare(v));
   HangingArticlePrediction p;
@@ -243,7 +309,21 @@ void HangingClassifier::save(const std::string& path) const {
   json j;
   j["format"] = kFormatName;
   j["format_version"] = kFormatVersion;
-  j["test"] = hanging_test(options_.test).key();
+  j["test"] = shape_ ? std::string(kHangingShapeSvm) : hanging_test(options_.test).key();
+  if (shape_) {
+    const HangingShapeOptions& so = options_.shape;
+    j["shape_options"] = {{"C", so.C},
+                          {"gamma_factor", so.gamma_factor},
+                          {"hog_weight", so.hog_weight},
+                          {"profile_weight", so.profile_weight},
+                          {"scalar_weight", so.scalar_weight},
+                          {"fourier_weight", so.fourier_weight},
+                          {"gray_hog_weight", so.gray_hog_weight},
+                          {"size_weight", so.size_weight},
+                          {"probability_floor", so.probability_floor},
+                          {"seed", so.seed}};
+    j["shape_model"] = shape_->to_json();
+  }
   j["weights"] = w_;
   j["normalisers"] = m_;
   j["percentile"] = options_.percentile;
@@ -295,12 +375,26 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     if (!j.is_object() || j.value("format", std::string()) != kFormatName)
       throw Error(path, std::string("not a clothsense hanging model (format is not \"") + kFormatName + "\")");
     const int version = core::json_integer<int>(j.at("format_version"), path, "format_version");
-    if (version != kFormatVersion)
+    if (version != kFormatVersion && version != 1)
       throw Error(path, "hanging model format_version " + std::to_string(version) + " is not supported (this build reads " +
-                            std::to_string(kFormatVersion) + ")");
+                            std::to_string(kFormatVersion) + " and 1)");
     HangingClassifierOptions o;
     o.test = j.at("test").get<std::string>();
     o.percentile = j.at("percentile").get<double>();
+    if (j.contains("shape_options")) {
+      const json& so = j.at("shape_options");
+      o.shape.C = so.at("C").get<double>();
+      o.shape.gamma_factor = so.at("gamma_factor").get<double>();
+      o.shape.hog_weight = so.at("hog_weight").get<double>();
+      o.shape.profile_weight = so.at("profile_weight").get<double>();
+      o.shape.scalar_weight = so.at("scalar_weight").get<double>();
+      o.shape.fourier_weight = so.at("fourier_weight").get<double>();
+      o.shape.gray_hog_weight = so.at("gray_hog_weight").get<double>();
+      o.shape.size_weight = so.at("size_weight").get<double>();
+      o.shape.probability_floor = so.at("probability_floor").get<double>();
+      o.shape.seed = so.at("seed").get<std::uint64_t>();
+    }
+    if (auto e = o.validate()) throw Error(path, "hanging model options: " + *e);
     const json& v = j.at("view_options");
     o.view.source = hanging_silhouette_source_from_string(v.at("source").get<std::string>());
     o.view.normalise_distance_m = v.value("normalise_distance_m", 0.0);
@@ -335,6 +429,12 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     }
     const auto m = j.at("normalisers").get<std::vector<double>>();
     if (m.size() != kHangingFeatureCount) throw Error(path, "normalisers must have 4 values");
+    if (is_hanging_shape_method(o.test)) {
+      if (!j.contains("shape_model")) throw Error(path, "hanging model of test shape_svm has no \"shape_model\"");
+      return HangingClassifier(std::move(refs), o,
+                               std::make_shared<const detail::HangingShapeModel>(
+                                   detail::HangingShapeModel::from_json(j.at("shape_model"), path)));
+    }
     return HangingClassifier(std::move(refs), o, HangingFeatureVector{m[0], m[1], m[2], m[3]});
   } catch (const json::exception& e) {
     throw Error(path, std::string("malformed hanging model: ") + e.what());

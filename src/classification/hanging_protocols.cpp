@@ -47,6 +47,15 @@ HangingRates rates_of(const std::vector<std::pair<int, int>>& true_predicted, co
   return r;
 }
 
+}  // namespace
+
+HangingRates hanging_rates(const std::vector<std::pair<int, int>>& true_predicted,
+                           const std::vector<std::string>& categories) {
+  return rates_of(true_predicted, categories);
+}
+
+namespace {
+
 void check_scores(const std::vector<double>& scores, std::size_t n) {
   if (scores.size() != n * n)
     throw Error("hanging protocol", "score matrix has " + std::to_string(scores.size()) + " entries, expected " +

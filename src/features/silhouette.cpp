@@ -7,6 +7,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/mask_regions.hpp"
+#include "clothsense/features/silhouette_shape.hpp"
 
 namespace clothsense::features {
 
@@ -139,6 +140,8 @@ SilhouetteFeatures silhouette_features(const cv::Mat& color, const cv::Mat& silh
     edges &= keep;
   }
   f.gray_edges = edge_points(edges);
+  f.shape = silhouette_shape_descriptor(binary);
+  f.gray_hog = silhouette_gray_hog(gray, binary);
   return f;
 }
 

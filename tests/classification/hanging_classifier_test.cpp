@@ -117,5 +117,79 @@ TEST(HangingClassifier, IntegerFieldOutsideTheIntRangeIsAnErrorSeed12) {
   }
 }
 
+// The learned method (test shape_svm): right on well-separated toy shapes, probabilities that sum to one,
+// a saved model that predicts exactly what the trained one does, bad input named.
+TEST(HangingClassifier, ShapeSvmClassifiesAndRoundTripsSeed21) {
+  const HangingDataset refs = test::toy_dataset(6, 4, 1.0, 21);
+  HangingClassifierOptions o;
+  o.test = kHangingShapeSvm;
+  const HangingClassifier model(refs, o);
+  const auto dir = clothsense::test::fresh_temp_dir("shape_model");
+  const std::string path = (dir / "hanging.model").string();
+  model.save(path);
+  const HangingClassifier back = HangingClassifier::load(path);
+  EXPECT_EQ(back.options().test, kHangingShapeSvm);
+  constexpr double kSumTol = 1e-12;  // renormalised to one
+  for (int k = 0; k < 6; ++k) {
+    const features::SilhouetteFeatures q = hanging_view_features(test::toy_image(k, 9, 2.0, 99), cv::Mat());
+    const auto p = model.category_probabilities(q);
+    ASSERT_EQ(p.size(), 3u);
+    double sum = 0;
+    for (const auto& [c, v] : p) sum += v;
+    EXPECT_NEAR(sum, 1.0, kSumTol);
+    const HangingImagePrediction ip = model.predict_image(q);
+    EXPECT_EQ(ip.category, test::toy_categories()[static_cast<std::size_t>(k % 3)]) << "query " << k;
+    EXPECT_EQ(back.category_probabilities(q), p) << "query " << k;  // same numbers after the round trip
+    EXPECT_EQ(back.predict_image(q).category, ip.category);
+  }
+  std::vector<features::SilhouetteFeatures> views;
+  for (int v = 0; v < 3; ++v) views.push_back(back.view_features(test::toy_image(2, 30 + v, 1.0, 5)));
+  const HangingArticlePrediction a = back.predict_article(views);
+  EXPECT_EQ(a.category, test::toy_categories()[2]);
+  EXPECT_DOUBLE_EQ(a.distance, model.predict_article(views).distance);
+
+  // A 1-NN test gives no probabilities; invalid options and a model without its SVMs are named.
+  HangingClassifierOptions nn;
+  nn.test = "binary_edges";
+  EXPECT_THROW(HangingClassifier(refs, nn).category_probabilities(views.front()), Error);
+  HangingClassifierOptions bad = o;
+  bad.shape.C = 0;
+  EXPECT_TRUE(bad.validate().has_value());
+  EXPECT_THROW(HangingClassifier(refs, bad), Error);
+  const std::string bytes = core::read_text_file(path);
+  nlohmann::json j = nlohmann::json::from_cbor(bytes.begin(), bytes.end());
+  EXPECT_EQ(j.at("format_version").get<int>(), HangingClassifier::kFormatVersion);
+  j.erase("shape_model");
+  const std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(j);
+  core::write_text_file(path, std::string(cbor.begin(), cbor.end()));
+  try {
+    HangingClassifier::load(path);
+    ADD_FAILURE() << "a shape_svm model without shape_model loaded";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("shape_model"), std::string::npos) << e.what();
+  }
+}
+
+// Files written before the learned method (format_version 1, no shape fields) still load.
+TEST(HangingClassifier, FormatVersionOneStillLoadsSeed12) {
+  HangingClassifierOptions o;
+  o.test = "combo_a";
+  const HangingClassifier model(test::toy_dataset(6, 2, 1.0, 12), o);
+  const auto dir = clothsense::test::fresh_temp_dir("model_v1");
+  const std::string path = (dir / "hanging.model").string();
+  model.save(path);
+  const std::string bytes = core::read_text_file(path);
+  nlohmann::json j = nlohmann::json::from_cbor(bytes.begin(), bytes.end());
+  j["format_version"] = 1;
+  std::vector<std::uint8_t> cbor = nlohmann::json::to_cbor(j);
+  core::write_text_file(path, std::string(cbor.begin(), cbor.end()));
+  const HangingClassifier back = HangingClassifier::load(path);
+  EXPECT_EQ(back.normalisers(), model.normalisers());
+  j["format_version"] = 3;
+  cbor = nlohmann::json::to_cbor(j);
+  core::write_text_file(path, std::string(cbor.begin(), cbor.end()));
+  EXPECT_THROW(HangingClassifier::load(path), Error);
+}
+
 }  // namespace
 }  // namespace clothsense::classification

@@ -5,7 +5,9 @@
 /// the multi-view article distance of interactive perception for several. Saved as one
 /// self-describing file with a format version.
 
+#include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -15,19 +17,48 @@
 
 namespace clothsense::classification {
 
+namespace detail {
+class HangingShapeModel;
+}
+
+/// The learned method (ours, not in [Diss]): test = kHangingShapeSvm. Each view's
+/// features::silhouette_shape_descriptor (HOG, width/height profiles, aspect/extent/solidity, Fourier
+/// descriptors), the HOG of its grey image inside the silhouette, log a and e, standardised; one RBF SVM per category against the rest with
+/// class-balanced C and Platt probabilities [Chang01]; several views are fused by the sum of log
+/// probabilities.
+struct HangingShapeOptions {
+  double C = 4.0;             ///< soft-margin cost of each SVM (the minority side gets C n_- / n_+)
+  double gamma_factor = 1.0;  ///< γ = gamma_factor / E||x - x'||² of the weighted standardised inputs
+  double hog_weight = 1.0;    ///< group weights: each group adds about 2 weight to E||x - x'||²
+  double profile_weight = 1.0;
+  double scalar_weight = 1.0;
+  double fourier_weight = 1.0;
+  double gray_hog_weight = 1.0;  ///< HOG of the grey image inside the silhouette (inner edges)
+  double size_weight = 1.0;   ///< log a and e (a depends on the camera distance)
+  double probability_floor = 1e-3;  ///< p raised to this before the log when views are fused
+  std::uint64_t seed = 1;     ///< Platt's inner folds
+  std::optional<std::string> validate() const;
+};
+
+/// test name of the learned method.
+inline constexpr const char* kHangingShapeSvm = "shape_svm";
+/// true for kHangingShapeSvm; false for the tests of [Diss Table 3.3].
+bool is_hanging_shape_method(const std::string& test);
+
 struct HangingClassifierOptions {
   HangingViewOptions view;      ///< how a query's features are computed (stored in the model)
   /// The [Diss Table 3.3] test used. Default Binary Edges, the best measured on unseen articles (docs/results.md,
   /// hanging, protocol (d) article-disjoint: 72 % against Combo A's 51 %; all views: 93 % against 87 %).
   std::string test = "binary_edges";
   double percentile = 0.95;     ///< m_i = this percentile of f_i over the references' pairs [Diss §3.3.1]
+  HangingShapeOptions shape;    ///< the learned method's parameters (used when test = kHangingShapeSvm)
   std::optional<std::string> validate() const;
 
   /// The `diss` preset: Combo A, [Diss]'s best test (§3.5.1), on [Diss]'s features (no distance rescaling).
   static HangingClassifierOptions diss();
 };
 
-/// 1-NN of one view.
+/// 1-NN of one view (for the learned method: the most probable category, reference -1, scores -log P).
 struct HangingImagePrediction {
   std::string category;                          ///< of the nearest reference view ("" when there is none)
   int reference = -1;                            ///< index of that view
@@ -36,7 +67,8 @@ struct HangingImagePrediction {
   std::map<std::string, double> category_scores; ///< smallest Φ per category
 };
 
-/// Article 1-NN over several views [Diss §3.5.1].
+/// Article 1-NN over several views [Diss §3.5.1] (for the learned method: article -1, distances
+/// -Σ_views log max(P, floor) per category).
 struct HangingArticlePrediction {
   std::string category;                             ///< of the nearest reference article
   int article = -1;                                 ///< its id
@@ -74,14 +106,21 @@ class HangingClassifier {
   /// Article 1-NN [Diss §3.5.1] over all reference articles, D = Σ_{q ∈ views} min_{d ∈ article} Φ(q, d).
   HangingArticlePrediction predict_article(const std::vector<features::SilhouetteFeatures>& views) const;
 
-  /// Writes the model atomically (CBOR, "clothsense-hanging-model", format_version 1).
+  /// P(category | view) of the learned method (test = kHangingShapeSvm), categories in name order,
+  /// summing to 1. Throws clothsense::Error for the 1-NN tests (they give no probabilities).
+  std::map<std::string, double> category_probabilities(const features::SilhouetteFeatures& view) const;
+
+  /// Writes the model atomically (CBOR, "clothsense-hanging-model", format_version 2).
   void save(const std::string& path) const;
   /// Reads a model; throws clothsense::Error naming the file on a wrong format or version.
   static HangingClassifier load(const std::string& path);
 
-  static constexpr int kFormatVersion = 1;
+  /// 2 adds the learned method's "shape_model"; files of version 1 are still read.
+  static constexpr int kFormatVersion = 2;
 
  private:
+  HangingClassifier(HangingDataset references, const HangingClassifierOptions& options,
+                    std::shared_ptr<const detail::HangingShapeModel> shape);
   struct Query;
   Query prepare(const features::SilhouetteFeatures& view) const;
   /// min over `candidates` of Φ(query, d), exact, with pruning; returns (score, index), (inf, -1) if none.
@@ -95,6 +134,7 @@ class HangingClassifier {
   cv::Size image_size_;
   std::map<std::string, std::vector<int>> by_category_;
   std::map<int, std::vector<int>> by_article_;
+  std::shared_ptr<const detail::HangingShapeModel> shape_;  // set when options_.test is kHangingShapeSvm
 };
 
 }  // namespace clothsense::classification

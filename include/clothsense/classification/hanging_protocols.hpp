@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace clothsense::classification {
@@ -61,6 +62,10 @@ HangingProtocolResult article_nearest_neighbour(const std::vector<double>& score
                                                 const std::vector<std::vector<int>>& query_articles,
                                                 const std::vector<int>& candidate_views,
                                                 const std::vector<std::string>& categories);
+
+/// Per-category rates of (true category index, predicted index or -1) pairs over `categories`.
+HangingRates hanging_rates(const std::vector<std::pair<int, int>>& true_predicted,
+                           const std::vector<std::string>& categories);
 
 /// Views of each article, articles in increasing id, views in increasing index.
 std::vector<std::vector<int>> views_by_article(const std::vector<HangingViewLabel>& labels);

@@ -7,6 +7,7 @@
 #include <optional>
 #include <opencv2/core.hpp>
 #include <string>
+#include <vector>
 
 #include "clothsense/features/hausdorff_distance.hpp"
 
@@ -68,6 +69,10 @@ struct SilhouetteFeatures {
   double eccentricity = 0;      ///< e in [0, 1]
   EdgePoints silhouette_edges;  ///< BE: Canny edges of the binary silhouette
   EdgePoints gray_edges;        ///< CE: Canny edges of the grayscale image
+  /// Ours: silhouette_shape_descriptor of the silhouette (default options); empty for an empty view
+  std::vector<double> shape;
+  /// Ours: silhouette_gray_hog of the grayscale image inside the silhouette; empty for an empty view
+  std::vector<double> gray_hog;
   bool empty() const { return area_px <= 0; }  ///< no cloth found in the view
 };
 
