@@ -83,8 +83,9 @@ void BM_HangingNearestOf600(benchmark::State& state) {
 }
 BENCHMARK(BM_HangingNearestOf600)->Arg(4)->Arg(5)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
-// The learned method (shape_svm): one view's category probabilities from a model of the 600 views
-// (features not included: BM_HangingViewFeatures), and its training (once, outside the loop).
+// The defaults' method (shape_svm: SVMs plus the Binary Edges 1-NN term): one view's prediction from a
+// model of the 600 views (features not included: BM_HangingViewFeatures), and its training (once,
+// outside the loop, counter train_s).
 void BM_HangingShapeSvmOf600(benchmark::State& state) {
   cls::HangingClassifierOptions o;
   o.test = cls::kHangingShapeSvm;

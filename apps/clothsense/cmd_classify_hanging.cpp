@@ -166,11 +166,11 @@ CLI::App* add_train(CLI::App* sub, ClassifyHangingArgs& args) {
   CLI::App* train = sub->add_subcommand("train", "Build a model from a labelled `hanging` dataset folder (index.json).");
   train->add_option("--data", args.data, "dataset folder with index.json (e.g. from 'clothsense simulate hanging')")->required();
   train->add_option("--model", args.model, "model file to write (CBOR, format version 2)")->required();
-  add_preset_option(train, args.preset, "the Binary Edges test, the best measured on unseen articles; diss: Combo A");
+  add_preset_option(train, args.preset, "the shape SVM, the best measured on unseen articles; diss: Combo A");
   train->add_option("--test", args.test,
-                    "test of [Diss Table 3.3]: area, eccentricity, binary_edges (default), canny_edges, combo_a "
-                    "(--preset diss), combo_b, combo_c, combo_d; or shape_svm (ours: shape descriptor, one RBF SVM per "
-                    "category, views fused by summed log probabilities)");
+                    "method: shape_svm (default; ours: silhouette shape descriptor, one RBF SVM per category plus the "
+                    "Binary Edges 1-NN term, views fused by summed log probabilities) or a test of [Diss Table 3.3]: "
+                    "area, eccentricity, binary_edges, canny_edges, combo_a (--preset diss), combo_b, combo_c, combo_d");
   train->add_option("--percentile", args.percentile, "m_i = this percentile of f_i over the training pairs (default 0.95)")
       ->check(CLI::Range(0.0, 1.0));
   train->add_option("--silhouette", args.source,

@@ -38,6 +38,8 @@ std::optional<std::string> HangingShapeOptions::validate() const {
   if (!(hog_weight + profile_weight + scalar_weight + fourier_weight + gray_hog_weight + size_weight > 0))
     return "at least one group weight must be > 0";
   if (!(probability_floor > 0 && probability_floor < 1)) return "probability_floor must be in (0, 1)";
+  if (!(binary_edges_temperature >= 0) || !std::isfinite(binary_edges_temperature))
+    return "binary_edges_temperature must be >= 0";
   return std::nullopt;
 }
 
@@ -66,7 +68,9 @@ void HangingClassifier::check_references() {
   if (auto e = options_.validate()) throw Error("hanging classifier options", *e);
   if (refs_.size() < 2) throw Error("hanging classifier", "need at least two reference views");
   if (refs_.features.size() != refs_.labels.size()) throw Error("hanging classifier", "labels and features differ in count");
-  w_ = is_hanging_shape_method(options_.test) ? HangingFeatureVector{} : hanging_test(options_.test).weights;
+  if (!is_hanging_shape_method(options_.test)) w_ = hanging_test(options_.test).weights;
+  else if (options_.shape.binary_edges_temperature > 0) w_ = hanging_test("binary_edges").weights;
+  else w_ = HangingFeatureVector{};
   image_size_ = refs_.features.front().image_size;
   by_category_.clear();
   by_article_.clear();
@@ -87,7 +91,7 @@ HangingClassifier::HangingClassifier(HangingDataset references, const HangingCla
     shape_ = std::make_shared<const detail::HangingShapeModel>(
         detail::HangingShapeModel::train(refs_.features, refs_.labels, options_.shape, progress));
     m_ = {1, 1, 1, 1};
-    return;
+    if (options_.shape.binary_edges_temperature <= 0) return;
   }
   // [Diss §3.3.1] "each value m_i is the 95th percentile of f_i among all the images in the dataset".
   m_ = hanging_normalisers(hanging_pair_distances(refs_.features, progress), {}, options_.percentile);
@@ -116,9 +120,24 @@ std::map<std::string, double> HangingClassifier::category_probabilities(const Si
 }
 
 HangingClassifier::HangingClassifier(HangingDataset references, const HangingClassifierOptions& options,
+                                     const HangingFeatureVector& normalisers,
                                      std::shared_ptr<const detail::HangingShapeModel> shape)
-    : refs_(std::move(references)), options_(options), m_{1, 1, 1, 1}, shape_(std::move(shape)) {
+    : refs_(std::move(references)), options_(options), m_(normalisers), shape_(std::move(shape)) {
   check_references();
+}
+
+std::map<std::string, double> HangingClassifier::shape_scores(const SilhouetteFeatures& view) const {
+  std::map<std::string, double> out;
+  for (const auto& [category, prob] : category_probabilities(view))
+    out[category] = -std::log(std::max(prob, options_.shape.probability_floor));
+  if (options_.shape.binary_edges_temperature > 0) {
+    const Query q = prepare(view);
+    for (auto& [category, s] : out) {
+      const auto it = by_category_.find(category);
+      if (it != by_category_.end()) s += nearest(q, it->second).first / options_.shape.binary_edges_temperature;
+    }
+  }
+  return out;
 }
 
 SilhouetteFeatures HangingClassifier::view_features(const cv::Mat& color, const cv::Mat& background) const {
@@ -205,8 +224,7 @@ HangingImagePrediction HangingClassifier::predict_image(const SilhouetteFeatures
   HangingImagePrediction p;
   if (shape_) {
     p.score = kInf;
-    for (const auto& [category, prob] : category_probabilities(view)) {
-      const double s = -std::log(prob);
+    for (const auto& [category, s] : shape_scores(view)) {
       p.category_scores[category] = s;
       if (s < p.score) p.score = s, p.category = category;
     }
@@ -235,8 +253,7 @@ HangingArticlePrediction HangingClassifier::predict_article(const std::vector<Si
     // Sum of log probabilities over the views (independent views): D_c = -Σ_v log max(P(c | v), floor).
     HangingArticlePrediction p;
     for (const SilhouetteFeatures& v : views)
-      for (const auto& [category, prob] : category_probabilities(v))
-        p.category_distances[category] -= std::log(std::max(prob, options_.shape.probability_floor));
+      for (const auto& [category, s] : shape_scores(v)) p.category_distances[category] += s;
     p.distance = kInf;
     for (const auto& [category, d] : p.category_distances)
       if (d < p.distance) p.distance = d, p.category = category;
@@ -321,6 +338,7 @@ void HangingClassifier::save(const std::string& path) const {
                           {"gray_hog_weight", so.gray_hog_weight},
                           {"size_weight", so.size_weight},
                           {"probability_floor", so.probability_floor},
+                          {"binary_edges_temperature", so.binary_edges_temperature},
                           {"seed", so.seed}};
     j["shape_model"] = shape_->to_json();
   }
@@ -392,6 +410,7 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
       o.shape.gray_hog_weight = so.at("gray_hog_weight").get<double>();
       o.shape.size_weight = so.at("size_weight").get<double>();
       o.shape.probability_floor = so.at("probability_floor").get<double>();
+      o.shape.binary_edges_temperature = so.at("binary_edges_temperature").get<double>();
       o.shape.seed = so.at("seed").get<std::uint64_t>();
     }
     if (auto e = o.validate()) throw Error(path, "hanging model options: " + *e);
@@ -431,7 +450,7 @@ HangingClassifier HangingClassifier::load(const std::string& path) {
     if (m.size() != kHangingFeatureCount) throw Error(path, "normalisers must have 4 values");
     if (is_hanging_shape_method(o.test)) {
       if (!j.contains("shape_model")) throw Error(path, "hanging model of test shape_svm has no \"shape_model\"");
-      return HangingClassifier(std::move(refs), o,
+      return HangingClassifier(std::move(refs), o, HangingFeatureVector{m[0], m[1], m[2], m[3]},
                                std::make_shared<const detail::HangingShapeModel>(
                                    detail::HangingShapeModel::from_json(j.at("shape_model"), path)));
     }

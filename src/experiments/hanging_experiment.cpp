@@ -6,7 +6,9 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <limits>
 #include <map>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 #include <set>
@@ -118,6 +120,8 @@ struct Evaluation {
   cls::HangingProtocolResult combo_a_loo, combo_a_disjoint, combo_a_multi_view;
   // The same for the test of the defaults (HangingClassifierOptions{}.test; [Diss]'s preset is Combo A).
   cls::HangingProtocolResult default_loo, default_disjoint, default_multi_view;
+  cls::HangingProtocolResult binary_edges_disjoint, binary_edges_multi_view;  // the 1-NN defaults before shape_svm
+  std::shared_ptr<const cls::HangingPairDistances> pairs;  // f_i of every pair of views
   std::vector<int> view_counts;
   int repeats = 0;
   std::map<std::string, std::vector<double>> curves;
@@ -151,8 +155,11 @@ std::vector<RateCluster> article_clusters(const cls::HangingProtocolResult& r, c
 constexpr double kPercentile = 0.95;  // [Diss §3.3.1] m_i = 95th percentile of f_i
 
 // The tests of `classify hanging train` with --preset diss and without.
-std::string diss_test() { return cls::hanging_test(cls::HangingClassifierOptions::diss().test).key(); }
-std::string default_test() { return cls::hanging_test(cls::HangingClassifierOptions{}.test).key(); }
+std::string test_key(const std::string& test) {
+  return cls::is_hanging_shape_method(test) ? test : cls::hanging_test(test).key();
+}
+std::string diss_test() { return test_key(cls::HangingClassifierOptions::diss().test); }
+std::string default_test() { return test_key(cls::HangingClassifierOptions{}.test); }
 
 Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ctx, Report& report,
                     const std::string& tag) {
@@ -172,7 +179,8 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
   for (const auto& a : articles) ev.views_per_article = std::min(ev.views_per_article, a.size());
 
   auto t0 = std::chrono::steady_clock::now();
-  const cls::HangingPairDistances pairs = cls::hanging_pair_distances(data.features, ctx.progress);
+  ev.pairs = std::make_shared<const cls::HangingPairDistances>(cls::hanging_pair_distances(data.features, ctx.progress));
+  const cls::HangingPairDistances& pairs = *ev.pairs;
   report.add_timing("pair_distances" + tag, seconds_since(t0));
   t0 = std::chrono::steady_clock::now();
 
@@ -207,6 +215,7 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
     ev.ad.by_test[t.key()] = d.rates;
     if (t.key() == "combo_a") ev.combo_a_loo = a, ev.combo_a_disjoint = d, ev.combo_a_multi_view = c;
     if (t.key() == default_test()) ev.default_loo = a, ev.default_disjoint = d, ev.default_multi_view = c;
+    if (t.key() == "binary_edges") ev.binary_edges_disjoint = d, ev.binary_edges_multi_view = c;
     score_matrices[t.key()] = s;
   }
   for (const auto& dec : ev.combo_a_loo.decisions)
@@ -242,6 +251,119 @@ Evaluation evaluate(const cls::HangingDataset& data, const ExperimentContext& ct
   return ev;
 }
 
+// Beyond [Diss]: the learned method (test shape_svm) scored article-disjoint. It learns from its
+// references, so every article is held out in turn: leave one article out, train on the other
+// articles' views, classify the held-out article's views one by one (protocol (d)) and together (sum
+// of log probabilities: protocol (c), and the views curve with random subsets).
+struct ShapeEvaluation {
+  cls::HangingProtocolResult single_view, multi_view, five_views;
+  std::vector<int> view_counts;
+  std::vector<double> curve;
+  double train_s = 0;  // mean training time of one fold
+  int folds = 0;
+};
+
+ShapeEvaluation evaluate_shape(const cls::HangingDataset& data, const Evaluation& ev, const ExperimentContext& ctx,
+                               Report& report) {
+  ShapeEvaluation out;
+  const auto t0 = std::chrono::steady_clock::now();
+  cls::HangingClassifierOptions o;
+  o.test = cls::kHangingShapeSvm;
+  const double floor = o.shape.probability_floor;
+  const double T = o.shape.binary_edges_temperature;
+  // The fold's model is trained without its Binary Edges term (that would repeat the pair pass each
+  // fold); the term is added here from the pair distances, with m_3 from the fold's training views
+  // only, as the model would compute it: exactly the classifier's scores.
+  cls::HangingClassifierOptions svm_only = o;
+  svm_only.shape.binary_edges_temperature = 0;
+  const auto& categories = ev.categories;
+  const std::size_t n = data.size(), k = categories.size();
+  // -score_c of every view (log max(P(c | v), floor) - min_{d ∈ c} Φ_BE / T), from the model that did
+  // not see its article.
+  std::vector<std::vector<double>> log_p(n, std::vector<double>(k, 0.0));
+  auto index_of = [&](const std::string& c) {
+    return static_cast<int>(std::find(categories.begin(), categories.end(), c) - categories.begin());
+  };
+  double train_total = 0;
+  for (std::size_t a = 0; a < ev.articles.size(); ++a) {
+    core::report(ctx.progress, "shape SVM, leave one article out", a, ev.articles.size());
+    const int article = data.labels[static_cast<std::size_t>(ev.articles[a].front())].article;
+    cls::HangingDataset train;
+    std::vector<int> train_index;
+    for (std::size_t i = 0; i < n; ++i)
+      if (data.labels[i].article != article) {
+        train_index.push_back(static_cast<int>(i));
+        train.labels.push_back(data.labels[i]);
+        train.features.push_back(data.features[i]);
+        train.color_files.push_back(data.color_files[i]);
+        train.background_files.push_back(data.background_files[i]);
+      }
+    const auto t1 = std::chrono::steady_clock::now();
+    const cls::HangingClassifier model(std::move(train), svm_only);
+    const cls::HangingFeatureVector m = cls::hanging_normalisers(*ev.pairs, train_index, o.percentile);
+    train_total += seconds_since(t1);
+    for (int v : ev.articles[a]) {
+      auto& row = log_p[static_cast<std::size_t>(v)];
+      const auto p = model.category_probabilities(data.features[static_cast<std::size_t>(v)]);
+      for (const auto& [c, prob] : p) row[static_cast<std::size_t>(index_of(c))] = std::log(std::max(prob, floor));
+      if (T <= 0) continue;
+      std::vector<double> best(k, std::numeric_limits<double>::infinity());
+      for (int d : train_index) {
+        const std::size_t c = static_cast<std::size_t>(index_of(data.labels[static_cast<std::size_t>(d)].category));
+        best[c] = std::min(best[c], cls::hanging_match_score({0, 0, ev.pairs->at(2, v, d), 0}, {0, 0, 1, 0}, m));
+      }
+      for (std::size_t c = 0; c < k; ++c) row[c] -= best[c] / T;
+    }
+  }
+  core::report(ctx.progress, "shape SVM, leave one article out", ev.articles.size(), ev.articles.size());
+  out.folds = static_cast<int>(ev.articles.size());
+  out.train_s = train_total / std::max(1, out.folds);
+  // Fused decision over a set of views: the category with the largest Σ log P.
+  auto decide = [&](const std::vector<int>& views) {
+    std::vector<double> sum(k, 0.0);
+    for (int v : views)
+      for (std::size_t c = 0; c < k; ++c) sum[c] += log_p[static_cast<std::size_t>(v)][c];
+    return static_cast<int>(std::max_element(sum.begin(), sum.end()) - sum.begin());
+  };
+  auto result_of = [&](const std::vector<std::vector<int>>& queries, bool article_queries) {
+    cls::HangingProtocolResult r;
+    std::vector<std::pair<int, int>> tp;
+    for (const auto& views : queries) {
+      const cls::HangingViewLabel& l = data.labels[static_cast<std::size_t>(views.front())];
+      const int truth = index_of(l.category), pred = decide(views);
+      tp.emplace_back(truth, pred);
+      r.decisions.push_back({article_queries ? l.article : views.front(), pred, 0.0, pred == truth});
+    }
+    r.rates = cls::hanging_rates(tp, categories);
+    return r;
+  };
+  std::vector<std::vector<int>> singles;
+  for (std::size_t i = 0; i < n; ++i) singles.push_back({static_cast<int>(i)});
+  out.single_view = result_of(singles, false);
+  out.multi_view = result_of(ev.articles, true);
+  const int vpa = static_cast<int>(ev.views_per_article);
+  for (int c = 1; c <= std::min(5, vpa); ++c) out.view_counts.push_back(c);  // "within 5 views" in steps of one
+  for (int c = 6; c <= vpa; c += 2) out.view_counts.push_back(c);
+  if (out.view_counts.back() != vpa) out.view_counts.push_back(vpa);
+  core::Rng rng(core::derive_seed(ctx.seed, 2));
+  for (int c : out.view_counts) {
+    std::vector<std::vector<int>> queries;
+    const int reps = c == vpa ? 1 : ev.repeats;
+    for (int r = 0; r < reps; ++r)
+      for (const auto& views : ev.articles) {
+        std::vector<int> v = views;
+        rng.shuffle(v);
+        v.resize(static_cast<std::size_t>(c));
+        queries.push_back(v);
+      }
+    const cls::HangingProtocolResult res = result_of(queries, true);
+    out.curve.push_back(res.rates.mean);
+    if (c == std::min(5, vpa)) out.five_views = res;
+  }
+  report.add_timing("shape_svm_leave_one_article_out", seconds_since(t0));
+  return out;
+}
+
 json protocols_json(const Evaluation& ev) {
   json out = json::object();
   for (const ProtocolTable* p : {&ev.loo, &ev.tt, &ev.mv, &ev.ad}) {
@@ -274,16 +396,33 @@ SilhouetteIou silhouette_iou(const cls::HangingDataset& data) {
 struct ComboAIntervals {
   Interval loo, disjoint, multi_view;
   Interval default_loo, default_disjoint, default_multi_view;
+  Interval binary_edges_disjoint, binary_edges_multi_view;
+  Interval shape_single_view, shape_multi_view, shape_five_views;
 };
 
-ComboAIntervals combo_a_intervals(const cls::HangingDataset& data, const Evaluation& ev, std::uint64_t seed) {
+ComboAIntervals combo_a_intervals(const cls::HangingDataset& data, const Evaluation& ev, const ShapeEvaluation& shape,
+                                  std::uint64_t seed) {
   auto interval_of = [&](const cls::HangingProtocolResult& r, bool article_queries) {
     return bootstrap_rate_interval(article_clusters(r, data, ev.categories, article_queries),
                                    core::derive_seed(seed, 77));
   };
-  return {interval_of(ev.combo_a_loo, false),     interval_of(ev.combo_a_disjoint, false),
-          interval_of(ev.combo_a_multi_view, true), interval_of(ev.default_loo, false),
-          interval_of(ev.default_disjoint, false),  interval_of(ev.default_multi_view, true)};
+  const bool shape_default = cls::is_hanging_shape_method(default_test());
+  // The learned method has no view leave-one-out (its training never sees the query's article): its
+  // (a) is its (d).
+  const cls::HangingProtocolResult& d_loo = shape_default ? shape.single_view : ev.default_loo;
+  const cls::HangingProtocolResult& d_ad = shape_default ? shape.single_view : ev.default_disjoint;
+  const cls::HangingProtocolResult& d_mv = shape_default ? shape.multi_view : ev.default_multi_view;
+  return {interval_of(ev.combo_a_loo, false),
+          interval_of(ev.combo_a_disjoint, false),
+          interval_of(ev.combo_a_multi_view, true),
+          interval_of(d_loo, false),
+          interval_of(d_ad, false),
+          interval_of(d_mv, true),
+          interval_of(ev.binary_edges_disjoint, false),
+          interval_of(ev.binary_edges_multi_view, true),
+          interval_of(shape.single_view, false),
+          interval_of(shape.multi_view, true),
+          interval_of(shape.five_views, true)};
 }
 
 std::string interval_text(const Interval& i) {
@@ -312,8 +451,8 @@ Normalised evaluate_normalised(const std::string& dataset_dir, const cls::Hangin
   return out;
 }
 
-void write_results(Report& report, const Evaluation& ev, const Normalised& norm, const SilhouetteIou& iou,
-                   const ComboAIntervals& ci, int n) {
+void write_results(Report& report, const Evaluation& ev, const ShapeEvaluation& shape, const Normalised& norm,
+                   const SilhouetteIou& iou, const ComboAIntervals& ci, int n) {
   const auto& loo = ev.loo;
   const auto& mv = ev.mv;
   const auto& ad = ev.ad;
@@ -332,6 +471,20 @@ void write_results(Report& report, const Evaluation& ev, const Normalised& norm,
   report.results["default_interval_95"] = {{"image_loo", {ci.default_loo.low, ci.default_loo.high}},
                                            {"article_disjoint_loo", {ci.default_disjoint.low, ci.default_disjoint.high}},
                                            {"multi_view", {ci.default_multi_view.low, ci.default_multi_view.high}}};
+  auto interval_json = [](const Interval& i) { return json::array({i.low, i.high}); };
+  report.results["binary_edges_interval_95"] = {{"article_disjoint_loo", interval_json(ci.binary_edges_disjoint)},
+                                                {"multi_view", interval_json(ci.binary_edges_multi_view)}};
+  report.results["shape_svm"] = {
+      {"protocol", "leave one article out: trained on the other articles' views, scored on the held-out article's"},
+      {"folds", shape.folds},
+      {"train_s_per_fold", shape.train_s},
+      {"article_disjoint_loo", rates_json(shape.single_view.rates)},
+      {"article_disjoint_loo_interval_95", interval_json(ci.shape_single_view)},
+      {"multi_view", rates_json(shape.multi_view.rates)},
+      {"multi_view_interval_95", interval_json(ci.shape_multi_view)},
+      {"multi_view_5_views", rates_json(shape.five_views.rates)},
+      {"multi_view_5_views_interval_95", interval_json(ci.shape_five_views)},
+      {"views_curve", {{"views", shape.view_counts}, {"mean", shape.curve}, {"random_subsets_per_article", ev.repeats}}}};
   report.results["views_curve"] = {{"test", "combo_a"},
                                    {"views", view_counts},
                                    {"mean", curves.at("combo_a")},
@@ -415,20 +568,31 @@ void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIo
       percent(1.0 / static_cast<double>(categories.size())) + ".");
   const std::string dt = default_test();
   // One row: the test's mean rate in protocols (a), (d), (c), each with its interval.
-  auto row = [&](const std::string& label, const std::string& test, const Interval& a, const Interval& d,
+  auto row = [&](const std::string& label, const std::string& test, const std::string& a, const Interval& d,
                  const Interval& c) -> std::vector<std::string> {
-    return {label, percent(loo.by_test.at(test).mean) + " " + interval_text(a),
-            percent(ad.by_test.at(test).mean) + " " + interval_text(d),
+    return {label, a, percent(ad.by_test.at(test).mean) + " " + interval_text(d),
             percent(mv.by_test.at(test).mean) + " " + interval_text(c)};
   };
+  auto mark = [&](const std::string& key) { return key == dt ? std::string(" (the defaults)") : std::string(); };
+  std::vector<std::vector<std::string>> rows = {
+      row("Combo A (`--preset diss`, [Diss §3.5.1])", "combo_a",
+          percent(loo.by_test.at("combo_a").mean) + " " + interval_text(i_loo), i_ad, i_mv),
+      row("Binary Edges" + mark("binary_edges"), "binary_edges", percent(loo.by_test.at("binary_edges").mean),
+          ci.binary_edges_disjoint, ci.binary_edges_multi_view),
+      row("Shape SVM (`--test shape_svm`)" + mark(cls::kHangingShapeSvm), cls::kHangingShapeSvm, "—",
+          ci.shape_single_view, ci.shape_multi_view)};
   report.add_markdown(
       "### The presets: `classify hanging train --preset diss` and the defaults\n\n" +
-      markdown_table({"test", "(a) leave-one-out", "(d) article-disjoint", "(c) multi-view"},
-                     {row("Combo A (`--preset diss`, [Diss §3.5.1])", "combo_a", i_loo, i_ad, i_mv),
-                      row(cls::hanging_test(dt).name + " (the defaults)", dt, ci.default_loo, ci.default_disjoint,
-                          ci.default_multi_view)}) +
-      "\nThe defaults' test was chosen as the best of the eight on protocol (d) in the seed-1 run of this "
-      "experiment (docs/results.md), so on that seed its rate is the best of eight, not an unbiased one.");
+      markdown_table({"test", "(a) leave-one-out", "(d) article-disjoint", "(c) multi-view"}, rows) +
+      "\nShape SVM (ours): HOG, width and height profiles, aspect/extent/solidity and Fourier descriptors of the "
+      "silhouette, HOG of the grey image inside it, log area and eccentricity; one RBF SVM per category with Platt probabilities; views fused by "
+      "the sum of log probabilities. It learns, so it is scored by leave one article out (train on the other "
+      "articles, classify the held-out one): (d) one view at a time, (c) all its views; no (a). With 5 random views "
+      "of the held-out article: " +
+      percent(report.results["shape_svm"]["multi_view_5_views"]["mean"].get<double>()) + " " +
+      interval_text(ci.shape_five_views) +
+      ".\nThe defaults' method was chosen on protocol (d) in the seed-1 run of this experiment (docs/results.md), "
+      "so on that seed its rate is the best measured, not an unbiased one.");
   if (iou.n > 0)
     report.add_markdown("Silhouettes by background subtraction against the true silhouettes: mean IoU " +
                         fixed(iou.sum / iou.n, 3) + ", worst " + fixed(iou.min, 3) + " (" + iou.worst + ") over " +
@@ -599,13 +763,17 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
   report.add_timing("features", seconds_since(t0));
   const int n = static_cast<int>(data.size());
   // Run: every protocol, with [Diss]'s features and (beyond [Diss]) with views rescaled to one distance.
-  const Evaluation ev = evaluate(data, ctx, report, "");
+  Evaluation ev = evaluate(data, ctx, report, "");
+  // Beyond [Diss]: the learned method, leave one article out.
+  const ShapeEvaluation shape = evaluate_shape(data, ev, ctx, report);
+  ev.ad.by_test[cls::kHangingShapeSvm] = shape.single_view.rates;
+  ev.mv.by_test[cls::kHangingShapeSvm] = shape.multi_view.rates;
   const Normalised norm = evaluate_normalised(dataset_dir, view_options, ctx, report);
   // Score.
   const SilhouetteIou iou = silhouette_iou(data);
-  const ComboAIntervals ci = combo_a_intervals(data, ev, ctx.seed);
+  const ComboAIntervals ci = combo_a_intervals(data, ev, shape, ctx.seed);
   // Write.
-  write_results(report, ev, norm, iou, ci, n);
+  write_results(report, ev, shape, norm, iou, ci, n);
   report.config = config_json(dataset_dir, n, ev, view_options);
   write_against_diss(report, ev, iou, ci, n);
   if (norm.ev) write_normalised_table(report, ev, norm);

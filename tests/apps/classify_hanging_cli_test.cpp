@@ -69,7 +69,7 @@ TEST(ClassifyHangingCli, TrainEvalPredict) {
   EXPECT_EQ(test::run_cli("classify hanging train --data x", dir / "u").exit_code, 2);
 }
 
-// --preset picks the test (the defaults' Binary Edges, [Diss]'s Combo A); --test given beside it wins.
+// --preset picks the test (the defaults' shape SVM, [Diss]'s Combo A); --test given beside it wins.
 TEST(ClassifyHangingCli, PresetChoosesTheTestAndAnExplicitTestWins) {
   const auto dir = test::fresh_temp_dir("cli");
   write_toy_dataset(dir);
@@ -81,7 +81,8 @@ TEST(ClassifyHangingCli, PresetChoosesTheTestAndAnExplicitTestWins) {
     EXPECT_EQ(r.exit_code, 0) << r.err;
     return r.exit_code == 0 ? nlohmann::json::parse(r.out).at("test").get<std::string>() : std::string();
   };
-  EXPECT_EQ(trained_test("", "d"), "binary_edges");
+  EXPECT_EQ(trained_test("", "d"), "shape_svm");
+  EXPECT_EQ(trained_test("--test binary_edges", "b"), "binary_edges");
   EXPECT_EQ(trained_test("--preset diss", "p"), "combo_a");
   EXPECT_EQ(trained_test("--preset diss --test canny_edges", "o"), "canny_edges");
   const test::CliResult bad = test::run_cli("classify hanging train --preset dis --data '" + dir.string() +

@@ -191,5 +191,29 @@ TEST(HangingClassifier, FormatVersionOneStillLoadsSeed12) {
   EXPECT_THROW(HangingClassifier::load(path), Error);
 }
 
+// With the Binary Edges term on, each category's score is -log max(P, floor) + min Φ_BE / T, Φ_BE as the
+// Binary Edges 1-NN model of the same references computes it.
+TEST(HangingClassifier, ShapeSvmScoreAddsTheBinaryEdgesTermSeed23) {
+  const HangingDataset refs = test::toy_dataset(6, 3, 1.0, 23);
+  HangingClassifierOptions o;
+  o.test = kHangingShapeSvm;
+  o.shape.binary_edges_temperature = 0.05;
+  const HangingClassifier shape(refs, o);
+  HangingClassifierOptions be;
+  be.test = "binary_edges";
+  const HangingClassifier nn(refs, be);
+  EXPECT_EQ(shape.normalisers(), nn.normalisers());
+  constexpr double kTol = 1e-9;  // the same exact distances, one division apart
+  for (int k = 0; k < 3; ++k) {
+    const features::SilhouetteFeatures q = hanging_view_features(test::toy_image(k, 8, 2.0, 31), cv::Mat());
+    const auto p = shape.category_probabilities(q);
+    const HangingImagePrediction a = shape.predict_image(q), b = nn.predict_image(q);
+    for (const auto& [c, prob] : p)
+      EXPECT_NEAR(a.category_scores.at(c),
+                  -std::log(std::max(prob, o.shape.probability_floor)) + b.category_scores.at(c) / 0.05, kTol)
+          << c;
+  }
+}
+
 }  // namespace
 }  // namespace clothsense::classification
