@@ -63,7 +63,10 @@ TEST(HangingExperiment, QuickRunOnToyDatasetWritesAllKeysSeed1) {
   const auto& r = j.at("results");
   for (const char* k : {"image_loo", "train_test", "multi_view", "article_disjoint_loo"}) {
     ASSERT_TRUE(r.contains(k)) << k;
-    EXPECT_EQ(r.at(k).size(), 8u) << k;
+    // The eight tests of [Diss Table 3.3]; (d) and (c) also hold the learned method, scored leave one article out.
+    const bool with_shape = std::string(k) == "multi_view" || std::string(k) == "article_disjoint_loo";
+    EXPECT_EQ(r.at(k).size(), with_shape ? 9u : 8u) << k;
+    EXPECT_EQ(r.at(k).contains("shape_svm"), with_shape) << k;
     for (const auto& [test, rates] : r.at(k).items()) {
       EXPECT_EQ(rates.size(), 7u) << k << " " << test;  // six categories + mean
       double sum = 0;  // every category has views: the mean is the mean of the six category rates
@@ -77,6 +80,9 @@ TEST(HangingExperiment, QuickRunOnToyDatasetWritesAllKeysSeed1) {
   EXPECT_EQ(r.at("article_disjoint_loo").at("area").at("mean").get<double>(), 1.0);
   EXPECT_EQ(r.at("multi_view").at("combo_a").at("mean").get<double>(), 1.0);
   EXPECT_EQ(r.at("views_curve").at("views"), nlohmann::json({1, 2, 4, 6}));
+  EXPECT_EQ(r.at("shape_svm").at("views_curve").at("views"), nlohmann::json({1, 2, 3, 4, 5, 6}));
+  EXPECT_EQ(r.at("shape_svm").at("folds").get<int>(), 12);  // one per article
+  EXPECT_EQ(r.at("presets").at("default"), "shape_svm");
   EXPECT_EQ(r.at("diss").at("combo_a_single_view_mean").get<double>(), 0.6283);
   EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging_fig_3_21_image_loo.png"));
   EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging_views_curve.png"));
