@@ -585,8 +585,8 @@ void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIo
       "### The presets: `classify hanging train --preset diss` and the defaults\n\n" +
       markdown_table({"test", "(a) leave-one-out", "(d) article-disjoint", "(c) multi-view"}, rows) +
       "\nShape SVM (ours): HOG, width and height profiles, aspect/extent/solidity and Fourier descriptors of the "
-      "silhouette, HOG of the grey image inside it, log area and eccentricity; one RBF SVM per category with Platt probabilities; views fused by "
-      "the sum of log probabilities. It learns, so it is scored by leave one article out (train on the other "
+      "silhouette, HOG of the grey image inside it, log area and eccentricity; one RBF SVM per category with Platt probabilities; a category's score "
+      "is -log P + (its Binary Edges 1-NN Φ) / T; views fused by summing the scores. It learns, so it is scored by leave one article out (train on the other "
       "articles, classify the held-out one): (d) one view at a time, (c) all its views; no (a). With 5 random views "
       "of the held-out article: " +
       percent(report.results["shape_svm"]["multi_view_5_views"]["mean"].get<double>()) + " " +
