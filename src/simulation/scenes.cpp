@@ -300,19 +300,28 @@ void mark_footprint(const std::vector<Eigen::Vector3f>& v, const std::vector<std
   }
 }
 
-/// The cells under `v`'s triangles, on a grid fitted around `v`; returns the count of marked cells.
-long footprint_cells(const std::vector<Eigen::Vector3f>& v, const std::vector<std::array<int, 3>>& faces, double cell,
-                     std::vector<std::uint8_t>* out = nullptr, double* x0_out = nullptr, double* y0_out = nullptr,
-                     int* nx_out = nullptr, int* ny_out = nullptr) {
-  double x0 = 1e9, y0 = 1e9, x1 = -1e9, y1 = -1e9;
-  for (const auto& p : v) x0 = std::min(x0, double(p.x())), y0 = std::min(y0, double(p.y())),
+/// A grid of `cell`-sided cells over the xy extent of `v`.
+struct CellGrid {
+  double x0 = 0, y0 = 0, cell = 0;
+  int nx = 0, ny = 0;
+  std::size_t size() const { return static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny); }
+};
+CellGrid grid_around(const std::vector<Eigen::Vector3f>& v, double cell) {
+  double x1 = -1e9, y1 = -1e9;
+  CellGrid g{1e9, 1e9, cell, 0, 0};
+  for (const auto& p : v) g.x0 = std::min(g.x0, double(p.x())), g.y0 = std::min(g.y0, double(p.y())),
                           x1 = std::max(x1, double(p.x())), y1 = std::max(y1, double(p.y()));
-  const int nx = static_cast<int>(std::ceil((x1 - x0) / cell)) + 1, ny = static_cast<int>(std::ceil((y1 - y0) / cell)) + 1;
-  std::vector<std::uint8_t> cells(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny), 0);
-  mark_footprint(v, faces, x0, y0, cell, nx, ny, cells);
-  const long n = std::count(cells.begin(), cells.end(), std::uint8_t{1});
-  if (out) *out = std::move(cells), *x0_out = x0, *y0_out = y0, *nx_out = nx, *ny_out = ny;
-  return n;
+  g.nx = static_cast<int>(std::ceil((x1 - g.x0) / cell)) + 1;
+  g.ny = static_cast<int>(std::ceil((y1 - g.y0) / cell)) + 1;
+  return g;
+}
+
+/// The cells of `grid` under the mesh (v, faces) seen from above (1 = under it).
+std::vector<std::uint8_t> footprint(const std::vector<Eigen::Vector3f>& v, const std::vector<std::array<int, 3>>& faces,
+                                    const CellGrid& grid) {
+  std::vector<std::uint8_t> cells(grid.size(), 0);
+  mark_footprint(v, faces, grid.x0, grid.y0, grid.cell, grid.nx, grid.ny, cells);
+  return cells;
 }
 
 }  // namespace
@@ -321,23 +330,21 @@ PileFootprint pile_footprint(const ClothWorld& world, double cell_m) {
   if (!(cell_m > 0)) throw Error("pile_footprint", "cell_m must be > 0");
   PileFootprint out;
   const double cell2 = cell_m * cell_m;
+  std::vector<std::vector<Eigen::Vector3f>> x;
   std::vector<Eigen::Vector3f> all;
   for (int g = 0; g < world.garment_count(); ++g) {
     const Garment& garment = world.garment(g);
-    out.flat_m2 += static_cast<double>(footprint_cells(garment.rest_positions, garment.faces, cell_m)) * cell2;
-    const std::vector<Eigen::Vector3f> x = world.garment_positions(g);
-    all.insert(all.end(), x.begin(), x.end());
+    const auto flat = footprint(garment.rest_positions, garment.faces, grid_around(garment.rest_positions, cell_m));
+    out.flat_m2 += static_cast<double>(std::count(flat.begin(), flat.end(), std::uint8_t{1})) * cell2;
+    x.push_back(world.garment_positions(g));
+    all.insert(all.end(), x.back().begin(), x.back().end());
   }
   if (all.empty()) return out;
-  std::vector<std::uint8_t> scratch;
-  double x0 = 0, y0 = 0;
-  int nx = 0, ny = 0;
-  footprint_cells(all, {}, cell_m, &scratch, &x0, &y0, &nx, &ny);  // the grid around every garment
-  std::vector<int> count(scratch.size(), 0);
+  const CellGrid grid = grid_around(all, cell_m);  // around every garment as it lies
+  std::vector<int> count(grid.size(), 0);
   for (int g = 0; g < world.garment_count(); ++g) {
-    std::fill(scratch.begin(), scratch.end(), std::uint8_t{0});
-    mark_footprint(world.garment_positions(g), world.garment(g).faces, x0, y0, cell_m, nx, ny, scratch);
-    for (std::size_t k = 0; k < scratch.size(); ++k) count[k] += scratch[k];
+    const auto cells = footprint(x[static_cast<std::size_t>(g)], world.garment(g).faces, grid);
+    for (std::size_t k = 0; k < cells.size(); ++k) count[k] += cells[k];
   }
   long covered = 0;
   for (const int c : count) {
