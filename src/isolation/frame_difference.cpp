@@ -27,10 +27,14 @@ FrameDifference difference_frames(const cv::Mat& before, const cv::Mat& after, c
     throw Error("frame difference", s.str());
   }
   if (before.depth() != CV_8U) throw Error("frame difference", "images must be 8-bit");
-  cv::Mat a = before, b = after;
+  // Blurred copies: the caller's images (the loop analyses `after` next) stay as the camera gave them.
+  cv::Mat a, b;  // new buffers: blurring into a header of `before` would write into the caller's pixels
   if (o.blur_px > 1) {
-    cv::blur(a, a, cv::Size(o.blur_px, o.blur_px));
-    cv::blur(b, b, cv::Size(o.blur_px, o.blur_px));
+    cv::blur(before, a, cv::Size(o.blur_px, o.blur_px));
+    cv::blur(after, b, cv::Size(o.blur_px, o.blur_px));
+  } else {
+    a = before;
+    b = after;
   }
   FrameDifference out;
   cv::Mat diff;

@@ -40,6 +40,20 @@ TEST(FrameDifference, SensorNoiseIsIgnoredNoiseSeed62Sigma4) {
   EXPECT_LT(d.changed_fraction, 0.001);
 }
 
+TEST(FrameDifference, LeavesBothImagesUntouchedSeed63) {
+  test::PileStereoScene s = two_items(63);
+  const cv::Mat before = s.render(1.0, 2.0).left;
+  s.layers.pop_back();
+  const cv::Mat after = s.render(1.0, 2.0).left;
+  const cv::Mat before_copy = before.clone(), after_copy = after.clone();
+  FrameDifferenceOptions o;
+  o.blur_px = 5;
+  difference_frames(before, after, o);
+  // The extraction loop analyses the image it compared: blurring it in place would blur the next analysis's left image.
+  EXPECT_EQ(cv::norm(before, before_copy, cv::NORM_INF), 0.0);
+  EXPECT_EQ(cv::norm(after, after_copy, cv::NORM_INF), 0.0);
+}
+
 TEST(FrameDifference, MismatchThrows) {
   EXPECT_THROW(difference_frames(cv::Mat(10, 10, CV_8UC3), cv::Mat(10, 11, CV_8UC3)), Error);
   EXPECT_THROW(difference_frames(cv::Mat(), cv::Mat()), Error);
