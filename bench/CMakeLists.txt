@@ -14,3 +14,9 @@ foreach(src IN LISTS bench_srcs)
   target_link_libraries(clothsense_bench_${name} PRIVATE ${bench_deps} benchmark::benchmark_main)
   target_compile_options(clothsense_bench_${name} PRIVATE ${CLOTHSENSE_WARNINGS})
 endforeach()
+
+# End-to-end driver (no Google Benchmark): stereo settings scored on simulated piles against the true disparity.
+add_executable(clothsense_stereo_piles ${CMAKE_CURRENT_SOURCE_DIR}/stereo_piles_driver.cpp
+                                       ${CMAKE_CURRENT_SOURCE_DIR}/support/process_setup.cpp)
+target_link_libraries(clothsense_stereo_piles PRIVATE ${bench_deps})
+target_compile_options(clothsense_stereo_piles PRIVATE ${CLOTHSENSE_WARNINGS})

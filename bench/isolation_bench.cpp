@@ -69,7 +69,8 @@ const Pair& pair() {
   return p;
 }
 
-/// [Diss]'s analysis (PileAnalysisOptions::diss()); Arg = the stereo engine: 0 sad ([Diss]), 1 bm, 2 sgbm.
+/// [Diss]'s analysis (PileAnalysisOptions::diss()); Arg = the stereo engine: 0 sad (the reference), 1 bm (the
+/// preset's), 2 sgbm.
 void BM_PileAnalysis640(benchmark::State& state) {
   const Pair& p = pair();
   isolation::PileAnalysisOptions o = isolation::PileAnalysisOptions::diss();
@@ -78,7 +79,7 @@ void BM_PileAnalysis640(benchmark::State& state) {
 }
 BENCHMARK(BM_PileAnalysis640)->ArgName("engine")->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
 
-/// The defaults (clearance guard, texture threshold) on the same pair, SAD.
+/// The defaults (clearance guard, StereoBM with its uniqueness and speckle filters) on the same pair.
 void BM_PileAnalysisDefaults640(benchmark::State& state) {
   const Pair& p = pair();
   const isolation::PileAnalysisOptions o;
@@ -122,7 +123,7 @@ void BM_GraphSegmentation(benchmark::State& state) {
 }
 BENCHMARK(BM_GraphSegmentation)->Arg(320)->Arg(0)->Unit(benchmark::kMillisecond);
 
-/// match_blocks with gain matching and the left-right check; Arg = the engine: 0 sad ([Diss]), 1 bm, 2 sgbm.
+/// match_blocks with gain matching and the left-right check; Arg = the engine: 0 sad (the reference), 1 bm, 2 sgbm.
 void BM_MatchBlocks640(benchmark::State& state) {
   const Pair& p = pair();
   stereo::BlockMatchingOptions o;

@@ -56,8 +56,8 @@ core::RgbdFrame read_color_depth(const IsolateArgs& a) {
 void add_analysis_options(CLI::App* sub, IsolateArgs& a) {
   using O = isolation::PileAnalysisOptions;
   add_preset_option(sub, a.preset,
-                    "the best measured: clearance guard 3 px, texture threshold 4, RGB-D foreground above the support "
-                    "plane");
+                    "the best measured: clearance guard 3 px, StereoBM with uniqueness 15 % and speckles < 100 px "
+                    "(diss: StereoBM unfiltered), RGB-D foreground above the support plane");
   a.edits
       .value<double>(
           sub, "--k", [](O& o, double v) { o.segmentation.k_reference = v; },
@@ -119,23 +119,24 @@ void add_stereo_options(CLI::App* sub, IsolateArgs& a) {
   a.edits
       .value<double>(
           sub, "--min-texture", [](O& o, double v) { o.stereo.min_texture = v; },
-          "drop disparities of windows whose mean |dI/dx| is below this [grey levels; default 4, diss 0 = off]")
+          "drop disparities of windows whose mean |dI/dx| is below this [grey levels; 0 = off, the default and diss]")
       ->check(in_range(0, 1000000.0));
   a.edits
       .value<std::string>(
           sub, "--stereo-engine", [](O& o, const std::string& v) { o.stereo.engine = *stereo::parse_engine(v); },
-          "matcher: sad = the SAD written here, [Diss §3.2.2] exactly; bm = OpenCV's StereoBM (the "
-          "same SAD on x-Sobel-prefiltered images, 1/16 px); sgbm = OpenCV's semi-global matcher [sad]")
+          "matcher: bm = OpenCV's StereoBM, [Diss §3.2.2]'s SAD on x-Sobel-prefiltered images, 1/16 px (the default "
+          "and diss); sgbm = OpenCV's semi-global matcher; sad = the SAD written here to the letter of [Diss "
+          "§3.2.2], kept as the reference [bm]")
       ->check(CLI::IsMember({"sad", "bm", "sgbm"}));
   a.edits
       .value<int>(
           sub, "--uniqueness", [](O& o, int v) { o.stereo.uniqueness_ratio = v; },
-          "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%, 0 = off]")
+          "beyond Diss, bm/sgbm: the best cost must beat every other disparity by this margin [%; default 15, diss 0 = off]")
       ->check(in_range(0, 100));
   a.edits
       .value<int>(
           sub, "--speckle-window", [](O& o, int v) { o.stereo.speckle_window_px = v; },
-          "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px, 0 = off]")
+          "beyond Diss, bm/sgbm: remove disparity regions of fewer pixels than this [px; default 100, diss 0 = off]")
       ->check(in_range(0, 1000000));
   a.edits.flag(
       sub, "--no-gain-matching", [](O& o) { o.stereo.match_gain = false; },

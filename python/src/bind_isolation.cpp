@@ -98,15 +98,16 @@ void bind_options(py::module_& m) {
             if (!e) throw Error("isolate options", "stereo_engine must be sad, bm or sgbm, got '" + name + "'");
             o.stereo.engine = *e;
           },
-          "matcher: 'sad' ([Diss §3.2.2], written here), 'bm' (OpenCV StereoBM), 'sgbm' (OpenCV StereoSGBM)")
+          "matcher: 'bm' (OpenCV StereoBM: the default and diss), 'sgbm' (OpenCV StereoSGBM), 'sad' (the reference "
+          "SAD written here, [Diss §3.2.2] to the letter)")
       .def_property(
           "uniqueness_ratio", [](const PileAnalysisOptions& o) { return o.stereo.uniqueness_ratio; },
           [](PileAnalysisOptions& o, int r) { o.stereo.uniqueness_ratio = r; },
-          "bm/sgbm: OpenCV's uniqueness margin [%]; 0 = off ([Diss])")
+          "bm/sgbm: OpenCV's uniqueness margin [%]; default 15, 0 = off ([Diss])")
       .def_property(
           "speckle_window_px", [](const PileAnalysisOptions& o) { return o.stereo.speckle_window_px; },
           [](PileAnalysisOptions& o, int w) { o.stereo.speckle_window_px = w; },
-          "bm/sgbm: remove disparity regions of fewer pixels [px]; 0 = off ([Diss])");
+          "bm/sgbm: remove disparity regions of fewer pixels [px]; default 100, 0 = off ([Diss])");
 }
 
 }  // namespace

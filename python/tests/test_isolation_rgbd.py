@@ -19,7 +19,10 @@ def test_diss_preset_and_defaults_differ_where_they_say():
     ours, diss = clothsense.isolate.Options(), clothsense.isolate.Options.diss()
     assert (ours.foreground, diss.foreground) == ("plane", "border")
     assert (ours.min_clearance_px, diss.min_clearance_px) == (3, 0)
-    assert (ours.min_texture, diss.min_texture) == (4, 0)
+    assert (ours.stereo_engine, diss.stereo_engine) == ("bm", "bm")
+    assert (ours.uniqueness_ratio, diss.uniqueness_ratio) == (15, 0)
+    assert (ours.speckle_window_px, diss.speckle_window_px) == (100, 0)
+    assert (ours.min_texture, diss.min_texture) == (0, 0)
     with pytest.raises(clothsense.Error, match="plane or border"):
         ours.foreground = "sky"
 

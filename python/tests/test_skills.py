@@ -24,13 +24,13 @@ def test_isolation_grasps_the_near_box_at_its_centre(box_frame):
 
 def test_isolation_options_name_the_stereo_engine_and_refuse_others():
     options = clothsense.isolate.Options()
-    assert options.stereo_engine == "sad"  # [Diss §3.2.2]'s SAD
-    options.stereo_engine = "bm"
-    options.uniqueness_ratio = 15
-    assert (options.stereo_engine, options.uniqueness_ratio) == ("bm", 15)
+    assert options.stereo_engine == "bm"  # OpenCV's StereoBM
+    options.stereo_engine = "sad"
+    options.uniqueness_ratio = 20
+    assert (options.stereo_engine, options.uniqueness_ratio) == ("sad", 20)
     with pytest.raises(clothsense.Error, match="sad, bm or sgbm"):
         options.stereo_engine = "census"
-    assert options.stereo_engine == "bm"
+    assert options.stereo_engine == "sad"
 
 
 def test_isolation_on_every_real_frame_returns_a_grasp_in_the_image_or_none(shared_data):

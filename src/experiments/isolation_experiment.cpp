@@ -207,26 +207,40 @@ class GroundTruthObserver : public IsolationObserver {
 
 std::vector<StereoEngineSetting> stereo_engine_settings(const stereo::BlockMatchingOptions& base) {
   using stereo::StereoEngine;
-  auto setting = [&](std::string key, std::string label, StereoEngine engine, double min_texture, int uniqueness,
-                     int speckle_window) {
+  // A setting: base's window, range, gain matching and check, with the engine and filters of `filters`.
+  auto setting = [&](std::string key, std::string label, const stereo::BlockMatchingOptions& filters) {
     StereoEngineSetting s{std::move(key), std::move(label), base};
-    s.options.engine = engine;
-    s.options.min_texture = min_texture;
-    s.options.uniqueness_ratio = uniqueness;
-    s.options.speckle_window_px = speckle_window;
-    s.options.speckle_range_px = 2;
+    s.options.engine = filters.engine;
+    s.options.min_texture = filters.min_texture;
+    s.options.uniqueness_ratio = filters.uniqueness_ratio;
+    s.options.speckle_window_px = filters.speckle_window_px;
+    s.options.speckle_range_px = filters.speckle_range_px;
+    s.options.prefilter = filters.prefilter;
+    s.options.prefilter_size = filters.prefilter_size;
+    s.options.prefilter_cap = filters.prefilter_cap;
+    s.options.bm_texture_threshold = filters.bm_texture_threshold;
     return s;
   };
-  const double ours_texture = isolation::PileAnalysisOptions{}.stereo.min_texture;  // the defaults' threshold
-  return {setting("sad", "SAD ([Diss §3.2.2])", StereoEngine::sad, 0, 0, 0),
-          setting("sad_texture",
-                  "SAD + texture threshold " + report::fixed(ours_texture, 0) + " (the guarded variant's)",
-                  StereoEngine::sad, ours_texture, 0, 0),
-          setting("bm", "OpenCV StereoBM, no filters", StereoEngine::bm, 0, 0, 0),
-          setting("bm_filtered", "OpenCV StereoBM + uniqueness 15 % + speckles < 100 px", StereoEngine::bm, 0, 15, 100),
-          setting("sgbm", "OpenCV StereoSGBM, no filters", StereoEngine::sgbm, 0, 0, 0),
-          setting("sgbm_filtered", "OpenCV StereoSGBM + uniqueness 10 % + speckles < 100 px", StereoEngine::sgbm, 0,
-                  10, 100)};
+  auto filters = [](StereoEngine engine, double min_texture, int uniqueness, int speckle_window) {
+    stereo::BlockMatchingOptions f;
+    f.engine = engine;
+    f.min_texture = min_texture;
+    f.uniqueness_ratio = uniqueness;
+    f.speckle_window_px = speckle_window;
+    return f;
+  };
+  const stereo::BlockMatchingOptions preset = isolation::PileAnalysisOptions::diss().stereo;
+  const stereo::BlockMatchingOptions ours = isolation::PileAnalysisOptions{}.stereo;
+  return {setting("sad", "SAD as written in [Diss §3.2.2] (the reference)", filters(StereoEngine::sad, 0, 0, 0)),
+          setting("sad_texture", "SAD + texture threshold 4", filters(StereoEngine::sad, 4, 0, 0)),
+          setting("bm", "OpenCV StereoBM, no filters (the diss preset's)", preset),
+          setting("bm_filtered",
+                  "OpenCV StereoBM + uniqueness " + std::to_string(ours.uniqueness_ratio) + " % + speckles < " +
+                      std::to_string(ours.speckle_window_px) + " px (the defaults')",
+                  ours),
+          setting("sgbm", "OpenCV StereoSGBM, no filters", filters(StereoEngine::sgbm, 0, 0, 0)),
+          setting("sgbm_filtered", "OpenCV StereoSGBM + uniqueness 10 % + speckles < 100 px",
+                  filters(StereoEngine::sgbm, 0, 10, 100))};
 }
 
 IsolationPileOptions isolation_pile_defaults(bool quick) {
@@ -388,19 +402,23 @@ struct Variant {
 
 /// [Diss]'s method as published (PileAnalysisOptions::diss()), and our defaults beside it on the same piles: thin
 /// strips of blended colour that the segmentation leaves along edges are not ranked (min_clearance_px), and
-/// disparities of textureless windows are dropped (stereo.min_texture). `base` gives the arm's settings.
+/// StereoBM's uniqueness and speckle filters drop the disparities of textureless windows. `base` gives the arm's
+/// settings.
 std::vector<Variant> variants_of(const isolation::ExtractionOptions& base) {
   std::vector<Variant> variants = {{"diss", "[Diss] method", base},
-                                   {"guarded", "+ clearance guard + texture threshold", base}};
+                                   {"guarded", "+ clearance guard + stereo filters", base}};
   variants[0].extraction.analysis = isolation::PileAnalysisOptions::diss();
   variants[1].extraction.analysis = isolation::PileAnalysisOptions{};
   return variants;
 }
 
-/// "min_clearance_px 3, min_texture 4": the two settings the variants differ in.
+/// "min_clearance_px 3, stereo bm, uniqueness 15 %, speckle window 100 px, min_texture 0": the settings the
+/// variants differ in.
 std::string guard_settings(const isolation::PileAnalysisOptions& a) {
   std::ostringstream s;
-  s << "min_clearance_px " << a.min_clearance_px << ", min_texture " << a.stereo.min_texture;
+  s << "min_clearance_px " << a.min_clearance_px << ", stereo " << stereo::engine_name(a.stereo.engine)
+    << ", uniqueness " << a.stereo.uniqueness_ratio << " %, speckle window " << a.stereo.speckle_window_px
+    << " px, min_texture " << a.stereo.min_texture;
   return s.str();
 }
 
@@ -423,6 +441,7 @@ nlohmann::json config_json(const IsolationPileOptions& base, const std::vector<V
           {"segmentation_k_at_320x240", ex.analysis.segmentation.k_reference},
           {"segmentation_width_px", ex.analysis.segmentation.max_processing_width},
           {"sad_block_px", ex.analysis.stereo.block_size},
+          {"stereo_engine", stereo::engine_name(ex.analysis.stereo.engine)},
           {"stereo_engines_compared", engine_keys(ex.analysis.stereo)},
           {"left_right_max_diff_px", ex.analysis.stereo.left_right_max_diff},
           {"min_region_fraction", ex.analysis.min_region_fraction},
@@ -643,7 +662,8 @@ std::string stereo_engines_markdown(const Totals& t, const std::vector<StereoEng
   return "\n## Stereo matchers on the same pairs (beyond [Diss])\n\nEvery overhead pair [Diss]'s loop analysed, matched "
          "again by each matcher with the same window, search range, gain matching and left-right check, and scored on "
          "the true garment pixels: bad pixels are kept disparities more than 1 px from the truth, density the share of "
-         "garment pixels that kept one. The skill itself uses the SAD.\n\n" +
+         "garment pixels that kept one. The skill itself uses StereoBM: unfiltered in [Diss]'s method (row bm), filtered in "
+         "the defaults (row bm_filtered).\n\n" +
          markdown_table({"matcher", "bad pixels (> 1 px)", "density"}, rows);
 }
 
@@ -659,7 +679,8 @@ std::string markdown_text(const IsolationPileOptions& base, const std::vector<Va
              : "**Reduced run**: " + std::to_string(piles) + " simulated piles of 5–8 garments (protocol: 20).\n\n")
      << "Each pile is dropped garment by garment onto the table of the simulated cell and cleared by the skill of "
         "[Diss] "
-        "§3.2 (graph-based segmentation, 11x11 SAD stereo with gain matching and a left-right check, the foreground "
+        "§3.2 (graph-based segmentation, 11x11 SAD stereo on OpenCV's StereoBM with gain matching and a left-right "
+        "check, the foreground "
         "region of largest mean disparity, its innermost point as grasp point, bobbing with frame differencing) "
         "driving the simulator's SimRobot through core::Robot. Ground truth comes from the world: a garment counts as "
         "extracted when it is no longer over the table, as lifted when the arm carried it beyond the table edge. "
@@ -669,9 +690,10 @@ std::string markdown_text(const IsolationPileOptions& base, const std::vector<Va
         "(an item that runs off the image is background by [Diss]'s definition of foreground). The second variant "
         "(beyond [Diss]: clothsense's defaults) leaves thin segments (innermost pixel < "
      << variants[1].extraction.analysis.min_clearance_px
-     << " px from the boundary) out of the ranking and drops disparities of windows with a mean |dI/dx| below "
-     << variants[1].extraction.analysis.stereo.min_texture
-     << " grey levels (textureless cloth matches anywhere).\n\n";
+     << " px from the boundary) out of the ranking and filters the stereo (textureless cloth matches anywhere): "
+        "StereoBM's uniqueness test ("
+     << variants[1].extraction.analysis.stereo.uniqueness_ratio << " %) and speckle filter (regions < "
+     << variants[1].extraction.analysis.stereo.speckle_window_px << " px).\n\n";
   std::vector<std::string> header = {"", "[Diss] §3.4"};
   for (const Variant& v : variants) header.push_back("clothsense, " + v.label);
   md << markdown_table(header, summary_rows(totals)) << "\n"
@@ -686,8 +708,8 @@ std::string markdown_text(const IsolationPileOptions& base, const std::vector<Va
           "true height; it then wins the top-item ranking and bobbing has to work down from too high (up to "
        << d.att_max
        << " attempts for one item). The segmentation also leaves strips of blended colour one or two pixels "
-          "wide along edges that can win the ranking and put the grasp point on an item's rim. Dropping textureless "
-          "windows and thin segments costs stereo density ("
+          "wide along edges that can win the ranking and put the grasp point on an item's rim. Filtering the stereo "
+          "and dropping thin segments costs stereo density ("
        << percent(d.density()) << " → " << percent(g.density())
        << " of the foreground) but the grasp-point height error "
           "falls from "

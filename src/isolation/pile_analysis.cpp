@@ -10,17 +10,24 @@
 
 namespace clothsense::isolation {
 
-stereo::BlockMatchingOptions textured_stereo_options() {
-  stereo::BlockMatchingOptions o;
-  o.min_texture = 4;  // beyond [Diss]: the isolation experiment's guarded variant
+stereo::BlockMatchingOptions filtered_stereo_options() {
+  stereo::BlockMatchingOptions o;  // StereoBM, 11x11, gain matching, left-right check within 1 px [Diss §3.2.2]
+  // Beyond [Diss]: StereoBM's filters. A textureless window matches anywhere; the uniqueness test drops a best cost
+  // that does not beat every disparity more than 1 px away by 15 %, the speckle filter drops islands of fewer than
+  // 100 px whose disparities stay within 2 px (what is left of such guesses).
+  o.uniqueness_ratio = 15;
+  o.speckle_window_px = 100;
+  o.speckle_range_px = 2;
   return o;
 }
 
 PileAnalysisOptions PileAnalysisOptions::diss() {
   PileAnalysisOptions o;
   o.segmentation = segmentation::GraphSegmentationOptions{};  // [Diss §3.2.1]: k = 500 at 320x240
-  o.stereo = stereo::BlockMatchingOptions{};  // [Diss §3.2.2]: 11x11 SAD, gain matching, left-right check
-  o.stereo.min_texture = 0;                   // [Diss §3.2.2] keeps every consistent disparity
+  // [Diss §3.2.2]: 11x11 SAD, gain matching, left-right check, every consistent disparity kept (no filters).
+  // Departure: on OpenCV's StereoBM, which matches x-Sobel-prefiltered images, not grey levels (engine sad is the
+  // SAD to the letter, kept as the reference).
+  o.stereo = stereo::BlockMatchingOptions{};
   o.min_region_fraction = 0.0004;             // [Diss §3.2.2]: "exceeding a minimum size (0.04 % of the image)"
   o.min_valid_px = 1;                         // [Diss §3.2.2]: the mean of "all the pixels in the region"
   o.min_clearance_px = 0;                     // [Diss §3.2.2] ranks every foreground region over the minimum size
@@ -343,6 +350,13 @@ PileAnalysis analyze_stereo_pile(const cv::Mat& left, const cv::Mat& right, cons
   if (options.use_rig_range) {
     bm.min_disparity = calib.min_disparity;
     bm.num_disparities = calib.num_disparities;
+    if (bm.engine != stereo::StereoEngine::sad && bm.num_disparities % 16 != 0) {
+      // OpenCV's engines search whole groups of 16 disparities: widen the range to the next multiple of 16, below the
+      // rig's smallest disparity where there is room (surfaces farther than it: the searched area stays the same).
+      const int extra = 16 - bm.num_disparities % 16, below = std::min(extra, bm.min_disparity);
+      bm.min_disparity -= below;
+      bm.num_disparities += extra;
+    }
   }
   segmentation::Segmentation seg;
   stereo::DisparityMap disp;

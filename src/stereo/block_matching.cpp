@@ -39,6 +39,10 @@ std::string opencv_limits(const BlockMatchingOptions& o) {
       << o.min_disparity + o.num_disparities;
   else if (o.engine == StereoEngine::bm && o.block_size < 5)
     s << "block_size must be >= 5 for the bm engine (OpenCV StereoBM), got " << o.block_size;
+  else if (o.engine == StereoEngine::bm && (o.prefilter_cap < 1 || o.prefilter_cap > 63))
+    s << "prefilter_cap must be in [1, 63] for the bm engine (OpenCV StereoBM), got " << o.prefilter_cap;
+  else if (o.engine == StereoEngine::bm && (o.prefilter_size < 5 || o.prefilter_size > 255 || o.prefilter_size % 2 == 0))
+    s << "prefilter_size must be odd and in [5, 255] for the bm engine (OpenCV StereoBM), got " << o.prefilter_size;
   return s.str();
 }
 }  // namespace
@@ -60,6 +64,7 @@ std::optional<std::string> BlockMatchingOptions::validate() const {
     s << "speckle_window_px must be in [0, 1000000], got " << speckle_window_px;
   else if (speckle_range_px < 0 || speckle_range_px > 1000)
     s << "speckle_range_px must be in [0, 1000], got " << speckle_range_px;
+  else if (bm_texture_threshold < 0) s << "bm_texture_threshold must be >= 0, got " << bm_texture_threshold;
   else if (engine != StereoEngine::sad) s << opencv_limits(*this);
   if (s.tellp() == 0) return std::nullopt;
   return s.str();
@@ -188,6 +193,10 @@ void keep_sad(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o,
 }
 
 /// OpenCV's StereoBM or StereoSGBM on the same grey pair: CV_16S, 16 x disparity, below 16 min_disparity where none.
+/// StereoBM is [Diss §3.2.2]'s 11x11 SAD with running sums, C(x, d) = sum_W |P_L(u) - P_R(u - d)|, where
+/// departing from [Diss] P = clip(Sobel_x * I, +-prefilter_cap) (or I minus its local mean), not the grey level I; its
+/// left-right check (disp12MaxDiff) keeps d_L(x) unless another left pixel that lands on the same right pixel
+/// x - d_L(x) has a lower cost and a disparity more than max_diff away (OpenCV's validateDisparity).
 cv::Mat opencv_disparities_x16(const cv::Mat& L, const cv::Mat& R, const BlockMatchingOptions& o) {
   const int max_diff = o.left_right_check ? o.left_right_max_diff : -1;
   cv::Mat d16;
@@ -195,7 +204,11 @@ cv::Mat opencv_disparities_x16(const cv::Mat& L, const cv::Mat& R, const BlockMa
     const cv::Ptr<cv::StereoBM> bm = cv::StereoBM::create(o.num_disparities, o.block_size);
     bm->setMinDisparity(o.min_disparity);
     bm->setDisp12MaxDiff(max_diff);
-    bm->setTextureThreshold(0);  // the texture threshold is min_texture, the same measure for every engine
+    bm->setPreFilterType(o.prefilter == BmPrefilter::xsobel ? cv::StereoBM::PREFILTER_XSOBEL
+                                                             : cv::StereoBM::PREFILTER_NORMALIZED_RESPONSE);
+    bm->setPreFilterSize(o.prefilter_size);
+    bm->setPreFilterCap(o.prefilter_cap);
+    bm->setTextureThreshold(o.bm_texture_threshold);
     bm->setUniquenessRatio(o.uniqueness_ratio);
     bm->setSpeckleWindowSize(o.speckle_window_px);
     bm->setSpeckleRange(16 * o.speckle_range_px);  // StereoBM filters its 16x disparities with the range as given

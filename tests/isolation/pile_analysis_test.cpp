@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "clothsense/core/error.hpp"
 #include "support/pile_stereo_scene.hpp"
 
@@ -63,6 +65,45 @@ TEST(PileAnalysis, RegionWithTheLargestDisparityIsTopSeed71) {
   EXPECT_NEAR(a.top_region()->mean_disparity_px, 60.0 / 0.92, 0.6);
   EXPECT_NEAR(*a.top_region()->mean_height_m, 0.08, 0.01);
   EXPECT_GT(a.largest_region_fraction, 0.005);
+}
+
+TEST(PileAnalysis, DefaultsAndDissMatchOnStereoBmWithAndWithoutItsFiltersSeed74) {
+  const PileAnalysisOptions ours, diss = PileAnalysisOptions::diss();
+  EXPECT_EQ(ours.stereo.engine, stereo::StereoEngine::bm);
+  EXPECT_EQ(diss.stereo.engine, stereo::StereoEngine::bm);
+  EXPECT_EQ(diss.stereo.block_size, 11);  // [Diss §3.2.2]
+  EXPECT_EQ(ours.stereo.block_size, 11);
+  EXPECT_EQ(diss.stereo.left_right_max_diff, 1);
+  EXPECT_TRUE(diss.stereo.match_gain && diss.stereo.left_right_check);
+  EXPECT_EQ(diss.stereo.uniqueness_ratio, 0);
+  EXPECT_EQ(diss.stereo.speckle_window_px, 0);
+  EXPECT_EQ(diss.stereo.min_texture, 0.0);
+  EXPECT_EQ(ours.stereo.uniqueness_ratio, 15);
+  EXPECT_EQ(ours.stereo.speckle_window_px, 100);
+  EXPECT_EQ(ours.stereo.min_texture, 0.0);
+  // Both find the top item; both disparity maps come from StereoBM (1/16 px steps, the SAD reference gives integers);
+  // the filters remove disparities: the preset keeps nearly every one the defaults keep (StereoBM's left-right check
+  // runs after its uniqueness test, so a few it removed for a filtered rival come back), with the same value.
+  const test::PileStereoScene s = pile(74);
+  const auto img = s.render(1.0, 2.0);
+  const PileAnalysis a_ours = analyze_stereo_pile(img.left, img.right, s.calibration, ours);
+  const PileAnalysis a_diss = analyze_stereo_pile(img.left, img.right, s.calibration, diss);
+  expect_blue_item_on_top(a_ours, s, img.instance);
+  expect_blue_item_on_top(a_diss, s, img.instance);
+  int fractional = 0, kept = 0, kept_by_both = 0;
+  for (int y = 0; y < img.left.rows; ++y)
+    for (int x = 0; x < img.left.cols; ++x) {
+      const float d = a_diss.disparity.disparity_px.at<float>(y, x);
+      if (a_diss.disparity.valid.at<uchar>(y, x)) fractional += d != std::round(d);
+      if (!a_ours.disparity.valid.at<uchar>(y, x)) continue;
+      ++kept;
+      if (!a_diss.disparity.valid.at<uchar>(y, x)) continue;
+      ++kept_by_both;
+      EXPECT_EQ(a_ours.disparity.disparity_px.at<float>(y, x), d) << "at (" << x << ", " << y << ")";
+    }
+  EXPECT_GT(fractional, 1000);
+  EXPECT_GT(kept_by_both, 0.998 * kept);
+  EXPECT_LT(a_ours.disparity.density(), a_diss.disparity.density());
 }
 
 TEST(PileAnalysis, ItemTouchingTheBorderIsNeverForegroundSeed76) {

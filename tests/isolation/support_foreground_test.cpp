@@ -143,10 +143,8 @@ TEST(SupportForeground, OptionsAreValidatedAndDissDiffersOnlyWhereItSays) {
   EXPECT_THROW(analyze_rgbd_pile(three_boxes(4).render(), std::nullopt, o), Error);
   const PileAnalysisOptions ours, diss = PileAnalysisOptions::diss();
   EXPECT_EQ(ours.min_clearance_px, 3.0);
-  EXPECT_EQ(ours.stereo.min_texture, 4.0);
   EXPECT_TRUE(ours.support.enabled);
   EXPECT_EQ(diss.min_clearance_px, 0.0);
-  EXPECT_EQ(diss.stereo.min_texture, 0.0);
   EXPECT_FALSE(diss.support.enabled);
   EXPECT_EQ(diss.min_region_fraction, ours.min_region_fraction);
   EXPECT_EQ(diss.stereo.block_size, 11);

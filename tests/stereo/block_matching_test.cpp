@@ -75,6 +75,7 @@ TEST(BlockMatching, FrontoParallelPlaneIsRecoveredExactlySeed21) {
   const cv::Mat L = random_texture(160, 100, 21);
   const cv::Mat R = shift_left(L, 9, 22);
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;  // the reference SAD of [Diss §3.2.2]
   o.num_disparities = 16;
   const DisparityMap m = match_blocks(L, R, o);
   EXPECT_EQ(m.searched_px, (160 - 5 - (15 + 5)) * (100 - 10));
@@ -92,6 +93,7 @@ TEST(BlockMatching, GainMatchingMakesADoubledGainRightImageMatchSeed31) {
   cv::Mat R = shift_left(L, 7, 32, 50, 100);
   R.convertTo(R, CV_8U, 2.0);
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;  // the reference SAD of [Diss §3.2.2]
   o.num_disparities = 16;
   const DisparityMap with = match_blocks(L, R, o);
   EXPECT_NEAR(with.gain, 0.5, 0.01);  // ratio of means; the right image's fresh strip differs a little
@@ -109,6 +111,7 @@ TEST(BlockMatching, LeftRightCheckRemovesTheOccludedBandSeed41) {
   const cv::Rect sq = scene.sq;
   constexpr int d_bg = RaisedSquare::d_bg, d_fg = RaisedSquare::d_fg;
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;  // the reference SAD of [Diss §3.2.2]
   o.num_disparities = 20;
   const DisparityMap checked = match_blocks(L, R, o);
   o.left_right_check = false;
@@ -140,6 +143,7 @@ TEST(BlockMatching, LeftRightCheckRemovesMuchOfATexturelessPatchNoiseSeed51Sigma
   const NoisyFlatPatch pair(51);
   const cv::Mat &L = pair.L, &R = pair.R;
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;  // the reference SAD of [Diss §3.2.2]
   o.num_disparities = 24;
   const DisparityMap checked = match_blocks(L, R, o);
   o.left_right_check = false;
@@ -172,6 +176,7 @@ TEST(BlockMatching, TextureThresholdRemovesTheTexturelessPatchNoiseSeed54Sigma2)
   const NoisyFlatPatch pair(54);
   const cv::Mat &L = pair.L, &R = pair.R;
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;  // the reference SAD of [Diss §3.2.2]
   o.num_disparities = 24;
   o.min_texture = 5;
   const DisparityMap m = match_blocks(L, R, o);
@@ -214,6 +219,7 @@ TEST(StereoEngines, OpenCvEnginesAgreeWithTheSadOracleOnARaisedSquareSeed43) {
   // to a pixel almost everywhere, and both find the square and the background.
   const RaisedSquare scene(43);
   BlockMatchingOptions o;
+  o.engine = StereoEngine::sad;
   o.num_disparities = 32;
   const DisparityMap sad = match_blocks(scene.L, scene.R, o);
   for (StereoEngine e : {StereoEngine::bm, StereoEngine::sgbm}) {
@@ -269,6 +275,50 @@ TEST(StereoEngines, UniquenessAndSpeckleFilteringRemoveTexturelessNoiseAndKeepTe
   EXPECT_GT(cv::countNonZero(filtered.valid(textured)), 0.99 * textured.area());
 }
 
+TEST(StereoEngines, StereoBmFiltersOnlyRemoveDisparitiesSeed58) {
+  // The defaults are the diss preset's StereoBM plus its filters: each filter (uniqueness, speckles, its own texture
+  // threshold) drops disparities and changes none, so the filtered map is the unfiltered one on fewer pixels, but
+  // for a few that come back: StereoBM's left-right check runs after the uniqueness and texture tests, and a pixel
+  // it removed for a rival left pixel with a lower cost keeps its disparity once that rival is filtered out.
+  const NoisyFlatPatch pair(58);
+  BlockMatchingOptions o;
+  ASSERT_EQ(o.engine, StereoEngine::bm);  // the default engine
+  o.num_disparities = 32;
+  const DisparityMap plain = match_blocks(pair.L, pair.R, o);
+  o.uniqueness_ratio = 15;
+  o.speckle_window_px = 100;
+  o.bm_texture_threshold = 200;
+  const DisparityMap filtered = match_blocks(pair.L, pair.R, o);
+  int kept = 0, changed = 0, added = 0;
+  for (int y = 0; y < pair.L.rows; ++y)
+    for (int x = 0; x < pair.L.cols; ++x) {
+      if (!filtered.valid.at<uchar>(y, x)) continue;
+      ++kept;
+      if (!plain.valid.at<uchar>(y, x)) {
+        ++added;
+        continue;
+      }
+      changed += filtered.disparity_px.at<float>(y, x) != plain.disparity_px.at<float>(y, x);
+    }
+  EXPECT_GT(kept, 0);
+  EXPECT_LT(added, 0.002 * kept);
+  EXPECT_EQ(changed, 0);
+  EXPECT_LT(cv::countNonZero(filtered.valid), cv::countNonZero(plain.valid));
+}
+
+TEST(StereoEngines, StereoBmRecoversThePlaneWithEitherPrefilterSeed22) {
+  const cv::Mat L = random_texture(160, 100, 23);
+  const cv::Mat R = shift_left(L, 9, 24);
+  BlockMatchingOptions o;
+  o.num_disparities = 16;
+  for (BmPrefilter f : {BmPrefilter::xsobel, BmPrefilter::normalized}) {
+    o.prefilter = f;
+    const DisparityMap m = match_blocks(L, R, o);
+    EXPECT_GT(m.density(), 0.95);
+    EXPECT_GT(correct_fraction(m, cv::Mat(100, 160, CV_32F, cv::Scalar(9)), 0.25), 0.95);
+  }
+}
+
 TEST(BlockMatching, BadInputThrows) {
   const cv::Mat a(20, 30, CV_8U, cv::Scalar(0)), b(20, 31, CV_8U, cv::Scalar(0));
   EXPECT_THROW(match_blocks(a, b), Error);
@@ -286,6 +336,15 @@ TEST(BlockMatching, BadInputThrows) {
   bm.num_disparities = 16;
   bm.block_size = 3;
   EXPECT_NE(message(bm).find(">= 5 for the bm engine"), std::string::npos) << message(bm);
+  bm.block_size = 11;
+  bm.prefilter_cap = 64;
+  EXPECT_NE(message(bm).find("prefilter_cap must be in [1, 63]"), std::string::npos) << message(bm);
+  bm.prefilter_cap = 31;
+  bm.prefilter_size = 4;
+  EXPECT_NE(message(bm).find("prefilter_size must be odd"), std::string::npos) << message(bm);
+  bm.prefilter_size = 9;
+  bm.bm_texture_threshold = -1;
+  EXPECT_TRUE(bm.validate().has_value());
   BlockMatchingOptions sgbm;
   sgbm.engine = StereoEngine::sgbm;
   sgbm.block_size = 3;

@@ -54,17 +54,21 @@ struct SupportForegroundOptions {
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
-/// The stereo options of the defaults: [Diss §3.2.2]'s with the texture threshold (min_texture 4 grey levels).
-stereo::BlockMatchingOptions textured_stereo_options();
+/// The stereo options of the defaults: [Diss §3.2.2]'s 11x11 SAD, gain matching and left-right check on StereoBM, with
+/// its uniqueness test (15 %) and speckle filter (regions < 100 px within 2 px) on.
+stereo::BlockMatchingOptions filtered_stereo_options();
 
 /// Settings of the pile analysis. Default-constructed: the best method measured (the isolation experiment's
 /// "guarded" variant: clearance guard and texture threshold, plus the support-plane foreground for RGB-D);
 /// diss(): [Diss §3.2] exactly.
 struct PileAnalysisOptions {
   segmentation::GraphSegmentationOptions segmentation;  ///< [Diss §3.2.1]: k = 500 at 320x240
-  /// SAD matcher [Diss §3.2.2]. Its disparity range is replaced by the calibration's when `use_rig_range`.
-  stereo::BlockMatchingOptions stereo = textured_stereo_options();
-  bool use_rig_range = true;           ///< search the calibration's min_disparity / num_disparities
+  /// SAD matcher [Diss §3.2.2] on StereoBM, filtered (diss(): unfiltered). Its disparity range is replaced by the
+  /// calibration's when `use_rig_range`.
+  stereo::BlockMatchingOptions stereo = filtered_stereo_options();
+  /// Search the calibration's min_disparity / num_disparities (for bm and sgbm widened to a multiple of 16, toward
+  /// smaller disparities where there is room).
+  bool use_rig_range = true;
   double min_region_fraction = 0.0004; ///< regions ranked must exceed 0.04 % of the image [Diss §3.2.2]
   /// Regions ranked need at least this many pixels with a disparity (depth); [Diss §3.2.2] averages "all the pixels
   /// in the region" and names no minimum, so 1.

@@ -1,7 +1,7 @@
 #pragma once
 /// \file block_matching.hpp
 /// Window-based sum-of-absolute-differences (SAD) stereo with gain matching and a left-right consistency
-/// check [Diss §3.2.2].
+/// check [Diss §3.2.2], on OpenCV's StereoBM (the default engine) or the SAD matcher written here (the reference).
 
 #include <opencv2/core.hpp>
 #include <optional>
@@ -18,10 +18,22 @@ constexpr int kMaxDisparityPx = 8192;
 /// The matcher behind match_blocks. Every engine gets the same grey images after gain matching, the same search
 /// range and left-right tolerance, and the same texture threshold (min_texture).
 enum class StereoEngine {
-  sad,   ///< the SAD matcher written here, [Diss §3.2.2] exactly: integer disparities
-  bm,    ///< OpenCV's StereoBM: the same SAD window and running sums, but on x-Sobel-prefiltered images (not in
-         ///< [Diss §3.2.2], which matches grey levels); 1/16 px
+  /// The SAD matcher written here, [Diss §3.2.2] to the letter (grey levels, integer disparities, the right image's
+  /// own argmin for the left-right check). Neither the defaults nor the diss preset use it: it is the reference the
+  /// tests check the OpenCV engines against, and a row of the isolation experiment's comparison.
+  sad,
+  /// OpenCV's StereoBM, the engine of the defaults and of the diss preset: the same 11x11 SAD with running sums,
+  /// gain matching before it and disp12MaxDiff as the left-right check. Departure from [Diss §3.2.2]: it matches
+  /// x-Sobel-prefiltered images clipped to +-prefilter_cap, not grey levels, and its check compares the left
+  /// disparities that land on one right pixel (validateDisparity) instead of the right image's own argmin; 1/16 px.
+  bm,
   sgbm,  ///< beyond [Diss]: OpenCV's semi-global matcher (StereoSGBM, 5 paths); 1/16 px
+};
+
+/// How StereoBM prefilters both images before its SAD (OpenCV's preFilterType).
+enum class BmPrefilter {
+  xsobel,      ///< horizontal Sobel response, clipped to +-prefilter_cap (OpenCV's default)
+  normalized,  ///< I - local mean over prefilter_size x prefilter_size, clipped to +-prefilter_cap
 };
 
 /// "sad", "bm", "sgbm".
@@ -29,9 +41,10 @@ const char* engine_name(StereoEngine engine);
 /// The engine of a name engine_name gives; nullopt for any other string.
 std::optional<StereoEngine> parse_engine(const std::string& name);
 
-/// Settings of the matcher. Defaults are [Diss §3.2.2]'s.
+/// Settings of the matcher. Defaults are [Diss §3.2.2]'s on StereoBM with every filter off (the diss preset's
+/// stereo); isolation::filtered_stereo_options() gives the skill's defaults.
 struct BlockMatchingOptions {
-  StereoEngine engine = StereoEngine::sad;  ///< the matcher (sad = [Diss §3.2.2])
+  StereoEngine engine = StereoEngine::bm;  ///< the matcher (bm: OpenCV's StereoBM; sad: the reference)
   int block_size = 11;            ///< side of the square SAD window [px], odd [Diss §3.2.2: 11x11]
   int min_disparity = 0;          ///< smallest disparity searched [px]
   int num_disparities = 64;       ///< disparities searched: min .. min + num - 1 [px]
@@ -51,6 +64,11 @@ struct BlockMatchingOptions {
   /// whose disparities stay within speckle_range_px of their neighbours'; 0 = off.
   int speckle_window_px = 0;
   int speckle_range_px = 2;  ///< bm and sgbm: the largest disparity step inside one speckle region [px]
+  BmPrefilter prefilter = BmPrefilter::xsobel;  ///< bm only: OpenCV's preFilterType
+  int prefilter_size = 9;    ///< bm only, normalized prefilter: the local-mean window [px], odd, 5..255
+  int prefilter_cap = 31;    ///< bm only: the prefiltered levels are clipped to +-this, 1..63
+  /// bm only: OpenCV's own texture threshold, the window's sum of |prefiltered level| must reach it; 0 = off.
+  int bm_texture_threshold = 0;
 
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
@@ -80,9 +98,10 @@ double estimate_gain(const cv::Mat& left_gray, const cv::Mat& right_gray);
 /// and, with the left-right check, the right image's own best match d_R(x_r) = argmin_d C(x_r + d, d) from the same
 /// cost volume; d_L(x) is kept only if |d_R(x - d_L(x)) - d_L(x)| <= left_right_max_diff [Diss §3.2.2]. Ties go to
 /// the smaller disparity. Pixels whose window or disparity range leaves the image get no disparity.
-/// With engine bm or sgbm, OpenCV's matcher computes d_L on the same images, with disp12MaxDiff =
-/// left_right_max_diff (-1 without the check), its own texture threshold off, and uniqueness and speckle filtering
-/// as set; only pixels of the same searched area keep a disparity, so densities compare across engines.
+/// That is engine sad, the reference. With engine bm (the default) or sgbm, OpenCV's matcher computes d_L on the same
+/// images, with disp12MaxDiff = left_right_max_diff (-1 without the check), and bm's prefilter, texture threshold,
+/// uniqueness and speckle filtering as set; only pixels of the same searched area keep a disparity, so densities
+/// compare across engines.
 /// Throws clothsense::Error when the images are empty, differ in size or type, or the options are invalid.
 DisparityMap match_blocks(const cv::Mat& left, const cv::Mat& right, const BlockMatchingOptions& options = {});
 
