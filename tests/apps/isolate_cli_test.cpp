@@ -56,28 +56,26 @@ TEST(IsolateCli, StereoPairGivesTopRegionAndGraspPointJsonSeed91) {
   EXPECT_EQ(overlay.cols, 400);
 }
 
-TEST(IsolateCli, EveryStereoEngineFindsTheTopItemAndOpenCvsLimitsAreOneLineSeed92) {
+TEST(IsolateCli, EveryStereoEngineFindsTheTopItemOnTheCalibrationsRangeSeed92) {
   const auto dir = fresh_temp_dir("isolate_engines");
   const std::string in = write_pile(dir, 92);
   for (const std::string engine : {"sad", "bm", "sgbm"}) {
-    // OpenCV's matchers search whole groups of 16 disparities: 32 from 50 cover the scene's 60-66.
-    const CliResult r =
-        run_cli("isolate " + in + " --min-clearance 3 --num-disparities 32 --stereo-engine " + engine, dir);
+    // The calibration's 24 disparities from 50; OpenCV's matchers search whole groups of 16, so for them the range
+    // is widened to 32 (from 42): the scene's 60-66 either way.
+    const CliResult r = run_cli("isolate " + in + " --min-clearance 3 --stereo-engine " + engine, dir);
     ASSERT_EQ(r.exit_code, 0) << engine << ": " << r.err;
     const nlohmann::json j = nlohmann::json::parse(r.out);
     ASSERT_FALSE(j.at("grasp").is_null()) << engine;
-    const auto& p = j.at("grasp").at("point_world_m");  // on the top (blue) item at 8 cm, as with sad above
+    const auto& p = j.at("grasp").at("point_world_m");  // on the top (blue) item at 8 cm, as with the default above
     EXPECT_GT(p[0].get<double>(), -0.20) << engine;
     EXPECT_LT(p[0].get<double>(), 0.05) << engine;
     EXPECT_GT(p[1].get<double>(), 0.0) << engine;
     EXPECT_LT(p[1].get<double>(), 0.20) << engine;
     EXPECT_NEAR(p[2].get<double>(), 0.08, 0.016) << engine;
   }
-  const CliResult odd = run_cli("isolate " + in + " --stereo-engine bm", dir);  // the calibration's 24 disparities
-  EXPECT_EQ(odd.exit_code, 1) << odd.err;
-  EXPECT_NE(odd.err.find("multiple of 16"), std::string::npos) << odd.err;
-  EXPECT_EQ(line_count(odd.err), 1) << odd.err;
-  EXPECT_TRUE(odd.out.empty());
+  const CliResult diss = run_cli("isolate " + in + " --preset diss", dir);  // StereoBM unfiltered
+  ASSERT_EQ(diss.exit_code, 0) << diss.err;
+  EXPECT_FALSE(nlohmann::json::parse(diss.out).at("top").is_null());
   const CliResult unknown = run_cli("isolate " + in + " --stereo-engine census", dir);
   EXPECT_EQ(unknown.exit_code, 2) << unknown.err;
 }
