@@ -39,13 +39,13 @@ TEST(IsolationExperiment, TwoShardsMergedGiveTheResultsAndFiguresOfOneSerialRun_
   const auto a = nlohmann::json::parse(core::read_text_file(serial.out_dir + "/isolation.json"));
   const auto b = nlohmann::json::parse(core::read_text_file(merged.out_dir + "/isolation.json"));
   EXPECT_EQ(a.at("results"), b.at("results"));
-  // The matchers compared on the [Diss] loop's pairs: the SAD with the skill's own settings is the skill's stereo
-  // (oracle: the same counts), and every rate is a share.
+  // The matchers compared on the [Diss] loop's pairs: unfiltered StereoBM with the skill's own settings is the diss
+  // preset's stereo (oracle: the same counts), and every rate is a share.
   const auto& engines = a.at("results").at("stereo_engines");
   const auto& diss = a.at("results").at("variants").at("diss");
-  EXPECT_EQ(engines.at("sad").at("stereo_bad_pixel_rate"), diss.at("stereo_bad_pixel_rate"));
-  EXPECT_EQ(engines.at("sad").at("stereo_density"), diss.at("stereo_density"));
-  for (const char* k : {"sad_texture", "bm", "bm_filtered", "sgbm", "sgbm_filtered"}) {
+  EXPECT_EQ(engines.at("bm").at("stereo_bad_pixel_rate"), diss.at("stereo_bad_pixel_rate"));
+  EXPECT_EQ(engines.at("bm").at("stereo_density"), diss.at("stereo_density"));
+  for (const char* k : {"sad", "sad_texture", "bm_filtered", "sgbm", "sgbm_filtered"}) {
     for (const char* rate : {"stereo_bad_pixel_rate", "stereo_density"}) {
       const double r = engines.at(k).at(rate).get<double>();
       EXPECT_TRUE(r >= 0 && r <= 1) << k << " " << rate << " " << r;
