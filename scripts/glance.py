@@ -72,6 +72,13 @@ def hanging_rows(r):
         name = " (" + test.replace("_", " ").capitalize() + ", the defaults)"
         ours_disjoint = pct(get(r, "article_disjoint_loo", test, "mean"), div.get("article_disjoint_loo")) + name
         ours_multi = pct(get(r, "multi_view", test, "mean"), div.get("multi_view")) + name
+        trained = r.get("shape_svm_trained")
+        if trained:  # the defaults trained on a separate set of other articles
+            name = f" (Shape svm trained on {trained['train_articles']} other articles, the defaults)"
+            ours_disjoint = pct(get(trained, "single_view", "mean"), trained.get("single_view_interval_95")) + name
+            ours_multi = (pct(get(trained, "multi_view", "mean"), trained.get("multi_view_interval_95")) + "; 5 views "
+                          + pct(get(trained, "multi_view_5_views", "mean"),
+                                trained.get("multi_view_5_views_interval_95")) + name)
     else:  # a report from before the presets
         ours = get(r, "beyond_diss", "distance_normalised") or {}
         ours_disjoint = pct(get(ours, "article_disjoint_loo", "combo_b", "mean")) + " (Combo B, rescaled)"

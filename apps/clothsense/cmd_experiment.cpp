@@ -75,6 +75,10 @@ Runner bind_hanging(CLI::App* sub) {
           "items per category of the generated dataset (default 5 as [Diss]; a reduced protocol)");
   add_int(sub, "grasps", o->grasps,
           "grasps per item of the generated dataset (default 10 as [Diss]; a reduced protocol)");
+  add_int(sub, "train-items", o->train_items,
+          "beyond [Diss]: items per category of a separate training set of other articles (its own seed), on which "
+          "the shape SVM is trained and scored on every protocol view (default 40, quick 2; 0 = none)");
+  add_int(sub, "train-grasps", o->train_grasps, "grasps per item of that training set (default 2, quick 1)");
   return [o](const ex::ExperimentContext& ctx) { ex::run_hanging_experiment(ctx, *o); };
 }
 

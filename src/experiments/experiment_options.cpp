@@ -27,15 +27,23 @@ std::string IsolationExperimentOptions::flags() const {
 }
 
 std::optional<std::string> HangingExperimentOptions::validate() const {
-  if (auto e = first_error({check_range("items", items, 0, 1000), check_range("grasps", grasps, 0, 1000)})) return e;
+  if (auto e = first_error({check_range("items", items, 0, 1000), check_range("grasps", grasps, 0, 1000),
+                            check_range("train-items", train_items, 0, 1000),
+                            check_range("train-grasps", train_grasps, 1, 1000)}))
+    return e;
   if (items && *items == 1) return std::string("--items must be at least 2 (train and test articles)");
   return std::nullopt;
 }
 nlohmann::json HangingExperimentOptions::to_json() const {
-  return {{"data", data}, {"items", optional_json(items)}, {"grasps", optional_json(grasps)}};
+  return {{"data", data},
+          {"items", optional_json(items)},
+          {"grasps", optional_json(grasps)},
+          {"train_items", optional_json(train_items)},
+          {"train_grasps", optional_json(train_grasps)}};
 }
 std::string HangingExperimentOptions::flags() const {
-  return (data.empty() ? std::string() : " --data " + data) + flag_text("items", items) + flag_text("grasps", grasps);
+  return (data.empty() ? std::string() : " --data " + data) + flag_text("items", items) + flag_text("grasps", grasps) +
+         flag_text("train-items", train_items) + flag_text("train-grasps", train_grasps);
 }
 
 std::optional<std::string> LyingExperimentOptions::validate() const {

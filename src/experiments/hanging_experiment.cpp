@@ -39,6 +39,9 @@ namespace {
 // while the average classification rate using all 20 images is 100 %."
 constexpr double kDissComboASingleView = 0.6283;
 constexpr double kDissComboAMultiView = 1.0;
+// Beyond [Diss]: the training set's base seed is core::derive_seed(seed, this), so none of its articles is one of
+// the protocol's.
+constexpr std::uint64_t kTrainingSetSeedTag = 0x7472'61696e;  // "train"
 
 std::string pretty_category(const std::string& name) {
   // Short enough for the charts' x ticks.
@@ -263,61 +266,16 @@ struct ShapeEvaluation {
   int folds = 0;
 };
 
-ShapeEvaluation evaluate_shape(const cls::HangingDataset& data, const Evaluation& ev, const ExperimentContext& ctx,
-                               Report& report) {
-  ShapeEvaluation out;
-  const auto t0 = std::chrono::steady_clock::now();
-  cls::HangingClassifierOptions o;
-  o.test = cls::kHangingShapeSvm;
-  const double floor = o.shape.probability_floor;
-  const double T = o.shape.binary_edges_temperature;
-  // The fold's model is trained without its Binary Edges term (that would repeat the pair pass each
-  // fold); the term is added here from the pair distances, with m_3 from the fold's training views
-  // only, as the model would compute it: exactly the classifier's scores.
-  cls::HangingClassifierOptions svm_only = o;
-  svm_only.shape.binary_edges_temperature = 0;
+// Scores the shape SVM from each view's per-category log-scores (log_p[v][c], larger = likelier): one view at a
+// time (protocol (d)), all of an article's views fused by summing (protocol (c)), and random subsets of an
+// article's views (the views curve; 5 views for "within 5 views").
+void score_fused_views(const std::vector<std::vector<double>>& log_p, const cls::HangingDataset& data,
+                       const Evaluation& ev, std::uint64_t seed, ShapeEvaluation& out) {
   const auto& categories = ev.categories;
   const std::size_t n = data.size(), k = categories.size();
-  // -score_c of every view (log max(P(c | v), floor) - min_{d ∈ c} Φ_BE / T), from the model that did
-  // not see its article.
-  std::vector<std::vector<double>> log_p(n, std::vector<double>(k, 0.0));
   auto index_of = [&](const std::string& c) {
     return static_cast<int>(std::find(categories.begin(), categories.end(), c) - categories.begin());
   };
-  double train_total = 0;
-  for (std::size_t a = 0; a < ev.articles.size(); ++a) {
-    core::report(ctx.progress, "shape SVM, leave one article out", a, ev.articles.size());
-    const int article = data.labels[static_cast<std::size_t>(ev.articles[a].front())].article;
-    cls::HangingDataset train;
-    std::vector<int> train_index;
-    for (std::size_t i = 0; i < n; ++i)
-      if (data.labels[i].article != article) {
-        train_index.push_back(static_cast<int>(i));
-        train.labels.push_back(data.labels[i]);
-        train.features.push_back(data.features[i]);
-        train.color_files.push_back(data.color_files[i]);
-        train.background_files.push_back(data.background_files[i]);
-      }
-    const auto t1 = std::chrono::steady_clock::now();
-    const cls::HangingClassifier model(std::move(train), svm_only);
-    const cls::HangingFeatureVector m = cls::hanging_normalisers(*ev.pairs, train_index, o.percentile);
-    train_total += seconds_since(t1);
-    for (int v : ev.articles[a]) {
-      auto& row = log_p[static_cast<std::size_t>(v)];
-      const auto p = model.category_probabilities(data.features[static_cast<std::size_t>(v)]);
-      for (const auto& [c, prob] : p) row[static_cast<std::size_t>(index_of(c))] = std::log(std::max(prob, floor));
-      if (T <= 0) continue;
-      std::vector<double> best(k, std::numeric_limits<double>::infinity());
-      for (int d : train_index) {
-        const std::size_t c = static_cast<std::size_t>(index_of(data.labels[static_cast<std::size_t>(d)].category));
-        best[c] = std::min(best[c], cls::hanging_match_score({0, 0, ev.pairs->at(2, v, d), 0}, {0, 0, 1, 0}, m));
-      }
-      for (std::size_t c = 0; c < k; ++c) row[c] -= best[c] / T;
-    }
-  }
-  core::report(ctx.progress, "shape SVM, leave one article out", ev.articles.size(), ev.articles.size());
-  out.folds = static_cast<int>(ev.articles.size());
-  out.train_s = train_total / std::max(1, out.folds);
   // Fused decision over a set of views: the category with the largest Σ log P.
   auto decide = [&](const std::vector<int>& views) {
     std::vector<double> sum(k, 0.0);
@@ -342,10 +300,12 @@ ShapeEvaluation evaluate_shape(const cls::HangingDataset& data, const Evaluation
   out.single_view = result_of(singles, false);
   out.multi_view = result_of(ev.articles, true);
   const int vpa = static_cast<int>(ev.views_per_article);
+  out.view_counts.clear();
+  out.curve.clear();
   for (int c = 1; c <= std::min(5, vpa); ++c) out.view_counts.push_back(c);  // "within 5 views" in steps of one
   for (int c = 6; c <= vpa; c += 2) out.view_counts.push_back(c);
   if (out.view_counts.back() != vpa) out.view_counts.push_back(vpa);
-  core::Rng rng(core::derive_seed(ctx.seed, 2));
+  core::Rng rng(core::derive_seed(seed, 2));
   for (int c : out.view_counts) {
     std::vector<std::vector<int>> queries;
     const int reps = c == vpa ? 1 : ev.repeats;
@@ -360,7 +320,112 @@ ShapeEvaluation evaluate_shape(const cls::HangingDataset& data, const Evaluation
     out.curve.push_back(res.rates.mean);
     if (c == std::min(5, vpa)) out.five_views = res;
   }
+}
+
+// Beyond [Diss]: the learned method (test shape_svm) scored article-disjoint. It learns from its
+// references, so every article is held out in turn: leave one article out, train on the other
+// articles' views, classify the held-out article's views one by one (protocol (d)) and together (sum
+// of log probabilities: protocol (c), and the views curve with random subsets).
+ShapeEvaluation evaluate_shape(const cls::HangingDataset& data, const Evaluation& ev, const ExperimentContext& ctx,
+                               Report& report) {
+  ShapeEvaluation out;
+  const auto t0 = std::chrono::steady_clock::now();
+  cls::HangingClassifierOptions o;
+  o.test = cls::kHangingShapeSvm;
+  const double floor = o.shape.probability_floor;
+  const double T = o.shape.binary_edges_temperature;
+  // The fold's model is trained without its Binary Edges term (that would repeat the pair pass each
+  // fold); the term is added here from the pair distances, with m_3 from the fold's training views
+  // only, as the model would compute it: exactly the classifier's scores.
+  cls::HangingClassifierOptions svm_only = o;
+  svm_only.shape.binary_edges_temperature = 0;
+  const auto& categories = ev.categories;
+  const std::size_t n = data.size(), k = categories.size();
+  // -score_c of every view (log max(P(c | v), floor) - min_{d ∈ c} Φ_BE / T), from the model that did
+  // not see its article.
+  std::vector<std::vector<double>> log_p(n, std::vector<double>(k, 0.0));
+  auto index_of = [&](const std::string& c) {
+    return static_cast<std::size_t>(std::find(categories.begin(), categories.end(), c) - categories.begin());
+  };
+  double train_total = 0;
+  for (std::size_t a = 0; a < ev.articles.size(); ++a) {
+    core::report(ctx.progress, "shape SVM, leave one article out", a, ev.articles.size());
+    const int article = data.labels[static_cast<std::size_t>(ev.articles[a].front())].article;
+    cls::HangingDataset train;
+    std::vector<int> train_index;
+    for (std::size_t i = 0; i < n; ++i)
+      if (data.labels[i].article != article) {
+        train_index.push_back(static_cast<int>(i));
+        train.labels.push_back(data.labels[i]);
+        train.features.push_back(data.features[i]);
+        train.color_files.push_back(data.color_files[i]);
+        train.background_files.push_back(data.background_files[i]);
+      }
+    const auto t1 = std::chrono::steady_clock::now();
+    const cls::HangingClassifier model(std::move(train), svm_only);
+    const cls::HangingFeatureVector m = cls::hanging_normalisers(*ev.pairs, train_index, o.percentile);
+    train_total += seconds_since(t1);
+    for (int v : ev.articles[a]) {
+      auto& row = log_p[static_cast<std::size_t>(v)];
+      const auto p = model.category_probabilities(data.features[static_cast<std::size_t>(v)]);
+      for (const auto& [c, prob] : p) row[index_of(c)] = std::log(std::max(prob, floor));
+      if (T <= 0) continue;
+      std::vector<double> best(k, std::numeric_limits<double>::infinity());
+      for (int d : train_index) {
+        const std::size_t c = index_of(data.labels[static_cast<std::size_t>(d)].category);
+        best[c] = std::min(best[c], cls::hanging_match_score({0, 0, ev.pairs->at(2, v, d), 0}, {0, 0, 1, 0}, m));
+      }
+      for (std::size_t c = 0; c < k; ++c) row[c] -= best[c] / T;
+    }
+  }
+  core::report(ctx.progress, "shape SVM, leave one article out", ev.articles.size(), ev.articles.size());
+  out.folds = static_cast<int>(ev.articles.size());
+  out.train_s = train_total / std::max(1, out.folds);
+  score_fused_views(log_p, data, ev, ctx.seed, out);
   report.add_timing("shape_svm_leave_one_article_out", seconds_since(t0));
+  return out;
+}
+
+// Beyond [Diss]: the shape SVM (the defaults) trained once on a separate dataset of other articles (the world's
+// `hanging` dataset from a seed of its own), and scored on every view of the protocol's dataset: article-disjoint
+// and seed-disjoint by construction.
+struct TrainedEvaluation {
+  ShapeEvaluation scores;
+  int train_articles = 0, train_views = 0;
+  double classify_ms_per_view = 0;
+};
+
+TrainedEvaluation evaluate_trained(const std::string& train_dir, const cls::HangingDataset& data,
+                                   const Evaluation& ev, const ExperimentContext& ctx, Report& report) {
+  TrainedEvaluation out;
+  const auto t0 = std::chrono::steady_clock::now();
+  const cls::HangingClassifierOptions o;  // the defaults
+  cls::HangingDataset train = cls::load_hanging_dataset(train_dir, o.view, ctx.progress);
+  out.train_views = static_cast<int>(train.size());
+  out.train_articles = static_cast<int>(cls::views_by_article(train.labels).size());
+  const cls::HangingClassifier model(std::move(train), o, ctx.progress);
+  out.scores.train_s = seconds_since(t0);
+  out.scores.folds = 1;
+  const auto t1 = std::chrono::steady_clock::now();
+  const auto& categories = ev.categories;
+  std::vector<std::vector<double>> log_p(data.size(), std::vector<double>(categories.size(), 0.0));
+  const char* stage = "shape SVM trained on other articles";
+  core::report(ctx.progress, stage, 0, data.size());
+  core::parallel_for(
+      ctx.pool, data.size(),
+      [&](std::size_t v) {
+        const cls::HangingImagePrediction p = model.predict_image(data.features[v]);
+        for (std::size_t c = 0; c < categories.size(); ++c) {
+          const auto it = p.category_scores.find(categories[c]);
+          log_p[v][c] = it == p.category_scores.end() ? -std::numeric_limits<double>::infinity() : -it->second;
+        }
+      },
+      [&](std::size_t done) { core::report(ctx.progress, stage, done, data.size()); });
+  const double threads = ctx.pool ? static_cast<double>(ctx.pool->threads()) : 1.0;
+  out.classify_ms_per_view =
+      1000.0 * threads * seconds_since(t1) / static_cast<double>(std::max<std::size_t>(1, data.size()));
+  score_fused_views(log_p, data, ev, ctx.seed, out.scores);
+  report.add_timing("shape_svm_trained_on_other_articles", seconds_since(t0));
   return out;
 }
 
@@ -599,6 +664,64 @@ void write_against_diss(Report& report, const Evaluation& ev, const SilhouetteIo
                         std::to_string(iou.n) + " views.");
 }
 
+// Beyond [Diss]: the shape SVM trained on a separate set of other articles (results key shape_svm_trained), its
+// table, confusion and views curve.
+void write_trained(Report& report, const cls::HangingDataset& data, const Evaluation& ev, const TrainedEvaluation& t,
+                   std::uint64_t seed) {
+  auto interval_of = [&](const cls::HangingProtocolResult& r, bool article_queries) {
+    return bootstrap_rate_interval(article_clusters(r, data, ev.categories, article_queries),
+                                   core::derive_seed(seed, 77));
+  };
+  const ShapeEvaluation& s = t.scores;
+  const Interval single = interval_of(s.single_view, false), multi = interval_of(s.multi_view, true),
+                 five = interval_of(s.five_views, true);
+  auto interval_json = [](const Interval& i) { return json::array({i.low, i.high}); };
+  report.results["shape_svm_trained"] = {
+      {"protocol", "the defaults (shape SVM) trained once on a separate training set of other articles (the world's "
+                   "hanging dataset from a seed of its own), scored on every view of this dataset"},
+      {"train_articles", t.train_articles},
+      {"train_views", t.train_views},
+      {"train_s", s.train_s},
+      {"classify_ms_per_view", t.classify_ms_per_view},
+      {"single_view", rates_json(s.single_view.rates)},
+      {"single_view_interval_95", interval_json(single)},
+      {"multi_view", rates_json(s.multi_view.rates)},
+      {"multi_view_interval_95", interval_json(multi)},
+      {"multi_view_5_views", rates_json(s.five_views.rates)},
+      {"multi_view_5_views_interval_95", interval_json(five)},
+      {"views_curve", {{"views", s.view_counts}, {"mean", s.curve}, {"random_subsets_per_article", ev.repeats}}}};
+  std::vector<std::string> header = {"protocol"};
+  for (const auto& c : s.single_view.rates.categories) header.push_back(pretty_category(c));
+  header.push_back("Mean");
+  auto row = [&](const std::string& name, const cls::HangingProtocolResult& r, const Interval& i) {
+    std::vector<std::string> cells = {name};
+    for (double rate : r.rates.rate) cells.push_back(percent(rate));
+    cells.push_back(percent(r.rates.mean) + " " + interval_text(i));
+    return cells;
+  };
+  std::vector<std::vector<std::string>> curve_rows;
+  for (std::size_t i = 0; i < s.view_counts.size(); ++i)
+    curve_rows.push_back({std::to_string(s.view_counts[i]), percent(s.curve[i])});
+  report.add_markdown(
+      "## Beyond [Diss]: the defaults trained on other articles\n\n"
+      "The shape SVM (the defaults of `classify hanging train`) trained once on " +
+      std::to_string(t.train_articles) + " other articles (" + std::to_string(t.train_views) +
+      " views; the world's hanging dataset from a seed of its own, so no article of this dataset is among them) in " +
+      fixed(s.train_s, 1) + " s, then scored on all " + std::to_string(data.size()) + " views here (" +
+      fixed(t.classify_ms_per_view, 1) + " ms CPU per view). Intervals as above.\n\n" +
+      markdown_table(header, {row("single view", s.single_view, single),
+                              row("5 random views of the article", s.five_views, five),
+                              row("all views of the article", s.multi_view, multi)}) +
+      "\nArticle accuracy against the number of random views fused (" + std::to_string(ev.repeats) +
+      " subsets per article):\n\n" + markdown_table({"views", "mean rate"}, curve_rows));
+  std::vector<std::string> pretty;
+  for (const auto& c : ev.categories) pretty.push_back(pretty_category(c));
+  report.add_figure("hanging_confusion_shape_svm_trained.png",
+                    draw_confusion_matrix(pretty, row_normalised(s.single_view.rates.confusion),
+                                          "Shape SVM trained on other articles, single view"),
+                    "Confusion of the defaults trained on other articles, one view at a time (rows: true category)");
+}
+
 void write_normalised_table(Report& report, const Evaluation& ev, const Normalised& norm) {
   const auto& normalised = norm.ev;
   const auto& normalised_options = norm.options;
@@ -753,7 +876,8 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
 }
 
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx,
-                               const HangingExperimentOptions& options, double generation_s) {
+                               const HangingExperimentOptions& options, double generation_s,
+                               const std::string& train_dir) {
   Report report("hanging", run_info(ctx, options.to_json(), options.flags()));
   if (generation_s >= 0) report.add_timing("dataset", generation_s);
   // Set-up: the views' features.
@@ -768,6 +892,8 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
   const ShapeEvaluation shape = evaluate_shape(data, ev, ctx, report);
   ev.ad.by_test[cls::kHangingShapeSvm] = shape.single_view.rates;
   ev.mv.by_test[cls::kHangingShapeSvm] = shape.multi_view.rates;
+  std::optional<TrainedEvaluation> trained;
+  if (!train_dir.empty()) trained = evaluate_trained(train_dir, data, ev, ctx, report);
   const Normalised norm = evaluate_normalised(dataset_dir, view_options, ctx, report);
   // Score.
   const SilhouetteIou iou = silhouette_iou(data);
@@ -776,6 +902,7 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
   write_results(report, ev, shape, norm, iou, ci, n);
   report.config = config_json(dataset_dir, n, ev, view_options);
   write_against_diss(report, ev, iou, ci, n);
+  if (trained) write_trained(report, data, ev, *trained, ctx.seed);
   if (norm.ev) write_normalised_table(report, ev, norm);
   write_protocols(report, ev);
   write_views_curve(report, ev);
@@ -783,9 +910,43 @@ void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentC
   report.write();
 }
 
+namespace {
+
+// Beyond [Diss]: the training set of other articles (DIR/data/hanging-train-<items>x<grasps>), generated or reused;
+// "" when options.train_items is 0. Its base seed is derived from the run's seed, so its articles are not the
+// protocol's (those take core::derive_seed(seed, article)).
+std::string generate_training_set(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
+  const int items = options.train_items.value_or(ctx.quick ? 2 : 40);
+  const int grasps = options.train_grasps.value_or(ctx.quick ? 1 : 2);
+  if (items == 0) return {};
+  simulation::DatasetOptions o;
+  o.count = items;
+  o.grasps = grasps;
+  o.out_dir = std::filesystem::absolute(
+                  data_dir(ctx, "hanging-train-" + std::to_string(items) + "x" + std::to_string(grasps)))
+                  .string();
+  o.seed = core::derive_seed(ctx.seed, kTrainingSetSeedTag);
+  o.quick = ctx.quick;
+  o.progress = ctx.progress;
+  o.pool = ctx.pool;
+  o.shard_index = ctx.shard_index;
+  o.shard_count = ctx.shard_count;
+  const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
+  if (!ctx.sharded() && !std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
+    throw Error("experiment hanging", "the training set at " + o.out_dir + " is incomplete (" +
+                                          std::to_string(index.items.size()) + " items)");
+  return o.out_dir;
+}
+
+}  // namespace
+
 void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
   if (auto e = options.validate()) throw Error("experiment hanging", *e);
-  if (!options.data.empty()) return run_hanging_experiment_on(options.data, ctx, options, -1.0);
+  const std::string train_dir = generate_training_set(ctx, options);
+  if (!options.data.empty()) {
+    if (ctx.sharded()) return;  // a shard makes its share of the training set only
+    return run_hanging_experiment_on(options.data, ctx, options, -1.0, train_dir);
+  }
   // The world's `hanging` dataset [Diss §3.5]: 6 categories × 5 items × 10 grasps × 2 views (quick:
   // 6 × 2 × 2 × 2), cached: the generator skips finished units, so a second run reuses it.
   simulation::DatasetOptions o;
@@ -810,7 +971,7 @@ void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimen
   if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
     throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +
                                           std::to_string(index.items.size()) + " items)");
-  run_hanging_experiment_on(o.out_dir, ctx, options, generation_s);
+  run_hanging_experiment_on(o.out_dir, ctx, options, generation_s, train_dir);
 }
 
 }  // namespace clothsense::experiments

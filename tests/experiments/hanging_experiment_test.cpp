@@ -89,6 +89,44 @@ TEST(HangingExperiment, QuickRunOnToyDatasetWritesAllKeysSeed1) {
   EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging.md"));
 }
 
+TEST(HangingExperiment, TheDefaultsTrainedOnOtherArticlesAreScoredOnEveryViewSeeds1And2) {
+  // Training set: the toy articles of seed 2; scored: those of seed 1 (other jitters and sizes, same shapes per
+  // category), so every view is classified by a model that never saw its article.
+  const auto root = clothsense::test::fresh_temp_dir("exp_trained");
+  std::filesystem::create_directories(root / "data");
+  std::filesystem::create_directories(root / "train");
+  const std::string data = write_toy_hanging_dataset(root / "data", 1);
+  const std::string train = write_toy_hanging_dataset(root / "train", 2);
+  ExperimentContext ctx;
+  ctx.out_dir = (root / "out").string();
+  ctx.quick = true;
+  run_hanging_experiment_on(data, ctx, {}, -1.0, train);
+  const auto j = nlohmann::json::parse(core::read_text_file((root / "out" / "hanging.json").string()));
+  const auto& t = j.at("results").at("shape_svm_trained");
+  EXPECT_EQ(t.at("train_articles").get<int>(), 12);
+  EXPECT_EQ(t.at("train_views").get<int>(), 72);
+  // Six shapes of distinct aspect: every view and every article is classified right.
+  EXPECT_EQ(t.at("single_view").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(t.at("multi_view").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(t.at("multi_view_5_views").at("mean").get<double>(), 1.0);
+  EXPECT_EQ(t.at("views_curve").at("views"), nlohmann::json({1, 2, 3, 4, 5, 6}));
+  EXPECT_TRUE(std::filesystem::exists(root / "out" / "hanging_confusion_shape_svm_trained.png"));
+  const std::string md = core::read_text_file((root / "out" / "hanging.md").string());
+  EXPECT_NE(md.find("the defaults trained on other articles"), std::string::npos);
+}
+
+TEST(HangingExperiment, TrainingSetOptionsOutOfRangeAreRejected) {
+  HangingExperimentOptions o;
+  o.train_items = 0;  // no training set
+  EXPECT_FALSE(o.validate());
+  o.train_items = 1001;
+  EXPECT_TRUE(o.validate());
+  o.train_items = 40;
+  o.train_grasps = 0;
+  EXPECT_TRUE(o.validate());
+  EXPECT_NE(o.flags().find("--train-grasps 0"), std::string::npos);
+}
+
 TEST(HangingExperiment, MissingDatasetIsAnError) {
   ExperimentContext ctx;
   ctx.out_dir = clothsense::test::fresh_temp_dir("none").string();

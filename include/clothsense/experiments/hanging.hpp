@@ -25,6 +25,12 @@ struct HangingExperimentOptions {
   std::optional<int> items;
   /// Grasps per item of the generated dataset, in [0, 1000]; unset or 0 = 10 as [Diss] (a reduced protocol).
   std::optional<int> grasps;
+  /// Beyond [Diss]: items per category of a separate training set of other articles (the world's `hanging` dataset
+  /// from a seed of its own), on which the shape SVM is trained and then scored on every view of the protocol's
+  /// dataset; unset = 40 (quick 2), 0 = no training set.
+  std::optional<int> train_items;
+  /// Grasps per item of that training set, in [1, 1000]; unset = 2 (quick 1).
+  std::optional<int> train_grasps;
   std::optional<std::string> validate() const;  ///< nullopt = valid
   nlohmann::json to_json() const;
   std::string flags() const;  ///< the options that were set, as command-line flags
@@ -37,9 +43,11 @@ void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimen
 /// The experiment on an existing `hanging` dataset folder (an index.json as the world writes it).
 /// Throws clothsense::Error when the folder is not a dataset with at least two articles per category.
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx);
-/// The same with the options the report records, and `generation_s` (the dataset's generation time, < 0 = not
-/// generated here).
+/// The same with the options the report records, `generation_s` (the dataset's generation time, < 0 = not
+/// generated here) and `train_dir`: a `hanging` dataset of other articles on which the shape SVM is trained and
+/// scored on every view of `dataset_dir` (results key `shape_svm_trained`; "" = none).
 void run_hanging_experiment_on(const std::string& dataset_dir, const ExperimentContext& ctx,
-                               const HangingExperimentOptions& options, double generation_s);
+                               const HangingExperimentOptions& options, double generation_s,
+                               const std::string& train_dir = {});
 
 }  // namespace clothsense::experiments
