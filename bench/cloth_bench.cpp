@@ -16,10 +16,11 @@ using clothsense::core::Category;
 
 namespace {
 /// A long-sleeve shirt with about `target` particles (rest spacing found by bisection).
-cs::Garment garment_with_particles(std::size_t target, std::uint64_t seed) {
+cs::Garment garment_with_particles(std::size_t target, std::uint64_t seed, double layer_separation_m = 0) {
   double lo = 0.008, hi = 0.06;
   cs::GarmentOptions o;
   o.texture_px_per_m = 100;
+  o.layer_separation_m = layer_separation_m;
   for (int it = 0; it < 12; ++it) {
     o.rest_spacing_m = 0.5 * (lo + hi);
     const std::size_t n = cs::make_garment(Category::kLongSleeveShirt, seed, o).particle_count();
@@ -30,12 +31,17 @@ cs::Garment garment_with_particles(std::size_t target, std::uint64_t seed) {
 }  // namespace
 
 // One garment falling 20 cm tilted onto the table and settling: 1 s of simulated time per iteration.
+// Second argument: thin layers' thickness in µm (ClothOptions::layer_thickness_m; 0 = particle-particle cloth, one
+// spacing thick), the garment built at it.
 static void BM_GarmentSettlingOnTable(benchmark::State& state) {
-  const cs::Garment g = garment_with_particles(static_cast<std::size_t>(state.range(0)), 1);
+  const double thickness_m = 1e-6 * static_cast<double>(state.range(1));
+  const cs::Garment g = garment_with_particles(static_cast<std::size_t>(state.range(0)), 1, thickness_m);
+  cs::ClothOptions options;
+  options.layer_thickness_m = thickness_m;
   double sim_s = 0, wall_s = 0, cpu_s = 0;
   for (auto _ : state) {
     state.PauseTiming();
-    cs::ClothWorld w;
+    cs::ClothWorld w(options);
     Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
     T.translation() = Eigen::Vector3d(0, 0, 0.2);
     T.linear() = Eigen::AngleAxisd(0.5, Eigen::Vector3d::UnitX()).toRotationMatrix();
@@ -53,7 +59,12 @@ static void BM_GarmentSettlingOnTable(benchmark::State& state) {
   state.counters["wall_per_sim_s"] = wall_s / sim_s;
   state.counters["cpu_per_sim_s"] = cpu_s / sim_s;
 }
-BENCHMARK(BM_GarmentSettlingOnTable)->Arg(1000)->Arg(2500)->Unit(benchmark::kMillisecond)->Iterations(3);
+BENCHMARK(BM_GarmentSettlingOnTable)
+    ->Args({1000, 0})
+    ->Args({2500, 0})
+    ->Args({2500, 2000})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(3);
 
 // A quick-mode lying-dataset drop: ~1k-particle garment, hang, release, settle.
 static void BM_QuickDrop(benchmark::State& state) {

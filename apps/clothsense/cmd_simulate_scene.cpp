@@ -22,6 +22,7 @@ struct SimulateSceneArgs {
   std::uint64_t seed = 1;
   std::string out;
   double spacing_m = 0.02;
+  double thickness_m = 0;
   int count = 4;
   bool heap = false;
   bool ascii = false;
@@ -91,12 +92,17 @@ void write_single_scene(SceneWriter& w, const std::string& sc, const simulation:
   const simulation::Scene s = sc == "drop"    ? simulation::drop_scene(garment, seed, so)
                               : sc == "flat"  ? simulation::flat_scene(garment, seed, so)
                               : sc == "fold"  ? simulation::fold_over_edge_scene(garment, seed, so)
+                              : sc == "fold_half" ? simulation::fold_half_scene(garment, seed, so)
                                               : simulation::place_scene(garment, seed, so);
   nlohmann::json gj = garment_json(garment);
   gj["mesh"] = w.garment(s.world, 0, "garment_0");
   gj["texture"] = w.texture(garment, 0);
   w.labels["garments"] = {gj};
   w.scene(s);
+  if (sc == "fold_half") {
+    const simulation::LayerGap gap = simulation::fold_layer_gap(s.world);
+    w.labels["layer_gap"] = {{"median_m", gap.median_m}, {"p95_m", gap.p95_m}, {"min_m", gap.min_m}, {"samples", gap.samples}};
+  }
 }
 
 /// The first garment and count - 1 seeded others.
@@ -162,7 +168,9 @@ int run_simulate_scene(const SimulateSceneArgs& args) {
   if (!category) throw Error("simulate scene", "unknown category '" + args.category + "'");
   simulation::GarmentOptions go;
   go.rest_spacing_m = args.spacing_m;
+  go.layer_separation_m = args.thickness_m;
   simulation::SceneOptions so;
+  so.cloth.layer_thickness_m = args.thickness_m;
   so.progress = progress_bar(args.quiet);
   if (args.heap) so.pile_style = simulation::PileStyle::kHeap;
   core::StagedFolder out(args.out);  // all or nothing: the files appear in OUT once the scene is complete
@@ -171,9 +179,10 @@ int run_simulate_scene(const SimulateSceneArgs& args) {
                  {"units", "metres, world frame z up, table top z = 0"}}};
   const simulation::Garment garment = simulation::make_garment(*category, args.seed, go);
   const simulation::Table& tb = so.table;
+  if (args.thickness_m > 0) w.labels["layer_thickness_m"] = args.thickness_m;
   w.labels["table"] = {{"x_min", tb.x_min}, {"x_max", tb.x_max}, {"y_min", tb.y_min}, {"y_max", tb.y_max}, {"height_m", tb.height_m}};
   const std::string& sc = args.scene;
-  if (sc == "drop" || sc == "flat" || sc == "fold" || sc == "place") write_single_scene(w, sc, garment, args.seed, so);
+  if (sc == "drop" || sc == "flat" || sc == "fold" || sc == "fold_half" || sc == "place") write_single_scene(w, sc, garment, args.seed, so);
   else if (sc == "pile") write_pile_scene(w, garment, args, go, so);
   else if (sc == "hang") write_hang_scene(w, garment, args.seed, so);
   else write_hold_scene(w, garment, args.seed, so);
@@ -201,7 +210,7 @@ Command register_simulate_scene(CLI::App& app) {
                                       "and OUT/labels.json (category, characteristics, scene parameters, files).\n"
                                       "hang writes garment_0.ply (settled) and garment_0.rotated.ply (after 90 degrees);\n"
                                       "hold writes keyframe_NNNN.ply per keyframe and the two hand poses in labels.json.");
-  sub->add_option("scene", args->scene, "drop | flat | fold | place | pile | hang | hold")
+  sub->add_option("scene", args->scene, "drop | flat | fold | fold_half | place | pile | hang | hold")
       ->required()
       ->check(CLI::IsMember(simulation::scene_names()));
   sub->add_option("--category", args->category,
@@ -211,6 +220,10 @@ Command register_simulate_scene(CLI::App& app) {
   sub->add_option("--out", args->out, "output folder (created if needed)")->required();
   sub->add_option("--spacing", args->spacing_m, "particle rest spacing in metres (coarser = faster; 0.02 ≈ 2k particles per shirt)")
       ->check(CLI::Range(0.005, 0.1));
+  sub->add_option("--thickness", args->thickness_m,
+                  "thin layers: cloth-cloth contact at this thickness a layer in metres (e.g. 0.002), garments built at "
+                  "it; 0 = cloth one particle spacing thick")
+      ->check(CLI::Range(0.0, 0.05));
   sub->add_option("--count", args->count, "pile: number of garments")->check(CLI::Range(1, 20));
   sub->add_flag("--heap", args->heap,
                 "pile: drop the garments into a basket (20 cm radius) and lift it off, so the pile heaps; without it "

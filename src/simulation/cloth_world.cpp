@@ -67,6 +67,9 @@ std::optional<std::string> ClothOptions::validate() const {
   if (!(frame_dt_s > 0 && frame_dt_s <= 0.1)) return "frame_dt_s must be in (0, 0.1]";
   if (substeps < 1 || substeps > 1000) return "substeps must be in [1, 1000]";
   if (collision_distance_m < 0) return "collision_distance_m must be >= 0";
+  if (!(layer_thickness_m >= 0 && layer_thickness_m <= 0.05)) return "layer_thickness_m must be in [0, 0.05] m";
+  if (layer_thickness_m > 0 && collision_distance_m > 0)
+    return "set collision_distance_m or layer_thickness_m, not both (thin layers collide at the thickness)";
   if (table_offset_m < 0) return "table_offset_m must be >= 0";
   if (static_friction < 0 || dynamic_friction < 0 || self_friction < 0) return "friction coefficients must be >= 0";
   if (dynamic_friction > static_friction) return "dynamic_friction must not exceed static_friction";
@@ -78,7 +81,7 @@ ClothWorld::ClothWorld(const ClothOptions& options, const Table& table) : option
   if (auto err = options_.validate()) throw Error("ClothWorld", "invalid ClothOptions: " + *err);
   if (!(table_.x_max > table_.x_min && table_.y_max > table_.y_min && table_.height_m > 0))
     throw Error("ClothWorld", "table rectangle is empty or has no height");
-  collision_distance_ = options_.collision_distance_m;
+  collision_distance_ = options_.layer_thickness_m > 0 ? options_.layer_thickness_m : options_.collision_distance_m;
 }
 
 const Garment& ClothWorld::garment(int i) const {
@@ -103,7 +106,10 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   const int gi = garment_count();
   const int off = static_cast<int>(x_.size());
   const double h = g.rest_spacing_m;
-  if (garments_.empty() && options_.collision_distance_m <= 0) collision_distance_ = 1.0 * h;
+  const bool thin = options_.layer_thickness_m > 0;
+  if (garments_.empty() && options_.collision_distance_m <= 0 && !thin) collision_distance_ = 1.0 * h;
+  // Thin layers: the particle-triangle list's skin, a quarter spacing (and at least a thickness).
+  if (garments_.empty() && thin) triangle_skin_ = static_cast<float>(std::max(options_.layer_thickness_m, 0.25 * h));
   const float m = static_cast<float>(options_.mass_per_area_kg_m2 * h * h);
 
   const int n = static_cast<int>(positions.size());
@@ -156,7 +162,11 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   }
   // Seams: short stitches one layer thickness long, so the canonical flat pose (front panel one
   // collision distance above the back) is at rest.
+  seam_mate_.resize(x_.size(), -1);
+  for (const auto& f : g.faces) triangles_.push_back({off + f[0], off + f[1], off + f[2]});
   for (const auto& [a, b] : g.seams) {
+    seam_mate_[static_cast<std::size_t>(off + a)] = off + b;
+    seam_mate_[static_cast<std::size_t>(off + b)] = off + a;
     constraints_.push_back(
         {off + a, off + b, static_cast<float>(collision_distance_), static_cast<float>(options_.seam_compliance), 0.f});
     seam_pairs_.emplace_back(off + a, off + b);
@@ -619,6 +629,7 @@ void ClothWorld::substep(float h) {
   for (; ci < constraints_.size(); ++ci) project(constraints_[ci]);
   update_contact_pairs();
   solve_contacts();
+  if (options_.layer_thickness_m > 0 && options_.self_collision) update_triangle_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
   if (basket_)
     for (std::size_t i = 0; i < n; ++i) apply_basket(static_cast<int>(i));
@@ -766,6 +777,213 @@ void ClothWorld::solve_contacts() {
   }
 #endif
   for (; pi < near_pairs_.size(); ++pi) solver.one(near_pairs_[pi].first, near_pairs_[pi].second);
+}
+
+// ---- Thin layers: particle-triangle contact -----------------------------------------------------
+//
+// [Bridson02] R. Bridson, R. Fedkiw, J. Anderson, "Robust Treatment of Collisions, Contact and Friction for Cloth
+//   Animation", SIGGRAPH 2002: cloth keeps a thickness from every triangle it does not belong to (proximity, §7.2),
+//   here solved as a position-based contact inside the substep [Macklin14 §5]. Instead of their continuous collision
+//   test, each particle-triangle pair remembers the side of the triangle the particle is on while it is clear of the
+//   triangle (outside its prism or farther than the list's reach) and keeps it there, so a particle that crossed the
+//   triangle within a substep is pushed back to its own side.
+
+namespace {
+
+/// Squared distance from p to the triangle (a, b, c) [Ericson, Real-Time Collision Detection, §5.1.5].
+float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                               const Eigen::Vector3f& c) {
+  const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  const Eigen::Vector3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ap - (d1 / (d1 - d3)) * ab).squaredNorm();
+  const Eigen::Vector3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - (d2 / (d2 - d6)) * ac).squaredNorm();
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
+    return (bp - ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b)).squaredNorm();
+  const float denom = 1.f / (va + vb + vc);
+  return (ap - (vb * denom) * ab - (vc * denom) * ac).squaredNorm();
+}
+
+}  // namespace
+
+void ClothWorld::update_triangle_contacts() {
+  // Verlet list: the pairs (particle, triangle) within thickness + skin stay complete while no particle has
+  // moved by more than the skin relative to any triangle's vertex, which relative_motion bounds (a point of a
+  // triangle moves no more than the farthest of its vertices).
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  if (x_at_tri_.size() != x_.size() || relative_motion(x_at_tri_) > triangle_skin_) find_triangle_contacts(t + triangle_skin_);
+  solve_triangle_contacts();
+}
+
+void ClothWorld::find_triangle_contacts(float radius) {
+  x_at_tri_ = x_;
+  const std::size_t n = x_.size();
+  std::vector<TriangleContact>& found = tri_found_;
+  found.clear();
+  // A uniform grid of the particles with cells of a rest spacing (at least 2 radius); each triangle's box grown by
+  // the radius visits the cells it overlaps and keeps the particles within the radius of the triangle.
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (const auto& p : x_)
+    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  if (!(lo.x() <= hi.x())) {
+    tri_contacts_.clear();
+    return;
+  }
+  float cell_m = std::max(2 * radius, static_cast<float>(garments_.front().rest_spacing_m));
+  const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
+  std::array<int, 3> dim{};
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dim[static_cast<std::size_t>(k)] = static_cast<int>((hi[k] - lo[k]) / cell_m) + 1;
+    if (static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]) <= kMaxCells) break;
+    cell_m *= 2;
+  }
+  const float inv = 1.f / cell_m;
+  const std::size_t cells = static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]);
+  auto cell_of = [&](float v, int k) {
+    return std::min(std::max(static_cast<int>((v - lo[k]) * inv), 0), dim[static_cast<std::size_t>(k)] - 1);
+  };
+  std::vector<int>& start = tri_cell_start_;
+  std::vector<int>& sorted = tri_sorted_;
+  std::vector<int>& key = tri_key_;
+  start.assign(cells + 1, 0);
+  key.assign(n, -1);
+  sorted.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!x_[i].allFinite()) continue;
+    key[i] = cell_of(x_[i].x(), 0) + dim[0] * (cell_of(x_[i].y(), 1) + dim[1] * cell_of(x_[i].z(), 2));
+    ++start[static_cast<std::size_t>(key[i]) + 1];
+  }
+  for (std::size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
+  {
+    std::vector<int>& fill = tri_count_;
+    fill.assign(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (key[i] >= 0) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
+  }
+  const float r2 = radius * radius;
+  for (std::size_t ti = 0; ti < triangles_.size(); ++ti) {
+    const std::array<int, 3>& f = triangles_[ti];
+    const Eigen::Vector3f &a = x_[static_cast<std::size_t>(f[0])], &b = x_[static_cast<std::size_t>(f[1])],
+                          &c = x_[static_cast<std::size_t>(f[2])];
+    if (!(a.allFinite() && b.allFinite() && c.allFinite())) continue;
+    const Eigen::Vector3f blo = a.cwiseMin(b).cwiseMin(c).array() - radius, bhi = a.cwiseMax(b).cwiseMax(c).array() + radius;
+    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
+              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
+    // The particles of the triangle and their seam partners (which lie a thickness from it by construction).
+    int own[6] = {f[0], f[1], f[2], -2, -2, -2};
+    for (int k = 0; k < 3; ++k) {
+      const int m = seam_mate_[static_cast<std::size_t>(f[static_cast<std::size_t>(k)])];
+      if (m >= 0) own[3 + k] = m;
+    }
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
+          const int q = sorted[static_cast<std::size_t>(s)];
+          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
+          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
+          if (q == own[0] || q == own[1] || q == own[2] || q == own[3] || q == own[4] || q == own[5]) continue;
+          if (point_triangle_distance2(xq, a, b, c) > r2) continue;
+          found.push_back({q, static_cast<int>(ti), 0.f});
+        }
+      }
+  }
+  // Into (p, tri) order: a stable counting sort by particle of the pairs found in triangle order.
+  std::vector<int>& first = tri_count_;
+  first.assign(n + 1, 0);
+  for (const auto& e : found) ++first[static_cast<std::size_t>(e.p) + 1];
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  std::vector<TriangleContact>& by_p = tri_by_p_;
+  by_p.resize(found.size());
+  for (const auto& e : found) by_p[static_cast<std::size_t>(first[static_cast<std::size_t>(e.p)]++)] = e;
+  // Sides: a pair already in the list keeps the side it keeps to; a new pair takes the side its particle was on at
+  // the start of this substep.
+  std::size_t o = 0;
+  for (auto& e : by_p) {
+    while (o < tri_contacts_.size() &&
+           (tri_contacts_[o].p < e.p || (tri_contacts_[o].p == e.p && tri_contacts_[o].tri < e.tri)))
+      ++o;
+    if (o < tri_contacts_.size() && tri_contacts_[o].p == e.p && tri_contacts_[o].tri == e.tri) {
+      e.side = tri_contacts_[o].side;
+      continue;
+    }
+    const std::array<int, 3>& f = triangles_[static_cast<std::size_t>(e.tri)];
+    const Eigen::Vector3f &a = x_prev_[static_cast<std::size_t>(f[0])], &b = x_prev_[static_cast<std::size_t>(f[1])],
+                          &c = x_prev_[static_cast<std::size_t>(f[2])];
+    e.side = (x_prev_[static_cast<std::size_t>(e.p)] - a).dot((b - a).cross(c - a)) >= 0 ? 1.f : -1.f;
+  }
+  std::swap(tri_contacts_, by_p);
+}
+
+void ClothWorld::solve_triangle_contacts() {
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  const float reach = t + triangle_skin_;
+  const float mu = static_cast<float>(options_.self_friction);
+  constexpr float kEdge = 1e-3f;  // barycentric margin: a particle over a shared edge is held by both triangles
+  Eigen::Vector3f* x = x_.data();
+  Eigen::Vector3f* xp = x_prev_.data();
+  const float* w = inv_mass_.data();
+  for (TriangleContact& e : tri_contacts_) {
+    const std::size_t p = static_cast<std::size_t>(e.p);
+    const std::array<int, 3>& f = triangles_[static_cast<std::size_t>(e.tri)];
+    const std::size_t ia = static_cast<std::size_t>(f[0]), ib = static_cast<std::size_t>(f[1]), ic = static_cast<std::size_t>(f[2]);
+    const Eigen::Vector3f e1 = x[ib] - x[ia], e2 = x[ic] - x[ia], ap = x[p] - x[ia];
+    Eigen::Vector3f nrm = e1.cross(e2);
+    const float n2 = nrm.squaredNorm();
+    if (!(n2 > 1e-16f)) continue;
+    nrm *= 1.f / std::sqrt(n2);
+    const float s = ap.dot(nrm);
+    // Barycentric coordinates (u, v, wc) of the particle's projection onto the triangle's plane.
+    const float d00 = e1.dot(e1), d01 = e1.dot(e2), d11 = e2.dot(e2), d20 = ap.dot(e1), d21 = ap.dot(e2);
+    const float den = d00 * d11 - d01 * d01;
+    if (!(den > 0)) continue;
+    const float bv = (d11 * d20 - d01 * d21) / den, bw = (d00 * d21 - d01 * d20) / den, bu = 1.f - bv - bw;
+    const float side_now = s >= 0 ? 1.f : -1.f;
+    if (bu < -kEdge || bv < -kEdge || bw < -kEdge || std::abs(s) > reach) {
+      e.side = side_now;  // clear of the triangle: the side it is on is its own
+      continue;
+    }
+    const float pen = t - e.side * s;  // C = side · s - t >= 0
+    if (pen <= 0) continue;
+    const float W = w[p] + bu * bu * w[ia] + bv * bv * w[ib] + bw * bw * w[ic];
+    if (W == 0.f) continue;
+    const Eigen::Vector3f dir = e.side * nrm;
+    const float kp = w[p] / W, ka = bu * w[ia] / W, kb = bv * w[ib] / W, kc = bw * w[ic] / W;
+    x[p] += (kp * pen) * dir;
+    x[ia] -= (ka * pen) * dir;
+    x[ib] -= (kb * pen) * dir;
+    x[ic] -= (kc * pen) * dir;
+    // Pre-stabilisation as for particle pairs: the part that only removes penetration present before the substep
+    // moves the previous positions too, so it adds no velocity.
+    const float s_prev = (xp[p] - (bu * xp[ia] + bv * xp[ib] + bw * xp[ic])).dot(dir);
+    const float pen_old = std::min(pen, t - s_prev);
+    if (pen_old > 0.f) {
+      xp[p] += (kp * pen_old) * dir;
+      xp[ia] -= (ka * pen_old) * dir;
+      xp[ib] -= (kb * pen_old) * dir;
+      xp[ic] -= (kc * pen_old) * dir;
+    }
+    // Friction on the relative tangential displacement of this substep, at most μ · penetration [Macklin14 Eq. 24].
+    Eigen::Vector3f rel = (x[p] - xp[p]) - (bu * (x[ia] - xp[ia]) + bv * (x[ib] - xp[ib]) + bw * (x[ic] - xp[ic]));
+    rel -= rel.dot(dir) * dir;
+    const float rl = rel.norm();
+    if (rl > 0.f) {
+      const float k = std::min(1.f, mu * pen / rl);
+      x[p] -= (kp * k) * rel;
+      x[ia] += (ka * k) * rel;
+      x[ib] += (kb * k) * rel;
+      x[ic] += (kc * k) * rel;
+    }
+  }
 }
 
 void ClothWorld::set_basket(const std::optional<Basket>& basket) {

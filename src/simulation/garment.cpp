@@ -21,6 +21,7 @@ std::optional<std::string> GarmentOptions::validate() const {
   if (!(texture_px_per_m >= 50 && texture_px_per_m <= 5000)) return "texture_px_per_m must be in [50, 5000]";
   if (max_texture_side_px < 64) return "max_texture_side_px must be >= 64";
   if (!(size_scale > 0.2 && size_scale < 5)) return "size_scale must be in (0.2, 5)";
+  if (!(layer_separation_m >= 0 && layer_separation_m <= 0.1)) return "layer_separation_m must be in [0, 0.1] m";
   return std::nullopt;
 }
 
@@ -1285,7 +1286,7 @@ Garment make_garment(Category category, std::uint64_t seed, const GarmentOptions
   ap.neck_depth_m = d.ft.nd;
 
   const double h = options.rest_spacing_m;
-  const float layer_sep = static_cast<float>(1.0 * h);
+  const float layer_sep = static_cast<float>(options.layer_separation_m > 0 ? options.layer_separation_m : 1.0 * h);
   build_particles(g, d.shape.pattern, static_cast<float>(h), 0.002f, layer_sep);
 
   Panels panels = make_panels(d.shape, options);

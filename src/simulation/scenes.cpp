@@ -1,4 +1,4 @@
-// Seeded scenes on the cloth world (drop, flat, fold over edge, place, pile, hang, hold) and pull.
+// Seeded scenes on the cloth world (drop, flat, fold over edge, fold in half, place, pile, hang, hold) and pull.
 
 #include "clothsense/simulation/scenes.hpp"
 
@@ -22,7 +22,7 @@ std::optional<std::string> SceneOptions::validate() const {
 }
 
 const std::vector<std::string>& scene_names() {
-  static const std::vector<std::string> names{"drop", "flat", "fold", "place", "pile", "hang", "hold"};
+  static const std::vector<std::string> names{"drop", "flat", "fold", "fold_half", "place", "pile", "hang", "hold"};
   return names;
 }
 
@@ -181,6 +181,103 @@ Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const Sce
   s.simulated_s = s.world.time_s();
   s.parameters = {{"yaw_rad", yaw}, {"overhang_fraction", frac}, {"grasp_particle", far}};
   return s;
+}
+
+namespace {
+/// The pattern x of the particle column nearest x = 0: fold_half_scene's fold line.
+float fold_column_x(const Garment& garment) {
+  float best = std::numeric_limits<float>::infinity();
+  for (const auto& q : garment.pattern_xy)
+    if (std::abs(q.x()) < std::abs(best)) best = q.x();
+  return best;
+}
+}  // namespace
+
+Scene fold_half_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "fold_half_scene");
+  core::Rng rng(seed);
+  Scene s{"fold_half", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const double yaw = rng.uniform(-0.4, 0.4);
+  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const Eigen::Isometry3f T = rot_z_at(yaw, t).cast<float>();
+  // Folded in the garment's frame: the part of the pattern left of the fold line (the particle column nearest the
+  // pattern's x = 0) as laid flat; the part right of it turned over the line through a half-circle crease of 3 cm
+  // radius and laid back over the other part, flat, 6 cm above it; it falls onto it and settles. A tighter crease
+  // would start far from rest: the skip-one bending constraints across it would be compressed from two spacings to
+  // the layers' gap, and launch the crease. Two-layer garments keep their layers in order: the flap's front panel
+  // (turned over) lies under its back panel.
+  constexpr float kCreaseRadiusM = 0.03f;
+  const float x0 = fold_column_x(garment);
+  float z_low = std::numeric_limits<float>::infinity(), stack = 0;
+  for (const auto& q : garment.rest_positions) z_low = std::min(z_low, q.z());
+  for (const auto& q : garment.rest_positions) stack = std::max(stack, q.z() - z_low);
+  std::vector<Eigen::Vector3f> x(garment.particle_count());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Eigen::Vector3f& q = garment.rest_positions[k];
+    const float d = garment.pattern_xy[k].x() - x0, above = q.z() - z_low;
+    const float z_top = z_low + 2 * stack + 2 * kCreaseRadiusM - above, r = 0.5f * (z_top - q.z());
+    const float arc = static_cast<float>(M_PI) * r;
+    Eigen::Vector3f local = q;
+    if (d > 0 && d <= arc) {
+      const float th = d / r;
+      local.x() = x0 + r * std::sin(th);
+      local.z() = q.z() + r - r * std::cos(th);
+    } else if (d > arc) {
+      local.x() = x0 - (d - arc);
+      local.z() = z_top;
+    }
+    x[k] = T * local;
+  }
+  s.world.add_garment(garment, x);
+  const SettleResult r_settle = s.world.settle(o.settle);
+  s.settled = r_settle.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"yaw_rad", yaw}, {"x_m", t.x()}, {"y_m", t.y()}, {"fold_pattern_x_m", x0}};
+  return s;
+}
+
+LayerGap fold_layer_gap(const ClothWorld& world, int gi, double crease_margin_m) {
+  const Garment& g = world.garment(gi);
+  const std::vector<Eigen::Vector3f> x = world.garment_positions(gi);
+  const float h = static_cast<float>(g.rest_spacing_m);
+  Eigen::Vector2f lo(1e9f, 1e9f), hi(-1e9f, -1e9f);
+  for (const auto& q : g.pattern_xy) lo = lo.cwiseMin(q), hi = hi.cwiseMax(q);
+  const float x0 = fold_column_x(g);
+  std::vector<std::array<int, 3>> lower;  // the faces left of the fold column
+  for (const auto& f : g.faces)
+    if (g.pattern_xy[static_cast<std::size_t>(f[0])].x() < x0 && g.pattern_xy[static_cast<std::size_t>(f[1])].x() < x0 &&
+        g.pattern_xy[static_cast<std::size_t>(f[2])].x() < x0)
+      lower.push_back(f);
+  std::vector<double> gaps;
+  for (std::size_t k = 0; k < g.particle_count(); ++k) {
+    const Eigen::Vector2f q = g.pattern_xy[k];
+    if (q.x() < x0 + static_cast<float>(crease_margin_m) || q.x() > hi.x() - h || q.y() < lo.y() + h || q.y() > hi.y() - h) continue;
+    const Eigen::Vector3f& p = x[k];
+    // The highest surface point of the lower half under p (a crumpled lower half may lie under it twice); a
+    // particle that went through the lower half reads a negative gap.
+    double best = -1e9;
+    for (const auto& f : lower) {
+      const Eigen::Vector3f &a = x[static_cast<std::size_t>(f[0])], &b = x[static_cast<std::size_t>(f[1])],
+                            &c = x[static_cast<std::size_t>(f[2])];
+      const double det = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+      if (std::abs(det) < 1e-12) continue;
+      const double l1 = ((p.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (p.y() - a.y())) / det;
+      const double l2 = ((b.x() - a.x()) * (p.y() - a.y()) - (p.x() - a.x()) * (b.y() - a.y())) / det;
+      if (l1 < 0 || l2 < 0 || l1 + l2 > 1) continue;
+      const double z = a.z() + l1 * (b.z() - a.z()) + l2 * (c.z() - a.z());
+      best = std::max(best, z);
+    }
+    if (best > -1e9) gaps.push_back(p.z() - best);
+  }
+  LayerGap out;
+  out.samples = static_cast<int>(gaps.size());
+  if (gaps.empty()) return out;
+  std::sort(gaps.begin(), gaps.end());
+  auto at = [&](double f) { return gaps[std::min(gaps.size() - 1, static_cast<std::size_t>(f * static_cast<double>(gaps.size() - 1) + 0.5))]; };
+  out.median_m = at(0.5);
+  out.p95_m = at(0.95);
+  out.min_m = gaps.front();
+  return out;
 }
 
 Scene place_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {

@@ -5,7 +5,9 @@
 /// SoftGym: stretch, shear and bending distance constraints with compliance, gravity, damping,
 /// a finite table (top plane z = 0, a rectangle with edges) with static and dynamic friction,
 /// particle-particle self- and garment-garment collision through Verlet pair lists found on a
-/// uniform grid, and grippers that attach the particles they actually reach.
+/// uniform grid, and grippers that attach the particles they actually reach. Optionally thin layers
+/// (ClothOptions::layer_thickness_m): cloth-cloth contact between particles and triangles at a thickness
+/// that does not depend on the particle spacing.
 ///
 /// Units: metres, seconds, kilograms. World frame: z up, table top at z = 0.
 /// Deterministic: single-threaded, fixed iteration orders; the same calls give the same bytes.
@@ -36,6 +38,11 @@ struct ClothOptions {
   double frame_dt_s = 1.0 / 60.0;        ///< one frame [s]
   int substeps = 16;                     ///< XPBD substeps per frame (one constraint pass each)
   double collision_distance_m = 0;       ///< particle-particle distance (≈ thickness); 0 = 1.0 × rest spacing
+  /// Thin layers [m]: > 0 = cloth-cloth contact at this thickness a layer, whatever the particle spacing: a particle
+  /// is kept this far from every triangle it does not belong to (vertex-triangle proximity, on the side it came
+  /// from), particles this far from each other, seams this long; 0 = particle-particle contact at
+  /// collision_distance_m alone (cloth one particle spacing thick). Exclusive with collision_distance_m.
+  double layer_thickness_m = 0;
   double table_offset_m = 0.002;         ///< particles rest this far above the table top [m]
   double static_friction = 0.6;          ///< table: static coefficient μ_s
   double dynamic_friction = 0.45;        ///< table: dynamic coefficient μ_k
@@ -195,6 +202,11 @@ class ClothWorld {
   void apply_table(int i, const Eigen::Vector3f& x_prev);
   void apply_basket(int i);
   void solve_contacts();
+  /// Thin layers: brings the particle-triangle list up to date (rebuilt once particles have moved by more than its
+  /// skin relative to each other since it was built) and solves its contacts.
+  void update_triangle_contacts();
+  void find_triangle_contacts(float radius);
+  void solve_triangle_contacts();
 
   ClothOptions options_;
   Table table_;
@@ -230,6 +242,17 @@ class ClothWorld {
   std::vector<std::pair<int, int>> grid_pairs_, grid_pairs_by_j_;
   std::vector<Eigen::Vector3f> grid_x_;
   std::vector<Grasp> grasps_;
+  // Thin layers (layer_thickness_m > 0).
+  struct TriangleContact {
+    int p, tri;     ///< global particle, index into triangles_
+    float side;     ///< +1 / -1: the side of the triangle's plane (normal (b - a) x (c - a)) the particle keeps to
+  };
+  std::vector<std::array<int, 3>> triangles_;     ///< every garment's faces, global particle indices
+  std::vector<int> seam_mate_;                    ///< per particle: its seam partner or -1
+  float triangle_skin_ = 0;                       ///< skin of the particle-triangle list [m]
+  std::vector<TriangleContact> tri_contacts_, tri_found_, tri_by_p_;  ///< the list (sorted by (p, tri)), buffers
+  std::vector<Eigen::Vector3f> x_at_tri_;         ///< positions when the list was built
+  std::vector<int> tri_cell_start_, tri_sorted_, tri_key_, tri_count_;   // grid buffers (reused)
 };
 
 }  // namespace clothsense::simulation

@@ -32,6 +32,9 @@ struct GarmentOptions {
   double texture_px_per_m = 800.0;    ///< texture resolution of the atlas [px/m]
   int max_texture_side_px = 2048;     ///< the atlas is scaled down to fit this side [px]
   double size_scale = 1.0;            ///< multiplies every seeded size (1 = realistic adult sizes)
+  /// Front panel's height above the back panel in the canonical pose [m]; 0 = one rest spacing (the collision
+  /// distance of particle-particle cloth). For thin layers (ClothOptions::layer_thickness_m) build at that thickness.
+  double layer_separation_m = 0;
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
@@ -49,9 +52,10 @@ struct GarmentAppearance {
 /// (towel, washcloth), which is one layer of fabric: its front panel only, the same texture on both
 /// sides (a towel has no seam to join two panels along).
 ///
-/// Layer thickness: the front panel lies one collision distance (= the rest spacing by default)
-/// above the back one and the seams are stitches of that length, so the canonical pose is at rest;
-/// particle-particle collision needs that thickness to stop cloth passing through itself.
+/// Layer thickness: the front panel lies GarmentOptions::layer_separation_m above the back one, by default one
+/// collision distance (= the rest spacing), which particle-particle collision needs to stop cloth passing through
+/// itself; with thin layers (ClothOptions::layer_thickness_m) the garment is built at the thickness. The seams are
+/// stitches of that length, so the canonical pose is at rest.
 ///
 /// Particle i has rest_positions[i] (canonical flat pose: the pattern laid on the table centred at
 /// the origin, back panel below, front panel on top, z up), pattern_xy[i] (2-D pattern

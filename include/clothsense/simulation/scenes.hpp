@@ -70,6 +70,25 @@ Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions&
 /// the corner of the table and allowing it to fold on top of itself"): lowered flat so that a part
 /// hangs beyond the corner, then dragged back onto the table from the held far side.
 Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Folded in half: laid on the table (seeded position and yaw as in flat_scene) with the half of the pattern right of
+/// the fold line (the particle column nearest the pattern's x = 0) turned over it through a half-circle crease of
+/// 3 cm radius and laid back flat 6 cm above the other half, onto which it falls and settles: two layers one on the
+/// other (for a towel, category cloth; two-layer garments give four). Their gap is fold_layer_gap.
+Scene fold_half_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// How far the folded half of fold_half_scene lies above the other: for every particle right of the fold line by at
+/// least `crease_margin_m` and a rest spacing inside the outline, its height above the surface of the half left of
+/// the line under it (the highest triangle of that half below it, seen from above; particles with none are skipped;
+/// a particle that went through the lower half reads a negative gap).
+struct LayerGap {
+  double median_m = 0;   ///< [m]
+  double p95_m = 0;      ///< 95th percentile [m]
+  double min_m = 0;      ///< [m]
+  int samples = 0;       ///< particles measured
+};
+/// The default margin leaves out the crease, which stands in a loop about 6 cm high at a 2 cm spacing (the skip-one
+/// bending constraints allow no tighter a fold under the cloth's own weight) and takes about 20 cm of the flap.
+LayerGap fold_layer_gap(const ClothWorld& world, int garment = 0, double crease_margin_m = 0.2);
+
 /// Slowly placed [Diss §4.4.3] ("slowly placed on the table from the same position as the dropped
 /// cloth"): held at a random particle at the drop height, lowered at place_speed_m_s until it
 /// touches, released.
@@ -153,7 +172,7 @@ struct PullResult {
 PullResult pull(ClothWorld& world, const Eigen::Vector3d& grasp_point_m, const Eigen::Vector2d& direction,
                 double distance_m, double lift_height_m, const PullOptions& options = {});
 
-/// The scene names of the CLI: drop, flat, fold, place, pile, hang, hold.
+/// The scene names of the CLI: drop, flat, fold, fold_half, place, pile, hang, hold.
 const std::vector<std::string>& scene_names();
 
 }  // namespace clothsense::simulation
