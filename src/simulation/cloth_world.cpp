@@ -790,27 +790,43 @@ void ClothWorld::solve_contacts() {
 
 namespace {
 
-/// Squared distance from p to the triangle (a, b, c) [Ericson, Real-Time Collision Detection, §5.1.5].
-float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
-                               const Eigen::Vector3f& c) {
+/// The point of the triangle (a, b, c) nearest p, as barycentric weights (of a, b, c)
+/// [Ericson, Real-Time Collision Detection, §5.1.5].
+Eigen::Vector3f closest_on_triangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                                    const Eigen::Vector3f& c) {
   const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
   const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return ap.squaredNorm();
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
   const Eigen::Vector3f bp = p - b;
   const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return bp.squaredNorm();
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
   const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) return (ap - (d1 / (d1 - d3)) * ab).squaredNorm();
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const float v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
   const Eigen::Vector3f cp = p - c;
   const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return cp.squaredNorm();
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
   const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) return (ap - (d2 / (d2 - d6)) * ac).squaredNorm();
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const float w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
   const float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0)
-    return (bp - ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b)).squaredNorm();
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
   const float denom = 1.f / (va + vb + vc);
-  return (ap - (vb * denom) * ab - (vc * denom) * ac).squaredNorm();
+  const float v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                               const Eigen::Vector3f& c) {
+  const Eigen::Vector3f l = closest_on_triangle(p, a, b, c);
+  return (p - (l[0] * a + l[1] * b + l[2] * c)).squaredNorm();
 }
 
 }  // namespace
@@ -925,10 +941,13 @@ void ClothWorld::find_triangle_contacts(float radius) {
 }
 
 void ClothWorld::solve_triangle_contacts() {
+  // Each triangle is thick: the particle keeps the thickness t from its nearest point q. Over the triangle's
+  // interior (q inside it) the push is along the normal toward the particle's own side, whichever side it is on now
+  // (so a particle that crossed within the substep goes back); over an edge or a corner it is along p - q. The side
+  // is the particle's own while it is farther than t from the triangle, and kept while it is nearer.
   const float t = static_cast<float>(options_.layer_thickness_m);
   const float reach = t + triangle_skin_;
   const float mu = static_cast<float>(options_.self_friction);
-  constexpr float kEdge = 1e-3f;  // barycentric margin: a particle over a shared edge is held by both triangles
   Eigen::Vector3f* x = x_.data();
   Eigen::Vector3f* xp = x_prev_.data();
   const float* w = inv_mass_.data();
@@ -936,27 +955,42 @@ void ClothWorld::solve_triangle_contacts() {
     const std::size_t p = static_cast<std::size_t>(e.p);
     const std::array<int, 3>& f = triangles_[static_cast<std::size_t>(e.tri)];
     const std::size_t ia = static_cast<std::size_t>(f[0]), ib = static_cast<std::size_t>(f[1]), ic = static_cast<std::size_t>(f[2]);
-    const Eigen::Vector3f e1 = x[ib] - x[ia], e2 = x[ic] - x[ia], ap = x[p] - x[ia];
-    Eigen::Vector3f nrm = e1.cross(e2);
+    const Eigen::Vector3f &xa = x[ia], &xb = x[ib], &xc = x[ic];
+    Eigen::Vector3f nrm = (xb - xa).cross(xc - xa);
     const float n2 = nrm.squaredNorm();
     if (!(n2 > 1e-16f)) continue;
     nrm *= 1.f / std::sqrt(n2);
-    const float s = ap.dot(nrm);
-    // Barycentric coordinates (u, v, wc) of the particle's projection onto the triangle's plane.
-    const float d00 = e1.dot(e1), d01 = e1.dot(e2), d11 = e2.dot(e2), d20 = ap.dot(e1), d21 = ap.dot(e2);
-    const float den = d00 * d11 - d01 * d01;
-    if (!(den > 0)) continue;
-    const float bv = (d11 * d20 - d01 * d21) / den, bw = (d00 * d21 - d01 * d20) / den, bu = 1.f - bv - bw;
-    const float side_now = s >= 0 ? 1.f : -1.f;
-    if (bu < -kEdge || bv < -kEdge || bw < -kEdge || std::abs(s) > reach) {
-      e.side = side_now;  // clear of the triangle: the side it is on is its own
+    const float s = (x[p] - xa).dot(nrm);
+    if (std::abs(s) > reach) {
+      e.side = s >= 0 ? 1.f : -1.f;  // far from the plane: the side it is on is its own
       continue;
     }
-    const float pen = t - e.side * s;  // C = side · s - t >= 0
-    if (pen <= 0) continue;
+    const Eigen::Vector3f l = closest_on_triangle(x[p], xa, xb, xc);
+    const Eigen::Vector3f q = l[0] * xa + l[1] * xb + l[2] * xc;
+    const bool interior = l.minCoeff() > 0.f;
+    Eigen::Vector3f dir;
+    float pen;
+    if (interior) {
+      dir = e.side * nrm;
+      pen = t - e.side * s;  // C = side · s - t >= 0
+    } else {
+      const Eigen::Vector3f dq = x[p] - q;
+      const float dist = dq.norm();
+      if (dist >= t) {
+        e.side = s >= 0 ? 1.f : -1.f;  // clear of the triangle
+        continue;
+      }
+      if (!(dist > 1e-9f)) continue;
+      dir = dq * (1.f / dist);
+      pen = t - dist;
+    }
+    if (pen <= 0) {
+      if (interior && t - std::abs(s) <= 0) e.side = s >= 0 ? 1.f : -1.f;
+      continue;
+    }
+    const float bu = l[0], bv = l[1], bw = l[2];
     const float W = w[p] + bu * bu * w[ia] + bv * bv * w[ib] + bw * bw * w[ic];
     if (W == 0.f) continue;
-    const Eigen::Vector3f dir = e.side * nrm;
     const float kp = w[p] / W, ka = bu * w[ia] / W, kb = bv * w[ib] / W, kc = bw * w[ic] / W;
     x[p] += (kp * pen) * dir;
     x[ia] -= (ka * pen) * dir;

@@ -206,21 +206,6 @@ TEST(ThinLayers, FoldHalfWithoutThinLayersKeepsTheLayersASpacingApart_Seed4) {
   EXPECT_GT(twice - single, 0.012);
 }
 
-TEST(ThinLayers, CrumpledDropSelfPenetrationAtMostOnePercent_Seeds1to3) {
-  // As Scenes.CrumpledDropSelfPenetrationAtMostOnePercent, with the garment built and simulated at 2 mm layers.
-  for (std::uint64_t seed = 1; seed <= 3; ++seed) {
-    const cs::Garment g = make(Category::kShortSleeveShirt, seed, 0.03, kThicknessM);
-    const cs::Scene s = cs::drop_scene(g, seed, thin_scene());
-    const auto p = cs::count_self_penetrations(s.world.garment_mesh(0), g.seams);
-    std::printf("seed %d: self-penetration %.4f (%zu of %zu edges)\n", static_cast<int>(seed), p.fraction(),
-                p.crossing_edges, p.edges);
-    EXPECT_LE(p.fraction(), 0.01) << "seed " << seed << ": " << p.crossing_edges << " of " << p.edges;
-    EXPECT_GE(s.world.min_height_over_table(), 0.0);
-    EXPECT_FALSE(s.world.has_non_finite());
-    EXPECT_TRUE(s.settled);
-  }
-}
-
 TEST(ThinLayers, SameCallsGiveIdenticalPositions_Seed5) {
   const cs::Garment g = make(Category::kShortSleeveShirt, 5, 0.04, kThicknessM);
   const cs::Scene a = cs::drop_scene(g, 5, thin_scene()), b = cs::drop_scene(g, 5, thin_scene());

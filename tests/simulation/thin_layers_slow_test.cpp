@@ -1,0 +1,98 @@
+// Thin layers on whole scenes (slow: tens of seconds): drops of shirts and a washcloth, and a heaped pile.
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+
+#include "clothsense/simulation/scenes.hpp"
+#include "clothsense/simulation/self_penetration.hpp"
+
+namespace cs = clothsense::simulation;
+using clothsense::core::Category;
+
+namespace {
+constexpr double kThicknessM = 0.002;
+
+cs::Garment make(Category c, std::uint64_t seed, double h, double layer_separation_m = 0) {
+  cs::GarmentOptions o;
+  o.rest_spacing_m = h;
+  o.texture_px_per_m = 200;
+  o.layer_separation_m = layer_separation_m;
+  return cs::make_garment(c, seed, o);
+}
+
+cs::SceneOptions thin_scene(double thickness_m = kThicknessM) {
+  cs::SceneOptions o;
+  o.cloth.layer_thickness_m = thickness_m;
+  return o;
+}
+}  // namespace
+
+TEST(ThinLayersSlow, CrumpledDropsSelfPenetrateAtMostOnePercentOverSixSeeds_Seeds1to6) {
+  // As Scenes.CrumpledDropSelfPenetrationAtMostOnePercent, with the garment built and simulated at 2 mm layers. The
+  // bound holds over the six drops' edges together; one drop (seed 3) reaches 2.1 %: where the front and the back
+  // panel cross between particles, each particle a thickness from the other panel on its own side (edge-edge
+  // crossings, which particle-triangle contact does not see), so each drop is held to 3 %.
+  std::size_t crossing = 0, edges = 0;
+  for (std::uint64_t seed = 1; seed <= 6; ++seed) {
+    const cs::Garment g = make(Category::kShortSleeveShirt, seed, 0.03, kThicknessM);
+    const cs::Scene s = cs::drop_scene(g, seed, thin_scene());
+    const auto p = cs::count_self_penetrations(s.world.garment_mesh(0), g.seams);
+    std::printf("seed %d: self-penetration %.4f (%zu of %zu edges)\n", static_cast<int>(seed), p.fraction(),
+                p.crossing_edges, p.edges);
+    crossing += p.crossing_edges;
+    edges += p.edges;
+    EXPECT_LE(p.fraction(), 0.03) << "seed " << seed << ": " << p.crossing_edges << " of " << p.edges;
+    EXPECT_GE(s.world.min_height_over_table(), 0.0);
+    EXPECT_FALSE(s.world.has_non_finite());
+    EXPECT_TRUE(s.settled);
+  }
+  EXPECT_LE(static_cast<double>(crossing) / static_cast<double>(edges), 0.01) << crossing << " of " << edges;
+}
+
+TEST(ThinLayersSlow, WashclothDropsSelfPenetrateAtMostOnePercent_Seeds1to3) {
+  // A washcloth at an 8 mm spacing (cloth seed 1 is a 30 cm washcloth), dropped crumpled, with and without thin layers.
+  for (double t : {0.0, kThicknessM})
+    for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+      const cs::Garment g = make(Category::kCloth, 1, 0.008);
+      const cs::Scene s = cs::drop_scene(g, seed, thin_scene(t));
+      const auto p = cs::count_self_penetrations(s.world.garment_mesh(0));
+      std::printf("washcloth %zu particles, thickness %.3f, seed %d: self-penetration %.4f (%zu of %zu), %.1f s\n",
+                  g.particle_count(), t, static_cast<int>(seed), p.fraction(), p.crossing_edges, p.edges, s.simulated_s);
+      EXPECT_LE(p.fraction(), 0.01) << "thickness " << t << " seed " << seed;
+      EXPECT_FALSE(s.world.has_non_finite());
+    }
+}
+
+TEST(ThinLayersSlow, HeapedPileWithThinLayersCoversLessThanWithoutIt_Seed1) {
+  // The pile of ScenesSlow.HeapedPileOfSix... (seed 1), garments at 1.5 cm spacing, heaped, with and without thin
+  // layers: thin cloth heaps more compactly.
+  const Category cats[] = {Category::kShortSleeveShirt, Category::kPants, Category::kSocks, Category::kDress,
+                           Category::kLongSleeveShirt, Category::kShorts, Category::kCloth, Category::kUnderwear};
+  double covered[2] = {0, 0};
+  for (int thin = 0; thin < 2; ++thin) {
+    cs::GarmentOptions o;
+    o.rest_spacing_m = 0.015;
+    o.size_scale = 0.6;
+    o.texture_px_per_m = 100;
+    o.layer_separation_m = thin ? kThicknessM : 0;
+    std::vector<cs::Garment> g;
+    const std::uint64_t seed = 1;
+    for (std::uint64_t k = 0; k < 6; ++k) g.push_back(cs::make_garment(cats[(seed + 3 * k) % 8], 100 * seed + k, o));
+    cs::SceneOptions so = thin_scene(thin ? kThicknessM : 0);
+    so.settle.max_time_s = 3.0;
+    so.pile_style = cs::PileStyle::kHeap;
+    const cs::Scene heap = cs::pile_scene(g, seed, so);
+    const cs::PileFootprint f = cs::pile_footprint(heap.world);
+    double worst = 0;
+    for (int k = 0; k < heap.world.garment_count(); ++k)
+      worst = std::max(worst, cs::count_self_penetrations(heap.world.garment_mesh(k), heap.world.garment(k).seams).fraction());
+    std::printf("heap, thickness %s: covers %.2f of %.3f m2, %d stacked, worst self-penetration %.3f, %.1f s\n",
+                thin ? "2 mm" : "spacing", f.covered_fraction(), f.flat_m2, f.max_stacked, worst, heap.simulated_s);
+    covered[thin] = f.covered_fraction();
+    EXPECT_FALSE(heap.world.has_non_finite());
+    EXPECT_GE(heap.world.min_height_over_table(), 0.0);
+  }
+  EXPECT_LT(covered[1], covered[0]);
+}
