@@ -965,6 +965,7 @@ void ClothWorld::solve_triangle_contacts() {
       e.side = s >= 0 ? 1.f : -1.f;  // far from the plane: the side it is on is its own
       continue;
     }
+    if (e.side * s >= t) continue;  // on its own side, a thickness from the plane: clear, and its side stays
     const Eigen::Vector3f l = closest_on_triangle(x[p], xa, xb, xc);
     const Eigen::Vector3f q = l[0] * xa + l[1] * xb + l[2] * xc;
     const bool interior = l.minCoeff() > 0.f;
