@@ -177,6 +177,7 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   garment_offset_.push_back(off);
   garments_.push_back(std::move(g));
   rebuild_neighbour_exclusion();
+  if (thin) rebuild_edges();
   return gi;
 }
 
@@ -823,6 +824,30 @@ Eigen::Vector3f closest_on_triangle(const Eigen::Vector3f& p, const Eigen::Vecto
   return {1 - v - w, v, w};
 }
 
+/// Parameters (s, u) in [0, 1]² of the nearest points p0 + s (p1 - p0) and q0 + u (q1 - q0) of two segments
+/// [Ericson, Real-Time Collision Detection, §5.1.9].
+std::pair<float, float> closest_on_segments(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& q0,
+                                            const Eigen::Vector3f& q1) {
+  const Eigen::Vector3f d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const float a = d1.dot(d1), e = d2.dot(d2), f = d2.dot(r);
+  constexpr float kTiny = 1e-14f;
+  if (a <= kTiny && e <= kTiny) return {0.f, 0.f};
+  if (a <= kTiny) return {0.f, std::clamp(f / e, 0.f, 1.f)};
+  const float c = d1.dot(r);
+  if (e <= kTiny) return {std::clamp(-c / a, 0.f, 1.f), 0.f};
+  const float b = d1.dot(d2), den = a * e - b * b;
+  float s = den > kTiny * a * e ? std::clamp((b * f - c * e) / den, 0.f, 1.f) : 0.f;
+  float u = (b * s + f) / e;
+  if (u < 0.f) {
+    u = 0.f;
+    s = std::clamp(-c / a, 0.f, 1.f);
+  } else if (u > 1.f) {
+    u = 1.f;
+    s = std::clamp((b - c) / a, 0.f, 1.f);
+  }
+  return {s, u};
+}
+
 float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
                                const Eigen::Vector3f& c) {
   const Eigen::Vector3f l = closest_on_triangle(p, a, b, c);
@@ -838,6 +863,7 @@ void ClothWorld::update_triangle_contacts() {
   const float t = static_cast<float>(options_.layer_thickness_m);
   if (x_at_tri_.size() != x_.size() || relative_motion(x_at_tri_) > triangle_skin_) find_triangle_contacts(t + triangle_skin_);
   solve_triangle_contacts();
+  if (options_.layer_edge_contacts) solve_edge_contacts();
 }
 
 void ClothWorld::find_triangle_contacts(float radius) {
@@ -852,6 +878,7 @@ void ClothWorld::find_triangle_contacts(float radius) {
     if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
   if (!(lo.x() <= hi.x())) {
     tri_contacts_.clear();
+    edge_contacts_.clear();
     return;
   }
   float cell_m = std::max(2 * radius, static_cast<float>(garments_.front().rest_spacing_m));
@@ -938,6 +965,141 @@ void ClothWorld::find_triangle_contacts(float radius) {
     e.side = (x_prev_[static_cast<std::size_t>(e.p)] - a).dot((b - a).cross(c - a)) >= 0 ? 1.f : -1.f;
   }
   std::swap(tri_contacts_, by_p);
+
+  if (!options_.layer_edge_contacts) return;
+  // Open border edges near other edges: an edge within the radius of an open edge has a particle within the radius
+  // plus half the longest edge of it, so the particles in that box bring every candidate.
+  float half_len = 0;
+  for (const auto& ed : edges_)
+    half_len = std::max(half_len, 0.5f * (x_[static_cast<std::size_t>(ed[0])] - x_[static_cast<std::size_t>(ed[1])]).norm());
+  std::vector<EdgeContact>& ef = edge_found_;
+  ef.clear();
+  edge_mark_.assign(edges_.size(), -1);
+  for (int oi : open_edges_) {
+    const std::array<int, 2>& eo = edges_[static_cast<std::size_t>(oi)];
+    const Eigen::Vector3f &a = x_[static_cast<std::size_t>(eo[0])], &b = x_[static_cast<std::size_t>(eo[1])];
+    if (!(a.allFinite() && b.allFinite()) || !std::isfinite(half_len)) continue;
+    const float grow = radius + half_len;
+    const Eigen::Vector3f blo = a.cwiseMin(b).array() - grow, bhi = a.cwiseMax(b).array() + grow;
+    const int own[4] = {eo[0], eo[1], seam_mate_[static_cast<std::size_t>(eo[0])], seam_mate_[static_cast<std::size_t>(eo[1])]};
+    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
+              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
+          const int q = sorted[static_cast<std::size_t>(s)];
+          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
+          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
+          for (int k = edge_start_[static_cast<std::size_t>(q)]; k < edge_start_[static_cast<std::size_t>(q) + 1]; ++k) {
+            const int j = edge_list_[static_cast<std::size_t>(k)];
+            if (edge_mark_[static_cast<std::size_t>(j)] == oi) continue;
+            edge_mark_[static_cast<std::size_t>(j)] = oi;
+            if (j == oi || (edge_open_[static_cast<std::size_t>(j)] && j < oi)) continue;  // an open pair once
+            const std::array<int, 2>& e2 = edges_[static_cast<std::size_t>(j)];
+            bool shared = false;
+            for (int v : own) shared |= v == e2[0] || v == e2[1];
+            if (shared) continue;
+            const Eigen::Vector3f &c = x_[static_cast<std::size_t>(e2[0])], &d = x_[static_cast<std::size_t>(e2[1])];
+            const auto [su, sv] = closest_on_segments(a, b, c, d);
+            if (((a + su * (b - a)) - (c + sv * (d - c))).squaredNorm() > r2) continue;
+            ef.push_back({oi, j, Eigen::Vector3f::Zero()});
+          }
+        }
+      }
+  }
+  std::sort(ef.begin(), ef.end(), [](const EdgeContact& l, const EdgeContact& r) {
+    return l.open < r.open || (l.open == r.open && l.other < r.other);
+  });
+  // Directions: a pair already in the list keeps its own; a new pair takes the one at the start of this substep.
+  std::size_t oe = 0;
+  for (auto& e : ef) {
+    while (oe < edge_contacts_.size() && (edge_contacts_[oe].open < e.open ||
+                                          (edge_contacts_[oe].open == e.open && edge_contacts_[oe].other < e.other)))
+      ++oe;
+    if (oe < edge_contacts_.size() && edge_contacts_[oe].open == e.open && edge_contacts_[oe].other == e.other) {
+      e.n = edge_contacts_[oe].n;
+      continue;
+    }
+    const std::array<int, 2>&e1 = edges_[static_cast<std::size_t>(e.open)], &e2 = edges_[static_cast<std::size_t>(e.other)];
+    for (const std::vector<Eigen::Vector3f>* xs : {&x_prev_, &x_}) {
+      const Eigen::Vector3f &a = (*xs)[static_cast<std::size_t>(e1[0])], &b = (*xs)[static_cast<std::size_t>(e1[1])],
+                            &c = (*xs)[static_cast<std::size_t>(e2[0])], &d = (*xs)[static_cast<std::size_t>(e2[1])];
+      const auto [su, sv] = closest_on_segments(a, b, c, d);
+      const Eigen::Vector3f v = (a + su * (b - a)) - (c + sv * (d - c));
+      if (v.norm() > 1e-9f) {
+        e.n = v.normalized();
+        break;
+      }
+    }
+  }
+  std::swap(edge_contacts_, ef);
+}
+
+void ClothWorld::rebuild_edges() {
+  std::map<std::pair<int, int>, int> faces_of;
+  for (const auto& f : triangles_)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[static_cast<std::size_t>(k)], b = f[static_cast<std::size_t>((k + 1) % 3)];
+      ++faces_of[{std::min(a, b), std::max(a, b)}];
+    }
+  edges_.clear();
+  edge_open_.clear();
+  open_edges_.clear();
+  for (const auto& [e, count] : faces_of) {
+    const bool sewn = seam_mate_[static_cast<std::size_t>(e.first)] >= 0 && seam_mate_[static_cast<std::size_t>(e.second)] >= 0;
+    if (count == 1 && !sewn) open_edges_.push_back(static_cast<int>(edges_.size()));
+    edge_open_.push_back(count == 1 && !sewn);
+    edges_.push_back({e.first, e.second});
+  }
+  edge_start_.assign(x_.size() + 1, 0);
+  for (const auto& e : edges_) ++edge_start_[static_cast<std::size_t>(e[0]) + 1], ++edge_start_[static_cast<std::size_t>(e[1]) + 1];
+  for (std::size_t i = 0; i < x_.size(); ++i) edge_start_[i + 1] += edge_start_[i];
+  edge_list_.resize(2 * edges_.size());
+  std::vector<int> fill(edge_start_.begin(), edge_start_.end() - 1);
+  for (std::size_t k = 0; k < edges_.size(); ++k)
+    for (int v : edges_[k]) edge_list_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(k);
+  edge_contacts_.clear();
+}
+
+void ClothWorld::solve_edge_contacts() {
+  // Two edges keep the thickness t between their nearest points, the open one on side n of the other; n follows
+  // the edges while they are apart by more than t and is kept while they are nearer (so edges that crossed within a
+  // substep go back) [Bridson02 §7.2, edge-edge proximity].
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  Eigen::Vector3f* x = x_.data();
+  Eigen::Vector3f* xp = x_prev_.data();
+  const float* w = inv_mass_.data();
+  for (EdgeContact& e : edge_contacts_) {
+    const std::array<int, 2>&e1 = edges_[static_cast<std::size_t>(e.open)], &e2 = edges_[static_cast<std::size_t>(e.other)];
+    const std::size_t ia = static_cast<std::size_t>(e1[0]), ib = static_cast<std::size_t>(e1[1]);
+    const std::size_t ic = static_cast<std::size_t>(e2[0]), id = static_cast<std::size_t>(e2[1]);
+    const auto [su, sv] = closest_on_segments(x[ia], x[ib], x[ic], x[id]);
+    const Eigen::Vector3f v = (x[ia] + su * (x[ib] - x[ia])) - (x[ic] + sv * (x[id] - x[ic]));
+    const float dist = v.norm();
+    if (dist >= t) {
+      if (dist > 0) e.n = v * (1.f / dist);  // apart: the side it is on is its own
+      continue;
+    }
+    const float pen = t - v.dot(e.n);
+    if (pen <= 0) continue;
+    const float la = 1 - su, lb = su, lc = 1 - sv, ld = sv;
+    const float W = la * la * w[ia] + lb * lb * w[ib] + lc * lc * w[ic] + ld * ld * w[id];
+    if (W == 0.f) continue;
+    const float ka = la * w[ia] / W, kb = lb * w[ib] / W, kc = lc * w[ic] / W, kd = ld * w[id] / W;
+    x[ia] += (ka * pen) * e.n;
+    x[ib] += (kb * pen) * e.n;
+    x[ic] -= (kc * pen) * e.n;
+    x[id] -= (kd * pen) * e.n;
+    const Eigen::Vector3f vp = (xp[ia] + su * (xp[ib] - xp[ia])) - (xp[ic] + sv * (xp[id] - xp[ic]));
+    const float pen_old = std::min(pen, t - vp.dot(e.n));
+    if (pen_old > 0.f) {
+      xp[ia] += (ka * pen_old) * e.n;
+      xp[ib] += (kb * pen_old) * e.n;
+      xp[ic] -= (kc * pen_old) * e.n;
+      xp[id] -= (kd * pen_old) * e.n;
+    }
+  }
 }
 
 void ClothWorld::solve_triangle_contacts() {

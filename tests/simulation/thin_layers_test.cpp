@@ -128,9 +128,12 @@ TEST(ThinLayers, GarmentBuiltAtTheThicknessIsAtRestWithSeamsOfThatLength_Seed2) 
 
 TEST(ThinLayers, TowelDroppedOnATowelLiesAThicknessAboveItWithoutPassingThrough_Seed13) {
   // As ClothWorld.TowelDroppedOnATowelStaysOnTopWithoutPassingThrough, with thin layers: the top towel falls 8 cm
-  // onto a flat one; where they overlap it lies one thickness (not one 3 cm spacing) above.
+  // onto a flat one; where they overlap it lies one thickness (not one 3 cm spacing) above; with and without
+  // edge-edge contacts.
+  for (bool edge_contacts : {false, true}) {
   cs::ClothOptions o;
   o.layer_thickness_m = kThicknessM;
+  o.layer_edge_contacts = edge_contacts;
   cs::ClothWorld w(o);
   w.add_garment(make(Category::kCloth, 13, 0.03));
   Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
@@ -160,9 +163,11 @@ TEST(ThinLayers, TowelDroppedOnATowelLiesAThicknessAboveItWithoutPassingThrough_
   ASSERT_FALSE(dz.empty());
   std::sort(dz.begin(), dz.end());
   const double median = dz[dz.size() / 2];
-  std::printf("top towel above the bottom one: median %.2f mm over %zu particles\n", 1e3 * median, dz.size());
+  std::printf("edge contacts %d: top towel above the bottom one: median %.2f mm over %zu particles\n", edge_contacts,
+              1e3 * median, dz.size());
   EXPECT_GT(median, 0.5 * kThicknessM);
   EXPECT_LT(median, 3 * kThicknessM);
+  }
 }
 
 TEST(ThinLayers, FoldHalfTowelLayersLieTwoMillimetresApartOnTheMeshAndInDepth_Seed4) {

@@ -43,6 +43,9 @@ struct ClothOptions {
   /// from), particles this far from each other, seams this long; 0 = particle-particle contact at
   /// collision_distance_m alone (cloth one particle spacing thick). Exclusive with collision_distance_m.
   double layer_thickness_m = 0;
+  /// Thin layers: also keep the thickness between each open border edge (not along a seam) and the edges near it
+  /// (edge-edge proximity), which stops borders slipping through cloth between particles; about doubles the cost.
+  bool layer_edge_contacts = false;
   double table_offset_m = 0.002;         ///< particles rest this far above the table top [m]
   double static_friction = 0.6;          ///< table: static coefficient μ_s
   double dynamic_friction = 0.45;        ///< table: dynamic coefficient μ_k
@@ -207,6 +210,9 @@ class ClothWorld {
   void update_triangle_contacts();
   void find_triangle_contacts(float radius);
   void solve_triangle_contacts();
+  /// Thin layers: the edges, each particle's edges and the open border edges, after a garment was added.
+  void rebuild_edges();
+  void solve_edge_contacts();
 
   ClothOptions options_;
   Table table_;
@@ -252,6 +258,18 @@ class ClothWorld {
   float triangle_skin_ = 0;                       ///< skin of the particle-triangle list [m]
   std::vector<TriangleContact> tri_contacts_, tri_found_, tri_by_p_;  ///< the list (sorted by (p, tri)), buffers
   std::vector<Eigen::Vector3f> x_at_tri_;         ///< positions when the list was built
+  /// An open border edge near another edge (found with the particle-triangle list): the edges keep the thickness
+  /// apart, the first on side n of the second (n the direction between their nearest points while they were apart).
+  struct EdgeContact {
+    int open, other;     ///< indices into edges_
+    Eigen::Vector3f n;   ///< unit, from the other edge toward the open one
+  };
+  std::vector<std::array<int, 2>> edges_;         ///< every garment's unique edges, global particle indices
+  std::vector<std::uint8_t> edge_open_;           ///< per edge: on one face only and not along a seam
+  std::vector<int> open_edges_;                   ///< indices of the open edges
+  std::vector<int> edge_start_, edge_list_;       ///< per particle: its edges (CSR)
+  std::vector<EdgeContact> edge_contacts_, edge_found_;
+  std::vector<int> edge_mark_;
   std::vector<int> tri_cell_start_, tri_sorted_, tri_key_, tri_count_;   // grid buffers (reused)
 };
 
