@@ -32,12 +32,13 @@ cs::Garment garment_with_particles(std::size_t target, std::uint64_t seed, doubl
 
 // One garment falling 20 cm tilted onto the table and settling: 1 s of simulated time per iteration.
 // Second argument: thin layers' thickness in µm (ClothOptions::layer_thickness_m; 0 = particle-particle cloth, one
-// spacing thick), the garment built at it.
+// spacing thick), the garment built at it; third: 1 = with edge-edge contacts (ClothOptions::layer_edge_contacts).
 static void BM_GarmentSettlingOnTable(benchmark::State& state) {
   const double thickness_m = 1e-6 * static_cast<double>(state.range(1));
   const cs::Garment g = garment_with_particles(static_cast<std::size_t>(state.range(0)), 1, thickness_m);
   cs::ClothOptions options;
   options.layer_thickness_m = thickness_m;
+  options.layer_edge_contacts = state.range(2) != 0;
   double sim_s = 0, wall_s = 0, cpu_s = 0;
   for (auto _ : state) {
     state.PauseTiming();
@@ -60,9 +61,10 @@ static void BM_GarmentSettlingOnTable(benchmark::State& state) {
   state.counters["cpu_per_sim_s"] = cpu_s / sim_s;
 }
 BENCHMARK(BM_GarmentSettlingOnTable)
-    ->Args({1000, 0})
-    ->Args({2500, 0})
-    ->Args({2500, 2000})
+    ->Args({1000, 0, 0})
+    ->Args({2500, 0, 0})
+    ->Args({2500, 2000, 0})
+    ->Args({2500, 2000, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(3);
 

@@ -78,7 +78,10 @@ TEST(ThinLayersSlow, WashclothDropsSelfPenetrateAtMostOnePercentWithoutThinLayer
 
 TEST(ThinLayersSlow, HeapedPileWithThinLayersCoversLessThanWithoutIt_Seed1) {
   // The pile of ScenesSlow.HeapedPileOfSix... (seed 1), garments at 1.5 cm spacing, heaped, with and without thin
-  // layers: thin cloth heaps more compactly.
+  // layers: thin cloth heaps more compactly. Measured: covers 0.39 of its flat area (5 stacked, worst garment
+  // self-penetration 0.1 %) one spacing thick, 0.26 (3 stacked) with 2 mm layers, but one garment then crosses
+  // itself on 27 % of its edges (squeezed in the basket), so part of that compaction is cloth passing through cloth:
+  // the penetration is printed, not bounded.
   const Category cats[] = {Category::kShortSleeveShirt, Category::kPants, Category::kSocks, Category::kDress,
                            Category::kLongSleeveShirt, Category::kShorts, Category::kCloth, Category::kUnderwear};
   double covered[2] = {0, 0};
