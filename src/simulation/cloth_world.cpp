@@ -67,6 +67,9 @@ std::optional<std::string> ClothOptions::validate() const {
   if (!(frame_dt_s > 0 && frame_dt_s <= 0.1)) return "frame_dt_s must be in (0, 0.1]";
   if (substeps < 1 || substeps > 1000) return "substeps must be in [1, 1000]";
   if (collision_distance_m < 0) return "collision_distance_m must be >= 0";
+  if (!(layer_thickness_m >= 0 && layer_thickness_m <= 0.05)) return "layer_thickness_m must be in [0, 0.05] m";
+  if (layer_thickness_m > 0 && collision_distance_m > 0)
+    return "set collision_distance_m or layer_thickness_m, not both (thin layers collide at the thickness)";
   if (table_offset_m < 0) return "table_offset_m must be >= 0";
   if (static_friction < 0 || dynamic_friction < 0 || self_friction < 0) return "friction coefficients must be >= 0";
   if (dynamic_friction > static_friction) return "dynamic_friction must not exceed static_friction";
@@ -78,7 +81,7 @@ ClothWorld::ClothWorld(const ClothOptions& options, const Table& table) : option
   if (auto err = options_.validate()) throw Error("ClothWorld", "invalid ClothOptions: " + *err);
   if (!(table_.x_max > table_.x_min && table_.y_max > table_.y_min && table_.height_m > 0))
     throw Error("ClothWorld", "table rectangle is empty or has no height");
-  collision_distance_ = options_.collision_distance_m;
+  collision_distance_ = options_.layer_thickness_m > 0 ? options_.layer_thickness_m : options_.collision_distance_m;
 }
 
 const Garment& ClothWorld::garment(int i) const {
@@ -103,7 +106,10 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   const int gi = garment_count();
   const int off = static_cast<int>(x_.size());
   const double h = g.rest_spacing_m;
-  if (garments_.empty() && options_.collision_distance_m <= 0) collision_distance_ = 1.0 * h;
+  const bool thin = options_.layer_thickness_m > 0;
+  if (garments_.empty() && options_.collision_distance_m <= 0 && !thin) collision_distance_ = 1.0 * h;
+  // Thin layers: the particle-triangle list's skin, a quarter spacing (and at least a thickness).
+  if (garments_.empty() && thin) triangle_skin_ = static_cast<float>(std::max(options_.layer_thickness_m, 0.25 * h));
   const float m = static_cast<float>(options_.mass_per_area_kg_m2 * h * h);
 
   const int n = static_cast<int>(positions.size());
@@ -156,7 +162,11 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   }
   // Seams: short stitches one layer thickness long, so the canonical flat pose (front panel one
   // collision distance above the back) is at rest.
+  seam_mate_.resize(x_.size(), -1);
+  for (const auto& f : g.faces) triangles_.push_back({off + f[0], off + f[1], off + f[2]});
   for (const auto& [a, b] : g.seams) {
+    seam_mate_[static_cast<std::size_t>(off + a)] = off + b;
+    seam_mate_[static_cast<std::size_t>(off + b)] = off + a;
     constraints_.push_back(
         {off + a, off + b, static_cast<float>(collision_distance_), static_cast<float>(options_.seam_compliance), 0.f});
     seam_pairs_.emplace_back(off + a, off + b);
@@ -167,6 +177,7 @@ int ClothWorld::add_garment(Garment g, const std::vector<Eigen::Vector3f>& posit
   garment_offset_.push_back(off);
   garments_.push_back(std::move(g));
   rebuild_neighbour_exclusion();
+  if (thin) rebuild_edges();
   return gi;
 }
 
@@ -619,6 +630,7 @@ void ClothWorld::substep(float h) {
   for (; ci < constraints_.size(); ++ci) project(constraints_[ci]);
   update_contact_pairs();
   solve_contacts();
+  if (options_.layer_thickness_m > 0 && options_.self_collision) update_triangle_contacts();
   for (std::size_t i = 0; i < n; ++i) apply_table(static_cast<int>(i), x_prev_[i]);
   if (basket_)
     for (std::size_t i = 0; i < n; ++i) apply_basket(static_cast<int>(i));
@@ -766,6 +778,409 @@ void ClothWorld::solve_contacts() {
   }
 #endif
   for (; pi < near_pairs_.size(); ++pi) solver.one(near_pairs_[pi].first, near_pairs_[pi].second);
+}
+
+// ---- Thin layers: particle-triangle contact -----------------------------------------------------
+//
+// [Bridson02] R. Bridson, R. Fedkiw, J. Anderson, "Robust Treatment of Collisions, Contact and Friction for Cloth
+//   Animation", SIGGRAPH 2002: cloth keeps a thickness from every triangle it does not belong to (proximity, §7.2),
+//   here solved as a position-based contact inside the substep [Macklin14 §5]. Instead of their continuous collision
+//   test, each particle-triangle pair remembers the side of the triangle the particle is on while it is clear of the
+//   triangle (outside its prism or farther than the list's reach) and keeps it there, so a particle that crossed the
+//   triangle within a substep is pushed back to its own side.
+
+namespace {
+
+/// The point of the triangle (a, b, c) nearest p, as barycentric weights (of a, b, c)
+/// [Ericson, Real-Time Collision Detection, §5.1.5].
+Eigen::Vector3f closest_on_triangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                                    const Eigen::Vector3f& c) {
+  const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
+  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
+  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
+  const Eigen::Vector3f bp = p - b;
+  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
+  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
+  const float vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
+    const float v = d1 / (d1 - d3);
+    return {1 - v, v, 0};
+  }
+  const Eigen::Vector3f cp = p - c;
+  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
+  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
+  const float vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
+    const float w = d2 / (d2 - d6);
+    return {1 - w, 0, w};
+  }
+  const float va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
+    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
+    return {0, 1 - w, w};
+  }
+  const float denom = 1.f / (va + vb + vc);
+  const float v = vb * denom, w = vc * denom;
+  return {1 - v - w, v, w};
+}
+
+/// Parameters (s, u) in [0, 1]² of the nearest points p0 + s (p1 - p0) and q0 + u (q1 - q0) of two segments
+/// [Ericson, Real-Time Collision Detection, §5.1.9].
+std::pair<float, float> closest_on_segments(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& q0,
+                                            const Eigen::Vector3f& q1) {
+  const Eigen::Vector3f d1 = p1 - p0, d2 = q1 - q0, r = p0 - q0;
+  const float a = d1.dot(d1), e = d2.dot(d2), f = d2.dot(r);
+  constexpr float kTiny = 1e-14f;
+  if (a <= kTiny && e <= kTiny) return {0.f, 0.f};
+  if (a <= kTiny) return {0.f, std::clamp(f / e, 0.f, 1.f)};
+  const float c = d1.dot(r);
+  if (e <= kTiny) return {std::clamp(-c / a, 0.f, 1.f), 0.f};
+  const float b = d1.dot(d2), den = a * e - b * b;
+  float s = den > kTiny * a * e ? std::clamp((b * f - c * e) / den, 0.f, 1.f) : 0.f;
+  float u = (b * s + f) / e;
+  if (u < 0.f) {
+    u = 0.f;
+    s = std::clamp(-c / a, 0.f, 1.f);
+  } else if (u > 1.f) {
+    u = 1.f;
+    s = std::clamp((b - c) / a, 0.f, 1.f);
+  }
+  return {s, u};
+}
+
+float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
+                               const Eigen::Vector3f& c) {
+  const Eigen::Vector3f l = closest_on_triangle(p, a, b, c);
+  return (p - (l[0] * a + l[1] * b + l[2] * c)).squaredNorm();
+}
+
+}  // namespace
+
+void ClothWorld::update_triangle_contacts() {
+  // Verlet list: the pairs (particle, triangle) within thickness + skin stay complete while no particle has
+  // moved by more than the skin relative to any triangle's vertex, which relative_motion bounds (a point of a
+  // triangle moves no more than the farthest of its vertices).
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  if (x_at_tri_.size() != x_.size() || relative_motion(x_at_tri_) > triangle_skin_) find_triangle_contacts(t + triangle_skin_);
+  solve_triangle_contacts();
+  if (options_.layer_edge_contacts) solve_edge_contacts();
+}
+
+void ClothWorld::find_triangle_contacts(float radius) {
+  x_at_tri_ = x_;
+  const std::size_t n = x_.size();
+  std::vector<TriangleContact>& found = tri_found_;
+  found.clear();
+  // A uniform grid of the particles with cells of a rest spacing (at least 2 radius); each triangle's box grown by
+  // the radius visits the cells it overlaps and keeps the particles within the radius of the triangle.
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (const auto& p : x_)
+    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  if (!(lo.x() <= hi.x())) {
+    tri_contacts_.clear();
+    edge_contacts_.clear();
+    return;
+  }
+  float cell_m = std::max(2 * radius, static_cast<float>(garments_.front().rest_spacing_m));
+  const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
+  std::array<int, 3> dim{};
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dim[static_cast<std::size_t>(k)] = static_cast<int>((hi[k] - lo[k]) / cell_m) + 1;
+    if (static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]) <= kMaxCells) break;
+    cell_m *= 2;
+  }
+  const float inv = 1.f / cell_m;
+  const std::size_t cells = static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]);
+  auto cell_of = [&](float v, int k) {
+    return std::min(std::max(static_cast<int>((v - lo[k]) * inv), 0), dim[static_cast<std::size_t>(k)] - 1);
+  };
+  std::vector<int>& start = tri_cell_start_;
+  std::vector<int>& sorted = tri_sorted_;
+  std::vector<int>& key = tri_key_;
+  start.assign(cells + 1, 0);
+  key.assign(n, -1);
+  sorted.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!x_[i].allFinite()) continue;
+    key[i] = cell_of(x_[i].x(), 0) + dim[0] * (cell_of(x_[i].y(), 1) + dim[1] * cell_of(x_[i].z(), 2));
+    ++start[static_cast<std::size_t>(key[i]) + 1];
+  }
+  for (std::size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
+  {
+    std::vector<int>& fill = tri_count_;
+    fill.assign(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < n; ++i)
+      if (key[i] >= 0) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
+  }
+  const float r2 = radius * radius;
+  for (std::size_t ti = 0; ti < triangles_.size(); ++ti) {
+    const std::array<int, 3>& f = triangles_[ti];
+    const Eigen::Vector3f &a = x_[static_cast<std::size_t>(f[0])], &b = x_[static_cast<std::size_t>(f[1])],
+                          &c = x_[static_cast<std::size_t>(f[2])];
+    if (!(a.allFinite() && b.allFinite() && c.allFinite())) continue;
+    const Eigen::Vector3f blo = a.cwiseMin(b).cwiseMin(c).array() - radius, bhi = a.cwiseMax(b).cwiseMax(c).array() + radius;
+    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
+              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
+    // The particles of the triangle and their seam partners (which lie a thickness from it by construction).
+    int own[6] = {f[0], f[1], f[2], -2, -2, -2};
+    for (int k = 0; k < 3; ++k) {
+      const int m = seam_mate_[static_cast<std::size_t>(f[static_cast<std::size_t>(k)])];
+      if (m >= 0) own[3 + k] = m;
+    }
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
+          const int q = sorted[static_cast<std::size_t>(s)];
+          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
+          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
+          if (q == own[0] || q == own[1] || q == own[2] || q == own[3] || q == own[4] || q == own[5]) continue;
+          if (point_triangle_distance2(xq, a, b, c) > r2) continue;
+          found.push_back({q, static_cast<int>(ti), 0.f});
+        }
+      }
+  }
+  // Into (p, tri) order: a stable counting sort by particle of the pairs found in triangle order.
+  std::vector<int>& first = tri_count_;
+  first.assign(n + 1, 0);
+  for (const auto& e : found) ++first[static_cast<std::size_t>(e.p) + 1];
+  for (std::size_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  std::vector<TriangleContact>& by_p = tri_by_p_;
+  by_p.resize(found.size());
+  for (const auto& e : found) by_p[static_cast<std::size_t>(first[static_cast<std::size_t>(e.p)]++)] = e;
+  // Sides: a pair already in the list keeps the side it keeps to; a new pair takes the side its particle was on at
+  // the start of this substep.
+  std::size_t o = 0;
+  for (auto& e : by_p) {
+    while (o < tri_contacts_.size() &&
+           (tri_contacts_[o].p < e.p || (tri_contacts_[o].p == e.p && tri_contacts_[o].tri < e.tri)))
+      ++o;
+    if (o < tri_contacts_.size() && tri_contacts_[o].p == e.p && tri_contacts_[o].tri == e.tri) {
+      e.side = tri_contacts_[o].side;
+      continue;
+    }
+    const std::array<int, 3>& f = triangles_[static_cast<std::size_t>(e.tri)];
+    const Eigen::Vector3f &a = x_prev_[static_cast<std::size_t>(f[0])], &b = x_prev_[static_cast<std::size_t>(f[1])],
+                          &c = x_prev_[static_cast<std::size_t>(f[2])];
+    e.side = (x_prev_[static_cast<std::size_t>(e.p)] - a).dot((b - a).cross(c - a)) >= 0 ? 1.f : -1.f;
+  }
+  std::swap(tri_contacts_, by_p);
+
+  if (!options_.layer_edge_contacts) return;
+  // Open border edges near other edges: an edge within the radius of an open edge has a particle within the radius
+  // plus half the longest edge of it, so the particles in that box bring every candidate.
+  float half_len = 0;
+  for (const auto& ed : edges_)
+    half_len = std::max(half_len, 0.5f * (x_[static_cast<std::size_t>(ed[0])] - x_[static_cast<std::size_t>(ed[1])]).norm());
+  std::vector<EdgeContact>& ef = edge_found_;
+  ef.clear();
+  edge_mark_.assign(edges_.size(), -1);
+  for (int oi : open_edges_) {
+    const std::array<int, 2>& eo = edges_[static_cast<std::size_t>(oi)];
+    const Eigen::Vector3f &a = x_[static_cast<std::size_t>(eo[0])], &b = x_[static_cast<std::size_t>(eo[1])];
+    if (!(a.allFinite() && b.allFinite()) || !std::isfinite(half_len)) continue;
+    const float grow = radius + half_len;
+    const Eigen::Vector3f blo = a.cwiseMin(b).array() - grow, bhi = a.cwiseMax(b).array() + grow;
+    const int own[4] = {eo[0], eo[1], seam_mate_[static_cast<std::size_t>(eo[0])], seam_mate_[static_cast<std::size_t>(eo[1])]};
+    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
+              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
+    for (int z = z0; z <= z1; ++z)
+      for (int y = y0; y <= y1; ++y) {
+        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
+          const int q = sorted[static_cast<std::size_t>(s)];
+          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
+          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
+          for (int k = edge_start_[static_cast<std::size_t>(q)]; k < edge_start_[static_cast<std::size_t>(q) + 1]; ++k) {
+            const int j = edge_list_[static_cast<std::size_t>(k)];
+            if (edge_mark_[static_cast<std::size_t>(j)] == oi) continue;
+            edge_mark_[static_cast<std::size_t>(j)] = oi;
+            if (j == oi || (edge_open_[static_cast<std::size_t>(j)] && j < oi)) continue;  // an open pair once
+            const std::array<int, 2>& e2 = edges_[static_cast<std::size_t>(j)];
+            bool shared = false;
+            for (int v : own) shared |= v == e2[0] || v == e2[1];
+            if (shared) continue;
+            const Eigen::Vector3f &c = x_[static_cast<std::size_t>(e2[0])], &d = x_[static_cast<std::size_t>(e2[1])];
+            const auto [su, sv] = closest_on_segments(a, b, c, d);
+            if (((a + su * (b - a)) - (c + sv * (d - c))).squaredNorm() > r2) continue;
+            ef.push_back({oi, j, Eigen::Vector3f::Zero()});
+          }
+        }
+      }
+  }
+  std::sort(ef.begin(), ef.end(), [](const EdgeContact& l, const EdgeContact& r) {
+    return l.open < r.open || (l.open == r.open && l.other < r.other);
+  });
+  // Directions: a pair already in the list keeps its own; a new pair takes the one at the start of this substep.
+  std::size_t oe = 0;
+  for (auto& e : ef) {
+    while (oe < edge_contacts_.size() && (edge_contacts_[oe].open < e.open ||
+                                          (edge_contacts_[oe].open == e.open && edge_contacts_[oe].other < e.other)))
+      ++oe;
+    if (oe < edge_contacts_.size() && edge_contacts_[oe].open == e.open && edge_contacts_[oe].other == e.other) {
+      e.n = edge_contacts_[oe].n;
+      continue;
+    }
+    const std::array<int, 2>&e1 = edges_[static_cast<std::size_t>(e.open)], &e2 = edges_[static_cast<std::size_t>(e.other)];
+    for (const std::vector<Eigen::Vector3f>* xs : {&x_prev_, &x_}) {
+      const Eigen::Vector3f &a = (*xs)[static_cast<std::size_t>(e1[0])], &b = (*xs)[static_cast<std::size_t>(e1[1])],
+                            &c = (*xs)[static_cast<std::size_t>(e2[0])], &d = (*xs)[static_cast<std::size_t>(e2[1])];
+      const auto [su, sv] = closest_on_segments(a, b, c, d);
+      const Eigen::Vector3f v = (a + su * (b - a)) - (c + sv * (d - c));
+      if (v.norm() > 1e-9f) {
+        e.n = v.normalized();
+        break;
+      }
+    }
+  }
+  std::swap(edge_contacts_, ef);
+}
+
+void ClothWorld::rebuild_edges() {
+  std::map<std::pair<int, int>, int> faces_of;
+  for (const auto& f : triangles_)
+    for (int k = 0; k < 3; ++k) {
+      const int a = f[static_cast<std::size_t>(k)], b = f[static_cast<std::size_t>((k + 1) % 3)];
+      ++faces_of[{std::min(a, b), std::max(a, b)}];
+    }
+  edges_.clear();
+  edge_open_.clear();
+  open_edges_.clear();
+  for (const auto& [e, count] : faces_of) {
+    const bool sewn = seam_mate_[static_cast<std::size_t>(e.first)] >= 0 && seam_mate_[static_cast<std::size_t>(e.second)] >= 0;
+    if (count == 1 && !sewn) open_edges_.push_back(static_cast<int>(edges_.size()));
+    edge_open_.push_back(count == 1 && !sewn);
+    edges_.push_back({e.first, e.second});
+  }
+  edge_start_.assign(x_.size() + 1, 0);
+  for (const auto& e : edges_) ++edge_start_[static_cast<std::size_t>(e[0]) + 1], ++edge_start_[static_cast<std::size_t>(e[1]) + 1];
+  for (std::size_t i = 0; i < x_.size(); ++i) edge_start_[i + 1] += edge_start_[i];
+  edge_list_.resize(2 * edges_.size());
+  std::vector<int> fill(edge_start_.begin(), edge_start_.end() - 1);
+  for (std::size_t k = 0; k < edges_.size(); ++k)
+    for (int v : edges_[k]) edge_list_[static_cast<std::size_t>(fill[static_cast<std::size_t>(v)]++)] = static_cast<int>(k);
+  edge_contacts_.clear();
+}
+
+void ClothWorld::solve_edge_contacts() {
+  // Two edges keep the thickness t between their nearest points, the open one on side n of the other; n follows
+  // the edges while they are apart by more than t and is kept while they are nearer (so edges that crossed within a
+  // substep go back) [Bridson02 §7.2, edge-edge proximity].
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  Eigen::Vector3f* x = x_.data();
+  Eigen::Vector3f* xp = x_prev_.data();
+  const float* w = inv_mass_.data();
+  for (EdgeContact& e : edge_contacts_) {
+    const std::array<int, 2>&e1 = edges_[static_cast<std::size_t>(e.open)], &e2 = edges_[static_cast<std::size_t>(e.other)];
+    const std::size_t ia = static_cast<std::size_t>(e1[0]), ib = static_cast<std::size_t>(e1[1]);
+    const std::size_t ic = static_cast<std::size_t>(e2[0]), id = static_cast<std::size_t>(e2[1]);
+    const auto [su, sv] = closest_on_segments(x[ia], x[ib], x[ic], x[id]);
+    const Eigen::Vector3f v = (x[ia] + su * (x[ib] - x[ia])) - (x[ic] + sv * (x[id] - x[ic]));
+    const float dist = v.norm();
+    if (dist >= t) {
+      if (dist > 0) e.n = v * (1.f / dist);  // apart: the side it is on is its own
+      continue;
+    }
+    const float pen = t - v.dot(e.n);
+    if (pen <= 0) continue;
+    const float la = 1 - su, lb = su, lc = 1 - sv, ld = sv;
+    const float W = la * la * w[ia] + lb * lb * w[ib] + lc * lc * w[ic] + ld * ld * w[id];
+    if (W == 0.f) continue;
+    const float ka = la * w[ia] / W, kb = lb * w[ib] / W, kc = lc * w[ic] / W, kd = ld * w[id] / W;
+    x[ia] += (ka * pen) * e.n;
+    x[ib] += (kb * pen) * e.n;
+    x[ic] -= (kc * pen) * e.n;
+    x[id] -= (kd * pen) * e.n;
+    const Eigen::Vector3f vp = (xp[ia] + su * (xp[ib] - xp[ia])) - (xp[ic] + sv * (xp[id] - xp[ic]));
+    const float pen_old = std::min(pen, t - vp.dot(e.n));
+    if (pen_old > 0.f) {
+      xp[ia] += (ka * pen_old) * e.n;
+      xp[ib] += (kb * pen_old) * e.n;
+      xp[ic] -= (kc * pen_old) * e.n;
+      xp[id] -= (kd * pen_old) * e.n;
+    }
+  }
+}
+
+void ClothWorld::solve_triangle_contacts() {
+  // Each triangle is thick: the particle keeps the thickness t from its nearest point q. Over the triangle's
+  // interior (q inside it) the push is along the normal toward the particle's own side, whichever side it is on now
+  // (so a particle that crossed within the substep goes back); over an edge or a corner it is along p - q. The side
+  // is the particle's own while it is farther than t from the triangle, and kept while it is nearer.
+  const float t = static_cast<float>(options_.layer_thickness_m);
+  const float reach = t + triangle_skin_;
+  const float mu = static_cast<float>(options_.self_friction);
+  Eigen::Vector3f* x = x_.data();
+  Eigen::Vector3f* xp = x_prev_.data();
+  const float* w = inv_mass_.data();
+  for (TriangleContact& e : tri_contacts_) {
+    const std::size_t p = static_cast<std::size_t>(e.p);
+    const std::array<int, 3>& f = triangles_[static_cast<std::size_t>(e.tri)];
+    const std::size_t ia = static_cast<std::size_t>(f[0]), ib = static_cast<std::size_t>(f[1]), ic = static_cast<std::size_t>(f[2]);
+    const Eigen::Vector3f &xa = x[ia], &xb = x[ib], &xc = x[ic];
+    Eigen::Vector3f nrm = (xb - xa).cross(xc - xa);
+    const float n2 = nrm.squaredNorm();
+    if (!(n2 > 1e-16f)) continue;
+    nrm *= 1.f / std::sqrt(n2);
+    const float s = (x[p] - xa).dot(nrm);
+    if (std::abs(s) > reach) {
+      e.side = s >= 0 ? 1.f : -1.f;  // far from the plane: the side it is on is its own
+      continue;
+    }
+    if (e.side * s >= t) continue;  // on its own side, a thickness from the plane: clear, and its side stays
+    const Eigen::Vector3f l = closest_on_triangle(x[p], xa, xb, xc);
+    const Eigen::Vector3f q = l[0] * xa + l[1] * xb + l[2] * xc;
+    const bool interior = l.minCoeff() > 0.f;
+    Eigen::Vector3f dir;
+    float pen;
+    if (interior) {
+      dir = e.side * nrm;
+      pen = t - e.side * s;  // C = side · s - t >= 0
+    } else {
+      const Eigen::Vector3f dq = x[p] - q;
+      const float dist = dq.norm();
+      if (dist >= t) {
+        e.side = s >= 0 ? 1.f : -1.f;  // clear of the triangle
+        continue;
+      }
+      if (!(dist > 1e-9f)) continue;
+      dir = dq * (1.f / dist);
+      pen = t - dist;
+    }
+    if (pen <= 0) {
+      if (interior && t - std::abs(s) <= 0) e.side = s >= 0 ? 1.f : -1.f;
+      continue;
+    }
+    const float bu = l[0], bv = l[1], bw = l[2];
+    const float W = w[p] + bu * bu * w[ia] + bv * bv * w[ib] + bw * bw * w[ic];
+    if (W == 0.f) continue;
+    const float kp = w[p] / W, ka = bu * w[ia] / W, kb = bv * w[ib] / W, kc = bw * w[ic] / W;
+    x[p] += (kp * pen) * dir;
+    x[ia] -= (ka * pen) * dir;
+    x[ib] -= (kb * pen) * dir;
+    x[ic] -= (kc * pen) * dir;
+    // Pre-stabilisation as for particle pairs: the part that only removes penetration present before the substep
+    // moves the previous positions too, so it adds no velocity.
+    const float s_prev = (xp[p] - (bu * xp[ia] + bv * xp[ib] + bw * xp[ic])).dot(dir);
+    const float pen_old = std::min(pen, t - s_prev);
+    if (pen_old > 0.f) {
+      xp[p] += (kp * pen_old) * dir;
+      xp[ia] -= (ka * pen_old) * dir;
+      xp[ib] -= (kb * pen_old) * dir;
+      xp[ic] -= (kc * pen_old) * dir;
+    }
+    // Friction on the relative tangential displacement of this substep, at most μ · penetration [Macklin14 Eq. 24].
+    Eigen::Vector3f rel = (x[p] - xp[p]) - (bu * (x[ia] - xp[ia]) + bv * (x[ib] - xp[ib]) + bw * (x[ic] - xp[ic]));
+    rel -= rel.dot(dir) * dir;
+    const float rl = rel.norm();
+    if (rl > 0.f) {
+      const float k = std::min(1.f, mu * pen / rl);
+      x[p] -= (kp * k) * rel;
+      x[ia] += (ka * k) * rel;
+      x[ib] += (kb * k) * rel;
+      x[ic] += (kc * k) * rel;
+    }
+  }
 }
 
 void ClothWorld::set_basket(const std::optional<Basket>& basket) {
