@@ -52,7 +52,7 @@ struct TriangleRow {
 constexpr float kTie = 1.0f - 1.0f / 262144.0f;
 
 /// One row's pixels four at a time (SSE2). The edge tests: see rasterise_band.
-void row_groups_sse2(const TriangleConsts& k, const TriangleRow& r) {
+inline __attribute__((always_inline)) void row_groups_sse2(const TriangleConsts& k, const TriangleRow& r) {
   const __m128 lane = _mm_setr_ps(0.0f, 1.0f, 2.0f, 3.0f), tie = _mm_set1_ps(kTie);
   const __m128 vx0 = _mm_set1_ps(k.x0), vx1 = _mm_set1_ps(k.x1), vx2 = _mm_set1_ps(k.x2);
   const __m128 near0 = _mm_set1_ps(k.near0), near1 = _mm_set1_ps(k.near1), near2 = _mm_set1_ps(k.near2);
@@ -119,69 +119,29 @@ bool cpu_has_avx2() {
   return has;
 }
 
-}  // namespace
-
-bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
-                          const Eigen::Isometry3d& T_camera_world) {
-  std::size_t n_vertices = 0, n_faces = 0;
-  for (const RenderObject& o : scene.objects) n_vertices += o.mesh.vertices.size(), n_faces += o.mesh.faces.size();
-  sx_.resize(n_vertices), sy_.resize(n_vertices), inv_z_.resize(n_vertices);
-  corners_.resize(3 * n_faces);
-  const Eigen::Matrix3d R = T_camera_world.linear();
-  const Eigen::Vector3d t = T_camera_world.translation();
-  std::size_t v_base = 0, f_out = 0;
-  for (const RenderObject& o : scene.objects) {
-    const core::Mesh& m = o.mesh;
-    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
-      const Eigen::Vector3d p = R * m.vertices[v].cast<double>() + t;
-      if (!(p.z() >= kMinDepthM)) return false;
-      // The pinhole projection: pixel (x, y) is the ray R·((x − cx) / fx, (y − cy) / fy, 1).
-      sx_[v_base + v] = static_cast<float>(camera.fx * p.x() / p.z() + camera.cx);
-      sy_[v_base + v] = static_cast<float>(camera.fy * p.y() / p.z() + camera.cy);
-      inv_z_[v_base + v] = static_cast<float>(1.0 / p.z());
-    }
-    for (const auto& f : m.faces)
-      for (int c = 0; c < 3; ++c) corners_[f_out++] = static_cast<std::int32_t>(v_base + f[c]);
-    v_base += m.vertices.size();
-  }
-  width_ = camera.width;
-  height_ = camera.height;
-  // Faces into bands by their rows: a counting pass, then the faces in scene order (CSR).
-  const int n_bands = bands();
-  band_start_.assign(static_cast<std::size_t>(n_bands) + 1, 0);
-  std::vector<std::int32_t> first_band(n_faces), last_band(n_faces);
-  for (std::size_t f = 0; f < n_faces; ++f) {
-    const std::int32_t* c = &corners_[3 * f];
-    const float ymin = std::min({sy_[c[0]], sy_[c[1]], sy_[c[2]]}), ymax = std::max({sy_[c[0]], sy_[c[1]], sy_[c[2]]});
-    const int row_lo = std::max(0, ceil_int(ymin - kBoxSlackPx)), row_hi = std::min(height_ - 1, floor_int(ymax + kBoxSlackPx));
-    first_band[f] = row_lo / kBandRows, last_band[f] = row_hi / kBandRows;
-    if (row_lo > row_hi) first_band[f] = 1, last_band[f] = 0;  // no row
-    for (int b = first_band[f]; b <= last_band[f]; ++b) ++band_start_[b + 1];
-  }
-  for (int b = 0; b < n_bands; ++b) band_start_[b + 1] += band_start_[b];
-  band_faces_.resize(band_start_[n_bands]);
-  std::vector<std::size_t> fill(band_start_.begin(), band_start_.end() - 1);
-  for (std::size_t f = 0; f < n_faces; ++f)
-    for (int b = first_band[f]; b <= last_band[f]; ++b) band_faces_[fill[b]++] = static_cast<std::int32_t>(f);
-  return true;
-}
-
+/// What rasterise_faces reads of a PrimaryRaster: the projected vertices, the corners of every face and the faces of
+/// one band [begin, end).
+struct BandFaces {
+  const float *sx, *sy, *inv_z;
+  const std::int32_t* corners;
+  const std::int32_t *begin, *end;
+  int width;
+};
 
 // Each edge test is E(a, b, p) = (a_x − p_x)(b_y − p_y) − (a_y − p_y)(b_x − p_x), twice the signed area of (a, b, p),
 // four or eight pixels p at once (row_groups_sse2; row_groups_avx2 where the CPU has AVX2), with the corners ordered
 // so that inside is E ≥ −slack. E(b, a, p) is exactly −E(a, b, p) in
 // floating point (the same two products subtracted the other way), so a pixel on an edge shared by two triangles is
 // inside at least one of them: the test leaves no cracks in a mesh.
-void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
-  const int y0 = b * kBandRows, y1 = std::min(height_, y0 + kBandRows);
-  out.y0 = y0;
-  out.stride = (width_ + 7) / 8 * 8 + 8;  // a group of 4 or 8 pixels that starts inside a row ends inside its padding
-  const std::size_t n_px = static_cast<std::size_t>(out.stride) * kBandRows;
-  out.depth.assign(n_px, 0.0f);
-  out.face.assign(n_px, -1);
-  const bool avx2 = cpu_has_avx2();
-  for (std::size_t k = band_start_[b]; k < band_start_[b + 1]; ++k) {
-    const std::int32_t f = band_faces_[k];
+template <bool kAvx2>
+inline __attribute__((always_inline)) void rasterise_faces(const BandFaces& bf, int y0, int y1, RasterBand& out) {
+  const float *sx_ = bf.sx, *sy_ = bf.sy, *inv_z_ = bf.inv_z;
+  const std::int32_t* corners_ = bf.corners;
+  const int width_ = bf.width, stride = out.stride;
+  float* const depth = out.depth.data();  // locals: the vector stores below may alias out's members
+  std::int32_t* const faces = out.face.data();
+  for (const std::int32_t* face = bf.begin; face != bf.end; ++face) {
+    const std::int32_t f = *face;
     std::int32_t i0 = corners_[3 * f], i1 = corners_[3 * f + 1], i2 = corners_[3 * f + 2];
     const float ymin = std::min({sy_[i0], sy_[i1], sy_[i2]}), ymax = std::max({sy_[i0], sy_[i1], sy_[i2]});
     const int row_lo = std::max(y0, ceil_int(ymin - kBoxSlackPx)), row_hi = std::min(y1 - 1, floor_int(ymax + kBoxSlackPx));
@@ -241,14 +201,85 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
       r.xb = xb;
       r.dy0 = ya0 - py, r.dy1 = ya1 - py, r.dy2 = ya2 - py;
       r.iz_row = static_cast<float>(iz_c + iz_dy * y);
-      r.depth = out.depth.data() + static_cast<std::size_t>(y - y0) * out.stride;
-      r.face = out.face.data() + static_cast<std::size_t>(y - y0) * out.stride;
-      if (avx2)
+      r.depth = depth + static_cast<std::size_t>(y - y0) * stride;
+      r.face = faces + static_cast<std::size_t>(y - y0) * stride;
+      if constexpr (kAvx2)
         row_groups_avx2(tri, r);
       else
         row_groups_sse2(tri, r);
     }
   }
+}
+
+/// rasterise_faces with each row's groups inlined (the row's values stay in registers), for AVX2 and for SSE2.
+__attribute__((target("avx2"))) void rasterise_faces_avx2(const BandFaces& bf, int y0, int y1, RasterBand& out) {
+  rasterise_faces<true>(bf, y0, y1, out);
+}
+void rasterise_faces_sse2(const BandFaces& bf, int y0, int y1, RasterBand& out) {
+  rasterise_faces<false>(bf, y0, y1, out);
+}
+
+}  // namespace
+
+bool PrimaryRaster::setup(const RenderScene& scene, const core::Camera& camera,
+                          const Eigen::Isometry3d& T_camera_world) {
+  std::size_t n_vertices = 0, n_faces = 0;
+  for (const RenderObject& o : scene.objects) n_vertices += o.mesh.vertices.size(), n_faces += o.mesh.faces.size();
+  sx_.resize(n_vertices), sy_.resize(n_vertices), inv_z_.resize(n_vertices);
+  corners_.resize(3 * n_faces);
+  const Eigen::Matrix3d R = T_camera_world.linear();
+  const Eigen::Vector3d t = T_camera_world.translation();
+  std::size_t v_base = 0, f_out = 0;
+  for (const RenderObject& o : scene.objects) {
+    const core::Mesh& m = o.mesh;
+    for (std::size_t v = 0; v < m.vertices.size(); ++v) {
+      const Eigen::Vector3d p = R * m.vertices[v].cast<double>() + t;
+      if (!(p.z() >= kMinDepthM)) return false;
+      // The pinhole projection: pixel (x, y) is the ray R·((x − cx) / fx, (y − cy) / fy, 1).
+      sx_[v_base + v] = static_cast<float>(camera.fx * p.x() / p.z() + camera.cx);
+      sy_[v_base + v] = static_cast<float>(camera.fy * p.y() / p.z() + camera.cy);
+      inv_z_[v_base + v] = static_cast<float>(1.0 / p.z());
+    }
+    for (const auto& f : m.faces)
+      for (int c = 0; c < 3; ++c) corners_[f_out++] = static_cast<std::int32_t>(v_base + f[c]);
+    v_base += m.vertices.size();
+  }
+  width_ = camera.width;
+  height_ = camera.height;
+  // Faces into bands by their rows: a counting pass, then the faces in scene order (CSR).
+  const int n_bands = bands();
+  band_start_.assign(static_cast<std::size_t>(n_bands) + 1, 0);
+  std::vector<std::int32_t> first_band(n_faces), last_band(n_faces);
+  for (std::size_t f = 0; f < n_faces; ++f) {
+    const std::int32_t* c = &corners_[3 * f];
+    const float ymin = std::min({sy_[c[0]], sy_[c[1]], sy_[c[2]]}), ymax = std::max({sy_[c[0]], sy_[c[1]], sy_[c[2]]});
+    const int row_lo = std::max(0, ceil_int(ymin - kBoxSlackPx)), row_hi = std::min(height_ - 1, floor_int(ymax + kBoxSlackPx));
+    first_band[f] = row_lo / kBandRows, last_band[f] = row_hi / kBandRows;
+    if (row_lo > row_hi) first_band[f] = 1, last_band[f] = 0;  // no row
+    for (int b = first_band[f]; b <= last_band[f]; ++b) ++band_start_[b + 1];
+  }
+  for (int b = 0; b < n_bands; ++b) band_start_[b + 1] += band_start_[b];
+  band_faces_.resize(band_start_[n_bands]);
+  std::vector<std::size_t> fill(band_start_.begin(), band_start_.end() - 1);
+  for (std::size_t f = 0; f < n_faces; ++f)
+    for (int b = first_band[f]; b <= last_band[f]; ++b) band_faces_[fill[b]++] = static_cast<std::int32_t>(f);
+  return true;
+}
+
+
+void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
+  const int y0 = b * kBandRows, y1 = std::min(height_, y0 + kBandRows);
+  out.y0 = y0;
+  out.stride = (width_ + 7) / 8 * 8 + 8;  // a group of 4 or 8 pixels that starts inside a row ends inside its padding
+  const std::size_t n_px = static_cast<std::size_t>(out.stride) * kBandRows;
+  out.depth.assign(n_px, 0.0f);
+  out.face.assign(n_px, -1);
+  const BandFaces bf{sx_.data(), sy_.data(), inv_z_.data(), corners_.data(), band_faces_.data() + band_start_[b],
+                     band_faces_.data() + band_start_[b + 1], width_};
+  if (cpu_has_avx2())
+    rasterise_faces_avx2(bf, y0, y1, out);
+  else
+    rasterise_faces_sse2(bf, y0, y1, out);
 }
 
 }  // namespace clothsense::simulation::detail
