@@ -24,6 +24,11 @@ namespace clothsense::simulation {
 
 namespace {
 
+/// The functions of a tile's pipeline are inlined into render_tile_avx2 and render_tile_sse2 (render_tiles): the
+/// AVX2 one is compiled for AVX2 (VEX encoding, 8-wide vectors where the compiler finds them), without FMA, so that
+/// each does the same IEEE operations in the same order and writes the same bytes.
+#define CS_TILE_INLINE inline __attribute__((always_inline))
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::string embree_error_text(RTCError e) {
@@ -78,14 +83,14 @@ struct TextureView {
 };
 
 /// std::clamp(v, lo, hi) of four floats, decided as std::clamp decides: v < lo ? lo : (hi < v ? hi : v).
-inline __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
+CS_TILE_INLINE __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
   const __m128 below = _mm_cmplt_ps(v, lo), above = _mm_cmplt_ps(hi, v);
   const __m128 upper = _mm_or_ps(_mm_and_ps(above, hi), _mm_andnot_ps(above, v));
   return _mm_or_ps(_mm_and_ps(below, lo), _mm_andnot_ps(below, upper));
 }
 
 /// m ? a : b of four ints.
-inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
+CS_TILE_INLINE __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
   return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
 }
 
@@ -93,7 +98,7 @@ inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
 /// (nullptr) are skipped. Texel centres lie at ((i + ½) / W, (j + ½) / H), v runs down the image (core::Mesh):
 ///   x = clamp(u, 0, 1) · W − ½,  x0 = clamp(trunc(x), 0, W − 1),  x1 = min(x0 + 1, W − 1),  ax = clamp(x − x0, 0, 1)
 /// and the same in y (x ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0).
-void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
+CS_TILE_INLINE void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
   // The lanes' sizes go into registers directly (four scalar stores read back as one vector would stall).
   int cols[4], rows[4];
   for (int k = 0; k < 4; ++k) cols[k] = tex[k] ? tex[k]->cols : 1, rows[k] = tex[k] ? tex[k]->rows : 1;
@@ -132,7 +137,7 @@ void texel_quads4(const TextureView* const* tex, const float* u, const float* v,
 }
 
 /// The texel at p as floats (B, G, R, ·); `wide`: one 4-byte read whose 4th byte is ignored.
-inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
+CS_TILE_INLINE __m128 texel_ps(const std::uint8_t* p, bool wide) {
   if (!wide) return _mm_cvtepi32_ps(_mm_setr_epi32(p[0], p[1], p[2], 0));
   std::uint32_t bytes;
   std::memcpy(&bytes, p, sizeof bytes);
@@ -143,7 +148,7 @@ inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
 
 /// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
 /// register (B, G, R, ·): per channel the same float operations in the same order as a scalar loop, so the same bits.
-__m128 blend_texels(const TexelQuad& q) {
+CS_TILE_INLINE __m128 blend_texels(const TexelQuad& q) {
   const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
   const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
   const __m128 top =
@@ -538,7 +543,7 @@ void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& 
 }
 
 /// (a0 b0 + a1 b1) + a2 b2, the order of Eigen's Vector3d::dot.
-inline double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
+CS_TILE_INLINE double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
   return (a0 * b0 + a1 * b1) + a2 * b2;
 }
 
@@ -643,7 +648,7 @@ struct FrameSetup {
 };
 
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
-Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
+CS_TILE_INLINE Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects)
     return capsule_normal(f.origin + hit.t * d, f.scene.capsules[hit.object - n_objects]).cast<float>();
@@ -661,7 +666,7 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
 /// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
 /// texture level it reads with its texture coordinates in `uv` (the albedo is the blend of its texel quad:
 /// texel_quads4, blend_texels); every other hit returns nullptr and sets `albedo`.
-const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
+CS_TILE_INLINE const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
     const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
@@ -709,7 +714,7 @@ struct Tile {
 /// Embree's triangle depths refined in double precision on the hit triangle's plane (FacePlanes), so depth is exact
 /// to the float vertex positions, not to Embree's float arithmetic; the barycentrics stay Embree's (float). A lane
 /// keeps the refined depth where n · d ≠ 0 and it agrees with Embree's.
-void refine_triangle_depths(const FrameSetup& f, Tile& t) {
+CS_TILE_INLINE void refine_triangle_depths(const FrameSetup& f, Tile& t) {
   for (int i = 0; i < kLanes; ++i) {
     RayHit& h = t.hit[i];
     if (h.object < 0) continue;
@@ -724,7 +729,7 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's hits from the frame's z-buffer: each lane's ray met with its pixel's triangle in double precision,
 /// the depth as refine_triangle_depths finds it (the same bits for the same triangle), the barycentrics by FacePlanes'
 /// U and V. A lane whose ray runs parallel to its triangle's plane, or meets it behind the camera, misses.
-void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
+CS_TILE_INLINE void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
   const FacePlanes& fp = f.planes;
   // The lanes that hold a triangle, then two at a time in SSE2 doubles (the scalar operations per lane, in order:
   // the same bits); an odd last lane is taken twice.
@@ -770,7 +775,7 @@ void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
 
 /// The packet's rays cast by Embree (or taken from the frame's z-buffer), the depths refined in double precision,
 /// then capsules in front of them.
-void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
+CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
   // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
   // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
@@ -869,7 +874,7 @@ struct TileSurface {
 
 /// Makes the packet's normals unit (into one array per component), four lanes at a time; a normal of zero (or NaN)
 /// length becomes +z. Per lane the scalar n / √(x² + y² + z²) (sum in that order): the same IEEE operations.
-void normalise_lanes(TileSurface& s) {
+CS_TILE_INLINE void normalise_lanes(TileSurface& s) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
   auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
   float *nx = s.nx, *ny = s.ny, *nz = s.nz;
@@ -887,7 +892,7 @@ void normalise_lanes(TileSurface& s) {
 
 /// n · d and cos θ = min(1, |n · d| / |d|) of every lane, four lanes at a time (SSE), for the unit normals n and
 /// the lanes' ray directions d in float.
-void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
+CS_TILE_INLINE void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
                       float* view_cos) {
   const float *dx = t.rh.ray.dir_x, *dy = t.rh.ray.dir_y, *dz = t.rh.ray.dir_z;  // the float directions
   const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
@@ -904,7 +909,7 @@ void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const flo
 /// Normals and albedos of the lanes (lanes that miss: +z and black). Textured lanes read their texels in stages, four
 /// lanes at a time: all texel quads first, then the blends, so that the texel reads of different lanes (cache misses
 /// on large textures) are in flight together.
-void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
+CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
   const bool need_normal = write.color || write.normal || write.view;
   // Looked up into locals first: the vector and pointer stores into `s` may alias anything (SSE types may alias), so
   // storing there between lookups would make every lookup read the vectors' and meshes' pointers again.
@@ -937,7 +942,7 @@ void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t,
 /// colour = saturate(albedo · (ambient + diffuse · max(0, n · l))), four lanes at a time (SSE2) with the float
 /// operations of the scalar formula in its order (Eigen's Vector3f dot: n_x l_x + (n_y l_y + n_z l_z)), rounded
 /// and saturated as cv::saturate_cast does. `bgr[c][i]`: channel c of lane i.
-void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
+CS_TILE_INLINE void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
   const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
   const __m128 lx = _mm_set1_ps(w.f.to_light.x()), ly = _mm_set1_ps(w.f.to_light.y()),
                lz = _mm_set1_ps(w.f.to_light.z());
@@ -989,7 +994,7 @@ struct ImageRows {
 };
 
 /// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object).
-void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+CS_TILE_INLINE void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
   const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
   const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
   const cv::Vec3b sky = w.f.scene.sky_color;
@@ -1018,7 +1023,7 @@ void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const
   }
 }
 
-void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
+CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
@@ -1032,6 +1037,15 @@ void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::Ra
     shade_lanes(write, s, bgr);
   }
   write_tile(write, t, s, bgr);
+}
+
+/// render_tile compiled for AVX2 (see CS_TILE_INLINE) and for the baseline (SSE2).
+__attribute__((target("avx2"))) void render_tile_avx2(const FrameSetup& f, const PixelWriter& write,
+                                                      const detail::RasterBand* band, int x0, int y0) {
+  render_tile(f, write, band, x0, y0);
+}
+void render_tile_sse2(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
+  render_tile(f, write, band, x0, y0);
 }
 
 /// Runs `range(i0, i1)` over contiguous ranges that together cover [0, n), one range per thread (threads never
@@ -1103,13 +1117,14 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   constexpr int kBandTiles = detail::PrimaryRaster::kBandRows / kTileSide;
   const detail::PrimaryRaster* raster = lease.raster.get();
   const int n_bands = (tiles_y + kBandTiles - 1) / kBandTiles;
+  static const bool avx2 = __builtin_cpu_supports("avx2");
   for_each_range(n_bands, options_.threads, [&](int b0, int b1) {
     detail::RasterBand band;
     for (int b = b0; b < b1; ++b) {
       if (raster) raster->rasterise_band(b, band);
       for (int ty = b * kBandTiles; ty < std::min(tiles_y, (b + 1) * kBandTiles); ++ty)
         for (int tx = 0; tx < tiles_x; ++tx)
-          render_tile(f, write, raster ? &band : nullptr, tx * kTileSide, ty * kTileSide);
+          (avx2 ? render_tile_avx2 : render_tile_sse2)(f, write, raster ? &band : nullptr, tx * kTileSide, ty * kTileSide);
     }
   });
   return out;
