@@ -4,7 +4,7 @@
 #include "clothsense/simulation/render_scene.hpp"
 
 #include <embree3/rtcore.h>
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <array>
@@ -638,8 +638,10 @@ struct FrameSetup {
   Eigen::Vector3f to_light;   ///< unit, world
   bool smooth_normals;
   RenderOutputSet outputs;    ///< the images to write
-  std::vector<Eigen::Vector3d> ray_x;  ///< R · ((x − cx) / fx, 0, 0) of every column
-  std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
+  /// Component c of R · ((x − cx) / fx, 0, 0) of every column x, then of column W − 1 again up to a whole tile (the
+  /// columns of a tile past the image's edge are cast as column W − 1).
+  std::vector<double> ray_x[3];
+  std::vector<double> ray_y[3];  ///< the same of R · (0, (y − cy) / fy, 0) and the rows
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
   const detail::PrimaryRaster* raster = nullptr;  ///< the frame's z-buffer; nullptr: cast rays through rtc_scene
   /// Per triangle (FacePlanes' numbering) what shading reads of its corners, side by side: one cache line per hit
@@ -704,11 +706,12 @@ constexpr int kLanes = kTileSide * kTileSide;
 struct Tile {
   int x0 = 0, y0 = 0;
   alignas(64) int valid[kLanes];  ///< -1 for a lane inside the image (Embree's mask convention), 0 outside
-  Eigen::Vector3d d[kLanes];      ///< ray directions with unit camera z
+  alignas(32) double dx[kLanes], dy[kLanes], dz[kLanes];  ///< ray directions with unit camera z
   RTCRayHit16 rh;                 ///< Embree's packet: the directions in float, its hits
   RayHit hit[kLanes];
   int x(int i) const { return x0 + (i % kTileSide); }
   int y(int i) const { return y0 + (i / kTileSide); }
+  Eigen::Vector3d d(int i) const { return {dx[i], dy[i], dz[i]}; }
 };
 
 /// Embree's triangle depths refined in double precision on the hit triangle's plane (FacePlanes), so depth is exact
@@ -719,7 +722,7 @@ CS_TILE_INLINE void refine_triangle_depths(const FrameSetup& f, Tile& t) {
     RayHit& h = t.hit[i];
     if (h.object < 0) continue;
     const FacePlanes::Plane& p = f.planes.planes[f.planes.base[h.object] + h.triangle];
-    const double nd = dot3(p.n[0], p.n[1], p.n[2], t.d[i].x(), t.d[i].y(), t.d[i].z());
+    const double nd = dot3(p.n[0], p.n[1], p.n[2], t.dx[i], t.dy[i], t.dz[i]);
     if (!(std::abs(nd) > 1e-300)) continue;
     const double tr = p.c / nd;
     if (tr > 0 && std::abs(tr - h.t) < 1e-3 * std::max(1.0, h.t)) h.t = tr;
@@ -749,8 +752,9 @@ CS_TILE_INLINE void raster_hits(const FrameSetup& f, const detail::RasterBand& b
   for (int j = 0; j < n; j += 2) {
     const FacePlanes::Plane &pa = fp.planes[face[j]], &pb = fp.planes[face[j + 1]];
     const FacePlanes::Bary &ba = fp.bary[face[j]], &bb = fp.bary[face[j + 1]];
-    const Eigen::Vector3d &da = t.d[lane[j]], &db = t.d[lane[j + 1]];
-    const __m128d dx = _mm_setr_pd(da.x(), db.x()), dy = _mm_setr_pd(da.y(), db.y()), dz = _mm_setr_pd(da.z(), db.z());
+    const int la = lane[j], lb = lane[j + 1];
+    const __m128d dx = _mm_setr_pd(t.dx[la], t.dx[lb]), dy = _mm_setr_pd(t.dy[la], t.dy[lb]),
+                  dz = _mm_setr_pd(t.dz[la], t.dz[lb]);
     const __m128d nd = dot(pa.n, pb.n, dx, dy, dz);
     const __m128d tr = _mm_div_pd(_mm_setr_pd(pa.c, pb.c), nd);
     const __m128d minus_per_nd = _mm_div_pd(minus_one, nd);
@@ -773,18 +777,90 @@ CS_TILE_INLINE void raster_hits(const FrameSetup& f, const detail::RasterBand& b
   }
 }
 
+/// Rows a, b, c, d of four doubles to their four columns (AVX).
+__attribute__((target("avx2"))) inline void transpose4_pd(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b), t2 = _mm256_unpacklo_pd(c, d),
+                t3 = _mm256_unpackhi_pd(c, d);
+  a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// (a₀ d_x + a₁ d_y) + a₂ d_z of four lanes, dot3's order (AVX).
+__attribute__((target("avx2"))) inline __m256d dot3_pd(__m256d a0, __m256d a1, __m256d a2, __m256d dx, __m256d dy,
+                                                       __m256d dz) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, dx), _mm256_mul_pd(a1, dy)), _mm256_mul_pd(a2, dz));
+}
+
+/// raster_hits four lanes at a time in AVX doubles, for CPUs with AVX2: per lane the same operations in the same order
+/// (compiled without FMA), so the same bits. A lane's plane (n, c) is one 4-double row and its U with V₀ another; the
+/// rows of four lanes are transposed into one vector per component.
+__attribute__((target("avx2"))) void raster_hits_avx2(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
+  const FacePlanes& fp = f.planes;
+  int lane[kLanes + 3], face[kLanes + 3], n = 0;
+  for (int i = 0; i < kLanes; ++i) {
+    if (!t.valid[i]) continue;
+    const int fi = band.face_at(t.x(i), t.y(i));
+    if (fi < 0) continue;
+    lane[n] = i, face[n] = fi, ++n;
+  }
+  for (int k = n; k % 4; ++k) lane[k] = lane[n - 1], face[k] = face[n - 1];  // the last lane again
+  const __m256d minus_one = _mm256_set1_pd(-1.0);
+  for (int j = 0; j < n; j += 4) {
+    const FacePlanes::Plane* p[4] = {&fp.planes[face[j]], &fp.planes[face[j + 1]], &fp.planes[face[j + 2]],
+                                     &fp.planes[face[j + 3]]};
+    const FacePlanes::Bary* b[4] = {&fp.bary[face[j]], &fp.bary[face[j + 1]], &fp.bary[face[j + 2]],
+                                    &fp.bary[face[j + 3]]};
+    __m256d nx = _mm256_loadu_pd(p[0]->n), ny = _mm256_loadu_pd(p[1]->n), nz = _mm256_loadu_pd(p[2]->n),
+            c = _mm256_loadu_pd(p[3]->n);  // rows (n₀, n₁, n₂, c)
+    transpose4_pd(nx, ny, nz, c);
+    __m256d ux = _mm256_loadu_pd(b[0]->U), uy = _mm256_loadu_pd(b[1]->U), uz = _mm256_loadu_pd(b[2]->U),
+            vx = _mm256_loadu_pd(b[3]->U);  // rows (U₀, U₁, U₂, V₀)
+    transpose4_pd(ux, uy, uz, vx);
+    const __m128d q0 = _mm_loadu_pd(b[0]->V + 1), q1 = _mm_loadu_pd(b[1]->V + 1), q2 = _mm_loadu_pd(b[2]->V + 1),
+                  q3 = _mm_loadu_pd(b[3]->V + 1);  // rows (V₁, V₂)
+    const __m256d vy = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpacklo_pd(q0, q1)), _mm_unpacklo_pd(q2, q3), 1);
+    const __m256d vz = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpackhi_pd(q0, q1)), _mm_unpackhi_pd(q2, q3), 1);
+    const int* l = lane + j;
+    const __m256d dx = _mm256_setr_pd(t.dx[l[0]], t.dx[l[1]], t.dx[l[2]], t.dx[l[3]]);
+    const __m256d dy = _mm256_setr_pd(t.dy[l[0]], t.dy[l[1]], t.dy[l[2]], t.dy[l[3]]);
+    const __m256d dz = _mm256_setr_pd(t.dz[l[0]], t.dz[l[1]], t.dz[l[2]], t.dz[l[3]]);
+    const __m256d nd = dot3_pd(nx, ny, nz, dx, dy, dz);
+    const __m256d tr = _mm256_div_pd(c, nd);
+    const __m256d minus_per_nd = _mm256_div_pd(minus_one, nd);
+    const __m256d u = _mm256_mul_pd(dot3_pd(ux, uy, uz, dx, dy, dz), minus_per_nd);
+    const __m256d v = _mm256_mul_pd(dot3_pd(vx, vy, vz, dx, dy, dz), minus_per_nd);
+    alignas(32) double nd_k[4], tr_k[4], u_k[4], v_k[4];
+    _mm256_store_pd(nd_k, nd), _mm256_store_pd(tr_k, tr), _mm256_store_pd(u_k, u), _mm256_store_pd(v_k, v);
+    for (int k = 0; k < 4; ++k) {
+      if (!(std::abs(nd_k[k]) > 1e-300) || !(tr_k[k] > 0)) continue;
+      RayHit& h = t.hit[l[k]];
+      h.object = b[k]->object;
+      h.triangle = b[k]->triangle;
+      h.t = tr_k[k];
+      h.u = u_k[k];
+      h.v = v_k[k];
+    }
+  }
+}
+
 /// The packet's rays cast by Embree (or taken from the frame's z-buffer), the depths refined in double precision,
 /// then capsules in front of them.
+template <bool kAvx2>
 CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
   // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
-  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
-  // frame's arrays are read through locals: Eigen's vector stores may alias them.
-  const Eigen::Vector3d *ray_x = f.ray_x.data(), *ray_y = f.ray_y.data();
-  const Eigen::Vector3d r2 = f.R.col(2);
-  for (int i = 0; i < kLanes; ++i) {
-    t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
-    t.d[i] = (ray_x[std::min(t.x(i), W - 1)] + ray_y[std::min(t.y(i), H - 1)]) + r2;
+  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame,
+  // component by component, a tile row's four lanes side by side. The frame's arrays are read through locals.
+  const double* rx[3] = {f.ray_x[0].data() + t.x0, f.ray_x[1].data() + t.x0, f.ray_x[2].data() + t.x0};
+  const double r2[3] = {f.R(0, 2), f.R(1, 2), f.R(2, 2)};
+  double* d[3] = {t.dx, t.dy, t.dz};
+  for (int r = 0; r < kTileSide; ++r) {
+    const int y = t.y0 + r;
+    for (int c = 0; c < kTileSide; ++c) t.valid[r * kTileSide + c] = t.x0 + c < W && y < H ? -1 : 0;
+    for (int k = 0; k < 3; ++k) {
+      const double ry = f.ray_y[k][y];
+      for (int c = 0; c < kTileSide; ++c) d[k][r * kTileSide + c] = (rx[k][c] + ry) + r2[k];
+    }
   }
   // The packet four lanes at a time, written as vectors (Embree reads it as vectors); static_cast<float> of a
   // double and _mm_cvtpd_ps round alike (to nearest).
@@ -798,10 +874,9 @@ CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* ban
   };
   auto store_i = [](unsigned* to, __m128i v) { _mm_store_si128(reinterpret_cast<__m128i*>(to), v); };
   for (int i = 0; i < kLanes; i += 4) {
-    const Eigen::Vector3d* d = t.d + i;
-    _mm_store_ps(rh.ray.dir_x + i, to_float(d[0].x(), d[1].x(), d[2].x(), d[3].x()));
-    _mm_store_ps(rh.ray.dir_y + i, to_float(d[0].y(), d[1].y(), d[2].y(), d[3].y()));
-    _mm_store_ps(rh.ray.dir_z + i, to_float(d[0].z(), d[1].z(), d[2].z(), d[3].z()));
+    _mm_store_ps(rh.ray.dir_x + i, to_float(t.dx[i], t.dx[i + 1], t.dx[i + 2], t.dx[i + 3]));
+    _mm_store_ps(rh.ray.dir_y + i, to_float(t.dy[i], t.dy[i + 1], t.dy[i + 2], t.dy[i + 3]));
+    _mm_store_ps(rh.ray.dir_z + i, to_float(t.dz[i], t.dz[i + 1], t.dz[i + 2], t.dz[i + 3]));
     if (band) continue;  // the z-buffer's hits need the float directions alone (view_angle_lanes reads them)
     _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
     _mm_store_ps(rh.ray.tnear + i, zero), _mm_store_ps(rh.ray.tfar + i, inf), _mm_store_ps(rh.ray.time + i, zero);
@@ -810,7 +885,10 @@ CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* ban
     store_i(rh.hit.geomID + i, all), store_i(rh.hit.primID + i, all), store_i(rh.hit.instID[0] + i, all);
   }
   if (band) {
-    raster_hits(f, *band, t);
+    if constexpr (kAvx2)
+      raster_hits_avx2(f, *band, t);
+    else
+      raster_hits(f, *band, t);
   } else {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -829,7 +907,7 @@ CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* ban
   }
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
-      if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
+      if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d(i), t.hit[i]);
 }
 
 /// What a tile needs of the frame to write its images, once per frame: the images asked for, the light, the
@@ -918,7 +996,7 @@ CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write,
   const TextureView* texture[kLanes];
   for (int i = 0; i < kLanes; ++i) {
     const RayHit& h = t.hit[i];
-    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
+    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d(i));
     albedo[i] = cv::Vec3f(0, 0, 0);
     Eigen::Vector2f uv(0, 0);
     texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[i], uv) : nullptr;
@@ -1023,11 +1101,13 @@ CS_TILE_INLINE void write_tile(const PixelWriter& w, const Tile& t, const TileSu
   }
 }
 
-CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
+template <bool kAvx2>
+CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0,
+                                int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
-  cast_tile(f, band, t);
+  cast_tile<kAvx2>(f, band, t);
   TileSurface s;
   tile_surfaces(f, write, t, s);
   std::uint8_t bgr[3][kLanes];
@@ -1042,10 +1122,10 @@ CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, c
 /// render_tile compiled for AVX2 (see CS_TILE_INLINE) and for the baseline (SSE2).
 __attribute__((target("avx2"))) void render_tile_avx2(const FrameSetup& f, const PixelWriter& write,
                                                       const detail::RasterBand* band, int x0, int y0) {
-  render_tile(f, write, band, x0, y0);
+  render_tile<true>(f, write, band, x0, y0);
 }
 void render_tile_sse2(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
-  render_tile(f, write, band, x0, y0);
+  render_tile<false>(f, write, band, x0, y0);
 }
 
 /// Runs `range(i0, i1)` over contiguous ranges that together cover [0, n), one range per thread (threads never
@@ -1103,8 +1183,14 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                {},
                lease.raster.get(),
                {}};
-  for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
-  for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
+  for (int x = 0; x < camera.width + kTileSide; ++x) {
+    const Eigen::Vector3d r = f.R.col(0) * ((std::min(x, camera.width - 1) - camera.cx) / camera.fx);
+    for (int c = 0; c < 3; ++c) f.ray_x[c].push_back(r[c]);
+  }
+  for (int y = 0; y < camera.height + kTileSide; ++y) {
+    const Eigen::Vector3d r = f.R.col(1) * ((std::min(y, camera.height - 1) - camera.cy) / camera.fy);
+    for (int c = 0; c < 3; ++c) f.ray_y[c].push_back(r[c]);
+  }
   f.planes = face_planes(scene, f.origin, f.raster != nullptr);
   if ((outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0) f.surfaces = face_surfaces(scene, f.shading, f.planes);
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
