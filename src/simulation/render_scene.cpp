@@ -1071,31 +1071,70 @@ struct ImageRows {
   }
 };
 
-/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object).
-CS_TILE_INLINE void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object). A whole tile row
+/// writes its colour, depth, mask and viewing angle four pixels at a time (SSE2), the same values as pixel by pixel:
+/// static_cast<float> of a double and _mm_cvtpd_ps round alike.
+CS_TILE_INLINE void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s,
+                               const std::uint8_t (*bgr)[kLanes]) {
   const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
   const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
   const cv::Vec3b sky = w.f.scene.sky_color;
   const std::uint8_t* mask_ids = w.mask_ids.data();  // a local: the byte stores below could alias the vector's
+  const __m128i sky4 = _mm_set1_epi32(sky[0] | sky[1] << 8 | sky[2] << 16);
   for (int r = 0; r < y_end; ++r) {
     const ImageRows rows(w, t.y0 + r);
+    const int i0 = r * kTileSide;
+    const RayHit* h = t.hit + i0;
+    int c0 = 0;  // the first pixel written one by one
+    if (x_end == kTileSide) {
+      static_assert(kTileSide == 4, "a tile row is one SSE register of floats");
+      c0 = kTileSide;
+      const int x = t.x0;
+      const __m128i hit = _mm_cmpgt_epi32(_mm_setr_epi32(h[0].object, h[1].object, h[2].object, h[3].object),
+                                          _mm_set1_epi32(-1));
+      if (rows.color) {
+        // Lane k's (B, G, R, 0) in bytes 4k .. 4k + 3, the sky where it misses; stored 4 bytes a pixel from the left,
+        // each overwriting the one before's 4th byte, the last pixel 3 bytes.
+        std::int32_t b, g, rr;
+        std::memcpy(&b, bgr[0] + i0, 4), std::memcpy(&g, bgr[1] + i0, 4), std::memcpy(&rr, bgr[2] + i0, 4);
+        const __m128i bg = _mm_unpacklo_epi8(_mm_cvtsi32_si128(b), _mm_cvtsi32_si128(g));
+        const __m128i r0 = _mm_unpacklo_epi8(_mm_cvtsi32_si128(rr), _mm_setzero_si128());
+        const __m128i px = select_epi32(hit, _mm_unpacklo_epi16(bg, r0), sky4);
+        alignas(16) std::uint8_t bytes[16];
+        _mm_store_si128(reinterpret_cast<__m128i*>(bytes), px);
+        std::uint8_t* out = reinterpret_cast<std::uint8_t*>(rows.color + x);
+        std::memcpy(out, bytes, 4), std::memcpy(out + 3, bytes + 4, 4), std::memcpy(out + 6, bytes + 8, 4);
+        std::memcpy(out + 9, bytes + 12, 3);
+      }
+      if (rows.depth) {
+        const __m128 z = _mm_movelh_ps(_mm_cvtpd_ps(_mm_setr_pd(h[0].t, h[1].t)), _mm_cvtpd_ps(_mm_setr_pd(h[2].t, h[3].t)));
+        _mm_storeu_ps(rows.depth + x, _mm_and_ps(_mm_castsi128_ps(hit), z));
+      }
+      if (rows.mask) {
+        const std::uint8_t m[4] = {mask_ids[h[0].object + 1], mask_ids[h[1].object + 1], mask_ids[h[2].object + 1],
+                                   mask_ids[h[3].object + 1]};
+        std::memcpy(rows.mask + x, m, 4);
+      }
+      if (rows.view) _mm_storeu_ps(rows.view + x, _mm_and_ps(_mm_castsi128_ps(hit), _mm_load_ps(s.view_cos + i0)));
+    }
     for (int c = 0; c < x_end; ++c) {
-      const int i = r * kTileSide + c, x = t.x0 + c;
-      const RayHit& h = t.hit[i];
-      const bool hit = h.object >= 0;
-      if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
-      if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h.t) : 0.0f;
-      if (rows.mask) rows.mask[x] = mask_ids[h.object + 1];
-      if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      const int i = i0 + c, x = t.x0 + c;
+      const bool hit = h[c].object >= 0;
+      if (c >= c0) {
+        if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
+        if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h[c].t) : 0.0f;
+        if (rows.mask) rows.mask[x] = mask_ids[h[c].object + 1];
+        if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      }
       if (rows.normal) {
         const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
                                           : Eigen::Vector3f::Zero();
         rows.normal[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
       }
       if (rows.object) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
-        rows.object[x] = h.object;
-        rows.triangle[x] = h.triangle;
-        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+        rows.object[x] = h[c].object;
+        rows.triangle[x] = h[c].triangle;
+        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h[c].u), static_cast<float>(h[c].v));
       }
     }
   }
