@@ -420,6 +420,8 @@ struct ObjectShading {
   std::vector<Eigen::Vector3f> normals;
   bool textured = false;
   bool vertex_colors = false;
+  bool simple = false;  ///< the albedo is the texture or `color` (not vertex colours)
+  float color[3] = {0, 0, 0};  ///< the object's colour (BGR)
   cv::Mat half_texture;  ///< the texture's half level (empty: always the full texture)
   TextureView full_view, half_view;  ///< the texture and its half level
   /// Hits at least this deep (unit-z ray parameter) read the half level: there a pixel spans ≥ √2 full texels
@@ -455,6 +457,8 @@ std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth,
         shading[i].half_from_depth = std::sqrt(2.0) * texel * std::min(cam.fx, cam.fy);
     }
     shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
+    shading[i].simple = shading[i].textured || !shading[i].vertex_colors;
+    for (int c = 0; c < 3; ++c) shading[i].color[c] = scene.objects[i].color[c];
     if (!smooth) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
       shading[i].normals.resize(m.normals.size());
@@ -942,7 +946,7 @@ struct PixelWriter {
 /// written as one vector (so that reading four lanes back as vectors does not wait on scalar stores), and the texture
 /// reads of textured lanes; then one array per component, four lanes to an SSE register: the unit normals.
 struct TileSurface {
-  alignas(16) float normal[kLanes][4];  ///< (x, y, z, ·)
+  alignas(16) float rx[kLanes], ry[kLanes], rz[kLanes];  ///< the normals as surface_normal gives them
   alignas(16) float albedo[kLanes][4];  ///< (B, G, R, ·)
   alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
   float u[kLanes], v[kLanes];              ///< texture coordinates of the textured lanes
@@ -957,9 +961,7 @@ CS_TILE_INLINE void normalise_lanes(TileSurface& s) {
   auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
   float *nx = s.nx, *ny = s.ny, *nz = s.nz;
   for (int i = 0; i < kLanes; i += 4) {
-    __m128 x = _mm_load_ps(s.normal[i]), y = _mm_load_ps(s.normal[i + 1]), z = _mm_load_ps(s.normal[i + 2]),
-           w = _mm_load_ps(s.normal[i + 3]);
-    _MM_TRANSPOSE4_PS(x, y, z, w);  // four lanes' (x, y, z, ·) rows to x, y, z of four lanes
+    const __m128 x = _mm_load_ps(s.rx + i), y = _mm_load_ps(s.ry + i), z = _mm_load_ps(s.rz + i);
     const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     const __m128 ok = _mm_cmpgt_ps(len, zero);
     _mm_storeu_ps(nx + i, select(ok, _mm_div_ps(x, len), zero));
@@ -984,28 +986,107 @@ CS_TILE_INLINE void view_angle_lanes(const Tile& t, const float* nx, const float
   }
 }
 
-/// Normals and albedos of the lanes (lanes that miss: +z and black). Textured lanes read their texels in stages, four
-/// lanes at a time: all texel quads first, then the blends, so that the texel reads of different lanes (cache misses
-/// on large textures) are in flight together.
-CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
-  const bool need_normal = write.color || write.normal || write.view;
+/// Lanes [i, i + 4) of tile_surfaces one by one: surface_normal and surface_albedo.
+CS_TILE_INLINE void lane_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s, int i0) {
   // Looked up into locals first: the vector and pointer stores into `s` may alias anything (SSE types may alias), so
   // storing there between lookups would make every lookup read the vectors' and meshes' pointers again.
-  Eigen::Vector3f normal[kLanes];
-  cv::Vec3f albedo[kLanes];
-  const TextureView* texture[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    const RayHit& h = t.hit[i];
-    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d(i));
-    albedo[i] = cv::Vec3f(0, 0, 0);
+  Eigen::Vector3f normal[4];
+  cv::Vec3f albedo[4];
+  const TextureView* texture[4];
+  float u[4], v[4];
+  for (int k = 0; k < 4; ++k) {
+    const RayHit& h = t.hit[i0 + k];
+    normal[k] = h.object < 0 ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d(i0 + k));
+    albedo[k] = cv::Vec3f(0, 0, 0);
     Eigen::Vector2f uv(0, 0);
-    texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[i], uv) : nullptr;
-    s.u[i] = uv.x(), s.v[i] = uv.y();
+    texture[k] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[k], uv) : nullptr;
+    u[k] = uv.x(), v[k] = uv.y();
   }
-  for (int i = 0; i < kLanes; ++i) {
-    _mm_store_ps(s.normal[i], _mm_setr_ps(normal[i].x(), normal[i].y(), normal[i].z(), 0.0f));
-    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[i][0], albedo[i][1], albedo[i][2], 0.0f));
-    s.texture[i] = texture[i];
+  _mm_store_ps(s.rx + i0, _mm_setr_ps(normal[0].x(), normal[1].x(), normal[2].x(), normal[3].x()));
+  _mm_store_ps(s.ry + i0, _mm_setr_ps(normal[0].y(), normal[1].y(), normal[2].y(), normal[3].y()));
+  _mm_store_ps(s.rz + i0, _mm_setr_ps(normal[0].z(), normal[1].z(), normal[2].z(), normal[3].z()));
+  for (int k = 0; k < 4; ++k) {
+    _mm_store_ps(s.albedo[i0 + k], _mm_setr_ps(albedo[k][0], albedo[k][1], albedo[k][2], 0.0f));
+    s.texture[i0 + k] = texture[k];
+    s.u[i0 + k] = u[k], s.v[i0 + k] = v[k];
+  }
+}
+
+/// The surface a lane that misses reads in surface_lanes4 (its values are not used).
+alignas(64) const float kNoSurface[16] = {};
+
+/// Lanes [i, i + 4) of tile_surfaces at once (SSE) where each misses or hits a mesh whose normals are smoothed and
+/// whose albedo is its texture or its colour (ObjectShading::simple): per lane the float operations of
+/// surface_normal and surface_albedo in their order. A hit's FaceSurface is four rows of four floats (the corners'
+/// normals, then their uvs); the rows of four lanes are transposed into one vector per component.
+CS_TILE_INLINE void surface_lanes4(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s,
+                                   int i0) {
+  static_assert(sizeof(FaceSurface) == 64 && sizeof(Eigen::Vector3f) == 12 && sizeof(Eigen::Vector2f) == 8,
+                "a FaceSurface is 9 normal floats, 6 uv floats and one of padding");
+  const RayHit* h = t.hit + i0;
+  const float* p[4];
+  for (int k = 0; k < 4; ++k)
+    p[k] = h[k].object < 0 ? kNoSurface
+                           : reinterpret_cast<const float*>(f.surfaces.data() + f.planes.base[h[k].object] + h[k].triangle);
+  __m128 a[4][4];  // a[row][lane]
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) a[r][k] = _mm_load_ps(p[k] + 4 * r);
+  _MM_TRANSPOSE4_PS(a[0][0], a[0][1], a[0][2], a[0][3]);  // n0x n0y n0z n1x
+  _MM_TRANSPOSE4_PS(a[1][0], a[1][1], a[1][2], a[1][3]);  // n1y n1z n2x n2y
+  _MM_TRANSPOSE4_PS(a[2][0], a[2][1], a[2][2], a[2][3]);  // n2z u0 v0 u1
+  _MM_TRANSPOSE4_PS(a[3][0], a[3][1], a[3][2], a[3][3]);  // v1 u2 v2 ·
+  // The barycentric weights: float(1 − u − v), float(u), float(v) of the double (u, v).
+  const __m128d u01 = _mm_setr_pd(h[0].u, h[1].u), u23 = _mm_setr_pd(h[2].u, h[3].u);
+  const __m128d v01 = _mm_setr_pd(h[0].v, h[1].v), v23 = _mm_setr_pd(h[2].v, h[3].v);
+  const __m128d one = _mm_set1_pd(1.0);
+  auto to_float = [](__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); };
+  const __m128 w0 = to_float(_mm_sub_pd(_mm_sub_pd(one, u01), v01), _mm_sub_pd(_mm_sub_pd(one, u23), v23));
+  const __m128 w1 = to_float(u01, u23), w2 = to_float(v01, v23);
+  // w0 · c0 + w1 · c1 + w2 · c2, Eigen's order: (w0 c0 + w1 c1) + w2 c2.
+  auto blend = [&](__m128 c0, __m128 c1, __m128 c2) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, c0), _mm_mul_ps(w1, c1)), _mm_mul_ps(w2, c2));
+  };
+  const __m128 hit = _mm_castsi128_ps(
+      _mm_cmpgt_epi32(_mm_setr_epi32(h[0].object, h[1].object, h[2].object, h[3].object), _mm_set1_epi32(-1)));
+  auto select = [](__m128 m, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(m, x), _mm_andnot_ps(m, y)); };
+  const __m128 zero = _mm_setzero_ps();
+  _mm_store_ps(s.rx + i0, select(hit, blend(a[0][0], a[0][3], a[1][2]), zero));
+  _mm_store_ps(s.ry + i0, select(hit, blend(a[0][1], a[1][0], a[1][3]), zero));
+  _mm_store_ps(s.rz + i0, select(hit, blend(a[0][2], a[1][1], a[2][0]), _mm_set1_ps(1.0f)));  // a miss: +z
+  if (!write.color) return;
+  _mm_store_ps(s.u + i0, blend(a[2][1], a[2][3], a[3][1]));
+  _mm_store_ps(s.v + i0, blend(a[2][2], a[3][0], a[3][2]));
+  for (int k = 0; k < 4; ++k) {
+    const int o = h[k].object;
+    const TextureView* tex = nullptr;
+    __m128 albedo = zero;
+    if (o >= 0) {
+      const ObjectShading& sh = f.shading[o];
+      if (sh.textured)
+        tex = h[k].t >= sh.half_from_depth ? &sh.half_view : &sh.full_view;
+      else
+        albedo = _mm_setr_ps(sh.color[0], sh.color[1], sh.color[2], 0.0f);
+    }
+    s.texture[i0 + k] = tex;
+    _mm_store_ps(s.albedo[i0 + k], albedo);
+  }
+}
+
+/// Normals and albedos of the lanes (lanes that miss: +z and black), four lanes at a time where surface_lanes4 takes
+/// them. Textured lanes read their texels in stages, four lanes at a time: all texel quads first, then the blends, so
+/// that the texel reads of different lanes (cache misses on large textures) are in flight together.
+CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
+  const int n_objects = static_cast<int>(f.scene.objects.size());
+  for (int i = 0; i < kLanes; i += 4) {
+    bool simple = f.smooth_normals;
+    for (int k = 0; k < 4 && simple; ++k) {
+      const int o = t.hit[i + k].object;
+      simple = o < 0 || (o < n_objects && f.shading[o].simple);
+    }
+    if (simple)
+      surface_lanes4(f, write, t, s, i);
+    else
+      lane_surfaces(f, write, t, s, i);
   }
   if (!write.color) return;
   TexelQuad quad[kLanes];
@@ -1148,9 +1229,9 @@ CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, c
   t.y0 = y0;
   cast_tile<kAvx2>(f, band, t);
   TileSurface s;
-  tile_surfaces(f, write, t, s);
   std::uint8_t bgr[3][kLanes];
   if (write.color || write.normal || write.view) {  // else no image reads the surfaces
+    tile_surfaces(f, write, t, s);
     normalise_lanes(s);
     view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
     shade_lanes(write, s, bgr);
