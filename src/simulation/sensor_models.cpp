@@ -2,11 +2,12 @@
 
 #include "clothsense/simulation/sensor_models.hpp"
 
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -145,8 +146,9 @@ void check_truth_camera(const RenderOutput& truth, const core::Camera& camera, c
 /// or whose depth differs by more than edge_jump_fraction · z) or a grazing angle (cos θ = |n · r| / |r| below
 /// cos θ_max, r the viewing ray: the render's view_cos). `up`, `down`: the neighbouring rows, or the row itself at
 /// the image border (a pixel is no edge to itself). Without branches, so that the compiler can vectorise it.
-void readable_pixels(const float* row, const float* up, const float* down, const float* view_cos, int W,
-                     const KinectOptions& o, std::uint8_t* readable) {
+inline __attribute__((always_inline)) void readable_pixels(const float* row, const float* up, const float* down,
+                                                          const float* view_cos, int W, const KinectOptions& o,
+                                                          std::uint8_t* readable) {
   const double jump = o.edge_jump_fraction, lo = o.min_depth_m, hi = o.max_depth_m;
   const float cos_grazing = static_cast<float>(std::cos(o.grazing_max_deg * kPi / 180.0));
   auto check = [&](int x, double left, double right) {
@@ -203,6 +205,52 @@ void depth_reading_row(const float* zr, const std::uint8_t* readable, const doub
   for (; x < W; ++x) out[x] = depth_reading(zr[x], readable[x], noise[x], o, per_step);
 }
 
+
+/// depth_reading_row four pixels at a time in AVX doubles, for CPUs with AVX2 (compiled without FMA): per pixel the
+/// same double operations in the same order, so the same bits; the last W mod 4 pixels by depth_reading_row.
+__attribute__((target("avx2"))) void depth_reading_row_avx2(const float* zr, const std::uint8_t* readable,
+                                                            const double* noise, int W, const KinectOptions& o,
+                                                            double per_step, float* out) {
+  const __m256d sigma = _mm256_set1_pd(o.axial_sigma_1m_m), steps = _mm256_set1_pd(per_step),
+                q = _mm256_set1_pd(o.quantisation_m), half = _mm256_set1_pd(0.5), zero = _mm256_setzero_pd(),
+                lo = _mm256_set1_pd(o.min_depth_m), hi = _mm256_set1_pd(o.max_depth_m),
+                fits = _mm256_set1_pd(2147483646.0);
+  const bool quantise = o.quantisation_m > 0;
+  int x = 0;
+  for (; x + 4 <= W; x += 4) {
+    const __m256d zt = _mm256_cvtps_pd(_mm_loadu_ps(zr + x));
+    __m256d zm = zt;
+    if (o.noise) zm = _mm256_add_pd(zt, _mm256_mul_pd(_mm256_mul_pd(_mm256_mul_pd(sigma, zt), zt), _mm256_loadu_pd(noise + x)));
+    if (quantise) {
+      const __m256d v = _mm256_mul_pd(zm, steps);
+      if (_mm256_movemask_pd(_mm256_and_pd(_mm256_cmp_pd(v, zero, _CMP_GE_OQ), _mm256_cmp_pd(v, fits, _CMP_LT_OQ))) != 15) {
+        for (int k = 0; k < 4; ++k) out[x + k] = depth_reading(zr[x + k], readable[x + k], noise[x + k], o, per_step);
+        continue;
+      }
+      zm = _mm256_mul_pd(_mm256_cvtepi32_pd(_mm256_cvttpd_epi32(_mm256_add_pd(v, half))), q);  // v ≥ 0
+    }
+    std::int32_t r4;
+    std::memcpy(&r4, readable + x, 4);
+    const __m256d read = _mm256_castsi256_pd(
+        _mm256_cmpgt_epi64(_mm256_cvtepu8_epi64(_mm_cvtsi32_si128(r4)), _mm256_setzero_si256()));
+    const __m256d keep =
+        _mm256_and_pd(read, _mm256_and_pd(_mm256_cmp_pd(zm, lo, _CMP_NLT_UQ), _mm256_cmp_pd(zm, hi, _CMP_NGT_UQ)));
+    _mm_storeu_ps(out + x, _mm256_cvtpd_ps(_mm256_and_pd(keep, zm)));
+  }
+  if (x < W) depth_reading_row(zr + x, readable + x, noise + x, W - x, o, per_step, out + x);
+}
+
+/// readable_pixels compiled for AVX2 (its loop vectorised eight floats wide; compares only, so the same bytes).
+__attribute__((target("avx2"))) void readable_pixels_avx2(const float* row, const float* up, const float* down,
+                                                          const float* view_cos, int W, const KinectOptions& o,
+                                                          std::uint8_t* readable) {
+  readable_pixels(row, up, down, view_cos, W, o, readable);
+}
+void readable_pixels_sse2(const float* row, const float* up, const float* down, const float* view_cos, int W,
+                          const KinectOptions& o, std::uint8_t* readable) {
+  readable_pixels(row, up, down, view_cos, W, o, readable);
+}
+
 }  // namespace
 
 std::optional<std::string> KinectOptions::validate() const {
@@ -232,16 +280,18 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   std::vector<std::uint8_t> readable(W);
   std::vector<double> normals(W + 1, 0.0), noise(W, 0.0);  // a row's draws, then spread over its readable pixels
+  static const bool avx2 = __builtin_cpu_supports("avx2");
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
-    readable_pixels(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
+    (avx2 ? readable_pixels_avx2 : readable_pixels_sse2)(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
                     truth.view_cos.ptr<float>(y), W, o, readable.data());
     if (o.noise) {
       core::NoiseRng row_rng(core::derive_seed(depth_seed, static_cast<std::uint64_t>(y)));
       row_rng.normals(normals.data(), static_cast<std::size_t>(std::count(readable.begin(), readable.end(), 1)));
       for (int x = 0, k = 0; x < W; k += readable[x], ++x) noise[x] = normals[k];  // readable pixel j: draw j
     }
-    depth_reading_row(zr, readable.data(), noise.data(), W, o, per_step, frame.depth_m.ptr<float>(y));
+    (avx2 ? depth_reading_row_avx2 : depth_reading_row)(zr, readable.data(), noise.data(), W, o, per_step,
+                                                        frame.depth_m.ptr<float>(y));
   }
   if (o.noise) {
     add_color_noise(truth.color, frame.color, o.color_noise_sigma, rng);
