@@ -1072,9 +1072,46 @@ CS_TILE_INLINE void surface_lanes4(const FrameSetup& f, const PixelWriter& write
   }
 }
 
+/// The wide texels at p and q as floats side by side (p's B, G, R, · then q's), for CPUs with AVX2.
+__attribute__((target("avx2"))) inline __m256 texel_pair_ps(const std::uint8_t* p, const std::uint8_t* q) {
+  std::int32_t a, b;
+  std::memcpy(&a, p, sizeof a);
+  std::memcpy(&b, q, sizeof b);
+  return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_insert_epi32(_mm_cvtsi32_si128(a), b, 1)));
+}
+
+/// a in the low four floats, b in the high four (AVX).
+__attribute__((target("avx2"))) inline __m256 pair_ps(float a, float b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_set1_ps(a)), _mm_set1_ps(b), 1);
+}
+
+/// The textured lanes' albedos by blend_texels, two lanes in one AVX register where both read wide texels: per lane
+/// and channel the same float operations in the same order, so the same bits.
+__attribute__((target("avx2"))) void blend_lanes_avx2(const TexelQuad* quad, TileSurface& s) {
+  const __m256 one = _mm256_set1_ps(1.0f);
+  for (int i = 0; i < kLanes; i += 2) {
+    const TexelQuad &p = quad[i], &q = quad[i + 1];
+    if (!(s.texture[i] && s.texture[i + 1] && p.wide && q.wide)) {
+      for (int k = i; k < i + 2; ++k)
+        if (s.texture[k]) _mm_store_ps(s.albedo[k], blend_texels(quad[k]));
+      continue;
+    }
+    const __m256 ax = pair_ps(p.ax, q.ax), ay = pair_ps(p.ay, q.ay);
+    const __m256 bx = _mm256_sub_ps(one, ax), by = _mm256_sub_ps(one, ay);
+    const __m256 top = _mm256_add_ps(_mm256_mul_ps(bx, texel_pair_ps(p.r0 + p.b0, q.r0 + q.b0)),
+                                     _mm256_mul_ps(ax, texel_pair_ps(p.r0 + p.b1, q.r0 + q.b1)));
+    const __m256 bottom = _mm256_add_ps(_mm256_mul_ps(bx, texel_pair_ps(p.r1 + p.b0, q.r1 + q.b0)),
+                                        _mm256_mul_ps(ax, texel_pair_ps(p.r1 + p.b1, q.r1 + q.b1)));
+    const __m256 albedo = _mm256_add_ps(_mm256_mul_ps(by, top), _mm256_mul_ps(ay, bottom));
+    _mm_store_ps(s.albedo[i], _mm256_castps256_ps128(albedo));
+    _mm_store_ps(s.albedo[i + 1], _mm256_extractf128_ps(albedo, 1));
+  }
+}
+
 /// Normals and albedos of the lanes (lanes that miss: +z and black), four lanes at a time where surface_lanes4 takes
 /// them. Textured lanes read their texels in stages, four lanes at a time: all texel quads first, then the blends, so
 /// that the texel reads of different lanes (cache misses on large textures) are in flight together.
+template <bool kAvx2>
 CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   for (int i = 0; i < kLanes; i += 4) {
@@ -1093,8 +1130,12 @@ CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write,
   for (int i = 0; i < kLanes; i += 4)
     if (s.texture[i] || s.texture[i + 1] || s.texture[i + 2] || s.texture[i + 3])
       texel_quads4(s.texture + i, s.u + i, s.v + i, quad + i);
-  for (int i = 0; i < kLanes; ++i)
-    if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
+  if constexpr (kAvx2) {
+    blend_lanes_avx2(quad, s);
+  } else {
+    for (int i = 0; i < kLanes; ++i)
+      if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
+  }
 }
 
 /// Turns the lanes' unit normals to face the camera (n · d > 0: n = −n; an exact sign flip) and shades them:
@@ -1231,7 +1272,7 @@ CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, c
   TileSurface s;
   std::uint8_t bgr[3][kLanes];
   if (write.color || write.normal || write.view) {  // else no image reads the surfaces
-    tile_surfaces(f, write, t, s);
+    tile_surfaces<kAvx2>(f, write, t, s);
     normalise_lanes(s);
     view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
     shade_lanes(write, s, bgr);
