@@ -90,6 +90,10 @@ endif()
 if(TARGET clothsense_report_tests)
   target_link_libraries(clothsense_report_tests PRIVATE clothsense::classification)
 endif()
+# simd_paths_test turns the AVX2 paths off through the simulation's private header (src/simulation/simd_paths.hpp).
+if(TARGET clothsense_simulation_tests)
+  target_include_directories(clothsense_simulation_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/simulation)
+endif()
 # The pose experiment's scoring test reaches its private header (src/experiments/pose_scoring.hpp).
 if(TARGET clothsense_experiments_tests)
   target_include_directories(clothsense_experiments_tests PRIVATE ${PROJECT_SOURCE_DIR}/src/experiments)

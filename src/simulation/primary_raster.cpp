@@ -7,6 +7,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "simd_paths.hpp"
+
 namespace clothsense::simulation::detail {
 
 namespace {
@@ -112,11 +114,6 @@ __attribute__((target("avx2"))) void row_groups_avx2(const TriangleConsts& k, co
     float* face_px = reinterpret_cast<float*>(r.face + x);
     _mm256_storeu_ps(face_px, _mm256_blendv_ps(_mm256_loadu_ps(face_px), id, take));
   }
-}
-
-bool cpu_has_avx2() {
-  static const bool has = __builtin_cpu_supports("avx2");
-  return has;
 }
 
 /// What rasterise_faces reads of a PrimaryRaster: the projected vertices, the corners of every face and the faces of
@@ -276,7 +273,7 @@ void PrimaryRaster::rasterise_band(int b, RasterBand& out) const {
   out.face.assign(n_px, -1);
   const BandFaces bf{sx_.data(), sy_.data(), inv_z_.data(), corners_.data(), band_faces_.data() + band_start_[b],
                      band_faces_.data() + band_start_[b + 1], width_};
-  if (cpu_has_avx2())
+  if (use_avx2())
     rasterise_faces_avx2(bf, y0, y1, out);
   else
     rasterise_faces_sse2(bf, y0, y1, out);

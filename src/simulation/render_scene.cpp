@@ -19,6 +19,7 @@
 #include "clothsense/core/rng.hpp"
 #include "image_pool.hpp"
 #include "primary_raster.hpp"
+#include "simd_paths.hpp"
 
 namespace clothsense::simulation {
 
@@ -1364,7 +1365,7 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   constexpr int kBandTiles = detail::PrimaryRaster::kBandRows / kTileSide;
   const detail::PrimaryRaster* raster = lease.raster.get();
   const int n_bands = (tiles_y + kBandTiles - 1) / kBandTiles;
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const bool avx2 = detail::use_avx2();
   for_each_range(n_bands, options_.threads, [&](int b0, int b1) {
     detail::RasterBand band;
     for (int b = b0; b < b1; ++b) {

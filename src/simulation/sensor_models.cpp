@@ -13,6 +13,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "image_pool.hpp"
+#include "simd_paths.hpp"
 
 namespace clothsense::simulation {
 
@@ -280,7 +281,7 @@ core::RgbdFrame kinect_frame(const RenderOutput& truth, const KinectOptions& o, 
   const std::uint64_t depth_seed = o.noise ? rng.next_u64() : 0;
   std::vector<std::uint8_t> readable(W);
   std::vector<double> normals(W + 1, 0.0), noise(W, 0.0);  // a row's draws, then spread over its readable pixels
-  static const bool avx2 = __builtin_cpu_supports("avx2");
+  const bool avx2 = detail::use_avx2();
   for (int y = 0; y < H; ++y) {
     const float* zr = z.ptr<float>(y);
     (avx2 ? readable_pixels_avx2 : readable_pixels_sse2)(zr, y > 0 ? z.ptr<float>(y - 1) : zr, y + 1 < H ? z.ptr<float>(y + 1) : zr,
