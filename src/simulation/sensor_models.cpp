@@ -116,11 +116,29 @@ void add_color_noise(const cv::Mat& src, cv::Mat& dst, double sigma, core::Rng& 
   for (int y = 0; y < src.rows; ++y) {
     core::NoiseRng row_rng(core::derive_seed(frame_seed, static_cast<std::uint64_t>(y)));
     auto rest = [&row_rng] { return row_rng.next_u64() >> (64 - RoundedGaussian::kRestBits); };
-    for (int i0 = 0; i0 < n; i0 += kPerDraw) {
+    std::int16_t* kr = k.data();  // a local: the stores below could alias the vector's pointer
+    int i0 = 0;
+    // A draw's five cells looked up at once; only a draw with a step among them takes them one by one (the same
+    // cells, the same further draws in the same order).
+    static_assert(kPerDraw == 5, "five 12-bit cells to a 64-bit draw");
+    for (; i0 + kPerDraw <= n; i0 += kPerDraw) {
+      const std::uint64_t r = row_rng.next_u64();
+      const std::int16_t c0 = noise.cell[r & kCellMask], c1 = noise.cell[(r >> 12) & kCellMask],
+                         c2 = noise.cell[(r >> 24) & kCellMask], c3 = noise.cell[(r >> 36) & kCellMask],
+                         c4 = noise.cell[(r >> 48) & kCellMask];
+      constexpr std::int16_t step = RoundedGaussian::kStep;
+      if ((c0 == step) | (c1 == step) | (c2 == step) | (c3 == step) | (c4 == step)) {
+        std::uint64_t rr = r;
+        for (int i = i0; i < i0 + kPerDraw; ++i, rr >>= RoundedGaussian::kCellBits)
+          kr[i] = static_cast<std::int16_t>(noise.sample(static_cast<std::uint32_t>(rr) & kCellMask, rest));
+        continue;
+      }
+      kr[i0] = c0, kr[i0 + 1] = c1, kr[i0 + 2] = c2, kr[i0 + 3] = c3, kr[i0 + 4] = c4;
+    }
+    if (i0 < n) {
       std::uint64_t r = row_rng.next_u64();
-      const int i1 = std::min(n, i0 + kPerDraw);
-      for (int i = i0; i < i1; ++i, r >>= RoundedGaussian::kCellBits)
-        k[i] = static_cast<std::int16_t>(noise.sample(static_cast<std::uint32_t>(r) & kCellMask, rest));
+      for (int i = i0; i < n; ++i, r >>= RoundedGaussian::kCellBits)
+        kr[i] = static_cast<std::int16_t>(noise.sample(static_cast<std::uint32_t>(r) & kCellMask, rest));
     }
     add_saturated(src.ptr<std::uint8_t>(y), k.data(), n, dst.ptr<std::uint8_t>(y));
   }
