@@ -4,7 +4,7 @@
 #include "clothsense/simulation/render_scene.hpp"
 
 #include <embree3/rtcore.h>
-#include <emmintrin.h>
+#include <immintrin.h>
 
 #include <algorithm>
 #include <array>
@@ -19,10 +19,16 @@
 #include "clothsense/core/rng.hpp"
 #include "image_pool.hpp"
 #include "primary_raster.hpp"
+#include "simd_paths.hpp"
 
 namespace clothsense::simulation {
 
 namespace {
+
+/// The functions of a tile's pipeline are inlined into render_tile_avx2 and render_tile_sse2 (render_tiles): the
+/// AVX2 one is compiled for AVX2 (VEX encoding, 8-wide vectors where the compiler finds them), without FMA, so that
+/// each does the same IEEE operations in the same order and writes the same bytes.
+#define CS_TILE_INLINE inline __attribute__((always_inline))
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -78,14 +84,14 @@ struct TextureView {
 };
 
 /// std::clamp(v, lo, hi) of four floats, decided as std::clamp decides: v < lo ? lo : (hi < v ? hi : v).
-inline __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
+CS_TILE_INLINE __m128 clamp_ps(__m128 v, __m128 lo, __m128 hi) {
   const __m128 below = _mm_cmplt_ps(v, lo), above = _mm_cmplt_ps(hi, v);
   const __m128 upper = _mm_or_ps(_mm_and_ps(above, hi), _mm_andnot_ps(above, v));
   return _mm_or_ps(_mm_and_ps(below, lo), _mm_andnot_ps(below, upper));
 }
 
 /// m ? a : b of four ints.
-inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
+CS_TILE_INLINE __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
   return _mm_or_si128(_mm_and_si128(m, a), _mm_andnot_si128(m, b));
 }
 
@@ -93,7 +99,7 @@ inline __m128i select_epi32(__m128i m, __m128i a, __m128i b) {
 /// (nullptr) are skipped. Texel centres lie at ((i + ½) / W, (j + ½) / H), v runs down the image (core::Mesh):
 ///   x = clamp(u, 0, 1) · W − ½,  x0 = clamp(trunc(x), 0, W − 1),  x1 = min(x0 + 1, W − 1),  ax = clamp(x − x0, 0, 1)
 /// and the same in y (x ≥ −½: truncation differs from the floor only on (−1, 0), where both clamp to 0).
-void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
+CS_TILE_INLINE void texel_quads4(const TextureView* const* tex, const float* u, const float* v, TexelQuad* q) {
   // The lanes' sizes go into registers directly (four scalar stores read back as one vector would stall).
   int cols[4], rows[4];
   for (int k = 0; k < 4; ++k) cols[k] = tex[k] ? tex[k]->cols : 1, rows[k] = tex[k] ? tex[k]->rows : 1;
@@ -132,7 +138,7 @@ void texel_quads4(const TextureView* const* tex, const float* u, const float* v,
 }
 
 /// The texel at p as floats (B, G, R, ·); `wide`: one 4-byte read whose 4th byte is ignored.
-inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
+CS_TILE_INLINE __m128 texel_ps(const std::uint8_t* p, bool wide) {
   if (!wide) return _mm_cvtepi32_ps(_mm_setr_epi32(p[0], p[1], p[2], 0));
   std::uint32_t bytes;
   std::memcpy(&bytes, p, sizeof bytes);
@@ -143,7 +149,7 @@ inline __m128 texel_ps(const std::uint8_t* p, bool wide) {
 
 /// (1 − ay)·((1 − ax)·c00 + ax·c01) + ay·((1 − ax)·c10 + ax·c11), the three channels side by side in one SSE
 /// register (B, G, R, ·): per channel the same float operations in the same order as a scalar loop, so the same bits.
-__m128 blend_texels(const TexelQuad& q) {
+CS_TILE_INLINE __m128 blend_texels(const TexelQuad& q) {
   const __m128 one = _mm_set1_ps(1.0f), ax = _mm_set1_ps(q.ax), ay = _mm_set1_ps(q.ay);
   const __m128 bx = _mm_sub_ps(one, ax), by = _mm_sub_ps(one, ay);
   const __m128 top =
@@ -415,6 +421,8 @@ struct ObjectShading {
   std::vector<Eigen::Vector3f> normals;
   bool textured = false;
   bool vertex_colors = false;
+  bool simple = false;  ///< the albedo is the texture or `color` (not vertex colours)
+  float color[3] = {0, 0, 0};  ///< the object's colour (BGR)
   cv::Mat half_texture;  ///< the texture's half level (empty: always the full texture)
   TextureView full_view, half_view;  ///< the texture and its half level
   /// Hits at least this deep (unit-z ray parameter) read the half level: there a pixel spans ≥ √2 full texels
@@ -450,6 +458,8 @@ std::vector<ObjectShading> object_shading(const RenderScene& scene, bool smooth,
         shading[i].half_from_depth = std::sqrt(2.0) * texel * std::min(cam.fx, cam.fy);
     }
     shading[i].vertex_colors = m.colors.size() == m.vertices.size() && !m.colors.empty();
+    shading[i].simple = shading[i].textured || !shading[i].vertex_colors;
+    for (int c = 0; c < 3; ++c) shading[i].color[c] = scene.objects[i].color[c];
     if (!smooth) continue;
     if (m.normals.size() == m.vertices.size() && !m.normals.empty()) {
       shading[i].normals.resize(m.normals.size());
@@ -538,7 +548,7 @@ void intersect_capsules(const RenderScene& scene, const std::vector<PixelRect>& 
 }
 
 /// (a0 b0 + a1 b1) + a2 b2, the order of Eigen's Vector3d::dot.
-inline double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
+CS_TILE_INLINE double dot3(double a0, double a1, double a2, double b0, double b1, double b2) {
   return (a0 * b0 + a1 * b1) + a2 * b2;
 }
 
@@ -633,8 +643,10 @@ struct FrameSetup {
   Eigen::Vector3f to_light;   ///< unit, world
   bool smooth_normals;
   RenderOutputSet outputs;    ///< the images to write
-  std::vector<Eigen::Vector3d> ray_x;  ///< R · ((x − cx) / fx, 0, 0) of every column
-  std::vector<Eigen::Vector3d> ray_y;  ///< R · (0, (y − cy) / fy, 0) of every row
+  /// Component c of R · ((x − cx) / fx, 0, 0) of every column x, then of column W − 1 again up to a whole tile (the
+  /// columns of a tile past the image's edge are cast as column W − 1).
+  std::vector<double> ray_x[3];
+  std::vector<double> ray_y[3];  ///< the same of R · (0, (y − cy) / fy, 0) and the rows
   FacePlanes planes;                   ///< of every triangle, for the depth refinement
   const detail::PrimaryRaster* raster = nullptr;  ///< the frame's z-buffer; nullptr: cast rays through rtc_scene
   /// Per triangle (FacePlanes' numbering) what shading reads of its corners, side by side: one cache line per hit
@@ -643,7 +655,7 @@ struct FrameSetup {
 };
 
 /// The surface normal at a hit of the ray with direction d, not normalised and not yet facing the camera.
-Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
+CS_TILE_INLINE Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eigen::Vector3d& d) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects)
     return capsule_normal(f.origin + hit.t * d, f.scene.capsules[hit.object - n_objects]).cast<float>();
@@ -661,7 +673,7 @@ Eigen::Vector3f surface_normal(const FrameSetup& f, const RayHit& hit, const Eig
 /// Albedo (BGR) at a hit: the texture, else vertex colours, else the object's colour. A textured hit returns the
 /// texture level it reads with its texture coordinates in `uv` (the albedo is the blend of its texel quad:
 /// texel_quads4, blend_texels); every other hit returns nullptr and sets `albedo`.
-const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
+CS_TILE_INLINE const TextureView* surface_albedo(const FrameSetup& f, const RayHit& hit, cv::Vec3f& albedo, Eigen::Vector2f& uv) {
   const int n_objects = static_cast<int>(f.scene.objects.size());
   if (hit.object >= n_objects) {
     const cv::Vec3b& c = f.scene.capsules[hit.object - n_objects].color;
@@ -699,22 +711,23 @@ constexpr int kLanes = kTileSide * kTileSide;
 struct Tile {
   int x0 = 0, y0 = 0;
   alignas(64) int valid[kLanes];  ///< -1 for a lane inside the image (Embree's mask convention), 0 outside
-  Eigen::Vector3d d[kLanes];      ///< ray directions with unit camera z
+  alignas(32) double dx[kLanes], dy[kLanes], dz[kLanes];  ///< ray directions with unit camera z
   RTCRayHit16 rh;                 ///< Embree's packet: the directions in float, its hits
   RayHit hit[kLanes];
   int x(int i) const { return x0 + (i % kTileSide); }
   int y(int i) const { return y0 + (i / kTileSide); }
+  Eigen::Vector3d d(int i) const { return {dx[i], dy[i], dz[i]}; }
 };
 
 /// Embree's triangle depths refined in double precision on the hit triangle's plane (FacePlanes), so depth is exact
 /// to the float vertex positions, not to Embree's float arithmetic; the barycentrics stay Embree's (float). A lane
 /// keeps the refined depth where n · d ≠ 0 and it agrees with Embree's.
-void refine_triangle_depths(const FrameSetup& f, Tile& t) {
+CS_TILE_INLINE void refine_triangle_depths(const FrameSetup& f, Tile& t) {
   for (int i = 0; i < kLanes; ++i) {
     RayHit& h = t.hit[i];
     if (h.object < 0) continue;
     const FacePlanes::Plane& p = f.planes.planes[f.planes.base[h.object] + h.triangle];
-    const double nd = dot3(p.n[0], p.n[1], p.n[2], t.d[i].x(), t.d[i].y(), t.d[i].z());
+    const double nd = dot3(p.n[0], p.n[1], p.n[2], t.dx[i], t.dy[i], t.dz[i]);
     if (!(std::abs(nd) > 1e-300)) continue;
     const double tr = p.c / nd;
     if (tr > 0 && std::abs(tr - h.t) < 1e-3 * std::max(1.0, h.t)) h.t = tr;
@@ -724,7 +737,7 @@ void refine_triangle_depths(const FrameSetup& f, Tile& t) {
 /// The packet's hits from the frame's z-buffer: each lane's ray met with its pixel's triangle in double precision,
 /// the depth as refine_triangle_depths finds it (the same bits for the same triangle), the barycentrics by FacePlanes'
 /// U and V. A lane whose ray runs parallel to its triangle's plane, or meets it behind the camera, misses.
-void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
+CS_TILE_INLINE void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
   const FacePlanes& fp = f.planes;
   // The lanes that hold a triangle, then two at a time in SSE2 doubles (the scalar operations per lane, in order:
   // the same bits); an odd last lane is taken twice.
@@ -744,8 +757,9 @@ void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
   for (int j = 0; j < n; j += 2) {
     const FacePlanes::Plane &pa = fp.planes[face[j]], &pb = fp.planes[face[j + 1]];
     const FacePlanes::Bary &ba = fp.bary[face[j]], &bb = fp.bary[face[j + 1]];
-    const Eigen::Vector3d &da = t.d[lane[j]], &db = t.d[lane[j + 1]];
-    const __m128d dx = _mm_setr_pd(da.x(), db.x()), dy = _mm_setr_pd(da.y(), db.y()), dz = _mm_setr_pd(da.z(), db.z());
+    const int la = lane[j], lb = lane[j + 1];
+    const __m128d dx = _mm_setr_pd(t.dx[la], t.dx[lb]), dy = _mm_setr_pd(t.dy[la], t.dy[lb]),
+                  dz = _mm_setr_pd(t.dz[la], t.dz[lb]);
     const __m128d nd = dot(pa.n, pb.n, dx, dy, dz);
     const __m128d tr = _mm_div_pd(_mm_setr_pd(pa.c, pb.c), nd);
     const __m128d minus_per_nd = _mm_div_pd(minus_one, nd);
@@ -768,18 +782,90 @@ void raster_hits(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
   }
 }
 
+/// Rows a, b, c, d of four doubles to their four columns (AVX).
+__attribute__((target("avx2"))) inline void transpose4_pd(__m256d& a, __m256d& b, __m256d& c, __m256d& d) {
+  const __m256d t0 = _mm256_unpacklo_pd(a, b), t1 = _mm256_unpackhi_pd(a, b), t2 = _mm256_unpacklo_pd(c, d),
+                t3 = _mm256_unpackhi_pd(c, d);
+  a = _mm256_permute2f128_pd(t0, t2, 0x20), b = _mm256_permute2f128_pd(t1, t3, 0x20);
+  c = _mm256_permute2f128_pd(t0, t2, 0x31), d = _mm256_permute2f128_pd(t1, t3, 0x31);
+}
+
+/// (a₀ d_x + a₁ d_y) + a₂ d_z of four lanes, dot3's order (AVX).
+__attribute__((target("avx2"))) inline __m256d dot3_pd(__m256d a0, __m256d a1, __m256d a2, __m256d dx, __m256d dy,
+                                                       __m256d dz) {
+  return _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, dx), _mm256_mul_pd(a1, dy)), _mm256_mul_pd(a2, dz));
+}
+
+/// raster_hits four lanes at a time in AVX doubles, for CPUs with AVX2: per lane the same operations in the same order
+/// (compiled without FMA), so the same bits. A lane's plane (n, c) is one 4-double row and its U with V₀ another; the
+/// rows of four lanes are transposed into one vector per component.
+__attribute__((target("avx2"))) void raster_hits_avx2(const FrameSetup& f, const detail::RasterBand& band, Tile& t) {
+  const FacePlanes& fp = f.planes;
+  int lane[kLanes + 3], face[kLanes + 3], n = 0;
+  for (int i = 0; i < kLanes; ++i) {
+    if (!t.valid[i]) continue;
+    const int fi = band.face_at(t.x(i), t.y(i));
+    if (fi < 0) continue;
+    lane[n] = i, face[n] = fi, ++n;
+  }
+  for (int k = n; k % 4; ++k) lane[k] = lane[n - 1], face[k] = face[n - 1];  // the last lane again
+  const __m256d minus_one = _mm256_set1_pd(-1.0);
+  for (int j = 0; j < n; j += 4) {
+    const FacePlanes::Plane* p[4] = {&fp.planes[face[j]], &fp.planes[face[j + 1]], &fp.planes[face[j + 2]],
+                                     &fp.planes[face[j + 3]]};
+    const FacePlanes::Bary* b[4] = {&fp.bary[face[j]], &fp.bary[face[j + 1]], &fp.bary[face[j + 2]],
+                                    &fp.bary[face[j + 3]]};
+    __m256d nx = _mm256_loadu_pd(p[0]->n), ny = _mm256_loadu_pd(p[1]->n), nz = _mm256_loadu_pd(p[2]->n),
+            c = _mm256_loadu_pd(p[3]->n);  // rows (n₀, n₁, n₂, c)
+    transpose4_pd(nx, ny, nz, c);
+    __m256d ux = _mm256_loadu_pd(b[0]->U), uy = _mm256_loadu_pd(b[1]->U), uz = _mm256_loadu_pd(b[2]->U),
+            vx = _mm256_loadu_pd(b[3]->U);  // rows (U₀, U₁, U₂, V₀)
+    transpose4_pd(ux, uy, uz, vx);
+    const __m128d q0 = _mm_loadu_pd(b[0]->V + 1), q1 = _mm_loadu_pd(b[1]->V + 1), q2 = _mm_loadu_pd(b[2]->V + 1),
+                  q3 = _mm_loadu_pd(b[3]->V + 1);  // rows (V₁, V₂)
+    const __m256d vy = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpacklo_pd(q0, q1)), _mm_unpacklo_pd(q2, q3), 1);
+    const __m256d vz = _mm256_insertf128_pd(_mm256_castpd128_pd256(_mm_unpackhi_pd(q0, q1)), _mm_unpackhi_pd(q2, q3), 1);
+    const int* l = lane + j;
+    const __m256d dx = _mm256_setr_pd(t.dx[l[0]], t.dx[l[1]], t.dx[l[2]], t.dx[l[3]]);
+    const __m256d dy = _mm256_setr_pd(t.dy[l[0]], t.dy[l[1]], t.dy[l[2]], t.dy[l[3]]);
+    const __m256d dz = _mm256_setr_pd(t.dz[l[0]], t.dz[l[1]], t.dz[l[2]], t.dz[l[3]]);
+    const __m256d nd = dot3_pd(nx, ny, nz, dx, dy, dz);
+    const __m256d tr = _mm256_div_pd(c, nd);
+    const __m256d minus_per_nd = _mm256_div_pd(minus_one, nd);
+    const __m256d u = _mm256_mul_pd(dot3_pd(ux, uy, uz, dx, dy, dz), minus_per_nd);
+    const __m256d v = _mm256_mul_pd(dot3_pd(vx, vy, vz, dx, dy, dz), minus_per_nd);
+    alignas(32) double nd_k[4], tr_k[4], u_k[4], v_k[4];
+    _mm256_store_pd(nd_k, nd), _mm256_store_pd(tr_k, tr), _mm256_store_pd(u_k, u), _mm256_store_pd(v_k, v);
+    for (int k = 0; k < 4; ++k) {
+      if (!(std::abs(nd_k[k]) > 1e-300) || !(tr_k[k] > 0)) continue;
+      RayHit& h = t.hit[l[k]];
+      h.object = b[k]->object;
+      h.triangle = b[k]->triangle;
+      h.t = tr_k[k];
+      h.u = u_k[k];
+      h.v = v_k[k];
+    }
+  }
+}
+
 /// The packet's rays cast by Embree (or taken from the frame's z-buffer), the depths refined in double precision,
 /// then capsules in front of them.
-void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
+template <bool kAvx2>
+CS_TILE_INLINE void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   const int W = f.camera.width, H = f.camera.height;
   // The ray direction of pixel (x, y) in the world frame scaled to unit camera z (the ray parameter is the depth):
-  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame. The
-  // frame's arrays are read through locals: Eigen's vector stores may alias them.
-  const Eigen::Vector3d *ray_x = f.ray_x.data(), *ray_y = f.ray_y.data();
-  const Eigen::Vector3d r2 = f.R.col(2);
-  for (int i = 0; i < kLanes; ++i) {
-    t.valid[i] = t.x(i) < W && t.y(i) < H ? -1 : 0;
-    t.d[i] = (ray_x[std::min(t.x(i), W - 1)] + ray_y[std::min(t.y(i), H - 1)]) + r2;
+  // R · (rx, ry, 1) as Eigen evaluates it, column by column, (R₀ rx + R₁ ry) + R₂ with the first two per frame,
+  // component by component, a tile row's four lanes side by side. The frame's arrays are read through locals.
+  const double* rx[3] = {f.ray_x[0].data() + t.x0, f.ray_x[1].data() + t.x0, f.ray_x[2].data() + t.x0};
+  const double r2[3] = {f.R(0, 2), f.R(1, 2), f.R(2, 2)};
+  double* d[3] = {t.dx, t.dy, t.dz};
+  for (int r = 0; r < kTileSide; ++r) {
+    const int y = t.y0 + r;
+    for (int c = 0; c < kTileSide; ++c) t.valid[r * kTileSide + c] = t.x0 + c < W && y < H ? -1 : 0;
+    for (int k = 0; k < 3; ++k) {
+      const double ry = f.ray_y[k][y];
+      for (int c = 0; c < kTileSide; ++c) d[k][r * kTileSide + c] = (rx[k][c] + ry) + r2[k];
+    }
   }
   // The packet four lanes at a time, written as vectors (Embree reads it as vectors); static_cast<float> of a
   // double and _mm_cvtpd_ps round alike (to nearest).
@@ -793,10 +879,9 @@ void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   };
   auto store_i = [](unsigned* to, __m128i v) { _mm_store_si128(reinterpret_cast<__m128i*>(to), v); };
   for (int i = 0; i < kLanes; i += 4) {
-    const Eigen::Vector3d* d = t.d + i;
-    _mm_store_ps(rh.ray.dir_x + i, to_float(d[0].x(), d[1].x(), d[2].x(), d[3].x()));
-    _mm_store_ps(rh.ray.dir_y + i, to_float(d[0].y(), d[1].y(), d[2].y(), d[3].y()));
-    _mm_store_ps(rh.ray.dir_z + i, to_float(d[0].z(), d[1].z(), d[2].z(), d[3].z()));
+    _mm_store_ps(rh.ray.dir_x + i, to_float(t.dx[i], t.dx[i + 1], t.dx[i + 2], t.dx[i + 3]));
+    _mm_store_ps(rh.ray.dir_y + i, to_float(t.dy[i], t.dy[i + 1], t.dy[i + 2], t.dy[i + 3]));
+    _mm_store_ps(rh.ray.dir_z + i, to_float(t.dz[i], t.dz[i + 1], t.dz[i + 2], t.dz[i + 3]));
     if (band) continue;  // the z-buffer's hits need the float directions alone (view_angle_lanes reads them)
     _mm_store_ps(rh.ray.org_x + i, ox), _mm_store_ps(rh.ray.org_y + i, oy), _mm_store_ps(rh.ray.org_z + i, oz);
     _mm_store_ps(rh.ray.tnear + i, zero), _mm_store_ps(rh.ray.tfar + i, inf), _mm_store_ps(rh.ray.time + i, zero);
@@ -805,7 +890,10 @@ void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
     store_i(rh.hit.geomID + i, all), store_i(rh.hit.primID + i, all), store_i(rh.hit.instID[0] + i, all);
   }
   if (band) {
-    raster_hits(f, *band, t);
+    if constexpr (kAvx2)
+      raster_hits_avx2(f, *band, t);
+    else
+      raster_hits(f, *band, t);
   } else {
     RTCIntersectContext ctx;
     rtcInitIntersectContext(&ctx);
@@ -824,7 +912,7 @@ void cast_tile(const FrameSetup& f, const detail::RasterBand* band, Tile& t) {
   }
   if (!f.capsule_rects.empty())
     for (int i = 0; i < kLanes; ++i)
-      if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d[i], t.hit[i]);
+      if (t.valid[i]) intersect_capsules(f.scene, f.capsule_rects, t.x(i), t.y(i), f.origin, t.d(i), t.hit[i]);
 }
 
 /// What a tile needs of the frame to write its images, once per frame: the images asked for, the light, the
@@ -859,7 +947,7 @@ struct PixelWriter {
 /// written as one vector (so that reading four lanes back as vectors does not wait on scalar stores), and the texture
 /// reads of textured lanes; then one array per component, four lanes to an SSE register: the unit normals.
 struct TileSurface {
-  alignas(16) float normal[kLanes][4];  ///< (x, y, z, ·)
+  alignas(16) float rx[kLanes], ry[kLanes], rz[kLanes];  ///< the normals as surface_normal gives them
   alignas(16) float albedo[kLanes][4];  ///< (B, G, R, ·)
   alignas(16) float nx[kLanes], ny[kLanes], nz[kLanes];
   float u[kLanes], v[kLanes];              ///< texture coordinates of the textured lanes
@@ -869,14 +957,12 @@ struct TileSurface {
 
 /// Makes the packet's normals unit (into one array per component), four lanes at a time; a normal of zero (or NaN)
 /// length becomes +z. Per lane the scalar n / √(x² + y² + z²) (sum in that order): the same IEEE operations.
-void normalise_lanes(TileSurface& s) {
+CS_TILE_INLINE void normalise_lanes(TileSurface& s) {
   const __m128 zero = _mm_setzero_ps(), one = _mm_set1_ps(1.0f);
   auto select = [](__m128 m, __m128 a, __m128 b) { return _mm_or_ps(_mm_and_ps(m, a), _mm_andnot_ps(m, b)); };
   float *nx = s.nx, *ny = s.ny, *nz = s.nz;
   for (int i = 0; i < kLanes; i += 4) {
-    __m128 x = _mm_load_ps(s.normal[i]), y = _mm_load_ps(s.normal[i + 1]), z = _mm_load_ps(s.normal[i + 2]),
-           w = _mm_load_ps(s.normal[i + 3]);
-    _MM_TRANSPOSE4_PS(x, y, z, w);  // four lanes' (x, y, z, ·) rows to x, y, z of four lanes
+    const __m128 x = _mm_load_ps(s.rx + i), y = _mm_load_ps(s.ry + i), z = _mm_load_ps(s.rz + i);
     const __m128 len = _mm_sqrt_ps(_mm_add_ps(_mm_add_ps(_mm_mul_ps(x, x), _mm_mul_ps(y, y)), _mm_mul_ps(z, z)));
     const __m128 ok = _mm_cmpgt_ps(len, zero);
     _mm_storeu_ps(nx + i, select(ok, _mm_div_ps(x, len), zero));
@@ -887,7 +973,7 @@ void normalise_lanes(TileSurface& s) {
 
 /// n · d and cos θ = min(1, |n · d| / |d|) of every lane, four lanes at a time (SSE), for the unit normals n and
 /// the lanes' ray directions d in float.
-void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
+CS_TILE_INLINE void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const float* nz, float* n_dot_d,
                       float* view_cos) {
   const float *dx = t.rh.ray.dir_x, *dy = t.rh.ray.dir_y, *dz = t.rh.ray.dir_z;  // the float directions
   const __m128 one = _mm_set1_ps(1.0f), sign = _mm_set1_ps(-0.0f);
@@ -901,43 +987,163 @@ void view_angle_lanes(const Tile& t, const float* nx, const float* ny, const flo
   }
 }
 
-/// Normals and albedos of the lanes (lanes that miss: +z and black). Textured lanes read their texels in stages, four
-/// lanes at a time: all texel quads first, then the blends, so that the texel reads of different lanes (cache misses
-/// on large textures) are in flight together.
-void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
-  const bool need_normal = write.color || write.normal || write.view;
+/// Lanes [i, i + 4) of tile_surfaces one by one: surface_normal and surface_albedo.
+CS_TILE_INLINE void lane_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s, int i0) {
   // Looked up into locals first: the vector and pointer stores into `s` may alias anything (SSE types may alias), so
   // storing there between lookups would make every lookup read the vectors' and meshes' pointers again.
-  Eigen::Vector3f normal[kLanes];
-  cv::Vec3f albedo[kLanes];
-  const TextureView* texture[kLanes];
-  for (int i = 0; i < kLanes; ++i) {
-    const RayHit& h = t.hit[i];
-    normal[i] = h.object < 0 || !need_normal ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d[i]);
-    albedo[i] = cv::Vec3f(0, 0, 0);
+  Eigen::Vector3f normal[4];
+  cv::Vec3f albedo[4];
+  const TextureView* texture[4];
+  float u[4], v[4];
+  for (int k = 0; k < 4; ++k) {
+    const RayHit& h = t.hit[i0 + k];
+    normal[k] = h.object < 0 ? Eigen::Vector3f::UnitZ() : surface_normal(f, h, t.d(i0 + k));
+    albedo[k] = cv::Vec3f(0, 0, 0);
     Eigen::Vector2f uv(0, 0);
-    texture[i] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[i], uv) : nullptr;
-    s.u[i] = uv.x(), s.v[i] = uv.y();
+    texture[k] = h.object >= 0 && write.color ? surface_albedo(f, h, albedo[k], uv) : nullptr;
+    u[k] = uv.x(), v[k] = uv.y();
   }
-  for (int i = 0; i < kLanes; ++i) {
-    _mm_store_ps(s.normal[i], _mm_setr_ps(normal[i].x(), normal[i].y(), normal[i].z(), 0.0f));
-    _mm_store_ps(s.albedo[i], _mm_setr_ps(albedo[i][0], albedo[i][1], albedo[i][2], 0.0f));
-    s.texture[i] = texture[i];
+  _mm_store_ps(s.rx + i0, _mm_setr_ps(normal[0].x(), normal[1].x(), normal[2].x(), normal[3].x()));
+  _mm_store_ps(s.ry + i0, _mm_setr_ps(normal[0].y(), normal[1].y(), normal[2].y(), normal[3].y()));
+  _mm_store_ps(s.rz + i0, _mm_setr_ps(normal[0].z(), normal[1].z(), normal[2].z(), normal[3].z()));
+  for (int k = 0; k < 4; ++k) {
+    _mm_store_ps(s.albedo[i0 + k], _mm_setr_ps(albedo[k][0], albedo[k][1], albedo[k][2], 0.0f));
+    s.texture[i0 + k] = texture[k];
+    s.u[i0 + k] = u[k], s.v[i0 + k] = v[k];
+  }
+}
+
+/// The surface a lane that misses reads in surface_lanes4 (its values are not used).
+alignas(64) const float kNoSurface[16] = {};
+
+/// Lanes [i, i + 4) of tile_surfaces at once (SSE) where each misses or hits a mesh whose normals are smoothed and
+/// whose albedo is its texture or its colour (ObjectShading::simple): per lane the float operations of
+/// surface_normal and surface_albedo in their order. A hit's FaceSurface is four rows of four floats (the corners'
+/// normals, then their uvs); the rows of four lanes are transposed into one vector per component.
+CS_TILE_INLINE void surface_lanes4(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s,
+                                   int i0) {
+  static_assert(sizeof(FaceSurface) == 64 && sizeof(Eigen::Vector3f) == 12 && sizeof(Eigen::Vector2f) == 8,
+                "a FaceSurface is 9 normal floats, 6 uv floats and one of padding");
+  const RayHit* h = t.hit + i0;
+  const float* p[4];
+  for (int k = 0; k < 4; ++k)
+    p[k] = h[k].object < 0 ? kNoSurface
+                           : reinterpret_cast<const float*>(f.surfaces.data() + f.planes.base[h[k].object] + h[k].triangle);
+  __m128 a[4][4];  // a[row][lane]
+  for (int r = 0; r < 4; ++r)
+    for (int k = 0; k < 4; ++k) a[r][k] = _mm_load_ps(p[k] + 4 * r);
+  _MM_TRANSPOSE4_PS(a[0][0], a[0][1], a[0][2], a[0][3]);  // n0x n0y n0z n1x
+  _MM_TRANSPOSE4_PS(a[1][0], a[1][1], a[1][2], a[1][3]);  // n1y n1z n2x n2y
+  _MM_TRANSPOSE4_PS(a[2][0], a[2][1], a[2][2], a[2][3]);  // n2z u0 v0 u1
+  _MM_TRANSPOSE4_PS(a[3][0], a[3][1], a[3][2], a[3][3]);  // v1 u2 v2 ·
+  // The barycentric weights: float(1 − u − v), float(u), float(v) of the double (u, v).
+  const __m128d u01 = _mm_setr_pd(h[0].u, h[1].u), u23 = _mm_setr_pd(h[2].u, h[3].u);
+  const __m128d v01 = _mm_setr_pd(h[0].v, h[1].v), v23 = _mm_setr_pd(h[2].v, h[3].v);
+  const __m128d one = _mm_set1_pd(1.0);
+  auto to_float = [](__m128d lo, __m128d hi) { return _mm_movelh_ps(_mm_cvtpd_ps(lo), _mm_cvtpd_ps(hi)); };
+  const __m128 w0 = to_float(_mm_sub_pd(_mm_sub_pd(one, u01), v01), _mm_sub_pd(_mm_sub_pd(one, u23), v23));
+  const __m128 w1 = to_float(u01, u23), w2 = to_float(v01, v23);
+  // w0 · c0 + w1 · c1 + w2 · c2, Eigen's order: (w0 c0 + w1 c1) + w2 c2.
+  auto blend = [&](__m128 c0, __m128 c1, __m128 c2) {
+    return _mm_add_ps(_mm_add_ps(_mm_mul_ps(w0, c0), _mm_mul_ps(w1, c1)), _mm_mul_ps(w2, c2));
+  };
+  const __m128 hit = _mm_castsi128_ps(
+      _mm_cmpgt_epi32(_mm_setr_epi32(h[0].object, h[1].object, h[2].object, h[3].object), _mm_set1_epi32(-1)));
+  auto select = [](__m128 m, __m128 x, __m128 y) { return _mm_or_ps(_mm_and_ps(m, x), _mm_andnot_ps(m, y)); };
+  const __m128 zero = _mm_setzero_ps();
+  _mm_store_ps(s.rx + i0, select(hit, blend(a[0][0], a[0][3], a[1][2]), zero));
+  _mm_store_ps(s.ry + i0, select(hit, blend(a[0][1], a[1][0], a[1][3]), zero));
+  _mm_store_ps(s.rz + i0, select(hit, blend(a[0][2], a[1][1], a[2][0]), _mm_set1_ps(1.0f)));  // a miss: +z
+  if (!write.color) return;
+  _mm_store_ps(s.u + i0, blend(a[2][1], a[2][3], a[3][1]));
+  _mm_store_ps(s.v + i0, blend(a[2][2], a[3][0], a[3][2]));
+  for (int k = 0; k < 4; ++k) {
+    const int o = h[k].object;
+    const TextureView* tex = nullptr;
+    __m128 albedo = zero;
+    if (o >= 0) {
+      const ObjectShading& sh = f.shading[o];
+      if (sh.textured)
+        tex = h[k].t >= sh.half_from_depth ? &sh.half_view : &sh.full_view;
+      else
+        albedo = _mm_setr_ps(sh.color[0], sh.color[1], sh.color[2], 0.0f);
+    }
+    s.texture[i0 + k] = tex;
+    _mm_store_ps(s.albedo[i0 + k], albedo);
+  }
+}
+
+/// The wide texels at p and q as floats side by side (p's B, G, R, · then q's), for CPUs with AVX2.
+__attribute__((target("avx2"))) inline __m256 texel_pair_ps(const std::uint8_t* p, const std::uint8_t* q) {
+  std::int32_t a, b;
+  std::memcpy(&a, p, sizeof a);
+  std::memcpy(&b, q, sizeof b);
+  return _mm256_cvtepi32_ps(_mm256_cvtepu8_epi32(_mm_insert_epi32(_mm_cvtsi32_si128(a), b, 1)));
+}
+
+/// a in the low four floats, b in the high four (AVX).
+__attribute__((target("avx2"))) inline __m256 pair_ps(float a, float b) {
+  return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_set1_ps(a)), _mm_set1_ps(b), 1);
+}
+
+/// The textured lanes' albedos by blend_texels, two lanes in one AVX register where both read wide texels: per lane
+/// and channel the same float operations in the same order, so the same bits.
+__attribute__((target("avx2"))) void blend_lanes_avx2(const TexelQuad* quad, TileSurface& s) {
+  const __m256 one = _mm256_set1_ps(1.0f);
+  for (int i = 0; i < kLanes; i += 2) {
+    const TexelQuad &p = quad[i], &q = quad[i + 1];
+    if (!(s.texture[i] && s.texture[i + 1] && p.wide && q.wide)) {
+      for (int k = i; k < i + 2; ++k)
+        if (s.texture[k]) _mm_store_ps(s.albedo[k], blend_texels(quad[k]));
+      continue;
+    }
+    const __m256 ax = pair_ps(p.ax, q.ax), ay = pair_ps(p.ay, q.ay);
+    const __m256 bx = _mm256_sub_ps(one, ax), by = _mm256_sub_ps(one, ay);
+    const __m256 top = _mm256_add_ps(_mm256_mul_ps(bx, texel_pair_ps(p.r0 + p.b0, q.r0 + q.b0)),
+                                     _mm256_mul_ps(ax, texel_pair_ps(p.r0 + p.b1, q.r0 + q.b1)));
+    const __m256 bottom = _mm256_add_ps(_mm256_mul_ps(bx, texel_pair_ps(p.r1 + p.b0, q.r1 + q.b0)),
+                                        _mm256_mul_ps(ax, texel_pair_ps(p.r1 + p.b1, q.r1 + q.b1)));
+    const __m256 albedo = _mm256_add_ps(_mm256_mul_ps(by, top), _mm256_mul_ps(ay, bottom));
+    _mm_store_ps(s.albedo[i], _mm256_castps256_ps128(albedo));
+    _mm_store_ps(s.albedo[i + 1], _mm256_extractf128_ps(albedo, 1));
+  }
+}
+
+/// Normals and albedos of the lanes (lanes that miss: +z and black), four lanes at a time where surface_lanes4 takes
+/// them. Textured lanes read their texels in stages, four lanes at a time: all texel quads first, then the blends, so
+/// that the texel reads of different lanes (cache misses on large textures) are in flight together.
+template <bool kAvx2>
+CS_TILE_INLINE void tile_surfaces(const FrameSetup& f, const PixelWriter& write, const Tile& t, TileSurface& s) {
+  const int n_objects = static_cast<int>(f.scene.objects.size());
+  for (int i = 0; i < kLanes; i += 4) {
+    bool simple = f.smooth_normals;
+    for (int k = 0; k < 4 && simple; ++k) {
+      const int o = t.hit[i + k].object;
+      simple = o < 0 || (o < n_objects && f.shading[o].simple);
+    }
+    if (simple)
+      surface_lanes4(f, write, t, s, i);
+    else
+      lane_surfaces(f, write, t, s, i);
   }
   if (!write.color) return;
   TexelQuad quad[kLanes];
   for (int i = 0; i < kLanes; i += 4)
     if (s.texture[i] || s.texture[i + 1] || s.texture[i + 2] || s.texture[i + 3])
       texel_quads4(s.texture + i, s.u + i, s.v + i, quad + i);
-  for (int i = 0; i < kLanes; ++i)
-    if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
+  if constexpr (kAvx2) {
+    blend_lanes_avx2(quad, s);
+  } else {
+    for (int i = 0; i < kLanes; ++i)
+      if (s.texture[i]) _mm_store_ps(s.albedo[i], blend_texels(quad[i]));
+  }
 }
 
 /// Turns the lanes' unit normals to face the camera (n · d > 0: n = −n; an exact sign flip) and shades them:
 /// colour = saturate(albedo · (ambient + diffuse · max(0, n · l))), four lanes at a time (SSE2) with the float
 /// operations of the scalar formula in its order (Eigen's Vector3f dot: n_x l_x + (n_y l_y + n_z l_z)), rounded
 /// and saturated as cv::saturate_cast does. `bgr[c][i]`: channel c of lane i.
-void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
+CS_TILE_INLINE void shade_lanes(const PixelWriter& w, TileSurface& s, std::uint8_t (*bgr)[kLanes]) {
   const __m128 zero = _mm_setzero_ps(), sign = _mm_set1_ps(-0.0f);
   const __m128 lx = _mm_set1_ps(w.f.to_light.x()), ly = _mm_set1_ps(w.f.to_light.y()),
                lz = _mm_set1_ps(w.f.to_light.z());
@@ -988,50 +1194,100 @@ struct ImageRows {
   }
 };
 
-/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object).
-void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s, const std::uint8_t (*bgr)[kLanes]) {
+/// The tile's images, row by row of the tile; lanes that miss get 0 (the sky's colour, no object). A whole tile row
+/// writes its colour, depth, mask and viewing angle four pixels at a time (SSE2), the same values as pixel by pixel:
+/// static_cast<float> of a double and _mm_cvtpd_ps round alike.
+CS_TILE_INLINE void write_tile(const PixelWriter& w, const Tile& t, const TileSurface& s,
+                               const std::uint8_t (*bgr)[kLanes]) {
   const int x_end = std::min(kTileSide, w.f.camera.width - t.x0);
   const int y_end = std::min(kTileSide, w.f.camera.height - t.y0);
   const cv::Vec3b sky = w.f.scene.sky_color;
   const std::uint8_t* mask_ids = w.mask_ids.data();  // a local: the byte stores below could alias the vector's
+  const __m128i sky4 = _mm_set1_epi32(sky[0] | sky[1] << 8 | sky[2] << 16);
   for (int r = 0; r < y_end; ++r) {
     const ImageRows rows(w, t.y0 + r);
+    const int i0 = r * kTileSide;
+    const RayHit* h = t.hit + i0;
+    int c0 = 0;  // the first pixel written one by one
+    if (x_end == kTileSide) {
+      static_assert(kTileSide == 4, "a tile row is one SSE register of floats");
+      c0 = kTileSide;
+      const int x = t.x0;
+      const __m128i hit = _mm_cmpgt_epi32(_mm_setr_epi32(h[0].object, h[1].object, h[2].object, h[3].object),
+                                          _mm_set1_epi32(-1));
+      if (rows.color) {
+        // Lane k's (B, G, R, 0) in bytes 4k .. 4k + 3, the sky where it misses; stored 4 bytes a pixel from the left,
+        // each overwriting the one before's 4th byte, the last pixel 3 bytes.
+        std::int32_t b, g, rr;
+        std::memcpy(&b, bgr[0] + i0, 4), std::memcpy(&g, bgr[1] + i0, 4), std::memcpy(&rr, bgr[2] + i0, 4);
+        const __m128i bg = _mm_unpacklo_epi8(_mm_cvtsi32_si128(b), _mm_cvtsi32_si128(g));
+        const __m128i r0 = _mm_unpacklo_epi8(_mm_cvtsi32_si128(rr), _mm_setzero_si128());
+        const __m128i px = select_epi32(hit, _mm_unpacklo_epi16(bg, r0), sky4);
+        alignas(16) std::uint8_t bytes[16];
+        _mm_store_si128(reinterpret_cast<__m128i*>(bytes), px);
+        std::uint8_t* out = reinterpret_cast<std::uint8_t*>(rows.color + x);
+        std::memcpy(out, bytes, 4), std::memcpy(out + 3, bytes + 4, 4), std::memcpy(out + 6, bytes + 8, 4);
+        std::memcpy(out + 9, bytes + 12, 3);
+      }
+      if (rows.depth) {
+        const __m128 z = _mm_movelh_ps(_mm_cvtpd_ps(_mm_setr_pd(h[0].t, h[1].t)), _mm_cvtpd_ps(_mm_setr_pd(h[2].t, h[3].t)));
+        _mm_storeu_ps(rows.depth + x, _mm_and_ps(_mm_castsi128_ps(hit), z));
+      }
+      if (rows.mask) {
+        const std::uint8_t m[4] = {mask_ids[h[0].object + 1], mask_ids[h[1].object + 1], mask_ids[h[2].object + 1],
+                                   mask_ids[h[3].object + 1]};
+        std::memcpy(rows.mask + x, m, 4);
+      }
+      if (rows.view) _mm_storeu_ps(rows.view + x, _mm_and_ps(_mm_castsi128_ps(hit), _mm_load_ps(s.view_cos + i0)));
+    }
     for (int c = 0; c < x_end; ++c) {
-      const int i = r * kTileSide + c, x = t.x0 + c;
-      const RayHit& h = t.hit[i];
-      const bool hit = h.object >= 0;
-      if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
-      if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h.t) : 0.0f;
-      if (rows.mask) rows.mask[x] = mask_ids[h.object + 1];
-      if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      const int i = i0 + c, x = t.x0 + c;
+      const bool hit = h[c].object >= 0;
+      if (c >= c0) {
+        if (rows.color) rows.color[x] = hit ? cv::Vec3b(bgr[0][i], bgr[1][i], bgr[2][i]) : sky;
+        if (rows.depth) rows.depth[x] = hit ? static_cast<float>(h[c].t) : 0.0f;
+        if (rows.mask) rows.mask[x] = mask_ids[h[c].object + 1];
+        if (rows.view) rows.view[x] = hit ? s.view_cos[i] : 0.0f;
+      }
       if (rows.normal) {
         const Eigen::Vector3f n_cam = hit ? Eigen::Vector3f(w.Rt * Eigen::Vector3f(s.nx[i], s.ny[i], s.nz[i]))
                                           : Eigen::Vector3f::Zero();
         rows.normal[x] = cv::Vec3f(n_cam.x(), n_cam.y(), n_cam.z());
       }
       if (rows.object) {  // a lane that misses holds object −1, triangle −1, (u, v) = (0, 0)
-        rows.object[x] = h.object;
-        rows.triangle[x] = h.triangle;
-        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h.u), static_cast<float>(h.v));
+        rows.object[x] = h[c].object;
+        rows.triangle[x] = h[c].triangle;
+        rows.barycentric[x] = cv::Vec2f(static_cast<float>(h[c].u), static_cast<float>(h[c].v));
       }
     }
   }
 }
 
-void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
+template <bool kAvx2>
+CS_TILE_INLINE void render_tile(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0,
+                                int y0) {
   Tile t;
   t.x0 = x0;
   t.y0 = y0;
-  cast_tile(f, band, t);
+  cast_tile<kAvx2>(f, band, t);
   TileSurface s;
-  tile_surfaces(f, write, t, s);
   std::uint8_t bgr[3][kLanes];
   if (write.color || write.normal || write.view) {  // else no image reads the surfaces
+    tile_surfaces<kAvx2>(f, write, t, s);
     normalise_lanes(s);
     view_angle_lanes(t, s.nx, s.ny, s.nz, s.n_dot_d, s.view_cos);
     shade_lanes(write, s, bgr);
   }
   write_tile(write, t, s, bgr);
+}
+
+/// render_tile compiled for AVX2 (see CS_TILE_INLINE) and for the baseline (SSE2).
+__attribute__((target("avx2"))) void render_tile_avx2(const FrameSetup& f, const PixelWriter& write,
+                                                      const detail::RasterBand* band, int x0, int y0) {
+  render_tile<true>(f, write, band, x0, y0);
+}
+void render_tile_sse2(const FrameSetup& f, const PixelWriter& write, const detail::RasterBand* band, int x0, int y0) {
+  render_tile<false>(f, write, band, x0, y0);
 }
 
 /// Runs `range(i0, i1)` over contiguous ranges that together cover [0, n), one range per thread (threads never
@@ -1089,8 +1345,14 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
                {},
                lease.raster.get(),
                {}};
-  for (int x = 0; x < camera.width; ++x) f.ray_x.push_back(f.R.col(0) * ((x - camera.cx) / camera.fx));
-  for (int y = 0; y < camera.height; ++y) f.ray_y.push_back(f.R.col(1) * ((y - camera.cy) / camera.fy));
+  for (int x = 0; x < camera.width + kTileSide; ++x) {
+    const Eigen::Vector3d r = f.R.col(0) * ((std::min(x, camera.width - 1) - camera.cx) / camera.fx);
+    for (int c = 0; c < 3; ++c) f.ray_x[c].push_back(r[c]);
+  }
+  for (int y = 0; y < camera.height + kTileSide; ++y) {
+    const Eigen::Vector3d r = f.R.col(1) * ((std::min(y, camera.height - 1) - camera.cy) / camera.fy);
+    for (int c = 0; c < 3; ++c) f.ray_y[c].push_back(r[c]);
+  }
   f.planes = face_planes(scene, f.origin, f.raster != nullptr);
   if ((outputs & (kRenderColor | kRenderNormal | kRenderViewCos)) != 0) f.surfaces = face_surfaces(scene, f.shading, f.planes);
   for (const Capsule& c : scene.capsules) f.capsule_rects.push_back(capsule_screen_rect(c, camera, T_camera_world));
@@ -1103,13 +1365,14 @@ RenderOutput Renderer::render(const RenderScene& scene, const core::Camera& came
   constexpr int kBandTiles = detail::PrimaryRaster::kBandRows / kTileSide;
   const detail::PrimaryRaster* raster = lease.raster.get();
   const int n_bands = (tiles_y + kBandTiles - 1) / kBandTiles;
+  const bool avx2 = detail::use_avx2();
   for_each_range(n_bands, options_.threads, [&](int b0, int b1) {
     detail::RasterBand band;
     for (int b = b0; b < b1; ++b) {
       if (raster) raster->rasterise_band(b, band);
       for (int ty = b * kBandTiles; ty < std::min(tiles_y, (b + 1) * kBandTiles); ++ty)
         for (int tx = 0; tx < tiles_x; ++tx)
-          render_tile(f, write, raster ? &band : nullptr, tx * kTileSide, ty * kTileSide);
+          (avx2 ? render_tile_avx2 : render_tile_sse2)(f, write, raster ? &band : nullptr, tx * kTileSide, ty * kTileSide);
     }
   });
   return out;
