@@ -942,8 +942,10 @@ std::string generate_training_set(const ExperimentContext& ctx, const HangingExp
 
 void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
   if (auto e = options.validate()) throw Error("experiment hanging", *e);
-  const std::string train_dir = generate_training_set(ctx, options);
   if (!options.data.empty()) {
+    // A missing or malformed folder fails before anything is generated or written.
+    if (!ctx.sharded()) core::check_dataset_kind(core::read_dataset_index(options.data), options.data, "hanging");
+    const std::string train_dir = generate_training_set(ctx, options);
     if (ctx.sharded()) return;  // a shard makes its share of the training set only
     return run_hanging_experiment_on(options.data, ctx, options, -1.0, train_dir);
   }
@@ -966,8 +968,9 @@ void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimen
   o.shard_count = ctx.shard_count;
   const auto t0 = std::chrono::steady_clock::now();
   const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
-  if (ctx.sharded()) return;  // a shard makes its share of the dataset only; the unsharded run writes the report
   const double generation_s = seconds_since(t0);
+  const std::string train_dir = generate_training_set(ctx, options);
+  if (ctx.sharded()) return;  // a shard makes its share of the datasets only; the unsharded run writes the report
   if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
     throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +
                                           std::to_string(index.items.size()) + " items)");

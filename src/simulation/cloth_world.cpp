@@ -866,6 +866,67 @@ void ClothWorld::update_triangle_contacts() {
   if (options_.layer_edge_contacts) solve_edge_contacts();
 }
 
+bool ClothWorld::build_layer_grid(float radius) {
+  const std::size_t n = x_.size();
+  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
+  for (const auto& p : x_)
+    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  if (!(lo.x() <= hi.x())) return false;
+  float cell_m = std::max(2 * radius, static_cast<float>(garments_.front().rest_spacing_m));
+  const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
+  std::array<int, 3>& dim = tri_grid_dim_;
+  for (;;) {
+    for (int k = 0; k < 3; ++k) dim[static_cast<std::size_t>(k)] = static_cast<int>((hi[k] - lo[k]) / cell_m) + 1;
+    if (static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]) <= kMaxCells) break;
+    cell_m *= 2;
+  }
+  tri_grid_lo_ = lo;
+  tri_grid_inv_ = 1.f / cell_m;
+  const std::size_t cells = static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]);
+  auto cell_of = [&](float v, int k) {
+    return std::min(std::max(static_cast<int>((v - lo[k]) * tri_grid_inv_), 0), dim[static_cast<std::size_t>(k)] - 1);
+  };
+  std::vector<int>& start = tri_cell_start_;
+  std::vector<int>& key = tri_key_;
+  start.assign(cells + 1, 0);
+  key.assign(n, -1);
+  tri_sorted_.resize(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!x_[i].allFinite()) continue;
+    key[i] = cell_of(x_[i].x(), 0) + dim[0] * (cell_of(x_[i].y(), 1) + dim[1] * cell_of(x_[i].z(), 2));
+    ++start[static_cast<std::size_t>(key[i]) + 1];
+  }
+  for (std::size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
+  std::vector<int>& fill = tri_count_;
+  fill.assign(start.begin(), start.end() - 1);
+  for (std::size_t i = 0; i < n; ++i)
+    if (key[i] >= 0) tri_sorted_[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
+  return true;
+}
+
+template <class F>
+void ClothWorld::for_particles_in_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, F&& f) const {
+  const std::array<int, 3>& dim = tri_grid_dim_;
+  auto cell_of = [&](float v, int k) {
+    return std::min(std::max(static_cast<int>((v - tri_grid_lo_[k]) * tri_grid_inv_), 0),
+                    dim[static_cast<std::size_t>(k)] - 1);
+  };
+  const int x0 = cell_of(lo.x(), 0), x1 = cell_of(hi.x(), 0), y0 = cell_of(lo.y(), 1), y1 = cell_of(hi.y(), 1),
+            z0 = cell_of(lo.z(), 2), z1 = cell_of(hi.z(), 2);
+  for (int z = z0; z <= z1; ++z)
+    for (int y = y0; y <= y1; ++y) {
+      const std::size_t row = static_cast<std::size_t>(dim[0]) *
+                              (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
+      for (int s = tri_cell_start_[row + static_cast<std::size_t>(x0)];
+           s < tri_cell_start_[row + static_cast<std::size_t>(x1) + 1]; ++s) {
+        const int q = tri_sorted_[static_cast<std::size_t>(s)];
+        const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
+        if ((xq.array() < lo.array()).any() || (xq.array() > hi.array()).any()) continue;
+        f(q);
+      }
+    }
+}
+
 void ClothWorld::find_triangle_contacts(float radius) {
   x_at_tri_ = x_;
   const std::size_t n = x_.size();
@@ -873,44 +934,10 @@ void ClothWorld::find_triangle_contacts(float radius) {
   found.clear();
   // A uniform grid of the particles with cells of a rest spacing (at least 2 radius); each triangle's box grown by
   // the radius visits the cells it overlaps and keeps the particles within the radius of the triangle.
-  Eigen::Vector3f lo = Eigen::Vector3f::Constant(std::numeric_limits<float>::max()), hi = -lo;
-  for (const auto& p : x_)
-    if (p.allFinite()) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  if (!(lo.x() <= hi.x())) {
+  if (!build_layer_grid(radius)) {
     tri_contacts_.clear();
     edge_contacts_.clear();
     return;
-  }
-  float cell_m = std::max(2 * radius, static_cast<float>(garments_.front().rest_spacing_m));
-  const std::size_t kMaxCells = std::max<std::size_t>(1u << 16, 16 * n);
-  std::array<int, 3> dim{};
-  for (;;) {
-    for (int k = 0; k < 3; ++k) dim[static_cast<std::size_t>(k)] = static_cast<int>((hi[k] - lo[k]) / cell_m) + 1;
-    if (static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]) <= kMaxCells) break;
-    cell_m *= 2;
-  }
-  const float inv = 1.f / cell_m;
-  const std::size_t cells = static_cast<std::size_t>(dim[0]) * static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(dim[2]);
-  auto cell_of = [&](float v, int k) {
-    return std::min(std::max(static_cast<int>((v - lo[k]) * inv), 0), dim[static_cast<std::size_t>(k)] - 1);
-  };
-  std::vector<int>& start = tri_cell_start_;
-  std::vector<int>& sorted = tri_sorted_;
-  std::vector<int>& key = tri_key_;
-  start.assign(cells + 1, 0);
-  key.assign(n, -1);
-  sorted.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!x_[i].allFinite()) continue;
-    key[i] = cell_of(x_[i].x(), 0) + dim[0] * (cell_of(x_[i].y(), 1) + dim[1] * cell_of(x_[i].z(), 2));
-    ++start[static_cast<std::size_t>(key[i]) + 1];
-  }
-  for (std::size_t k = 0; k < cells; ++k) start[k + 1] += start[k];
-  {
-    std::vector<int>& fill = tri_count_;
-    fill.assign(start.begin(), start.end() - 1);
-    for (std::size_t i = 0; i < n; ++i)
-      if (key[i] >= 0) sorted[static_cast<std::size_t>(fill[static_cast<std::size_t>(key[i])]++)] = static_cast<int>(i);
   }
   const float r2 = radius * radius;
   for (std::size_t ti = 0; ti < triangles_.size(); ++ti) {
@@ -919,26 +946,17 @@ void ClothWorld::find_triangle_contacts(float radius) {
                           &c = x_[static_cast<std::size_t>(f[2])];
     if (!(a.allFinite() && b.allFinite() && c.allFinite())) continue;
     const Eigen::Vector3f blo = a.cwiseMin(b).cwiseMin(c).array() - radius, bhi = a.cwiseMax(b).cwiseMax(c).array() + radius;
-    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
-              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
     // The particles of the triangle and their seam partners (which lie a thickness from it by construction).
     int own[6] = {f[0], f[1], f[2], -2, -2, -2};
     for (int k = 0; k < 3; ++k) {
       const int m = seam_mate_[static_cast<std::size_t>(f[static_cast<std::size_t>(k)])];
       if (m >= 0) own[3 + k] = m;
     }
-    for (int z = z0; z <= z1; ++z)
-      for (int y = y0; y <= y1; ++y) {
-        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
-        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
-          const int q = sorted[static_cast<std::size_t>(s)];
-          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
-          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
-          if (q == own[0] || q == own[1] || q == own[2] || q == own[3] || q == own[4] || q == own[5]) continue;
-          if (point_triangle_distance2(xq, a, b, c) > r2) continue;
-          found.push_back({q, static_cast<int>(ti), 0.f});
-        }
-      }
+    for_particles_in_box(blo, bhi, [&](int q) {
+      if (q == own[0] || q == own[1] || q == own[2] || q == own[3] || q == own[4] || q == own[5]) return;
+      if (point_triangle_distance2(x_[static_cast<std::size_t>(q)], a, b, c) > r2) return;
+      found.push_back({q, static_cast<int>(ti), 0.f});
+    });
   }
   // Into (p, tri) order: a stable counting sort by particle of the pairs found in triangle order.
   std::vector<int>& first = tri_count_;
@@ -965,10 +983,13 @@ void ClothWorld::find_triangle_contacts(float radius) {
     e.side = (x_prev_[static_cast<std::size_t>(e.p)] - a).dot((b - a).cross(c - a)) >= 0 ? 1.f : -1.f;
   }
   std::swap(tri_contacts_, by_p);
+  if (options_.layer_edge_contacts) find_edge_contacts(radius);
+}
 
-  if (!options_.layer_edge_contacts) return;
+void ClothWorld::find_edge_contacts(float radius) {
   // Open border edges near other edges: an edge within the radius of an open edge has a particle within the radius
   // plus half the longest edge of it, so the particles in that box bring every candidate.
+  const float r2 = radius * radius;
   float half_len = 0;
   for (const auto& ed : edges_)
     half_len = std::max(half_len, 0.5f * (x_[static_cast<std::size_t>(ed[0])] - x_[static_cast<std::size_t>(ed[1])]).norm());
@@ -982,31 +1003,22 @@ void ClothWorld::find_triangle_contacts(float radius) {
     const float grow = radius + half_len;
     const Eigen::Vector3f blo = a.cwiseMin(b).array() - grow, bhi = a.cwiseMax(b).array() + grow;
     const int own[4] = {eo[0], eo[1], seam_mate_[static_cast<std::size_t>(eo[0])], seam_mate_[static_cast<std::size_t>(eo[1])]};
-    const int x0 = cell_of(blo.x(), 0), x1 = cell_of(bhi.x(), 0), y0 = cell_of(blo.y(), 1), y1 = cell_of(bhi.y(), 1),
-              z0 = cell_of(blo.z(), 2), z1 = cell_of(bhi.z(), 2);
-    for (int z = z0; z <= z1; ++z)
-      for (int y = y0; y <= y1; ++y) {
-        const std::size_t row = static_cast<std::size_t>(dim[0]) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(dim[1]) * static_cast<std::size_t>(z));
-        for (int s = start[row + static_cast<std::size_t>(x0)]; s < start[row + static_cast<std::size_t>(x1) + 1]; ++s) {
-          const int q = sorted[static_cast<std::size_t>(s)];
-          const Eigen::Vector3f& xq = x_[static_cast<std::size_t>(q)];
-          if ((xq.array() < blo.array()).any() || (xq.array() > bhi.array()).any()) continue;
-          for (int k = edge_start_[static_cast<std::size_t>(q)]; k < edge_start_[static_cast<std::size_t>(q) + 1]; ++k) {
-            const int j = edge_list_[static_cast<std::size_t>(k)];
-            if (edge_mark_[static_cast<std::size_t>(j)] == oi) continue;
-            edge_mark_[static_cast<std::size_t>(j)] = oi;
-            if (j == oi || (edge_open_[static_cast<std::size_t>(j)] && j < oi)) continue;  // an open pair once
-            const std::array<int, 2>& e2 = edges_[static_cast<std::size_t>(j)];
-            bool shared = false;
-            for (int v : own) shared |= v == e2[0] || v == e2[1];
-            if (shared) continue;
-            const Eigen::Vector3f &c = x_[static_cast<std::size_t>(e2[0])], &d = x_[static_cast<std::size_t>(e2[1])];
-            const auto [su, sv] = closest_on_segments(a, b, c, d);
-            if (((a + su * (b - a)) - (c + sv * (d - c))).squaredNorm() > r2) continue;
-            ef.push_back({oi, j, Eigen::Vector3f::Zero()});
-          }
-        }
+    for_particles_in_box(blo, bhi, [&](int q) {
+      for (int k = edge_start_[static_cast<std::size_t>(q)]; k < edge_start_[static_cast<std::size_t>(q) + 1]; ++k) {
+        const int j = edge_list_[static_cast<std::size_t>(k)];
+        if (edge_mark_[static_cast<std::size_t>(j)] == oi) continue;
+        edge_mark_[static_cast<std::size_t>(j)] = oi;
+        if (j == oi || (edge_open_[static_cast<std::size_t>(j)] && j < oi)) continue;  // an open pair once
+        const std::array<int, 2>& e2 = edges_[static_cast<std::size_t>(j)];
+        bool shared = false;
+        for (int v : own) shared |= v == e2[0] || v == e2[1];
+        if (shared) continue;
+        const Eigen::Vector3f &c = x_[static_cast<std::size_t>(e2[0])], &d = x_[static_cast<std::size_t>(e2[1])];
+        const auto [su, sv] = closest_on_segments(a, b, c, d);
+        if (((a + su * (b - a)) - (c + sv * (d - c))).squaredNorm() > r2) continue;
+        ef.push_back({oi, j, Eigen::Vector3f::Zero()});
       }
+    });
   }
   std::sort(ef.begin(), ef.end(), [](const EdgeContact& l, const EdgeContact& r) {
     return l.open < r.open || (l.open == r.open && l.other < r.other);

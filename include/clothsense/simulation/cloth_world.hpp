@@ -209,6 +209,14 @@ class ClothWorld {
   /// skin relative to each other since it was built) and solves its contacts.
   void update_triangle_contacts();
   void find_triangle_contacts(float radius);
+  /// Thin layers: sorts the particles into a uniform grid of cells of at least 2 radius (and a rest spacing) for
+  /// for_particles_in_box; false when no particle is finite.
+  bool build_layer_grid(float radius);
+  /// Calls f(q) for every particle q of the layer grid inside the box [lo, hi].
+  template <class F>
+  void for_particles_in_box(const Eigen::Vector3f& lo, const Eigen::Vector3f& hi, F&& f) const;
+  /// Thin layers: the open border edges near other edges, within `radius` (after build_layer_grid).
+  void find_edge_contacts(float radius);
   void solve_triangle_contacts();
   /// Thin layers: the edges, each particle's edges and the open border edges, after a garment was added.
   void rebuild_edges();
@@ -271,6 +279,9 @@ class ClothWorld {
   std::vector<EdgeContact> edge_contacts_, edge_found_;
   std::vector<int> edge_mark_;
   std::vector<int> tri_cell_start_, tri_sorted_, tri_key_, tri_count_;   // grid buffers (reused)
+  Eigen::Vector3f tri_grid_lo_ = Eigen::Vector3f::Zero();  ///< the layer grid: its corner, cells per axis, 1 / cell
+  std::array<int, 3> tri_grid_dim_{};
+  float tri_grid_inv_ = 0;
 };
 
 }  // namespace clothsense::simulation
