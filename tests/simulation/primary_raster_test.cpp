@@ -12,6 +12,7 @@
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/render_scene.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
+#include "support/garment_pile_world.hpp"
 
 namespace cs = clothsense;
 namespace sim = clothsense::simulation;
@@ -21,15 +22,7 @@ namespace {
 // Three flat garments stacked on the table, turned and shifted (the bench's pile, smaller), seen from above and at a
 // slant (grazing triangles, the table's edge).
 sim::RenderScene garment_pile() {
-  sim::ClothWorld w;
-  const cs::core::Category cats[3] = {cs::core::Category::kShortSleeveShirt, cs::core::Category::kPants,
-                                      cs::core::Category::kCloth};
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::AngleAxisd(0.9 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(0.08 * std::cos(2.0 * i), 0.06 * std::sin(2.0 * i), 0.01 * (i + 1));
-    w.add_garment(sim::make_garment(cats[i], 100 + i), T);
-  }
+  sim::ClothWorld w = clothsense::test::garment_pile_world();
   return sim::scene_from_world(w);
 }
 

@@ -16,6 +16,7 @@
 #include "clothsense/simulation/scenes.hpp"
 #include "clothsense/simulation/sensor_models.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
+#include "support/garment_pile_world.hpp"
 #include "simd_paths.hpp"
 
 namespace cs = clothsense;
@@ -26,15 +27,7 @@ namespace {
 /// Three flat garments stacked on the table (as the render bench's pile), a hand over them and a vertex-coloured
 /// square beside them.
 sim::RenderScene pile_with_hand() {
-  sim::ClothWorld w;
-  const cs::core::Category cats[3] = {cs::core::Category::kShortSleeveShirt, cs::core::Category::kPants,
-                                      cs::core::Category::kCloth};
-  for (int i = 0; i < 3; ++i) {
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.linear() = Eigen::AngleAxisd(0.9 * i, Eigen::Vector3d::UnitZ()).toRotationMatrix();
-    T.translation() = Eigen::Vector3d(0.08 * std::cos(2.0 * i), 0.06 * std::sin(2.0 * i), 0.01 * (i + 1));
-    w.add_garment(sim::make_garment(cats[i], 100 + i), T);
-  }
+  sim::ClothWorld w = clothsense::test::garment_pile_world();
   sim::HandPose hand;
   hand.T_world_hand.translation() = Eigen::Vector3d(0.05, 0.02, 0.12);
   hand.T_world_hand.linear() = Eigen::AngleAxisd(0.7, Eigen::Vector3d::UnitZ()).toRotationMatrix();

@@ -6,27 +6,14 @@
 #include <cstdio>
 
 #include "clothsense/simulation/scenes.hpp"
+#include "support/thin_layers.hpp"
 #include "clothsense/simulation/self_penetration.hpp"
 
 namespace cs = clothsense::simulation;
 using clothsense::core::Category;
 
 namespace {
-constexpr double kThicknessM = 0.002;
-
-cs::Garment make(Category c, std::uint64_t seed, double h, double layer_separation_m = 0) {
-  cs::GarmentOptions o;
-  o.rest_spacing_m = h;
-  o.texture_px_per_m = 200;
-  o.layer_separation_m = layer_separation_m;
-  return cs::make_garment(c, seed, o);
-}
-
-cs::SceneOptions thin_scene(double thickness_m = kThicknessM) {
-  cs::SceneOptions o;
-  o.cloth.layer_thickness_m = thickness_m;
-  return o;
-}
+using namespace clothsense::test::thin_layers;
 }  // namespace
 
 TEST(ThinLayersSlow, CrumpledDropsSelfPenetrateAtMostOnePercentOverSixSeeds_Seeds1to6) {

@@ -13,6 +13,7 @@
 #include "clothsense/simulation/cloth_world.hpp"
 #include "clothsense/simulation/garment.hpp"
 #include "clothsense/simulation/scenes.hpp"
+#include "support/thin_layers.hpp"
 #include "clothsense/simulation/self_penetration.hpp"
 #include "clothsense/simulation/sensor_rig.hpp"
 
@@ -20,21 +21,7 @@ namespace cs = clothsense::simulation;
 using clothsense::core::Category;
 
 namespace {
-constexpr double kThicknessM = 0.002;  // a cotton layer
-
-cs::Garment make(Category c, std::uint64_t seed, double h, double layer_separation_m = 0) {
-  cs::GarmentOptions o;
-  o.rest_spacing_m = h;
-  o.texture_px_per_m = 200;
-  o.layer_separation_m = layer_separation_m;
-  return cs::make_garment(c, seed, o);
-}
-
-cs::SceneOptions thin_scene(double thickness_m = kThicknessM) {
-  cs::SceneOptions o;
-  o.cloth.layer_thickness_m = thickness_m;
-  return o;
-}
+using namespace clothsense::test::thin_layers;
 
 /// Medians of the noiseless overhead Kinect height at the pixels of the folded towel's flat double layer (the
 /// particles fold_layer_gap measures, the flap's top) and of its single layer (particles of the lower half at least
