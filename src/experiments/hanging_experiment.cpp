@@ -915,17 +915,16 @@ namespace {
 // Beyond [Diss]: the training set of other articles (DIR/data/hanging-train-<items>x<grasps>), generated or reused;
 // "" when options.train_items is 0. Its base seed is derived from the run's seed, so its articles are not the
 // protocol's (those take core::derive_seed(seed, article)).
-std::string generate_training_set(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
-  const int items = options.train_items.value_or(ctx.quick ? 2 : 40);
-  const int grasps = options.train_grasps.value_or(ctx.quick ? 1 : 2);
-  if (items == 0) return {};
+// The world's `hanging` dataset of `count` items × `grasps` (0 = the default size) with base seed `seed`, generated
+// or reused in DIR/data/<kind> (this run's share when sharded); throws when an unsharded run leaves it incomplete.
+std::string generate_hanging(const ExperimentContext& ctx, const std::string& kind, int count, int grasps,
+                             std::uint64_t seed, const char* what) {
   simulation::DatasetOptions o;
-  o.count = items;
+  o.count = count;
   o.grasps = grasps;
-  o.out_dir = std::filesystem::absolute(
-                  data_dir(ctx, "hanging-train-" + std::to_string(items) + "x" + std::to_string(grasps)))
-                  .string();
-  o.seed = core::derive_seed(ctx.seed, kTrainingSetSeedTag);
+  // Absolute: with a relative folder the generator's resumed index doubles the prefix of its file paths.
+  o.out_dir = std::filesystem::absolute(data_dir(ctx, kind)).string();
+  o.seed = seed;
   o.quick = ctx.quick;
   o.progress = ctx.progress;
   o.pool = ctx.pool;
@@ -933,9 +932,17 @@ std::string generate_training_set(const ExperimentContext& ctx, const HangingExp
   o.shard_count = ctx.shard_count;
   const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
   if (!ctx.sharded() && !std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
-    throw Error("experiment hanging", "the training set at " + o.out_dir + " is incomplete (" +
+    throw Error("experiment hanging", std::string("the ") + what + " at " + o.out_dir + " is incomplete (" +
                                           std::to_string(index.items.size()) + " items)");
   return o.out_dir;
+}
+
+std::string generate_training_set(const ExperimentContext& ctx, const HangingExperimentOptions& options) {
+  const int items = options.train_items.value_or(ctx.quick ? 2 : 40);
+  const int grasps = options.train_grasps.value_or(ctx.quick ? 1 : 2);
+  if (items == 0) return {};
+  return generate_hanging(ctx, "hanging-train-" + std::to_string(items) + "x" + std::to_string(grasps), items,
+                          grasps, core::derive_seed(ctx.seed, kTrainingSetSeedTag), "training set");
 }
 
 }  // namespace
@@ -951,30 +958,17 @@ void run_hanging_experiment(const ExperimentContext& ctx, const HangingExperimen
   }
   // The world's `hanging` dataset [Diss §3.5]: 6 categories × 5 items × 10 grasps × 2 views (quick:
   // 6 × 2 × 2 × 2), cached: the generator skips finished units, so a second run reuses it.
-  simulation::DatasetOptions o;
   // --items / --grasps: a reduced dataset (0 = the default size), cached in a folder of its own.
-  o.count = options.items.value_or(0);
-  o.grasps = options.grasps.value_or(0);
-  const std::string kind = o.count == 0 && o.grasps == 0
+  const int count = options.items.value_or(0), grasps = options.grasps.value_or(0);
+  const std::string kind = count == 0 && grasps == 0
                                ? std::string("hanging")
-                               : "hanging-" + std::to_string(o.count) + "x" + std::to_string(o.grasps);
-  // Absolute: with a relative folder the generator's resumed index doubles the prefix of its file paths.
-  o.out_dir = std::filesystem::absolute(data_dir(ctx, kind)).string();
-  o.seed = ctx.seed;
-  o.quick = ctx.quick;
-  o.progress = ctx.progress;
-  o.pool = ctx.pool;
-  o.shard_index = ctx.shard_index;
-  o.shard_count = ctx.shard_count;
+                               : "hanging-" + std::to_string(count) + "x" + std::to_string(grasps);
   const auto t0 = std::chrono::steady_clock::now();
-  const core::DatasetIndex index = simulation::generate_hanging_dataset(o);
+  const std::string dir = generate_hanging(ctx, kind, count, grasps, ctx.seed, "hanging dataset");
   const double generation_s = seconds_since(t0);
   const std::string train_dir = generate_training_set(ctx, options);
   if (ctx.sharded()) return;  // a shard makes its share of the datasets only; the unsharded run writes the report
-  if (!std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
-    throw Error("experiment hanging", "the hanging dataset at " + o.out_dir + " is incomplete (" +
-                                          std::to_string(index.items.size()) + " items)");
-  run_hanging_experiment_on(o.out_dir, ctx, options, generation_s, train_dir);
+  run_hanging_experiment_on(dir, ctx, options, generation_s, train_dir);
 }
 
 }  // namespace clothsense::experiments
