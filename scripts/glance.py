@@ -103,7 +103,12 @@ def lying_rows(r):
              cell("summary", "L-C-S-H"), cell("improved_summary", "L-C-S-H*") + " (L-C-S-H*)"),
             ("lying", "baseline SVM, 7 categories, local+global",
              pct(get(r, "diss_summary", "baseline", "7", "local+global")), cell("summary", "baseline"),
-             cell("improved_summary", "baseline*") + " (baseline*)")]
+             cell("improved_summary", "baseline*") + " (baseline*)"),
+            ("lying", "outline SVM (not in [Diss]), 7 categories", "—", "—",
+             pct(get(r, "outline_svm", "summary", "7"), get(r, "outline_svm", "mean_tpr_interval_95", "7"))),
+            ("lying", "characteristic SVMs, mean balanced accuracy", "—",
+             pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "[Diss]")),
+             pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "*")) + " (*)")]
 
 
 def unfolding_rows(r):

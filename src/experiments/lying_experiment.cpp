@@ -7,6 +7,7 @@
 
 #include "clothsense/classification/lying_dataset.hpp"
 #include "clothsense/classification/lying_evaluation.hpp"
+#include "clothsense/classification/lying_shape_classifier.hpp"
 #include "clothsense/classification/lying_training.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
@@ -245,6 +246,7 @@ LyingData prepare_data(const ExperimentContext& ctx, const LyingExperimentOption
 struct CvTables {
   json summary, improved, confusion, improved_confusion, intervals;
   std::map<std::string, LyingCvResult> seven;  // feature set -> 7-category result (characteristics)
+  LyingCvResult seven_lg_improved;             // the same with our settings (*), local+global
   LyingCvResult three_lg, three_lg_cv;         // Fig. 3.25 ([Diss]'s and the ** selection input)
 };
 
@@ -289,10 +291,113 @@ CvTables cross_validate_all(const ExperimentContext& ctx, const LyingData& d) {
           {"counts", matrix_json(c)}};
     }
     if (variant == 0 && set.key == "7") t.seven[fname] = r;
+    if (v.suffix == "*" && set.key == "7" && fs == FeatureSet::kLocalAndGlobal) t.seven_lg_improved = r;
     if (variant == 0 && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg = r;
     if (v.suffix == "**" && set.key == "3" && fs == FeatureSet::kLocalAndGlobal) t.three_lg_cv = r;
   }
   return t;
+}
+
+// ---- Beyond [Diss]: the outline classifier ---------------------------------------------------------
+
+/// features::lying_shape of every instance of the articles, per index item (empty for other items).
+std::vector<features::LyingShape> instance_shapes(const ExperimentContext& ctx, const LyingData& d) {
+  std::vector<int> items;
+  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  std::vector<features::LyingShape> shapes(d.index.items.size());
+  core::report(ctx.progress, "lying outlines", 0, items.size());
+  core::parallel_for(
+      ctx.pool, items.size(),
+      [&](std::size_t k) {
+        const auto i = static_cast<std::size_t>(items[k]);
+        const classification::LyingInstance in = classification::read_lying_instance(d.index.items[i]);
+        shapes[i] = features::lying_shape(in.frame, in.mask);
+      },
+      [&](std::size_t done) { core::report(ctx.progress, "lying outlines", done, items.size()); });
+  return shapes;
+}
+
+struct ShapeTables {
+  json summary, intervals, confusion;  ///< per category set
+};
+
+/// The outline classifier cross-validated on the lying experiment's folds, for every category set: fold f's
+/// classifier is trained on the instances of the set's articles outside f.
+ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData& d,
+                                   const std::vector<features::LyingShape>& shapes) {
+  const std::size_t sets = category_sets().size(), folds = static_cast<std::size_t>(d.cv.folds);
+  std::vector<Eigen::MatrixXd> counts(sets * folds);
+  core::parallel_for(ctx.pool, sets * folds, [&](std::size_t cell) {
+    const std::vector<std::string>& cats = category_sets()[cell / folds].categories;
+    const int fold = static_cast<int>(cell % folds);
+    auto label = [&](const classification::LyingArticle& a) {
+      return static_cast<int>(std::find(cats.begin(), cats.end(), a.category) - cats.begin());
+    };
+    std::vector<features::LyingShape> train;
+    std::vector<std::string> train_categories;
+    for (std::size_t a = 0; a < d.articles.size(); ++a)
+      if (label(d.articles[a]) < static_cast<int>(cats.size()) && d.folds[a] != fold)
+        for (int i : d.articles[a].items) {
+          train.push_back(shapes[static_cast<std::size_t>(i)]);
+          train_categories.push_back(d.articles[a].category);
+        }
+    Eigen::MatrixXd c = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cats.size()), static_cast<Eigen::Index>(cats.size()));
+    classification::LyingShapeOptions o;
+    o.seed = core::derive_seed(ctx.seed, 92);
+    const auto model = classification::LyingShapeClassifier::train(train, train_categories, o);
+    for (std::size_t a = 0; a < d.articles.size(); ++a) {
+      const int t = label(d.articles[a]);
+      if (t >= static_cast<int>(cats.size()) || d.folds[a] != fold) continue;
+      std::vector<const features::LyingShape*> instances;
+      for (int i : d.articles[a].items) instances.push_back(&shapes[static_cast<std::size_t>(i)]);
+      const std::string& said = model.classify(instances);
+      c(t, std::find(cats.begin(), cats.end(), said) - cats.begin()) += 1;
+    }
+    counts[cell] = c;
+  });
+  ShapeTables t;
+  for (std::size_t set = 0; set < sets; ++set) {
+    Eigen::MatrixXd c = counts[set * folds];
+    for (std::size_t f = 1; f < folds; ++f) c += counts[set * folds + f];
+    const CategorySet& s = category_sets()[set];
+    t.summary[s.key] = classification::mean_tpr(c);
+    const Interval iv = bootstrap_rate_interval(clusters_from_confusion(c), core::derive_seed(ctx.seed, 91));
+    t.intervals[s.key] = {iv.low, iv.high};
+    t.confusion[s.key] = {{"categories", s.categories},
+                          {"matrix", matrix_json(classification::row_normalised(c))},
+                          {"counts", matrix_json(c)}};
+  }
+  return t;
+}
+
+void write_shape(Report& report, const ShapeTables& shape, const CvTables& t) {
+  std::vector<std::vector<std::string>> rows;
+  for (const CategorySet& s : category_sets()) {
+    const json& iv = shape.intervals.at(s.key);
+    std::vector<std::string> row = {
+        s.key, percent_with_interval(shape.summary.at(s.key).get<double>(), {iv[0].get<double>(), iv[1].get<double>()})};
+    for (const std::string m : {"baseline*", "L-C-S-H*"}) {
+      const json& ivm = t.intervals.at(m).at(s.key).at("local+global");
+      row.push_back(percent_with_interval(t.improved.at(m).at(s.key).at("local+global").get<double>(),
+                                          {ivm[0].get<double>(), ivm[1].get<double>()}));
+    }
+    rows.push_back(row);
+  }
+  report.add_markdown(
+      "## Beyond [Diss]: the outline classifier, mean TPR [95% interval]\n\nSame folds. Each instance's mask is turned "
+      "so its major axis is vertical and mirrored by its third moments; its HOG, width and height profiles, Fourier "
+      "magnitudes, the grey image's HOG inside it, its size in metres and its share on the image border go into one "
+      "RBF SVM per category against the rest (class-balanced C, Platt probabilities); an article is the category of "
+      "the highest summed log-probability over its instances (`classification/lying_shape_classifier.hpp`). Beside it, "
+      "our settings of [Diss]'s baseline and L-C-S-H on local+global features.\n\n" +
+      markdown_table({"# categories", "outline SVM (ours)", "baseline* l+g", "L-C-S-H* l+g"}, rows));
+  const json& c = shape.confusion.at("7");
+  report.add_figure("lying_confusion_outline_svm_7.png",
+                    draw_confusion_matrix(c.at("categories").get<std::vector<std::string>>(),
+                                          c.at("matrix").get<std::vector<std::vector<double>>>(),
+                                          "outline SVM, 7 categories: mean TPR " +
+                                              percent(shape.summary.at("7").get<double>())),
+                    "The outline classifier, 7 categories: confusion matrix (rows = true category)");
 }
 
 /// Per characteristic (7 categories): test accuracy and TPR by feature set.
@@ -522,12 +627,50 @@ void write_intervals(Report& report, const CvTables& t) {
       markdown_table({"method", "local", "global", "local+global"}, rows));
 }
 
-void write_characteristics(Report& report, const LyingData& d, const CharacteristicTables& ch) {
+/// TPR, TNR and their mean (balanced accuracy) of characteristic k over the test articles; NaN where a
+/// class had no test article.
+struct CharacteristicRates {
+  double tpr, tnr, balanced;
+};
+CharacteristicRates characteristic_rates(const LyingCvResult& r, std::size_t k) {
+  const int positives = r.characteristic_positives[k], negatives = r.tested_articles - positives;
+  const int tp = r.characteristic_true_positives[k], tn = r.characteristic_correct[k] - tp;
+  const double nan = std::nan("");
+  const double tpr = positives > 0 ? static_cast<double>(tp) / positives : nan;
+  const double tnr = negatives > 0 ? static_cast<double>(tn) / negatives : nan;
+  return {tpr, tnr, (tpr + tnr) / 2};
+}
+
+/// results.characteristic_rates: {"[Diss]" | "*": {characteristic: {tpr, tnr, balanced_accuracy}}} on
+/// local+global features, 7 categories, and the mean balanced accuracy of each.
+json characteristic_rates_json(const CvTables& t) {
+  const auto& names = core::characteristic_names();
+  json out, mean;
+  for (const auto& [key, r] : {std::pair<std::string, const LyingCvResult*>{"[Diss]", &t.seven.at("local+global")},
+                               {"*", &t.seven_lg_improved}}) {
+    double sum = 0;
+    int n = 0;
+    for (std::size_t k = 0; k < names.size(); ++k) {
+      const CharacteristicRates c = characteristic_rates(*r, k);
+      out[key][names[k]] = {{"tpr", c.tpr}, {"tnr", c.tnr}, {"balanced_accuracy", c.balanced}};
+      if (std::isfinite(c.balanced)) {
+        sum += c.balanced;
+        ++n;
+      }
+    }
+    mean[key] = n > 0 ? sum / n : std::nan("");
+  }
+  return {{"rates", out}, {"mean_balanced_accuracy", mean}};
+}
+
+void write_characteristics(Report& report, const LyingData& d, const CharacteristicTables& ch, const CvTables& t) {
   const auto& names = core::characteristic_names();
   const auto& articles = d.articles;
   const json& char_acc = ch.acc_by.at("local+global");
   const json& char_acc_by = ch.acc_by;
   const json& char_tpr = ch.tpr;
+  const json rates = characteristic_rates_json(t);
+  auto pct = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()) ? percent(v.get<double>()) : "n/a"; };
   std::vector<std::vector<std::string>> rows;
   double acc_sum = 0, acc_min = 1, acc_max = 0;
   for (int k = 0; k < core::kCharacteristicCount; ++k) {
@@ -538,20 +681,26 @@ void write_characteristics(Report& report, const LyingData& d, const Characteris
     acc_sum += a;
     acc_min = std::min(acc_min, a);
     acc_max = std::max(acc_max, a);
-    const json& t = char_tpr.at("local+global").at(n);
-    rows.push_back({n, std::to_string(carriers), percent(a), t.is_number() ? percent(t.get<double>()) : "n/a",
+    const json& diss = rates.at("rates").at("[Diss]").at(n);
+    const json& ours = rates.at("rates").at("*").at(n);
+    rows.push_back({n, std::to_string(carriers), percent(a), pct(char_tpr.at("local+global").at(n)), pct(diss.at("tnr")),
                     percent(char_acc_by.at("local").at(n).get<double>()),
-                    percent(char_acc_by.at("global").at(n).get<double>())});
+                    percent(char_acc_by.at("global").at(n).get<double>()), pct(ours.at("tpr")), pct(ours.at("tnr")),
+                    pct(ours.at("balanced_accuracy"))});
   }
   report.add_markdown(
       "## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
-      "(local and global features). Ours, local+global: " +
+      "(local and global features). Ours with [Diss]'s settings, local+global: " +
       percent(acc_min) + " to " + percent(acc_max) + ", mean " + percent(acc_sum / core::kCharacteristicCount) +
       ". A characteristic few articles carry is scored high by an SVM that always says \"absent\"; the "
-      "TPR column (fraction of the articles with it that were found) shows that.\n\n" +
-      markdown_table(
-          {"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "accuracy local", "accuracy global"},
-          rows));
+      "TPR and TNR columns (the share of the articles with it that were found, of those without it that were not) "
+      "show that, and their mean, the balanced accuracy, does not reward it. Mean balanced accuracy: " +
+      pct(rates.at("mean_balanced_accuracy").at("[Diss]")) + " with [Diss]'s settings, " +
+      pct(rates.at("mean_balanced_accuracy").at("*")) + " with ours (*, class-balanced C, unit-free gamma).\n\n" +
+      markdown_table({"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "TNR l+g", "accuracy local",
+                      "accuracy global", "TPR* l+g", "TNR* l+g", "balanced accuracy* l+g"},
+                     rows));
+  report.results["characteristic_rates"] = rates;
 }
 
 void write_failures(Report& report, const CvTables& t, std::pair<int, int> wins) {
@@ -626,6 +775,8 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
   const LyingData data = prepare_data(ctx, options, report, clock);
   const CvTables t = cross_validate_all(ctx, data);
   clock.done("cross_validation");
+  const ShapeTables shape = shape_cross_validation(ctx, data, instance_shapes(ctx, data));
+  clock.done("outline_classifier");
 
   // Score: the characteristics, the selection curves.
   const CharacteristicTables ch = characteristic_tables(t.seven);
@@ -636,12 +787,15 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
 
   // Write.
   write_results(report, data, t, ch, curves, curves_cv);
+  report.results["outline_svm"] = {
+      {"summary", shape.summary}, {"mean_tpr_interval_95", shape.intervals}, {"confusion", shape.confusion}};
   write_dataset_paragraph(report, data, ctx.quick);
   write_table_6_1(report, t.summary);
   const std::pair<int, int> wins = write_increase(report, t.summary);
   write_improved(report, t);
   write_intervals(report, t);
-  write_characteristics(report, data, ch);
+  write_shape(report, shape, t);
+  write_characteristics(report, data, ch, t);
   write_failures(report, t, wins);
   write_figures(report, t, chart, chart_cv);
   clock.done("report");

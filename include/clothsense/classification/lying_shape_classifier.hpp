@@ -1,0 +1,60 @@
+#pragma once
+/// \file lying_shape_classifier.hpp
+/// Lying garments classified by their outline (ours, not in [Diss]): each instance's
+/// features::lying_shape (the turned outline's HOG, profiles and Fourier magnitudes, the grey image's
+/// HOG inside it, the size in metres, the share on the image border) into one RBF SVM per category
+/// against the rest (class-balanced C, Platt probabilities); an article's score of category c is
+/// Σ_instances log max(P(c | instance), probability_floor), the highest wins. Beside [Diss §3.6]'s
+/// L-C-S-H and its baseline in the lying experiment.
+
+#include <cstdint>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "clothsense/core/progress.hpp"
+#include "clothsense/features/lying_shape.hpp"
+
+namespace clothsense::classification {
+
+namespace detail {
+class GroupedSvm;
+}
+
+struct LyingShapeOptions {
+  double C = 8.0;             ///< soft-margin cost of each SVM (the minority side gets C n_- / n_+)
+  double gamma_factor = 1.0;  ///< γ = gamma_factor / E||x - x'||² of the weighted standardised inputs
+  /// Group weights (each group adds about 2 weight to E||x - x'||²).
+  double hog_weight = 1.0, profile_weight = 1.0, scalar_weight = 1.0, fourier_weight = 1.0;
+  double gray_hog_weight = 1.0;
+  double size_weight = 3.0;    ///< log area, log major and minor axis [m]
+  double border_weight = 1.0;  ///< share of the outline on the image border
+  double probability_floor = 1e-3;  ///< P raised to this before the log when instances are fused
+  std::uint64_t seed = 1;           ///< Platt's inner folds
+  std::optional<std::string> validate() const;  ///< nullopt = valid
+};
+
+class LyingShapeClassifier {
+ public:
+  /// Trains on the non-empty `instances` (categories index-aligned). Throws clothsense::Error on
+  /// invalid options, a count mismatch, or fewer than two categories.
+  static LyingShapeClassifier train(const std::vector<features::LyingShape>& instances,
+                                    const std::vector<std::string>& categories, const LyingShapeOptions& options = {},
+                                    const core::ProgressFn& progress = {});
+  /// The categories, sorted by name.
+  const std::vector<std::string>& categories() const;
+  /// P(category | instance) in categories() order, summing to 1; uniform for an empty shape.
+  std::vector<double> probabilities(const features::LyingShape& instance) const;
+  /// Per category, Σ log max(P, floor) over the article's instances (higher is better).
+  std::vector<double> article_scores(const std::vector<const features::LyingShape*>& instances) const;
+  /// The category of the highest article score (the first in categories() order on a tie). Throws
+  /// clothsense::Error with no instance.
+  const std::string& classify(const std::vector<const features::LyingShape*>& instances) const;
+
+ private:
+  LyingShapeOptions options_;
+  std::shared_ptr<const detail::GroupedSvm> svm_;
+};
+
+}  // namespace clothsense::classification
