@@ -99,13 +99,16 @@ def lying_rows(r):
         return pct(get(r, summary, method, "7", "local+global"), get(iv, method, "7", "local+global"))
 
     label = f"lying ({a} articles, {n} instances)"
+    key = "outline_svm_trained" if "outline_svm_trained" in r else "outline_svm"
+    outline = pct(get(r, key, "summary", "7"), get(r, key, "mean_tpr_interval_95", "7"))
+    if key == "outline_svm_trained":
+        outline += " (+ training set of other articles)"
     return [(label, "L-C-S-H, 7 categories, local+global", pct(get(r, "diss_summary", "L-C-S-H", "7", "local+global")),
              cell("summary", "L-C-S-H"), cell("improved_summary", "L-C-S-H*") + " (L-C-S-H*)"),
             ("lying", "baseline SVM, 7 categories, local+global",
              pct(get(r, "diss_summary", "baseline", "7", "local+global")), cell("summary", "baseline"),
              cell("improved_summary", "baseline*") + " (baseline*)"),
-            ("lying", "outline SVM (not in [Diss]), 7 categories", "—", "—",
-             pct(get(r, "outline_svm", "summary", "7"), get(r, "outline_svm", "mean_tpr_interval_95", "7"))),
+            ("lying", "outline SVM (not in [Diss]), 7 categories", "—", "—", outline),
             ("lying", "characteristic SVMs, mean balanced accuracy", "—",
              pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "[Diss]")),
              pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "*")) + " (*)")]

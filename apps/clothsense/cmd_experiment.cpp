@@ -87,6 +87,11 @@ Runner bind_lying(CLI::App* sub) {
   add_int(sub, "articles", o->articles,
           "articles of the generated dataset (default 202 as [Diss Table 3.1]; a reduced protocol)");
   add_int(sub, "instances", o->instances, "instances per article (default 5 as [Diss]; a reduced protocol)");
+  add_int(sub, "train-articles", o->train_articles,
+          "beyond [Diss]: articles of a separate training set of other articles (its own seed, the seven categories "
+          "in equal numbers), added to every fold's training articles of the outline SVM (default 140, quick 14; "
+          "0 = none)");
+  add_int(sub, "train-instances", o->train_instances, "instances per article of that training set (default 2, quick 1)");
   return [o](const ex::ExperimentContext& ctx) { ex::run_lying_experiment(ctx, *o); };
 }
 

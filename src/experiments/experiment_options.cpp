@@ -47,13 +47,19 @@ std::string HangingExperimentOptions::flags() const {
 }
 
 std::optional<std::string> LyingExperimentOptions::validate() const {
-  return first_error({check_range("articles", articles, 1, 100000), check_range("instances", instances, 1, 1000)});
+  return first_error({check_range("articles", articles, 1, 100000), check_range("instances", instances, 1, 1000),
+                      check_range("train-articles", train_articles, 0, 100000),
+                      check_range("train-instances", train_instances, 1, 1000)});
 }
 nlohmann::json LyingExperimentOptions::to_json() const {
-  return {{"articles", optional_json(articles)}, {"instances", optional_json(instances)}};
+  return {{"articles", optional_json(articles)},
+          {"instances", optional_json(instances)},
+          {"train_articles", optional_json(train_articles)},
+          {"train_instances", optional_json(train_instances)}};
 }
 std::string LyingExperimentOptions::flags() const {
-  return flag_text("articles", articles) + flag_text("instances", instances);
+  return flag_text("articles", articles) + flag_text("instances", instances) +
+         flag_text("train-articles", train_articles) + flag_text("train-instances", train_instances);
 }
 
 std::optional<std::string> UnfoldingExperimentOptions::validate() const {

@@ -2,6 +2,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -131,6 +132,39 @@ core::DatasetIndex lying_dataset(const ExperimentContext& ctx, const LyingExperi
   }
   config["dataset"] = {{"generator", "lying"}, {"parts", parts}};
   return all;
+}
+
+// Beyond [Diss]: the training set's base seed is core::derive_seed(seed, this), so none of its articles is one of
+// the protocol's.
+constexpr std::uint64_t kTrainingSetSeedTag = 0x7472'61696e;  // "train"
+
+/// Beyond [Diss]: the training set of other articles for the outline classifier, the seven categories in equal
+/// numbers (DIR/data/lying-train-<articles>x<instances>), generated or reused (this run's share when sharded); an
+/// empty index when --train-articles is 0.
+core::DatasetIndex lying_training_set(const ExperimentContext& ctx, const LyingExperimentOptions& options, json& config) {
+  const int articles = options.train_articles.value_or(ctx.quick ? 14 : 140);
+  const int instances = options.train_instances.value_or(ctx.quick ? 1 : 2);
+  if (articles == 0) return {};
+  simulation::DatasetOptions o;
+  o.count = articles;
+  o.instances = instances;
+  o.balanced_categories = true;
+  o.out_dir = std::filesystem::absolute(
+                  data_dir(ctx, "lying-train-" + std::to_string(articles) + "x" + std::to_string(instances)))
+                  .string();
+  o.seed = core::derive_seed(ctx.seed, kTrainingSetSeedTag);
+  o.quick = ctx.quick;
+  o.progress = ctx.progress;
+  o.pool = ctx.pool;
+  o.shard_index = ctx.shard_index;
+  o.shard_count = ctx.shard_count;
+  config["training_set"] = {{"generator", "lying"}, {"seed", o.seed}, {"quick", o.quick}, {"articles", articles},
+                            {"instances", instances}, {"balanced_categories", true}};
+  core::DatasetIndex index = simulation::generate_lying_dataset(o);
+  if (!ctx.sharded() && !std::filesystem::exists(std::filesystem::path(o.out_dir) / "index.json"))
+    throw Error("experiment lying", "the training set at " + o.out_dir + " is incomplete (" +
+                                        std::to_string(index.items.size()) + " items)");
+  return index;
 }
 
 const Eigen::MatrixXd& confusion_of(const LyingCvResult& r, const std::string& method) {
@@ -300,17 +334,18 @@ CvTables cross_validate_all(const ExperimentContext& ctx, const LyingData& d) {
 
 // ---- Beyond [Diss]: the outline classifier ---------------------------------------------------------
 
-/// features::lying_shape of every instance of the articles, per index item (empty for other items).
-std::vector<features::LyingShape> instance_shapes(const ExperimentContext& ctx, const LyingData& d) {
+/// features::lying_shape of every instance of `articles`, per item of `index` (empty for other items).
+std::vector<features::LyingShape> instance_shapes(const ExperimentContext& ctx, const core::DatasetIndex& index,
+                                                  const std::vector<classification::LyingArticle>& articles) {
   std::vector<int> items;
-  for (const auto& a : d.articles) items.insert(items.end(), a.items.begin(), a.items.end());
-  std::vector<features::LyingShape> shapes(d.index.items.size());
+  for (const auto& a : articles) items.insert(items.end(), a.items.begin(), a.items.end());
+  std::vector<features::LyingShape> shapes(index.items.size());
   core::report(ctx.progress, "lying outlines", 0, items.size());
   core::parallel_for(
       ctx.pool, items.size(),
       [&](std::size_t k) {
         const auto i = static_cast<std::size_t>(items[k]);
-        const classification::LyingInstance in = classification::read_lying_instance(d.index.items[i]);
+        const classification::LyingInstance in = classification::read_lying_instance(index.items[i]);
         shapes[i] = features::lying_shape(in.frame, in.mask);
       },
       [&](std::size_t done) { core::report(ctx.progress, "lying outlines", done, items.size()); });
@@ -319,12 +354,34 @@ std::vector<features::LyingShape> instance_shapes(const ExperimentContext& ctx, 
 
 struct ShapeTables {
   json summary, intervals, confusion;  ///< per category set
+  json to_json() const { return {{"summary", summary}, {"mean_tpr_interval_95", intervals}, {"confusion", confusion}}; }
 };
 
+/// The training set's instances: shapes and categories, index-aligned.
+struct ShapeSet {
+  std::vector<features::LyingShape> shapes;
+  std::vector<std::string> categories;
+  bool empty() const { return shapes.empty(); }
+};
+
+ShapeSet training_set_shapes(const ExperimentContext& ctx, const core::DatasetIndex& index) {
+  ShapeSet set;
+  if (index.items.empty()) return set;
+  const std::vector<classification::LyingArticle> articles = classification::group_lying_articles(index);
+  std::vector<features::LyingShape> by_item = instance_shapes(ctx, index, articles);
+  for (const auto& a : articles)
+    for (int i : a.items) {
+      set.shapes.push_back(std::move(by_item[static_cast<std::size_t>(i)]));
+      set.categories.push_back(a.category);
+    }
+  return set;
+}
+
 /// The outline classifier cross-validated on the lying experiment's folds, for every category set: fold f's
-/// classifier is trained on the instances of the set's articles outside f.
+/// classifier is trained on the instances of the set's articles outside f, and on those of `extra` (the training
+/// set of other articles) in the set's categories.
 ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData& d,
-                                   const std::vector<features::LyingShape>& shapes) {
+                                   const std::vector<features::LyingShape>& shapes, const ShapeSet& extra = {}) {
   const std::size_t sets = category_sets().size(), folds = static_cast<std::size_t>(d.cv.folds);
   std::vector<Eigen::MatrixXd> counts(sets * folds);
   core::parallel_for(ctx.pool, sets * folds, [&](std::size_t cell) {
@@ -341,6 +398,11 @@ ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData
           train.push_back(shapes[static_cast<std::size_t>(i)]);
           train_categories.push_back(d.articles[a].category);
         }
+    for (std::size_t k = 0; k < extra.shapes.size(); ++k)
+      if (std::find(cats.begin(), cats.end(), extra.categories[k]) != cats.end()) {
+        train.push_back(extra.shapes[k]);
+        train_categories.push_back(extra.categories[k]);
+      }
     Eigen::MatrixXd c = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cats.size()), static_cast<Eigen::Index>(cats.size()));
     classification::LyingShapeOptions o;
     o.seed = core::derive_seed(ctx.seed, 92);
@@ -370,12 +432,16 @@ ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData
   return t;
 }
 
-void write_shape(Report& report, const ShapeTables& shape, const CvTables& t) {
+void write_shape(Report& report, const ShapeTables& shape, const ShapeTables* trained, const json& training_set,
+                 const CvTables& t) {
   std::vector<std::vector<std::string>> rows;
+  auto cell = [](const ShapeTables& st, const std::string& key) {
+    const json& iv = st.intervals.at(key);
+    return percent_with_interval(st.summary.at(key).get<double>(), {iv[0].get<double>(), iv[1].get<double>()});
+  };
   for (const CategorySet& s : category_sets()) {
-    const json& iv = shape.intervals.at(s.key);
-    std::vector<std::string> row = {
-        s.key, percent_with_interval(shape.summary.at(s.key).get<double>(), {iv[0].get<double>(), iv[1].get<double>()})};
+    std::vector<std::string> row = {s.key, cell(shape, s.key)};
+    if (trained) row.push_back(cell(*trained, s.key));
     for (const std::string m : {"baseline*", "L-C-S-H*"}) {
       const json& ivm = t.intervals.at(m).at(s.key).at("local+global");
       row.push_back(percent_with_interval(t.improved.at(m).at(s.key).at("local+global").get<double>(),
@@ -388,16 +454,27 @@ void write_shape(Report& report, const ShapeTables& shape, const CvTables& t) {
       "so its major axis is vertical and mirrored by its third moments; its HOG, width and height profiles, Fourier "
       "magnitudes, the grey image's HOG inside it, its size in metres and its share on the image border go into one "
       "RBF SVM per category against the rest (class-balanced C, Platt probabilities); an article is the category of "
-      "the highest summed log-probability over its instances (`classification/lying_shape_classifier.hpp`). Beside it, "
-      "our settings of [Diss]'s baseline and L-C-S-H on local+global features.\n\n" +
-      markdown_table({"# categories", "outline SVM (ours)", "baseline* l+g", "L-C-S-H* l+g"}, rows));
-  const json& c = shape.confusion.at("7");
+      "the highest summed log-probability over its instances (`classification/lying_shape_classifier.hpp`)." +
+      (trained ? " \"+ training set\": each fold's classifier also learns from " +
+                     std::to_string(training_set.at("articles").get<int>()) + " other articles × " +
+                     std::to_string(training_set.at("instances").get<int>()) +
+                     " instances, the seven categories in equal numbers, generated from seed " +
+                     std::to_string(training_set.at("seed").get<std::uint64_t>()) +
+                     " (no article of the protocol's dataset; `--train-articles`)."
+               : std::string()) +
+      " Beside it, our settings of [Diss]'s baseline and L-C-S-H on local+global features.\n\n" +
+      markdown_table(trained ? std::vector<std::string>{"# categories", "outline SVM (ours)", "outline SVM + training set",
+                                                        "baseline* l+g", "L-C-S-H* l+g"}
+                             : std::vector<std::string>{"# categories", "outline SVM (ours)", "baseline* l+g", "L-C-S-H* l+g"},
+                     rows));
+  const ShapeTables& best = trained ? *trained : shape;
+  const json& c = best.confusion.at("7");
+  const std::string name = trained ? "outline SVM + training set" : "outline SVM";
   report.add_figure("lying_confusion_outline_svm_7.png",
                     draw_confusion_matrix(c.at("categories").get<std::vector<std::string>>(),
                                           c.at("matrix").get<std::vector<std::vector<double>>>(),
-                                          "outline SVM, 7 categories: mean TPR " +
-                                              percent(shape.summary.at("7").get<double>())),
-                    "The outline classifier, 7 categories: confusion matrix (rows = true category)");
+                                          name + ", 7 categories: mean TPR " + percent(best.summary.at("7").get<double>())),
+                    "The " + name + ", 7 categories: confusion matrix (rows = true category)");
 }
 
 /// Per characteristic (7 categories): test accuracy and TPR by feature set.
@@ -767,6 +844,7 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
   if (ctx.sharded()) {  // a shard makes its share of the dataset only; the unsharded run writes the report
     json config;
     lying_dataset(ctx, options, config);
+    lying_training_set(ctx, options, config);
     return;
   }
   Report report("lying", run_info(ctx, options.to_json(), options.flags()));
@@ -775,8 +853,13 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
   const LyingData data = prepare_data(ctx, options, report, clock);
   const CvTables t = cross_validate_all(ctx, data);
   clock.done("cross_validation");
-  const ShapeTables shape = shape_cross_validation(ctx, data, instance_shapes(ctx, data));
+  const std::vector<features::LyingShape> shapes = instance_shapes(ctx, data.index, data.articles);
+  const ShapeTables shape = shape_cross_validation(ctx, data, shapes);
+  const ShapeSet training_set = training_set_shapes(ctx, lying_training_set(ctx, options, report.config));
   clock.done("outline_classifier");
+  std::optional<ShapeTables> trained;
+  if (!training_set.empty()) trained = shape_cross_validation(ctx, data, shapes, training_set);
+  clock.done("outline_classifier_with_training_set");
 
   // Score: the characteristics, the selection curves.
   const CharacteristicTables ch = characteristic_tables(t.seven);
@@ -787,14 +870,14 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
 
   // Write.
   write_results(report, data, t, ch, curves, curves_cv);
-  report.results["outline_svm"] = {
-      {"summary", shape.summary}, {"mean_tpr_interval_95", shape.intervals}, {"confusion", shape.confusion}};
+  report.results["outline_svm"] = shape.to_json();
+  if (trained) report.results["outline_svm_trained"] = trained->to_json();
   write_dataset_paragraph(report, data, ctx.quick);
   write_table_6_1(report, t.summary);
   const std::pair<int, int> wins = write_increase(report, t.summary);
   write_improved(report, t);
   write_intervals(report, t);
-  write_shape(report, shape, t);
+  write_shape(report, shape, trained ? &*trained : nullptr, report.config.value("training_set", json::object()), t);
   write_characteristics(report, data, ch, t);
   write_failures(report, t, wins);
   write_figures(report, t, chart, chart_cv);

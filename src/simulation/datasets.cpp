@@ -51,8 +51,9 @@ std::optional<core::DatasetIndex> read_unit(const std::string& dir) {
 void check_generator_file(const std::string& kind, const DatasetOptions& o, int count) {
   core::ensure_directory(o.out_dir);
   const fs::path path = fs::path(o.out_dir) / "generator.json";
-  const json want = {{"format_version", kSimulatedDatasetVersion}, {"kind", kind}, {"seed", o.seed},
-                     {"quick", o.quick}, {"count", count}, {"instances", o.instances}, {"grasps", o.grasps}};
+  json want = {{"format_version", kSimulatedDatasetVersion}, {"kind", kind}, {"seed", o.seed},
+               {"quick", o.quick}, {"count", count}, {"instances", o.instances}, {"grasps", o.grasps}};
+  if (o.balanced_categories) want["balanced_categories"] = true;  // absent = false (folders made before it)
   if (fs::exists(path)) {
     json have;
     try {
@@ -60,7 +61,9 @@ void check_generator_file(const std::string& kind, const DatasetOptions& o, int 
     } catch (const json::exception& e) {
       throw Error(path.string(), std::string("not valid JSON: ") + e.what());
     }
-    for (const char* key : {"format_version", "kind", "seed", "quick", "count", "instances", "grasps"})
+    have["balanced_categories"] = have.value("balanced_categories", false);
+    want["balanced_categories"] = o.balanced_categories;
+    for (const char* key : {"format_version", "kind", "seed", "quick", "count", "instances", "grasps", "balanced_categories"})
       if (have.value(key, json()) != want[key])
         throw Error(path.string(), std::string("the folder holds a dataset generated with other settings (") + key +
                                        " " + have.value(key, json()).dump() + ", now " + want[key].dump() +
@@ -265,7 +268,10 @@ std::vector<Unit> lying_units(const DatasetOptions& o) {
   const int articles = lying_article_count(o);
   // [Diss §3.3.2.2]: five instances per article, one flat canonical and four crumpled drops.
   const int instances = o.instances > 0 ? o.instances : (o.quick ? 2 : 5);
-  const std::vector<int> per_cat = lying_counts(articles);
+  std::vector<int> per_cat = lying_counts(articles);
+  if (o.balanced_categories)
+    for (std::size_t c = 0; c < per_cat.size(); ++c)
+      per_cat[c] = articles / static_cast<int>(per_cat.size()) + (static_cast<int>(c) < articles % static_cast<int>(per_cat.size()));
   std::vector<std::string> cat_of_article;
   for (std::size_t c = 0; c < per_cat.size(); ++c)
     for (int k = 0; k < per_cat[c]; ++k) cat_of_article.push_back(core::lying_categories()[c]);
@@ -765,6 +771,7 @@ DatasetOptions generator_settings(const std::string& dir, std::string& kind, std
     o.count = j.at("count").get<int>();
     o.instances = j.at("instances").get<int>();
     o.grasps = j.at("grasps").get<int>();
+    o.balanced_categories = j.value("balanced_categories", false);
   } catch (const json::exception& e) {
     throw Error(path.string(), std::string("missing or mistyped field: ") + e.what());
   }

@@ -40,6 +40,23 @@ TEST(LyingExperiment, Seed1QuickRunHasTheIssuesKeysAndRepeatsItself) {
         EXPECT_NEAR(diag / static_cast<double>(mat.size()), tpr, 1e-9);  // mean TPR = mean diagonal
       }
   EXPECT_EQ(r.at("characteristic_accuracy").size(), 27u);
+  // Beyond [Diss]: the outline classifier per category set, with its interval around it; the characteristic
+  // rates of both settings.
+  for (const char* key : {"outline_svm", "outline_svm_trained"})  // the quick run has a training set of 14 articles
+    for (const char* s : {"3", "4", "7"}) {
+      const double rate = r.at(key).at("summary").at(s).get<double>();
+      const auto& iv = r.at(key).at("mean_tpr_interval_95").at(s);
+      EXPECT_LE(iv[0].get<double>(), rate) << key << " " << s;
+      EXPECT_GE(iv[1].get<double>(), rate) << key << " " << s;
+      EXPECT_EQ(r.at(key).at("confusion").at(s).at("categories").size(), std::stoul(s)) << key;
+    }
+  EXPECT_EQ(j.at("config").at("training_set").at("articles"), 14);
+  for (const char* k : {"[Diss]", "*"}) {
+    EXPECT_EQ(r.at("characteristic_rates").at("rates").at(k).size(), 27u) << k;
+    const double b = r.at("characteristic_rates").at("mean_balanced_accuracy").at(k).get<double>();
+    EXPECT_GE(b, 0.0) << k;
+    EXPECT_LE(b, 1.0) << k;
+  }
   EXPECT_EQ(r.at("dataset").at("articles"), 21);
 
   // A second run reuses the cached data and gives the same results.

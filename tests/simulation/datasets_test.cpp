@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "clothsense/core/atomic_file.hpp"
+#include "clothsense/core/clothing.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/frame_io.hpp"
 #include "clothsense/core/ply.hpp"
@@ -106,6 +107,24 @@ TEST(Datasets, RefusesAFolderMadeWithOtherSettings) {
   bad.shard_count = 2;
   EXPECT_THROW(sim::generate_lying_dataset(bad), cs::Error);
   EXPECT_THROW(sim::generate_dataset("sofa", quick_lying(dir, 3)), cs::Error);
+}
+
+TEST(Datasets, BalancedLyingSetHasEveryCategoryOnceAndIsItsOwnSetting) {
+  const std::string dir = fresh_dir("lying_balanced");
+  sim::DatasetOptions o = quick_lying(dir, 3);
+  o.count = 14;
+  o.instances = 1;
+  o.balanced_categories = true;
+  const cs::core::DatasetIndex index = sim::generate_lying_dataset(o);
+  std::map<std::string, int> per_category;
+  for (const auto& item : index.items) ++per_category[item.attributes.at("lying_category")];
+  // Table 3.1's proportions would give 14 articles as 6 shirts and 1 jacket; balanced, 2 of each category.
+  ASSERT_EQ(per_category.size(), cs::core::lying_categories().size());
+  for (const auto& [category, n] : per_category) EXPECT_EQ(n, 2) << category;
+  sim::DatasetOptions unbalanced = o;
+  unbalanced.balanced_categories = false;
+  EXPECT_THROW(sim::generate_lying_dataset(unbalanced), cs::Error);  // the folder holds the balanced set
+  EXPECT_EQ(sim::generate_lying_dataset(o).items.size(), 14u);        // and is reused with its own settings
 }
 
 TEST(Datasets, UnitCountsFollowTheDissertation) {

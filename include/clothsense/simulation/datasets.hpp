@@ -47,6 +47,9 @@ struct DatasetOptions {
   bool quick = false;            ///< smallest set that exercises everything, coarse garments, short motions
   int instances = 0;             ///< lying: instances per article (0 = 5 [Diss §3.3.2.2], quick 2); ≥ 1 flat + drops
   int grasps = 0;                ///< hanging: grasps per item (0 = 10 [Diss §3.3.1], quick 2)
+  /// lying: the articles split equally over the seven categories (the first count % 7 get one more)
+  /// instead of Table 3.1's proportions (5 jackets in 202): a training set for the rare categories.
+  bool balanced_categories = false;
   int shard_index = 0;           ///< this run's share, 0 ≤ shard_index < shard_count
   int shard_count = 1;
   double rest_spacing_m = 0.02;        ///< garment particle spacing of full datasets [m]
