@@ -10,6 +10,8 @@
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <optional>
 
 #include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
@@ -286,31 +288,45 @@ std::vector<Unit> lying_units(const DatasetOptions& o) {
         core::Rng cat_rng(article_seed);
         const core::Category cat = lying_to_category(lying_cat, cat_rng);
         const Garment garment = make_garment(cat, core::derive_seed(article_seed, 1), garment_options(o));
-        const std::uint64_t scene_seed = core::derive_seed(article_seed, 100 + static_cast<std::uint64_t>(i));
         const SceneOptions so = scene_options(o);
-        Scene scene = i == 0 ? flat_scene(garment, scene_seed, so) : drop_onto_table_scene(garment, scene_seed, so);
         const WorldCameras cams(o.cameras);
-        core::Rng rng(core::derive_seed(scene_seed, 7));
-        const RgbdCapture c = cams.capture_overhead_rgbd(scene.world, rng);
+        // A drop may leave the article out of the overhead camera's view (seed 2, article 168): it is dropped
+        // again from another seed, as an operator would, up to kLyingDropAttempts times; the labels say so.
+        constexpr int kLyingDropAttempts = 8;
+        std::uint64_t scene_seed = core::derive_seed(article_seed, 100 + static_cast<std::uint64_t>(i));
+        int attempt = 0;
+        std::optional<Scene> scene;
+        RgbdCapture c;
+        for (;; ++attempt) {
+          if (attempt > 0) scene_seed = core::derive_seed(scene_seed, 1000 + static_cast<std::uint64_t>(attempt));
+          scene = i == 0 ? flat_scene(garment, scene_seed, so) : drop_onto_table_scene(garment, scene_seed, so);
+          core::Rng rng(core::derive_seed(scene_seed, 7));
+          c = cams.capture_overhead_rgbd(scene->world, rng);
+          if (cv::countNonZero(c.mask == garment_mask_id(0)) > 0) break;
+          if (attempt + 1 == kLyingDropAttempts)
+            throw Error("lying dataset", id + ": the article is out of the camera's view after " +
+                                             std::to_string(kLyingDropAttempts) + " drops");
+        }
         core::DatasetItem item = make_item(id, a, garment, i);
         write_rgbd(dir, 0, c, item.files);
-        write_mesh(p(dir, frame_file(0, "vertices.ply")), scene.world.garment_mesh(0));
+        write_mesh(p(dir, frame_file(0, "vertices.ply")), scene->world.garment_mesh(0));
         item.files["vertices"] = frame_file(0, "vertices.ply");
-        const json labels = {{"format_version", kSimulatedDatasetVersion},
-                             {"kind", "lying"},
-                             {"article", a},
-                             {"instance", i},
-                             {"pose", i == 0 ? "flat" : "drop"},
-                             {"garment", garment_json(garment)},
-                             {"garment_mask_id", garment_mask_id(0)},
-                             {"scene", scene_json(scene)},
-                             {"T_world_camera", pose_json(cams.overhead_rgbd_pose())}};
+        json labels = {{"format_version", kSimulatedDatasetVersion},
+                       {"kind", "lying"},
+                       {"article", a},
+                       {"instance", i},
+                       {"pose", i == 0 ? "flat" : "drop"},
+                       {"garment", garment_json(garment)},
+                       {"garment_mask_id", garment_mask_id(0)},
+                       {"scene", scene_json(*scene)},
+                       {"T_world_camera", pose_json(cams.overhead_rgbd_pose())}};
+        if (attempt > 0) labels["drop_attempts"] = attempt + 1;  // absent = the first drop was seen
         core::write_text_file(p(dir, "labels.json"), labels.dump(1) + "\n");
         item.files["labels"] = "labels.json";
         item.attributes["pose"] = i == 0 ? "flat" : "drop";
         item.attributes["lying_category"] = lying_cat;
-        const auto gp = scene.parameters.find("grasp_particle");
-        if (gp != scene.parameters.end()) item.attributes["grasp"] = std::to_string(static_cast<long long>(gp->second));
+        const auto gp = scene->parameters.find("grasp_particle");
+        if (gp != scene->parameters.end()) item.attributes["grasp"] = std::to_string(static_cast<long long>(gp->second));
         return std::vector<core::DatasetItem>{item};
       };
       units.push_back(std::move(u));
