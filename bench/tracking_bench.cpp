@@ -47,7 +47,8 @@ void BM_TrackFrame(benchmark::State& state) {
   const Frames& f = frames();
   tracking::TrackerOptions o = options();
   o.segmentation.roi_margin_px = static_cast<int>(state.range(0));
-  if (state.range(1)) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+  if (state.range(1) == 1) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+  if (state.range(1) == 2) o.dense.enabled = true;
   tracking::MeshTracker tracker(f.mesh, o);
   tracker.track(f.a);
   tracking::StageTimes sum;
@@ -72,11 +73,13 @@ void BM_TrackFrame(benchmark::State& state) {
   state.counters["iterations"] = static_cast<double>(iterations) / n;
   state.counters["correspondences"] = static_cast<double>(correspondences) / n;
 }
-// Args: roi_margin_px, flow (0 = matched SIFT features [Diss], 1 = optical-flow correspondences).
+// Args: roi_margin_px, flow (0 = matched SIFT features [Diss], 1 = optical-flow correspondences, 2 = the dense
+// energy: DIS flow, point-to-plane, ARAP, Gauss-Newton).
 BENCHMARK(BM_TrackFrame)
     ->Args({48, 0})
     ->Args({0, 0})
     ->Args({48, 1})
+    ->Args({48, 2})
     ->ArgNames({"roi_margin_px", "flow"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);

@@ -107,6 +107,10 @@ Runner bind_pose(CLI::App* sub) {
          "--frame-log", [o](const int& v) { o->frame_log = v == 1; },
          "1 = write per-frame diagnostics (JSON + mask/mesh strips) to OUT/pose_frames")
       ->check(CLI::Range(0, 1));
+  sub->add_option("--runs", o->runs,
+                  "track only the runs of these names (repeat or comma-separate, e.g. 'S+D+C+B dense'); default every "
+                  "run; the report says it is a filtered run")
+      ->delimiter(',');
   return [o](const ex::ExperimentContext& ctx) { ex::run_pose_experiment(ctx, *o); };
 }
 

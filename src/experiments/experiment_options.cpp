@@ -70,11 +70,16 @@ std::optional<std::string> PoseExperimentOptions::validate() const {
   return check_range("articles", std::optional<int>(articles), 0, 1000);
 }
 nlohmann::json PoseExperimentOptions::to_json() const {
-  return {{"articles", articles}, {"motion", motion}, {"frame_log", frame_log}};
+  return {{"articles", articles}, {"motion", motion}, {"frame_log", frame_log}, {"runs", runs}};
 }
 std::string PoseExperimentOptions::flags() const {
   return (articles != 0 ? flag_text("articles", articles) : std::string()) +
-         (motion.empty() ? std::string() : " --motion " + motion) + (frame_log ? " --frame-log 1" : "");
+         (motion.empty() ? std::string() : " --motion " + motion) + (frame_log ? " --frame-log 1" : "") +
+         [this] {
+           std::string f;
+           for (const auto& r : runs) f += " --runs '" + r + "'";
+           return f;
+         }();
 }
 
 }  // namespace clothsense::experiments

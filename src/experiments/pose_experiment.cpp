@@ -236,6 +236,15 @@ constexpr const char* kFlowRunC = "S+D+C flow";
 // (rigid_prediction.hpp).
 constexpr const char* kRigidRun = "S+D+C+B rigid";
 constexpr const char* kFlowRigidRun = "S+D+C+B flow rigid";
+// Beyond [Diss]: the dense energy (TrackerOptions::dense): a target for every visible vertex from DIS optical flow,
+// point-to-plane depth, as-rigid-as-possible beside [Diss]'s smoothness, Gauss-Newton, with the rigid prediction.
+constexpr const char* kDenseRun = "S+D+C+B dense";
+
+tracking::TrackerOptions dense_options() {
+  tracking::TrackerOptions o;
+  o.dense.enabled = true;
+  return o;
+}
 
 // The matched-features tracker with our other departures: the energy rows of Table 5.1 and the rows that switch
 // one departure back. The defaults (TrackerOptions{}) use flow and the rigid prediction (kFlowRigidRun).
@@ -414,6 +423,7 @@ std::vector<std::pair<std::string, tracking::TrackerOptions>> runs_for(const Seq
   rigid.predict_rigid = true;
   runs.push_back({kRigidRun, rigid});
   runs.push_back({kFlowRigidRun, tracking::TrackerOptions{}});  // the defaults
+  runs.push_back({kDenseRun, dense_options()});
   if (s.motion == "regrasp") {
     tracking::TrackerOptions o = features_options();
     o.reinitialise = false;
@@ -518,6 +528,8 @@ PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& op
         const bool table_seq = table_seq_of(s);
         const SequenceData data = read_sequence_data(s);
         for (const auto& [name, o] : runs_for(s)) {
+          if (!options.runs.empty() && std::find(options.runs.begin(), options.runs.end(), name) == options.runs.end())
+            continue;
           RunOutput r = track_sequence(s, data, o, pd.skin.at(s.article), may_overlay(s, table_seq, name),
                                        name == kTrueMaskRun, options.frame_log);
           if (options.frame_log) write_frame_log(ctx, s, name, r);
@@ -574,7 +586,7 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr, std::uint64_t s
   nlohmann::json t51 = nlohmann::json::object();
   auto row = [&](const std::string& run) { return table_row_json(table[run], pr.table_by_article.at(run), seed); };
   for (const auto& v : variants) t51[v] = table.count(v) ? row(v) : nlohmann::json::object();
-  for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun, kFlowRigidRun})
+  for (const char* extra : {kDissRun, kTrueMaskRun, kFlowRunC, kFlowRun, kRigidRun, kFlowRigidRun, kDenseRun})
     if (table.count(extra)) t51[extra] = row(extra);
   report.results["table_5_1"] = t51;
   report.results["sequences"] = sequences;
@@ -586,6 +598,13 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr, std::uint64_t s
   report.results["diss"] = diss_json();
   // The runs of `clothsense track --preset diss` and of its defaults (TrackerOptions::diss() and TrackerOptions{}).
   report.results["presets"] = {{"diss", kDissRun}, {"default", kFlowRigidRun}};
+  // The best run that uses no ground truth (every run but the true-mask oracle): the lowest per-vertex 3-D RMSE.
+  std::string best;
+  for (auto it = t51.begin(); it != t51.end(); ++it) {
+    if (it.key() == kTrueMaskRun || it.value().empty() || it.value().value("frames", 0) == 0) continue;
+    if (best.empty() || it.value()["rmse_3d_mm"].get<double>() < t51[best]["rmse_3d_mm"].get<double>()) best = it.key();
+  }
+  if (!best.empty()) report.results["best"] = best;
   return t51;
 }
 
@@ -598,10 +617,11 @@ std::string with_interval(const nlohmann::json& row, const std::string& key, int
   return out;
 }
 
-void write_table_5_1(Report& report, const nlohmann::json& t51, const std::string& motion) {
+void write_table_5_1(Report& report, const nlohmann::json& t51, const std::string& motion,
+                     const std::vector<std::string>& runs) {
   std::vector<std::vector<std::string>> rows;
   for (const std::string& v : std::vector<std::string>{"S+D+C", "S+D+B", "S+D+C+B", kDissRun, kTrueMaskRun, kFlowRunC,
-                                                       kFlowRun, kRigidRun, kFlowRigidRun}) {
+                                                       kFlowRun, kRigidRun, kFlowRigidRun, kDenseRun}) {
     if (!t51.contains(v)) continue;
     const auto j = t51.at(v);
     if (j.empty()) continue;
@@ -611,6 +631,11 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
                     num(j["viewed_pct"].get<double>(), 1), num(dv.viewed_pct, 1), with_interval(j, "rmse_3d_mm", 1),
                     num(j["mse_surface_px2"].get<double>()), num(j["rmse_surface_mm"].get<double>(), 1),
                     std::to_string(j["lost_frames"].get<int>())});
+  }
+  if (!runs.empty()) {
+    std::string names;
+    for (const auto& r : runs) names += (names.empty() ? "`" : ", `") + r + "`";
+    report.add_markdown("**Filtered run**: only the runs " + names + " were tracked (`--runs`).");
   }
   if (!motion.empty())
     report.add_markdown("**Filtered run**: only the `" + motion + "` sequences were tracked (`--motion " + motion +
@@ -640,7 +665,11 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
       std::string(kRigidRun) + "`, `" + std::string(kFlowRigidRun) +
       "` (beyond [Diss]): before minimising, the mesh is moved by a rigid motion fitted to the "
       "correspondences by RANSAC (the smoothness term does not resist rotation, so without it the mesh "
-      "turns only part of the way). `clothsense track` runs `" + std::string(kFlowRigidRun) + "` by default and `" +
+      "turns only part of the way). `" + std::string(kDenseRun) +
+      "` (beyond [Diss]): the dense energy: every vertex seen in the previous frame gets a target from dense "
+      "optical flow (DIS, forward-backward weighted) lifted with depth, point-to-plane depth, an as-rigid-as-possible "
+      "term against the first frame's mesh beside [Diss]'s smoothness, minimised by Gauss-Newton after the rigid "
+      "prediction. `clothsense track` runs `" + std::string(kFlowRigidRun) + "` by default and `" +
       std::string(kDissRun) + "` with `--preset diss`.");
 }
 
@@ -719,6 +748,16 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   if (auto e = options.validate()) throw Error("experiment pose", *e);
   Report report("pose", run_info(ctx, options.to_json(), options.flags()));
   // Set-up: the track dataset, its sequences and the skin detectors.
+  {
+    // --runs names only runs that exist (those of a regrasp sequence, the longest list).
+    Sequence any;
+    any.motion = "regrasp";
+    std::string known;
+    std::set<std::string> names;
+    for (const auto& [name, o] : runs_for(any)) names.insert(name), known += (known.empty() ? "" : ", ") + name;
+    for (const auto& r : options.runs)
+      if (!names.count(r)) throw Error("experiment pose", "--runs: unknown run '" + r + "' (runs: " + known + ")");
+  }
   PoseData pd = load_pose_data(ctx, options, report);
   if (ctx.sharded()) return;  // the unsharded run writes the report
   report.config = config_json(options, pd);
@@ -728,7 +767,7 @@ void run_pose_experiment(const ExperimentContext& ctx, const PoseExperimentOptio
   report.add_timing("track", std::chrono::duration<double>(Clock::now() - t_track).count());
   // Write.
   const nlohmann::json t51 = write_results(report, pr, ctx.seed);
-  write_table_5_1(report, t51, options.motion);
+  write_table_5_1(report, t51, options.motion, options.runs);
   write_regrasp(report, pr.regrasp);
   write_every_sequence(report, pr.sequences);
   write_figures(report, pr);

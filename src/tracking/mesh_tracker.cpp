@@ -11,6 +11,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/geometry/order_statistics.hpp"
 #include "clothsense/geometry/plane_fit.hpp"
+#include "clothsense/tracking/dense_energy.hpp"
 #include "clothsense/tracking/energy_terms.hpp"
 
 namespace clothsense::tracking {
@@ -70,6 +71,16 @@ TrackerOptions TrackerOptions::diss() {
   return o;
 }
 
+std::optional<std::string> DenseOptions::validate() const {
+  if (!(lambda_s >= 0 && lambda_r >= 0 && lambda_f >= 0 && lambda_p >= 0 && lambda_b >= 0))
+    return "the lambdas must be >= 0";
+  if (!(huber_m > 0)) return "huber_m must be positive";
+  if (max_iterations < 1 || max_iterations > 1000) return "max_iterations must be in [1, 1000]";
+  if (!(convergence_m >= 0)) return "convergence_m must be >= 0";
+  if (auto e = flow.validate()) return "flow: " + *e;
+  return std::nullopt;
+}
+
 std::optional<std::string> TrackerOptions::validate() const {
   if (!(lambda_c >= 0 && lambda_b >= 0 && lambda_d >= 0)) return "the lambdas must be >= 0";
   if (!(alpha > 0)) return "alpha must be positive";
@@ -80,6 +91,7 @@ std::optional<std::string> TrackerOptions::validate() const {
   if (auto e = matching.validate()) return "matching: " + *e;
   if (auto e = flow.validate()) return "flow: " + *e;
   if (auto e = rigid.validate()) return "rigid: " + *e;
+  if (auto e = dense.validate()) return "dense: " + *e;
   if (!(max_frame_motion_m > 0)) return "max_frame_motion_m must be positive";
   if (auto e = segmentation.validate()) return "segmentation: " + *e;
   for (double f : {lost_area_fraction, lost_visible_fraction, recovered_area_fraction})
@@ -147,6 +159,30 @@ struct MeshTracker::Impl {
   double reference_area = 0;
   double reference_visible = 1;  // visible fraction after the first frame's fit
   std::optional<Eigen::Vector3d> previous_centroid;  // of the garment's 3-D points
+
+  // The dense energy (TrackerOptions::dense): the flow, Psi_R's one-rings and rest shape, and the system
+  // lambda_S K + 2 lambda_R L whose diagonal takes the data weights, its pattern analysed once.
+  std::unique_ptr<DenseFlow> dense_flow;
+  cv::Mat previous_depth;
+  std::vector<VertexTarget> dense_targets;  // this frame's
+  ArapModel arap;
+  Eigen::SparseMatrix<double> dense_base;
+  Eigen::VectorXd dense_base_diagonal;
+  std::vector<double*> dense_diagonal;  // the diagonal entries of dense_system
+  Eigen::SparseMatrix<double> dense_system;
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> dense_solver;
+  void prepare_dense(const Eigen::SparseMatrix<double>& L, const DenseOptions& o) {
+    const int n = static_cast<int>(K.rows());
+    Eigen::SparseMatrix<double> I(n, n);
+    I.setIdentity();
+    dense_base = o.lambda_s * K + 2 * o.lambda_r * L + 0.0 * I;  // every diagonal entry present
+    dense_base.makeCompressed();
+    dense_system = dense_base;
+    dense_base_diagonal = dense_base.diagonal();
+    dense_diagonal.assign(static_cast<std::size_t>(n), nullptr);
+    for (int i = 0; i < n; ++i) dense_diagonal[static_cast<std::size_t>(i)] = &dense_system.coeffRef(i, i);
+    dense_solver.analyzePattern(dense_system);
+  }
 };
 
 namespace {
@@ -178,6 +214,12 @@ MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
   impl_->detector = make_feature_detector(options_.features, options_.max_features);
   impl_->boundary_vertices = mesh_.boundary_vertices();
   reference_ = mesh_.vertices;
+  if (options_.dense.enabled) {
+    // Psi_R's rest shape: the generated mesh for the first frame, then the first frame's fit (track()).
+    impl_->arap = arap_model(mesh_.vertices, mesh_.faces);
+    impl_->prepare_dense(arap_laplacian(impl_->arap), options_.dense);
+    impl_->dense_flow = std::make_unique<DenseFlow>(options_.dense.flow);
+  }
 }
 
 MeshTracker::~MeshTracker() = default;
@@ -416,8 +458,24 @@ std::vector<Correspondence> MeshTracker::correspondence_stage(const core::RgbdFr
   const auto t0 = Clock::now();
   Impl& s = *impl_;
   std::vector<Correspondence> C;
+  s.dense_targets.clear();
   if (options_.variant.correspondence && s.have_previous && !r.reinitialised) {
-    if (options_.correspondence_source == CorrespondenceSource::kFlow) {
+    if (options_.dense.enabled) {
+      // Beyond [Diss]: a target for every visible vertex from dense flow (dense_flow.hpp); as correspondences on
+      // the vertices themselves (beta = (1, 0, 0)) for the rigid prediction.
+      DenseFlowStats fs;
+      s.dense_targets = s.dense_flow->targets(s.previous_color, s.previous_depth, s.previous_mask, frame.color,
+                                              frame.depth_m, r.mask, s.previous_vertices, frame.camera, &fs);
+      r.features = fs.visible;
+      r.matches = fs.consistent;
+      for (const auto& t : s.dense_targets) {
+        Correspondence c;
+        c.triangle = {t.vertex, t.vertex, t.vertex};
+        c.beta = Eigen::Vector3d(1, 0, 0);
+        c.target_m = t.target_m;
+        C.push_back(c);
+      }
+    } else if (options_.correspondence_source == CorrespondenceSource::kFlow) {
       // Departure from Diss §5.2.2.2 (see TrackerOptions::correspondence_source): dense optical flow.
       FlowStats fs;
       C = flow_correspondences(s.previous_color, frame.color, s.previous_mask, s.previous_vertices, mesh_.faces,
@@ -540,6 +598,62 @@ void MeshTracker::solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eig
     r.energy += options_.lambda_c * correspondence_energy(V, *data.correspondences);
 }
 
+void MeshTracker::dense_solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V,
+                                    TrackFrameResult& r) {
+  // Beyond [Diss]: Gauss-Newton on the dense energy with majorised data terms (see DenseOptions):
+  //   (lambda_S K + 2 lambda_R L + diag(h)) X = lambda_R b_X + sum h t_X      (same for Y and Z)
+  const DenseOptions& o = options_.dense;
+  Impl& s = *impl_;
+  const int n = mesh_.size();
+  constexpr double kProximal = 1e-6;  // keeps the system definite where a vertex has no data (mesh translation)
+  std::vector<PlaneSample> planes;
+  for (int it = 0; it < o.max_iterations; ++it) {
+    Eigen::Matrix3Xd rhs = Eigen::Matrix3Xd::Zero(3, n);
+    Eigen::VectorXd h = Eigen::VectorXd::Constant(n, kProximal);
+    rhs = kProximal * V;
+    if (o.lambda_r > 0) rhs += o.lambda_r * arap_rhs(s.arap, arap_rotations(V, s.arap));  // Psi_R, R_i at V^k
+    for (const auto& t : s.dense_targets) {  // Psi_F, Huber-weighted
+      const double res = (V.col(t.vertex) - t.target_m).norm();
+      const double wgt = o.lambda_f * t.weight * (res > o.huber_m ? o.huber_m / res : 1.0);
+      h[t.vertex] += wgt;
+      rhs.col(t.vertex) += wgt * t.target_m;
+    }
+    if (options_.variant.depth) {  // Psi_P majorised: the iterate projected onto the seen plane
+      planes = sample_depth_planes(V, frame.depth_m, r.mask, frame.camera);
+      for (auto& p : planes) {
+        if (!o.point_to_plane) p.normal = Eigen::Vector3d::UnitZ();  // [Diss Eq. 5.14]: (d - z)^2
+        const Eigen::Vector3d v = V.col(p.vertex);
+        h[p.vertex] += o.lambda_p;
+        rhs.col(p.vertex) += o.lambda_p * (v - p.normal.dot(v - p.point_m) * p.normal);
+      }
+    }
+    if (options_.variant.boundary && data.contour->size() > 0) {  // Psi_B [Diss Eq. 5.15]
+      data.boundary = boundary_pairs(V, s.boundary_vertices, *data.contour, frame.camera);
+      for (const auto& b : data.boundary) {
+        h[b.vertex] += o.lambda_b;
+        rhs.col(b.vertex) += o.lambda_b * b.target_m;
+      }
+    }
+    for (int i = 0; i < n; ++i) *s.dense_diagonal[static_cast<std::size_t>(i)] = s.dense_base_diagonal[i] + h[i];
+    s.dense_solver.factorize(s.dense_system);
+    if (s.dense_solver.info() != Eigen::Success) throw Error("MeshTracker", "factorisation of the dense system failed");
+    const Eigen::Matrix3Xd V_new = Eigen::MatrixXd(s.dense_solver.solve(Eigen::MatrixXd(rhs.transpose()))).transpose();
+    r.last_step_m = (V_new - V).colwise().norm().maxCoeff();
+    V = V_new;
+    r.iterations = it + 1;
+    if (r.last_step_m < o.convergence_m) {
+      r.converged = true;
+      break;
+    }
+  }
+  r.depth_samples = static_cast<int>(planes.size());
+  // Psi(V) with the data of the last iteration.
+  r.energy = o.lambda_s * smoothness_energy(V, s.K) + o.lambda_r * arap_energy(V, s.arap) +
+             o.lambda_f * dense_flow_energy(V, s.dense_targets);
+  if (options_.variant.depth) r.energy += o.lambda_p * point_to_plane_energy(V, planes);
+  if (options_.variant.boundary) r.energy += o.lambda_b * boundary_energy(V, data.boundary);
+}
+
 void MeshTracker::guard_stage(Eigen::Matrix3Xd& V, TrackFrameResult& r) const {
   // A guard, not in [Diss]: the explicit data forces can make the semi-implicit step diverge. Such a result is
   // not kept: the previous mesh stands (see TrackerOptions::max_frame_motion_m).
@@ -554,10 +668,11 @@ void MeshTracker::end_frame(const core::RgbdFrame& frame, Features current, bool
   Impl& s = *impl_;
   s.previous_features = std::move(current);
   if (tracked) {
-    if (options_.correspondence_source == CorrespondenceSource::kFlow) {
+    if (options_.correspondence_source == CorrespondenceSource::kFlow || options_.dense.enabled) {
       s.previous_color = frame.color.clone();  // a copy: the caller may reuse the frame's buffers
       s.previous_mask = r.mask.clone();
     }
+    if (options_.dense.enabled) s.previous_depth = frame.depth_m.clone();
     s.previous_vertices = r.vertices;
   }
   s.have_previous = tracked;  // after a frozen frame the features cannot be tied to the stale mesh
@@ -595,7 +710,10 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   const BoundaryContour G = boundary_stage(frame, r);
   data.contour = &G;
   Eigen::Matrix3Xd V = prediction_stage(frame, C, r);
-  solve_stage(frame, data, V, r);
+  if (options_.dense.enabled)
+    dense_solve_stage(frame, data, V, r);
+  else
+    solve_stage(frame, data, V, r);
   r.times.solve_ms = ms_since(t0);
   guard_stage(V, r);
   mesh_.vertices = V;
@@ -603,6 +721,7 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   if (frames_ == 0) {
     reference_ = V;  // the canonical model: the first frame's fitted mesh
     s.reference_visible = std::max(1e-3, r.visible_fraction);
+    if (options_.dense.enabled) s.arap.rest = V;  // Psi_R's rest shape from here on
   }
   r.vertices = V;
   end_frame(frame, std::move(current), true, r);

@@ -27,6 +27,7 @@
 /// regrasp sequences.
 
 #include <string>
+#include <vector>
 
 #include "clothsense/experiments/context.hpp"
 
@@ -43,6 +44,9 @@ struct PoseExperimentOptions {
   /// mu_d, mask area and visible fractions, the mask's precision / recall / table share against the simulator's
   /// mask, errors) and a .png strip of every 3rd frame (mask against the truth under the mesh).
   bool frame_log = false;
+  /// Track only the runs of these names (e.g. "S+D+C+B flow rigid", "S+D+C+B dense"); empty = every run. For quick
+  /// comparisons; the report says it is a filtered run.
+  std::vector<std::string> runs;
   std::optional<std::string> validate() const;  ///< nullopt = valid
   nlohmann::json to_json() const;
   std::string flags() const;  ///< the options that differ from the defaults, as command-line flags

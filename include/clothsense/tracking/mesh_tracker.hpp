@@ -22,6 +22,7 @@
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/boundary_targets.hpp"
+#include "clothsense/tracking/dense_flow.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
 #include "clothsense/tracking/garment_segmentation.hpp"
@@ -39,6 +40,31 @@ struct EnergyVariant {
   /// "S+D+C", "S+D+B", "S+D+C+B" (Table 5.1), also "S+C", "S+D", "S+C+B", "S+B"; throws on anything else.
   static EnergyVariant parse(const std::string& name);
   std::string name() const;
+};
+
+/// Beyond [Diss] (TrackerOptions::dense): the dense energy of dense_energy.hpp minimised per frame by a Gauss-Newton
+/// scheme with majorised data terms,
+///   (lambda_S K + 2 lambda_R L + diag(h)) X = lambda_R b_X + sum_terms h_term t_term,X      (same for Y and Z)
+/// where, at the iterate V^k: R_i and b are Psi_R's rotations and right-hand side (arap_rhs); the flow targets t_i
+/// weigh h = lambda_F w_i rho_i (rho_i = min(1, huber_m / |v_i^k - t_i|), Huber); the depth term is majorised by
+/// lambda_P |v_i - (v_i^k - (n . (v_i^k - p)) n)|^2 (the iterate projected onto the seen plane; (n.x)^2 <= |x|^2), and
+/// Psi_B's pairs weigh lambda_B [Diss Eq. 5.15]. The matrix changes with h only on its diagonal: its pattern is
+/// analysed once per mesh and factorised numerically per iteration. The mesh is first moved by the rigid motion
+/// fitted to the flow targets (rigid_prediction.hpp, when TrackerOptions::predict_rigid).
+struct DenseOptions {
+  bool enabled = false;       ///< false = [Diss]'s correspondence and depth terms and its semi-implicit scheme
+  double lambda_s = 1.0;      ///< lambda_S, [Diss]'s smoothness K [Diss Eq. 5.10] (0 = off)
+  double lambda_r = 1.0;      ///< lambda_R, as-rigid-as-possible against the first frame's fitted mesh (0 = off)
+  double lambda_f = 1.0;      ///< lambda_F, dense flow targets
+  double lambda_p = 1.0;      ///< lambda_P, depth
+  /// true: point-to-plane (n . (v - p))^2; false: [Diss Eq. 5.14]'s (d - z)^2 (n = e_z, majorised the same way).
+  bool point_to_plane = true;
+  double lambda_b = 0.8;      ///< lambda_B of [Diss Eq. 5.15] (TrackerOptions::variant.boundary switches it)
+  double huber_m = 0.01;      ///< Huber threshold of the flow residuals [m]
+  int max_iterations = 30;    ///< Gauss-Newton iterations per frame, in [1, 1000]
+  double convergence_m = 1e-5;  ///< stop when no vertex moved more than this in an iteration [m]
+  DenseFlowOptions flow;
+  std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
 struct TrackerOptions {
@@ -83,6 +109,10 @@ struct TrackerOptions {
   /// `features`, `max_features` and `matching` are then unused.
   CorrespondenceSource correspondence_source = CorrespondenceSource::kFlow;
   FlowOptions flow;
+
+  /// Beyond [Diss] (off = [Diss]'s energy): the dense energy (see DenseOptions). When on, it replaces Psi_C and Psi_D
+  /// and the semi-implicit scheme; correspondence_source, features and stable_alpha are then unused.
+  DenseOptions dense;
 
   GarmentSegmentationOptions segmentation;
 
@@ -247,6 +277,7 @@ class MeshTracker {
                               DataTerms& data) const;
   void stabilise_alpha(const DataTerms& data);
   void solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V, TrackFrameResult& r);
+  void dense_solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V, TrackFrameResult& r);
   void guard_stage(Eigen::Matrix3Xd& V, TrackFrameResult& r) const;
   void end_frame(const core::RgbdFrame& frame, Features current, bool tracked, TrackFrameResult& r);
 
