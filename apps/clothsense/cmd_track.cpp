@@ -150,6 +150,11 @@ void add_motion_options(CLI::App* sub, TrackArgs& a) {
       ->check(CLI::IsMember({"grasps", "axes"}));
   e.flag(sub, "--area-recovery", [](TrackerOptions& o) { o.recover_on_regrasp = false; },
          "data is back once the mask area is (default: also two hands holding the garment spread again)");
+  e.flag(sub, "--dense", [](TrackerOptions& o) { o.dense.enabled = true; },
+         "the dense energy (beyond [Diss]): every visible vertex follows DIS optical flow, point-to-plane depth, "
+         "as-rigid-as-possible beside the smoothness term, Gauss-Newton (see docs/results.md, pose: S+D+C+B dense)");
+  e.flag(sub, "--no-dense", [](TrackerOptions& o) { o.dense.enabled = false; },
+         "[Diss]'s correspondence and depth terms and its semi-implicit scheme");
   e.flag(sub, "--no-reinit", [](TrackerOptions& o) { o.reinitialise = false; },
          "do not reinitialise after a loss of data ([Diss §5.4.3])");
 }
@@ -210,6 +215,9 @@ nlohmann::json options_log(const TrackArgs& a, const TrackerOptions& o) {
           {"boundary", o.boundary_variant == tracking::BoundaryVariant::kNearestPoint ? "nearest" : "centroids"},
           {"features", o.features == tracking::FeatureKind::kSift ? "sift" : "orb"},
           {"correspondences", tracking::to_string(o.correspondence_source)},
+          {"dense", {{"enabled", o.dense.enabled}, {"lambda_s", o.dense.lambda_s}, {"lambda_r", o.dense.lambda_r},
+                     {"lambda_f", o.dense.lambda_f}, {"lambda_p", o.dense.lambda_p}, {"lambda_b", o.dense.lambda_b},
+                     {"point_to_plane", o.dense.point_to_plane}}},
           {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
                     {"window_px", o.flow.window_px}, {"global_guess_px", o.flow.global_guess_px}}},
           {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},

@@ -151,6 +151,7 @@ double track_plane_dense(std::uint64_t seed, const Eigen::Vector3d& step, int fr
   TrackerOptions o;
   o.dense.enabled = true;
   o.variant = EnergyVariant::parse(variant);
+  o.dense.flow.finest_scale = 0;  // full-resolution flow: the coarser default lags ~0.1 mm a frame on this plane
   o.segmentation.first_frame_mu_d_m = 1.0;
   const core::RgbdFrame f0 = scene.render(pose);
   const cv::Mat mask = segment_garment(f0, nullptr, o.segmentation, 1.0);

@@ -26,8 +26,10 @@ namespace clothsense::tracking {
 struct DenseFlowOptions {
   /// cv::DISOpticalFlow preset: 0 ultrafast, 1 fast, 2 medium.
   int preset = 1;
-  /// Finest pyramid level of the flow (0 = full resolution; larger is faster and coarser); -1 = the preset's.
-  int finest_scale = 0;
+  /// Finest pyramid level of the flow (0 = full resolution; larger is faster and coarser); -1 = the preset's. On the
+  /// seed-1 pose sequences levels 0, 1 and 2 gave the same error (the shirts' texture is faint; the silhouette and
+  /// the depth carry most of it); a textured plane keeps 0.26 mm at level 0 and 0.5 mm at level 1 over 8 frames.
+  int finest_scale = 2;
   /// Variational refinement iterations per level (-1 = the preset's). They spread the flow of textured parts into
   /// uniform ones.
   int refinement_iterations = -1;

@@ -54,7 +54,9 @@ struct EnergyVariant {
 struct DenseOptions {
   bool enabled = false;       ///< false = [Diss]'s correspondence and depth terms and its semi-implicit scheme
   double lambda_s = 1.0;      ///< lambda_S, [Diss]'s smoothness K [Diss Eq. 5.10] (0 = off)
-  double lambda_r = 1.0;      ///< lambda_R, as-rigid-as-possible against the first frame's fitted mesh (0 = off)
+  /// lambda_R, as-rigid-as-possible against the first frame's fitted mesh (0 = off). Chosen on the seed-1 pose
+  /// sequences (translate, two shirts: RMSE 3-D 26.5 mm at 1, 23.4 at 10, 24.3 at 30).
+  double lambda_r = 10.0;
   double lambda_f = 1.0;      ///< lambda_F, dense flow targets
   double lambda_p = 1.0;      ///< lambda_P, depth
   /// true: point-to-plane (n . (v - p))^2; false: [Diss Eq. 5.14]'s (d - z)^2 (n = e_z, majorised the same way).
