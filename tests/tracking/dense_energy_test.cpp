@@ -1,7 +1,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <functional>
+#include <opencv2/core/utility.hpp>
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
@@ -191,6 +193,39 @@ TEST(DenseTracking, WithTheBoundaryTermATranslatedTexturedPlaneIsTrackedWithin2m
   constexpr double kTolM = 0.002;
   const double worst = track_plane_dense(48, Eigen::Vector3d(0.003, -0.002, 0.0), 8, "S+D+C+B");
   EXPECT_LT(worst, kTolM) << "worst per-frame RMS " << worst * 1000 << " mm";
+}
+
+TEST(DenseFlow, TargetsOfATranslatedPlaneAreWhereItsPointsWentAndDoNotDependOnTheThreadCountSeed49) {
+  test::PlaneScene scene;
+  scene.texture = test::PlaneScene::random_texture(49);
+  test::PlanePose pose;
+  const core::RgbdFrame f0 = scene.render(pose);
+  const Eigen::Vector3d step(0.01, 0.005, 0.0);  // [m], ~5 px at 1 m
+  pose.centre_m += step;
+  const core::RgbdFrame f1 = scene.render(pose);
+  const cv::Mat m0 = f0.depth_m < 1.5f, m1 = f1.depth_m < 1.5f;
+  auto mesh = generate_mesh(m0, f0.depth_m, f0.camera);
+  ASSERT_TRUE(mesh);
+  DenseFlowOptions o;
+  o.finest_scale = 0;
+  const DenseFlow flow(o);
+  const int threads = cv::getNumThreads();
+  cv::setNumThreads(1);
+  const auto one = flow.targets(f0.color, f0.depth_m, m0, f1.color, f1.depth_m, m1, mesh->vertices, f0.camera);
+  cv::setNumThreads(4);
+  const auto four = flow.targets(f0.color, f0.depth_m, m0, f1.color, f1.depth_m, m1, mesh->vertices, f0.camera);
+  cv::setNumThreads(threads);
+  ASSERT_EQ(one.size(), four.size());
+  for (std::size_t k = 0; k < one.size(); ++k) EXPECT_EQ(one[k].target_m, four[k].target_m);
+  // Inside the sheet (away from its edges, where the flow mixes sheet and wall), each target is its vertex moved.
+  constexpr double kTolM = 0.001;
+  std::vector<double> err;
+  for (const auto& t : one)
+    if (std::abs(mesh->vertices(0, t.vertex)) < 0.15 && std::abs(mesh->vertices(1, t.vertex)) < 0.1)
+      err.push_back((t.target_m - (mesh->vertices.col(t.vertex) + step)).norm());
+  ASSERT_GT(err.size(), 50u);
+  std::nth_element(err.begin(), err.begin() + static_cast<long>(err.size() / 2), err.end());
+  EXPECT_LT(err[err.size() / 2], kTolM) << "median target error";
 }
 
 TEST(DenseOptions, ValidateRejectsBadValues) {
