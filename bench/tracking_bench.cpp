@@ -48,7 +48,7 @@ void BM_TrackFrame(benchmark::State& state) {
   tracking::TrackerOptions o = options();
   o.segmentation.roi_margin_px = static_cast<int>(state.range(0));
   if (state.range(1) == 1) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
-  if (state.range(1) == 2) o.dense.enabled = true;
+  o.dense.enabled = state.range(1) == 2;
   tracking::MeshTracker tracker(f.mesh, o);
   tracker.track(f.a);
   tracking::StageTimes sum;

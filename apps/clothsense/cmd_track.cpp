@@ -151,10 +151,10 @@ void add_motion_options(CLI::App* sub, TrackArgs& a) {
   e.flag(sub, "--area-recovery", [](TrackerOptions& o) { o.recover_on_regrasp = false; },
          "data is back once the mask area is (default: also two hands holding the garment spread again)");
   e.flag(sub, "--dense", [](TrackerOptions& o) { o.dense.enabled = true; },
-         "the dense energy (beyond [Diss]): every visible vertex follows DIS optical flow, point-to-plane depth, "
-         "as-rigid-as-possible beside the smoothness term, Gauss-Newton (see docs/results.md, pose: S+D+C+B dense)");
+         "the dense energy (beyond [Diss]; the default): every visible vertex follows DIS optical flow, "
+         "point-to-plane depth, as-rigid-as-possible beside the smoothness term, Gauss-Newton");
   e.flag(sub, "--no-dense", [](TrackerOptions& o) { o.dense.enabled = false; },
-         "[Diss]'s correspondence and depth terms and its semi-implicit scheme");
+         "[Diss]'s correspondence and depth terms and its semi-implicit scheme (the energy of --preset diss)");
   e.flag(sub, "--no-reinit", [](TrackerOptions& o) { o.reinitialise = false; },
          "do not reinitialise after a loss of data ([Diss §5.4.3])");
 }
@@ -330,8 +330,8 @@ Command register_track(CLI::App& app) {
   sub->add_option("sequence", a->input, "frame folder (our layout or TUM RGB-D)")->required();
   sub->add_option("--out", a->out, "output folder (created if needed)")->required();
   add_preset_option(sub, a->preset,
-                    "the best measured: optical-flow correspondences with a rigid prediction, our segmentation and "
-                    "reinitialisation");
+                    "the best measured: the dense energy (optical flow for every vertex, point-to-plane depth, "
+                    "as-rigid-as-possible) with a rigid prediction, our segmentation and reinitialisation");
   add_model_options(sub, *a);
   add_segmentation_options(sub, *a);
   add_motion_options(sub, *a);

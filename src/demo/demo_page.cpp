@@ -408,7 +408,8 @@ void page_tracking(HtmlPage& page, const DemoRun& run) {
         "Item " + std::to_string(run.shirt + 1) + " (" + t.garment_category + ")" +
         (run.shirt_isolated ? "" : " — not isolated by the robot, taken from the pile") +
         " held by its top corners and moved (translate, scale, in-plane and out-of-plane rotation, release "
-        "and regrasp). Tracker S+D+C+B with [Diss]'s λs; mesh of " +
+        "and regrasp). Tracker S+D+C+B with the dense energy (optical flow for every vertex, point-to-plane depth, "
+        "as-rigid-as-possible; beyond [Diss]); mesh of " +
         std::to_string(t.vertices) + " vertices; " + std::to_string(t.frames) + " frames, " +
         std::to_string(t.lost_frames) + " marked lost; mean RMS distance of the vertices to the true surface " +
         fixed(mean_of(t.surface_error_mm), 1) +

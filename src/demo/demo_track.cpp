@@ -96,7 +96,7 @@ TrackingOutcome track_held_shirt(const simulation::Garment& shirt, std::uint64_t
     const auto t0 = Clock::now();
     std::optional<tracking::TrackFrameResult> first;
     if (!tracker) {
-      // [Diss §5.5] S+D+C+B defaults; mu_d from the image centre without the table (the camera faces the held
+      // The tracker's defaults (S+D+C+B with the dense energy, beyond [Diss]); mu_d from the image centre without the table (the camera faces the held
       // garment, as in the pose experiment); the skin detector adapted to the first frame (a departure).
       tracking::TrackerStartOptions start;
       start.adapt_skin_weight = 4;

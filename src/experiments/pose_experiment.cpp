@@ -240,16 +240,19 @@ constexpr const char* kFlowRigidRun = "S+D+C+B flow rigid";
 // point-to-plane depth, as-rigid-as-possible beside [Diss]'s smoothness, Gauss-Newton, with the rigid prediction.
 constexpr const char* kDenseRun = "S+D+C+B dense";
 
-tracking::TrackerOptions dense_options() {
+tracking::TrackerOptions dense_options() { return tracking::TrackerOptions{}; }  // the defaults
+
+// The flow correspondences with the rigid prediction in [Diss]'s energy and scheme (the defaults before the dense one).
+tracking::TrackerOptions flow_rigid_options() {
   tracking::TrackerOptions o;
-  o.dense.enabled = true;
+  o.dense.enabled = false;
   return o;
 }
 
 // The matched-features tracker with our other departures: the energy rows of Table 5.1 and the rows that switch
-// one departure back. The defaults (TrackerOptions{}) use flow and the rigid prediction (kFlowRigidRun).
+// one departure back. The defaults (TrackerOptions{}) use the dense energy (kDenseRun).
 tracking::TrackerOptions features_options() {
-  tracking::TrackerOptions o;
+  tracking::TrackerOptions o = flow_rigid_options();
   o.correspondence_source = tracking::CorrespondenceSource::kFeatures;
   o.predict_rigid = false;
   return o;
@@ -422,7 +425,7 @@ std::vector<std::pair<std::string, tracking::TrackerOptions>> runs_for(const Seq
   tracking::TrackerOptions rigid = features_options();
   rigid.predict_rigid = true;
   runs.push_back({kRigidRun, rigid});
-  runs.push_back({kFlowRigidRun, tracking::TrackerOptions{}});  // the defaults
+  runs.push_back({kFlowRigidRun, flow_rigid_options()});
   runs.push_back({kDenseRun, dense_options()});
   if (s.motion == "regrasp") {
     tracking::TrackerOptions o = features_options();
@@ -597,7 +600,7 @@ nlohmann::json write_results(Report& report, const PoseRuns& pr, std::uint64_t s
   report.results["fps"] = track_s > 0 ? frames_tracked / track_s : 0.0;
   report.results["diss"] = diss_json();
   // The runs of `clothsense track --preset diss` and of its defaults (TrackerOptions::diss() and TrackerOptions{}).
-  report.results["presets"] = {{"diss", kDissRun}, {"default", kFlowRigidRun}};
+  report.results["presets"] = {{"diss", kDissRun}, {"default", kDenseRun}};
   // The best run that uses no ground truth (every run but the true-mask oracle): the lowest per-vertex 3-D RMSE.
   std::string best;
   for (auto it = t51.begin(); it != t51.end(); ++it) {
@@ -669,7 +672,7 @@ void write_table_5_1(Report& report, const nlohmann::json& t51, const std::strin
       "` (beyond [Diss]): the dense energy: every vertex seen in the previous frame gets a target from dense "
       "optical flow (DIS, forward-backward weighted) lifted with depth, point-to-plane depth, an as-rigid-as-possible "
       "term against the first frame's mesh beside [Diss]'s smoothness, minimised by Gauss-Newton after the rigid "
-      "prediction. `clothsense track` runs `" + std::string(kFlowRigidRun) + "` by default and `" +
+      "prediction. `clothsense track` runs `" + std::string(kDenseRun) + "` by default and `" +
       std::string(kDissRun) + "` with `--preset diss`.");
 }
 

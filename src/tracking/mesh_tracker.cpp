@@ -54,6 +54,7 @@ TrackerOptions TrackerOptions::diss() {
   TrackerOptions o;
   o.predict_translation = false;  // [Diss §5.3]: the semi-implicit scheme from the previous mesh
   o.predict_rigid = false;
+  o.dense.enabled = false;  // [Diss Eqs. 5.2, 5.32-5.37]: its energy and semi-implicit scheme
   // [Diss §5.2.2.2] matched features. Departure kept: SIFT (features = kSift) for SURF, which Debian's OpenCV lacks.
   o.correspondence_source = CorrespondenceSource::kFeatures;
   o.stable_alpha = false;                    // [Diss Eq. 5.32]: alpha fixed (4) in every frame

@@ -13,6 +13,7 @@ double rms(const Eigen::Matrix3Xd& a, const Eigen::Matrix3Xd& b) {
 
 TrackerOptions test_options(const std::string& variant) {
   TrackerOptions o;
+  o.dense.enabled = false;  // [Diss]'s energy and scheme (the dense one: dense_energy_test.cpp)
   o.variant = EnergyVariant::parse(variant);
   o.segmentation.first_frame_mu_d_m = 1.0;  // the wall fills most of the image: [Diss]'s image mean would be ~1.7 m
   return o;

@@ -52,7 +52,9 @@ struct EnergyVariant {
 /// analysed once per mesh and factorised numerically per iteration. The mesh is first moved by the rigid motion
 /// fitted to the flow targets (rigid_prediction.hpp, when TrackerOptions::predict_rigid).
 struct DenseOptions {
-  bool enabled = false;       ///< false = [Diss]'s correspondence and depth terms and its semi-implicit scheme
+  /// false = [Diss]'s correspondence and depth terms and its semi-implicit scheme. Default true: the best measured
+  /// (docs/results.md, pose: "S+D+C+B dense").
+  bool enabled = true;
   double lambda_s = 1.0;      ///< lambda_S, [Diss]'s smoothness K [Diss Eq. 5.10] (0 = off)
   /// lambda_R, as-rigid-as-possible against the first frame's fitted mesh (0 = off). Chosen on the seed-1 pose
   /// sequences (translate, two shirts: RMSE 3-D 26.5 mm at 1, 23.4 at 10, 24.3 at 30).
@@ -112,7 +114,8 @@ struct TrackerOptions {
   CorrespondenceSource correspondence_source = CorrespondenceSource::kFlow;
   FlowOptions flow;
 
-  /// Beyond [Diss] (off = [Diss]'s energy): the dense energy (see DenseOptions). When on, it replaces Psi_C and Psi_D
+  /// Beyond [Diss] (off = [Diss]'s energy; on by default): the dense energy (see DenseOptions). When on, it replaces
+  /// Psi_C and Psi_D
   /// and the semi-implicit scheme; correspondence_source, features and stable_alpha are then unused.
   DenseOptions dense;
 
@@ -157,7 +160,7 @@ struct TrackerOptions {
   /// frozen while lost, principal-axes placement, recovery by mask area). Two departures stay, as in the pose
   /// experiment: SIFT instead of SURF (not in Debian's OpenCV) and mu_d read under the mesh ([Diss]'s image mean
   /// lies between garment and background in a held-garment view). The default-constructed options are the best
-  /// measured: flow correspondences with the rigid prediction ("S+D+C+B flow rigid" in docs/results.md).
+  /// measured: the dense energy with the rigid prediction ("S+D+C+B dense" in docs/results.md).
   static TrackerOptions diss();
 };
 
