@@ -47,7 +47,8 @@ void BM_TrackFrame(benchmark::State& state) {
   const Frames& f = frames();
   tracking::TrackerOptions o = options();
   o.segmentation.roi_margin_px = static_cast<int>(state.range(0));
-  if (state.range(1) == 1) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+  o.correspondence_source =
+      state.range(1) == 0 ? tracking::CorrespondenceSource::kFeatures : tracking::CorrespondenceSource::kFlow;
   o.dense.enabled = state.range(1) == 2;
   tracking::MeshTracker tracker(f.mesh, o);
   tracker.track(f.a);
