@@ -152,7 +152,7 @@ def pose_rows(r):
     g = get(r, "regrasp")
     reg = lambda run: num(get(g, run, "textured", "mse_all_px2"))
     articles = ours.get("articles", "?")
-    tag = " (flow + rigid, the defaults)"
+    tag = f" ({default_run}, the defaults)"
     return [(f"pose (Table 5.1: {articles} shirts)", "S+D+C+B, MSE all vertices [px²]",
              f"{get(r, 'diss', 'S+D+C+B', 'mse_all_px2')}", mse(diss),
              f"{mse(best)}{tag}; {mse(ours)} matched features"),

@@ -16,7 +16,9 @@
 /// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's
 /// garment masks, an oracle that separates segmentation failures from energy failures). The regrasp sequences are also
 /// tracked without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
-/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions).
+/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions). Beyond [Diss]: "S+D+C+B
+/// flow" / "flow rigid" (optical-flow correspondences, the rigid prediction) and "S+D+C+B dense" (the defaults: the
+/// dense energy of TrackerOptions::dense). results.best = the run without ground truth with the lowest RMSE 3-D.
 ///
 /// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
 /// mse_boundary_px2, viewed_pct, rmse_3d_mm, mse_surface_px2, rmse_surface_mm, lost_frames, frames}} over the
