@@ -47,7 +47,9 @@ void BM_TrackFrame(benchmark::State& state) {
   const Frames& f = frames();
   tracking::TrackerOptions o = options();
   o.segmentation.roi_margin_px = static_cast<int>(state.range(0));
-  if (state.range(1)) o.correspondence_source = tracking::CorrespondenceSource::kFlow;
+  o.correspondence_source =
+      state.range(1) == 0 ? tracking::CorrespondenceSource::kFeatures : tracking::CorrespondenceSource::kFlow;
+  o.dense.enabled = state.range(1) == 2;
   tracking::MeshTracker tracker(f.mesh, o);
   tracker.track(f.a);
   tracking::StageTimes sum;
@@ -72,11 +74,13 @@ void BM_TrackFrame(benchmark::State& state) {
   state.counters["iterations"] = static_cast<double>(iterations) / n;
   state.counters["correspondences"] = static_cast<double>(correspondences) / n;
 }
-// Args: roi_margin_px, flow (0 = matched SIFT features [Diss], 1 = optical-flow correspondences).
+// Args: roi_margin_px, flow (0 = matched SIFT features [Diss], 1 = optical-flow correspondences, 2 = the dense
+// energy: DIS flow, point-to-plane, ARAP, Gauss-Newton).
 BENCHMARK(BM_TrackFrame)
     ->Args({48, 0})
     ->Args({0, 0})
     ->Args({48, 1})
+    ->Args({48, 2})
     ->ArgNames({"roi_margin_px", "flow"})
     ->Unit(benchmark::kMillisecond)
     ->MinTime(2.0);

@@ -150,6 +150,11 @@ void add_motion_options(CLI::App* sub, TrackArgs& a) {
       ->check(CLI::IsMember({"grasps", "axes"}));
   e.flag(sub, "--area-recovery", [](TrackerOptions& o) { o.recover_on_regrasp = false; },
          "data is back once the mask area is (default: also two hands holding the garment spread again)");
+  e.flag(sub, "--dense", [](TrackerOptions& o) { o.dense.enabled = true; },
+         "the dense energy (beyond [Diss]; the default): every visible vertex follows DIS optical flow, "
+         "point-to-plane depth, as-rigid-as-possible beside the smoothness term, Gauss-Newton");
+  e.flag(sub, "--no-dense", [](TrackerOptions& o) { o.dense.enabled = false; },
+         "[Diss]'s correspondence and depth terms and its semi-implicit scheme (the energy of --preset diss)");
   e.flag(sub, "--no-reinit", [](TrackerOptions& o) { o.reinitialise = false; },
          "do not reinitialise after a loss of data ([Diss §5.4.3])");
 }
@@ -210,6 +215,9 @@ nlohmann::json options_log(const TrackArgs& a, const TrackerOptions& o) {
           {"boundary", o.boundary_variant == tracking::BoundaryVariant::kNearestPoint ? "nearest" : "centroids"},
           {"features", o.features == tracking::FeatureKind::kSift ? "sift" : "orb"},
           {"correspondences", tracking::to_string(o.correspondence_source)},
+          {"dense", {{"enabled", o.dense.enabled}, {"lambda_s", o.dense.lambda_s}, {"lambda_r", o.dense.lambda_r},
+                     {"lambda_f", o.dense.lambda_f}, {"lambda_p", o.dense.lambda_p}, {"lambda_b", o.dense.lambda_b},
+                     {"point_to_plane", o.dense.point_to_plane}}},
           {"flow", {{"min_eigenvalue", o.flow.min_eigenvalue}, {"max_forward_backward_px", o.flow.max_forward_backward_px},
                     {"window_px", o.flow.window_px}, {"global_guess_px", o.flow.global_guess_px}}},
           {"first_frame_mu_d_m", o.segmentation.first_frame_mu_d_m},
@@ -322,8 +330,8 @@ Command register_track(CLI::App& app) {
   sub->add_option("sequence", a->input, "frame folder (our layout or TUM RGB-D)")->required();
   sub->add_option("--out", a->out, "output folder (created if needed)")->required();
   add_preset_option(sub, a->preset,
-                    "the best measured: optical-flow correspondences with a rigid prediction, our segmentation and "
-                    "reinitialisation");
+                    "the best measured: the dense energy (optical flow for every vertex, point-to-plane depth, "
+                    "as-rigid-as-possible) with a rigid prediction, our segmentation and reinitialisation");
   add_model_options(sub, *a);
   add_segmentation_options(sub, *a);
   add_motion_options(sub, *a);

@@ -16,7 +16,9 @@
 /// principal-axes placement, recovery by mask area alone) and by "S+D+C+B true masks" (the defaults on the simulator's
 /// garment masks, an oracle that separates segmentation failures from energy failures). The regrasp sequences are also
 /// tracked without reinitialisation and with each departure of the reinitialisation switched back to [Diss] alone
-/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions).
+/// ("frozen while lost", "axes placement", "area recovery", "with table"; see TrackerOptions). Beyond [Diss]: "S+D+C+B
+/// flow" / "flow rigid" (optical-flow correspondences, the rigid prediction) and "S+D+C+B dense" (the defaults: the
+/// dense energy of TrackerOptions::dense). results.best = the run without ground truth with the lowest RMSE 3-D.
 ///
 /// results: table_5_1 = {"S+D+C"|"S+D+B"|"S+D+C+B"|"S+D+C+B [Diss]"|"S+D+C+B true masks": {mse_all_px2,
 /// mse_boundary_px2, viewed_pct, rmse_3d_mm, mse_surface_px2, rmse_surface_mm, lost_frames, frames}} over the
@@ -27,6 +29,7 @@
 /// regrasp sequences.
 
 #include <string>
+#include <vector>
 
 #include "clothsense/experiments/context.hpp"
 
@@ -43,6 +46,9 @@ struct PoseExperimentOptions {
   /// mu_d, mask area and visible fractions, the mask's precision / recall / table share against the simulator's
   /// mask, errors) and a .png strip of every 3rd frame (mask against the truth under the mesh).
   bool frame_log = false;
+  /// Track only the runs of these names (e.g. "S+D+C+B flow rigid", "S+D+C+B dense"); empty = every run. For quick
+  /// comparisons; the report says it is a filtered run.
+  std::vector<std::string> runs;
   std::optional<std::string> validate() const;  ///< nullopt = valid
   nlohmann::json to_json() const;
   std::string flags() const;  ///< the options that differ from the defaults, as command-line flags

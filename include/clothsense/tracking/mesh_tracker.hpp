@@ -22,6 +22,7 @@
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
 #include "clothsense/tracking/boundary_targets.hpp"
+#include "clothsense/tracking/dense_flow.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
 #include "clothsense/tracking/garment_segmentation.hpp"
@@ -39,6 +40,35 @@ struct EnergyVariant {
   /// "S+D+C", "S+D+B", "S+D+C+B" (Table 5.1), also "S+C", "S+D", "S+C+B", "S+B"; throws on anything else.
   static EnergyVariant parse(const std::string& name);
   std::string name() const;
+};
+
+/// Beyond [Diss] (TrackerOptions::dense): the dense energy of dense_energy.hpp minimised per frame by a Gauss-Newton
+/// scheme with majorised data terms,
+///   (lambda_S K + 2 lambda_R L + diag(h)) X = lambda_R b_X + sum_terms h_term t_term,X      (same for Y and Z)
+/// where, at the iterate V^k: R_i and b are Psi_R's rotations and right-hand side (arap_rhs); the flow targets t_i
+/// weigh h = lambda_F w_i rho_i (rho_i = min(1, huber_m / |v_i^k - t_i|), Huber); the depth term is majorised by
+/// lambda_P |v_i - (v_i^k - (n . (v_i^k - p)) n)|^2 (the iterate projected onto the seen plane; (n.x)^2 <= |x|^2), and
+/// Psi_B's pairs weigh lambda_B [Diss Eq. 5.15]. The matrix changes with h only on its diagonal: its pattern is
+/// analysed once per mesh and factorised numerically per iteration. The mesh is first moved by the rigid motion
+/// fitted to the flow targets (rigid_prediction.hpp, when TrackerOptions::predict_rigid).
+struct DenseOptions {
+  /// false = [Diss]'s correspondence and depth terms and its semi-implicit scheme. Default true: the best measured
+  /// (docs/results.md, pose: "S+D+C+B dense").
+  bool enabled = true;
+  double lambda_s = 1.0;      ///< lambda_S, [Diss]'s smoothness K [Diss Eq. 5.10] (0 = off)
+  /// lambda_R, as-rigid-as-possible against the first frame's fitted mesh (0 = off). Chosen on the seed-1 pose
+  /// sequences (translate, two shirts: RMSE 3-D 26.5 mm at 1, 23.4 at 10, 24.3 at 30).
+  double lambda_r = 10.0;
+  double lambda_f = 1.0;      ///< lambda_F, dense flow targets
+  double lambda_p = 1.0;      ///< lambda_P, depth
+  /// true: point-to-plane (n . (v - p))^2; false: [Diss Eq. 5.14]'s (d - z)^2 (n = e_z, majorised the same way).
+  bool point_to_plane = true;
+  double lambda_b = 0.8;      ///< lambda_B of [Diss Eq. 5.15] (TrackerOptions::variant.boundary switches it)
+  double huber_m = 0.01;      ///< Huber threshold of the flow residuals [m]
+  int max_iterations = 30;    ///< Gauss-Newton iterations per frame, in [1, 1000]
+  double convergence_m = 1e-5;  ///< stop when no vertex moved more than this in an iteration [m]
+  DenseFlowOptions flow;
+  std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
 struct TrackerOptions {
@@ -84,6 +114,11 @@ struct TrackerOptions {
   CorrespondenceSource correspondence_source = CorrespondenceSource::kFlow;
   FlowOptions flow;
 
+  /// Beyond [Diss] (off = [Diss]'s energy; on by default): the dense energy (see DenseOptions). When on, it replaces
+  /// Psi_C and Psi_D
+  /// and the semi-implicit scheme; correspondence_source, features and stable_alpha are then unused.
+  DenseOptions dense;
+
   GarmentSegmentationOptions segmentation;
 
   // Loss of data and reinitialisation [Diss §5.4.3].
@@ -125,7 +160,7 @@ struct TrackerOptions {
   /// frozen while lost, principal-axes placement, recovery by mask area). Two departures stay, as in the pose
   /// experiment: SIFT instead of SURF (not in Debian's OpenCV) and mu_d read under the mesh ([Diss]'s image mean
   /// lies between garment and background in a held-garment view). The default-constructed options are the best
-  /// measured: flow correspondences with the rigid prediction ("S+D+C+B flow rigid" in docs/results.md).
+  /// measured: the dense energy with the rigid prediction ("S+D+C+B dense" in docs/results.md).
   static TrackerOptions diss();
 };
 
@@ -247,6 +282,7 @@ class MeshTracker {
                               DataTerms& data) const;
   void stabilise_alpha(const DataTerms& data);
   void solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V, TrackFrameResult& r);
+  void dense_solve_stage(const core::RgbdFrame& frame, DataTerms& data, Eigen::Matrix3Xd& V, TrackFrameResult& r);
   void guard_stage(Eigen::Matrix3Xd& V, TrackFrameResult& r) const;
   void end_frame(const core::RgbdFrame& frame, Features current, bool tracked, TrackFrameResult& r);
 
