@@ -94,6 +94,10 @@ Runner bind_unfolding(CLI::App* sub) {
   auto o = std::make_shared<ex::UnfoldingExperimentOptions>();
   add_int(sub, "starts", o->starts, "seeded starts per start type for the statistics (default 20; 2 with --quick)");
   add_int(sub, "max-pulls", o->max_pulls, "pull limit of an episode (default 100 as [Diss]'s runs; 10 with --quick)");
+  sub->add_option("--cloths", o->cloths,
+                  "beyond [Diss]: also run these cloths (washcloth,towel,tshirt as a comma list, or all) from 20 "
+                  "seeded starts each of dropped, folded, two_folds and crumpled (default: [Diss]'s washcloth "
+                  "protocol alone)");
   return [o](const ex::ExperimentContext& ctx) { ex::run_unfolding_experiment(ctx, *o); };
 }
 

@@ -81,7 +81,9 @@ void bind_experiments(py::module_ m) {
   py::class_<ex::UnfoldingExperimentOptions> unf(m, "UnfoldingOptions");
   unf.def(py::init<>())
       .def_readwrite("starts", &ex::UnfoldingExperimentOptions::starts, "seeded starts per start type (None = 20, 2 quick)")
-      .def_readwrite("max_pulls", &ex::UnfoldingExperimentOptions::max_pulls, "pull limit (None = 100, 10 quick)");
+      .def_readwrite("max_pulls", &ex::UnfoldingExperimentOptions::max_pulls, "pull limit (None = 100, 10 quick)")
+      .def_readwrite("cloths", &ex::UnfoldingExperimentOptions::cloths,
+                     "beyond [Diss]: washcloth,towel,tshirt (comma list) or all; '' = [Diss]'s washcloth protocol");
   bind_experiment(m, "UnfoldingOptions", "unfolding", "[Diss §4.4, Figs. 4.6-4.11]: two-phase unfolding of a washcloth.",
                   &ex::run_unfolding_experiment, unf);
   py::class_<ex::PoseExperimentOptions> pose(m, "PoseOptions");

@@ -1,5 +1,7 @@
 // validate / to_json / flags of every experiment's own options.
 
+#include <algorithm>
+
 #include "clothsense/experiments/hanging.hpp"
 #include "clothsense/experiments/isolation.hpp"
 #include "clothsense/experiments/lying.hpp"
@@ -57,13 +59,27 @@ std::string LyingExperimentOptions::flags() const {
 }
 
 std::optional<std::string> UnfoldingExperimentOptions::validate() const {
-  return first_error({check_range("starts", starts, 1, 1000), check_range("max-pulls", max_pulls, 1, 10000)});
+  if (auto e = first_error({check_range("starts", starts, 1, 1000), check_range("max-pulls", max_pulls, 1, 10000)}))
+    return e;
+  if (cloths.empty() || cloths == "all") return std::nullopt;
+  std::size_t from = 0;
+  while (from <= cloths.size()) {
+    const std::size_t to = std::min(cloths.find(',', from), cloths.size());
+    const std::string name = cloths.substr(from, to - from);
+    if (name != "washcloth" && name != "towel" && name != "tshirt")
+      return "cloths: '" + name + "' is not washcloth, towel, tshirt (a comma list) or all";
+    from = to + 1;
+  }
+  return std::nullopt;
 }
 nlohmann::json UnfoldingExperimentOptions::to_json() const {
-  return {{"starts", optional_json(starts)}, {"max_pulls", optional_json(max_pulls)}};
+  nlohmann::json j = {{"starts", optional_json(starts)}, {"max_pulls", optional_json(max_pulls)}};
+  if (!cloths.empty()) j["cloths"] = cloths;
+  return j;
 }
 std::string UnfoldingExperimentOptions::flags() const {
-  return flag_text("starts", starts) + flag_text("max-pulls", max_pulls);
+  return flag_text("starts", starts) + flag_text("max-pulls", max_pulls) +
+         (cloths.empty() ? std::string() : " --cloths " + cloths);
 }
 
 std::optional<std::string> PoseExperimentOptions::validate() const {

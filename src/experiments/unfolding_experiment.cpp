@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <opencv2/imgproc.hpp>
 #include <optional>
 
@@ -47,6 +48,9 @@ struct Setup {
 };
 
 const std::vector<std::string> kStartTypes = {"dropped", "folded", "placed"};
+/// Beyond [Diss] (issue 19): the start types of the extended protocol, per cloth. "folded" is [Diss]'s fold over the
+/// table's edge; "two_folds" and "crumpled" are simulation::fold_twice_scene and crumple_scene.
+const std::vector<std::string> kExtendedStartTypes = {"dropped", "folded", "two_folds", "crumpled"};
 
 /// A planner the episodes run: [Diss]'s two phases, or (beyond [Diss], issue 19) the flap planner alone.
 struct Method {
@@ -79,6 +83,32 @@ simulation::Garment washcloth(std::uint64_t seed, double spacing) {
   throw Error("unfolding experiment", "no washcloth among 1000 seeded cloths");
 }
 
+// Beyond [Diss] (issue 19): a bath towel, the largest of the world's towels (their widths run 50-90 cm, heights
+// 30-55 cm): the first cloth of the seeded sequence at least 60 x 40 cm. A real bath towel (70 x 140 cm) would not fit
+// the overhead view with room to pull.
+simulation::Garment towel(std::uint64_t seed, double spacing) {
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = spacing;
+  for (std::uint64_t j = 0; j < 1000; ++j) {
+    simulation::Garment g = simulation::make_garment(core::Category::kCloth, core::derive_seed(seed, 60'000 + j), go);
+    if (std::max(g.width_m, g.height_m) >= 0.6 && std::min(g.width_m, g.height_m) >= 0.4) return g;
+  }
+  throw Error("unfolding experiment", "no towel among 1000 seeded cloths");
+}
+
+// Beyond [Diss] (issue 19): a T-shirt, the first short-sleeve shirt of the seeded sequence that has sleeves (the
+// category also draws sleeveless tops). Two panels: it lies flat in two layers.
+simulation::Garment tshirt(std::uint64_t seed, double spacing) {
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = spacing;
+  for (std::uint64_t j = 0; j < 1000; ++j) {
+    simulation::Garment g =
+        simulation::make_garment(core::Category::kShortSleeveShirt, core::derive_seed(seed, 70'000 + j), go);
+    if (core::has(g.characteristics, core::Characteristic::kBicepHem)) return g;
+  }
+  throw Error("unfolding experiment", "no T-shirt with sleeves among 1000 seeded shirts");
+}
+
 // A start configuration, simulated once and cached as the garment's particle positions (PLY). The
 // world always starts from the cached positions at rest, so a first and a second run are the same.
 simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, const simulation::Garment& cloth,
@@ -87,10 +117,12 @@ simulation::ClothWorld start_world(const std::string& type, std::uint64_t seed, 
   bool have = false;
   if (fs::exists(cache)) have = core::read_ply(cache.string()).vertices.size() == cloth.particle_count();
   if (!have) {
-    simulation::Scene sc = type == "dropped"  ? simulation::drop_scene(cloth, seed, s.scene)
-                           : type == "folded" ? simulation::fold_over_edge_scene(cloth, seed, s.scene)
-                           : type == "placed" ? simulation::place_scene(cloth, seed, s.scene)
-                                              : simulation::flat_scene(cloth, seed, s.scene);
+    simulation::Scene sc = type == "dropped"     ? simulation::drop_scene(cloth, seed, s.scene)
+                           : type == "folded"    ? simulation::fold_over_edge_scene(cloth, seed, s.scene)
+                           : type == "placed"    ? simulation::place_scene(cloth, seed, s.scene)
+                           : type == "two_folds" ? simulation::fold_twice_scene(cloth, seed, s.scene)
+                           : type == "crumpled"  ? simulation::crumple_scene(cloth, seed, s.scene)
+                                                 : simulation::flat_scene(cloth, seed, s.scene);
     // The start is moved (rigidly, in x and y) to the middle of the table, so that outward pulls do
     // not drag the cloth over the table's edge (the folded start is made at the table's corner).
     std::vector<Eigen::Vector3f> pos = sc.world.garment_positions(0);
@@ -187,9 +219,15 @@ json diss_json() {
           {"both_phases_pulls", kDissBothPhasesPulls}};
 }
 
-/// The seed of start `k` of start type `type`: derive_seed(seed, 2000 | 3000 | 4000 + k).
-std::uint64_t episode_seed(std::uint64_t seed, const std::string& type, int k) {
-  return core::derive_seed(seed, (type == "dropped" ? 2000 : type == "folded" ? 3000 : 4000) + k);
+/// The seed of start `k` of start type `type`: derive_seed(seed, cloth_offset + 2000 | 3000 | 4000 | 5000 | 6000 + k)
+/// for dropped, folded, placed, two_folds, crumpled (cloth_offset: 0 for the washcloth).
+std::uint64_t episode_seed(std::uint64_t seed, const std::string& type, int k, std::uint64_t cloth_offset = 0) {
+  const std::uint64_t base = type == "dropped"     ? 2000
+                             : type == "folded"    ? 3000
+                             : type == "placed"    ? 4000
+                             : type == "two_folds" ? 5000
+                                                   : 6000;
+  return core::derive_seed(seed, cloth_offset + base + static_cast<std::uint64_t>(k));
 }
 
 /// One episode: both phases from one seeded start.
@@ -201,7 +239,17 @@ struct Episode {
   int pulls_to_95 = -1;           // first pull after which PC_flat >= 0.95; -1 = never
   std::vector<cv::Mat> pictures;  // after each observation (only for the figure episodes)
   std::vector<double> curve;      // PC_flat at the start and after every pull
+  std::vector<double> coverage;   // coverage [m²] at the start and after every pull (empty in an older cache)
 
+  /// Per pull: grasp x, y, target x, y [px], toward the centroid, phase 1, grasped (for the picture strips).
+  json pulls_px() const {
+    json a = json::array();
+    for (const unfolding::PullRecord& p : run.pulls)
+      a.push_back({p.action.grasp_px.x, p.action.grasp_px.y, p.action.target_px.x, p.action.target_px.y,
+                   p.action.toward_centroid ? 1 : 0, p.action.phase == unfolding::PullPhase::kPhase1 ? 1 : 0,
+                   p.grasped ? 1 : 0});
+    return a;
+  }
   /// The numbers of the episode (the cache's record; the pictures are PNG files beside it).
   json to_json() const {
     return {{"seed", seed},
@@ -213,6 +261,8 @@ struct Episode {
             {"stop_reason", run.stop_reason},
             {"pulls", run.pulls.size()},
             {"curve", curve},
+            {"coverage_curve", coverage},
+            {"pull_px", pulls_px()},
             {"pulls_to_95", pulls_to_95},
             {"final_nc", std::isfinite(final_nc) ? json(final_nc) : json(nullptr)}};
   }
@@ -228,6 +278,16 @@ struct Episode {
     e.run.stop_reason = j.at("stop_reason");
     e.run.pulls.resize(j.at("pulls").get<std::size_t>());
     e.curve = j.at("curve").get<std::vector<double>>();
+    e.coverage = j.value("coverage_curve", std::vector<double>());
+    const json px = j.value("pull_px", json::array());
+    for (std::size_t i = 0; i < px.size() && i < e.run.pulls.size(); ++i) {
+      unfolding::PullRecord& p = e.run.pulls[i];
+      p.action.grasp_px = {px[i].at(0).get<int>(), px[i].at(1).get<int>()};
+      p.action.target_px = {px[i].at(2).get<double>(), px[i].at(3).get<double>()};
+      p.action.toward_centroid = px[i].at(4).get<int>() != 0;
+      p.action.phase = px[i].at(5).get<int>() != 0 ? unfolding::PullPhase::kPhase1 : unfolding::PullPhase::kPhase2;
+      p.grasped = px[i].at(6).get<int>() != 0;
+    }
     e.initial_coverage = e.run.initial_coverage_m2;
     e.pulls_to_95 = j.at("pulls_to_95");
     e.final_nc = j.at("final_nc").is_null() ? std::nan("") : j.at("final_nc").get<double>();
@@ -334,19 +394,25 @@ struct Run {
   cv::Rect crop;        ///< the panels' crop (it depends on the view only), set by flat_reference
   cv::Rect whole_table; ///< the whole table top in the view (the failure panels: a failing cloth wanders)
   json config;          ///< report.config
+  std::string cloth_name = "washcloth";                ///< results.methods' cloth key
+  std::vector<std::string> start_types = kStartTypes;  ///< the start types run
+  std::uint64_t seed_offset = 0;                       ///< episode_seed's cloth_offset (0: [Diss]'s washcloth)
+  bool extended = false;  ///< issue 19's extended protocol: pictures of every method's first starts, whole table
 };
 
 // Coverage of the cloth lying flat: NC's cov_flat.
 void flat_reference(Run& r, Report& report) {
   const simulation::ClothWorld flat =
-      start_world("flat", core::derive_seed(r.ctx.seed, 9), r.cloth, r.s, r.start_cache);
-  core::Rng rng(core::derive_seed(r.ctx.seed, 19));
+      start_world("flat", core::derive_seed(r.ctx.seed, 9 + r.seed_offset), r.cloth, r.s, r.start_cache);
+  core::Rng rng(core::derive_seed(r.ctx.seed, 19 + r.seed_offset));
   const unfolding::HeightImage img = observe(flat, r.cams, rng);
   r.flat_cov = unfolding::coverage_m2(img);
   r.crop = table_crop(img, r.s.scene.table);
   r.whole_table = whole_table_crop(img, r.s.scene.table);
-  report.results["flat_reference"] = {{"coverage_m2", r.flat_cov},
-                                      {"pc_flat", unfolding::pc_flat(img, r.s.loop.plan.pc_flat_mu_m)}};
+  if (r.extended) r.crop = r.whole_table;
+  const json ref = {{"coverage_m2", r.flat_cov}, {"pc_flat", unfolding::pc_flat(img, r.s.loop.plan.pc_flat_mu_m)}};
+  if (r.seed_offset == 0 && !r.extended) report.results["flat_reference"] = ref;
+  else report.results["flat_references"][r.cloth_name] = ref;
   ++r.done_units;
 }
 
@@ -482,9 +548,11 @@ Episode run_episode(const Run& r, const Method& m, const std::string& type, std:
   e.run = unfolding::run_unfolding(robot, obs, lo);
   e.initial_coverage = e.run.initial_coverage_m2;
   e.curve.push_back(e.run.initial_pc_flat);
+  e.coverage.push_back(e.run.initial_coverage_m2);
   if (e.run.initial_pc_flat >= lo.target_pc_flat) e.pulls_to_95 = 0;
   for (std::size_t i = 0; i < e.run.pulls.size(); ++i) {
     e.curve.push_back(e.run.pulls[i].pc_flat);
+    e.coverage.push_back(e.run.pulls[i].coverage_m2);
     if (e.pulls_to_95 < 0 && e.run.pulls[i].pc_flat >= lo.target_pc_flat) e.pulls_to_95 = static_cast<int>(i) + 1;
   }
   e.final_nc = std::abs(r.flat_cov - e.initial_coverage) > 1e-9
@@ -496,9 +564,17 @@ Episode run_episode(const Run& r, const Method& m, const std::string& type, std:
 // Both phases from every start ([Diss §4.4.2-4.4.4] and the statistics), each from the cache when it is there.
 // Episodes run in parallel on the context's pool (each from its own seeded start, writing its own cache files) and
 // are combined in start order; a sharded run makes only its share (ctx.mine) and returns none.
-std::vector<Episode> run_episodes(Run& r, const Method& m) {
+// The method with the run's cloth settings (its PC_flat mu and pull lengths; the washcloth's: the method itself).
+Method method_for(const Run& r, const Method& m) {
+  for (const Method& x : methods_of(r.s.loop))
+    if (x.name == m.name) return x;
+  return m;
+}
+
+std::vector<Episode> run_episodes(Run& r, const Method& method) {
+  const Method m = method_for(r, method);
   std::vector<std::pair<std::string, int>> jobs;
-  for (const std::string& type : kStartTypes)
+  for (const std::string& type : r.start_types)
     for (int k = 0; k < r.s.starts_per_type; ++k) jobs.emplace_back(type, k);
   std::vector<std::optional<Episode>> slots(jobs.size());
   const std::size_t done_before = r.done_units;
@@ -507,8 +583,9 @@ std::vector<Episode> run_episodes(Run& r, const Method& m) {
       [&](std::size_t j) {
         if (!r.ctx.mine(j)) return;
         const auto& [type, k] = jobs[j];
-        const std::uint64_t seed = episode_seed(r.ctx.seed, type, k);
-        const bool keep = k == 0 && m.cache_prefix.empty();  // the figures show [Diss]'s first starts
+        const std::uint64_t seed = episode_seed(r.ctx.seed, type, k, r.seed_offset);
+        // The figures show [Diss]'s first starts (the extended protocol: every method's).
+        const bool keep = k == 0 && (m.cache_prefix.empty() || r.extended);
         std::optional<Episode> e = load_episode(r, m, type, k, seed, keep);
         if (!e) {
           e = run_episode(r, m, type, seed, keep);
@@ -814,6 +891,226 @@ void write_statistics(Report& report, const Setup& s, const std::vector<Episode>
                       (nc.is_null() ? std::string("n/a") : fixed(nc.get<double>(), 2)) + ".");
 }
 
+
+// ---- Beyond [Diss] (issue 19): the extended protocol, three cloths x four start types ----
+
+// The cloths --cloths names, in the order washcloth, towel, tshirt.
+std::vector<std::string> cloth_list(const std::string& cloths) {
+  std::vector<std::string> out;
+  for (const char* name : {"washcloth", "towel", "tshirt"})
+    if (cloths == "all" || ("," + cloths + ",").find(std::string(",") + name + ",") != std::string::npos)
+      out.push_back(name);
+  return out;
+}
+
+// A cloth of the extended protocol with its settings: the washcloth as [Diss]'s protocol runs it; the towel and the
+// T-shirt at a 2 cm particle spacing (at the washcloth's 1 cm they would have four and eight times its particles),
+// with the grasp and the layer threshold of that spacing: PC_flat's mu half a layer above the top layer of the
+// garment's own flat spread (the T-shirt lies in two layers, its front panel one spacing above its back), and
+// [Diss]'s away pulls a sixth of the cloth's longer side as on the washcloth. Seeds: their own (cloth_offset).
+std::unique_ptr<Run> cloth_run(const Run& protocol, const std::string& name, int layers, std::uint64_t offset,
+                               const std::string& suffix) {
+  // The towel and the T-shirt lie on a 2.0 m x 1.5 m table under the overhead Kinect at 1.5 m (its view, 1.8 m x
+  // 1.4 m, holds the table less its 15 cm margin): on the washcloth's 1.6 m x 1.2 m table a 90 cm towel pulled
+  // toward the margin hangs over the edge and slides off.
+  const bool large = name != "washcloth";
+  simulation::WorldCameraOptions co;
+  if (large) co.overhead_position_m = {0.0, 0.0, 1.5};
+  std::unique_ptr<Run> run(new Run{protocol.ctx, protocol.s, protocol.cloth, protocol.start_cache, protocol.episode_cache,
+                                   simulation::WorldCameras(co), 0, 0, protocol.flat_cov, protocol.crop,
+                                   protocol.whole_table, protocol.config});
+  Run& r = *run;
+  r.cloth_name = name;
+  r.extended = true;
+  r.seed_offset = offset;
+  r.start_types = kExtendedStartTypes;
+  r.total_units = r.done_units = 0;
+  if (name == "washcloth") {
+    r.start_types = {"two_folds", "crumpled"};  // dropped and folded are the protocol's own episodes
+    return run;
+  }
+  Setup& s = r.s;
+  s.scene.table.x_min = -1.0, s.scene.table.x_max = 1.0, s.scene.table.y_min = -0.75, s.scene.table.y_max = 0.75;
+  s.loop.plan.workspace_x_min_m = s.scene.table.x_min + 0.15;
+  s.loop.plan.workspace_x_max_m = s.scene.table.x_max - 0.15;
+  s.loop.plan.workspace_y_min_m = s.scene.table.y_min + 0.15;
+  s.loop.plan.workspace_y_max_m = s.scene.table.y_max - 0.15;
+  s.rest_spacing_m = 0.02;
+  s.robot.grasp_radius_m = 0.6 * s.rest_spacing_m + 0.005;
+  s.robot.pinch_depth_m = 0.5 * thickness_m(s);
+  r.cloth = name == "towel" ? towel(r.ctx.seed, s.rest_spacing_m) : tshirt(r.ctx.seed, s.rest_spacing_m);
+  s.loop.plan.pc_flat_mu_m = s.scene.cloth.table_offset_m + (layers - 1) * s.rest_spacing_m + 0.5 * thickness_m(s);
+  s.loop.plan.away_distance_m = std::max(r.cloth.width_m, r.cloth.height_m) / 6;
+  r.start_cache = data_dir(r.ctx, "unfolding-starts-" + name + suffix);
+  r.episode_cache = data_dir(r.ctx, "unfolding-episodes-" + name + suffix);
+  r.config = config_json(r.s, r.cloth);
+  r.config["cloth"]["name"] = name;
+  r.config["table_m"] = {s.scene.table.x_min, s.scene.table.x_max, s.scene.table.y_min, s.scene.table.y_max};
+  r.config["camera_height_m"] = co.overhead_position_m.z();
+  return run;
+}
+
+// The episodes of one cloth and start type, per method (in methods' order).
+struct Cell {
+  std::string cloth, start;
+  double flat_cov = 0;
+  std::vector<std::vector<const Episode*>> by_method;
+};
+
+// One row of pictures of an episode: up to seven observations from the start to the last, each with the pull planned
+// on it (failure_row's arrows), padded on the right to `width` when given.
+cv::Mat episode_strip(const Episode& e, const cv::Rect& crop, const std::string& label) {
+  const std::size_t n = e.pictures.size();
+  std::vector<std::size_t> at;
+  for (int j = 0; j <= 6 && n > 0; ++j) {
+    const std::size_t i = (n - 1) * static_cast<std::size_t>(j) / 6;
+    if (at.empty() || i != at.back()) at.push_back(i);
+  }
+  std::vector<cv::Mat> pics;
+  std::vector<std::string> caps;
+  for (std::size_t i : at) {
+    pics.push_back(i < e.run.pulls.size() ? picture_with_pull(e.pictures[i], e.run.pulls[i], crop) : e.pictures[i]);
+    caps.push_back((i == 0 ? label + ", " : std::string()) + "pull " + std::to_string(i) + ": " + percent(e.curve[i]));
+  }
+  return image_strip(pics, caps, 150);
+}
+
+cv::Mat stack_rows(const std::vector<cv::Mat>& rows) {
+  int width = 0;
+  for (const cv::Mat& m : rows) width = std::max(width, m.cols);
+  std::vector<cv::Mat> padded;
+  for (const cv::Mat& m : rows) {
+    cv::Mat p;
+    cv::copyMakeBorder(m, p, 0, 4, 0, width - m.cols, cv::BORDER_CONSTANT, cv::Scalar(255, 255, 255));
+    padded.push_back(p);
+  }
+  cv::Mat out;
+  cv::vconcat(padded, out);
+  return out;
+}
+
+// Median of coverage / the flat spread's coverage after pull i, over episodes (one that stopped keeps its last value).
+LineSeries coverage_series(const std::string& name, const std::vector<const Episode*>& eps, double flat_cov, int upto) {
+  LineSeries ls;
+  ls.name = name;
+  for (int i = 0; i <= upto; ++i) {
+    std::vector<double> v;
+    for (const Episode* e : eps)
+      if (!e->coverage.empty()) v.push_back(e->coverage[std::min<std::size_t>(i, e->coverage.size() - 1)] / flat_cov);
+    if (v.empty()) break;
+    ls.x.push_back(i);
+    ls.y.push_back(median(v));
+  }
+  return ls;
+}
+
+void write_extended(Report& report, const std::vector<Method>& methods, const std::vector<Cell>& cells,
+                    const std::vector<std::unique_ptr<Run>>& runs, int max_pulls) {
+  json& jm = report.results["methods"];
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::vector<const Episode*>> pooled_eps(methods.size());
+  for (const Cell& c : cells)
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      const json st = method_stats(c.by_method[i]);
+      jm[methods[i].name][c.cloth][c.start] = st;
+      pooled_eps[i].insert(pooled_eps[i].end(), c.by_method[i].begin(), c.by_method[i].end());
+      rows.push_back({methods[i].label, c.cloth, c.start, std::to_string(st.at("episodes").get<int>()),
+                      stats_cell(st, "median_final_pc_flat", true),
+                      std::to_string(st.at("episodes_reaching_95").get<int>()) +
+                          interval_text(st.at("episodes_reaching_95").get<int>(), st.at("episodes").get<int>()),
+                      stats_cell(st, "median_pulls_to_95", false), stats_cell(st, "median_final_nc", true)});
+    }
+  json pooled = json::object();
+  std::string best;
+  std::vector<std::vector<std::string>> prow;
+  for (std::size_t i = 0; i < methods.size(); ++i) {
+    pooled[methods[i].name] = method_stats(pooled_eps[i]);
+    const json& p = pooled[methods[i].name];
+    auto key = [](const json& j) {
+      return std::make_pair(j.at("episodes_reaching_95").get<int>(),
+                            -(j.at("median_pulls_to_95").is_null() ? 1e9 : j.at("median_pulls_to_95").get<double>()));
+    };
+    if (best.empty() || key(p) > key(pooled[best])) best = methods[i].name;
+    prow.push_back({methods[i].label, std::to_string(p.at("episodes").get<int>()),
+                    stats_cell(p, "median_final_pc_flat", true),
+                    std::to_string(p.at("episodes_reaching_95").get<int>()) +
+                        interval_text(p.at("episodes_reaching_95").get<int>(), p.at("episodes").get<int>()),
+                    stats_cell(p, "median_pulls_to_95", false), stats_cell(p, "median_final_nc", true)});
+  }
+  json over = json::array();
+  for (const Cell& c : cells) over.push_back(c.cloth + "/" + c.start);
+  report.results["protocol_best"] = report.results["best"];
+  report.results["extended_pooled"] = pooled;
+  report.results["best"] = best;
+  report.results["best_pooled"] = pooled[best];
+  report.results["best_pooled_over"] = over;
+  const json& b = pooled[best];
+  const bool nc_ok = !b.at("median_final_nc").is_null() && b.at("median_final_nc").get<double>() >= 0.95;
+  const bool rate_ok = b.at("success_rate_95").get<double>() >= 0.9;
+  const bool pulls_ok = !b.at("median_pulls_to_95").is_null() && b.at("median_pulls_to_95").get<double>() <= 10;
+  report.results["best_meets_issue_19"] = {{"median_final_nc_ge_0_95", nc_ok},
+                                           {"success_rate_95_ge_0_9", rate_ok},
+                                           {"median_pulls_to_95_le_10", pulls_ok}};
+  report.add_markdown(
+      "## Three cloths, four start types (not in [Diss]; issue 19)\n\nThe washcloth, a towel and a T-shirt from 20 (quick: "
+      "2) seeded starts each of dropped, folded over the table's edge ([Diss]'s folded), folded twice "
+      "(`fold_twice_scene`) and crumpled (`crumple_scene`: four random pick-and-place moves toward the middle). The "
+      "washcloth's dropped and folded episodes are the protocol's above. NC and PC_flat are against each cloth's own "
+      "flat spread (the T-shirt's: two layers, so its mu lies half a layer above the second). Towel and T-shirt: 2 cm "
+      "particle spacing.\n\n" +
+      markdown_table({"method", "cloth", "start", "episodes", "median final PC_flat", "reached 95% [Wilson 95%]",
+                      "median pulls to 95%", "median final NC"},
+                     rows) +
+      "\nPooled over every cloth and start above:\n\n" +
+      markdown_table({"method", "episodes", "median final PC_flat", "reached 95% [Wilson 95%]", "median pulls to 95%",
+                      "median final NC"},
+                     prow) +
+      "\nBest (most episodes reaching 95 %, then fewest pulls): " + best + ". Issue 19's targets for it: median final NC "
+      ">= 0.95 " + (nc_ok ? "met" : "not met") + ", >= 90 % reaching 95 % " + (rate_ok ? "met" : "not met") +
+      ", median <= 10 pulls " + (pulls_ok ? "met" : "not met") + ".");
+  // Coverage against pulls, per cloth: each method's median over the cloth's episodes.
+  for (const auto& run : runs) {
+    const Run& r = *run;
+    LineChart lc;
+    lc.title = "Coverage / flat coverage per pull, " + r.cloth_name + " (median over its episodes)";
+    lc.x_label = "pull";
+    lc.y_label = "coverage / flat";
+    lc.y_min = 0;
+    lc.y_max = 1.1;
+    for (std::size_t i = 0; i < methods.size(); ++i) {
+      std::vector<const Episode*> eps;
+      for (const Cell& c : cells)
+        if (c.cloth == r.cloth_name) eps.insert(eps.end(), c.by_method[i].begin(), c.by_method[i].end());
+      lc.series.push_back(coverage_series(methods[i].label, eps, r.flat_cov, std::min(max_pulls, 40)));
+    }
+    report.add_figure("unfolding_coverage_" + r.cloth_name + ".png", draw_line_chart(lc),
+                      "Coverage against pulls on the " + r.cloth_name + ", per method (issue 19).");
+  }
+  // One picture strip per start type: the best method's first start of each cloth (where its pictures were kept).
+  std::size_t bi = 0;
+  for (std::size_t i = 0; i < methods.size(); ++i)
+    if (methods[i].name == best) bi = i;
+  for (const std::string& t : kExtendedStartTypes) {
+    std::vector<cv::Mat> strips;
+    for (const Cell& c : cells) {
+      if (c.start != t) continue;
+      const Run* run = nullptr;
+      for (const auto& r : runs)
+        if (r->cloth_name == c.cloth) run = r.get();
+      for (const Episode* e : c.by_method[bi])
+        if (run && !e->pictures.empty() && e->seed == episode_seed(run->ctx.seed, t, 0, run->seed_offset)) {
+          strips.push_back(episode_strip(*e, run->crop, c.cloth));
+          break;
+        }
+    }
+    if (strips.empty()) continue;
+    report.add_figure("unfolding_strip_" + t + ".png", stack_rows(strips),
+                      "The " + methods[bi].label + " from the first " + t +
+                          " start of each cloth: the pull planned on each picture (white: toward the centroid; "
+                          "magenta: away or a flap pull; a red cross: the gripper closed on nothing).");
+  }
+}
+
 }  // namespace
 
 void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExperimentOptions& options) {
@@ -838,8 +1135,22 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
   auto t0 = Clock::now();
   flat_reference(r, report);
   report.add_timing("flat_reference", seconds_since(t0));
+  // Beyond [Diss] (issue 19): the extended protocol's cloths, each with its flat reference.
+  std::vector<std::unique_ptr<Run>> extra;
+  for (const std::string& name : cloth_list(options.cloths)) {
+    const std::uint64_t offset = name == "washcloth" ? 0 : name == "towel" ? 10'000 : 20'000;
+    extra.push_back(cloth_run(r, name, name == "tshirt" ? 2 : 1, offset, suffix));
+    r.total_units += 1 + methods.size() * extra.back()->start_types.size() * static_cast<std::size_t>(r.s.starts_per_type);
+  }
+  for (auto& x : extra) {
+    x->total_units = r.total_units;
+    if (x->cloth_name != "washcloth") flat_reference(*x, report);
+    else x->flat_cov = r.flat_cov, x->crop = r.whole_table;
+  }
   if (ctx.sharded()) {  // a shard makes its episodes' cache entries only; the unsharded run writes the report
     for (const Method& m : methods) run_episodes(r, m);
+    for (auto& x : extra)
+      for (const Method& m : methods) run_episodes(*x, m);
     return;
   }
   t0 = Clock::now();
@@ -853,12 +1164,36 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
     t0 = Clock::now();
   }
   const std::vector<Episode>& episodes = runs.front();  // [Diss]'s
+  std::vector<std::vector<std::vector<Episode>>> extra_runs;  // [cloth][method]
+  std::size_t done = r.done_units;
+  for (auto& x : extra) {
+    x->done_units = done;
+    extra_runs.emplace_back();
+    for (const Method& m : methods) extra_runs.back().push_back(run_episodes(*x, m));
+    done = x->done_units;
+    report.add_timing("episodes_extended_" + x->cloth_name, seconds_since(t0));
+    t0 = Clock::now();
+  }
 
   // Score and write.
   write_phase1(report, r, episodes);
   write_folded_run(report, episodes);
   write_statistics(report, r.s, episodes);
   write_methods(report, methods, runs);
+  if (!extra.empty()) {
+    std::vector<Cell> cells;
+    for (std::size_t c = 0; c < extra.size(); ++c)
+      for (const std::string& t : kExtendedStartTypes) {
+        Cell cell{extra[c]->cloth_name, t, extra[c]->flat_cov, std::vector<std::vector<const Episode*>>(methods.size())};
+        for (std::size_t i = 0; i < methods.size(); ++i) {
+          const bool from_protocol = extra[c]->cloth_name == "washcloth" && (t == "dropped" || t == "folded");
+          for (const Episode& e : from_protocol ? runs[i] : extra_runs[c][i])
+            if (e.type == t) cell.by_method[i].push_back(&e);
+        }
+        cells.push_back(std::move(cell));
+      }
+    write_extended(report, methods, cells, extra, r.s.max_pulls);
+  }
   for (std::size_t i = 0; i < methods.size(); ++i) write_failures(report, r, methods[i], runs[i]);
   report.write();
 }

@@ -236,6 +236,134 @@ Scene fold_half_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
   return s;
 }
 
+namespace {
+
+/// `x` folded over the table line through `a` with unit normal `n`: the particles on n's side (signed distance
+/// d > 0) turned over the line through a half-circle crease of `radius_m` and laid on top of the stack, as
+/// fold_half_scene folds (each layer on its own radius, so every layer keeps its length and the turned-over layers
+/// lie in reverse order).
+std::vector<Eigen::Vector3f> fold_over_line(const std::vector<Eigen::Vector3f>& x, const Eigen::Vector2f& a,
+                                            const Eigen::Vector2f& n, float radius_m) {
+  float z_low = std::numeric_limits<float>::infinity(), stack = 0;
+  for (const auto& q : x) z_low = std::min(z_low, q.z());
+  for (const auto& q : x) stack = std::max(stack, q.z() - z_low);
+  std::vector<Eigen::Vector3f> out(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Eigen::Vector3f& q = x[k];
+    const Eigen::Vector2f xy = q.head<2>();
+    const float d = (xy - a).dot(n), above = q.z() - z_low;
+    const float z_top = z_low + 2 * stack + 2 * radius_m - above, r = 0.5f * (z_top - q.z());
+    const float arc = static_cast<float>(M_PI) * r;
+    Eigen::Vector3f p = q;
+    if (d > 0 && d <= arc) {
+      const float th = d / r;
+      p.head<2>() = xy - d * n + r * std::sin(th) * n;
+      p.z() = q.z() + r - r * std::cos(th);
+    } else if (d > arc) {
+      p.head<2>() = xy - d * n - (d - arc) * n;
+      p.z() = z_top;
+    }
+    out[k] = p;
+  }
+  return out;
+}
+
+Eigen::Vector2f centroid_xy(const std::vector<Eigen::Vector3f>& x) {
+  Eigen::Vector2f c = Eigen::Vector2f::Zero();
+  for (const auto& q : x) c += q.head<2>();
+  return x.empty() ? c : Eigen::Vector2f(c / static_cast<float>(x.size()));
+}
+
+}  // namespace
+
+Scene fold_twice_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "fold_twice_scene");
+  core::Rng rng(seed);
+  Scene s{"fold_twice", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const double yaw = rng.uniform(-0.4, 0.4);
+  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const Eigen::Isometry3f T = rot_z_at(yaw, t).cast<float>();
+  const float radius = static_cast<float>(std::max(0.01, garment.rest_spacing_m));
+  std::vector<Eigen::Vector3f> x(garment.particle_count());
+  for (std::size_t k = 0; k < x.size(); ++k) x[k] = T * garment.rest_positions[k];
+  // The pattern's axes in the table frame.
+  const Eigen::Vector2f ax = (T.linear() * Eigen::Vector3f::UnitX()).head<2>(), ay = (T.linear() * Eigen::Vector3f::UnitY()).head<2>();
+  auto turned = [](const Eigen::Vector2f& v, double a) {
+    const float c = static_cast<float>(std::cos(a)), sn = static_cast<float>(std::sin(a));
+    return Eigen::Vector2f(c * v.x() - sn * v.y(), sn * v.x() + c * v.y());
+  };
+  // Fold 1: across the pattern's x axis (the left half over the right, or back), near the middle.
+  const double off1 = rng.uniform(-0.15, 0.15) * garment.width_m, tilt1 = rng.uniform(-0.2, 0.2);
+  const float side1 = rng.bernoulli(0.5) ? 1.0f : -1.0f;
+  const Eigen::Vector2f n1 = side1 * turned(ax, tilt1);
+  const Eigen::Vector2f a1 = centroid_xy(x) + static_cast<float>(off1) * n1;
+  s.world.add_garment(garment, fold_over_line(x, a1, n1, radius));
+  s.settled = s.world.settle(o.settle).settled;
+  // Fold 2: across the first (the pattern's y axis), through the folded cloth's centroid.
+  const double off2 = rng.uniform(-0.15, 0.15) * garment.height_m, tilt2 = rng.uniform(-0.2, 0.2);
+  const float side2 = rng.bernoulli(0.5) ? 1.0f : -1.0f;
+  const Eigen::Vector2f n2 = side2 * turned(ay, tilt2);
+  const std::vector<Eigen::Vector3f> x1 = s.world.garment_positions(0);
+  const Eigen::Vector2f a2 = centroid_xy(x1) + static_cast<float>(off2) * n2;
+  s.world.set_garment_positions(0, fold_over_line(x1, a2, n2, radius));
+  s.settled = s.world.settle(o.settle).settled && s.settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters = {{"yaw_rad", yaw},       {"x_m", t.x()},          {"y_m", t.y()},
+                  {"fold1_offset_m", off1}, {"fold1_tilt_rad", tilt1}, {"fold2_offset_m", off2},
+                  {"fold2_tilt_rad", tilt2}, {"crease_radius_m", radius}};
+  return s;
+}
+
+Scene crumple_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
+  check(o, "crumple_scene");
+  core::Rng rng(seed);
+  Scene s{"crumple", ClothWorld(o.cloth, o.table), {}, 0, true};
+  const double yaw = rng.uniform(-0.4, 0.4);
+  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  s.world.add_garment(garment, rot_z_at(yaw, t));
+  s.world.settle(o.settle);
+  // Four random particles (and their seam partners) are taken one by one to one point above the cloth's middle, as
+  // a hand gathers cloth, and let go together: the bunch falls and settles.
+  constexpr int kGathered = 4;
+  const std::vector<Eigen::Vector3f> x = s.world.garment_positions(0);
+  const Eigen::Vector2f c = centroid_xy(x);
+  // The gathering point is high enough for the bunch to hang clear of the table (a tent let go falls back flat).
+  const double size = std::max(garment.width_m, garment.height_m);
+  const Eigen::Vector3d gather(c.x() + rng.uniform(-0.03, 0.03), c.y() + rng.uniform(-0.03, 0.03),
+                               0.6 * size + rng.uniform(0.05, 0.15));
+  std::vector<GraspId> ids;
+  std::vector<int> all_held;
+  for (int m = 0; m < kGathered; ++m) {
+    const int p = rng.uniform_int(0, static_cast<int>(x.size()) - 1);
+    std::vector<int> held{p};
+    for (const auto& [a, b] : garment.seams) {
+      if (a == p) held.push_back(b);
+      if (b == p) held.push_back(a);
+    }
+    const Eigen::Vector3f at = s.world.garment_positions(0)[static_cast<std::size_t>(p)];
+    all_held.insert(all_held.end(), held.begin(), held.end());
+    ids.push_back(s.world.grasp_particles(0, held, at.cast<double>()));
+    s.world.move_grasp(ids.back(), Eigen::Vector3d(at.x(), at.y(), gather.z()), 0.4);
+    s.world.move_grasp(ids.back(), gather + Eigen::Vector3d(0.01 * m, 0, 0), 0.4);
+    s.parameters["particle" + std::to_string(m)] = p;
+  }
+  s.world.simulate(0.5);
+  // The bunch, now held as one, is lowered onto the table and let go there (let go high, a coarse cloth falls open).
+  for (GraspId id : ids) s.world.release(id);
+  std::sort(all_held.begin(), all_held.end());
+  all_held.erase(std::unique(all_held.begin(), all_held.end()), all_held.end());
+  const GraspId bunch = s.world.grasp_particles(0, all_held, gather);
+  s.world.move_grasp(bunch, Eigen::Vector3d(gather.x(), gather.y(), 0.03), o.place_speed_m_s * 4);
+  s.world.release(bunch);
+  s.settled = s.world.settle(o.settle).settled;
+  s.simulated_s = s.world.time_s();
+  s.parameters["yaw_rad"] = yaw;
+  s.parameters["x_m"] = t.x();
+  s.parameters["y_m"] = t.y();
+  s.parameters["gather_height_m"] = gather.z();
+  return s;
+}
+
 LayerGap fold_layer_gap(const ClothWorld& world, int gi, double crease_margin_m) {
   const Garment& g = world.garment(gi);
   const std::vector<Eigen::Vector3f> x = world.garment_positions(gi);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "clothsense/simulation/scenes.hpp"
@@ -145,6 +146,44 @@ TEST(Scenes, FoldOverEdgeYieldsTwoOverlappingLayers_Seed9) {
   const cs::Scene fold = cs::fold_over_edge_scene(g, 9);
   EXPECT_LT(layered_fraction(flat.world.garment_mesh(0), 2), 0.05);
   EXPECT_GT(layered_fraction(fold.world.garment_mesh(0), 2), 0.25);
+}
+
+/// A towel of at least 60 x 40 cm at a 2 cm spacing (the unfolding experiment's): the first cloth of the seeds from
+/// `seed` on that large (a fold of a smaller, coarser cloth springs open under the skip-one bending constraints).
+cs::Garment towel_from(std::uint64_t seed) {
+  for (;; ++seed) {
+    cs::Garment g = coarse(Category::kCloth, seed, 0.02);
+    if (std::max(g.width_m, g.height_m) >= 0.6 && std::min(g.width_m, g.height_m) >= 0.4) return g;
+  }
+}
+
+TEST(Scenes, FoldTwiceCoversAtMostTwoThirdsInTwoLayersAndIsReproducible_Seed13) {
+  const cs::Garment g = towel_from(13);  // one layer: two layers = folded
+  const cs::Scene fold = cs::fold_twice_scene(g, 13);
+  const double flat_cov = cs::pile_footprint(cs::flat_scene(g, 13).world).covered_m2;
+  // Two folds near the middles leave about a quarter to a half of the flat footprint (the creases take some back).
+  EXPECT_LT(cs::pile_footprint(fold.world).covered_m2, 0.67 * flat_cov);
+  EXPECT_GT(layered_fraction(fold.world.garment_mesh(0), 2), 0.5);
+  EXPECT_GE(fold.world.min_height_over_table(), 0.0);
+  EXPECT_FALSE(fold.world.has_non_finite());
+  EXPECT_EQ(cs::fold_twice_scene(g, 13).world.garment_positions(0), fold.world.garment_positions(0));
+  EXPECT_NE(cs::fold_twice_scene(g, 14).world.garment_positions(0), fold.world.garment_positions(0));
+}
+
+TEST(Scenes, CrumpleGathersTheClothAndTheSameSeedGivesTheSameBytes_Seed15) {
+  const cs::Garment g = towel_from(15);
+  const double flat_cov = cs::pile_footprint(cs::flat_scene(g, 15).world).covered_m2;
+  const cs::Scene a = cs::crumple_scene(g, 15);
+  // Gathered: at most 3/4 of the flat footprint covered, much of it under two layers or more.
+  const double cov = cs::pile_footprint(a.world).covered_m2;
+  EXPECT_LT(cov, 0.75 * flat_cov) << cov << " of " << flat_cov << " m2";
+  EXPECT_GT(layered_fraction(a.world.garment_mesh(0), 2), 0.3);
+  EXPECT_FALSE(a.world.has_non_finite());
+  EXPECT_GE(a.world.min_height_over_table(), 0.0);
+  const cs::Scene b = cs::crumple_scene(g, 15);
+  EXPECT_EQ(a.world.garment_positions(0), b.world.garment_positions(0));
+  EXPECT_EQ(a.parameters, b.parameters);
+  EXPECT_NE(cs::crumple_scene(g, 16).world.garment_positions(0), a.world.garment_positions(0));
 }
 
 TEST(Scenes, HoldRecordsKeyframesWithTwoHandsAndARegrasp_Seed10) {

@@ -12,6 +12,10 @@ namespace clothsense::experiments {
 struct UnfoldingExperimentOptions {
   std::optional<int> starts;     ///< seeded starts per start type, in [1, 1000]; unset = 20, 2 with --quick
   std::optional<int> max_pulls;  ///< pull limit of an episode, in [1, 10000]; unset = 100 as [Diss], 10 with --quick
+  /// Beyond [Diss] (issue 19): the cloths of the extended protocol, a comma list of "washcloth", "towel", "tshirt",
+  /// or "all" (the three); empty = [Diss]'s washcloth protocol alone. Each listed cloth is run from 20 (quick: 2)
+  /// seeded starts each of dropped, folded (over the table's edge), two_folds and crumpled, beside [Diss]'s 60.
+  std::string cloths;
   std::optional<std::string> validate() const;  ///< nullopt = valid
   nlohmann::json to_json() const;
   std::string flags() const;  ///< the options that were set, as command-line flags
@@ -19,7 +23,7 @@ struct UnfoldingExperimentOptions {
 
 /// Writes DIR/unfolding.json (results: directions_difference, phase1, curve, episodes,
 /// median_final_pc_flat, success_rate_95, episodes_reaching_95, success_rate_95_interval_95 (Wilson, [low, high]),
-/// median_pulls_to_95, median_final_nc, diss), DIR/unfolding.md
+/// median_pulls_to_95, median_final_nc, diss; methods[method][cloth][start], best, best_pooled), DIR/unfolding.md
 /// and the figures. Start configurations are cached under DIR/data/unfolding-starts.
 void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExperimentOptions& options = {});
 

@@ -75,6 +75,18 @@ Scene fold_over_edge_scene(const Garment& garment, std::uint64_t seed, const Sce
 /// 3 cm radius and laid back flat 6 cm above the other half, onto which it falls and settles: two layers one on the
 /// other (for a towel, category cloth; two-layer garments give four). Their gap is fold_layer_gap.
 Scene fold_half_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Folded twice: laid flat (seeded position and yaw as in flat_scene), then folded over a line across the pattern's
+/// x axis (about through its middle: a seeded offset of up to 15 % of the width and a tilt of up to 0.2 rad, a
+/// seeded side turned over), settled, and folded again over a line across the first (through the folded cloth's
+/// centroid, offset up to 15 % of the height), settled. Each fold turns the side's particles over the line through
+/// a half-circle crease (fold_half_scene's, radius max(1 cm, one rest spacing)) onto the stack, where they fall
+/// and settle: a washcloth ends in up to four layers, a T-shirt in up to eight.
+Scene fold_twice_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
+/// Crumpled: laid flat (seeded as in flat_scene), then four random particles (with their seam partners) taken one by
+/// one to one point above the cloth's middle (0.6 times its longer side plus 5-15 cm: the bunch hangs clear of the
+/// table), as a hand gathers cloth, then held as one bunch, lowered onto the table at 4 x place_speed_m_s and let go
+/// there; the cloth settles in a heap. Unlike drop_scene's hanging drop from one point, the cloth ends gathered on itself in many layers.
+Scene crumple_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& options = {});
 /// How far the folded half of fold_half_scene lies above the other: for every particle right of the fold line by at
 /// least `crease_margin_m` and a rest spacing inside the outline, its height above the surface of the half left of
 /// the line under it (the highest triangle of that half below it, seen from above; particles with none are skipped;
