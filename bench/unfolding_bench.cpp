@@ -5,6 +5,10 @@
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/rng.hpp"
+#include "clothsense/groundtruth/table_observation.hpp"
+#include "clothsense/simulation/garment.hpp"
+#include "clothsense/simulation/scenes.hpp"
+#include "clothsense/simulation/sensor_rig.hpp"
 #include "clothsense/unfolding/flatness.hpp"
 #include "clothsense/unfolding/flap_planner.hpp"
 #include "clothsense/unfolding/unfold_planner.hpp"
@@ -59,6 +63,32 @@ void BM_PlanFlap(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(unfolding::plan_flap(img, ++seed, o));
 }
 BENCHMARK(BM_PlanFlap)->Unit(benchmark::kMillisecond);
+
+// The simulated overhead Kinect (at 1.5 m, the unfolding experiment's for its towel and T-shirt) over a seeded start
+// of a 2 cm T-shirt (arg 0: crumpled, 1: folded twice) or towel (2: crumpled, 3: folded twice).
+unfolding::HeightImage simulated_start(int which) {
+  simulation::GarmentOptions go;
+  go.rest_spacing_m = 0.02;
+  const simulation::Garment g =
+      simulation::make_garment(which < 2 ? core::Category::kShortSleeveShirt : core::Category::kCloth, 7, go);
+  const simulation::Scene s =
+      which % 2 == 0 ? simulation::crumple_scene(g, 3) : simulation::fold_twice_scene(g, 3);
+  simulation::WorldCameraOptions co;
+  co.overhead_position_m = {0.0, 0.0, 1.5};
+  const simulation::WorldCameras cams(co);
+  core::Rng rng(5);
+  return groundtruth::observe_cloth_on_table(s.world, cams, rng);
+}
+
+// The default planner on simulated starts (issue 19's budget: one plan <= 20 ms at 640x480).
+void BM_PlanFlapSimulated(benchmark::State& state) {
+  const auto img = simulated_start(static_cast<int>(state.range(0)));
+  unfolding::UnfoldOptions o;
+  o.pc_flat_mu_m = state.range(0) < 2 ? 0.03 : 0.01;  // the experiment's: half a layer above the flat spread's top
+  std::uint64_t seed = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(unfolding::plan_flap(img, ++seed, o));
+}
+BENCHMARK(BM_PlanFlapSimulated)->DenseRange(0, 3)->Unit(benchmark::kMillisecond);
 
 void BM_PlanPhase1(benchmark::State& state) {
   const auto img = crumpled_cloth(1);

@@ -1009,22 +1009,35 @@ void write_extended(Report& report, const std::vector<Method>& methods, const st
   json& jm = report.results["methods"];
   std::vector<std::vector<std::string>> rows;
   std::vector<std::vector<const Episode*>> pooled_eps(methods.size());
+  std::vector<std::vector<double>> pooled_ratio(methods.size());
+  // Final coverage over the flat spread's: NC's (cov - cov0) / (cov_flat - cov0) is ill-conditioned for a start that
+  // already covers nearly the flat area (a coarse T-shirt often lands so), this is not.
+  auto ratios = [](const std::vector<const Episode*>& eps, double flat_cov) {
+    std::vector<double> v;
+    for (const Episode* e : eps) v.push_back(e->run.final_coverage_m2 / flat_cov);
+    return v;
+  };
   for (const Cell& c : cells)
     for (std::size_t i = 0; i < methods.size(); ++i) {
-      const json st = method_stats(c.by_method[i]);
+      json st = method_stats(c.by_method[i]);
+      const std::vector<double> ratio = ratios(c.by_method[i], c.flat_cov);
+      st["median_final_coverage_ratio"] = median(ratio);
+      pooled_ratio[i].insert(pooled_ratio[i].end(), ratio.begin(), ratio.end());
       jm[methods[i].name][c.cloth][c.start] = st;
       pooled_eps[i].insert(pooled_eps[i].end(), c.by_method[i].begin(), c.by_method[i].end());
       rows.push_back({methods[i].label, c.cloth, c.start, std::to_string(st.at("episodes").get<int>()),
                       stats_cell(st, "median_final_pc_flat", true),
                       std::to_string(st.at("episodes_reaching_95").get<int>()) +
                           interval_text(st.at("episodes_reaching_95").get<int>(), st.at("episodes").get<int>()),
-                      stats_cell(st, "median_pulls_to_95", false), stats_cell(st, "median_final_nc", true)});
+                      stats_cell(st, "median_pulls_to_95", false), stats_cell(st, "median_final_nc", true),
+                      percent(st.at("median_final_coverage_ratio").get<double>())});
     }
   json pooled = json::object();
   std::string best;
   std::vector<std::vector<std::string>> prow;
   for (std::size_t i = 0; i < methods.size(); ++i) {
     pooled[methods[i].name] = method_stats(pooled_eps[i]);
+    pooled[methods[i].name]["median_final_coverage_ratio"] = median(pooled_ratio[i]);
     const json& p = pooled[methods[i].name];
     auto key = [](const json& j) {
       return std::make_pair(j.at("episodes_reaching_95").get<int>(),
@@ -1035,7 +1048,8 @@ void write_extended(Report& report, const std::vector<Method>& methods, const st
                     stats_cell(p, "median_final_pc_flat", true),
                     std::to_string(p.at("episodes_reaching_95").get<int>()) +
                         interval_text(p.at("episodes_reaching_95").get<int>(), p.at("episodes").get<int>()),
-                    stats_cell(p, "median_pulls_to_95", false), stats_cell(p, "median_final_nc", true)});
+                    stats_cell(p, "median_pulls_to_95", false), stats_cell(p, "median_final_nc", true),
+                    percent(p.at("median_final_coverage_ratio").get<double>())});
   }
   json over = json::array();
   for (const Cell& c : cells) over.push_back(c.cloth + "/" + c.start);
@@ -1059,11 +1073,11 @@ void write_extended(Report& report, const std::vector<Method>& methods, const st
       "flat spread (the T-shirt's: two layers, so its mu lies half a layer above the second). Towel and T-shirt: 2 cm "
       "particle spacing.\n\n" +
       markdown_table({"method", "cloth", "start", "episodes", "median final PC_flat", "reached 95% [Wilson 95%]",
-                      "median pulls to 95%", "median final NC"},
+                      "median pulls to 95%", "median final NC", "median final coverage / flat"},
                      rows) +
       "\nPooled over every cloth and start above:\n\n" +
       markdown_table({"method", "episodes", "median final PC_flat", "reached 95% [Wilson 95%]", "median pulls to 95%",
-                      "median final NC"},
+                      "median final NC", "median final coverage / flat"},
                      prow) +
       "\nBest (most episodes reaching 95 %, then fewest pulls): " + best + ". Issue 19's targets for it: median final NC "
       ">= 0.95 " + (nc_ok ? "met" : "not met") + ", >= 90 % reaching 95 % " + (rate_ok ? "met" : "not met") +

@@ -23,6 +23,23 @@ TEST(ExperimentOptions, DefaultsAreValidAndRecordNoFlags) {
   EXPECT_TRUE(IsolationExperimentOptions().to_json().at("piles").is_null());  // unset = the protocol's 20
 }
 
+TEST(ExperimentOptions, UnfoldingClothsAreACommaListOfKnownCloths) {
+  UnfoldingExperimentOptions o;
+  for (const char* ok : {"all", "towel", "washcloth,towel,tshirt", "tshirt,washcloth"}) {
+    o.cloths = ok;
+    EXPECT_FALSE(o.validate()) << ok;
+  }
+  o.cloths = "towel,sock";
+  ASSERT_TRUE(o.validate());
+  EXPECT_NE(o.validate()->find("'sock'"), std::string::npos) << *o.validate();
+  o.cloths = "towel,";  // an empty name
+  EXPECT_TRUE(o.validate());
+  o.cloths = "towel,tshirt";
+  EXPECT_EQ(o.flags(), " --cloths towel,tshirt");
+  EXPECT_EQ(o.to_json().at("cloths"), "towel,tshirt");
+  EXPECT_FALSE(UnfoldingExperimentOptions().to_json().contains("cloths"));  // the protocol's report is as before
+}
+
 TEST(ExperimentOptions, RangesAreTheFlagsOnesAndTheErrorNamesTheFlag) {
   IsolationExperimentOptions iso;
   iso.piles = 0;

@@ -70,6 +70,46 @@ TEST(UnfoldingExperiment, QuickRunSeed1WritesEveryKeyOfTheIssue) {
 }
 
 
+// Beyond [Diss] (issue 19): --cloths towel adds the towel from the four start types beside the protocol, which stays
+// as it was (same episodes, same pooled numbers as a run without it); a second run gives the same results.
+TEST(UnfoldingExperiment, QuickTowelRunAddsItsFourStartsAndLeavesTheProtocolAsItWas_Seed3) {
+  experiments::UnfoldingExperimentOptions o;
+  o.starts = 1;
+  o.max_pulls = 3;
+  experiments::ExperimentContext plain;
+  plain.out_dir = fresh_temp_dir("plain").string();
+  plain.seed = 3;
+  plain.quick = true;
+  experiments::run_unfolding_experiment(plain, o);
+  experiments::ExperimentContext ext = plain;
+  ext.out_dir = fresh_temp_dir("towel").string();
+  o.cloths = "towel";
+  experiments::run_unfolding_experiment(ext, o);
+  const auto a = nlohmann::json::parse(core::read_text_file(plain.out_dir + "/unfolding.json")).at("results");
+  const auto j = nlohmann::json::parse(core::read_text_file(ext.out_dir + "/unfolding.json"));
+  const auto& r = j.at("results");
+  EXPECT_EQ(r.at("episodes"), a.at("episodes"));
+  EXPECT_EQ(r.at("pooled"), a.at("pooled"));
+  EXPECT_EQ(r.at("protocol_best"), a.at("best"));
+  for (const char* m : {"diss", "flap"}) {
+    EXPECT_EQ(r.at("methods").at(m).at("washcloth"), a.at("methods").at(m).at("washcloth")) << m;
+    for (const char* t : {"dropped", "folded", "two_folds", "crumpled"}) {
+      const auto& st = r.at("methods").at(m).at("towel").at(t);
+      EXPECT_EQ(st.at("episodes"), 1) << m << " " << t;
+      for (const char* k : {"median_final_nc", "median_final_pc_flat", "success_rate_95", "median_pulls_to_95"})
+        EXPECT_TRUE(st.contains(k)) << m << " " << t << " " << k;
+    }
+  }
+  EXPECT_TRUE(r.at("best") == "diss" || r.at("best") == "flap");
+  EXPECT_EQ(r.at("best_pooled").at("episodes"), 4);  // the towel's four starts
+  EXPECT_EQ(r.at("best_pooled_over").size(), 4u);
+  EXPECT_GT(r.at("flat_references").at("towel").at("pc_flat").get<double>(), 0.95);  // its own flat spread is flat
+  for (const char* f : {"unfolding_coverage_towel.png", "unfolding_strip_dropped.png", "unfolding_strip_crumpled.png"})
+    EXPECT_TRUE(std::filesystem::exists(std::filesystem::path(ext.out_dir) / f)) << f;
+  experiments::run_unfolding_experiment(ext, o);
+  EXPECT_EQ(nlohmann::json::parse(core::read_text_file(ext.out_dir + "/unfolding.json")).at("results"), r);
+}
+
 // Scale-out of an experiment: two shards (each on a pool of two threads) into folders of their own, merged, then
 // one unsharded run there: the same results and the same cached data as one serial run.
 TEST(UnfoldingExperiment, TwoShardsMergedGiveTheResultsOfOneSerialRun) {

@@ -53,6 +53,31 @@ TEST(FlapPlanner, WithoutAFlapOnTheOutlineItPlansAsDiss) {
   EXPECT_NE(p.note.find("[Diss]'s phase 2"), std::string::npos);
 }
 
+// A towel folded nearly in half by construction: the flat towel x in [10, 310), y in [40, 240) (45 x 30 cm), its
+// right part x >= 170 turned over the fold line x = 170 onto x in [30, 170): the mask is x in [10, 170), the top
+// layer's free edge x = 30, one layer left of it. The flap meets the outline on three sides (fold line, top and bottom
+// edges), so its fold line comes from its straight free edge: the grasp is on the top layer at that edge and the
+// target its mirror across x = 170, where the edge lay before the fold.
+TEST(FlapPlanner, TowelFoldedNearlyInHalfIsPulledOpenAcrossItsFoldLine) {
+  cv::Mat layers = cv::Mat::zeros(280, 320, CV_8U);
+  layers(cv::Rect(10, 40, 160, 200)).setTo(1);
+  layers(cv::Rect(30, 40, 140, 200)).setTo(2);
+  const unfolding::HeightImage img = from_layers(layers);
+  const unfolding::FlapAnalysis f = unfolding::analyse_flap(img, unfolding::UnfoldOptions{});
+  ASSERT_TRUE(f.found);
+  EXPECT_NEAR(std::abs(f.fold_direction.y), 1.0, 1e-3);  // the fold line is vertical
+  EXPECT_NEAR(f.fold_point.x, 169, 3);                     // the outline's last column, x = 169
+  const unfolding::PlanResult p = unfolding::plan_flap(img, 1, unfolding::UnfoldOptions{});
+  ASSERT_TRUE(p.action);
+  const cv::Point g = p.action->grasp_px;
+  EXPECT_EQ(layers.at<std::uint8_t>(g.y, g.x), 2) << g;       // on the top layer
+  EXPECT_LE(g.x, 30 + 0.15 * 140) << g;                         // at its free edge
+  EXPECT_NEAR(p.action->grasp_point_m.z(), 2 * kLayerM, 1e-6);
+  EXPECT_NEAR(p.action->target_px.x, 2 * f.fold_point.x - g.x, 2.0);  // mirrored across the fold line
+  EXPECT_NEAR(p.action->target_px.y, g.y, 2.0);
+  EXPECT_GT(p.action->target_px.x, 170);  // beyond the fold line: on the table where the flap came from
+}
+
 // plan_next follows the options' planner: the flap pull by default, [Diss]'s phase 2 with the preset.
 TEST(FlapPlanner, PlanNextFollowsTheOptionsPlanner) {
   const FlapScene s = folded_corner_square();
