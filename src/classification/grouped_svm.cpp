@@ -5,11 +5,21 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/json_number.hpp"
+#include "clothsense/features/silhouette_shape.hpp"
 #include "svm_json.hpp"
 
 namespace clothsense::classification::detail {
 
 using nlohmann::json;
+
+std::vector<FeatureGroup> silhouette_groups(double hog, double profile, double scalar, double fourier, double gray_hog) {
+  const features::SilhouetteShapeOptions s;
+  return {{s.hog_size(), hog},
+          {s.profile_bins + s.column_bins, profile},
+          {3, scalar},
+          {s.fourier_terms, fourier},
+          {s.hog_size(), gray_hog}};
+}
 
 GroupedSvm GroupedSvm::train(const Eigen::MatrixXd& X, const std::vector<std::string>& labels,
                              const std::vector<FeatureGroup>& groups, const GroupedSvmOptions& options,

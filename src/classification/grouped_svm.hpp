@@ -22,6 +22,11 @@ struct FeatureGroup {
   double weight = 1.0;  ///< share of E||x - x'||² (0 = the group is ignored)
 };
 
+/// The groups of features::silhouette_shape_descriptor followed by features::silhouette_gray_hog (default
+/// descriptor options), in order: HOG, width and height profiles, aspect/extent/solidity, Fourier magnitudes, grey
+/// HOG, with these weights. The hanging and lying shape classifiers append their own groups.
+std::vector<FeatureGroup> silhouette_groups(double hog, double profile, double scalar, double fourier, double gray_hog);
+
 struct GroupedSvmOptions {
   double C = 4.0;             ///< soft-margin cost of each SVM (the minority side gets C n_- / n_+)
   double gamma_factor = 1.0;  ///< γ = gamma_factor / E||x - x'||² of the weighted standardised inputs

@@ -13,13 +13,10 @@ namespace {
 
 // The groups of x, in order, with their lengths for the default descriptor options.
 std::vector<FeatureGroup> groups(const HangingShapeOptions& o) {
-  const features::SilhouetteShapeOptions s;
-  return {{s.hog_size(), o.hog_weight},
-          {s.profile_bins + s.column_bins, o.profile_weight},
-          {3, o.scalar_weight},
-          {s.fourier_terms, o.fourier_weight},
-          {s.hog_size(), o.gray_hog_weight},
-          {2, o.size_weight}};
+  std::vector<FeatureGroup> g =
+      silhouette_groups(o.hog_weight, o.profile_weight, o.scalar_weight, o.fourier_weight, o.gray_hog_weight);
+  g.push_back({2, o.size_weight});
+  return g;
 }
 
 int input_size() {

@@ -22,14 +22,11 @@ namespace {
 
 // The groups of features::lying_shape_vector, in order, for the default descriptor options.
 std::vector<detail::FeatureGroup> groups(const LyingShapeOptions& o) {
-  const features::SilhouetteShapeOptions s;
-  return {{s.hog_size(), o.hog_weight},
-          {s.profile_bins + s.column_bins, o.profile_weight},
-          {3, o.scalar_weight},
-          {s.fourier_terms, o.fourier_weight},
-          {s.hog_size(), o.gray_hog_weight},
-          {3, o.size_weight},
-          {1, o.border_weight}};
+  std::vector<detail::FeatureGroup> g =
+      detail::silhouette_groups(o.hog_weight, o.profile_weight, o.scalar_weight, o.fourier_weight, o.gray_hog_weight);
+  g.push_back({3, o.size_weight});
+  g.push_back({1, o.border_weight});
+  return g;
 }
 
 Eigen::VectorXd input(const features::LyingShape& shape) {

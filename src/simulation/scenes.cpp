@@ -123,12 +123,27 @@ Scene drop_onto_table_scene(const Garment& garment, std::uint64_t seed, const Sc
   return scene;
 }
 
+namespace {
+
+/// A seeded placement of a garment laid on the table, near its middle: a turn about the vertical within ±0.4 rad
+/// and a shift within 5 cm either way (the first draws of every such scene's random stream).
+struct TablePlacement {
+  double yaw;
+  Eigen::Vector3d t;
+};
+TablePlacement table_placement(core::Rng& rng) {
+  const double yaw = rng.uniform(-0.4, 0.4);
+  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  return {yaw, t};
+}
+
+}  // namespace
+
 Scene flat_scene(const Garment& garment, std::uint64_t seed, const SceneOptions& o) {
   check(o, "flat_scene");
   core::Rng rng(seed);
   Scene s{"flat", ClothWorld(o.cloth, o.table), {}, 0, true};
-  const double yaw = rng.uniform(-0.4, 0.4);
-  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const auto [yaw, t] = table_placement(rng);
   s.world.add_garment(garment, rot_z_at(yaw, t));
   const SettleResult r = s.world.settle(o.settle);
   s.settled = r.settled;
@@ -197,8 +212,7 @@ Scene fold_half_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
   check(o, "fold_half_scene");
   core::Rng rng(seed);
   Scene s{"fold_half", ClothWorld(o.cloth, o.table), {}, 0, true};
-  const double yaw = rng.uniform(-0.4, 0.4);
-  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const auto [yaw, t] = table_placement(rng);
   const Eigen::Isometry3f T = rot_z_at(yaw, t).cast<float>();
   // Folded in the garment's frame: the part of the pattern left of the fold line (the particle column nearest the
   // pattern's x = 0) as laid flat; the part right of it turned over the line through a half-circle crease of 3 cm
@@ -280,8 +294,7 @@ Scene fold_twice_scene(const Garment& garment, std::uint64_t seed, const SceneOp
   check(o, "fold_twice_scene");
   core::Rng rng(seed);
   Scene s{"fold_twice", ClothWorld(o.cloth, o.table), {}, 0, true};
-  const double yaw = rng.uniform(-0.4, 0.4);
-  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const auto [yaw, t] = table_placement(rng);
   const Eigen::Isometry3f T = rot_z_at(yaw, t).cast<float>();
   const float radius = static_cast<float>(std::max(0.01, garment.rest_spacing_m));
   std::vector<Eigen::Vector3f> x(garment.particle_count());
@@ -318,8 +331,7 @@ Scene crumple_scene(const Garment& garment, std::uint64_t seed, const SceneOptio
   check(o, "crumple_scene");
   core::Rng rng(seed);
   Scene s{"crumple", ClothWorld(o.cloth, o.table), {}, 0, true};
-  const double yaw = rng.uniform(-0.4, 0.4);
-  const Eigen::Vector3d t(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05), 0);
+  const auto [yaw, t] = table_placement(rng);
   s.world.add_garment(garment, rot_z_at(yaw, t));
   s.world.settle(o.settle);
   // Four random particles (and their seam partners) are taken one by one to one point above the cloth's middle, as
