@@ -1004,8 +1004,9 @@ LineSeries coverage_series(const std::string& name, const std::vector<const Epis
   return ls;
 }
 
-void write_extended(Report& report, const std::vector<Method>& methods, const std::vector<Cell>& cells,
-                    const std::vector<std::unique_ptr<Run>>& runs, int max_pulls) {
+/// The extended part's tables and keys (methods, extended_pooled, best, best_pooled, ...); returns the best method's
+/// name.
+std::string write_extended_tables(Report& report, const std::vector<Method>& methods, const std::vector<Cell>& cells) {
   json& jm = report.results["methods"];
   std::vector<std::vector<std::string>> rows;
   std::vector<std::vector<const Episode*>> pooled_eps(methods.size());
@@ -1082,6 +1083,12 @@ void write_extended(Report& report, const std::vector<Method>& methods, const st
       "\nBest (most episodes reaching 95 %, then fewest pulls): " + best + ". Issue 19's targets for it: median final NC "
       ">= 0.95 " + (nc_ok ? "met" : "not met") + ", >= 90 % reaching 95 % " + (rate_ok ? "met" : "not met") +
       ", median <= 10 pulls " + (pulls_ok ? "met" : "not met") + ".");
+  return best;
+}
+
+/// The extended part's figures: coverage against pulls per cloth, one picture strip per start type (of `best`).
+void write_extended_figures(Report& report, const std::vector<Method>& methods, const std::vector<Cell>& cells,
+                            const std::vector<std::unique_ptr<Run>>& runs, int max_pulls, const std::string& best) {
   // Coverage against pulls, per cloth: each method's median over the cloth's episodes.
   for (const auto& run : runs) {
     const Run& r = *run;
@@ -1206,7 +1213,8 @@ void run_unfolding_experiment(const ExperimentContext& ctx, const UnfoldingExper
         }
         cells.push_back(std::move(cell));
       }
-    write_extended(report, methods, cells, extra, r.s.max_pulls);
+    const std::string best = write_extended_tables(report, methods, cells);
+    write_extended_figures(report, methods, cells, extra, r.s.max_pulls, best);
   }
   for (std::size_t i = 0; i < methods.size(); ++i) write_failures(report, r, methods[i], runs[i]);
   report.write();
