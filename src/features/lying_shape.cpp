@@ -15,7 +15,7 @@ namespace {
 // Share of the outline's points on the image's outer pixels.
 double border_fraction(const cv::Mat& mask) {
   std::vector<std::vector<cv::Point>> contours;
-  cv::findContours(mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
+  cv::findContours(mask, contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
   std::size_t all = 0, on = 0;
   for (const auto& c : contours)
     for (const cv::Point& p : c) {

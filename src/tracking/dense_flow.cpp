@@ -5,6 +5,7 @@
 #include <opencv2/video/tracking.hpp>
 
 #include "clothsense/core/error.hpp"
+#include "grey_image.hpp"
 
 namespace clothsense::tracking {
 
@@ -24,14 +25,6 @@ DenseFlow::DenseFlow(const DenseFlowOptions& options) : options_(options) {
 }
 
 namespace {
-cv::Mat grey_of(const cv::Mat& image, const char* what) {
-  if (image.empty()) throw Error("DenseFlow", std::string(what) + " is empty");
-  if (image.type() == CV_8UC1) return image;
-  if (image.type() != CV_8UC3) throw Error("DenseFlow", std::string(what) + " must be CV_8UC3 or CV_8UC1");
-  cv::Mat g;
-  cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  return g;
-}
 
 // Bilinear read of a CV_32FC2 field at (x, y) (clamped to the field).
 cv::Vec2f bilinear(const cv::Mat& field, double x, double y) {
@@ -77,7 +70,8 @@ std::vector<VertexTarget> DenseFlow::targets(const cv::Mat& previous_image, cons
                                              const cv::Mat& current_depth_m, const cv::Mat& current_mask,
                                              const Eigen::Matrix3Xd& V_prev, const core::Camera& camera,
                                              DenseFlowStats* stats) const {
-  const cv::Mat g0 = grey_of(previous_image, "previous image"), g1 = grey_of(current_image, "current image");
+  const cv::Mat g0 = detail::grey_of(previous_image, "DenseFlow", "previous image"),
+                g1 = detail::grey_of(current_image, "DenseFlow", "current image");
   const cv::Size size(camera.width, camera.height);
   for (const cv::Mat* m : {&g0, &g1, &previous_depth_m, &current_depth_m})
     if (m->size() != size) throw Error("DenseFlow", "images and depths must be of the camera's size");

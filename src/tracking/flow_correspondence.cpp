@@ -7,6 +7,7 @@
 #include "clothsense/core/error.hpp"
 #include "clothsense/tracking/mesh_correspondence.hpp"
 #include "clothsense/tracking/tracking_mesh.hpp"
+#include "grey_image.hpp"
 
 namespace clothsense::tracking {
 
@@ -32,14 +33,6 @@ std::optional<std::string> FlowOptions::validate() const {
 }
 
 namespace {
-cv::Mat grey_of(const cv::Mat& image, const char* what) {
-  if (image.empty()) throw Error("flow_correspondences", std::string(what) + " is empty");
-  if (image.type() == CV_8UC1) return image;
-  if (image.type() != CV_8UC3) throw Error("flow_correspondences", std::string(what) + " must be CV_8UC3 or CV_8UC1");
-  cv::Mat g;
-  cv::cvtColor(image, g, cv::COLOR_BGR2GRAY);
-  return g;
-}
 
 // The shift of the garment between the frames: the centroid of `mask` minus that of `previous_mask` (or of the
 // seeded points when there is no previous mask); (0, 0) without a current mask or under `min_px`.
@@ -111,7 +104,8 @@ std::vector<Correspondence> flow_correspondences(const cv::Mat& previous_image, 
                                                  const cv::Mat& mask, const FlowOptions& options,
                                                  FlowStats* stats) {
   if (auto e = options.validate()) throw Error("FlowOptions", *e);
-  const cv::Mat g0 = grey_of(previous_image, "previous image"), g1 = grey_of(current_image, "current image");
+  const cv::Mat g0 = detail::grey_of(previous_image, "flow_correspondences", "previous image"),
+                g1 = detail::grey_of(current_image, "flow_correspondences", "current image");
   const cv::Size size(camera.width, camera.height);
   if (g0.size() != size || g1.size() != size || depth_m.size() != size)
     throw Error("flow_correspondences", "images and depth must be of the camera's size " + std::to_string(size.width) +
