@@ -18,6 +18,7 @@
 #include <immintrin.h>
 #endif
 
+#include "clothsense/core/closest_point.hpp"
 #include "clothsense/core/error.hpp"
 
 namespace clothsense::simulation {
@@ -791,39 +792,6 @@ void ClothWorld::solve_contacts() {
 
 namespace {
 
-/// The point of the triangle (a, b, c) nearest p, as barycentric weights (of a, b, c)
-/// [Ericson, Real-Time Collision Detection, §5.1.5].
-Eigen::Vector3f closest_on_triangle(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
-                                    const Eigen::Vector3f& c) {
-  const Eigen::Vector3f ab = b - a, ac = c - a, ap = p - a;
-  const float d1 = ab.dot(ap), d2 = ac.dot(ap);
-  if (d1 <= 0 && d2 <= 0) return {1, 0, 0};
-  const Eigen::Vector3f bp = p - b;
-  const float d3 = ab.dot(bp), d4 = ac.dot(bp);
-  if (d3 >= 0 && d4 <= d3) return {0, 1, 0};
-  const float vc = d1 * d4 - d3 * d2;
-  if (vc <= 0 && d1 >= 0 && d3 <= 0) {
-    const float v = d1 / (d1 - d3);
-    return {1 - v, v, 0};
-  }
-  const Eigen::Vector3f cp = p - c;
-  const float d5 = ab.dot(cp), d6 = ac.dot(cp);
-  if (d6 >= 0 && d5 <= d6) return {0, 0, 1};
-  const float vb = d5 * d2 - d1 * d6;
-  if (vb <= 0 && d2 >= 0 && d6 <= 0) {
-    const float w = d2 / (d2 - d6);
-    return {1 - w, 0, w};
-  }
-  const float va = d3 * d6 - d5 * d4;
-  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) {
-    const float w = (d4 - d3) / ((d4 - d3) + (d5 - d6));
-    return {0, 1 - w, w};
-  }
-  const float denom = 1.f / (va + vb + vc);
-  const float v = vb * denom, w = vc * denom;
-  return {1 - v - w, v, w};
-}
-
 /// Parameters (s, u) in [0, 1]² of the nearest points p0 + s (p1 - p0) and q0 + u (q1 - q0) of two segments
 /// [Ericson, Real-Time Collision Detection, §5.1.9].
 std::pair<float, float> closest_on_segments(const Eigen::Vector3f& p0, const Eigen::Vector3f& p1, const Eigen::Vector3f& q0,
@@ -850,7 +818,7 @@ std::pair<float, float> closest_on_segments(const Eigen::Vector3f& p0, const Eig
 
 float point_triangle_distance2(const Eigen::Vector3f& p, const Eigen::Vector3f& a, const Eigen::Vector3f& b,
                                const Eigen::Vector3f& c) {
-  const Eigen::Vector3f l = closest_on_triangle(p, a, b, c);
+  const Eigen::Vector3f l = core::closest_barycentric(p, a, b, c);
   return (p - (l[0] * a + l[1] * b + l[2] * c)).squaredNorm();
 }
 
@@ -1140,7 +1108,7 @@ void ClothWorld::solve_triangle_contacts() {
       continue;
     }
     if (e.side * s >= t) continue;  // on its own side, a thickness from the plane: clear, and its side stays
-    const Eigen::Vector3f l = closest_on_triangle(x[p], xa, xb, xc);
+    const Eigen::Vector3f l = core::closest_barycentric(x[p], xa, xb, xc);
     const Eigen::Vector3f q = l[0] * xa + l[1] * xb + l[2] * xc;
     const bool interior = l.minCoeff() > 0.f;
     Eigen::Vector3f dir;
