@@ -103,6 +103,10 @@ def lying_rows(r):
     outline = pct(get(r, key, "summary", "7"), get(r, key, "mean_tpr_interval_95", "7"))
     if key == "outline_svm_trained":
         outline += " (+ training set of other articles)"
+    detectors = pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "*")) + " (*)"
+    if "outline detectors" in (get(r, "characteristic_rates", "mean_balanced_accuracy") or {}):
+        detectors += "; " + pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "outline detectors")) + \
+            " (outline detectors)"
     return [(label, "L-C-S-H, 7 categories, local+global", pct(get(r, "diss_summary", "L-C-S-H", "7", "local+global")),
              cell("summary", "L-C-S-H"), cell("improved_summary", "L-C-S-H*") + " (L-C-S-H*)"),
             ("lying", "baseline SVM, 7 categories, local+global",
@@ -110,8 +114,7 @@ def lying_rows(r):
              cell("improved_summary", "baseline*") + " (baseline*)"),
             ("lying", "outline SVM (not in [Diss]), 7 categories", "—", "—", outline),
             ("lying", "characteristic SVMs, mean balanced accuracy", "—",
-             pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "[Diss]")),
-             pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "*")) + " (*)")]
+             pct(get(r, "characteristic_rates", "mean_balanced_accuracy", "[Diss]")), detectors)]
 
 
 def unfolding_rows(r):

@@ -21,31 +21,39 @@ std::vector<FeatureGroup> silhouette_groups(double hog, double profile, double s
           {s.hog_size(), gray_hog}};
 }
 
-GroupedSvm GroupedSvm::train(const Eigen::MatrixXd& X, const std::vector<std::string>& labels,
-                             const std::vector<FeatureGroup>& groups, const GroupedSvmOptions& options,
-                             const std::string& what, const std::string& stage, const core::ProgressFn& progress) {
-  if (static_cast<std::size_t>(X.rows()) != labels.size()) throw Error(what, "labels and rows differ in count");
+GroupScaling GroupScaling::fit(const Eigen::MatrixXd& X, const std::vector<FeatureGroup>& groups, const std::string& what) {
   int columns = 0;
   for (const FeatureGroup& g : groups) columns += g.size;
   if (columns != X.cols())
     throw Error(what, "groups cover " + std::to_string(columns) + " values, rows have " + std::to_string(X.cols()));
+  GroupScaling s;
+  s.mean = X.colwise().mean().transpose();
+  s.scale.resize(X.cols());
+  int k = 0;
+  for (const FeatureGroup& g : groups) {
+    s.total_weight += g.weight;
+    for (int i = 0; i < g.size; ++i, ++k) {
+      const double sd = std::sqrt((X.col(k).array() - s.mean(k)).square().mean());
+      s.scale(k) = (sd > 1e-12 ? 1.0 / sd : 0.0) * std::sqrt(g.weight / g.size);
+    }
+  }
+  return s;
+}
+
+GroupedSvm GroupedSvm::train(const Eigen::MatrixXd& X, const std::vector<std::string>& labels,
+                             const std::vector<FeatureGroup>& groups, const GroupedSvmOptions& options,
+                             const std::string& what, const std::string& stage, const core::ProgressFn& progress) {
+  if (static_cast<std::size_t>(X.rows()) != labels.size()) throw Error(what, "labels and rows differ in count");
+  const GroupScaling scaling = GroupScaling::fit(X, groups, what);
   GroupedSvm m;
   for (const std::string& l : labels)
     if (std::find(m.categories_.begin(), m.categories_.end(), l) == m.categories_.end()) m.categories_.push_back(l);
   std::sort(m.categories_.begin(), m.categories_.end());
   if (m.categories_.size() < 2) throw Error(what, "need rows of at least two categories");
-  m.mean_ = X.colwise().mean().transpose();
-  m.scale_.resize(X.cols());
-  int k = 0;
-  double total_weight = 0;
-  for (const FeatureGroup& g : groups) {
-    total_weight += g.weight;
-    for (int i = 0; i < g.size; ++i, ++k) {
-      const double sd = std::sqrt((X.col(k).array() - m.mean_(k)).square().mean());
-      m.scale_(k) = (sd > 1e-12 ? 1.0 / sd : 0.0) * std::sqrt(g.weight / g.size);
-    }
-  }
-  m.training_ = (X.rowwise() - m.mean_.transpose()).array().rowwise() * m.scale_.transpose().array();
+  m.mean_ = scaling.mean;
+  m.scale_ = scaling.scale;
+  const double total_weight = scaling.total_weight;
+  m.training_ = scaling.apply(X);
   SvmOptions so;
   so.C = options.C;
   so.gamma = options.gamma_factor / (2.0 * std::max(total_weight, 1e-12));

@@ -27,6 +27,19 @@ struct FeatureGroup {
 /// HOG, with these weights. The hanging and lying shape classifiers append their own groups.
 std::vector<FeatureGroup> silhouette_groups(double hog, double profile, double scalar, double fourier, double gray_hog);
 
+/// The standardisation above: x' = (x - mean) .* scale, scale = sqrt(weight_g / dim_g) / sd per value (0 for a
+/// constant value), fitted on the rows of X; `total_weight` = Σ_g weight_g (E||x - x'||² ≈ 2 total_weight).
+struct GroupScaling {
+  Eigen::VectorXd mean, scale;
+  double total_weight = 0;
+  /// Throws clothsense::Error naming `what` when the groups do not cover X's columns exactly.
+  static GroupScaling fit(const Eigen::MatrixXd& X, const std::vector<FeatureGroup>& groups, const std::string& what);
+  Eigen::MatrixXd apply(const Eigen::MatrixXd& X) const {
+    return (X.rowwise() - mean.transpose()).array().rowwise() * scale.transpose().array();
+  }
+  Eigen::VectorXd apply(const Eigen::VectorXd& x) const { return (x - mean).cwiseProduct(scale); }
+};
+
 struct GroupedSvmOptions {
   double C = 4.0;             ///< soft-margin cost of each SVM (the minority side gets C n_- / n_+)
   double gamma_factor = 1.0;  ///< γ = gamma_factor / E||x - x'||² of the weighted standardised inputs

@@ -5,6 +5,7 @@
 #include <set>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/features/color_histogram.hpp"
 #include "grouped_svm.hpp"
 
 namespace clothsense::classification {
@@ -12,7 +13,9 @@ namespace clothsense::classification {
 std::optional<std::string> LyingShapeOptions::validate() const {
   if (!(C > 0) || !std::isfinite(C)) return "C must be positive";
   if (!(gamma_factor > 0) || !std::isfinite(gamma_factor)) return "gamma_factor must be positive";
-  for (double w : {hog_weight, profile_weight, scalar_weight, fourier_weight, gray_hog_weight, size_weight, border_weight})
+  for (double w :
+       {hog_weight, profile_weight, scalar_weight, fourier_weight, gray_hog_weight, size_weight, border_weight, color_weight,
+        texture_weight})
     if (!(w >= 0) || !std::isfinite(w)) return "group weights must be >= 0";
   if (!(probability_floor > 0 && probability_floor < 1)) return "probability_floor must be in (0, 1)";
   return std::nullopt;
@@ -26,6 +29,8 @@ std::vector<detail::FeatureGroup> groups(const LyingShapeOptions& o) {
       detail::silhouette_groups(o.hog_weight, o.profile_weight, o.scalar_weight, o.fourier_weight, o.gray_hog_weight);
   g.push_back({3, o.size_weight});
   g.push_back({1, o.border_weight});
+  g.push_back({features::kColorHistogramSize, o.color_weight});
+  g.push_back({features::kLyingTextureSize, o.texture_weight});
   return g;
 }
 
@@ -35,6 +40,12 @@ Eigen::VectorXd input(const features::LyingShape& shape) {
     throw Error("lying shape classifier", "an instance has " + std::to_string(v.size()) + " shape values, expected " +
                                               std::to_string(features::lying_shape_size()));
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
+
+Eigen::MatrixXd input_rows(const std::vector<const features::LyingShape*>& rows) {
+  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), features::lying_shape_size());
+  for (std::size_t r = 0; r < rows.size(); ++r) X.row(static_cast<Eigen::Index>(r)) = input(*rows[r]).transpose();
+  return X;
 }
 
 }  // namespace
@@ -53,8 +64,7 @@ LyingShapeClassifier LyingShapeClassifier::train(const std::vector<features::Lyi
     }
   if (std::set<std::string>(labels.begin(), labels.end()).size() < 2)
     throw Error("lying shape classifier", "need non-empty instances of at least two categories");
-  Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), features::lying_shape_size());
-  for (std::size_t r = 0; r < rows.size(); ++r) X.row(static_cast<Eigen::Index>(r)) = input(*rows[r]).transpose();
+  const Eigen::MatrixXd X = input_rows(rows);
   detail::GroupedSvmOptions so;
   so.C = options.C;
   so.gamma_factor = options.gamma_factor;
@@ -90,6 +100,76 @@ const std::string& LyingShapeClassifier::classify(const std::vector<const featur
   if (instances.empty()) throw Error("lying shape classifier", "an article needs at least one instance");
   const std::vector<double> s = article_scores(instances);
   return categories()[static_cast<std::size_t>(std::max_element(s.begin(), s.end()) - s.begin())];
+}
+
+// ---- The characteristic detectors ----------------------------------------------------------------
+
+LyingShapeOptions LyingCharacteristicDetectors::default_options() {
+  LyingShapeOptions o;
+  o.C = 0.5;
+  o.size_weight = 1.0;
+  o.color_weight = 3.0;
+  o.texture_weight = 8.0;
+  return o;
+}
+
+LyingCharacteristicDetectors LyingCharacteristicDetectors::train(const std::vector<features::LyingShape>& instances,
+                                                                 const std::vector<core::Characteristics>& characteristics,
+                                                                 const LyingShapeOptions& options,
+                                                                 const core::ProgressFn& progress) {
+  const std::string what = "lying characteristic detectors";
+  if (auto e = options.validate()) throw Error(what, *e);
+  if (instances.size() != characteristics.size()) throw Error(what, "characteristics and instances differ in count");
+  std::vector<const features::LyingShape*> rows;
+  std::vector<core::Characteristics> labels;
+  for (std::size_t i = 0; i < instances.size(); ++i)
+    if (!instances[i].empty()) {
+      rows.push_back(&instances[i]);
+      labels.push_back(characteristics[i]);
+    }
+  if (rows.empty()) throw Error(what, "need at least one non-empty instance");
+  const Eigen::MatrixXd X = input_rows(rows);
+  auto scaling = std::make_shared<detail::GroupScaling>(detail::GroupScaling::fit(X, groups(options), what));
+  const Eigen::MatrixXd Z = scaling->apply(X);
+  SvmOptions so;
+  so.C = options.C;
+  so.gamma = options.gamma_factor / (2.0 * std::max(scaling->total_weight, 1e-12));
+  so.balance_classes = true;
+  so.probability = false;  // the sign of the mean decision value decides
+  so.seed = options.seed;
+  LyingCharacteristicDetectors d;
+  d.scaling_ = std::move(scaling);
+  for (int k = 0; k < core::kCharacteristicCount; ++k) {
+    core::report(progress, "characteristic detectors", static_cast<std::size_t>(k), core::kCharacteristicCount);
+    std::vector<bool> y;
+    for (const core::Characteristics& c : labels) y.push_back(c.test(static_cast<std::size_t>(k)));
+    d.svms_.push_back(BinarySvm::train(Z, y, so));
+  }
+  core::report(progress, "characteristic detectors", core::kCharacteristicCount, core::kCharacteristicCount);
+  return d;
+}
+
+Eigen::VectorXd LyingCharacteristicDetectors::decision_values(const features::LyingShape& instance) const {
+  if (!scaling_) throw Error("lying characteristic detectors", "not trained");
+  if (instance.empty()) throw Error("lying characteristic detectors", "an empty instance has no decision values");
+  const Eigen::VectorXd z = scaling_->apply(input(instance));
+  Eigen::VectorXd f(core::kCharacteristicCount);
+  for (int k = 0; k < core::kCharacteristicCount; ++k) f(k) = svms_[static_cast<std::size_t>(k)].decision_value(z);
+  return f;
+}
+
+core::Characteristics LyingCharacteristicDetectors::detect(const std::vector<const features::LyingShape*>& instances) const {
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(core::kCharacteristicCount);
+  int n = 0;
+  for (const features::LyingShape* s : instances)
+    if (!s->empty()) {
+      sum += decision_values(*s);
+      ++n;
+    }
+  if (n == 0) throw Error("lying characteristic detectors", "an article needs at least one non-empty instance");
+  core::Characteristics c;
+  for (int k = 0; k < core::kCharacteristicCount; ++k) c.set(static_cast<std::size_t>(k), sum(k) > 0);
+  return c;
 }
 
 }  // namespace clothsense::classification

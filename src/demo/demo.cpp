@@ -172,6 +172,7 @@ void classify_lying_items(DemoRun& run, DemoReport& rep, const std::vector<int>&
     it.lying_predicted_baseline = l.predicted_baseline;
     it.lying_improved = l.improved;
     it.lying_improved_baseline = l.improved_baseline;
+    it.lying_outline = l.outline;
     run.lying[g] = std::move(l);
   }
   core::report(subp, "lying items", order.size(), order.size());

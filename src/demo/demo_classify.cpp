@@ -46,6 +46,7 @@ LyingOutcome classify_lying(const simulation::Garment& garment, std::uint64_t se
                             const TrainedClassifiers& classifiers) {
   LyingOutcome out;
   std::vector<features::InstanceFeatures> instances;
+  std::vector<features::LyingShape> shapes;
   // Departure from a real run (a simulation shortcut, as for hanging): the instances are fresh scenes of the same
   // article on the classification table — laid flat, then dropped from seeded grasp points [Diss §3.3.2.2] — not the
   // item released by the gripper.
@@ -54,6 +55,7 @@ LyingOutcome classify_lying(const simulation::Garment& garment, std::uint64_t se
         lay_and_look(garment, i, core::derive_seed(seed, 200 + static_cast<std::uint64_t>(i)), o, false);
     if (i == 0) out.flat_coverage_m2 = v.coverage_m2;
     instances.push_back(std::move(v.features));
+    shapes.push_back(std::move(v.shape));
     out.images.push_back(v.color);
   }
   out.prediction = classifiers.lying.predict_instances(instances);
@@ -68,6 +70,10 @@ LyingOutcome classify_lying(const simulation::Garment& garment, std::uint64_t se
   out.improved = name(pi.category);
   out.improved_lch = name(pi.category_lch);
   out.improved_baseline = name(pi.category_baseline);
+  std::vector<const features::LyingShape*> seen;
+  for (const features::LyingShape& s : shapes)
+    if (!s.empty()) seen.push_back(&s);
+  if (!seen.empty()) out.outline = classifiers.lying_outline.classify(seen);
   return out;
 }
 

@@ -119,8 +119,9 @@ LyingInstanceView lay_and_look(const simulation::Garment& garment, int instance,
   core::Rng rng(core::derive_seed(seed, 7));
   const simulation::RgbdCapture c = cams.capture_overhead_rgbd(scene.world, rng);
   LyingInstanceView out;
-  out.features = features::compute_instance_features(
-      c.frame, classification::article_mask(c.mask, simulation::garment_mask_id(0)));
+  const cv::Mat mask = classification::article_mask(c.mask, simulation::garment_mask_id(0));
+  out.features = features::compute_instance_features(c.frame, mask);
+  out.shape = features::lying_shape(c.frame, mask);
   out.color = c.frame.color;
   core::Rng hrng(core::derive_seed(seed, 8));
   out.coverage_m2 = unfolding::coverage_m2(observe_table(scene.world, cams, hrng, nullptr));

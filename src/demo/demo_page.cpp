@@ -29,7 +29,8 @@ json nums(const std::vector<double>& v) {
   return a;
 }
 
-/// kind: 0 hanging, 1 lying ([Diss] settings), 2 lying (*), 3 lying baseline ([Diss] settings), 4 baseline (*)
+/// kind: 0 hanging, 1 lying ([Diss] settings), 2 lying (*), 3 lying baseline ([Diss] settings), 4 baseline (*),
+/// 5 the outline SVM
 int count_correct(const std::vector<DemoItem>& items, int kind, int* total) {
   int ok = 0, n = 0;
   for (const DemoItem& it : items) {
@@ -39,7 +40,8 @@ int count_correct(const std::vector<DemoItem>& items, int kind, int* total) {
                            : kind == 1 ? it.lying_predicted
                            : kind == 2 ? it.lying_improved
                            : kind == 3 ? it.lying_predicted_baseline
-                                       : it.lying_improved_baseline;
+                           : kind == 4 ? it.lying_improved_baseline
+                                       : it.lying_outline;
     if (p == (kind == 0 ? it.true_category : it.true_lying_category)) ++ok;
   }
   *total = n;
@@ -148,7 +150,9 @@ json item_json(const DemoRun& run, const DemoItem& it) {
                   {"correct", it.lying_predicted == it.true_lying_category},
                   {"improved_lcsh", it.lying_improved},
                   {"improved_baseline", it.lying_improved_baseline},
-                  {"improved_correct", it.lying_improved == it.true_lying_category}};
+                  {"improved_correct", it.lying_improved == it.true_lying_category},
+                  {"outline_svm", it.lying_outline},
+                  {"outline_svm_correct", it.lying_outline == it.true_lying_category}};
   }
   if (it.unfolded) {
     const UnfoldOutcome& u = run.unfolding.at(it.garment);
@@ -178,7 +182,8 @@ json summary_json(const std::vector<DemoItem>& items) {
           {"lying_classified", nl},
           {"lying_correct_improved", count_correct(items, 2, &nl)},
           {"lying_baseline_correct", count_correct(items, 3, &nl)},
-          {"lying_baseline_correct_improved", count_correct(items, 4, &nl)}};
+          {"lying_baseline_correct_improved", count_correct(items, 4, &nl)},
+          {"lying_outline_correct", count_correct(items, 5, &nl)}};
 }
 
 json tracking_json(const DemoRun& run) {
@@ -242,8 +247,9 @@ void page_intro(HtmlPage& page, const DemoRun& run, const std::vector<DemoItem>&
         << s.at("hanging_correct").get<int>() << " of " << s.at("hanging_classified").get<int>()
         << ", lying classification (L-C-S-H) for " << s.at("lying_correct").get<int>() << " of "
         << s.at("lying_classified").get<int>() << " with [Diss]'s SVM settings and "
-        << s.at("lying_correct_improved").get<int>() << " with unit-free gamma and balanced C (*). Wrong predictions "
-        << "are shown as wrong.";
+        << s.at("lying_correct_improved").get<int>() << " with unit-free gamma and balanced C (*), and "
+        << s.at("lying_outline_correct").get<int>()
+        << " by the outline SVM (ours, the best measured in the lying experiment). Wrong predictions are shown as wrong.";
   page.paragraph(intro.str());
   page.paragraph(
       "Where this run takes shortcuts a real robot would not: after the isolation loop has lifted an item out of the "
@@ -261,13 +267,14 @@ void page_items_table(HtmlPage& page, const std::vector<DemoItem>& items) {
   for (const DemoItem& it : items) {
     std::vector<std::string> r = {std::to_string(it.garment + 1), it.true_category};
     if (!it.isolated) {
-      r.insert(r.end(), {"no (left on the table)", "", "", "", "", ""});
+      r.insert(r.end(), {"no (left on the table)", "", "", "", "", "", ""});
     } else {
       r.push_back("yes, " + std::to_string(it.attempts) + (it.attempts == 1 ? " attempt" : " attempts"));
       r.push_back(it.hanging_predicted + " (" + mark(it.hanging_predicted == it.true_category) + ")");
       r.push_back(it.true_lying_category);
       r.push_back(it.lying_predicted + " (" + mark(it.lying_predicted == it.true_lying_category) + ")");
       r.push_back(it.lying_improved + " (" + mark(it.lying_improved == it.true_lying_category) + ")");
+      r.push_back(it.lying_outline + " (" + mark(it.lying_outline == it.true_lying_category) + ")");
       r.push_back(it.unfolded ? fixed(100 * it.pc_flat_curve.front(), 1) + "% → " +
                                     fixed(100 * it.pc_flat_curve.back(), 1) + "% flat"
                               : "");
@@ -276,7 +283,7 @@ void page_items_table(HtmlPage& page, const std::vector<DemoItem>& items) {
   }
   page.heading("Items: true and predicted category");
   page.table({"item", "true category", "isolated", "hanging: predicted", "true lying category",
-              "lying L-C-S-H, [Diss] settings", "lying L-C-S-H (*)", "flattened"},
+              "lying L-C-S-H, [Diss] settings", "lying L-C-S-H (*)", "lying outline SVM", "flattened"},
              rows);
 }
 
@@ -353,13 +360,17 @@ void page_lying(HtmlPage& page, const DemoRun& run, const std::vector<DemoItem>&
     lrows.push_back({std::to_string(g + 1), it.true_lying_category,
                      l.predicted + " (" + mark(l.predicted == it.true_lying_category) + ")", l.predicted_lch,
                      l.predicted_baseline, l.improved + " (" + mark(l.improved == it.true_lying_category) + ")",
-                     l.improved_lch, l.improved_baseline});
+                     l.improved_lch, l.improved_baseline, l.outline + " (" + mark(l.outline == it.true_lying_category) + ")"});
   }
   page.paragraph(
       "[Diss] settings: libsvm defaults (C = 1, gamma = 1/d). (*): gamma = 1/(d var) and class-balanced C, "
       "the lying experiment's variant; on a training set this small [Diss]'s gamma makes every RBF kernel "
-      "nearly zero, so each SVM tends to answer its majority class.");
-  page.table({"item", "true", "L-C-S-H", "L-C-H", "SVM baseline", "L-C-S-H (*)", "L-C-H (*)", "baseline (*)"}, lrows);
+      "nearly zero, so each SVM tends to answer its majority class. Outline SVM (ours, not in [Diss]): each "
+      "instance's outline turned upright, its HOG, profiles, Fourier magnitudes, inner edges and size in metres, one "
+      "RBF SVM per category; the best method of the lying experiment.");
+  page.table({"item", "true", "L-C-S-H", "L-C-H", "SVM baseline", "L-C-S-H (*)", "L-C-H (*)", "baseline (*)",
+              "outline SVM"},
+             lrows);
   for (const auto& [g, l] : run.lying) {
     std::vector<std::string> cap;
     for (std::size_t i = 0; i < l.images.size(); ++i) cap.push_back(i == 0 ? "flat" : "dropped " + std::to_string(i));

@@ -17,6 +17,7 @@
 
 #include "clothsense/classification/hanging_classifier.hpp"
 #include "clothsense/classification/lcsh_model.hpp"
+#include "clothsense/classification/lying_shape_classifier.hpp"
 #include "clothsense/core/progress.hpp"
 #include "clothsense/core/rng.hpp"
 #include "clothsense/demo/demo.hpp"
@@ -66,6 +67,7 @@ cv::Mat crop_to_item(const cv::Mat& color, const cv::Mat& background);
 /// crumpled from a seeded grasp point; seen by the overhead RGB-D camera.
 struct LyingInstanceView {
   features::InstanceFeatures features;
+  features::LyingShape shape;                   ///< the outline (for the outline SVM)
   cv::Mat color;                                ///< overhead colour image (figures)
   std::optional<simulation::ClothWorld> world;  ///< the world after the scene (kept on request)
   double coverage_m2 = 0;                       ///< table area the item covers, seen from above [m²]
@@ -88,6 +90,8 @@ struct TrainedClassifiers {
   /// kinds (with [Diss]'s gamma = 1/d on features scaled to 0..100 every RBF kernel is ~0 on a small set and each
   /// SVM answers its majority class).
   classification::LcshModel lying_improved;
+  /// The lying experiment's best measured method (ours, not in [Diss]): the outline SVM, the category the demo acts on.
+  classification::LyingShapeClassifier lying_outline;
   std::vector<std::string> hanging_categories, lying_categories;
   /// Skin colour model for the tracker's segmentation [Diss §5.4.1], trained on the rendered hands holding a
   /// training shirt (the world labels hand pixels); null if that gave no skin pixels.
@@ -143,6 +147,7 @@ struct LyingOutcome {
   classification::LcshPrediction prediction;
   std::string predicted, predicted_lch, predicted_baseline;
   std::string improved, improved_lch, improved_baseline;  ///< the same by the (*) model
+  std::string outline;                                    ///< the outline SVM's category
   std::vector<cv::Mat> images;                            ///< overhead view of each instance
   double flat_coverage_m2 = 0;                            ///< coverage of the flat instance (NC's cov_flat)
 };

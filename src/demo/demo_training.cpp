@@ -25,6 +25,8 @@ struct TrainingSet {
   std::vector<std::vector<features::InstanceFeatures>> instances;  ///< per lying training article
   std::vector<int> lying_labels;
   std::vector<core::Characteristics> lying_chars;
+  std::vector<features::LyingShape> lying_shapes;    ///< per lying training instance
+  std::vector<std::string> lying_shape_categories;  ///< its lying category
   std::vector<cv::Mat> examples;
   std::vector<std::string> example_captions;
   std::vector<std::pair<cv::Mat, cv::Mat>> garment_views;  ///< non-skin examples for the skin detector
@@ -68,9 +70,12 @@ void add_lying_instances(TrainingSet& ts, const simulation::Garment& g, core::Ca
   const auto lc = core::lying_category(cat);
   if (lc) {
     std::vector<features::InstanceFeatures> inst;
-    for (int i = 0; i < o.lying_instances; ++i)
-      inst.push_back(
-          lay_and_look(g, i, core::derive_seed(article_seed, 200 + static_cast<std::uint64_t>(i)), o, false).features);
+    for (int i = 0; i < o.lying_instances; ++i) {
+      LyingInstanceView v = lay_and_look(g, i, core::derive_seed(article_seed, 200 + static_cast<std::uint64_t>(i)), o, false);
+      inst.push_back(std::move(v.features));
+      ts.lying_shapes.push_back(std::move(v.shape));
+      ts.lying_shape_categories.push_back(*lc);
+    }
     instances.push_back(std::move(inst));
     lying_labels.push_back(
         static_cast<int>(std::find(lying_categories.begin(), lying_categories.end(), *lc) - lying_categories.begin()));
@@ -79,7 +84,7 @@ void add_lying_instances(TrainingSet& ts, const simulation::Garment& g, core::Ca
 }
 
 // L-C-S-H with [Diss]'s settings and with (*) of the lying experiment, codebooks learned on these training
-// instances only.
+// instances only; and the outline SVM.
 void train_lying(TrainedClassifiers& out, const TrainingSet& ts, const DemoOptions& o) {
   const auto& instances = ts.instances;
   const auto& lying_labels = ts.lying_labels;
@@ -103,6 +108,10 @@ void train_lying(TrainedClassifiers& out, const TrainingSet& ts, const DemoOptio
   out.lying_improved = cls::LcshModel::train(out.lying_categories, vectors, lying_labels, lying_chars, li);
   out.lying_improved.set_feature_builder(builder);
   out.lying.set_feature_builder(std::move(builder));
+  // Ours, the best measured (experiment lying): the outline SVM on the same training instances.
+  cls::LyingShapeOptions so;
+  so.seed = core::derive_seed(o.seed, 92);
+  out.lying_outline = cls::LyingShapeClassifier::train(ts.lying_shapes, ts.lying_shape_categories, so);
 }
 
 }  // namespace

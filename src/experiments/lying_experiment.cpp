@@ -354,13 +354,18 @@ std::vector<features::LyingShape> instance_shapes(const ExperimentContext& ctx, 
 
 struct ShapeTables {
   json summary, intervals, confusion;  ///< per category set
+  std::vector<int> said_7;             ///< per article: its predicted category's index among the 7 (-1: untested)
   json to_json() const { return {{"summary", summary}, {"mean_tpr_interval_95", intervals}, {"confusion", confusion}}; }
 };
 
-/// The training set's instances: shapes and categories, index-aligned.
+/// The training set's instances: shapes, categories, characteristics and article (0, 1, ... in the set's article
+/// order), index-aligned.
 struct ShapeSet {
   std::vector<features::LyingShape> shapes;
   std::vector<std::string> categories;
+  std::vector<core::Characteristics> characteristics;
+  std::vector<int> article;
+  int articles = 0;
   bool empty() const { return shapes.empty(); }
 };
 
@@ -369,11 +374,15 @@ ShapeSet training_set_shapes(const ExperimentContext& ctx, const core::DatasetIn
   if (index.items.empty()) return set;
   const std::vector<classification::LyingArticle> articles = classification::group_lying_articles(index);
   std::vector<features::LyingShape> by_item = instance_shapes(ctx, index, articles);
-  for (const auto& a : articles)
+  for (const auto& a : articles) {
     for (int i : a.items) {
       set.shapes.push_back(std::move(by_item[static_cast<std::size_t>(i)]));
       set.categories.push_back(a.category);
+      set.characteristics.push_back(a.characteristics);
+      set.article.push_back(set.articles);
     }
+    ++set.articles;
+  }
   return set;
 }
 
@@ -384,6 +393,7 @@ ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData
                                    const std::vector<features::LyingShape>& shapes, const ShapeSet& extra = {}) {
   const std::size_t sets = category_sets().size(), folds = static_cast<std::size_t>(d.cv.folds);
   std::vector<Eigen::MatrixXd> counts(sets * folds);
+  std::vector<int> said_7(d.articles.size(), -1);  // each article is tested in one cell of the 7-category set
   core::parallel_for(ctx.pool, sets * folds, [&](std::size_t cell) {
     const std::vector<std::string>& cats = category_sets()[cell / folds].categories;
     const int fold = static_cast<int>(cell % folds);
@@ -413,11 +423,14 @@ ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData
       std::vector<const features::LyingShape*> instances;
       for (int i : d.articles[a].items) instances.push_back(&shapes[static_cast<std::size_t>(i)]);
       const std::string& said = model.classify(instances);
-      c(t, std::find(cats.begin(), cats.end(), said) - cats.begin()) += 1;
+      const auto s = std::find(cats.begin(), cats.end(), said) - cats.begin();
+      c(t, s) += 1;
+      if (category_sets()[cell / folds].key == "7") said_7[a] = static_cast<int>(s);
     }
     counts[cell] = c;
   });
   ShapeTables t;
+  t.said_7 = std::move(said_7);
   for (std::size_t set = 0; set < sets; ++set) {
     Eigen::MatrixXd c = counts[set * folds];
     for (std::size_t f = 1; f < folds; ++f) c += counts[set * folds + f];
@@ -430,6 +443,129 @@ ShapeTables shape_cross_validation(const ExperimentContext& ctx, const LyingData
                           {"counts", matrix_json(c)}};
   }
   return t;
+}
+
+/// Beyond [Diss]: the characteristic detectors (classification::LyingCharacteristicDetectors) on the 7-category
+/// folds, fold f's trained on the instances of the articles outside f and of `extra`; and L-C-H / L-C-S-H on their
+/// outputs: H = the means of the training articles' true characteristics [Diss §3.6.3], S searched on the
+/// detectors' outputs on those training articles [Diss Algorithm 1]. Only the characteristic counts and the
+/// L-C-H / L-C-S-H confusions of the result are filled; said_lcsh = each article's L-C-S-H category index.
+struct DetectorResult {
+  LyingCvResult r;
+  std::vector<int> said_lcsh;
+
+  void add(const DetectorResult& o) {
+    r.confusion_lch += o.r.confusion_lch;
+    r.confusion_lcsh += o.r.confusion_lcsh;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k) {
+      r.characteristic_correct[k] += o.r.characteristic_correct[k];
+      r.characteristic_positives[k] += o.r.characteristic_positives[k];
+      r.characteristic_true_positives[k] += o.r.characteristic_true_positives[k];
+    }
+    r.tested_articles += o.r.tested_articles;
+    for (std::size_t a = 0; a < said_lcsh.size(); ++a)
+      if (o.said_lcsh[a] >= 0) said_lcsh[a] = o.said_lcsh[a];
+  }
+};
+
+Eigen::VectorXd characteristic_bits(const core::Characteristics& c) {
+  Eigen::VectorXd v(core::kCharacteristicCount);
+  for (int k = 0; k < core::kCharacteristicCount; ++k) v(k) = c.test(static_cast<std::size_t>(k)) ? 1.0 : 0.0;
+  return v;
+}
+
+/// Articles as rows: the detectors' outputs, the true characteristics and the category index.
+struct ArticleRows {
+  std::vector<Eigen::VectorXd> outputs, truth;
+  std::vector<int> labels;
+  void add(const classification::LyingCharacteristicDetectors& detectors,
+           const std::vector<const features::LyingShape*>& instances, const core::Characteristics& t, int label) {
+    outputs.push_back(characteristic_bits(detectors.detect(instances)));
+    truth.push_back(characteristic_bits(t));
+    labels.push_back(label);
+  }
+  static Eigen::MatrixXd matrix(const std::vector<Eigen::VectorXd>& v) {
+    Eigen::MatrixXd m(static_cast<Eigen::Index>(v.size()), core::kCharacteristicCount);
+    for (std::size_t r = 0; r < v.size(); ++r) m.row(static_cast<Eigen::Index>(r)) = v[r].transpose();
+    return m;
+  }
+};
+
+/// The extra set's instances grouped by article.
+std::vector<std::vector<const features::LyingShape*>> extra_articles(const ShapeSet& extra) {
+  std::vector<std::vector<const features::LyingShape*>> out(static_cast<std::size_t>(extra.articles));
+  for (std::size_t k = 0; k < extra.shapes.size(); ++k)
+    out[static_cast<std::size_t>(extra.article[k])].push_back(&extra.shapes[k]);
+  return out;
+}
+
+/// One fold of detector_cross_validation.
+DetectorResult detector_fold(const ExperimentContext& ctx, const LyingData& d,
+                             const std::vector<features::LyingShape>& shapes, const ShapeSet& extra, int f) {
+  const std::vector<std::string>& cats = category_sets().back().categories;
+  const int K = static_cast<int>(cats.size());
+  auto label = [&](const std::string& c) { return static_cast<int>(std::find(cats.begin(), cats.end(), c) - cats.begin()); };
+  auto instances_of = [&](const classification::LyingArticle& a) {
+    std::vector<const features::LyingShape*> v;
+    for (int i : a.items) v.push_back(&shapes[static_cast<std::size_t>(i)]);
+    return v;
+  };
+  std::vector<features::LyingShape> train;
+  std::vector<core::Characteristics> train_chars;
+  for (std::size_t a = 0; a < d.articles.size(); ++a)
+    if (d.folds[a] != f)
+      for (int i : d.articles[a].items) {
+        train.push_back(shapes[static_cast<std::size_t>(i)]);
+        train_chars.push_back(d.articles[a].characteristics);
+      }
+  train.insert(train.end(), extra.shapes.begin(), extra.shapes.end());
+  train_chars.insert(train_chars.end(), extra.characteristics.begin(), extra.characteristics.end());
+  classification::LyingShapeOptions o = classification::LyingCharacteristicDetectors::default_options();
+  o.seed = core::derive_seed(ctx.seed, 93);
+  const auto detectors = classification::LyingCharacteristicDetectors::train(train, train_chars, o);
+  // H and S from the training articles: the fold's others and the extra set's.
+  ArticleRows rows;
+  for (std::size_t a = 0; a < d.articles.size(); ++a)
+    if (d.folds[a] != f) rows.add(detectors, instances_of(d.articles[a]), d.articles[a].characteristics, label(d.articles[a].category));
+  const auto extras = extra_articles(extra);
+  for (std::size_t e = 0, first = 0; e < extras.size(); first += extras[e].size(), ++e)
+    rows.add(detectors, extras[e], extra.characteristics[first], label(extra.categories[first]));
+  const auto means = classification::CategoryMeans::fit(ArticleRows::matrix(rows.truth), rows.labels, K);
+  const Eigen::MatrixXd masks =
+      classification::search_selection_masks(means, ArticleRows::matrix(rows.outputs), rows.labels).masks;
+  DetectorResult out;
+  out.r.confusion_lch = out.r.confusion_lcsh = Eigen::MatrixXd::Zero(K, K);
+  out.said_lcsh.assign(d.articles.size(), -1);
+  for (std::size_t a = 0; a < d.articles.size(); ++a) {
+    if (d.folds[a] != f) continue;
+    const core::Characteristics said = detectors.detect(instances_of(d.articles[a]));
+    const core::Characteristics& truth = d.articles[a].characteristics;
+    for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k) {
+      out.r.characteristic_correct[k] += said.test(k) == truth.test(k);
+      out.r.characteristic_positives[k] += truth.test(k);
+      out.r.characteristic_true_positives[k] += said.test(k) && truth.test(k);
+    }
+    ++out.r.tested_articles;
+    const int t = label(d.articles[a].category);
+    out.r.confusion_lch(t, means.nearest(characteristic_bits(said))) += 1;
+    out.said_lcsh[a] = means.nearest(characteristic_bits(said), masks);
+    out.r.confusion_lcsh(t, out.said_lcsh[a]) += 1;
+  }
+  return out;
+}
+
+DetectorResult detector_cross_validation(const ExperimentContext& ctx, const LyingData& d,
+                                         const std::vector<features::LyingShape>& shapes, const ShapeSet& extra) {
+  const auto folds = static_cast<std::size_t>(d.cv.folds);
+  std::vector<DetectorResult> per_fold(folds);
+  core::report(ctx.progress, "lying characteristic detectors", 0, folds);
+  core::parallel_for(
+      ctx.pool, folds, [&](std::size_t f) { per_fold[f] = detector_fold(ctx, d, shapes, extra, static_cast<int>(f)); },
+      [&](std::size_t done) { core::report(ctx.progress, "lying characteristic detectors", done, folds); });
+  DetectorResult all = std::move(per_fold[0]);
+  for (std::size_t f = 1; f < folds; ++f) all.add(per_fold[f]);
+  all.r.categories = category_sets().back().categories;
+  return all;
 }
 
 void write_shape(Report& report, const ShapeTables& shape, const ShapeTables* trained, const json& training_set,
@@ -475,6 +611,59 @@ void write_shape(Report& report, const ShapeTables& shape, const ShapeTables* tr
                                           c.at("matrix").get<std::vector<std::vector<double>>>(),
                                           name + ", 7 categories: mean TPR " + percent(best.summary.at("7").get<double>())),
                     "The " + name + ", 7 categories: confusion matrix (rows = true category)");
+}
+
+/// Beyond [Diss]: L-C-H and L-C-S-H on the outline detectors against their own baseline, the outline SVM on the
+/// same instances and training set (7 categories), with the paired 95 % interval of the difference.
+void write_detector_lcsh(Report& report, const ExperimentContext& ctx, const LyingData& d, const DetectorResult& det,
+                         const ShapeTables& baseline, bool trained) {
+  const std::vector<std::string>& cats = category_sets().back().categories;
+  std::vector<RateCluster> lcsh, base;
+  for (std::size_t a = 0; a < d.articles.size(); ++a) {
+    const int t = static_cast<int>(std::find(cats.begin(), cats.end(), d.articles[a].category) - cats.begin());
+    if (det.said_lcsh[a] < 0 || baseline.said_7[a] < 0) continue;
+    lcsh.push_back({t, det.said_lcsh[a] == t ? 1 : 0, 1});
+    base.push_back({t, baseline.said_7[a] == t ? 1 : 0, 1});
+  }
+  const double r_lch = classification::mean_tpr(det.r.confusion_lch), r_lcsh = mean_category_rate(lcsh),
+               r_base = mean_category_rate(base);
+  const Interval iv_lch = bootstrap_rate_interval(clusters_from_confusion(det.r.confusion_lch), core::derive_seed(ctx.seed, 91));
+  const Interval iv_lcsh = bootstrap_rate_interval(lcsh, core::derive_seed(ctx.seed, 91));
+  const Interval iv_base = bootstrap_rate_interval(base, core::derive_seed(ctx.seed, 91));
+  const Interval diff = bootstrap_difference_interval(lcsh, base, core::derive_seed(ctx.seed, 94));
+  const bool beats = diff.low > 0;
+  const std::string baseline_name = trained ? "outline SVM + training set" : "outline SVM";
+  report.results["outline_lcsh"] = {
+      {"categories", cats},
+      {"lch_mean_tpr", r_lch},
+      {"lch_interval_95", {iv_lch.low, iv_lch.high}},
+      {"lcsh_mean_tpr", r_lcsh},
+      {"lcsh_interval_95", {iv_lcsh.low, iv_lcsh.high}},
+      {"baseline", baseline_name},
+      {"baseline_mean_tpr", r_base},
+      {"difference_interval_95", {diff.low, diff.high}},
+      {"lcsh_beats_baseline", beats},
+      {"confusion_lcsh", matrix_json(det.r.confusion_lcsh)}};
+  auto signed_points = [](double v) { return (v >= 0 ? "+" : "") + fixed(100 * v, 1); };
+  report.add_markdown(
+      "## Beyond [Diss]: L-C-S-H on the outline detectors (7 categories)\n\n[Diss]'s upper levels on our mid-level: "
+      "each article's 27 detected characteristics (the outline detectors above) classified by the nearest category "
+      "mean of the training articles' true characteristics (L-C-H), and with selection masks searched on the "
+      "detectors' outputs on those training articles (L-C-S-H, [Diss Algorithm 1]). Its own baseline is the " +
+      baseline_name +
+      ": a category SVM on the same instances and training articles. Difference: paired stratified bootstrap over "
+      "the test articles (each article scored by both).\n\n" +
+      markdown_table({"method", "mean TPR [95% interval]"},
+                     {{"L-C-H (outline detectors)", percent_with_interval(r_lch, iv_lch)},
+                      {"L-C-S-H (outline detectors)", percent_with_interval(r_lcsh, iv_lcsh)},
+                      {baseline_name + " (its baseline)", percent_with_interval(r_base, iv_base)},
+                      {"L-C-S-H minus baseline [points]",
+                       signed_points(r_lcsh - r_base) + " [" + signed_points(diff.low) + ", " + signed_points(diff.high) + "]"}}) +
+      "\n" +
+      (beats ? std::string("L-C-S-H on the outline detectors beats its baseline: the interval excludes zero.")
+             : std::string("L-C-S-H on the outline detectors does not beat its baseline: the interval of the "
+                           "difference does not exclude zero or lies below it.")) +
+      "\n");
 }
 
 /// Per characteristic (7 categories): test accuracy and TPR by feature set.
@@ -718,13 +907,16 @@ CharacteristicRates characteristic_rates(const LyingCvResult& r, std::size_t k) 
   return {tpr, tnr, (tpr + tnr) / 2};
 }
 
-/// results.characteristic_rates: {"[Diss]" | "*": {characteristic: {tpr, tnr, balanced_accuracy}}} on
-/// local+global features, 7 categories, and the mean balanced accuracy of each.
-json characteristic_rates_json(const CvTables& t) {
+/// results.characteristic_rates: {"[Diss]" | "*" | "outline detectors": {characteristic: {tpr, tnr,
+/// balanced_accuracy}}} on local+global features (the detectors: on the outline and colour), 7 categories, and the
+/// mean balanced accuracy of each.
+json characteristic_rates_json(const CvTables& t, const LyingCvResult* detectors) {
   const auto& names = core::characteristic_names();
   json out, mean;
-  for (const auto& [key, r] : {std::pair<std::string, const LyingCvResult*>{"[Diss]", &t.seven.at("local+global")},
-                               {"*", &t.seven_lg_improved}}) {
+  std::vector<std::pair<std::string, const LyingCvResult*>> sources = {{"[Diss]", &t.seven.at("local+global")},
+                                                                       {"*", &t.seven_lg_improved}};
+  if (detectors) sources.emplace_back("outline detectors", detectors);
+  for (const auto& [key, r] : sources) {
     double sum = 0;
     int n = 0;
     for (std::size_t k = 0; k < names.size(); ++k) {
@@ -740,13 +932,14 @@ json characteristic_rates_json(const CvTables& t) {
   return {{"rates", out}, {"mean_balanced_accuracy", mean}};
 }
 
-void write_characteristics(Report& report, const LyingData& d, const CharacteristicTables& ch, const CvTables& t) {
+void write_characteristics(Report& report, const LyingData& d, const CharacteristicTables& ch, const CvTables& t,
+                           const LyingCvResult* detectors) {
   const auto& names = core::characteristic_names();
   const auto& articles = d.articles;
   const json& char_acc = ch.acc_by.at("local+global");
   const json& char_acc_by = ch.acc_by;
   const json& char_tpr = ch.tpr;
-  const json rates = characteristic_rates_json(t);
+  const json rates = characteristic_rates_json(t, detectors);
   auto pct = [](const json& v) { return v.is_number() && std::isfinite(v.get<double>()) ? percent(v.get<double>()) : "n/a"; };
   std::vector<std::vector<std::string>> rows;
   double acc_sum = 0, acc_min = 1, acc_max = 0;
@@ -764,7 +957,15 @@ void write_characteristics(Report& report, const LyingData& d, const Characteris
                     percent(char_acc_by.at("local").at(n).get<double>()),
                     percent(char_acc_by.at("global").at(n).get<double>()), pct(ours.at("tpr")), pct(ours.at("tnr")),
                     pct(ours.at("balanced_accuracy"))});
+    if (detectors) {
+      const json& o = rates.at("rates").at("outline detectors").at(n);
+      rows.back().insert(rows.back().end(), {pct(o.at("tpr")), pct(o.at("tnr")), pct(o.at("balanced_accuracy"))});
+    }
   }
+  std::vector<std::string> header = {"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "TNR l+g",
+                                     "accuracy local", "accuracy global", "TPR* l+g", "TNR* l+g",
+                                     "balanced accuracy* l+g"};
+  if (detectors) header.insert(header.end(), {"TPR outline", "TNR outline", "balanced accuracy outline"});
   report.add_markdown(
       "## Characteristic SVMs: test accuracy (7 categories)\n\n[Diss §3.6.3]: 16% to 96%, mean 63% "
       "(local and global features). Ours with [Diss]'s settings, local+global: " +
@@ -773,10 +974,13 @@ void write_characteristics(Report& report, const LyingData& d, const Characteris
       "TPR and TNR columns (the share of the articles with it that were found, of those without it that were not) "
       "show that, and their mean, the balanced accuracy, does not reward it. Mean balanced accuracy: " +
       pct(rates.at("mean_balanced_accuracy").at("[Diss]")) + " with [Diss]'s settings, " +
-      pct(rates.at("mean_balanced_accuracy").at("*")) + " with ours (*, class-balanced C, unit-free gamma).\n\n" +
-      markdown_table({"characteristic", "articles with it", "accuracy l+g", "TPR l+g", "TNR l+g", "accuracy local",
-                      "accuracy global", "TPR* l+g", "TNR* l+g", "balanced accuracy* l+g"},
-                     rows));
+      pct(rates.at("mean_balanced_accuracy").at("*")) + " with ours (*, class-balanced C, unit-free gamma)" +
+      (detectors ? ", " + pct(rates.at("mean_balanced_accuracy").at("outline detectors")) +
+                       " with the outline detectors (ours: one class-balanced RBF SVM per characteristic on each "
+                       "instance's outline, inner edges, size and colour histogram, trained with the training set; an "
+                       "article has a characteristic when its instances' mean decision value is > 0)"
+                 : std::string()) +
+      ".\n\n" + markdown_table(header, rows));
   report.results["characteristic_rates"] = rates;
 }
 
@@ -860,6 +1064,8 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
   std::optional<ShapeTables> trained;
   if (!training_set.empty()) trained = shape_cross_validation(ctx, data, shapes, training_set);
   clock.done("outline_classifier_with_training_set");
+  const DetectorResult detectors = detector_cross_validation(ctx, data, shapes, training_set);
+  clock.done("characteristic_detectors");
 
   // Score: the characteristics, the selection curves.
   const CharacteristicTables ch = characteristic_tables(t.seven);
@@ -878,7 +1084,8 @@ void run_lying_experiment(const ExperimentContext& ctx, const LyingExperimentOpt
   write_improved(report, t);
   write_intervals(report, t);
   write_shape(report, shape, trained ? &*trained : nullptr, report.config.value("training_set", json::object()), t);
-  write_characteristics(report, data, ch, t);
+  write_characteristics(report, data, ch, t, &detectors.r);
+  write_detector_lcsh(report, ctx, data, detectors, trained ? *trained : shape, trained.has_value());
   write_failures(report, t, wins);
   write_figures(report, t, chart, chart_cv);
   clock.done("report");

@@ -1,14 +1,18 @@
 #include "clothsense/features/lying_shape.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <opencv2/imgproc.hpp>
 
 #include "clothsense/core/error.hpp"
+#include "clothsense/features/color_histogram.hpp"
 
 namespace clothsense::features {
 
-int lying_shape_size(const SilhouetteShapeOptions& options) { return options.size() + options.hog_size() + 4; }
+int lying_shape_size(const SilhouetteShapeOptions& options) {
+  return options.size() + options.hog_size() + 4 + kColorHistogramSize + kLyingTextureSize;
+}
 
 namespace {
 
@@ -36,6 +40,69 @@ double median_depth(const cv::Mat& depth_m, const cv::Mat& mask) {
   if (z.empty()) throw Error("lying shape", "no depth reading inside the article's mask");
   std::nth_element(z.begin(), z.begin() + static_cast<std::ptrdiff_t>(z.size() / 2), z.end());
   return z[z.size() / 2];
+}
+
+// The garment's surface texture inside its mask, eroded so the outline's own edge is left out: the spread of
+// L*, a*, b*; the mean grey gradient magnitude at three scales (relative to the mean grey); the gradient
+// orientations' magnitude-weighted histogram (8 bins, turned so its largest bin comes first: stripes have one
+// strong direction, plaid two); and the uniform local binary patterns of radius 1 and 2 (10 bins each).
+std::vector<double> texture_descriptor(const cv::Mat& bgr, const cv::Mat& mask) {
+  std::vector<double> out(kLyingTextureSize, 0.0);
+  cv::Mat inner;
+  cv::erode(mask, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(7, 7)));
+  if (cv::countNonZero(inner) < 16) return out;
+  cv::Mat lab, gray;
+  cv::cvtColor(bgr, lab, cv::COLOR_BGR2Lab);
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  gray.convertTo(gray, CV_32F);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(lab, mean, sd, inner);
+  std::size_t k = 0;
+  for (int c = 0; c < 3; ++c) out[k++] = sd[c] / 255.0;
+  const double grey_mean = std::max(cv::mean(gray, inner)[0], 1.0);
+  cv::Mat gx, gy, mag, angle;
+  for (double sigma : {1.0, 2.0, 4.0}) {
+    cv::Mat g;
+    cv::GaussianBlur(gray, g, cv::Size(0, 0), sigma);
+    cv::Sobel(g, gx, CV_32F, 1, 0);
+    cv::Sobel(g, gy, CV_32F, 0, 1);
+    cv::cartToPolar(gx, gy, mag, angle);
+    out[k++] = cv::mean(mag, inner)[0] / grey_mean;
+  }
+  // Orientations (mod 180 deg) at the finest scale.
+  cv::Sobel(gray, gx, CV_32F, 1, 0);
+  cv::Sobel(gray, gy, CV_32F, 0, 1);
+  cv::cartToPolar(gx, gy, mag, angle);
+  std::array<double, 8> hist{};
+  double total = 0;
+  for (int y = 0; y < inner.rows; ++y)
+    for (int x = 0; x < inner.cols; ++x)
+      if (inner.at<std::uint8_t>(y, x)) {
+        const double a = std::fmod(angle.at<float>(y, x), static_cast<float>(CV_PI));
+        const int b = std::min(7, static_cast<int>(a / CV_PI * 8));
+        hist[static_cast<std::size_t>(b)] += mag.at<float>(y, x);
+        total += mag.at<float>(y, x);
+      }
+  const std::size_t top = static_cast<std::size_t>(std::max_element(hist.begin(), hist.end()) - hist.begin());
+  for (std::size_t b = 0; b < 8; ++b) out[k++] = total > 0 ? hist[(top + b) % 8] / total : 0.0;
+  // Uniform LBP (8 neighbours; 9 uniform codes by their count of ones, 1 bin for the rest) at radius 1 and 2.
+  for (int r : {1, 2}) {
+    std::array<double, 10> lbp{};
+    double n = 0;
+    for (int y = r; y < gray.rows - r; ++y)
+      for (int x = r; x < gray.cols - r; ++x) {
+        if (!inner.at<std::uint8_t>(y, x)) continue;
+        const float c = gray.at<float>(y, x);
+        static const int dx[8] = {1, 1, 0, -1, -1, -1, 0, 1}, dy[8] = {0, 1, 1, 1, 0, -1, -1, -1};
+        int bits[8], ones = 0, changes = 0;
+        for (int i = 0; i < 8; ++i) ones += bits[i] = gray.at<float>(y + r * dy[i], x + r * dx[i]) >= c + 2.0f;
+        for (int i = 0; i < 8; ++i) changes += bits[i] != bits[(i + 1) % 8];
+        lbp[changes <= 2 ? static_cast<std::size_t>(ones) : 9] += 1;
+        n += 1;
+      }
+    for (double v : lbp) out[k++] = n > 0 ? v / n : 0.0;
+  }
+  return out;
 }
 
 }  // namespace
@@ -88,6 +155,8 @@ LyingShape lying_shape(const core::RgbdFrame& frame, const cv::Mat& mask_in, con
   out.log_major_m = std::log(std::sqrt(12 * major_var) * pixel_m);
   out.log_minor_m = std::log(std::sqrt(12 * minor_var) * pixel_m);
   out.border_fraction = border_fraction(mask);
+  out.color = color_histogram(frame.color, mask);
+  out.texture = texture_descriptor(frame.color, mask);
   return out;
 }
 
@@ -96,6 +165,8 @@ std::vector<double> lying_shape_vector(const LyingShape& s) {
   std::vector<double> v = s.shape;
   v.insert(v.end(), s.gray_hog.begin(), s.gray_hog.end());
   v.insert(v.end(), {s.log_area_m2, s.log_major_m, s.log_minor_m, s.border_fraction});
+  v.insert(v.end(), s.color.begin(), s.color.end());
+  v.insert(v.end(), s.texture.begin(), s.texture.end());
   return v;
 }
 

@@ -80,6 +80,43 @@ Interval bootstrap_rate_interval(const std::vector<RateCluster>& clusters, std::
   return percentile_interval(std::move(rates), level);
 }
 
+Interval bootstrap_difference_interval(const std::vector<RateCluster>& a, const std::vector<RateCluster>& b,
+                                       std::uint64_t seed, int resamples, double level) {
+  const char* where = "bootstrap_difference_interval";
+  check_bootstrap(where, resamples, level);
+  if (a.size() != b.size()) throw Error(where, "the two methods have different numbers of clusters");
+  std::map<int, std::vector<std::size_t>> groups;  // category -> clusters with decisions
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].category != b[i].category || a[i].total != b[i].total)
+      throw Error(where, "cluster " + std::to_string(i) + " differs in category or total between the methods");
+    for (const RateCluster* c : {&a[i], &b[i]})
+      if (c->total < 0 || c->correct < 0 || c->correct > c->total)
+        throw Error(where, "cluster " + std::to_string(i) + " has correct = " + std::to_string(c->correct) +
+                               " of total = " + std::to_string(c->total));
+    if (a[i].total > 0) groups[a[i].category].push_back(i);
+  }
+  if (groups.empty()) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    return {nan, nan};
+  }
+  core::Rng rng(seed);
+  std::vector<double> differences(static_cast<std::size_t>(resamples));
+  for (double& difference : differences) {
+    double sum = 0;
+    for (const auto& [category, g] : groups) {
+      double ca = 0, cb = 0, total = 0;
+      const int n = static_cast<int>(g.size());
+      for (int k = 0; k < n; ++k) {
+        const std::size_t i = g[static_cast<std::size_t>(rng.uniform_int(0, n - 1))];
+        ca += a[i].correct, cb += b[i].correct, total += a[i].total;
+      }
+      sum += (ca - cb) / total;
+    }
+    difference = sum / static_cast<double>(groups.size());
+  }
+  return percentile_interval(std::move(differences), level);
+}
+
 Interval bootstrap_ratio_interval(const std::vector<RatioCluster>& clusters, std::uint64_t seed, int resamples,
                                   double level) {
   check_bootstrap("bootstrap_ratio_interval", resamples, level);

@@ -64,5 +64,61 @@ TEST(LyingShapeClassifier, RejectsBadInput) {
   EXPECT_EQ(c.probabilities(features::LyingShape{}), (std::vector<double>{0.5, 0.5}));
 }
 
+// Characteristics known by construction: wrist hems on shirts only (shape), dark on the instances drawn dark, white
+// on those drawn white (colour); the detectors must find each on new instances and not call absent ones present.
+TEST(LyingCharacteristicDetectors, FindShapeAndColourCharacteristicsOnNewInstances) {
+  core::Rng rng(11);
+  using core::Characteristic;
+  auto instance = [&](Outline o, bool dark, core::Characteristics* truth) {
+    const double angle = rng.uniform(0.0, 6.283), scale = rng.uniform(0.9, 1.3), z = rng.uniform(1.0, 1.2);
+    const cv::Point2d centre(rng.uniform(250.0, 390.0), rng.uniform(200.0, 280.0));
+    const cv::Mat m = testing::outline_mask(o, {640, 480}, centre, scale / z, angle, rng.uniform(0.0, 1.0) < 0.5);
+    core::RgbdFrame f = testing::flat_frame(m, z);
+    f.color.setTo(dark ? cv::Scalar(40, 30, 25) : cv::Scalar(235, 240, 245), m);
+    truth->reset();
+    core::set(*truth, Characteristic::kWristHem, o == Outline::kShirt);
+    core::set(*truth, Characteristic::kDarkColored, dark);
+    core::set(*truth, Characteristic::kWhiteColored, !dark);
+    return features::lying_shape(f, m);
+  };
+  std::vector<features::LyingShape> train;
+  std::vector<core::Characteristics> truth;
+  for (int i = 0; i < 20; ++i)
+    for (Outline o : {Outline::kShirt, Outline::kPants, Outline::kRectangle}) {
+      core::Characteristics c;
+      train.push_back(instance(o, i % 2 == 0, &c));
+      truth.push_back(c);
+    }
+  // A hard margin for this noiseless toy set; the defaults' C = 1 is tuned for the world's overlapping articles.
+  LyingShapeOptions o = LyingCharacteristicDetectors::default_options();
+  o.C = 16;
+  const LyingCharacteristicDetectors d = LyingCharacteristicDetectors::train(train, truth, o);
+  int wrong = 0;
+  for (int i = 0; i < 6; ++i)
+    for (Outline o : {Outline::kShirt, Outline::kPants, Outline::kRectangle}) {
+      core::Characteristics c;
+      const features::LyingShape a = instance(o, i % 2 == 1, &c), b = instance(o, i % 2 == 1, &c);
+      const core::Characteristics said = d.detect({&a, &b});
+      wrong += said != c;  // the 24 characteristics no training instance has are constant "absent"
+      EXPECT_EQ(d.decision_values(a).size(), core::kCharacteristicCount);
+    }
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(LyingCharacteristicDetectors, RejectsBadInput) {
+  core::Rng rng(5);
+  const features::LyingShape shirt = random_instance(Outline::kShirt, rng);
+  core::Characteristics c;
+  EXPECT_THROW(LyingCharacteristicDetectors::train({shirt}, {c, c}), Error);                      // count mismatch
+  EXPECT_THROW(LyingCharacteristicDetectors::train({features::LyingShape{}}, {c}), Error);        // nothing seen
+  LyingShapeOptions o = LyingCharacteristicDetectors::default_options();
+  o.color_weight = -1;
+  EXPECT_THROW(LyingCharacteristicDetectors::train({shirt}, {c}, o), Error);
+  const LyingCharacteristicDetectors d = LyingCharacteristicDetectors::train({shirt, shirt}, {c, c});
+  EXPECT_THROW(d.detect({}), Error);
+  EXPECT_THROW(d.decision_values(features::LyingShape{}), Error);
+  EXPECT_EQ(d.detect({&shirt}), core::Characteristics{});  // every detector constant "absent"
+}
+
 }  // namespace
 }  // namespace clothsense::classification

@@ -106,6 +106,29 @@ TEST(Statistics, WilsonIntervalMatchesTheClosedForm) {
   EXPECT_THROW(wilson_interval(4, 3), Error);
 }
 
+// Paired: a method against itself differs by exactly 0 in every resample; one right on every article where the other
+// is right on half gives an interval above 0 that holds the true difference, 0.5; misaligned lists are errors.
+TEST(Statistics, DifferenceIntervalIsZeroForAMethodAgainstItselfAndExcludesZeroForADominatingOne) {
+  std::vector<RateCluster> a, b;
+  for (int i = 0; i < 40; ++i) {
+    a.push_back({i % 2, 1, 1});
+    b.push_back({i % 2, (i / 2) % 2, 1});
+  }
+  const Interval same = bootstrap_difference_interval(b, b, 1);
+  EXPECT_EQ(same.low, 0.0);
+  EXPECT_EQ(same.high, 0.0);
+  const Interval d = bootstrap_difference_interval(a, b, 2);
+  EXPECT_GT(d.low, 0.0);
+  EXPECT_LE(d.low, 0.5);
+  EXPECT_GE(d.high, 0.5);
+  const Interval r = bootstrap_difference_interval(b, a, 2);
+  EXPECT_LT(r.high, 0.0);
+  EXPECT_THROW(bootstrap_difference_interval(a, {b.begin(), b.end() - 1}, 1), Error);
+  std::vector<RateCluster> other = b;
+  other[3].category = 5;
+  EXPECT_THROW(bootstrap_difference_interval(a, other, 1), Error);
+}
+
 TEST(Statistics, BadArgumentsAreErrors) {
   EXPECT_THROW(bootstrap_rate_interval({{0, 3, 2}}, 1), Error);
   EXPECT_THROW(bootstrap_rate_interval({{0, 1, 2}}, 1, 10), Error);

@@ -7,12 +7,15 @@
 /// Σ_instances log max(P(c | instance), probability_floor), the highest wins. Beside [Diss §3.6]'s
 /// L-C-S-H and its baseline in the lying experiment.
 
+#include <Eigen/Core>
 #include <cstdint>
 #include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
+#include "clothsense/classification/svm.hpp"
+#include "clothsense/core/clothing.hpp"
 #include "clothsense/core/progress.hpp"
 #include "clothsense/features/lying_shape.hpp"
 
@@ -20,6 +23,7 @@ namespace clothsense::classification {
 
 namespace detail {
 class GroupedSvm;
+struct GroupScaling;
 }
 
 struct LyingShapeOptions {
@@ -30,6 +34,8 @@ struct LyingShapeOptions {
   double gray_hog_weight = 1.0;
   double size_weight = 3.0;    ///< log area, log major and minor axis [m]
   double border_weight = 1.0;  ///< share of the outline on the image border
+  double color_weight = 0.0;   ///< the colour histogram (0: the category is told by shape alone)
+  double texture_weight = 0.0;  ///< the texture block (features::LyingShape::texture)
   double probability_floor = 1e-3;  ///< P raised to this before the log when instances are fused
   std::uint64_t seed = 1;           ///< Platt's inner folds
   std::optional<std::string> validate() const;  ///< nullopt = valid
@@ -55,6 +61,37 @@ class LyingShapeClassifier {
  private:
   LyingShapeOptions options_;
   std::shared_ptr<const detail::GroupedSvm> svm_;
+};
+
+
+/// The 27 characteristics of [Diss §3.3.2.2] detected from the outline and colour (ours, beyond [Diss §3.3.5]'s C
+/// level, which sees the low-level article vector): per characteristic one RBF SVM on the instances'
+/// features::lying_shape_vector (standardised in the outline classifier's groups, colour included), class-balanced
+/// C so a rare characteristic is not simply called absent; an article has characteristic k when the mean of its
+/// instances' decision values f_k is > 0.
+class LyingCharacteristicDetectors {
+ public:
+  /// C = 0.5, texture weight 8, colour weight 3, size weight 1, the other groups 1: tuned on seed 1 (experiment
+  /// lying's folds with its training set; mean balanced accuracy C 4 / 1 / 0.5: 79.2 / 82.8 / 83.3 %, texture
+  /// 0 / 3 / 8 / 16: 79.1 / 82.0 / 82.8 / 82.9 %, colour 6 instead of 3: 80.9 %).
+  static LyingShapeOptions default_options();
+  /// Trains on the non-empty `instances` (characteristics index-aligned; probability_floor is not used). A
+  /// characteristic that every or no training instance has gets a constant detector. Throws clothsense::Error on
+  /// invalid options, a count mismatch, or no non-empty instance.
+  static LyingCharacteristicDetectors train(const std::vector<features::LyingShape>& instances,
+                                            const std::vector<core::Characteristics>& characteristics,
+                                            const LyingShapeOptions& options = default_options(),
+                                            const core::ProgressFn& progress = {});
+  /// f_k of one non-empty instance, k in core::Characteristic order (> 0 = present). Throws clothsense::Error on
+  /// an empty or malformed shape.
+  Eigen::VectorXd decision_values(const features::LyingShape& instance) const;
+  /// An article's characteristics: bit k set when the mean f_k over its non-empty instances is > 0. Throws
+  /// clothsense::Error when no instance is non-empty.
+  core::Characteristics detect(const std::vector<const features::LyingShape*>& instances) const;
+
+ private:
+  std::shared_ptr<const detail::GroupScaling> scaling_;
+  std::vector<BinarySvm> svms_;  // one per characteristic
 };
 
 }  // namespace clothsense::classification

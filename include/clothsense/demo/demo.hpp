@@ -76,6 +76,7 @@ struct DemoItem {
   std::string lying_predicted_baseline;
   std::string lying_improved;       ///< L-C-S-H with unit-free gamma and balanced C (the lying experiment's (*))
   std::string lying_improved_baseline;
+  std::string lying_outline;        ///< the outline SVM (ours, the best measured: experiment lying)
   bool unfolded = false;            ///< a cloth-type item went through the unfolding loop
   std::vector<double> pc_flat_curve;   ///< PC_flat at the start and after every pull
   std::vector<double> nc_curve;        ///< normalised coverage at the start and after every pull

@@ -16,7 +16,12 @@
 ///      log minor axis length [m] (sqrt(12 λ) of the second moments: the sides of the rectangle
 ///      with those moments);
 ///   4. border_fraction: the share of the outline on the image's outer pixels (a garment larger than
-///      the view: its size is then a lower bound).
+///      the view: its size is then a lower bound);
+///   5. color: features::color_histogram of the article's pixels (for the characteristic detectors:
+///      dark, white, multi-coloured; the outline classifier gives it no weight by default);
+///   6. texture, inside the mask eroded by 3 px: the spread of L*, a*, b*, the mean grey gradient at three
+///      scales, the gradient orientations' histogram turned to its largest bin, uniform local binary patterns at
+///      radius 1 and 2 (for the characteristic detectors: stripes, plaid, patterns, prints).
 
 #include <opencv2/core.hpp>
 #include <vector>
@@ -26,11 +31,16 @@
 
 namespace clothsense::features {
 
+/// Values of LyingShape::texture.
+constexpr int kLyingTextureSize = 3 + 3 + 8 + 10 + 10;
+
 struct LyingShape {
   std::vector<double> shape;     ///< SilhouetteShapeOptions::size() values
   std::vector<double> gray_hog;  ///< SilhouetteShapeOptions::hog_size() values
   double log_area_m2 = 0, log_major_m = 0, log_minor_m = 0;
   double border_fraction = 0;  ///< 0..1
+  std::vector<double> color;   ///< kColorHistogramSize values
+  std::vector<double> texture;  ///< kLyingTextureSize values
   bool empty() const { return shape.empty(); }
 };
 
@@ -42,7 +52,7 @@ int lying_shape_size(const SilhouetteShapeOptions& options = {});
 /// size or type, a mask without any depth reading, or invalid options.
 LyingShape lying_shape(const core::RgbdFrame& frame, const cv::Mat& mask, const SilhouetteShapeOptions& options = {});
 
-/// [shape, gray_hog, log_area_m2, log_major_m, log_minor_m, border_fraction]; empty for an empty shape.
+/// [shape, gray_hog, log_area_m2, log_major_m, log_minor_m, border_fraction, color, texture]; empty for an empty shape.
 std::vector<double> lying_shape_vector(const LyingShape& shape);
 
 }  // namespace clothsense::features

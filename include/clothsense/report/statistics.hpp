@@ -37,6 +37,14 @@ double mean_category_rate(const std::vector<RateCluster>& clusters);
 Interval bootstrap_rate_interval(const std::vector<RateCluster>& clusters, std::uint64_t seed, int resamples = 2000,
                                  double level = 0.95);
 
+/// Two methods scored on the same clusters (`a[i]` and `b[i]` the same article: same category and total): the
+/// percentile interval of mean_category_rate(a) - mean_category_rate(b) by the stratified cluster bootstrap,
+/// drawing the clusters of both together (paired), so the spread of the articles' difficulty cancels. An interval
+/// that excludes 0 says one method is better on such clusters. Throws clothsense::Error when the two lists are
+/// not aligned, and as bootstrap_rate_interval.
+Interval bootstrap_difference_interval(const std::vector<RateCluster>& a, const std::vector<RateCluster>& b,
+                                       std::uint64_t seed, int resamples = 2000, double level = 0.95);
+
 /// The sums one cluster (e.g. one article's frames) adds to a ratio estimate such as a mean squared error
 /// Σ numerator / Σ denominator (squared errors over vertex counts).
 struct RatioCluster {
