@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <set>
+#include <utility>
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/features/color_histogram.hpp"
@@ -42,6 +43,19 @@ Eigen::VectorXd input(const features::LyingShape& shape) {
   return Eigen::Map<const Eigen::VectorXd>(v.data(), static_cast<Eigen::Index>(v.size()));
 }
 
+/// The non-empty instances and their labels (index-aligned inputs).
+template <typename Label>
+std::pair<std::vector<const features::LyingShape*>, std::vector<Label>> non_empty(
+    const std::vector<features::LyingShape>& instances, const std::vector<Label>& labels) {
+  std::pair<std::vector<const features::LyingShape*>, std::vector<Label>> out;
+  for (std::size_t i = 0; i < instances.size(); ++i)
+    if (!instances[i].empty()) {
+      out.first.push_back(&instances[i]);
+      out.second.push_back(labels[i]);
+    }
+  return out;
+}
+
 Eigen::MatrixXd input_rows(const std::vector<const features::LyingShape*>& rows) {
   Eigen::MatrixXd X(static_cast<Eigen::Index>(rows.size()), features::lying_shape_size());
   for (std::size_t r = 0; r < rows.size(); ++r) X.row(static_cast<Eigen::Index>(r)) = input(*rows[r]).transpose();
@@ -55,13 +69,7 @@ LyingShapeClassifier LyingShapeClassifier::train(const std::vector<features::Lyi
                                                  const LyingShapeOptions& options, const core::ProgressFn& progress) {
   if (auto e = options.validate()) throw Error("lying shape options", *e);
   if (instances.size() != categories.size()) throw Error("lying shape classifier", "categories and instances differ in count");
-  std::vector<const features::LyingShape*> rows;
-  std::vector<std::string> labels;
-  for (std::size_t i = 0; i < instances.size(); ++i)
-    if (!instances[i].empty()) {
-      rows.push_back(&instances[i]);
-      labels.push_back(categories[i]);
-    }
+  const auto [rows, labels] = non_empty(instances, categories);
   if (std::set<std::string>(labels.begin(), labels.end()).size() < 2)
     throw Error("lying shape classifier", "need non-empty instances of at least two categories");
   const Eigen::MatrixXd X = input_rows(rows);
@@ -120,13 +128,7 @@ LyingCharacteristicDetectors LyingCharacteristicDetectors::train(const std::vect
   const std::string what = "lying characteristic detectors";
   if (auto e = options.validate()) throw Error(what, *e);
   if (instances.size() != characteristics.size()) throw Error(what, "characteristics and instances differ in count");
-  std::vector<const features::LyingShape*> rows;
-  std::vector<core::Characteristics> labels;
-  for (std::size_t i = 0; i < instances.size(); ++i)
-    if (!instances[i].empty()) {
-      rows.push_back(&instances[i]);
-      labels.push_back(characteristics[i]);
-    }
+  const auto [rows, labels] = non_empty(instances, characteristics);
   if (rows.empty()) throw Error(what, "need at least one non-empty instance");
   const Eigen::MatrixXd X = input_rows(rows);
   auto scaling = std::make_shared<detail::GroupScaling>(detail::GroupScaling::fit(X, groups(options), what));
