@@ -46,11 +46,13 @@ Command register_demo(CLI::App& app) {
     const demo::DemoReport r = demo::run_demo(o, progress_bar(a->quiet));
     end_progress();
     const auto& s = r.json.at("summary");
-    std::printf("isolated %d of %d items; hanging right %d/%d; lying right %d/%d ([Diss] settings), %d/%d (*); %.0f s\n",
+    const int lying = s.at("lying_classified").get<int>();
+    std::printf("isolated %d of %d items; hanging right %d/%d; lying right %d/%d ([Diss] settings), %d/%d (*), "
+                "%d/%d (outline SVM); %.0f s\n",
                 s.at("isolated").get<int>(), s.at("items").get<int>(), s.at("hanging_correct").get<int>(),
-                s.at("hanging_classified").get<int>(), s.at("lying_correct").get<int>(),
-                s.at("lying_classified").get<int>(), s.at("lying_correct_improved").get<int>(),
-                s.at("lying_classified").get<int>(), r.timing_s.count("total") ? r.timing_s.at("total") : 0.0);
+                s.at("hanging_classified").get<int>(), s.at("lying_correct").get<int>(), lying,
+                s.at("lying_correct_improved").get<int>(), lying, s.at("lying_outline_correct").get<int>(), lying,
+                r.timing_s.count("total") ? r.timing_s.at("total") : 0.0);
     std::printf("wrote %s and %s\n", r.report_path.c_str(), r.page_path.c_str());
     return 0;
   };

@@ -51,13 +51,20 @@ TEST(LyingExperiment, Seed1QuickRunHasTheIssuesKeysAndRepeatsItself) {
       EXPECT_EQ(r.at(key).at("confusion").at(s).at("categories").size(), std::stoul(s)) << key;
     }
   EXPECT_EQ(j.at("config").at("training_set").at("articles"), 14);
-  for (const char* k : {"[Diss]", "*"}) {
+  for (const char* k : {"[Diss]", "*", "outline detectors"}) {
     EXPECT_EQ(r.at("characteristic_rates").at("rates").at(k).size(), 27u) << k;
     const double b = r.at("characteristic_rates").at("mean_balanced_accuracy").at(k).get<double>();
     EXPECT_GE(b, 0.0) << k;
     EXPECT_LE(b, 1.0) << k;
   }
   EXPECT_EQ(r.at("dataset").at("articles"), 21);
+  // L-C-S-H on the outline detectors against the outline SVM: the paired difference's interval holds the difference.
+  const auto& ol = r.at("outline_lcsh");
+  const double diff = ol.at("lcsh_mean_tpr").get<double>() - ol.at("baseline_mean_tpr").get<double>();
+  EXPECT_LE(ol.at("difference_interval_95")[0].get<double>(), diff + 1e-12);
+  EXPECT_GE(ol.at("difference_interval_95")[1].get<double>(), diff - 1e-12);
+  EXPECT_EQ(ol.at("lcsh_beats_baseline").get<bool>(), ol.at("difference_interval_95")[0].get<double>() > 0);
+  EXPECT_EQ(ol.at("baseline"), "outline SVM + training set");
 
   // A second run reuses the cached data and gives the same results.
   run_lying_experiment(ctx);
