@@ -31,7 +31,7 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 struct LyingTrainArgs {
-  std::string data, model, cache, features = "local+global", preset = "default";
+  std::string data, model, cache, features = "local+global", preset = "default", method = "lcsh";
   std::vector<std::string> categories;
   std::uint64_t seed = 1;
   bool grid_search = false, quiet = false;
@@ -102,9 +102,86 @@ void add_model_flags(CLI::App* sub, LyingTrainArgs& a) {
                     "our SVM settings, the best measured: gamma = 1/(d * variance), class-balanced C; diss: libsvm's "
                     "defaults, gamma = 1/d and one C [Diss §3.6.1]");
   sub->add_flag("--grid-search", a.grid_search, "choose each SVM's C and gamma by inner cross-validation (ours, slow)");
+  sub->add_option("--method", a.method,
+                  "lcsh: [Diss]'s L-C-S-H and its SVM baseline on the low-level features (default); outline: the outline "
+                  "SVM (ours: each instance's turned outline, inner edges and size; the best measured in experiment "
+                  "lying; --features, --preset and --grid-search do not apply)")
+      ->check(CLI::IsMember({"lcsh", "outline"}));
+}
+
+// ---- the outline SVM (--method outline) ----------------------------------------------------------------
+
+json outline_prediction_json(const classification::LyingShapeClassifier& m,
+                             const std::vector<const features::LyingShape*>& instances) {
+  json scores;
+  const std::vector<double> s = m.article_scores(instances);
+  for (std::size_t c = 0; c < s.size(); ++c) scores[m.categories()[c]] = s[c];
+  return {{"category", m.classify(instances)}, {"method", "outline"}, {"log_probability_sums", scores}};
+}
+
+int run_train_outline(const LyingTrainArgs& a) {
+  const core::ProgressFn progress = progress_bar(a.quiet);
+  const classification::LyingOutlineData d = classification::load_lying_outlines(a.data, a.categories, progress);
+  const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
+  classification::LyingShapeOptions o;
+  o.seed = core::derive_seed(a.seed, 92);
+  const classification::LyingShapeClassifier m = classification::train_lying_outline_model(d, cats, o, progress);
+  m.save(a.model);
+  end_progress();
+  std::printf("trained the outline SVM on %zu articles of %zu categories\nwrote %s\n", d.articles.size(), cats.size(),
+              a.model.c_str());
+  return 0;
+}
+
+/// Scores a trained outline model on every article of a dataset.
+json eval_outline_model(const LyingTrainArgs& a, const core::ProgressFn& progress) {
+  const classification::LyingShapeClassifier m = classification::LyingShapeClassifier::load(a.eval_model);
+  const classification::LyingOutlineData d = classification::load_lying_outlines(a.data, m.categories(), progress);
+  const std::size_t K = m.categories().size();
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(K), static_cast<Eigen::Index>(K));
+  for (std::size_t art = 0; art < d.articles.size(); ++art) {
+    const auto at = [&](const std::string& name) {
+      return std::find(m.categories().begin(), m.categories().end(), name) - m.categories().begin();
+    };
+    c(at(d.articles[art].category), at(m.classify(d.instances(art)))) += 1;
+  }
+  return {{"mode", "model"}, {"method", "outline"}, {"model", a.eval_model}, {"articles", d.articles.size()},
+          {"outline", scores_json(m.categories(), c)}};
+}
+
+/// Article-disjoint stratified k-fold cross-validation of the outline SVM (the folds of the L-C-S-H evaluation).
+json eval_outline_cross_validated(const LyingTrainArgs& a, const core::ProgressFn& progress) {
+  const classification::LyingOutlineData d = classification::load_lying_outlines(a.data, a.categories, progress);
+  const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
+  classification::CrossValidationOptions cv;
+  cv.folds = a.folds;
+  cv.seed = core::derive_seed(a.seed, 3);
+  const std::vector<int> folds = classification::lying_article_folds(d.index, d.articles, cv);
+  const auto at = [&](const std::string& name) { return std::find(cats.begin(), cats.end(), name) - cats.begin(); };
+  Eigen::MatrixXd c = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cats.size()), static_cast<Eigen::Index>(cats.size()));
+  int tested = 0;
+  for (int f = 0; f < cv.folds; ++f) {
+    classification::LyingOutlineData train;
+    for (std::size_t art = 0; art < d.articles.size(); ++art)
+      if (folds[art] != f) {
+        train.articles.push_back(d.articles[art]);
+        train.shapes.push_back(d.shapes[art]);
+      }
+    classification::LyingShapeOptions o;
+    o.seed = core::derive_seed(a.seed, 92);
+    const auto m = classification::train_lying_outline_model(train, cats, o);
+    for (std::size_t art = 0; art < d.articles.size(); ++art)
+      if (folds[art] == f && at(d.articles[art].category) < static_cast<long>(cats.size())) {
+        c(at(d.articles[art].category), at(m.classify(d.instances(art)))) += 1;
+        ++tested;
+      }
+  }
+  return {{"mode", "cross_validation"}, {"method", "outline"}, {"folds", cv.folds}, {"articles", tested},
+          {"outline", scores_json(cats, c)}};
 }
 
 int run_train(const LyingTrainArgs& a) {
+  if (a.method == "outline") return run_train_outline(a);
   const core::ProgressFn progress = progress_bar(a.quiet);
   const classification::LyingData d = classification::load_lying_data(a.data, a.categories, a.cache, progress);
   const std::vector<std::string> cats = classification::lying_categories_of(d.articles, a.categories);
@@ -177,7 +254,11 @@ json eval_cross_validated(const LyingTrainArgs& a, const core::ProgressFn& progr
 
 int run_eval(const LyingTrainArgs& a) {
   const core::ProgressFn progress = progress_bar(a.quiet);
-  const json out = a.eval_model.empty() ? eval_cross_validated(a, progress) : eval_model(a, progress);
+  const json out = !a.eval_model.empty()
+                       ? (classification::LyingShapeClassifier::is_model_file(a.eval_model) ? eval_outline_model(a, progress)
+                                                                                             : eval_model(a, progress))
+                       : (a.method == "outline" ? eval_outline_cross_validated(a, progress)
+                                                : eval_cross_validated(a, progress));
   end_progress();
   emit(out, a.out);
   return 0;
@@ -199,7 +280,44 @@ json predict_article_folder(const classification::LcshModel& m, const std::strin
   return out;
 }
 
+/// The same with an outline model.
+json predict_outline(const LyingTrainArgs& a, const std::string& article_dir) {
+  const classification::LyingShapeClassifier m = classification::LyingShapeClassifier::load(a.eval_model);
+  if (fs::exists(fs::path(article_dir) / "index.json")) {
+    const classification::LyingOutlineData d = classification::load_lying_outlines(article_dir, {}, {});
+    json out = json::array();
+    for (std::size_t art = 0; art < d.articles.size(); ++art) {
+      const auto inst = d.instances(art);
+      if (inst.empty()) throw Error(article_dir, "article " + std::to_string(d.articles[art].article) + " has no instance with a mask");
+      json j = outline_prediction_json(m, inst);
+      j["article"] = d.articles[art].article;
+      j["true_category"] = d.articles[art].category;
+      out.push_back(j);
+    }
+    return out;
+  }
+  core::FrameSequence seq(article_dir);
+  if (seq.size() == 0) throw Error(article_dir, "no frames");
+  std::vector<features::LyingShape> shapes;
+  for (std::size_t i = 0; i < seq.size(); ++i) {
+    const core::RgbdFrame frame = seq.read(i);
+    const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
+    shapes.push_back(features::lying_shape(frame, classification::read_article_mask(mask_path, frame.color.size())));
+  }
+  std::vector<const features::LyingShape*> inst;
+  for (const auto& sh : shapes)
+    if (!sh.empty()) inst.push_back(&sh);
+  if (inst.empty()) throw Error(article_dir, "no frame's mask holds the article");
+  json out = outline_prediction_json(m, inst);
+  out["instances"] = inst.size();
+  return out;
+}
+
 int run_predict(const LyingTrainArgs& a, const std::string& article_dir) {
+  if (classification::LyingShapeClassifier::is_model_file(a.eval_model)) {
+    emit(predict_outline(a, article_dir), a.out);
+    return 0;
+  }
   const classification::LcshModel m = classification::LcshModel::load(a.eval_model);
   json out;
   if (fs::exists(fs::path(article_dir) / "index.json")) {
@@ -225,7 +343,7 @@ Command register_train(CLI::App& lying) {
   CLI::App* sub = lying.add_subcommand(
       "train",
       "Train on every article of a labelled lying dataset and save the model (codebooks, 27 characteristic SVMs,\n"
-      "category means, selection masks, baseline SVMs) as one JSON file.");
+      "category means, selection masks, baseline SVMs) as one JSON file; with --method outline, the outline SVM.");
   add_training_flags(sub, *a);
   add_model_flags(sub, *a);
   sub->add_option("--model", a->model, "model file to write")->required();
@@ -257,8 +375,9 @@ Command register_predict(CLI::App& lying) {
       "camera.json) with masks NNNNNN.mask.png (instance ids; garment ids 1..249 of the simulated datasets, else\n"
       "any non-zero pixel), each frame one instance of the same article; or ARTICLE_DIR is a labelled dataset\n"
       "(index.json) and every article in it is classified. Prints JSON: the L-C-S-H category, the L-C-H and\n"
-      "baseline categories, each characteristic's probability and the distances to the category means.");
-  sub->add_option("--model", a->eval_model, "trained model file (from 'classify lying train')")->required();
+      "baseline categories, each characteristic's probability and the distances to the category means (an outline\n"
+      "model: its category and each category's summed log-probability).");
+  sub->add_option("--model", a->eval_model, "trained model file (from 'classify lying train', either method)")->required();
   sub->add_option("article_dir", *article_dir, "folder of one article's frames + masks, or a dataset folder")->required();
   sub->add_option("--out", a->out, "write the JSON to this file instead of stdout");
   return {sub, [a, article_dir]() -> int { return run_predict(*a, *article_dir); }};

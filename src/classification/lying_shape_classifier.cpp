@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <set>
 #include <utility>
 
+#include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/features/color_histogram.hpp"
 #include "grouped_svm.hpp"
@@ -108,6 +110,82 @@ const std::string& LyingShapeClassifier::classify(const std::vector<const featur
   if (instances.empty()) throw Error("lying shape classifier", "an article needs at least one instance");
   const std::vector<double> s = article_scores(instances);
   return categories()[static_cast<std::size_t>(std::max_element(s.begin(), s.end()) - s.begin())];
+}
+
+// ---- Files --------------------------------------------------------------------------------------------
+
+namespace {
+
+constexpr const char* kOutlineModelFormat = "clothsense.lying_outline_model";
+constexpr int kOutlineModelFormatVersion = 1;
+
+nlohmann::json read_json_object(const std::string& path) {
+  nlohmann::json j;
+  try {
+    j = nlohmann::json::parse(core::read_text_file(path));
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path, std::string("not JSON: ") + e.what());
+  }
+  if (!j.is_object()) throw Error(path, "not a JSON object");
+  return j;
+}
+
+}  // namespace
+
+void LyingShapeClassifier::save(const std::string& path) const {
+  if (!svm_) throw Error(path, "cannot save an untrained lying outline model");
+  const LyingShapeOptions& o = options_;
+  nlohmann::json j = {
+      {"format", kOutlineModelFormat},
+      {"format_version", kOutlineModelFormatVersion},
+      {"description", "lying clothing classified by its outline (ours, not in [Diss]): one RBF SVM per category on "
+                      "features::lying_shape, an article = the highest summed log-probability of its instances"},
+      {"options",
+       {{"C", o.C}, {"gamma_factor", o.gamma_factor}, {"hog_weight", o.hog_weight},
+        {"profile_weight", o.profile_weight}, {"scalar_weight", o.scalar_weight}, {"fourier_weight", o.fourier_weight},
+        {"gray_hog_weight", o.gray_hog_weight}, {"size_weight", o.size_weight}, {"border_weight", o.border_weight},
+        {"color_weight", o.color_weight}, {"texture_weight", o.texture_weight},
+        {"probability_floor", o.probability_floor}, {"seed", o.seed}}},
+      {"model", svm_->to_json()}};
+  core::write_text_file(path, j.dump() + "\n");
+}
+
+bool LyingShapeClassifier::is_model_file(const std::string& path) {
+  const nlohmann::json j = read_json_object(path);
+  return j.contains("format") && j["format"] == kOutlineModelFormat;
+}
+
+LyingShapeClassifier LyingShapeClassifier::load(const std::string& path) {
+  const nlohmann::json j = read_json_object(path);
+  if (!j.contains("format") || j["format"] != kOutlineModelFormat) throw Error(path, "not a clothsense lying outline model");
+  if (!j.contains("format_version") || j["format_version"] != kOutlineModelFormatVersion)
+    throw Error(path, "unsupported lying outline model format version " + j.value("format_version", nlohmann::json()).dump() +
+                          " (this build reads " + std::to_string(kOutlineModelFormatVersion) + ")");
+  LyingShapeClassifier c;
+  try {
+    const nlohmann::json& o = j.at("options");
+    LyingShapeOptions& r = c.options_;
+    r.C = o.at("C").get<double>();
+    r.gamma_factor = o.at("gamma_factor").get<double>();
+    r.hog_weight = o.at("hog_weight").get<double>();
+    r.profile_weight = o.at("profile_weight").get<double>();
+    r.scalar_weight = o.at("scalar_weight").get<double>();
+    r.fourier_weight = o.at("fourier_weight").get<double>();
+    r.gray_hog_weight = o.at("gray_hog_weight").get<double>();
+    r.size_weight = o.at("size_weight").get<double>();
+    r.border_weight = o.at("border_weight").get<double>();
+    r.color_weight = o.at("color_weight").get<double>();
+    r.texture_weight = o.at("texture_weight").get<double>();
+    r.probability_floor = o.at("probability_floor").get<double>();
+    r.seed = o.at("seed").get<std::uint64_t>();
+  } catch (const nlohmann::json::exception& e) {
+    throw Error(path, std::string("malformed options: ") + e.what());
+  }
+  if (auto e = c.options_.validate()) throw Error(path, "options: " + *e);
+  if (!j.contains("model")) throw Error(path, "no model");
+  c.svm_ = std::make_shared<const detail::GroupedSvm>(
+      detail::GroupedSvm::from_json(j.at("model"), features::lying_shape_size(), path));
+  return c;
 }
 
 // ---- The characteristic detectors ----------------------------------------------------------------

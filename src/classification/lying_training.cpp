@@ -31,6 +31,49 @@ LyingData load_lying_data(const std::string& dir, const std::vector<std::string>
   return d;
 }
 
+LyingOutlineData load_lying_outlines(const std::string& dir, const std::vector<std::string>& wanted,
+                                     const core::ProgressFn& progress) {
+  LyingOutlineData d;
+  d.index = core::read_dataset_index(dir);
+  core::check_dataset_kind(d.index, dir, "lying");
+  for (auto& a : group_lying_articles(d.index))
+    if (wanted.empty() || std::find(wanted.begin(), wanted.end(), a.category) != wanted.end()) d.articles.push_back(a);
+  if (d.articles.empty()) throw Error(dir, "no lying article of the wanted categories");
+  std::size_t total = 0, done = 0;
+  for (const auto& a : d.articles) total += a.items.size();
+  for (const auto& a : d.articles) {
+    std::vector<features::LyingShape> shapes;
+    for (int i : a.items) {
+      core::report(progress, "lying outlines", done++, total);
+      const LyingInstance in = read_lying_instance(d.index.items[static_cast<std::size_t>(i)]);
+      shapes.push_back(features::lying_shape(in.frame, in.mask));
+    }
+    d.shapes.push_back(std::move(shapes));
+  }
+  core::report(progress, "lying outlines", total, total);
+  return d;
+}
+
+std::vector<const features::LyingShape*> LyingOutlineData::instances(std::size_t article) const {
+  std::vector<const features::LyingShape*> out;
+  for (const features::LyingShape& s : shapes.at(article))
+    if (!s.empty()) out.push_back(&s);
+  return out;
+}
+
+LyingShapeClassifier train_lying_outline_model(const LyingOutlineData& d, const std::vector<std::string>& categories,
+                                               const LyingShapeOptions& options, const core::ProgressFn& progress) {
+  std::vector<features::LyingShape> shapes;
+  std::vector<std::string> labels;
+  for (std::size_t a = 0; a < d.articles.size(); ++a)
+    if (std::find(categories.begin(), categories.end(), d.articles[a].category) != categories.end())
+      for (const features::LyingShape& s : d.shapes[a]) {
+        shapes.push_back(s);
+        labels.push_back(d.articles[a].category);
+      }
+  return LyingShapeClassifier::train(shapes, labels, options, progress);
+}
+
 std::vector<std::string> lying_categories_of(const std::vector<LyingArticle>& articles,
                                              const std::vector<std::string>& wanted) {
   std::vector<std::string> out;

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
@@ -43,6 +44,44 @@ TEST(ClassifyLyingCli, Seed61TrainEvalPredictOnAToyDataset) {
   const nlohmann::json ev = nlohmann::json::parse(r.out);
   EXPECT_EQ(ev["articles"], 6);
   EXPECT_EQ(ev["L-C-S-H"]["categories"].size(), 2u);
+}
+
+// --method outline: the outline SVM trained, saved, loaded by eval and predict (which tell the model kinds apart
+// by the file's format), and cross-validated; a model file that is not JSON is refused with one line.
+TEST(ClassifyLyingCli, Seed64OutlineMethodTrainsEvaluatesAndPredicts) {
+  const auto dir = fresh_temp_dir("lying");
+  const auto data = dir / "data";
+  write_toy_lying_dataset(data, 3, 64);
+  const auto model = dir / "outline.json";
+  CliResult r = run_cli("classify lying train --quiet --method outline --data '" + data.string() + "' --model '" +
+                            model.string() + "'",
+                        dir / "train");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("trained the outline SVM on 6 articles of 2 categories"), std::string::npos) << r.out;
+  EXPECT_EQ(nlohmann::json::parse(slurp(model)).at("format"), "clothsense.lying_outline_model");
+
+  r = run_cli("classify lying predict --model '" + model.string() + "' '" + (data / "a0_i0").string() + "'", dir / "p1");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json one = nlohmann::json::parse(r.out);
+  EXPECT_EQ(one["method"], "outline");
+  EXPECT_EQ(one["instances"], 1);
+  EXPECT_EQ(one["log_probability_sums"].size(), 2u);
+
+  r = run_cli("classify lying eval --quiet --model '" + model.string() + "' --data '" + data.string() + "'", dir / "e");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json ev = nlohmann::json::parse(r.out);
+  EXPECT_EQ(ev["articles"], 6);
+  EXPECT_EQ(ev["outline"]["categories"].size(), 2u);
+
+  r = run_cli("classify lying eval --quiet --method outline --folds 3 --data '" + data.string() + "'", dir / "cv");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out)["articles"], 6);
+
+  const auto junk = dir / "junk.json";
+  std::ofstream(junk) << "not json";
+  r = run_cli("classify lying predict --model '" + junk.string() + "' '" + data.string() + "'", dir / "bad");
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.err.find("not JSON"), std::string::npos) << r.err;
 }
 
 // The model file records the SVM settings: ours by default, libsvm's with --preset diss [Diss §3.6.1].

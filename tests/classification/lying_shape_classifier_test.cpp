@@ -2,9 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include "clothsense/core/atomic_file.hpp"
 #include "clothsense/core/error.hpp"
 #include "clothsense/core/rng.hpp"
 #include "support/outline_masks.hpp"
+#include "support/test_paths.hpp"
 
 namespace clothsense::classification {
 namespace {
@@ -62,6 +64,32 @@ TEST(LyingShapeClassifier, RejectsBadInput) {
   const LyingShapeClassifier c = LyingShapeClassifier::train({shirt, pants, shirt, pants}, {"shirt", "pants", "shirt", "pants"});
   EXPECT_THROW(c.classify({}), Error);
   EXPECT_EQ(c.probabilities(features::LyingShape{}), (std::vector<double>{0.5, 0.5}));
+}
+
+// save / load: the same probabilities from the file; another kind of JSON file is told apart and refused.
+TEST(LyingShapeClassifier, SavedModelLoadsWithTheSameProbabilities) {
+  core::Rng rng(9);
+  std::vector<features::LyingShape> train;
+  std::vector<std::string> labels;
+  for (int i = 0; i < 6; ++i)
+    for (const auto& [o, name] : {std::pair{Outline::kShirt, "shirt"}, std::pair{Outline::kPants, "pants"}}) {
+      train.push_back(random_instance(o, rng));
+      labels.push_back(name);
+    }
+  const LyingShapeClassifier c = LyingShapeClassifier::train(train, labels);
+  const auto dir = test::fresh_temp_dir("lying_outline_model");
+  const std::string path = (dir / "m.json").string();
+  c.save(path);
+  ASSERT_TRUE(LyingShapeClassifier::is_model_file(path));
+  const LyingShapeClassifier back = LyingShapeClassifier::load(path);
+  EXPECT_EQ(back.categories(), c.categories());
+  const features::LyingShape q = random_instance(Outline::kShirt, rng);
+  EXPECT_EQ(back.probabilities(q), c.probabilities(q));
+  const std::string other = (dir / "other.json").string();
+  core::write_text_file(other, "{\"format\": \"clothsense.lying_model\"}");
+  EXPECT_FALSE(LyingShapeClassifier::is_model_file(other));
+  EXPECT_THROW(LyingShapeClassifier::load(other), Error);
+  EXPECT_THROW(LyingShapeClassifier{}.save(path), Error);
 }
 
 // Characteristics known by construction: wrist hems on shirts only (shape), dark on the instances drawn dark, white

@@ -57,6 +57,17 @@ class LyingShapeClassifier {
   /// The category of the highest article score (the first in categories() order on a tie). Throws
   /// clothsense::Error with no instance.
   const std::string& classify(const std::vector<const features::LyingShape*>& instances) const;
+  const LyingShapeOptions& options() const { return options_; }
+
+  /// Writes the model as one JSON file (format "clothsense.lying_outline_model": options, categories, the
+  /// standardisation and the SVMs with their support vectors), atomically. Throws clothsense::Error when untrained.
+  void save(const std::string& path) const;
+  /// Inverse of save. Throws clothsense::Error naming the file when it is not such a model, has another format
+  /// version, or its input size differs from this build's features::lying_shape_size().
+  static LyingShapeClassifier load(const std::string& path);
+  /// True when the JSON file at `path` is an outline model (its "format"), false for any other readable JSON
+  /// object (e.g. an L-C-S-H model); throws clothsense::Error when the file is unreadable or not JSON.
+  static bool is_model_file(const std::string& path);
 
  private:
   LyingShapeOptions options_;

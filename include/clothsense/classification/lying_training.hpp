@@ -9,6 +9,7 @@
 
 #include "clothsense/classification/lcsh_model.hpp"
 #include "clothsense/classification/lying_dataset.hpp"
+#include "clothsense/classification/lying_shape_classifier.hpp"
 #include "clothsense/core/dataset_index.hpp"
 #include "clothsense/core/progress.hpp"
 
@@ -28,6 +29,23 @@ struct LyingData {
 /// features, cached in `cache_dir` when it is not empty. Throws clothsense::Error when no article is left.
 LyingData load_lying_data(const std::string& dir, const std::vector<std::string>& wanted, const std::string& cache_dir,
                           const core::ProgressFn& progress = {});
+
+/// What the outline SVM needs of a dataset: the articles of `wanted` categories (empty = all) and each article's
+/// instances' features::lying_shape (shapes[a][i] = instance i of articles[a]).
+struct LyingOutlineData {
+  core::DatasetIndex index;
+  std::vector<LyingArticle> articles;
+  std::vector<std::vector<features::LyingShape>> shapes;
+  /// The article's non-empty instances.
+  std::vector<const features::LyingShape*> instances(std::size_t article) const;
+};
+/// Reads dataset folder `dir` (index.json) as load_lying_data, computing outlines instead of the low-level features.
+/// Throws clothsense::Error when no article is left.
+LyingOutlineData load_lying_outlines(const std::string& dir, const std::vector<std::string>& wanted,
+                                     const core::ProgressFn& progress = {});
+/// The outline SVM trained on every instance of `data`'s articles of `categories`.
+LyingShapeClassifier train_lying_outline_model(const LyingOutlineData& data, const std::vector<std::string>& categories,
+                                               const LyingShapeOptions& options = {}, const core::ProgressFn& progress = {});
 
 /// The lying categories to classify: `wanted` (checked against core::lying_categories()), else those present in
 /// the articles, in [Diss Table 3.1]'s order. Throws clothsense::Error with fewer than two.
