@@ -219,6 +219,8 @@ LyingCharacteristicDetectors LyingCharacteristicDetectors::train(const std::vect
   so.seed = options.seed;
   LyingCharacteristicDetectors d;
   d.scaling_ = std::move(scaling);
+  d.training_ = std::make_shared<const Eigen::MatrixXd>(Z);
+  d.gamma_ = so.gamma;
   for (int k = 0; k < core::kCharacteristicCount; ++k) {
     core::report(progress, "characteristic detectors", static_cast<std::size_t>(k), core::kCharacteristicCount);
     std::vector<bool> y;
@@ -233,8 +235,22 @@ Eigen::VectorXd LyingCharacteristicDetectors::decision_values(const features::Ly
   if (!scaling_) throw Error("lying characteristic detectors", "not trained");
   if (instance.empty()) throw Error("lying characteristic detectors", "an empty instance has no decision values");
   const Eigen::VectorXd z = scaling_->apply(input(instance));
+  // Every SVM's support vectors are training rows and all share γ: each row's kernel value is computed once for
+  // the 27 (the same terms, in the same order, as BinarySvm::decision_value).
+  const Eigen::MatrixXd& Z = *training_;
+  Eigen::VectorXd kernel = Eigen::VectorXd::Constant(Z.rows(), std::nan(""));
   Eigen::VectorXd f(core::kCharacteristicCount);
-  for (int k = 0; k < core::kCharacteristicCount; ++k) f(k) = svms_[static_cast<std::size_t>(k)].decision_value(z);
+  for (int k = 0; k < core::kCharacteristicCount; ++k) {
+    const BinarySvm& svm = svms_[static_cast<std::size_t>(k)];
+    const std::vector<int>& rows = svm.support_indices();
+    double v = -svm.rho();
+    for (std::size_t i = 0; i < rows.size(); ++i) {
+      double& kr = kernel(rows[i]);
+      if (std::isnan(kr)) kr = std::exp(-gamma_ * (Z.row(rows[i]).transpose() - z).squaredNorm());
+      v += svm.coefficients()(static_cast<Eigen::Index>(i)) * kr;
+    }
+    f(k) = v;
+  }
   return f;
 }
 

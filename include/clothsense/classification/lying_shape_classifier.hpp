@@ -102,6 +102,8 @@ class LyingCharacteristicDetectors {
 
  private:
   std::shared_ptr<const detail::GroupScaling> scaling_;
+  std::shared_ptr<const Eigen::MatrixXd> training_;  // standardised training rows (the support vectors' source)
+  double gamma_ = 0;
   std::vector<BinarySvm> svms_;  // one per characteristic
 };
 
