@@ -1,6 +1,7 @@
 #include "clothsense/core/rgbd_frame.hpp"
 
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "clothsense/core/error.hpp"
@@ -14,6 +15,15 @@ std::string size_str(const cv::Mat& m) { return std::to_string(m.cols) + "x" + s
 void check_depth_m(const cv::Mat& depth_m, const std::string& where) {
   if (depth_m.empty()) throw Error(where, "depth image is empty");
   if (depth_m.type() != CV_32FC1) throw Error(where, "depth must be CV_32F single-channel metres");
+  // A branch-free pass first (vectorised): every z finite and >= 0 (false for NaN); the pixel is named below.
+  bool all_ok = true;
+  for (int y = 0; y < depth_m.rows; ++y) {
+    const float* row = depth_m.ptr<float>(y);
+    bool ok = true;
+    for (int x = 0; x < depth_m.cols; ++x) ok &= (row[x] >= 0.0f) & (row[x] <= std::numeric_limits<float>::max());
+    all_ok &= ok;
+  }
+  if (all_ok) return;
   for (int y = 0; y < depth_m.rows; ++y) {
     const float* row = depth_m.ptr<float>(y);
     for (int x = 0; x < depth_m.cols; ++x) {

@@ -179,15 +179,17 @@ void log_frame(RunOutput& out, const Sequence& s, const core::RgbdFrame& f, cons
   }
 }
 
+// `cache`: the frame work every run of the sequence shares (the results do not depend on it).
 RunOutput track_sequence(const Sequence& s, const SequenceData& data, const tracking::TrackerOptions& options,
                          const std::shared_ptr<const segmentation::SkinDetector>& skin, bool keep_overlays,
-                         bool true_masks = false, bool frame_log = false) {
+                         bool true_masks, bool frame_log, const std::shared_ptr<tracking::FrameCache>& cache) {
   RunOutput out;
   const core::RgbdFrame& f0 = data.frames.front();
   auto read_true_mask = [&](int t) { return data.masks[static_cast<std::size_t>(t)]; };
   // The first frame's mu_d: the central ninth's median depth, the table top left out when the options drop it.
   tracking::TrackerStartOptions start;
   if (true_masks) start.mask = cv::Mat(read_true_mask(0) == s.garment_id);
+  start.cache = cache;
   const auto t_start = Clock::now();
   tracking::TrackerStart started = tracking::MeshTracker::start(f0, options, skin, start);
   const double start_s = std::chrono::duration<double>(Clock::now() - t_start).count();
@@ -524,17 +526,26 @@ PoseRuns track_all(const ExperimentContext& ctx, const PoseExperimentOptions& op
            (s.motion == "regrasp" && s.texture == "textured" && (name == "S+D+C+B" || name == "S+D+C+B no reinit"));
   };
   std::vector<std::vector<std::pair<std::string, RunOutput>>> outputs(pd.seqs.size());
+  // The sequences with the most runs (regrasp) first, so that the last ones to finish are short.
+  std::vector<std::size_t> order(pd.seqs.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return runs_for(pd.seqs[a]).size() > runs_for(pd.seqs[b]).size();
+  });
   core::parallel_for(
       ctx.pool, pd.seqs.size(),
-      [&](std::size_t i) {
+      [&](std::size_t k) {
+        const std::size_t i = order[k];
         const Sequence& s = pd.seqs[i];
         const bool table_seq = table_seq_of(s);
         const SequenceData data = read_sequence_data(s);
+        // Per frame, what no run's state changes (skin mask, support plane, first frame's mask): computed once.
+        const auto cache = std::make_shared<tracking::FrameCache>();
         for (const auto& [name, o] : runs_for(s)) {
           if (!options.runs.empty() && std::find(options.runs.begin(), options.runs.end(), name) == options.runs.end())
             continue;
           RunOutput r = track_sequence(s, data, o, pd.skin.at(s.article), may_overlay(s, table_seq, name),
-                                       name == kTrueMaskRun, options.frame_log);
+                                       name == kTrueMaskRun, options.frame_log, cache);
           if (options.frame_log) write_frame_log(ctx, s, name, r);
           outputs[i].emplace_back(name, std::move(r));
         }

@@ -7,6 +7,7 @@
 
 #include "clothsense/core/error.hpp"
 #include "clothsense/geometry/order_statistics.hpp"
+#include "clothsense/tracking/frame_cache.hpp"
 #include "clothsense/tracking/mesh_correspondence.hpp"
 
 namespace clothsense::tracking {
@@ -37,8 +38,9 @@ double central_depth_m(const core::RgbdFrame& f, const cv::Mat& exclude) {
   return geometry::median_in_place(z);
 }
 
-cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options) {
+cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options, FrameCache* cache) {
   if (options.exclude_support == GarmentSegmentationOptions::SupportExclusion::kOff) return {};
+  if (cache) return cache->support_mask(frame, options.support_plane, options.support_margin_m).clone();
   const auto plane = find_support_plane(frame, options.support_plane);
   if (!plane) return {};
   return support_plane_mask(frame, *plane, options.support_margin_m);
@@ -93,29 +95,36 @@ cv::Mat chosen_region(const cv::Mat& fg, const cv::Mat& prior) {
 
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                         const GarmentSegmentationOptions& options, double mu_d_m, const cv::Rect& roi,
-                        const cv::Mat& prior) {
+                        const cv::Mat& prior, FrameCache* cache) {
   if (!prior.empty() && (prior.type() != CV_8U || prior.size() != frame.depth_m.size()))
     throw Error("segment_garment", "prior must be CV_8U of the frame's size");
   if (auto e = options.validate()) throw Error("GarmentSegmentationOptions", *e);
   frame.validate("segment_garment");
   cv::Mat skin_mask;
-  if (skin && skin->trained()) skin_mask = skin->detect(frame.color);
+  if (skin && skin->trained()) skin_mask = cache ? cache->skin_mask(frame, *skin) : skin->detect(frame.color);
   segmentation::DepthGraphCutOptions g = options.graph_cut;
   if (mu_d_m > 0) g.mu_d_m = mu_d_m;
   cv::Mat fg = segmentation::depth_graph_cut(frame.color, frame.depth_m, skin_mask, g, roi).foreground;
   if (options.exclude_support != GarmentSegmentationOptions::SupportExclusion::kOff) {
     // Departure from Diss §5.4.1 / §5.4.3 (see GarmentSegmentationOptions::exclude_support): no table top.
-    if (const auto plane = find_support_plane(frame, options.support_plane))
+    if (cache) {
+      // The plane's pixels over the whole frame: outside fg setting 0 changes nothing, so the same fg.
+      const cv::Mat support = cache->support_mask(frame, options.support_plane, options.support_margin_m);
+      if (!support.empty()) fg.setTo(0, support);
+    } else if (const auto plane = find_support_plane(frame, options.support_plane)) {
       fg.setTo(0, support_plane_mask(frame, *plane, options.support_margin_m, fg));
+    }
   }
   if (options.largest_component && cv::countNonZero(fg) > 0) fg = chosen_region(fg, prior);
   return fg;
 }
 
 cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                            const GarmentSegmentationOptions& options) {
+                            const GarmentSegmentationOptions& options, FrameCache* cache) {
+  if (cache)
+    if (auto m = cache->first_frame_mask(frame, skin, options)) return m->clone();
   const cv::Mat centre = central_prior(frame.depth_m.size());
-  cv::Mat mask = segment_garment(frame, skin, options, options.first_frame_mu_d_m, {}, centre);
+  cv::Mat mask = segment_garment(frame, skin, options, options.first_frame_mu_d_m, {}, centre, cache);
   GarmentSegmentationOptions o = options;
   for (int k = 0; k < options.first_frame_refinements; ++k) {
     // Departure from Diss §5.4.1 (see first_frame_refinements): mu_d and sigma_t from the mask just cut.
@@ -133,13 +142,14 @@ cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::Sk
         std::max(mu - geometry::percentile_of_sorted(z, 1), geometry::percentile_of_sorted(z, 99) - mu) +
         options.first_frame_margin_m;
     o.graph_cut.sigma_t_m = std::max(options.graph_cut.sigma_t_m, reach / std::sqrt(std::log(2.0)));
-    const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask);
+    const cv::Mat next = segment_garment(frame, skin, o, mu, {}, mask, cache);
     cv::Mat changed;
     cv::bitwise_xor(next, mask, changed);
     const int area = std::max(1, cv::countNonZero(mask));
     mask = next;
     if (cv::countNonZero(changed) < area / 100) break;
   }
+  if (cache) cache->store_first_frame_mask(frame, skin, options, mask.clone());
   return mask;
 }
 
@@ -199,13 +209,14 @@ GarmentSegmentationOptions tracked_frame_options(const GarmentSegmentationOption
 
 TrackedSegmentation segment_tracked_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                                           const GarmentSegmentationOptions& options, const TrackingMesh& mesh,
-                                          bool lost) {
+                                          bool lost, FrameCache* cache) {
   frame.validate("segment_tracked_frame");
   TrackedSegmentation out;
   out.mu_d_m = tracked_mu_d_m(frame, mesh.vertices, options);
   const cv::Rect roi = lost ? cv::Rect() : tracked_roi(mesh.vertices, frame, options.roi_margin_px);
   const cv::Mat prior = triangle_id_image(mesh.vertices, mesh.faces, frame.camera) >= 0;
-  out.mask = segment_garment(frame, skin, tracked_frame_options(options, mesh.vertices, lost), out.mu_d_m, roi, prior);
+  out.mask =
+      segment_garment(frame, skin, tracked_frame_options(options, mesh.vertices, lost), out.mu_d_m, roi, prior, cache);
   return out;
 }
 

@@ -151,6 +151,7 @@ struct MeshTracker::Impl {
     alpha = a;
   }
   std::unique_ptr<FeatureDetector> detector;
+  std::shared_ptr<FrameCache> cache;  // optional, shared with the other trackers of the video
   std::vector<int> boundary_vertices;
   Features previous_features;
   cv::Mat previous_color, previous_mask;  // for the flow correspondences
@@ -223,6 +224,11 @@ MeshTracker::MeshTracker(TrackingMesh mesh, TrackerOptions options,
   }
 }
 
+void MeshTracker::use_frame_cache(std::shared_ptr<FrameCache> cache) {
+  if (cache) cache->hold(skin_);
+  impl_->cache = std::move(cache);
+}
+
 MeshTracker::~MeshTracker() = default;
 MeshTracker::MeshTracker(MeshTracker&&) noexcept = default;
 MeshTracker& MeshTracker::operator=(MeshTracker&&) noexcept = default;
@@ -230,10 +236,11 @@ MeshTracker& MeshTracker::operator=(MeshTracker&&) noexcept = default;
 TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame) {
   const auto t0 = Clock::now();
   if (frames_ == 0) {
-    const cv::Mat mask = segment_first_frame(frame, skin_.get(), options_.segmentation);
+    const cv::Mat mask = segment_first_frame(frame, skin_.get(), options_.segmentation, impl_->cache.get());
     return track_segmented(frame, mask, options_.segmentation.first_frame_mu_d_m, ms_since(t0));
   }
-  const TrackedSegmentation seg = segment_tracked_frame(frame, skin_.get(), options_.segmentation, mesh_, impl_->lost);
+  const TrackedSegmentation seg =
+      segment_tracked_frame(frame, skin_.get(), options_.segmentation, mesh_, impl_->lost, impl_->cache.get());
   return track_segmented(frame, seg.mask, seg.mu_d_m, ms_since(t0));
 }
 
@@ -262,12 +269,15 @@ TrackerStart MeshTracker::start(const core::RgbdFrame& first_frame, TrackerOptio
     throw Error("MeshTracker::start", "the given mask must be of the frame's size");
   if (auto e = options.validate()) throw Error("TrackerOptions", *e);
   if (start.adapt_skin_weight > 0) skin = adapt_skin_to_first_frame(skin, first_frame, start.adapt_skin_weight);
+  FrameCache* cache = start.cache.get();
+  if (cache) cache->hold(skin);
   if (start.first_frame_mu == TrackerStartOptions::FirstFrameMu::kCentralDepth)
     options.segmentation.first_frame_mu_d_m =
-        central_depth_m(first_frame, support_pixels(first_frame, options.segmentation));
+        central_depth_m(first_frame, support_pixels(first_frame, options.segmentation, cache));
   const auto t0 = Clock::now();
   const bool given = !start.mask.empty();
-  const cv::Mat mask = given ? start.mask : segment_first_frame(first_frame, skin.get(), options.segmentation);
+  const cv::Mat mask =
+      given ? start.mask : segment_first_frame(first_frame, skin.get(), options.segmentation, cache);
   const double segmentation_ms = ms_since(t0);
   TrackerStart out;
   auto mesh = generate_mesh(mask, first_frame.depth_m, first_frame.camera, start.mesh);
@@ -277,6 +287,7 @@ TrackerStart MeshTracker::start(const core::RgbdFrame& first_frame, TrackerOptio
     return out;
   }
   out.tracker.emplace(std::move(*mesh), std::move(options), std::move(skin));
+  out.tracker->use_frame_cache(start.cache);
   out.first = given ? out.tracker->track(first_frame, mask)
                     : out.tracker->track_segmented(first_frame, mask,
                                                    out.tracker->options().segmentation.first_frame_mu_d_m,
@@ -413,7 +424,8 @@ std::vector<GraspPoint> MeshTracker::grasp_stage(const core::RgbdFrame& frame, T
   const bool use_grasp = options_.recover_on_regrasp || options_.placement == TrackerOptions::Placement::kGraspPoints;
   const bool look = frames_ == 0 || (options_.reinitialise && (impl_->lost || collapsed));
   if (!(use_grasp && skin_ && skin_->trained() && look)) return {};
-  std::vector<GraspPoint> grasp = find_grasp_points(frame, skin_->detect(frame.color), r.mask);
+  const cv::Mat skin = impl_->cache ? impl_->cache->skin_mask(frame, *skin_) : skin_->detect(frame.color);
+  std::vector<GraspPoint> grasp = find_grasp_points(frame, skin, r.mask);
   if (grasp.size() > 2) grasp = {grasp.front(), grasp.back()};  // the outer two: the garment's top corners
   r.grasp_points = static_cast<int>(grasp.size());
   if (grasp.size() == 2) r.grasp_span_m = (grasp[1].point_m - grasp[0].point_m).norm();

@@ -319,3 +319,93 @@ TEST(Reinit, FindGraspPointsRejectsBadMasksAndKeepsOnlyHandsTouchingTheGarment) 
 
 }  // namespace
 }  // namespace clothsense::tracking
+
+// ---------------------------------------------------------------------------------------------- frame cache
+namespace clothsense::tracking {
+namespace {
+
+// One run of a video: the start, then every later frame.
+std::vector<TrackFrameResult> run_video(const std::vector<core::RgbdFrame>& video, const TrackerOptions& o,
+                                        const std::shared_ptr<const segmentation::SkinDetector>& skin,
+                                        const std::shared_ptr<FrameCache>& cache) {
+  TrackerStartOptions so;
+  so.cache = cache;
+  TrackerStart started = MeshTracker::start(video[0], o, skin, so);
+  std::vector<TrackFrameResult> out{started.first};
+  if (!started.tracker) return out;
+  for (std::size_t t = 1; t < video.size(); ++t) out.push_back(started.tracker->track(video[t]));
+  return out;
+}
+
+TEST(FrameCache, EveryRunOfAHeldSheetVideoGivesTheSameBytesWithTheSharedCacheAsWithout) {
+  // A held sheet over a table (support plane) with two skin-coloured hands, moved, released to a crumpled patch
+  // held by one hand, spread again by one hand, then by both: every stage that reads the cache is reached.
+  HeldScene s0;
+  for (const auto& c : s0.top_corners()) s0.hands.push_back(c);
+  const auto skin = skin_from(s0);
+  HeldScene moved = s0;
+  moved.centre += Eigen::Vector3d(0.01, 0.005, -0.01);
+  moved.hands.clear();
+  for (const auto& c : moved.top_corners()) moved.hands.push_back(c);
+  HeldScene crumpled = s0;
+  crumpled.width_m = 0.12, crumpled.height_m = 0.10;
+  crumpled.hands = {crumpled.top_corners()[0]};
+  HeldScene one = s0;
+  one.hands = {s0.top_corners()[0]};
+  const std::vector<core::RgbdFrame> video{s0.render(), moved.render(), crumpled.render(), one.render(),
+                                           s0.render()};
+  std::vector<TrackerOptions> runs{TrackerOptions{}, held_options(), TrackerOptions::diss(), TrackerOptions{}};
+  runs[3].placement = TrackerOptions::Placement::kPrincipalAxes;  // the same segmentation as runs[0]
+  runs.push_back(held_options());
+  runs.back().correspondence_source = CorrespondenceSource::kFeatures;
+  runs.back().variant = EnergyVariant::parse("S+D+C+B");
+  const auto cache = std::make_shared<FrameCache>();
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const auto plain = run_video(video, runs[k], skin, nullptr);
+    const auto cached = run_video(video, runs[k], skin, cache);
+    ASSERT_EQ(plain.size(), cached.size()) << "run " << k;
+    for (std::size_t t = 0; t < plain.size(); ++t) {
+      SCOPED_TRACE("run " + std::to_string(k) + " frame " + std::to_string(t));
+      const TrackFrameResult &a = plain[t], &b = cached[t];
+      EXPECT_EQ(cv::countNonZero(a.mask != b.mask), 0);
+      EXPECT_EQ(a.vertices, b.vertices);  // bit for bit
+      EXPECT_EQ(a.lost, b.lost);
+      EXPECT_EQ(a.reinitialised, b.reinitialised);
+      EXPECT_EQ(a.grasp_points, b.grasp_points);
+      EXPECT_EQ(a.grasp_span_m, b.grasp_span_m);
+      EXPECT_EQ(a.mu_d_m, b.mu_d_m);
+      EXPECT_EQ(a.energy, b.energy);
+      EXPECT_EQ(a.iterations, b.iterations);
+      EXPECT_EQ(a.features, b.features);
+      EXPECT_EQ(a.correspondences, b.correspondences);
+    }
+  }
+  EXPECT_GT(cache->hits(), 0);
+  // The video reaches a loss and a recovery, so the lost-frame stages ran.
+  const auto r = run_video(video, runs[0], skin, cache);
+  EXPECT_TRUE(r[2].lost);
+}
+
+TEST(FrameCache, ServesTheFirstFrameMaskOnlyForEqualOptionsAndAHeldDetector) {
+  HeldScene s0;
+  for (const auto& c : s0.top_corners()) s0.hands.push_back(c);
+  const auto skin = skin_from(s0);
+  const core::RgbdFrame f = s0.render();
+  FrameCache cache;
+  GarmentSegmentationOptions o;
+  o.first_frame_mu_d_m = 1.2;
+  const cv::Mat m = segment_first_frame(f, skin.get(), o, &cache);
+  EXPECT_FALSE(cache.first_frame_mask(f, skin.get(), o)) << "a detector not held is not served";
+  cache.hold(skin);
+  EXPECT_EQ(cv::countNonZero(segment_first_frame(f, skin.get(), o, &cache) != m), 0);
+  ASSERT_TRUE(cache.first_frame_mask(f, skin.get(), o));
+  GarmentSegmentationOptions other = o;
+  other.support_plane.seed = 2;
+  EXPECT_FALSE(cache.first_frame_mask(f, skin.get(), other));
+  EXPECT_FALSE(cache.first_frame_mask(s0.render(), skin.get(), o)) << "another frame's buffers";
+  EXPECT_TRUE(same_options(o, o));
+  EXPECT_FALSE(same_options(o, other));
+}
+
+}  // namespace
+}  // namespace clothsense::tracking

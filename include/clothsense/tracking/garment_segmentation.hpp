@@ -22,8 +22,11 @@
 
 namespace clothsense::tracking {
 
+class FrameCache;  // frame_cache.hpp
+
 /// Garment segmentation used by the tracker [Diss §5.4.1]. Departures from [Diss] are marked; the measurements
 /// behind them are in docs/results.md ("Tracking: why the departures").
+/// FrameCache compares every field (same_options in frame_cache.cpp): a new field goes there too.
 struct GarmentSegmentationOptions {
   /// The graph cut [Diss §5.4.1, Eq. 5.38]: sigma_t = 0.15 m in the first frame (a fronto-parallel garment, as the
   /// mesh generator assumes), later see adaptive_sigma_t.
@@ -74,16 +77,18 @@ struct GarmentSegmentationOptions {
 /// kept (GarmentSegmentationOptions). `skin` may be null (no skin detection). `mu_d_m` [m] overrides the options'
 /// mu_d when > 0; `roi` (optional) limits the graph to a rectangle. `prior` (optional, CV_8U of the frame's size):
 /// where the garment is expected; with largest_component the region overlapping it most is kept (the largest if
-/// none does). Throws clothsense::Error on invalid options, frame or prior.
+/// none does). `cache` (optional): the frame's skin mask and support plane taken from it (the same result).
+/// Throws clothsense::Error on invalid options, frame or prior.
 cv::Mat segment_garment(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                         const GarmentSegmentationOptions& options, double mu_d_m = 0, const cv::Rect& roi = {},
-                        const cv::Mat& prior = {});
+                        const cv::Mat& prior = {}, FrameCache* cache = nullptr);
 
 /// The garment mask of a sequence's first frame, the one the mesh is generated on [Diss §5.4.2]: segment_garment
 /// with mu_d = options.first_frame_mu_d_m (0 = [Diss]'s image mean) and the central prior, then the
 /// first_frame_refinements. MeshTracker::start (and track() on a tracker's first frame) segments with it.
+/// `cache` (optional): as segment_garment's.
 cv::Mat segment_first_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
-                            const GarmentSegmentationOptions& options);
+                            const GarmentSegmentationOptions& options, FrameCache* cache = nullptr);
 
 /// Departure from Diss §5.4.1 (an option for callers, TrackerStartOptions::adapt_skin_weight; [Diss]'s detector is
 /// trained once, on hand-labelled images): a copy of `skin` that has also seen the first frame's central ninth as
@@ -103,8 +108,10 @@ cv::Mat central_prior(const cv::Size& size);
 /// pants' legs).
 double central_depth_m(const core::RgbdFrame& frame, const cv::Mat& exclude = {});
 /// The pixels segment_garment drops as support (GarmentSegmentationOptions::exclude_support): CV_8U, 255 on or
-/// under the support plane; empty when the option is kOff or no plane is found.
-cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options);
+/// under the support plane; empty when the option is kOff or no plane is found. `cache` (optional): the plane and
+/// its pixels taken from it (a copy is returned).
+cv::Mat support_pixels(const core::RgbdFrame& frame, const GarmentSegmentationOptions& options,
+                       FrameCache* cache = nullptr);
 
 // ------------------------------------------------------------------------------------- frames after the first
 /// mu_d [m] for a frame after the first, from the tracked mesh V (3 x n, camera frame): with mu_from_mesh the mesh's
@@ -131,9 +138,10 @@ struct TrackedSegmentation {
 };
 /// The garment mask of a frame after the first [Diss §5.4.1]: segment_garment with mu_d = tracked_mu_d_m, the
 /// options of tracked_frame_options, the graph over tracked_roi (the whole image while `lost`) and the mesh's
-/// projection as the prior. What MeshTracker::track(frame) uses after the first frame.
+/// projection as the prior. What MeshTracker::track(frame) uses after the first frame. `cache` (optional): as
+/// segment_garment's.
 TrackedSegmentation segment_tracked_frame(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                                           const GarmentSegmentationOptions& options, const TrackingMesh& mesh,
-                                          bool lost);
+                                          bool lost, FrameCache* cache = nullptr);
 
 }  // namespace clothsense::tracking

@@ -25,6 +25,7 @@
 #include "clothsense/tracking/dense_flow.hpp"
 #include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/flow_correspondence.hpp"
+#include "clothsense/tracking/frame_cache.hpp"
 #include "clothsense/tracking/garment_segmentation.hpp"
 #include "clothsense/tracking/rigid_prediction.hpp"
 #include "clothsense/tracking/support_plane.hpp"
@@ -211,6 +212,9 @@ struct TrackerStartOptions {
   /// file: used instead of segment_first_frame and tracked with track(frame, mask). Empty = segment the frame.
   cv::Mat mask;
   MeshGeneratorOptions mesh;  ///< the mesh generated on the first frame's mask [Diss §5.4.2]
+  /// Optional: the frame work shared with other trackers of the same video (frame_cache.hpp), kept by the tracker
+  /// for every frame (MeshTracker::use_frame_cache). The results do not depend on it.
+  std::shared_ptr<FrameCache> cache;
   std::optional<std::string> validate() const;  ///< nullopt = valid
 };
 
@@ -240,6 +244,11 @@ class MeshTracker {
   TrackFrameResult track(const core::RgbdFrame& frame);
   /// Tracks one frame with a given garment mask (CV_8U, non-zero = garment), e.g. ground truth.
   TrackFrameResult track(const core::RgbdFrame& frame, const cv::Mat& mask);
+
+  /// Takes the work on a frame that does not depend on the tracker's state (the skin mask, the support plane, the
+  /// first frame's mask) from `cache`, shared with other trackers of the same video; null = compute it. The results
+  /// do not depend on it. The frames given to track() must be the cache's (the same, unchanged buffers).
+  void use_frame_cache(std::shared_ptr<FrameCache> cache);
 
   const TrackingMesh& mesh() const { return mesh_; }  ///< topology and the current V
   /// The canonical model used for reinitialisation: the mesh after the first frame's fit.
