@@ -260,16 +260,24 @@ tracking::TrackerOptions features_options() {
   return o;
 }
 
-// Skin detector trained on the frames of every article except `held_out` (hands = mask 255).
-std::shared_ptr<const segmentation::SkinDetector> train_skin(const std::vector<Sequence>& seqs, int held_out) {
-  auto d = std::make_shared<segmentation::SkinDetector>();
+// Skin detectors, one per article, each trained on the textured frames of every other article (hands = mask 255; with
+// one article, on its own). Each frame is read once and added to every detector that trains on it: a detector is
+// histogram counts, which do not depend on the order the images come in.
+std::map<int, std::shared_ptr<segmentation::SkinDetector>> train_skin(const std::vector<Sequence>& seqs,
+                                                                      const std::set<int>& articles) {
+  std::map<int, std::shared_ptr<segmentation::SkinDetector>> d;
+  for (int a : articles) d[a] = std::make_shared<segmentation::SkinDetector>();
   for (const auto& s : seqs) {
-    if (s.article == held_out || s.texture != "textured") continue;
+    if (s.texture != "textured") continue;
     core::FrameSequence seq(s.dir);
     for (std::size_t t = 0; t < seq.size(); t += std::max<std::size_t>(1, seq.size() / 3)) {
       const core::RgbdFrame f = seq.read(t);
       const cv::Mat m = core::read_image_file(frame_file(s, seq.frame_number(t), "mask.png"), cv::IMREAD_UNCHANGED);
-      d->add_training_image(f.color, m == 255, m > 0);  // labelled: every pixel that hit a surface
+      const cv::Mat skin = m == 255, labelled = m > 0;  // labelled: every pixel that hit a surface
+      for (auto& [a, detector] : d) {
+        const int held_out = articles.size() > 1 ? a : -1;
+        if (s.article != held_out) detector->add_training_image(f.color, skin, labelled);
+      }
     }
   }
   return d;
@@ -341,8 +349,9 @@ PoseData load_pose_data(const ExperimentContext& ctx, const PoseExperimentOption
   for (const auto& s : seqs) articles.insert(s.article);
 
   const auto t_skin = Clock::now();
+  const auto trained = train_skin(seqs, articles);
   for (int a : articles) {
-    skin[a] = train_skin(seqs, articles.size() > 1 ? a : -1);
+    skin[a] = trained.at(a);
     if (!skin[a]->trained()) {
       skin[a] = nullptr;
       continue;
