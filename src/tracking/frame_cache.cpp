@@ -1,6 +1,7 @@
 #include "clothsense/tracking/frame_cache.hpp"
 
 #include <algorithm>
+#include <cstring>
 
 #include "clothsense/tracking/garment_segmentation.hpp"
 
@@ -44,8 +45,15 @@ struct FrameCache::Impl {
     GarmentSegmentationOptions options;
     cv::Mat mask;
   };
+  struct FeatureEntry {
+    FeatureKind kind;
+    int max_features;
+    cv::Mat mask;  // continuous CV_8U
+    Features features;
+  };
   struct Entry {
     cv::Mat color, depth;
+    std::vector<FeatureEntry> features;
     std::vector<std::pair<const segmentation::SkinDetector*, cv::Mat>> skin;
     std::vector<SupportEntry> support;
     std::vector<FirstMask> first;
@@ -65,7 +73,7 @@ struct FrameCache::Impl {
   Entry& entry(const core::RgbdFrame& f) {
     for (auto& e : frames)
       if (is(e, f)) return e;
-    frames.push_back(Entry{f.color, f.depth_m, {}, {}, {}});
+    frames.push_back(Entry{f.color, f.depth_m, {}, {}, {}, {}});
     return frames.back();
   }
   bool holds(const segmentation::SkinDetector* skin) const {
@@ -136,6 +144,36 @@ void FrameCache::store_first_frame_mask(const core::RgbdFrame& frame, const segm
   if (skin && !impl_->holds(skin)) return;
   impl_->entry(frame).first.push_back(
       Impl::FirstMask{skin, options, mask});
+}
+
+namespace {
+Features copy_of(const Features& f) {
+  Features out;
+  out.keypoints = f.keypoints;
+  out.descriptors = f.descriptors.clone();
+  out.norm_type = f.norm_type;
+  return out;
+}
+bool same_pixels(const cv::Mat& a, const cv::Mat& b) {  // a continuous
+  if (a.size() != b.size() || a.type() != b.type()) return false;
+  const std::size_t row = static_cast<std::size_t>(b.cols) * b.elemSize();
+  for (int y = 0; y < b.rows; ++y)
+    if (std::memcmp(a.ptr(y), b.ptr(y), row) != 0) return false;
+  return true;
+}
+}  // namespace
+
+Features FrameCache::features(const core::RgbdFrame& frame, const cv::Mat& mask, FeatureKind kind, int max_features,
+                              const FeatureDetector& detector) {
+  Impl::Entry& e = impl_->entry(frame);
+  for (const auto& f : e.features)
+    if (f.kind == kind && f.max_features == max_features && same_pixels(f.mask, mask)) {
+      ++hits_;
+      return copy_of(f.features);
+    }
+  Features computed = detector.detect(frame.color, mask);
+  e.features.push_back(Impl::FeatureEntry{kind, max_features, mask.clone(), copy_of(computed)});
+  return computed;
 }
 
 }  // namespace clothsense::tracking

@@ -707,7 +707,8 @@ TrackFrameResult MeshTracker::track(const core::RgbdFrame& frame, const cv::Mat&
   auto t0 = Clock::now();
   Features current;
   if (options_.variant.correspondence && options_.correspondence_source == CorrespondenceSource::kFeatures)
-    current = s.detector->detect(frame.color, r.mask);
+    current = s.cache ? s.cache->features(frame, r.mask, options_.features, options_.max_features, *s.detector)
+                      : s.detector->detect(frame.color, r.mask);
   r.features = static_cast<int>(current.size());
   r.times.features_ms = ms_since(t0);
   if (!loss_stage(frame, r)) {  // lost, the mesh frozen [Diss §5.4.3]

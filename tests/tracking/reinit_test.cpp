@@ -407,5 +407,32 @@ TEST(FrameCache, ServesTheFirstFrameMaskOnlyForEqualOptionsAndAHeldDetector) {
   EXPECT_FALSE(same_options(o, other));
 }
 
+TEST(FrameCache, ServesFeaturesOnlyForAMaskEqualPixelForPixel) {
+  HeldScene s0;
+  for (const auto& c : s0.top_corners()) s0.hands.push_back(c);
+  cv::Mat ids;
+  const core::RgbdFrame f = s0.render(&ids);
+  const cv::Mat mask = ids != kWallId;  // sheet, hands and table: corners to detect (the sheet is uniform)
+  const auto detector = make_feature_detector(FeatureKind::kSift, 600);
+  const Features direct = detector->detect(f.color, mask);
+  ASSERT_GT(direct.size(), 0u);
+  auto same = [&](const Features& a) {
+    return a.size() == direct.size() && a.descriptors.size() == direct.descriptors.size() &&
+           cv::countNonZero(a.descriptors != direct.descriptors) == 0 && a.keypoints[0].pt == direct.keypoints[0].pt;
+  };
+  FrameCache cache;
+  EXPECT_TRUE(same(cache.features(f, mask, FeatureKind::kSift, 600, *detector)));
+  EXPECT_EQ(cache.hits(), 0);
+  EXPECT_TRUE(same(cache.features(f, mask.clone(), FeatureKind::kSift, 600, *detector)));
+  EXPECT_EQ(cache.hits(), 1);
+  cv::Mat other = mask.clone();
+  other.at<uchar>(0, 0) = 255;  // one pixel more
+  cache.features(f, other, FeatureKind::kSift, 600, *detector);
+  EXPECT_EQ(cache.hits(), 1);
+  const auto fewer = make_feature_detector(FeatureKind::kSift, 50);
+  EXPECT_LE(cache.features(f, mask, FeatureKind::kSift, 50, *fewer).size(), 50u);
+  EXPECT_EQ(cache.hits(), 1) << "another detector";
+}
+
 }  // namespace
 }  // namespace clothsense::tracking

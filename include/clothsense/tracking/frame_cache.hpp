@@ -22,6 +22,7 @@
 
 #include "clothsense/core/rgbd_frame.hpp"
 #include "clothsense/segmentation/skin_detector.hpp"
+#include "clothsense/tracking/feature_correspondence.hpp"
 #include "clothsense/tracking/support_plane.hpp"
 
 namespace clothsense::tracking {
@@ -53,6 +54,12 @@ class FrameCache {
   /// Stores segment_first_frame(frame, skin, options) (only for a held skin detector or none).
   void store_first_frame_mask(const core::RgbdFrame& frame, const segmentation::SkinDetector* skin,
                               const GarmentSegmentationOptions& options, const cv::Mat& mask);
+
+  /// make_feature_detector(kind, max_features)->detect(frame.color, mask), computed once per frame, detector and
+  /// mask (two runs whose masks agree pixel for pixel get the same features; the masks are compared exactly).
+  /// `detector` must be that detector. Returns a copy.
+  Features features(const core::RgbdFrame& frame, const cv::Mat& mask, FeatureKind kind, int max_features,
+                    const FeatureDetector& detector);
 
   /// The number of results served from the cache so far (for tests).
   long hits() const { return hits_; }
