@@ -112,4 +112,44 @@ void BM_FactoriseKPlusAlphaI(benchmark::State& state) {
 }
 BENCHMARK(BM_FactoriseKPlusAlphaI)->Unit(benchmark::kMillisecond);
 
+// Several runs of one video, as the pose experiment tracks each sequence (features S+D+C+B and S+D+C, S+D+B,
+// [Diss]'s preset, flow, dense): without and with a FrameCache shared by the runs (the same results).
+void BM_RunsOfOneVideo(benchmark::State& state) {
+  test::PlaneScene scene;
+  scene.width_m = 0.50;
+  scene.height_m = 0.40;
+  scene.texture = test::PlaneScene::random_texture(7, 500, 400);
+  std::vector<core::RgbdFrame> video;
+  for (int t = 0; t < 6; ++t) {
+    test::PlanePose pose;
+    pose.centre_m = {0.003 * t, 0, 0.9};
+    video.push_back(scene.render(pose));
+  }
+  std::vector<tracking::TrackerOptions> runs;
+  for (const char* v : {"S+D+C+B", "S+D+C", "S+D+B"}) {
+    tracking::TrackerOptions o;
+    o.dense.enabled = false;
+    o.predict_rigid = false;
+    o.correspondence_source = tracking::CorrespondenceSource::kFeatures;
+    o.variant = tracking::EnergyVariant::parse(v);
+    runs.push_back(o);
+  }
+  runs.push_back(tracking::TrackerOptions::diss());
+  runs.push_back(tracking::TrackerOptions{});
+  runs.back().dense.enabled = false;
+  runs.push_back(tracking::TrackerOptions{});
+  for (auto _ : state) {
+    const auto cache = state.range(0) ? std::make_shared<tracking::FrameCache>() : nullptr;
+    for (const auto& o : runs) {
+      tracking::TrackerStartOptions so;
+      so.cache = cache;
+      auto started = tracking::MeshTracker::start(video[0], o, nullptr, so);
+      for (std::size_t t = 1; t < video.size(); ++t) benchmark::DoNotOptimize(started.tracker->track(video[t]));
+    }
+  }
+  state.counters["runs"] = static_cast<double>(runs.size());
+  state.counters["frames"] = static_cast<double>(video.size());
+}
+BENCHMARK(BM_RunsOfOneVideo)->Arg(0)->Arg(1)->ArgName("cache")->Unit(benchmark::kMillisecond);
+
 }  // namespace
