@@ -1240,6 +1240,9 @@ SettleResult ClothWorld::settle(const SettleOptions& s) {
   SettleResult res;
   const double t0 = time_s_;
   int calm = 0;
+  // The settle's own damping, if it has one, for the settle alone.
+  const double own_damping = options_.damping_per_s;
+  if (s.damping_per_s >= 0) options_.damping_per_s = s.damping_per_s;
   while (time_s_ - t0 < s.max_time_s - 1e-9) {
     step_frame();
     res.kinetic_energy_per_particle_j = kinetic_energy_per_particle();
@@ -1249,6 +1252,7 @@ SettleResult ClothWorld::settle(const SettleOptions& s) {
       break;
     }
   }
+  options_.damping_per_s = own_damping;
   res.simulated_s = time_s_ - t0;
   return res;
 }

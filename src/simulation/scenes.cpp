@@ -18,6 +18,7 @@ std::optional<std::string> SceneOptions::validate() const {
   if (!(basket_radius_m > 0 && basket_radius_m < 3)) return "basket_radius_m must be in (0, 3) m";
   if (!(basket_height_m > 0 && basket_height_m < 3)) return "basket_height_m must be in (0, 3) m";
   if (!(settle.max_time_s > 0)) return "settle.max_time_s must be > 0";
+  if (!(hang_settle_damping_per_s < 1e3)) return "hang_settle_damping_per_s must be < 1000 /s";
   return std::nullopt;
 }
 
@@ -602,19 +603,21 @@ HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
   // touching the table or ground": the gripper is beside the table, hang_height_m above its top.
   const Eigen::Vector2d xy(o.table.x_max + 0.6, 0.0);
   int p = -1;
-  const GraspId id = hang_from_random_particle(s.world, garment, xy, hang_height_m, rng, 0.5, &p, o.grasp_radius_m);
-  SettleResult r = s.world.settle(o.settle);
+  hang_from_random_particle(s.world, garment, xy, hang_height_m, rng, 0.5, &p, o.grasp_radius_m);
+  SettleOptions settle = o.settle;
+  settle.damping_per_s = o.hang_settle_damping_per_s;
+  SettleResult r = s.world.settle(settle);
   s.settled = r.settled;
   s.simulated_s = s.world.time_s();
   s.parameters = {{"grasp_particle", p}, {"hang_height_m", hang_height_m}};
   res.first = s;
   res.first.name = "hang";
   // "using the robot to rotate 90 degrees about the vertical axis between images".
-  s.world.rotate_grasp(id, M_PI / 2, 1.5);
   // Departure (a limit of the model): the grasp holds one particle and its seam partner, a point that
   // transmits no torque, so turning the gripper alone leaves the hanging cloth as it was (the "side
   // view" came out identical to the frontal one). A real gripper pinches a patch that turns with it:
   // turn the whole garment rigidly about the vertical axis through the gripper, then let it settle.
+  // (The gripper's own turn is not simulated: it moved nothing and cost a quarter of the hang's frames.)
   {
     const Eigen::Matrix3f Rz = Eigen::AngleAxisf(static_cast<float>(M_PI / 2), Eigen::Vector3f::UnitZ()).toRotationMatrix();
     const Eigen::Vector3f pivot(static_cast<float>(xy.x()), static_cast<float>(xy.y()), 0.f);
@@ -622,7 +625,7 @@ HangResult hang_scene(const Garment& garment, std::uint64_t seed, const SceneOpt
     for (auto& q : pos) q = pivot + Rz * (q - pivot);
     s.world.set_garment_positions(0, pos);
   }
-  r = s.world.settle(o.settle);
+  r = s.world.settle(settle);
   s.settled = r.settled;
   s.simulated_s = s.world.time_s();
   s.parameters["rotation_rad"] = M_PI / 2;

@@ -79,6 +79,9 @@ struct SettleOptions {
   int calm_frames = 10;                          ///< consecutive frames below the threshold
   double max_time_s = 6.0;                       ///< time cap [s]
   double min_time_s = 0.1;                       ///< never stop before this [s]
+  /// Air damping while settling [1/s] (v *= exp(-damping dt), as ClothOptions::damping_per_s); < 0 = the cloth's
+  /// own. The state at rest does not depend on it; a larger one only ends the swinging sooner.
+  double damping_per_s = -1;
 };
 struct SettleResult {
   bool settled = false;              ///< false = stopped by the time cap
