@@ -201,6 +201,41 @@ TEST(ClothWorld, TowelDroppedOnATowelStaysOnTopWithoutPassingThrough_Seed13) {
   EXPECT_GT(z_top / n_top - z_bottom / static_cast<double>(bottom.size()), 0.5 * w.collision_distance());
 }
 
+TEST(ClothWorld, ASettlesOwnDampingEndsTheSwingSoonerAtTheSameRestPose_Seed8) {
+  // A towel held at one corner beside the table, let go flat: it swings down and comes to rest hanging along its
+  // diagonal. Settled at the cloth's own damping (2/s) and at 6/s: the same pose at rest, sooner at 6/s, and the
+  // world's damping is its own again after the settle.
+  const cs::Garment g = coarse(Category::kCloth, 8);
+  auto hang = [&](double damping_per_s, cs::SettleResult& r) {
+    cs::ClothWorld w;
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    T.translation() = Eigen::Vector3d(w.table().x_max + 0.6, 0, 1.2);
+    const int gi = w.add_garment(g, T);
+    int corner = 0;
+    for (std::size_t k = 0; k < g.particle_count(); ++k)
+      if (g.rest_positions[k].x() + g.rest_positions[k].y() <
+          g.rest_positions[static_cast<std::size_t>(corner)].x() + g.rest_positions[static_cast<std::size_t>(corner)].y())
+        corner = static_cast<int>(k);
+    w.grasp_particles(gi, {corner}, (T * g.rest_positions[static_cast<std::size_t>(corner)].cast<double>()));
+    w.simulate(0.5);
+    cs::SettleOptions s;
+    s.damping_per_s = damping_per_s;
+    r = w.settle(s);
+    EXPECT_DOUBLE_EQ(w.options().damping_per_s, cs::ClothOptions().damping_per_s);
+    return w.garment_positions(0);
+  };
+  cs::SettleResult own, damped;
+  const auto a = hang(-1, own), b = hang(6.0, damped);
+  ASSERT_TRUE(own.settled);
+  ASSERT_TRUE(damped.settled);
+  EXPECT_LT(damped.simulated_s, 0.7 * own.simulated_s);
+  EXPECT_LT((centroid(a) - centroid(b)).norm(), 0.02) << "centroids at rest [m]";
+  float lowest_a = 1e9f, lowest_b = 1e9f;
+  for (const auto& q : a) lowest_a = std::min(lowest_a, q.z());
+  for (const auto& q : b) lowest_b = std::min(lowest_b, q.z());
+  EXPECT_NEAR(lowest_a, lowest_b, 0.02);
+}
+
 TEST(ClothWorld, MeshHasUnitNormalsAndUvsPerParticle_Seed7) {
   cs::ClothWorld w;
   w.add_garment(coarse(Category::kJacket, 7));
