@@ -32,9 +32,10 @@ struct SceneOptions {
   double place_speed_m_s = 0.05;  ///< lowering speed of `place` [m/s]
   double grasp_radius_m = 0.02;   ///< gripper radius for scene grasps [m]
   /// hang_scene: air damping of the two settles of the hanging item [1/s] (the first after 0.5 s hanging at the
-  /// cloth's own damping). At the cloth's 2/s an item dropped from flat swings about 2.5 s before it is calm; the
-  /// pose at rest is the same, reached in about a third of the time. < 0 = the cloth's own.
-  double hang_settle_damping_per_s = 6.0;
+  /// cloth's own damping); < 0 = the cloth's own (2/s), at which an item dropped from flat swings about 2.5 s before
+  /// it is calm. 6/s settles in about a third of the time (1.6 instead of 2.7 s simulated a hang) but moves [Diss]'s
+  /// combo A: experiment hanging --seed 1, multi-view 0.90 -> 0.67, single-view image LOO 0.63 -> 0.57.
+  double hang_settle_damping_per_s = -1;
   /// How `pile` drops its garments: spread (the default: each hung from one point and dropped from drop_height_m
   /// above the pile) or heaped from a basket. Heaps are as compact as real ones only with thin layers: cloth here is
   /// one particle spacing thick, so a heap of 3 cm cloth slumps to cover about 60 % of its flat area.
