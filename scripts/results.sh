@@ -6,7 +6,7 @@
 #
 # --gather only rewrites docs/results.md from the reports already in DIR.
 # --full runs [Diss]'s protocols (see each experiment's --help; all five with datasets from an empty DIR took
-# 58 minutes on two cores at 93c2475, see docs/results.md); without it the sizes are the reduced
+# 41.6 minutes on two cores at db4e8ba, see docs/results.md); without it the sizes are the reduced
 # protocols below (a few minutes each). Figures stay in DIR
 # (docs/results.md links none: generated images are not committed). Experiments already run into DIR
 # reuse their cached data (DIR/data).
