@@ -264,17 +264,27 @@ int run_eval(const LyingTrainArgs& a) {
   return 0;
 }
 
-/// One article from a folder of its frames and masks.
-json predict_article_folder(const classification::LcshModel& m, const std::string& article_dir) {
+/// compute(frame, mask) of every instance in a folder of one article's frames (NNNNNN.color.png, ...) and masks
+/// (NNNNNN.mask.png). Throws clothsense::Error when the folder holds no frame.
+template <typename Compute>
+auto per_instance(const std::string& article_dir, Compute compute) {
   core::FrameSequence seq(article_dir);
   if (seq.size() == 0) throw Error(article_dir, "no frames");
-  std::vector<features::InstanceFeatures> inst;
+  std::vector<decltype(compute(core::RgbdFrame(), cv::Mat()))> out;
   for (std::size_t i = 0; i < seq.size(); ++i) {
     const core::RgbdFrame frame = seq.read(i);
     const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
-    inst.push_back(features::compute_instance_features(
-        frame, classification::read_article_mask(mask_path, frame.color.size())));
+    out.push_back(compute(frame, classification::read_article_mask(mask_path, frame.color.size())));
   }
+  return out;
+}
+
+/// One article from a folder of its frames and masks.
+json predict_article_folder(const classification::LcshModel& m, const std::string& article_dir) {
+  const std::vector<features::InstanceFeatures> inst =
+      per_instance(article_dir, [](const core::RgbdFrame& f, const cv::Mat& mask) {
+        return features::compute_instance_features(f, mask);
+      });
   json out = prediction_json(m, m.predict_instances(inst));
   out["instances"] = inst.size();
   return out;
@@ -296,14 +306,8 @@ json predict_outline(const LyingTrainArgs& a, const std::string& article_dir) {
     }
     return out;
   }
-  core::FrameSequence seq(article_dir);
-  if (seq.size() == 0) throw Error(article_dir, "no frames");
-  std::vector<features::LyingShape> shapes;
-  for (std::size_t i = 0; i < seq.size(); ++i) {
-    const core::RgbdFrame frame = seq.read(i);
-    const std::string mask_path = (fs::path(article_dir) / (core::frame_stem(seq.frame_number(i)) + ".mask.png")).string();
-    shapes.push_back(features::lying_shape(frame, classification::read_article_mask(mask_path, frame.color.size())));
-  }
+  const std::vector<features::LyingShape> shapes =
+      per_instance(article_dir, [](const core::RgbdFrame& f, const cv::Mat& mask) { return features::lying_shape(f, mask); });
   std::vector<const features::LyingShape*> inst;
   for (const auto& sh : shapes)
     if (!sh.empty()) inst.push_back(&sh);

@@ -119,6 +119,24 @@ namespace {
 constexpr const char* kOutlineModelFormat = "clothsense.lying_outline_model";
 constexpr int kOutlineModelFormatVersion = 1;
 
+/// The options' numbers as the model file names them.
+const std::vector<std::pair<const char*, double LyingShapeOptions::*>>& option_fields() {
+  static const std::vector<std::pair<const char*, double LyingShapeOptions::*>> f = {
+      {"C", &LyingShapeOptions::C},
+      {"gamma_factor", &LyingShapeOptions::gamma_factor},
+      {"hog_weight", &LyingShapeOptions::hog_weight},
+      {"profile_weight", &LyingShapeOptions::profile_weight},
+      {"scalar_weight", &LyingShapeOptions::scalar_weight},
+      {"fourier_weight", &LyingShapeOptions::fourier_weight},
+      {"gray_hog_weight", &LyingShapeOptions::gray_hog_weight},
+      {"size_weight", &LyingShapeOptions::size_weight},
+      {"border_weight", &LyingShapeOptions::border_weight},
+      {"color_weight", &LyingShapeOptions::color_weight},
+      {"texture_weight", &LyingShapeOptions::texture_weight},
+      {"probability_floor", &LyingShapeOptions::probability_floor}};
+  return f;
+}
+
 nlohmann::json read_json_object(const std::string& path) {
   nlohmann::json j;
   try {
@@ -134,18 +152,14 @@ nlohmann::json read_json_object(const std::string& path) {
 
 void LyingShapeClassifier::save(const std::string& path) const {
   if (!svm_) throw Error(path, "cannot save an untrained lying outline model");
-  const LyingShapeOptions& o = options_;
+  nlohmann::json options = {{"seed", options_.seed}};
+  for (const auto& [name, field] : option_fields()) options[name] = options_.*field;
   nlohmann::json j = {
       {"format", kOutlineModelFormat},
       {"format_version", kOutlineModelFormatVersion},
       {"description", "lying clothing classified by its outline (ours, not in [Diss]): one RBF SVM per category on "
                       "features::lying_shape, an article = the highest summed log-probability of its instances"},
-      {"options",
-       {{"C", o.C}, {"gamma_factor", o.gamma_factor}, {"hog_weight", o.hog_weight},
-        {"profile_weight", o.profile_weight}, {"scalar_weight", o.scalar_weight}, {"fourier_weight", o.fourier_weight},
-        {"gray_hog_weight", o.gray_hog_weight}, {"size_weight", o.size_weight}, {"border_weight", o.border_weight},
-        {"color_weight", o.color_weight}, {"texture_weight", o.texture_weight},
-        {"probability_floor", o.probability_floor}, {"seed", o.seed}}},
+      {"options", options},
       {"model", svm_->to_json()}};
   core::write_text_file(path, j.dump() + "\n");
 }
@@ -164,20 +178,8 @@ LyingShapeClassifier LyingShapeClassifier::load(const std::string& path) {
   LyingShapeClassifier c;
   try {
     const nlohmann::json& o = j.at("options");
-    LyingShapeOptions& r = c.options_;
-    r.C = o.at("C").get<double>();
-    r.gamma_factor = o.at("gamma_factor").get<double>();
-    r.hog_weight = o.at("hog_weight").get<double>();
-    r.profile_weight = o.at("profile_weight").get<double>();
-    r.scalar_weight = o.at("scalar_weight").get<double>();
-    r.fourier_weight = o.at("fourier_weight").get<double>();
-    r.gray_hog_weight = o.at("gray_hog_weight").get<double>();
-    r.size_weight = o.at("size_weight").get<double>();
-    r.border_weight = o.at("border_weight").get<double>();
-    r.color_weight = o.at("color_weight").get<double>();
-    r.texture_weight = o.at("texture_weight").get<double>();
-    r.probability_floor = o.at("probability_floor").get<double>();
-    r.seed = o.at("seed").get<std::uint64_t>();
+    for (const auto& [name, field] : option_fields()) c.options_.*field = o.at(name).get<double>();
+    c.options_.seed = o.at("seed").get<std::uint64_t>();
   } catch (const nlohmann::json::exception& e) {
     throw Error(path, std::string("malformed options: ") + e.what());
   }
