@@ -107,13 +107,7 @@ LyingCvResult cross_validate_lying(const std::vector<std::string>& categories, c
       if (p.category_baseline >= 0) r.confusion_baseline(t, p.category_baseline) += 1;
       r.confusion_lch(t, p.category_lch) += 1;
       r.confusion_lcsh(t, p.category) += 1;
-      for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k) {
-        const bool truth = articles[static_cast<std::size_t>(a)].characteristics.test(k);
-        const bool said = p.characteristics.present.test(k);
-        r.characteristic_correct[k] += said == truth;
-        r.characteristic_positives[k] += truth;
-        r.characteristic_true_positives[k] += truth && said;
-      }
+      r.count_characteristics(articles[static_cast<std::size_t>(a)].characteristics, p.characteristics.present);
       ++r.tested_articles;
     }
   }

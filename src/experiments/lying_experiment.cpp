@@ -469,25 +469,18 @@ struct DetectorResult {
 };
 
 Eigen::VectorXd characteristic_bits(const core::Characteristics& c) {
-  Eigen::VectorXd v(core::kCharacteristicCount);
-  for (int k = 0; k < core::kCharacteristicCount; ++k) v(k) = c.test(static_cast<std::size_t>(k)) ? 1.0 : 0.0;
-  return v;
+  return classification::characteristic_matrix({c}).row(0).transpose();
 }
 
 /// Articles as rows: the detectors' outputs, the true characteristics and the category index.
 struct ArticleRows {
-  std::vector<Eigen::VectorXd> outputs, truth;
+  std::vector<core::Characteristics> outputs, truth;
   std::vector<int> labels;
   void add(const classification::LyingCharacteristicDetectors& detectors,
            const std::vector<const features::LyingShape*>& instances, const core::Characteristics& t, int label) {
-    outputs.push_back(characteristic_bits(detectors.detect(instances)));
-    truth.push_back(characteristic_bits(t));
+    outputs.push_back(detectors.detect(instances));
+    truth.push_back(t);
     labels.push_back(label);
-  }
-  static Eigen::MatrixXd matrix(const std::vector<Eigen::VectorXd>& v) {
-    Eigen::MatrixXd m(static_cast<Eigen::Index>(v.size()), core::kCharacteristicCount);
-    for (std::size_t r = 0; r < v.size(); ++r) m.row(static_cast<Eigen::Index>(r)) = v[r].transpose();
-    return m;
   }
 };
 
@@ -530,21 +523,17 @@ DetectorResult detector_fold(const ExperimentContext& ctx, const LyingData& d,
   const auto extras = extra_articles(extra);
   for (std::size_t e = 0, first = 0; e < extras.size(); first += extras[e].size(), ++e)
     rows.add(detectors, extras[e], extra.characteristics[first], label(extra.categories[first]));
-  const auto means = classification::CategoryMeans::fit(ArticleRows::matrix(rows.truth), rows.labels, K);
+  const auto means = classification::CategoryMeans::fit(classification::characteristic_matrix(rows.truth), rows.labels, K);
   const Eigen::MatrixXd masks =
-      classification::search_selection_masks(means, ArticleRows::matrix(rows.outputs), rows.labels).masks;
+      classification::search_selection_masks(means, classification::characteristic_matrix(rows.outputs), rows.labels)
+          .masks;
   DetectorResult out;
   out.r.confusion_lch = out.r.confusion_lcsh = Eigen::MatrixXd::Zero(K, K);
   out.said_lcsh.assign(d.articles.size(), -1);
   for (std::size_t a = 0; a < d.articles.size(); ++a) {
     if (d.folds[a] != f) continue;
     const core::Characteristics said = detectors.detect(instances_of(d.articles[a]));
-    const core::Characteristics& truth = d.articles[a].characteristics;
-    for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k) {
-      out.r.characteristic_correct[k] += said.test(k) == truth.test(k);
-      out.r.characteristic_positives[k] += truth.test(k);
-      out.r.characteristic_true_positives[k] += said.test(k) && truth.test(k);
-    }
+    out.r.count_characteristics(d.articles[a].characteristics, said);
     ++out.r.tested_articles;
     const int t = label(d.articles[a].category);
     out.r.confusion_lch(t, means.nearest(characteristic_bits(said))) += 1;

@@ -42,6 +42,14 @@ struct LyingCvResult {
   std::array<int, core::kCharacteristicCount> characteristic_positives{};       ///< test articles with k
   std::array<int, core::kCharacteristicCount> characteristic_true_positives{};  ///< ... of them predicted with k
   int tested_articles = 0;
+  /// Counts one test article: its true and its predicted characteristics (tested_articles is the caller's).
+  void count_characteristics(const core::Characteristics& truth, const core::Characteristics& said) {
+    for (std::size_t k = 0; k < static_cast<std::size_t>(core::kCharacteristicCount); ++k) {
+      characteristic_correct[k] += said.test(k) == truth.test(k);
+      characteristic_positives[k] += truth.test(k);
+      characteristic_true_positives[k] += truth.test(k) && said.test(k);
+    }
+  }
   /// curves[f][w]: fold f's selection curve of category w (empty if w had no training article).
   std::vector<std::vector<SelectionCurve>> curves;
 };
